@@ -1,0 +1,132 @@
+#include "cli/commands.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "db/database.h"
+#include "db/info.h"
+#include "scan/ingest.h"
+#include "synth/synth.h"
+
+namespace sg3d::cli {
+namespace {
+
+// Parses argv with CLI11; returns -1 to go on, or the exit code (help, bad options).
+int Parse(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return -1;
+}
+
+void AddSynthOptions(CLI::App& app, SynthOptions* o) {
+  app.add_option("--seed", o->seed, "random seed; the same seed gives the same building")
+      ->capture_default_str();
+  app.add_option("--floors", o->floors, "storeys")->capture_default_str();
+  app.add_option("--rooms", o->rooms, "rooms per floor")->capture_default_str();
+  app.add_option("--pano-width", o->pano_width, "panorama width in pixels (height is half)")
+      ->capture_default_str();
+  app.add_option("--pose-noise", o->pose_noise_m, "registration error: σ of position, m")
+      ->capture_default_str();
+  app.add_option("--pose-noise-deg", o->pose_noise_deg, "registration error: σ of rotation, °")
+      ->capture_default_str();
+  app.add_option("--vertex-noise", o->vertex_noise_m, "σ of mesh vertex noise, m")
+      ->capture_default_str();
+  app.add_option("--fragmentation", o->fragmentation, "probability a surface patch is detached")
+      ->capture_default_str();
+  app.add_option("--holes", o->hole_fraction, "fraction of mesh faces removed, in clusters")
+      ->capture_default_str();
+  app.add_option("--max-cameras-per-room", o->max_cameras_per_room)->capture_default_str();
+  app.add_flag("!--no-mirror", o->mirror, "leave out the bathroom mirror");
+  app.add_flag("!--no-picture", o->picture, "leave out the framed picture");
+}
+
+void PrintSynth(const std::string& dir, const SynthResult& r) {
+  std::printf("synthesised %s: %zu floor(s), %zu rooms, %zu objects, %zu panoramas, %zu faces\n",
+              dir.c_str(), r.floors, r.rooms, r.objects, r.panoramas, r.faces);
+  std::printf("ground truth: %s\n", r.gt_db.c_str());
+}
+
+void PrintIngest(const std::string& db, const IngestResult& r) {
+  std::printf("ingested into %s: %zu panoramas, %zu images, %zu vertices, %zu faces", db.c_str(),
+              r.panoramas, r.images, r.vertices, r.faces);
+  if (r.degenerate_faces) std::printf(" (%zu degenerate, kept)", r.degenerate_faces);
+  std::printf("\n");
+}
+
+}  // namespace
+
+int RunSynth(int argc, char** argv) {
+  CLI::App app{"Write a synthetic building: a native scan (scan.json, mesh.ply, panoramas) and "
+               "its ground truth gt.db.",
+               "sg3d synth"};
+  std::string out;
+  SynthOptions o;
+  app.add_option("--out", out, "output folder")->required();
+  AddSynthOptions(app, &o);
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  PrintSynth(out, Synthesize(out, o));
+  return 0;
+}
+
+int RunIngest(int argc, char** argv) {
+  CLI::App app{"Read a scan folder (scan.json, docs/SCAN_FORMAT.md) into a database: building, "
+               "cameras and mesh, in one transaction.",
+               "sg3d ingest"};
+  std::string scan, db_path;
+  IngestOptions o;
+  app.add_option("SCAN", scan, "scan folder holding scan.json")->required();
+  app.add_option("--db", db_path, "database file (created if missing)")->required();
+  app.add_option("--quaternion-tolerance", o.quaternion_tolerance,
+                 "largest accepted | |q| - 1 | of a pose rotation")
+      ->capture_default_str();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
+  PrintIngest(db_path, Ingest(scan, *db, o));
+  return 0;
+}
+
+int RunInfo(int argc, char** argv) {
+  CLI::App app{"Row counts per table, schema version and stage history of a database.",
+               "sg3d info"};
+  std::string db_path;
+  bool json = false;
+  app.add_option("DB", db_path, "database file")->required();
+  app.add_flag("--json", json, "print one JSON object");
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  const db::DatabaseInfo info = db::ReadInfo(*db);
+  std::cout << (json ? db::InfoToJson(info) + "\n" : db::InfoToText(info));
+  return 0;
+}
+
+int RunDemo(int argc, char** argv) {
+  CLI::App app{"The main job end to end on a built-in default: synthesise a building, ingest it "
+               "and show what the database holds.",
+               "sg3d demo"};
+  std::string out = "demo-out";
+  SynthOptions o;
+  app.add_option("--out", out, "output folder")->capture_default_str();
+  AddSynthOptions(app, &o);
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  const std::string scan_dir = (std::filesystem::path(out) / "scan").string();
+  const std::string db_path = (std::filesystem::path(out) / "building.db").string();
+  std::printf("== synth (seed %llu)\n", static_cast<unsigned long long>(o.seed));
+  PrintSynth(scan_dir, Synthesize(scan_dir, o));
+  std::printf("\n== ingest\n");
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
+  auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
+  PrintIngest(db_path, Ingest(scan_dir, *db, IngestOptions{}));
+  std::printf("\n== info\n%s", db::InfoToText(db::ReadInfo(*db)).c_str());
+  auto gt = db::Database::Open((std::filesystem::path(scan_dir) / "gt.db").string(),
+                               db::Database::Mode::kExisting);
+  std::printf("\n== ground truth\n%s", db::InfoToText(db::ReadInfo(*gt)).c_str());
+  return 0;
+}
+
+}  // namespace sg3d::cli

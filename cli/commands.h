@@ -1,0 +1,12 @@
+// The sg3d subcommands. Each Run* parses its own options and delegates to the libraries; the
+// dispatcher in main.cc is a table of them.
+#pragma once
+
+namespace sg3d::cli {
+
+int RunSynth(int argc, char** argv);
+int RunIngest(int argc, char** argv);
+int RunInfo(int argc, char** argv);
+int RunDemo(int argc, char** argv);
+
+}  // namespace sg3d::cli

@@ -1,0 +1,67 @@
+// sg3d: a 3D Scene Graph database. `sg3d COMMAND --help` describes each command.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "cli/commands.h"
+#include "sg3d/version.h"
+#include "util/error.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(int argc, char** argv);
+};
+
+constexpr Command kCommands[] = {
+    {"synth", "write a synthetic building: a native scan and its ground truth (gt.db)",
+     sg3d::cli::RunSynth},
+    {"ingest", "read a scan folder into a database (building, cameras, mesh)",
+     sg3d::cli::RunIngest},
+    {"info", "row counts, schema version and stage history of a database", sg3d::cli::RunInfo},
+    {"demo", "synthesise a building, ingest it and show what the database holds",
+     sg3d::cli::RunDemo},
+};
+
+void PrintUsage(std::FILE* out) {
+  std::fprintf(out, "sg3d %s: a 3D Scene Graph database (Armeni et al., ICCV 2019)\n\n",
+               sg3d::kVersion);
+  std::fprintf(out, "usage: sg3d COMMAND [OPTIONS]   (sg3d COMMAND --help for its options)\n\n");
+  std::fprintf(out, "commands:\n");
+  for (const Command& c : kCommands) std::fprintf(out, "  %-8s %s\n", c.name, c.summary);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    PrintUsage(stderr);
+    return 2;
+  }
+  const std::string name = argv[1];
+  if (name == "--version" || name == "version") {
+    std::printf("sg3d %s\n", sg3d::kVersion);
+    return 0;
+  }
+  if (name == "--help" || name == "-h" || name == "help") {
+    PrintUsage(stdout);
+    return 0;
+  }
+  for (const Command& c : kCommands) {
+    if (name != c.name) continue;
+    try {
+      return c.run(argc - 1, argv + 1);
+    } catch (const sg3d::Error& e) {
+      std::fprintf(stderr, "sg3d %s: error: %s\n", c.name, e.what());
+      return 1;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "sg3d %s: internal error: %s\n", c.name, e.what());
+      return 3;
+    }
+  }
+  std::fprintf(stderr, "sg3d: unknown command '%s' (sg3d --help lists them)\n", name.c_str());
+  return 2;
+}

@@ -1,0 +1,332 @@
+-- The current full schema (version 1). Must equal the result of applying migrations/ in order;
+-- tests/db_test.cc checks that it does.
+-- Units: metres, square metres, cubic metres, degrees; world frame right-handed, z up.
+-- Poses are world_from_camera: position (px, py, pz) and unit quaternion (qw, qx, qy, qz),
+-- camera axes x right, y down, z forward. NULL means unknown or unset, never 0.
+-- Masks are COCO compressed RLE strings (column-major, starting with a run of zeros).
+
+-- Vocabularies -------------------------------------------------------------------------------
+
+-- The 80 COCO classes: id is the COCO category id, idx the contiguous 0..79 index that
+-- detectors use.
+CREATE TABLE class (
+  id            INTEGER PRIMARY KEY,
+  idx           INTEGER NOT NULL UNIQUE CHECK (idx BETWEEN 0 AND 79),
+  name          TEXT NOT NULL UNIQUE,
+  supercategory TEXT NOT NULL
+);
+
+-- Action affordances per class (official 3D Scene Graph dictionaries).
+CREATE TABLE class_affordance (
+  class      TEXT NOT NULL REFERENCES class(name),
+  affordance TEXT NOT NULL,
+  PRIMARY KEY (class, affordance)
+) WITHOUT ROWID;
+
+CREATE TABLE scene_category (name TEXT PRIMARY KEY) WITHOUT ROWID;
+CREATE TABLE material       (name TEXT PRIMARY KEY) WITHOUT ROWID;
+CREATE TABLE visual_texture (name TEXT PRIMARY KEY) WITHOUT ROWID;
+CREATE TABLE tactile_texture(name TEXT PRIMARY KEY) WITHOUT ROWID;
+
+-- Nodes --------------------------------------------------------------------------------------
+
+CREATE TABLE building (
+  id          INTEGER PRIMARY KEY,
+  name        TEXT NOT NULL,
+  function    TEXT,              -- e.g. residential; NULL until set or inferred
+  num_floors  INTEGER,
+  floor_area  REAL,              -- m^2
+  center_x    REAL, center_y REAL, center_z REAL,   -- reference centre, world m
+  size_x      REAL, size_y   REAL, size_z   REAL,   -- axis-aligned extents, m
+  volume      REAL,              -- m^3
+  source_path TEXT,              -- scan folder it was ingested from
+  scan_checksum TEXT             -- FNV-1a 64 of scan.json
+);
+
+CREATE TABLE floor (
+  id          INTEGER PRIMARY KEY,
+  building_id INTEGER NOT NULL REFERENCES building(id) ON DELETE CASCADE,
+  number      INTEGER NOT NULL,  -- 0 = lowest storey
+  z_floor     REAL,              -- height of the walking surface, m
+  z_ceiling   REAL,              -- height of the ceiling, m
+  UNIQUE (building_id, number)
+);
+
+CREATE TABLE room (
+  id              INTEGER PRIMARY KEY,
+  building_id     INTEGER NOT NULL REFERENCES building(id) ON DELETE CASCADE,
+  floor_id        INTEGER REFERENCES floor(id) ON DELETE SET NULL,
+  name            TEXT,
+  scene_category  TEXT REFERENCES scene_category(name),
+  scene_category_confidence REAL CHECK (scene_category_confidence BETWEEN 0 AND 1),
+  scene_category_source TEXT CHECK (scene_category_source IN
+                          ('inferred', 'manual', 'scan', 'ground_truth')),
+  source          TEXT NOT NULL DEFAULT 'automatic'
+                    CHECK (source IN ('automatic', 'scan', 'ground_truth', 'manual')),
+  floor_area      REAL,
+  location_x      REAL, location_y REAL, location_z REAL,
+  size_x          REAL, size_y     REAL, size_z     REAL,
+  volume          REAL,
+  voxel_count     INTEGER
+);
+CREATE INDEX room_building ON room(building_id);
+
+CREATE TABLE object (
+  id            INTEGER PRIMARY KEY,
+  building_id   INTEGER NOT NULL REFERENCES building(id) ON DELETE CASCADE,
+  room_id       INTEGER REFERENCES room(id) ON DELETE SET NULL,  -- parent space (O,R)
+  class         TEXT NOT NULL REFERENCES class(name),
+  score         REAL CHECK (score BETWEEN 0 AND 1),
+  source        TEXT NOT NULL DEFAULT 'automatic'
+                  CHECK (source IN ('automatic', 'ground_truth', 'manual', 'import')),
+  -- Axis-aligned box of the object's surface: centre (location) and extents (size), m.
+  location_x    REAL, location_y REAL, location_z REAL,
+  size_x        REAL, size_y     REAL, size_z     REAL,
+  -- Oriented box: centre, extents along its own axes, rotation world_from_box.
+  obb_center_x  REAL, obb_center_y REAL, obb_center_z REAL,
+  obb_size_x    REAL, obb_size_y   REAL, obb_size_z   REAL,
+  obb_qw        REAL, obb_qx       REAL, obb_qy       REAL, obb_qz REAL,
+  volume        REAL,              -- m^3, 3D convex hull
+  floor_area    REAL,              -- m^2, 2D convex hull of the footprint
+  surface_area  REAL,              -- m^2, surface coverage (sum of face areas)
+  voxel_count   INTEGER,           -- voxels of the building grid its surface touches
+  material        TEXT REFERENCES material(name),
+  visual_texture  TEXT REFERENCES visual_texture(name),
+  tactile_texture TEXT REFERENCES tactile_texture(name)
+);
+CREATE INDEX object_room ON object(room_id);
+CREATE INDEX object_class ON object(class);
+
+CREATE TABLE camera (
+  id          INTEGER PRIMARY KEY,
+  building_id INTEGER NOT NULL REFERENCES building(id) ON DELETE CASCADE,
+  room_id     INTEGER REFERENCES room(id) ON DELETE SET NULL,  -- parent space (C,R)
+  name        TEXT NOT NULL,
+  modality    TEXT NOT NULL DEFAULT 'rgb',
+  projection  TEXT NOT NULL CHECK (projection IN ('equirectangular', 'pinhole')),
+  width       INTEGER NOT NULL CHECK (width > 0),
+  height      INTEGER NOT NULL CHECK (height > 0),
+  fx REAL, fy REAL, cx REAL, cy REAL,   -- pinhole intrinsics in pixels; NULL for panoramas
+  fov_h       REAL NOT NULL,            -- horizontal field of view, degrees
+  fov_v       REAL NOT NULL,            -- vertical field of view, degrees
+  px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL,
+  qw REAL NOT NULL, qx REAL NOT NULL, qy REAL NOT NULL, qz REAL NOT NULL,
+  image_path     TEXT,                  -- absolute path of the image when ingested
+  image_checksum TEXT,                  -- FNV-1a 64 of the image file, hex
+  UNIQUE (building_id, name)
+);
+
+-- Geometry -----------------------------------------------------------------------------------
+
+-- The building's triangle mesh. vertices: vertex_count × 3 float32 little-endian (x, y, z,
+-- world m); faces: face_count × 3 uint32 little-endian vertex indices; vertex_colors:
+-- vertex_count × 3 uint8 (r, g, b) or NULL. checksum: FNV-1a 64 of vertices then faces.
+CREATE TABLE mesh (
+  id            INTEGER PRIMARY KEY,
+  building_id   INTEGER NOT NULL UNIQUE REFERENCES building(id) ON DELETE CASCADE,
+  vertex_count  INTEGER NOT NULL CHECK (vertex_count >= 0),
+  face_count    INTEGER NOT NULL CHECK (face_count >= 0),
+  vertices      BLOB NOT NULL,
+  faces         BLOB NOT NULL,
+  vertex_colors BLOB,
+  checksum      TEXT NOT NULL,
+  source_path   TEXT
+);
+
+-- The mesh segmentation: the object and room each face belongs to (NULL: none).
+CREATE TABLE face_segment (
+  face_id   INTEGER PRIMARY KEY,   -- index into mesh.faces
+  object_id INTEGER REFERENCES object(id) ON DELETE SET NULL,
+  room_id   INTEGER REFERENCES room(id) ON DELETE SET NULL
+);
+CREATE INDEX face_segment_object ON face_segment(object_id);
+CREATE INDEX face_segment_room ON face_segment(room_id);
+
+-- Provenance of framing and multi-view consistency -------------------------------------------
+
+-- A rectilinear frame sampled from a panorama (DESIGN §3): square size×size pixels.
+CREATE TABLE frame (
+  id        INTEGER PRIMARY KEY,
+  camera_id INTEGER NOT NULL REFERENCES camera(id) ON DELETE CASCADE,
+  frame_set TEXT NOT NULL,          -- paper225, cube6, custom
+  name      TEXT NOT NULL UNIQUE,   -- file name on export, key for imported detections
+  yaw       REAL NOT NULL,          -- degrees, longitude the frame looks at
+  pitch     REAL NOT NULL,          -- degrees, > 0 looks up
+  fov       REAL NOT NULL,          -- degrees, horizontal = vertical
+  size      INTEGER NOT NULL CHECK (size > 0)
+);
+CREATE INDEX frame_camera ON frame(camera_id);
+
+CREATE TABLE pano_instance (
+  id        INTEGER PRIMARY KEY,
+  camera_id INTEGER NOT NULL REFERENCES camera(id) ON DELETE CASCADE,
+  stage     TEXT NOT NULL CHECK (stage IN ('aggregate', 'project', 'ground_truth')),
+  class     TEXT NOT NULL REFERENCES class(name),
+  score     REAL,                   -- ranking score for AP (docs/ of the producing stage)
+  area      INTEGER NOT NULL,       -- pixels
+  bbox_x INTEGER, bbox_y INTEGER, bbox_w INTEGER, bbox_h INTEGER,  -- panorama pixels
+  mask_rle  TEXT NOT NULL,          -- COCO compressed RLE over the panorama (height × width)
+  object_id INTEGER REFERENCES object(id) ON DELETE SET NULL
+);
+CREATE INDEX pano_instance_camera ON pano_instance(camera_id, stage);
+CREATE INDEX pano_instance_object ON pano_instance(object_id);
+
+CREATE TABLE detection (
+  id          INTEGER PRIMARY KEY,
+  frame_id    INTEGER NOT NULL REFERENCES frame(id) ON DELETE CASCADE,
+  detector    TEXT NOT NULL,          -- oracle (simulated), import:FILE, centernet
+  class       TEXT NOT NULL REFERENCES class(name),
+  score       REAL NOT NULL CHECK (score BETWEEN 0 AND 1),
+  bbox_x REAL NOT NULL, bbox_y REAL NOT NULL, bbox_w REAL NOT NULL, bbox_h REAL NOT NULL,
+  mask_rle    TEXT,                   -- COCO compressed RLE over the frame; NULL: box only
+  weight      REAL,                   -- aggregation weight
+  final_class TEXT REFERENCES class(name),   -- after relabelling by prevalence
+  pano_instance_id INTEGER REFERENCES pano_instance(id) ON DELETE SET NULL
+);
+CREATE INDEX detection_frame ON detection(frame_id);
+
+-- Dense camera-independent relationships -----------------------------------------------------
+
+-- One row per unordered pair, a < b. Ratios are a / b.
+CREATE TABLE object_pair (
+  object_a          INTEGER NOT NULL REFERENCES object(id) ON DELETE CASCADE,
+  object_b          INTEGER NOT NULL REFERENCES object(id) ON DELETE CASCADE,
+  same_room_id      INTEGER REFERENCES room(id) ON DELETE SET NULL,  -- NULL: different rooms
+  volume_ratio      REAL,
+  size_x_ratio      REAL, size_y_ratio REAL, size_z_ratio REAL,
+  floor_area_ratio  REAL,
+  surface_distance  REAL,             -- minimum distance between the surfaces, m
+  PRIMARY KEY (object_a, object_b),
+  CHECK (object_a < object_b)
+) WITHOUT ROWID;
+
+CREATE TABLE room_pair (
+  room_a            INTEGER NOT NULL REFERENCES room(id) ON DELETE CASCADE,
+  room_b            INTEGER NOT NULL REFERENCES room(id) ON DELETE CASCADE,
+  volume_ratio      REAL,
+  size_x_ratio      REAL, size_y_ratio REAL, size_z_ratio REAL,
+  floor_area_ratio  REAL,
+  PRIMARY KEY (room_a, room_b),
+  CHECK (room_a < room_b)
+) WITHOUT ROWID;
+
+-- Both directions of the symmetric relationships, under their names.
+CREATE VIEW same_parent_room AS
+  SELECT object_a AS object_id, object_b AS other_id, same_room_id AS room_id
+    FROM object_pair WHERE same_room_id IS NOT NULL
+  UNION ALL
+  SELECT object_b, object_a, same_room_id FROM object_pair WHERE same_room_id IS NOT NULL;
+
+CREATE VIEW relative_magnitude AS
+  SELECT object_a AS object_id, object_b AS other_id, volume_ratio, size_x_ratio,
+         size_y_ratio, size_z_ratio, floor_area_ratio,
+         CASE WHEN volume_ratio < 1 THEN 'smaller' WHEN volume_ratio > 1 THEN 'larger'
+              WHEN volume_ratio = 1 THEN 'equal' END AS relation
+    FROM object_pair
+  UNION ALL
+  SELECT object_b, object_a, 1.0 / volume_ratio, 1.0 / size_x_ratio, 1.0 / size_y_ratio,
+         1.0 / size_z_ratio, 1.0 / floor_area_ratio,
+         CASE WHEN volume_ratio > 1 THEN 'smaller' WHEN volume_ratio < 1 THEN 'larger'
+              WHEN volume_ratio = 1 THEN 'equal' END
+    FROM object_pair;
+
+CREATE VIEW room_relative_magnitude AS
+  SELECT room_a AS room_id, room_b AS other_id, volume_ratio, size_x_ratio, size_y_ratio,
+         size_z_ratio, floor_area_ratio,
+         CASE WHEN volume_ratio < 1 THEN 'smaller' WHEN volume_ratio > 1 THEN 'larger'
+              WHEN volume_ratio = 1 THEN 'equal' END AS relation
+    FROM room_pair
+  UNION ALL
+  SELECT room_b, room_a, 1.0 / volume_ratio, 1.0 / size_x_ratio, 1.0 / size_y_ratio,
+         1.0 / size_z_ratio, 1.0 / floor_area_ratio,
+         CASE WHEN volume_ratio > 1 THEN 'smaller' WHEN volume_ratio < 1 THEN 'larger'
+              WHEN volume_ratio = 1 THEN 'equal' END
+    FROM room_pair;
+
+-- Provenance and extension ------------------------------------------------------------------
+
+-- One row per completed stage run. A stage that fails rolls back and leaves no row.
+CREATE TABLE stage_run (
+  id               INTEGER PRIMARY KEY,
+  stage            TEXT NOT NULL,     -- ingest, frame, detect, aggregate, project, rooms, ...
+  parameters       TEXT NOT NULL,     -- JSON object of the stage's options
+  software_version TEXT NOT NULL,
+  started_at       TEXT NOT NULL,     -- UTC, ISO 8601
+  finished_at      TEXT NOT NULL,
+  rows_written     INTEGER,
+  message          TEXT
+);
+
+-- User-defined attributes on any node, without recompiling.
+CREATE TABLE attribute (
+  id         INTEGER PRIMARY KEY,
+  node_type  TEXT NOT NULL CHECK (node_type IN ('building', 'floor', 'room', 'object', 'camera')),
+  node_id    INTEGER NOT NULL,
+  key        TEXT NOT NULL,
+  value,                              -- any SQLite type
+  source     TEXT NOT NULL DEFAULT 'manual',  -- who or what set it
+  created_at TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')),
+  UNIQUE (node_type, node_id, key)
+);
+
+-- Manual changes to automatic results (sg3d set, verification), for provenance.
+CREATE TABLE manual_change (
+  id         INTEGER PRIMARY KEY,
+  table_name TEXT NOT NULL,
+  row_id     INTEGER NOT NULL,
+  column     TEXT NOT NULL,
+  old_value,
+  new_value,
+  changed_by TEXT,
+  changed_at TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))
+);
+
+-- Vocabulary contents ----------------------------------------------------------------------
+
+INSERT INTO class (id, idx, name, supercategory) VALUES
+ (1,0,'person','person'),(2,1,'bicycle','vehicle'),(3,2,'car','vehicle'),
+ (4,3,'motorcycle','vehicle'),(5,4,'airplane','vehicle'),(6,5,'bus','vehicle'),
+ (7,6,'train','vehicle'),(8,7,'truck','vehicle'),(9,8,'boat','vehicle'),
+ (10,9,'traffic light','outdoor'),(11,10,'fire hydrant','outdoor'),(13,11,'stop sign','outdoor'),
+ (14,12,'parking meter','outdoor'),(15,13,'bench','outdoor'),(16,14,'bird','animal'),
+ (17,15,'cat','animal'),(18,16,'dog','animal'),(19,17,'horse','animal'),(20,18,'sheep','animal'),
+ (21,19,'cow','animal'),(22,20,'elephant','animal'),(23,21,'bear','animal'),
+ (24,22,'zebra','animal'),(25,23,'giraffe','animal'),(27,24,'backpack','accessory'),
+ (28,25,'umbrella','accessory'),(31,26,'handbag','accessory'),(32,27,'tie','accessory'),
+ (33,28,'suitcase','accessory'),(34,29,'frisbee','sports'),(35,30,'skis','sports'),
+ (36,31,'snowboard','sports'),(37,32,'sports ball','sports'),(38,33,'kite','sports'),
+ (39,34,'baseball bat','sports'),(40,35,'baseball glove','sports'),(41,36,'skateboard','sports'),
+ (42,37,'surfboard','sports'),(43,38,'tennis racket','sports'),(44,39,'bottle','kitchen'),
+ (46,40,'wine glass','kitchen'),(47,41,'cup','kitchen'),(48,42,'fork','kitchen'),
+ (49,43,'knife','kitchen'),(50,44,'spoon','kitchen'),(51,45,'bowl','kitchen'),
+ (52,46,'banana','food'),(53,47,'apple','food'),(54,48,'sandwich','food'),(55,49,'orange','food'),
+ (56,50,'broccoli','food'),(57,51,'carrot','food'),(58,52,'hot dog','food'),(59,53,'pizza','food'),
+ (60,54,'donut','food'),(61,55,'cake','food'),(62,56,'chair','furniture'),
+ (63,57,'couch','furniture'),(64,58,'potted plant','furniture'),(65,59,'bed','furniture'),
+ (67,60,'dining table','furniture'),(70,61,'toilet','furniture'),(72,62,'tv','electronic'),
+ (73,63,'laptop','electronic'),(74,64,'mouse','electronic'),(75,65,'remote','electronic'),
+ (76,66,'keyboard','electronic'),(77,67,'cell phone','electronic'),
+ (78,68,'microwave','appliance'),(79,69,'oven','appliance'),(80,70,'toaster','appliance'),
+ (81,71,'sink','appliance'),(82,72,'refrigerator','appliance'),(84,73,'book','indoor'),
+ (85,74,'clock','indoor'),(86,75,'vase','indoor'),(87,76,'scissors','indoor'),
+ (88,77,'teddy bear','indoor'),(89,78,'hair drier','indoor'),(90,79,'toothbrush','indoor');
+
+INSERT INTO scene_category (name) VALUES
+ ('bathroom'),('bedroom'),('childs_room'),('closet'),('corridor'),('dining_room'),
+ ('empty_room'),('exercise_room'),('garage'),('home_office'),('kitchen'),('living_room'),
+ ('lobby'),('pantry_room'),('playroom'),('staircase'),('storage_room'),('television_room'),
+ ('utility_room');
+
+INSERT INTO material (name) VALUES
+ ('ceramic'),('fabric'),('foliage'),('food'),('glass'),('leather'),('metal'),('mirror'),
+ ('other'),('paper'),('plastic'),('polished stone'),('stone'),('wood');
+
+INSERT INTO visual_texture (name) VALUES
+ ('blotchy'),('chequered'),('crosshatched'),('dotted'),('grid'),('interlaced'),('lined'),
+ ('marbled'),('paisley'),('polka-dotted'),('smeared'),('stained'),('striped'),('swirly'),
+ ('zigzagged');
+
+INSERT INTO tactile_texture (name) VALUES
+ ('braided'),('bumpy'),('crystalline'),('fibrous'),('frilly'),('gauzy'),('grooved'),
+ ('knitted'),('matted'),('meshed'),('perforated'),('pleated'),('potholed'),('scaly'),
+ ('spiralled'),('stratified'),('studded'),('veined'),('waffled'),('woven'),('wrinkled');

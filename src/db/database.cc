@@ -1,0 +1,209 @@
+#include "db/database.h"
+
+#include <sqlite3.h>
+
+#include <filesystem>
+
+#include "db/migrations.h"
+#include "sql/db_sql.h"
+#include "util/error.h"
+
+namespace sg3d::db {
+
+// --- Statement -------------------------------------------------------------------------------
+
+Statement::Statement(Statement&& other) noexcept : db_(other.db_), stmt_(other.stmt_) {
+  other.stmt_ = nullptr;
+}
+
+Statement& Statement::operator=(Statement&& other) noexcept {
+  if (this != &other) {
+    if (stmt_) sqlite3_finalize(stmt_);
+    db_ = other.db_;
+    stmt_ = other.stmt_;
+    other.stmt_ = nullptr;
+  }
+  return *this;
+}
+
+Statement::~Statement() {
+  if (stmt_) sqlite3_finalize(stmt_);
+}
+
+Statement& Statement::Reset() {
+  sqlite3_reset(stmt_);  // its return code repeats the last step's, already reported
+  sqlite3_clear_bindings(stmt_);
+  return *this;
+}
+
+#define SG3D_BIND(call)                                                               \
+  do {                                                                                \
+    if ((call) != SQLITE_OK) db_->Throw("cannot bind parameter " + std::to_string(index)); \
+  } while (0)
+
+Statement& Statement::Bind(int index, std::nullopt_t) {
+  SG3D_BIND(sqlite3_bind_null(stmt_, index));
+  return *this;
+}
+Statement& Statement::Bind(int index, long long value) {
+  SG3D_BIND(sqlite3_bind_int64(stmt_, index, value));
+  return *this;
+}
+Statement& Statement::Bind(int index, double value) {
+  SG3D_BIND(sqlite3_bind_double(stmt_, index, value));
+  return *this;
+}
+Statement& Statement::Bind(int index, std::string_view value) {
+  SG3D_BIND(sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_TRANSIENT,
+                                SQLITE_UTF8));
+  return *this;
+}
+Statement& Statement::Bind(int index, BlobView value) {
+  SG3D_BIND(sqlite3_bind_blob64(stmt_, index, value.data ? value.data : "", value.size,
+                                SQLITE_TRANSIENT));
+  return *this;
+}
+#undef SG3D_BIND
+
+bool Statement::Step() {
+  const int rc = sqlite3_step(stmt_);
+  if (rc == SQLITE_ROW) return true;
+  if (rc == SQLITE_DONE) return false;
+  const std::string sql = sqlite3_sql(stmt_) ? sqlite3_sql(stmt_) : "";
+  db_->Throw("statement failed (" + sql.substr(0, 60) + (sql.size() > 60 ? "…" : "") + ")");
+}
+
+bool Statement::IsNull(int c) const { return sqlite3_column_type(stmt_, c) == SQLITE_NULL; }
+int64_t Statement::Int(int c) const { return sqlite3_column_int64(stmt_, c); }
+double Statement::Double(int c) const { return sqlite3_column_double(stmt_, c); }
+std::optional<double> Statement::OptDouble(int c) const {
+  if (IsNull(c)) return std::nullopt;
+  return Double(c);
+}
+std::optional<int64_t> Statement::OptInt(int c) const {
+  if (IsNull(c)) return std::nullopt;
+  return Int(c);
+}
+std::string Statement::Text(int c) const {
+  const auto* p = sqlite3_column_text(stmt_, c);
+  return p ? std::string(reinterpret_cast<const char*>(p),
+                         static_cast<size_t>(sqlite3_column_bytes(stmt_, c)))
+           : std::string();
+}
+BlobView Statement::Blob(int c) const {
+  BlobView b;
+  b.data = sqlite3_column_blob(stmt_, c);
+  b.size = static_cast<size_t>(sqlite3_column_bytes(stmt_, c));
+  return b;
+}
+int Statement::ColumnCount() const { return sqlite3_column_count(stmt_); }
+std::string Statement::ColumnName(int c) const { return sqlite3_column_name(stmt_, c); }
+int Statement::ColumnType(int c) const { return sqlite3_column_type(stmt_, c); }
+
+// --- Database --------------------------------------------------------------------------------
+
+std::unique_ptr<Database> Database::Open(const std::string& path, Mode mode) {
+  if (mode == Mode::kExisting && !std::filesystem::exists(path)) {
+    Fail(path, ": no such database file");
+  }
+  sqlite3* handle = nullptr;
+  const int flags = SQLITE_OPEN_READWRITE | (mode == Mode::kCreate ? SQLITE_OPEN_CREATE : 0);
+  const int rc = sqlite3_open_v2(path.c_str(), &handle, flags, nullptr);
+  std::unique_ptr<Database> db(new Database(path, handle));
+  if (rc != SQLITE_OK) {
+    if (!handle) Fail(path, ": cannot open database: out of memory");
+    db->Throw("cannot open database");
+  }
+  sqlite3_extended_result_codes(handle, 1);
+  sqlite3_busy_timeout(handle, 5000);
+  // The first read of the file tells whether it is a database at all.
+  db->Exec("PRAGMA foreign_keys = ON");
+  {
+    Statement s = db->Prepare("PRAGMA journal_mode = WAL");
+    s.Step();
+  }
+  db->Migrate();
+  return db;
+}
+
+Database::~Database() {
+  if (handle_) sqlite3_close_v2(handle_);
+}
+
+void Database::Throw(const std::string& what) const {
+  Fail(path_, ": ", what, ": ", handle_ ? sqlite3_errmsg(handle_) : "no connection");
+}
+
+Statement Database::Prepare(std::string_view sql) {
+  sqlite3_stmt* stmt = nullptr;
+  if (sqlite3_prepare_v3(handle_, sql.data(), static_cast<int>(sql.size()),
+                         SQLITE_PREPARE_PERSISTENT, &stmt, nullptr) != SQLITE_OK) {
+    Throw("cannot prepare statement (" + std::string(sql.substr(0, 60)) + ")");
+  }
+  return Statement(this, stmt);
+}
+
+void Database::Exec(std::string_view sql) {
+  const std::string text(sql);
+  if (sqlite3_exec(handle_, text.c_str(), nullptr, nullptr, nullptr) != SQLITE_OK) {
+    Throw("cannot execute SQL");
+  }
+}
+
+int64_t Database::LastInsertRowId() const { return sqlite3_last_insert_rowid(handle_); }
+int64_t Database::TotalChanges() const { return sqlite3_total_changes64(handle_); }
+
+int Database::SchemaVersion() {
+  Statement s = Prepare("PRAGMA user_version");
+  s.Step();
+  return static_cast<int>(s.Int(0));
+}
+
+void Database::Migrate() {
+  const int version = SchemaVersion();
+  const int latest = LatestSchemaVersion();
+  if (version > latest) {
+    Fail(path_, ": schema version ", version, " is newer than this sg3d (", kVersionString(),
+         ") supports (", latest, "); use a newer sg3d");
+  }
+  if (version == latest) return;
+  if (version == 0) {
+    Statement s = Prepare(sql::kCountUserTables);
+    s.Step();
+    if (s.Int(0) > 0) {
+      Fail(path_, ": not an sg3d database (it has tables but user_version 0)");
+    }
+  }
+  Transaction txn(*this);
+  for (const Migration& m : Migrations()) {
+    if (m.version <= version) continue;
+    try {
+      Exec(m.sql);
+    } catch (const Error& e) {
+      Fail(path_, ": migration ", m.version, " (", m.name, ") failed: ", e.what());
+    }
+  }
+  Exec("PRAGMA user_version = " + std::to_string(latest));  // a pragma takes no parameters
+  txn.Commit();
+}
+
+// --- Transaction -----------------------------------------------------------------------------
+
+Transaction::Transaction(Database& db) : db_(db) { db_.Exec("BEGIN IMMEDIATE"); }
+
+Transaction::~Transaction() {
+  if (!done_) {
+    try {
+      db_.Exec("ROLLBACK");
+    } catch (...) {
+      // Nothing to do: the connection rolls back on close anyway.
+    }
+  }
+}
+
+void Transaction::Commit() {
+  db_.Exec("COMMIT");
+  done_ = true;
+}
+
+}  // namespace sg3d::db

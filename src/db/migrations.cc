@@ -1,0 +1,24 @@
+#include "db/migrations.h"
+
+#include "db/database.h"
+
+#include "sg3d/version.h"
+#include "sql/migrations_sql.h"
+
+namespace sg3d::db {
+
+const std::vector<Migration>& Migrations() {
+  // Append new migrations here, with the next number; never edit a released one.
+  static const std::vector<Migration> migrations = {
+      {1, "initial", sql::k0001Initial},
+  };
+  return migrations;
+}
+
+std::string_view CurrentSchemaSql() { return sql::kSchema; }
+
+const char* kVersionString() { return sg3d::kVersion; }
+
+int LatestSchemaVersion() { return Migrations().back().version; }
+
+}  // namespace sg3d::db

@@ -1,0 +1,23 @@
+// stage_run rows: which stage ran, with which options and software version, when.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "db/database.h"
+
+namespace sg3d::db {
+
+struct StageRecord {
+  std::string stage;             // ingest, frame, detect, ...
+  std::string parameters_json;   // the stage's options as a JSON object
+  std::string started_at;        // UTC ISO 8601 (UtcNowIso8601 when the stage began)
+  int64_t rows_written = 0;
+  std::string message;
+};
+
+// Writes the row, stamped with the finishing time and this build's version. Call it inside the
+// stage's transaction, so that a failed stage leaves no row.
+void RecordStageRun(Database& db, const StageRecord& record);
+
+}  // namespace sg3d::db

@@ -1,0 +1,40 @@
+// A triangle mesh in the world frame (metres), as read from a scan and stored in `mesh`.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace sg3d {
+
+struct Mesh {
+  std::vector<float> vertices;        // x, y, z per vertex
+  std::vector<uint32_t> faces;        // three vertex indices per triangle
+  std::vector<uint8_t> vertex_colors; // r, g, b per vertex, or empty
+  // Extra per-face properties a reader found (PLY face_material, face_segment, ...), one value
+  // per output triangle (polygons are fanned; each fan triangle repeats its polygon's values).
+  std::map<std::string, std::vector<double>> face_properties;
+
+  size_t NumVertices() const { return vertices.size() / 3; }
+  size_t NumFaces() const { return faces.size() / 3; }
+
+  Eigen::Vector3d Vertex(size_t i) const {
+    return {vertices[3 * i], vertices[3 * i + 1], vertices[3 * i + 2]};
+  }
+  Eigen::Vector3d FaceVertex(size_t f, int k) const { return Vertex(faces[3 * f + k]); }
+  // Unnormalised normal (b − a) × (c − a): its norm is twice the face's area.
+  Eigen::Vector3d FaceCross(size_t f) const;
+  double FaceArea(size_t f) const { return 0.5 * FaceCross(f).norm(); }
+  Eigen::Vector3d FaceCentroid(size_t f) const;
+
+  // Appends `other`, shifting its indices. Face properties are dropped.
+  void Append(const Mesh& other);
+  // Axis-aligned bounds of all vertices; false for an empty mesh.
+  bool Bounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const;
+};
+
+}  // namespace sg3d

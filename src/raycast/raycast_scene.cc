@@ -1,0 +1,229 @@
+#include "raycast/raycast_scene.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cstring>
+#include <mutex>
+#include <string>
+
+#include "util/error.h"
+
+namespace sg3d {
+namespace {
+
+constexpr int kPacket = 16;
+
+void OnEmbreeError(void* user, RTCError code, const char* message) {
+  auto* last = static_cast<std::string*>(user);
+  *last = "Embree error " + std::to_string(static_cast<int>(code)) + ": " +
+          (message ? message : "(no message)");
+}
+
+// Extended intersect context for the all-hits query: the filter records each hit of a ray
+// and rejects it, so traversal goes on to the next one.
+struct CollectContext {
+  RTCIntersectContext context;  // must stay first: Embree hands the filter this pointer
+  std::vector<RayHit>* lanes;   // kPacket per-lane hit lists
+};
+
+void CollectFilter(const RTCFilterFunctionNArguments* args) {
+  auto* ctx = reinterpret_cast<CollectContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned lane = RTCRayN_id(args->ray, args->N, i);
+    RayHit h;
+    h.t = RTCRayN_tfar(args->ray, args->N, i);
+    h.face = RTCHitN_primID(args->hit, args->N, i);
+    h.u = RTCHitN_u(args->hit, args->N, i);
+    h.v = RTCHitN_v(args->hit, args->N, i);
+    ctx->lanes[lane].push_back(h);
+    args->valid[i] = 0;  // reject: keep looking
+  }
+}
+
+void FillPacket(const Ray* rays, size_t begin, size_t count, RTCRayHit16* rh, int* valid) {
+  for (int k = 0; k < kPacket; ++k) {
+    if (static_cast<size_t>(k) < count) {
+      const Ray& r = rays[begin + k];
+      valid[k] = -1;
+      rh->ray.org_x[k] = r.origin.x();
+      rh->ray.org_y[k] = r.origin.y();
+      rh->ray.org_z[k] = r.origin.z();
+      rh->ray.dir_x[k] = r.direction.x();
+      rh->ray.dir_y[k] = r.direction.y();
+      rh->ray.dir_z[k] = r.direction.z();
+      rh->ray.tnear[k] = r.tnear;
+      rh->ray.tfar[k] = r.tfar;
+    } else {
+      valid[k] = 0;
+      rh->ray.org_x[k] = rh->ray.org_y[k] = rh->ray.org_z[k] = 0.f;
+      rh->ray.dir_x[k] = rh->ray.dir_y[k] = 0.f;
+      rh->ray.dir_z[k] = 1.f;
+      rh->ray.tnear[k] = 0.f;
+      rh->ray.tfar[k] = -1.f;
+    }
+    rh->ray.time[k] = 0.f;
+    rh->ray.mask[k] = 0xFFFFFFFFu;  // Debian's Embree honours ray masks: 0 would hit nothing
+    rh->ray.id[k] = static_cast<unsigned>(k);
+    rh->ray.flags[k] = 0;
+    rh->hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+}
+
+// One ray per pixel centre, row-major, for any model with PixelToRay(x, y).
+template <typename Model>
+std::vector<Ray> PixelRays(const Pose& pose, const Model& model) {
+  const int w = model.width(), h = model.height();
+  std::vector<Ray> rays(static_cast<size_t>(w) * h);
+  const Eigen::Matrix3d r = pose.rotation.toRotationMatrix();
+  const Eigen::Vector3f origin = pose.position.cast<float>();
+  tbb::parallel_for(0, h, [&](int y) {
+    for (int x = 0; x < w; ++x) {
+      Ray& ray = rays[static_cast<size_t>(y) * w + x];
+      ray.origin = origin;
+      ray.direction = (r * model.PixelToRay(x + 0.5, y + 0.5)).template cast<float>();
+    }
+  });
+  return rays;
+}
+
+}  // namespace
+
+struct RaycastScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  size_t num_faces = 0;
+  std::string last_error;
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  void Build(const std::vector<float>& vertices, const std::vector<uint32_t>& faces) {
+    SG3D_CHECK(vertices.size() % 3 == 0 && faces.size() % 3 == 0);
+    device = rtcNewDevice(nullptr);
+    if (!device) Fail("cannot create the Embree device (error ", rtcGetDeviceError(nullptr), ")");
+    rtcSetDeviceErrorFunction(device, OnEmbreeError, &last_error);
+    scene = rtcNewScene(device);
+    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+    rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
+    num_faces = faces.size() / 3;
+    if (num_faces > 0) {
+      RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      // Buffers Embree allocates are padded as its SIMD loads require.
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+          vertices.size() / 3));
+      auto* f = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), num_faces));
+      if (!v || !f) Fail("Embree could not allocate the mesh buffers: ", last_error);
+      std::memcpy(v, vertices.data(), vertices.size() * sizeof(float));
+      std::memcpy(f, faces.data(), faces.size() * sizeof(uint32_t));
+      rtcCommitGeometry(geom);
+      rtcAttachGeometry(scene, geom);
+      rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(scene);
+    if (!last_error.empty()) Fail("cannot build the ray-casting scene: ", last_error);
+  }
+};
+
+RaycastScene::RaycastScene(const Mesh& mesh) : impl_(std::make_unique<Impl>()) {
+  impl_->Build(mesh.vertices, mesh.faces);
+}
+
+RaycastScene::RaycastScene(const std::vector<float>& vertices, const std::vector<uint32_t>& faces)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->Build(vertices, faces);
+}
+
+RaycastScene::~RaycastScene() = default;
+
+size_t RaycastScene::NumFaces() const { return impl_->num_faces; }
+
+void RaycastScene::FirstHits(const Ray* rays, size_t n, RayHit* hits) const {
+  const size_t packets = (n + kPacket - 1) / kPacket;
+  RTCScene scene = impl_->scene;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, packets, 64), [&](const auto& range) {
+    RTCIntersectContext context;
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[kPacket];
+    for (size_t p = range.begin(); p != range.end(); ++p) {
+      const size_t begin = p * kPacket;
+      const size_t count = std::min<size_t>(kPacket, n - begin);
+      rtcInitIntersectContext(&context);
+      FillPacket(rays, begin, count, &rh, valid);
+      rtcIntersect16(valid, scene, &context, &rh);
+      for (size_t k = 0; k < count; ++k) {
+        RayHit& h = hits[begin + k];
+        if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+          h = RayHit{};
+        } else {
+          h.t = rh.ray.tfar[k];
+          h.face = rh.hit.primID[k];
+          h.u = rh.hit.u[k];
+          h.v = rh.hit.v[k];
+        }
+      }
+    }
+  });
+}
+
+std::vector<RayHit> RaycastScene::FirstHits(const std::vector<Ray>& rays) const {
+  std::vector<RayHit> hits(rays.size());
+  FirstHits(rays.data(), rays.size(), hits.data());
+  return hits;
+}
+
+void RaycastScene::AllHits(const Ray* rays, size_t n, std::vector<uint32_t>* offsets,
+                           std::vector<RayHit>* hits) const {
+  const size_t packets = (n + kPacket - 1) / kPacket;
+  std::vector<std::vector<RayHit>> per_ray(n);
+  RTCScene scene = impl_->scene;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, packets, 16), [&](const auto& range) {
+    CollectContext ctx;
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[kPacket];
+    for (size_t p = range.begin(); p != range.end(); ++p) {
+      const size_t begin = p * kPacket;
+      const size_t count = std::min<size_t>(kPacket, n - begin);
+      rtcInitIntersectContext(&ctx.context);
+      ctx.context.filter = CollectFilter;
+      ctx.lanes = per_ray.data() + begin;
+      FillPacket(rays, begin, count, &rh, valid);
+      rtcIntersect16(valid, scene, &ctx.context, &rh);
+      for (size_t k = 0; k < count; ++k) {
+        auto& list = per_ray[begin + k];
+        std::sort(list.begin(), list.end(), [](const RayHit& a, const RayHit& b) {
+          return a.t < b.t || (a.t == b.t && a.face < b.face);
+        });
+        // A face reached twice (BVH leaves may share references) counts once.
+        list.erase(std::unique(list.begin(), list.end(),
+                               [](const RayHit& a, const RayHit& b) { return a.face == b.face; }),
+                   list.end());
+      }
+    }
+  });
+  offsets->assign(n + 1, 0);
+  for (size_t i = 0; i < n; ++i) (*offsets)[i + 1] = (*offsets)[i] + per_ray[i].size();
+  hits->resize(offsets->back());
+  for (size_t i = 0; i < n; ++i) {
+    std::copy(per_ray[i].begin(), per_ray[i].end(), hits->begin() + (*offsets)[i]);
+  }
+}
+
+std::vector<Ray> RaycastScene::PanoramaRays(const Pose& pose, const EquirectangularModel& model) {
+  return PixelRays(pose, model);
+}
+
+std::vector<Ray> RaycastScene::PinholeRays(const Pose& pose, const PinholeModel& model) {
+  return PixelRays(pose, model);
+}
+
+}  // namespace sg3d

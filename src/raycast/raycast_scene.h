@@ -1,0 +1,67 @@
+// Ray casting against a triangle mesh (Embree behind a pImpl; DESIGN §11).
+//
+// The BVH is built once in the constructor; queries are const and thread-safe, take batches
+// of rays and fill plain arrays. Batches are traced as packets of 16 on all cores.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "geometry/camera.h"
+#include "geometry/mesh.h"
+
+namespace sg3d {
+
+inline constexpr uint32_t kInvalidFace = std::numeric_limits<uint32_t>::max();
+
+// A ray in the world frame (metres); hits are searched for t in [tnear, tfar].
+struct Ray {
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  Eigen::Vector3f direction = Eigen::Vector3f::UnitZ();  // need not be unit; t scales with it
+  float tnear = 0.0f;
+  float tfar = std::numeric_limits<float>::infinity();
+};
+
+// face == kInvalidFace marks a miss (t is then +inf). u, v: barycentric coordinates of the
+// hit on the face (point = (1 − u − v) a + u b + v c).
+struct RayHit {
+  float t = std::numeric_limits<float>::infinity();
+  uint32_t face = kInvalidFace;
+  float u = 0.0f, v = 0.0f;
+};
+
+class RaycastScene {
+ public:
+  // Copies the geometry. Throws sg3d::Error if Embree cannot build the scene.
+  explicit RaycastScene(const Mesh& mesh);
+  RaycastScene(const std::vector<float>& vertices, const std::vector<uint32_t>& faces);
+  ~RaycastScene();
+  RaycastScene(const RaycastScene&) = delete;
+  RaycastScene& operator=(const RaycastScene&) = delete;
+
+  size_t NumFaces() const;
+
+  // First hit of each ray; `hits` has room for n entries.
+  void FirstHits(const Ray* rays, size_t n, RayHit* hits) const;
+  std::vector<RayHit> FirstHits(const std::vector<Ray>& rays) const;
+
+  // Every hit along each ray, sorted by t, one entry per face. Ray i's hits are
+  // hits[offsets[i] .. offsets[i+1]); offsets has n + 1 entries.
+  void AllHits(const Ray* rays, size_t n, std::vector<uint32_t>* offsets,
+               std::vector<RayHit>* hits) const;
+
+  // Ray generators: one ray per pixel centre, row-major, from the camera's position.
+  static std::vector<Ray> PanoramaRays(const Pose& world_from_camera,
+                                       const EquirectangularModel& model);
+  static std::vector<Ray> PinholeRays(const Pose& world_from_camera, const PinholeModel& model);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sg3d

@@ -1,0 +1,120 @@
+#include "scan/ingest.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "db/mesh_store.h"
+#include "db/stage_run.h"
+#include "scan/image_header.h"
+#include "scan/mesh_io.h"
+#include "sql/scan_sql.h"
+#include "util/checksum.h"
+#include "util/error.h"
+#include "util/time.h"
+
+namespace sg3d {
+
+void IngestOptions::Check() const {
+  if (!(quaternion_tolerance > 0 && quaternion_tolerance < 0.5)) {
+    Fail("ingest: quaternion_tolerance must be in (0, 0.5), got ", quaternion_tolerance);
+  }
+}
+
+std::string IngestOptions::ToJson() const {
+  return nlohmann::json{{"quaternion_tolerance", quaternion_tolerance},
+                        {"check_images", check_images}}
+      .dump();
+}
+
+namespace {
+
+void CheckImage(const Scan& scan, const ScanCamera& cam, const char* list, size_t i) {
+  const ImageHeader h = ReadImageHeader(cam.path);
+  if (h.width != cam.width || h.height != cam.height) {
+    Fail(scan.json_path, ": ", list, "[", i, "]: image '", cam.file, "' is ", h.width, "x",
+         h.height, " but width and height say ", cam.width, "x", cam.height);
+  }
+}
+
+void InsertCamera(db::Statement& insert, int64_t building_id, const ScanCamera& cam) {
+  const bool pinhole = cam.intrinsics.has_value();
+  double fov_h = 360.0, fov_v = 180.0;
+  std::optional<double> fx, fy, cx, cy;
+  if (pinhole) {
+    const auto& k = *cam.intrinsics;
+    const PinholeModel model(cam.width, cam.height, k.fx, k.fy, k.cx, k.cy);
+    fov_h = model.FovX() * 180.0 / M_PI;
+    fov_v = model.FovY() * 180.0 / M_PI;
+    fx = k.fx;
+    fy = k.fy;
+    cx = k.cx;
+    cy = k.cy;
+  }
+  const Pose& p = cam.world_from_camera;
+  insert.Run(building_id, cam.name, pinhole ? "pinhole" : "equirectangular", cam.width,
+             cam.height, fx, fy, cx, cy, fov_h, fov_v, p.position.x(), p.position.y(),
+             p.position.z(), p.rotation.w(), p.rotation.x(), p.rotation.y(), p.rotation.z(),
+             std::filesystem::absolute(cam.path).string(), FileChecksum(cam.path));
+}
+
+}  // namespace
+
+int64_t WriteScanRows(db::Database& db, const Scan& scan, const Mesh& mesh) {
+  Eigen::Vector3d lo, hi;
+  mesh.Bounds(&lo, &hi);
+  const Eigen::Vector3d center = 0.5 * (lo + hi), size = hi - lo;
+  db.Exec(sql::kClearBuilding);
+  db.Prepare(sql::kInsertBuilding)
+      .Run(scan.name, std::filesystem::absolute(scan.dir).string(),
+           FileChecksum(scan.json_path), center.x(), center.y(), center.z(), size.x(), size.y(),
+           size.z());
+  const int64_t building_id = db.LastInsertRowId();
+  db::WriteMesh(db, building_id, mesh, std::filesystem::absolute(scan.mesh_path).string());
+  db::Statement insert = db.Prepare(sql::kInsertCamera);
+  for (const auto& cam : scan.panoramas) InsertCamera(insert, building_id, cam);
+  for (const auto& cam : scan.images) InsertCamera(insert, building_id, cam);
+  return building_id;
+}
+
+IngestResult Ingest(const std::string& scan_dir, db::Database& db, const IngestOptions& options) {
+  options.Check();
+  const std::string started = UtcNowIso8601();
+
+  // Read and validate everything first: the database is touched only once all is known good.
+  const Scan scan = ReadScan(scan_dir, {options.quaternion_tolerance});
+  if (scan.panoramas.empty() && scan.images.empty()) {
+    Fail(scan.json_path, ": panoramas: the scan has no cameras");
+  }
+  if (options.check_images) {
+    for (size_t i = 0; i < scan.panoramas.size(); ++i) {
+      CheckImage(scan, scan.panoramas[i], "panoramas", i);
+    }
+    for (size_t i = 0; i < scan.images.size(); ++i) CheckImage(scan, scan.images[i], "images", i);
+  }
+  const Mesh mesh = ReadMesh(scan.mesh_path);
+  const MeshReport report = ValidateMesh(mesh, scan.mesh_path);
+  IngestResult result;
+  db::Transaction txn(db);
+  result.building_id = WriteScanRows(db, scan, mesh);
+  result.panoramas = scan.panoramas.size();
+  result.images = scan.images.size();
+  result.vertices = mesh.NumVertices();
+  result.faces = mesh.NumFaces();
+  result.degenerate_faces = report.degenerate_faces;
+  db::StageRecord record;
+  record.stage = "ingest";
+  record.parameters_json = options.ToJson();
+  record.started_at = started;
+  record.rows_written = static_cast<int64_t>(2 + result.panoramas + result.images);
+  record.message = std::to_string(result.faces) + " faces (" +
+                   std::to_string(result.degenerate_faces) + " degenerate), " +
+                   std::to_string(result.panoramas) + " panoramas, " +
+                   std::to_string(result.images) + " images";
+  db::RecordStageRun(db, record);
+  txn.Commit();
+  return result;
+}
+
+}  // namespace sg3d

@@ -1,0 +1,40 @@
+// Stage 1, ingest (DESIGN §5.1): scan folder → building, cameras and mesh rows.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "db/database.h"
+#include "geometry/mesh.h"
+#include "scan/scan.h"
+
+namespace sg3d {
+
+struct IngestOptions {
+  double quaternion_tolerance = 1e-3;  // | |q| − 1 | above this is refused
+  bool check_images = true;            // image headers must match the declared size
+
+  void Check() const;
+  std::string ToJson() const;
+};
+
+struct IngestResult {
+  int64_t building_id = 0;
+  size_t panoramas = 0;
+  size_t images = 0;
+  size_t vertices = 0;
+  size_t faces = 0;
+  size_t degenerate_faces = 0;
+};
+
+// Writes the building, mesh and camera rows of an already validated scan, replacing any
+// building in `db`, inside the caller's transaction. Returns the building id. Also used by
+// synth to write the ground-truth database with the true poses.
+int64_t WriteScanRows(db::Database& db, const Scan& scan, const Mesh& mesh);
+
+// Reads and validates the whole scan before writing, then writes building, mesh and cameras
+// and a stage_run row in one transaction. An existing building in `db` is replaced. On any
+// error nothing is written.
+IngestResult Ingest(const std::string& scan_dir, db::Database& db, const IngestOptions& options);
+
+}  // namespace sg3d

@@ -1,0 +1,18 @@
+-- Statements of the ingest stage.
+
+-- name: clear_building
+-- Re-ingesting replaces everything: the cascade removes cameras, mesh, rooms, objects, frames,
+-- detections, instances and pairs; face_segment is keyed by face and cleared by hand.
+DELETE FROM face_segment;
+DELETE FROM building;
+
+-- name: insert_building
+INSERT INTO building (name, source_path, scan_checksum,
+                      center_x, center_y, center_z, size_x, size_y, size_z)
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
+
+-- name: insert_camera
+INSERT INTO camera (building_id, name, modality, projection, width, height, fx, fy, cx, cy,
+                    fov_h, fov_v, px, py, pz, qw, qx, qy, qz, image_path, image_checksum)
+VALUES (?1, ?2, 'rgb', ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,
+        ?19, ?20);

@@ -1,0 +1,194 @@
+#include "scan/scan.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "scan/json_fields.h"
+#include "util/error.h"
+
+namespace sg3d {
+
+namespace fs = std::filesystem;
+using namespace json_fields;
+
+namespace {
+
+constexpr const char kFormat[] = "sg3d-scan";
+constexpr int kFormatVersion = 1;
+
+std::string Resolve(const std::string& dir, const std::string& file, const Ctx& ctx) {
+  if (file.empty()) ctx.FailMessage("expected a file name, got an empty string");
+  const fs::path p = fs::path(file).is_absolute() ? fs::path(file) : fs::path(dir) / file;
+  if (!fs::exists(p)) ctx.FailMessage("file '" + p.string() + "' not found");
+  return p.string();
+}
+
+Pose ReadPose(const Json& j, const Ctx& ctx, const ScanReadOptions& options) {
+  Object(j, ctx);
+  const auto pos = Numbers<3>(Required(j, ctx, "position"), ctx.Key("position"));
+  const Ctx rctx = ctx.Key("rotation");
+  const Json& r = Required(j, ctx, "rotation");
+  if (!r.is_array() || r.size() != 4) rctx.Fail("an array of 4 numbers [w, x, y, z]", r);
+  const auto q = Numbers<4>(r, rctx);
+  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (std::abs(norm - 1.0) > options.quaternion_tolerance) {
+    rctx.FailMessage("quaternion [w, x, y, z] has norm " + std::to_string(norm) +
+                     ", expected a unit quaternion (tolerance " +
+                     std::to_string(options.quaternion_tolerance) + ")");
+  }
+  Pose pose;
+  pose.position = {pos[0], pos[1], pos[2]};
+  pose.rotation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+  return pose;
+}
+
+ScanCamera ReadCamera(const Json& j, const Ctx& ctx, const std::string& dir, bool pinhole,
+                      const ScanReadOptions& options) {
+  Object(j, ctx);
+  ScanCamera cam;
+  cam.name = String(Required(j, ctx, "name"), ctx.Key("name"));
+  if (cam.name.empty()) ctx.Key("name").FailMessage("expected a non-empty name");
+  cam.file = String(Required(j, ctx, "file"), ctx.Key("file"));
+  cam.path = Resolve(dir, cam.file, ctx.Key("file"));
+  cam.width = PositiveInt(Required(j, ctx, "width"), ctx.Key("width"));
+  cam.height = PositiveInt(Required(j, ctx, "height"), ctx.Key("height"));
+  if (!pinhole && cam.width != 2 * cam.height) {
+    ctx.FailMessage("panorama is " + std::to_string(cam.width) + "x" +
+                    std::to_string(cam.height) +
+                    ", expected an equirectangular image with width = 2 x height");
+  }
+  if (pinhole) {
+    const Ctx ictx = ctx.Key("intrinsics");
+    const Json& in = Object(Required(j, ctx, "intrinsics"), ictx);
+    PinholeIntrinsics k;
+    k.fx = Number(Required(in, ictx, "fx"), ictx.Key("fx"));
+    k.fy = Number(Required(in, ictx, "fy"), ictx.Key("fy"));
+    k.cx = Number(Required(in, ictx, "cx"), ictx.Key("cx"));
+    k.cy = Number(Required(in, ictx, "cy"), ictx.Key("cy"));
+    if (k.fx <= 0 || k.fy <= 0) ictx.FailMessage("focal lengths must be positive");
+    cam.intrinsics = k;
+  }
+  cam.world_from_camera =
+      ReadPose(Required(j, ctx, "world_from_camera"), ctx.Key("world_from_camera"), options);
+  return cam;
+}
+
+Json PoseJson(const Pose& p) {
+  const auto& q = p.rotation;
+  return {{"position", {p.position.x(), p.position.y(), p.position.z()}},
+          {"rotation", {q.w(), q.x(), q.y(), q.z()}}};
+}
+
+Json CameraJson(const ScanCamera& c) {
+  Json j = {{"name", c.name}, {"file", c.file}, {"width", c.width}, {"height", c.height}};
+  if (c.intrinsics) {
+    j["intrinsics"] = {{"fx", c.intrinsics->fx},
+                       {"fy", c.intrinsics->fy},
+                       {"cx", c.intrinsics->cx},
+                       {"cy", c.intrinsics->cy}};
+  }
+  j["world_from_camera"] = PoseJson(c.world_from_camera);
+  return j;
+}
+
+std::string Relative(const std::string& path, const std::string& dir) {
+  return fs::relative(path, dir).string();
+}
+
+}  // namespace
+
+Scan ReadScan(const std::string& dir, const ScanReadOptions& options) {
+  Scan scan;
+  scan.dir = dir;
+  scan.json_path = (fs::path(dir) / "scan.json").string();
+  if (!fs::is_directory(dir)) Fail(dir, ": not a scan folder (no such directory)");
+  std::ifstream in(scan.json_path);
+  if (!in) Fail(scan.json_path, ": cannot open (a scan folder holds scan.json)");
+  Json root;
+  try {
+    root = Json::parse(in);
+  } catch (const Json::parse_error& e) {
+    Fail(scan.json_path, ": not valid JSON: ", e.what());
+  }
+  const Ctx ctx{scan.json_path, ""};
+  if (!root.is_object()) Fail(scan.json_path, ": expected a JSON object at the top level");
+  if (Has(root, "format")) {
+    const std::string f = String(root["format"], ctx.Key("format"));
+    if (f != kFormat) ctx.Key("format").FailMessage("expected \"sg3d-scan\", got \"" + f + "\"");
+  }
+  if (Has(root, "version")) {
+    const int v = PositiveInt(root["version"], ctx.Key("version"));
+    if (v > kFormatVersion) {
+      ctx.Key("version").FailMessage("scan format version " + std::to_string(v) +
+                                     " is newer than this sg3d reads (" +
+                                     std::to_string(kFormatVersion) + ")");
+    }
+  }
+  scan.name = Has(root, "name") ? String(root["name"], ctx.Key("name"))
+                                : fs::path(dir).filename().string();
+  scan.mesh_file = String(Required(root, ctx, "mesh"), ctx.Key("mesh"));
+  scan.mesh_path = Resolve(dir, scan.mesh_file, ctx.Key("mesh"));
+
+  std::set<std::string> names;
+  auto read_list = [&](const char* key, bool pinhole, std::vector<ScanCamera>* out) {
+    if (!Has(root, key)) return;
+    const Ctx lctx = ctx.Key(key);
+    const Json& list = Array(root[key], lctx);
+    for (size_t i = 0; i < list.size(); ++i) {
+      ScanCamera cam = ReadCamera(list[i], lctx.Index(i), dir, pinhole, options);
+      if (!names.insert(cam.name).second) {
+        lctx.Index(i).Key("name").FailMessage("duplicate camera name '" + cam.name + "'");
+      }
+      out->push_back(std::move(cam));
+    }
+  };
+  if (!Has(root, "panoramas")) ctx.Key("panoramas").FailMessage("required field is missing");
+  read_list("panoramas", false, &scan.panoramas);
+  read_list("images", true, &scan.images);
+
+  if (Has(root, "ground_truth")) {
+    const Ctx gctx = ctx.Key("ground_truth");
+    const Json& gt = Object(root["ground_truth"], gctx);
+    if (Has(gt, "database")) {
+      scan.ground_truth_db =
+          Resolve(dir, String(gt["database"], gctx.Key("database")), gctx.Key("database"));
+    }
+    if (Has(gt, "distractors")) {
+      scan.ground_truth_distractors = Resolve(
+          dir, String(gt["distractors"], gctx.Key("distractors")), gctx.Key("distractors"));
+    }
+  }
+  if (Has(root, "rooms")) {
+    scan.rooms_file = Resolve(dir, String(root["rooms"], ctx.Key("rooms")), ctx.Key("rooms"));
+  }
+  return scan;
+}
+
+void WriteScan(const Scan& scan) {
+  Json root = {{"format", kFormat}, {"version", kFormatVersion}, {"name", scan.name},
+               {"mesh", scan.mesh_file}};
+  root["panoramas"] = Json::array();
+  for (const auto& c : scan.panoramas) root["panoramas"].push_back(CameraJson(c));
+  if (!scan.images.empty()) {
+    root["images"] = Json::array();
+    for (const auto& c : scan.images) root["images"].push_back(CameraJson(c));
+  }
+  if (scan.ground_truth_db || scan.ground_truth_distractors) {
+    Json gt = Json::object();
+    if (scan.ground_truth_db) gt["database"] = Relative(*scan.ground_truth_db, scan.dir);
+    if (scan.ground_truth_distractors) {
+      gt["distractors"] = Relative(*scan.ground_truth_distractors, scan.dir);
+    }
+    root["ground_truth"] = gt;
+  }
+  if (scan.rooms_file) root["rooms"] = Relative(*scan.rooms_file, scan.dir);
+  const std::string path = (fs::path(scan.dir) / "scan.json").string();
+  std::ofstream out(path);
+  if (!out) Fail(path, ": cannot open for writing");
+  out << root.dump(2) << "\n";
+  if (!out) Fail(path, ": write failed");
+}
+
+}  // namespace sg3d

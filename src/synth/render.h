@@ -1,0 +1,24 @@
+// Renders the synthetic building's panoramas with Embree: Lambert shading from one point light
+// per room, per-material colour and procedural texture, one mirror bounce. Internal to synth/.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "geometry/camera.h"
+#include "raycast/raycast_scene.h"
+#include "synth/building.h"
+
+namespace sg3d::synth {
+
+struct PanoramaRender {
+  int width = 0, height = 0;
+  std::vector<uint8_t> bgr;         // row-major, 3 bytes per pixel (OpenCV order)
+  std::vector<uint32_t> instances;  // row-major; FaceTag::object of the first hit, 0 for none
+};
+
+// `scene` must be built from building.builder.mesh().
+PanoramaRender RenderPanorama(const Building& building, const RaycastScene& scene,
+                              const Pose& world_from_camera, int width);
+
+}  // namespace sg3d::synth

@@ -1,0 +1,314 @@
+#include "synth/synth.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "db/database.h"
+#include "db/stage_run.h"
+#include "raycast/raycast_scene.h"
+#include "scan/ingest.h"
+#include "scan/mesh_io.h"
+#include "scan/scan.h"
+#include "sql/synth_sql.h"
+#include "synth/building.h"
+#include "synth/render.h"
+#include "util/error.h"
+#include "util/rle.h"
+#include "util/time.h"
+
+namespace sg3d {
+
+namespace fs = std::filesystem;
+using Eigen::Vector3d;
+
+void SynthOptions::Check() const {
+  auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
+  if (!in(floors, 1, 10)) Fail("synth: --floors must be 1..10, got ", floors);
+  if (!in(rooms, 1, 40)) Fail("synth: --rooms must be 1..40, got ", rooms);
+  if (pano_width < 64 || pano_width > 8192 || pano_width % 2 != 0) {
+    Fail("synth: --pano-width must be even and in 64..8192, got ", pano_width);
+  }
+  if (!in(max_cameras_per_room, 1, 10)) Fail("synth: max_cameras_per_room must be 1..10");
+  if (!in(max_edge, 0.02, 1.0)) Fail("synth: max_edge must be in [0.02, 1] m, got ", max_edge);
+  if (!in(pose_noise_m, 0, 1)) Fail("synth: pose noise must be in [0, 1] m");
+  if (!in(pose_noise_deg, 0, 20)) Fail("synth: rotation noise must be in [0, 20] degrees");
+  if (!in(vertex_noise_m, 0, 0.1)) Fail("synth: vertex noise must be in [0, 0.1] m");
+  if (!in(fragmentation, 0, 1)) Fail("synth: fragmentation must be in [0, 1]");
+  if (!in(hole_fraction, 0, 0.5)) Fail("synth: hole fraction must be in [0, 0.5]");
+  if (!in(jpeg_quality, 1, 100)) Fail("synth: jpeg quality must be 1..100");
+}
+
+std::string SynthOptions::ToJson() const {
+  return nlohmann::json{{"seed", seed},
+                        {"floors", floors},
+                        {"rooms", rooms},
+                        {"pano_width", pano_width},
+                        {"max_cameras_per_room", max_cameras_per_room},
+                        {"max_edge", max_edge},
+                        {"pose_noise_m", pose_noise_m},
+                        {"pose_noise_deg", pose_noise_deg},
+                        {"vertex_noise_m", vertex_noise_m},
+                        {"fragmentation", fragmentation},
+                        {"hole_fraction", hole_fraction},
+                        {"mirror", mirror},
+                        {"picture", picture},
+                        {"jpeg_quality", jpeg_quality}}
+      .dump();
+}
+
+namespace {
+
+// Independent random streams, so that changing one knob does not move everything else.
+enum Stream : uint64_t { kLayout = 1, kHoles = 2, kVertexNoise = 3, kPoseNoise = 4 };
+synth::Random StreamRandom(uint64_t seed, Stream s) { return synth::Random(seed * 1000003u + s); }
+
+// Removes clusters of faces (holes a scanner leaves): around random seed faces, the faces of
+// the same orientation within 0.12 m. Returns, for each kept face, its index in the input.
+std::vector<uint32_t> PunchHoles(const Mesh& mesh, double fraction, synth::Random* r) {
+  const size_t nf = mesh.NumFaces();
+  std::vector<bool> removed(nf, false);
+  const size_t target = static_cast<size_t>(std::llround(fraction * nf));
+  std::vector<Vector3d> centroid(nf), normal(nf);
+  for (size_t f = 0; f < nf; ++f) {
+    centroid[f] = mesh.FaceCentroid(f);
+    normal[f] = mesh.FaceCross(f).normalized();
+  }
+  size_t count = 0;
+  for (int guard = 0; count < target && guard < 100000; ++guard) {
+    const size_t seed_face = static_cast<size_t>(r->Uniform() * nf);
+    const double radius = r->Uniform(0.05, 0.15);
+    for (size_t f = 0; f < nf && count < target; ++f) {
+      if (!removed[f] && (centroid[f] - centroid[seed_face]).norm() < radius &&
+          normal[f].dot(normal[seed_face]) > 0.9) {
+        removed[f] = true;
+        ++count;
+      }
+    }
+  }
+  std::vector<uint32_t> kept;
+  kept.reserve(nf - count);
+  for (size_t f = 0; f < nf; ++f) {
+    if (!removed[f]) kept.push_back(static_cast<uint32_t>(f));
+  }
+  return kept;
+}
+
+Pose PerturbPose(const Pose& p, double sigma_m, double sigma_deg, synth::Random* r) {
+  Pose out = p;
+  out.position += Vector3d(r->Normal(sigma_m), r->Normal(sigma_m), r->Normal(sigma_m));
+  const Vector3d axis_angle = Vector3d(r->Normal(1), r->Normal(1), r->Normal(1)) *
+                              (sigma_deg * M_PI / 180.0 / std::sqrt(3.0));
+  if (axis_angle.norm() > 0) {
+    out.rotation = (Eigen::Quaterniond(Eigen::AngleAxisd(axis_angle.norm(), axis_angle.normalized())) *
+                    p.rotation)
+                       .normalized();
+  }
+  return out;
+}
+
+void WriteDistractors(const synth::Building& b, const std::vector<uint32_t>& kept_faces,
+                      const std::string& path) {
+  nlohmann::ordered_json j;
+  j["format"] = "sg3d-distractors";
+  j["version"] = 1;
+  j["distractors"] = nlohmann::ordered_json::array();
+  const auto& tags = b.builder.tags();
+  for (size_t k = 0; k < b.distractors.size(); ++k) {
+    const auto& d = b.distractors[k];
+    const synth::SurfaceKind kind =
+        d.kind == "mirror" ? synth::SurfaceKind::kMirror : synth::SurfaceKind::kPicture;
+    nlohmann::ordered_json e;
+    e["kind"] = d.kind;
+    e["looks_like"] = d.looks_like.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(d.looks_like);
+    e["room"] = "room_" + std::to_string(d.room);
+    e["corners"] = nlohmann::ordered_json::array();
+    for (const auto& c : d.corners) e["corners"].push_back({c.x(), c.y(), c.z()});
+    e["faces"] = nlohmann::ordered_json::array();
+    for (size_t f = 0; f < kept_faces.size(); ++f) {
+      const auto& t = tags[kept_faces[f]];
+      if (t.kind == kind && t.room == static_cast<uint32_t>(d.room + 1)) e["faces"].push_back(f);
+    }
+    j["distractors"].push_back(e);
+  }
+  std::ofstream out(path);
+  if (!out) Fail(path, ": cannot open for writing");
+  out << j.dump(2) << "\n";
+}
+
+}  // namespace
+
+SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
+  o.Check();
+  const std::string started = UtcNowIso8601();
+  fs::create_directories(fs::path(out_dir) / "pano");
+
+  // 1. The building, exact.
+  synth::BuildingOptions bo;
+  bo.floors = o.floors;
+  bo.rooms_per_floor = o.rooms;
+  bo.max_edge = o.max_edge;
+  bo.fragmentation = o.fragmentation;
+  bo.mirror = o.mirror;
+  bo.picture = o.picture;
+  bo.max_cameras_per_room = o.max_cameras_per_room;
+  synth::Random layout = StreamRandom(o.seed, kLayout);
+  synth::Building b(&layout, bo);
+  synth::GenerateBuilding(bo, &layout, &b);
+  const Mesh& exact = b.builder.mesh();
+  const auto& tags = b.builder.tags();
+  const RaycastScene scene(exact);
+
+  // 2. Panoramas from the true poses: images and true instance maps.
+  Scan scan;
+  scan.dir = out_dir;
+  scan.json_path = (fs::path(out_dir) / "scan.json").string();
+  scan.name = "synthetic building (seed " + std::to_string(o.seed) + ")";
+  scan.mesh_file = "mesh.ply";
+  scan.mesh_path = (fs::path(out_dir) / scan.mesh_file).string();
+  std::vector<std::map<uint32_t, Rle>> instances;
+  for (size_t c = 0; c < b.cameras.size(); ++c) {
+    char name[32];
+    std::snprintf(name, sizeof name, "pano_%03zu", c);
+    ScanCamera cam;
+    cam.name = name;
+    cam.file = std::string("pano/") + name + ".jpg";
+    cam.path = (fs::path(out_dir) / cam.file).string();
+    cam.width = o.pano_width;
+    cam.height = o.pano_width / 2;
+    cam.world_from_camera = b.cameras[c].pose;
+    const synth::PanoramaRender render =
+        synth::RenderPanorama(b, scene, cam.world_from_camera, o.pano_width);
+    const cv::Mat image(render.height, render.width, CV_8UC3,
+                        const_cast<uint8_t*>(render.bgr.data()));
+    if (!cv::imwrite(cam.path, image, {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality})) {
+      Fail(cam.path, ": cannot write panorama");
+    }
+    instances.push_back(EncodeLabels(render.instances.data(), render.height, render.width));
+    scan.panoramas.push_back(cam);
+  }
+
+  // 3. The scanned mesh: holes, then vertex noise. Face ids of gt.db index this mesh.
+  synth::Random holes = StreamRandom(o.seed, kHoles);
+  const std::vector<uint32_t> kept = PunchHoles(exact, o.hole_fraction, &holes);
+  Mesh scanned;
+  scanned.vertices = exact.vertices;
+  scanned.faces.reserve(3 * kept.size());
+  for (uint32_t f : kept) {
+    for (int k = 0; k < 3; ++k) scanned.faces.push_back(exact.faces[3 * f + k]);
+  }
+  b.builder.ShrinkDetachedPatches(0.97, &scanned);
+  synth::Random vnoise = StreamRandom(o.seed, kVertexNoise);
+  for (float& v : scanned.vertices) v += static_cast<float>(vnoise.Normal(o.vertex_noise_m));
+  WritePly(scanned, scan.mesh_path);
+
+  // 4. The scan as registered: noisy poses.
+  Scan registered = scan;
+  synth::Random pnoise = StreamRandom(o.seed, kPoseNoise);
+  for (auto& cam : registered.panoramas) {
+    cam.world_from_camera = PerturbPose(cam.world_from_camera, o.pose_noise_m, o.pose_noise_deg,
+                                        &pnoise);
+  }
+  const std::string gt_path = (fs::path(out_dir) / "gt.db").string();
+  const std::string distractors_path = (fs::path(out_dir) / "distractors.json").string();
+  WriteDistractors(b, kept, distractors_path);
+  registered.ground_truth_db = gt_path;
+  registered.ground_truth_distractors = distractors_path;
+  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(gt_path + suffix);
+  WriteScan(registered);
+
+  // 5. Ground truth, with the true poses.
+  SynthResult result;
+  auto db = db::Database::Open(gt_path);
+  db::Transaction txn(*db);
+  const int64_t building_id = WriteScanRows(*db, scan, scanned);
+  std::vector<int64_t> floor_ids;
+  for (int f = 0; f < o.floors; ++f) {
+    db->Prepare(sql::kInsertFloor).Run(building_id, f, f * bo.storey_height,
+                                       f * bo.storey_height + bo.ceiling_height);
+    floor_ids.push_back(db->LastInsertRowId());
+  }
+  double total_area = 0;
+  std::vector<int64_t> room_ids;
+  db::Statement insert_room = db->Prepare(sql::kInsertRoom);
+  for (size_t i = 0; i < b.rooms.size(); ++i) {
+    const auto& room = b.rooms[i];
+    const synth::Rect in = room.rect.Grow(-0.05);
+    const double h = bo.ceiling_height;
+    total_area += in.Area();
+    insert_room.Run(building_id, floor_ids[room.floor], "room_" + std::to_string(i),
+                    room.category, in.Area(), 0.5 * (in.x0 + in.x1), 0.5 * (in.y0 + in.y1),
+                    room.z0 + h / 2, in.Width(), in.Depth(), h, in.Area() * h);
+    room_ids.push_back(db->LastInsertRowId());
+  }
+  db->Prepare(sql::kUpdateBuildingGt).Run(building_id, o.floors, total_area);
+
+  // Objects: box and surface area from the exact geometry.
+  std::vector<Vector3d> lo(b.objects.size(), Vector3d::Constant(1e300));
+  std::vector<Vector3d> hi(b.objects.size(), Vector3d::Constant(-1e300));
+  std::vector<double> area(b.objects.size(), 0.0);
+  for (size_t f = 0; f < tags.size(); ++f) {
+    if (tags[f].object == 0) continue;
+    const size_t k = tags[f].object - 1;
+    for (int v = 0; v < 3; ++v) {
+      lo[k] = lo[k].cwiseMin(exact.FaceVertex(f, v));
+      hi[k] = hi[k].cwiseMax(exact.FaceVertex(f, v));
+    }
+    area[k] += exact.FaceArea(f);
+  }
+  std::vector<int64_t> object_ids;
+  db::Statement insert_object = db->Prepare(sql::kInsertObject);
+  for (size_t k = 0; k < b.objects.size(); ++k) {
+    const Vector3d c = 0.5 * (lo[k] + hi[k]), s = hi[k] - lo[k];
+    insert_object.Run(building_id, room_ids[b.objects[k].room], b.objects[k].cls, c.x(), c.y(),
+                      c.z(), s.x(), s.y(), s.z(), area[k]);
+    object_ids.push_back(db->LastInsertRowId());
+  }
+  db::Statement insert_face = db->Prepare(sql::kInsertFaceSegment);
+  for (size_t f = 0; f < kept.size(); ++f) {
+    const auto& t = tags[kept[f]];
+    std::optional<int64_t> object;
+    if (t.object) object = object_ids[t.object - 1];
+    insert_face.Run(static_cast<int64_t>(f), object, room_ids[t.room - 1]);
+  }
+  db::Statement camera_room = db->Prepare(sql::kUpdateCameraRoom);
+  db::Statement insert_instance = db->Prepare(sql::kInsertPanoInstance);
+  for (size_t c = 0; c < scan.panoramas.size(); ++c) {
+    camera_room.Run(building_id, room_ids[b.cameras[c].room], scan.panoramas[c].name);
+    for (const auto& [label, rle] : instances[c]) {
+      int x, y, w, h;
+      rle.BoundingBox(&x, &y, &w, &h);
+      insert_instance.Run(building_id, scan.panoramas[c].name, b.objects[label - 1].cls,
+                          static_cast<int64_t>(rle.Area()), x, y, w, h, RleToString(rle),
+                          object_ids[label - 1]);
+    }
+  }
+  db::StageRecord record;
+  record.stage = "synth";
+  record.parameters_json = o.ToJson();
+  record.started_at = started;
+  record.rows_written = static_cast<int64_t>(b.rooms.size() + b.objects.size() + kept.size());
+  record.message = std::to_string(b.rooms.size()) + " rooms, " +
+                   std::to_string(b.objects.size()) + " objects, " +
+                   std::to_string(scan.panoramas.size()) + " panoramas (ground truth)";
+  db::RecordStageRun(*db, record);
+  txn.Commit();
+
+  result.floors = static_cast<size_t>(o.floors);
+  result.rooms = b.rooms.size();
+  result.objects = b.objects.size();
+  result.panoramas = scan.panoramas.size();
+  result.faces = kept.size();
+  result.gt_db = gt_path;
+  return result;
+}
+
+}  // namespace sg3d

@@ -1,0 +1,46 @@
+// sg3d synth: a synthetic building as a native scan plus its ground truth (DESIGN §5, the
+// test bed). Deterministic for a seed: the same options give the same files, byte for byte.
+//
+//   DIR/scan.json          native scan (docs/SCAN_FORMAT.md), poses with registration noise
+//   DIR/mesh.ply           the scanned mesh: vertex noise, fragments, holes
+//   DIR/pano/pano_NNN.jpg  equirectangular panoramas rendered from the true poses
+//   DIR/distractors.json   the mirror and the picture (sources of false detections)
+//   DIR/gt.db              ground truth in the sg3d schema: rooms, objects, face_segment,
+//                          cameras with true poses, pano_instance rows (stage ground_truth)
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace sg3d {
+
+struct SynthOptions {
+  uint64_t seed = 1;
+  int floors = 1;                  // storeys, 3 m apart
+  int rooms = 6;                   // rooms per floor (fewer if the footprint cannot be split)
+  int pano_width = 2048;           // panorama width; height is half
+  int max_cameras_per_room = 3;    // 1 to this many, by room area
+  double max_edge = 0.2;           // m, longest triangle edge of furniture and background
+  // Realism knobs (docs/SYNTH.md). Defaults give a plausible, moderately hard scan.
+  double pose_noise_m = 0.02;      // σ of the registration error in position, m
+  double pose_noise_deg = 0.5;     // σ of the registration error in rotation, degrees
+  double vertex_noise_m = 0.004;   // σ of the mesh vertex noise, m
+  double fragmentation = 0.03;     // probability that a surface patch is detached
+  double hole_fraction = 0.01;     // fraction of faces removed, in clusters
+  bool mirror = true;              // a mirror in the bathroom (reflections)
+  bool picture = true;             // a framed picture of a potted plant in the living room
+  int jpeg_quality = 92;
+
+  void Check() const;
+  std::string ToJson() const;
+};
+
+struct SynthResult {
+  size_t floors = 0, rooms = 0, objects = 0, panoramas = 0, faces = 0;
+  std::string gt_db;
+};
+
+// Writes the scan and gt.db into out_dir (created if needed; existing outputs replaced).
+SynthResult Synthesize(const std::string& out_dir, const SynthOptions& options);
+
+}  // namespace sg3d

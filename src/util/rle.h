@@ -1,0 +1,38 @@
+// COCO run-length encoded masks, bit-compatible with pycocotools.
+//
+// A mask of height × width pixels is scanned column-major (x outer, y inner); counts alternate
+// runs of 0 and 1, starting with a (possibly empty) run of 0. The compressed string form is the
+// one pycocotools' rleToString writes (6-bit LEB128-like groups offset by 48, with the
+// difference-from-two-back trick), so COCO tools read our masks unchanged.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace sg3d {
+
+struct Rle {
+  int height = 0;
+  int width = 0;
+  std::vector<uint32_t> counts;
+
+  uint64_t Area() const;  // number of 1 pixels
+  // Tight bounding box of the 1 pixels as x, y, w, h; all 0 if empty.
+  void BoundingBox(int* x, int* y, int* w, int* h) const;
+};
+
+// `mask` is row-major, height × width, non-zero = inside.
+Rle EncodeMask(const uint8_t* mask, int height, int width);
+// Row-major 0/1 mask.
+std::vector<uint8_t> DecodeMask(const Rle& rle);
+
+// One RLE per non-zero label of a row-major label image, in a single pass.
+std::map<uint32_t, Rle> EncodeLabels(const uint32_t* labels, int height, int width);
+
+std::string RleToString(const Rle& rle);
+// Throws sg3d::Error if the string is malformed or its counts do not sum to height × width.
+Rle RleFromString(const std::string& s, int height, int width);
+
+}  // namespace sg3d

@@ -1,0 +1,218 @@
+// End-to-end: the real sg3d binary on real files.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "db/database.h"
+#include "tests/test_support.h"
+
+namespace sg3d {
+namespace {
+
+using nlohmann::json;
+using testing::ReadFile;
+using testing::RunSg3d;
+using testing::TempDir;
+
+size_t Lines(const std::string& s) { return std::count(s.begin(), s.end(), '\n'); }
+
+TEST(Cli, VersionHelpAndUnknownCommand) {
+  auto v = RunSg3d("--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_EQ(v.out.rfind("sg3d ", 0), 0u);
+  auto h = RunSg3d("--help");
+  EXPECT_EQ(h.exit_code, 0);
+  for (const char* c : {"synth", "ingest", "info", "demo"}) {
+    EXPECT_NE(h.out.find(c), std::string::npos) << c;
+    auto sub = RunSg3d(std::string(c) + " --help");
+    EXPECT_EQ(sub.exit_code, 0) << c;
+    EXPECT_NE(sub.out.find("sg3d " + std::string(c)), std::string::npos) << sub.out;
+  }
+  auto u = RunSg3d("frobnicate");
+  EXPECT_NE(u.exit_code, 0);
+  EXPECT_EQ(Lines(u.err), 1u);
+  auto missing = RunSg3d("ingest");
+  EXPECT_NE(missing.exit_code, 0);
+}
+
+// The acceptance check, with the default options.
+TEST(Cli, SynthIngestInfoOnSeed3) {
+  TempDir dir;
+  const std::string d = dir / "D";
+  auto s = RunSg3d("synth --out " + d + " --seed 3");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  auto i = RunSg3d("ingest " + d + " --db " + d + "/x.db");
+  ASSERT_EQ(i.exit_code, 0) << i.err;
+  auto info = RunSg3d("info " + d + "/x.db --json");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const json j = json::parse(info.out);
+  EXPECT_EQ(j["tables"]["building"], 1);
+  EXPECT_EQ(j["tables"]["mesh"], 1);
+  EXPECT_GE(j["tables"]["camera"].get<int>(), 4);
+  EXPECT_EQ(j["schema_version"], 1);
+  ASSERT_EQ(j["stages"].size(), 1u);
+  EXPECT_EQ(j["stages"][0]["stage"], "ingest");
+  auto gt = db::Database::Open(d + "/gt.db", db::Database::Mode::kExisting);
+  auto scalar = [&](const std::string& sql) {
+    db::Statement st = gt->Prepare(sql);
+    st.Step();
+    return st.Int(0);
+  };
+  EXPECT_GE(scalar("SELECT count(*) FROM room"), 4);
+  EXPECT_GE(scalar("SELECT count(*) FROM object"), 20);
+  EXPECT_EQ(scalar("SELECT count(*) FROM object o WHERE NOT EXISTS "
+                   "(SELECT 1 FROM face_segment f WHERE f.object_id = o.id)"),
+            0);
+  EXPECT_EQ(scalar("SELECT count(*) FROM pano_instance WHERE stage = 'ground_truth'") > 0, true);
+  // The text form too.
+  auto text = RunSg3d("info " + d + "/x.db");
+  EXPECT_EQ(text.exit_code, 0);
+  EXPECT_NE(text.out.find("schema version 1"), std::string::npos);
+}
+
+// Bad input: one clear line naming the file and the field, a non-zero exit, no rows.
+class BadInput : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    auto r = RunSg3d("synth --out " + (*dir_ / "good") + " --seed 2 --rooms 2 --pano-width 128");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+
+  // A fresh copy of the good scan to break.
+  std::string Copy(const std::string& name) {
+    const std::string to = *dir_ / name;
+    std::filesystem::remove_all(to);
+    std::filesystem::copy(*dir_ / "good", to, std::filesystem::copy_options::recursive);
+    return to;
+  }
+  json Json(const std::string& scan) { return json::parse(ReadFile(scan + "/scan.json")); }
+  void Save(const std::string& scan, const json& j) {
+    testing::WriteFile(scan + "/scan.json", j.dump(2));
+  }
+
+  // Runs ingest and checks the error contract; returns stderr.
+  std::string ExpectRefused(const std::string& scan, const std::string& db,
+                            const std::vector<std::string>& needles) {
+    auto r = RunSg3d("ingest " + scan + " --db " + db);
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_EQ(Lines(r.err), 1u) << r.err;
+    EXPECT_EQ(r.out, "");
+    for (const auto& n : needles) EXPECT_NE(r.err.find(n), std::string::npos) << r.err;
+    return r.err;
+  }
+  void ExpectNoRows(const std::string& db) {
+    auto info = RunSg3d("info " + db + " --json");
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    const json j = json::parse(info.out);
+    for (const char* t : {"building", "camera", "mesh", "stage_run"}) {
+      EXPECT_EQ(j["tables"][t], 0) << t;
+    }
+  }
+  static TempDir* dir_;
+};
+TempDir* BadInput::dir_ = nullptr;
+
+TEST_F(BadInput, MissingMeshFile) {
+  const std::string s = Copy("missing-mesh");
+  json j = Json(s);
+  j["mesh"] = "nope.ply";
+  Save(s, j);
+  ExpectRefused(s, s + "/x.db", {"scan.json: mesh:", "nope.ply", "not found"});
+  ExpectNoRows(s + "/x.db");
+}
+
+TEST_F(BadInput, TruncatedPly) {
+  const std::string s = Copy("truncated");
+  const std::string ply = ReadFile(s + "/mesh.ply");
+  testing::WriteFile(s + "/mesh.ply", ply.substr(0, ply.size() / 2));
+  ExpectRefused(s, s + "/x.db", {"mesh.ply", "truncated"});
+  ExpectNoRows(s + "/x.db");
+}
+
+TEST_F(BadInput, FaceIndexOutOfRange) {
+  const std::string s = Copy("bad-index");
+  testing::WriteFile(s + "/mesh.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                     "property float z\nelement face 2\nproperty list uchar int vertex_indices\n"
+                     "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 7\n");
+  ExpectRefused(s, s + "/x.db", {"mesh.ply", "face 1", "vertex index 7 out of range"});
+  ExpectNoRows(s + "/x.db");
+}
+
+TEST_F(BadInput, NanVertex) {
+  const std::string s = Copy("nan");
+  testing::WriteFile(s + "/mesh.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                     "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                     "end_header\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n");
+  ExpectRefused(s, s + "/x.db", {"mesh.ply", "vertex 1", "coordinate y", "finite"});
+  ExpectNoRows(s + "/x.db");
+}
+
+TEST_F(BadInput, NonUnitQuaternion) {
+  const std::string s = Copy("quaternion");
+  json j = Json(s);
+  j["panoramas"][1]["world_from_camera"]["rotation"] = {1, 1, 0, 0};
+  Save(s, j);
+  ExpectRefused(s, s + "/x.db",
+                {"scan.json", "panoramas[1].world_from_camera.rotation", "unit quaternion"});
+  ExpectNoRows(s + "/x.db");
+}
+
+TEST_F(BadInput, PanoramaNotTwoToOne) {
+  const std::string s = Copy("aspect");
+  json j = Json(s);
+  j["panoramas"][0]["width"] = 100;
+  Save(s, j);
+  ExpectRefused(s, s + "/x.db", {"scan.json", "panoramas[0]", "width = 2 x height"});
+  ExpectNoRows(s + "/x.db");
+}
+
+TEST_F(BadInput, WrongTypeInScanJson) {
+  const std::string s = Copy("type");
+  json j = Json(s);
+  j["panoramas"][0]["height"] = "64";
+  Save(s, j);
+  ExpectRefused(s, s + "/x.db",
+                {"scan.json", "panoramas[0].height", "expected a positive integer, got string"});
+  ExpectNoRows(s + "/x.db");
+  testing::WriteFile(s + "/scan.json", "{\"mesh\": ");
+  ExpectRefused(s, s + "/y.db", {"scan.json", "not valid JSON"});
+}
+
+TEST_F(BadInput, NotADatabase) {
+  const std::string s = Copy("not-db");
+  testing::WriteFile(s + "/x.db", std::string(5000, 'z'));
+  ExpectRefused(s, s + "/x.db", {"x.db", "not a database"});
+  EXPECT_EQ(ReadFile(s + "/x.db"), std::string(5000, 'z'));
+}
+
+TEST_F(BadInput, NewerSchemaDatabase) {
+  const std::string s = Copy("newer");
+  {
+    auto db = db::Database::Open(s + "/x.db");
+    db->Exec("PRAGMA user_version = 42");
+  }
+  ExpectRefused(s, s + "/x.db", {"x.db", "schema version 42", "newer"});
+  auto info = RunSg3d("info " + s + "/x.db");
+  EXPECT_NE(info.exit_code, 0);
+  EXPECT_NE(info.err.find("schema version 42"), std::string::npos);
+}
+
+TEST_F(BadInput, FailedIngestKeepsAnExistingDatabaseAsItWas) {
+  const std::string s = Copy("keep");
+  ASSERT_EQ(RunSg3d("ingest " + s + " --db " + s + "/x.db").exit_code, 0);
+  const std::string before = RunSg3d("info " + s + "/x.db --json").out;
+  json j = Json(s);
+  j["mesh"] = "gone.ply";
+  Save(s, j);
+  ExpectRefused(s, s + "/x.db", {"gone.ply"});
+  EXPECT_EQ(RunSg3d("info " + s + "/x.db --json").out, before);
+}
+
+}  // namespace
+}  // namespace sg3d

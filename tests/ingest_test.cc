@@ -1,0 +1,186 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "db/database.h"
+#include "db/mesh_store.h"
+#include "scan/ingest.h"
+#include "scan/mesh_io.h"
+#include "scan/scan.h"
+#include "synth/synth.h"
+#include "tests/test_support.h"
+#include "util/error.h"
+
+namespace sg3d {
+namespace {
+
+using nlohmann::json;
+using testing::TempDir;
+
+// A small synthetic scan: 2 rooms, 128 × 64 panoramas.
+void MakeScan(const std::string& dir) {
+  SynthOptions o;
+  o.seed = 11;
+  o.rooms = 2;
+  o.pano_width = 128;
+  Synthesize(dir, o);
+}
+
+json ReadJson(const std::string& path) { return json::parse(testing::ReadFile(path)); }
+void WriteJson(const std::string& path, const json& j) { testing::WriteFile(path, j.dump(2)); }
+
+int64_t Count(db::Database& db, const std::string& table) {
+  db::Statement s = db.Prepare("SELECT count(*) FROM " + table);
+  s.Step();
+  return s.Int(0);
+}
+
+class IngestTest : public ::testing::Test {
+ protected:
+  void SetUp() override { MakeScan(scan_dir()); }
+  std::string scan_dir() const { return dir_ / "scan"; }
+  std::string scan_json() const { return dir_ / "scan/scan.json"; }
+  TempDir dir_;
+};
+
+TEST_F(IngestTest, WritesBuildingCamerasAndMesh) {
+  auto db = db::Database::Open(dir_ / "x.db");
+  const IngestResult r = Ingest(scan_dir(), *db, {});
+  const Scan scan = ReadScan(scan_dir());
+  EXPECT_EQ(Count(*db, "building"), 1);
+  EXPECT_EQ(Count(*db, "camera"), static_cast<int64_t>(scan.panoramas.size()));
+  EXPECT_EQ(Count(*db, "stage_run"), 1);
+  const Mesh stored = db::ReadMesh(*db);
+  const Mesh file = ReadMesh(scan.mesh_path);
+  EXPECT_EQ(stored.faces, file.faces);
+  EXPECT_EQ(stored.vertices, file.vertices);
+  EXPECT_EQ(r.faces, file.NumFaces());
+  // The pose lands in the camera row exactly as scan.json gives it.
+  db::Statement s = db->Prepare(
+      "SELECT px, py, pz, qw, qx, qy, qz, projection, width, height, fov_h, image_checksum "
+      "FROM camera WHERE name = ?1");
+  s.BindAll(scan.panoramas[0].name);
+  ASSERT_TRUE(s.Step());
+  const Pose& p = scan.panoramas[0].world_from_camera;
+  EXPECT_DOUBLE_EQ(s.Double(0), p.position.x());
+  EXPECT_DOUBLE_EQ(s.Double(2), p.position.z());
+  EXPECT_NEAR(s.Double(3), p.rotation.w(), 1e-12);
+  EXPECT_EQ(s.Text(7), "equirectangular");
+  EXPECT_EQ(s.Int(8), 128);
+  EXPECT_EQ(s.Int(9), 64);
+  EXPECT_DOUBLE_EQ(s.Double(10), 360.0);
+  EXPECT_EQ(s.Text(11).size(), 16u);
+}
+
+TEST_F(IngestTest, ReingestReplacesTheBuilding) {
+  auto db = db::Database::Open(dir_ / "x.db");
+  Ingest(scan_dir(), *db, {});
+  Ingest(scan_dir(), *db, {});
+  EXPECT_EQ(Count(*db, "building"), 1);
+  EXPECT_EQ(Count(*db, "mesh"), 1);
+  EXPECT_EQ(Count(*db, "stage_run"), 2);
+}
+
+TEST_F(IngestTest, PinholeImagesGetIntrinsicsAndFov) {
+  json j = ReadJson(scan_json());
+  j["images"] = json::array({{{"name", "photo"},
+                              {"file", j["panoramas"][0]["file"]},
+                              {"width", 128},
+                              {"height", 64},
+                              {"intrinsics", {{"fx", 64}, {"fy", 64}, {"cx", 64}, {"cy", 32}}},
+                              {"world_from_camera", j["panoramas"][0]["world_from_camera"]}}});
+  WriteJson(scan_json(), j);
+  auto db = db::Database::Open(dir_ / "x.db");
+  Ingest(scan_dir(), *db, {});
+  db::Statement s = db->Prepare("SELECT projection, fov_h, fx FROM camera WHERE name = 'photo'");
+  ASSERT_TRUE(s.Step());
+  EXPECT_EQ(s.Text(0), "pinhole");
+  EXPECT_NEAR(s.Double(1), 90.0, 1e-9);  // 2 atan(64 / 64)
+  EXPECT_DOUBLE_EQ(s.Double(2), 64.0);
+}
+
+TEST_F(IngestTest, FailedIngestLeavesThePreviousContent) {
+  auto db = db::Database::Open(dir_ / "x.db");
+  Ingest(scan_dir(), *db, {});
+  json j = ReadJson(scan_json());
+  j["panoramas"][1]["world_from_camera"]["rotation"] = {1, 1, 0, 0};
+  WriteJson(scan_json(), j);
+  EXPECT_THROW(Ingest(scan_dir(), *db, {}), Error);
+  EXPECT_EQ(Count(*db, "building"), 1);
+  EXPECT_EQ(Count(*db, "mesh"), 1);
+  EXPECT_EQ(Count(*db, "stage_run"), 1);
+}
+
+TEST_F(IngestTest, ImageSizeMustMatchTheDeclaredOne) {
+  json j = ReadJson(scan_json());
+  j["panoramas"][0]["width"] = 256;
+  j["panoramas"][0]["height"] = 128;
+  WriteJson(scan_json(), j);
+  auto db = db::Database::Open(dir_ / "x.db");
+  try {
+    Ingest(scan_dir(), *db, {});
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("panoramas[0]: image 'pano/pano_000.jpg' is 128x64"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(Count(*db, "building"), 0);
+}
+
+TEST_F(IngestTest, DuplicateNamesAndMissingFieldsAreRefused) {
+  json j = ReadJson(scan_json());
+  j["panoramas"][1]["name"] = j["panoramas"][0]["name"];
+  WriteJson(scan_json(), j);
+  try {
+    ReadScan(scan_dir());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("panoramas[1].name: duplicate camera name"),
+              std::string::npos)
+        << e.what();
+  }
+  j = ReadJson(scan_json());
+  j["panoramas"][1].erase("world_from_camera");
+  WriteJson(scan_json(), j);
+  try {
+    ReadScan(scan_dir());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("panoramas[1].world_from_camera: required field"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(ScanFormat, WriteThenReadRoundTrip) {
+  TempDir dir;
+  testing::WriteFile(dir / "m.ply", "");
+  testing::WriteFile(dir / "p.jpg", "");
+  Scan s;
+  s.dir = dir.path();
+  s.name = "round trip";
+  s.mesh_file = "m.ply";
+  ScanCamera c;
+  c.name = "p";
+  c.file = "p.jpg";
+  c.width = 64;
+  c.height = 32;
+  c.world_from_camera = LevelPose({1, 2, 3}, 0.7);
+  s.panoramas.push_back(c);
+  WriteScan(s);
+  const Scan back = ReadScan(dir.path());
+  EXPECT_EQ(back.name, "round trip");
+  ASSERT_EQ(back.panoramas.size(), 1u);
+  EXPECT_NEAR((back.panoramas[0].world_from_camera.position - c.world_from_camera.position).norm(),
+              0, 1e-12);
+  EXPECT_NEAR(back.panoramas[0].world_from_camera.rotation.angularDistance(
+                  c.world_from_camera.rotation),
+              0, 1e-9);
+}
+
+}  // namespace
+}  // namespace sg3d

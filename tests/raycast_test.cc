@@ -1,0 +1,133 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "raycast/raycast_scene.h"
+#include "tests/test_support.h"
+
+namespace sg3d {
+namespace {
+
+using testing::BoxMesh;
+
+Ray MakeRay(Eigen::Vector3f o, Eigen::Vector3f d) {
+  Ray r;
+  r.origin = o;
+  r.direction = d;
+  return r;
+}
+
+TEST(Raycast, CubeFirstAndAllHits) {
+  const Mesh cube = BoxMesh({0, 0, 0}, {1, 1, 1});
+  const RaycastScene scene(cube);
+  EXPECT_EQ(scene.NumFaces(), 12u);
+  const std::vector<Ray> rays = {MakeRay({0.5f, 0.3f, -1}, {0, 0, 1}),
+                                 MakeRay({0.5f, 0.3f, -1}, {0, 0, -1}),
+                                 MakeRay({-2, 0.5f, 0.3f}, {2, 0, 0})};  // t scales with |d|
+  const auto hits = scene.FirstHits(rays);
+  EXPECT_NEAR(hits[0].t, 1.0f, 1e-6);
+  EXPECT_LT(cube.FaceCross(hits[0].face).normalized().z(), -0.99);  // the bottom face
+  EXPECT_EQ(hits[1].face, kInvalidFace);
+  EXPECT_TRUE(std::isinf(hits[1].t));
+  EXPECT_NEAR(hits[2].t, 1.0f, 1e-6);
+
+  std::vector<uint32_t> offsets;
+  std::vector<RayHit> all;
+  scene.AllHits(rays.data(), rays.size(), &offsets, &all);
+  ASSERT_EQ(offsets.size(), 4u);
+  ASSERT_EQ(offsets[1] - offsets[0], 2u);  // in at z = 0, out at z = 1
+  EXPECT_NEAR(all[0].t, 1.0f, 1e-6);
+  EXPECT_NEAR(all[1].t, 2.0f, 1e-6);
+  EXPECT_EQ(offsets[2] - offsets[1], 0u);
+  EXPECT_EQ(offsets[3] - offsets[2], 2u);
+}
+
+TEST(Raycast, TwoBoxesOneBehindTheOther) {
+  Mesh scene_mesh = BoxMesh({0, 0, 2}, {1, 1, 3});     // near box: faces 0..11
+  scene_mesh.Append(BoxMesh({-1, -1, 5}, {2, 2, 6}));  // far box: faces 12..23
+  const RaycastScene scene(scene_mesh);
+  // Through both boxes, and past the near one (it is only 1 m wide).
+  // (Off the quads' diagonals: a ray through an edge shared by two triangles hits both.)
+  std::vector<Ray> rays = {MakeRay({0.3f, 0.6f, 0}, {0, 0, 1}),
+                           MakeRay({1.5f, 1.2f, 0}, {0, 0, 1})};
+  const auto first = scene.FirstHits(rays);
+  EXPECT_NEAR(first[0].t, 2.0f, 1e-6);
+  EXPECT_LT(first[0].face, 12u);
+  EXPECT_NEAR(first[1].t, 5.0f, 1e-6);
+  EXPECT_GE(first[1].face, 12u);
+
+  std::vector<uint32_t> offsets;
+  std::vector<RayHit> all;
+  scene.AllHits(rays.data(), rays.size(), &offsets, &all);
+  ASSERT_EQ(offsets[1], 4u);
+  const float expected[] = {2, 3, 5, 6};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(all[k].t, expected[k], 1e-6) << k;
+    EXPECT_EQ(all[k].face < 12u, k < 2) << k;  // near box first, then the far one
+  }
+  EXPECT_EQ(offsets[2] - offsets[1], 2u);
+
+  // tnear / tfar bound the search.
+  rays[0].tnear = 2.5f;
+  rays[0].tfar = 5.5f;
+  const auto bounded = scene.FirstHits(rays);
+  EXPECT_NEAR(bounded[0].t, 3.0f, 1e-6);
+  scene.AllHits(rays.data(), 1, &offsets, &all);
+  EXPECT_EQ(offsets[1], 2u);  // t = 3 and t = 5
+}
+
+TEST(Raycast, BatchesOfAnySizeMatchOneByOne) {
+  Mesh m = BoxMesh({0, 0, 0}, {1, 1, 1});
+  m.Append(BoxMesh({2, 0, 0}, {3, 2, 1}));
+  const RaycastScene scene(m);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<Ray> rays(1003);  // not a multiple of the packet size
+  for (auto& r : rays) r = MakeRay({u(rng) * 4, u(rng) * 4, 3}, {u(rng), u(rng), -1});
+  const auto batch = scene.FirstHits(rays);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const auto one = scene.FirstHits(std::vector<Ray>{rays[i]});
+    EXPECT_EQ(one[0].face, batch[i].face) << i;
+    EXPECT_FLOAT_EQ(one[0].t, batch[i].t) << i;
+  }
+  std::vector<uint32_t> offsets;
+  std::vector<RayHit> all;
+  scene.AllHits(rays.data(), rays.size(), &offsets, &all);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    if (batch[i].face == kInvalidFace) {
+      EXPECT_EQ(offsets[i + 1], offsets[i]);
+    } else {
+      ASSERT_GT(offsets[i + 1], offsets[i]);
+      EXPECT_EQ(all[offsets[i]].face, batch[i].face);  // the first of all hits is the first hit
+      for (uint32_t k = offsets[i] + 1; k < offsets[i + 1]; ++k) {
+        EXPECT_LE(all[k - 1].t, all[k].t);
+      }
+    }
+  }
+}
+
+TEST(Raycast, PanoramaRaysLookWhereTheModelSays) {
+  const Pose pose = LevelPose({0.5, 0.5, 0.5}, 0.0);  // inside the cube, looking along +x
+  const EquirectangularModel model(64, 32);
+  const auto rays = RaycastScene::PanoramaRays(pose, model);
+  ASSERT_EQ(rays.size(), 64u * 32u);
+  // Pixel (32, 16) has its centre half a pixel right of and below straight ahead.
+  const Eigen::Vector3d d = rays[16 * 64 + 32].direction.cast<double>();
+  EXPECT_GT(d.x(), 0.99);
+  const RaycastScene scene(BoxMesh({0, 0, 0}, {1, 1, 1}));
+  for (const auto& h : scene.FirstHits(rays)) {
+    EXPECT_NE(h.face, kInvalidFace);  // from inside a closed box every ray hits
+    EXPECT_GE(h.t, 0.5f - 1e-5f);
+    EXPECT_LE(h.t, std::sqrt(0.75f) + 1e-5f);
+  }
+}
+
+TEST(Raycast, EmptySceneMissesEverything) {
+  const RaycastScene scene(Mesh{});
+  const auto hits = scene.FirstHits(std::vector<Ray>{MakeRay({0, 0, 0}, {0, 0, 1})});
+  EXPECT_EQ(hits[0].face, kInvalidFace);
+}
+
+}  // namespace
+}  // namespace sg3d

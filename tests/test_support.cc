@@ -1,0 +1,69 @@
+#include "tests/test_support.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace sg3d::testing {
+
+namespace fs = std::filesystem;
+
+TempDir::TempDir() {
+  std::string tmpl = (fs::temp_directory_path() / "sg3d-test-XXXXXX").string();
+  if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+  path_ = tmpl;
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+CommandResult RunSg3d(const std::string& args) {
+  TempDir tmp;
+  const std::string out = tmp / "out", err = tmp / "err";
+  const std::string cmd =
+      std::string(SG3D_BINARY) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  r.out = ReadFile(out);
+  r.err = ReadFile(err);
+  return r;
+}
+
+Mesh BoxMesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  Mesh m;
+  for (int i = 0; i < 8; ++i) {
+    m.vertices.push_back(static_cast<float>((i & 1) ? hi.x() : lo.x()));
+    m.vertices.push_back(static_cast<float>((i & 2) ? hi.y() : lo.y()));
+    m.vertices.push_back(static_cast<float>((i & 4) ? hi.z() : lo.z()));
+  }
+  // Vertex i has x from bit 0, y from bit 1, z from bit 2. Quads listed counter-clockwise
+  // seen from outside.
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    m.faces.insert(m.faces.end(), {uint32_t(q[0]), uint32_t(q[1]), uint32_t(q[2])});
+    m.faces.insert(m.faces.end(), {uint32_t(q[0]), uint32_t(q[2]), uint32_t(q[3])});
+  }
+  return m;
+}
+
+}  // namespace sg3d::testing
