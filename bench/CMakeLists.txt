@@ -1,1 +1,5 @@
-
+# Google Benchmark programs for the hot paths. Run them with scripts/run-benchmarks (medians of
+# repeated runs); figures go to docs/BENCHMARKS.md.
+add_executable(raycast_bench raycast_bench.cc)
+target_link_libraries(raycast_bench PRIVATE sg3d_synth sg3d_raycast sg3d_scan benchmark::benchmark)
+target_include_directories(raycast_bench PRIVATE ${PROJECT_SOURCE_DIR})

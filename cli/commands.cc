@@ -1,10 +1,9 @@
 #include "cli/commands.h"
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-
-#include <CLI/CLI.hpp>
 
 #include "db/database.h"
 #include "db/info.h"
@@ -62,9 +61,10 @@ void PrintIngest(const std::string& db, const IngestResult& r) {
 }  // namespace
 
 int RunSynth(int argc, char** argv) {
-  CLI::App app{"Write a synthetic building: a native scan (scan.json, mesh.ply, panoramas) and "
-               "its ground truth gt.db.",
-               "sg3d synth"};
+  CLI::App app{
+      "Write a synthetic building: a native scan (scan.json, mesh.ply, panoramas) and "
+      "its ground truth gt.db.",
+      "sg3d synth"};
   std::string out;
   SynthOptions o;
   app.add_option("--out", out, "output folder")->required();
@@ -75,9 +75,10 @@ int RunSynth(int argc, char** argv) {
 }
 
 int RunIngest(int argc, char** argv) {
-  CLI::App app{"Read a scan folder (scan.json, docs/SCAN_FORMAT.md) into a database: building, "
-               "cameras and mesh, in one transaction.",
-               "sg3d ingest"};
+  CLI::App app{
+      "Read a scan folder (scan.json, docs/SCAN_FORMAT.md) into a database: building, "
+      "cameras and mesh, in one transaction.",
+      "sg3d ingest"};
   std::string scan, db_path;
   IngestOptions o;
   app.add_option("SCAN", scan, "scan folder holding scan.json")->required();
@@ -106,9 +107,10 @@ int RunInfo(int argc, char** argv) {
 }
 
 int RunDemo(int argc, char** argv) {
-  CLI::App app{"The main job end to end on a built-in default: synthesise a building, ingest it "
-               "and show what the database holds.",
-               "sg3d demo"};
+  CLI::App app{
+      "The main job end to end on a built-in default: synthesise a building, ingest it "
+      "and show what the database holds.",
+      "sg3d demo"};
   std::string out = "demo-out";
   SynthOptions o;
   app.add_option("--out", out, "output folder")->capture_default_str();

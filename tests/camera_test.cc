@@ -1,9 +1,9 @@
+#include "geometry/camera.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
-
-#include "geometry/camera.h"
 
 namespace sg3d {
 namespace {
@@ -16,11 +16,11 @@ void ExpectNear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double eps =
 
 TEST(Equirectangular, KnownDirections) {
   const EquirectangularModel m(2048, 1024);
-  ExpectNear(m.PixelToRay(1024, 512), {0, 0, 1});    // centre looks along +z
-  ExpectNear(m.PixelToRay(1536, 512), {1, 0, 0});    // a quarter turn right: +x
+  ExpectNear(m.PixelToRay(1024, 512), {0, 0, 1});  // centre looks along +z
+  ExpectNear(m.PixelToRay(1536, 512), {1, 0, 0});  // a quarter turn right: +x
   ExpectNear(m.PixelToRay(512, 512), {-1, 0, 0});
-  ExpectNear(m.PixelToRay(0, 512), {0, 0, -1});      // the seam looks backwards
-  ExpectNear(m.PixelToRay(1024, 0), {0, -1, 0});     // top row: up is −y
+  ExpectNear(m.PixelToRay(0, 512), {0, 0, -1});   // the seam looks backwards
+  ExpectNear(m.PixelToRay(1024, 0), {0, -1, 0});  // top row: up is −y
   ExpectNear(m.PixelToRay(1024, 1024), {0, 1, 0});
   // Pixel (u, v) has its centre at (u + ½, v + ½): longitude 2π(u+½)/W − π.
   const Eigen::Vector3d d = m.PixelToRay(0 + 0.5, 511 + 0.5);
@@ -73,7 +73,7 @@ TEST(Pinhole, FovAndRoundTrip) {
 }
 
 TEST(Pose, LevelPoseAxes) {
-  const Pose p = LevelPose({1, 2, 1.5}, M_PI / 2);  // looking along world +y
+  const Pose p = LevelPose({1, 2, 1.5}, M_PI / 2);        // looking along world +y
   ExpectNear(p.DirectionToWorld({0, 0, 1}), {0, 1, 0});   // forward
   ExpectNear(p.DirectionToWorld({0, 1, 0}), {0, 0, -1});  // down
   ExpectNear(p.DirectionToWorld({1, 0, 0}), {1, 0, 0});   // right

@@ -39,19 +39,27 @@ TEST(Database, NewDatabaseHasTheWholeSchema) {
   TempDir dir;
   auto db = Database::Open(dir / "x.db");
   EXPECT_EQ(db->SchemaVersion(), LatestSchemaVersion());
-  for (const char* t : {"building", "floor", "room", "object", "camera", "mesh", "face_segment",
-                        "frame", "detection", "pano_instance", "object_pair", "room_pair",
-                        "class", "class_affordance", "scene_category", "material",
-                        "visual_texture", "tactile_texture", "stage_run", "attribute",
+  for (const char* t : {"building",       "floor",
+                        "room",           "object",
+                        "camera",         "mesh",
+                        "face_segment",   "frame",
+                        "detection",      "pano_instance",
+                        "object_pair",    "room_pair",
+                        "class",          "class_affordance",
+                        "scene_category", "material",
+                        "visual_texture", "tactile_texture",
+                        "stage_run",      "attribute",
                         "manual_change"}) {
-    Statement s = db->Prepare("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?1");
+    Statement s =
+        db->Prepare("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?1");
     s.BindAll(std::string(t));
     s.Step();
     EXPECT_EQ(s.Int(0), 1) << t;
   }
   EXPECT_EQ(Count(*db, "SELECT count(*) FROM class"), 80);
   EXPECT_EQ(Count(*db, "SELECT count(DISTINCT idx) FROM class"), 80);
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM class WHERE name IN ('chair', 'tv', 'toothbrush')"), 3);
+  EXPECT_EQ(Count(*db, "SELECT count(*) FROM class WHERE name IN ('chair', 'tv', 'toothbrush')"),
+            3);
   EXPECT_EQ(Count(*db, "SELECT id FROM class WHERE name = 'dining table'"), 67);  // COCO id
   EXPECT_EQ(Count(*db, "SELECT count(*) FROM scene_category"), 19);
   EXPECT_EQ(Count(*db, "SELECT count(*) FROM material"), 14);
@@ -68,7 +76,8 @@ TEST(Database, SchemaFileEqualsAppliedMigrations) {
   auto dump = [](sqlite3* h) {
     std::multiset<std::string> out;
     sqlite3_stmt* s;
-    sqlite3_prepare_v2(h, "SELECT type || ' ' || name || ' ' || coalesce(sql, '') FROM sqlite_master",
+    sqlite3_prepare_v2(h,
+                       "SELECT type || ' ' || name || ' ' || coalesce(sql, '') FROM sqlite_master",
                        -1, &s, nullptr);
     while (sqlite3_step(s) == SQLITE_ROW) {
       std::string row = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
@@ -154,8 +163,9 @@ TEST(Database, ForeignDatabaseIsRefused) {
 
 TEST(Database, MissingFileIsRefusedForReaders) {
   TempDir dir;
-  EXPECT_NE(ErrorOf([&] { Database::Open(dir / "none.db", Database::Mode::kExisting); })
-                .find("no such database file"),
+  EXPECT_NE(ErrorOf([&] {
+              Database::Open(dir / "none.db", Database::Mode::kExisting);
+            }).find("no such database file"),
             std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "none.db"));
 }
@@ -234,7 +244,8 @@ TEST(Views, RelationshipsInBothDirections) {
       "INSERT INTO building (id, name) VALUES (1, 'b');"
       "INSERT INTO room (id, building_id) VALUES (1, 1);"
       "INSERT INTO object (id, building_id, class) VALUES (1, 1, 'chair'), (2, 1, 'couch');"
-      "INSERT INTO object_pair (object_a, object_b, same_room_id, volume_ratio) VALUES (1, 2, 1, 0.25);");
+      "INSERT INTO object_pair (object_a, object_b, same_room_id, volume_ratio) VALUES (1, 2, 1, "
+      "0.25);");
   EXPECT_EQ(Count(*db, "SELECT count(*) FROM same_parent_room"), 2);
   Statement s = db->Prepare(
       "SELECT volume_ratio, relation FROM relative_magnitude WHERE object_id = 2 AND other_id = 1");

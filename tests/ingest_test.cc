@@ -1,13 +1,13 @@
+#include "scan/ingest.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "db/database.h"
 #include "db/mesh_store.h"
-#include "scan/ingest.h"
 #include "scan/mesh_io.h"
 #include "scan/scan.h"
 #include "synth/synth.h"
@@ -177,9 +177,9 @@ TEST(ScanFormat, WriteThenReadRoundTrip) {
   ASSERT_EQ(back.panoramas.size(), 1u);
   EXPECT_NEAR((back.panoramas[0].world_from_camera.position - c.world_from_camera.position).norm(),
               0, 1e-12);
-  EXPECT_NEAR(back.panoramas[0].world_from_camera.rotation.angularDistance(
-                  c.world_from_camera.rotation),
-              0, 1e-9);
+  EXPECT_NEAR(
+      back.panoramas[0].world_from_camera.rotation.angularDistance(c.world_from_camera.rotation), 0,
+      1e-9);
 }
 
 }  // namespace

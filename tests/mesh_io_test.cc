@@ -1,3 +1,5 @@
+#include "scan/mesh_io.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +8,6 @@
 #include <functional>
 
 #include "scan/image_header.h"
-#include "scan/mesh_io.h"
 #include "tests/test_support.h"
 #include "util/error.h"
 
@@ -103,11 +104,13 @@ TEST(Ply, MalformedHeadersAreRefused) {
   TempDir dir;
   WriteFile(dir / "a.ply", "PLY\n");
   EXPECT_NE(ErrorOf([&] { ReadMesh(dir / "a.ply"); }).find("not a PLY"), std::string::npos);
-  WriteFile(dir / "b.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
-                           "end_header\n0\n");
+  WriteFile(dir / "b.ply",
+            "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+            "end_header\n0\n");
   EXPECT_NE(ErrorOf([&] { ReadMesh(dir / "b.ply"); }).find("x, y, z"), std::string::npos);
-  WriteFile(dir / "c.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
-                           "property float y\nproperty float z\nend_header\n0 0 zero\n");
+  WriteFile(dir / "c.ply",
+            "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+            "property float y\nproperty float z\nend_header\n0 0 zero\n");
   EXPECT_NE(ErrorOf([&] { ReadMesh(dir / "c.ply"); }).find("'zero' is not a number"),
             std::string::npos);
 }
@@ -138,9 +141,9 @@ TEST(Validate, NonFiniteVerticesAndBadIndices) {
   EXPECT_NE(msg.find("m.ply: vertex 1: coordinate y"), std::string::npos) << msg;
   Mesh bad = m;
   bad.faces[5] = 99;
-  EXPECT_NE(ErrorOf([&] { ValidateMesh(bad, "m.ply"); })
-                .find("face 1: vertex index 99 out of range"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf([&] { ValidateMesh(bad, "m.ply"); }).find("face 1: vertex index 99 out of range"),
+      std::string::npos);
   Mesh degenerate = m;
   degenerate.faces.insert(degenerate.faces.end(), {0, 0, 1, 0, 1, 1});
   EXPECT_EQ(ValidateMesh(degenerate, "m.ply").degenerate_faces, 2u);

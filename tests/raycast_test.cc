@@ -123,6 +123,28 @@ TEST(Raycast, PanoramaRaysLookWhereTheModelSays) {
   }
 }
 
+TEST(Raycast, TiledImageCastEqualsRayArrays) {
+  Mesh m = BoxMesh({-3, -3, -1}, {3, 3, 2});  // a room around the camera
+  m.Append(BoxMesh({1, -0.5, -1}, {1.5, 0.5, 0.3}));
+  const RaycastScene scene(m);
+  const Pose pose = LevelPose({0.2, 0.1, 0.5}, 0.4);
+  const EquirectangularModel pano(66, 33);  // not a multiple of the tile size
+  std::vector<RayHit> tiled(66 * 33);
+  scene.FirstHitsImage(pose, pano, tiled.data());
+  const auto flat = scene.FirstHits(RaycastScene::PanoramaRays(pose, pano));
+  const PinholeModel pin = PinholeModel::FromFov(37, 1.2);
+  std::vector<RayHit> tiled_pin(37 * 37);
+  scene.FirstHitsImage(pose, pin, tiled_pin.data());
+  const auto flat_pin = scene.FirstHits(RaycastScene::PinholeRays(pose, pin));
+  for (size_t i = 0; i < flat.size(); ++i) {
+    EXPECT_EQ(tiled[i].face, flat[i].face) << i;
+    EXPECT_FLOAT_EQ(tiled[i].t, flat[i].t) << i;
+  }
+  for (size_t i = 0; i < flat_pin.size(); ++i) EXPECT_EQ(tiled_pin[i].face, flat_pin[i].face);
+  // Unit rays: t is the distance, here to the box's inside from within.
+  for (const auto& h : tiled) EXPECT_GT(h.t, 0.4f);
+}
+
 TEST(Raycast, EmptySceneMissesEverything) {
   const RaycastScene scene(Mesh{});
   const auto hits = scene.FirstHits(std::vector<Ray>{MakeRay({0, 0, 0}, {0, 0, 1})});

@@ -1,17 +1,17 @@
+#include "synth/synth.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <map>
-#include <set>
-
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "db/database.h"
 #include "db/mesh_store.h"
 #include "raycast/raycast_scene.h"
 #include "scan/mesh_io.h"
 #include "scan/scan.h"
-#include "synth/synth.h"
 #include "tests/test_support.h"
 #include "util/rle.h"
 
@@ -70,27 +70,32 @@ TEST_F(SynthGroundTruth, RoomsObjectsAndFacesAreConsistent) {
   auto db = db::Database::Open(result_.gt_db, db::Database::Mode::kExisting);
   EXPECT_GE(Scalar(*db, "SELECT count(*) FROM room"), 4);
   EXPECT_GE(Scalar(*db, "SELECT count(*) FROM object"), 20);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM object WHERE id NOT IN "
-                        "(SELECT object_id FROM face_segment WHERE object_id IS NOT NULL)"),
+  EXPECT_EQ(Scalar(*db,
+                   "SELECT count(*) FROM object WHERE id NOT IN "
+                   "(SELECT object_id FROM face_segment WHERE object_id IS NOT NULL)"),
             0);
   // Every face of the mesh has exactly one face_segment row, and every face a room.
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM face_segment"),
             Scalar(*db, "SELECT face_count FROM mesh"));
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM face_segment WHERE room_id IS NULL"), 0);
   // An object's faces lie in its own room.
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM face_segment f JOIN object o ON o.id = f.object_id "
-                        "WHERE f.room_id != o.room_id"),
+  EXPECT_EQ(Scalar(*db,
+                   "SELECT count(*) FROM face_segment f JOIN object o ON o.id = f.object_id "
+                   "WHERE f.room_id != o.room_id"),
             0);
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM camera WHERE room_id IS NULL"), 0);
   // Categories can be inferred from what rooms hold.
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room r WHERE scene_category = 'bathroom' AND NOT "
-                        "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'toilet')"),
+  EXPECT_EQ(Scalar(*db,
+                   "SELECT count(*) FROM room r WHERE scene_category = 'bathroom' AND NOT "
+                   "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'toilet')"),
             0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room r WHERE scene_category = 'kitchen' AND NOT "
-                        "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'refrigerator')"),
+  EXPECT_EQ(Scalar(*db,
+                   "SELECT count(*) FROM room r WHERE scene_category = 'kitchen' AND NOT "
+                   "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'refrigerator')"),
             0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room r WHERE scene_category = 'bedroom' AND NOT "
-                        "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'bed')"),
+  EXPECT_EQ(Scalar(*db,
+                   "SELECT count(*) FROM room r WHERE scene_category = 'bedroom' AND NOT "
+                   "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'bed')"),
             0);
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room WHERE scene_category IS NULL"), 0);
 }
@@ -106,8 +111,8 @@ TEST_F(SynthGroundTruth, PanoramaInstancesAgreeWithMeshFaces) {
     db::Statement s = db->Prepare("SELECT face_id, coalesce(object_id, 0) FROM face_segment");
     while (s.Step()) face_object[s.Int(0)] = s.Int(1);
   }
-  db::Statement cams = db->Prepare(
-      "SELECT id, width, height, px, py, pz, qw, qx, qy, qz FROM camera ORDER BY id");
+  db::Statement cams =
+      db->Prepare("SELECT id, width, height, px, py, pz, qw, qx, qy, qz FROM camera ORDER BY id");
   size_t agree = 0, total = 0, cameras = 0;
   while (cams.Step()) {
     ++cameras;
@@ -184,8 +189,8 @@ TEST(Synth, KnobsDoWhatTheySay) {
   db::Statement s = db->Prepare("SELECT px, py, pz, qw, qx, qy, qz FROM camera WHERE name = ?1");
   s.BindAll(scan.panoramas[0].name);
   ASSERT_TRUE(s.Step());
-  EXPECT_NEAR((CameraPose(s, 0).position - scan.panoramas[0].world_from_camera.position).norm(),
-              0, 1e-9);
+  EXPECT_NEAR((CameraPose(s, 0).position - scan.panoramas[0].world_from_camera.position).norm(), 0,
+              1e-9);
   // No vertex noise: the gt mesh is the written mesh, exactly.
   EXPECT_EQ(db::ReadMesh(*db).vertices, ReadMesh(clean / "mesh.ply").vertices);
 }

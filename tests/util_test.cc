@@ -66,10 +66,10 @@ TEST(Rle, LabelImageGivesOneMaskPerLabel) {
 }
 
 TEST(Rle, MalformedStringsAreRefused) {
-  EXPECT_THROW(RleFromString("23", 2, 3), Error);       // sums to 5, not 6
-  EXPECT_THROW(RleFromString("2\x7f", 2, 3), Error);    // character out of range
-  EXPECT_THROW(RleFromString("2S", 2, 3), Error);       // ends inside a count
-  EXPECT_THROW(RleFromString("6", 0, 3), Error);        // no such mask size
+  EXPECT_THROW(RleFromString("23", 2, 3), Error);     // sums to 5, not 6
+  EXPECT_THROW(RleFromString("2\x7f", 2, 3), Error);  // character out of range
+  EXPECT_THROW(RleFromString("2S", 2, 3), Error);     // ends inside a count
+  EXPECT_THROW(RleFromString("6", 0, 3), Error);      // no such mask size
 }
 
 TEST(Blob, RoundTripAndSizeCheck) {

@@ -36,8 +36,8 @@ Statement& Statement::Reset() {
   return *this;
 }
 
-#define SG3D_BIND(call)                                                               \
-  do {                                                                                \
+#define SG3D_BIND(call)                                                                    \
+  do {                                                                                     \
     if ((call) != SQLITE_OK) db_->Throw("cannot bind parameter " + std::to_string(index)); \
   } while (0)
 
@@ -54,8 +54,8 @@ Statement& Statement::Bind(int index, double value) {
   return *this;
 }
 Statement& Statement::Bind(int index, std::string_view value) {
-  SG3D_BIND(sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_TRANSIENT,
-                                SQLITE_UTF8));
+  SG3D_BIND(
+      sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_TRANSIENT, SQLITE_UTF8));
   return *this;
 }
 Statement& Statement::Bind(int index, BlobView value) {

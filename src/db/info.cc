@@ -1,9 +1,8 @@
 #include "db/info.h"
 
 #include <iomanip>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "sql/db_sql.h"
 
@@ -80,8 +79,8 @@ std::string InfoToText(const DatabaseInfo& info) {
   if (info.stages.empty()) out << "  (none)\n";
   for (const auto& r : info.stages) {
     out << "  " << std::setw(3) << r.id << "  " << std::left << std::setw(10) << r.stage
-        << std::right << "  " << r.finished_at << "  v" << r.software_version << "  "
-        << r.message << "\n";
+        << std::right << "  " << r.finished_at << "  v" << r.software_version << "  " << r.message
+        << "\n";
   }
   return out.str();
 }

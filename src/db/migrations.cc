@@ -1,7 +1,6 @@
 #include "db/migrations.h"
 
 #include "db/database.h"
-
 #include "sg3d/version.h"
 #include "sql/migrations_sql.h"
 

@@ -7,8 +7,8 @@
 namespace sg3d::db {
 
 struct Migration {
-  int version;             // the schema version after applying it
-  std::string_view name;   // file name without the number
+  int version;            // the schema version after applying it
+  std::string_view name;  // file name without the number
   std::string_view sql;
 };
 

@@ -9,9 +9,9 @@
 namespace sg3d::db {
 
 struct StageRecord {
-  std::string stage;             // ingest, frame, detect, ...
-  std::string parameters_json;   // the stage's options as a JSON object
-  std::string started_at;        // UTC ISO 8601 (UtcNowIso8601 when the stage began)
+  std::string stage;            // ingest, frame, detect, ...
+  std::string parameters_json;  // the stage's options as a JSON object
+  std::string started_at;       // UTC ISO 8601 (UtcNowIso8601 when the stage began)
   int64_t rows_written = 0;
   std::string message;
 };

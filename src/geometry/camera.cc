@@ -40,9 +40,7 @@ PinholeModel PinholeModel::FromFov(int size, double fov_rad) {
   return PinholeModel(size, size, f, f, size / 2.0, size / 2.0);
 }
 
-double PinholeModel::FovX() const {
-  return std::atan(cx_ / fx_) + std::atan((width_ - cx_) / fx_);
-}
+double PinholeModel::FovX() const { return std::atan(cx_ / fx_) + std::atan((width_ - cx_) / fx_); }
 double PinholeModel::FovY() const {
   return std::atan(cy_ / fy_) + std::atan((height_ - cy_) / fy_);
 }

@@ -1,20 +1,19 @@
 // A triangle mesh in the world frame (metres), as read from a scan and stored in `mesh`.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-
 namespace sg3d {
 
 struct Mesh {
-  std::vector<float> vertices;        // x, y, z per vertex
-  std::vector<uint32_t> faces;        // three vertex indices per triangle
-  std::vector<uint8_t> vertex_colors; // r, g, b per vertex, or empty
+  std::vector<float> vertices;         // x, y, z per vertex
+  std::vector<uint32_t> faces;         // three vertex indices per triangle
+  std::vector<uint8_t> vertex_colors;  // r, g, b per vertex, or empty
   // Extra per-face properties a reader found (PLY face_material, face_segment, ...), one value
   // per output triangle (polygons are fanned; each fan triangle repeats its polygon's values).
   std::map<std::string, std::vector<double>> face_properties;

@@ -75,18 +75,56 @@ void FillPacket(const Ray* rays, size_t begin, size_t count, RTCRayHit16* rh, in
   }
 }
 
-// One ray per pixel centre, row-major, for any model with PixelToRay(x, y).
+// Camera-frame unit directions through pixel centres, separable per row and column so that
+// a whole image costs a few multiplications per pixel (no trigonometry in the inner loop).
+class PixelDirections {
+ public:
+  explicit PixelDirections(const EquirectangularModel& m) : equirect_(true) {
+    col_a_.resize(m.width());
+    col_b_.resize(m.width());
+    row_a_.resize(m.height());
+    row_b_.resize(m.height());
+    for (int x = 0; x < m.width(); ++x) {
+      const double lon = 2.0 * M_PI * (x + 0.5) / m.width() - M_PI;
+      col_a_[x] = static_cast<float>(std::sin(lon));
+      col_b_[x] = static_cast<float>(std::cos(lon));
+    }
+    for (int y = 0; y < m.height(); ++y) {
+      const double lat = M_PI / 2.0 - M_PI * (y + 0.5) / m.height();
+      row_a_[y] = static_cast<float>(std::cos(lat));
+      row_b_[y] = static_cast<float>(-std::sin(lat));
+    }
+  }
+  explicit PixelDirections(const PinholeModel& m) : equirect_(false) {
+    col_a_.resize(m.width());
+    row_a_.resize(m.height());
+    for (int x = 0; x < m.width(); ++x) col_a_[x] = static_cast<float>((x + 0.5 - m.cx()) / m.fx());
+    for (int y = 0; y < m.height(); ++y)
+      row_a_[y] = static_cast<float>((y + 0.5 - m.cy()) / m.fy());
+  }
+
+  Eigen::Vector3f operator()(int x, int y) const {
+    if (equirect_) return {row_a_[y] * col_a_[x], row_b_[y], row_a_[y] * col_b_[x]};
+    return Eigen::Vector3f(col_a_[x], row_a_[y], 1.0f).normalized();
+  }
+
+ private:
+  bool equirect_;
+  std::vector<float> col_a_, col_b_, row_a_, row_b_;
+};
+
 template <typename Model>
 std::vector<Ray> PixelRays(const Pose& pose, const Model& model) {
   const int w = model.width(), h = model.height();
   std::vector<Ray> rays(static_cast<size_t>(w) * h);
-  const Eigen::Matrix3d r = pose.rotation.toRotationMatrix();
+  const PixelDirections dirs(model);
+  const Eigen::Matrix3f r = pose.rotation.toRotationMatrix().cast<float>();
   const Eigen::Vector3f origin = pose.position.cast<float>();
   tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) {
       Ray& ray = rays[static_cast<size_t>(y) * w + x];
       ray.origin = origin;
-      ray.direction = (r * model.PixelToRay(x + 0.5, y + 0.5)).template cast<float>();
+      ray.direction = r * dirs(x, y);
     }
   });
   return rays;
@@ -117,9 +155,9 @@ struct RaycastScene::Impl {
     if (num_faces > 0) {
       RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
       // Buffers Embree allocates are padded as its SIMD loads require.
-      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-          geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-          vertices.size() / 3));
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                            RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                            vertices.size() / 3));
       auto* f = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
           geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), num_faces));
       if (!v || !f) Fail("Embree could not allocate the mesh buffers: ", last_error);
@@ -175,6 +213,60 @@ void RaycastScene::FirstHits(const Ray* rays, size_t n, RayHit* hits) const {
   });
 }
 
+void RaycastScene::FirstHitsImage(const Pose& pose, const EquirectangularModel& model,
+                                  RayHit* hits) const {
+  TiledFirstHits(pose, model.width(), model.height(), PixelDirections(model), hits);
+}
+
+void RaycastScene::FirstHitsImage(const Pose& pose, const PinholeModel& model, RayHit* hits) const {
+  TiledFirstHits(pose, model.width(), model.height(), PixelDirections(model), hits);
+}
+
+template <typename Directions>
+void RaycastScene::TiledFirstHits(const Pose& pose, int w, int h, const Directions& dirs,
+                                  RayHit* hits) const {
+  // 4 × 4 pixel tiles: the most coherent packets of 16 (DESIGN §11).
+  const int tiles_x = (w + 3) / 4, tiles_y = (h + 3) / 4;
+  const Eigen::Matrix3f r = pose.rotation.toRotationMatrix().cast<float>();
+  const Eigen::Vector3f origin = pose.position.cast<float>();
+  RTCScene scene = impl_->scene;
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_y), [&](const auto& range) {
+    RTCIntersectContext context;
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[kPacket];
+    Ray rays[kPacket];
+    int px[kPacket], py[kPacket];
+    for (int ty = range.begin(); ty != range.end(); ++ty) {
+      for (int tx = 0; tx < tiles_x; ++tx) {
+        int count = 0;
+        for (int k = 0; k < kPacket; ++k) {
+          const int x = 4 * tx + (k & 3), y = 4 * ty + (k >> 2);
+          if (x >= w || y >= h) continue;
+          px[count] = x;
+          py[count] = y;
+          rays[count].origin = origin;
+          rays[count].direction = r * dirs(x, y);
+          ++count;
+        }
+        rtcInitIntersectContext(&context);
+        FillPacket(rays, 0, count, &rh, valid);
+        rtcIntersect16(valid, scene, &context, &rh);
+        for (int k = 0; k < count; ++k) {
+          RayHit& hit = hits[static_cast<size_t>(py[k]) * w + px[k]];
+          if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+            hit = RayHit{};
+          } else {
+            hit.t = rh.ray.tfar[k];
+            hit.face = rh.hit.primID[k];
+            hit.u = rh.hit.u[k];
+            hit.v = rh.hit.v[k];
+          }
+        }
+      }
+    }
+  });
+}
+
 std::vector<RayHit> RaycastScene::FirstHits(const std::vector<Ray>& rays) const {
   std::vector<RayHit> hits(rays.size());
   FirstHits(rays.data(), rays.size(), hits.data());
@@ -183,23 +275,29 @@ std::vector<RayHit> RaycastScene::FirstHits(const std::vector<Ray>& rays) const 
 
 void RaycastScene::AllHits(const Ray* rays, size_t n, std::vector<uint32_t>* offsets,
                            std::vector<RayHit>* hits) const {
-  const size_t packets = (n + kPacket - 1) / kPacket;
-  std::vector<std::vector<RayHit>> per_ray(n);
+  // Rays go in chunks; each chunk collects its hits in one vector, reusing the per-lane lists of
+  // a packet, so that no allocation happens per ray. Chunks are stitched in order at the end.
+  constexpr size_t kChunk = 64 * kPacket;
+  const size_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<std::vector<RayHit>> chunk_hits(chunks);
+  std::vector<uint32_t> counts(n, 0);
   RTCScene scene = impl_->scene;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, packets, 16), [&](const auto& range) {
+  tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
     CollectContext ctx;
     alignas(64) RTCRayHit16 rh;
     alignas(64) int valid[kPacket];
-    for (size_t p = range.begin(); p != range.end(); ++p) {
-      const size_t begin = p * kPacket;
-      const size_t count = std::min<size_t>(kPacket, n - begin);
+    std::vector<RayHit> lanes[kPacket];
+    const size_t chunk_end = std::min(n, (c + 1) * kChunk);
+    for (size_t begin = c * kChunk; begin < chunk_end; begin += kPacket) {
+      const size_t count = std::min<size_t>(kPacket, chunk_end - begin);
+      for (auto& l : lanes) l.clear();
       rtcInitIntersectContext(&ctx.context);
       ctx.context.filter = CollectFilter;
-      ctx.lanes = per_ray.data() + begin;
+      ctx.lanes = lanes;
       FillPacket(rays, begin, count, &rh, valid);
       rtcIntersect16(valid, scene, &ctx.context, &rh);
       for (size_t k = 0; k < count; ++k) {
-        auto& list = per_ray[begin + k];
+        auto& list = lanes[k];
         std::sort(list.begin(), list.end(), [](const RayHit& a, const RayHit& b) {
           return a.t < b.t || (a.t == b.t && a.face < b.face);
         });
@@ -207,15 +305,16 @@ void RaycastScene::AllHits(const Ray* rays, size_t n, std::vector<uint32_t>* off
         list.erase(std::unique(list.begin(), list.end(),
                                [](const RayHit& a, const RayHit& b) { return a.face == b.face; }),
                    list.end());
+        counts[begin + k] = static_cast<uint32_t>(list.size());
+        chunk_hits[c].insert(chunk_hits[c].end(), list.begin(), list.end());
       }
     }
   });
   offsets->assign(n + 1, 0);
-  for (size_t i = 0; i < n; ++i) (*offsets)[i + 1] = (*offsets)[i] + per_ray[i].size();
-  hits->resize(offsets->back());
-  for (size_t i = 0; i < n; ++i) {
-    std::copy(per_ray[i].begin(), per_ray[i].end(), hits->begin() + (*offsets)[i]);
-  }
+  for (size_t i = 0; i < n; ++i) (*offsets)[i + 1] = (*offsets)[i] + counts[i];
+  hits->clear();
+  hits->reserve(offsets->back());
+  for (const auto& ch : chunk_hits) hits->insert(hits->end(), ch.begin(), ch.end());
 }
 
 std::vector<Ray> RaycastScene::PanoramaRays(const Pose& pose, const EquirectangularModel& model) {

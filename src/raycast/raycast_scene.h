@@ -4,12 +4,11 @@
 // of rays and fill plain arrays. Batches are traced as packets of 16 on all cores.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "geometry/camera.h"
 #include "geometry/mesh.h"
@@ -49,6 +48,13 @@ class RaycastScene {
   void FirstHits(const Ray* rays, size_t n, RayHit* hits) const;
   std::vector<RayHit> FirstHits(const std::vector<Ray>& rays) const;
 
+  // First hit of the ray through every pixel centre of an image taken from `world_from_camera`,
+  // row-major into `hits` (width × height entries). Rays are unit, so t is the distance; they
+  // are generated in 4 × 4 tiles straight into packets, the fastest order for Embree.
+  void FirstHitsImage(const Pose& world_from_camera, const EquirectangularModel& model,
+                      RayHit* hits) const;
+  void FirstHitsImage(const Pose& world_from_camera, const PinholeModel& model, RayHit* hits) const;
+
   // Every hit along each ray, sorted by t, one entry per face. Ray i's hits are
   // hits[offsets[i] .. offsets[i+1]); offsets has n + 1 entries.
   void AllHits(const Ray* rays, size_t n, std::vector<uint32_t>* offsets,
@@ -60,6 +66,10 @@ class RaycastScene {
   static std::vector<Ray> PinholeRays(const Pose& world_from_camera, const PinholeModel& model);
 
  private:
+  template <typename Directions>
+  void TiledFirstHits(const Pose& pose, int width, int height, const Directions& dirs,
+                      RayHit* hits) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -42,8 +42,8 @@ ImageHeader ReadImageHeader(const std::string& path) {
       unsigned char len_bytes[2];
       if (!in.read(reinterpret_cast<char*>(len_bytes), 2)) break;
       const int len = Be16(len_bytes);
-      const bool sof = (marker >= 0xC0 && marker <= 0xCF) && marker != 0xC4 && marker != 0xC8 &&
-                       marker != 0xCC;
+      const bool sof =
+          (marker >= 0xC0 && marker <= 0xCF) && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
       if (sof) {
         unsigned char b[5];
         if (!in.read(reinterpret_cast<char*>(b), 5)) break;

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-
 #include <nlohmann/json.hpp>
 
 #include "db/mesh_store.h"
@@ -53,9 +52,9 @@ void InsertCamera(db::Statement& insert, int64_t building_id, const ScanCamera& 
     cy = k.cy;
   }
   const Pose& p = cam.world_from_camera;
-  insert.Run(building_id, cam.name, pinhole ? "pinhole" : "equirectangular", cam.width,
-             cam.height, fx, fy, cx, cy, fov_h, fov_v, p.position.x(), p.position.y(),
-             p.position.z(), p.rotation.w(), p.rotation.x(), p.rotation.y(), p.rotation.z(),
+  insert.Run(building_id, cam.name, pinhole ? "pinhole" : "equirectangular", cam.width, cam.height,
+             fx, fy, cx, cy, fov_h, fov_v, p.position.x(), p.position.y(), p.position.z(),
+             p.rotation.w(), p.rotation.x(), p.rotation.y(), p.rotation.z(),
              std::filesystem::absolute(cam.path).string(), FileChecksum(cam.path));
 }
 
@@ -67,9 +66,8 @@ int64_t WriteScanRows(db::Database& db, const Scan& scan, const Mesh& mesh) {
   const Eigen::Vector3d center = 0.5 * (lo + hi), size = hi - lo;
   db.Exec(sql::kClearBuilding);
   db.Prepare(sql::kInsertBuilding)
-      .Run(scan.name, std::filesystem::absolute(scan.dir).string(),
-           FileChecksum(scan.json_path), center.x(), center.y(), center.z(), size.x(), size.y(),
-           size.z());
+      .Run(scan.name, std::filesystem::absolute(scan.dir).string(), FileChecksum(scan.json_path),
+           center.x(), center.y(), center.z(), size.x(), size.y(), size.z());
   const int64_t building_id = db.LastInsertRowId();
   db::WriteMesh(db, building_id, mesh, std::filesystem::absolute(scan.mesh_path).string());
   db::Statement insert = db.Prepare(sql::kInsertCamera);

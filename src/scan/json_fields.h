@@ -4,9 +4,8 @@
 #pragma once
 
 #include <array>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace sg3d::json_fields {
 
@@ -27,7 +26,7 @@ const char* TypeName(const Json& j);
 const Json& Required(const Json& obj, const Ctx& ctx, const std::string& key);
 bool Has(const Json& obj, const std::string& key);
 std::string String(const Json& j, const Ctx& ctx);
-double Number(const Json& j, const Ctx& ctx);   // finite
+double Number(const Json& j, const Ctx& ctx);  // finite
 int PositiveInt(const Json& j, const Ctx& ctx);
 const Json& Array(const Json& j, const Ctx& ctx);
 const Json& Object(const Json& j, const Ctx& ctx);

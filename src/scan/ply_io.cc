@@ -17,11 +17,11 @@ enum class Type { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFl
 
 bool ParseType(const std::string& s, Type* t) {
   static const std::pair<const char*, Type> kNames[] = {
-      {"char", Type::kInt8},     {"int8", Type::kInt8},       {"uchar", Type::kUint8},
-      {"uint8", Type::kUint8},   {"short", Type::kInt16},     {"int16", Type::kInt16},
-      {"ushort", Type::kUint16}, {"uint16", Type::kUint16},   {"int", Type::kInt32},
-      {"int32", Type::kInt32},   {"uint", Type::kUint32},     {"uint32", Type::kUint32},
-      {"float", Type::kFloat32}, {"float32", Type::kFloat32}, {"double", Type::kFloat64},
+      {"char", Type::kInt8},      {"int8", Type::kInt8},       {"uchar", Type::kUint8},
+      {"uint8", Type::kUint8},    {"short", Type::kInt16},     {"int16", Type::kInt16},
+      {"ushort", Type::kUint16},  {"uint16", Type::kUint16},   {"int", Type::kInt32},
+      {"int32", Type::kInt32},    {"uint", Type::kUint32},     {"uint32", Type::kUint32},
+      {"float", Type::kFloat32},  {"float32", Type::kFloat32}, {"double", Type::kFloat64},
       {"float64", Type::kFloat64}};
   for (const auto& [name, type] : kNames) {
     if (s == name) {
@@ -34,10 +34,18 @@ bool ParseType(const std::string& s, Type* t) {
 
 size_t TypeSize(Type t) {
   switch (t) {
-    case Type::kInt8: case Type::kUint8: return 1;
-    case Type::kInt16: case Type::kUint16: return 2;
-    case Type::kInt32: case Type::kUint32: case Type::kFloat32: return 4;
-    case Type::kFloat64: return 8;
+    case Type::kInt8:
+    case Type::kUint8:
+      return 1;
+    case Type::kInt16:
+    case Type::kUint16:
+      return 2;
+    case Type::kInt32:
+    case Type::kUint32:
+    case Type::kFloat32:
+      return 4;
+    case Type::kFloat64:
+      return 8;
   }
   return 0;
 }
@@ -78,14 +86,40 @@ class BodyReader {
     const bool swap = (enc_ == Encoding::kBig) != (std::endian::native == std::endian::big);
     if (swap) std::reverse(b, b + n);
     switch (t) {
-      case Type::kInt8: return static_cast<int8_t>(b[0]);
-      case Type::kUint8: return b[0];
-      case Type::kInt16: { int16_t v; std::memcpy(&v, b, 2); return v; }
-      case Type::kUint16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
-      case Type::kInt32: { int32_t v; std::memcpy(&v, b, 4); return v; }
-      case Type::kUint32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
-      case Type::kFloat32: { float v; std::memcpy(&v, b, 4); return v; }
-      case Type::kFloat64: { double v; std::memcpy(&v, b, 8); return v; }
+      case Type::kInt8:
+        return static_cast<int8_t>(b[0]);
+      case Type::kUint8:
+        return b[0];
+      case Type::kInt16: {
+        int16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case Type::kUint16: {
+        uint16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case Type::kInt32: {
+        int32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case Type::kUint32: {
+        uint32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case Type::kFloat32: {
+        float v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case Type::kFloat64: {
+        double v;
+        std::memcpy(&v, b, 8);
+        return v;
+      }
     }
     return 0;
   }
@@ -149,10 +183,14 @@ Mesh ReadPly(const std::string& path) {
     if (word == "format") {
       std::string f;
       ls >> f;
-      if (f == "ascii") enc = Encoding::kAscii;
-      else if (f == "binary_little_endian") enc = Encoding::kLittle;
-      else if (f == "binary_big_endian") enc = Encoding::kBig;
-      else Fail(path, ": header: unknown format '", f, "'");
+      if (f == "ascii")
+        enc = Encoding::kAscii;
+      else if (f == "binary_little_endian")
+        enc = Encoding::kLittle;
+      else if (f == "binary_big_endian")
+        enc = Encoding::kBig;
+      else
+        Fail(path, ": header: unknown format '", f, "'");
       have_format = true;
     } else if (word == "element") {
       Element e;
@@ -228,8 +266,8 @@ Mesh ReadPly(const std::string& path) {
         mesh.vertices[3 * i + 1] = static_cast<float>(row[iy]);
         mesh.vertices[3 * i + 2] = static_cast<float>(row[iz]);
         if (colors) {
-          const bool unit = e.properties[ir].type == Type::kFloat32 ||
-                            e.properties[ir].type == Type::kFloat64;
+          const bool unit =
+              e.properties[ir].type == Type::kFloat32 || e.properties[ir].type == Type::kFloat64;
           const int idx[3] = {ir, ig, ib};
           for (int c = 0; c < 3; ++c) {
             double v = row[idx[c]] * (unit ? 255.0 : 1.0);
@@ -321,9 +359,7 @@ void WritePly(const Mesh& mesh, const std::string& path, PlyFormat format) {
   out << "end_header\n";
   static_assert(std::endian::native == std::endian::little, "binary PLY writer assumes LE");
   std::string buf;
-  auto put = [&](const auto& v) {
-    buf.append(reinterpret_cast<const char*>(&v), sizeof v);
-  };
+  auto put = [&](const auto& v) { buf.append(reinterpret_cast<const char*>(&v), sizeof v); };
   if (ascii) out.precision(9);
   for (size_t i = 0; i < mesh.NumVertices(); ++i) {
     if (ascii) {

@@ -55,8 +55,7 @@ ScanCamera ReadCamera(const Json& j, const Ctx& ctx, const std::string& dir, boo
   cam.width = PositiveInt(Required(j, ctx, "width"), ctx.Key("width"));
   cam.height = PositiveInt(Required(j, ctx, "height"), ctx.Key("height"));
   if (!pinhole && cam.width != 2 * cam.height) {
-    ctx.FailMessage("panorama is " + std::to_string(cam.width) + "x" +
-                    std::to_string(cam.height) +
+    ctx.FailMessage("panorama is " + std::to_string(cam.width) + "x" + std::to_string(cam.height) +
                     ", expected an equirectangular image with width = 2 x height");
   }
   if (pinhole) {
@@ -126,8 +125,8 @@ Scan ReadScan(const std::string& dir, const ScanReadOptions& options) {
                                      std::to_string(kFormatVersion) + ")");
     }
   }
-  scan.name = Has(root, "name") ? String(root["name"], ctx.Key("name"))
-                                : fs::path(dir).filename().string();
+  scan.name =
+      Has(root, "name") ? String(root["name"], ctx.Key("name")) : fs::path(dir).filename().string();
   scan.mesh_file = String(Required(root, ctx, "mesh"), ctx.Key("mesh"));
   scan.mesh_path = Resolve(dir, scan.mesh_file, ctx.Key("mesh"));
 
@@ -156,8 +155,8 @@ Scan ReadScan(const std::string& dir, const ScanReadOptions& options) {
           Resolve(dir, String(gt["database"], gctx.Key("database")), gctx.Key("database"));
     }
     if (Has(gt, "distractors")) {
-      scan.ground_truth_distractors = Resolve(
-          dir, String(gt["distractors"], gctx.Key("distractors")), gctx.Key("distractors"));
+      scan.ground_truth_distractors =
+          Resolve(dir, String(gt["distractors"], gctx.Key("distractors")), gctx.Key("distractors"));
     }
   }
   if (Has(root, "rooms")) {
@@ -167,7 +166,9 @@ Scan ReadScan(const std::string& dir, const ScanReadOptions& options) {
 }
 
 void WriteScan(const Scan& scan) {
-  Json root = {{"format", kFormat}, {"version", kFormatVersion}, {"name", scan.name},
+  Json root = {{"format", kFormat},
+               {"version", kFormatVersion},
+               {"name", scan.name},
                {"mesh", scan.mesh_file}};
   root["panoramas"] = Json::array();
   for (const auto& c : scan.panoramas) root["panoramas"].push_back(CameraJson(c));

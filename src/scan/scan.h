@@ -16,8 +16,8 @@ struct PinholeIntrinsics {
 
 struct ScanCamera {
   std::string name;
-  std::string file;   // as written in scan.json, relative to the scan folder
-  std::string path;   // resolved path
+  std::string file;  // as written in scan.json, relative to the scan folder
+  std::string path;  // resolved path
   int width = 0, height = 0;
   std::optional<PinholeIntrinsics> intrinsics;  // set for pinhole images, empty for panoramas
   Pose world_from_camera;
@@ -31,9 +31,9 @@ struct Scan {
   std::string mesh_path;  // resolved
   std::vector<ScanCamera> panoramas;
   std::vector<ScanCamera> images;
-  std::optional<std::string> ground_truth_db;      // resolved path
+  std::optional<std::string> ground_truth_db;  // resolved path
   std::optional<std::string> ground_truth_distractors;
-  std::optional<std::string> rooms_file;           // per-face room labels
+  std::optional<std::string> rooms_file;  // per-face room labels
 };
 
 struct ScanReadOptions {

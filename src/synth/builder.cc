@@ -10,9 +10,7 @@ Eigen::Vector3d Placement::Rotate(const Eigen::Vector3d& d) const {
   return {c * d.x() - s * d.y(), s * d.x() + c * d.y(), d.z()};
 }
 
-Eigen::Vector3d Placement::Apply(const Eigen::Vector3d& p) const {
-  return Rotate(p) + translation;
-}
+Eigen::Vector3d Placement::Apply(const Eigen::Vector3d& p) const { return Rotate(p) + translation; }
 
 uint16_t Builder::AddMaterial(const Material& m) {
   materials_.push_back(m);
@@ -72,26 +70,25 @@ void Builder::ShrinkDetachedPatches(double factor, Mesh* mesh) const {
   }
 }
 
-void Builder::AddBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-                     const Placement& place) {
+void Builder::AddBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Placement& place) {
   const Eigen::Vector3d d = hi - lo;
   const Eigen::Vector3d ex = place.Rotate({d.x(), 0, 0}), ey = place.Rotate({0, d.y(), 0}),
                         ez = place.Rotate({0, 0, d.z()});
   const Eigen::Vector3d o = place.Apply(lo), h = place.Apply(hi);
   // Each side as o + s a + t b with a × b pointing out of the box.
-  AddQuad(o, ey, ex);        // bottom, −z
-  AddQuad(h, -ex, -ey);      // top, +z
-  AddQuad(o, ex, ez);        // −y
-  AddQuad(h, -ez, -ex);      // +y
-  AddQuad(o, ez, ey);        // −x
-  AddQuad(h, -ey, -ez);      // +x
+  AddQuad(o, ey, ex);    // bottom, −z
+  AddQuad(h, -ex, -ey);  // top, +z
+  AddQuad(o, ex, ez);    // −y
+  AddQuad(h, -ez, -ex);  // +y
+  AddQuad(o, ez, ey);    // −x
+  AddQuad(h, -ey, -ez);  // +x
 }
 
-void Builder::AddCylinder(const Eigen::Vector3d& base, const Eigen::Vector3d& axis,
-                          double radius, double length, const Placement& place, int segments) {
+void Builder::AddCylinder(const Eigen::Vector3d& base, const Eigen::Vector3d& axis, double radius,
+                          double length, const Placement& place, int segments) {
   const Eigen::Vector3d w = axis.normalized();
-  const Eigen::Vector3d helper = std::abs(w.z()) < 0.9 ? Eigen::Vector3d::UnitZ()
-                                                       : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d helper =
+      std::abs(w.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
   const Eigen::Vector3d u = w.cross(helper).normalized(), v = w.cross(u);
   const int rings = std::max(1, static_cast<int>(std::ceil(length / max_edge_)));
   const uint32_t base_id = static_cast<uint32_t>(mesh_.NumVertices());

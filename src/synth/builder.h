@@ -2,12 +2,11 @@
 // (object, room, material, kind), from primitives tessellated to a maximum edge length.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "geometry/mesh.h"
 #include "synth/random.h"
@@ -21,7 +20,7 @@ enum class Texture : uint8_t { kPlain, kWood, kTiles, kFabric, kNoise, kScreen, 
 struct Material {
   Eigen::Vector3f rgb;  // albedo, 0..1
   Texture texture = Texture::kPlain;
-  float scale = 1.0f;   // texture period, m
+  float scale = 1.0f;  // texture period, m
   // kPicture only: the painted rectangle origin + s u + t v, s, t in [0, 1], world m.
   Eigen::Vector3d picture_origin = Eigen::Vector3d::Zero();
   Eigen::Vector3d picture_u = Eigen::Vector3d::Zero();

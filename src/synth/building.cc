@@ -86,13 +86,12 @@ void AddDoors(std::vector<RoomPlan>* rooms, size_t first, Random* random) {
 void AssignCategories(std::vector<RoomPlan>* rooms, size_t first, int floor) {
   std::vector<size_t> order;
   for (size_t i = first; i < rooms->size(); ++i) order.push_back(i);
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return (*rooms)[a].rect.Area() > (*rooms)[b].rect.Area();
-  });
-  static const char* kGround[] = {"living_room", "kitchen", "bedroom", "dining_room",
-                                  "home_office", "bedroom"};
-  static const char* kUpper[] = {"bedroom", "home_office", "bedroom", "living_room",
-                                 "bedroom", "home_office"};
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return (*rooms)[a].rect.Area() > (*rooms)[b].rect.Area(); });
+  static const char* kGround[] = {"living_room", "kitchen",     "bedroom",
+                                  "dining_room", "home_office", "bedroom"};
+  static const char* kUpper[] = {"bedroom",     "home_office", "bedroom",
+                                 "living_room", "bedroom",     "home_office"};
   const char** names = floor == 0 ? kGround : kUpper;
   for (size_t k = 0; k < order.size(); ++k) (*rooms)[order[k]].category = names[k % 6];
   if (order.size() >= 3) (*rooms)[order.back()].category = "bathroom";
@@ -116,39 +115,63 @@ struct Item {
 const std::map<std::string, std::vector<Item>>& Programs() {
   static const std::map<std::string, std::vector<Item>> programs = {
       {"kitchen",
-       {{"refrigerator", 1, 1, Where::kWall}, {"oven", 1, 1, Where::kWall},
-        {"sink", 1, 1, Where::kWall}, {"counter", 1, 2, Where::kWall},
-        {"dining table", 0, 1, Where::kCenter}, {"chair", 2, 4, Where::kAround},
-        {"microwave", 1, 1, Where::kOn}, {"toaster", 0, 1, Where::kOn},
-        {"bottle", 0, 2, Where::kOn}, {"bowl", 0, 2, Where::kOn}, {"cup", 0, 2, Where::kOn},
-        {"potted plant", 0, 1, Where::kWall}, {"clock", 0, 1, Where::kWallHigh}}},
+       {{"refrigerator", 1, 1, Where::kWall},
+        {"oven", 1, 1, Where::kWall},
+        {"sink", 1, 1, Where::kWall},
+        {"counter", 1, 2, Where::kWall},
+        {"dining table", 0, 1, Where::kCenter},
+        {"chair", 2, 4, Where::kAround},
+        {"microwave", 1, 1, Where::kOn},
+        {"toaster", 0, 1, Where::kOn},
+        {"bottle", 0, 2, Where::kOn},
+        {"bowl", 0, 2, Where::kOn},
+        {"cup", 0, 2, Where::kOn},
+        {"potted plant", 0, 1, Where::kWall},
+        {"clock", 0, 1, Where::kWallHigh}}},
       {"living_room",
-       {{"couch", 1, 2, Where::kWall}, {"tv", 1, 1, Where::kWallHigh},
-        {"dining table", 0, 1, Where::kCenter}, {"shelf", 0, 1, Where::kWall},
-        {"chair", 0, 2, Where::kWall}, {"potted plant", 1, 2, Where::kWall},
-        {"vase", 0, 1, Where::kOn}, {"book", 1, 3, Where::kOn},
+       {{"couch", 1, 2, Where::kWall},
+        {"tv", 1, 1, Where::kWallHigh},
+        {"dining table", 0, 1, Where::kCenter},
+        {"shelf", 0, 1, Where::kWall},
+        {"chair", 0, 2, Where::kWall},
+        {"potted plant", 1, 2, Where::kWall},
+        {"vase", 0, 1, Where::kOn},
+        {"book", 1, 3, Where::kOn},
         {"clock", 0, 1, Where::kWallHigh}}},
       {"bedroom",
-       {{"bed", 1, 1, Where::kWall}, {"wardrobe", 0, 1, Where::kWall},
-        {"chair", 0, 1, Where::kWall}, {"suitcase", 0, 1, Where::kWall},
-        {"potted plant", 0, 1, Where::kWall}, {"tv", 0, 1, Where::kWallHigh},
-        {"clock", 0, 1, Where::kWallHigh}, {"teddy bear", 0, 1, Where::kOn},
+       {{"bed", 1, 1, Where::kWall},
+        {"wardrobe", 0, 1, Where::kWall},
+        {"chair", 0, 1, Where::kWall},
+        {"suitcase", 0, 1, Where::kWall},
+        {"potted plant", 0, 1, Where::kWall},
+        {"tv", 0, 1, Where::kWallHigh},
+        {"clock", 0, 1, Where::kWallHigh},
+        {"teddy bear", 0, 1, Where::kOn},
         {"book", 0, 2, Where::kOn}}},
       {"bathroom",
-       {{"toilet", 1, 1, Where::kWall}, {"sink", 1, 1, Where::kWall},
+       {{"toilet", 1, 1, Where::kWall},
+        {"sink", 1, 1, Where::kWall},
         {"bottle", 0, 2, Where::kOn}}},
       {"dining_room",
-       {{"dining table", 1, 1, Where::kCenter}, {"chair", 4, 6, Where::kAround},
-        {"potted plant", 0, 2, Where::kWall}, {"vase", 0, 1, Where::kOn},
-        {"bowl", 0, 2, Where::kOn}, {"cup", 0, 2, Where::kOn},
+       {{"dining table", 1, 1, Where::kCenter},
+        {"chair", 4, 6, Where::kAround},
+        {"potted plant", 0, 2, Where::kWall},
+        {"vase", 0, 1, Where::kOn},
+        {"bowl", 0, 2, Where::kOn},
+        {"cup", 0, 2, Where::kOn},
         {"clock", 0, 1, Where::kWallHigh}}},
       {"home_office",
-       {{"desk", 1, 1, Where::kWall}, {"chair", 1, 1, Where::kAround},
-        {"shelf", 0, 1, Where::kWall}, {"potted plant", 0, 1, Where::kWall},
-        {"laptop", 1, 1, Where::kOn}, {"book", 1, 3, Where::kOn},
-        {"tv", 0, 1, Where::kWallHigh}, {"clock", 0, 1, Where::kWallHigh}}},
+       {{"desk", 1, 1, Where::kWall},
+        {"chair", 1, 1, Where::kAround},
+        {"shelf", 0, 1, Where::kWall},
+        {"potted plant", 0, 1, Where::kWall},
+        {"laptop", 1, 1, Where::kOn},
+        {"book", 1, 3, Where::kOn},
+        {"tv", 0, 1, Where::kWallHigh},
+        {"clock", 0, 1, Where::kWallHigh}}},
       {"corridor",
-       {{"potted plant", 0, 1, Where::kWall}, {"bench", 0, 1, Where::kWall},
+       {{"potted plant", 0, 1, Where::kWall},
+        {"bench", 0, 1, Where::kWall},
         {"clock", 0, 1, Where::kWallHigh}}},
   };
   return programs;
@@ -171,20 +194,41 @@ Vector3d SampleDims(const std::string& cls, Random* r) {
   if (cls == "desk") return {u(1.2, 1.4), u(0.6, 0.7), 0.75};
   if (cls == "toilet") return {u(0.38, 0.42), u(0.62, 0.7), u(0.75, 0.8)};
   if (cls == "sink") return {u(0.5, 0.8), u(0.45, 0.55), u(0.85, 0.9)};
-  if (cls == "tv") { const double w = u(0.9, 1.4); return {w, 0.06, 0.58 * w}; }
+  if (cls == "tv") {
+    const double w = u(0.9, 1.4);
+    return {w, 0.06, 0.58 * w};
+  }
   if (cls == "refrigerator") return {u(0.6, 0.8), u(0.65, 0.75), u(1.7, 1.9)};
   if (cls == "oven") return {0.6, 0.6, u(0.88, 0.92)};
   if (cls == "microwave") return {u(0.45, 0.55), u(0.33, 0.4), u(0.28, 0.32)};
-  if (cls == "potted plant") { const double w = u(0.4, 0.6); return {w, w, u(0.7, 1.3)}; }
-  if (cls == "vase") { const double w = u(0.12, 0.2); return {w, w, u(0.2, 0.35)}; }
+  if (cls == "potted plant") {
+    const double w = u(0.4, 0.6);
+    return {w, w, u(0.7, 1.3)};
+  }
+  if (cls == "vase") {
+    const double w = u(0.12, 0.2);
+    return {w, w, u(0.2, 0.35)};
+  }
   if (cls == "book") return {u(0.14, 0.18), u(0.2, 0.26), u(0.03, 0.05)};
   if (cls == "laptop") return {u(0.32, 0.36), u(0.22, 0.25), 0.22};
-  if (cls == "clock") { const double w = u(0.25, 0.35); return {w, 0.05, w}; }
-  if (cls == "bottle") { const double w = u(0.07, 0.09); return {w, w, u(0.25, 0.32)}; }
-  if (cls == "bowl") { const double w = u(0.16, 0.24); return {w, w, u(0.06, 0.08)}; }
+  if (cls == "clock") {
+    const double w = u(0.25, 0.35);
+    return {w, 0.05, w};
+  }
+  if (cls == "bottle") {
+    const double w = u(0.07, 0.09);
+    return {w, w, u(0.25, 0.32)};
+  }
+  if (cls == "bowl") {
+    const double w = u(0.16, 0.24);
+    return {w, w, u(0.06, 0.08)};
+  }
   if (cls == "cup") return {0.08, 0.08, u(0.09, 0.11)};
   if (cls == "bench") return {u(1.0, 1.4), u(0.35, 0.45), 0.45};
-  if (cls == "teddy bear") { const double s = u(0.3, 0.45); return {0.7 * s, 0.6 * s, s}; }
+  if (cls == "teddy bear") {
+    const double s = u(0.3, 0.45);
+    return {0.7 * s, 0.6 * s, s};
+  }
   if (cls == "suitcase") return {u(0.4, 0.5), u(0.22, 0.28), u(0.6, 0.7)};
   if (cls == "toaster") return {u(0.28, 0.32), u(0.17, 0.2), u(0.19, 0.22)};
   if (cls == "counter") return {u(1.2, 2.4), 0.6, 0.9};
@@ -241,8 +285,8 @@ void BuildModel(Builder* b, const std::string& cls, const Vector3d& d, const Pla
     box(-hw + 0.15, hd - 0.5, h, -0.05, hd - 0.15, h + 0.12);
     box(0.05, hd - 0.5, h, hw - 0.15, hd - 0.15, h + 0.12);
   } else if (cls == "couch") {
-    static const Vector3f kColors[] = {{0.3f, 0.35f, 0.5f}, {0.55f, 0.25f, 0.2f},
-                                       {0.4f, 0.4f, 0.38f}, {0.25f, 0.4f, 0.3f}};
+    static const Vector3f kColors[] = {
+        {0.3f, 0.35f, 0.5f}, {0.55f, 0.25f, 0.2f}, {0.4f, 0.4f, 0.38f}, {0.25f, 0.4f, 0.3f}};
     mat(kColors[r->Int(0, 3)], Texture::kFabric, 0.04f);
     box(-hw, -hd, 0.08, hw, hd, 0.45);
     box(-hw, hd - 0.22, 0.45, hw, hd, h);
@@ -301,8 +345,8 @@ void BuildModel(Builder* b, const std::string& cls, const Vector3d& d, const Pla
     mat({0.2f, 0.35f, 0.7f});
     b->AddCylinder({0, 0, 0}, Vector3d::UnitZ(), w / 2, h, p, 16);
   } else if (cls == "book") {
-    static const Vector3f kColors[] = {{0.7f, 0.1f, 0.1f}, {0.1f, 0.3f, 0.6f},
-                                       {0.9f, 0.8f, 0.2f}, {0.15f, 0.5f, 0.25f}};
+    static const Vector3f kColors[] = {
+        {0.7f, 0.1f, 0.1f}, {0.1f, 0.3f, 0.6f}, {0.9f, 0.8f, 0.2f}, {0.15f, 0.5f, 0.25f}};
     mat(kColors[r->Int(0, 3)]);
     box(-hw, -hd, 0, hw, hd, h);
   } else if (cls == "laptop") {
@@ -381,9 +425,9 @@ struct RoomState {
   std::vector<Footprint> occupied;  // doors keep a clear zone too
   std::vector<Support> supports;
   std::vector<WallSlot> wall_items;
-  int table = -1;           // index into occupied of the last table/desk
-  Vector3d table_center;    // world
-  Vector3d table_dims;      // width along x, depth along y after rotation
+  int table = -1;         // index into occupied of the last table/desk
+  Vector3d table_center;  // world
+  Vector3d table_dims;    // width along x, depth along y after rotation
 };
 
 Vector3d EdgeNormal(int edge) {
@@ -395,10 +439,14 @@ Vector3d EdgeNormal(int edge) {
 // at position s (the start along the edge coordinate).
 Rect WallRect(const Rect& in, int edge, double s, double w, double d) {
   switch (edge) {
-    case 0: return {in.x0, s, in.x0 + d, s + w};
-    case 1: return {in.x1 - d, s, in.x1, s + w};
-    case 2: return {s, in.y0, s + w, in.y0 + d};
-    default: return {s, in.y1 - d, s + w, in.y1};
+    case 0:
+      return {in.x0, s, in.x0 + d, s + w};
+    case 1:
+      return {in.x1 - d, s, in.x1, s + w};
+    case 2:
+      return {s, in.y0, s + w, in.y0 + d};
+    default:
+      return {s, in.y1 - d, s + w, in.y1};
   }
 }
 
@@ -516,7 +564,8 @@ class Furnisher {
             if (!Free(*s, fp, 0.05)) continue;
           } else {
             const double z0 = cls == "clock" ? 2.0 - d.z() / 2 : r_->Uniform(0.9, 1.1);
-            if (!Free(*s, fp, 0.05, z0 - 0.05) || !WallFree(*s, edge, start, d.x(), z0, z0 + d.z())) {
+            if (!Free(*s, fp, 0.05, z0 - 0.05) ||
+                !WallFree(*s, edge, start, d.x(), z0, z0 + d.z())) {
               continue;
             }
             s->wall_items.push_back({edge, start, start + d.x(), z0, z0 + d.z()});
@@ -685,16 +734,18 @@ void BuildStructure(Building* b, int room_index, double ceiling_height, Random* 
   const Rect& o = room.rect;
   const double z0 = room.z0, zc = room.z0 + ceiling_height;
   const bool tiled = room.category == "kitchen" || room.category == "bathroom";
-  tag.material = bld.AddMaterial(
-      tiled ? Material{Jitter(r, {0.8f, 0.78f, 0.74f}), Texture::kTiles, 0.3f}
-            : Material{Jitter(r, {0.55f, 0.38f, 0.24f}), Texture::kWood, 0.15f});
+  tag.material =
+      bld.AddMaterial(tiled ? Material{Jitter(r, {0.8f, 0.78f, 0.74f}), Texture::kTiles, 0.3f}
+                            : Material{Jitter(r, {0.55f, 0.38f, 0.24f}), Texture::kWood, 0.15f});
   bld.SetTag(tag);
   bld.AddQuad({o.x0, o.y0, z0}, {o.Width(), 0, 0}, {0, o.Depth(), 0});  // floor, facing up
   tag.material = bld.AddMaterial({Vector3f(0.93f, 0.93f, 0.92f), Texture::kNoise, 0.5f});
   bld.SetTag(tag);
   bld.AddQuad({o.x0, o.y0, zc}, {0, o.Depth(), 0}, {o.Width(), 0, 0});  // ceiling, facing down
-  static const Vector3f kPaints[] = {{0.9f, 0.87f, 0.8f}, {0.78f, 0.85f, 0.9f},
-                                     {0.88f, 0.9f, 0.8f}, {0.92f, 0.82f, 0.8f},
+  static const Vector3f kPaints[] = {{0.9f, 0.87f, 0.8f},
+                                     {0.78f, 0.85f, 0.9f},
+                                     {0.88f, 0.9f, 0.8f},
+                                     {0.92f, 0.82f, 0.8f},
                                      {0.85f, 0.85f, 0.85f}};
   tag.material = bld.AddMaterial({Jitter(r, kPaints[r->Int(0, 4)], 0.03f), Texture::kNoise, 1.0f});
   bld.SetTag(tag);
@@ -709,10 +760,22 @@ void BuildStructure(Building* b, int room_index, double ceiling_height, Random* 
       if (b - a < 1e-6) return;
       Vector3d l, h;
       switch (edge) {
-        case 0: l = {o.x0, a, za}; h = {o.x0 + kWall, b, zb}; break;
-        case 1: l = {o.x1 - kWall, a, za}; h = {o.x1, b, zb}; break;
-        case 2: l = {a, o.y0, za}; h = {b, o.y0 + kWall, zb}; break;
-        default: l = {a, o.y1 - kWall, za}; h = {b, o.y1, zb}; break;
+        case 0:
+          l = {o.x0, a, za};
+          h = {o.x0 + kWall, b, zb};
+          break;
+        case 1:
+          l = {o.x1 - kWall, a, za};
+          h = {o.x1, b, zb};
+          break;
+        case 2:
+          l = {a, o.y0, za};
+          h = {b, o.y0 + kWall, zb};
+          break;
+        default:
+          l = {a, o.y1 - kWall, za};
+          h = {b, o.y1, zb};
+          break;
       }
       bld.AddBox(l, h);
     };
@@ -749,8 +812,8 @@ void GenerateBuilding(const BuildingOptions& o, Random* r, Building* b) {
   for (size_t i = 0; i < b->rooms.size(); ++i) {
     BuildStructure(b, static_cast<int>(i), o.ceiling_height, r);
     const Rect& rc = b->rooms[i].rect;
-    b->lights.push_back({0.5 * (rc.x0 + rc.x1), 0.5 * (rc.y0 + rc.y1),
-                         b->rooms[i].z0 + o.ceiling_height - 0.3});
+    b->lights.push_back(
+        {0.5 * (rc.x0 + rc.x1), 0.5 * (rc.y0 + rc.y1), b->rooms[i].z0 + o.ceiling_height - 0.3});
   }
   Furnisher furnisher(b, r, o);
   for (size_t i = 0; i < b->rooms.size(); ++i) furnisher.Furnish(static_cast<int>(i));

@@ -2,10 +2,9 @@
 // geometry built into a Builder. Internal to synth/.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "geometry/camera.h"
 #include "synth/builder.h"
@@ -20,9 +19,7 @@ struct Rect {
   double Area() const { return Width() * Depth(); }
   Rect Grow(double m) const { return {x0 - m, y0 - m, x1 + m, y1 + m}; }
   bool Overlaps(const Rect& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
-  bool Inside(const Rect& o) const {
-    return x0 >= o.x0 && y0 >= o.y0 && x1 <= o.x1 && y1 <= o.y1;
-  }
+  bool Inside(const Rect& o) const { return x0 >= o.x0 && y0 >= o.y0 && x1 <= o.x1 && y1 <= o.y1; }
 };
 
 // A door in one of a room's walls: edge 0 west (x = x0), 1 east (x1), 2 south (y0), 3 north

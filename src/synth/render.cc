@@ -53,17 +53,18 @@ Vector3f PictureColor(const Material& m, const Vector3d& p) {
 Vector3f Albedo(const Material& m, const Vector3d& p) {
   const double k = 1.0 / m.scale;
   switch (m.texture) {
-    case Texture::kPlain: return m.rgb;
+    case Texture::kPlain:
+      return m.rgb;
     case Texture::kWood: {
-      const double grain = (p.x() * 0.9 + p.y() * 0.5 + p.z() * 0.3) * k +
-                           1.5 * ValueNoise(p * (3.0 * k));
+      const double grain =
+          (p.x() * 0.9 + p.y() * 0.5 + p.z() * 0.3) * k + 1.5 * ValueNoise(p * (3.0 * k));
       return m.rgb * (0.82f + 0.18f * static_cast<float>(std::sin(2 * M_PI * grain)));
     }
     case Texture::kTiles: {
       const float u = Fract(p.x() * k), v = Fract(p.y() * k), w = Fract(p.z() * k);
       const bool grout = std::min({u, v, w}) < 0.04f;
-      const bool odd = (static_cast<int>(std::floor(p.x() * k)) +
-                        static_cast<int>(std::floor(p.y() * k))) & 1;
+      const bool odd =
+          (static_cast<int>(std::floor(p.x() * k)) + static_cast<int>(std::floor(p.y() * k))) & 1;
       return grout ? m.rgb * 0.55f : m.rgb * (odd ? 0.95f : 1.0f);
     }
     case Texture::kFabric:
@@ -76,7 +77,8 @@ Vector3f Albedo(const Material& m, const Vector3d& p) {
       const float band = 0.5f + 0.5f * static_cast<float>(std::sin(p.z() * 25.0 + p.x() * 9.0));
       return m.rgb * (0.6f + 0.8f * band * ValueNoise(p * 12.0));
     }
-    case Texture::kPicture: return PictureColor(m, p);
+    case Texture::kPicture:
+      return PictureColor(m, p);
   }
   return m.rgb;
 }
@@ -139,7 +141,8 @@ PanoramaRender RenderPanorama(const Building& b, const RaycastScene& scene, cons
   }
   const std::vector<RayHit> bounce_hits = scene.FirstHits(bounce);
   std::vector<int> bounce_of(hits.size(), -1);
-  for (size_t k = 0; k < mirror_pixels.size(); ++k) bounce_of[mirror_pixels[k]] = static_cast<int>(k);
+  for (size_t k = 0; k < mirror_pixels.size(); ++k)
+    bounce_of[mirror_pixels[k]] = static_cast<int>(k);
 
   out.bgr.resize(hits.size() * 3);
   out.instances.assign(hits.size(), 0);

@@ -1,16 +1,14 @@
 #include "synth/synth.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <set>
-
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
 
 #include "db/database.h"
 #include "db/stage_run.h"
@@ -108,9 +106,10 @@ Pose PerturbPose(const Pose& p, double sigma_m, double sigma_deg, synth::Random*
   const Vector3d axis_angle = Vector3d(r->Normal(1), r->Normal(1), r->Normal(1)) *
                               (sigma_deg * M_PI / 180.0 / std::sqrt(3.0));
   if (axis_angle.norm() > 0) {
-    out.rotation = (Eigen::Quaterniond(Eigen::AngleAxisd(axis_angle.norm(), axis_angle.normalized())) *
-                    p.rotation)
-                       .normalized();
+    out.rotation =
+        (Eigen::Quaterniond(Eigen::AngleAxisd(axis_angle.norm(), axis_angle.normalized())) *
+         p.rotation)
+            .normalized();
   }
   return out;
 }
@@ -128,7 +127,8 @@ void WriteDistractors(const synth::Building& b, const std::vector<uint32_t>& kep
         d.kind == "mirror" ? synth::SurfaceKind::kMirror : synth::SurfaceKind::kPicture;
     nlohmann::ordered_json e;
     e["kind"] = d.kind;
-    e["looks_like"] = d.looks_like.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(d.looks_like);
+    e["looks_like"] =
+        d.looks_like.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(d.looks_like);
     e["room"] = "room_" + std::to_string(d.room);
     e["corners"] = nlohmann::ordered_json::array();
     for (const auto& c : d.corners) e["corners"].push_back({c.x(), c.y(), c.z()});
@@ -214,8 +214,8 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   Scan registered = scan;
   synth::Random pnoise = StreamRandom(o.seed, kPoseNoise);
   for (auto& cam : registered.panoramas) {
-    cam.world_from_camera = PerturbPose(cam.world_from_camera, o.pose_noise_m, o.pose_noise_deg,
-                                        &pnoise);
+    cam.world_from_camera =
+        PerturbPose(cam.world_from_camera, o.pose_noise_m, o.pose_noise_deg, &pnoise);
   }
   const std::string gt_path = (fs::path(out_dir) / "gt.db").string();
   const std::string distractors_path = (fs::path(out_dir) / "distractors.json").string();
@@ -232,8 +232,8 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   const int64_t building_id = WriteScanRows(*db, scan, scanned);
   std::vector<int64_t> floor_ids;
   for (int f = 0; f < o.floors; ++f) {
-    db->Prepare(sql::kInsertFloor).Run(building_id, f, f * bo.storey_height,
-                                       f * bo.storey_height + bo.ceiling_height);
+    db->Prepare(sql::kInsertFloor)
+        .Run(building_id, f, f * bo.storey_height, f * bo.storey_height + bo.ceiling_height);
     floor_ids.push_back(db->LastInsertRowId());
   }
   double total_area = 0;
@@ -244,9 +244,9 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
     const synth::Rect in = room.rect.Grow(-0.05);
     const double h = bo.ceiling_height;
     total_area += in.Area();
-    insert_room.Run(building_id, floor_ids[room.floor], "room_" + std::to_string(i),
-                    room.category, in.Area(), 0.5 * (in.x0 + in.x1), 0.5 * (in.y0 + in.y1),
-                    room.z0 + h / 2, in.Width(), in.Depth(), h, in.Area() * h);
+    insert_room.Run(building_id, floor_ids[room.floor], "room_" + std::to_string(i), room.category,
+                    in.Area(), 0.5 * (in.x0 + in.x1), 0.5 * (in.y0 + in.y1), room.z0 + h / 2,
+                    in.Width(), in.Depth(), h, in.Area() * h);
     room_ids.push_back(db->LastInsertRowId());
   }
   db->Prepare(sql::kUpdateBuildingGt).Run(building_id, o.floors, total_area);
@@ -296,9 +296,9 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   record.parameters_json = o.ToJson();
   record.started_at = started;
   record.rows_written = static_cast<int64_t>(b.rooms.size() + b.objects.size() + kept.size());
-  record.message = std::to_string(b.rooms.size()) + " rooms, " +
-                   std::to_string(b.objects.size()) + " objects, " +
-                   std::to_string(scan.panoramas.size()) + " panoramas (ground truth)";
+  record.message = std::to_string(b.rooms.size()) + " rooms, " + std::to_string(b.objects.size()) +
+                   " objects, " + std::to_string(scan.panoramas.size()) +
+                   " panoramas (ground truth)";
   db::RecordStageRun(*db, record);
   txn.Commit();
 

@@ -16,19 +16,19 @@ namespace sg3d {
 
 struct SynthOptions {
   uint64_t seed = 1;
-  int floors = 1;                  // storeys, 3 m apart
-  int rooms = 6;                   // rooms per floor (fewer if the footprint cannot be split)
-  int pano_width = 2048;           // panorama width; height is half
-  int max_cameras_per_room = 3;    // 1 to this many, by room area
-  double max_edge = 0.2;           // m, longest triangle edge of furniture and background
+  int floors = 1;                // storeys, 3 m apart
+  int rooms = 6;                 // rooms per floor (fewer if the footprint cannot be split)
+  int pano_width = 2048;         // panorama width; height is half
+  int max_cameras_per_room = 3;  // 1 to this many, by room area
+  double max_edge = 0.2;         // m, longest triangle edge of furniture and background
   // Realism knobs (docs/SYNTH.md). Defaults give a plausible, moderately hard scan.
-  double pose_noise_m = 0.02;      // σ of the registration error in position, m
-  double pose_noise_deg = 0.5;     // σ of the registration error in rotation, degrees
-  double vertex_noise_m = 0.004;   // σ of the mesh vertex noise, m
-  double fragmentation = 0.03;     // probability that a surface patch is detached
-  double hole_fraction = 0.01;     // fraction of faces removed, in clusters
-  bool mirror = true;              // a mirror in the bathroom (reflections)
-  bool picture = true;             // a framed picture of a potted plant in the living room
+  double pose_noise_m = 0.02;     // σ of the registration error in position, m
+  double pose_noise_deg = 0.5;    // σ of the registration error in rotation, degrees
+  double vertex_noise_m = 0.004;  // σ of the mesh vertex noise, m
+  double fragmentation = 0.03;    // probability that a surface patch is detached
+  double hole_fraction = 0.01;    // fraction of faces removed, in clusters
+  bool mirror = true;             // a mirror in the bathroom (reflections)
+  bool picture = true;            // a framed picture of a potted plant in the living room
   int jpeg_quality = 92;
 
   void Check() const;

@@ -8,7 +8,8 @@
 namespace sg3d {
 namespace {
 
-static_assert(std::endian::native == std::endian::little || std::endian::native == std::endian::big);
+static_assert(std::endian::native == std::endian::little ||
+              std::endian::native == std::endian::big);
 
 template <typename T>
 std::string Encode(const std::vector<T>& values) {

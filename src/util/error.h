@@ -38,9 +38,9 @@ template <typename... Args>
 
 }  // namespace sg3d
 
-#define SG3D_CHECK(cond, ...)                                                              \
-  do {                                                                                     \
-    if (!(cond))                                                                           \
-      throw ::sg3d::InternalError(__FILE__, __LINE__,                                      \
-                                  ::sg3d::detail::Concat("check failed: " #cond " ", ##__VA_ARGS__)); \
+#define SG3D_CHECK(cond, ...)                                                                     \
+  do {                                                                                            \
+    if (!(cond))                                                                                  \
+      throw ::sg3d::InternalError(                                                                \
+          __FILE__, __LINE__, ::sg3d::detail::Concat("check failed: " #cond " ", ##__VA_ARGS__)); \
   } while (0)
