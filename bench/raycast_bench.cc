@@ -46,7 +46,7 @@ Mesh Subdivide(const Mesh& in, int levels) {
 }
 
 struct World {
-  synth::Random random{3};
+  Random random{3};
   synth::BuildingOptions options;
   synth::Building building{&random, options};
   Mesh big;

@@ -7,6 +7,7 @@
 
 #include "db/database.h"
 #include "db/info.h"
+#include "pipeline/build.h"
 #include "scan/ingest.h"
 #include "synth/synth.h"
 
@@ -58,6 +59,26 @@ void PrintIngest(const std::string& db, const IngestResult& r) {
   std::printf("\n");
 }
 
+void AddBuildOptions(CLI::App& app, BuildOptions* o) {
+  app.add_option("--from", o->from, "first stage to run (ingest, frame, detect, aggregate)")
+      ->capture_default_str();
+  app.add_option("--until", o->until, "last stage to run (default: all)");
+  app.add_option("--frames", o->frame.frame_set,
+                 "frame set: paper225, cube6 or yaw:pitch:fov[:size],...")
+      ->capture_default_str();
+  app.add_option("--detector", o->detect.detector,
+                 "oracle (simulated from the scan's ground truth)")
+      ->capture_default_str();
+  app.add_option("--threshold", o->detect.score_threshold, "keep detections with score >= this")
+      ->capture_default_str();
+  app.add_option("--oracle-seed", o->detect.oracle.seed, "seed of the simulated detector")
+      ->capture_default_str();
+  app.add_option("--weights", o->aggregate.weighting,
+                 "aggregation weights: distance (score / distance to the frame centre, the "
+                 "paper) or score (the official code)")
+      ->capture_default_str();
+}
+
 }  // namespace
 
 int RunSynth(int argc, char** argv) {
@@ -89,6 +110,24 @@ int RunIngest(int argc, char** argv) {
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
   PrintIngest(db_path, Ingest(scan, *db, o));
+  return 0;
+}
+
+int RunBuild(int argc, char** argv) {
+  CLI::App app{"Run the pipeline on a scan into a database: ingest, frame, detect, aggregate. "
+               "Each stage commits on its own and is recorded in stage_run; --from/--until "
+               "rerun part of it on an existing database.",
+               "sg3d build"};
+  std::string db_path;
+  BuildOptions o;
+  app.add_option("SCAN", o.scan_dir, "scan folder (needed when ingest runs)");
+  app.add_option("--db", db_path, "database file")->required();
+  AddBuildOptions(app, &o);
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  o.Check();
+  auto db = db::Database::Open(db_path, o.from == "ingest" ? db::Database::Mode::kCreate
+                                                           : db::Database::Mode::kExisting);
+  RunBuild(*db, o, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
   return 0;
 }
 

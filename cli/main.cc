@@ -21,6 +21,8 @@ constexpr Command kCommands[] = {
      sg3d::cli::RunSynth},
     {"ingest", "read a scan folder into a database (building, cameras, mesh)",
      sg3d::cli::RunIngest},
+    {"build", "run the pipeline on a scan: ingest, frame, detect, aggregate",
+     sg3d::cli::RunBuild},
     {"info", "row counts, schema version and stage history of a database", sg3d::cli::RunInfo},
     {"demo", "synthesise a building, ingest it and show what the database holds",
      sg3d::cli::RunDemo},

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "geometry/mesh.h"
-#include "synth/random.h"
+#include "util/random.h"
 
 namespace sg3d::synth {
 

@@ -8,7 +8,7 @@
 
 #include "geometry/camera.h"
 #include "synth/builder.h"
-#include "synth/random.h"
+#include "util/random.h"
 
 namespace sg3d::synth {
 

@@ -67,11 +67,11 @@ namespace {
 
 // Independent random streams, so that changing one knob does not move everything else.
 enum Stream : uint64_t { kLayout = 1, kHoles = 2, kVertexNoise = 3, kPoseNoise = 4 };
-synth::Random StreamRandom(uint64_t seed, Stream s) { return synth::Random(seed * 1000003u + s); }
+Random StreamRandom(uint64_t seed, Stream s) { return Random(seed * 1000003u + s); }
 
 // Removes clusters of faces (holes a scanner leaves): around random seed faces, the faces of
 // the same orientation within 0.12 m. Returns, for each kept face, its index in the input.
-std::vector<uint32_t> PunchHoles(const Mesh& mesh, double fraction, synth::Random* r) {
+std::vector<uint32_t> PunchHoles(const Mesh& mesh, double fraction, Random* r) {
   const size_t nf = mesh.NumFaces();
   std::vector<bool> removed(nf, false);
   const size_t target = static_cast<size_t>(std::llround(fraction * nf));
@@ -100,7 +100,7 @@ std::vector<uint32_t> PunchHoles(const Mesh& mesh, double fraction, synth::Rando
   return kept;
 }
 
-Pose PerturbPose(const Pose& p, double sigma_m, double sigma_deg, synth::Random* r) {
+Pose PerturbPose(const Pose& p, double sigma_m, double sigma_deg, Random* r) {
   Pose out = p;
   out.position += Vector3d(r->Normal(sigma_m), r->Normal(sigma_m), r->Normal(sigma_m));
   const Vector3d axis_angle = Vector3d(r->Normal(1), r->Normal(1), r->Normal(1)) *
@@ -160,7 +160,7 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   bo.mirror = o.mirror;
   bo.picture = o.picture;
   bo.max_cameras_per_room = o.max_cameras_per_room;
-  synth::Random layout = StreamRandom(o.seed, kLayout);
+  Random layout = StreamRandom(o.seed, kLayout);
   synth::Building b(&layout, bo);
   synth::GenerateBuilding(bo, &layout, &b);
   const Mesh& exact = b.builder.mesh();
@@ -197,7 +197,7 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   }
 
   // 3. The scanned mesh: holes, then vertex noise. Face ids of gt.db index this mesh.
-  synth::Random holes = StreamRandom(o.seed, kHoles);
+  Random holes = StreamRandom(o.seed, kHoles);
   const std::vector<uint32_t> kept = PunchHoles(exact, o.hole_fraction, &holes);
   Mesh scanned;
   scanned.vertices = exact.vertices;
@@ -206,13 +206,13 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
     for (int k = 0; k < 3; ++k) scanned.faces.push_back(exact.faces[3 * f + k]);
   }
   b.builder.ShrinkDetachedPatches(0.97, &scanned);
-  synth::Random vnoise = StreamRandom(o.seed, kVertexNoise);
+  Random vnoise = StreamRandom(o.seed, kVertexNoise);
   for (float& v : scanned.vertices) v += static_cast<float>(vnoise.Normal(o.vertex_noise_m));
   WritePly(scanned, scan.mesh_path);
 
   // 4. The scan as registered: noisy poses.
   Scan registered = scan;
-  synth::Random pnoise = StreamRandom(o.seed, kPoseNoise);
+  Random pnoise = StreamRandom(o.seed, kPoseNoise);
   for (auto& cam : registered.panoramas) {
     cam.world_from_camera =
         PerturbPose(cam.world_from_camera, o.pose_noise_m, o.pose_noise_deg, &pnoise);

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <random>
 
-namespace sg3d::synth {
+namespace sg3d {
 
 class Random {
  public:
@@ -28,4 +28,4 @@ class Random {
   std::mt19937_64 engine_;
 };
 
-}  // namespace sg3d::synth
+}  // namespace sg3d

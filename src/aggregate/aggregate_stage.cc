@@ -1,0 +1,87 @@
+#include "aggregate/aggregate_stage.h"
+
+#include "db/stage_run.h"
+#include "sql/aggregate_sql.h"
+#include "util/error.h"
+#include "util/time.h"
+
+namespace sg3d {
+
+AggregateStageResult RunAggregate(db::Database& db, const AggregateOptions& options) {
+  options.Check();
+  const std::string started = UtcNowIso8601();
+  AggregateStageResult result;
+  db::Transaction txn(db);
+  db.Exec(sql::kClearAggregate);
+  db::Statement panos = db.Prepare(sql::kAggregatePanoramas);
+  db::Statement frames_of = db.Prepare(sql::kAggregateFrames);
+  db::Statement dets_of = db.Prepare(sql::kAggregateDetections);
+  db::Statement insert = db.Prepare(sql::kInsertAggregateInstance);
+  db::Statement update = db.Prepare(sql::kUpdateDetectionOutcome);
+  size_t frames_seen = 0;
+  while (panos.Step()) {
+    const int64_t camera = panos.Int(0);
+    const int w = static_cast<int>(panos.Int(2)), h = static_cast<int>(panos.Int(3));
+    std::vector<FrameDetections> frames;
+    std::vector<std::vector<int64_t>> ids;
+    frames_of.BindAll(camera);
+    while (frames_of.Step()) {
+      ++frames_seen;
+      FrameDetections fd;
+      fd.spec = {frames_of.Double(1), frames_of.Double(2), frames_of.Double(3),
+                 static_cast<int>(frames_of.Int(4))};
+      ids.emplace_back();
+      dets_of.BindAll(frames_of.Int(0));
+      while (dets_of.Step()) {
+        Detection d;
+        d.cls = dets_of.Text(1);
+        d.score = dets_of.Double(2);
+        d.bbox_x = dets_of.Double(3);
+        d.bbox_y = dets_of.Double(4);
+        d.bbox_w = dets_of.Double(5);
+        d.bbox_h = dets_of.Double(6);
+        if (!dets_of.IsNull(7)) {
+          try {
+            d.mask = RleFromString(dets_of.Text(7), fd.spec.size, fd.spec.size);
+          } catch (const Error& e) {
+            Fail(db.path(), ": detection ", dets_of.Int(0), ": mask_rle: ", e.what());
+          }
+        }
+        fd.detections.push_back(std::move(d));
+        ids.back().push_back(dets_of.Int(0));
+      }
+      frames.push_back(std::move(fd));
+    }
+    if (frames.empty()) continue;
+    ++result.panoramas;
+    const AggregateResult agg = AggregatePanorama(w, h, frames, options);
+    std::vector<int64_t> instance_ids;
+    for (const PanoInstanceResult& inst : agg.instances) {
+      int x, y, bw, bh;
+      inst.mask.BoundingBox(&x, &y, &bw, &bh);
+      insert.Run(camera, inst.cls, inst.score, static_cast<int64_t>(inst.mask.Area()), x, y, bw,
+                 bh, RleToString(inst.mask));
+      instance_ids.push_back(db.LastInsertRowId());
+    }
+    result.instances += agg.instances.size();
+    for (size_t f = 0; f < frames.size(); ++f) {
+      for (size_t i = 0; i < frames[f].detections.size(); ++i) {
+        const DetectionOutcome& o = agg.outcomes[f][i];
+        std::optional<int64_t> instance;
+        if (o.instance >= 0) instance = instance_ids[o.instance];
+        update.Run(ids[f][i], o.weight, o.final_cls, instance);
+        ++result.detections;
+      }
+    }
+  }
+  if (frames_seen == 0) Fail(db.path(), ": no frames to aggregate (run frame and detect first)");
+  db::RecordStageRun(db, {"aggregate", options.ToJson(), started,
+                          static_cast<int64_t>(result.instances),
+                          std::to_string(result.instances) + " panorama instances from " +
+                              std::to_string(result.detections) + " detections on " +
+                              std::to_string(result.panoramas) + " panoramas"});
+  txn.Commit();
+  return result;
+}
+
+}  // namespace sg3d

@@ -1,0 +1,31 @@
+-- Statements of the detect stage and its detectors.
+
+-- name: oracle_camera
+SELECT id, width, height, px, py, pz, qw, qx, qy, qz FROM camera WHERE name = ?1;
+
+-- name: oracle_instances
+SELECT p.object_id, p.mask_rle, o.class FROM pano_instance p JOIN object o ON o.id = p.object_id
+WHERE p.camera_id = ?1 AND p.stage = 'ground_truth' ORDER BY p.object_id;
+
+-- name: oracle_room_classes
+SELECT o.class FROM object o JOIN room r ON r.id = o.room_id WHERE r.name = ?1 ORDER BY o.id;
+
+-- name: select_frames
+SELECT f.id, f.name, f.yaw, f.pitch, f.fov, f.size FROM frame f WHERE f.camera_id = ?1
+ORDER BY f.id;
+
+-- name: select_panoramas
+SELECT id, name, width, height, image_path FROM camera WHERE projection = 'equirectangular'
+ORDER BY id;
+
+-- name: clear_detections
+-- A new detect run replaces the detections and what was made from them.
+DELETE FROM pano_instance WHERE stage IN ('aggregate', 'project');
+DELETE FROM detection;
+
+-- name: insert_detection
+INSERT INTO detection (frame_id, detector, class, score, bbox_x, bbox_y, bbox_w, bbox_h, mask_rle)
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
+
+-- name: building_source
+SELECT source_path FROM building ORDER BY id LIMIT 1;

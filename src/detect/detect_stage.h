@@ -1,0 +1,28 @@
+// Stage 3, detect (DESIGN §5.3): runs a detector on every frame of every panorama and writes
+// `detection` rows (COCO RLE masks over the frame) with score ≥ the threshold.
+#pragma once
+
+#include <string>
+
+#include "db/database.h"
+#include "detect/oracle_detector.h"
+
+namespace sg3d {
+
+struct DetectOptions {
+  std::string detector = "oracle";  // oracle (simulated; needs ground truth)
+  double score_threshold = 0.7;     // the paper keeps detections with score ≥ 0.7
+  OracleOptions oracle;
+
+  void Check() const;
+  std::string ToJson() const;
+};
+
+struct DetectResult {
+  size_t panoramas = 0, frames = 0, detections = 0, below_threshold = 0;
+};
+
+// Replaces all detections (and the instances made from them) in one transaction.
+DetectResult RunDetect(db::Database& db, const DetectOptions& options);
+
+}  // namespace sg3d

@@ -1,0 +1,76 @@
+#include "framing/frame_set.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "util/error.h"
+
+namespace sg3d {
+
+std::string FrameSpec::Suffix() const {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "y%g_p%g_f%g", yaw_deg, pitch_deg, fov_deg);
+  std::string s = buf;
+  if (size != 800) s += "_s" + std::to_string(size);
+  return s;
+}
+
+Eigen::Matrix3d FrameSpec::PanoFromFrame() const {
+  const double yaw = yaw_deg * M_PI / 180.0, pitch = pitch_deg * M_PI / 180.0;
+  // Camera y points down: R_x(θ) takes z to (0, −sin θ, cos θ), so positive pitch looks up.
+  Eigen::Matrix3d rx;
+  rx << 1, 0, 0, 0, std::cos(pitch), -std::sin(pitch), 0, std::sin(pitch), std::cos(pitch);
+  Eigen::Matrix3d ry;
+  ry << std::cos(yaw), 0, std::sin(yaw), 0, 1, 0, -std::sin(yaw), 0, std::cos(yaw);
+  return ry * rx;
+}
+
+std::vector<FrameSpec> MakeFrameSet(const std::string& name) {
+  std::vector<FrameSpec> out;
+  if (name == "paper225") {
+    for (double fov : {75.0, 90.0, 105.0}) {
+      for (double pitch : {-15.0, 0.0, 15.0}) {
+        for (int k = 0; k <= 24; ++k) out.push_back({-180.0 + 15.0 * k, pitch, fov, 800});
+      }
+    }
+    return out;
+  }
+  if (name == "cube6") {
+    for (double yaw : {0.0, 90.0, 180.0, -90.0}) out.push_back({yaw, 0.0, 90.0, 800});
+    out.push_back({0.0, 90.0, 90.0, 800});
+    out.push_back({0.0, -90.0, 90.0, 800});
+    return out;
+  }
+  if (name.find(':') == std::string::npos) {
+    Fail("--frames: unknown frame set '", name,
+         "' (expected paper225, cube6 or a list yaw:pitch:fov[:size],...)");
+  }
+  std::stringstream list(name);
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    FrameSpec f;
+    int size = 800;
+    char extra = 0;
+    const int n = std::sscanf(item.c_str(), "%lf:%lf:%lf:%d%c", &f.yaw_deg, &f.pitch_deg,
+                              &f.fov_deg, &size, &extra);
+    if (n != 3 && n != 4) {
+      Fail("--frames: '", item, "' is not yaw:pitch:fov[:size] (degrees, pixels)");
+    }
+    f.size = size;
+    if (!(f.fov_deg > 1 && f.fov_deg < 170)) Fail("--frames: '", item, "': FoV must be in (1, 170)");
+    if (std::abs(f.pitch_deg) > 90) Fail("--frames: '", item, "': pitch must be in [-90, 90]");
+    if (f.size < 16 || f.size > 4096) Fail("--frames: '", item, "': size must be 16..4096");
+    out.push_back(f);
+  }
+  for (size_t i = 0; i < out.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (out[i].Suffix() == out[j].Suffix()) Fail("--frames: frame ", out[i].Suffix(), " twice");
+    }
+  }
+  return out;
+}
+
+}  // namespace sg3d

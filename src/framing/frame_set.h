@@ -1,0 +1,36 @@
+// Rectilinear frames sampled on a panorama (paper §4 "Framing"; DESIGN §3, §5.2).
+//
+// A frame is a square pinhole camera sharing the panorama's centre: yaw ψ turns it to the right
+// (it looks at longitude ψ on the horizon), pitch θ > 0 tilts it up; horizontal = vertical FoV;
+// focal f = (S/2) / tan(FoV/2). The frame's own axes follow the pinhole convention.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "geometry/camera.h"
+
+namespace sg3d {
+
+struct FrameSpec {
+  double yaw_deg = 0;
+  double pitch_deg = 0;
+  double fov_deg = 90;
+  int size = 800;
+
+  // "y-180_p-15_f75": unique within a set, and part of the frame's file name on export.
+  std::string Suffix() const;
+  PinholeModel Model() const { return PinholeModel::FromFov(size, fov_deg * M_PI / 180.0); }
+  // Rotation taking frame-camera directions to panorama-camera directions: R_y(ψ) R_x(θ).
+  Eigen::Matrix3d PanoFromFrame() const;
+};
+
+// Named sets: "paper225" (yaw −180°…180° step 15°, both ends as in the official code; pitch
+// −15°, 0°, 15°; FoV 75°, 90°, 105°; 800 px), "cube6" (four horizontal 90° frames and straight
+// up and down: the paper's baseline, no overlap), or a custom list "yaw:pitch:fov[:size],...".
+// Throws sg3d::Error for an unknown name or a malformed list.
+std::vector<FrameSpec> MakeFrameSet(const std::string& name);
+
+}  // namespace sg3d

@@ -1,0 +1,47 @@
+#include "framing/frame_stage.h"
+
+#include <nlohmann/json.hpp>
+
+#include "db/stage_run.h"
+#include "framing/frame_set.h"
+#include "sql/frame_stage_sql.h"
+#include "util/error.h"
+#include "util/time.h"
+
+namespace sg3d {
+
+void FrameOptions::Check() const { MakeFrameSet(frame_set); }
+
+std::string FrameOptions::ToJson() const {
+  return nlohmann::json{{"frame_set", frame_set}}.dump();
+}
+
+FrameResult RunFrame(db::Database& db, const FrameOptions& options) {
+  const std::string started = UtcNowIso8601();
+  const std::vector<FrameSpec> specs = MakeFrameSet(options.frame_set);
+  const std::string set_name = options.frame_set.find(':') == std::string::npos
+                                   ? options.frame_set
+                                   : std::string("custom");
+  FrameResult result;
+  db::Transaction txn(db);
+  db.Exec(sql::kClearFrames);
+  db::Statement insert = db.Prepare(sql::kInsertFrame);
+  db::Statement panos = db.Prepare(sql::kFramePanoramas);
+  while (panos.Step()) {
+    ++result.panoramas;
+    for (const FrameSpec& s : specs) {
+      insert.Run(panos.Int(0), set_name, panos.Text(1) + "_" + s.Suffix(), s.yaw_deg,
+                 s.pitch_deg, s.fov_deg, s.size);
+      ++result.frames;
+    }
+  }
+  if (result.panoramas == 0) Fail(db.path(), ": no panoramas to frame (run ingest first)");
+  db::RecordStageRun(db, {"frame", options.ToJson(), started,
+                          static_cast<int64_t>(result.frames),
+                          std::to_string(result.frames) + " frames (" + set_name + ") on " +
+                              std::to_string(result.panoramas) + " panoramas"});
+  txn.Commit();
+  return result;
+}
+
+}  // namespace sg3d

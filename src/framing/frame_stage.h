@@ -1,0 +1,25 @@
+// Stage 2, frame (DESIGN §5.2): the frame set of every panorama as `frame` rows. Frames are
+// sampled in memory when a detector runs; `frame` rows name them and carry their parameters.
+#pragma once
+
+#include <string>
+
+#include "db/database.h"
+
+namespace sg3d {
+
+struct FrameOptions {
+  std::string frame_set = "paper225";  // paper225, cube6 or yaw:pitch:fov[:size],...
+  void Check() const;
+  std::string ToJson() const;
+};
+
+struct FrameResult {
+  size_t panoramas = 0;
+  size_t frames = 0;
+};
+
+// Replaces all frames (and the detections and instances made from them) in one transaction.
+FrameResult RunFrame(db::Database& db, const FrameOptions& options);
+
+}  // namespace sg3d

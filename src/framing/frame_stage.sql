@@ -1,0 +1,13 @@
+-- Statements of the frame stage.
+
+-- name: clear_frames
+-- New frames replace the old ones; detections cascade, instances made from them go too.
+DELETE FROM pano_instance WHERE stage IN ('aggregate', 'project');
+DELETE FROM frame;
+
+-- name: frame_panoramas
+SELECT id, name FROM camera WHERE projection = 'equirectangular' ORDER BY id;
+
+-- name: insert_frame
+INSERT INTO frame (camera_id, frame_set, name, yaw, pitch, fov, size)
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7);

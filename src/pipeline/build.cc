@@ -1,0 +1,69 @@
+#include "pipeline/build.h"
+
+#include <algorithm>
+
+#include "aggregate/aggregate_stage.h"
+#include "util/error.h"
+
+namespace sg3d {
+
+const std::vector<std::string>& PipelineStages() {
+  static const std::vector<std::string> stages = {"ingest", "frame", "detect", "aggregate"};
+  return stages;
+}
+
+namespace {
+
+int StageIndex(const std::string& name, const char* flag) {
+  const auto& s = PipelineStages();
+  auto it = std::find(s.begin(), s.end(), name);
+  if (it == s.end()) {
+    std::string list;
+    for (const auto& n : s) list += (list.empty() ? "" : ", ") + n;
+    Fail(flag, ": unknown stage '", name, "' (stages: ", list, ")");
+  }
+  return static_cast<int>(it - s.begin());
+}
+
+}  // namespace
+
+void BuildOptions::Check() const {
+  const int a = StageIndex(from, "--from");
+  const int b = until.empty() ? static_cast<int>(PipelineStages().size()) - 1
+                              : StageIndex(until, "--until");
+  if (a > b) Fail("--from ", from, " comes after --until ", until);
+  if (a == 0 && scan_dir.empty()) Fail("build: the ingest stage needs a scan folder");
+  ingest.Check();
+  frame.Check();
+  detect.Check();
+  aggregate.Check();
+}
+
+void RunBuild(db::Database& db, const BuildOptions& o,
+              const std::function<void(const std::string&)>& report) {
+  o.Check();
+  const int a = StageIndex(o.from, "--from");
+  const int b = o.until.empty() ? static_cast<int>(PipelineStages().size()) - 1
+                                : StageIndex(o.until, "--until");
+  for (int i = a; i <= b; ++i) {
+    const std::string& stage = PipelineStages()[i];
+    if (stage == "ingest") {
+      const IngestResult r = Ingest(o.scan_dir, db, o.ingest);
+      report("ingest: " + std::to_string(r.panoramas) + " panoramas, " +
+             std::to_string(r.faces) + " faces");
+    } else if (stage == "frame") {
+      const FrameResult r = RunFrame(db, o.frame);
+      report("frame: " + std::to_string(r.frames) + " frames (" + o.frame.frame_set + ")");
+    } else if (stage == "detect") {
+      const DetectResult r = RunDetect(db, o.detect);
+      report("detect: " + std::to_string(r.detections) + " detections (" + o.detect.detector +
+             (o.detect.detector == "oracle" ? ", simulated" : "") + "), " +
+             std::to_string(r.below_threshold) + " below the score threshold");
+    } else if (stage == "aggregate") {
+      const AggregateStageResult r = RunAggregate(db, o.aggregate);
+      report("aggregate: " + std::to_string(r.instances) + " panorama instances");
+    }
+  }
+}
+
+}  // namespace sg3d

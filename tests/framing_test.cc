@@ -1,0 +1,104 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "framing/frame_sampler.h"
+#include "framing/frame_set.h"
+#include "util/error.h"
+
+namespace sg3d {
+namespace {
+
+TEST(FrameSet, PaperAndCubeSets) {
+  const auto paper = MakeFrameSet("paper225");
+  ASSERT_EQ(paper.size(), 225u);
+  std::set<std::string> names;
+  for (const auto& f : paper) names.insert(f.Suffix());
+  EXPECT_EQ(names.size(), 225u);
+  EXPECT_TRUE(names.count("y-180_p-15_f75"));
+  EXPECT_TRUE(names.count("y180_p15_f105"));  // both ends of the yaw range, as in the official code
+  const auto cube = MakeFrameSet("cube6");
+  ASSERT_EQ(cube.size(), 6u);
+  EXPECT_EQ(cube[4].pitch_deg, 90);
+  const auto custom = MakeFrameSet("10:5:60,20:0:90:400");
+  ASSERT_EQ(custom.size(), 2u);
+  EXPECT_EQ(custom[1].size, 400);
+  EXPECT_THROW(MakeFrameSet("paper226"), Error);
+  EXPECT_THROW(MakeFrameSet("10:5"), Error);
+  EXPECT_THROW(MakeFrameSet("10:5:200"), Error);
+  EXPECT_THROW(MakeFrameSet("10:5:60,10:5:60"), Error);
+}
+
+TEST(FrameSet, YawAndPitchLookWhereTheyShould) {
+  const FrameSpec f{90, 0, 90, 800};
+  const Eigen::Vector3d ahead = f.PanoFromFrame() * Eigen::Vector3d(0, 0, 1);
+  EXPECT_NEAR((ahead - Eigen::Vector3d(1, 0, 0)).norm(), 0, 1e-12);  // longitude 90°: +x
+  const FrameSpec up{0, 30, 90, 800};
+  const Eigen::Vector3d a = up.PanoFromFrame() * Eigen::Vector3d(0, 0, 1);
+  EXPECT_NEAR(a.y(), -std::sin(M_PI / 6), 1e-12);  // pitch > 0 looks up (−y)
+  // The frame's centre sits on the panorama pixel of longitude ψ, latitude θ.
+  const FrameSpec g{-45, 15, 75, 800};
+  const Eigen::Vector2d p = FramePixelToPanorama(g, 2048, 1024, 400, 400);
+  EXPECT_NEAR(p.x(), (-45.0 + 180.0) / 360.0 * 2048, 1e-9);
+  EXPECT_NEAR(p.y(), (90.0 - 15.0) / 180.0 * 1024, 1e-9);
+}
+
+// A panorama whose every pixel has its own label: the sampled frame must show, at each pixel,
+// exactly the panorama pixel that the frame's geometry says.
+TEST(FrameSampler, EachFramePixelSeesItsPanoramaPixel) {
+  const int w = 256, h = 128;
+  LabelImage pano;
+  pano.Resize(w, h, 1);
+  for (int i = 0; i < w * h; ++i) pano.data[i] = static_cast<uint32_t>(i + 1);
+  const std::vector<FrameSpec> specs = {{0, 0, 90, 64},    {90, 15, 75, 64}, {-180, -15, 105, 64},
+                                        {172.5, 0, 60, 48}, {0, 90, 90, 64}};
+  FrameSampler sampler(w, h);
+  sampler.Prepare(specs);
+  sampler.SetLabels(pano);
+  size_t checked = 0;
+  for (const FrameSpec& spec : specs) {
+    LabelImage frame;
+    sampler.SampleLabels(spec, &frame);
+    for (int y = 0; y < spec.size; ++y) {
+      for (int x = 0; x < spec.size; ++x) {
+        const Eigen::Vector2d p = FramePixelToPanorama(spec, w, h, x + 0.5, y + 0.5);
+        const double fx = p.x() - std::floor(p.x()), fy = p.y() - std::floor(p.y());
+        if (fx < 1e-3 || fx > 1 - 1e-3 || fy < 1e-3 || fy > 1 - 1e-3) continue;  // on an edge
+        const int u = static_cast<int>(std::floor(p.x())) % w;
+        const int v = std::min(h - 1, static_cast<int>(std::floor(p.y())));
+        ASSERT_EQ(frame.at(x, y), static_cast<uint32_t>(v * w + u + 1))
+            << spec.Suffix() << " at " << x << "," << y;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 15000u);
+}
+
+TEST(FrameSampler, ColourIsBilinearAndWrapsAtTheSeam) {
+  const int w = 64, h = 32;
+  Image8 pano;
+  pano.Resize(w, h, 3);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      pano.at(x, y, 0) = static_cast<uint8_t>(x * 4);  // a ramp in x, broken at the seam
+      pano.at(x, y, 1) = 100;
+      pano.at(x, y, 2) = static_cast<uint8_t>(y * 8);
+    }
+  }
+  const FrameSpec back{180, 0, 40, 20};  // looks at the seam
+  FrameSampler sampler(w, h);
+  sampler.Prepare({back});
+  sampler.SetPanorama(pano);
+  Image8 frame;
+  sampler.SampleColor(back, &frame);
+  EXPECT_EQ(frame.at(10, 10, 1), 100);
+  // Left of the centre: high x of the panorama; right of it: low x.
+  EXPECT_GT(frame.at(2, 10, 0), 200);
+  EXPECT_LT(frame.at(17, 10, 0), 40);
+}
+
+}  // namespace
+}  // namespace sg3d

@@ -1,0 +1,184 @@
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "db/database.h"
+#include "pipeline/build.h"
+#include "synth/synth.h"
+#include "tests/test_support.h"
+#include "util/error.h"
+#include "util/rle.h"
+
+namespace sg3d {
+namespace {
+
+using testing::TempDir;
+
+int64_t Scalar(db::Database& db, const std::string& sql) {
+  db::Statement s = db.Prepare(sql);
+  s.Step();
+  return s.Int(0);
+}
+
+// The paper's 225 frames (less the duplicate yaw 180°) at 256 px: small enough for a test.
+std::string TestFrames() {
+  std::string list;
+  for (int fov : {75, 90, 105}) {
+    for (int pitch : {-15, 0, 15}) {
+      for (int k = 0; k < 24; ++k) {
+        if (!list.empty()) list += ',';
+        list += std::to_string(-180 + 15 * k) + ":" + std::to_string(pitch) + ":" +
+                std::to_string(fov) + ":256";
+      }
+    }
+  }
+  return list;
+}
+
+class Pipeline : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    SynthOptions o;
+    o.seed = 21;
+    o.rooms = 3;
+    o.pano_width = 512;
+    Synthesize(*dir_ / "scan", o);
+  }
+  static void TearDownTestSuite() { delete dir_; }
+
+  BuildOptions Options() const {
+    BuildOptions o;
+    o.scan_dir = *dir_ / "scan";
+    o.frame.frame_set = TestFrames();
+    return o;
+  }
+  static TempDir* dir_;
+};
+TempDir* Pipeline::dir_ = nullptr;
+
+TEST_F(Pipeline, StagesWriteTheirRowsAndRecordThemselves) {
+  auto db = db::Database::Open(*dir_ / "a.db");
+  std::vector<std::string> lines;
+  RunBuild(*db, Options(), [&](const std::string& l) { lines.push_back(l); });
+  EXPECT_EQ(lines.size(), 4u);
+  const int64_t cameras = Scalar(*db, "SELECT count(*) FROM camera");
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM frame"), cameras * 216);
+  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM detection"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM detection WHERE score < 0.7"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM detection WHERE final_class IS NULL"), 0);
+  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), 0);
+  db::Statement s = db->Prepare("SELECT group_concat(stage, ' ') FROM stage_run");
+  s.Step();
+  EXPECT_EQ(s.Text(0), "ingest frame detect aggregate");
+  // Masks decode at the frame's size; instances at the panorama's.
+  db::Statement d = db->Prepare(
+      "SELECT d.mask_rle, f.size FROM detection d JOIN frame f ON f.id = d.frame_id LIMIT 50");
+  while (d.Step()) EXPECT_NO_THROW(RleFromString(d.Text(0), d.Int(1), d.Int(1)));
+  db::Statement p = db->Prepare(
+      "SELECT p.mask_rle, c.width, c.height, p.area FROM pano_instance p "
+      "JOIN camera c ON c.id = p.camera_id");
+  while (p.Step()) {
+    EXPECT_EQ(static_cast<int64_t>(RleFromString(p.Text(0), p.Int(2), p.Int(1)).Area()), p.Int(3));
+  }
+}
+
+TEST_F(Pipeline, RerunningAStageReplacesItsRowsAndIsDeterministic) {
+  auto db = db::Database::Open(*dir_ / "b.db");
+  RunBuild(*db, Options(), [](const std::string&) {});
+  auto digest = [&] {
+    db::Statement s = db->Prepare(
+        "SELECT count(*), total(score), total(length(mask_rle)) FROM detection");
+    s.Step();
+    return std::to_string(s.Int(0)) + "/" + std::to_string(s.Double(1)) + "/" +
+           std::to_string(s.Double(2));
+  };
+  const std::string first = digest();
+  const int64_t instances = Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'");
+  BuildOptions again = Options();
+  again.from = "detect";
+  RunBuild(*db, again, [](const std::string&) {});
+  EXPECT_EQ(digest(), first);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), instances);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM stage_run"), 6);
+  // --until stops early; a later --from finishes the job.
+  BuildOptions part = Options();
+  part.from = "frame";
+  part.until = "frame";
+  RunBuild(*db, part, [](const std::string&) {});
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM detection"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), 0);
+}
+
+// With every error switched off the simulated detector sees the truth, and framing must give it
+// back: each sizeable true instance is found with its class and a high IoU.
+TEST_F(Pipeline, PerfectOracleReproducesTheTruth) {
+  auto db = db::Database::Open(*dir_ / "c.db");
+  BuildOptions o = Options();
+  OracleOptions& q = o.detect.oracle;
+  q.min_area_fraction = 0;
+  q.miss_base = q.miss_truncation = q.confusion_base = q.confusion_truncation = 0;
+  q.score_center_penalty = q.score_truncation_penalty = q.score_noise = 0;
+  q.boundary_noise_px = 0;
+  q.distractor_rate = 0;
+  q.spurious_rate = 0;
+  RunBuild(*db, o, [](const std::string&) {});
+  auto gt = db::Database::Open(*dir_ / "scan/gt.db", db::Database::Mode::kExisting);
+  db::Statement truth = gt->Prepare(
+      "SELECT c.name, p.class, p.mask_rle, c.width, c.height FROM pano_instance p "
+      "JOIN camera c ON c.id = p.camera_id WHERE p.area > 400");
+  db::Statement pred = db->Prepare(
+      "SELECT p.mask_rle FROM pano_instance p JOIN camera c ON c.id = p.camera_id "
+      "WHERE c.name = ?1 AND p.class = ?2 AND p.stage = 'aggregate'");
+  size_t total = 0, found = 0;
+  std::string missed;
+  while (truth.Step()) {
+    ++total;
+    const int w = truth.Int(3), h = truth.Int(4);
+    const auto t = DecodeMask(RleFromString(truth.Text(2), h, w));
+    pred.BindAll(truth.Text(0), truth.Text(1));
+    double best = 0;
+    while (pred.Step()) {
+      const auto p = DecodeMask(RleFromString(pred.Text(0), h, w));
+      size_t inter = 0, uni = 0;
+      for (size_t i = 0; i < t.size(); ++i) {
+        inter += t[i] && p[i];
+        uni += t[i] || p[i];
+      }
+      best = std::max(best, uni ? double(inter) / uni : 0.0);
+    }
+    if (best > 0.8) {
+      ++found;
+    } else {
+      missed += truth.Text(0) + " " + truth.Text(1) + " IoU " + std::to_string(best) + "; ";
+    }
+  }
+  ASSERT_GT(total, 20u);
+  // Touching instances of one class merge in per-class connected components (the paper's
+  // method; multi-view consistency separates them in 3D), so not every one comes back.
+  EXPECT_GT(static_cast<double>(found) / total, 0.85) << found << " of " << total << ": " << missed;
+}
+
+TEST_F(Pipeline, BadOptionsAndMissingGroundTruth) {
+  BuildOptions o = Options();
+  o.from = "polish";
+  EXPECT_THROW(o.Check(), Error);
+  o = Options();
+  o.detect.detector = "yolo";
+  EXPECT_THROW(o.Check(), Error);
+  o = Options();
+  o.frame.frame_set = "cube7";
+  EXPECT_THROW(o.Check(), Error);
+  // A database whose scan has no ground truth cannot use the simulated detector.
+  auto db = db::Database::Open(*dir_ / "d.db");
+  RunBuild(*db, Options(), [](const std::string&) {});
+  db->Exec("UPDATE building SET source_path = '/nonexistent'");
+  BuildOptions detect = Options();
+  detect.from = "detect";
+  const int64_t before = Scalar(*db, "SELECT count(*) FROM detection");
+  EXPECT_THROW(RunBuild(*db, detect, [](const std::string&) {}), Error);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM detection"), before);  // untouched
+}
+
+}  // namespace
+}  // namespace sg3d
