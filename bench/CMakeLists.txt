@@ -3,3 +3,7 @@
 add_executable(raycast_bench raycast_bench.cc)
 target_link_libraries(raycast_bench PRIVATE sg3d_synth sg3d_raycast sg3d_scan benchmark::benchmark)
 target_include_directories(raycast_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+add_executable(framing_bench framing_bench.cc)
+target_link_libraries(framing_bench PRIVATE sg3d_aggregate sg3d_framing TBB::tbb benchmark::benchmark)
+target_include_directories(framing_bench PRIVATE ${PROJECT_SOURCE_DIR})

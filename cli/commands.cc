@@ -7,6 +7,7 @@
 
 #include "db/database.h"
 #include "db/info.h"
+#include "detect/frame_export.h"
 #include "pipeline/build.h"
 #include "scan/ingest.h"
 #include "synth/synth.h"
@@ -114,10 +115,11 @@ int RunIngest(int argc, char** argv) {
 }
 
 int RunBuild(int argc, char** argv) {
-  CLI::App app{"Run the pipeline on a scan into a database: ingest, frame, detect, aggregate. "
-               "Each stage commits on its own and is recorded in stage_run; --from/--until "
-               "rerun part of it on an existing database.",
-               "sg3d build"};
+  CLI::App app{
+      "Run the pipeline on a scan into a database: ingest, frame, detect, aggregate. "
+      "Each stage commits on its own and is recorded in stage_run; --from/--until "
+      "rerun part of it on an existing database.",
+      "sg3d build"};
   std::string db_path;
   BuildOptions o;
   app.add_option("SCAN", o.scan_dir, "scan folder (needed when ingest runs)");
@@ -125,9 +127,30 @@ int RunBuild(int argc, char** argv) {
   AddBuildOptions(app, &o);
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   o.Check();
-  auto db = db::Database::Open(db_path, o.from == "ingest" ? db::Database::Mode::kCreate
-                                                           : db::Database::Mode::kExisting);
+  auto db = db::Database::Open(
+      db_path, o.from == "ingest" ? db::Database::Mode::kCreate : db::Database::Mode::kExisting);
   RunBuild(*db, o, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
+  return 0;
+}
+
+int RunFrames(int argc, char** argv) {
+  CLI::App app{
+      "Frames of a database's panoramas. `export` writes each frame as JPEG and an "
+      "index.json (COCO images and categories) for a detector that runs elsewhere; "
+      "bring its COCO results back with `sg3d build --from detect --detector "
+      "import:FILE`.",
+      "sg3d frames"};
+  app.require_subcommand(1);
+  CLI::App* exp = app.add_subcommand("export", "write the frames as JPEG files + index.json");
+  std::string db_path, out;
+  FrameExportOptions o;
+  exp->add_option("DB", db_path, "database file")->required();
+  exp->add_option("--out", out, "output folder")->required();
+  exp->add_option("--quality", o.jpeg_quality, "JPEG quality")->capture_default_str();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  const size_t n = ExportFrames(*db, out, o);
+  std::printf("exported %zu frames to %s (index.json lists them)\n", n, out.c_str());
   return 0;
 }
 
@@ -147,26 +170,29 @@ int RunInfo(int argc, char** argv) {
 
 int RunDemo(int argc, char** argv) {
   CLI::App app{
-      "The main job end to end on a built-in default: synthesise a building, ingest it "
-      "and show what the database holds.",
+      "The main job end to end on a built-in default: synthesise a building, run the "
+      "pipeline on it (ingest, frame, detect with the simulated oracle, aggregate) and "
+      "show what the database holds.",
       "sg3d demo"};
   std::string out = "demo-out";
   SynthOptions o;
+  BuildOptions b;
   app.add_option("--out", out, "output folder")->capture_default_str();
   AddSynthOptions(app, &o);
+  AddBuildOptions(app, &b);
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
-  const std::string scan_dir = (std::filesystem::path(out) / "scan").string();
+  b.scan_dir = (std::filesystem::path(out) / "scan").string();
+  b.Check();
   const std::string db_path = (std::filesystem::path(out) / "building.db").string();
   std::printf("== synth (seed %llu)\n", static_cast<unsigned long long>(o.seed));
-  PrintSynth(scan_dir, Synthesize(scan_dir, o));
-  std::printf("\n== ingest\n");
+  PrintSynth(b.scan_dir, Synthesize(b.scan_dir, o));
+  std::printf("\n== build\n");
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
   auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
-  PrintIngest(db_path, Ingest(scan_dir, *db, IngestOptions{}));
+  RunBuild(*db, b, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
   std::printf("\n== info\n%s", db::InfoToText(db::ReadInfo(*db)).c_str());
-  auto gt = db::Database::Open((std::filesystem::path(scan_dir) / "gt.db").string(),
-                               db::Database::Mode::kExisting);
-  std::printf("\n== ground truth\n%s", db::InfoToText(db::ReadInfo(*gt)).c_str());
+  std::printf("\nnext: sqlite3 %s \"SELECT class, count(*) FROM pano_instance GROUP BY 1\"\n",
+              db_path.c_str());
   return 0;
 }
 

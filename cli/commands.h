@@ -8,6 +8,7 @@ int RunSynth(int argc, char** argv);
 int RunIngest(int argc, char** argv);
 int RunInfo(int argc, char** argv);
 int RunBuild(int argc, char** argv);
+int RunFrames(int argc, char** argv);
 int RunDemo(int argc, char** argv);
 
 }  // namespace sg3d::cli

@@ -1,9 +1,10 @@
+#include "aggregate/aggregate.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
 
-#include "aggregate/aggregate.h"
 #include "framing/frame_sampler.h"
 
 namespace sg3d {
@@ -139,10 +140,11 @@ TEST(Aggregate, CentredDetectionOutvotesTruncatedOne) {
   ASSERT_EQ(by_distance.instances.size(), 1u);
   EXPECT_EQ(by_distance.instances[0].cls, "chair");
   EXPECT_EQ(by_distance.outcomes[1][0].final_cls, "chair");
-  EXPECT_NEAR(by_distance.outcomes[1][0].weight,
-              0.95 / std::hypot(edge[0].detections[0].bbox_x + edge[0].detections[0].bbox_w / 2 - 100,
-                                edge[0].detections[0].bbox_y + edge[0].detections[0].bbox_h / 2 - 100),
-              1e-9);
+  EXPECT_NEAR(
+      by_distance.outcomes[1][0].weight,
+      0.95 / std::hypot(edge[0].detections[0].bbox_x + edge[0].detections[0].bbox_w / 2 - 100,
+                        edge[0].detections[0].bbox_y + edge[0].detections[0].bbox_h / 2 - 100),
+      1e-9);
   AggregateOptions score_only;
   score_only.weighting = "score";
   const AggregateResult by_score = AggregatePanorama(kW, kH, frames, score_only);

@@ -52,8 +52,8 @@ TEST(FrameSampler, EachFramePixelSeesItsPanoramaPixel) {
   LabelImage pano;
   pano.Resize(w, h, 1);
   for (int i = 0; i < w * h; ++i) pano.data[i] = static_cast<uint32_t>(i + 1);
-  const std::vector<FrameSpec> specs = {{0, 0, 90, 64},    {90, 15, 75, 64}, {-180, -15, 105, 64},
-                                        {172.5, 0, 60, 48}, {0, 90, 90, 64}};
+  const std::vector<FrameSpec> specs = {
+      {0, 0, 90, 64}, {90, 15, 75, 64}, {-180, -15, 105, 64}, {172.5, 0, 60, 48}, {0, 90, 90, 64}};
   FrameSampler sampler(w, h);
   sampler.Prepare(specs);
   sampler.SetLabels(pano);

@@ -87,14 +87,15 @@ TEST_F(Pipeline, RerunningAStageReplacesItsRowsAndIsDeterministic) {
   auto db = db::Database::Open(*dir_ / "b.db");
   RunBuild(*db, Options(), [](const std::string&) {});
   auto digest = [&] {
-    db::Statement s = db->Prepare(
-        "SELECT count(*), total(score), total(length(mask_rle)) FROM detection");
+    db::Statement s =
+        db->Prepare("SELECT count(*), total(score), total(length(mask_rle)) FROM detection");
     s.Step();
     return std::to_string(s.Int(0)) + "/" + std::to_string(s.Double(1)) + "/" +
            std::to_string(s.Double(2));
   };
   const std::string first = digest();
-  const int64_t instances = Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'");
+  const int64_t instances =
+      Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'");
   BuildOptions again = Options();
   again.from = "detect";
   RunBuild(*db, again, [](const std::string&) {});

@@ -51,6 +51,25 @@ TEST(Rle, RandomMasksRoundTrip) {
   }
 }
 
+TEST(Rle, RoiEncodingEqualsFullEncoding) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int h = 1 + rng() % 20, w = 1 + rng() % 20;
+    const int rx = rng() % w, ry = rng() % h;
+    const int rw = 1 + rng() % (w - rx), rh = 1 + rng() % (h - ry);
+    std::vector<uint8_t> roi(rw * rh), full(h * w, 0);
+    for (int y = 0; y < rh; ++y) {
+      for (int x = 0; x < rw; ++x) {
+        roi[y * rw + x] = (rng() % 3 == 0) ? 1 : 0;
+        full[(ry + y) * w + rx + x] = roi[y * rw + x];
+      }
+    }
+    EXPECT_EQ(EncodeMaskRoi(roi.data(), rx, ry, rw, rh, h, w).counts,
+              EncodeMask(full.data(), h, w).counts)
+        << trial;
+  }
+}
+
 TEST(Rle, LabelImageGivesOneMaskPerLabel) {
   std::mt19937 rng(3);
   const int h = 17, w = 23;

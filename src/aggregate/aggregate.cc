@@ -5,10 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <set>
-
-#include <nlohmann/json.hpp>
 
 #include "framing/frame_sampler.h"
 #include "util/error.h"
@@ -70,8 +69,8 @@ std::vector<uint32_t> CoveredPixels(int w, int h, const PanoTables& t, const Fra
     mask.assign(static_cast<size_t>(s) * s, 0);
     for (int y = std::max(0, int(d.bbox_y)); y < std::min(s, int(std::ceil(d.bbox_y + d.bbox_h)));
          ++y) {
-      for (int x = std::max(0, int(d.bbox_x));
-           x < std::min(s, int(std::ceil(d.bbox_x + d.bbox_w))); ++x) {
+      for (int x = std::max(0, int(d.bbox_x)); x < std::min(s, int(std::ceil(d.bbox_x + d.bbox_w)));
+           ++x) {
         mask[static_cast<size_t>(y) * s + x] = 1;
       }
     }
@@ -103,11 +102,13 @@ std::vector<uint32_t> CoveredPixels(int w, int h, const PanoTables& t, const Fra
   bool full = xmax - xmin >= w - 2;
   for (const Eigen::Vector3d& pole : {Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1, 0)}) {
     Eigen::Vector2d q;
-    if (PanoramaDirectionToFrame(spec, pole, &q) && q.x() >= bx0 && q.x() <= bx1 &&
-        q.y() >= by0 && q.y() <= by1) {
+    if (PanoramaDirectionToFrame(spec, pole, &q) && q.x() >= bx0 && q.x() <= bx1 && q.y() >= by0 &&
+        q.y() <= by1) {
       full = true;
-      if (pole.y() < 0) ymin = 0;
-      else ymax = h;
+      if (pole.y() < 0)
+        ymin = 0;
+      else
+        ymax = h;
     }
   }
   const int y0 = std::max(0, static_cast<int>(std::floor(ymin)) - 2);
@@ -169,10 +170,9 @@ AggregateResult AggregatePanorama(int w, int h, const std::vector<FrameDetection
     result.outcomes[f].resize(frames[f].detections.size());
     for (size_t i = 0; i < frames[f].detections.size(); ++i) {
       const Detection& d = frames[f].detections[i];
-      const double dist = std::hypot(d.bbox_x + d.bbox_w / 2 - s / 2.0,
-                                     d.bbox_y + d.bbox_h / 2 - s / 2.0);
-      const double weight =
-          options.weighting == "score" ? d.score : d.score / std::max(dist, 1.0);
+      const double dist =
+          std::hypot(d.bbox_x + d.bbox_w / 2 - s / 2.0, d.bbox_y + d.bbox_h / 2 - s / 2.0);
+      const double weight = options.weighting == "score" ? d.score : d.score / std::max(dist, 1.0);
       dets.push_back({f, i, d.cls, d.score, weight, {}});
     }
   }
@@ -244,7 +244,8 @@ AggregateResult AggregatePanorama(int w, int h, const std::vector<FrameDetection
       if (!c) continue;
       const int left = (x + w - 1) % w;
       if (painted[static_cast<size_t>(y) * w + left] == c) {
-        sets.Union(static_cast<uint32_t>(p), static_cast<uint32_t>(static_cast<size_t>(y) * w + left));
+        sets.Union(static_cast<uint32_t>(p),
+                   static_cast<uint32_t>(static_cast<size_t>(y) * w + left));
       }
       if (y == 0) continue;
       for (int dx : {-1, 0, 1}) {

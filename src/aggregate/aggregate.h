@@ -32,8 +32,8 @@ struct FrameDetections {
 struct PanoInstanceResult {
   std::string cls;
   double score = 0;
-  Rle mask;          // over the panorama
-  int frames = 0;    // distinct frames whose detections overlap it
+  Rle mask;        // over the panorama
+  int frames = 0;  // distinct frames whose detections overlap it
 };
 
 struct DetectionOutcome {

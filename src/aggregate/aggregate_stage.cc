@@ -59,8 +59,8 @@ AggregateStageResult RunAggregate(db::Database& db, const AggregateOptions& opti
     for (const PanoInstanceResult& inst : agg.instances) {
       int x, y, bw, bh;
       inst.mask.BoundingBox(&x, &y, &bw, &bh);
-      insert.Run(camera, inst.cls, inst.score, static_cast<int64_t>(inst.mask.Area()), x, y, bw,
-                 bh, RleToString(inst.mask));
+      insert.Run(camera, inst.cls, inst.score, static_cast<int64_t>(inst.mask.Area()), x, y, bw, bh,
+                 RleToString(inst.mask));
       instance_ids.push_back(db.LastInsertRowId());
     }
     result.instances += agg.instances.size();
@@ -75,11 +75,11 @@ AggregateStageResult RunAggregate(db::Database& db, const AggregateOptions& opti
     }
   }
   if (frames_seen == 0) Fail(db.path(), ": no frames to aggregate (run frame and detect first)");
-  db::RecordStageRun(db, {"aggregate", options.ToJson(), started,
-                          static_cast<int64_t>(result.instances),
-                          std::to_string(result.instances) + " panorama instances from " +
-                              std::to_string(result.detections) + " detections on " +
-                              std::to_string(result.panoramas) + " panoramas"});
+  db::RecordStageRun(
+      db, {"aggregate", options.ToJson(), started, static_cast<int64_t>(result.instances),
+           std::to_string(result.instances) + " panorama instances from " +
+               std::to_string(result.detections) + " detections on " +
+               std::to_string(result.panoramas) + " panoramas"});
   txn.Commit();
   return result;
 }

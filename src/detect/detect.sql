@@ -29,3 +29,12 @@ VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
 
 -- name: building_source
 SELECT source_path FROM building ORDER BY id LIMIT 1;
+
+-- name: all_frames
+SELECT id, name, size FROM frame ORDER BY id;
+
+-- name: all_classes
+SELECT id, name FROM class ORDER BY id;
+
+-- name: all_classes_full
+SELECT id, name, supercategory FROM class ORDER BY id;

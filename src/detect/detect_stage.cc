@@ -1,13 +1,13 @@
 #include "detect/detect_stage.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <tbb/parallel_for.h>
 
 #include <nlohmann/json.hpp>
 
 #include "db/stage_run.h"
+#include "detect/import_detector.h"
 #include "framing/frame_sampler.h"
+#include "framing/image_io.h"
 #include "scan/scan.h"
 #include "sql/detect_sql.h"
 #include "util/error.h"
@@ -16,9 +16,10 @@
 namespace sg3d {
 
 void DetectOptions::Check() const {
-  if (detector != "oracle") {
-    Fail("--detector: unknown detector '", detector, "' (available here: oracle)");
+  if (detector != "oracle" && detector.rfind("import:", 0) != 0) {
+    Fail("--detector: unknown detector '", detector, "' (available: oracle, import:FILE)");
   }
+  if (detector == "import:") Fail("--detector: import: needs a file, as import:FILE");
   if (!(score_threshold >= 0 && score_threshold <= 1)) {
     Fail("--threshold: must be in [0, 1], got ", score_threshold);
   }
@@ -34,27 +35,26 @@ std::string DetectOptions::ToJson() const {
 namespace {
 
 std::unique_ptr<Detector> MakeDetector(db::Database& db, const DetectOptions& o) {
+  if (o.detector.rfind("import:", 0) == 0) {
+    std::map<int64_t, ImportFrame> frames;
+    db::Statement f = db.Prepare(sql::kAllFrames);
+    while (f.Step()) frames[f.Int(0)] = {f.Text(1), static_cast<int>(f.Int(2))};
+    std::map<int, std::string> classes;
+    db::Statement c = db.Prepare(sql::kAllClasses);
+    while (c.Step()) classes[static_cast<int>(c.Int(0))] = c.Text(1);
+    return MakeImportDetector(o.detector.substr(7), frames, classes);
+  }
   db::Statement s = db.Prepare(sql::kBuildingSource);
   if (!s.Step()) Fail(db.path(), ": no building (run ingest first)");
   const std::string dir = s.Text(0);
   const Scan scan = ReadScan(dir);
   if (!scan.ground_truth_db) {
-    Fail(scan.json_path, ": ground_truth.database: the oracle detector (simulated) needs ground "
+    Fail(scan.json_path,
+         ": ground_truth.database: the oracle detector (simulated) needs ground "
          "truth, and this scan has none");
   }
   return MakeOracleDetector(*scan.ground_truth_db, scan.ground_truth_distractors.value_or(""),
                             o.oracle);
-}
-
-void LoadImage(const std::string& path, int w, int h, Image8* out) {
-  const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-  if (img.empty()) Fail(path, ": cannot read panorama image");
-  if (img.cols != w || img.rows != h) {
-    Fail(path, ": panorama is ", img.cols, "x", img.rows, ", the database says ", w, "x", h);
-  }
-  out->Resize(w, h, 3);
-  cv::Mat dst(h, w, CV_8UC3, out->data.data());
-  img.copyTo(dst);
 }
 
 }  // namespace
@@ -82,7 +82,8 @@ DetectResult RunDetect(db::Database& db, const DetectOptions& options) {
     std::vector<Frame> frames;
     frames_of.BindAll(pano.camera_id);
     while (frames_of.Step()) {
-      frames.push_back({frames_of.Int(0), frames_of.Text(1),
+      frames.push_back({frames_of.Int(0),
+                        frames_of.Text(1),
                         {frames_of.Double(2), frames_of.Double(3), frames_of.Double(4),
                          static_cast<int>(frames_of.Int(5))}});
     }
@@ -93,7 +94,11 @@ DetectResult RunDetect(db::Database& db, const DetectOptions& options) {
     detector->BeginPanorama(pano, specs);
     std::unique_ptr<FrameSampler> sampler;
     if (detector->NeedsImage()) {
-      LoadImage(panos.Text(4), pano.width, pano.height, &pano_image);
+      ReadColorImage(panos.Text(4), &pano_image);
+      if (pano_image.width != pano.width || pano_image.height != pano.height) {
+        Fail(panos.Text(4), ": panorama is ", pano_image.width, "x", pano_image.height,
+             ", the database says ", pano.width, "x", pano.height);
+      }
       sampler = std::make_unique<FrameSampler>(pano.width, pano.height);
       sampler->Prepare(specs);
       sampler->SetPanorama(pano_image);
@@ -124,12 +129,13 @@ DetectResult RunDetect(db::Database& db, const DetectOptions& options) {
     }
   }
   if (result.frames == 0) Fail(db.path(), ": no frames to detect on (run the frame stage first)");
-  const std::string simulated = options.detector == "oracle" ? " (simulated oracle)" : "";
-  db::RecordStageRun(db, {"detect", options.ToJson(), started,
-                          static_cast<int64_t>(result.detections),
-                          std::to_string(result.detections) + " detections" + simulated + " on " +
-                              std::to_string(result.frames) + " frames, " +
-                              std::to_string(result.below_threshold) + " below threshold"});
+  const std::string simulated =
+      options.detector == "oracle" ? " (simulated oracle)" : " (" + options.detector + ")";
+  db::RecordStageRun(db,
+                     {"detect", options.ToJson(), started, static_cast<int64_t>(result.detections),
+                      std::to_string(result.detections) + " detections" + simulated + " on " +
+                          std::to_string(result.frames) + " frames, " +
+                          std::to_string(result.below_threshold) + " below threshold"});
   txn.Commit();
   return result;
 }

@@ -1,14 +1,12 @@
 #include "detect/oracle_detector.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
-
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "db/database.h"
 #include "db/mesh_store.h"
@@ -56,28 +54,51 @@ namespace {
 // Classes a detector plausibly takes for one another (DESIGN §5.3).
 const std::map<std::string, std::vector<std::string>>& Confusions() {
   static const std::map<std::string, std::vector<std::string>> table = {
-      {"chair", {"couch", "bench"}},        {"couch", {"chair", "bed"}},
-      {"bed", {"couch"}},                   {"oven", {"microwave", "refrigerator"}},
-      {"microwave", {"oven", "tv"}},        {"tv", {"laptop", "microwave"}},
-      {"laptop", {"tv", "keyboard"}},       {"dining table", {"bench", "bed"}},
-      {"toilet", {"sink", "chair"}},        {"sink", {"toilet"}},
-      {"bottle", {"vase", "cup"}},          {"vase", {"bottle", "potted plant"}},
-      {"cup", {"bowl", "vase"}},            {"bowl", {"cup"}},
-      {"potted plant", {"vase"}},           {"refrigerator", {"oven"}},
-      {"book", {"laptop", "cell phone"}},   {"clock", {"bowl"}},
-      {"teddy bear", {"dog", "cat"}},       {"suitcase", {"backpack", "handbag"}},
-      {"bench", {"chair", "dining table"}}, {"toaster", {"microwave"}},
+      {"chair", {"couch", "bench"}},
+      {"couch", {"chair", "bed"}},
+      {"bed", {"couch"}},
+      {"oven", {"microwave", "refrigerator"}},
+      {"microwave", {"oven", "tv"}},
+      {"tv", {"laptop", "microwave"}},
+      {"laptop", {"tv", "keyboard"}},
+      {"dining table", {"bench", "bed"}},
+      {"toilet", {"sink", "chair"}},
+      {"sink", {"toilet"}},
+      {"bottle", {"vase", "cup"}},
+      {"vase", {"bottle", "potted plant"}},
+      {"cup", {"bowl", "vase"}},
+      {"bowl", {"cup"}},
+      {"potted plant", {"vase"}},
+      {"refrigerator", {"oven"}},
+      {"book", {"laptop", "cell phone"}},
+      {"clock", {"bowl"}},
+      {"teddy bear", {"dog", "cat"}},
+      {"suitcase", {"backpack", "handbag"}},
+      {"bench", {"chair", "dining table"}},
+      {"toaster", {"microwave"}},
   };
   return table;
 }
 
 const std::vector<std::string>& IndoorClasses() {
   static const std::vector<std::string> classes = {
-      "chair", "couch", "potted plant", "bed",  "dining table", "toilet", "tv",
-      "laptop", "microwave", "oven", "sink", "refrigerator", "book", "clock",
-      "vase", "bottle", "cup", "bowl", "person", "backpack", "handbag"};
+      "chair",  "couch",     "potted plant", "bed",  "dining table", "toilet",   "tv",
+      "laptop", "microwave", "oven",         "sink", "refrigerator", "book",     "clock",
+      "vase",   "bottle",    "cup",          "bowl", "person",       "backpack", "handbag"};
   return classes;
 }
+
+struct LabelBox {
+  size_t pixels = 0;
+  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  void Add(int x, int y) {
+    ++pixels;
+    x0 = std::min(x0, x);
+    y0 = std::min(y0, y);
+    x1 = std::max(x1, x);
+    y1 = std::max(y1, y);
+  }
+};
 
 // One sampled label, its pixels in the frame and what it stands for.
 struct Target {
@@ -143,23 +164,27 @@ class OracleDetector : public Detector {
     h.Update(suffix.data(), suffix.size());
     Random rng(options_.seed ^ h.Digest());
 
-    std::map<uint32_t, size_t> area;
-    for (uint32_t l : f.data) {
-      if (l) ++area[l];
+    // Area and bounding box of every label in the frame, in one pass.
+    std::map<uint32_t, LabelBox> area;
+    for (int y = 0; y < s; ++y) {
+      const uint32_t* row = &f.data[static_cast<size_t>(y) * s];
+      for (int x = 0; x < s; ++x) {
+        if (row[x]) area[row[x]].Add(x, y);
+      }
     }
     std::vector<Detection> out;
     const Eigen::Matrix3f frame_from_pano = spec.PanoFromFrame().transpose().cast<float>();
     const PinholeModel model = spec.Model();
     const double frame_area = static_cast<double>(s) * s;
-    for (const auto& [label, pixels] : area) {
+    for (const auto& [label, box] : area) {
       const Target& t = targets_[label - 1];
-      if (pixels < options_.min_area_fraction * frame_area) continue;  // too small
+      if (box.pixels < options_.min_area_fraction * frame_area) continue;  // too small
       if (t.distractor) {
         if (!rng.Chance(options_.distractor_rate)) continue;
         Detection d;
         d.cls = t.cls;
         d.score = rng.Uniform(0.72, 0.95);
-        if (MaskOf(f, label, &rng, &d)) out.push_back(d);
+        if (MaskOf(f, label, box, &rng, &d)) out.push_back(d);
         continue;
       }
       const double tau = Truncation(t, frame_from_pano, model, s);
@@ -169,13 +194,13 @@ class OracleDetector : public Detector {
       if (rng.Chance(options_.confusion_base + options_.confusion_truncation * tau)) {
         d.cls = Confuse(t.cls, &rng);
       }
-      if (!MaskOf(f, label, &rng, &d)) continue;
+      if (!MaskOf(f, label, box, &rng, &d)) continue;
       const double cx = d.bbox_x + d.bbox_w / 2 - s / 2.0, cy = d.bbox_y + d.bbox_h / 2 - s / 2.0;
       const double r = std::hypot(cx, cy) / (s / 2.0 * std::sqrt(2.0));
-      d.score = std::clamp(options_.score_max - options_.score_center_penalty * r -
-                               options_.score_truncation_penalty * tau +
-                               rng.Normal(options_.score_noise),
-                           0.0, 1.0);
+      d.score =
+          std::clamp(options_.score_max - options_.score_center_penalty * r -
+                         options_.score_truncation_penalty * tau + rng.Normal(options_.score_noise),
+                     0.0, 1.0);
       out.push_back(d);
     }
     // Random false detections: an ellipse of a random indoor class.
@@ -301,27 +326,35 @@ class OracleDetector : public Detector {
     return other;
   }
 
-  // The label's mask with noisy boundaries; false if nothing is left.
-  bool MaskOf(const LabelImage& f, uint32_t label, Random* rng, Detection* d) const {
+  // The label's mask with noisy boundaries; false if nothing is left. Works on the label's box
+  // grown by the noise radius, so its cost follows the object's size, not the frame's.
+  bool MaskOf(const LabelImage& f, uint32_t label, const LabelBox& box, Random* rng,
+              Detection* d) const {
     const int s = f.width;
-    cv::Mat m(s, s, CV_8U);
-    for (int i = 0; i < s * s; ++i) m.data[i] = f.data[i] == label ? 1 : 0;
     const int k = rng->Int(0, options_.boundary_noise_px);
+    const int x0 = std::max(0, box.x0 - k), y0 = std::max(0, box.y0 - k);
+    const int x1 = std::min(s - 1, box.x1 + k), y1 = std::min(s - 1, box.y1 + k);
+    cv::Mat m(y1 - y0 + 1, x1 - x0 + 1, CV_8U);
+    for (int y = y0; y <= y1; ++y) {
+      uint8_t* dst = m.ptr<uint8_t>(y - y0);
+      const uint32_t* src = &f.data[static_cast<size_t>(y) * s];
+      for (int x = x0; x <= x1; ++x) dst[x - x0] = src[x] == label ? 1 : 0;
+    }
     if (k > 0) {
       const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * k + 1, 2 * k + 1});
       if (rng->Chance(0.5)) {
-        cv::dilate(m, m, kernel);
+        cv::dilate(m, m, kernel, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
       } else {
         cv::erode(m, m, kernel);
       }
     }
-    const cv::Rect box = cv::boundingRect(m);
-    if (box.area() == 0) return false;
-    d->mask = EncodeMask(m.data, s, s);
-    d->bbox_x = box.x;
-    d->bbox_y = box.y;
-    d->bbox_w = box.width;
-    d->bbox_h = box.height;
+    const cv::Rect r = cv::boundingRect(m);
+    if (r.area() == 0) return false;
+    d->mask = EncodeMaskRoi(m.data, x0, y0, m.cols, m.rows, s, s);
+    d->bbox_x = x0 + r.x;
+    d->bbox_y = y0 + r.y;
+    d->bbox_w = r.width;
+    d->bbox_h = r.height;
     return true;
   }
 

@@ -20,18 +20,18 @@ namespace sg3d {
 
 struct OracleOptions {
   uint64_t seed = 1;
-  double min_area_fraction = 0.0008;     // objects below this share of the frame are missed
-  double miss_base = 0.04;               // miss probability of a fully visible object
-  double miss_truncation = 0.7;          // + this × truncated fraction
-  double confusion_base = 0.05;          // mislabel probability of a fully visible object
-  double confusion_truncation = 0.45;    // + this × truncated fraction
-  double score_max = 0.98;               // score of a centred, whole object
-  double score_center_penalty = 0.22;    // − this × distance from the centre (1 = corner)
+  double min_area_fraction = 0.0008;       // objects below this share of the frame are missed
+  double miss_base = 0.04;                 // miss probability of a fully visible object
+  double miss_truncation = 0.7;            // + this × truncated fraction
+  double confusion_base = 0.05;            // mislabel probability of a fully visible object
+  double confusion_truncation = 0.45;      // + this × truncated fraction
+  double score_max = 0.98;                 // score of a centred, whole object
+  double score_center_penalty = 0.22;      // − this × distance from the centre (1 = corner)
   double score_truncation_penalty = 0.35;  // − this × truncated fraction
-  double score_noise = 0.04;             // σ of the score noise
-  int boundary_noise_px = 2;             // masks are dilated or eroded by up to this
-  double distractor_rate = 0.5;          // chance a frame that sees the mirror/picture fires
-  double spurious_rate = 0.04;           // random false detections per frame (Poisson mean)
+  double score_noise = 0.04;               // σ of the score noise
+  int boundary_noise_px = 2;               // masks are dilated or eroded by up to this
+  double distractor_rate = 0.5;            // chance a frame that sees the mirror/picture fires
+  double spurious_rate = 0.04;             // random false detections per frame (Poisson mean)
 
   void Check() const;
   std::string ToJson() const;

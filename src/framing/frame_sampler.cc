@@ -1,11 +1,10 @@
 #include "framing/frame_sampler.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <tuple>
 
 #include "util/error.h"
@@ -32,30 +31,33 @@ bool PanoramaDirectionToFrame(const FrameSpec& spec, const Eigen::Vector3d& d,
 
 struct FrameSampler::Impl {
   int w, h;
-  std::map<Key, std::pair<cv::Mat, cv::Mat>> maps;  // yaw-0 maps into the padded panorama
-  cv::Mat pano;    // padded BGR
-  cv::Mat labels;  // padded, CV_32F (ids exact below 2^24)
+  std::map<Key, std::pair<cv::Mat, cv::Mat>> maps;  // yaw-0 maps into the doubled images
+  cv::Mat pano;                                     // doubled BGR
+  cv::Mat labels;                                   // doubled, CV_32F (ids exact below 2^24)
+  cv::Mat label_scratch;
 
-  // Shifted copy of a base map for the spec's yaw: x in the padded panorama, wrapped.
+  // The base map for the spec's (pitch, FoV, size), shifted by its yaw. The bound images hold
+  // the panorama twice side by side (plus the seam pads), so a shift in [0, W) never wraps and
+  // costs one vectorised add.
   void ShiftedMaps(const FrameSpec& spec, cv::Mat* mx, cv::Mat* my) const {
     auto it = maps.find(KeyOf(spec));
     if (it == maps.end()) throw InternalError(__FILE__, __LINE__, "frame maps not prepared");
-    const float shift = static_cast<float>(spec.yaw_deg / 360.0 * w);
-    const cv::Mat& bx = it->second.first;
-    mx->create(bx.size(), CV_32F);
-    const float lo = kPad - 0.5f, hi = kPad + w - 0.5f, fw = static_cast<float>(w);
-    for (int r = 0; r < bx.rows; ++r) {
-      const float* src = bx.ptr<float>(r);
-      float* dst = mx->ptr<float>(r);
-      for (int c = 0; c < bx.cols; ++c) {
-        float x = src[c] + shift;
-        x -= fw * std::floor((x - lo) / fw);  // into [lo, hi)
-        dst[c] = x < hi ? x : x - fw;
-      }
-    }
+    double shift = std::fmod(spec.yaw_deg / 360.0 * w, static_cast<double>(w));
+    if (shift < 0) shift += w;
+    cv::add(it->second.first, cv::Scalar(shift), *mx);
     *my = it->second.second;
   }
 };
+
+// out = [last kPad columns | src | src | first kPad columns], reusing out's memory.
+void Doubled(const cv::Mat& src, cv::Mat* out) {
+  out->create(src.rows, 2 * src.cols + 2 * kPad, src.type());
+  src.copyTo((*out)(cv::Rect(kPad, 0, src.cols, src.rows)));
+  src.copyTo((*out)(cv::Rect(kPad + src.cols, 0, src.cols, src.rows)));
+  src(cv::Rect(src.cols - kPad, 0, kPad, src.rows)).copyTo((*out)(cv::Rect(0, 0, kPad, src.rows)));
+  src(cv::Rect(0, 0, kPad, src.rows))
+      .copyTo((*out)(cv::Rect(kPad + 2 * src.cols, 0, kPad, src.rows)));
+}
 
 FrameSampler::FrameSampler(int w, int h) : impl_(std::make_unique<Impl>()) {
   impl_->w = w;
@@ -91,21 +93,20 @@ void FrameSampler::Prepare(const std::vector<FrameSpec>& specs) {
 void FrameSampler::SetPanorama(const Image8& pano) {
   SG3D_CHECK(pano.width == impl_->w && pano.height == impl_->h && pano.channels == 3);
   const cv::Mat src(pano.height, pano.width, CV_8UC3, const_cast<uint8_t*>(pano.data.data()));
-  cv::copyMakeBorder(src, impl_->pano, 0, 0, kPad, kPad, cv::BORDER_WRAP);
+  Doubled(src, &impl_->pano);
 }
 
 void FrameSampler::SetLabels(const LabelImage& labels) {
   SG3D_CHECK(labels.width == impl_->w && labels.height == impl_->h && labels.channels == 1);
-  const cv::Mat src(labels.height, labels.width, CV_32S,
-                    const_cast<uint32_t*>(labels.data.data()));
-  cv::Mat f;
-  src.convertTo(f, CV_32F);
-  cv::copyMakeBorder(f, impl_->labels, 0, 0, kPad, kPad, cv::BORDER_WRAP);
+  const cv::Mat src(labels.height, labels.width, CV_32S, const_cast<uint32_t*>(labels.data.data()));
+  src.convertTo(impl_->label_scratch, CV_32F);
+  Doubled(impl_->label_scratch, &impl_->labels);
 }
 
 void FrameSampler::SampleColor(const FrameSpec& spec, Image8* out) const {
   SG3D_CHECK(!impl_->pano.empty(), "SetPanorama first");
-  cv::Mat mx, my;
+  thread_local cv::Mat mx;  // reused: fresh pages cost more than the remap here
+  cv::Mat my;
   impl_->ShiftedMaps(spec, &mx, &my);
   out->Resize(spec.size, spec.size, 3);
   cv::Mat dst(spec.size, spec.size, CV_8UC3, out->data.data());
@@ -114,9 +115,9 @@ void FrameSampler::SampleColor(const FrameSpec& spec, Image8* out) const {
 
 void FrameSampler::SampleLabels(const FrameSpec& spec, LabelImage* out) const {
   SG3D_CHECK(!impl_->labels.empty(), "SetLabels first");
-  cv::Mat mx, my;
+  thread_local cv::Mat mx, f;
+  cv::Mat my;
   impl_->ShiftedMaps(spec, &mx, &my);
-  cv::Mat f;
   cv::remap(impl_->labels, f, mx, my, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
   out->Resize(spec.size, spec.size, 1);
   cv::Mat dst(spec.size, spec.size, CV_32S, out->data.data());

@@ -1,10 +1,9 @@
 #include "framing/frame_set.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
-
-#include <Eigen/Geometry>
 
 #include "util/error.h"
 
@@ -60,7 +59,8 @@ std::vector<FrameSpec> MakeFrameSet(const std::string& name) {
       Fail("--frames: '", item, "' is not yaw:pitch:fov[:size] (degrees, pixels)");
     }
     f.size = size;
-    if (!(f.fov_deg > 1 && f.fov_deg < 170)) Fail("--frames: '", item, "': FoV must be in (1, 170)");
+    if (!(f.fov_deg > 1 && f.fov_deg < 170))
+      Fail("--frames: '", item, "': FoV must be in (1, 170)");
     if (std::abs(f.pitch_deg) > 90) Fail("--frames: '", item, "': pitch must be in [-90, 90]");
     if (f.size < 16 || f.size > 4096) Fail("--frames: '", item, "': size must be 16..4096");
     out.push_back(f);

@@ -5,10 +5,9 @@
 // focal f = (S/2) / tan(FoV/2). The frame's own axes follow the pinhole convention.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "geometry/camera.h"
 

@@ -12,16 +12,13 @@ namespace sg3d {
 
 void FrameOptions::Check() const { MakeFrameSet(frame_set); }
 
-std::string FrameOptions::ToJson() const {
-  return nlohmann::json{{"frame_set", frame_set}}.dump();
-}
+std::string FrameOptions::ToJson() const { return nlohmann::json{{"frame_set", frame_set}}.dump(); }
 
 FrameResult RunFrame(db::Database& db, const FrameOptions& options) {
   const std::string started = UtcNowIso8601();
   const std::vector<FrameSpec> specs = MakeFrameSet(options.frame_set);
-  const std::string set_name = options.frame_set.find(':') == std::string::npos
-                                   ? options.frame_set
-                                   : std::string("custom");
+  const std::string set_name =
+      options.frame_set.find(':') == std::string::npos ? options.frame_set : std::string("custom");
   FrameResult result;
   db::Transaction txn(db);
   db.Exec(sql::kClearFrames);
@@ -30,14 +27,13 @@ FrameResult RunFrame(db::Database& db, const FrameOptions& options) {
   while (panos.Step()) {
     ++result.panoramas;
     for (const FrameSpec& s : specs) {
-      insert.Run(panos.Int(0), set_name, panos.Text(1) + "_" + s.Suffix(), s.yaw_deg,
-                 s.pitch_deg, s.fov_deg, s.size);
+      insert.Run(panos.Int(0), set_name, panos.Text(1) + "_" + s.Suffix(), s.yaw_deg, s.pitch_deg,
+                 s.fov_deg, s.size);
       ++result.frames;
     }
   }
   if (result.panoramas == 0) Fail(db.path(), ": no panoramas to frame (run ingest first)");
-  db::RecordStageRun(db, {"frame", options.ToJson(), started,
-                          static_cast<int64_t>(result.frames),
+  db::RecordStageRun(db, {"frame", options.ToJson(), started, static_cast<int64_t>(result.frames),
                           std::to_string(result.frames) + " frames (" + set_name + ") on " +
                               std::to_string(result.panoramas) + " panoramas"});
   txn.Commit();

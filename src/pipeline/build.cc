@@ -29,8 +29,8 @@ int StageIndex(const std::string& name, const char* flag) {
 
 void BuildOptions::Check() const {
   const int a = StageIndex(from, "--from");
-  const int b = until.empty() ? static_cast<int>(PipelineStages().size()) - 1
-                              : StageIndex(until, "--until");
+  const int b =
+      until.empty() ? static_cast<int>(PipelineStages().size()) - 1 : StageIndex(until, "--until");
   if (a > b) Fail("--from ", from, " comes after --until ", until);
   if (a == 0 && scan_dir.empty()) Fail("build: the ingest stage needs a scan folder");
   ingest.Check();
@@ -49,8 +49,8 @@ void RunBuild(db::Database& db, const BuildOptions& o,
     const std::string& stage = PipelineStages()[i];
     if (stage == "ingest") {
       const IngestResult r = Ingest(o.scan_dir, db, o.ingest);
-      report("ingest: " + std::to_string(r.panoramas) + " panoramas, " +
-             std::to_string(r.faces) + " faces");
+      report("ingest: " + std::to_string(r.panoramas) + " panoramas, " + std::to_string(r.faces) +
+             " faces");
     } else if (stage == "frame") {
       const FrameResult r = RunFrame(db, o.frame);
       report("frame: " + std::to_string(r.frames) + " frames (" + o.frame.frame_set + ")");

@@ -18,9 +18,9 @@ namespace sg3d {
 const std::vector<std::string>& PipelineStages();
 
 struct BuildOptions {
-  std::string scan_dir;        // needed when the ingest stage runs
+  std::string scan_dir;         // needed when the ingest stage runs
   std::string from = "ingest";  // first stage to run
-  std::string until;           // last stage to run; empty: the last one
+  std::string until;            // last stage to run; empty: the last one
   IngestOptions ingest;
   FrameOptions frame;
   DetectOptions detect;

@@ -21,13 +21,15 @@ struct ImageOf {
     channels = c;
     data.resize(static_cast<size_t>(w) * h * c);
   }
-  T& at(int x, int y, int c = 0) { return data[(static_cast<size_t>(y) * width + x) * channels + c]; }
+  T& at(int x, int y, int c = 0) {
+    return data[(static_cast<size_t>(y) * width + x) * channels + c];
+  }
   const T& at(int x, int y, int c = 0) const {
     return data[(static_cast<size_t>(y) * width + x) * channels + c];
   }
 };
 
-using Image8 = ImageOf<uint8_t>;     // colour images: 3 channels, BGR (OpenCV order)
+using Image8 = ImageOf<uint8_t>;       // colour images: 3 channels, BGR (OpenCV order)
 using LabelImage = ImageOf<uint32_t>;  // one label per pixel, 0 = none
 
 }  // namespace sg3d

@@ -57,6 +57,49 @@ Rle EncodeMask(const uint8_t* mask, int height, int width) {
   return rle;
 }
 
+Rle EncodeMaskRoi(const uint8_t* roi, int rx, int ry, int rw, int rh, int height, int width) {
+  SG3D_CHECK(rx >= 0 && ry >= 0 && rx + rw <= width && ry + rh <= height);
+  Rle rle{height, width, {}};
+  uint8_t current = 0;
+  uint64_t run = static_cast<uint64_t>(rx) * height;  // whole columns left of the ROI: zeros
+  for (int x = rx; x < rx + rw; ++x) {
+    run += ry;  // rows above the ROI
+    for (int y = 0; y < rh; ++y) {
+      const uint8_t v = roi[static_cast<size_t>(y) * rw + (x - rx)] ? 1 : 0;
+      if (v != current) {
+        rle.counts.push_back(static_cast<uint32_t>(run));
+        run = 0;
+        current = v;
+      }
+      ++run;
+    }
+    // Rows below the ROI are zeros: they continue a zero run or start one.
+    const int below = height - ry - rh;
+    if (below > 0) {
+      if (current == 1) {
+        rle.counts.push_back(static_cast<uint32_t>(run));
+        run = 0;
+        current = 0;
+      }
+      run += below;
+    }
+    if (x + 1 < rx + rw && ry > 0 && current == 1) {
+      rle.counts.push_back(static_cast<uint32_t>(run));
+      run = 0;
+      current = 0;
+    }
+  }
+  const uint64_t right = static_cast<uint64_t>(width - rx - rw) * height;
+  if (right > 0 && current == 1) {
+    rle.counts.push_back(static_cast<uint32_t>(run));
+    run = 0;
+    current = 0;
+  }
+  run += right;
+  rle.counts.push_back(static_cast<uint32_t>(run));
+  return rle;
+}
+
 std::vector<uint8_t> DecodeMask(const Rle& rle) {
   const size_t n = static_cast<size_t>(rle.height) * rle.width;
   std::vector<uint8_t> mask(n, 0);

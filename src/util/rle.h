@@ -25,6 +25,10 @@ struct Rle {
 
 // `mask` is row-major, height × width, non-zero = inside.
 Rle EncodeMask(const uint8_t* mask, int height, int width);
+// The same for a mask that is zero outside a rectangle: `roi` is row-major roi_w × roi_h and
+// sits at (roi_x, roi_y) of a height × width mask. Costs O(roi area + width), not O(h × w).
+Rle EncodeMaskRoi(const uint8_t* roi, int roi_x, int roi_y, int roi_w, int roi_h, int height,
+                  int width);
 // Row-major 0/1 mask.
 std::vector<uint8_t> DecodeMask(const Rle& rle);
 

@@ -1,0 +1,79 @@
+#include "detect/frame_export.h"
+
+#include <tbb/parallel_for.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "framing/frame_sampler.h"
+#include "framing/image_io.h"
+#include "sql/detect_sql.h"
+#include "util/error.h"
+
+namespace sg3d {
+
+size_t ExportFrames(db::Database& db, const std::string& out_dir,
+                    const FrameExportOptions& options) {
+  std::filesystem::create_directories(out_dir);
+  nlohmann::ordered_json index;
+  index["info"] = {{"description", "frames exported by sg3d"}, {"database", db.path()}};
+  index["images"] = nlohmann::ordered_json::array();
+  index["categories"] = nlohmann::ordered_json::array();
+  db::Statement classes = db.Prepare(sql::kAllClassesFull);
+  while (classes.Step()) {
+    index["categories"].push_back(
+        {{"id", classes.Int(0)}, {"name", classes.Text(1)}, {"supercategory", classes.Text(2)}});
+  }
+  size_t written = 0;
+  db::Statement panos = db.Prepare(sql::kSelectPanoramas);
+  db::Statement frames_of = db.Prepare(sql::kSelectFrames);
+  while (panos.Step()) {
+    struct Item {
+      int64_t id;
+      std::string name;
+      FrameSpec spec;
+    };
+    std::vector<Item> items;
+    frames_of.BindAll(panos.Int(0));
+    while (frames_of.Step()) {
+      items.push_back({frames_of.Int(0),
+                       frames_of.Text(1),
+                       {frames_of.Double(2), frames_of.Double(3), frames_of.Double(4),
+                        static_cast<int>(frames_of.Int(5))}});
+    }
+    if (items.empty()) continue;
+    Image8 pano;
+    ReadColorImage(panos.Text(4), &pano);
+    FrameSampler sampler(pano.width, pano.height);
+    std::vector<FrameSpec> specs;
+    for (const Item& it : items) specs.push_back(it.spec);
+    sampler.Prepare(specs);
+    sampler.SetPanorama(pano);
+    tbb::parallel_for(size_t{0}, items.size(), [&](size_t i) {
+      Image8 frame;
+      sampler.SampleColor(items[i].spec, &frame);
+      WriteColorImage(frame, (std::filesystem::path(out_dir) / (items[i].name + ".jpg")).string(),
+                      options.jpeg_quality);
+    });
+    for (const Item& it : items) {
+      index["images"].push_back({{"id", it.id},
+                                 {"file_name", it.name + ".jpg"},
+                                 {"width", it.spec.size},
+                                 {"height", it.spec.size},
+                                 {"camera", panos.Text(1)},
+                                 {"yaw", it.spec.yaw_deg},
+                                 {"pitch", it.spec.pitch_deg},
+                                 {"fov", it.spec.fov_deg}});
+      ++written;
+    }
+  }
+  if (written == 0) Fail(db.path(), ": no frames to export (run `sg3d build --until frame` first)");
+  const std::string index_path = (std::filesystem::path(out_dir) / "index.json").string();
+  std::ofstream out(index_path);
+  if (!out) Fail(index_path, ": cannot open for writing");
+  out << index.dump(1) << "\n";
+  return written;
+}
+
+}  // namespace sg3d

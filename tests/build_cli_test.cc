@@ -1,0 +1,132 @@
+// End-to-end: sg3d build, frames export and the import detector through the real binary.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "db/database.h"
+#include "tests/test_support.h"
+
+namespace sg3d {
+namespace {
+
+using nlohmann::json;
+using testing::ReadFile;
+using testing::RunSg3d;
+using testing::TempDir;
+
+size_t Lines(const std::string& s) { return std::count(s.begin(), s.end(), '\n'); }
+
+class BuildCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    scan_ = *dir_ / "scan";
+    auto r = RunSg3d("synth --out " + scan_ + " --seed 4 --rooms 2 --pano-width 256");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static int64_t Count(const std::string& db, const std::string& sql) {
+    auto d = db::Database::Open(db, db::Database::Mode::kExisting);
+    db::Statement s = d->Prepare(sql);
+    s.Step();
+    return s.Int(0);
+  }
+  static TempDir* dir_;
+  static std::string scan_;
+};
+TempDir* BuildCli::dir_ = nullptr;
+std::string BuildCli::scan_;
+
+TEST_F(BuildCli, BuildsWithTheOracleAndRerunsAStage) {
+  const std::string db = *dir_ / "a.db";
+  auto r = RunSg3d("build " + scan_ + " --db " + db + " --frames cube6");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("simulated"), std::string::npos) << r.out;  // always said
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM frame"), 6 * Count(db, "SELECT count(*) FROM camera"));
+  EXPECT_GT(Count(db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), 0);
+  auto again = RunSg3d("build --db " + db + " --from aggregate --weights score");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM stage_run WHERE stage = 'aggregate'"), 2);
+  auto info = json::parse(RunSg3d("info " + db + " --json").out);
+  EXPECT_EQ(info["stages"].back()["parameters"]["weighting"], "score");
+  EXPECT_EQ(info["stages"][2]["parameters"]["oracle"]["simulated"], true);
+}
+
+TEST_F(BuildCli, BadOptionsAreOneLine) {
+  for (const std::string& args :
+       {"build " + scan_ + " --db " + (*dir_ / "b.db") + " --from nope",
+        "build " + scan_ + " --db " + (*dir_ / "b.db") + " --frames cube7",
+        "build " + scan_ + " --db " + (*dir_ / "b.db") + " --detector yolo",
+        "build --db " + (*dir_ / "none.db") + " --from detect"}) {
+    auto r = RunSg3d(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(Lines(r.err), 1u) << args << ": " << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(*dir_ / "none.db"));
+}
+
+TEST_F(BuildCli, ExportThenImportDetections) {
+  const std::string db = *dir_ / "c.db";
+  ASSERT_EQ(RunSg3d("build " + scan_ + " --db " + db + " --frames cube6 --until frame").exit_code,
+            0);
+  const std::string frames = *dir_ / "frames";
+  auto e = RunSg3d("frames export " + db + " --out " + frames);
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const json index = json::parse(ReadFile(frames + "/index.json"));
+  ASSERT_EQ(index["images"].size(), static_cast<size_t>(Count(db, "SELECT count(*) FROM frame")));
+  EXPECT_EQ(index["categories"].size(), 80u);
+  const json first = index["images"][0];
+  EXPECT_TRUE(std::filesystem::exists(frames + "/" + first["file_name"].get<std::string>()));
+  EXPECT_EQ(first["width"], 800);
+  // Detections made "elsewhere": a polygon by file name, a box by image id, an RLE.
+  json results = json::array();
+  results.push_back({{"file_name", first["file_name"]},
+                     {"category_name", "chair"},
+                     {"score", 0.9},
+                     {"bbox", {100, 100, 200, 300}},
+                     {"segmentation", {{100, 100, 300, 100, 300, 400, 100, 400}}}});
+  results.push_back({{"image_id", index["images"][1]["id"]},
+                     {"category_id", 72},
+                     {"score", 0.8},
+                     {"bbox", {300, 300, 100, 100}}});
+  results.push_back({{"image_id", index["images"][2]["id"]},
+                     {"category_id", 65},
+                     {"score", 0.5},
+                     {"bbox", {0, 0, 800, 800}},
+                     {"segmentation", {{"size", {800, 800}}, {"counts", {0, 640000}}}}});
+  testing::WriteFile(*dir_ / "results.json", results.dump());
+  auto i =
+      RunSg3d("build --db " + db + " --from detect --detector import:" + (*dir_ / "results.json"));
+  ASSERT_EQ(i.exit_code, 0) << i.err;
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM detection"), 2);  // the 0.5 one is below 0.7
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM detection WHERE class = 'tv' AND mask_rle IS NULL"), 1);
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), 2);
+
+  // Refused files: one line naming the entry and the field, and nothing changes.
+  auto refused = [&](const json& bad, const std::string& needle) {
+    testing::WriteFile(*dir_ / "bad.json", bad.dump());
+    auto r =
+        RunSg3d("build --db " + db + " --from detect --detector import:" + (*dir_ / "bad.json"));
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_EQ(Lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_EQ(Count(db, "SELECT count(*) FROM detection"), 2);
+  };
+  json unknown = results;
+  unknown[0]["file_name"] = "no_such_frame.jpg";
+  refused(unknown, "[0].file_name: unknown frame 'no_such_frame.jpg'");
+  json bad_mask = results;
+  bad_mask[2]["segmentation"]["counts"] = "not an rle";
+  refused(bad_mask, "[2].segmentation.counts");
+  json bad_size = results;
+  bad_size[2]["segmentation"]["size"] = {100, 100};
+  refused(bad_size, "[2].segmentation.size");
+  json bad_class = results;
+  bad_class[1]["category_id"] = 12;  // not a COCO id
+  refused(bad_class, "[1].category_id");
+  refused(json::object(), "expected a JSON array");
+}
+
+}  // namespace
+}  // namespace sg3d
