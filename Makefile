@@ -3,7 +3,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps configure build demo test bench format clean
+.PHONY: all deps models configure build demo test bench format clean
 
 all: build
 
@@ -13,7 +13,10 @@ deps:
 configure: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
 
-build: configure
+models: deps
+	scripts/fetch-models
+
+build: configure models
 	cmake --build $(BUILD) -j$(JOBS)
 
 demo: build

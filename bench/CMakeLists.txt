@@ -7,3 +7,7 @@ target_include_directories(raycast_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(framing_bench framing_bench.cc)
 target_link_libraries(framing_bench PRIVATE sg3d_aggregate sg3d_framing TBB::tbb benchmark::benchmark)
 target_include_directories(framing_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+add_executable(centernet_bench centernet_bench.cc)
+target_link_libraries(centernet_bench PRIVATE sg3d_detect sg3d_framing benchmark::benchmark)
+target_include_directories(centernet_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -4,13 +4,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "db/database.h"
 #include "db/info.h"
+#include "detect/centernet.h"
 #include "detect/frame_export.h"
+#include "framing/image_io.h"
 #include "pipeline/build.h"
 #include "scan/ingest.h"
 #include "synth/synth.h"
+#include "util/error.h"
 
 namespace sg3d::cli {
 namespace {
@@ -68,8 +72,11 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
                  "frame set: paper225, cube6 or yaw:pitch:fov[:size],...")
       ->capture_default_str();
   app.add_option("--detector", o->detect.detector,
-                 "oracle (simulated from the scan's ground truth)")
+                 "oracle (simulated from the scan's ground truth), import:FILE (COCO results), "
+                 "centernet (real, CPU)")
       ->capture_default_str();
+  app.add_option("--model-dir", o->detect.centernet.model_dir,
+                 "CenterNet files (default: $SG3D_MODEL_DIR or ~/.cache/sg3d/centernet)");
   app.add_option("--threshold", o->detect.score_threshold, "keep detections with score >= this")
       ->capture_default_str();
   app.add_option("--oracle-seed", o->detect.oracle.seed, "seed of the simulated detector")
@@ -151,6 +158,43 @@ int RunFrames(int argc, char** argv) {
   auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
   const size_t n = ExportFrames(*db, out, o);
   std::printf("exported %zu frames to %s (index.json lists them)\n", n, out.c_str());
+  return 0;
+}
+
+int RunDetectImage(int argc, char** argv) {
+  CLI::App app{
+      "Run a detector on one image and print its detections (class, score, box in "
+      "pixels x y w h).",
+      "sg3d detect"};
+  std::string image, detector = "centernet", model_dir = DefaultCenterNetDir();
+  double threshold = 0.3;
+  bool json = false;
+  app.add_option("IMAGE", image, "JPEG or PNG file")->required();
+  app.add_option("--detector", detector, "centernet")->capture_default_str();
+  app.add_option("--model-dir", model_dir, "CenterNet files (scripts/fetch-models)")
+      ->capture_default_str();
+  app.add_option("--threshold", threshold, "lowest score shown")->capture_default_str();
+  app.add_flag("--json", json, "print a JSON array");
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  if (detector != "centernet") Fail("--detector: only centernet runs on plain images");
+  Image8 img;
+  ReadColorImage(image, &img);
+  const CenterNet net(model_dir);
+  const std::vector<Detection> dets = net.Detect(img, threshold);
+  if (json) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& d : dets) {
+      out.push_back({{"class", d.cls},
+                     {"score", d.score},
+                     {"bbox", {d.bbox_x, d.bbox_y, d.bbox_w, d.bbox_h}}});
+    }
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    for (const auto& d : dets) {
+      std::printf("%-14s %.3f  %7.1f %7.1f %7.1f %7.1f\n", d.cls.c_str(), d.score, d.bbox_x,
+                  d.bbox_y, d.bbox_w, d.bbox_h);
+    }
+  }
   return 0;
 }
 

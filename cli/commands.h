@@ -9,6 +9,7 @@ int RunIngest(int argc, char** argv);
 int RunInfo(int argc, char** argv);
 int RunBuild(int argc, char** argv);
 int RunFrames(int argc, char** argv);
+int RunDetectImage(int argc, char** argv);
 int RunDemo(int argc, char** argv);
 
 }  // namespace sg3d::cli

@@ -22,6 +22,8 @@ constexpr Command kCommands[] = {
     {"ingest", "read a scan folder into a database (building, cameras, mesh)",
      sg3d::cli::RunIngest},
     {"build", "run the pipeline on a scan: ingest, frame, detect, aggregate", sg3d::cli::RunBuild},
+    {"detect", "run the real CenterNet COCO detector on any image (boxes)",
+     sg3d::cli::RunDetectImage},
     {"frames", "frames export DB --out DIR: the frames as JPEG + index.json, for outside detectors",
      sg3d::cli::RunFrames},
     {"info", "row counts, schema version and stage history of a database", sg3d::cli::RunInfo},

@@ -15,8 +15,8 @@ SELECT f.id, f.name, f.yaw, f.pitch, f.fov, f.size FROM frame f WHERE f.camera_i
 ORDER BY f.id;
 
 -- name: select_panoramas
-SELECT id, name, width, height, image_path FROM camera WHERE projection = 'equirectangular'
-ORDER BY id;
+SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz FROM camera
+WHERE projection = 'equirectangular' ORDER BY id;
 
 -- name: clear_detections
 -- A new detect run replaces the detections and what was made from them.

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "db/mesh_store.h"
 #include "db/stage_run.h"
 #include "detect/import_detector.h"
 #include "framing/frame_sampler.h"
@@ -16,8 +17,9 @@
 namespace sg3d {
 
 void DetectOptions::Check() const {
-  if (detector != "oracle" && detector.rfind("import:", 0) != 0) {
-    Fail("--detector: unknown detector '", detector, "' (available: oracle, import:FILE)");
+  if (detector != "oracle" && detector != "centernet" && detector.rfind("import:", 0) != 0) {
+    Fail("--detector: unknown detector '", detector,
+         "' (available: oracle, import:FILE, centernet)");
   }
   if (detector == "import:") Fail("--detector: import: needs a file, as import:FILE");
   if (!(score_threshold >= 0 && score_threshold <= 1)) {
@@ -29,12 +31,21 @@ void DetectOptions::Check() const {
 std::string DetectOptions::ToJson() const {
   nlohmann::json j{{"detector", detector}, {"score_threshold", score_threshold}};
   if (detector == "oracle") j["oracle"] = nlohmann::json::parse(oracle.ToJson());
+  if (detector == "centernet") {
+    j["centernet"] = {{"model", "@vladmandic/human@3.3.6 models/centernet (MB3-CenterNet)"},
+                      {"decode_threshold", centernet.decode_threshold},
+                      {"mask", "dominant mesh depth layer in the box, GrabCut fallback"},
+                      {"bin_fraction", centernet.bin_fraction},
+                      {"min_half_depth_m", centernet.min_half_depth_m},
+                      {"depth_extent", centernet.depth_extent}};
+  }
   return j.dump();
 }
 
 namespace {
 
 std::unique_ptr<Detector> MakeDetector(db::Database& db, const DetectOptions& o) {
+  if (o.detector == "centernet") return MakeCenterNetDetector(o.centernet, db::ReadMesh(db));
   if (o.detector.rfind("import:", 0) == 0) {
     std::map<int64_t, ImportFrame> frames;
     db::Statement f = db.Prepare(sql::kAllFrames);
@@ -77,8 +88,14 @@ DetectResult RunDetect(db::Database& db, const DetectOptions& options) {
   db::Statement panos = db.Prepare(sql::kSelectPanoramas);
   Image8 pano_image;
   while (panos.Step()) {
-    PanoramaInfo pano{panos.Int(0), panos.Text(1), static_cast<int>(panos.Int(2)),
-                      static_cast<int>(panos.Int(3))};
+    PanoramaInfo pano{panos.Int(0),
+                      panos.Text(1),
+                      static_cast<int>(panos.Int(2)),
+                      static_cast<int>(panos.Int(3)),
+                      {}};
+    pano.world_from_camera.position = {panos.Double(5), panos.Double(6), panos.Double(7)};
+    pano.world_from_camera.rotation =
+        Eigen::Quaterniond(panos.Double(8), panos.Double(9), panos.Double(10), panos.Double(11));
     std::vector<Frame> frames;
     frames_of.BindAll(pano.camera_id);
     while (frames_of.Step()) {

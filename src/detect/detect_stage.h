@@ -5,14 +5,17 @@
 #include <string>
 
 #include "db/database.h"
+#include "detect/centernet_detector.h"
 #include "detect/oracle_detector.h"
 
 namespace sg3d {
 
 struct DetectOptions {
-  std::string detector = "oracle";  // oracle (simulated; needs ground truth)
-  double score_threshold = 0.7;     // the paper keeps detections with score ≥ 0.7
+  std::string detector =
+      "oracle";                  // oracle (simulated; needs ground truth), import:FILE, centernet
+  double score_threshold = 0.7;  // the paper keeps detections with score ≥ 0.7
   OracleOptions oracle;
+  CenterNetOptions centernet;
 
   void Check() const;
   std::string ToJson() const;

@@ -1,6 +1,6 @@
 // Detectors map a rectilinear frame to detections (class, score, box, mask), behind one
-// interface (DESIGN §5.3). Backends: the simulated `oracle` (oracle_detector.h); `import` and
-// `centernet` follow.
+// interface (DESIGN §5.3). Backends: the simulated `oracle` (oracle_detector.h), `import`
+// (import_detector.h) and the real `centernet` (centernet_detector.h).
 #pragma once
 
 #include <cstdint>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "framing/frame_set.h"
+#include "geometry/camera.h"
 #include "util/image.h"
 #include "util/rle.h"
 
@@ -26,6 +27,7 @@ struct PanoramaInfo {
   int64_t camera_id = 0;
   std::string camera_name;
   int width = 0, height = 0;
+  Pose world_from_camera;  // as registered (the scan's pose)
 };
 
 struct FrameInput {

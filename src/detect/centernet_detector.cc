@@ -1,0 +1,122 @@
+#include "detect/centernet_detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "detect/centernet.h"
+#include "raycast/raycast_scene.h"
+#include "util/error.h"
+
+namespace sg3d {
+namespace {
+
+class CenterNetDetector : public Detector {
+ public:
+  CenterNetDetector(const CenterNetOptions& o, Mesh mesh)
+      : options_(o), net_(o.model_dir.empty() ? DefaultCenterNetDir() : o.model_dir) {
+    if (mesh.NumFaces() > 0) scene_ = std::make_unique<RaycastScene>(mesh);
+  }
+
+  std::string Name() const override { return "centernet"; }
+  bool NeedsImage() const override { return true; }
+  void BeginPanorama(const PanoramaInfo& pano, const std::vector<FrameSpec>&) override {
+    pose_ = pano.world_from_camera;
+  }
+
+  std::vector<Detection> Detect(const FrameInput& frame) const override {
+    SG3D_CHECK(frame.image != nullptr);
+    std::vector<Detection> dets = net_.Detect(*frame.image, options_.decode_threshold);
+    for (Detection& d : dets) {
+      if (scene_) d.mask = DepthLayerMask(*scene_, pose_, frame.spec, d, options_);
+      if (!d.mask) GrabCutMask(*frame.image, &d);
+    }
+    return dets;
+  }
+
+ private:
+  static void GrabCutMask(const Image8& image, Detection* d) {
+    const cv::Mat img(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.data.data()));
+    cv::Rect box(static_cast<int>(d->bbox_x), static_cast<int>(d->bbox_y),
+                 static_cast<int>(std::ceil(d->bbox_w)), static_cast<int>(std::ceil(d->bbox_h)));
+    box &= cv::Rect(0, 0, image.width, image.height);
+    if (box.width < 4 || box.height < 4) return;  // too small to segment: the box stands
+    cv::Mat mask, bgd, fgd;
+    cv::grabCut(img, mask, box, bgd, fgd, 3, cv::GC_INIT_WITH_RECT);
+    cv::Mat fg = (mask == cv::GC_FGD) | (mask == cv::GC_PR_FGD);
+    fg.convertTo(fg, CV_8U, 1.0 / 255);
+    if (cv::countNonZero(fg) == 0) return;
+    d->mask = EncodeMask(fg.data, image.height, image.width);
+  }
+
+  CenterNetOptions options_;
+  CenterNet net_;
+  std::unique_ptr<RaycastScene> scene_;
+  Pose pose_;
+};
+
+}  // namespace
+
+std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
+                                  const FrameSpec& spec, const Detection& box,
+                                  const CenterNetOptions& options) {
+  const int s = spec.size;
+  const int x0 = std::max(0, static_cast<int>(box.bbox_x));
+  const int y0 = std::max(0, static_cast<int>(box.bbox_y));
+  const int x1 = std::min(s, static_cast<int>(std::ceil(box.bbox_x + box.bbox_w)));
+  const int y1 = std::min(s, static_cast<int>(std::ceil(box.bbox_y + box.bbox_h)));
+  if (x1 <= x0 || y1 <= y0) return std::nullopt;
+  const Eigen::Matrix3d world_from_frame = pose.rotation.toRotationMatrix() * spec.PanoFromFrame();
+  const PinholeModel model = spec.Model();
+  std::vector<Ray> rays;
+  rays.reserve(static_cast<size_t>(x1 - x0) * (y1 - y0));
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) {
+      Ray r;
+      r.origin = pose.position.cast<float>();
+      r.direction = (world_from_frame * model.PixelToRay(x + 0.5, y + 0.5)).cast<float>();
+      rays.push_back(r);
+    }
+  }
+  const std::vector<RayHit> hits = scene.FirstHits(rays);
+  std::vector<float> depths;
+  for (const RayHit& h : hits) {
+    if (h.face != kInvalidFace) depths.push_back(h.t);
+  }
+  if (depths.empty()) return std::nullopt;
+  // The dominant depth: the fullest bin of a histogram whose bins widen with distance.
+  std::sort(depths.begin(), depths.end());
+  const float median = depths[depths.size() / 2];
+  const float bin = std::max(0.05f, static_cast<float>(options.bin_fraction) * median);
+  size_t best = 0, best_start = 0;
+  for (size_t i = 0, j = 0; i < depths.size(); ++i) {
+    while (depths[i] - depths[j] > bin) ++j;
+    if (i - j + 1 > best) {
+      best = i - j + 1;
+      best_start = j;
+    }
+  }
+  const float mode = 0.5f * (depths[best_start] + depths[best_start + best - 1]);
+  // Keep the layer around it as deep as the object is wide at that distance.
+  const float width_m = static_cast<float>(box.bbox_w * mode / model.fx());
+  const float half = std::max(static_cast<float>(options.min_half_depth_m),
+                              static_cast<float>(options.depth_extent) * width_m);
+  const float best_lo = mode - half, best_hi = mode + half;
+  cv::Mat m = cv::Mat::zeros(y1 - y0, x1 - x0, CV_8U);
+  size_t k = 0;
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x, ++k) {
+      const RayHit& h = hits[k];
+      if (h.face != kInvalidFace && h.t >= best_lo && h.t <= best_hi)
+        m.at<uint8_t>(y - y0, x - x0) = 1;
+    }
+  }
+  return EncodeMaskRoi(m.data, x0, y0, m.cols, m.rows, s, s);
+}
+
+std::unique_ptr<Detector> MakeCenterNetDetector(const CenterNetOptions& options, Mesh mesh) {
+  return std::make_unique<CenterNetDetector>(options, std::move(mesh));
+}
+
+}  // namespace sg3d
