@@ -41,6 +41,7 @@ add_subdirectory(src/synth)
 add_subdirectory(src/framing)
 add_subdirectory(src/detect)
 add_subdirectory(src/aggregate)
+add_subdirectory(src/mvc)
 add_subdirectory(src/pipeline)
 add_subdirectory(cli)
 

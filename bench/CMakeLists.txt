@@ -11,3 +11,7 @@ target_include_directories(framing_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(centernet_bench centernet_bench.cc)
 target_link_libraries(centernet_bench PRIVATE sg3d_detect sg3d_framing benchmark::benchmark)
 target_include_directories(centernet_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+add_executable(mvc_bench mvc_bench.cc)
+target_link_libraries(mvc_bench PRIVATE sg3d_pipeline sg3d_synth benchmark::benchmark)
+target_include_directories(mvc_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -65,7 +65,8 @@ void PrintIngest(const std::string& db, const IngestResult& r) {
 }
 
 void AddBuildOptions(CLI::App& app, BuildOptions* o) {
-  app.add_option("--from", o->from, "first stage to run (ingest, frame, detect, aggregate)")
+  app.add_option("--from", o->from,
+                 "first stage to run (ingest, frame, detect, aggregate, project)")
       ->capture_default_str();
   app.add_option("--until", o->until, "last stage to run (default: all)");
   app.add_option("--frames", o->frame.frame_set,
@@ -84,6 +85,10 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
   app.add_option("--weights", o->aggregate.weighting,
                  "aggregation weights: distance (score / distance to the frame centre, the "
                  "paper) or score (the official code)")
+      ->capture_default_str();
+  app.add_option("--mvc", o->mvc.mode,
+                 "multi-view consistency: full (weighted, two rounds: the paper) or none (per-face "
+                 "majority: the pano-projection baseline)")
       ->capture_default_str();
 }
 

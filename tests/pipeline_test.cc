@@ -61,7 +61,7 @@ TEST_F(Pipeline, StagesWriteTheirRowsAndRecordThemselves) {
   auto db = db::Database::Open(*dir_ / "a.db");
   std::vector<std::string> lines;
   RunBuild(*db, Options(), [&](const std::string& l) { lines.push_back(l); });
-  EXPECT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines.size(), 5u);
   const int64_t cameras = Scalar(*db, "SELECT count(*) FROM camera");
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM frame"), cameras * 216);
   EXPECT_GT(Scalar(*db, "SELECT count(*) FROM detection"), 0);
@@ -70,7 +70,18 @@ TEST_F(Pipeline, StagesWriteTheirRowsAndRecordThemselves) {
   EXPECT_GT(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), 0);
   db::Statement s = db->Prepare("SELECT group_concat(stage, ' ') FROM stage_run");
   s.Step();
-  EXPECT_EQ(s.Text(0), "ingest frame detect aggregate");
+  EXPECT_EQ(s.Text(0), "ingest frame detect aggregate project");
+  // Multi-view consistency: objects with faces, and back-projected instances linked to them.
+  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM object WHERE source = 'automatic'"), 0);
+  EXPECT_EQ(Scalar(*db,
+                   "SELECT count(*) FROM object o WHERE NOT EXISTS "
+                   "(SELECT 1 FROM face_segment f WHERE f.object_id = o.id)"),
+            0);
+  EXPECT_EQ(Scalar(*db,
+                   "SELECT count(*) FROM pano_instance p JOIN object o ON o.id = p.object_id "
+                   "WHERE p.stage = 'project' AND p.class != o.class"),
+            0);
+  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'project'"), 0);
   // Masks decode at the frame's size; instances at the panorama's.
   db::Statement d = db->Prepare(
       "SELECT d.mask_rle, f.size FROM detection d JOIN frame f ON f.id = d.frame_id LIMIT 50");
@@ -101,7 +112,7 @@ TEST_F(Pipeline, RerunningAStageReplacesItsRowsAndIsDeterministic) {
   RunBuild(*db, again, [](const std::string&) {});
   EXPECT_EQ(digest(), first);
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), instances);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM stage_run"), 6);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM stage_run"), 8);
   // --until stops early; a later --from finishes the job.
   BuildOptions part = Options();
   part.from = "frame";
@@ -179,6 +190,44 @@ TEST_F(Pipeline, BadOptionsAndMissingGroundTruth) {
   const int64_t before = Scalar(*db, "SELECT count(*) FROM detection");
   EXPECT_THROW(RunBuild(*db, detect, [](const std::string&) {}), Error);
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM detection"), before);  // untouched
+}
+
+}  // namespace
+}  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+// The perfect oracle through multi-view consistency: the true objects come back in 3D, each
+// as an object of its class made of its own faces (pure: nothing of its neighbours).
+TEST_F(Pipeline, PerfectOracleObjectsMatchTheTrueObjects) {
+  auto db = db::Database::Open(*dir_ / "e.db");
+  BuildOptions o = Options();
+  OracleOptions& q = o.detect.oracle;
+  q.min_area_fraction = 0;
+  q.miss_base = q.miss_truncation = q.confusion_base = q.confusion_truncation = 0;
+  q.score_center_penalty = q.score_truncation_penalty = q.score_noise = 0;
+  q.boundary_noise_px = 0;
+  q.distractor_rate = 0;
+  q.spurious_rate = 0;
+  RunBuild(*db, o, [](const std::string&) {});
+  db->Exec("ATTACH DATABASE '" + (*dir_ / "scan/gt.db") + "' AS gt");
+  // For each true object found: the predicted object holding most of its faces has its class
+  // and is (almost) only made of them. (Coverage cannot be asked of hidden faces: bottoms and
+  // backs against walls are seen by no camera.)
+  db::Statement s = db->Prepare(
+      "WITH pairs AS (SELECT g.object_id AS t, f.object_id AS p, count(*) AS n "
+      "  FROM gt.face_segment g JOIN face_segment f ON f.face_id = g.face_id "
+      "  WHERE g.object_id IS NOT NULL AND f.object_id IS NOT NULL GROUP BY 1, 2), "
+      "best AS (SELECT t, p, max(n) AS n FROM pairs GROUP BY t) "
+      "SELECT count(*), sum(o.class = go.class), "
+      "  sum(b.n >= 0.9 * (SELECT count(*) FROM face_segment WHERE object_id = b.p)) "
+      "FROM best b JOIN object o ON o.id = b.p JOIN gt.object go ON go.id = b.t");
+  ASSERT_TRUE(s.Step());
+  const int64_t found = s.Int(0);
+  EXPECT_GE(found, 12);
+  EXPECT_EQ(s.Int(1), found);                             // every class right
+  EXPECT_GE(static_cast<double>(s.Int(2)) / found, 0.9);  // pure objects
 }
 
 }  // namespace

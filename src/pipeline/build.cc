@@ -3,12 +3,14 @@
 #include <algorithm>
 
 #include "aggregate/aggregate_stage.h"
+#include "mvc/mvc_stage.h"
 #include "util/error.h"
 
 namespace sg3d {
 
 const std::vector<std::string>& PipelineStages() {
-  static const std::vector<std::string> stages = {"ingest", "frame", "detect", "aggregate"};
+  static const std::vector<std::string> stages = {"ingest", "frame", "detect", "aggregate",
+                                                  "project"};
   return stages;
 }
 
@@ -37,6 +39,7 @@ void BuildOptions::Check() const {
   frame.Check();
   detect.Check();
   aggregate.Check();
+  mvc.Check();
 }
 
 void RunBuild(db::Database& db, const BuildOptions& o,
@@ -62,6 +65,11 @@ void RunBuild(db::Database& db, const BuildOptions& o,
     } else if (stage == "aggregate") {
       const AggregateStageResult r = RunAggregate(db, o.aggregate);
       report("aggregate: " + std::to_string(r.instances) + " panorama instances");
+    } else if (stage == "project") {
+      const ProjectResult r = RunProject(db, o.mvc);
+      report("project: " + std::to_string(r.objects) + " objects (" + o.mvc.mode +
+             " multi-view consistency), " + std::to_string(r.instances) +
+             " back-projected panorama instances");
     }
   }
 }

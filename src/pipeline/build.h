@@ -10,6 +10,7 @@
 #include "db/database.h"
 #include "detect/detect_stage.h"
 #include "framing/frame_stage.h"
+#include "mvc/mvc.h"
 #include "scan/ingest.h"
 
 namespace sg3d {
@@ -25,6 +26,7 @@ struct BuildOptions {
   FrameOptions frame;
   DetectOptions detect;
   AggregateOptions aggregate;
+  MvcOptions mvc;
 
   void Check() const;
 };

@@ -1,0 +1,38 @@
+// Multi-view consistency on a synthetic building (DESIGN §11: visibility ≤ 50 ms per
+// 2048×1024 panorama at 1 M triangles, measured in raycast_bench): the whole project stage for
+// a building's panoramas, after ingest, frame, detect (oracle) and aggregate were run once.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "db/database.h"
+#include "mvc/mvc_stage.h"
+#include "pipeline/build.h"
+#include "synth/synth.h"
+
+namespace sg3d {
+namespace {
+
+void BM_ProjectStage(benchmark::State& state) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "sg3d-mvc-bench").string();
+  std::filesystem::remove_all(dir);
+  SynthOptions s;
+  s.seed = 3;
+  s.rooms = 8;  // about 20 panoramas
+  Synthesize(dir + "/scan", s);
+  auto db = db::Database::Open(dir + "/b.db");
+  BuildOptions b;
+  b.scan_dir = dir + "/scan";
+  b.until = "aggregate";
+  RunBuild(*db, b, [](const std::string&) {});
+  size_t panoramas = 0;
+  for (auto _ : state) panoramas = RunProject(*db, MvcOptions{}).panoramas;
+  state.counters["panoramas"] = static_cast<double>(panoramas);
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_ProjectStage)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+}  // namespace
+}  // namespace sg3d
+
+BENCHMARK_MAIN();

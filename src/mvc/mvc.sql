@@ -1,0 +1,31 @@
+-- Statements of the project (multi-view consistency) stage.
+
+-- name: clear_project
+DELETE FROM pano_instance WHERE stage = 'project';
+UPDATE face_segment SET object_id = NULL
+  WHERE object_id IN (SELECT id FROM object WHERE source = 'automatic');
+DELETE FROM object WHERE source = 'automatic';
+
+-- name: project_panoramas
+SELECT id, width, height, px, py, pz, qw, qx, qy, qz FROM camera
+WHERE projection = 'equirectangular' ORDER BY id;
+
+-- name: project_instances
+SELECT class, score, mask_rle FROM pano_instance WHERE camera_id = ?1 AND stage = ?2 ORDER BY id;
+
+-- name: project_building
+SELECT id FROM building ORDER BY id LIMIT 1;
+
+-- name: insert_project_object
+INSERT INTO object (building_id, class, score, source, location_x, location_y, location_z,
+                    size_x, size_y, size_z, surface_area)
+VALUES (?1, ?2, ?3, 'automatic', ?4, ?5, ?6, ?7, ?8, ?9, ?10);
+
+-- name: upsert_face_object
+INSERT INTO face_segment (face_id, object_id) VALUES (?1, ?2)
+ON CONFLICT (face_id) DO UPDATE SET object_id = excluded.object_id;
+
+-- name: insert_project_instance
+INSERT INTO pano_instance (camera_id, stage, class, score, area, bbox_x, bbox_y, bbox_w, bbox_h,
+                           mask_rle, object_id)
+VALUES (?1, 'project', ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10);
