@@ -45,7 +45,7 @@ TEST_F(BuildCli, BuildsWithTheOracleAndRerunsAStage) {
   EXPECT_NE(r.out.find("simulated"), std::string::npos) << r.out;  // always said
   EXPECT_EQ(Count(db, "SELECT count(*) FROM frame"), 6 * Count(db, "SELECT count(*) FROM camera"));
   EXPECT_GT(Count(db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), 0);
-  auto again = RunSg3d("build --db " + db + " --from aggregate --weights score");
+  auto again = RunSg3d("build --db " + db + " --from aggregate --until aggregate --weights score");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(Count(db, "SELECT count(*) FROM stage_run WHERE stage = 'aggregate'"), 2);
   auto info = json::parse(RunSg3d("info " + db + " --json").out);
