@@ -119,7 +119,10 @@ TEST_F(Pipeline, RerunningAStageReplacesItsRowsAndIsDeterministic) {
   part.until = "frame";
   RunBuild(*db, part, [](const std::string&) {});
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM detection"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage != 'ground_truth'"), 0);
+  // Nothing stale downstream: the objects made from the old frames are gone too.
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM object"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM face_segment WHERE object_id IS NOT NULL"), 0);
 }
 
 // With every error switched off the simulated detector sees the truth, and framing must give it

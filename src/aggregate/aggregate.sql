@@ -1,8 +1,5 @@
 -- Statements of the aggregate stage.
 
--- name: clear_aggregate
-DELETE FROM pano_instance WHERE stage IN ('aggregate', 'project');
-UPDATE detection SET weight = NULL, final_class = NULL, pano_instance_id = NULL;
 
 -- name: aggregate_panoramas
 SELECT id, name, width, height FROM camera WHERE projection = 'equirectangular' ORDER BY id;

@@ -12,7 +12,7 @@ AggregateStageResult RunAggregate(db::Database& db, const AggregateOptions& opti
   const std::string started = UtcNowIso8601();
   AggregateStageResult result;
   db::Transaction txn(db);
-  db.Exec(sql::kClearAggregate);
+  db::ClearStageOutputs(db, "aggregate");
   db::Statement panos = db.Prepare(sql::kAggregatePanoramas);
   db::Statement frames_of = db.Prepare(sql::kAggregateFrames);
   db::Statement dets_of = db.Prepare(sql::kAggregateDetections);

@@ -24,3 +24,21 @@ ORDER BY type, name;
 -- name: select_stage_runs
 SELECT id, stage, parameters, software_version, started_at, finished_at, rows_written, message
 FROM stage_run ORDER BY id;
+
+-- Stage outputs, cleared when the stage or one before it reruns (db/stage_run.h).
+
+-- name: clear_project_outputs
+DELETE FROM pano_instance WHERE stage = 'project';
+UPDATE face_segment SET object_id = NULL
+  WHERE object_id IN (SELECT id FROM object WHERE source = 'automatic');
+DELETE FROM object WHERE source = 'automatic';
+
+-- name: clear_aggregate_outputs
+DELETE FROM pano_instance WHERE stage = 'aggregate';
+UPDATE detection SET weight = NULL, final_class = NULL, pano_instance_id = NULL;
+
+-- name: clear_detect_outputs
+DELETE FROM detection;
+
+-- name: clear_frame_outputs
+DELETE FROM frame;

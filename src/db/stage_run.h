@@ -20,4 +20,9 @@ struct StageRecord {
 // stage's transaction, so that a failed stage leaves no row.
 void RecordStageRun(Database& db, const StageRecord& record);
 
+// Deletes the rows that `stage` writes and everything later stages made from them (frame →
+// detect → aggregate → project), so that a rerun leaves nothing stale. Call it inside the
+// stage's transaction, before writing.
+void ClearStageOutputs(Database& db, const std::string& stage);
+
 }  // namespace sg3d::db

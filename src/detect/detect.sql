@@ -18,10 +18,6 @@ ORDER BY f.id;
 SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz FROM camera
 WHERE projection = 'equirectangular' ORDER BY id;
 
--- name: clear_detections
--- A new detect run replaces the detections and what was made from them.
-DELETE FROM pano_instance WHERE stage IN ('aggregate', 'project');
-DELETE FROM detection;
 
 -- name: insert_detection
 INSERT INTO detection (frame_id, detector, class, score, bbox_x, bbox_y, bbox_w, bbox_h, mask_rle)

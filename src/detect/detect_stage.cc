@@ -82,7 +82,7 @@ DetectResult RunDetect(db::Database& db, const DetectOptions& options) {
   };
   DetectResult result;
   db::Transaction txn(db);
-  db.Exec(sql::kClearDetections);
+  db::ClearStageOutputs(db, "detect");
   db::Statement insert = db.Prepare(sql::kInsertDetection);
   db::Statement frames_of = db.Prepare(sql::kSelectFrames);
   db::Statement panos = db.Prepare(sql::kSelectPanoramas);

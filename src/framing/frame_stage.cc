@@ -21,7 +21,7 @@ FrameResult RunFrame(db::Database& db, const FrameOptions& options) {
       options.frame_set.find(':') == std::string::npos ? options.frame_set : std::string("custom");
   FrameResult result;
   db::Transaction txn(db);
-  db.Exec(sql::kClearFrames);
+  db::ClearStageOutputs(db, "frame");
   db::Statement insert = db.Prepare(sql::kInsertFrame);
   db::Statement panos = db.Prepare(sql::kFramePanoramas);
   while (panos.Step()) {

@@ -1,9 +1,5 @@
 -- Statements of the frame stage.
 
--- name: clear_frames
--- New frames replace the old ones; detections cascade, instances made from them go too.
-DELETE FROM pano_instance WHERE stage IN ('aggregate', 'project');
-DELETE FROM frame;
 
 -- name: frame_panoramas
 SELECT id, name FROM camera WHERE projection = 'equirectangular' ORDER BY id;

@@ -1,10 +1,5 @@
 -- Statements of the project (multi-view consistency) stage.
 
--- name: clear_project
-DELETE FROM pano_instance WHERE stage = 'project';
-UPDATE face_segment SET object_id = NULL
-  WHERE object_id IN (SELECT id FROM object WHERE source = 'automatic');
-DELETE FROM object WHERE source = 'automatic';
 
 -- name: project_panoramas
 SELECT id, width, height, px, py, pz, qw, qx, qy, qz FROM camera

@@ -42,7 +42,7 @@ ProjectResult RunProject(db::Database& db, const MvcOptions& options) {
   ProjectResult result;
   result.panoramas = panos.size();
   db::Transaction txn(db);
-  db.Exec(sql::kClearProject);
+  db::ClearStageOutputs(db, "project");
   db::Statement b = db.Prepare(sql::kProjectBuilding);
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
   const int64_t building = b.Int(0);
