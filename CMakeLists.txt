@@ -43,6 +43,7 @@ add_subdirectory(src/detect)
 add_subdirectory(src/aggregate)
 add_subdirectory(src/mvc)
 add_subdirectory(src/pipeline)
+add_subdirectory(src/eval)
 add_subdirectory(cli)
 
 enable_testing()

@@ -10,6 +10,7 @@
 #include "db/info.h"
 #include "detect/centernet.h"
 #include "detect/frame_export.h"
+#include "eval/eval.h"
 #include "framing/image_io.h"
 #include "pipeline/build.h"
 #include "scan/ingest.h"
@@ -200,6 +201,29 @@ int RunDetectImage(int argc, char** argv) {
                   d.bbox_y, d.bbox_w, d.bbox_h);
     }
   }
+  return 0;
+}
+
+int RunEval(int argc, char** argv) {
+  CLI::App app{
+      "Evaluate a prediction database against a ground-truth database of the same scan "
+      "by the COCO protocol (AP over IoU 0.50:0.05:0.95, AP50, AP75, AR@100), on "
+      "panoramas (instance masks) and on the mesh (objects as face sets).",
+      "sg3d eval"};
+  std::string gt_path, pred_path;
+  EvalOptions o;
+  bool json = false;
+  app.add_option("--gt", gt_path, "ground-truth database (e.g. a synthetic scan's gt.db)")
+      ->required();
+  app.add_option("--pred", pred_path, "prediction database")->required();
+  app.add_option("--stage", o.stage,
+                 "instances to evaluate: project, aggregate (default: the latest present)");
+  app.add_flag("--json", json, "print one JSON object");
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto gt = db::Database::Open(gt_path, db::Database::Mode::kExisting);
+  auto pred = db::Database::Open(pred_path, db::Database::Mode::kExisting);
+  const EvalReport r = Evaluate(*gt, *pred, o);
+  std::cout << (json ? EvalToJson(r) + "\n" : EvalToText(r));
   return 0;
 }
 

@@ -27,6 +27,8 @@ constexpr Command kCommands[] = {
      sg3d::cli::RunDetectImage},
     {"frames", "frames export DB --out DIR: the frames as JPEG + index.json, for outside detectors",
      sg3d::cli::RunFrames},
+    {"eval", "COCO AP/AR of a prediction against ground truth: panoramas and mesh",
+     sg3d::cli::RunEval},
     {"info", "row counts, schema version and stage history of a database", sg3d::cli::RunInfo},
     {"demo", "synthesise a building, ingest it and show what the database holds",
      sg3d::cli::RunDemo},

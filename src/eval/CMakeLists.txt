@@ -1,0 +1,3 @@
+add_library(sg3d_eval STATIC coco_eval.cc eval.cc)
+target_link_libraries(sg3d_eval PUBLIC sg3d_db sg3d_raycast PRIVATE nlohmann_json::nlohmann_json)
+sg3d_embed_sql(TARGET sg3d_eval HEADER eval_sql FILES eval.sql)

@@ -1,0 +1,257 @@
+#include "eval/eval.h"
+
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "db/mesh_store.h"
+#include "raycast/raycast_scene.h"
+#include "sql/eval_sql.h"
+#include "util/error.h"
+#include "util/rle.h"
+
+namespace sg3d {
+
+double RleIoU(const Rle& a, const Rle& b) {
+  // Walk both run lists at once; count pixels where both are 1.
+  uint64_t inter = 0;
+  size_t i = 0, j = 0;
+  uint64_t ai = a.counts.empty() ? 0 : a.counts[0], bj = b.counts.empty() ? 0 : b.counts[0];
+  bool va = false, vb = false;
+  while (i < a.counts.size() && j < b.counts.size()) {
+    const uint64_t step = std::min(ai, bj);
+    if (va && vb) inter += step;
+    ai -= step;
+    bj -= step;
+    while (ai == 0 && i < a.counts.size()) {
+      if (++i < a.counts.size()) ai = a.counts[i];
+      va = !va;
+    }
+    while (bj == 0 && j < b.counts.size()) {
+      if (++j < b.counts.size()) bj = b.counts[j];
+      vb = !vb;
+    }
+  }
+  const uint64_t uni = a.Area() + b.Area() - inter;
+  return uni ? static_cast<double>(inter) / uni : 0.0;
+}
+
+namespace {
+
+std::string Checksum(db::Database& db) {
+  db::Statement s = db.Prepare(sql::kEvalBuilding);
+  if (!s.Step()) Fail(db.path(), ": no building (not an ingested scan)");
+  return s.Text(0);
+}
+
+struct Masks {
+  std::vector<EvalImage> images;
+  std::vector<std::vector<Rle>> gt, dt;
+};
+
+void LoadInstances(db::Database& db, int64_t camera, const std::string& stage, int w, int h,
+                   std::vector<Rle>* masks, std::vector<std::pair<std::string, double>>* items) {
+  db::Statement s = db.Prepare(sql::kEvalInstances);
+  s.BindAll(camera, stage);
+  while (s.Step()) {
+    try {
+      masks->push_back(RleFromString(s.Text(2), h, w));
+    } catch (const Error& e) {
+      Fail(db.path(), ": pano_instance of camera ", camera, ": mask_rle: ", e.what());
+    }
+    items->emplace_back(s.Text(0), s.Double(1));
+  }
+}
+
+CocoResult EvaluatePanoramas(db::Database& gt, db::Database& pred, const std::string& stage) {
+  Masks m;
+  db::Statement cams = gt.Prepare(sql::kEvalCameras);
+  db::Statement by_name = pred.Prepare(sql::kEvalCameraByName);
+  while (cams.Step()) {
+    const int w = static_cast<int>(cams.Int(2)), h = static_cast<int>(cams.Int(3));
+    EvalImage im;
+    std::vector<Rle> g, d;
+    std::vector<std::pair<std::string, double>> gi, di;
+    LoadInstances(gt, cams.Int(0), "ground_truth", w, h, &g, &gi);
+    by_name.BindAll(cams.Text(1));
+    if (by_name.Step()) {
+      if (by_name.Int(1) != w || by_name.Int(2) != h) {
+        Fail(pred.path(), ": camera '", cams.Text(1), "' is ", by_name.Int(1), "x", by_name.Int(2),
+             ", the ground truth's is ", w, "x", h);
+      }
+      LoadInstances(pred, by_name.Int(0), stage, w, h, &d, &di);
+    }
+    for (const auto& [cls, score] : gi) im.gts.push_back({cls});
+    for (const auto& [cls, score] : di) im.dts.push_back({cls, score});
+    m.images.push_back(std::move(im));
+    m.gt.push_back(std::move(g));
+    m.dt.push_back(std::move(d));
+  }
+  return EvaluateCoco(
+      m.images, [&](size_t im, size_t d, size_t g) { return RleIoU(m.dt[im][d], m.gt[im][g]); });
+}
+
+// Objects as sorted face lists.
+void LoadObjects(db::Database& db, const char* source_a, const char* source_b,
+                 std::vector<std::pair<std::string, double>>* objects,
+                 std::vector<std::vector<uint32_t>>* faces) {
+  std::map<int64_t, size_t> index;
+  db::Statement s = db.Prepare(sql::kEvalObjects);
+  s.BindAll(std::string(source_a), std::string(source_b));
+  while (s.Step()) {
+    index[s.Int(0)] = objects->size();
+    objects->emplace_back(s.Text(1), s.Double(2));
+  }
+  faces->assign(objects->size(), {});
+  db::Statement f = db.Prepare(sql::kEvalObjectFaces);
+  while (f.Step()) {
+    auto it = index.find(f.Int(0));
+    if (it != index.end()) (*faces)[it->second].push_back(static_cast<uint32_t>(f.Int(1)));
+  }
+}
+
+// Faces that some ground-truth panorama sees (first hits from the true poses).
+std::vector<bool> ObservedFaces(db::Database& gt, const Mesh& mesh) {
+  const RaycastScene scene(mesh);
+  std::vector<bool> seen(mesh.NumFaces(), false);
+  std::vector<RayHit> hits;
+  db::Statement cams = gt.Prepare(sql::kEvalCameraPoses);
+  while (cams.Step()) {
+    const int w = static_cast<int>(cams.Int(0)), h = static_cast<int>(cams.Int(1));
+    Pose pose;
+    pose.position = {cams.Double(2), cams.Double(3), cams.Double(4)};
+    pose.rotation =
+        Eigen::Quaterniond(cams.Double(5), cams.Double(6), cams.Double(7), cams.Double(8));
+    hits.resize(static_cast<size_t>(w) * h);
+    scene.FirstHitsImage(pose, EquirectangularModel(w, h), hits.data());
+    for (const RayHit& hit : hits) {
+      if (hit.face != kInvalidFace) seen[hit.face] = true;
+    }
+  }
+  return seen;
+}
+
+std::optional<CocoResult> EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth) {
+  std::vector<std::pair<std::string, double>> go, po;
+  std::vector<std::vector<uint32_t>> gf, pf;
+  LoadObjects(gt, "ground_truth", "ground_truth", &go, &gf);
+  if (pred_is_truth) {
+    LoadObjects(pred, "ground_truth", "ground_truth", &po, &pf);
+  } else {
+    LoadObjects(pred, "automatic", "manual", &po, &pf);
+  }
+  if (po.empty()) return std::nullopt;
+  auto checksum = [](db::Database& db) {
+    db::Statement s = db.Prepare(sql::kEvalMeshChecksum);
+    if (!s.Step()) Fail(db.path(), ": no mesh");
+    return s.Text(0);
+  };
+  if (checksum(gt) != checksum(pred)) {
+    Fail(pred.path(), ": its mesh differs from that of ", gt.path(),
+         " (mesh.checksum): face sets cannot be compared");
+  }
+  const Mesh mesh = db::ReadMesh(gt);
+  // Faces no panorama sees (bottoms, backs against walls, insides) count for neither side: no
+  // image-based method can label them (docs/EVALUATION.md).
+  const std::vector<bool> seen = ObservedFaces(gt, mesh);
+  std::vector<double> area(mesh.NumFaces());
+  for (size_t f = 0; f < area.size(); ++f) area[f] = seen[f] ? mesh.FaceArea(f) : 0.0;
+  auto total = [&](const std::vector<uint32_t>& fs) {
+    double a = 0;
+    for (uint32_t f : fs) a += area.at(f);
+    return a;
+  };
+  std::vector<double> garea, parea;
+  for (const auto& fs : gf) garea.push_back(total(fs));
+  for (const auto& fs : pf) parea.push_back(total(fs));
+  EvalImage im;
+  for (const auto& [cls, score] : go) im.gts.push_back({cls});
+  for (const auto& [cls, score] : po) im.dts.push_back({cls, score});
+  return EvaluateCoco({im}, [&](size_t, size_t d, size_t g) {
+    double inter = 0;
+    const auto &a = pf[d], &b = gf[g];
+    for (size_t i = 0, j = 0; i < a.size() && j < b.size();) {
+      if (a[i] == b[j]) {
+        inter += area[a[i]];
+        ++i;
+        ++j;
+      } else if (a[i] < b[j]) {
+        ++i;
+      } else {
+        ++j;
+      }
+    }
+    const double uni = parea[d] + garea[g] - inter;
+    return uni > 0 ? inter / uni : 0.0;
+  });
+}
+
+nlohmann::ordered_json ScoresJson(const CocoScores& s) {
+  return {{"AP", s.ap}, {"AP50", s.ap50}, {"AP75", s.ap75}, {"AR", s.ar}};
+}
+
+nlohmann::ordered_json ResultJson(const CocoResult& r) {
+  nlohmann::ordered_json j = ScoresJson(r.all);
+  j["per_class"] = nlohmann::ordered_json::object();
+  for (const auto& [cls, s] : r.per_class) j["per_class"][cls] = ScoresJson(s);
+  j["images"] = r.images;
+  j["ground_truth"] = r.gts;
+  j["predictions"] = r.dts;
+  return j;
+}
+
+}  // namespace
+
+EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& options) {
+  if (Checksum(gt) != Checksum(pred)) {
+    Fail(pred.path(), " and ", gt.path(),
+         " are from different scans (building.scan_checksum differs): refusing to compare");
+  }
+  EvalReport report;
+  report.stage = options.stage;
+  if (report.stage.empty()) {
+    db::Statement s = pred.Prepare(sql::kEvalStagePresent);
+    s.BindAll(std::string("project"));
+    s.Step();
+    report.stage = s.Int(0) > 0 ? "project" : "aggregate";
+  } else if (report.stage != "project" && report.stage != "aggregate" &&
+             report.stage != "ground_truth") {
+    Fail("--stage: expected project, aggregate or ground_truth, got '", report.stage, "'");
+  }
+  report.panorama = EvaluatePanoramas(gt, pred, report.stage);
+  if (report.stage == "project" || report.stage == "ground_truth") {
+    report.mesh = EvaluateMesh(gt, pred, report.stage == "ground_truth");
+  }
+  return report;
+}
+
+std::string EvalToJson(const EvalReport& r) {
+  nlohmann::ordered_json j;
+  j["stage"] = r.stage;
+  j["panorama"] = ResultJson(r.panorama);
+  j["mesh"] = r.mesh ? ResultJson(*r.mesh) : nlohmann::ordered_json();
+  return j.dump(2);
+}
+
+std::string EvalToText(const EvalReport& r) {
+  std::ostringstream out;
+  char buf[256];
+  auto line = [&](const char* name, const CocoResult& c) {
+    std::snprintf(
+        buf, sizeof buf,
+        "%-9s AP %.3f  AP50 %.3f  AP75 %.3f  AR %.3f   (%zu images, %zu true, %zu predicted)\n",
+        name, c.all.ap, c.all.ap50, c.all.ap75, c.all.ar, c.images, c.gts, c.dts);
+    out << buf;
+  };
+  out << "stage evaluated: " << r.stage << "\n";
+  line("panorama", r.panorama);
+  if (r.mesh) {
+    line("mesh", *r.mesh);
+  } else {
+    out << "mesh      (no predicted objects: run the project stage)\n";
+  }
+  return out.str();
+}
+
+}  // namespace sg3d

@@ -1,0 +1,106 @@
+#include "eval/eval.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "eval/coco_eval.h"
+#include "tests/test_support.h"
+#include "util/rle.h"
+
+namespace sg3d {
+namespace {
+
+// Two true chairs; three predictions: one exact (0.9), one with IoU 7/11 = 0.636 (0.8), one
+// on nothing (0.7). Hand-computed (docs/EVALUATION.md):
+// at IoU 0.50, 0.55, 0.60 the ranked list is TP TP FP → AP 1;
+// at 0.65 … 0.95 it is TP FP FP → precision 1 up to recall 0.5, then nothing: AP 51/101.
+// AP = (3 · 1 + 7 · 51/101) / 10, AP50 = 1, AP75 = 51/101, AR = (3 · 1 + 7 · 0.5) / 10.
+constexpr double kAp = (3.0 + 7.0 * 51.0 / 101.0) / 10.0;
+constexpr double kAp75 = 51.0 / 101.0;
+constexpr double kAr = (3.0 + 7.0 * 0.5) / 10.0;
+
+TEST(CocoEval, HandComputedCase) {
+  EvalImage im;
+  im.gts = {{"chair"}, {"chair"}};
+  im.dts = {{"chair", 0.9}, {"chair", 0.8}, {"chair", 0.7}};
+  const double ious[3][2] = {{1.0, 0.0}, {0.0, 7.0 / 11.0}, {0.0, 0.0}};
+  const CocoResult r = EvaluateCoco({im}, [&](size_t, size_t d, size_t g) { return ious[d][g]; });
+  EXPECT_NEAR(r.all.ap, kAp, 1e-12);
+  EXPECT_NEAR(r.all.ap50, 1.0, 1e-12);
+  EXPECT_NEAR(r.all.ap75, kAp75, 1e-12);
+  EXPECT_NEAR(r.all.ar, kAr, 1e-12);
+}
+
+TEST(CocoEval, PerfectEmptyAndClassesWithoutTruth) {
+  EvalImage im;
+  im.gts = {{"tv"}, {"bed"}};
+  im.dts = {{"tv", 0.5}, {"bed", 0.4}, {"unicorn", 0.99}};  // no truth: not counted
+  const CocoResult perfect = EvaluateCoco(
+      {im}, [&](size_t, size_t d, size_t g) { return im.dts[d].cls == im.gts[g].cls ? 1.0 : 0.0; });
+  EXPECT_DOUBLE_EQ(perfect.all.ap, 1.0);
+  EXPECT_DOUBLE_EQ(perfect.all.ar, 1.0);
+  EXPECT_EQ(perfect.per_class.size(), 2u);
+  im.dts.clear();
+  const CocoResult empty = EvaluateCoco({im}, [](size_t, size_t, size_t) { return 0.0; });
+  EXPECT_DOUBLE_EQ(empty.all.ap, 0.0);
+  EXPECT_DOUBLE_EQ(empty.all.ar, 0.0);
+}
+
+TEST(CocoEval, GreedyMatchingTakesTheBestUnmatchedTruth) {
+  // One detection overlapping two truths takes the better one; the second detection can still
+  // take the other.
+  EvalImage im;
+  im.gts = {{"cup"}, {"cup"}};
+  im.dts = {{"cup", 0.9}, {"cup", 0.8}};
+  const double ious[2][2] = {{0.6, 0.9}, {0.0, 0.95}};
+  const CocoResult r = EvaluateCoco({im}, [&](size_t, size_t d, size_t g) { return ious[d][g]; });
+  // At 0.5: d0 takes g1 (0.9), d1 finds g1 taken and g0 at 0 → FP. Recall 0.5.
+  EXPECT_NEAR(r.per_class.at("cup").ap50, 51.0 / 101.0, 1e-12);
+}
+
+TEST(RleIoU, MasksOverlap) {
+  // The same case as pixels: column 0 (10 px) and column 1 of a 10 × 10 image.
+  std::vector<uint8_t> a(100, 0), b(100, 0), c(100, 0);
+  for (int y = 0; y < 10; ++y) a[y * 10 + 1] = 1;
+  for (int y = 0; y < 7; ++y) b[y * 10 + 1] = 1;
+  b[5 * 10 + 7] = 1;  // one pixel elsewhere: 7 ∩, 11 ∪
+  const Rle ra = EncodeMask(a.data(), 10, 10), rb = EncodeMask(b.data(), 10, 10);
+  EXPECT_NEAR(RleIoU(ra, rb), 7.0 / 11.0, 1e-12);
+  EXPECT_NEAR(RleIoU(ra, ra), 1.0, 1e-12);
+  EXPECT_NEAR(RleIoU(ra, EncodeMask(c.data(), 10, 10)), 0.0, 1e-12);
+}
+
+// Through the real binary on a synthetic scan: truth against itself scores 1 in both
+// modalities; a prediction with no instances scores 0; another scan is refused.
+TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
+  testing::TempDir dir;
+  ASSERT_EQ(testing::RunSg3d("synth --out " + dir / "a" + " --seed 7 --rooms 2 --pano-width 256")
+                .exit_code,
+            0);
+  ASSERT_EQ(testing::RunSg3d("synth --out " + dir / "b" + " --seed 8 --rooms 2 --pano-width 256")
+                .exit_code,
+            0);
+  auto self = testing::RunSg3d("eval --gt " + dir / "a/gt.db" + " --pred " + dir / "a/gt.db" +
+                               " --stage ground_truth --json");
+  ASSERT_EQ(self.exit_code, 0) << self.err;
+  const auto j = nlohmann::json::parse(self.out);
+  EXPECT_DOUBLE_EQ(j["panorama"]["AP"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["mesh"]["AP"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["mesh"]["AR"].get<double>(), 1.0);
+  for (const char* k : {"AP", "AP50", "AP75", "AR", "per_class"}) {
+    EXPECT_TRUE(j["panorama"].contains(k)) << k;
+  }
+  ASSERT_EQ(testing::RunSg3d("ingest " + dir / "a" + " --db " + dir / "x.db").exit_code, 0);
+  auto empty =
+      testing::RunSg3d("eval --gt " + dir / "a/gt.db" + " --pred " + dir / "x.db" + " --json");
+  ASSERT_EQ(empty.exit_code, 0) << empty.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(empty.out)["panorama"]["AP"].get<double>(), 0.0);
+  auto other = testing::RunSg3d("eval --gt " + dir / "b/gt.db" + " --pred " + dir / "x.db");
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_NE(other.err.find("different scans"), std::string::npos) << other.err;
+}
+
+}  // namespace
+}  // namespace sg3d
