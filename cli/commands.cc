@@ -264,7 +264,11 @@ int RunDemo(int argc, char** argv) {
   auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
   RunBuild(*db, b, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
   std::printf("\n== info\n%s", db::InfoToText(db::ReadInfo(*db)).c_str());
-  std::printf("\nnext: sqlite3 %s \"SELECT class, count(*) FROM pano_instance GROUP BY 1\"\n",
+  auto gt = db::Database::Open((std::filesystem::path(b.scan_dir) / "gt.db").string(),
+                               db::Database::Mode::kExisting);
+  std::printf("\n== eval against the ground truth (COCO, simulated detector)\n%s",
+              EvalToText(Evaluate(*gt, *db, {})).c_str());
+  std::printf("\nnext: sqlite3 %s \"SELECT class, count(*) FROM object GROUP BY 1\"\n",
               db_path.c_str());
   return 0;
 }

@@ -72,6 +72,20 @@ TEST(RleIoU, MasksOverlap) {
   EXPECT_NEAR(RleIoU(ra, EncodeMask(c.data(), 10, 10)), 0.0, 1e-12);
 }
 
+TEST(FaceSetIoU, AreaWeightedOverlap) {
+  // The hand case on faces: truth B = faces 10..19, prediction = 10..16 and 30, all of area 1.
+  std::vector<double> area(40, 1.0);
+  std::vector<uint32_t> b, p;
+  for (uint32_t f = 10; f < 20; ++f) b.push_back(f);
+  for (uint32_t f = 10; f < 17; ++f) p.push_back(f);
+  p.push_back(30);
+  EXPECT_NEAR(FaceSetIoU(p, b, area), 7.0 / 11.0, 1e-12);
+  area[30] = 0;  // a face no camera sees weighs nothing
+  EXPECT_NEAR(FaceSetIoU(p, b, area), 0.7, 1e-12);
+  EXPECT_NEAR(FaceSetIoU(b, b, area), 1.0, 1e-12);
+  EXPECT_NEAR(FaceSetIoU({}, b, area), 0.0, 1e-12);
+}
+
 // Through the real binary on a synthetic scan: truth against itself scores 1 in both
 // modalities; a prediction with no instances scores 0; another scan is refused.
 TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {

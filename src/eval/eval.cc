@@ -37,6 +37,24 @@ double RleIoU(const Rle& a, const Rle& b) {
   return uni ? static_cast<double>(inter) / uni : 0.0;
 }
 
+double FaceSetIoU(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b,
+                  const std::vector<double>& area) {
+  double inter = 0, total = 0;
+  for (size_t i = 0, j = 0; i < a.size() || j < b.size();) {
+    if (j == b.size() || (i < a.size() && a[i] < b[j])) {
+      total += area.at(a[i++]);
+    } else if (i == a.size() || b[j] < a[i]) {
+      total += area.at(b[j++]);
+    } else {
+      inter += area.at(a[i]);
+      total += area.at(a[i]);
+      ++i;
+      ++j;
+    }
+  }
+  return total > 0 ? inter / total : 0.0;
+}
+
 namespace {
 
 std::string Checksum(db::Database& db) {
@@ -157,34 +175,11 @@ std::optional<CocoResult> EvaluateMesh(db::Database& gt, db::Database& pred, boo
   const std::vector<bool> seen = ObservedFaces(gt, mesh);
   std::vector<double> area(mesh.NumFaces());
   for (size_t f = 0; f < area.size(); ++f) area[f] = seen[f] ? mesh.FaceArea(f) : 0.0;
-  auto total = [&](const std::vector<uint32_t>& fs) {
-    double a = 0;
-    for (uint32_t f : fs) a += area.at(f);
-    return a;
-  };
-  std::vector<double> garea, parea;
-  for (const auto& fs : gf) garea.push_back(total(fs));
-  for (const auto& fs : pf) parea.push_back(total(fs));
   EvalImage im;
   for (const auto& [cls, score] : go) im.gts.push_back({cls});
   for (const auto& [cls, score] : po) im.dts.push_back({cls, score});
-  return EvaluateCoco({im}, [&](size_t, size_t d, size_t g) {
-    double inter = 0;
-    const auto &a = pf[d], &b = gf[g];
-    for (size_t i = 0, j = 0; i < a.size() && j < b.size();) {
-      if (a[i] == b[j]) {
-        inter += area[a[i]];
-        ++i;
-        ++j;
-      } else if (a[i] < b[j]) {
-        ++i;
-      } else {
-        ++j;
-      }
-    }
-    const double uni = parea[d] + garea[g] - inter;
-    return uni > 0 ? inter / uni : 0.0;
-  });
+  return EvaluateCoco({im},
+                      [&](size_t, size_t d, size_t g) { return FaceSetIoU(pf[d], gf[g], area); });
 }
 
 nlohmann::ordered_json ScoresJson(const CocoScores& s) {

@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "db/database.h"
 #include "eval/coco_eval.h"
@@ -32,5 +33,8 @@ std::string EvalToText(const EvalReport& report);
 
 // Overlap of two masks of one size, by merging their runs.
 double RleIoU(const Rle& a, const Rle& b);
+// Overlap of two sorted face lists, each face weighing area[face].
+double FaceSetIoU(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b,
+                  const std::vector<double>& area);
 
 }  // namespace sg3d
