@@ -35,6 +35,18 @@ std::string TestFrames() {
   return list;
 }
 
+// The simulated detector with every error switched off: it reports the truth.
+OracleOptions PerfectOracle() {
+  OracleOptions q;
+  q.min_area_fraction = 0;
+  q.miss_base = q.miss_truncation = q.confusion_base = q.confusion_truncation = 0;
+  q.score_center_penalty = q.score_truncation_penalty = q.score_noise = 0;
+  q.boundary_noise_px = 0;
+  q.distractor_rate = 0;
+  q.spurious_rate = 0;
+  return q;
+}
+
 class Pipeline : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -130,13 +142,7 @@ TEST_F(Pipeline, RerunningAStageReplacesItsRowsAndIsDeterministic) {
 TEST_F(Pipeline, PerfectOracleReproducesTheTruth) {
   auto db = db::Database::Open(*dir_ / "c.db");
   BuildOptions o = Options();
-  OracleOptions& q = o.detect.oracle;
-  q.min_area_fraction = 0;
-  q.miss_base = q.miss_truncation = q.confusion_base = q.confusion_truncation = 0;
-  q.score_center_penalty = q.score_truncation_penalty = q.score_noise = 0;
-  q.boundary_noise_px = 0;
-  q.distractor_rate = 0;
-  q.spurious_rate = 0;
+  o.detect.oracle = PerfectOracle();
   RunBuild(*db, o, [](const std::string&) {});
   auto gt = db::Database::Open(*dir_ / "scan/gt.db", db::Database::Mode::kExisting);
   db::Statement truth = gt->Prepare(
@@ -206,13 +212,7 @@ namespace {
 TEST_F(Pipeline, PerfectOracleObjectsMatchTheTrueObjects) {
   auto db = db::Database::Open(*dir_ / "e.db");
   BuildOptions o = Options();
-  OracleOptions& q = o.detect.oracle;
-  q.min_area_fraction = 0;
-  q.miss_base = q.miss_truncation = q.confusion_base = q.confusion_truncation = 0;
-  q.score_center_penalty = q.score_truncation_penalty = q.score_noise = 0;
-  q.boundary_noise_px = 0;
-  q.distractor_rate = 0;
-  q.spurious_rate = 0;
+  o.detect.oracle = PerfectOracle();
   RunBuild(*db, o, [](const std::string&) {});
   db->Exec("ATTACH DATABASE '" + (*dir_ / "scan/gt.db") + "' AS gt");
   // For each true object found: the predicted object holding most of its faces has its class

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "framing/frame_sampler.h"
+#include "util/disjoint_sets.h"
 #include "util/error.h"
 
 namespace sg3d {
@@ -138,21 +139,6 @@ std::vector<uint32_t> CoveredPixels(int w, int h, const PanoTables& t, const Fra
   }
   return out;
 }
-
-// Union–find over pixel indices.
-struct DisjointSets {
-  std::vector<uint32_t> parent;
-  explicit DisjointSets(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t Find(uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void Union(uint32_t a, uint32_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 }  // namespace
 

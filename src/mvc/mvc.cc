@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "raycast/raycast_scene.h"
+#include "util/disjoint_sets.h"
 #include "util/error.h"
 
 namespace sg3d {
@@ -41,20 +42,6 @@ struct Observation {
   uint32_t pano;
   uint32_t instance;  // 1-based within the panorama, 0 = background
   float distance;
-};
-
-struct DisjointSets {
-  std::vector<uint32_t> parent;
-  explicit DisjointSets(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t Find(uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void Union(uint32_t a, uint32_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
 };
 
 void PaintInstances(const MvcPanorama& p, std::vector<uint32_t>* labels) {

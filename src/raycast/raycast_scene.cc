@@ -75,6 +75,12 @@ void FillPacket(const Ray* rays, size_t begin, size_t count, RTCRayHit16* rh, in
   }
 }
 
+// Lane k of a traced packet as a RayHit (a miss has face kInvalidFace, t infinite).
+RayHit HitOf(const RTCRayHit16& rh, int k) {
+  if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) return RayHit{};
+  return RayHit{rh.ray.tfar[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k]};
+}
+
 // Camera-frame unit directions through pixel centres, separable per row and column so that
 // a whole image costs a few multiplications per pixel (no trigonometry in the inner loop).
 class PixelDirections {
@@ -198,17 +204,7 @@ void RaycastScene::FirstHits(const Ray* rays, size_t n, RayHit* hits) const {
       rtcInitIntersectContext(&context);
       FillPacket(rays, begin, count, &rh, valid);
       rtcIntersect16(valid, scene, &context, &rh);
-      for (size_t k = 0; k < count; ++k) {
-        RayHit& h = hits[begin + k];
-        if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-          h = RayHit{};
-        } else {
-          h.t = rh.ray.tfar[k];
-          h.face = rh.hit.primID[k];
-          h.u = rh.hit.u[k];
-          h.v = rh.hit.v[k];
-        }
-      }
+      for (size_t k = 0; k < count; ++k) hits[begin + k] = HitOf(rh, static_cast<int>(k));
     }
   });
 }
@@ -251,17 +247,7 @@ void RaycastScene::TiledFirstHits(const Pose& pose, int w, int h, const Directio
         rtcInitIntersectContext(&context);
         FillPacket(rays, 0, count, &rh, valid);
         rtcIntersect16(valid, scene, &context, &rh);
-        for (int k = 0; k < count; ++k) {
-          RayHit& hit = hits[static_cast<size_t>(py[k]) * w + px[k]];
-          if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-            hit = RayHit{};
-          } else {
-            hit.t = rh.ray.tfar[k];
-            hit.face = rh.hit.primID[k];
-            hit.u = rh.hit.u[k];
-            hit.v = rh.hit.v[k];
-          }
-        }
+        for (int k = 0; k < count; ++k) hits[static_cast<size_t>(py[k]) * w + px[k]] = HitOf(rh, k);
       }
     }
   });
