@@ -245,6 +245,7 @@ void RaycastScene::TiledFirstHits(const Pose& pose, int w, int h, const Directio
           ++count;
         }
         rtcInitIntersectContext(&context);
+        context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // camera rays of one 4×4 tile
         FillPacket(rays, 0, count, &rh, valid);
         rtcIntersect16(valid, scene, &context, &rh);
         for (int k = 0; k < count; ++k) hits[static_cast<size_t>(py[k]) * w + px[k]] = HitOf(rh, k);

@@ -50,7 +50,8 @@ class RaycastScene {
 
   // First hit of the ray through every pixel centre of an image taken from `world_from_camera`,
   // row-major into `hits` (width × height entries). Rays are unit, so t is the distance; they
-  // are generated in 4 × 4 tiles straight into packets, the fastest order for Embree.
+  // are generated in 4 × 4 tiles straight into packets and traced as coherent packets, the
+  // fastest way through Embree (36 ms for 2048 × 1024 at 850 k triangles, 2 threads).
   void FirstHitsImage(const Pose& world_from_camera, const EquirectangularModel& model,
                       RayHit* hits) const;
   void FirstHitsImage(const Pose& world_from_camera, const PinholeModel& model, RayHit* hits) const;

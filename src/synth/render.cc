@@ -118,9 +118,17 @@ PanoramaRender RenderPanorama(const Building& b, const RaycastScene& scene, cons
   out.width = width;
   out.height = width / 2;
   const EquirectangularModel model(out.width, out.height);
-  const std::vector<Ray> rays = RaycastScene::PanoramaRays(pose, model);
-  std::vector<RayHit> hits = scene.FirstHits(rays);
+  std::vector<RayHit> hits(static_cast<size_t>(out.width) * out.height);
+  scene.FirstHitsImage(pose, model, hits.data());
   const auto& tags = b.builder.tags();
+  const Eigen::Matrix3d r = pose.rotation.toRotationMatrix();
+  // The ray of pixel i, as FirstHitsImage cast it (unit direction, so t is the distance).
+  auto ray_of = [&](size_t i) {
+    Ray ray;
+    ray.origin = pose.position.cast<float>();
+    ray.direction = (r * model.PixelToRay(i % out.width + 0.5, i / out.width + 0.5)).cast<float>();
+    return ray;
+  };
 
   // Mirrors: one reflected ray each.
   std::vector<size_t> mirror_pixels;
@@ -132,10 +140,11 @@ PanoramaRender RenderPanorama(const Building& b, const RaycastScene& scene, cons
   std::vector<Ray> bounce(mirror_pixels.size());
   for (size_t k = 0; k < mirror_pixels.size(); ++k) {
     const size_t i = mirror_pixels[k];
-    const Vector3d d = rays[i].direction.cast<double>().normalized();
+    const Ray ray = ray_of(i);
+    const Vector3d d = ray.direction.cast<double>().normalized();
     Vector3d n = b.builder.mesh().FaceCross(hits[i].face).normalized();
     if (n.dot(d) > 0) n = -n;
-    const Vector3d p = rays[i].origin.cast<double>() + hits[i].t * rays[i].direction.cast<double>();
+    const Vector3d p = ray.origin.cast<double>() + hits[i].t * ray.direction.cast<double>();
     bounce[k].origin = (p + 1e-3 * n).cast<float>();
     bounce[k].direction = (d - 2.0 * d.dot(n) * n).cast<float>();
   }
@@ -152,7 +161,7 @@ PanoramaRender RenderPanorama(const Building& b, const RaycastScene& scene, cons
       const int k = bounce_of[i];
       rgb = Shade(b, bounce[k], bounce_hits[k]).rgb * 0.85f + Vector3f(0.03f, 0.035f, 0.04f);
     } else {
-      rgb = Shade(b, rays[i], hits[i]).rgb;
+      rgb = Shade(b, ray_of(i), hits[i]).rgb;
       if (hits[i].face != kInvalidFace) out.instances[i] = tags[hits[i].face].object;
     }
     for (int c = 0; c < 3; ++c) {
