@@ -163,7 +163,7 @@ void Database::Migrate() {
   const int version = SchemaVersion();
   const int latest = LatestSchemaVersion();
   if (version > latest) {
-    Fail(path_, ": schema version ", version, " is newer than this sg3d (", kVersionString(),
+    Fail(path_, ": schema version ", version, " is newer than this sg3d (", SoftwareVersion(),
          ") supports (", latest, "); use a newer sg3d");
   }
   if (version == latest) return;

@@ -16,7 +16,7 @@ const std::vector<Migration>& Migrations() {
 
 std::string_view CurrentSchemaSql() { return sql::kSchema; }
 
-const char* kVersionString() { return sg3d::kVersion; }
+const char* SoftwareVersion() { return sg3d::kVersion; }
 
 int LatestSchemaVersion() { return Migrations().back().version; }
 

@@ -15,6 +15,6 @@ struct Migration {
 const std::vector<Migration>& Migrations();
 // The current full schema (schema/schema.sql); equal to applying every migration.
 std::string_view CurrentSchemaSql();
-const char* kVersionString();
+const char* SoftwareVersion();
 
 }  // namespace sg3d::db
