@@ -64,6 +64,7 @@ TEST_F(BuildCli, BadOptionsAreOneLine) {
     EXPECT_EQ(Lines(r.err), 1u) << args << ": " << r.err;
   }
   EXPECT_FALSE(std::filesystem::exists(*dir_ / "none.db"));
+  EXPECT_FALSE(std::filesystem::exists(*dir_ / "b.db"));  // nothing ran
 }
 
 TEST_F(BuildCli, ExportThenImportDetections) {

@@ -2,10 +2,12 @@
 
 #include <tbb/parallel_for.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "db/mesh_store.h"
 #include "db/stage_run.h"
+#include "detect/centernet.h"
 #include "detect/import_detector.h"
 #include "framing/frame_sampler.h"
 #include "framing/image_io.h"
@@ -22,6 +24,22 @@ void DetectOptions::Check() const {
          "' (available: oracle, import:FILE, centernet)");
   }
   if (detector == "import:") Fail("--detector: import: needs a file, as import:FILE");
+  // Prerequisites are checked before any stage of a build runs, so a missing model or file
+  // does not leave a half-run pipeline behind.
+  if (detector.rfind("import:", 0) == 0 && !std::filesystem::exists(detector.substr(7))) {
+    Fail(detector.substr(7), ": detections file not found (--detector import:FILE)");
+  }
+  if (detector == "centernet") {
+    const std::string dir =
+        centernet.model_dir.empty() ? DefaultCenterNetDir() : centernet.model_dir;
+    for (const char* f : {"centernet.json", "centernet.bin", "labels.ts"}) {
+      if (!std::filesystem::exists(dir + "/" + f)) {
+        Fail(dir, "/", f,
+             ": CenterNet model file missing (run scripts/fetch-models, or set "
+             "SG3D_MODEL_DIR)");
+      }
+    }
+  }
   if (!(score_threshold >= 0 && score_threshold <= 1)) {
     Fail("--threshold: must be in [0, 1], got ", score_threshold);
   }
