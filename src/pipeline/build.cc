@@ -35,11 +35,16 @@ void BuildOptions::Check() const {
       until.empty() ? static_cast<int>(PipelineStages().size()) - 1 : StageIndex(until, "--until");
   if (a > b) Fail("--from ", from, " comes after --until ", until);
   if (a == 0 && scan_dir.empty()) Fail("build: the ingest stage needs a scan folder");
-  ingest.Check();
-  frame.Check();
-  detect.Check();
-  aggregate.Check();
-  mvc.Check();
+  // Options of the stages that will run, before any of them does.
+  auto runs = [&](const char* stage) {
+    const int i = StageIndex(stage, "stage");
+    return a <= i && i <= b;
+  };
+  if (runs("ingest")) ingest.Check();
+  if (runs("frame")) frame.Check();
+  if (runs("detect")) detect.Check();
+  if (runs("aggregate")) aggregate.Check();
+  if (runs("project")) mvc.Check();
 }
 
 void RunBuild(db::Database& db, const BuildOptions& o,
