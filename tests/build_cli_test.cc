@@ -15,8 +15,6 @@ using testing::ReadFile;
 using testing::RunSg3d;
 using testing::TempDir;
 
-size_t Lines(const std::string& s) { return std::count(s.begin(), s.end(), '\n'); }
-
 class BuildCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -61,7 +59,7 @@ TEST_F(BuildCli, BadOptionsAreOneLine) {
         "build --db " + (*dir_ / "none.db") + " --from detect"}) {
     auto r = RunSg3d(args);
     EXPECT_NE(r.exit_code, 0) << args;
-    EXPECT_EQ(Lines(r.err), 1u) << args << ": " << r.err;
+    EXPECT_EQ(testing::Lines(r.err), 1u) << args << ": " << r.err;
   }
   EXPECT_FALSE(std::filesystem::exists(*dir_ / "none.db"));
   EXPECT_FALSE(std::filesystem::exists(*dir_ / "b.db"));  // nothing ran
@@ -110,7 +108,7 @@ TEST_F(BuildCli, ExportThenImportDetections) {
     auto r =
         RunSg3d("build --db " + db + " --from detect --detector import:" + (*dir_ / "bad.json"));
     EXPECT_NE(r.exit_code, 0);
-    EXPECT_EQ(Lines(r.err), 1u) << r.err;
+    EXPECT_EQ(testing::Lines(r.err), 1u) << r.err;
     EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
     EXPECT_EQ(Count(db, "SELECT count(*) FROM detection"), 2);
   };

@@ -15,8 +15,6 @@ using testing::ReadFile;
 using testing::RunSg3d;
 using testing::TempDir;
 
-size_t Lines(const std::string& s) { return std::count(s.begin(), s.end(), '\n'); }
-
 TEST(Cli, VersionHelpAndUnknownCommand) {
   auto v = RunSg3d("--version");
   EXPECT_EQ(v.exit_code, 0);
@@ -31,7 +29,7 @@ TEST(Cli, VersionHelpAndUnknownCommand) {
   }
   auto u = RunSg3d("frobnicate");
   EXPECT_NE(u.exit_code, 0);
-  EXPECT_EQ(Lines(u.err), 1u);
+  EXPECT_EQ(testing::Lines(u.err), 1u);
   auto missing = RunSg3d("ingest");
   EXPECT_NE(missing.exit_code, 0);
 }
@@ -98,7 +96,7 @@ class BadInput : public ::testing::Test {
                             const std::vector<std::string>& needles) {
     auto r = RunSg3d("ingest " + scan + " --db " + db);
     EXPECT_NE(r.exit_code, 0);
-    EXPECT_EQ(Lines(r.err), 1u) << r.err;
+    EXPECT_EQ(testing::Lines(r.err), 1u) << r.err;
     EXPECT_EQ(r.out, "");
     for (const auto& n : needles) EXPECT_NE(r.err.find(n), std::string::npos) << r.err;
     return r.err;

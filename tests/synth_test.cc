@@ -9,6 +9,7 @@
 
 #include "db/database.h"
 #include "db/mesh_store.h"
+#include "db/pose_columns.h"
 #include "raycast/raycast_scene.h"
 #include "scan/mesh_io.h"
 #include "scan/scan.h"
@@ -32,14 +33,6 @@ int64_t Scalar(db::Database& db, const std::string& sql) {
   db::Statement s = db.Prepare(sql);
   s.Step();
   return s.Int(0);
-}
-
-Pose CameraPose(db::Statement& s, int first_column) {
-  Pose p;
-  p.position = {s.Double(first_column), s.Double(first_column + 1), s.Double(first_column + 2)};
-  p.rotation = Eigen::Quaterniond(s.Double(first_column + 3), s.Double(first_column + 4),
-                                  s.Double(first_column + 5), s.Double(first_column + 6));
-  return p;
 }
 
 TEST(Synth, SameSeedSameFilesOtherSeedOtherBuilding) {
@@ -117,7 +110,7 @@ TEST_F(SynthGroundTruth, PanoramaInstancesAgreeWithMeshFaces) {
   while (cams.Step()) {
     ++cameras;
     const int w = static_cast<int>(cams.Int(1)), h = static_cast<int>(cams.Int(2));
-    const Pose pose = CameraPose(cams, 3);
+    const Pose pose = db::PoseColumns(cams, 3);
     const auto rays = RaycastScene::PanoramaRays(pose, EquirectangularModel(w, h));
     const auto hits = scene.FirstHits(rays);
     db::Statement inst = db->Prepare(
@@ -152,7 +145,7 @@ TEST_F(SynthGroundTruth, ScanPosesCarryRegistrationNoise) {
   for (const auto& cam : scan.panoramas) {
     s.BindAll(cam.name);
     ASSERT_TRUE(s.Step());
-    const Pose truth = CameraPose(s, 0);
+    const Pose truth = db::PoseColumns(s, 0);
     sum_sq += (truth.position - cam.world_from_camera.position).squaredNorm();
     EXPECT_LT(truth.rotation.angularDistance(cam.world_from_camera.rotation), 5 * M_PI / 180);
   }
@@ -189,8 +182,9 @@ TEST(Synth, KnobsDoWhatTheySay) {
   db::Statement s = db->Prepare("SELECT px, py, pz, qw, qx, qy, qz FROM camera WHERE name = ?1");
   s.BindAll(scan.panoramas[0].name);
   ASSERT_TRUE(s.Step());
-  EXPECT_NEAR((CameraPose(s, 0).position - scan.panoramas[0].world_from_camera.position).norm(), 0,
-              1e-9);
+  EXPECT_NEAR(
+      (db::PoseColumns(s, 0).position - scan.panoramas[0].world_from_camera.position).norm(), 0,
+      1e-9);
   // No vertex noise: the gt mesh is the written mesh, exactly.
   EXPECT_EQ(db::ReadMesh(*db).vertices, ReadMesh(clean / "mesh.ply").vertices);
 }

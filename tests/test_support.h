@@ -28,6 +28,8 @@ struct CommandResult {
 CommandResult RunSg3d(const std::string& args);
 
 std::string ReadFile(const std::string& path);
+// Number of newline characters: an error report must be exactly one line.
+size_t Lines(const std::string& text);
 void WriteFile(const std::string& path, const std::string& text);
 
 // Axis-aligned box [lo, hi] as 12 outward-facing triangles (8 shared vertices).

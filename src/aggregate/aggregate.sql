@@ -4,8 +4,6 @@
 -- name: aggregate_panoramas
 SELECT id, name, width, height FROM camera WHERE projection = 'equirectangular' ORDER BY id;
 
--- name: aggregate_frames
-SELECT id, yaw, pitch, fov, size FROM frame WHERE camera_id = ?1 ORDER BY id;
 
 -- name: aggregate_detections
 SELECT id, class, score, bbox_x, bbox_y, bbox_w, bbox_h, mask_rle FROM detection

@@ -1,6 +1,7 @@
 #include "aggregate/aggregate_stage.h"
 
 #include "db/stage_run.h"
+#include "framing/frame_stage.h"
 #include "sql/aggregate_sql.h"
 #include "util/error.h"
 #include "util/time.h"
@@ -14,7 +15,7 @@ AggregateStageResult RunAggregate(db::Database& db, const AggregateOptions& opti
   db::Transaction txn(db);
   db::ClearStageOutputs(db, "aggregate");
   db::Statement panos = db.Prepare(sql::kAggregatePanoramas);
-  db::Statement frames_of = db.Prepare(sql::kAggregateFrames);
+  FrameReader frame_reader(db);
   db::Statement dets_of = db.Prepare(sql::kAggregateDetections);
   db::Statement insert = db.Prepare(sql::kInsertAggregateInstance);
   db::Statement update = db.Prepare(sql::kUpdateDetectionOutcome);
@@ -24,14 +25,12 @@ AggregateStageResult RunAggregate(db::Database& db, const AggregateOptions& opti
     const int w = static_cast<int>(panos.Int(2)), h = static_cast<int>(panos.Int(3));
     std::vector<FrameDetections> frames;
     std::vector<std::vector<int64_t>> ids;
-    frames_of.BindAll(camera);
-    while (frames_of.Step()) {
+    for (const FrameRow& row : frame_reader.Of(camera)) {
       ++frames_seen;
       FrameDetections fd;
-      fd.spec = {frames_of.Double(1), frames_of.Double(2), frames_of.Double(3),
-                 static_cast<int>(frames_of.Int(4))};
+      fd.spec = row.spec;
       ids.emplace_back();
-      dets_of.BindAll(frames_of.Int(0));
+      dets_of.BindAll(row.id);
       while (dets_of.Step()) {
         Detection d;
         d.cls = dets_of.Text(1);

@@ -10,9 +10,6 @@ WHERE p.camera_id = ?1 AND p.stage = 'ground_truth' ORDER BY p.object_id;
 -- name: oracle_room_classes
 SELECT o.class FROM object o JOIN room r ON r.id = o.room_id WHERE r.name = ?1 ORDER BY o.id;
 
--- name: select_frames
-SELECT f.id, f.name, f.yaw, f.pitch, f.fov, f.size FROM frame f WHERE f.camera_id = ?1
-ORDER BY f.id;
 
 -- name: select_panoramas
 SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz FROM camera

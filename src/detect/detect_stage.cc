@@ -6,10 +6,12 @@
 #include <nlohmann/json.hpp>
 
 #include "db/mesh_store.h"
+#include "db/pose_columns.h"
 #include "db/stage_run.h"
 #include "detect/centernet.h"
 #include "detect/import_detector.h"
 #include "framing/frame_sampler.h"
+#include "framing/frame_stage.h"
 #include "framing/image_io.h"
 #include "scan/scan.h"
 #include "sql/detect_sql.h"
@@ -93,16 +95,11 @@ DetectResult RunDetect(db::Database& db, const DetectOptions& options) {
   const std::string started = UtcNowIso8601();
   std::unique_ptr<Detector> detector = MakeDetector(db, options);
 
-  struct Frame {
-    int64_t id;
-    std::string name;
-    FrameSpec spec;
-  };
   DetectResult result;
   db::Transaction txn(db);
   db::ClearStageOutputs(db, "detect");
   db::Statement insert = db.Prepare(sql::kInsertDetection);
-  db::Statement frames_of = db.Prepare(sql::kSelectFrames);
+  FrameReader frame_reader(db);
   db::Statement panos = db.Prepare(sql::kSelectPanoramas);
   Image8 pano_image;
   while (panos.Step()) {
@@ -111,21 +108,12 @@ DetectResult RunDetect(db::Database& db, const DetectOptions& options) {
                       static_cast<int>(panos.Int(2)),
                       static_cast<int>(panos.Int(3)),
                       {}};
-    pano.world_from_camera.position = {panos.Double(5), panos.Double(6), panos.Double(7)};
-    pano.world_from_camera.rotation =
-        Eigen::Quaterniond(panos.Double(8), panos.Double(9), panos.Double(10), panos.Double(11));
-    std::vector<Frame> frames;
-    frames_of.BindAll(pano.camera_id);
-    while (frames_of.Step()) {
-      frames.push_back({frames_of.Int(0),
-                        frames_of.Text(1),
-                        {frames_of.Double(2), frames_of.Double(3), frames_of.Double(4),
-                         static_cast<int>(frames_of.Int(5))}});
-    }
+    pano.world_from_camera = db::PoseColumns(panos, 5);
+    const std::vector<FrameRow> frames = frame_reader.Of(pano.camera_id);
     if (frames.empty()) continue;
     ++result.panoramas;
     std::vector<FrameSpec> specs;
-    for (const Frame& f : frames) specs.push_back(f.spec);
+    for (const FrameRow& f : frames) specs.push_back(f.spec);
     detector->BeginPanorama(pano, specs);
     std::unique_ptr<FrameSampler> sampler;
     if (detector->NeedsImage()) {

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "framing/frame_sampler.h"
+#include "framing/frame_stage.h"
 #include "framing/image_io.h"
 #include "sql/detect_sql.h"
 #include "util/error.h"
@@ -27,27 +28,15 @@ size_t ExportFrames(db::Database& db, const std::string& out_dir,
   }
   size_t written = 0;
   db::Statement panos = db.Prepare(sql::kSelectPanoramas);
-  db::Statement frames_of = db.Prepare(sql::kSelectFrames);
+  FrameReader frame_reader(db);
   while (panos.Step()) {
-    struct Item {
-      int64_t id;
-      std::string name;
-      FrameSpec spec;
-    };
-    std::vector<Item> items;
-    frames_of.BindAll(panos.Int(0));
-    while (frames_of.Step()) {
-      items.push_back({frames_of.Int(0),
-                       frames_of.Text(1),
-                       {frames_of.Double(2), frames_of.Double(3), frames_of.Double(4),
-                        static_cast<int>(frames_of.Int(5))}});
-    }
+    const std::vector<FrameRow> items = frame_reader.Of(panos.Int(0));
     if (items.empty()) continue;
     Image8 pano;
     ReadColorImage(panos.Text(4), &pano);
     FrameSampler sampler(pano.width, pano.height);
     std::vector<FrameSpec> specs;
-    for (const Item& it : items) specs.push_back(it.spec);
+    for (const FrameRow& it : items) specs.push_back(it.spec);
     sampler.Prepare(specs);
     sampler.SetPanorama(pano);
     tbb::parallel_for(size_t{0}, items.size(), [&](size_t i) {
@@ -56,7 +45,7 @@ size_t ExportFrames(db::Database& db, const std::string& out_dir,
       WriteColorImage(frame, (std::filesystem::path(out_dir) / (items[i].name + ".jpg")).string(),
                       options.jpeg_quality);
     });
-    for (const Item& it : items) {
+    for (const FrameRow& it : items) {
       index["images"].push_back({{"id", it.id},
                                  {"file_name", it.name + ".jpg"},
                                  {"width", it.spec.size},

@@ -10,6 +10,7 @@
 
 #include "db/database.h"
 #include "db/mesh_store.h"
+#include "db/pose_columns.h"
 #include "framing/frame_sampler.h"
 #include "raycast/raycast_scene.h"
 #include "sql/detect_sql.h"
@@ -130,9 +131,7 @@ class OracleDetector : public Detector {
       Fail(gt_path_, ": camera '", pano.camera_name, "' is ", cam.Int(1), "x", cam.Int(2),
            " in the ground truth but ", pano.width, "x", pano.height, " in the scan");
     }
-    Pose truth;
-    truth.position = {cam.Double(3), cam.Double(4), cam.Double(5)};
-    truth.rotation = Eigen::Quaterniond(cam.Double(6), cam.Double(7), cam.Double(8), cam.Double(9));
+    const Pose truth = db::PoseColumns(cam, 3);
     const int64_t gt_camera = cam.Int(0);
 
     labels_.Resize(pano.width, pano.height, 1);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "db/mesh_store.h"
+#include "db/pose_columns.h"
 #include "raycast/raycast_scene.h"
 #include "sql/eval_sql.h"
 #include "util/error.h"
@@ -137,10 +138,7 @@ std::vector<bool> ObservedFaces(db::Database& gt, const Mesh& mesh) {
   db::Statement cams = gt.Prepare(sql::kEvalCameraPoses);
   while (cams.Step()) {
     const int w = static_cast<int>(cams.Int(0)), h = static_cast<int>(cams.Int(1));
-    Pose pose;
-    pose.position = {cams.Double(2), cams.Double(3), cams.Double(4)};
-    pose.rotation =
-        Eigen::Quaterniond(cams.Double(5), cams.Double(6), cams.Double(7), cams.Double(8));
+    const Pose pose = db::PoseColumns(cams, 2);
     hits.resize(static_cast<size_t>(w) * h);
     scene.FirstHitsImage(pose, EquirectangularModel(w, h), hits.data());
     for (const RayHit& hit : hits) {

@@ -14,6 +14,20 @@ void FrameOptions::Check() const { MakeFrameSet(frame_set); }
 
 std::string FrameOptions::ToJson() const { return nlohmann::json{{"frame_set", frame_set}}.dump(); }
 
+FrameReader::FrameReader(db::Database& db) : statement_(db.Prepare(sql::kFramesOfCamera)) {}
+
+std::vector<FrameRow> FrameReader::Of(int64_t camera_id) {
+  std::vector<FrameRow> rows;
+  statement_.BindAll(camera_id);
+  while (statement_.Step()) {
+    rows.push_back({statement_.Int(0),
+                    statement_.Text(1),
+                    {statement_.Double(2), statement_.Double(3), statement_.Double(4),
+                     static_cast<int>(statement_.Int(5))}});
+  }
+  return rows;
+}
+
 FrameResult RunFrame(db::Database& db, const FrameOptions& options) {
   const std::string started = UtcNowIso8601();
   const std::vector<FrameSpec> specs = MakeFrameSet(options.frame_set);

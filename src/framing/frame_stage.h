@@ -2,9 +2,12 @@
 // sampled in memory when a detector runs; `frame` rows name them and carry their parameters.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "db/database.h"
+#include "framing/frame_set.h"
 
 namespace sg3d {
 
@@ -17,6 +20,23 @@ struct FrameOptions {
 struct FrameResult {
   size_t panoramas = 0;
   size_t frames = 0;
+};
+
+// A frame row: its id, name (the exported file's stem) and parameters.
+struct FrameRow {
+  int64_t id = 0;
+  std::string name;
+  FrameSpec spec;
+};
+
+// Reads the frames of one camera at a time, with one prepared statement.
+class FrameReader {
+ public:
+  explicit FrameReader(db::Database& db);
+  std::vector<FrameRow> Of(int64_t camera_id);
+
+ private:
+  db::Statement statement_;
 };
 
 // Replaces all frames (and the detections and instances made from them) in one transaction.

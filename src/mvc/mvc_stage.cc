@@ -1,6 +1,7 @@
 #include "mvc/mvc_stage.h"
 
 #include "db/mesh_store.h"
+#include "db/pose_columns.h"
 #include "db/stage_run.h"
 #include "sql/mvc_sql.h"
 #include "util/error.h"
@@ -22,9 +23,7 @@ ProjectResult RunProject(db::Database& db, const MvcOptions& options) {
       MvcPanorama p;
       p.width = static_cast<int>(cams.Int(1));
       p.height = static_cast<int>(cams.Int(2));
-      p.world_from_camera.position = {cams.Double(3), cams.Double(4), cams.Double(5)};
-      p.world_from_camera.rotation =
-          Eigen::Quaterniond(cams.Double(6), cams.Double(7), cams.Double(8), cams.Double(9));
+      p.world_from_camera = db::PoseColumns(cams, 3);
       inst.BindAll(cams.Int(0), std::string("aggregate"));
       while (inst.Step()) {
         p.instances.push_back({inst.Text(0), inst.OptDouble(1).value_or(0.0),
