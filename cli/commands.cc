@@ -2,18 +2,24 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "db/database.h"
+#include "db/edit.h"
 #include "db/info.h"
+#include "db/table_text.h"
 #include "detect/centernet.h"
 #include "detect/frame_export.h"
 #include "eval/eval.h"
 #include "framing/image_io.h"
 #include "pipeline/build.h"
+#include "plot/plot.h"
 #include "scan/ingest.h"
+#include "sql/demo_sql.h"
 #include "synth/synth.h"
 #include "util/error.h"
 
@@ -67,7 +73,8 @@ void PrintIngest(const std::string& db, const IngestResult& r) {
 
 void AddBuildOptions(CLI::App& app, BuildOptions* o) {
   app.add_option("--from", o->from,
-                 "first stage to run (ingest, frame, detect, aggregate, project)")
+                 "first stage to run (ingest, frame, detect, aggregate, project, rooms, "
+                 "attributes, relations)")
       ->capture_default_str();
   app.add_option("--until", o->until, "last stage to run (default: all)");
   app.add_option("--frames", o->frame.frame_set,
@@ -90,6 +97,14 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
   app.add_option("--mvc", o->mvc.mode,
                  "multi-view consistency: full (weighted, two rounds: the paper) or none (per-face "
                  "majority: the pano-projection baseline)")
+      ->capture_default_str();
+  app.add_option("--room-cell", o->rooms.segment.cell, "room segmentation grid cell, m")
+      ->capture_default_str();
+  app.add_option("--passage-width", o->rooms.segment.passage_width,
+                 "openings up to this width (doors) separate rooms, m")
+      ->capture_default_str();
+  app.add_option("--voxel-size", o->attributes.voxel_size,
+                 "edge of the building-wide voxel grid (voxel occupancy), m")
       ->capture_default_str();
 }
 
@@ -241,11 +256,89 @@ int RunInfo(int argc, char** argv) {
   return 0;
 }
 
+int RunSet(int argc, char** argv) {
+  CLI::App app{
+      "Set a node's attribute by hand: building name|function, room name|scene_category, "
+      "object class|material|visual_texture|tactile_texture (checked against the "
+      "vocabularies); with --attribute, any key of your own on any node. Column changes are "
+      "recorded in manual_change.",
+      "sg3d set"};
+  std::string db_path;
+  db::Edit e;
+  app.add_option("DB", db_path, "database file")->required();
+  app.add_option("NODE", e.node_type, "building, room, object (camera, floor with --attribute)")
+      ->required();
+  app.add_option("ID", e.id, "the node's id")->required();
+  app.add_option("KEY", e.key, "the column (or, with --attribute, any key)")->required();
+  app.add_option("VALUE", e.value, "the new value")->required();
+  app.add_flag("--attribute", e.user_attribute, "store KEY = VALUE in the attribute table");
+  e.changed_by = std::getenv("USER") ? std::getenv("USER") : "sg3d set";
+  app.add_option("--by", e.changed_by, "who makes the change")->capture_default_str();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  db::ApplyEdit(*db, e);
+  std::printf("%s %lld: %s = %s\n", e.node_type.c_str(), static_cast<long long>(e.id),
+              e.key.c_str(), e.value.c_str());
+  return 0;
+}
+
+int RunPlot(int argc, char** argv) {
+  CLI::App app{
+      "Draw a floor plan (rooms by category, objects, cameras) or a panorama with its final "
+      "instances, as PNG.",
+      "sg3d plot"};
+  std::string db_path, out, stage;
+  std::optional<int> floor;
+  std::optional<int64_t> camera;
+  PlanOptions plan;
+  app.add_option("DB", db_path, "database file")->required();
+  auto* f = app.add_option("--floor", floor, "floor number (0 = lowest)");
+  app.add_option("--camera", camera, "camera id: its panorama with instances")->excludes(f);
+  app.add_option("-o,--out", out, "PNG file to write")->required();
+  app.add_option("--stage", stage, "instances to draw: project, aggregate or ground_truth");
+  app.add_option("--scale", plan.pixels_per_metre, "plan pixels per metre")->capture_default_str();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  if (!floor && !camera) Fail("plot: give --floor N or --camera ID");
+  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  if (floor) {
+    PlotFloorPlan(*db, *floor, out, plan);
+  } else {
+    PlotPanorama(*db, *camera, out, stage);
+  }
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+namespace {
+
+// A demo block: its first comment line is the question, the rest the SQL.
+void PrintQuestion(db::Database& db, std::string_view block) {
+  std::string text(block);
+  std::string question, query;
+  size_t at = 0;
+  while (at < text.size()) {
+    size_t end = text.find('\n', at);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(at, end - at);
+    if (line.rfind("-- ", 0) == 0 && question.empty()) {
+      question = line.substr(3);
+    } else if (!line.empty()) {
+      query += line + "\n";
+    }
+    at = end + 1;
+  }
+  std::printf("\n-- %s\n%s", question.c_str(), query.c_str());
+  db::Statement s = db.Prepare(query);
+  std::printf("%s", db::FormatTable(s, 20).c_str());
+}
+
+}  // namespace
+
 int RunDemo(int argc, char** argv) {
   CLI::App app{
       "The main job end to end on a built-in default: synthesise a building, run the "
-      "pipeline on it (ingest, frame, detect with the simulated oracle, aggregate) and "
-      "show what the database holds.",
+      "pipeline on it (ingest, frame, detect with the simulated oracle, aggregate, project, rooms, "
+      "attributes, relations), evaluate it, answer a few questions in SQL and draw it.",
       "sg3d demo"};
   std::string out = "demo-out";
   SynthOptions o;
@@ -268,6 +361,32 @@ int RunDemo(int argc, char** argv) {
                                db::Database::Mode::kExisting);
   std::printf("\n== eval against the ground truth (COCO, simulated detector)\n%s",
               EvalToText(Evaluate(*gt, *db, {})).c_str());
+  std::printf("\n== the scene graph");
+  for (std::string_view q :
+       {sql::kDemoRoomsByCategory, sql::kDemoObjectsByClass, sql::kDemoRelationshipCounts}) {
+    PrintQuestion(*db, q);
+  }
+  std::printf("\n== questions an analyst might ask");
+  for (std::string_view q :
+       {sql::kDemoRoomsWithBed, sql::kDemoLargerThanCouch, sql::kDemoChairsPerDiningRoom}) {
+    PrintQuestion(*db, q);
+  }
+  std::printf("\n== pictures\n");
+  db::Statement floors = db->Prepare(sql::kDemoFloorNumbers);
+  while (floors.Step()) {
+    const std::string png =
+        (std::filesystem::path(out) / ("plan-floor-" + std::to_string(floors.Int(0)) + ".png"))
+            .string();
+    PlotFloorPlan(*db, static_cast<int>(floors.Int(0)), png);
+    std::printf("floor plan: %s\n", png.c_str());
+  }
+  db::Statement pano = db->Prepare(sql::kDemoFirstPanorama);
+  if (pano.Step()) {
+    const std::string png =
+        (std::filesystem::path(out) / (pano.Text(1) + "-instances.png")).string();
+    PlotPanorama(*db, pano.Int(0), png);
+    std::printf("panorama with instances: %s\n", png.c_str());
+  }
   std::printf("\nnext: sqlite3 %s \"SELECT class, count(*) FROM object GROUP BY 1\"\n",
               db_path.c_str());
   return 0;

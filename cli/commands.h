@@ -12,5 +12,7 @@ int RunBuild(int argc, char** argv);
 int RunFrames(int argc, char** argv);
 int RunDetectImage(int argc, char** argv);
 int RunDemo(int argc, char** argv);
+int RunSet(int argc, char** argv);
+int RunPlot(int argc, char** argv);
 
 }  // namespace sg3d::cli

@@ -14,6 +14,19 @@ function(sg3d_embed_sql)
     get_filename_component(a ${f} ABSOLUTE)
     list(APPEND abs_files ${a})
   endforeach()
+  # Every constant lands in namespace sg3d::sql as an inline variable: two blocks of one name
+  # in different libraries would silently become one (an ODR violation), so refuse them here.
+  foreach(a ${abs_files})
+    file(STRINGS ${a} name_lines REGEX "^-- name: ")
+    foreach(line ${name_lines})
+      string(REGEX REPLACE "^-- name: *([a-z0-9_]+).*" "\\1" name "${line}")
+      get_property(seen GLOBAL PROPERTY SG3D_SQL_NAMES)
+      if(name IN_LIST seen)
+        message(FATAL_ERROR "${a}: SQL block name '${name}' is already used by another .sql file")
+      endif()
+      set_property(GLOBAL APPEND PROPERTY SG3D_SQL_NAMES ${name})
+    endforeach()
+  endforeach()
   string(REPLACE ";" "," joined "${abs_files}")
   add_custom_command(
     OUTPUT ${out}

@@ -73,7 +73,7 @@ TEST_F(Pipeline, StagesWriteTheirRowsAndRecordThemselves) {
   auto db = db::Database::Open(*dir_ / "a.db");
   std::vector<std::string> lines;
   RunBuild(*db, Options(), [&](const std::string& l) { lines.push_back(l); });
-  EXPECT_EQ(lines.size(), 5u);
+  EXPECT_EQ(lines.size(), PipelineStages().size());
   const int64_t cameras = Scalar(*db, "SELECT count(*) FROM camera");
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM frame"), cameras * 216);
   EXPECT_GT(Scalar(*db, "SELECT count(*) FROM detection"), 0);
@@ -82,7 +82,16 @@ TEST_F(Pipeline, StagesWriteTheirRowsAndRecordThemselves) {
   EXPECT_GT(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), 0);
   db::Statement s = db->Prepare("SELECT group_concat(stage, ' ') FROM stage_run");
   s.Step();
-  EXPECT_EQ(s.Text(0), "ingest frame detect aggregate project");
+  EXPECT_EQ(s.Text(0), "ingest frame detect aggregate project rooms attributes relations");
+  // The whole graph: floors, rooms, parents, attributes, pairs.
+  EXPECT_GE(Scalar(*db, "SELECT count(*) FROM floor"), 1);
+  EXPECT_GE(Scalar(*db, "SELECT count(*) FROM room WHERE source = 'automatic'"), 1);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room WHERE scene_category IS NULL"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM camera WHERE room_id IS NULL"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM object WHERE volume IS NULL OR voxel_count IS NULL"),
+            0);
+  const int64_t n = Scalar(*db, "SELECT count(*) FROM object");
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM object_pair"), n * (n - 1) / 2);
   // Multi-view consistency: objects with faces, and back-projected instances linked to them.
   EXPECT_GT(Scalar(*db, "SELECT count(*) FROM object WHERE source = 'automatic'"), 0);
   EXPECT_EQ(Scalar(*db,
@@ -124,7 +133,7 @@ TEST_F(Pipeline, RerunningAStageReplacesItsRowsAndIsDeterministic) {
   RunBuild(*db, again, [](const std::string&) {});
   EXPECT_EQ(digest(), first);
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), instances);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM stage_run"), 8);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM stage_run"), 14);  // 8 + detect..relations
   // --until stops early; a later --from finishes the job.
   BuildOptions part = Options();
   part.from = "frame";
@@ -135,6 +144,10 @@ TEST_F(Pipeline, RerunningAStageReplacesItsRowsAndIsDeterministic) {
   // Nothing stale downstream: the objects made from the old frames are gone too.
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM object"), 0);
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM face_segment WHERE object_id IS NOT NULL"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM floor"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM voxel"), 0);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room_pair"), 0);
 }
 
 // With every error switched off the simulated detector sees the truth, and framing must give it

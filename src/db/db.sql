@@ -21,6 +21,12 @@ ORDER BY id LIMIT 1;
 SELECT name, type FROM sqlite_master WHERE type IN ('table', 'view') AND name NOT LIKE 'sqlite_%'
 ORDER BY type, name;
 
+-- name: begin_stage_writing
+INSERT INTO stage_writing (stage) VALUES (?1);
+
+-- name: end_stage_writing
+DELETE FROM stage_writing WHERE stage = ?1;
+
 -- name: select_stage_runs
 SELECT id, stage, parameters, software_version, started_at, finished_at, rows_written, message
 FROM stage_run ORDER BY id;
@@ -42,3 +48,107 @@ DELETE FROM detection;
 
 -- name: clear_frame_outputs
 DELETE FROM frame;
+
+-- name: clear_relations_outputs
+DELETE FROM object_pair;
+DELETE FROM room_pair;
+
+-- name: clear_attributes_outputs
+INSERT INTO stage_writing (stage) VALUES ('attributes');
+UPDATE object SET obb_center_x = NULL, obb_center_y = NULL, obb_center_z = NULL,
+                  obb_size_x = NULL, obb_size_y = NULL, obb_size_z = NULL, obb_qw = NULL,
+                  obb_qx = NULL, obb_qy = NULL, obb_qz = NULL, volume = NULL, floor_area = NULL,
+                  voxel_count = NULL
+  WHERE source != 'ground_truth';
+UPDATE room SET floor_area = NULL, location_x = NULL, location_y = NULL, location_z = NULL,
+                size_x = NULL, size_y = NULL, size_z = NULL, volume = NULL, voxel_count = NULL
+  WHERE source != 'ground_truth';
+UPDATE building SET floor_area = NULL, volume = NULL;
+UPDATE building SET function = NULL
+  WHERE NOT EXISTS (SELECT 1 FROM manual_change m WHERE m.table_name = 'building'
+                    AND m.row_id = building.id AND m.column = 'function');
+DELETE FROM voxel;
+DELETE FROM voxel_grid;
+DELETE FROM stage_writing WHERE stage = 'attributes';
+
+-- name: clear_rooms_outputs
+INSERT INTO stage_writing (stage) VALUES ('rooms');
+UPDATE object SET room_id = NULL WHERE source != 'ground_truth';
+UPDATE camera SET room_id = NULL;
+UPDATE face_segment SET room_id = NULL
+  WHERE room_id IN (SELECT id FROM room WHERE source = 'automatic');
+DELETE FROM room WHERE source = 'automatic';
+UPDATE room SET scene_category = NULL, scene_category_confidence = NULL,
+                scene_category_source = NULL
+  WHERE scene_category_source = 'inferred';
+UPDATE room SET floor_id = NULL;
+DELETE FROM floor;
+UPDATE building SET num_floors = NULL;
+DELETE FROM stage_writing WHERE stage = 'rooms';
+
+-- Columns people may set (sg3d set; db/edit.h). The manual-change triggers record them.
+
+-- name: set_building_name
+UPDATE building SET name = ?2 WHERE id = ?1;
+
+-- name: set_building_function
+UPDATE building SET function = ?2 WHERE id = ?1;
+
+-- name: set_room_name
+UPDATE room SET name = ?2 WHERE id = ?1;
+
+-- name: set_room_scene_category
+UPDATE room SET scene_category = ?2 WHERE id = ?1;
+
+-- name: set_object_class
+UPDATE object SET class = ?2 WHERE id = ?1;
+
+-- name: set_object_material
+UPDATE object SET material = ?2 WHERE id = ?1;
+
+-- name: set_object_visual_texture
+UPDATE object SET visual_texture = ?2 WHERE id = ?1;
+
+-- name: set_object_tactile_texture
+UPDATE object SET tactile_texture = ?2 WHERE id = ?1;
+
+-- name: last_manual_change
+SELECT coalesce(max(id), 0) FROM manual_change;
+
+-- name: sign_manual_changes
+UPDATE manual_change SET changed_by = ?1 WHERE id > ?2;
+
+-- name: set_user_attribute
+INSERT INTO attribute (node_type, node_id, key, value, source) VALUES (?1, ?2, ?3, ?4, ?5)
+ON CONFLICT (node_type, node_id, key) DO UPDATE SET value = excluded.value,
+  source = excluded.source, created_at = strftime('%Y-%m-%dT%H:%M:%SZ', 'now');
+
+-- name: node_exists_building
+SELECT 1 FROM building WHERE id = ?1;
+
+-- name: node_exists_room
+SELECT 1 FROM room WHERE id = ?1;
+
+-- name: node_exists_object
+SELECT 1 FROM object WHERE id = ?1;
+
+-- name: node_exists_camera
+SELECT 1 FROM camera WHERE id = ?1;
+
+-- name: node_exists_floor
+SELECT 1 FROM floor WHERE id = ?1;
+
+-- name: vocabulary_scene_category
+SELECT name FROM scene_category ORDER BY name;
+
+-- name: vocabulary_class
+SELECT name FROM class ORDER BY idx;
+
+-- name: vocabulary_material
+SELECT name FROM material ORDER BY name;
+
+-- name: vocabulary_visual_texture
+SELECT name FROM visual_texture ORDER BY name;
+
+-- name: vocabulary_tactile_texture
+SELECT name FROM tactile_texture ORDER BY name;

@@ -10,6 +10,7 @@ const std::vector<Migration>& Migrations() {
   // Append new migrations here, with the next number; never edit a released one.
   static const std::vector<Migration> migrations = {
       {1, "initial", sql::k0001Initial},
+      {2, "graph", sql::k0002Graph},
   };
   return migrations;
 }

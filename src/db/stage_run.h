@@ -21,8 +21,23 @@ struct StageRecord {
 void RecordStageRun(Database& db, const StageRecord& record);
 
 // Deletes the rows that `stage` writes and everything later stages made from them (frame →
-// detect → aggregate → project), so that a rerun leaves nothing stale. Call it inside the
-// stage's transaction, before writing.
+// detect → aggregate → project → rooms → attributes → relations), so that a rerun leaves nothing
+// stale. Call it inside the stage's transaction, before writing.
 void ClearStageOutputs(Database& db, const std::string& stage);
+
+// While alive, the stage's writes to columns people may also set (a room's category, the
+// building's function) are the stage's: the manual-change triggers of migration 2 ignore them.
+// Create it inside the stage's transaction.
+class StageWriting {
+ public:
+  StageWriting(Database& db, std::string stage);
+  ~StageWriting();
+  StageWriting(const StageWriting&) = delete;
+  StageWriting& operator=(const StageWriting&) = delete;
+
+ private:
+  Database& db_;
+  std::string stage_;
+};
 
 }  // namespace sg3d::db

@@ -1,9 +1,11 @@
 #include "eval/eval.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <tuple>
 
 #include "db/mesh_store.h"
 #include "db/pose_columns.h"
@@ -180,6 +182,40 @@ std::optional<CocoResult> EvaluateMesh(db::Database& gt, db::Database& pred, boo
                       [&](size_t, size_t d, size_t g) { return FaceSetIoU(pf[d], gf[g], area); });
 }
 
+// Rooms and per-face room labels of one database.
+void LoadRooms(db::Database& db, size_t faces, std::vector<int32_t>* label,
+               std::vector<std::string>* category) {
+  std::map<int64_t, int32_t> index;
+  db::Statement r = db.Prepare(sql::kEvalRooms);
+  while (r.Step()) {
+    index[r.Int(0)] = static_cast<int32_t>(category->size());
+    category->push_back(r.Text(1));
+  }
+  label->assign(faces, -1);
+  db::Statement f = db.Prepare(sql::kEvalRoomFaces);
+  while (f.Step()) {
+    auto it = index.find(f.Int(1));
+    if (it != index.end() && f.Int(0) >= 0 && f.Int(0) < static_cast<int64_t>(faces)) {
+      (*label)[f.Int(0)] = it->second;
+    }
+  }
+}
+
+std::optional<RoomEval> EvaluateRooms(db::Database& gt, db::Database& pred) {
+  const Mesh mesh = db::ReadMesh(pred);
+  std::vector<int32_t> gl, pl;
+  std::vector<std::string> gc, pc;
+  LoadRooms(gt, mesh.NumFaces(), &gl, &gc);
+  LoadRooms(pred, mesh.NumFaces(), &pl, &pc);
+  if (gc.empty() || pc.empty()) return std::nullopt;
+  std::vector<double> area(mesh.NumFaces(), 0.0);
+  for (size_t f = 0; f < area.size(); ++f) {
+    const Eigen::Vector3d c = mesh.FaceCross(f);
+    if (c.norm() > 0 && c.z() / c.norm() > 0.9) area[f] = 0.5 * c.norm();
+  }
+  return EvaluateRoomLabels(gl, gc, pl, pc, area);
+}
+
 nlohmann::ordered_json ScoresJson(const CocoScores& s) {
   return {{"AP", s.ap}, {"AP50", s.ap50}, {"AP75", s.ap75}, {"AR", s.ar}};
 }
@@ -195,6 +231,65 @@ nlohmann::ordered_json ResultJson(const CocoResult& r) {
 }
 
 }  // namespace
+
+RoomEval EvaluateRoomLabels(const std::vector<int32_t>& gt, const std::vector<std::string>& gt_cat,
+                            const std::vector<int32_t>& pred,
+                            const std::vector<std::string>& pred_cat,
+                            const std::vector<double>& area) {
+  const size_t ng = gt_cat.size(), np = pred_cat.size();
+  std::vector<double> ag(ng, 0.0), ap(np, 0.0), inter(ng * np, 0.0);
+  for (size_t f = 0; f < area.size(); ++f) {
+    const int32_t g = gt[f], p = pred[f];
+    if (g >= 0) ag[g] += area[f];
+    if (p >= 0) ap[p] += area[f];
+    if (g >= 0 && p >= 0) inter[g * np + p] += area[f];
+  }
+  RoomEval e;
+  e.gt_rooms = ng;
+  e.pred_rooms = np;
+  auto iou = [&](size_t g, size_t p) {
+    const double i = inter[g * np + p], u = ag[g] + ap[p] - i;
+    return u > 0 ? i / u : 0.0;
+  };
+  // One-to-one matches, best overlap first.
+  std::vector<std::tuple<double, size_t, size_t>> pairs;
+  for (size_t g = 0; g < ng; ++g) {
+    for (size_t p = 0; p < np; ++p) {
+      if (inter[g * np + p] > 0) pairs.emplace_back(iou(g, p), g, p);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) { return a > b; });
+  std::vector<bool> g_used(ng, false), p_used(np, false);
+  double sum = 0;
+  size_t strong = 0, right = 0;
+  for (const auto& [v, g, p] : pairs) {
+    if (g_used[g] || p_used[p]) continue;
+    g_used[g] = p_used[p] = true;
+    sum += v;
+    ++e.matched;
+    if (v >= 0.5) {
+      ++strong;
+      right += !gt_cat[g].empty() && gt_cat[g] == pred_cat[p];
+    }
+  }
+  e.mean_iou = ng ? sum / ng : 0.0;
+  if (strong) e.category_accuracy = static_cast<double>(right) / strong;
+  // A predicted room lies in a true room when half of it does and it covers a tenth of it.
+  auto part_of = [](double inner, double outer, double i) {
+    return inner > 0 && outer > 0 && i >= 0.5 * inner && i >= 0.1 * outer;
+  };
+  for (size_t g = 0; g < ng; ++g) {
+    size_t parts = 0;
+    for (size_t p = 0; p < np; ++p) parts += part_of(ap[p], ag[g], inter[g * np + p]);
+    e.over_segmented += parts >= 2;
+  }
+  for (size_t p = 0; p < np; ++p) {
+    size_t parts = 0;
+    for (size_t g = 0; g < ng; ++g) parts += part_of(ag[g], ap[p], inter[g * np + p]);
+    e.under_segmented += parts >= 2;
+  }
+  return e;
+}
 
 EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& options) {
   if (Checksum(gt) != Checksum(pred)) {
@@ -216,6 +311,7 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
   if (report.stage == "project" || report.stage == "ground_truth") {
     report.mesh = EvaluateMesh(gt, pred, report.stage == "ground_truth");
   }
+  report.rooms = EvaluateRooms(gt, pred);
   return report;
 }
 
@@ -224,6 +320,20 @@ std::string EvalToJson(const EvalReport& r) {
   j["stage"] = r.stage;
   j["panorama"] = ResultJson(r.panorama);
   j["mesh"] = r.mesh ? ResultJson(*r.mesh) : nlohmann::ordered_json();
+  if (r.rooms) {
+    const RoomEval& e = *r.rooms;
+    j["rooms"] = {
+        {"mIoU", e.mean_iou},
+        {"over_segmented", e.over_segmented},
+        {"under_segmented", e.under_segmented},
+        {"category_accuracy", e.category_accuracy ? nlohmann::ordered_json(*e.category_accuracy)
+                                                  : nlohmann::ordered_json()},
+        {"ground_truth", e.gt_rooms},
+        {"predictions", e.pred_rooms},
+        {"matched", e.matched}};
+  } else {
+    j["rooms"] = nullptr;
+  }
   return j.dump(2);
 }
 
@@ -243,6 +353,19 @@ std::string EvalToText(const EvalReport& r) {
     line("mesh", *r.mesh);
   } else {
     out << "mesh      (no predicted objects: run the project stage)\n";
+  }
+  if (r.rooms) {
+    const RoomEval& e = *r.rooms;
+    std::snprintf(
+        buf, sizeof buf,
+        "rooms     mIoU %.3f  over-segmented %zu  under-segmented %zu  category "
+        "accuracy %s   (%zu true, %zu predicted)\n",
+        e.mean_iou, e.over_segmented, e.under_segmented,
+        e.category_accuracy ? std::to_string(*e.category_accuracy).substr(0, 5).c_str() : "n/a",
+        e.gt_rooms, e.pred_rooms);
+    out << buf;
+  } else {
+    out << "rooms     (no rooms on one side: run the rooms stage)\n";
   }
   return out.str();
 }

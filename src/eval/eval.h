@@ -19,10 +19,28 @@ struct EvalOptions {
   std::string stage;
 };
 
+// Rooms against the true rooms, by floor area: each face facing up (n_z > 0.9) weighs its
+// area, so a room is its floor (and what stands on it). docs/EVALUATION.md.
+struct RoomEval {
+  size_t gt_rooms = 0, pred_rooms = 0, matched = 0;
+  double mean_iou = 0;         // over true rooms, one-to-one matches (0 where unmatched)
+  size_t over_segmented = 0;   // true rooms split among ≥ 2 predicted rooms
+  size_t under_segmented = 0;  // predicted rooms that merge ≥ 2 true rooms
+  std::optional<double> category_accuracy;  // over matches with IoU ≥ 0.5
+};
+
+// Overlap of rooms given as per-face labels (−1: none) of one mesh, faces weighted by `area`.
+// Categories are indexed by label; empty strings never match.
+RoomEval EvaluateRoomLabels(const std::vector<int32_t>& gt, const std::vector<std::string>& gt_cat,
+                            const std::vector<int32_t>& pred,
+                            const std::vector<std::string>& pred_cat,
+                            const std::vector<double>& area);
+
 struct EvalReport {
   std::string stage;  // the stage evaluated
   CocoResult panorama;
   std::optional<CocoResult> mesh;  // empty when the prediction has no objects
+  std::optional<RoomEval> rooms;   // empty when either side has no rooms
 };
 
 // Refuses databases of different scans (building.scan_checksum) naming both files.

@@ -28,3 +28,9 @@ SELECT object_id, face_id FROM face_segment WHERE object_id IS NOT NULL ORDER BY
 -- name: eval_camera_poses
 SELECT width, height, px, py, pz, qw, qx, qy, qz FROM camera WHERE projection = 'equirectangular'
 ORDER BY id;
+
+-- name: eval_rooms
+SELECT id, coalesce(scene_category, '') FROM room ORDER BY id;
+
+-- name: eval_room_faces
+SELECT face_id, room_id FROM face_segment WHERE room_id IS NOT NULL;

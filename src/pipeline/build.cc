@@ -9,8 +9,8 @@
 namespace sg3d {
 
 const std::vector<std::string>& PipelineStages() {
-  static const std::vector<std::string> stages = {"ingest", "frame", "detect", "aggregate",
-                                                  "project"};
+  static const std::vector<std::string> stages = {"ingest",  "frame", "detect",     "aggregate",
+                                                  "project", "rooms", "attributes", "relations"};
   return stages;
 }
 
@@ -45,6 +45,8 @@ void BuildOptions::Check() const {
   if (runs("detect")) detect.Check();
   if (runs("aggregate")) aggregate.Check();
   if (runs("project")) mvc.Check();
+  if (runs("rooms")) rooms.Check();
+  if (runs("attributes")) attributes.Check();
 }
 
 void RunBuild(db::Database& db, const BuildOptions& o,
@@ -75,6 +77,20 @@ void RunBuild(db::Database& db, const BuildOptions& o,
       report("project: " + std::to_string(r.objects) + " objects (" + o.mvc.mode +
              " multi-view consistency), " + std::to_string(r.instances) +
              " back-projected panorama instances");
+    } else if (stage == "rooms") {
+      const RoomsResult r = RunRooms(db, o.rooms);
+      report("rooms: " + std::to_string(r.floors) + " floors, " + std::to_string(r.rooms) +
+             " rooms (" + (r.given ? "given with the scan" : "segmented") + "), " +
+             std::to_string(r.objects_placed) + " objects and " + std::to_string(r.cameras_placed) +
+             " cameras placed");
+    } else if (stage == "attributes") {
+      const AttributesResult r = RunAttributes(db, o.attributes);
+      report("attributes: " + std::to_string(r.objects) + " objects, " + std::to_string(r.rooms) +
+             " rooms, " + std::to_string(r.voxels) + " voxels");
+    } else if (stage == "relations") {
+      const RelationsResult r = RunRelations(db, o.relations);
+      report("relations: " + std::to_string(r.object_pairs) + " object pairs, " +
+             std::to_string(r.room_pairs) + " room pairs");
     }
   }
 }

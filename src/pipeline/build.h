@@ -7,10 +7,13 @@
 #include <vector>
 
 #include "aggregate/aggregate.h"
+#include "attributes/attributes_stage.h"
 #include "db/database.h"
 #include "detect/detect_stage.h"
 #include "framing/frame_stage.h"
 #include "mvc/mvc.h"
+#include "relations/relations_stage.h"
+#include "rooms/rooms_stage.h"
 #include "scan/ingest.h"
 
 namespace sg3d {
@@ -27,6 +30,9 @@ struct BuildOptions {
   DetectOptions detect;
   AggregateOptions aggregate;
   MvcOptions mvc;
+  RoomsOptions rooms;
+  AttributesOptions attributes;
+  RelationsOptions relations;
 
   void Check() const;
 };

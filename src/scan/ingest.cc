@@ -8,6 +8,7 @@
 #include "db/stage_run.h"
 #include "scan/image_header.h"
 #include "scan/mesh_io.h"
+#include "scan/room_labels.h"
 #include "sql/scan_sql.h"
 #include "util/checksum.h"
 #include "util/error.h"
@@ -93,9 +94,26 @@ IngestResult Ingest(const std::string& scan_dir, db::Database& db, const IngestO
   }
   const Mesh mesh = ReadMesh(scan.mesh_path);
   const MeshReport report = ValidateMesh(mesh, scan.mesh_path);
+  RoomLabels rooms;
+  if (scan.rooms_file) rooms = ReadRoomLabels(*scan.rooms_file, mesh.NumFaces());
   IngestResult result;
   db::Transaction txn(db);
   result.building_id = WriteScanRows(db, scan, mesh);
+  // The scan's rooms (source 'scan'): the rooms stage keeps them instead of segmenting.
+  if (!rooms.names.empty()) {
+    std::vector<int64_t> ids;
+    db::Statement insert_room = db.Prepare(sql::kIngestRoom);
+    for (const std::string& name : rooms.names) {
+      insert_room.Run(result.building_id, name);
+      ids.push_back(db.LastInsertRowId());
+    }
+    db::Statement insert_face = db.Prepare(sql::kIngestFaceRoom);
+    for (size_t f = 0; f < rooms.face_room.size(); ++f) {
+      if (rooms.face_room[f] >= 0)
+        insert_face.Run(static_cast<int64_t>(f), ids[rooms.face_room[f]]);
+    }
+    result.rooms = rooms.names.size();
+  }
   result.panoramas = scan.panoramas.size();
   result.images = scan.images.size();
   result.vertices = mesh.NumVertices();

@@ -25,6 +25,7 @@ struct IngestResult {
   size_t vertices = 0;
   size_t faces = 0;
   size_t degenerate_faces = 0;
+  size_t rooms = 0;  // given with the scan (per-face labels)
 };
 
 // Writes the building, mesh and camera rows of an already validated scan, replacing any

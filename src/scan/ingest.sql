@@ -16,3 +16,9 @@ INSERT INTO camera (building_id, name, modality, projection, width, height, fx, 
                     fov_h, fov_v, px, py, pz, qw, qx, qy, qz, image_path, image_checksum)
 VALUES (?1, ?2, 'rgb', ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,
         ?19, ?20);
+
+-- name: ingest_room
+INSERT INTO room (building_id, name, source) VALUES (?1, ?2, 'scan');
+
+-- name: ingest_face_room
+INSERT INTO face_segment (face_id, room_id) VALUES (?1, ?2);

@@ -1,0 +1,25 @@
+// Stage 7, attributes (DESIGN §6, docs/ATTRIBUTES.md): the geometric attributes of every
+// object, room and the building, and the voxel occupancy on a building-wide grid.
+#pragma once
+
+#include <string>
+
+#include "db/database.h"
+
+namespace sg3d {
+
+struct AttributesOptions {
+  double voxel_size = 0.1;  // m, edge of the building-wide voxel grid
+  void Check() const;
+  std::string ToJson() const;
+};
+
+struct AttributesResult {
+  size_t objects = 0, rooms = 0, voxels = 0;
+};
+
+// Recomputes every attribute in one transaction (class, material and textures are left alone:
+// they come from detection or from people).
+AttributesResult RunAttributes(db::Database& db, const AttributesOptions& options);
+
+}  // namespace sg3d

@@ -1,0 +1,101 @@
+#include "db/edit.h"
+
+#include <vector>
+
+#include "sql/db_sql.h"
+#include "util/error.h"
+
+namespace sg3d::db {
+
+namespace {
+
+struct Column {
+  const char* node_type;
+  const char* column;
+  std::string_view update;
+  std::string_view vocabulary;  // empty: free text
+  const char* vocabulary_name;
+};
+
+const std::vector<Column>& Columns() {
+  static const std::vector<Column> columns = {
+      {"building", "name", sql::kSetBuildingName, {}, nullptr},
+      {"building", "function", sql::kSetBuildingFunction, {}, nullptr},
+      {"room", "scene_category", sql::kSetRoomSceneCategory, sql::kVocabularySceneCategory,
+       "scene category"},
+      {"room", "name", sql::kSetRoomName, {}, nullptr},
+      {"object", "class", sql::kSetObjectClass, sql::kVocabularyClass, "COCO class"},
+      {"object", "material", sql::kSetObjectMaterial, sql::kVocabularyMaterial, "material"},
+      {"object", "visual_texture", sql::kSetObjectVisualTexture, sql::kVocabularyVisualTexture,
+       "visual texture"},
+      {"object", "tactile_texture", sql::kSetObjectTactileTexture, sql::kVocabularyTactileTexture,
+       "tactile texture"},
+  };
+  return columns;
+}
+
+std::string_view ExistsSql(const std::string& node_type) {
+  if (node_type == "building") return sql::kNodeExistsBuilding;
+  if (node_type == "room") return sql::kNodeExistsRoom;
+  if (node_type == "object") return sql::kNodeExistsObject;
+  if (node_type == "camera") return sql::kNodeExistsCamera;
+  if (node_type == "floor") return sql::kNodeExistsFloor;
+  Fail("set: unknown node type '", node_type,
+       "' (expected building, room, object, camera or floor)");
+}
+
+}  // namespace
+
+std::string SettableColumns(const std::string& node_type) {
+  std::string out;
+  for (const Column& c : Columns()) {
+    if (node_type == c.node_type) out += (out.empty() ? "" : ", ") + std::string(c.column);
+  }
+  return out.empty() ? "none" : out;
+}
+
+void ApplyEdit(Database& db, const Edit& e) {
+  Statement exists = db.Prepare(ExistsSql(e.node_type));
+  exists.BindAll(e.id);
+  if (!exists.Step()) Fail(db.path(), ": no ", e.node_type, " with id ", e.id);
+  Transaction txn(db);
+  if (e.user_attribute) {
+    if (e.key.empty()) Fail("set: the attribute key is empty");
+    db.Prepare(sql::kSetUserAttribute)
+        .Run(e.node_type, e.id, e.key, e.value, e.changed_by.empty() ? "manual" : e.changed_by);
+    txn.Commit();
+    return;
+  }
+  const Column* column = nullptr;
+  for (const Column& c : Columns()) {
+    if (e.node_type == c.node_type && e.key == c.column) column = &c;
+  }
+  if (!column) {
+    Fail("set: ", e.node_type, " has no settable column '", e.key,
+         "' (settable: ", SettableColumns(e.node_type), "; use --attribute for a key of your own)");
+  }
+  if (!column->vocabulary.empty()) {
+    std::vector<std::string> names;
+    Statement v = db.Prepare(column->vocabulary);
+    bool known = false;
+    while (v.Step()) {
+      names.push_back(v.Text(0));
+      known = known || names.back() == e.value;
+    }
+    if (!known) {
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      Fail("set: ", e.node_type, " ", e.id, " ", e.key, ": '", e.value, "' is not a ",
+           column->vocabulary_name, " (expected one of: ", list, ")");
+    }
+  }
+  Statement last = db.Prepare(sql::kLastManualChange);
+  last.Step();
+  const int64_t before = last.Int(0);
+  last.Reset();
+  db.Prepare(column->update).Run(e.id, e.value);
+  if (!e.changed_by.empty()) db.Prepare(sql::kSignManualChanges).Run(e.changed_by, before);
+  txn.Commit();
+}
+
+}  // namespace sg3d::db

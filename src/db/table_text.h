@@ -1,0 +1,14 @@
+// Query results as an aligned text table, for people (sg3d demo, sg3d sql).
+#pragma once
+
+#include <string>
+
+#include "db/database.h"
+
+namespace sg3d::db {
+
+// Steps `statement` to the end (at most `max_rows` rows shown, the rest counted). Reals are
+// printed with up to 3 decimals, NULL as NULL, blobs as their size.
+std::string FormatTable(Statement& statement, size_t max_rows = 50);
+
+}  // namespace sg3d::db

@@ -1,0 +1,258 @@
+#include "plot/plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "db/mesh_store.h"
+#include "db/pose_columns.h"
+#include "sql/plot_sql.h"
+#include "util/error.h"
+#include "util/rle.h"
+
+namespace sg3d {
+
+namespace {
+
+// A fixed colour per scene category (BGR), so that plans of different buildings compare.
+cv::Scalar CategoryColour(const std::string& c) {
+  static const std::map<std::string, cv::Scalar> colours = {
+      {"bathroom", {230, 200, 120}},     {"bedroom", {200, 170, 240}},
+      {"childs_room", {160, 200, 250}},  {"closet", {170, 170, 170}},
+      {"corridor", {215, 215, 215}},     {"dining_room", {120, 200, 250}},
+      {"empty_room", {240, 240, 240}},   {"exercise_room", {150, 230, 150}},
+      {"garage", {150, 150, 150}},       {"home_office", {230, 230, 140}},
+      {"kitchen", {130, 230, 230}},      {"living_room", {150, 220, 160}},
+      {"lobby", {200, 220, 220}},        {"pantry_room", {140, 190, 210}},
+      {"playroom", {200, 150, 250}},     {"staircase", {180, 160, 140}},
+      {"storage_room", {190, 190, 160}}, {"television_room", {210, 190, 150}},
+      {"utility_room", {180, 200, 200}}};
+  auto it = colours.find(c);
+  return it == colours.end() ? cv::Scalar(235, 235, 235) : it->second;
+}
+
+cv::Scalar InstanceColour(int64_t k) {
+  // Golden-angle hues: neighbours in id differ visibly.
+  const double h = std::fmod(k * 137.508, 360.0);
+  cv::Mat3b hsv(1, 1, cv::Vec3b(static_cast<uchar>(h / 2), 200, 255)), bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  return {double(bgr(0, 0)[0]), double(bgr(0, 0)[1]), double(bgr(0, 0)[2])};
+}
+
+// Text on a white box centred at `at`, kept inside the picture.
+void Label(cv::Mat& img, const std::string& text, cv::Point at, double scale,
+           const cv::Scalar& colour = {20, 20, 20}) {
+  int base = 0;
+  const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base);
+  cv::Point org(at.x - size.width / 2, at.y + size.height / 2);
+  org.x = std::clamp(org.x, 3, std::max(3, img.cols - size.width - 3));
+  org.y = std::clamp(org.y, size.height + 3, std::max(size.height + 3, img.rows - base - 3));
+  cv::rectangle(img, org + cv::Point(-2, base), org + cv::Point(size.width + 2, -size.height - 2),
+                cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::putText(img, text, org, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
+}
+
+void Write(const cv::Mat& img, const std::string& png) {
+  if (!cv::imwrite(png, img)) Fail(png, ": cannot write the picture");
+}
+
+}  // namespace
+
+void PlotFloorPlan(db::Database& db, int number, const std::string& png, const PlanOptions& o) {
+  db::Statement fl = db.Prepare(sql::kPlotFloor);
+  fl.BindAll(number);
+  if (!fl.Step()) {
+    db::Statement n = db.Prepare(sql::kPlotFloorNumbers);
+    n.Step();
+    Fail(db.path(), ": no floor ", number,
+         " (floors: ", n.IsNull(0) ? std::string("none, run the rooms stage") : n.Text(0), ")");
+  }
+  const int64_t floor_id = fl.Int(0);
+  const double z_floor = fl.Double(1);
+  const double z_top = fl.IsNull(2) ? z_floor + 2.5 : fl.Double(2);
+  const std::string building = fl.Text(3);
+  const Mesh mesh = db::ReadMesh(db);
+
+  std::map<int64_t, std::vector<uint32_t>> room_faces;
+  {
+    db::Statement s = db.Prepare(sql::kPlotRoomFaces);
+    s.BindAll(floor_id);
+    while (s.Step()) {
+      if (s.Int(0) < static_cast<int64_t>(mesh.NumFaces())) {
+        room_faces[s.Int(1)].push_back(static_cast<uint32_t>(s.Int(0)));
+      }
+    }
+  }
+  Eigen::AlignedBox2d bounds;
+  for (const auto& [room, faces] : room_faces) {
+    for (uint32_t f : faces) {
+      for (int k = 0; k < 3; ++k) bounds.extend(Eigen::Vector2d(mesh.FaceVertex(f, k).head<2>()));
+    }
+  }
+  if (bounds.isEmpty()) Fail(db.path(), ": floor ", number, " has no room faces to draw");
+  const double margin = 0.6, s = o.pixels_per_metre;
+  const int title = 40;
+  const int w = static_cast<int>((bounds.sizes().x() + 2 * margin) * s);
+  const int h = static_cast<int>((bounds.sizes().y() + 2 * margin) * s) + title;
+  if (w > 8000 || h > 8000) Fail("plot: the plan would be ", w, "x", h, " pixels; lower the scale");
+  auto px = [&](const Eigen::Vector3d& p) {
+    return cv::Point(static_cast<int>((p.x() - bounds.min().x() + margin) * s),
+                     h - static_cast<int>((p.y() - bounds.min().y() + margin) * s));
+  };
+  cv::Mat3b img(h, w, cv::Vec3b(255, 255, 255));
+
+  // Rooms: floor faces filled by category; what stands up to the ceiling (walls) in dark grey.
+  struct RoomInfo {
+    std::string name, category;
+    std::optional<double> confidence;
+  };
+  std::map<int64_t, RoomInfo> rooms;
+  {
+    db::Statement r = db.Prepare(sql::kPlotRooms);
+    r.BindAll(floor_id);
+    while (r.Step()) {
+      rooms[r.Int(0)] = {r.Text(1), r.IsNull(2) ? "" : r.Text(2), r.OptDouble(3)};
+    }
+  }
+  std::map<int64_t, Eigen::Vector2d> label_at;
+  for (const auto& [room, faces] : room_faces) {
+    const cv::Scalar colour = CategoryColour(rooms[room].category);
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    double area = 0;
+    for (uint32_t f : faces) {
+      const Eigen::Vector3d n = mesh.FaceCross(f);
+      if (n.norm() <= 0 || n.z() / n.norm() < 0.9) continue;
+      if (std::abs(mesh.FaceCentroid(f).z() - z_floor) > 0.15) continue;
+      cv::Point tri[3] = {px(mesh.FaceVertex(f, 0)), px(mesh.FaceVertex(f, 1)),
+                          px(mesh.FaceVertex(f, 2))};
+      cv::fillConvexPoly(img, tri, 3, colour, cv::LINE_8);
+      sum += mesh.FaceArea(f) * mesh.FaceCentroid(f).head<2>();
+      area += mesh.FaceArea(f);
+    }
+    if (area > 0) label_at[room] = sum / area;
+  }
+  for (const auto& [room, faces] : room_faces) {
+    for (uint32_t f : faces) {
+      const Eigen::Vector3d n = mesh.FaceCross(f);
+      if (n.norm() <= 0 || std::abs(n.z() / n.norm()) > 0.3) continue;  // vertical faces only
+      const double zc = mesh.FaceCentroid(f).z();
+      if (zc < z_floor + 1.2 || zc > z_top) continue;  // above the furniture: walls
+      cv::Point tri[3] = {px(mesh.FaceVertex(f, 0)), px(mesh.FaceVertex(f, 1)),
+                          px(mesh.FaceVertex(f, 2))};
+      cv::polylines(img, std::vector<cv::Point>(tri, tri + 3), true, cv::Scalar(70, 70, 70), 2);
+    }
+  }
+  // Objects: oriented box footprints, labelled by class.
+  db::Statement ob = db.Prepare(sql::kPlotObjects);
+  ob.BindAll(floor_id);
+  while (ob.Step()) {
+    const Eigen::Vector3d c(ob.Double(2), ob.Double(3), z_floor);
+    const double sx = ob.Double(4), sy = ob.Double(5);
+    const double angle = 2 * std::atan2(ob.Double(7), ob.Double(6));  // about +z only
+    const Eigen::Vector3d ax(std::cos(angle), std::sin(angle), 0), ay(-ax.y(), ax.x(), 0);
+    std::vector<cv::Point> box;
+    for (const auto& [u, v] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+      box.push_back(px(c + 0.5 * u * sx * ax + 0.5 * v * sy * ay));
+    }
+    const cv::Scalar colour = InstanceColour(ob.Int(0));
+    cv::polylines(img, box, true, colour * 0.6, 2, cv::LINE_AA);
+    Label(img, ob.Text(1) + " #" + std::to_string(ob.Int(0)), px(c), 0.33, colour * 0.5);
+  }
+  // Cameras: a dot and the direction of the panorama's centre column (camera +z).
+  db::Statement cam = db.Prepare(sql::kPlotCameras);
+  cam.BindAll(floor_id);
+  while (cam.Step()) {
+    const Pose pose = db::PoseColumns(cam, 2);
+    const Eigen::Vector3d forward = pose.rotation * Eigen::Vector3d::UnitZ();
+    const cv::Point at = px(pose.position);
+    cv::arrowedLine(img, at, px(pose.position + 0.5 * forward), cv::Scalar(0, 0, 200), 2,
+                    cv::LINE_AA, 0, 0.3);
+    cv::circle(img, at, 5, cv::Scalar(0, 0, 200), cv::FILLED, cv::LINE_AA);
+    cv::putText(img, cam.Text(1), at + cv::Point(7, -7), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 160), 1, cv::LINE_AA);
+  }
+  for (const auto& [room, at] : label_at) {
+    const RoomInfo& r = rooms[room];
+    std::string text = r.name + ": " + (r.category.empty() ? "?" : r.category);
+    if (r.confidence) text += " (" + std::to_string(*r.confidence).substr(0, 4) + ")";
+    Label(img, text, px({at.x(), at.y(), 0}), 0.55);
+  }
+  cv::putText(img,
+              building + " - floor " + std::to_string(number) +
+                  "  (1 m = " + std::to_string(static_cast<int>(s)) + " px, north up)",
+              {10, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  Write(img, png);
+}
+
+void PlotPanorama(db::Database& db, int64_t camera_id, const std::string& png,
+                  const std::string& stage_in) {
+  db::Statement c = db.Prepare(sql::kPlotCamera);
+  c.BindAll(camera_id);
+  if (!c.Step()) Fail(db.path(), ": no camera with id ", camera_id);
+  const int w = static_cast<int>(c.Int(1)), h = static_cast<int>(c.Int(2));
+  const std::string path = c.IsNull(3) ? "" : c.Text(3);
+  cv::Mat3b img = cv::imread(path, cv::IMREAD_COLOR);
+  if (img.empty())
+    Fail(path, ": cannot read the image of camera ", camera_id, " (", c.Text(0), ")");
+  if (img.cols != w || img.rows != h) {
+    Fail(path, ": is ", img.cols, "x", img.rows, " but camera ", camera_id, " says ", w, "x", h);
+  }
+  std::string stage = stage_in;
+  if (stage.empty()) {
+    for (const char* s : {"project", "aggregate", "ground_truth"}) {
+      db::Statement p = db.Prepare(sql::kPlotStagePresent);
+      p.BindAll(camera_id, std::string(s));
+      p.Step();
+      if (p.Int(0) > 0) {
+        stage = s;
+        break;
+      }
+    }
+    if (stage.empty()) stage = "project";
+  }
+  cv::Mat3b overlay = img.clone();
+  struct Tag {
+    std::string text;
+    cv::Point at;
+    cv::Scalar colour;
+  };
+  std::vector<Tag> tags;
+  std::vector<std::vector<cv::Point>> outlines;
+  std::vector<cv::Scalar> outline_colours;
+  db::Statement in = db.Prepare(sql::kPlotInstances);
+  in.BindAll(camera_id, stage);
+  int64_t k = 0;
+  while (in.Step()) {
+    const Rle rle = RleFromString(in.Text(2), h, w);
+    std::vector<uint8_t> bits = DecodeMask(rle);  // row-major 0/1
+    cv::Mat1b mask(h, w, bits.data());
+    mask *= 255;
+    const int64_t key = in.IsNull(3) ? 1000 + k : in.Int(3);
+    const cv::Scalar colour = InstanceColour(key);
+    overlay.setTo(colour, mask);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    for (auto& ct : contours) {
+      outlines.push_back(std::move(ct));
+      outline_colours.push_back(colour * 0.6);
+    }
+    std::string text = in.Text(0);
+    if (!in.IsNull(3)) text += " #" + std::to_string(in.Int(3));
+    if (!in.IsNull(1)) text += " " + std::to_string(in.Double(1)).substr(0, 4);
+    tags.push_back(
+        {text, {static_cast<int>(in.Int(4)) + 40, static_cast<int>(in.Int(5)) + 8}, colour * 0.5});
+    ++k;
+  }
+  cv::addWeighted(overlay, 0.45, img, 0.55, 0, img);
+  for (size_t i = 0; i < outlines.size(); ++i) {
+    cv::polylines(img, outlines[i], true, outline_colours[i], 2, cv::LINE_AA);
+  }
+  for (const Tag& t : tags) Label(img, t.text, t.at, 0.45, t.colour);
+  cv::putText(img, c.Text(0) + " - " + stage + " instances (" + std::to_string(k) + ")", {10, 24},
+              cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+  Write(img, png);
+}
+
+}  // namespace sg3d

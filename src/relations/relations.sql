@@ -1,0 +1,20 @@
+-- Statements of the relations stage.
+
+-- name: rel_objects
+SELECT id, room_id, volume, size_x, size_y, size_z, floor_area FROM object ORDER BY id;
+
+-- name: rel_object_faces
+SELECT face_id, object_id FROM face_segment WHERE object_id IS NOT NULL ORDER BY face_id;
+
+-- name: rel_rooms
+SELECT id, volume, size_x, size_y, size_z, floor_area FROM room ORDER BY id;
+
+-- name: insert_object_pair
+INSERT INTO object_pair (object_a, object_b, same_room_id, volume_ratio, size_x_ratio,
+                         size_y_ratio, size_z_ratio, floor_area_ratio, surface_distance)
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
+
+-- name: insert_room_pair
+INSERT INTO room_pair (room_a, room_b, volume_ratio, size_x_ratio, size_y_ratio, size_z_ratio,
+                       floor_area_ratio)
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7);

@@ -1,0 +1,25 @@
+// Stage 8, relations (DESIGN §6, docs/ATTRIBUTES.md): the dense camera-independent
+// relationships, one `object_pair` / `room_pair` row per unordered pair (a < b). Parent
+// building and parent space are columns (room.building_id, object.room_id, camera.room_id);
+// same parent room and relative magnitude are read through the views of the same names.
+#pragma once
+
+#include <string>
+
+#include "db/database.h"
+
+namespace sg3d {
+
+struct RelationsOptions {
+  bool surface_distance = true;  // minimum surface distance of every object pair
+  std::string ToJson() const;
+};
+
+struct RelationsResult {
+  size_t object_pairs = 0, room_pairs = 0;
+};
+
+// Needs the attributes stage (volumes, sizes, floor areas) and the rooms stage (parents).
+RelationsResult RunRelations(db::Database& db, const RelationsOptions& options);
+
+}  // namespace sg3d

@@ -1,0 +1,54 @@
+-- Statements of the rooms stage.
+
+-- name: rooms_building
+SELECT id FROM building ORDER BY id LIMIT 1;
+
+-- name: rooms_given
+-- Rooms that came with the scan (ingest), which the stage keeps instead of segmenting.
+SELECT id, scene_category_source FROM room WHERE source = 'scan' ORDER BY id;
+
+-- name: rooms_given_faces
+SELECT f.face_id, f.room_id FROM face_segment f JOIN room r ON r.id = f.room_id
+WHERE r.source = 'scan';
+
+-- name: rooms_objects
+SELECT id, class, score FROM object WHERE source != 'ground_truth' ORDER BY id;
+
+-- name: rooms_object_faces
+SELECT f.face_id, f.object_id FROM face_segment f JOIN object o ON o.id = f.object_id
+WHERE o.source != 'ground_truth';
+
+-- name: rooms_cameras
+SELECT id, px, py, pz FROM camera ORDER BY id;
+
+-- name: rooms_insert_floor
+INSERT INTO floor (building_id, number, z_floor, z_ceiling) VALUES (?1, ?2, ?3, ?4);
+
+-- name: update_num_floors
+UPDATE building SET num_floors = ?2 WHERE id = ?1;
+
+-- name: rooms_insert_room
+INSERT INTO room (building_id, floor_id, name, scene_category, scene_category_confidence,
+                  scene_category_source, source)
+VALUES (?1, ?2, ?3, ?4, ?5, 'inferred', 'automatic');
+
+-- name: update_given_room
+-- A scan's room keeps a category set by hand or by the scan; otherwise it is inferred.
+UPDATE room SET floor_id = ?2,
+  scene_category = CASE WHEN scene_category_source IN ('manual', 'scan', 'ground_truth')
+                        THEN scene_category ELSE ?3 END,
+  scene_category_confidence = CASE WHEN scene_category_source IN ('manual', 'scan', 'ground_truth')
+                        THEN scene_category_confidence ELSE ?4 END,
+  scene_category_source = CASE WHEN scene_category_source IN ('manual', 'scan', 'ground_truth')
+                        THEN scene_category_source ELSE 'inferred' END
+WHERE id = ?1;
+
+-- name: upsert_face_room
+INSERT INTO face_segment (face_id, room_id) VALUES (?1, ?2)
+ON CONFLICT (face_id) DO UPDATE SET room_id = excluded.room_id;
+
+-- name: update_object_room
+UPDATE object SET room_id = ?2 WHERE id = ?1;
+
+-- name: rooms_update_camera_room
+UPDATE camera SET room_id = ?2 WHERE id = ?1;

@@ -1,0 +1,195 @@
+#include "rooms/rooms_stage.h"
+
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "db/mesh_store.h"
+#include "db/stage_run.h"
+#include "rooms/category.h"
+#include "sql/rooms_sql.h"
+#include "util/error.h"
+#include "util/time.h"
+
+namespace sg3d {
+
+std::string RoomsOptions::ToJson() const {
+  const SegmentOptions& s = segment;
+  return nlohmann::json{{"histogram_bin", s.histogram_bin},
+                        {"min_floor_share", s.min_floor_share},
+                        {"min_storey_height", s.min_storey_height},
+                        {"cell", s.cell},
+                        {"wall_band", {s.wall_band_low, s.wall_band_high}},
+                        {"passage_width", s.passage_width},
+                        {"min_room_area", s.min_room_area},
+                        {"floor_closing", s.floor_closing}}
+      .dump();
+}
+
+namespace {
+
+template <typename T>
+T Majority(const std::map<T, size_t>& votes, T none) {
+  T best = none;
+  size_t most = 0;
+  for (const auto& [k, n] : votes) {
+    if (n > most) best = k, most = n;
+  }
+  return best;
+}
+
+// Footprint extents of each room from its free-space cells (m).
+void Extents(const RoomSegmentation& s, std::vector<RoomEvidence>* evidence) {
+  std::vector<Eigen::AlignedBox2d> boxes(s.NumRooms());
+  for (const FloorGrid& g : s.grids) {
+    for (int j = 0; j < g.height; ++j) {
+      for (int i = 0; i < g.width; ++i) {
+        const int32_t r = g.region[static_cast<size_t>(j) * g.width + i];
+        if (r < 0) continue;
+        boxes[r].extend(Eigen::Vector2d(g.x0 + i * g.cell, g.y0 + j * g.cell));
+        boxes[r].extend(Eigen::Vector2d(g.x0 + (i + 1) * g.cell, g.y0 + (j + 1) * g.cell));
+      }
+    }
+  }
+  for (size_t r = 0; r < boxes.size(); ++r) {
+    if (boxes[r].isEmpty()) continue;
+    const Eigen::Vector2d size = boxes[r].sizes();
+    (*evidence)[r].long_side = size.maxCoeff();
+    (*evidence)[r].short_side = size.minCoeff();
+  }
+}
+
+}  // namespace
+
+RoomsResult RunRooms(db::Database& db, const RoomsOptions& options) {
+  options.Check();
+  const std::string started = UtcNowIso8601();
+  const Mesh mesh = db::ReadMesh(db);
+  RoomsResult result;
+
+  // Rooms given with the scan, else automatic segmentation.
+  std::vector<int64_t> given_ids;
+  std::map<int64_t, int32_t> given_index;
+  {
+    db::Statement s = db.Prepare(sql::kRoomsGiven);
+    while (s.Step()) {
+      given_index[s.Int(0)] = static_cast<int32_t>(given_ids.size());
+      given_ids.push_back(s.Int(0));
+    }
+  }
+  RoomSegmentation seg;
+  if (!given_ids.empty()) {
+    std::vector<int32_t> labels(mesh.NumFaces(), -1);
+    db::Statement s = db.Prepare(sql::kRoomsGivenFaces);
+    while (s.Step()) {
+      const int64_t f = s.Int(0);
+      if (f >= 0 && f < static_cast<int64_t>(labels.size())) labels[f] = given_index[s.Int(1)];
+    }
+    seg = RoomsFromLabels(mesh, labels, static_cast<int>(given_ids.size()), options.segment);
+    result.given = true;
+  } else {
+    seg = SegmentRooms(mesh, options.segment);
+  }
+  if (seg.floors.empty()) Fail(db.path(), ": no floor found (no upward-facing surfaces)");
+
+  // Parent room of each object: the room holding most of its faces.
+  std::vector<int64_t> object_ids;
+  std::vector<std::string> object_class;
+  std::vector<double> object_score;
+  std::map<int64_t, size_t> object_index;
+  {
+    db::Statement s = db.Prepare(sql::kRoomsObjects);
+    while (s.Step()) {
+      object_index[s.Int(0)] = object_ids.size();
+      object_ids.push_back(s.Int(0));
+      object_class.push_back(s.Text(1));
+      object_score.push_back(s.OptDouble(2).value_or(1.0));
+    }
+  }
+  std::vector<std::map<int32_t, size_t>> votes(object_ids.size());
+  {
+    db::Statement s = db.Prepare(sql::kRoomsObjectFaces);
+    while (s.Step()) {
+      const int64_t f = s.Int(0);
+      if (f < 0 || f >= static_cast<int64_t>(mesh.NumFaces()) || seg.face_room[f] < 0) continue;
+      ++votes[object_index[s.Int(1)]][seg.face_room[f]];
+    }
+  }
+  std::vector<int32_t> object_room(object_ids.size());
+  std::vector<RoomEvidence> evidence(seg.NumRooms());
+  for (size_t o = 0; o < object_ids.size(); ++o) {
+    object_room[o] = Majority<int32_t>(votes[o], -1);
+    if (object_room[o] >= 0) evidence[object_room[o]].counts[object_class[o]] += object_score[o];
+  }
+  Extents(seg, &evidence);
+
+  db::Transaction txn(db);
+  db::ClearStageOutputs(db, "rooms");
+  auto writing = std::make_unique<db::StageWriting>(db, "rooms");
+  db::Statement b = db.Prepare(sql::kRoomsBuilding);
+  if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
+  const int64_t building = b.Int(0);
+  std::vector<int64_t> floor_ids;
+  db::Statement insert_floor = db.Prepare(sql::kRoomsInsertFloor);
+  for (size_t f = 0; f < seg.floors.size(); ++f) {
+    const FloorLevel& l = seg.floors[f];
+    insert_floor.Run(
+        building, static_cast<int64_t>(f), l.z_floor,
+        std::isfinite(l.z_ceiling) ? std::optional<double>(l.z_ceiling) : std::optional<double>());
+    floor_ids.push_back(db.LastInsertRowId());
+  }
+  db.Prepare(sql::kUpdateNumFloors).Run(building, static_cast<int64_t>(seg.floors.size()));
+
+  std::vector<int64_t> room_ids(seg.NumRooms());
+  auto floor_id = [&](size_t r) {
+    const int f = seg.room_floor[r];
+    return f >= 0 ? std::optional<int64_t>(floor_ids[f]) : std::optional<int64_t>();
+  };
+  if (result.given) {
+    db::Statement update = db.Prepare(sql::kUpdateGivenRoom);
+    for (size_t r = 0; r < seg.NumRooms(); ++r) {
+      const CategoryGuess g = InferSceneCategory(evidence[r]);
+      room_ids[r] = given_ids[r];
+      update.Run(room_ids[r], floor_id(r), g.category, g.confidence);
+    }
+  } else {
+    db::Statement insert = db.Prepare(sql::kRoomsInsertRoom);
+    for (size_t r = 0; r < seg.NumRooms(); ++r) {
+      const CategoryGuess g = InferSceneCategory(evidence[r]);
+      insert.Run(building, floor_id(r), "room_" + std::to_string(r + 1), g.category, g.confidence);
+      room_ids[r] = db.LastInsertRowId();
+    }
+    db::Statement face = db.Prepare(sql::kUpsertFaceRoom);
+    for (size_t f = 0; f < seg.face_room.size(); ++f) {
+      if (seg.face_room[f] < 0) continue;
+      face.Run(static_cast<int64_t>(f), room_ids[seg.face_room[f]]);
+    }
+  }
+  for (int32_t r : seg.face_room) result.faces += r >= 0;
+  db::Statement object = db.Prepare(sql::kUpdateObjectRoom);
+  for (size_t o = 0; o < object_ids.size(); ++o) {
+    if (object_room[o] < 0) continue;
+    object.Run(object_ids[o], room_ids[object_room[o]]);
+    ++result.objects_placed;
+  }
+  db::Statement cams = db.Prepare(sql::kRoomsCameras);
+  db::Statement camera = db.Prepare(sql::kRoomsUpdateCameraRoom);
+  while (cams.Step()) {
+    const int32_t r = seg.RoomAt({cams.Double(1), cams.Double(2), cams.Double(3)});
+    if (r < 0) continue;
+    camera.Run(cams.Int(0), room_ids[r]);
+    ++result.cameras_placed;
+  }
+  writing.reset();  // before the commit: the marker never outlives the transaction
+  result.floors = seg.floors.size();
+  result.rooms = seg.NumRooms();
+  db::RecordStageRun(
+      db, {"rooms", options.ToJson(), started,
+           static_cast<int64_t>(result.floors + result.rooms + result.faces),
+           std::to_string(result.floors) + " floors, " + std::to_string(result.rooms) + " rooms (" +
+               (result.given ? "given with the scan" : "segmented") + ")"});
+  txn.Commit();
+  return result;
+}
+
+}  // namespace sg3d

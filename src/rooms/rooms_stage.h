@@ -1,0 +1,28 @@
+// Stage 6, rooms (DESIGN §5.6, docs/ROOMS.md): floors, rooms and their faces, the parent
+// room of every object and camera, and each room's scene category.
+#pragma once
+
+#include <string>
+
+#include "db/database.h"
+#include "rooms/segment.h"
+
+namespace sg3d {
+
+struct RoomsOptions {
+  SegmentOptions segment;
+  void Check() const { segment.Check(); }
+  std::string ToJson() const;
+};
+
+struct RoomsResult {
+  size_t floors = 0, rooms = 0, faces = 0, objects_placed = 0, cameras_placed = 0;
+  bool given = false;  // the scan's rooms were kept
+};
+
+// Replaces earlier automatic rooms and floors in one transaction. Rooms that came with the
+// scan (room.source = 'scan') are kept, with their faces; only their floors and categories
+// are filled in.
+RoomsResult RunRooms(db::Database& db, const RoomsOptions& options);
+
+}  // namespace sg3d

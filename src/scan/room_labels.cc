@@ -1,0 +1,42 @@
+#include "scan/room_labels.h"
+
+#include <fstream>
+#include <map>
+
+#include "util/error.h"
+
+namespace sg3d {
+
+RoomLabels ReadRoomLabels(const std::string& path, size_t num_faces) {
+  std::ifstream in(path);
+  if (!in) Fail(path, ": cannot open the room label file");
+  RoomLabels out;
+  out.face_room.reserve(num_faces);
+  std::map<std::string, int32_t> index;
+  std::string line;
+  size_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const size_t a = line.find_first_not_of(" \t"), b = line.find_last_not_of(" \t");
+    line = a == std::string::npos ? "" : line.substr(a, b - a + 1);
+    if (n > num_faces) {
+      if (line.empty()) continue;  // trailing blank lines
+      Fail(path, ": line ", n, ": more room labels than the mesh's ", num_faces, " faces");
+    }
+    if (line.empty() || line == "-") {
+      out.face_room.push_back(-1);
+      continue;
+    }
+    auto [it, added] = index.emplace(line, static_cast<int32_t>(out.names.size()));
+    if (added) out.names.push_back(line);
+    out.face_room.push_back(it->second);
+  }
+  if (out.face_room.size() != num_faces) {
+    Fail(path, ": has ", out.face_room.size(), " room labels but the mesh has ", num_faces,
+         " faces (one line per face expected)");
+  }
+  return out;
+}
+
+}  // namespace sg3d
