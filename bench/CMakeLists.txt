@@ -15,3 +15,8 @@ target_include_directories(centernet_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(mvc_bench mvc_bench.cc)
 target_link_libraries(mvc_bench PRIVATE sg3d_pipeline sg3d_synth benchmark::benchmark)
 target_include_directories(mvc_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+add_executable(graph_bench graph_bench.cc)
+target_link_libraries(graph_bench PRIVATE sg3d_relations sg3d_attributes sg3d_rooms sg3d_synth
+                      benchmark::benchmark)
+target_include_directories(graph_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -116,5 +116,35 @@ TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
   EXPECT_NE(other.err.find("different scans"), std::string::npos) << other.err;
 }
 
+TEST(RoomEval, HandComputedOverlapsAndSegmentationErrors) {
+  // Six faces; areas 1 1 1 1 2 2. True rooms: {0,1,2} and {3,4,5}; predicted: {0,1}, {2,3},
+  // {4,5}. IoU(g0,p0) = 2/3, IoU(g1,p2) = 4/5; both true rooms are split in two.
+  const std::vector<double> area = {1, 1, 1, 1, 2, 2};
+  const std::vector<int32_t> gt = {0, 0, 0, 1, 1, 1}, pred = {0, 0, 1, 1, 2, 2};
+  RoomEval e =
+      EvaluateRoomLabels(gt, {"kitchen", "bedroom"}, pred, {"kitchen", "", "bedroom"}, area);
+  EXPECT_EQ(e.gt_rooms, 2u);
+  EXPECT_EQ(e.pred_rooms, 3u);
+  EXPECT_EQ(e.matched, 2u);
+  EXPECT_NEAR(e.mean_iou, (2.0 / 3 + 0.8) / 2, 1e-12);
+  EXPECT_EQ(e.over_segmented, 2u);
+  EXPECT_EQ(e.under_segmented, 0u);
+  ASSERT_TRUE(e.category_accuracy);
+  EXPECT_DOUBLE_EQ(*e.category_accuracy, 1.0);
+  e = EvaluateRoomLabels(gt, {"kitchen", "bedroom"}, pred, {"bathroom", "", "bedroom"}, area);
+  EXPECT_DOUBLE_EQ(*e.category_accuracy, 0.5);
+  // One predicted room over two true ones: under-segmented; it matches the larger one (IoU
+  // 1.5 / 2.5), the other true room scores 0, and the categories differ.
+  e = EvaluateRoomLabels({0, 1}, {"a", "b"}, {0, 0}, {"a"}, {1, 1.5});
+  EXPECT_EQ(e.under_segmented, 1u);
+  EXPECT_EQ(e.over_segmented, 0u);
+  EXPECT_NEAR(e.mean_iou, 0.6 / 2, 1e-12);
+  ASSERT_TRUE(e.category_accuracy);
+  EXPECT_DOUBLE_EQ(*e.category_accuracy, 0.0);
+  // No match at IoU ≥ 0.5: no category accuracy.
+  e = EvaluateRoomLabels({0, 0, 0}, {"a"}, {0, 1, 2}, {"a", "a", "a"}, {1, 1, 1});
+  EXPECT_FALSE(e.category_accuracy);
+}
+
 }  // namespace
 }  // namespace sg3d

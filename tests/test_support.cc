@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -67,6 +68,31 @@ Mesh BoxMesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
     m.faces.insert(m.faces.end(), {uint32_t(q[0]), uint32_t(q[2]), uint32_t(q[3])});
   }
   return m;
+}
+
+void AddQuad(Mesh* m, const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+             double step) {
+  const int nu = std::max(1, static_cast<int>(std::ceil(u.norm() / step)));
+  const int nv = std::max(1, static_cast<int>(std::ceil(v.norm() / step)));
+  const uint32_t base = static_cast<uint32_t>(m->NumVertices());
+  for (int j = 0; j <= nv; ++j) {
+    for (int i = 0; i <= nu; ++i) {
+      const Eigen::Vector3d p = o + u * (double(i) / nu) + v * (double(j) / nv);
+      for (int k = 0; k < 3; ++k) m->vertices.push_back(static_cast<float>(p[k]));
+    }
+  }
+  for (int j = 0; j < nv; ++j) {
+    for (int i = 0; i < nu; ++i) {
+      const uint32_t a = base + j * (nu + 1) + i, b = a + 1, c = a + nu + 1, d = c + 1;
+      m->faces.insert(m->faces.end(), {a, b, d, a, d, c});
+    }
+  }
+}
+
+void AddWall(Mesh* m, double x0, double y0, double x1, double y1, double z0, double h) {
+  const Eigen::Vector3d a(x0, y0, z0), d(x1 - x0, y1 - y0, 0), up(0, 0, h);
+  AddQuad(m, a, d, up);
+  AddQuad(m, a, up, d);
 }
 
 }  // namespace sg3d::testing

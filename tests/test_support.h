@@ -35,4 +35,11 @@ void WriteFile(const std::string& path, const std::string& text);
 // Axis-aligned box [lo, hi] as 12 outward-facing triangles (8 shared vertices).
 Mesh BoxMesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
 
+// Appends the rectangle o + s u + t v (s, t in [0, 1]) as triangles no longer than `step` m
+// along u and v, facing u × v.
+void AddQuad(Mesh* m, const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+             double step = 0.25);
+// A vertical wall from (x0, y0) to (x1, y1), both faces, from z0 up h metres.
+void AddWall(Mesh* m, double x0, double y0, double x1, double y1, double z0, double h);
+
 }  // namespace sg3d::testing

@@ -49,5 +49,6 @@ WHERE id = ?1 AND function IS NULL
 -- name: insert_voxel_grid
 INSERT INTO voxel_grid (building_id, voxel_size) VALUES (?1, ?2);
 
--- name: insert_voxel
-INSERT INTO voxel (node_type, node_id, i, j, k) VALUES (?1, ?2, ?3, ?4, ?5);
+-- name: insert_voxels
+-- Multi-row (db/bulk_insert.h): hundreds of thousands of voxels per building.
+INSERT INTO voxel (node_type, node_id, i, j, k) VALUES

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "attributes/shape.h"
+#include "db/bulk_insert.h"
 #include "db/mesh_store.h"
 #include "db/stage_run.h"
 #include "sql/attributes_sql.h"
@@ -144,12 +145,13 @@ AttributesResult RunAttributes(db::Database& db, const AttributesOptions& option
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
   const int64_t building = b.Int(0);
   db.Prepare(sql::kInsertVoxelGrid).Run(building, s);
-  db::Statement voxel = db.Prepare(sql::kInsertVoxel);
+
+  db::BulkInsert voxels(db, sql::kInsertVoxels, 5);
   auto write_voxels = [&](const char* type, const Node& n) {
     for (int64_t key : n.voxels) {
       int64_t i, j, k;
       DecodeVoxelKey(key, &i, &j, &k);
-      voxel.Run(type, n.id, i, j, k);
+      voxels.Add(type, n.id, i, j, k);
     }
     result.voxels += n.voxels.size();
   };
@@ -165,6 +167,7 @@ AttributesResult RunAttributes(db::Database& db, const AttributesOptions& option
     write_voxels("object", n);
     ++result.objects;
   }
+  voxels.Flush();
   db::Statement update_room = db.Prepare(sql::kUpdateRoomAttributes);
   double floor_area = 0;
   for (const Node& n : rooms) {
@@ -176,6 +179,7 @@ AttributesResult RunAttributes(db::Database& db, const AttributesOptions& option
     floor_area += n.floor_area;
     ++result.rooms;
   }
+  voxels.Flush();
   if (!building_box.isEmpty()) {
     const Eigen::Vector3d c = building_box.center(), z = building_box.sizes();
     db.Prepare(sql::kUpdateBuildingAttributes)

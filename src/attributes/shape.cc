@@ -186,7 +186,10 @@ double DistanceTree::MinDistance(const std::vector<Eigen::Vector3d>& points,
   }
   if (nearest == points.size()) return std::numeric_limits<double>::infinity();
   const Eigen::Vector3d& q = points[nearest];
-  best2 = std::min(best2, impl_->tree.squared_distance(Point3(q.x(), q.y(), q.z())));
+  // Each query starts from the last closest point (a hint): neighbouring points have nearby
+  // answers, and a good hint prunes most of the tree.
+  Point3 hint = impl_->tree.closest_point(Point3(q.x(), q.y(), q.z()));
+  best2 = std::min(best2, CGAL::squared_distance(Point3(q.x(), q.y(), q.z()), hint));
   bool found = best2 < upper_bound * upper_bound;
   std::vector<std::pair<double, size_t>> order;
   for (size_t i = 0; i < points.size(); ++i) {
@@ -196,8 +199,9 @@ double DistanceTree::MinDistance(const std::vector<Eigen::Vector3d>& points,
   std::sort(order.begin(), order.end());
   for (const auto& [box_d2, i] : order) {
     if (box_d2 >= best2) break;
-    const Eigen::Vector3d& p = points[i];
-    const double d2 = impl_->tree.squared_distance(Point3(p.x(), p.y(), p.z()));
+    const Point3 p(points[i].x(), points[i].y(), points[i].z());
+    hint = impl_->tree.closest_point(p, hint);
+    const double d2 = CGAL::squared_distance(p, hint);
     if (d2 < best2) {
       best2 = d2;
       found = true;

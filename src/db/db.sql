@@ -75,6 +75,8 @@ DELETE FROM stage_writing WHERE stage = 'attributes';
 INSERT INTO stage_writing (stage) VALUES ('rooms');
 UPDATE object SET room_id = NULL WHERE source != 'ground_truth';
 UPDATE camera SET room_id = NULL;
+DELETE FROM face_segment
+  WHERE object_id IS NULL AND room_id IN (SELECT id FROM room WHERE source = 'automatic');
 UPDATE face_segment SET room_id = NULL
   WHERE room_id IN (SELECT id FROM room WHERE source = 'automatic');
 DELETE FROM room WHERE source = 'automatic';

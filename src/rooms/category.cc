@@ -10,6 +10,9 @@ namespace {
 // figures are expected counts in a typical room of the category (common sense about homes,
 // not fitted to the synthetic buildings), kept coarse on purpose.
 constexpr double kFloor = 0.02;
+// Share of a room's objects a detector finds: without it, every small object a kitchen is
+// expected to hold but the detector missed would count against the kitchen.
+constexpr double kDetectionRate = 0.5;
 
 const std::map<std::string, std::map<std::string, double>>& Table() {
   static const std::map<std::string, std::map<std::string, double>> table = {
@@ -160,16 +163,19 @@ double ExpectedCount(const std::string& category, const std::string& cls) {
 }
 
 CategoryGuess InferSceneCategory(const RoomEvidence& e) {
-  // log P(counts | c) = Σ_k n log λ − λ − log n!  over every class; the classes absent from
-  // the room contribute −λ, so Σ_k λ over all 80 classes enters once per category.
+  // The counts seen are the room's objects thinned by detection: Poisson(ρ λ). Then
+  // log P(counts | c) = Σ_k n log(ρ λ) − ρ λ − log n!  over every class; the classes absent
+  // from the room contribute −ρ λ, so ρ Σ_k λ over all 80 classes enters once per category.
   constexpr int kClasses = 80;
   std::vector<double> log_post;
   for (const std::string& c : SceneCategories()) {
     const auto& row = Table().at(c);
     double total = kFloor * (kClasses - static_cast<double>(row.size()));
     for (const auto& [k, lambda] : row) total += lambda;
-    double l = LogPrior(c) + LogShape(c, e) - total;
-    for (const auto& [k, n] : e.counts) l += n * std::log(ExpectedCount(c, k)) - std::lgamma(n + 1);
+    double l = LogPrior(c) + LogShape(c, e) - kDetectionRate * total;
+    for (const auto& [k, n] : e.counts) {
+      l += n * std::log(kDetectionRate * ExpectedCount(c, k)) - std::lgamma(n + 1);
+    }
     log_post.push_back(l);
   }
   size_t best = 0;

@@ -43,9 +43,12 @@ UPDATE room SET floor_id = ?2,
                         THEN scene_category_source ELSE 'inferred' END
 WHERE id = ?1;
 
--- name: upsert_face_room
-INSERT INTO face_segment (face_id, room_id) VALUES (?1, ?2)
-ON CONFLICT (face_id) DO UPDATE SET room_id = excluded.room_id;
+-- name: upsert_face_rooms
+-- Multi-row (db/bulk_insert.h): the value groups go between this and upsert_face_rooms_tail.
+INSERT INTO face_segment (face_id, room_id) VALUES
+
+-- name: upsert_face_rooms_tail
+ON CONFLICT (face_id) DO UPDATE SET room_id = excluded.room_id
 
 -- name: update_object_room
 UPDATE object SET room_id = ?2 WHERE id = ?1;

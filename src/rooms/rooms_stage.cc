@@ -4,6 +4,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "db/bulk_insert.h"
 #include "db/mesh_store.h"
 #include "db/stage_run.h"
 #include "rooms/category.h"
@@ -159,11 +160,12 @@ RoomsResult RunRooms(db::Database& db, const RoomsOptions& options) {
       insert.Run(building, floor_id(r), "room_" + std::to_string(r + 1), g.category, g.confidence);
       room_ids[r] = db.LastInsertRowId();
     }
-    db::Statement face = db.Prepare(sql::kUpsertFaceRoom);
+    db::BulkInsert face(db, sql::kUpsertFaceRooms, 2, sql::kUpsertFaceRoomsTail);
     for (size_t f = 0; f < seg.face_room.size(); ++f) {
       if (seg.face_room[f] < 0) continue;
-      face.Run(static_cast<int64_t>(f), room_ids[seg.face_room[f]]);
+      face.Add(static_cast<int64_t>(f), room_ids[seg.face_room[f]]);
     }
+    face.Flush();
   }
   for (int32_t r : seg.face_room) result.faces += r >= 0;
   db::Statement object = db.Prepare(sql::kUpdateObjectRoom);

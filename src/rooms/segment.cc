@@ -341,7 +341,10 @@ RoomSegmentation SegmentRooms(const Mesh& mesh, const SegmentOptions& o) {
     if (r > 0) {
       const cv::Mat kernel =
           cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
-      cv::morphologyEx(floor_mask, floor_mask, cv::MORPH_CLOSE, kernel);
+      // Zero beyond the grid: the default border (as if all floor) would close the floor
+      // out to the grid's edge, outside the walls.
+      cv::morphologyEx(floor_mask, floor_mask, cv::MORPH_CLOSE, kernel, cv::Point(-1, -1), 1,
+                       cv::BORDER_CONSTANT, cv::Scalar(0));
     }
     cv::Mat1b free = floor_mask & ~wall;
     cv::Mat1f dist;

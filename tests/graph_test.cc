@@ -1,0 +1,268 @@
+// The rooms, attributes and relations stages on a constructed building whose answers are
+// known: an L-shaped room and a square room, three boxes, two cameras.
+#include <gtest/gtest.h>
+
+#include "attributes/attributes_stage.h"
+#include "db/database.h"
+#include "db/edit.h"
+#include "db/mesh_store.h"
+#include "relations/relations_stage.h"
+#include "rooms/rooms_stage.h"
+#include "tests/test_support.h"
+#include "util/error.h"
+
+namespace sg3d {
+namespace {
+
+using testing::AddQuad;
+using testing::AddWall;
+using testing::BoxMesh;
+using testing::TempDir;
+
+constexpr double kHeight = 3.2;
+
+double Scalar(db::Database& db, const std::string& sql) {
+  db::Statement s = db.Prepare(sql);
+  EXPECT_TRUE(s.Step()) << sql;
+  return s.IsNull(0) ? NAN : s.Double(0);
+}
+
+// L-shaped room: [0,4]×[0,2] ∪ [0,2]×[2,4] (12 m²); square room [5,8]×[0,3] (9 m²).
+// Boxes: A 2×1×0.5 "bed" and B 0.5³ "book" in the L, C 0.5×0.5×1 "toilet" in the square
+// (all below the wall band, so that none narrows a room). The 1×2×3 box is in shape_test.
+class Graph : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Mesh m;
+    AddQuad(&m, {0, 0, 0}, {4, 0, 0}, {0, 2, 0});
+    AddQuad(&m, {0, 2, 0}, {2, 0, 0}, {0, 2, 0});
+    AddQuad(&m, {0, 0, kHeight}, {0, 2, 0}, {4, 0, 0});
+    AddQuad(&m, {0, 2, kHeight}, {0, 2, 0}, {2, 0, 0});
+    const double l[][2] = {{0, 0}, {4, 0}, {4, 2}, {2, 2}, {2, 4}, {0, 4}, {0, 0}};
+    for (int i = 0; i < 6; ++i) AddWall(&m, l[i][0], l[i][1], l[i + 1][0], l[i + 1][1], 0, kHeight);
+    AddQuad(&m, {5, 0, 0}, {3, 0, 0}, {0, 3, 0});
+    AddQuad(&m, {5, 0, kHeight}, {0, 3, 0}, {3, 0, 0});
+    const double q[][2] = {{5, 0}, {8, 0}, {8, 3}, {5, 3}, {5, 0}};
+    for (int i = 0; i < 4; ++i) AddWall(&m, q[i][0], q[i][1], q[i + 1][0], q[i + 1][1], 0, kHeight);
+    const Mesh boxes[] = {BoxMesh({0.55, 0.55, 0.05}, {2.55, 1.55, 0.55}),
+                          BoxMesh({3.0, 0.5, 0.0}, {3.5, 1.0, 0.5}),
+                          BoxMesh({6.0, 1.0, 0.0}, {6.5, 1.5, 1.0})};
+    const char* classes[] = {"bed", "book", "toilet"};
+    std::vector<std::pair<size_t, size_t>> ranges;
+    for (const Mesh& b : boxes) {
+      ranges.emplace_back(m.NumFaces(), m.NumFaces() + b.NumFaces());
+      m.Append(b);
+    }
+    db_ = db::Database::Open(dir_ / "g.db");
+    db::Transaction txn(*db_);
+    db_->Exec("INSERT INTO building (id, name) VALUES (1, 'constructed')");
+    db::WriteMesh(*db_, 1, m, "constructed");
+    db_->Exec(
+        "INSERT INTO camera (id, building_id, name, projection, width, height, fov_h, fov_v, "
+        "px, py, pz, qw, qx, qy, qz) VALUES "
+        "(1, 1, 'in_l', 'equirectangular', 64, 32, 360, 180, 1, 3, 1.5, 1, 0, 0, 0), "
+        "(2, 1, 'in_square', 'equirectangular', 64, 32, 360, 180, 6.5, 2.5, 1.5, 1, 0, 0, 0)");
+    for (int k = 0; k < 3; ++k) {
+      db_->Prepare("INSERT INTO object (id, building_id, class, score) VALUES (?1, 1, ?2, 0.9)")
+          .Run(k + 1, classes[k]);
+      db::Statement f =
+          db_->Prepare("INSERT INTO face_segment (face_id, object_id) VALUES (?1, ?2)");
+      for (size_t i = ranges[k].first; i < ranges[k].second; ++i)
+        f.Run(static_cast<int64_t>(i), k + 1);
+    }
+    txn.Commit();
+    mesh_ = m;
+  }
+  void RunAll() {
+    RunRooms(*db_, {});
+    RunAttributes(*db_, {});
+    RunRelations(*db_, {});
+  }
+  double Q(const std::string& sql) { return Scalar(*db_, sql); }
+  TempDir dir_;
+  std::unique_ptr<db::Database> db_;
+  Mesh mesh_;
+};
+
+TEST_F(Graph, RoomsParentsAndCategories) {
+  const RoomsResult r = RunRooms(*db_, {});
+  EXPECT_EQ(r.floors, 1u);
+  ASSERT_EQ(r.rooms, 2u);
+  EXPECT_FALSE(r.given);
+  EXPECT_EQ(Q("SELECT num_floors FROM building"), 1);
+  EXPECT_NEAR(Q("SELECT z_floor FROM floor"), 0.0, 1e-6);
+  EXPECT_NEAR(Q("SELECT z_ceiling FROM floor"), kHeight, 1e-6);
+  // Parent spaces: A and B share the L, C and the second camera the square.
+  EXPECT_EQ(Q("SELECT count(DISTINCT room_id) FROM object WHERE id IN (1, 2)"), 1);
+  EXPECT_NE(Q("SELECT room_id FROM object WHERE id = 1"),
+            Q("SELECT room_id FROM object WHERE id = 3"));
+  EXPECT_EQ(Q("SELECT room_id FROM camera WHERE id = 1"),
+            Q("SELECT room_id FROM object WHERE id = 1"));
+  EXPECT_EQ(Q("SELECT room_id FROM camera WHERE id = 2"),
+            Q("SELECT room_id FROM object WHERE id = 3"));
+  // Categories from the objects, with a confidence, recorded as inferred.
+  EXPECT_EQ(Q("SELECT count(*) FROM room r JOIN object o ON o.room_id = r.id "
+              "WHERE o.id = 1 AND r.scene_category = 'bedroom'"),
+            1);
+  EXPECT_EQ(Q("SELECT count(*) FROM room r JOIN object o ON o.room_id = r.id "
+              "WHERE o.id = 3 AND r.scene_category = 'bathroom'"),
+            1);
+  EXPECT_EQ(Q("SELECT count(*) FROM room WHERE scene_category_source = 'inferred' "
+              "AND scene_category_confidence > 0 AND floor_id IS NOT NULL"),
+            2);
+  // Every face of the building has a room.
+  EXPECT_EQ(Q("SELECT count(*) FROM face_segment WHERE room_id IS NOT NULL"), mesh_.NumFaces());
+  EXPECT_EQ(Q("SELECT count(*) FROM manual_change"), 0);
+}
+
+TEST_F(Graph, AttributesOfBoxesRoomsAndBuilding) {
+  RunAll();
+  // Box A, 2 × 1 × 0.5 m.
+  EXPECT_NEAR(Q("SELECT volume FROM object WHERE id = 1"), 1.0, 1e-4);
+  EXPECT_NEAR(Q("SELECT floor_area FROM object WHERE id = 1"), 2.0, 1e-4);
+  EXPECT_NEAR(Q("SELECT surface_area FROM object WHERE id = 1"), 7.0, 1e-4);
+  EXPECT_NEAR(Q("SELECT size_x FROM object WHERE id = 1"), 2.0, 1e-5);
+  EXPECT_NEAR(Q("SELECT size_y FROM object WHERE id = 1"), 1.0, 1e-5);
+  EXPECT_NEAR(Q("SELECT size_z FROM object WHERE id = 1"), 0.5, 1e-5);
+  EXPECT_NEAR(Q("SELECT location_z FROM object WHERE id = 1"), 0.3, 1e-5);
+  EXPECT_NEAR(Q("SELECT obb_size_x * obb_size_y * obb_size_z FROM object WHERE id = 1"), 1.0, 1e-4);
+  // Faces at voxel centres: x 5…25, y 5…15, z 0…5, less the inside.
+  EXPECT_EQ(Q("SELECT voxel_count FROM object WHERE id = 1"), 21 * 11 * 6 - 19 * 9 * 4);
+  EXPECT_EQ(Q("SELECT count(*) FROM voxel WHERE node_type = 'object' AND node_id = 1"),
+            21 * 11 * 6 - 19 * 9 * 4);
+  EXPECT_EQ(Q("SELECT min(i) FROM voxel WHERE node_type = 'object' AND node_id = 1"), 5);
+  EXPECT_EQ(Q("SELECT voxel_size FROM voxel_grid"), 0.1);
+  EXPECT_NEAR(Q("SELECT volume FROM object WHERE id = 2"), 0.125, 1e-5);
+  // The L-shaped room: 12 m² of floor, not its 16 m² bounding box nor its hull.
+  const std::string l = "(SELECT room_id FROM object WHERE id = 1)";
+  EXPECT_NEAR(Q("SELECT floor_area FROM room WHERE id = " + l), 12.0, 1e-4);
+  EXPECT_NEAR(Q("SELECT volume FROM room WHERE id = " + l), 12.0 * kHeight, 1e-3);
+  EXPECT_NEAR(Q("SELECT size_x FROM room WHERE id = " + l), 4.0, 1e-5);
+  EXPECT_GT(Q("SELECT voxel_count FROM room WHERE id = " + l), 0);
+  EXPECT_NEAR(Q("SELECT floor_area FROM room WHERE id != " + l), 9.0, 1e-4);
+  // Building: the floors of its rooms, its box, a bedroom makes it residential.
+  EXPECT_NEAR(Q("SELECT floor_area FROM building"), 21.0, 1e-4);
+  EXPECT_NEAR(Q("SELECT size_x FROM building"), 8.0, 1e-5);
+  EXPECT_NEAR(Q("SELECT size_z FROM building"), kHeight, 1e-5);
+  EXPECT_NEAR(Q("SELECT volume FROM building"), 29 * kHeight,
+              1e-3);  // hull: (0,0) (8,0) (8,3) (2,4) (0,4)
+  EXPECT_EQ(Q("SELECT count(*) FROM building WHERE function = 'residential'"), 1);
+  // Affordances come from the per-class table.
+  EXPECT_EQ(
+      Q("SELECT count(*) FROM object_affordance WHERE object_id = 1 AND affordance = 'sleep on'"),
+      1);
+}
+
+TEST_F(Graph, PairsAndTheirViews) {
+  RunAll();
+  EXPECT_EQ(Q("SELECT count(*) FROM object_pair"), 3);
+  EXPECT_EQ(Q("SELECT count(*) FROM room_pair"), 1);
+  // Same parent room: only A and B, both directions in the view.
+  EXPECT_EQ(Q("SELECT count(*) FROM object_pair WHERE same_room_id IS NOT NULL"), 1);
+  EXPECT_EQ(Q("SELECT count(*) FROM same_parent_room"), 2);
+  EXPECT_EQ(Q("SELECT other_id FROM same_parent_room WHERE object_id = 2"), 1);
+  // Relative magnitude: A is 8 times B's volume, 4 times its x size.
+  EXPECT_NEAR(Q("SELECT volume_ratio FROM object_pair WHERE object_a = 1 AND object_b = 2"), 8.0,
+              1e-3);
+  EXPECT_NEAR(Q("SELECT volume_ratio FROM relative_magnitude WHERE object_id = 2 AND other_id = 1"),
+              1.0 / 8, 1e-6);
+  EXPECT_NEAR(Q("SELECT size_x_ratio FROM object_pair WHERE object_a = 1 AND object_b = 2"), 4.0,
+              1e-4);
+  EXPECT_EQ(Q("SELECT count(*) FROM relative_magnitude WHERE object_id = 1 AND other_id = 2 "
+              "AND relation = 'larger'"),
+            1);
+  EXPECT_EQ(Q("SELECT count(*) FROM relative_magnitude WHERE object_id = 2 AND other_id = 1 "
+              "AND relation = 'smaller'"),
+            1);
+  EXPECT_NEAR(
+      Q("SELECT floor_area_ratio FROM room_relative_magnitude r JOIN room a ON a.id = r.room_id "
+        "WHERE a.floor_area > 10"),
+      12.0 / 9.0, 1e-4);
+  // Surface distances: A–B 0.45 m along x; B–C from B's corner (3.5, 1, 0.5) to C's face x=6.
+  EXPECT_NEAR(Q("SELECT surface_distance FROM object_pair WHERE object_a = 1 AND object_b = 2"),
+              0.45, 1e-4);
+  EXPECT_NEAR(Q("SELECT surface_distance FROM object_pair WHERE object_a = 2 AND object_b = 3"),
+              2.5, 1e-4);
+}
+
+TEST_F(Graph, ManualChangesAreRecordedAndSurviveStages) {
+  RunAll();
+  const int64_t room = static_cast<int64_t>(Q("SELECT room_id FROM object WHERE id = 1"));
+  // By SQL: recorded, and the category's source becomes manual.
+  db_->Prepare("UPDATE room SET scene_category = 'kitchen' WHERE id = ?1").Run(room);
+  EXPECT_EQ(Q("SELECT count(*) FROM manual_change WHERE table_name = 'room' AND column = "
+              "'scene_category' AND old_value = 'bedroom' AND new_value = 'kitchen'"),
+            1);
+  EXPECT_EQ(Q("SELECT count(*) FROM room WHERE scene_category_source = 'manual' AND "
+              "scene_category_confidence IS NULL"),
+            1);
+  // Through the edit API, signed; a value outside the vocabulary changes nothing.
+  db::ApplyEdit(*db_, {"object", 2, "material", "paper", false, "tester"});
+  EXPECT_EQ(
+      Q("SELECT count(*) FROM manual_change WHERE column = 'material' AND changed_by = 'tester'"),
+      1);
+  try {
+    db::ApplyEdit(*db_, {"object", 2, "material", "papyrus", false, "tester"});
+    ADD_FAILURE() << "accepted a material outside the vocabulary";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'papyrus' is not a material"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("polished stone"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(db::ApplyEdit(*db_, {"object", 99, "material", "paper", false, ""}), Error);
+  EXPECT_THROW(db::ApplyEdit(*db_, {"room", room, "volume", "3", false, ""}), Error);
+  db::ApplyEdit(*db_, {"camera", 1, "lens", "fisheye", true, ""});
+  EXPECT_EQ(Q("SELECT count(*) FROM attribute WHERE node_type = 'camera' AND key = 'lens'"), 1);
+  EXPECT_EQ(Q("SELECT count(*) FROM manual_change"), 2);
+  // A person's function survives the attributes stage; stages record no manual changes.
+  db::ApplyEdit(*db_, {"building", 1, "function", "office", false, ""});
+  RunAttributes(*db_, {});
+  EXPECT_EQ(Q("SELECT count(*) FROM building WHERE function = 'office'"), 1);
+  RunRooms(*db_, {});
+  EXPECT_EQ(Q("SELECT count(*) FROM manual_change"), 3);
+  EXPECT_EQ(Q("SELECT count(*) FROM stage_writing"), 0);
+  EXPECT_EQ(Q("SELECT count(*) FROM object WHERE id = 2 AND material = 'paper'"), 1);
+}
+
+TEST_F(Graph, RoomsGivenWithTheScanAreKept) {
+  // Two given rooms split at y = 2: the L's lower leg is one, the rest the other.
+  db_->Exec(
+      "INSERT INTO room (id, building_id, name, source) VALUES (10, 1, 'south', 'scan'), "
+      "(11, 1, 'north', 'scan')");
+  {
+    db::Transaction txn(*db_);
+    db::Statement f = db_->Prepare(
+        "INSERT INTO face_segment (face_id, room_id) VALUES (?1, ?2) "
+        "ON CONFLICT (face_id) DO UPDATE SET room_id = excluded.room_id");
+    for (size_t i = 0; i < mesh_.NumFaces(); ++i) {
+      f.Run(static_cast<int64_t>(i), mesh_.FaceCentroid(i).y() < 2 ? 10 : 11);
+    }
+    txn.Commit();
+  }
+  const RoomsResult r = RunRooms(*db_, {});
+  EXPECT_TRUE(r.given);
+  EXPECT_EQ(r.rooms, 2u);
+  EXPECT_EQ(Q("SELECT count(*) FROM room"), 2);
+  EXPECT_EQ(Q("SELECT count(*) FROM room WHERE source = 'scan' AND floor_id IS NOT NULL"), 2);
+  EXPECT_EQ(Q("SELECT room_id FROM camera WHERE id = 1"), 11);  // at y = 3
+  // A rerun keeps them too.
+  RunRooms(*db_, {});
+  EXPECT_EQ(Q("SELECT count(*) FROM room WHERE source = 'scan'"), 2);
+}
+
+TEST_F(Graph, BadOptionsWriteNothing) {
+  RunAll();
+  const double voxels = Q("SELECT count(*) FROM voxel");
+  AttributesOptions bad;
+  bad.voxel_size = 0;
+  EXPECT_THROW(RunAttributes(*db_, bad), Error);
+  EXPECT_EQ(Q("SELECT count(*) FROM voxel"), voxels);
+  EXPECT_EQ(Q("SELECT count(*) FROM stage_run WHERE stage = 'attributes'"), 1);
+  RoomsOptions rooms;
+  rooms.segment.cell = -1;
+  EXPECT_THROW(RunRooms(*db_, rooms), Error);
+  EXPECT_EQ(Q("SELECT count(*) FROM room"), 2);
+}
+
+}  // namespace
+}  // namespace sg3d
