@@ -36,12 +36,12 @@ class BulkInsert {
     double d = 0;
     std::string s;
   };
-  static Cell Value(std::nullopt_t) { return {0}; }
-  static Cell Value(long long v) { return {1, v}; }
-  static Cell Value(long v) { return {1, v}; }
-  static Cell Value(int v) { return {1, v}; }
-  static Cell Value(unsigned long v) { return {1, static_cast<long long>(v)}; }
-  static Cell Value(double v) { return {2, 0, v}; }
+  static Cell Value(std::nullopt_t) { return {0, 0, 0, {}}; }
+  static Cell Value(long long v) { return {1, v, 0, {}}; }
+  static Cell Value(long v) { return {1, v, 0, {}}; }
+  static Cell Value(int v) { return {1, v, 0, {}}; }
+  static Cell Value(unsigned long v) { return {1, static_cast<long long>(v), 0, {}}; }
+  static Cell Value(double v) { return {2, 0, v, {}}; }
   static Cell Value(const char* v) { return {3, 0, 0, v}; }
   static Cell Value(const std::string& v) { return {3, 0, 0, v}; }
   template <typename T>
