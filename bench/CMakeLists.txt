@@ -20,3 +20,7 @@ add_executable(graph_bench graph_bench.cc)
 target_link_libraries(graph_bench PRIVATE sg3d_relations sg3d_attributes sg3d_rooms sg3d_synth
                       benchmark::benchmark)
 target_include_directories(graph_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+add_executable(query_bench query_bench.cc)
+target_link_libraries(query_bench PRIVATE sg3d_query sg3d_synth benchmark::benchmark)
+target_include_directories(query_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "cli/parse.h"
 #include "db/database.h"
 #include "db/edit.h"
 #include "db/info.h"
@@ -18,6 +19,7 @@
 #include "framing/image_io.h"
 #include "pipeline/build.h"
 #include "plot/plot.h"
+#include "query/extension.h"
 #include "scan/ingest.h"
 #include "sql/demo_sql.h"
 #include "synth/synth.h"
@@ -25,16 +27,6 @@
 
 namespace sg3d::cli {
 namespace {
-
-// Parses argv with CLI11; returns -1 to go on, or the exit code (help, bad options).
-int Parse(CLI::App& app, int argc, char** argv) {
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  return -1;
-}
 
 void AddSynthOptions(CLI::App& app, SynthOptions* o) {
   app.add_option("--seed", o->seed, "random seed; the same seed gives the same building")
@@ -367,8 +359,12 @@ int RunDemo(int argc, char** argv) {
     PrintQuestion(*db, q);
   }
   std::printf("\n== questions an analyst might ask");
+  if (query::RegisterFunctions(db->RawHandle(), nullptr) != 0) {
+    Fail(db_path, ": cannot register the query functions");
+  }
   for (std::string_view q :
-       {sql::kDemoRoomsWithBed, sql::kDemoLargerThanCouch, sql::kDemoChairsPerDiningRoom}) {
+       {sql::kDemoRoomsWithBed, sql::kDemoLargerThanCouch, sql::kDemoChairsPerDiningRoom,
+        sql::kDemoCameraSees, sql::kDemoWhatHidesWhat}) {
     PrintQuestion(*db, q);
   }
   std::printf("\n== pictures\n");
@@ -387,8 +383,14 @@ int RunDemo(int argc, char** argv) {
     PlotPanorama(*db, pano.Int(0), png);
     std::printf("panorama with instances: %s\n", png.c_str());
   }
-  std::printf("\nnext: sqlite3 %s \"SELECT class, count(*) FROM object GROUP BY 1\"\n",
-              db_path.c_str());
+  std::error_code ec;
+  const auto module =
+      std::filesystem::canonical("/proc/self/exe", ec).parent_path().parent_path() / "lib" / "sg3d";
+  std::printf(
+      "\nnext: sqlite3 %s \"SELECT class, count(*) FROM object GROUP BY 1\"\n"
+      "      sqlite3 %s \".load %s\" \"SELECT * FROM occlusion(1) LIMIT 5\"\n"
+      "      sg3d show %s object 1 --camera 1\n",
+      db_path.c_str(), db_path.c_str(), module.string().c_str(), db_path.c_str());
   return 0;
 }
 

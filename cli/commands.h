@@ -14,5 +14,8 @@ int RunDetectImage(int argc, char** argv);
 int RunDemo(int argc, char** argv);
 int RunSet(int argc, char** argv);
 int RunPlot(int argc, char** argv);
+int RunSql(int argc, char** argv);
+int RunShow(int argc, char** argv);
+int RunMask(int argc, char** argv);
 
 }  // namespace sg3d::cli

@@ -48,3 +48,17 @@ SELECT number FROM floor ORDER BY number;
 
 -- name: demo_first_panorama
 SELECT id, name FROM camera WHERE projection = 'equirectangular' ORDER BY id LIMIT 1;
+
+-- name: demo_camera_sees
+-- What does camera 1 see? (query layer: one ray cast, computed now, not stored)
+SELECT object_id AS object, class, visible_pixels, round(occluded_fraction, 2) AS occluded
+FROM visibility(1) WHERE visible_pixels > 0 ORDER BY visible_pixels DESC LIMIT 8;
+
+-- name: demo_what_hides_what
+-- In camera 1, which visible objects hide most of another visible object?
+SELECT o.occluder, a.class AS occluder_class, o.occludee, b.class AS occludee_class,
+       round(o.fraction, 2) AS hidden
+FROM occlusion(1) o JOIN object a ON a.id = o.occluder JOIN object b ON b.id = o.occludee
+WHERE o.occludee IN (SELECT object_id FROM visibility(1) WHERE visible_pixels > 0)
+  AND o.occluder IN (SELECT object_id FROM visibility(1) WHERE visible_pixels > 0)
+ORDER BY o.fraction DESC LIMIT 5;

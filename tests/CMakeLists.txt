@@ -5,8 +5,9 @@ add_library(sg3d_test_support STATIC test_support.cc)
 target_link_libraries(sg3d_test_support PUBLIC sg3d_geometry GTest::gtest nlohmann_json::nlohmann_json)
 target_include_directories(sg3d_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sg3d_test_support PUBLIC
-  SG3D_BINARY="$<TARGET_FILE:sg3d>" SG3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(sg3d_test_support sg3d)
+  SG3D_BINARY="$<TARGET_FILE:sg3d>" SG3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SG3D_EXTENSION="${CMAKE_BINARY_DIR}/lib/sg3d")
+add_dependencies(sg3d_test_support sg3d sg3d_extension)
 
 function(sg3d_test name)
   add_executable(${name} ${name}.cc)
@@ -34,3 +35,4 @@ sg3d_test(shape_test sg3d_attributes)
 sg3d_test(rooms_test sg3d_rooms)
 sg3d_test(graph_test sg3d_relations sg3d_attributes sg3d_rooms sg3d_db)
 sg3d_test(graph_cli_test sg3d_db)
+sg3d_test(query_test sg3d_query sg3d_raycast sg3d_db)

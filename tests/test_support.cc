@@ -40,10 +40,19 @@ void WriteFile(const std::string& path, const std::string& text) {
 }
 
 CommandResult RunSg3d(const std::string& args) {
+  return RunCommand(std::string(SG3D_BINARY) + " " + args);
+}
+
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+CommandResult RunCommand(const std::string& command) {
   TempDir tmp;
   const std::string out = tmp / "out", err = tmp / "err";
-  const std::string cmd =
-      std::string(SG3D_BINARY) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+  const std::string cmd = command + " >" + out + " 2>" + err + " </dev/null";
   const int status = std::system(cmd.c_str());
   CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;

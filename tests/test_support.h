@@ -26,6 +26,10 @@ struct CommandResult {
 
 // Runs `sg3d ARGS` (ARGS passed to the shell as written) and captures stdout and stderr.
 CommandResult RunSg3d(const std::string& args);
+// Any shell command line, e.g. the stock sqlite3 shell.
+CommandResult RunCommand(const std::string& command);
+// Single-quotes `s` for the shell.
+std::string ShellQuote(const std::string& s);
 
 std::string ReadFile(const std::string& path);
 // Number of newline characters: an error report must be exactly one line.

@@ -116,6 +116,9 @@ class Database {
   void Exec(std::string_view sql);
   int64_t LastInsertRowId() const;
   int64_t TotalChanges() const;
+  // The connection itself, for registering the query layer's SQL functions on it
+  // (query/extension.h); everything else goes through Prepare and Exec.
+  sqlite3* RawHandle() const { return handle_; }
 
   // Throws sg3d::Error "<path>: <what>: <sqlite3_errmsg>".
   [[noreturn]] void Throw(const std::string& what) const;

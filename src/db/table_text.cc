@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 namespace sg3d::db {
@@ -64,6 +65,48 @@ std::string FormatTable(Statement& s, size_t max_rows) {
   if (total > max_rows) out += "... " + std::to_string(total - max_rows) + " more rows\n";
   if (total == 0) out += "(no rows)\n";
   return out;
+}
+
+std::string FormatRecord(Statement& s) {
+  if (!s.Step()) return "";
+  size_t width = 0;
+  for (int c = 0; c < s.ColumnCount(); ++c) width = std::max(width, s.ColumnName(c).size());
+  std::string out;
+  for (int c = 0; c < s.ColumnCount(); ++c) {
+    if (s.ColumnType(c) == 5) continue;
+    const std::string name = s.ColumnName(c);
+    out += "  " + name + ":" + std::string(width - name.size() + 1, ' ') + Cell(s, c) + "\n";
+  }
+  return out;
+}
+
+std::string FormatJson(Statement& s) {
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  while (s.Step()) {
+    nlohmann::ordered_json row = nlohmann::ordered_json::object();
+    for (int c = 0; c < s.ColumnCount(); ++c) {
+      const std::string name = s.ColumnName(c);
+      switch (s.ColumnType(c)) {
+        case 1:
+          row[name] = s.Int(c);
+          break;
+        case 2:
+          row[name] = s.Double(c);
+          break;
+        case 4:
+          row[name] = "<blob " + std::to_string(s.Blob(c).size) + " B>";
+          break;
+        case 5:
+          row[name] = nullptr;
+          break;
+        default:
+          row[name] = s.Text(c);
+          break;
+      }
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows.dump(2);
 }
 
 }  // namespace sg3d::db

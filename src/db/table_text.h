@@ -11,4 +11,10 @@ namespace sg3d::db {
 // printed with up to 3 decimals, NULL as NULL, blobs as their size.
 std::string FormatTable(Statement& statement, size_t max_rows = 50);
 
+// The statement's first row as "column: value" lines (NULL columns left out); empty if none.
+std::string FormatRecord(Statement& statement);
+
+// Every row as a JSON array of objects (reals as numbers, blobs as their size).
+std::string FormatJson(Statement& statement);
+
 }  // namespace sg3d::db

@@ -262,6 +262,51 @@ std::vector<RayHit> RaycastScene::FirstHits(const std::vector<Ray>& rays) const 
 
 void RaycastScene::AllHits(const Ray* rays, size_t n, std::vector<uint32_t>* offsets,
                            std::vector<RayHit>* hits) const {
+  CollectAllHits(rays, n, false, offsets, hits);
+}
+
+void RaycastScene::AllHitsImage(const Pose& pose, const EquirectangularModel& model,
+                                std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const {
+  TiledAllHits(PixelRays(pose, model), model.width(), model.height(), offsets, hits);
+}
+
+void RaycastScene::AllHitsImage(const Pose& pose, const PinholeModel& model,
+                                std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const {
+  TiledAllHits(PixelRays(pose, model), model.width(), model.height(), offsets, hits);
+}
+
+void RaycastScene::TiledAllHits(std::vector<Ray> rays, int w, int h, std::vector<uint32_t>* offsets,
+                                std::vector<RayHit>* hits) const {
+  // Reorder row-major rays into 4 × 4 tiles, so that each packet of 16 is one tile, trace them
+  // as coherent packets, and put the answers back in pixel order.
+  const size_t n = rays.size();
+  std::vector<uint32_t> order;
+  order.reserve(n);
+  for (int ty = 0; ty < h; ty += 4) {
+    for (int tx = 0; tx < w; tx += 4) {
+      for (int y = ty; y < std::min(ty + 4, h); ++y) {
+        for (int x = tx; x < std::min(tx + 4, w); ++x)
+          order.push_back(static_cast<uint32_t>(y) * w + x);
+      }
+    }
+  }
+  std::vector<Ray> tiled(n);
+  for (size_t k = 0; k < n; ++k) tiled[k] = rays[order[k]];
+  std::vector<uint32_t> tiled_offsets;
+  std::vector<RayHit> tiled_hits;
+  CollectAllHits(tiled.data(), n, true, &tiled_offsets, &tiled_hits);
+  offsets->assign(n + 1, 0);
+  for (size_t k = 0; k < n; ++k) (*offsets)[order[k] + 1] = tiled_offsets[k + 1] - tiled_offsets[k];
+  for (size_t i = 0; i < n; ++i) (*offsets)[i + 1] += (*offsets)[i];
+  hits->resize(tiled_hits.size());
+  for (size_t k = 0; k < n; ++k) {
+    std::copy(tiled_hits.begin() + tiled_offsets[k], tiled_hits.begin() + tiled_offsets[k + 1],
+              hits->begin() + (*offsets)[order[k]]);
+  }
+}
+
+void RaycastScene::CollectAllHits(const Ray* rays, size_t n, bool coherent,
+                                  std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const {
   // Rays go in chunks; each chunk collects its hits in one vector, reusing the per-lane lists of
   // a packet, so that no allocation happens per ray. Chunks are stitched in order at the end.
   constexpr size_t kChunk = 64 * kPacket;
@@ -279,6 +324,7 @@ void RaycastScene::AllHits(const Ray* rays, size_t n, std::vector<uint32_t>* off
       const size_t count = std::min<size_t>(kPacket, chunk_end - begin);
       for (auto& l : lanes) l.clear();
       rtcInitIntersectContext(&ctx.context);
+      if (coherent) ctx.context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
       ctx.context.filter = CollectFilter;
       ctx.lanes = lanes;
       FillPacket(rays, begin, count, &rh, valid);

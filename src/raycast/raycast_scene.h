@@ -61,12 +61,23 @@ class RaycastScene {
   void AllHits(const Ray* rays, size_t n, std::vector<uint32_t>* offsets,
                std::vector<RayHit>* hits) const;
 
+  // Every hit of the ray through every pixel centre (unit rays: t is the distance), pixels
+  // row-major as in AllHits. The rays are traced in 4 × 4 tiles as coherent packets.
+  void AllHitsImage(const Pose& world_from_camera, const EquirectangularModel& model,
+                    std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const;
+  void AllHitsImage(const Pose& world_from_camera, const PinholeModel& model,
+                    std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const;
+
   // Ray generators: one ray per pixel centre, row-major, from the camera's position.
   static std::vector<Ray> PanoramaRays(const Pose& world_from_camera,
                                        const EquirectangularModel& model);
   static std::vector<Ray> PinholeRays(const Pose& world_from_camera, const PinholeModel& model);
 
  private:
+  void CollectAllHits(const Ray* rays, size_t n, bool coherent, std::vector<uint32_t>* offsets,
+                      std::vector<RayHit>* hits) const;
+  void TiledAllHits(std::vector<Ray> rays, int width, int height, std::vector<uint32_t>* offsets,
+                    std::vector<RayHit>* hits) const;
   template <typename Directions>
   void TiledFirstHits(const Pose& pose, int width, int height, const Directions& dirs,
                       RayHit* hits) const;

@@ -1,0 +1,162 @@
+// sg3d sql, show and mask: the query layer for people (docs/QUERY.md).
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "cli/parse.h"
+#include "db/database.h"
+#include "db/table_text.h"
+#include "query/extension.h"
+#include "sql/show_sql.h"
+#include "util/error.h"
+
+namespace sg3d::cli {
+
+namespace {
+
+// Opens an existing database with the query functions registered on the connection.
+std::unique_ptr<db::Database> OpenWithQueries(const std::string& path) {
+  auto db = db::Database::Open(path, db::Database::Mode::kExisting);
+  char* error = nullptr;
+  if (query::RegisterFunctions(db->RawHandle(), &error) != 0) {
+    const std::string message = error ? error : "cannot register the query functions";
+    Fail(path, ": ", message);
+  }
+  return db;
+}
+
+// A camera argument: digits are a stored camera's id, anything else JSON text.
+void BindCamera(db::Statement& s, int index, const std::string& camera) {
+  const bool digits =
+      !camera.empty() && camera.find_first_not_of("0123456789") == std::string::npos;
+  if (digits) {
+    s.Bind(index, static_cast<long long>(std::stoll(camera)));
+  } else {
+    s.Bind(index, camera);
+  }
+}
+
+void Section(const char* title, db::Statement& s, size_t max_rows = 30) {
+  std::printf("\n%s\n%s", title, db::FormatTable(s, max_rows).c_str());
+}
+
+}  // namespace
+
+int RunSql(int argc, char** argv) {
+  CLI::App app{
+      "Run one SQL statement on a database, with the query layer's functions: "
+      "visibility(camera), occlusion(camera), spatial_order(camera), amodal_mask(camera, "
+      "object[, kind[, format]]). A camera is a stored camera's id or camera JSON "
+      "(docs/QUERY.md).",
+      "sg3d sql"};
+  std::string db_path, sql;
+  bool json = false;
+  size_t max_rows = 1000;
+  app.add_option("DB", db_path, "database file")->required();
+  app.add_option("SQL", sql, "the statement")->required();
+  app.add_flag("--json", json, "print the rows as a JSON array of objects");
+  app.add_option("--max-rows", max_rows, "rows to print (text output)")->capture_default_str();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  if (sql.find_first_not_of(" \t\r\n;") == std::string::npos) Fail("sql: the statement is empty");
+  auto db = OpenWithQueries(db_path);
+  db::Statement s = db->Prepare(sql);
+  std::cout << (json ? db::FormatJson(s) + "\n" : db::FormatTable(s, max_rows));
+  return 0;
+}
+
+int RunShow(int argc, char** argv) {
+  CLI::App app{
+      "Everything the database knows about one node, readably: an object (attributes, parent "
+      "room, same-room objects, nearest objects, relative magnitude; with --camera also "
+      "visibility, occlusion and spatial order in that view), a room or a camera.",
+      "sg3d show"};
+  std::string db_path, node, camera;
+  int64_t id = 0;
+  app.add_option("DB", db_path, "database file")->required();
+  app.add_option("NODE", node, "object, room or camera")->required();
+  app.add_option("ID", id, "the node's id")->required();
+  app.add_option("--camera", camera, "a camera id or camera JSON: add what that view shows");
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto db = OpenWithQueries(db_path);
+  auto stmt = [&](std::string_view sql, bool with_camera = false) {
+    db::Statement s = db->Prepare(sql);
+    s.Bind(1, static_cast<long long>(id));
+    if (with_camera) BindCamera(s, 2, camera);
+    return s;
+  };
+  if (node == "object") {
+    db::Statement head = stmt(sql::kShowObject);
+    const std::string record = db::FormatRecord(head);
+    if (record.empty()) Fail(db_path, ": no object with id ", id);
+    std::printf("object %lld\n%s", static_cast<long long>(id), record.c_str());
+    db::Statement same = stmt(sql::kShowObjectSameRoom);
+    Section("same parent room:", same);
+    db::Statement near = stmt(sql::kShowObjectNearest);
+    Section("nearest objects (surface distance):", near);
+    db::Statement mag = stmt(sql::kShowObjectMagnitude);
+    Section("relative magnitude (this object's volume against the others'):", mag);
+    if (!camera.empty()) {
+      std::printf("\nin camera %s:\n", camera.c_str());
+      db::Statement vis = stmt(sql::kShowObjectVisibility, true);
+      Section("visibility:", vis);
+      db::Statement by = stmt(sql::kShowObjectOccludedBy, true);
+      Section("occluded by:", by);
+      db::Statement occ = stmt(sql::kShowObjectOccludes, true);
+      Section("occludes:", occ);
+      db::Statement sp = stmt(sql::kShowObjectSpatial, true);
+      Section("spatial order (this object is ... of the other; visible objects):", sp);
+    }
+  } else if (node == "room") {
+    if (!camera.empty()) Fail("show: --camera applies to objects");
+    db::Statement head = stmt(sql::kShowRoom);
+    const std::string record = db::FormatRecord(head);
+    if (record.empty()) Fail(db_path, ": no room with id ", id);
+    std::printf("room %lld\n%s", static_cast<long long>(id), record.c_str());
+    db::Statement objects = stmt(sql::kShowRoomObjects);
+    Section("objects:", objects);
+    db::Statement cams = stmt(sql::kShowRoomCameras);
+    Section("cameras:", cams);
+    db::Statement mag = stmt(sql::kShowRoomMagnitude);
+    Section("relative magnitude (floor area against the other rooms'):", mag);
+  } else if (node == "camera") {
+    if (!camera.empty()) Fail("show: --camera applies to objects");
+    db::Statement head = stmt(sql::kShowCamera);
+    const std::string record = db::FormatRecord(head);
+    if (record.empty()) Fail(db_path, ": no camera with id ", id);
+    std::printf("camera %lld\n%s", static_cast<long long>(id), record.c_str());
+    db::Statement vis = db->Prepare(sql::kShowCameraVisible);
+    vis.Bind(1, static_cast<long long>(id));
+    Section("visible objects:", vis, 100);
+  } else {
+    Fail("show: unknown node type '", node, "' (expected object, room or camera)");
+  }
+  return 0;
+}
+
+int RunMask(int argc, char** argv) {
+  CLI::App app{"Write an object's mask in a camera's view as PNG (white = inside).", "sg3d mask"};
+  std::string db_path, camera, out, kind = "amodal";
+  int64_t object = 0;
+  app.add_option("DB", db_path, "database file")->required();
+  app.add_option("--camera", camera, "a camera id or camera JSON")->required();
+  app.add_option("--object", object, "object id")->required();
+  app.add_option("--kind", kind, "amodal, visible or occluded")->capture_default_str();
+  app.add_option("-o,--out", out, "PNG file to write")->required();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto db = OpenWithQueries(db_path);
+  db::Statement s = db->Prepare(sql::kMaskPng);
+  BindCamera(s, 1, camera);
+  s.Bind(2, static_cast<long long>(object)).Bind(3, kind);
+  s.Step();
+  const db::BlobView png = s.Blob(0);
+  std::ofstream f(out, std::ios::binary);
+  if (!f.write(static_cast<const char*>(png.data), static_cast<std::streamsize>(png.size))) {
+    Fail(out, ": cannot write the mask");
+  }
+  std::printf("wrote %s (%s mask of object %lld)\n", out.c_str(), kind.c_str(),
+              static_cast<long long>(object));
+  return 0;
+}
+
+}  // namespace sg3d::cli

@@ -1,0 +1,43 @@
+// The camera of a lazy query (DESIGN §7, docs/QUERY.md): a stored camera, or an ad-hoc one
+// given as JSON text. World frame, metres; camera axes x right, y down, z forward.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "db/database.h"
+#include "geometry/camera.h"
+
+namespace sg3d::query {
+
+// Resolution cap: a query camera has at most 8192 pixels a side and 16 M pixels in all.
+inline constexpr int kMaxSide = 8192;
+inline constexpr int64_t kMaxPixels = int64_t{1} << 24;
+
+struct CameraSpec {
+  Pose world_from_camera;
+  bool panorama = false;  // equirectangular (W = 2H) or pinhole
+  int width = 0, height = 0;
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // pinhole intrinsics, pixels
+  std::optional<int64_t> camera_id;       // a stored camera's id
+  // Canonical text of the camera: equal specs give equal keys (the cache's key).
+  std::string Key() const;
+  PinholeModel Pinhole() const { return {width, height, fx, fy, cx, cy}; }
+  EquirectangularModel Panorama() const { return {width, height}; }
+};
+
+// A stored camera by id; fails naming the id if there is none.
+CameraSpec StoredCamera(db::Database& db, int64_t id);
+
+// An ad-hoc camera from JSON (docs/QUERY.md):
+//   {"position": [x, y, z],
+//    "yaw": deg, "pitch": deg, "roll": deg      -- or "look_at": [x, y, z] (+ "roll"),
+//                                               -- or "rotation": [w, x, y, z]
+//    "projection": "pinhole" | "equirectangular",
+//    "fov": deg (pinhole, horizontal; default 90) or "intrinsics": {fx, fy, cx, cy},
+//    "width": px, "height": px}
+// Fails with a message naming the field and what was expected.
+CameraSpec CameraFromJson(const std::string& text);
+
+}  // namespace sg3d::query

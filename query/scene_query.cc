@@ -1,0 +1,294 @@
+#include "query/scene_query.h"
+
+#include <algorithm>
+#include <cmath>
+#include <list>
+#include <map>
+#include <unordered_map>
+
+#include "db/database.h"
+#include "db/mesh_store.h"
+#include "raycast/raycast_scene.h"
+#include "sql/query_sql.h"
+#include "util/error.h"
+
+namespace sg3d::query {
+
+struct SceneQuery::View {
+  int width = 0, height = 0;
+  std::vector<int32_t> visible;   // object index of each pixel's first hit, −1 for none
+  std::vector<uint32_t> offsets;  // per pixel: objects the ray meets, nearest first
+  std::vector<int32_t> amodal;
+  std::vector<VisibilityRow> visibility;
+  std::vector<OcclusionRow> occlusion;
+};
+
+struct SceneQuery::Impl {
+  std::unique_ptr<db::Database> db;
+  Mesh mesh;
+  std::unique_ptr<RaycastScene> full, objects_only;
+  std::vector<int32_t> face_object;     // full-mesh face → object index, −1
+  std::vector<int32_t> subface_object;  // objects-only face → object index
+  struct Object {
+    int64_t id;
+    std::string cls;
+    std::optional<Eigen::Vector3d> centre;
+    std::vector<uint32_t> faces;
+  };
+  std::vector<Object> objects;
+  std::map<int64_t, int32_t> object_index;
+  struct Room {
+    int64_t id;
+    std::optional<Eigen::Vector3d> centre;
+  };
+  std::vector<Room> rooms;
+  std::list<std::pair<std::string, std::unique_ptr<View>>> cache;  // most recent first
+};
+
+namespace {
+
+std::optional<Eigen::Vector3d> Centre(db::Statement& s, int first) {
+  if (s.IsNull(first) || s.IsNull(first + 1) || s.IsNull(first + 2)) return std::nullopt;
+  return Eigen::Vector3d(s.Double(first), s.Double(first + 1), s.Double(first + 2));
+}
+
+}  // namespace
+
+SceneQuery::SceneQuery(const std::string& path) : impl_(new Impl) {
+  Impl& m = *impl_;
+  m.db = db::Database::Open(path, db::Database::Mode::kExisting);
+  m.mesh = db::ReadMesh(*m.db);  // fails naming the file when there is no mesh
+  if (m.mesh.NumFaces() == 0) Fail(path, ": the mesh has no faces");
+  {
+    db::Statement s = m.db->Prepare(sql::kQueryObjects);
+    while (s.Step()) {
+      m.object_index[s.Int(0)] = static_cast<int32_t>(m.objects.size());
+      m.objects.push_back({s.Int(0), s.Text(1), Centre(s, 2), {}});
+    }
+    db::Statement r = m.db->Prepare(sql::kQueryRooms);
+    while (r.Step()) m.rooms.push_back({r.Int(0), Centre(r, 2)});
+  }
+  m.face_object.assign(m.mesh.NumFaces(), -1);
+  {
+    db::Statement s = m.db->Prepare(sql::kQueryObjectFaces);
+    while (s.Step()) {
+      const int64_t f = s.Int(0);
+      auto it = m.object_index.find(s.Int(1));
+      if (f < 0 || f >= static_cast<int64_t>(m.mesh.NumFaces()) || it == m.object_index.end())
+        continue;
+      m.face_object[f] = it->second;
+      m.objects[it->second].faces.push_back(static_cast<uint32_t>(f));
+    }
+  }
+  m.full = std::make_unique<RaycastScene>(m.mesh);
+  // A second scene of the objects' faces only: the all-hits cast for amodal masks then meets
+  // objects and nothing else (walls would multiply the hits per ray).
+  std::vector<uint32_t> faces;
+  for (size_t f = 0; f < m.face_object.size(); ++f) {
+    if (m.face_object[f] < 0) continue;
+    for (int k = 0; k < 3; ++k) faces.push_back(m.mesh.faces[3 * f + k]);
+    m.subface_object.push_back(m.face_object[f]);
+  }
+  if (!faces.empty()) m.objects_only = std::make_unique<RaycastScene>(m.mesh.vertices, faces);
+}
+
+SceneQuery::~SceneQuery() = default;
+
+CameraSpec SceneQuery::StoredCamera(int64_t id) { return query::StoredCamera(*impl_->db, id); }
+
+const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
+  Impl& m = *impl_;
+  const std::string key = c.Key();
+  for (auto it = m.cache.begin(); it != m.cache.end(); ++it) {
+    if (it->first == key) {
+      m.cache.splice(m.cache.begin(), m.cache, it);
+      return *m.cache.front().second;
+    }
+  }
+  auto v = std::make_unique<View>();
+  v->width = c.width;
+  v->height = c.height;
+  const size_t n = static_cast<size_t>(c.width) * c.height;
+  // Visible: the first hit of the whole mesh.
+  std::vector<RayHit> first(n);
+  if (c.panorama) {
+    m.full->FirstHitsImage(c.world_from_camera, c.Panorama(), first.data());
+  } else {
+    m.full->FirstHitsImage(c.world_from_camera, c.Pinhole(), first.data());
+  }
+  v->visible.resize(n);
+  for (size_t p = 0; p < n; ++p) {
+    v->visible[p] = first[p].face == kInvalidFace ? -1 : m.face_object[first[p].face];
+  }
+  // Amodal: every object the ray meets, nearest first (faces come sorted by distance).
+  std::vector<uint32_t> offsets;
+  std::vector<RayHit> hits;
+  if (m.objects_only) {
+    if (c.panorama) {
+      m.objects_only->AllHitsImage(c.world_from_camera, c.Panorama(), &offsets, &hits);
+    } else {
+      m.objects_only->AllHitsImage(c.world_from_camera, c.Pinhole(), &offsets, &hits);
+    }
+  } else {
+    offsets.assign(n + 1, 0);
+  }
+  const size_t no = m.objects.size();
+  std::vector<int64_t> amodal_count(no, 0), visible_count(no, 0);
+  std::vector<int> x0(no, c.width), y0(no, c.height), x1(no, -1), y1(no, -1);
+  std::unordered_map<uint64_t, int64_t> occ;  // occluder << 32 | occludee → pixels
+  v->offsets.assign(n + 1, 0);
+  v->amodal.reserve(hits.size());
+  std::vector<int32_t> list;
+  for (size_t p = 0; p < n; ++p) {
+    list.clear();
+    for (uint32_t h = offsets[p]; h < offsets[p + 1]; ++h) {
+      const int32_t o = m.subface_object[hits[h].face];
+      if (std::find(list.begin(), list.end(), o) == list.end()) list.push_back(o);
+    }
+    for (size_t i = 0; i < list.size(); ++i) {
+      ++amodal_count[list[i]];
+      for (size_t j = 0; j < i; ++j) {
+        ++occ[(static_cast<uint64_t>(list[j]) << 32) | static_cast<uint32_t>(list[i])];
+      }
+    }
+    v->amodal.insert(v->amodal.end(), list.begin(), list.end());
+    v->offsets[p + 1] = static_cast<uint32_t>(v->amodal.size());
+    const int32_t o = v->visible[p];
+    if (o >= 0) {
+      ++visible_count[o];
+      const int x = static_cast<int>(p % c.width), y = static_cast<int>(p / c.width);
+      x0[o] = std::min(x0[o], x), y0[o] = std::min(y0[o], y);
+      x1[o] = std::max(x1[o], x), y1[o] = std::max(y1[o], y);
+    }
+  }
+  for (size_t o = 0; o < no; ++o) {
+    if (amodal_count[o] == 0) continue;
+    VisibilityRow r;
+    r.object_id = m.objects[o].id;
+    r.cls = m.objects[o].cls;
+    r.visible_pixels = visible_count[o];
+    r.amodal_pixels = amodal_count[o];
+    r.occluded_fraction = 1.0 - static_cast<double>(visible_count[o]) / amodal_count[o];
+    if (visible_count[o] > 0) {
+      r.bbox_x = x0[o], r.bbox_y = y0[o], r.bbox_w = x1[o] - x0[o] + 1,
+      r.bbox_h = y1[o] - y0[o] + 1;
+    }
+    if (!c.panorama) {
+      // Share of the surface (by area, at face centroids) outside the image or behind the camera.
+      const PinholeModel model = c.Pinhole();
+      double out = 0, all = 0;
+      for (uint32_t f : m.objects[o].faces) {
+        const double a = m.mesh.FaceArea(f);
+        Eigen::Vector2d px;
+        const Eigen::Vector3d q = c.world_from_camera.ToCamera(m.mesh.FaceCentroid(f));
+        const bool inside = q.z() > 0 && model.Project(q, &px) && px.x() >= 0 && px.y() >= 0 &&
+                            px.x() < c.width && px.y() < c.height;
+        all += a;
+        if (!inside) out += a;
+      }
+      r.truncated_fraction = all > 0 ? out / all : 0.0;
+    } else {
+      r.truncated_fraction = 0.0;  // a panorama sees every direction
+    }
+    v->visibility.push_back(std::move(r));
+  }
+  for (const auto& [key_pair, pixels] : occ) {
+    const int32_t a = static_cast<int32_t>(key_pair >> 32),
+                  b = static_cast<int32_t>(key_pair & 0xffffffffu);
+    v->occlusion.push_back(
+        {m.objects[a].id, m.objects[b].id, pixels, static_cast<double>(pixels) / amodal_count[b]});
+  }
+  std::sort(v->occlusion.begin(), v->occlusion.end(), [](const auto& p, const auto& q) {
+    return std::tie(p.occludee, p.occluder) < std::tie(q.occludee, q.occluder);
+  });
+  m.cache.emplace_front(key, std::move(v));
+  while (m.cache.size() > std::max<size_t>(1, cache_capacity)) m.cache.pop_back();
+  return *m.cache.front().second;
+}
+
+const std::vector<VisibilityRow>& SceneQuery::Visibility(const CameraSpec& c) {
+  return GetView(c).visibility;
+}
+
+const std::vector<OcclusionRow>& SceneQuery::Occlusion(const CameraSpec& c) {
+  return GetView(c).occlusion;
+}
+
+Rle SceneQuery::Mask(const CameraSpec& c, int64_t object_id, MaskKind kind) {
+  auto it = impl_->object_index.find(object_id);
+  if (it == impl_->object_index.end()) Fail("object ", object_id, ": no object with this id");
+  const int32_t o = it->second;
+  const View& v = GetView(c);
+  const size_t n = static_cast<size_t>(v.width) * v.height;
+  std::vector<uint8_t> mask(n, 0);
+  for (size_t p = 0; p < n; ++p) {
+    const bool vis = v.visible[p] == o;
+    bool amo = false;
+    for (uint32_t k = v.offsets[p]; k < v.offsets[p + 1] && !amo; ++k) amo = v.amodal[k] == o;
+    mask[p] = kind == MaskKind::kVisible ? vis : kind == MaskKind::kAmodal ? amo : (amo && !vis);
+  }
+  return EncodeMask(mask.data(), v.height, v.width);
+}
+
+std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c) const {
+  // Camera-frame centres of what the camera sees.
+  struct Seen {
+    int64_t id;
+    Eigen::Vector3d cam, world;
+  };
+  auto seen = [&](int64_t id, const Eigen::Vector3d& w, std::vector<Seen>* out) {
+    const Eigen::Vector3d q = c.world_from_camera.ToCamera(w);
+    if (!c.panorama) {
+      Eigen::Vector2d px;
+      if (q.z() <= 0 || !c.Pinhole().Project(q, &px) || px.x() < 0 || px.y() < 0 ||
+          px.x() >= c.width || px.y() >= c.height) {
+        return;
+      }
+    }
+    out->push_back({id, q, w});
+  };
+  const double m = spatial_margin;
+  auto relate = [&](const char* kind, const std::vector<Seen>& s, std::vector<SpatialRow>* out) {
+    for (size_t i = 0; i < s.size(); ++i) {
+      for (size_t j = i + 1; j < s.size(); ++j) {
+        const Seen& a = s[i];
+        const Seen& b = s[j];
+        SpatialRow r{kind, a.id, b.id, "", "", ""};
+        if (c.panorama) {
+          // Longitude (positive to the right of the centre column); the margin is the arc at
+          // the nearer centre's horizontal range.
+          const double la = std::atan2(a.cam.x(), a.cam.z()), lb = std::atan2(b.cam.x(), b.cam.z());
+          double d = la - lb;
+          while (d > M_PI) d -= 2 * M_PI;
+          while (d <= -M_PI) d += 2 * M_PI;
+          const double range =
+              std::min(std::hypot(a.cam.x(), a.cam.z()), std::hypot(b.cam.x(), b.cam.z()));
+          if (std::abs(d) * range >= m) r.horizontal = d < 0 ? "left" : "right";
+          const double da = a.cam.norm(), db = b.cam.norm();
+          if (std::abs(da - db) >= m) r.depth = da < db ? "front" : "behind";
+        } else {
+          const double dx = a.cam.x() - b.cam.x(), dz = a.cam.z() - b.cam.z();
+          if (std::abs(dx) >= m) r.horizontal = dx < 0 ? "left" : "right";
+          if (std::abs(dz) >= m) r.depth = dz < 0 ? "front" : "behind";
+        }
+        const double up = a.world.z() - b.world.z();
+        if (std::abs(up) >= m) r.vertical = up > 0 ? "above" : "below";
+        out->push_back(std::move(r));
+      }
+    }
+  };
+  std::vector<Seen> objects, rooms;
+  for (const auto& o : impl_->objects) {
+    if (o.centre) seen(o.id, *o.centre, &objects);
+  }
+  for (const auto& r : impl_->rooms) {
+    if (r.centre) seen(r.id, *r.centre, &rooms);
+  }
+  std::vector<SpatialRow> out;
+  out.reserve(objects.size() * objects.size() / 2 + rooms.size() * rooms.size() / 2);
+  relate("object", objects, &out);
+  relate("room", rooms, &out);
+  return out;
+}
+
+}  // namespace sg3d::query

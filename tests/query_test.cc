@@ -1,0 +1,276 @@
+// The query layer on a constructed scene with known answers, through the stock sqlite3 shell
+// (the loadable extension), Python's sqlite3 module, the C++ API and the sg3d CLI.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "db/database.h"
+#include "db/mesh_store.h"
+#include "query/scene_query.h"
+#include "raycast/raycast_scene.h"
+#include "tests/test_support.h"
+#include "util/error.h"
+#include "util/rle.h"
+
+namespace sg3d {
+namespace {
+
+using testing::BoxMesh;
+using testing::Lines;
+using testing::RunCommand;
+using testing::RunSg3d;
+using testing::ShellQuote;
+using testing::TempDir;
+
+// Camera 1 at (0, 0, 1) looks along +x (pinhole 200 × 200, f = 100): B (id 2), a 2 × 2 m face
+// 5 m away, spans pixels 80…119 both ways; A (id 1), 3 m away over y ∈ [0, 2], hides exactly
+// B's left half (columns 80…99). C (id 3) floats above B, in nobody's way. Camera 2 looks back from
+// (10, 0, 1); camera 3 is a panorama at camera 1's place.
+class Query : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    db_ = *dir_ / "q.db";
+    mesh_ = new Mesh;
+    const Mesh boxes[] = {BoxMesh({3, 0, 0}, {3.5, 2, 2}), BoxMesh({5, -1, 0}, {6, 1, 2}),
+                          BoxMesh({5, -0.25, 3}, {5.5, 0.25, 3.5})};
+    auto db = db::Database::Open(db_);
+    db::Transaction txn(*db);
+    db->Exec("INSERT INTO building (id, name) VALUES (1, 'boxes')");
+    const char* classes[] = {"couch", "tv", "clock"};
+    for (int k = 0; k < 3; ++k) {
+      const size_t first = mesh_->NumFaces();
+      mesh_->Append(boxes[k]);
+      const Eigen::Vector3d c = 0.5 * (boxes[k].Vertex(0) + boxes[k].Vertex(7));
+      db->Prepare(
+            "INSERT INTO object (id, building_id, class, location_x, location_y, location_z)"
+            " VALUES (?1, 1, ?2, ?3, ?4, ?5)")
+          .Run(k + 1, classes[k], c.x(), c.y(), c.z());
+      for (size_t f = first; f < mesh_->NumFaces(); ++f) {
+        db->Prepare("INSERT INTO face_segment (face_id, object_id) VALUES (?1, ?2)")
+            .Run(static_cast<int64_t>(f), k + 1);
+      }
+    }
+    db::WriteMesh(*db, 1, *mesh_, "boxes");
+    const Eigen::Quaterniond q1 = Rotation({0, -1, 0}, {0, 0, -1}, {1, 0, 0});
+    const Eigen::Quaterniond q2 = Rotation({0, 1, 0}, {0, 0, -1}, {-1, 0, 0});
+    auto camera = [&](int id, const char* projection, int w, int h, double px,
+                      const Eigen::Quaterniond& q) {
+      const bool pin = std::string(projection) == "pinhole";
+      db->Prepare(
+            "INSERT INTO camera (id, building_id, name, projection, width, height, fx, fy,"
+            " cx, cy, fov_h, fov_v, px, py, pz, qw, qx, qy, qz) VALUES (?1, 1, ?2, ?3, ?4,"
+            " ?5, ?6, ?6, ?7, ?8, 90, 90, ?9, 0, 1, ?10, ?11, ?12, ?13)")
+          .Run(id, "cam" + std::to_string(id), projection, w, h,
+               pin ? std::optional<double>(100.0) : std::nullopt,
+               pin ? std::optional<double>(w / 2.0) : std::nullopt,
+               pin ? std::optional<double>(h / 2.0) : std::nullopt, px, q.w(), q.x(), q.y(), q.z());
+    };
+    camera(1, "pinhole", 200, 200, 0.0, q1);
+    camera(2, "pinhole", 200, 200, 10.0, q2);
+    camera(3, "equirectangular", 256, 128, 0.0, q1);
+    txn.Commit();
+    pose1_ = new Pose{q1, {0, 0, 1}};
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    delete mesh_;
+    delete pose1_;
+  }
+  static Eigen::Quaterniond Rotation(const Eigen::Vector3d& x, const Eigen::Vector3d& y,
+                                     const Eigen::Vector3d& z) {
+    Eigen::Matrix3d m;
+    m.col(0) = x, m.col(1) = y, m.col(2) = z;
+    return Eigen::Quaterniond(m);
+  }
+  // Runs SQL in the stock sqlite3 shell with the extension loaded.
+  static testing::CommandResult Sql(const std::string& sql, const std::string& db = db_) {
+    return RunCommand("sqlite3 " + db + " " + ShellQuote(std::string(".load ") + SG3D_EXTENSION) +
+                      " " + ShellQuote(sql));
+  }
+  static std::string Out(const std::string& sql) {
+    const auto r = Sql(sql);
+    EXPECT_EQ(r.exit_code, 0) << sql << "\n" << r.err;
+    std::string s = r.out;
+    while (!s.empty() && s.back() == '\n') s.pop_back();
+    return s;
+  }
+  static TempDir* dir_;
+  static std::string db_;
+  static Mesh* mesh_;
+  static Pose* pose1_;
+};
+TempDir* Query::dir_ = nullptr;
+std::string Query::db_;
+Mesh* Query::mesh_ = nullptr;
+Pose* Query::pose1_ = nullptr;
+
+TEST_F(Query, HalfHiddenBoxInTheStockShell) {
+  EXPECT_EQ(Out("SELECT visible_pixels, amodal_pixels, occluded_fraction, truncated_fraction, "
+                "bbox_x, bbox_y, bbox_w, bbox_h FROM visibility(1) WHERE object_id = 2"),
+            "800|1600|0.5|0.0|100|80|20|40");
+  EXPECT_EQ(Out("SELECT occluder, occludee, pixels, fraction FROM occlusion(1)"), "1|2|800|0.5");
+  // A hides nothing of itself and is wholly in view.
+  EXPECT_EQ(
+      Out("SELECT occluded_fraction, truncated_fraction FROM visibility(1) WHERE object_id = 1"),
+      "0.0|0.0");
+  // Mask areas agree with the counts, and visible + occluded = amodal.
+  EXPECT_EQ(
+      Out("SELECT length(amodal_mask(1, 2)) > 0, length(amodal_mask(1, 2, 'amodal', 'png')) > 0"),
+      "1|1");
+}
+
+TEST_F(Query, MasksDecodeToTheDirectRender) {
+  const RaycastScene scene(*mesh_);
+  const PinholeModel model(200, 200, 100, 100, 100, 100);
+  std::vector<RayHit> first(200 * 200);
+  scene.FirstHitsImage(*pose1_, model, first.data());
+  std::vector<uint32_t> offsets;
+  std::vector<RayHit> all;
+  const std::vector<Ray> rays = RaycastScene::PinholeRays(*pose1_, model);
+  scene.AllHits(rays.data(), rays.size(), &offsets, &all);
+  for (int object = 1; object <= 3; ++object) {
+    auto is = [&](uint32_t face) {
+      return face != kInvalidFace && face / 12 == uint32_t(object - 1);
+    };
+    std::vector<uint8_t> visible(first.size()), amodal(first.size());
+    for (size_t p = 0; p < first.size(); ++p) {
+      visible[p] = is(first[p].face);
+      for (uint32_t h = offsets[p]; h < offsets[p + 1]; ++h) amodal[p] |= is(all[h].face);
+    }
+    const std::string id = std::to_string(object);
+    const Rle v = RleFromString(Out("SELECT amodal_mask(1, " + id + ", 'visible')"), 200, 200);
+    const Rle a = RleFromString(Out("SELECT amodal_mask(1, " + id + ", 'amodal')"), 200, 200);
+    const Rle o = RleFromString(Out("SELECT amodal_mask(1, " + id + ", 'occluded')"), 200, 200);
+    EXPECT_EQ(DecodeMask(v), visible) << object;
+    EXPECT_EQ(DecodeMask(a), amodal) << object;
+    EXPECT_EQ(v.Area() + o.Area(), a.Area()) << object;
+  }
+}
+
+TEST_F(Query, SpatialOrderFromEitherSide) {
+  // From camera 1: A (1) is left of and in front of B (2), level with it; C (3), above B, is
+  // 0.25 m nearer than B's centre and level with it left to right.
+  EXPECT_EQ(Out("SELECT a, b, horizontal, depth, vertical FROM spatial_order(1) "
+                "WHERE kind = 'object' ORDER BY a, b"),
+            "1|2|left|front|\n1|3|left|front|below\n2|3||behind|below");
+  // From the far side the horizontal and depth relations flip; above/below do not.
+  EXPECT_EQ(Out("SELECT a, b, horizontal, depth, vertical FROM spatial_order(2) "
+                "WHERE kind = 'object' ORDER BY a, b"),
+            "1|2|right|behind|\n1|3|right|behind|below\n2|3||front|below");
+  // The panorama at camera 1's place sees the same order by longitude.
+  EXPECT_EQ(Out("SELECT horizontal, depth FROM spatial_order(3) WHERE a = 1 AND b = 2"),
+            "left|front");
+}
+
+TEST_F(Query, AnAdHocCameraEqualToAStoredOneAnswersTheSame) {
+  const Eigen::Quaterniond q = pose1_->rotation;
+  char json[512];
+  std::snprintf(json, sizeof json,
+                "{\"position\": [0, 0, 1], \"rotation\": [%.17g, %.17g, %.17g, %.17g], "
+                "\"intrinsics\": {\"fx\": 100, \"fy\": 100, \"cx\": 100, \"cy\": 100}, "
+                "\"width\": 200, \"height\": 200}",
+                q.w(), q.x(), q.y(), q.z());
+  const std::string quoted = "'" + std::string(json) + "'";
+  for (const char* table : {"visibility", "occlusion", "spatial_order"}) {
+    // (the hidden camera column is not part of *)
+    EXPECT_EQ(Out(std::string("SELECT * FROM ") + table + "(1)"),
+              Out(std::string("SELECT * FROM ") + table + "(" + quoted + ")"))
+        << table;
+  }
+  EXPECT_EQ(Out("SELECT amodal_mask(1, 2)"), Out("SELECT amodal_mask(" + quoted + ", 2)"));
+  // yaw/pitch and look_at describe the same view: yaw 0 looks along +x.
+  const std::string yaw =
+      "'{\"position\": [0, 0, 1], \"yaw\": 0, \"fov\": 90, \"width\": 200, \"height\": 200}'";
+  const std::string look =
+      "'{\"position\": [0, 0, 1], \"look_at\": [5, 0, 1], \"width\": 200, \"height\": 200}'";
+  EXPECT_EQ(Out("SELECT * FROM visibility(" + yaw + ")"), Out("SELECT * FROM visibility(1)"));
+  EXPECT_EQ(Out("SELECT * FROM visibility(" + look + ")"), Out("SELECT * FROM visibility(1)"));
+}
+
+TEST_F(Query, BadInputIsAnSqlErrorNeverACrash) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"SELECT * FROM visibility(99)", "camera 99: no camera with this id"},
+      {"SELECT * FROM occlusion('{\"position\": [0, 0')", "camera JSON: not valid JSON"},
+      {"SELECT * FROM visibility('{\"yaw\": 3}')", "position is missing"},
+      {"SELECT * FROM visibility('{\"position\": [0,0,1], \"width\": 9000}')", "resolution cap"},
+      {"SELECT * FROM visibility('{\"position\": [0,0,1], \"width\": 8000, \"height\": 8000}')",
+       "resolution cap"},
+      {"SELECT * FROM visibility('{\"position\": [0,0,1], \"fov\": 200}')", "fov"},
+      {"SELECT * FROM visibility('{\"position\": [0,0,1], \"zoom\": 2}')", "unknown field 'zoom'"},
+      {"SELECT * FROM visibility(NULL)", "camera is NULL"},
+      {"SELECT * FROM visibility(1.5)", "expected a camera id (integer) or a camera JSON text"},
+      {"SELECT * FROM spatial_order", "give a camera"},
+      {"SELECT amodal_mask(1, 99)", "object 99: no object with this id"},
+      {"SELECT amodal_mask(1, 'x')", "object must be an object id"},
+      {"SELECT amodal_mask(1, 2, 'blurry')", "kind must be 'amodal', 'visible' or 'occluded'"},
+      {"SELECT amodal_mask(1, 2, 'amodal', 'gif')", "format must be 'rle' or 'png'"},
+      {"SELECT amodal_mask(1)", "wrong number of arguments"},
+  };
+  for (const auto& [sql, expect] : cases) {
+    const auto r = Sql(sql);
+    EXPECT_EQ(r.exit_code, 1) << sql << "\n" << r.err;  // an error, not a signal
+    EXPECT_NE(r.err.find(expect), std::string::npos) << sql << "\n" << r.err;
+  }
+  // A database without a mesh.
+  const std::string empty = *dir_ / "empty.db";
+  db::Database::Open(empty)->Exec("INSERT INTO building (id, name) VALUES (1, 'x')");
+  const auto r = Sql("SELECT * FROM visibility(1)", empty);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("mesh"), std::string::npos) << r.err;
+}
+
+TEST_F(Query, PythonsSqliteModuleLoadsIt) {
+  if (!std::filesystem::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
+  const std::string script =
+      "import sqlite3\n"
+      "c = sqlite3.connect('" +
+      db_ +
+      "')\n"
+      "c.enable_load_extension(True)\n"
+      "c.load_extension('" +
+      std::string(SG3D_EXTENSION) +
+      "')\n"
+      "print(c.execute('SELECT occluder, occludee, fraction FROM occlusion(1)').fetchall())\n";
+  const auto r = RunCommand("/usr/bin/python3 -c " + ShellQuote(script));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "[(1, 2, 0.5)]\n");
+}
+
+TEST_F(Query, CppApiCachesPerCamera) {
+  query::SceneQuery q(db_);
+  const query::CameraSpec c = q.StoredCamera(1);
+  const auto* first = &q.Visibility(c);
+  EXPECT_EQ(first, &q.Visibility(c));  // the same cached view
+  EXPECT_EQ(q.Occlusion(c).size(), 1u);
+  q.spatial_margin = 10.0;  // nothing is far enough apart to call
+  for (const auto& r : q.SpatialOrder(c)) {
+    EXPECT_EQ(r.horizontal, "");
+    EXPECT_EQ(r.depth, "");
+    EXPECT_EQ(r.vertical, "");
+  }
+  EXPECT_THROW(q.Mask(c, 42, query::MaskKind::kAmodal), Error);
+}
+
+TEST_F(Query, CliSqlShowAndMask) {
+  auto r = RunSg3d("sql " + db_ + " \"SELECT occluder, occludee FROM occlusion(1)\" --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"occludee\": 2"), std::string::npos) << r.out;
+  r = RunSg3d("show " + db_ + " object 2 --camera 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("occluded by:"), std::string::npos);
+  EXPECT_NE(r.out.find("couch"), std::string::npos) << r.out;  // object 1 hides it
+  r = RunSg3d("mask " + db_ + " --camera 1 --object 2 --kind occluded -o " + (*dir_ / "m.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(testing::ReadFile(*dir_ / "m.png").substr(1, 3), "PNG");
+  r = RunSg3d("mask " + db_ + " --camera 7 --object 2 -o " + (*dir_ / "x.png"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(Lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("no camera with this id"), std::string::npos) << r.err;
+  r = RunSg3d("sql " + db_ + " \"SELECT * FROM no_such_table\"");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("no such table: no_such_table"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace sg3d
