@@ -10,6 +10,7 @@
 #include "db/bulk_insert.h"
 #include "db/mesh_store.h"
 #include "db/stage_run.h"
+#include "rooms/segment.h"
 #include "sql/attributes_sql.h"
 #include "util/error.h"
 #include "util/time.h"
@@ -28,8 +29,6 @@ std::string AttributesOptions::ToJson() const {
 
 namespace {
 
-constexpr double kFloorTolerance = 0.15;  // m, as the rooms stage (floor faces)
-
 struct Node {
   int64_t id = 0;
   std::vector<uint32_t> faces;
@@ -40,20 +39,6 @@ struct Node {
   double volume = 0, floor_area = 0, surface_area = 0;
   std::vector<int64_t> voxels;
 };
-
-std::vector<Eigen::Vector3d> Vertices(const Mesh& mesh, const std::vector<uint32_t>& faces) {
-  std::vector<uint32_t> ids;
-  ids.reserve(faces.size() * 3);
-  for (uint32_t f : faces) {
-    for (int k = 0; k < 3; ++k) ids.push_back(mesh.faces[3 * f + k]);
-  }
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  std::vector<Eigen::Vector3d> out;
-  out.reserve(ids.size());
-  for (uint32_t v : ids) out.push_back(mesh.Vertex(v));
-  return out;
-}
 
 void ReadFaces(db::Database& db, std::string_view sql, std::vector<Node>* nodes, size_t num_faces) {
   std::map<int64_t, size_t> index;
@@ -81,12 +66,7 @@ void RoomMeasures(const Mesh& mesh, Node* n) {
   if (n->faces.empty()) return;
   const double z_floor = n->z_floor.value_or(n->box.min().z());
   for (uint32_t f : n->faces) {
-    const Eigen::Vector3d c = mesh.FaceCross(f);
-    const double len = c.norm();
-    if (len > 0 && c.z() / len > 0.9 &&
-        std::abs(mesh.FaceCentroid(f).z() - z_floor) < kFloorTolerance) {
-      n->floor_area += 0.5 * len;
-    }
+    if (IsFloorFace(mesh, f, z_floor)) n->floor_area += mesh.FaceArea(f);
   }
   const double height =
       n->z_ceiling && n->z_floor ? *n->z_ceiling - *n->z_floor : n->box.sizes().z();
@@ -119,7 +99,7 @@ AttributesResult RunAttributes(db::Database& db, const AttributesOptions& option
     Node& n = objects[i];
     if (n.faces.empty()) return;
     Box(mesh, &n);
-    const std::vector<Eigen::Vector3d> pts = Vertices(mesh, n.faces);
+    const std::vector<Eigen::Vector3d> pts = FaceVertices(mesh, n.faces);
     n.obb = UprightOrientedBox(pts);
     n.volume = ConvexHullVolume(pts);
     n.floor_area = FootprintArea(pts);

@@ -33,6 +33,20 @@ std::vector<Point2> Hull2(const std::vector<Eigen::Vector3d>& points) {
 
 }  // namespace
 
+std::vector<Eigen::Vector3d> FaceVertices(const Mesh& mesh, const std::vector<uint32_t>& faces) {
+  std::vector<uint32_t> ids;
+  ids.reserve(faces.size() * 3);
+  for (uint32_t f : faces) {
+    for (int k = 0; k < 3; ++k) ids.push_back(mesh.faces[3 * f + k]);
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(ids.size());
+  for (uint32_t v : ids) out.push_back(mesh.Vertex(v));
+  return out;
+}
+
 double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points) {
   if (points.size() < 4) return 0.0;
   std::vector<Point3> in;

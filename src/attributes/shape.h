@@ -12,6 +12,9 @@
 
 namespace sg3d {
 
+// The distinct vertices of `faces`, in index order.
+std::vector<Eigen::Vector3d> FaceVertices(const Mesh& mesh, const std::vector<uint32_t>& faces);
+
 // Volume of the 3D convex hull, m^3; 0 when the points are fewer than four or coplanar.
 double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points);
 

@@ -210,8 +210,7 @@ std::optional<RoomEval> EvaluateRooms(db::Database& gt, db::Database& pred) {
   if (gc.empty() || pc.empty()) return std::nullopt;
   std::vector<double> area(mesh.NumFaces(), 0.0);
   for (size_t f = 0; f < area.size(); ++f) {
-    const Eigen::Vector3d c = mesh.FaceCross(f);
-    if (c.norm() > 0 && c.z() / c.norm() > 0.9) area[f] = 0.5 * c.norm();
+    if (mesh.FaceUp(f)) area[f] = mesh.FaceArea(f);
   }
   return EvaluateRoomLabels(gl, gc, pl, pc, area);
 }

@@ -9,6 +9,12 @@ Eigen::Vector3d Mesh::FaceCross(size_t f) const {
   return (b - a).cross(c - a);
 }
 
+Eigen::Vector3d Mesh::FaceNormal(size_t f) const {
+  const Eigen::Vector3d n = FaceCross(f);
+  const double len = n.norm();
+  return len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+}
+
 Eigen::Vector3d Mesh::FaceCentroid(size_t f) const {
   return (FaceVertex(f, 0) + FaceVertex(f, 1) + FaceVertex(f, 2)) / 3.0;
 }

@@ -28,6 +28,10 @@ struct Mesh {
   // Unnormalised normal (b − a) × (c − a): its norm is twice the face's area.
   Eigen::Vector3d FaceCross(size_t f) const;
   double FaceArea(size_t f) const { return 0.5 * FaceCross(f).norm(); }
+  // Unit normal; zero for a degenerate face.
+  Eigen::Vector3d FaceNormal(size_t f) const;
+  // Horizontal and facing up (unit normal n_z > 0.9): floors, table tops.
+  bool FaceUp(size_t f) const { return FaceNormal(f).z() > 0.9; }
   Eigen::Vector3d FaceCentroid(size_t f) const;
 
   // Appends `other`, shifting its indices. Face properties are dropped.

@@ -1,4 +1,4 @@
 add_library(sg3d_plot STATIC plot.cc)
-target_link_libraries(sg3d_plot PUBLIC sg3d_db sg3d_geometry
+target_link_libraries(sg3d_plot PUBLIC sg3d_rooms sg3d_db sg3d_geometry
                       PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 sg3d_embed_sql(TARGET sg3d_plot HEADER plot_sql FILES plot.sql)

@@ -8,6 +8,7 @@
 
 #include "db/mesh_store.h"
 #include "db/pose_columns.h"
+#include "rooms/segment.h"
 #include "sql/plot_sql.h"
 #include "util/error.h"
 #include "util/rle.h"
@@ -122,9 +123,7 @@ void PlotFloorPlan(db::Database& db, int number, const std::string& png, const P
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     double area = 0;
     for (uint32_t f : faces) {
-      const Eigen::Vector3d n = mesh.FaceCross(f);
-      if (n.norm() <= 0 || n.z() / n.norm() < 0.9) continue;
-      if (std::abs(mesh.FaceCentroid(f).z() - z_floor) > 0.15) continue;
+      if (!IsFloorFace(mesh, f, z_floor)) continue;
       cv::Point tri[3] = {px(mesh.FaceVertex(f, 0)), px(mesh.FaceVertex(f, 1)),
                           px(mesh.FaceVertex(f, 2))};
       cv::fillConvexPoly(img, tri, 3, colour, cv::LINE_8);
@@ -135,8 +134,7 @@ void PlotFloorPlan(db::Database& db, int number, const std::string& png, const P
   }
   for (const auto& [room, faces] : room_faces) {
     for (uint32_t f : faces) {
-      const Eigen::Vector3d n = mesh.FaceCross(f);
-      if (n.norm() <= 0 || std::abs(n.z() / n.norm()) > 0.3) continue;  // vertical faces only
+      if (std::abs(mesh.FaceNormal(f).z()) > 0.3) continue;  // vertical faces only
       const double zc = mesh.FaceCentroid(f).z();
       if (zc < z_floor + 1.2 || zc > z_top) continue;  // above the furniture: walls
       cv::Point tri[3] = {px(mesh.FaceVertex(f, 0)), px(mesh.FaceVertex(f, 1)),

@@ -74,13 +74,7 @@ RelationsResult RunRelations(db::Database& db, const RelationsOptions& options) 
     std::vector<std::vector<Eigen::Vector3d>> vertices(n);
     tbb::parallel_for(size_t{0}, n, [&](size_t i) {
       trees[i] = std::make_unique<DistanceTree>(mesh, objects[i].faces);
-      std::vector<uint32_t> ids;
-      for (uint32_t f : objects[i].faces) {
-        for (int k = 0; k < 3; ++k) ids.push_back(mesh.faces[3 * f + k]);
-      }
-      std::sort(ids.begin(), ids.end());
-      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-      for (uint32_t v : ids) vertices[i].push_back(mesh.Vertex(v));
+      vertices[i] = FaceVertices(mesh, objects[i].faces);
     });
     distance.resize(n);
     tbb::parallel_for(size_t{0}, n, [&](size_t a) {

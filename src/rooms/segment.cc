@@ -33,16 +33,9 @@ void SegmentOptions::Check() const {
 
 namespace {
 
-constexpr double kUp = 0.9;               // |n_z| of a horizontal face
-constexpr double kFloorTolerance = 0.15;  // m, floor faces lie this close to the storey's level
-constexpr double kBelowFloor = 0.3;       // m, a storey's faces start this far below its floor
-constexpr double kWallOffset = 0.15;      // m, a vertical face belongs to the room in front of it
-
-Eigen::Vector3d UnitNormal(const Mesh& mesh, size_t f) {
-  const Eigen::Vector3d n = mesh.FaceCross(f);
-  const double len = n.norm();
-  return len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-}
+constexpr double kUp = 0.9;           // |n_z| of a horizontal face
+constexpr double kBelowFloor = 0.3;   // m, a storey's faces start this far below its floor
+constexpr double kWallOffset = 0.15;  // m, a vertical face belongs to the room in front of it
 
 // Calls `fn` on points spread over the triangle no more than `step` apart.
 template <typename Fn>
@@ -156,15 +149,10 @@ std::vector<int> FaceFloors(const Mesh& mesh, const RoomSegmentation& s) {
 // The point whose cell decides a face's room: vertical faces look into the room in front.
 Eigen::Vector3d FaceProbe(const Mesh& mesh, size_t f) {
   Eigen::Vector3d p = mesh.FaceCentroid(f);
-  const Eigen::Vector3d n = UnitNormal(mesh, f);
+  const Eigen::Vector3d n = mesh.FaceNormal(f);
   const Eigen::Vector2d nxy = n.head<2>();
   if (std::abs(n.z()) < 0.7 && nxy.norm() > 0) p.head<2>() += kWallOffset * nxy.normalized();
   return p;
-}
-
-bool IsFloorFace(const Mesh& mesh, size_t f, double z_floor) {
-  return UnitNormal(mesh, f).z() > kUp &&
-         std::abs(mesh.FaceCentroid(f).z() - z_floor) < kFloorTolerance;
 }
 
 void Rasterize(const Mesh& mesh, size_t f, const Grid& g, double z_lo, double z_hi,
@@ -264,6 +252,10 @@ int MergeSmall(std::vector<int32_t>* label, int w, int h, int count, double min_
 
 }  // namespace
 
+bool IsFloorFace(const Mesh& mesh, size_t f, double z_floor) {
+  return mesh.FaceUp(f) && std::abs(mesh.FaceCentroid(f).z() - z_floor) < kFloorTolerance;
+}
+
 int32_t FloorGrid::At(const std::vector<int32_t>& g, double x, double y) const {
   const int i = static_cast<int>(std::floor((x - x0) / cell));
   const int j = static_cast<int>(std::floor((y - y0) / cell));
@@ -290,7 +282,7 @@ int32_t RoomSegmentation::RoomAt(const Eigen::Vector3d& p) const {
 std::vector<FloorLevel> DetectFloors(const Mesh& mesh, const SegmentOptions& o) {
   std::vector<std::pair<double, double>> up, down;  // (centroid z, area)
   for (size_t f = 0; f < mesh.NumFaces(); ++f) {
-    const Eigen::Vector3d n = UnitNormal(mesh, f);
+    const Eigen::Vector3d n = mesh.FaceNormal(f);
     if (n.z() > kUp) up.emplace_back(mesh.FaceCentroid(f).z(), mesh.FaceArea(f));
     if (n.z() < -kUp) down.emplace_back(mesh.FaceCentroid(f).z(), mesh.FaceArea(f));
   }

@@ -28,6 +28,11 @@ struct FloorLevel {
   double z_ceiling = 0;  // lowest large downward-facing surface above it, m (NAN: none seen)
 };
 
+// A storey's walking surface: faces facing up within kFloorTolerance of its height. Floor
+// areas (attributes stage) and plans use the same test.
+inline constexpr double kFloorTolerance = 0.15;  // m
+bool IsFloorFace(const Mesh& mesh, size_t face, double z_floor);
+
 // Storeys from the histogram of upward-facing surface area over height: peaks that hold at
 // least min_floor_share of the largest one, at least min_storey_height apart. Lowest first.
 std::vector<FloorLevel> DetectFloors(const Mesh& mesh, const SegmentOptions& options);
