@@ -18,14 +18,14 @@ struct SegmentOptions {
   double wall_band_low = 1.3;      // m above the floor: faces in this band are walls (doors
   double wall_band_high = 2.0;     // are open below 2 m, furniture is mostly below 1.3 m)
   double passage_width = 1.0;      // m: openings up to this width (doors) separate rooms
-  double min_room_area = 1.0;      // m^2: smaller free-space cores do not seed a room
+  double min_room_area = 1.0;      // m^2: smaller rooms join the neighbour they share most with
   double floor_closing = 0.3;      // m: floor gaps (holes, under furniture) up to this are filled
   void Check() const;
 };
 
 struct FloorLevel {
   double z_floor = 0;    // walking surface, m
-  double z_ceiling = 0;  // lowest large downward-facing surface above it, m (NAN: none seen)
+  double z_ceiling = 0;  // largest downward-facing peak above it, m (NAN: none seen)
 };
 
 // A storey's walking surface: faces facing up within kFloorTolerance of its height. Floor
