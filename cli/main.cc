@@ -29,7 +29,7 @@ constexpr Command kCommands[] = {
      sg3d::cli::RunDetectImage},
     {"frames", "frames export DB --out DIR: the frames as JPEG + index.json, for outside detectors",
      sg3d::cli::RunFrames},
-    {"eval", "COCO AP/AR of a prediction against ground truth: panoramas and mesh",
+    {"eval", "COCO AP/AR of a prediction against ground truth (panoramas, mesh) and room quality",
      sg3d::cli::RunEval},
     {"set", "set a settable attribute by hand (recorded as a manual change)", sg3d::cli::RunSet},
     {"plot", "draw a floor plan (--floor N) or a panorama with its instances (--camera ID)",
@@ -41,7 +41,7 @@ constexpr Command kCommands[] = {
     {"mask", "an object's amodal, visible or occluded mask in a camera, as PNG",
      sg3d::cli::RunMask},
     {"info", "row counts, schema version and stage history of a database", sg3d::cli::RunInfo},
-    {"demo", "synthesise a building, ingest it and show what the database holds",
+    {"demo", "synthesise a building, build its scene graph, evaluate, query and draw it",
      sg3d::cli::RunDemo},
 };
 
