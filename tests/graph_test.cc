@@ -222,6 +222,11 @@ TEST_F(Graph, ManualChangesAreRecordedAndSurviveStages) {
   EXPECT_EQ(Q("SELECT count(*) FROM manual_change"), 3);
   EXPECT_EQ(Q("SELECT count(*) FROM stage_writing"), 0);
   EXPECT_EQ(Q("SELECT count(*) FROM object WHERE id = 2 AND material = 'paper'"), 1);
+  // The category set by hand carried over to the rerun's room that is the same space.
+  EXPECT_EQ(Q("SELECT count(*) FROM room r JOIN object o ON o.room_id = r.id WHERE o.id = 1 "
+              "AND r.scene_category = 'kitchen' AND r.scene_category_source = 'manual'"),
+            1);
+  EXPECT_EQ(Q("SELECT count(*) FROM room WHERE scene_category_source = 'manual'"), 1);
 }
 
 TEST_F(Graph, RoomsGivenWithTheScanAreKept) {

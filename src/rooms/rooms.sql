@@ -30,7 +30,13 @@ UPDATE building SET num_floors = ?2 WHERE id = ?1;
 -- name: rooms_insert_room
 INSERT INTO room (building_id, floor_id, name, scene_category, scene_category_confidence,
                   scene_category_source, source)
-VALUES (?1, ?2, ?3, ?4, ?5, 'inferred', 'automatic');
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, 'automatic');
+
+-- name: rooms_manual_categories
+-- Categories people set on automatic rooms, with the rooms' faces: a rerun carries them over
+-- to the new room that is the same space.
+SELECT r.id, r.scene_category, f.face_id FROM room r JOIN face_segment f ON f.room_id = r.id
+WHERE r.source = 'automatic' AND r.scene_category_source = 'manual' ORDER BY r.id;
 
 -- name: update_given_room
 -- A scan's room keeps a category set by hand or by the scan; otherwise it is inferred.

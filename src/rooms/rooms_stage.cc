@@ -60,6 +60,39 @@ void Extents(const RoomSegmentation& s, std::vector<RoomEvidence>* evidence) {
   }
 }
 
+// For each new room, the category a person set on the earlier automatic room that is the same
+// space (each holds more than half of the other's faces), or "".
+std::vector<std::string> ManualCategories(db::Database& db, const RoomSegmentation& seg) {
+  std::vector<std::string> kept(seg.NumRooms());
+  struct Old {
+    std::string category;
+    size_t faces = 0;
+    std::map<int32_t, size_t> in_new;  // new room → shared faces
+  };
+  std::map<int64_t, Old> old;
+  db::Statement s = db.Prepare(sql::kRoomsManualCategories);
+  while (s.Step()) {
+    Old& o = old[s.Int(0)];
+    o.category = s.Text(1);
+    ++o.faces;
+    const int64_t f = s.Int(2);
+    if (f >= 0 && f < static_cast<int64_t>(seg.face_room.size()) && seg.face_room[f] >= 0) {
+      ++o.in_new[seg.face_room[f]];
+    }
+  }
+  if (old.empty()) return kept;
+  std::vector<size_t> new_faces(seg.NumRooms(), 0);
+  for (int32_t r : seg.face_room) {
+    if (r >= 0) ++new_faces[r];
+  }
+  for (const auto& [id, o] : old) {
+    for (const auto& [r, shared] : o.in_new) {
+      if (2 * shared > o.faces && 2 * shared > new_faces[r]) kept[r] = o.category;
+    }
+  }
+  return kept;
+}
+
 }  // namespace
 
 RoomsResult RunRooms(db::Database& db, const RoomsOptions& options) {
@@ -123,6 +156,7 @@ RoomsResult RunRooms(db::Database& db, const RoomsOptions& options) {
     if (object_room[o] >= 0) evidence[object_room[o]].counts[object_class[o]] += object_score[o];
   }
   Extents(seg, &evidence);
+  const std::vector<std::string> kept = ManualCategories(db, seg);
 
   db::Transaction txn(db);
   db::ClearStageOutputs(db, "rooms");
@@ -157,7 +191,13 @@ RoomsResult RunRooms(db::Database& db, const RoomsOptions& options) {
     db::Statement insert = db.Prepare(sql::kRoomsInsertRoom);
     for (size_t r = 0; r < seg.NumRooms(); ++r) {
       const CategoryGuess g = InferSceneCategory(evidence[r]);
-      insert.Run(building, floor_id(r), "room_" + std::to_string(r + 1), g.category, g.confidence);
+      if (kept[r].empty()) {
+        insert.Run(building, floor_id(r), "room_" + std::to_string(r + 1), g.category, g.confidence,
+                   "inferred");
+      } else {
+        insert.Run(building, floor_id(r), "room_" + std::to_string(r + 1), kept[r], std::nullopt,
+                   "manual");
+      }
       room_ids[r] = db.LastInsertRowId();
     }
     db::BulkInsert face(db, sql::kUpsertFaceRooms, 2, sql::kUpsertFaceRoomsTail);
