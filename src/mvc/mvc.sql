@@ -16,9 +16,12 @@ INSERT INTO object (building_id, class, score, source, location_x, location_y, l
                     size_x, size_y, size_z, surface_area)
 VALUES (?1, ?2, ?3, 'automatic', ?4, ?5, ?6, ?7, ?8, ?9, ?10);
 
--- name: upsert_face_object
-INSERT INTO face_segment (face_id, object_id) VALUES (?1, ?2)
-ON CONFLICT (face_id) DO UPDATE SET object_id = excluded.object_id;
+-- name: upsert_face_objects
+-- Multi-row (db/bulk_insert.h): the value groups go between this and upsert_face_objects_tail.
+INSERT INTO face_segment (face_id, object_id) VALUES
+
+-- name: upsert_face_objects_tail
+ON CONFLICT (face_id) DO UPDATE SET object_id = excluded.object_id
 
 -- name: insert_project_instance
 INSERT INTO pano_instance (camera_id, stage, class, score, area, bbox_x, bbox_y, bbox_w, bbox_h,

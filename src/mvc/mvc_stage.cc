@@ -1,5 +1,6 @@
 #include "mvc/mvc_stage.h"
 
+#include "db/bulk_insert.h"
 #include "db/mesh_store.h"
 #include "db/pose_columns.h"
 #include "db/stage_run.h"
@@ -46,7 +47,7 @@ ProjectResult RunProject(db::Database& db, const MvcOptions& options) {
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
   const int64_t building = b.Int(0);
   db::Statement insert_object = db.Prepare(sql::kInsertProjectObject);
-  db::Statement upsert_face = db.Prepare(sql::kUpsertFaceObject);
+  db::BulkInsert upsert_face(db, sql::kUpsertFaceObjects, 2, sql::kUpsertFaceObjectsTail);
   std::vector<int64_t> object_ids;
   for (const MvcObject& o : r.objects) {
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
@@ -61,9 +62,10 @@ ProjectResult RunProject(db::Database& db, const MvcOptions& options) {
     const Eigen::Vector3d c = 0.5 * (lo + hi), s = hi - lo;
     insert_object.Run(building, o.cls, o.score, c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), surface);
     object_ids.push_back(db.LastInsertRowId());
-    for (uint32_t f : o.faces) upsert_face.Run(static_cast<int64_t>(f), object_ids.back());
+    for (uint32_t f : o.faces) upsert_face.Add(static_cast<int64_t>(f), object_ids.back());
     result.faces += o.faces.size();
   }
+  upsert_face.Flush();
   db::Statement insert_instance = db.Prepare(sql::kInsertProjectInstance);
   for (size_t p = 0; p < panos.size(); ++p) {
     for (const auto& [obj, rle] : r.projected[p]) {
