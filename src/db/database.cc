@@ -118,9 +118,6 @@ std::unique_ptr<Database> Database::Open(const std::string& path, Mode mode) {
   sqlite3_busy_timeout(handle, 5000);
   // The first read of the file tells whether it is a database at all.
   db->Exec("PRAGMA foreign_keys = ON");
-  // Stages rewrite hundreds of thousands of face rows in one transaction: with SQLite's 2 MB
-  // default page cache they spill mid-transaction and run several times slower.
-  db->Exec("PRAGMA cache_size = -131072");  // KiB: 128 MiB at most, allocated as used
   {
     Statement s = db->Prepare("PRAGMA journal_mode = WAL");
     s.Step();
