@@ -26,17 +26,6 @@ std::unique_ptr<db::Database> OpenWithQueries(const std::string& path) {
   return db;
 }
 
-// A camera argument: digits are a stored camera's id, anything else JSON text.
-void BindCamera(db::Statement& s, int index, const std::string& camera) {
-  const bool digits =
-      !camera.empty() && camera.find_first_not_of("0123456789") == std::string::npos;
-  if (digits) {
-    s.Bind(index, static_cast<long long>(std::stoll(camera)));
-  } else {
-    s.Bind(index, camera);
-  }
-}
-
 void Section(const char* title, db::Statement& s, size_t max_rows = 30) {
   std::printf("\n%s\n%s", title, db::FormatTable(s, max_rows).c_str());
 }
@@ -82,7 +71,7 @@ int RunShow(int argc, char** argv) {
   auto stmt = [&](std::string_view sql, bool with_camera = false) {
     db::Statement s = db->Prepare(sql);
     s.Bind(1, static_cast<long long>(id));
-    if (with_camera) BindCamera(s, 2, camera);
+    if (with_camera) s.Bind(2, camera);  // digits: a stored id; else JSON (the functions decide)
     return s;
   };
   if (node == "object") {
@@ -146,7 +135,7 @@ int RunMask(int argc, char** argv) {
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   auto db = OpenWithQueries(db_path);
   db::Statement s = db->Prepare(sql::kMaskPng);
-  BindCamera(s, 1, camera);
+  s.Bind(1, camera);
   s.Bind(2, static_cast<long long>(object)).Bind(3, kind);
   s.Step();
   const db::BlobView png = s.Blob(0);
