@@ -4,8 +4,8 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Exact_rational.h>
 #include <CGAL/Polygon_2_algorithms.h>
-#include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_2.h>
 #include <CGAL/convex_hull_3.h>
@@ -59,7 +59,21 @@ double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points) {
   if (!CGAL::is_closed(hull) || !CGAL::is_triangle_mesh(hull) || hull.number_of_faces() < 4) {
     return 0.0;
   }
-  return std::abs(CGAL::Polygon_mesh_processing::volume(hull));
+  // Six times the volume, Σ a · (b × c) over the hull's faces, summed exactly: convex_hull_3
+  // returns its faces (and splits coplanar ones) in a run-dependent order, and a floating-point
+  // sum would then differ in the last bits from run to run. The exact sum is one number.
+  using Q = CGAL::Exact_rational;
+  Q six_volume = 0;
+  for (const auto f : hull.faces()) {
+    const auto h = hull.halfedge(f);
+    const Point3& a = hull.point(hull.source(h));
+    const Point3& b = hull.point(hull.target(h));
+    const Point3& c = hull.point(hull.target(hull.next(h)));
+    const Q ax = a.x(), ay = a.y(), az = a.z(), bx = b.x(), by = b.y(), bz = b.z(), cx = c.x(),
+            cy = c.y(), cz = c.z();
+    six_volume += ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
+  }
+  return std::abs(CGAL::to_double(six_volume)) / 6.0;
 }
 
 double FootprintArea(const std::vector<Eigen::Vector3d>& points) {
