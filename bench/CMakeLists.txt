@@ -17,7 +17,7 @@ target_link_libraries(mvc_bench PRIVATE sg3d_pipeline sg3d_synth benchmark::benc
 target_include_directories(mvc_bench PRIVATE ${PROJECT_SOURCE_DIR})
 
 add_executable(graph_bench graph_bench.cc)
-target_link_libraries(graph_bench PRIVATE sg3d_relations sg3d_attributes sg3d_rooms sg3d_synth
+target_link_libraries(graph_bench PRIVATE sg3d_pipeline sg3d_synth
                       benchmark::benchmark)
 target_include_directories(graph_bench PRIVATE ${PROJECT_SOURCE_DIR})
 

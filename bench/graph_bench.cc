@@ -7,6 +7,7 @@
 
 #include "attributes/attributes_stage.h"
 #include "db/database.h"
+#include "pipeline/build.h"
 #include "relations/relations_stage.h"
 #include "rooms/rooms_stage.h"
 #include "synth/synth.h"
@@ -48,7 +49,7 @@ int64_t Count(db::Database& db, const char* sql) {
 void BM_Rooms(benchmark::State& state) {
   auto& db = *Get().db;
   size_t rooms = 0;
-  for (auto _ : state) rooms = RunRooms(db, {}).rooms;
+  for (auto _ : state) rooms = RunStage(db, "rooms", &RunRooms, RoomsOptions{}).rooms;
   state.counters["rooms"] = static_cast<double>(rooms);
 }
 BENCHMARK(BM_Rooms)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
@@ -56,8 +57,8 @@ BENCHMARK(BM_Rooms)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3)
 void BM_AttributesAndRelations(benchmark::State& state) {
   auto& db = *Get().db;
   for (auto _ : state) {
-    RunAttributes(db, {});
-    RunRelations(db, {});
+    RunStage(db, "attributes", &RunAttributes, AttributesOptions{});
+    RunStage(db, "relations", &RunRelations, RelationsOptions{});
   }
   state.counters["objects"] = static_cast<double>(Count(db, "SELECT count(*) FROM object"));
   state.counters["rooms"] = static_cast<double>(Count(db, "SELECT count(*) FROM room"));
@@ -67,13 +68,13 @@ BENCHMARK(BM_AttributesAndRelations)->Unit(benchmark::kMillisecond)->UseRealTime
 
 void BM_Attributes(benchmark::State& state) {
   auto& db = *Get().db;
-  for (auto _ : state) RunAttributes(db, {});
+  for (auto _ : state) RunStage(db, "attributes", &RunAttributes, AttributesOptions{});
 }
 BENCHMARK(BM_Attributes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 void BM_Relations(benchmark::State& state) {
   auto& db = *Get().db;
-  for (auto _ : state) RunRelations(db, {});
+  for (auto _ : state) RunStage(db, "relations", &RunRelations, RelationsOptions{});
 }
 BENCHMARK(BM_Relations)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 

@@ -22,11 +22,12 @@ void BM_ProjectStage(benchmark::State& state) {
   Synthesize(dir + "/scan", s);
   auto db = db::Database::Open(dir + "/b.db");
   BuildOptions b;
-  b.scan_dir = dir + "/scan";
+  b.ingest.scan_dir = dir + "/scan";
   b.until = "aggregate";
   RunBuild(*db, b, [](const std::string&) {});
   size_t panoramas = 0;
-  for (auto _ : state) panoramas = RunProject(*db, MvcOptions{}).panoramas;
+  for (auto _ : state)
+    panoramas = RunStage(*db, "project", &RunProject, ProjectOptions{}).panoramas;
   state.counters["panoramas"] = static_cast<double>(panoramas);
   std::filesystem::remove_all(dir);
 }

@@ -17,6 +17,7 @@ namespace {
 
 struct Fixture {
   std::string dir;
+  std::unique_ptr<db::Database> db;
   std::unique_ptr<query::SceneQuery> q;
   query::CameraSpec camera;
   Fixture() {
@@ -27,7 +28,8 @@ struct Fixture {
     s.rooms = 40;
     s.pano_width = 256;
     Synthesize(dir + "/scan", s);
-    q = std::make_unique<query::SceneQuery>(dir + "/scan/gt.db");
+    db = db::Database::Open(dir + "/scan/gt.db", db::Database::Mode::kExisting);
+    q = std::make_unique<query::SceneQuery>(*db);
     // An 800×800, 90° pinhole camera at the first panorama's place, level.
     const query::CameraSpec pano = q->StoredCamera(1);
     const auto& p = pano.world_from_camera.position;
@@ -35,7 +37,11 @@ struct Fixture {
                                    std::to_string(p.y()) + ", " + std::to_string(p.z()) +
                                    "], \"yaw\": 30, \"fov\": 90, \"width\": 800, \"height\": 800}");
   }
-  ~Fixture() { std::filesystem::remove_all(dir); }
+  ~Fixture() {
+    q.reset();
+    db.reset();
+    std::filesystem::remove_all(dir);
+  }
 };
 
 Fixture& Get() {

@@ -63,11 +63,19 @@ void PrintIngest(const std::string& db, const IngestResult& r) {
   std::printf("\n");
 }
 
+// The stages of the registry, one line each, for --help.
+std::string StageList() {
+  std::string out = "Stages, in order (db::StageScope: each one transaction, one stage_run row):";
+  for (const StageEntry& s : DefaultStages().stages()) {
+    out +=
+        "\n  " + s.name + std::string(s.name.size() < 11 ? 11 - s.name.size() : 1, ' ') + s.summary;
+  }
+  return out;
+}
+
 void AddBuildOptions(CLI::App& app, BuildOptions* o) {
-  app.add_option("--from", o->from,
-                 "first stage to run (ingest, frame, detect, aggregate, project, rooms, "
-                 "attributes, relations)")
-      ->capture_default_str();
+  app.add_option("--from", o->from, "first stage to run (" + DefaultStages().Names() + ")")
+      ->default_str(DefaultStages().stages().front().name);
   app.add_option("--until", o->until, "last stage to run (default: all)");
   app.add_option("--frames", o->frame.frame_set,
                  "frame set: paper225, cube6 or yaw:pitch:fov[:size],...")
@@ -82,11 +90,11 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
       ->capture_default_str();
   app.add_option("--oracle-seed", o->detect.oracle.seed, "seed of the simulated detector")
       ->capture_default_str();
-  app.add_option("--weights", o->aggregate.weighting,
+  app.add_option("--weights", o->aggregate.aggregation.weighting,
                  "aggregation weights: distance (score / distance to the frame centre, the "
                  "paper) or score (the official code)")
       ->capture_default_str();
-  app.add_option("--mvc", o->mvc.mode,
+  app.add_option("--mvc", o->project.mvc.mode,
                  "multi-view consistency: full (weighted, two rounds: the paper) or none (per-face "
                  "majority: the pano-projection baseline)")
       ->capture_default_str();
@@ -121,34 +129,37 @@ int RunIngest(int argc, char** argv) {
       "Read a scan folder (scan.json, docs/SCAN_FORMAT.md) into a database: building, "
       "cameras and mesh, in one transaction.",
       "sg3d ingest"};
-  std::string scan, db_path;
+  std::string db_path;
   IngestOptions o;
-  app.add_option("SCAN", scan, "scan folder holding scan.json")->required();
+  app.add_option("SCAN", o.scan_dir, "scan folder holding scan.json")->required();
   app.add_option("--db", db_path, "database file (created if missing)")->required();
   app.add_option("--quaternion-tolerance", o.quaternion_tolerance,
                  "largest accepted | |q| - 1 | of a pose rotation")
       ->capture_default_str();
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  o.Check();
   auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
-  PrintIngest(db_path, Ingest(scan, *db, o));
+  PrintIngest(db_path, RunStage(*db, "ingest", &sg3d::RunIngest, o));
   return 0;
 }
 
 int RunBuild(int argc, char** argv) {
   CLI::App app{
-      "Run the pipeline on a scan into a database: ingest, frame, detect, aggregate. "
-      "Each stage commits on its own and is recorded in stage_run; --from/--until "
-      "rerun part of it on an existing database.",
+      "Run the pipeline on a scan into a database. Each stage commits on its own and is "
+      "recorded in stage_run; --from/--until rerun part of it on an existing database, "
+      "clearing what the later stages made from the old rows.",
       "sg3d build"};
+  app.footer(StageList());
   std::string db_path;
   BuildOptions o;
-  app.add_option("SCAN", o.scan_dir, "scan folder (needed when ingest runs)");
+  app.add_option("SCAN", o.ingest.scan_dir, "scan folder (needed when ingest runs)");
   app.add_option("--db", db_path, "database file")->required();
   AddBuildOptions(app, &o);
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   o.Check();
+  const bool ingests = SelectedStages(o).first == 0;
   auto db = db::Database::Open(
-      db_path, o.from == "ingest" ? db::Database::Mode::kCreate : db::Database::Mode::kExisting);
+      db_path, ingests ? db::Database::Mode::kCreate : db::Database::Mode::kExisting);
   RunBuild(*db, o, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
   return 0;
 }
@@ -339,17 +350,17 @@ int RunDemo(int argc, char** argv) {
   AddSynthOptions(app, &o);
   AddBuildOptions(app, &b);
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
-  b.scan_dir = (std::filesystem::path(out) / "scan").string();
+  b.ingest.scan_dir = (std::filesystem::path(out) / "scan").string();
   b.Check();
   const std::string db_path = (std::filesystem::path(out) / "building.db").string();
   std::printf("== synth (seed %llu)\n", static_cast<unsigned long long>(o.seed));
-  PrintSynth(b.scan_dir, Synthesize(b.scan_dir, o));
+  PrintSynth(b.ingest.scan_dir, Synthesize(b.ingest.scan_dir, o));
   std::printf("\n== build\n");
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
   auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
   RunBuild(*db, b, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
   std::printf("\n== info\n%s", db::InfoToText(db::ReadInfo(*db)).c_str());
-  auto gt = db::Database::Open((std::filesystem::path(b.scan_dir) / "gt.db").string(),
+  auto gt = db::Database::Open((std::filesystem::path(b.ingest.scan_dir) / "gt.db").string(),
                                db::Database::Mode::kExisting);
   std::printf("\n== eval against the ground truth (COCO, simulated detector)\n%s",
               EvalToText(Evaluate(*gt, *db, {})).c_str());

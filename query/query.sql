@@ -7,8 +7,5 @@ FROM camera WHERE id = ?1;
 -- name: query_objects
 SELECT id, class, location_x, location_y, location_z FROM object ORDER BY id;
 
--- name: query_object_faces
-SELECT face_id, object_id FROM face_segment WHERE object_id IS NOT NULL ORDER BY face_id;
-
 -- name: query_rooms
 SELECT id, coalesce(name, ''), location_x, location_y, location_z FROM room ORDER BY id;

@@ -8,6 +8,7 @@
 
 #include "db/database.h"
 #include "db/mesh_store.h"
+#include "db/readers.h"
 #include "raycast/raycast_scene.h"
 #include "sql/query_sql.h"
 #include "util/error.h"
@@ -24,7 +25,8 @@ struct SceneQuery::View {
 };
 
 struct SceneQuery::Impl {
-  std::unique_ptr<db::Database> db;
+  int64_t data_version = 0, total_changes = 0;  // of the connection when it was read
+  std::string mesh_checksum;
   Mesh mesh;
   std::unique_ptr<RaycastScene> full, objects_only;
   std::vector<int32_t> face_object;     // full-mesh face → object index, −1
@@ -54,33 +56,43 @@ std::optional<Eigen::Vector3d> Centre(db::Statement& s, int first) {
 
 }  // namespace
 
-SceneQuery::SceneQuery(const std::string& path) : impl_(new Impl) {
-  Impl& m = *impl_;
-  m.db = db::Database::Open(path, db::Database::Mode::kExisting);
-  m.mesh = db::ReadMesh(*m.db);  // fails naming the file when there is no mesh
-  if (m.mesh.NumFaces() == 0) Fail(path, ": the mesh has no faces");
+SceneQuery::SceneQuery(db::Database& db) : db_(db) { Refresh(); }
+
+void SceneQuery::Refresh() {
+  const int64_t version = db_.DataVersion(), changes = db_.TotalChanges();
+  if (impl_ && impl_->data_version == version && impl_->total_changes == changes) return;
+  auto next = std::make_unique<Impl>();
+  Impl& m = *next;
+  m.data_version = version;
+  m.total_changes = changes;
+  m.mesh = db::ReadMesh(db_);  // fails naming the file when there is no mesh
+  if (m.mesh.NumFaces() == 0) Fail(db_.path(), ": the mesh has no faces");
+  m.mesh_checksum = db::MeshChecksum(m.mesh);
   {
-    db::Statement s = m.db->Prepare(sql::kQueryObjects);
+    db::Statement s = db_.Prepare(sql::kQueryObjects);
     while (s.Step()) {
       m.object_index[s.Int(0)] = static_cast<int32_t>(m.objects.size());
       m.objects.push_back({s.Int(0), s.Text(1), Centre(s, 2), {}});
     }
-    db::Statement r = m.db->Prepare(sql::kQueryRooms);
+    db::Statement r = db_.Prepare(sql::kQueryRooms);
     while (r.Step()) m.rooms.push_back({r.Int(0), Centre(r, 2)});
   }
   m.face_object.assign(m.mesh.NumFaces(), -1);
-  {
-    db::Statement s = m.db->Prepare(sql::kQueryObjectFaces);
-    while (s.Step()) {
-      const int64_t f = s.Int(0);
-      auto it = m.object_index.find(s.Int(1));
-      if (f < 0 || f >= static_cast<int64_t>(m.mesh.NumFaces()) || it == m.object_index.end())
-        continue;
+  for (const auto& [id, faces] : db::ReadObjectFaces(db_)) {
+    auto it = m.object_index.find(id);
+    if (it == m.object_index.end()) continue;
+    for (uint32_t f : faces) {
+      if (f >= m.mesh.NumFaces()) continue;
       m.face_object[f] = it->second;
-      m.objects[it->second].faces.push_back(static_cast<uint32_t>(f));
+      m.objects[it->second].faces.push_back(f);
     }
   }
-  m.full = std::make_unique<RaycastScene>(m.mesh);
+  // The whole-mesh scene is the costly one to build: keep it while the mesh is the same.
+  if (impl_ && impl_->mesh_checksum == m.mesh_checksum) {
+    m.full = std::move(impl_->full);
+  } else {
+    m.full = std::make_unique<RaycastScene>(m.mesh);
+  }
   // A second scene of the objects' faces only: the all-hits cast for amodal masks then meets
   // objects and nothing else (walls would multiply the hits per ray).
   std::vector<uint32_t> faces;
@@ -90,13 +102,16 @@ SceneQuery::SceneQuery(const std::string& path) : impl_(new Impl) {
     m.subface_object.push_back(m.face_object[f]);
   }
   if (!faces.empty()) m.objects_only = std::make_unique<RaycastScene>(m.mesh.vertices, faces);
+  impl_ = std::move(next);  // the cache of views goes with the old scene
+  ++loads_;
 }
 
 SceneQuery::~SceneQuery() = default;
 
-CameraSpec SceneQuery::StoredCamera(int64_t id) { return query::StoredCamera(*impl_->db, id); }
+CameraSpec SceneQuery::StoredCamera(int64_t id) { return query::StoredCamera(db_, id); }
 
 const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
+  Refresh();
   Impl& m = *impl_;
   const std::string key = c.Key();
   for (auto it = m.cache.begin(); it != m.cache.end(); ++it) {
@@ -215,6 +230,7 @@ const std::vector<OcclusionRow>& SceneQuery::Occlusion(const CameraSpec& c) {
 }
 
 Rle SceneQuery::Mask(const CameraSpec& c, int64_t object_id, MaskKind kind) {
+  Refresh();
   auto it = impl_->object_index.find(object_id);
   if (it == impl_->object_index.end()) Fail("object ", object_id, ": no object with this id");
   const int32_t o = it->second;
@@ -230,7 +246,8 @@ Rle SceneQuery::Mask(const CameraSpec& c, int64_t object_id, MaskKind kind) {
   return EncodeMask(mask.data(), v.height, v.width);
 }
 
-std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c) const {
+std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c) {
+  Refresh();
   // Camera-frame centres of what the camera sees.
   struct Seen {
     int64_t id;

@@ -1,7 +1,11 @@
-// Camera-dependent relationships, computed lazily for any camera from the database file alone
-// (DESIGN §6 "Lazy", §7; docs/QUERY.md): visibility and amodal masks, occlusion, spatial order.
-// One SceneQuery per connection: it reads the mesh, objects and rooms once, builds the Embree
-// scenes once, and caches each camera's cast.
+// Camera-dependent relationships, computed lazily for any camera from what the database holds
+// (docs/QUERY.md): visibility and amodal masks, occlusion, spatial order.
+// One SceneQuery per connection, reading through that connection (the host connection when
+// it runs as SQL functions): it reads the mesh, objects and rooms, builds the Embree scenes,
+// and caches each camera's cast. Before every answer it asks the connection whether the data
+// changed (PRAGMA data_version for other connections' commits, the connection's own change
+// count for its own writes) and reloads if so; it keeps no prepared statement between calls,
+// so the host can close its connection at any time.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "db/database.h"
 #include "query/camera_spec.h"
 #include "util/rle.h"
 
@@ -45,8 +50,8 @@ enum class MaskKind { kAmodal, kVisible, kOccluded };
 
 class SceneQuery {
  public:
-  // Opens its own connection to the file; fails if it has no mesh.
-  explicit SceneQuery(const std::string& db_path);
+  // Reads through `db`, which must outlive it; fails if the database has no mesh.
+  explicit SceneQuery(db::Database& db);
   ~SceneQuery();
   SceneQuery(const SceneQuery&) = delete;
   SceneQuery& operator=(const SceneQuery&) = delete;
@@ -59,19 +64,25 @@ class SceneQuery {
   const std::vector<OcclusionRow>& Occlusion(const CameraSpec& camera);
   // Pairs (a < b) of objects, then of rooms, whose centres the camera sees (pinhole: in front
   // and inside the image; panorama: all). No ray cast.
-  std::vector<SpatialRow> SpatialOrder(const CameraSpec& camera) const;
+  std::vector<SpatialRow> SpatialOrder(const CameraSpec& camera);
   // Row-major over the camera's image. Fails for an unknown object.
   Rle Mask(const CameraSpec& camera, int64_t object_id, MaskKind kind);
 
   // Margin of every spatial relation, m (the official code: 0.10).
   double spatial_margin = 0.10;
   size_t cache_capacity = 4;  // cameras kept
+  // How often the scene was (re)loaded from the database: 1 after the first answer.
+  size_t loads() const { return loads_; }
 
  private:
   struct Impl;
   struct View;
+  // Reloads the scene if the database changed since it was read.
+  void Refresh();
   const View& GetView(const CameraSpec& camera);
+  db::Database& db_;
   std::unique_ptr<Impl> impl_;
+  size_t loads_ = 0;
 };
 
 }  // namespace sg3d::query

@@ -1,9 +1,12 @@
--- The current full schema (version 2). Must equal the result of applying migrations/ in order;
+-- The current full schema (version 3). Must equal the result of applying migrations/ in order;
 -- tests/db_test.cc checks that it does.
 -- Units: metres, square metres, cubic metres, degrees; world frame right-handed, z up.
 -- Poses are world_from_camera: position (px, py, pz) and unit quaternion (qw, qx, qy, qz),
 -- camera axes x right, y down, z forward. NULL means unknown or unset, never 0.
 -- Masks are COCO compressed RLE strings (column-major, starting with a run of zeros).
+
+-- The file's identity: application_id 0x53473344 ("SG3D"), refused by sg3d when different.
+PRAGMA application_id = 1397175108;
 
 -- Vocabularies -------------------------------------------------------------------------------
 

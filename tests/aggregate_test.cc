@@ -99,7 +99,7 @@ TEST(Aggregate, ObjectSeenInManyFramesBecomesOneInstance) {
   size_t seen = 0;
   for (const auto& f : frames) seen += f.detections.size();
   ASSERT_GE(seen, 6u);
-  const AggregateResult r = AggregatePanorama(kW, kH, frames, {});
+  const PanoramaAggregation r = AggregatePanorama(kW, kH, frames, {});
   ASSERT_EQ(r.instances.size(), 1u);
   EXPECT_EQ(r.instances[0].cls, "chair");
   EXPECT_GT(IoU(r.instances[0].mask, world, 1), 0.95);
@@ -120,7 +120,7 @@ TEST(Aggregate, MislabelledDetectionInOneFrameIsRelabelled) {
     }
   }
   ASSERT_GT(changed_frame, 0u);
-  const AggregateResult r = AggregatePanorama(kW, kH, frames, {});
+  const PanoramaAggregation r = AggregatePanorama(kW, kH, frames, {});
   EXPECT_EQ(r.outcomes[changed_frame][0].final_cls, "chair");
   ASSERT_EQ(r.instances.size(), 1u);
   EXPECT_EQ(r.instances[0].cls, "chair");
@@ -136,7 +136,7 @@ TEST(Aggregate, CentredDetectionOutvotesTruncatedOne) {
   ASSERT_EQ(edge[0].detections.size(), 1u);
   ASSERT_LT(edge[0].detections[0].bbox_x, 1.0);  // cut by the left border
   std::vector<FrameDetections> frames = {centred[0], edge[0]};
-  const AggregateResult by_distance = AggregatePanorama(kW, kH, frames, {});
+  const PanoramaAggregation by_distance = AggregatePanorama(kW, kH, frames, {});
   ASSERT_EQ(by_distance.instances.size(), 1u);
   EXPECT_EQ(by_distance.instances[0].cls, "chair");
   EXPECT_EQ(by_distance.outcomes[1][0].final_cls, "chair");
@@ -145,9 +145,9 @@ TEST(Aggregate, CentredDetectionOutvotesTruncatedOne) {
       0.95 / std::hypot(edge[0].detections[0].bbox_x + edge[0].detections[0].bbox_w / 2 - 100,
                         edge[0].detections[0].bbox_y + edge[0].detections[0].bbox_h / 2 - 100),
       1e-9);
-  AggregateOptions score_only;
+  AggregationOptions score_only;
   score_only.weighting = "score";
-  const AggregateResult by_score = AggregatePanorama(kW, kH, frames, score_only);
+  const PanoramaAggregation by_score = AggregatePanorama(kW, kH, frames, score_only);
   EXPECT_EQ(by_score.outcomes[1][0].final_cls, "couch");  // keeps its label and its pixels
   bool couch = false;
   for (const auto& i : by_score.instances) couch |= i.cls == "couch";
@@ -157,7 +157,7 @@ TEST(Aggregate, CentredDetectionOutvotesTruncatedOne) {
 TEST(Aggregate, ObjectOnTheSeamStaysOneInstance) {
   const LabelImage world = World({{180, -5, 10}, {-60, 0, 6}});
   const auto frames = PerfectDetections(world, Ring(0, 90), {"couch", "tv"});
-  const AggregateResult r = AggregatePanorama(kW, kH, frames, {});
+  const PanoramaAggregation r = AggregatePanorama(kW, kH, frames, {});
   ASSERT_EQ(r.instances.size(), 2u);
   std::map<std::string, const PanoInstanceResult*> by_class;
   for (const auto& i : r.instances) by_class[i.cls] = &i;
@@ -175,7 +175,7 @@ TEST(Aggregate, ObjectOnTheSeamStaysOneInstance) {
 TEST(Aggregate, TwoSeparateObjectsOfOneClassAreTwoInstances) {
   const LabelImage world = World({{-40, 0, 6}, {40, 0, 6}});
   const auto frames = PerfectDetections(world, Ring(0, 90), {"chair", "chair"});
-  const AggregateResult r = AggregatePanorama(kW, kH, frames, {});
+  const PanoramaAggregation r = AggregatePanorama(kW, kH, frames, {});
   EXPECT_EQ(r.instances.size(), 2u);
   // Scores rank well-supported instances high: many frames, high detection scores.
   for (const auto& i : r.instances) {
@@ -188,7 +188,7 @@ TEST(Aggregate, BoxOnlyDetectionsPaintTheirBox) {
   const LabelImage world = World({{0, 0, 10}});
   auto frames = PerfectDetections(world, {{0, 0, 90, 200}}, {"tv"});
   frames[0].detections[0].mask.reset();
-  const AggregateResult r = AggregatePanorama(kW, kH, frames, {});
+  const PanoramaAggregation r = AggregatePanorama(kW, kH, frames, {});
   ASSERT_EQ(r.instances.size(), 1u);
   // The box holds the disc: the instance covers it and more.
   const auto mask = DecodeMask(r.instances[0].mask);
@@ -208,7 +208,7 @@ TEST(Aggregate, PoleFramesAggregate) {
   const LabelImage world = World({{0, 85, 12}});
   const auto frames = PerfectDetections(world, {{0, 90, 90, 200}}, {"clock"});
   ASSERT_EQ(frames[0].detections.size(), 1u);
-  const AggregateResult r = AggregatePanorama(kW, kH, frames, {});
+  const PanoramaAggregation r = AggregatePanorama(kW, kH, frames, {});
   ASSERT_EQ(r.instances.size(), 1u);
   EXPECT_GT(IoU(r.instances[0].mask, world, 1), 0.9);
 }

@@ -11,7 +11,7 @@
 #include "db/info.h"
 #include "db/mesh_store.h"
 #include "db/migrations.h"
-#include "db/stage_run.h"
+#include "db/stage_scope.h"
 #include "tests/test_support.h"
 #include "util/error.h"
 
@@ -222,9 +222,9 @@ TEST(Info, CountsTablesAndStages) {
   TempDir dir;
   auto db = Database::Open(dir / "x.db");
   {
-    Transaction txn(*db);
-    RecordStageRun(*db, {"ingest", "{\"a\":1}", "2026-01-01T00:00:00Z", 3, "ok"});
-    txn.Commit();
+    StageScope scope(*db, "ingest", {});
+    scope.ClearOutputs();
+    scope.Commit("{\"a\":1}", 3, "ok");
   }
   const DatabaseInfo info = ReadInfo(*db);
   EXPECT_EQ(info.schema_version, LatestSchemaVersion());

@@ -6,6 +6,7 @@
 #include "db/database.h"
 #include "db/edit.h"
 #include "db/mesh_store.h"
+#include "pipeline/build.h"
 #include "relations/relations_stage.h"
 #include "rooms/rooms_stage.h"
 #include "tests/test_support.h"
@@ -74,9 +75,9 @@ class Graph : public ::testing::Test {
     mesh_ = m;
   }
   void RunAll() {
-    RunRooms(*db_, {});
-    RunAttributes(*db_, {});
-    RunRelations(*db_, {});
+    RunStage(*db_, "rooms", &RunRooms, RoomsOptions{});
+    RunStage(*db_, "attributes", &RunAttributes, AttributesOptions{});
+    RunStage(*db_, "relations", &RunRelations, RelationsOptions{});
   }
   double Q(const std::string& sql) { return Scalar(*db_, sql); }
   TempDir dir_;
@@ -85,7 +86,7 @@ class Graph : public ::testing::Test {
 };
 
 TEST_F(Graph, RoomsParentsAndCategories) {
-  const RoomsResult r = RunRooms(*db_, {});
+  const RoomsResult r = RunStage(*db_, "rooms", &RunRooms, RoomsOptions{});
   EXPECT_EQ(r.floors, 1u);
   ASSERT_EQ(r.rooms, 2u);
   EXPECT_FALSE(r.given);
@@ -216,9 +217,9 @@ TEST_F(Graph, ManualChangesAreRecordedAndSurviveStages) {
   EXPECT_EQ(Q("SELECT count(*) FROM manual_change"), 2);
   // A person's function survives the attributes stage; stages record no manual changes.
   db::ApplyEdit(*db_, {"building", 1, "function", "office", false, ""});
-  RunAttributes(*db_, {});
+  RunStage(*db_, "attributes", &RunAttributes, AttributesOptions{});
   EXPECT_EQ(Q("SELECT count(*) FROM building WHERE function = 'office'"), 1);
-  RunRooms(*db_, {});
+  RunStage(*db_, "rooms", &RunRooms, RoomsOptions{});
   EXPECT_EQ(Q("SELECT count(*) FROM manual_change"), 3);
   EXPECT_EQ(Q("SELECT count(*) FROM stage_writing"), 0);
   EXPECT_EQ(Q("SELECT count(*) FROM object WHERE id = 2 AND material = 'paper'"), 1);
@@ -244,14 +245,14 @@ TEST_F(Graph, RoomsGivenWithTheScanAreKept) {
     }
     txn.Commit();
   }
-  const RoomsResult r = RunRooms(*db_, {});
+  const RoomsResult r = RunStage(*db_, "rooms", &RunRooms, RoomsOptions{});
   EXPECT_TRUE(r.given);
   EXPECT_EQ(r.rooms, 2u);
   EXPECT_EQ(Q("SELECT count(*) FROM room"), 2);
   EXPECT_EQ(Q("SELECT count(*) FROM room WHERE source = 'scan' AND floor_id IS NOT NULL"), 2);
   EXPECT_EQ(Q("SELECT room_id FROM camera WHERE id = 1"), 11);  // at y = 3
   // A rerun keeps them too.
-  RunRooms(*db_, {});
+  RunStage(*db_, "rooms", &RunRooms, RoomsOptions{});
   EXPECT_EQ(Q("SELECT count(*) FROM room WHERE source = 'scan'"), 2);
 }
 
@@ -260,12 +261,12 @@ TEST_F(Graph, BadOptionsWriteNothing) {
   const double voxels = Q("SELECT count(*) FROM voxel");
   AttributesOptions bad;
   bad.voxel_size = 0;
-  EXPECT_THROW(RunAttributes(*db_, bad), Error);
+  EXPECT_THROW(RunStage(*db_, "attributes", &RunAttributes, AttributesOptions(bad)), Error);
   EXPECT_EQ(Q("SELECT count(*) FROM voxel"), voxels);
   EXPECT_EQ(Q("SELECT count(*) FROM stage_run WHERE stage = 'attributes'"), 1);
   RoomsOptions rooms;
   rooms.segment.cell = -1;
-  EXPECT_THROW(RunRooms(*db_, rooms), Error);
+  EXPECT_THROW(RunStage(*db_, "rooms", &RunRooms, RoomsOptions(rooms)), Error);
   EXPECT_EQ(Q("SELECT count(*) FROM room"), 2);
 }
 

@@ -8,6 +8,7 @@
 
 #include "db/database.h"
 #include "db/mesh_store.h"
+#include "pipeline/build.h"
 #include "scan/mesh_io.h"
 #include "scan/scan.h"
 #include "synth/synth.h"
@@ -16,6 +17,12 @@
 
 namespace sg3d {
 namespace {
+
+IngestResult IngestScan(const std::string& dir, db::Database& db) {
+  IngestOptions o;
+  o.scan_dir = dir;
+  return RunStage(db, "ingest", &RunIngest, o);
+}
 
 using nlohmann::json;
 using testing::TempDir;
@@ -48,7 +55,7 @@ class IngestTest : public ::testing::Test {
 
 TEST_F(IngestTest, WritesBuildingCamerasAndMesh) {
   auto db = db::Database::Open(dir_ / "x.db");
-  const IngestResult r = Ingest(scan_dir(), *db, {});
+  const IngestResult r = IngestScan(scan_dir(), *db);
   const Scan scan = ReadScan(scan_dir());
   EXPECT_EQ(Count(*db, "building"), 1);
   EXPECT_EQ(Count(*db, "camera"), static_cast<int64_t>(scan.panoramas.size()));
@@ -77,8 +84,8 @@ TEST_F(IngestTest, WritesBuildingCamerasAndMesh) {
 
 TEST_F(IngestTest, ReingestReplacesTheBuilding) {
   auto db = db::Database::Open(dir_ / "x.db");
-  Ingest(scan_dir(), *db, {});
-  Ingest(scan_dir(), *db, {});
+  IngestScan(scan_dir(), *db);
+  IngestScan(scan_dir(), *db);
   EXPECT_EQ(Count(*db, "building"), 1);
   EXPECT_EQ(Count(*db, "mesh"), 1);
   EXPECT_EQ(Count(*db, "stage_run"), 2);
@@ -94,7 +101,7 @@ TEST_F(IngestTest, PinholeImagesGetIntrinsicsAndFov) {
                               {"world_from_camera", j["panoramas"][0]["world_from_camera"]}}});
   WriteJson(scan_json(), j);
   auto db = db::Database::Open(dir_ / "x.db");
-  Ingest(scan_dir(), *db, {});
+  IngestScan(scan_dir(), *db);
   db::Statement s = db->Prepare("SELECT projection, fov_h, fx FROM camera WHERE name = 'photo'");
   ASSERT_TRUE(s.Step());
   EXPECT_EQ(s.Text(0), "pinhole");
@@ -104,11 +111,11 @@ TEST_F(IngestTest, PinholeImagesGetIntrinsicsAndFov) {
 
 TEST_F(IngestTest, FailedIngestLeavesThePreviousContent) {
   auto db = db::Database::Open(dir_ / "x.db");
-  Ingest(scan_dir(), *db, {});
+  IngestScan(scan_dir(), *db);
   json j = ReadJson(scan_json());
   j["panoramas"][1]["world_from_camera"]["rotation"] = {1, 1, 0, 0};
   WriteJson(scan_json(), j);
-  EXPECT_THROW(Ingest(scan_dir(), *db, {}), Error);
+  EXPECT_THROW(IngestScan(scan_dir(), *db), Error);
   EXPECT_EQ(Count(*db, "building"), 1);
   EXPECT_EQ(Count(*db, "mesh"), 1);
   EXPECT_EQ(Count(*db, "stage_run"), 1);
@@ -121,7 +128,7 @@ TEST_F(IngestTest, ImageSizeMustMatchTheDeclaredOne) {
   WriteJson(scan_json(), j);
   auto db = db::Database::Open(dir_ / "x.db");
   try {
-    Ingest(scan_dir(), *db, {});
+    IngestScan(scan_dir(), *db);
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("panoramas[0]: image 'pano/pano_000.jpg' is 128x64"),

@@ -61,7 +61,7 @@ class Pipeline : public ::testing::Test {
 
   BuildOptions Options() const {
     BuildOptions o;
-    o.scan_dir = *dir_ / "scan";
+    o.ingest.scan_dir = *dir_ / "scan";
     o.frame.frame_set = TestFrames();
     return o;
   }
@@ -73,7 +73,7 @@ TEST_F(Pipeline, StagesWriteTheirRowsAndRecordThemselves) {
   auto db = db::Database::Open(*dir_ / "a.db");
   std::vector<std::string> lines;
   RunBuild(*db, Options(), [&](const std::string& l) { lines.push_back(l); });
-  EXPECT_EQ(lines.size(), PipelineStages().size());
+  EXPECT_EQ(lines.size(), DefaultStages().stages().size());
   const int64_t cameras = Scalar(*db, "SELECT count(*) FROM camera");
   EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM frame"), cameras * 216);
   EXPECT_GT(Scalar(*db, "SELECT count(*) FROM detection"), 0);

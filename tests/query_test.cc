@@ -238,7 +238,8 @@ TEST_F(Query, PythonsSqliteModuleLoadsIt) {
 }
 
 TEST_F(Query, CppApiCachesPerCamera) {
-  query::SceneQuery q(db_);
+  auto db = db::Database::Open(db_, db::Database::Mode::kExisting);
+  query::SceneQuery q(*db);
   const query::CameraSpec c = q.StoredCamera(1);
   const auto* first = &q.Visibility(c);
   EXPECT_EQ(first, &q.Visibility(c));  // the same cached view

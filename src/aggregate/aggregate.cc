@@ -15,7 +15,7 @@
 
 namespace sg3d {
 
-void AggregateOptions::Check() const {
+void AggregationOptions::Check() const {
   if (weighting != "distance" && weighting != "score") {
     Fail("--weights: expected distance or score, got '", weighting, "'");
   }
@@ -25,7 +25,7 @@ void AggregateOptions::Check() const {
   if (!(support_frames > 0)) Fail("aggregate: support_frames must be positive");
 }
 
-std::string AggregateOptions::ToJson() const {
+std::string AggregationOptions::ToJson() const {
   return nlohmann::json{{"weighting", weighting},
                         {"min_instance_fraction", min_instance_fraction},
                         {"support_frames", support_frames}}
@@ -142,12 +142,12 @@ std::vector<uint32_t> CoveredPixels(int w, int h, const PanoTables& t, const Fra
 
 }  // namespace
 
-AggregateResult AggregatePanorama(int w, int h, const std::vector<FrameDetections>& frames,
-                                  const AggregateOptions& options) {
+PanoramaAggregation AggregatePanorama(int w, int h, const std::vector<FrameDetections>& frames,
+                                      const AggregationOptions& options) {
   options.Check();
   const size_t n = static_cast<size_t>(w) * h;
   const PanoTables tables(w, h);
-  AggregateResult result;
+  PanoramaAggregation result;
   result.outcomes.resize(frames.size());
 
   std::vector<FlatDetection> dets;

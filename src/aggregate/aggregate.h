@@ -1,4 +1,4 @@
-// Framing aggregation (paper §4 "Framing"; DESIGN §5.4): detections of a panorama's frames are
+// Framing aggregation (paper §4 "Framing"; docs/FRAMING.md): detections of a panorama's frames are
 // voted onto the panorama, relabelled by prevalence, painted per class and split into instances.
 #pragma once
 
@@ -11,7 +11,7 @@
 
 namespace sg3d {
 
-struct AggregateOptions {
+struct AggregationOptions {
   // "distance": w = S / max(|C_d − C_j|, 1 px) (the paper); "score": w = S (the official code).
   std::string weighting = "distance";
   // Instances smaller than this share of the panorama are dropped (slivers where painted
@@ -42,13 +42,13 @@ struct DetectionOutcome {
   int instance = -1;  // index into instances, or −1
 };
 
-struct AggregateResult {
+struct PanoramaAggregation {
   std::vector<PanoInstanceResult> instances;
   std::vector<std::vector<DetectionOutcome>> outcomes;  // per frame, per detection
 };
 
-AggregateResult AggregatePanorama(int pano_width, int pano_height,
-                                  const std::vector<FrameDetections>& frames,
-                                  const AggregateOptions& options);
+PanoramaAggregation AggregatePanorama(int pano_width, int pano_height,
+                                      const std::vector<FrameDetections>& frames,
+                                      const AggregationOptions& options);
 
 }  // namespace sg3d

@@ -1,28 +1,25 @@
 #include "aggregate/aggregate_stage.h"
 
-#include "db/stage_run.h"
+#include "db/readers.h"
 #include "framing/frame_stage.h"
 #include "sql/aggregate_sql.h"
 #include "util/error.h"
-#include "util/time.h"
 
 namespace sg3d {
 
-AggregateStageResult RunAggregate(db::Database& db, const AggregateOptions& options) {
+AggregateResult RunAggregate(db::StageScope& scope, const AggregateOptions& options) {
   options.Check();
-  const std::string started = UtcNowIso8601();
-  AggregateStageResult result;
-  db::Transaction txn(db);
-  db::ClearStageOutputs(db, "aggregate");
-  db::Statement panos = db.Prepare(sql::kAggregatePanoramas);
+  db::Database& db = scope.db();
+  AggregateResult result;
+  scope.ClearOutputs();
   FrameReader frame_reader(db);
   db::Statement dets_of = db.Prepare(sql::kAggregateDetections);
   db::Statement insert = db.Prepare(sql::kInsertAggregateInstance);
   db::Statement update = db.Prepare(sql::kUpdateDetectionOutcome);
   size_t frames_seen = 0;
-  while (panos.Step()) {
-    const int64_t camera = panos.Int(0);
-    const int w = static_cast<int>(panos.Int(2)), h = static_cast<int>(panos.Int(3));
+  for (const db::PanoramaRow& pano : db::ReadPanoramas(db)) {
+    const int64_t camera = pano.id;
+    const int w = pano.width, h = pano.height;
     std::vector<FrameDetections> frames;
     std::vector<std::vector<int64_t>> ids;
     for (const FrameRow& row : frame_reader.Of(camera)) {
@@ -53,7 +50,7 @@ AggregateStageResult RunAggregate(db::Database& db, const AggregateOptions& opti
     }
     if (frames.empty()) continue;
     ++result.panoramas;
-    const AggregateResult agg = AggregatePanorama(w, h, frames, options);
+    const PanoramaAggregation agg = AggregatePanorama(w, h, frames, options.aggregation);
     std::vector<int64_t> instance_ids;
     for (const PanoInstanceResult& inst : agg.instances) {
       int x, y, bw, bh;
@@ -74,12 +71,10 @@ AggregateStageResult RunAggregate(db::Database& db, const AggregateOptions& opti
     }
   }
   if (frames_seen == 0) Fail(db.path(), ": no frames to aggregate (run frame and detect first)");
-  db::RecordStageRun(
-      db, {"aggregate", options.ToJson(), started, static_cast<int64_t>(result.instances),
-           std::to_string(result.instances) + " panorama instances from " +
-               std::to_string(result.detections) + " detections on " +
-               std::to_string(result.panoramas) + " panoramas"});
-  txn.Commit();
+  scope.Commit(options.ToJson(), static_cast<int64_t>(result.instances),
+               std::to_string(result.instances) + " panorama instances from " +
+                   std::to_string(result.detections) + " detections on " +
+                   std::to_string(result.panoramas) + " panoramas");
   return result;
 }
 

@@ -52,3 +52,22 @@ INSERT INTO voxel_grid (building_id, voxel_size) VALUES (?1, ?2);
 -- name: insert_voxels
 -- Multi-row (db/bulk_insert.h): hundreds of thousands of voxels per building.
 INSERT INTO voxel (node_type, node_id, i, j, k) VALUES
+
+-- name: clear_attributes_outputs
+-- What this stage wrote, deleted when it or an earlier stage reruns (the pipeline's
+-- stage registry hands it to db::StageScope, which marks the stage as writing: the
+-- manual-change triggers ignore these updates).
+UPDATE object SET obb_center_x = NULL, obb_center_y = NULL, obb_center_z = NULL,
+                  obb_size_x = NULL, obb_size_y = NULL, obb_size_z = NULL, obb_qw = NULL,
+                  obb_qx = NULL, obb_qy = NULL, obb_qz = NULL, volume = NULL, floor_area = NULL,
+                  voxel_count = NULL
+  WHERE source != 'ground_truth';
+UPDATE room SET floor_area = NULL, location_x = NULL, location_y = NULL, location_z = NULL,
+                size_x = NULL, size_y = NULL, size_z = NULL, volume = NULL, voxel_count = NULL
+  WHERE source != 'ground_truth';
+UPDATE building SET floor_area = NULL, volume = NULL;
+UPDATE building SET function = NULL
+  WHERE NOT EXISTS (SELECT 1 FROM manual_change m WHERE m.table_name = 'building'
+                    AND m.row_id = building.id AND m.column = 'function');
+DELETE FROM voxel;
+DELETE FROM voxel_grid;

@@ -9,11 +9,9 @@
 #include "attributes/shape.h"
 #include "db/bulk_insert.h"
 #include "db/mesh_store.h"
-#include "db/stage_run.h"
 #include "rooms/segment.h"
 #include "sql/attributes_sql.h"
 #include "util/error.h"
-#include "util/time.h"
 
 namespace sg3d {
 
@@ -53,10 +51,9 @@ void ReadFaces(db::Database& db, std::string_view sql, std::vector<Node>* nodes,
 }
 
 void Box(const Mesh& mesh, Node* n) {
-  for (uint32_t f : n->faces) {
-    for (int k = 0; k < 3; ++k) n->box.extend(mesh.FaceVertex(f, k));
-    n->surface_area += mesh.FaceArea(f);
-  }
+  const Mesh::Extent e = mesh.FaceSetExtent(n->faces);
+  n->box = e.box;
+  n->surface_area = e.area;
 }
 
 // A room's floor area: the area of its upward faces at its storey's walking surface (exact
@@ -75,9 +72,9 @@ void RoomMeasures(const Mesh& mesh, Node* n) {
 
 }  // namespace
 
-AttributesResult RunAttributes(db::Database& db, const AttributesOptions& options) {
+AttributesResult RunAttributes(db::StageScope& scope, const AttributesOptions& options) {
   options.Check();
-  const std::string started = UtcNowIso8601();
+  db::Database& db = scope.db();
   const Mesh mesh = db::ReadMesh(db);
   std::vector<Node> objects, rooms;
   {
@@ -119,8 +116,7 @@ AttributesResult RunAttributes(db::Database& db, const AttributesOptions& option
   for (const auto& p : all) building_box.extend(p);
 
   AttributesResult result;
-  db::Transaction txn(db);
-  db::ClearStageOutputs(db, "attributes");
+  scope.ClearOutputs();
   db::Statement b = db.Prepare(sql::kAttrBuilding);
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
   const int64_t building = b.Int(0);
@@ -167,16 +163,11 @@ AttributesResult RunAttributes(db::Database& db, const AttributesOptions& option
              rooms.empty() ? std::optional<double>() : std::optional<double>(floor_area),
              building_volume);
   }
-  {
-    db::StageWriting writing(db, "attributes");
-    db.Prepare(sql::kInferBuildingFunction).Run(building);
-  }
-  db::RecordStageRun(db,
-                     {"attributes", options.ToJson(), started,
-                      static_cast<int64_t>(result.objects + result.rooms + result.voxels),
-                      std::to_string(result.objects) + " objects, " + std::to_string(result.rooms) +
-                          " rooms, " + std::to_string(result.voxels) + " voxels"});
-  txn.Commit();
+  db.Prepare(sql::kInferBuildingFunction).Run(building);
+  scope.Commit(options.ToJson(),
+               static_cast<int64_t>(result.objects + result.rooms + result.voxels),
+               std::to_string(result.objects) + " objects, " + std::to_string(result.rooms) +
+                   " rooms, " + std::to_string(result.voxels) + " voxels");
   return result;
 }
 

@@ -1,10 +1,10 @@
-// Stage 7, attributes (DESIGN §6, docs/ATTRIBUTES.md): the geometric attributes of every
+// Stage 7, attributes (docs/ATTRIBUTES.md): the geometric attributes of every
 // object, room and the building, and the voxel occupancy on a building-wide grid.
 #pragma once
 
 #include <string>
 
-#include "db/database.h"
+#include "db/stage_scope.h"
 
 namespace sg3d {
 
@@ -18,8 +18,8 @@ struct AttributesResult {
   size_t objects = 0, rooms = 0, voxels = 0;
 };
 
-// Recomputes every attribute in one transaction (class, material and textures are left alone:
+// Recomputes every attribute inside `scope` (class, material and textures are left alone:
 // they come from detection or from people).
-AttributesResult RunAttributes(db::Database& db, const AttributesOptions& options);
+AttributesResult RunAttributes(db::StageScope& scope, const AttributesOptions& options);
 
 }  // namespace sg3d

@@ -1,6 +1,17 @@
-add_library(sg3d_db STATIC database.cc migrations.cc stage_run.cc mesh_store.cc info.cc edit.cc table_text.cc bulk_insert.cc)
-target_link_libraries(sg3d_db PUBLIC sg3d_geometry PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
+add_library(sg3d_db STATIC database.cc migrations.cc stage_scope.cc mesh_store.cc info.cc edit.cc table_text.cc bulk_insert.cc
+            readers.cc)
+target_link_libraries(sg3d_db PUBLIC sg3d_geometry sg3d_util PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
 sg3d_embed_sql(TARGET sg3d_db HEADER migrations_sql
   FILES ${PROJECT_SOURCE_DIR}/migrations/0001_initial.sql
-  ${PROJECT_SOURCE_DIR}/migrations/0002_graph.sql ${PROJECT_SOURCE_DIR}/schema/schema.sql)
+  ${PROJECT_SOURCE_DIR}/migrations/0002_graph.sql
+  ${PROJECT_SOURCE_DIR}/migrations/0003_identity.sql ${PROJECT_SOURCE_DIR}/schema/schema.sql)
 sg3d_embed_sql(TARGET sg3d_db HEADER db_sql FILES db.sql)
+sg3d_embed_sql(TARGET sg3d_db HEADER readers_sql FILES readers.sql)
+
+# The connection and the readers the query layer needs, compiled once more against the host's
+# API table (sqlite3ext.h) for the loadable module (query/CMakeLists.txt).
+add_library(sg3d_db_ext OBJECT database.cc migrations.cc mesh_store.cc readers.cc)
+target_compile_definitions(sg3d_db_ext PRIVATE SG3D_SQLITE_EXTENSION)
+target_include_directories(sg3d_db_ext PRIVATE ${SQLite3_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(sg3d_db_ext PRIVATE sg3d_geometry sg3d_util)
+add_dependencies(sg3d_db_ext sg3d_db)  # its generated SQL headers

@@ -1,7 +1,16 @@
 #include "db/database.h"
 
+// The loadable query module compiles this file against the host's API table (every sqlite3_*
+// call then goes through sqlite3_api, set by the module's entry point); everything else links
+// libsqlite3 directly.
+#ifdef SG3D_SQLITE_EXTENSION
+#include <sqlite3ext.h>
+SQLITE_EXTENSION_INIT3
+#else
 #include <sqlite3.h>
+#endif
 
+#include <cstdio>
 #include <filesystem>
 
 #include "db/migrations.h"
@@ -109,25 +118,33 @@ std::unique_ptr<Database> Database::Open(const std::string& path, Mode mode) {
   sqlite3* handle = nullptr;
   const int flags = SQLITE_OPEN_READWRITE | (mode == Mode::kCreate ? SQLITE_OPEN_CREATE : 0);
   const int rc = sqlite3_open_v2(path.c_str(), &handle, flags, nullptr);
-  std::unique_ptr<Database> db(new Database(path, handle));
+  std::unique_ptr<Database> db(new Database(path, handle, true));
   if (rc != SQLITE_OK) {
     if (!handle) Fail(path, ": cannot open database: out of memory");
     db->Throw("cannot open database");
   }
   sqlite3_extended_result_codes(handle, 1);
   sqlite3_busy_timeout(handle, 5000);
-  // The first read of the file tells whether it is a database at all.
+  // Reads only: the first read tells whether the file is a database, and whose.
+  const int version = db->CheckIdentity();
   db->Exec("PRAGMA foreign_keys = ON");
   {
     Statement s = db->Prepare("PRAGMA journal_mode = WAL");
     s.Step();
   }
-  db->Migrate();
+  db->Migrate(version);
+  return db;
+}
+
+std::unique_ptr<Database> Database::Borrow(sqlite3* handle, std::string name) {
+  SG3D_CHECK(handle, "no connection to borrow");
+  std::unique_ptr<Database> db(new Database(std::move(name), handle, false));
+  db->CheckIdentity();
   return db;
 }
 
 Database::~Database() {
-  if (handle_) sqlite3_close_v2(handle_);
+  if (handle_ && owned_) sqlite3_close_v2(handle_);
 }
 
 void Database::Throw(const std::string& what) const {
@@ -153,27 +170,55 @@ void Database::Exec(std::string_view sql) {
 int64_t Database::LastInsertRowId() const { return sqlite3_last_insert_rowid(handle_); }
 int64_t Database::TotalChanges() const { return sqlite3_total_changes64(handle_); }
 
+int64_t Database::DataVersion() {
+  Statement s = Prepare("PRAGMA data_version");
+  s.Step();
+  return s.Int(0);
+}
+
 int Database::SchemaVersion() {
   Statement s = Prepare("PRAGMA user_version");
   s.Step();
   return static_cast<int>(s.Int(0));
 }
 
-void Database::Migrate() {
+int Database::CheckIdentity() {
+  int64_t application_id = 0;
+  {
+    Statement s = Prepare("PRAGMA application_id");
+    s.Step();  // the first read of the file: "file is not a database" surfaces here
+    application_id = s.Int(0);
+  }
   const int version = SchemaVersion();
   const int latest = LatestSchemaVersion();
+  if (application_id != 0 && application_id != kApplicationId) {
+    char hex[16];
+    std::snprintf(hex, sizeof hex, "0x%08llx", static_cast<unsigned long long>(application_id));
+    Fail(path_, ": not an sg3d database (application_id ", hex, " is another application's)");
+  }
   if (version > latest) {
     Fail(path_, ": schema version ", version, " is newer than this sg3d (", SoftwareVersion(),
          ") supports (", latest, "); use a newer sg3d");
   }
-  if (version == latest) return;
-  if (version == 0) {
-    Statement s = Prepare(sql::kCountUserTables);
-    s.Step();
-    if (s.Int(0) > 0) {
-      Fail(path_, ": not an sg3d database (it has tables but user_version 0)");
-    }
+  if (application_id == kApplicationId) return version;
+  // No identity: a new file, or one written before migration 3, recognised by its own tables.
+  Statement s = Prepare(sql::kCountUserTables);
+  s.Step();
+  const int64_t tables = s.Int(0);
+  if (tables == 0) return version;  // empty: every migration applies (an empty file stays so)
+  if (version == 0) Fail(path_, ": not an sg3d database (it has tables but user_version 0)");
+  Statement t = Prepare(sql::kCountSg3dSignatureTables);
+  t.Step();
+  if (t.Int(0) != 4) {
+    Fail(path_, ": not an sg3d database (user_version ", version,
+         " but no sg3d application_id and none of sg3d's tables)");
   }
+  return version;
+}
+
+void Database::Migrate(int version) {
+  const int latest = LatestSchemaVersion();
+  if (version == latest) return;
   Transaction txn(*this);
   for (const Migration& m : Migrations()) {
     if (m.version <= version) continue;

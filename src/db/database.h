@@ -93,6 +93,9 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
 };
 
+// The application id every sg3d database carries (PRAGMA application_id; "SG3D" in ASCII).
+inline constexpr int32_t kApplicationId = 0x53473344;
+
 class Database {
  public:
   enum class Mode {
@@ -101,9 +104,16 @@ class Database {
   };
 
   // Opens the database, turns on WAL and foreign keys, and migrates an older schema to the
-  // current one in one transaction. Refuses a file that is not a database, a database of
-  // another application, and one of a newer schema version, naming both versions.
+  // current one in one transaction. Before it writes anything it refuses, with one line naming
+  // the file and leaving it byte for byte as it was: a file that is not a database, a database
+  // of another application (another application_id, or tables without sg3d's), and one of a
+  // newer schema version, naming both versions.
   static std::unique_ptr<Database> Open(const std::string& path, Mode mode = Mode::kCreate);
+  // Wraps a connection someone else owns (the host connection SQLite hands the query layer's
+  // virtual tables and functions): no pragma is set, nothing is migrated, and the connection
+  // stays open when the wrapper dies. Refuses, naming `name`, a database that is not sg3d's or
+  // whose schema is newer than this build's.
+  static std::unique_ptr<Database> Borrow(sqlite3* handle, std::string name);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
@@ -115,7 +125,10 @@ class Database {
   // Runs one or more statements without parameters (DDL, migrations).
   void Exec(std::string_view sql);
   int64_t LastInsertRowId() const;
+  // Rows changed by this connection since it opened (sqlite3_total_changes64).
   int64_t TotalChanges() const;
+  // PRAGMA data_version: changes whenever another connection commits to the file.
+  int64_t DataVersion();
   // The connection itself, for registering the query layer's SQL functions on it
   // (query/extension.h); everything else goes through Prepare and Exec.
   sqlite3* RawHandle() const { return handle_; }
@@ -124,11 +137,16 @@ class Database {
   [[noreturn]] void Throw(const std::string& what) const;
 
  private:
-  Database(std::string path, sqlite3* handle) : path_(std::move(path)), handle_(handle) {}
-  void Migrate();
+  Database(std::string path, sqlite3* handle, bool owned)
+      : path_(std::move(path)), handle_(handle), owned_(owned) {}
+  // Reads the header's identity and version; throws for a file that is not sg3d's or is too new.
+  // Returns the schema version to migrate from (0 for a new file).
+  int CheckIdentity();
+  void Migrate(int from_version);
 
   std::string path_;
   sqlite3* handle_ = nullptr;
+  bool owned_ = true;
 };
 
 // BEGIN IMMEDIATE on construction; ROLLBACK on destruction unless committed. One writer

@@ -8,6 +8,12 @@ VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7);
 -- name: count_user_tables
 SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%';
 
+-- name: count_sg3d_signature_tables
+-- Tables every sg3d schema since version 1 has: a database of schema 1 or 2 that predates the
+-- application id is recognised by them.
+SELECT count(*) FROM sqlite_master WHERE type = 'table'
+  AND name IN ('building', 'camera', 'mesh', 'stage_run');
+
 -- name: insert_mesh
 INSERT INTO mesh (building_id, vertex_count, face_count, vertices, faces, vertex_colors,
                   checksum, source_path)
@@ -30,63 +36,6 @@ DELETE FROM stage_writing WHERE stage = ?1;
 -- name: select_stage_runs
 SELECT id, stage, parameters, software_version, started_at, finished_at, rows_written, message
 FROM stage_run ORDER BY id;
-
--- Stage outputs, cleared when the stage or one before it reruns (db/stage_run.h).
-
--- name: clear_project_outputs
-DELETE FROM pano_instance WHERE stage = 'project';
-UPDATE face_segment SET object_id = NULL
-  WHERE object_id IN (SELECT id FROM object WHERE source = 'automatic');
-DELETE FROM object WHERE source = 'automatic';
-
--- name: clear_aggregate_outputs
-DELETE FROM pano_instance WHERE stage = 'aggregate';
-UPDATE detection SET weight = NULL, final_class = NULL, pano_instance_id = NULL;
-
--- name: clear_detect_outputs
-DELETE FROM detection;
-
--- name: clear_frame_outputs
-DELETE FROM frame;
-
--- name: clear_relations_outputs
-DELETE FROM object_pair;
-DELETE FROM room_pair;
-
--- name: clear_attributes_outputs
-INSERT INTO stage_writing (stage) VALUES ('attributes');
-UPDATE object SET obb_center_x = NULL, obb_center_y = NULL, obb_center_z = NULL,
-                  obb_size_x = NULL, obb_size_y = NULL, obb_size_z = NULL, obb_qw = NULL,
-                  obb_qx = NULL, obb_qy = NULL, obb_qz = NULL, volume = NULL, floor_area = NULL,
-                  voxel_count = NULL
-  WHERE source != 'ground_truth';
-UPDATE room SET floor_area = NULL, location_x = NULL, location_y = NULL, location_z = NULL,
-                size_x = NULL, size_y = NULL, size_z = NULL, volume = NULL, voxel_count = NULL
-  WHERE source != 'ground_truth';
-UPDATE building SET floor_area = NULL, volume = NULL;
-UPDATE building SET function = NULL
-  WHERE NOT EXISTS (SELECT 1 FROM manual_change m WHERE m.table_name = 'building'
-                    AND m.row_id = building.id AND m.column = 'function');
-DELETE FROM voxel;
-DELETE FROM voxel_grid;
-DELETE FROM stage_writing WHERE stage = 'attributes';
-
--- name: clear_rooms_outputs
-INSERT INTO stage_writing (stage) VALUES ('rooms');
-UPDATE object SET room_id = NULL WHERE source != 'ground_truth';
-UPDATE camera SET room_id = NULL;
-DELETE FROM face_segment
-  WHERE object_id IS NULL AND room_id IN (SELECT id FROM room WHERE source = 'automatic');
-UPDATE face_segment SET room_id = NULL
-  WHERE room_id IN (SELECT id FROM room WHERE source = 'automatic');
-DELETE FROM room WHERE source = 'automatic';
-UPDATE room SET scene_category = NULL, scene_category_confidence = NULL,
-                scene_category_source = NULL
-  WHERE scene_category_source = 'inferred';
-UPDATE room SET floor_id = NULL;
-DELETE FROM floor;
-UPDATE building SET num_floors = NULL;
-DELETE FROM stage_writing WHERE stage = 'rooms';
 
 -- Columns people may set (sg3d set; db/edit.h). The manual-change triggers record them.
 

@@ -11,6 +11,7 @@ const std::vector<Migration>& Migrations() {
   static const std::vector<Migration> migrations = {
       {1, "initial", sql::k0001Initial},
       {2, "graph", sql::k0002Graph},
+      {3, "identity", sql::k0003Identity},
   };
   return migrations;
 }

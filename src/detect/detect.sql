@@ -11,10 +11,6 @@ WHERE p.camera_id = ?1 AND p.stage = 'ground_truth' ORDER BY p.object_id;
 SELECT o.class FROM object o JOIN room r ON r.id = o.room_id WHERE r.name = ?1 ORDER BY o.id;
 
 
--- name: select_panoramas
-SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz FROM camera
-WHERE projection = 'equirectangular' ORDER BY id;
-
 
 -- name: insert_detection
 INSERT INTO detection (frame_id, detector, class, score, bbox_x, bbox_y, bbox_w, bbox_h, mask_rle)
@@ -31,3 +27,9 @@ SELECT id, name FROM class ORDER BY id;
 
 -- name: all_classes_full
 SELECT id, name, supercategory FROM class ORDER BY id;
+
+-- name: clear_detect_outputs
+-- What this stage wrote, deleted when it or an earlier stage reruns (the pipeline's
+-- stage registry hands it to db::StageScope, which marks the stage as writing: the
+-- manual-change triggers ignore these updates).
+DELETE FROM detection;

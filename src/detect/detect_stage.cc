@@ -6,8 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "db/mesh_store.h"
-#include "db/pose_columns.h"
-#include "db/stage_run.h"
+#include "db/readers.h"
 #include "detect/centernet.h"
 #include "detect/import_detector.h"
 #include "framing/frame_sampler.h"
@@ -16,7 +15,6 @@
 #include "scan/scan.h"
 #include "sql/detect_sql.h"
 #include "util/error.h"
-#include "util/time.h"
 
 namespace sg3d {
 
@@ -90,26 +88,18 @@ std::unique_ptr<Detector> MakeDetector(db::Database& db, const DetectOptions& o)
 
 }  // namespace
 
-DetectResult RunDetect(db::Database& db, const DetectOptions& options) {
+DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
   options.Check();
-  const std::string started = UtcNowIso8601();
+  db::Database& db = scope.db();
   std::unique_ptr<Detector> detector = MakeDetector(db, options);
 
   DetectResult result;
-  db::Transaction txn(db);
-  db::ClearStageOutputs(db, "detect");
+  scope.ClearOutputs();
   db::Statement insert = db.Prepare(sql::kInsertDetection);
   FrameReader frame_reader(db);
-  db::Statement panos = db.Prepare(sql::kSelectPanoramas);
   Image8 pano_image;
-  while (panos.Step()) {
-    PanoramaInfo pano{panos.Int(0),
-                      panos.Text(1),
-                      static_cast<int>(panos.Int(2)),
-                      static_cast<int>(panos.Int(3)),
-                      {}};
-    pano.world_from_camera = db::PoseColumns(panos, 5);
-    const std::vector<FrameRow> frames = frame_reader.Of(pano.camera_id);
+  for (const db::PanoramaRow& pano : db::ReadPanoramas(db)) {
+    const std::vector<FrameRow> frames = frame_reader.Of(pano.id);
     if (frames.empty()) continue;
     ++result.panoramas;
     std::vector<FrameSpec> specs;
@@ -117,9 +107,9 @@ DetectResult RunDetect(db::Database& db, const DetectOptions& options) {
     detector->BeginPanorama(pano, specs);
     std::unique_ptr<FrameSampler> sampler;
     if (detector->NeedsImage()) {
-      ReadColorImage(panos.Text(4), &pano_image);
+      ReadColorImage(pano.image_path, &pano_image);
       if (pano_image.width != pano.width || pano_image.height != pano.height) {
-        Fail(panos.Text(4), ": panorama is ", pano_image.width, "x", pano_image.height,
+        Fail(pano.image_path, ": panorama is ", pano_image.width, "x", pano_image.height,
              ", the database says ", pano.width, "x", pano.height);
       }
       sampler = std::make_unique<FrameSampler>(pano.width, pano.height);
@@ -154,12 +144,10 @@ DetectResult RunDetect(db::Database& db, const DetectOptions& options) {
   if (result.frames == 0) Fail(db.path(), ": no frames to detect on (run the frame stage first)");
   const std::string simulated =
       options.detector == "oracle" ? " (simulated oracle)" : " (" + options.detector + ")";
-  db::RecordStageRun(db,
-                     {"detect", options.ToJson(), started, static_cast<int64_t>(result.detections),
-                      std::to_string(result.detections) + " detections" + simulated + " on " +
-                          std::to_string(result.frames) + " frames, " +
-                          std::to_string(result.below_threshold) + " below threshold"});
-  txn.Commit();
+  scope.Commit(options.ToJson(), static_cast<int64_t>(result.detections),
+               std::to_string(result.detections) + " detections" + simulated + " on " +
+                   std::to_string(result.frames) + " frames, " +
+                   std::to_string(result.below_threshold) + " below threshold");
   return result;
 }
 

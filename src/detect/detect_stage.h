@@ -1,10 +1,10 @@
-// Stage 3, detect (DESIGN §5.3): runs a detector on every frame of every panorama and writes
+// Stage 3, detect: runs a detector on every frame of every panorama and writes
 // `detection` rows (COCO RLE masks over the frame) with score ≥ the threshold.
 #pragma once
 
 #include <string>
 
-#include "db/database.h"
+#include "db/stage_scope.h"
 #include "detect/centernet_detector.h"
 #include "detect/oracle_detector.h"
 
@@ -25,7 +25,7 @@ struct DetectResult {
   size_t panoramas = 0, frames = 0, detections = 0, below_threshold = 0;
 };
 
-// Replaces all detections (and the instances made from them) in one transaction.
-DetectResult RunDetect(db::Database& db, const DetectOptions& options);
+// Replaces all detections (and the instances made from them) inside `scope`.
+DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options);
 
 }  // namespace sg3d

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "db/readers.h"
 #include "framing/frame_set.h"
 #include "geometry/camera.h"
 #include "util/image.h"
@@ -23,12 +24,8 @@ struct Detection {
   std::optional<Rle> mask;                                // over the frame, size × size
 };
 
-struct PanoramaInfo {
-  int64_t camera_id = 0;
-  std::string camera_name;
-  int width = 0, height = 0;
-  Pose world_from_camera;  // as registered (the scan's pose)
-};
+// A panorama as registered (the scan's pose), as the database holds it.
+using PanoramaInfo = db::PanoramaRow;
 
 struct FrameInput {
   std::string frame_name;

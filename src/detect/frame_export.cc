@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "db/readers.h"
 #include "framing/frame_sampler.h"
 #include "framing/frame_stage.h"
 #include "framing/image_io.h"
@@ -27,13 +28,12 @@ size_t ExportFrames(db::Database& db, const std::string& out_dir,
         {{"id", classes.Int(0)}, {"name", classes.Text(1)}, {"supercategory", classes.Text(2)}});
   }
   size_t written = 0;
-  db::Statement panos = db.Prepare(sql::kSelectPanoramas);
   FrameReader frame_reader(db);
-  while (panos.Step()) {
-    const std::vector<FrameRow> items = frame_reader.Of(panos.Int(0));
+  for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
+    const std::vector<FrameRow> items = frame_reader.Of(p.id);
     if (items.empty()) continue;
     Image8 pano;
-    ReadColorImage(panos.Text(4), &pano);
+    ReadColorImage(p.image_path, &pano);
     FrameSampler sampler(pano.width, pano.height);
     std::vector<FrameSpec> specs;
     for (const FrameRow& it : items) specs.push_back(it.spec);
@@ -50,7 +50,7 @@ size_t ExportFrames(db::Database& db, const std::string& out_dir,
                                  {"file_name", it.name + ".jpg"},
                                  {"width", it.spec.size},
                                  {"height", it.spec.size},
-                                 {"camera", panos.Text(1)},
+                                 {"camera", p.name},
                                  {"yaw", it.spec.yaw_deg},
                                  {"pitch", it.spec.pitch_deg},
                                  {"fov", it.spec.fov_deg}});

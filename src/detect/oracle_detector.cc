@@ -123,12 +123,12 @@ class OracleDetector : public Detector {
   void BeginPanorama(const PanoramaInfo& pano, const std::vector<FrameSpec>& specs) override {
     pano_ = pano;
     db::Statement cam = gt_->Prepare(sql::kOracleCamera);
-    cam.BindAll(pano.camera_name);
+    cam.BindAll(pano.name);
     if (!cam.Step()) {
-      Fail(gt_path_, ": camera '", pano.camera_name, "' has no ground truth (oracle detector)");
+      Fail(gt_path_, ": camera '", pano.name, "' has no ground truth (oracle detector)");
     }
     if (cam.Int(1) != pano.width || cam.Int(2) != pano.height) {
-      Fail(gt_path_, ": camera '", pano.camera_name, "' is ", cam.Int(1), "x", cam.Int(2),
+      Fail(gt_path_, ": camera '", pano.name, "' is ", cam.Int(1), "x", cam.Int(2),
            " in the ground truth but ", pano.width, "x", pano.height, " in the scan");
     }
     const Pose truth = db::PoseColumns(cam, 3);
@@ -158,7 +158,7 @@ class OracleDetector : public Detector {
     LabelImage f;
     sampler_->SampleLabels(spec, &f);
     Fnv1a64 h;
-    h.Update(pano_.camera_name.data(), pano_.camera_name.size());
+    h.Update(pano_.name.data(), pano_.name.size());
     const std::string suffix = spec.Suffix();
     h.Update(suffix.data(), suffix.size());
     Random rng(options_.seed ^ h.Digest());

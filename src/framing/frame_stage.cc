@@ -2,11 +2,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "db/stage_run.h"
+#include "db/readers.h"
 #include "framing/frame_set.h"
 #include "sql/frame_stage_sql.h"
 #include "util/error.h"
-#include "util/time.h"
 
 namespace sg3d {
 
@@ -28,29 +27,26 @@ std::vector<FrameRow> FrameReader::Of(int64_t camera_id) {
   return rows;
 }
 
-FrameResult RunFrame(db::Database& db, const FrameOptions& options) {
-  const std::string started = UtcNowIso8601();
+FrameResult RunFrame(db::StageScope& scope, const FrameOptions& options) {
+  db::Database& db = scope.db();
   const std::vector<FrameSpec> specs = MakeFrameSet(options.frame_set);
   const std::string set_name =
       options.frame_set.find(':') == std::string::npos ? options.frame_set : std::string("custom");
   FrameResult result;
-  db::Transaction txn(db);
-  db::ClearStageOutputs(db, "frame");
+  scope.ClearOutputs();
   db::Statement insert = db.Prepare(sql::kInsertFrame);
-  db::Statement panos = db.Prepare(sql::kFramePanoramas);
-  while (panos.Step()) {
+  for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
     ++result.panoramas;
     for (const FrameSpec& s : specs) {
-      insert.Run(panos.Int(0), set_name, panos.Text(1) + "_" + s.Suffix(), s.yaw_deg, s.pitch_deg,
-                 s.fov_deg, s.size);
+      insert.Run(p.id, set_name, p.name + "_" + s.Suffix(), s.yaw_deg, s.pitch_deg, s.fov_deg,
+                 s.size);
       ++result.frames;
     }
   }
   if (result.panoramas == 0) Fail(db.path(), ": no panoramas to frame (run ingest first)");
-  db::RecordStageRun(db, {"frame", options.ToJson(), started, static_cast<int64_t>(result.frames),
-                          std::to_string(result.frames) + " frames (" + set_name + ") on " +
-                              std::to_string(result.panoramas) + " panoramas"});
-  txn.Commit();
+  scope.Commit(options.ToJson(), static_cast<int64_t>(result.frames),
+               std::to_string(result.frames) + " frames (" + set_name + ") on " +
+                   std::to_string(result.panoramas) + " panoramas");
   return result;
 }
 

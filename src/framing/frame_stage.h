@@ -1,4 +1,4 @@
-// Stage 2, frame (DESIGN §5.2): the frame set of every panorama as `frame` rows. Frames are
+// Stage 2, frame: the frame set of every panorama as `frame` rows. Frames are
 // sampled in memory when a detector runs; `frame` rows name them and carry their parameters.
 #pragma once
 
@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "db/database.h"
+#include "db/stage_scope.h"
 #include "framing/frame_set.h"
 
 namespace sg3d {
@@ -39,7 +39,7 @@ class FrameReader {
   db::Statement statement_;
 };
 
-// Replaces all frames (and the detections and instances made from them) in one transaction.
-FrameResult RunFrame(db::Database& db, const FrameOptions& options);
+// Replaces all frames (and the detections and instances made from them) inside `scope`.
+FrameResult RunFrame(db::StageScope& scope, const FrameOptions& options);
 
 }  // namespace sg3d

@@ -36,6 +36,15 @@ void Mesh::Append(const Mesh& other) {
   face_properties.clear();
 }
 
+Mesh::Extent Mesh::FaceSetExtent(const std::vector<uint32_t>& face_ids) const {
+  Extent e;
+  for (uint32_t f : face_ids) {
+    for (int k = 0; k < 3; ++k) e.box.extend(FaceVertex(f, k));
+    e.area += FaceArea(f);
+  }
+  return e;
+}
+
 bool Mesh::Bounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const {
   if (vertices.empty()) return false;
   lo->setConstant(std::numeric_limits<double>::infinity());

@@ -36,6 +36,13 @@ struct Mesh {
 
   // Appends `other`, shifting its indices. Face properties are dropped.
   void Append(const Mesh& other);
+  // Axis-aligned box of the faces' vertices and their summed area (m²): an object's or a
+  // room's extent. The box is empty for no faces.
+  struct Extent {
+    Eigen::AlignedBox3d box;
+    double area = 0;
+  };
+  Extent FaceSetExtent(const std::vector<uint32_t>& face_ids) const;
   // Axis-aligned bounds of all vertices; false for an empty mesh.
   bool Bounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const;
 };

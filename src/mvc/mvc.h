@@ -1,4 +1,4 @@
-// Multi-view consistency (paper §4; DESIGN §5.5): panorama instances are voted onto the mesh
+// Multi-view consistency (paper §4; docs/MVC.md): panorama instances are voted onto the mesh
 // faces each panorama sees, made consistent across views, split into 3D objects and projected
 // back, so that 2D and 3D labels agree.
 #pragma once

@@ -1,13 +1,6 @@
 -- Statements of the project (multi-view consistency) stage.
 
 
--- name: project_panoramas
-SELECT id, width, height, px, py, pz, qw, qx, qy, qz FROM camera
-WHERE projection = 'equirectangular' ORDER BY id;
-
--- name: project_instances
-SELECT class, score, mask_rle FROM pano_instance WHERE camera_id = ?1 AND stage = ?2 ORDER BY id;
-
 -- name: project_building
 SELECT id FROM building ORDER BY id LIMIT 1;
 
@@ -27,3 +20,12 @@ ON CONFLICT (face_id) DO UPDATE SET object_id = excluded.object_id
 INSERT INTO pano_instance (camera_id, stage, class, score, area, bbox_x, bbox_y, bbox_w, bbox_h,
                            mask_rle, object_id)
 VALUES (?1, 'project', ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10);
+
+-- name: clear_project_outputs
+-- What this stage wrote, deleted when it or an earlier stage reruns (the pipeline's
+-- stage registry hands it to db::StageScope, which marks the stage as writing: the
+-- manual-change triggers ignore these updates).
+DELETE FROM pano_instance WHERE stage = 'project';
+UPDATE face_segment SET object_id = NULL
+  WHERE object_id IN (SELECT id FROM object WHERE source = 'automatic');
+DELETE FROM object WHERE source = 'automatic';

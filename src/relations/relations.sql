@@ -18,3 +18,10 @@ VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
 INSERT INTO room_pair (room_a, room_b, volume_ratio, size_x_ratio, size_y_ratio, size_z_ratio,
                        floor_area_ratio)
 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7);
+
+-- name: clear_relations_outputs
+-- What this stage wrote, deleted when it or an earlier stage reruns (the pipeline's
+-- stage registry hands it to db::StageScope, which marks the stage as writing: the
+-- manual-change triggers ignore these updates).
+DELETE FROM object_pair;
+DELETE FROM room_pair;

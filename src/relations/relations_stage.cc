@@ -9,10 +9,8 @@
 
 #include "attributes/shape.h"
 #include "db/mesh_store.h"
-#include "db/stage_run.h"
 #include "sql/relations_sql.h"
 #include "util/error.h"
-#include "util/time.h"
 
 namespace sg3d {
 
@@ -41,8 +39,9 @@ std::optional<double> Ratio(const std::optional<double>& a, const std::optional<
 
 }  // namespace
 
-RelationsResult RunRelations(db::Database& db, const RelationsOptions& options) {
-  const std::string started = UtcNowIso8601();
+RelationsResult RunRelations(db::StageScope& scope, const RelationsOptions& options) {
+  options.Check();
+  db::Database& db = scope.db();
   struct Object {
     int64_t id;
     std::optional<int64_t> room;
@@ -89,8 +88,7 @@ RelationsResult RunRelations(db::Database& db, const RelationsOptions& options) 
   }
 
   RelationsResult result;
-  db::Transaction txn(db);
-  db::ClearStageOutputs(db, "relations");
+  scope.ClearOutputs();
   db::Statement pair = db.Prepare(sql::kInsertObjectPair);
   for (size_t a = 0; a < n; ++a) {
     for (size_t b = a + 1; b < n; ++b) {
@@ -122,11 +120,9 @@ RelationsResult RunRelations(db::Database& db, const RelationsOptions& options) 
       ++result.room_pairs;
     }
   }
-  db::RecordStageRun(db, {"relations", options.ToJson(), started,
-                          static_cast<int64_t>(result.object_pairs + result.room_pairs),
-                          std::to_string(result.object_pairs) + " object pairs, " +
-                              std::to_string(result.room_pairs) + " room pairs"});
-  txn.Commit();
+  scope.Commit(options.ToJson(), static_cast<int64_t>(result.object_pairs + result.room_pairs),
+               std::to_string(result.object_pairs) + " object pairs, " +
+                   std::to_string(result.room_pairs) + " room pairs");
   return result;
 }
 

@@ -61,3 +61,21 @@ UPDATE object SET room_id = ?2 WHERE id = ?1;
 
 -- name: rooms_update_camera_room
 UPDATE camera SET room_id = ?2 WHERE id = ?1;
+
+-- name: clear_rooms_outputs
+-- What this stage wrote, deleted when it or an earlier stage reruns (the pipeline's
+-- stage registry hands it to db::StageScope, which marks the stage as writing: the
+-- manual-change triggers ignore these updates).
+UPDATE object SET room_id = NULL WHERE source != 'ground_truth';
+UPDATE camera SET room_id = NULL;
+DELETE FROM face_segment
+  WHERE object_id IS NULL AND room_id IN (SELECT id FROM room WHERE source = 'automatic');
+UPDATE face_segment SET room_id = NULL
+  WHERE room_id IN (SELECT id FROM room WHERE source = 'automatic');
+DELETE FROM room WHERE source = 'automatic';
+UPDATE room SET scene_category = NULL, scene_category_confidence = NULL,
+                scene_category_source = NULL
+  WHERE scene_category_source = 'inferred';
+UPDATE room SET floor_id = NULL;
+DELETE FROM floor;
+UPDATE building SET num_floors = NULL;

@@ -1,16 +1,13 @@
 #include "rooms/rooms_stage.h"
 
 #include <map>
-#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "db/bulk_insert.h"
 #include "db/mesh_store.h"
-#include "db/stage_run.h"
 #include "rooms/category.h"
 #include "sql/rooms_sql.h"
 #include "util/error.h"
-#include "util/time.h"
 
 namespace sg3d {
 
@@ -95,9 +92,9 @@ std::vector<std::string> ManualCategories(db::Database& db, const RoomSegmentati
 
 }  // namespace
 
-RoomsResult RunRooms(db::Database& db, const RoomsOptions& options) {
+RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
   options.Check();
-  const std::string started = UtcNowIso8601();
+  db::Database& db = scope.db();
   const Mesh mesh = db::ReadMesh(db);
   RoomsResult result;
 
@@ -158,9 +155,7 @@ RoomsResult RunRooms(db::Database& db, const RoomsOptions& options) {
   Extents(seg, &evidence);
   const std::vector<std::string> kept = ManualCategories(db, seg);
 
-  db::Transaction txn(db);
-  db::ClearStageOutputs(db, "rooms");
-  auto writing = std::make_unique<db::StageWriting>(db, "rooms");
+  scope.ClearOutputs();  // after ManualCategories read the earlier rooms
   db::Statement b = db.Prepare(sql::kRoomsBuilding);
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
   const int64_t building = b.Int(0);
@@ -222,15 +217,11 @@ RoomsResult RunRooms(db::Database& db, const RoomsOptions& options) {
     camera.Run(cams.Int(0), room_ids[r]);
     ++result.cameras_placed;
   }
-  writing.reset();  // before the commit: the marker never outlives the transaction
   result.floors = seg.floors.size();
   result.rooms = seg.NumRooms();
-  db::RecordStageRun(
-      db, {"rooms", options.ToJson(), started,
-           static_cast<int64_t>(result.floors + result.rooms + result.faces),
-           std::to_string(result.floors) + " floors, " + std::to_string(result.rooms) + " rooms (" +
-               (result.given ? "given with the scan" : "segmented") + ")"});
-  txn.Commit();
+  scope.Commit(options.ToJson(), static_cast<int64_t>(result.floors + result.rooms + result.faces),
+               std::to_string(result.floors) + " floors, " + std::to_string(result.rooms) +
+                   " rooms (" + (result.given ? "given with the scan" : "segmented") + ")");
   return result;
 }
 

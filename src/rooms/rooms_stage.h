@@ -1,10 +1,10 @@
-// Stage 6, rooms (DESIGN §5.6, docs/ROOMS.md): floors, rooms and their faces, the parent
+// Stage 6, rooms (docs/ROOMS.md): floors, rooms and their faces, the parent
 // room of every object and camera, and each room's scene category.
 #pragma once
 
 #include <string>
 
-#include "db/database.h"
+#include "db/stage_scope.h"
 #include "rooms/segment.h"
 
 namespace sg3d {
@@ -20,9 +20,9 @@ struct RoomsResult {
   bool given = false;  // the scan's rooms were kept
 };
 
-// Replaces earlier automatic rooms and floors in one transaction. Rooms that came with the
+// Replaces earlier automatic rooms and floors inside `scope`. Rooms that came with the
 // scan (room.source = 'scan') are kept, with their faces; only their floors and categories
 // are filled in.
-RoomsResult RunRooms(db::Database& db, const RoomsOptions& options);
+RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options);
 
 }  // namespace sg3d

@@ -5,18 +5,17 @@
 #include <nlohmann/json.hpp>
 
 #include "db/mesh_store.h"
-#include "db/stage_run.h"
 #include "scan/image_header.h"
 #include "scan/mesh_io.h"
 #include "scan/room_labels.h"
 #include "sql/scan_sql.h"
 #include "util/checksum.h"
 #include "util/error.h"
-#include "util/time.h"
 
 namespace sg3d {
 
 void IngestOptions::Check() const {
+  if (scan_dir.empty()) Fail("ingest: needs a scan folder (SCAN)");
   if (!(quaternion_tolerance > 0 && quaternion_tolerance < 0.5)) {
     Fail("ingest: quaternion_tolerance must be in (0, 0.5), got ", quaternion_tolerance);
   }
@@ -65,7 +64,6 @@ int64_t WriteScanRows(db::Database& db, const Scan& scan, const Mesh& mesh) {
   Eigen::Vector3d lo, hi;
   mesh.Bounds(&lo, &hi);
   const Eigen::Vector3d center = 0.5 * (lo + hi), size = hi - lo;
-  db.Exec(sql::kClearBuilding);
   db.Prepare(sql::kInsertBuilding)
       .Run(scan.name, std::filesystem::absolute(scan.dir).string(), FileChecksum(scan.json_path),
            center.x(), center.y(), center.z(), size.x(), size.y(), size.z());
@@ -77,12 +75,12 @@ int64_t WriteScanRows(db::Database& db, const Scan& scan, const Mesh& mesh) {
   return building_id;
 }
 
-IngestResult Ingest(const std::string& scan_dir, db::Database& db, const IngestOptions& options) {
+IngestResult RunIngest(db::StageScope& scope, const IngestOptions& options) {
   options.Check();
-  const std::string started = UtcNowIso8601();
+  db::Database& db = scope.db();
 
   // Read and validate everything first: the database is touched only once all is known good.
-  const Scan scan = ReadScan(scan_dir, {options.quaternion_tolerance});
+  const Scan scan = ReadScan(options.scan_dir, {options.quaternion_tolerance});
   if (scan.panoramas.empty() && scan.images.empty()) {
     Fail(scan.json_path, ": panoramas: the scan has no cameras");
   }
@@ -97,7 +95,7 @@ IngestResult Ingest(const std::string& scan_dir, db::Database& db, const IngestO
   RoomLabels rooms;
   if (scan.rooms_file) rooms = ReadRoomLabels(*scan.rooms_file, mesh.NumFaces());
   IngestResult result;
-  db::Transaction txn(db);
+  scope.ClearOutputs();
   result.building_id = WriteScanRows(db, scan, mesh);
   // The scan's rooms (source 'scan'): the rooms stage keeps them instead of segmenting.
   if (!rooms.names.empty()) {
@@ -119,17 +117,10 @@ IngestResult Ingest(const std::string& scan_dir, db::Database& db, const IngestO
   result.vertices = mesh.NumVertices();
   result.faces = mesh.NumFaces();
   result.degenerate_faces = report.degenerate_faces;
-  db::StageRecord record;
-  record.stage = "ingest";
-  record.parameters_json = options.ToJson();
-  record.started_at = started;
-  record.rows_written = static_cast<int64_t>(2 + result.panoramas + result.images);
-  record.message = std::to_string(result.faces) + " faces (" +
-                   std::to_string(result.degenerate_faces) + " degenerate), " +
-                   std::to_string(result.panoramas) + " panoramas, " +
-                   std::to_string(result.images) + " images";
-  db::RecordStageRun(db, record);
-  txn.Commit();
+  scope.Commit(options.ToJson(), static_cast<int64_t>(2 + result.panoramas + result.images),
+               std::to_string(result.faces) + " faces (" + std::to_string(result.degenerate_faces) +
+                   " degenerate), " + std::to_string(result.panoramas) + " panoramas, " +
+                   std::to_string(result.images) + " images");
   return result;
 }
 

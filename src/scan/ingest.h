@@ -1,16 +1,17 @@
-// Stage 1, ingest (DESIGN §5.1): scan folder → building, cameras and mesh rows.
+// Stage 1, ingest (docs/SCAN_FORMAT.md): scan folder → building, cameras and mesh rows.
 #pragma once
 
 #include <cstdint>
 #include <string>
 
-#include "db/database.h"
+#include "db/stage_scope.h"
 #include "geometry/mesh.h"
 #include "scan/scan.h"
 
 namespace sg3d {
 
 struct IngestOptions {
+  std::string scan_dir;                // the folder holding scan.json
   double quaternion_tolerance = 1e-3;  // | |q| − 1 | above this is refused
   bool check_images = true;            // image headers must match the declared size
 
@@ -28,14 +29,15 @@ struct IngestResult {
   size_t rooms = 0;  // given with the scan (per-face labels)
 };
 
-// Writes the building, mesh and camera rows of an already validated scan, replacing any
-// building in `db`, inside the caller's transaction. Returns the building id. Also used by
-// synth to write the ground-truth database with the true poses.
+// Writes the building, mesh and camera rows of an already validated scan into a database with
+// no building (ingest's cleared outputs, a new ground truth), inside the caller's transaction.
+// Returns the building id. Also used by synth to write the ground-truth database with the true
+// poses.
 int64_t WriteScanRows(db::Database& db, const Scan& scan, const Mesh& mesh);
 
 // Reads and validates the whole scan before writing, then writes building, mesh and cameras
-// and a stage_run row in one transaction. An existing building in `db` is replaced. On any
+// inside `scope`. An existing building (and everything made from it) is replaced. On any
 // error nothing is written.
-IngestResult Ingest(const std::string& scan_dir, db::Database& db, const IngestOptions& options);
+IngestResult RunIngest(db::StageScope& scope, const IngestOptions& options);
 
 }  // namespace sg3d

@@ -1,6 +1,6 @@
 -- Statements of the ingest stage.
 
--- name: clear_building
+-- name: clear_ingest_outputs
 -- Re-ingesting replaces everything: the cascade removes cameras, mesh, rooms, objects, frames,
 -- detections, instances and pairs; face_segment is keyed by face and cleared by hand.
 DELETE FROM face_segment;

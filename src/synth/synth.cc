@@ -11,7 +11,7 @@
 #include <set>
 
 #include "db/database.h"
-#include "db/stage_run.h"
+#include "db/stage_scope.h"
 #include "raycast/raycast_scene.h"
 #include "scan/ingest.h"
 #include "scan/mesh_io.h"
@@ -21,7 +21,6 @@
 #include "synth/render.h"
 #include "util/error.h"
 #include "util/rle.h"
-#include "util/time.h"
 
 namespace sg3d {
 
@@ -148,7 +147,6 @@ void WriteDistractors(const synth::Building& b, const std::vector<uint32_t>& kep
 
 SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   o.Check();
-  const std::string started = UtcNowIso8601();
   fs::create_directories(fs::path(out_dir) / "pano");
 
   // 1. The building, exact.
@@ -228,7 +226,8 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   // 5. Ground truth, with the true poses.
   SynthResult result;
   auto db = db::Database::Open(gt_path);
-  db::Transaction txn(*db);
+  db::StageScope scope(*db, "synth", {});  // a new file: nothing to clear
+  scope.ClearOutputs();
   const int64_t building_id = WriteScanRows(*db, scan, scanned);
   std::vector<int64_t> floor_ids;
   for (int f = 0; f < o.floors; ++f) {
@@ -252,24 +251,17 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   db->Prepare(sql::kUpdateBuildingGt).Run(building_id, o.floors, total_area);
 
   // Objects: box and surface area from the exact geometry.
-  std::vector<Vector3d> lo(b.objects.size(), Vector3d::Constant(1e300));
-  std::vector<Vector3d> hi(b.objects.size(), Vector3d::Constant(-1e300));
-  std::vector<double> area(b.objects.size(), 0.0);
+  std::vector<std::vector<uint32_t>> object_faces(b.objects.size());
   for (size_t f = 0; f < tags.size(); ++f) {
-    if (tags[f].object == 0) continue;
-    const size_t k = tags[f].object - 1;
-    for (int v = 0; v < 3; ++v) {
-      lo[k] = lo[k].cwiseMin(exact.FaceVertex(f, v));
-      hi[k] = hi[k].cwiseMax(exact.FaceVertex(f, v));
-    }
-    area[k] += exact.FaceArea(f);
+    if (tags[f].object != 0) object_faces[tags[f].object - 1].push_back(static_cast<uint32_t>(f));
   }
   std::vector<int64_t> object_ids;
   db::Statement insert_object = db->Prepare(sql::kInsertObject);
   for (size_t k = 0; k < b.objects.size(); ++k) {
-    const Vector3d c = 0.5 * (lo[k] + hi[k]), s = hi[k] - lo[k];
+    const Mesh::Extent e = exact.FaceSetExtent(object_faces[k]);
+    const Vector3d c = e.box.center(), s = e.box.sizes();
     insert_object.Run(building_id, room_ids[b.objects[k].room], b.objects[k].cls, c.x(), c.y(),
-                      c.z(), s.x(), s.y(), s.z(), area[k]);
+                      c.z(), s.x(), s.y(), s.z(), e.area);
     object_ids.push_back(db->LastInsertRowId());
   }
   db::Statement insert_face = db->Prepare(sql::kInsertFaceSegment);
@@ -291,16 +283,10 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
                           object_ids[label - 1]);
     }
   }
-  db::StageRecord record;
-  record.stage = "synth";
-  record.parameters_json = o.ToJson();
-  record.started_at = started;
-  record.rows_written = static_cast<int64_t>(b.rooms.size() + b.objects.size() + kept.size());
-  record.message = std::to_string(b.rooms.size()) + " rooms, " + std::to_string(b.objects.size()) +
+  scope.Commit(o.ToJson(), static_cast<int64_t>(b.rooms.size() + b.objects.size() + kept.size()),
+               std::to_string(b.rooms.size()) + " rooms, " + std::to_string(b.objects.size()) +
                    " objects, " + std::to_string(scan.panoramas.size()) +
-                   " panoramas (ground truth)";
-  db::RecordStageRun(*db, record);
-  txn.Commit();
+                   " panoramas (ground truth)");
 
   result.floors = static_cast<size_t>(o.floors);
   result.rooms = b.rooms.size();

@@ -1,0 +1,51 @@
+// spatial_order(camera): for each pair of objects (then rooms) whose centres the camera sees,
+// left/right, front/behind and above/below as seen from it, beyond a 0.10 m margin
+// (docs/QUERY.md).
+//
+//   .load build/lib/sg3d
+//   SELECT a, b, horizontal, depth FROM spatial_order(2) WHERE kind = 'object';
+#include "query/table_function.h"
+
+namespace sg3d::query {
+namespace {
+
+struct Table {
+  static constexpr const char* kName = "spatial_order";
+  static constexpr const char* kSchema =
+      "CREATE TABLE x(kind TEXT, a INTEGER, b INTEGER, horizontal TEXT, depth TEXT, "
+      "vertical TEXT, camera HIDDEN)";
+  enum Column { kKind, kA, kB, kHorizontal, kDepth, kVertical, kCamera };
+  using Row = SpatialRow;
+
+  static std::vector<Row> Rows(SceneQuery& q, const CameraSpec& camera) {
+    return q.SpatialOrder(camera);
+  }
+
+  static void Result(sqlite3_context* ctx, const Row& r, int column) {
+    switch (column) {
+      case kKind:
+        return ResultText(ctx, r.kind);
+      case kA:
+        return sqlite3_result_int64(ctx, r.a);
+      case kB:
+        return sqlite3_result_int64(ctx, r.b);
+      case kHorizontal:
+        return ResultText(ctx, r.horizontal);
+      case kDepth:
+        return ResultText(ctx, r.depth);
+      case kVertical:
+        return ResultText(ctx, r.vertical);
+      default:
+        return sqlite3_result_null(ctx);
+    }
+  }
+};
+
+}  // namespace
+
+int RegisterSpatialOrder(sqlite3* db, Connection* connection) {
+  return sqlite3_create_module_v2(db, Table::kName, &TableFunction<Table>::Module(), connection,
+                                  nullptr);
+}
+
+}  // namespace sg3d::query

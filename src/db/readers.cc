@@ -1,0 +1,59 @@
+#include "db/readers.h"
+
+#include "db/pose_columns.h"
+#include "sql/readers_sql.h"
+#include "util/error.h"
+
+namespace sg3d::db {
+
+std::vector<PanoramaRow> ReadPanoramas(Database& db) {
+  std::vector<PanoramaRow> out;
+  Statement s = db.Prepare(sql::kReadPanoramas);
+  while (s.Step()) {
+    PanoramaRow p;
+    p.id = s.Int(0);
+    p.name = s.Text(1);
+    p.width = static_cast<int>(s.Int(2));
+    p.height = static_cast<int>(s.Int(3));
+    p.image_path = s.Text(4);
+    p.world_from_camera = PoseColumns(s, 5);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+InstanceReader::InstanceReader(Database& db)
+    : db_(db), statement_(db.Prepare(sql::kReadInstances)) {}
+
+std::vector<InstanceRow> InstanceReader::Of(const PanoramaRow& p, std::string_view stage) {
+  return Of(p.id, p.width, p.height, stage);
+}
+
+std::vector<InstanceRow> InstanceReader::Of(int64_t camera_id, int width, int height,
+                                            std::string_view stage) {
+  std::vector<InstanceRow> out;
+  statement_.BindAll(camera_id, stage);
+  while (statement_.Step()) {
+    InstanceRow r;
+    r.id = statement_.Int(0);
+    r.cls = statement_.Text(1);
+    r.score = statement_.Double(2);
+    try {
+      r.mask = RleFromString(statement_.Text(3), height, width);
+    } catch (const Error& e) {
+      Fail(db_.path(), ": pano_instance ", r.id, ": mask_rle: ", e.what());
+    }
+    r.object_id = statement_.OptInt(4);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::map<int64_t, std::vector<uint32_t>> ReadObjectFaces(Database& db) {
+  std::map<int64_t, std::vector<uint32_t>> out;
+  Statement s = db.Prepare(sql::kReadObjectFaces);
+  while (s.Step()) out[s.Int(1)].push_back(static_cast<uint32_t>(s.Int(0)));
+  return out;
+}
+
+}  // namespace sg3d::db

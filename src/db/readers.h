@@ -1,0 +1,57 @@
+// Typed readers for rows that several libraries read: the panoramas with their poses, the
+// instances of one panorama, the faces of each object. No caller indexes the columns of a
+// SELECT written in another file: each statement and its column order live in
+// src/db/readers.sql next to the one function that reads it.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "db/database.h"
+#include "geometry/camera.h"
+#include "util/rle.h"
+
+namespace sg3d::db {
+
+// An equirectangular camera (width = 2 × height) with its registered pose.
+struct PanoramaRow {
+  int64_t id = 0;
+  std::string name;
+  int width = 0, height = 0;  // pixels
+  std::string image_path;     // absolute, as ingest stored it
+  Pose world_from_camera;     // world frame, metres
+};
+
+// Every panorama, by id.
+std::vector<PanoramaRow> ReadPanoramas(Database& db);
+
+// A pano_instance row with its mask decoded over its panorama.
+struct InstanceRow {
+  int64_t id = 0;
+  std::string cls;
+  double score = 1.0;                // NULL (ground truth) reads as 1
+  Rle mask;                          // panorama-sized
+  std::optional<int64_t> object_id;  // the 3D object it shows (project, ground truth)
+};
+
+// Reads the instances of one panorama and stage, by id, with one prepared statement.
+// A malformed mask fails naming the database, the row and the column.
+class InstanceReader {
+ public:
+  explicit InstanceReader(Database& db);
+  std::vector<InstanceRow> Of(const PanoramaRow& panorama, std::string_view stage);
+  std::vector<InstanceRow> Of(int64_t camera_id, int width, int height, std::string_view stage);
+
+ private:
+  Database& db_;
+  Statement statement_;
+};
+
+// The mesh faces of each object (face_segment.object_id), ascending, by object id.
+std::map<int64_t, std::vector<uint32_t>> ReadObjectFaces(Database& db);
+
+}  // namespace sg3d::db

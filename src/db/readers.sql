@@ -1,0 +1,12 @@
+-- Statements of the typed readers (db/readers.h); each one's columns are read in readers.cc.
+
+-- name: read_panoramas
+SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz FROM camera
+WHERE projection = 'equirectangular' ORDER BY id;
+
+-- name: read_instances
+SELECT id, class, coalesce(score, 1.0), mask_rle, object_id FROM pano_instance
+WHERE camera_id = ?1 AND stage = ?2 ORDER BY id;
+
+-- name: read_object_faces
+SELECT face_id, object_id FROM face_segment WHERE object_id IS NOT NULL ORDER BY face_id;

@@ -1,0 +1,37 @@
+#include "db/stage_scope.h"
+
+#include "db/migrations.h"
+#include "sql/db_sql.h"
+#include "util/error.h"
+#include "util/time.h"
+
+namespace sg3d::db {
+
+StageScope::StageScope(Database& db, std::string stage, std::vector<std::string_view> clears)
+    : db_(db),
+      stage_(std::move(stage)),
+      clears_(std::move(clears)),
+      started_at_(UtcNowIso8601()),
+      txn_(db) {
+  db_.Prepare(sql::kBeginStageWriting).Run(stage_);
+}
+
+StageScope::~StageScope() = default;  // txn_ rolls back, the mark with it
+
+void StageScope::ClearOutputs() {
+  SG3D_CHECK(!cleared_, stage_, ": outputs cleared twice");
+  for (auto it = clears_.rbegin(); it != clears_.rend(); ++it) db_.Exec(*it);
+  cleared_ = true;
+}
+
+void StageScope::Commit(const std::string& parameters_json, int64_t rows_written,
+                        const std::string& message) {
+  SG3D_CHECK(cleared_, stage_, ": committed without clearing its earlier outputs");
+  db_.Prepare(sql::kInsertStageRun)
+      .Run(stage_, parameters_json, std::string(SoftwareVersion()), started_at_, UtcNowIso8601(),
+           rows_written, message);
+  db_.Prepare(sql::kEndStageWriting).Run(stage_);
+  txn_.Commit();
+}
+
+}  // namespace sg3d::db

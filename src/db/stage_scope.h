@@ -1,0 +1,55 @@
+// The stage contract: one StageScope per stage run. It is the one place that opens the stage's
+// transaction, marks the stage as writing (so the manual-change triggers of migration 2 ignore
+// its writes), clears the outputs of the stage and of every later one, times the stage and
+// writes its `stage_run` row at commit. A stage that throws is rolled back whole: the database
+// is as it was before the stage.
+//
+//   db::StageScope scope(db, "rooms", clears);   // BEGIN IMMEDIATE, mark, start the clock
+//   ... read what the stage needs, including its own earlier rows ...
+//   scope.ClearOutputs();                         // this stage's and later stages' rows
+//   ... write ...
+//   scope.Commit(options.ToJson(), rows, "3 rooms");  // stage_run row, unmark, COMMIT
+//
+// The clear statements come from the caller (the pipeline's stage registry), in pipeline order
+// starting with the stage itself: this library knows no stage above it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "db/database.h"
+
+namespace sg3d::db {
+
+class StageScope {
+ public:
+  // `clears`: SQL that deletes the outputs of this stage and of each later stage, in pipeline
+  // order; ClearOutputs runs them latest first (later rows reference earlier ones).
+  StageScope(Database& db, std::string stage, std::vector<std::string_view> clears);
+  // Rolls back unless committed.
+  ~StageScope();
+  StageScope(const StageScope&) = delete;
+  StageScope& operator=(const StageScope&) = delete;
+
+  Database& db() const { return db_; }
+  const std::string& stage() const { return stage_; }
+
+  // Deletes what this stage and later stages wrote before. Call it exactly once, after reading
+  // what the stage needs of its own earlier rows and before writing.
+  void ClearOutputs();
+  // Writes the stage_run row (stamped with the start and finish time and this build's version),
+  // ends the writing mark and commits.
+  void Commit(const std::string& parameters_json, int64_t rows_written, const std::string& message);
+
+ private:
+  Database& db_;
+  std::string stage_;
+  std::vector<std::string_view> clears_;
+  std::string started_at_;
+  Transaction txn_;
+  bool cleared_ = false;
+};
+
+}  // namespace sg3d::db
