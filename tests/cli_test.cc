@@ -200,6 +200,31 @@ TEST_F(BadInput, NewerSchemaDatabase) {
   EXPECT_NE(info.err.find("schema version 42"), std::string::npos);
 }
 
+// Another application's SQLite file (user_version 1, as sg3d's first schema) is refused by
+// every command with one line, and left byte for byte as it was.
+TEST_F(BadInput, ForeignDatabaseIsRefusedByEveryCommand) {
+  const std::string s = Copy("foreign");
+  const std::string db = s + "/notes.db";
+  ASSERT_EQ(testing::RunCommand("sqlite3 " + db +
+                                " 'CREATE TABLE notes (x); INSERT INTO notes VALUES (1);"
+                                " PRAGMA user_version = 1'")
+                .exit_code,
+            0);
+  const std::string bytes = ReadFile(db);
+  for (const std::string args :
+       {"ingest " + s + " --db " + db, "build --db " + db + " --from frame", "info " + db,
+        "set " + db + " room 1 name x", "plot " + db + " --floor 0 -o " + s + "/p.png",
+        "sql " + db + " 'SELECT 1'", "show " + db + " object 1", "frames export " + db +
+        " --out " + s + "/frames", "eval --gt " + db + " --pred " + db}) {
+    const auto r = RunSg3d(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(testing::Lines(r.err), 1u) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("notes.db: not an sg3d database"), std::string::npos) << args << r.err;
+    EXPECT_EQ(ReadFile(db), bytes) << args;
+  }
+  EXPECT_FALSE(std::filesystem::exists(db + "-wal"));
+}
+
 TEST_F(BadInput, FailedIngestKeepsAnExistingDatabaseAsItWas) {
   const std::string s = Copy("keep");
   ASSERT_EQ(RunSg3d("ingest " + s + " --db " + s + "/x.db").exit_code, 0);

@@ -99,6 +99,16 @@ TEST(Database, SchemaFileEqualsAppliedMigrations) {
             SQLITE_OK)
       << sqlite3_errmsg(b);
   EXPECT_EQ(dump(a), dump(b));
+  auto application_id = [](sqlite3* h) {
+    sqlite3_stmt* s;
+    sqlite3_prepare_v2(h, "PRAGMA application_id", -1, &s, nullptr);
+    sqlite3_step(s);
+    const int64_t id = sqlite3_column_int64(s, 0);
+    sqlite3_finalize(s);
+    return id;
+  };
+  EXPECT_EQ(application_id(a), kApplicationId);
+  EXPECT_EQ(application_id(b), kApplicationId);
   sqlite3_close(a);
   sqlite3_close(b);
 }
@@ -159,6 +169,88 @@ TEST(Database, ForeignDatabaseIsRefused) {
   }
   EXPECT_NE(ErrorOf([&] { Database::Open(dir / "other.db"); }).find("not an sg3d database"),
             std::string::npos);
+}
+
+// Another application's file is refused before anything is written: byte for byte as it was.
+TEST(Database, IdentityIsCheckedBeforeAnyWrite) {
+  TempDir dir;
+  auto make = [&](const std::string& name, const char* sql) {
+    sqlite3* h;
+    sqlite3_open((dir / name).c_str(), &h);
+    sqlite3_exec(h, sql, nullptr, nullptr, nullptr);
+    sqlite3_close(h);
+    return testing::ReadFile(dir / name);
+  };
+  // user_version 1, as sg3d's first schema, but none of its tables.
+  const std::string foreign = make("foreign.db", "CREATE TABLE notes (x); PRAGMA user_version = 1");
+  std::string msg = ErrorOf([&] { Database::Open(dir / "foreign.db"); });
+  EXPECT_NE(msg.find("foreign.db: not an sg3d database"), std::string::npos) << msg;
+  EXPECT_EQ(testing::ReadFile(dir / "foreign.db"), foreign);
+  // Another application's id, even with sg3d's own tables.
+  const std::string other = make("other-app.db",
+                                 "CREATE TABLE building (x); CREATE TABLE camera (x);"
+                                 "CREATE TABLE mesh (x); CREATE TABLE stage_run (x);"
+                                 "PRAGMA user_version = 2; PRAGMA application_id = 1234");
+  msg = ErrorOf([&] { Database::Open(dir / "other-app.db"); });
+  EXPECT_NE(msg.find("application_id 0x000004d2 is another application's"), std::string::npos)
+      << msg;
+  EXPECT_EQ(testing::ReadFile(dir / "other-app.db"), other);
+  EXPECT_FALSE(std::filesystem::exists(dir / "other-app.db-wal"));
+}
+
+// A database of schema 2, written before the identity existed, is adopted by migration 3.
+TEST(Database, SchemaTwoWithoutIdentityIsAdopted) {
+  TempDir dir;
+  {
+    sqlite3* h;
+    sqlite3_open((dir / "v2.db").c_str(), &h);
+    for (const Migration& m : Migrations()) {
+      if (m.version <= 2) sqlite3_exec(h, std::string(m.sql).c_str(), nullptr, nullptr, nullptr);
+    }
+    sqlite3_exec(h, "PRAGMA user_version = 2; INSERT INTO building (name) VALUES ('kept')",
+                 nullptr, nullptr, nullptr);
+    sqlite3_close(h);
+  }
+  auto db = Database::Open(dir / "v2.db");
+  EXPECT_EQ(db->SchemaVersion(), LatestSchemaVersion());
+  EXPECT_EQ(Count(*db, "PRAGMA application_id"), kApplicationId);
+  EXPECT_EQ(Count(*db, "SELECT count(*) FROM building WHERE name = 'kept'"), 1);
+}
+
+// The stage scope: one transaction, the writing mark for its length, clears latest first,
+// a stage_run row at commit, nothing at all when the stage throws.
+TEST(StageScopeTest, ClearsLatestFirstMarksWritingAndRollsBack) {
+  TempDir dir;
+  auto db = Database::Open(dir / "x.db");
+  db->Exec("CREATE TABLE log (what TEXT)");
+  const std::vector<std::string_view> clears = {"INSERT INTO log VALUES ('first')",
+                                                "INSERT INTO log VALUES ('second')"};
+  {
+    StageScope scope(*db, "toy", clears);
+    EXPECT_EQ(Count(*db, "SELECT count(*) FROM stage_writing WHERE stage = 'toy'"), 1);
+    scope.ClearOutputs();
+    EXPECT_THROW(scope.ClearOutputs(), InternalError);
+    scope.Commit("{}", 2, "two lines");
+  }
+  Statement s = db->Prepare("SELECT group_concat(what, ' ') FROM (SELECT what FROM log ORDER BY rowid)");
+  s.Step();
+  EXPECT_EQ(s.Text(0), "second first");
+  EXPECT_EQ(Count(*db, "SELECT count(*) FROM stage_writing"), 0);
+  EXPECT_EQ(Count(*db, "SELECT count(*) FROM stage_run WHERE stage = 'toy' AND rows_written = 2 "
+                       "AND started_at LIKE '____-__-__T__:__:__.___Z'"),
+            1);
+  try {
+    StageScope scope(*db, "toy", clears);
+    scope.ClearOutputs();
+    throw Error("the stage failed");
+  } catch (const Error&) {
+  }
+  EXPECT_EQ(Count(*db, "SELECT count(*) FROM log"), 2);
+  EXPECT_EQ(Count(*db, "SELECT count(*) FROM stage_run"), 1);
+  EXPECT_EQ(Count(*db, "SELECT count(*) FROM stage_writing"), 0);
+  // Committing without clearing would leave the stage's old rows beside its new ones.
+  StageScope forgetful(*db, "toy", clears);
+  EXPECT_THROW(forgetful.Commit("{}", 0, ""), InternalError);
 }
 
 TEST(Database, MissingFileIsRefusedForReaders) {

@@ -193,6 +193,58 @@ TEST_F(Pipeline, PerfectOracleReproducesTheTruth) {
   EXPECT_GT(static_cast<double>(found) / total, 0.85) << found << " of " << total << ": " << missed;
 }
 
+// A stage added through the registry alone: it runs after the others, --from/--until select
+// it, an earlier stage's rerun clears what it wrote, its check runs before any stage does,
+// and when it throws its transaction leaves nothing behind.
+TEST_F(Pipeline, AToyStageJoinsThroughTheRegistryAlone) {
+  StageRegistry stages = DefaultStages();
+  bool fail = false;
+  StageEntry toy;
+  toy.name = "toy";
+  toy.summary = "one row per object";
+  toy.clear_sql = "CREATE TABLE IF NOT EXISTS toy (object_id INTEGER); DELETE FROM toy;";
+  toy.check = [&](const BuildOptions&) {
+    if (fail) Fail("toy: refused");
+  };
+  toy.run = [](db::StageScope& scope, const BuildOptions&) {
+    scope.ClearOutputs();
+    scope.db().Exec("INSERT INTO toy SELECT id FROM object");
+    const int64_t n = Scalar(scope.db(), "SELECT count(*) FROM toy");
+    scope.Commit("{}", n, std::to_string(n) + " rows");
+    return "toy: " + std::to_string(n) + " rows";
+  };
+  stages.Add(toy);
+  EXPECT_THROW(stages.Add(toy), InternalError);  // one name, once
+
+  auto db = db::Database::Open(*dir_ / "toy.db");
+  std::vector<std::string> lines;
+  RunBuild(*db, Options(), [&](const std::string& l) { lines.push_back(l); }, stages);
+  ASSERT_EQ(lines.size(), 9u);
+  const int64_t objects = Scalar(*db, "SELECT count(*) FROM object");
+  ASSERT_GT(objects, 0);
+  EXPECT_EQ(lines.back(), "toy: " + std::to_string(objects) + " rows");
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM toy"), objects);
+  // Rerunning an earlier stage clears the toy's rows; --from toy --until toy makes them again.
+  BuildOptions relations = Options();
+  relations.from = relations.until = "relations";
+  RunBuild(*db, relations, [](const std::string&) {}, stages);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM toy"), 0);
+  BuildOptions only = Options();
+  only.from = only.until = "toy";
+  RunBuild(*db, only, [](const std::string&) {}, stages);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM toy"), objects);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM stage_run WHERE stage = 'toy'"), 2);
+  // Its check runs before the first selected stage does: nothing is cleared.
+  fail = true;
+  BuildOptions from_rooms = Options();
+  from_rooms.from = "rooms";
+  EXPECT_THROW(RunBuild(*db, from_rooms, [](const std::string&) {}, stages), Error);
+  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM toy"), objects);
+  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM room"), 0);
+  // The default registry knows no toy.
+  EXPECT_THROW(only.Check(), Error);
+}
+
 TEST_F(Pipeline, BadOptionsAndMissingGroundTruth) {
   BuildOptions o = Options();
   o.from = "polish";

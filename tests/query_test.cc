@@ -220,6 +220,85 @@ TEST_F(Query, BadInputIsAnSqlErrorNeverACrash) {
   EXPECT_NE(r.err.find("mesh"), std::string::npos) << r.err;
 }
 
+// The functions read through the host connection: a database restored into memory and a
+// read-only file answer like the file itself, and the file is not written to.
+TEST_F(Query, MemoryAndReadOnlyDatabasesAnswerThroughTheHostConnection) {
+  const std::string copy = *dir_ / "ro.db";
+  std::filesystem::copy_file(db_, copy, std::filesystem::copy_options::overwrite_existing);
+  const std::string bytes = testing::ReadFile(copy);
+  const std::string sql = "SELECT occluder, occludee, pixels FROM occlusion(1)";
+  const std::string load = ShellQuote(std::string(".load ") + SG3D_EXTENSION);
+  const auto memory = RunCommand("sqlite3 :memory: " + ShellQuote(".restore " + copy) + " " + load +
+                                 " " + ShellQuote(sql));
+  ASSERT_EQ(memory.exit_code, 0) << memory.err;
+  EXPECT_EQ(memory.out, "1|2|800\n");
+  const auto readonly = RunCommand("sqlite3 -readonly " + copy + " " + load + " " +
+                                   ShellQuote(sql + "; SELECT amodal_mask(1, 2) IS NOT NULL"));
+  ASSERT_EQ(readonly.exit_code, 0) << readonly.err;
+  EXPECT_EQ(readonly.out, "1|2|800\n1\n");
+  const auto uri = RunCommand("sqlite3 " + ShellQuote("file:" + copy + "?mode=ro") + " " + load +
+                              " " + ShellQuote(sql));
+  ASSERT_EQ(uri.exit_code, 0) << uri.err;
+  EXPECT_EQ(uri.out, "1|2|800\n");
+  EXPECT_EQ(testing::ReadFile(copy), bytes);  // read, never written
+}
+
+// A change is seen by the next query, whether the same connection makes it or another process.
+TEST_F(Query, RowsChangedAfterTheFirstCallAreSeen) {
+  const std::string copy = *dir_ / "changed.db";
+  std::filesystem::copy_file(db_, copy, std::filesystem::copy_options::overwrite_existing);
+  // The same connection: A (object 1) loses its faces. They still hide B's left half, but as
+  // unlabelled surface: no object occludes B any more.
+  const std::string load = ShellQuote(std::string(".load ") + SG3D_EXTENSION);
+  const auto same = RunCommand(
+      "sqlite3 " + copy + " " + load + " " +
+      ShellQuote("SELECT count(*) FROM occlusion(1)") + " " +
+      ShellQuote("UPDATE face_segment SET object_id = NULL WHERE object_id = 1") + " " +
+      ShellQuote("SELECT count(*) FROM occlusion(1)") + " " +
+      ShellQuote("SELECT group_concat(object_id) FROM visibility(1)"));
+  ASSERT_EQ(same.exit_code, 0) << same.err;
+  EXPECT_EQ(same.out, "1\n0\n2,3\n");
+  // Another process: Python keeps its connection open while the sqlite3 shell gives the faces
+  // back to A.
+  if (!std::filesystem::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
+  const std::string script =
+      "import sqlite3, subprocess\n"
+      "c = sqlite3.connect('" + copy + "')\n"
+      "c.enable_load_extension(True)\n"
+      "c.load_extension('" + std::string(SG3D_EXTENSION) + "')\n"
+      "q = 'SELECT count(*) FROM occlusion(1)'\n"
+      "print(c.execute(q).fetchone()[0])\n"
+      "subprocess.run(['sqlite3', '" + copy + "', 'UPDATE face_segment SET object_id = 1 "
+      "WHERE object_id IS NULL'], check=True)\n"
+      "print(c.execute(q).fetchone()[0])\n";
+  const auto other = RunCommand("/usr/bin/python3 -c " + ShellQuote(script));
+  ASSERT_EQ(other.exit_code, 0) << other.err;
+  EXPECT_EQ(other.out, "0\n1\n");
+}
+
+// The C++ API reloads on change and only then.
+TEST_F(Query, CppApiReloadsOnlyWhenTheDataChanged) {
+  const std::string copy = *dir_ / "reload.db";
+  std::filesystem::copy_file(db_, copy, std::filesystem::copy_options::overwrite_existing);
+  auto db = db::Database::Open(copy, db::Database::Mode::kExisting);
+  query::SceneQuery q(*db);
+  const query::CameraSpec c = q.StoredCamera(1);
+  auto class_of_b = [&] {
+    for (const auto& r : q.Visibility(c)) {
+      if (r.object_id == 2) return r.cls;
+    }
+    return std::string("(not seen)");
+  };
+  EXPECT_EQ(q.Occlusion(c).size(), 1u);
+  EXPECT_EQ(class_of_b(), "tv");
+  EXPECT_EQ(q.loads(), 1u);
+  db->Exec("UPDATE object SET class = 'chair' WHERE id = 2");
+  EXPECT_EQ(class_of_b(), "chair");
+  EXPECT_EQ(q.loads(), 2u);
+  q.Occlusion(c);
+  EXPECT_EQ(q.loads(), 2u);
+}
+
 TEST_F(Query, PythonsSqliteModuleLoadsIt) {
   if (!std::filesystem::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
   const std::string script =
