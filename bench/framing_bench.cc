@@ -1,4 +1,4 @@
-// Framing hot paths (DESIGN §11): sampling the 225 frames of a 2048×1024 panorama (≤ 0.4 s on 2
+// Framing hot paths (docs/CONVENTIONS.md): sampling the 225 frames of a 2048×1024 panorama (≤ 0.4 s on 2
 // threads) and aggregating one panorama's detections (≤ 0.5 s), detector excluded.
 #include <benchmark/benchmark.h>
 #include <tbb/parallel_for.h>

@@ -1,4 +1,4 @@
-// Multi-view consistency on a synthetic building (DESIGN §11: visibility ≤ 50 ms per
+// Multi-view consistency on a synthetic building (docs/CONVENTIONS.md: visibility ≤ 50 ms per
 // 2048×1024 panorama at 1 M triangles, measured in raycast_bench): the whole project stage for
 // a building's panoramas, after ingest, frame, detect (oracle) and aggregate were run once.
 #include <benchmark/benchmark.h>

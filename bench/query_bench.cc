@@ -1,4 +1,4 @@
-// The query layer on a synthetic building (DESIGN §11, issue 7): for an 800×800 camera, the
+// The query layer on a synthetic building (docs/CONVENTIONS.md, issue 7): for an 800×800 camera, the
 // visible masks (first hits) ≤ 15 ms, every object's amodal mask (all hits) ≤ 100 ms after the
 // scene is built, and spatial order for ~200 objects ≤ 50 ms. The building is the ground truth
 // of `synth --seed 7 --rooms 40` (one storey, ~180 objects, ~0.25 M faces).

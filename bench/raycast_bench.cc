@@ -1,6 +1,6 @@
 // Hot paths of the foundation: Embree first hits for a whole panorama, all hits for a pinhole
 // camera, BVH build, PLY reading and the mesh table, on a synthetic building subdivided to about
-// 1 M triangles (DESIGN §11 budgets: first hits ≤ 50 ms per 2048×1024 panorama at 1 M triangles
+// 1 M triangles (docs/CONVENTIONS.md budgets: first hits ≤ 50 ms per 2048×1024 panorama at 1 M triangles
 // on 2 threads; all hits of one 800×800 camera ≤ 100 ms).
 #include <benchmark/benchmark.h>
 

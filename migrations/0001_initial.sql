@@ -1,4 +1,4 @@
--- Schema version 1: the whole data model of DESIGN §4.
+-- Schema version 1: the whole data model.
 -- Units: metres, square metres, cubic metres, degrees; world frame right-handed, z up.
 -- Poses are world_from_camera: position (px, py, pz) and unit quaternion (qw, qx, qy, qz),
 -- camera axes x right, y down, z forward. NULL means unknown or unset, never 0.
@@ -143,7 +143,7 @@ CREATE INDEX face_segment_room ON face_segment(room_id);
 
 -- Provenance of framing and multi-view consistency -------------------------------------------
 
--- A rectilinear frame sampled from a panorama (DESIGN §3): square size×size pixels.
+-- A rectilinear frame sampled from a panorama (docs/CONVENTIONS.md): square size×size pixels.
 CREATE TABLE frame (
   id        INTEGER PRIMARY KEY,
   camera_id INTEGER NOT NULL REFERENCES camera(id) ON DELETE CASCADE,

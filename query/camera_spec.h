@@ -1,4 +1,4 @@
-// The camera of a lazy query (DESIGN §7, docs/QUERY.md): a stored camera, or an ad-hoc one
+// The camera of a lazy query (docs/QUERY.md): a stored camera, or an ad-hoc one
 // given as JSON text. World frame, metres; camera axes x right, y down, z forward.
 #pragma once
 

@@ -147,7 +147,7 @@ CREATE INDEX face_segment_room ON face_segment(room_id);
 
 -- Provenance of framing and multi-view consistency -------------------------------------------
 
--- A rectilinear frame sampled from a panorama (DESIGN §3): square size×size pixels.
+-- A rectilinear frame sampled from a panorama (docs/CONVENTIONS.md): square size×size pixels.
 CREATE TABLE frame (
   id        INTEGER PRIMARY KEY,
   camera_id INTEGER NOT NULL REFERENCES camera(id) ON DELETE CASCADE,

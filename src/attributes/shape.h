@@ -1,4 +1,4 @@
-// Shape measures of point sets and triangle sets (DESIGN §6): convex-hull volume, footprint
+// Shape measures of point sets and triangle sets (docs/ATTRIBUTES.md): convex-hull volume, footprint
 // area, gravity-aligned oriented box, voxels a surface touches. CGAL stays inside shape.cc.
 // All inputs and outputs are in the world frame, metres.
 #pragma once

@@ -1,6 +1,6 @@
 // Multi-row INSERTs: rows are gathered and written `rows_per_statement` at a time, which is
 // several times faster than one statement per row for the hundreds of thousands of face and
-// voxel rows a stage writes (DESIGN §11: bulk rows, multi-row INSERT in one transaction).
+// voxel rows a stage writes (docs/CONVENTIONS.md: bulk rows, multi-row INSERT in one transaction).
 #pragma once
 
 #include <string>

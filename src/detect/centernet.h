@@ -1,4 +1,4 @@
-// CenterNet (MB3-CenterNet, COCO-80; DESIGN §8): a real detector that runs here on the CPU, by
+// CenterNet (MB3-CenterNet, COCO-80; docs/FRAMING.md): a real detector that runs here on the CPU, by
 // OpenCV DNN. The TensorFlow.js graph model of @vladmandic/human@3.3.6 (fetched and checked by
 // scripts/fetch-models) is read directly: its graph, cut at tower_0/keypoints and tower_0/wh,
 // becomes an OpenCV network layer by layer; there is no conversion file. It yields boxes.

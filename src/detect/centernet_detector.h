@@ -1,6 +1,6 @@
 // The `centernet` detector backend: CenterNet boxes on each frame, cut into masks with the
 // registered mesh (the dominant foreground depth layer inside the box), or by GrabCut in 2D
-// where the mesh has nothing inside the box (DESIGN §5.3).
+// where the mesh has nothing inside the box (docs/FRAMING.md).
 #pragma once
 
 #include <memory>

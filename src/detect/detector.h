@@ -1,5 +1,5 @@
 // Detectors map a rectilinear frame to detections (class, score, box, mask), behind one
-// interface (DESIGN §5.3). Backends: the simulated `oracle` (oracle_detector.h), `import`
+// interface (docs/FRAMING.md). Backends: the simulated `oracle` (oracle_detector.h), `import`
 // (import_detector.h) and the real `centernet` (centernet_detector.h).
 #pragma once
 

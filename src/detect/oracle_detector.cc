@@ -52,7 +52,7 @@ std::string OracleOptions::ToJson() const {
 
 namespace {
 
-// Classes a detector plausibly takes for one another (DESIGN §5.3).
+// Classes a detector plausibly takes for one another (docs/FRAMING.md).
 const std::map<std::string, std::vector<std::string>>& Confusions() {
   static const std::map<std::string, std::vector<std::string>> table = {
       {"chair", {"couch", "bench"}},

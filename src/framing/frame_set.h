@@ -1,4 +1,4 @@
-// Rectilinear frames sampled on a panorama (paper §4 "Framing"; DESIGN §3, §5.2).
+// Rectilinear frames sampled on a panorama (paper §4 "Framing"; docs/FRAMING.md, docs/CONVENTIONS.md).
 //
 // A frame is a square pinhole camera sharing the panorama's centre: yaw ψ turns it to the right
 // (it looks at longitude ψ on the horizon), pitch θ > 0 tilts it up; horizontal = vertical FoV;

@@ -1,4 +1,4 @@
-// Camera models and poses, in the conventions of DESIGN §3.
+// Camera models and poses, in the conventions of docs/CONVENTIONS.md.
 //
 // Camera frame (OpenCV): x right, y down, z forward. Poses are world_from_camera.
 // Continuous pixel coordinates: pixel (u, v) covers [u, u+1) × [v, v+1), so its centre is

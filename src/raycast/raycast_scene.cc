@@ -221,7 +221,7 @@ void RaycastScene::FirstHitsImage(const Pose& pose, const PinholeModel& model, R
 template <typename Directions>
 void RaycastScene::TiledFirstHits(const Pose& pose, int w, int h, const Directions& dirs,
                                   RayHit* hits) const {
-  // 4 × 4 pixel tiles: the most coherent packets of 16 (DESIGN §11).
+  // 4 × 4 pixel tiles: the most coherent packets of 16 (docs/CONVENTIONS.md).
   const int tiles_x = (w + 3) / 4, tiles_y = (h + 3) / 4;
   const Eigen::Matrix3f r = pose.rotation.toRotationMatrix().cast<float>();
   const Eigen::Vector3f origin = pose.position.cast<float>();

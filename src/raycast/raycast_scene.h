@@ -1,4 +1,4 @@
-// Ray casting against a triangle mesh (Embree behind a pImpl; DESIGN §11).
+// Ray casting against a triangle mesh (Embree behind a pImpl; docs/CONVENTIONS.md).
 //
 // The BVH is built once in the constructor; queries are const and thread-safe, take batches
 // of rays and fill plain arrays. Batches are traced as packets of 16 on all cores.

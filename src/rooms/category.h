@@ -1,4 +1,4 @@
-// Scene category of a room from the objects it holds (DESIGN §5.6, docs/ROOMS.md).
+// Scene category of a room from the objects it holds (docs/ROOMS.md).
 #pragma once
 
 #include <map>
@@ -13,7 +13,7 @@ struct RoomEvidence {
 };
 
 struct CategoryGuess {
-  std::string category;   // one of the 19 scene categories (DESIGN §9)
+  std::string category;   // one of the 19 scene categories (docs/CONVENTIONS.md)
   double confidence = 0;  // posterior probability of `category` under the model
 };
 

@@ -1,4 +1,4 @@
-// Floors and automatic room segmentation of a building mesh (DESIGN §5.6, docs/ROOMS.md).
+// Floors and automatic room segmentation of a building mesh (docs/ROOMS.md).
 // World frame, metres, z up.
 #pragma once
 

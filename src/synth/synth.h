@@ -1,4 +1,4 @@
-// sg3d synth: a synthetic building as a native scan plus its ground truth (DESIGN §5, the
+// sg3d synth: a synthetic building as a native scan plus its ground truth (docs/SYNTH.md, the
 // test bed). Deterministic for a seed: the same options give the same files, byte for byte.
 //
 //   DIR/scan.json          native scan (docs/SCAN_FORMAT.md), poses with registration noise
