@@ -12,6 +12,7 @@
 #include "framing/frame_sampler.h"
 #include "util/disjoint_sets.h"
 #include "util/error.h"
+#include "util/majority.h"
 
 namespace sg3d {
 
@@ -207,15 +208,8 @@ PanoramaAggregation AggregatePanorama(int w, int h, const std::vector<FrameDetec
     for (uint32_t p : dets[k].pixels) {
       if (label[p]) ++hist[label[p] - 1];
     }
-    int winner = class_index.at(dets[k].cls);
-    size_t most = 0;
-    for (const auto& [c, count] : hist) {
-      if (count > most || (count == most && c == class_index.at(dets[k].cls))) {
-        most = count;
-        winner = c;
-      }
-    }
-    final_class[k] = winner;
+    // Ties keep the detector's own class.
+    final_class[k] = MajorityPreferring(hist, class_index.at(dets[k].cls));
   }
 
   // Paint with the relabelled detections (per-pixel argmax again, so classes do not overlap),

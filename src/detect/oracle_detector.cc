@@ -227,16 +227,9 @@ class OracleDetector : public Detector {
 
  private:
   void Paint(const Rle& rle, uint32_t label) {
-    uint64_t pos = 0;
-    for (size_t i = 0; i < rle.counts.size(); ++i) {
-      if (i % 2 == 1) {
-        for (uint64_t k = pos; k < pos + rle.counts[i]; ++k) {
-          const int x = static_cast<int>(k / rle.height), y = static_cast<int>(k % rle.height);
-          labels_.at(x, y) = label;
-        }
-      }
-      pos += rle.counts[i];
-    }
+    SG3D_CHECK(rle.width == labels_.width && rle.height == labels_.height && labels_.channels == 1,
+               "ground-truth mask of another size");
+    PaintMask(rle, label, labels_.data.data());
   }
 
   void LoadDistractors(const std::string& path) {

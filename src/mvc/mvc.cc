@@ -48,16 +48,8 @@ void PaintInstances(const MvcPanorama& p, std::vector<uint32_t>* labels) {
   labels->assign(static_cast<size_t>(p.width) * p.height, 0);
   for (size_t i = 0; i < p.instances.size(); ++i) {
     const Rle& rle = p.instances[i].mask;
-    uint64_t pos = 0;
-    for (size_t k = 0; k < rle.counts.size(); ++k) {
-      if (k % 2 == 1) {
-        for (uint64_t q = pos; q < pos + rle.counts[k]; ++q) {
-          const size_t x = q / p.height, y = q % p.height;
-          (*labels)[y * p.width + x] = static_cast<uint32_t>(i + 1);
-        }
-      }
-      pos += rle.counts[k];
-    }
+    SG3D_CHECK(rle.width == p.width && rle.height == p.height, "instance mask of another size");
+    PaintMask(rle, static_cast<uint32_t>(i + 1), labels->data());
   }
 }
 

@@ -8,6 +8,7 @@
 #include "rooms/category.h"
 #include "sql/rooms_sql.h"
 #include "util/error.h"
+#include "util/majority.h"
 
 namespace sg3d {
 
@@ -25,16 +26,6 @@ std::string RoomsOptions::ToJson() const {
 }
 
 namespace {
-
-template <typename T>
-T Majority(const std::map<T, size_t>& votes, T none) {
-  T best = none;
-  size_t most = 0;
-  for (const auto& [k, n] : votes) {
-    if (n > most) best = k, most = n;
-  }
-  return best;
-}
 
 // Footprint extents of each room from its free-space cells (m).
 void Extents(const RoomSegmentation& s, std::vector<RoomEvidence>* evidence) {

@@ -8,6 +8,7 @@
 #include <queue>
 
 #include "util/error.h"
+#include "util/majority.h"
 
 namespace sg3d {
 
@@ -228,10 +229,7 @@ int MergeSmall(std::vector<int32_t>* label, int w, int h, int count, double min_
         if (b == r && a >= 0 && a != r) ++shared[a];
       }
     }
-    int32_t best = -1, most = 0;
-    for (const auto& [b, n] : shared) {
-      if (n > most) best = b, most = n;
-    }
+    const int32_t best = Majority(shared, int32_t{-1});
     if (best >= 0) {
       for (int32_t& l : *label) {
         if (l == r) l = best;
@@ -383,12 +381,7 @@ RoomSegmentation RoomsFromLabels(const Mesh& mesh, const std::vector<int32_t>& f
     if (face_room[k] >= 0 && s.face_floor[k] >= 0) ++votes[face_room[k]][s.face_floor[k]];
   }
   s.room_floor.assign(num_rooms, -1);
-  for (int r = 0; r < num_rooms; ++r) {
-    size_t most = 0;
-    for (const auto& [f, n] : votes[r]) {
-      if (n > most) s.room_floor[r] = f, most = n;
-    }
-  }
+  for (int r = 0; r < num_rooms; ++r) s.room_floor[r] = Majority(votes[r], -1);
   for (int f = 0; f < static_cast<int>(s.floors.size()); ++f) {
     const Grid g = MakeGrid(mesh, s.face_floor, f, o.cell);
     FloorGrid out;

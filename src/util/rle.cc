@@ -100,22 +100,34 @@ Rle EncodeMaskRoi(const uint8_t* roi, int rx, int ry, int rw, int rh, int height
   return rle;
 }
 
-std::vector<uint8_t> DecodeMask(const Rle& rle) {
+namespace {
+
+// Writes `value` at the row-major index of every 1 pixel (the runs are column-major).
+template <typename T>
+void Paint(const Rle& rle, T value, T* image) {
   const size_t n = static_cast<size_t>(rle.height) * rle.width;
-  std::vector<uint8_t> mask(n, 0);
   size_t pos = 0;
   for (size_t i = 0; i < rle.counts.size(); ++i) {
     if (pos + rle.counts[i] > n) Fail("RLE counts exceed ", rle.height, "x", rle.width);
     if (i % 2 == 1) {
       for (size_t k = pos; k < pos + rle.counts[i]; ++k) {
-        size_t x = k / rle.height, y = k % rle.height;
-        mask[y * rle.width + x] = 1;
+        const size_t x = k / rle.height, y = k % rle.height;
+        image[y * rle.width + x] = value;
       }
     }
     pos += rle.counts[i];
   }
+}
+
+}  // namespace
+
+std::vector<uint8_t> DecodeMask(const Rle& rle) {
+  std::vector<uint8_t> mask(static_cast<size_t>(rle.height) * rle.width, 0);
+  Paint<uint8_t>(rle, 1, mask.data());
   return mask;
 }
+
+void PaintMask(const Rle& rle, uint32_t label, uint32_t* image) { Paint(rle, label, image); }
 
 std::map<uint32_t, Rle> EncodeLabels(const uint32_t* labels, int height, int width) {
   struct State {

@@ -31,6 +31,9 @@ Rle EncodeMaskRoi(const uint8_t* roi, int roi_x, int roi_y, int roi_w, int roi_h
                   int width);
 // Row-major 0/1 mask.
 std::vector<uint8_t> DecodeMask(const Rle& rle);
+// Sets the 1 pixels of `rle` to `label` in `image`, row-major rle.height × rle.width (a label
+// image of the mask's size). Throws sg3d::Error if the counts run past the image.
+void PaintMask(const Rle& rle, uint32_t label, uint32_t* image);
 
 // One RLE per non-zero label of a row-major label image, in a single pass.
 std::map<uint32_t, Rle> EncodeLabels(const uint32_t* labels, int height, int width);
