@@ -7,37 +7,32 @@
 #include "db/pose_columns.h"
 #include "sql/query_sql.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace sg3d::query {
 
 namespace {
 
+using json_fields::Ctx;
 using nlohmann::json;
 
 constexpr double kDeg = M_PI / 180.0;
 
+// Messages read "camera JSON: <field>: ...".
+const Ctx kCamera{"camera JSON", ""};
+
 [[noreturn]] void Bad(const std::string& field, const std::string& expected, const json& got) {
-  Fail("camera JSON: ", field, ": expected ", expected, ", got ", got.dump());
+  kCamera.Key(field).Fail(expected, got);
 }
 
-double Number(const json& j, const char* field) {
-  if (!j.contains(field)) Fail("camera JSON: ", field, " is missing");
-  const json& v = j[field];
-  if (!v.is_number() || !std::isfinite(v.get<double>())) Bad(field, "a number", v);
-  return v.get<double>();
+double Number(const json& j, const char* field, const Ctx& at = kCamera) {
+  return json_fields::Number(json_fields::Required(j, at, field), at.Key(field));
 }
 
 Eigen::Vector3d Vector3(const json& j, const char* field) {
-  if (!j.contains(field)) Fail("camera JSON: ", field, " is missing");
-  const json& v = j[field];
-  if (!v.is_array() || v.size() != 3) Bad(field, "an array of 3 numbers", v);
-  Eigen::Vector3d out;
-  for (int k = 0; k < 3; ++k) {
-    if (!v[k].is_number() || !std::isfinite(v[k].get<double>()))
-      Bad(field, "an array of 3 numbers", v);
-    out[k] = v[k].get<double>();
-  }
-  return out;
+  const auto v =
+      json_fields::Numbers<3>(json_fields::Required(j, kCamera, field), kCamera.Key(field));
+  return {v[0], v[1], v[2]};
 }
 
 void CheckSize(int w, int h, bool panorama) {
@@ -165,10 +160,11 @@ CameraSpec CameraFromJson(const std::string& text) {
     if (j.contains("intrinsics")) {
       const json& k = j["intrinsics"];
       if (!k.is_object()) Bad("intrinsics", "an object {fx, fy, cx, cy}", k);
-      c.fx = Number(k, "fx");
-      c.fy = Number(k, "fy");
-      c.cx = Number(k, "cx");
-      c.cy = Number(k, "cy");
+      const Ctx at = kCamera.Key("intrinsics");
+      c.fx = Number(k, "fx", at);
+      c.fy = Number(k, "fy", at);
+      c.cx = Number(k, "cx", at);
+      c.cy = Number(k, "cy", at);
       if (!(c.fx > 0 && c.fy > 0)) Bad("intrinsics", "fx, fy > 0", k);
     } else {
       const double fov = j.contains("fov") ? Number(j, "fov") : 90.0;

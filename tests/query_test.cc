@@ -192,7 +192,7 @@ TEST_F(Query, BadInputIsAnSqlErrorNeverACrash) {
   const std::pair<std::string, std::string> cases[] = {
       {"SELECT * FROM visibility(99)", "camera 99: no camera with this id"},
       {"SELECT * FROM occlusion('{\"position\": [0, 0')", "camera JSON: not valid JSON"},
-      {"SELECT * FROM visibility('{\"yaw\": 3}')", "position is missing"},
+      {"SELECT * FROM visibility('{\"yaw\": 3}')", "position: required field is missing"},
       {"SELECT * FROM visibility('{\"position\": [0,0,1], \"width\": 9000}')", "resolution cap"},
       {"SELECT * FROM visibility('{\"position\": [0,0,1], \"width\": 8000, \"height\": 8000}')",
        "resolution cap"},
@@ -251,8 +251,7 @@ TEST_F(Query, RowsChangedAfterTheFirstCallAreSeen) {
   // unlabelled surface: no object occludes B any more.
   const std::string load = ShellQuote(std::string(".load ") + SG3D_EXTENSION);
   const auto same = RunCommand(
-      "sqlite3 " + copy + " " + load + " " +
-      ShellQuote("SELECT count(*) FROM occlusion(1)") + " " +
+      "sqlite3 " + copy + " " + load + " " + ShellQuote("SELECT count(*) FROM occlusion(1)") + " " +
       ShellQuote("UPDATE face_segment SET object_id = NULL WHERE object_id = 1") + " " +
       ShellQuote("SELECT count(*) FROM occlusion(1)") + " " +
       ShellQuote("SELECT group_concat(object_id) FROM visibility(1)"));
@@ -263,12 +262,18 @@ TEST_F(Query, RowsChangedAfterTheFirstCallAreSeen) {
   if (!std::filesystem::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
   const std::string script =
       "import sqlite3, subprocess\n"
-      "c = sqlite3.connect('" + copy + "')\n"
+      "c = sqlite3.connect('" +
+      copy +
+      "')\n"
       "c.enable_load_extension(True)\n"
-      "c.load_extension('" + std::string(SG3D_EXTENSION) + "')\n"
+      "c.load_extension('" +
+      std::string(SG3D_EXTENSION) +
+      "')\n"
       "q = 'SELECT count(*) FROM occlusion(1)'\n"
       "print(c.execute(q).fetchone()[0])\n"
-      "subprocess.run(['sqlite3', '" + copy + "', 'UPDATE face_segment SET object_id = 1 "
+      "subprocess.run(['sqlite3', '" +
+      copy +
+      "', 'UPDATE face_segment SET object_id = 1 "
       "WHERE object_id IS NULL'], check=True)\n"
       "print(c.execute(q).fetchone()[0])\n";
   const auto other = RunCommand("/usr/bin/python3 -c " + ShellQuote(script));

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <set>
 
-#include "scan/json_fields.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 

@@ -1,4 +1,4 @@
-#include "scan/json_fields.h"
+#include "util/json_fields.h"
 
 #include <cmath>
 
@@ -29,7 +29,11 @@ const char* TypeName(const Json& j) {
 }
 
 void Ctx::Fail(const std::string& expected, const Json& got) const {
-  sg3d::Fail(file, ": ", path, ": expected ", expected, ", got ", TypeName(got));
+  // The value too, when it is short enough to read in one line.
+  std::string value = got.is_structured() ? "" : got.dump();
+  if (value.size() > 40) value = value.substr(0, 40) + "…";
+  sg3d::Fail(file, ": ", path, ": expected ", expected, ", got ", TypeName(got),
+             value.empty() ? "" : " " + value);
 }
 
 void Ctx::FailMessage(const std::string& message) const {

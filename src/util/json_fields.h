@@ -1,6 +1,7 @@
 // Typed access to JSON fields with errors that name the file and the field path, e.g.
-// "scan.json: panoramas[2].width: expected a positive integer, got string".
-// Internal to scan/: nlohmann types stay out of the public headers.
+// "scan.json: panoramas[2].width: expected a positive integer, got string "wide"".
+// For .cc files only (scan.json, room labels, camera JSON of the query layer): nlohmann types
+// stay out of the public headers.
 #pragma once
 
 #include <array>
