@@ -1,8 +1,9 @@
 include(GoogleTest)
 
-# Helpers shared by the tests: temporary folders, running the CLI, small meshes.
+# Helpers shared by the tests: temporary folders, running the CLI, small meshes, one-value
+# queries, error messages.
 add_library(sg3d_test_support STATIC test_support.cc)
-target_link_libraries(sg3d_test_support PUBLIC sg3d_geometry GTest::gtest nlohmann_json::nlohmann_json)
+target_link_libraries(sg3d_test_support PUBLIC sg3d_db sg3d_geometry GTest::gtest nlohmann_json::nlohmann_json)
 target_include_directories(sg3d_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sg3d_test_support PUBLIC
   SG3D_BINARY="$<TARGET_FILE:sg3d>" SG3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

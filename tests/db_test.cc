@@ -20,20 +20,8 @@ namespace {
 
 using testing::TempDir;
 
-int64_t Count(Database& db, const std::string& sql) {
-  Statement s = db.Prepare(sql);
-  s.Step();
-  return s.Int(0);
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
+using testing::Int;
 
 TEST(Database, NewDatabaseHasTheWholeSchema) {
   TempDir dir;
@@ -56,19 +44,18 @@ TEST(Database, NewDatabaseHasTheWholeSchema) {
     s.Step();
     EXPECT_EQ(s.Int(0), 1) << t;
   }
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM class"), 80);
-  EXPECT_EQ(Count(*db, "SELECT count(DISTINCT idx) FROM class"), 80);
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM class WHERE name IN ('chair', 'tv', 'toothbrush')"),
-            3);
-  EXPECT_EQ(Count(*db, "SELECT id FROM class WHERE name = 'dining table'"), 67);  // COCO id
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM scene_category"), 19);
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM material"), 14);
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM visual_texture"), 15);
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM tactile_texture"), 21);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM class"), 80);
+  EXPECT_EQ(Int(*db, "SELECT count(DISTINCT idx) FROM class"), 80);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM class WHERE name IN ('chair', 'tv', 'toothbrush')"), 3);
+  EXPECT_EQ(Int(*db, "SELECT id FROM class WHERE name = 'dining table'"), 67);  // COCO id
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM scene_category"), 19);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM material"), 14);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM visual_texture"), 15);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM tactile_texture"), 21);
   Statement mode = db->Prepare("PRAGMA journal_mode");
   mode.Step();
   EXPECT_EQ(mode.Text(0), "wal");
-  EXPECT_EQ(Count(*db, "PRAGMA foreign_keys"), 1);
+  EXPECT_EQ(Int(*db, "PRAGMA foreign_keys"), 1);
 }
 
 // The schema file is the sum of the migrations: compare what each produces.
@@ -147,7 +134,7 @@ TEST(Database, OlderDatabaseIsMigratedOnOpen) {
   }
   auto db = Database::Open(dir / "old.db");
   EXPECT_EQ(db->SchemaVersion(), LatestSchemaVersion());
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM class"), 80);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM class"), 80);
 }
 
 TEST(Database, NotADatabaseIsRefused) {
@@ -207,14 +194,14 @@ TEST(Database, SchemaTwoWithoutIdentityIsAdopted) {
     for (const Migration& m : Migrations()) {
       if (m.version <= 2) sqlite3_exec(h, std::string(m.sql).c_str(), nullptr, nullptr, nullptr);
     }
-    sqlite3_exec(h, "PRAGMA user_version = 2; INSERT INTO building (name) VALUES ('kept')",
-                 nullptr, nullptr, nullptr);
+    sqlite3_exec(h, "PRAGMA user_version = 2; INSERT INTO building (name) VALUES ('kept')", nullptr,
+                 nullptr, nullptr);
     sqlite3_close(h);
   }
   auto db = Database::Open(dir / "v2.db");
   EXPECT_EQ(db->SchemaVersion(), LatestSchemaVersion());
-  EXPECT_EQ(Count(*db, "PRAGMA application_id"), kApplicationId);
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM building WHERE name = 'kept'"), 1);
+  EXPECT_EQ(Int(*db, "PRAGMA application_id"), kApplicationId);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM building WHERE name = 'kept'"), 1);
 }
 
 // The stage scope: one transaction, the writing mark for its length, clears latest first,
@@ -227,17 +214,19 @@ TEST(StageScopeTest, ClearsLatestFirstMarksWritingAndRollsBack) {
                                                 "INSERT INTO log VALUES ('second')"};
   {
     StageScope scope(*db, "toy", clears);
-    EXPECT_EQ(Count(*db, "SELECT count(*) FROM stage_writing WHERE stage = 'toy'"), 1);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM stage_writing WHERE stage = 'toy'"), 1);
     scope.ClearOutputs();
     EXPECT_THROW(scope.ClearOutputs(), InternalError);
     scope.Commit("{}", 2, "two lines");
   }
-  Statement s = db->Prepare("SELECT group_concat(what, ' ') FROM (SELECT what FROM log ORDER BY rowid)");
+  Statement s =
+      db->Prepare("SELECT group_concat(what, ' ') FROM (SELECT what FROM log ORDER BY rowid)");
   s.Step();
   EXPECT_EQ(s.Text(0), "second first");
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM stage_writing"), 0);
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM stage_run WHERE stage = 'toy' AND rows_written = 2 "
-                       "AND started_at LIKE '____-__-__T__:__:__.___Z'"),
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM stage_writing"), 0);
+  EXPECT_EQ(Int(*db,
+                "SELECT count(*) FROM stage_run WHERE stage = 'toy' AND rows_written = 2 "
+                "AND started_at LIKE '____-__-__T__:__:__.___Z'"),
             1);
   try {
     StageScope scope(*db, "toy", clears);
@@ -245,9 +234,9 @@ TEST(StageScopeTest, ClearsLatestFirstMarksWritingAndRollsBack) {
     throw Error("the stage failed");
   } catch (const Error&) {
   }
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM log"), 2);
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM stage_run"), 1);
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM stage_writing"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM log"), 2);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM stage_run"), 1);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM stage_writing"), 0);
   // Committing without clearing would leave the stage's old rows beside its new ones.
   StageScope forgetful(*db, "toy", clears);
   EXPECT_THROW(forgetful.Commit("{}", 0, ""), InternalError);
@@ -269,13 +258,13 @@ TEST(Database, TransactionRollsBackUnlessCommitted) {
     Transaction txn(*db);
     db->Prepare("INSERT INTO building (name) VALUES (?1)").Run("a");
   }
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM building"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM building"), 0);
   {
     Transaction txn(*db);
     db->Prepare("INSERT INTO building (name) VALUES (?1)").Run("b");
     txn.Commit();
   }
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM building"), 1);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM building"), 1);
 }
 
 TEST(Database, ErrorsCarrySqliteMessage) {
@@ -338,7 +327,7 @@ TEST(Views, RelationshipsInBothDirections) {
       "INSERT INTO object (id, building_id, class) VALUES (1, 1, 'chair'), (2, 1, 'couch');"
       "INSERT INTO object_pair (object_a, object_b, same_room_id, volume_ratio) VALUES (1, 2, 1, "
       "0.25);");
-  EXPECT_EQ(Count(*db, "SELECT count(*) FROM same_parent_room"), 2);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM same_parent_room"), 2);
   Statement s = db->Prepare(
       "SELECT volume_ratio, relation FROM relative_magnitude WHERE object_id = 2 AND other_id = 1");
   ASSERT_TRUE(s.Step());

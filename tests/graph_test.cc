@@ -22,11 +22,7 @@ using testing::TempDir;
 
 constexpr double kHeight = 3.2;
 
-double Scalar(db::Database& db, const std::string& sql) {
-  db::Statement s = db.Prepare(sql);
-  EXPECT_TRUE(s.Step()) << sql;
-  return s.IsNull(0) ? NAN : s.Double(0);
-}
+using testing::Real;
 
 // L-shaped room: [0,4]×[0,2] ∪ [0,2]×[2,4] (12 m²); square room [5,8]×[0,3] (9 m²).
 // Boxes: A 2×1×0.5 "bed" and B 0.5³ "book" in the L, C 0.5×0.5×1 "toilet" in the square
@@ -79,7 +75,7 @@ class Graph : public ::testing::Test {
     RunStage(*db_, "attributes", &RunAttributes, AttributesOptions{});
     RunStage(*db_, "relations", &RunRelations, RelationsOptions{});
   }
-  double Q(const std::string& sql) { return Scalar(*db_, sql); }
+  double Q(const std::string& sql) { return Real(*db_, sql); }
   TempDir dir_;
   std::unique_ptr<db::Database> db_;
   Mesh mesh_;

@@ -39,10 +39,8 @@ void MakeScan(const std::string& dir) {
 json ReadJson(const std::string& path) { return json::parse(testing::ReadFile(path)); }
 void WriteJson(const std::string& path, const json& j) { testing::WriteFile(path, j.dump(2)); }
 
-int64_t Count(db::Database& db, const std::string& table) {
-  db::Statement s = db.Prepare("SELECT count(*) FROM " + table);
-  s.Step();
-  return s.Int(0);
+int64_t Rows(db::Database& db, const std::string& table) {
+  return testing::Int(db, "SELECT count(*) FROM " + table);
 }
 
 class IngestTest : public ::testing::Test {
@@ -57,9 +55,9 @@ TEST_F(IngestTest, WritesBuildingCamerasAndMesh) {
   auto db = db::Database::Open(dir_ / "x.db");
   const IngestResult r = IngestScan(scan_dir(), *db);
   const Scan scan = ReadScan(scan_dir());
-  EXPECT_EQ(Count(*db, "building"), 1);
-  EXPECT_EQ(Count(*db, "camera"), static_cast<int64_t>(scan.panoramas.size()));
-  EXPECT_EQ(Count(*db, "stage_run"), 1);
+  EXPECT_EQ(Rows(*db, "building"), 1);
+  EXPECT_EQ(Rows(*db, "camera"), static_cast<int64_t>(scan.panoramas.size()));
+  EXPECT_EQ(Rows(*db, "stage_run"), 1);
   const Mesh stored = db::ReadMesh(*db);
   const Mesh file = ReadMesh(scan.mesh_path);
   EXPECT_EQ(stored.faces, file.faces);
@@ -86,9 +84,9 @@ TEST_F(IngestTest, ReingestReplacesTheBuilding) {
   auto db = db::Database::Open(dir_ / "x.db");
   IngestScan(scan_dir(), *db);
   IngestScan(scan_dir(), *db);
-  EXPECT_EQ(Count(*db, "building"), 1);
-  EXPECT_EQ(Count(*db, "mesh"), 1);
-  EXPECT_EQ(Count(*db, "stage_run"), 2);
+  EXPECT_EQ(Rows(*db, "building"), 1);
+  EXPECT_EQ(Rows(*db, "mesh"), 1);
+  EXPECT_EQ(Rows(*db, "stage_run"), 2);
 }
 
 TEST_F(IngestTest, PinholeImagesGetIntrinsicsAndFov) {
@@ -116,9 +114,9 @@ TEST_F(IngestTest, FailedIngestLeavesThePreviousContent) {
   j["panoramas"][1]["world_from_camera"]["rotation"] = {1, 1, 0, 0};
   WriteJson(scan_json(), j);
   EXPECT_THROW(IngestScan(scan_dir(), *db), Error);
-  EXPECT_EQ(Count(*db, "building"), 1);
-  EXPECT_EQ(Count(*db, "mesh"), 1);
-  EXPECT_EQ(Count(*db, "stage_run"), 1);
+  EXPECT_EQ(Rows(*db, "building"), 1);
+  EXPECT_EQ(Rows(*db, "mesh"), 1);
+  EXPECT_EQ(Rows(*db, "stage_run"), 1);
 }
 
 TEST_F(IngestTest, ImageSizeMustMatchTheDeclaredOne) {
@@ -135,7 +133,7 @@ TEST_F(IngestTest, ImageSizeMustMatchTheDeclaredOne) {
               std::string::npos)
         << e.what();
   }
-  EXPECT_EQ(Count(*db, "building"), 0);
+  EXPECT_EQ(Rows(*db, "building"), 0);
 }
 
 TEST_F(IngestTest, DuplicateNamesAndMissingFieldsAreRefused) {

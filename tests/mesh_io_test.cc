@@ -17,14 +17,7 @@ namespace {
 using testing::TempDir;
 using testing::WriteFile;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 Mesh Sample() {
   Mesh m = testing::BoxMesh({0, 0, 0}, {1, 2, 3});

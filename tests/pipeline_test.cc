@@ -14,11 +14,7 @@ namespace {
 
 using testing::TempDir;
 
-int64_t Scalar(db::Database& db, const std::string& sql) {
-  db::Statement s = db.Prepare(sql);
-  s.Step();
-  return s.Int(0);
-}
+using testing::Int;
 
 // The paper's 225 frames (less the duplicate yaw 180°) at 256 px: small enough for a test.
 std::string TestFrames() {
@@ -74,35 +70,34 @@ TEST_F(Pipeline, StagesWriteTheirRowsAndRecordThemselves) {
   std::vector<std::string> lines;
   RunBuild(*db, Options(), [&](const std::string& l) { lines.push_back(l); });
   EXPECT_EQ(lines.size(), DefaultStages().stages().size());
-  const int64_t cameras = Scalar(*db, "SELECT count(*) FROM camera");
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM frame"), cameras * 216);
-  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM detection"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM detection WHERE score < 0.7"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM detection WHERE final_class IS NULL"), 0);
-  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), 0);
+  const int64_t cameras = Int(*db, "SELECT count(*) FROM camera");
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM frame"), cameras * 216);
+  EXPECT_GT(Int(*db, "SELECT count(*) FROM detection"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM detection WHERE score < 0.7"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM detection WHERE final_class IS NULL"), 0);
+  EXPECT_GT(Int(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), 0);
   db::Statement s = db->Prepare("SELECT group_concat(stage, ' ') FROM stage_run");
   s.Step();
   EXPECT_EQ(s.Text(0), "ingest frame detect aggregate project rooms attributes relations");
   // The whole graph: floors, rooms, parents, attributes, pairs.
-  EXPECT_GE(Scalar(*db, "SELECT count(*) FROM floor"), 1);
-  EXPECT_GE(Scalar(*db, "SELECT count(*) FROM room WHERE source = 'automatic'"), 1);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room WHERE scene_category IS NULL"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM camera WHERE room_id IS NULL"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM object WHERE volume IS NULL OR voxel_count IS NULL"),
-            0);
-  const int64_t n = Scalar(*db, "SELECT count(*) FROM object");
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM object_pair"), n * (n - 1) / 2);
+  EXPECT_GE(Int(*db, "SELECT count(*) FROM floor"), 1);
+  EXPECT_GE(Int(*db, "SELECT count(*) FROM room WHERE source = 'automatic'"), 1);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room WHERE scene_category IS NULL"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM camera WHERE room_id IS NULL"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE volume IS NULL OR voxel_count IS NULL"), 0);
+  const int64_t n = Int(*db, "SELECT count(*) FROM object");
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object_pair"), n * (n - 1) / 2);
   // Multi-view consistency: objects with faces, and back-projected instances linked to them.
-  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM object WHERE source = 'automatic'"), 0);
-  EXPECT_EQ(Scalar(*db,
-                   "SELECT count(*) FROM object o WHERE NOT EXISTS "
-                   "(SELECT 1 FROM face_segment f WHERE f.object_id = o.id)"),
+  EXPECT_GT(Int(*db, "SELECT count(*) FROM object WHERE source = 'automatic'"), 0);
+  EXPECT_EQ(Int(*db,
+                "SELECT count(*) FROM object o WHERE NOT EXISTS "
+                "(SELECT 1 FROM face_segment f WHERE f.object_id = o.id)"),
             0);
-  EXPECT_EQ(Scalar(*db,
-                   "SELECT count(*) FROM pano_instance p JOIN object o ON o.id = p.object_id "
-                   "WHERE p.stage = 'project' AND p.class != o.class"),
+  EXPECT_EQ(Int(*db,
+                "SELECT count(*) FROM pano_instance p JOIN object o ON o.id = p.object_id "
+                "WHERE p.stage = 'project' AND p.class != o.class"),
             0);
-  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'project'"), 0);
+  EXPECT_GT(Int(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'project'"), 0);
   // Masks decode at the frame's size; instances at the panorama's.
   db::Statement d = db->Prepare(
       "SELECT d.mask_rle, f.size FROM detection d JOIN frame f ON f.id = d.frame_id LIMIT 50");
@@ -127,27 +122,27 @@ TEST_F(Pipeline, RerunningAStageReplacesItsRowsAndIsDeterministic) {
   };
   const std::string first = digest();
   const int64_t instances =
-      Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'");
+      Int(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'");
   BuildOptions again = Options();
   again.from = "detect";
   RunBuild(*db, again, [](const std::string&) {});
   EXPECT_EQ(digest(), first);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), instances);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM stage_run"), 14);  // 8 + detect..relations
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), instances);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM stage_run"), 14);  // 8 + detect..relations
   // --until stops early; a later --from finishes the job.
   BuildOptions part = Options();
   part.from = "frame";
   part.until = "frame";
   RunBuild(*db, part, [](const std::string&) {});
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM detection"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM pano_instance WHERE stage != 'ground_truth'"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM detection"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM pano_instance WHERE stage != 'ground_truth'"), 0);
   // Nothing stale downstream: the objects made from the old frames are gone too.
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM object"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM face_segment WHERE object_id IS NOT NULL"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM floor"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM voxel"), 0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room_pair"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment WHERE object_id IS NOT NULL"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM floor"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM voxel"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room_pair"), 0);
 }
 
 // With every error switched off the simulated detector sees the truth, and framing must give it
@@ -209,7 +204,7 @@ TEST_F(Pipeline, AToyStageJoinsThroughTheRegistryAlone) {
   toy.run = [](db::StageScope& scope, const BuildOptions&) {
     scope.ClearOutputs();
     scope.db().Exec("INSERT INTO toy SELECT id FROM object");
-    const int64_t n = Scalar(scope.db(), "SELECT count(*) FROM toy");
+    const int64_t n = Int(scope.db(), "SELECT count(*) FROM toy");
     scope.Commit("{}", n, std::to_string(n) + " rows");
     return "toy: " + std::to_string(n) + " rows";
   };
@@ -218,29 +213,34 @@ TEST_F(Pipeline, AToyStageJoinsThroughTheRegistryAlone) {
 
   auto db = db::Database::Open(*dir_ / "toy.db");
   std::vector<std::string> lines;
-  RunBuild(*db, Options(), [&](const std::string& l) { lines.push_back(l); }, stages);
+  RunBuild(
+      *db, Options(), [&](const std::string& l) { lines.push_back(l); }, stages);
   ASSERT_EQ(lines.size(), 9u);
-  const int64_t objects = Scalar(*db, "SELECT count(*) FROM object");
+  const int64_t objects = Int(*db, "SELECT count(*) FROM object");
   ASSERT_GT(objects, 0);
   EXPECT_EQ(lines.back(), "toy: " + std::to_string(objects) + " rows");
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM toy"), objects);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM toy"), objects);
   // Rerunning an earlier stage clears the toy's rows; --from toy --until toy makes them again.
   BuildOptions relations = Options();
   relations.from = relations.until = "relations";
-  RunBuild(*db, relations, [](const std::string&) {}, stages);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM toy"), 0);
+  RunBuild(
+      *db, relations, [](const std::string&) {}, stages);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM toy"), 0);
   BuildOptions only = Options();
   only.from = only.until = "toy";
-  RunBuild(*db, only, [](const std::string&) {}, stages);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM toy"), objects);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM stage_run WHERE stage = 'toy'"), 2);
+  RunBuild(
+      *db, only, [](const std::string&) {}, stages);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM toy"), objects);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM stage_run WHERE stage = 'toy'"), 2);
   // Its check runs before the first selected stage does: nothing is cleared.
   fail = true;
   BuildOptions from_rooms = Options();
   from_rooms.from = "rooms";
-  EXPECT_THROW(RunBuild(*db, from_rooms, [](const std::string&) {}, stages), Error);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM toy"), objects);
-  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM room"), 0);
+  EXPECT_THROW(RunBuild(
+                   *db, from_rooms, [](const std::string&) {}, stages),
+               Error);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM toy"), objects);
+  EXPECT_GT(Int(*db, "SELECT count(*) FROM room"), 0);
   // The default registry knows no toy.
   EXPECT_THROW(only.Check(), Error);
 }
@@ -261,9 +261,9 @@ TEST_F(Pipeline, BadOptionsAndMissingGroundTruth) {
   db->Exec("UPDATE building SET source_path = '/nonexistent'");
   BuildOptions detect = Options();
   detect.from = "detect";
-  const int64_t before = Scalar(*db, "SELECT count(*) FROM detection");
+  const int64_t before = Int(*db, "SELECT count(*) FROM detection");
   EXPECT_THROW(RunBuild(*db, detect, [](const std::string&) {}), Error);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM detection"), before);  // untouched
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM detection"), before);  // untouched
 }
 
 }  // namespace

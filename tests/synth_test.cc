@@ -29,11 +29,7 @@ SynthOptions Small(uint64_t seed) {
   return o;
 }
 
-int64_t Scalar(db::Database& db, const std::string& sql) {
-  db::Statement s = db.Prepare(sql);
-  s.Step();
-  return s.Int(0);
-}
+using testing::Int;
 
 TEST(Synth, SameSeedSameFilesOtherSeedOtherBuilding) {
   TempDir a, b, c;
@@ -61,36 +57,35 @@ SynthResult SynthGroundTruth::result_;
 
 TEST_F(SynthGroundTruth, RoomsObjectsAndFacesAreConsistent) {
   auto db = db::Database::Open(result_.gt_db, db::Database::Mode::kExisting);
-  EXPECT_GE(Scalar(*db, "SELECT count(*) FROM room"), 4);
-  EXPECT_GE(Scalar(*db, "SELECT count(*) FROM object"), 20);
-  EXPECT_EQ(Scalar(*db,
-                   "SELECT count(*) FROM object WHERE id NOT IN "
-                   "(SELECT object_id FROM face_segment WHERE object_id IS NOT NULL)"),
+  EXPECT_GE(Int(*db, "SELECT count(*) FROM room"), 4);
+  EXPECT_GE(Int(*db, "SELECT count(*) FROM object"), 20);
+  EXPECT_EQ(Int(*db,
+                "SELECT count(*) FROM object WHERE id NOT IN "
+                "(SELECT object_id FROM face_segment WHERE object_id IS NOT NULL)"),
             0);
   // Every face of the mesh has exactly one face_segment row, and every face a room.
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM face_segment"),
-            Scalar(*db, "SELECT face_count FROM mesh"));
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM face_segment WHERE room_id IS NULL"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment"), Int(*db, "SELECT face_count FROM mesh"));
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment WHERE room_id IS NULL"), 0);
   // An object's faces lie in its own room.
-  EXPECT_EQ(Scalar(*db,
-                   "SELECT count(*) FROM face_segment f JOIN object o ON o.id = f.object_id "
-                   "WHERE f.room_id != o.room_id"),
+  EXPECT_EQ(Int(*db,
+                "SELECT count(*) FROM face_segment f JOIN object o ON o.id = f.object_id "
+                "WHERE f.room_id != o.room_id"),
             0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM camera WHERE room_id IS NULL"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM camera WHERE room_id IS NULL"), 0);
   // Categories can be inferred from what rooms hold.
-  EXPECT_EQ(Scalar(*db,
-                   "SELECT count(*) FROM room r WHERE scene_category = 'bathroom' AND NOT "
-                   "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'toilet')"),
+  EXPECT_EQ(Int(*db,
+                "SELECT count(*) FROM room r WHERE scene_category = 'bathroom' AND NOT "
+                "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'toilet')"),
             0);
-  EXPECT_EQ(Scalar(*db,
-                   "SELECT count(*) FROM room r WHERE scene_category = 'kitchen' AND NOT "
-                   "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'refrigerator')"),
+  EXPECT_EQ(Int(*db,
+                "SELECT count(*) FROM room r WHERE scene_category = 'kitchen' AND NOT "
+                "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'refrigerator')"),
             0);
-  EXPECT_EQ(Scalar(*db,
-                   "SELECT count(*) FROM room r WHERE scene_category = 'bedroom' AND NOT "
-                   "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'bed')"),
+  EXPECT_EQ(Int(*db,
+                "SELECT count(*) FROM room r WHERE scene_category = 'bedroom' AND NOT "
+                "EXISTS (SELECT 1 FROM object WHERE room_id = r.id AND class = 'bed')"),
             0);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM room WHERE scene_category IS NULL"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room WHERE scene_category IS NULL"), 0);
 }
 
 // 2D and 3D labels agree: the pixels of a panorama instance, cast from the true pose into the
@@ -196,11 +191,11 @@ TEST(Synth, SeveralFloors) {
   o.rooms = 3;
   const SynthResult r = Synthesize(dir.path(), o);
   auto db = db::Database::Open(r.gt_db, db::Database::Mode::kExisting);
-  EXPECT_EQ(Scalar(*db, "SELECT count(*) FROM floor"), 2);
-  EXPECT_EQ(Scalar(*db, "SELECT num_floors FROM building"), 2);
-  EXPECT_EQ(Scalar(*db, "SELECT count(DISTINCT floor_id) FROM room"), 2);
-  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM camera WHERE pz > 3"), 0);
-  EXPECT_GT(Scalar(*db, "SELECT count(*) FROM camera WHERE pz < 3"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM floor"), 2);
+  EXPECT_EQ(Int(*db, "SELECT num_floors FROM building"), 2);
+  EXPECT_EQ(Int(*db, "SELECT count(DISTINCT floor_id) FROM room"), 2);
+  EXPECT_GT(Int(*db, "SELECT count(*) FROM camera WHERE pz > 3"), 0);
+  EXPECT_GT(Int(*db, "SELECT count(*) FROM camera WHERE pz < 3"), 0);
 }
 
 }  // namespace

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "util/error.h"
+
 namespace sg3d::testing {
 
 namespace fs = std::filesystem;
@@ -23,6 +25,27 @@ TempDir::TempDir() {
 TempDir::~TempDir() {
   std::error_code ec;
   fs::remove_all(path_, ec);
+}
+
+int64_t Int(db::Database& db, const std::string& sql) {
+  db::Statement s = db.Prepare(sql);
+  EXPECT_TRUE(s.Step()) << sql;
+  return s.Int(0);
+}
+
+double Real(db::Database& db, const std::string& sql) {
+  db::Statement s = db.Prepare(sql);
+  EXPECT_TRUE(s.Step()) << sql;
+  return s.IsNull(0) ? NAN : s.Double(0);
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const sg3d::Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 std::string ReadFile(const std::string& path) {

@@ -1,8 +1,11 @@
 // Shared helpers for the tests: temporary folders, running the real sg3d binary, small meshes.
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <string>
 
+#include "db/database.h"
 #include "geometry/mesh.h"
 
 namespace sg3d::testing {
@@ -30,6 +33,13 @@ CommandResult RunSg3d(const std::string& args);
 CommandResult RunCommand(const std::string& command);
 // Single-quotes `s` for the shell.
 std::string ShellQuote(const std::string& s);
+
+// The first column of the first row of `sql` as an integer, or as a real (NaN for NULL).
+// A query that returns no row fails the test.
+int64_t Int(db::Database& db, const std::string& sql);
+double Real(db::Database& db, const std::string& sql);
+// The message of the sg3d::Error that `f` throws, or "" if it throws none.
+std::string ErrorOf(const std::function<void()>& f);
 
 std::string ReadFile(const std::string& path);
 // Number of newline characters: an error report must be exactly one line.
