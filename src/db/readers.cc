@@ -37,7 +37,7 @@ std::vector<InstanceRow> InstanceReader::Of(int64_t camera_id, int width, int he
     InstanceRow r;
     r.id = statement_.Int(0);
     r.cls = statement_.Text(1);
-    r.score = statement_.Double(2);
+    r.score = statement_.OptDouble(2);
     try {
       r.mask = RleFromString(statement_.Text(3), height, width);
     } catch (const Error& e) {

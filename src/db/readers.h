@@ -33,7 +33,7 @@ std::vector<PanoramaRow> ReadPanoramas(Database& db);
 struct InstanceRow {
   int64_t id = 0;
   std::string cls;
-  double score = 1.0;                // NULL (ground truth) reads as 1
+  std::optional<double> score;       // none for ground truth
   Rle mask;                          // panorama-sized
   std::optional<int64_t> object_id;  // the 3D object it shows (project, ground truth)
 };

@@ -5,7 +5,7 @@ SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz FROM came
 WHERE projection = 'equirectangular' ORDER BY id;
 
 -- name: read_instances
-SELECT id, class, coalesce(score, 1.0), mask_rle, object_id FROM pano_instance
+SELECT id, class, score, mask_rle, object_id FROM pano_instance
 WHERE camera_id = ?1 AND stage = ?2 ORDER BY id;
 
 -- name: read_object_faces

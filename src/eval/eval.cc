@@ -8,7 +8,7 @@
 #include <tuple>
 
 #include "db/mesh_store.h"
-#include "db/pose_columns.h"
+#include "db/readers.h"
 #include "raycast/raycast_scene.h"
 #include "sql/eval_sql.h"
 #include "util/error.h"
@@ -71,40 +71,30 @@ struct Masks {
   std::vector<std::vector<Rle>> gt, dt;
 };
 
-void LoadInstances(db::Database& db, int64_t camera, const std::string& stage, int w, int h,
-                   std::vector<Rle>* masks, std::vector<std::pair<std::string, double>>* items) {
-  db::Statement s = db.Prepare(sql::kEvalInstances);
-  s.BindAll(camera, stage);
-  while (s.Step()) {
-    try {
-      masks->push_back(RleFromString(s.Text(2), h, w));
-    } catch (const Error& e) {
-      Fail(db.path(), ": pano_instance of camera ", camera, ": mask_rle: ", e.what());
-    }
-    items->emplace_back(s.Text(0), s.Double(1));
-  }
-}
-
 CocoResult EvaluatePanoramas(db::Database& gt, db::Database& pred, const std::string& stage) {
   Masks m;
-  db::Statement cams = gt.Prepare(sql::kEvalCameras);
-  db::Statement by_name = pred.Prepare(sql::kEvalCameraByName);
-  while (cams.Step()) {
-    const int w = static_cast<int>(cams.Int(2)), h = static_cast<int>(cams.Int(3));
+  std::map<std::string, db::PanoramaRow> pred_by_name;
+  for (db::PanoramaRow& p : db::ReadPanoramas(pred)) pred_by_name[p.name] = std::move(p);
+  db::InstanceReader gt_instances(gt), pred_instances(pred);
+  for (const db::PanoramaRow& cam : db::ReadPanoramas(gt)) {
     EvalImage im;
     std::vector<Rle> g, d;
-    std::vector<std::pair<std::string, double>> gi, di;
-    LoadInstances(gt, cams.Int(0), "ground_truth", w, h, &g, &gi);
-    by_name.BindAll(cams.Text(1));
-    if (by_name.Step()) {
-      if (by_name.Int(1) != w || by_name.Int(2) != h) {
-        Fail(pred.path(), ": camera '", cams.Text(1), "' is ", by_name.Int(1), "x", by_name.Int(2),
-             ", the ground truth's is ", w, "x", h);
-      }
-      LoadInstances(pred, by_name.Int(0), stage, w, h, &d, &di);
+    for (db::InstanceRow& i : gt_instances.Of(cam, "ground_truth")) {
+      im.gts.push_back({i.cls});
+      g.push_back(std::move(i.mask));
     }
-    for (const auto& [cls, score] : gi) im.gts.push_back({cls});
-    for (const auto& [cls, score] : di) im.dts.push_back({cls, score});
+    auto it = pred_by_name.find(cam.name);
+    if (it != pred_by_name.end()) {
+      const db::PanoramaRow& p = it->second;
+      if (p.width != cam.width || p.height != cam.height) {
+        Fail(pred.path(), ": camera '", cam.name, "' is ", p.width, "x", p.height,
+             ", the ground truth's is ", cam.width, "x", cam.height);
+      }
+      for (db::InstanceRow& i : pred_instances.Of(p, stage)) {
+        im.dts.push_back({i.cls, i.score.value_or(1.0)});
+        d.push_back(std::move(i.mask));
+      }
+    }
     m.images.push_back(std::move(im));
     m.gt.push_back(std::move(g));
     m.dt.push_back(std::move(d));
@@ -125,10 +115,9 @@ void LoadObjects(db::Database& db, const char* source_a, const char* source_b,
     objects->emplace_back(s.Text(1), s.Double(2));
   }
   faces->assign(objects->size(), {});
-  db::Statement f = db.Prepare(sql::kEvalObjectFaces);
-  while (f.Step()) {
-    auto it = index.find(f.Int(0));
-    if (it != index.end()) (*faces)[it->second].push_back(static_cast<uint32_t>(f.Int(1)));
+  for (auto& [id, f] : db::ReadObjectFaces(db)) {
+    auto it = index.find(id);
+    if (it != index.end()) (*faces)[it->second] = std::move(f);
   }
 }
 
@@ -137,12 +126,9 @@ std::vector<bool> ObservedFaces(db::Database& gt, const Mesh& mesh) {
   const RaycastScene scene(mesh);
   std::vector<bool> seen(mesh.NumFaces(), false);
   std::vector<RayHit> hits;
-  db::Statement cams = gt.Prepare(sql::kEvalCameraPoses);
-  while (cams.Step()) {
-    const int w = static_cast<int>(cams.Int(0)), h = static_cast<int>(cams.Int(1));
-    const Pose pose = db::PoseColumns(cams, 2);
-    hits.resize(static_cast<size_t>(w) * h);
-    scene.FirstHitsImage(pose, EquirectangularModel(w, h), hits.data());
+  for (const db::PanoramaRow& p : db::ReadPanoramas(gt)) {
+    hits.resize(static_cast<size_t>(p.width) * p.height);
+    scene.FirstHitsImage(p.world_from_camera, EquirectangularModel(p.width, p.height), hits.data());
     for (const RayHit& hit : hits) {
       if (hit.face != kInvalidFace) seen[hit.face] = true;
     }

@@ -23,7 +23,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
       p.height = row.height;
       p.world_from_camera = row.world_from_camera;
       for (db::InstanceRow& i : reader.Of(row, "aggregate")) {
-        p.instances.push_back({std::move(i.cls), i.score, std::move(i.mask)});
+        p.instances.push_back({std::move(i.cls), i.score.value_or(0.0), std::move(i.mask)});
       }
       instances += p.instances.size();
       camera_ids.push_back(row.id);

@@ -8,6 +8,7 @@
 
 #include "db/mesh_store.h"
 #include "db/pose_columns.h"
+#include "db/readers.h"
 #include "rooms/segment.h"
 #include "sql/plot_sql.h"
 #include "util/error.h"
@@ -219,15 +220,13 @@ void PlotPanorama(db::Database& db, int64_t camera_id, const std::string& png,
   std::vector<Tag> tags;
   std::vector<std::vector<cv::Point>> outlines;
   std::vector<cv::Scalar> outline_colours;
-  db::Statement in = db.Prepare(sql::kPlotInstances);
-  in.BindAll(camera_id, stage);
+  db::InstanceReader reader(db);
   int64_t k = 0;
-  while (in.Step()) {
-    const Rle rle = RleFromString(in.Text(2), h, w);
-    std::vector<uint8_t> bits = DecodeMask(rle);  // row-major 0/1
+  for (const db::InstanceRow& in : reader.Of(camera_id, w, h, stage)) {
+    std::vector<uint8_t> bits = DecodeMask(in.mask);  // row-major 0/1
     cv::Mat1b mask(h, w, bits.data());
     mask *= 255;
-    const int64_t key = in.IsNull(3) ? 1000 + k : in.Int(3);
+    const int64_t key = in.object_id.value_or(1000 + k);
     const cv::Scalar colour = InstanceColour(key);
     overlay.setTo(colour, mask);
     std::vector<std::vector<cv::Point>> contours;
@@ -236,11 +235,12 @@ void PlotPanorama(db::Database& db, int64_t camera_id, const std::string& png,
       outlines.push_back(std::move(ct));
       outline_colours.push_back(colour * 0.6);
     }
-    std::string text = in.Text(0);
-    if (!in.IsNull(3)) text += " #" + std::to_string(in.Int(3));
-    if (!in.IsNull(1)) text += " " + std::to_string(in.Double(1)).substr(0, 4);
-    tags.push_back(
-        {text, {static_cast<int>(in.Int(4)) + 40, static_cast<int>(in.Int(5)) + 8}, colour * 0.5});
+    std::string text = in.cls;
+    if (in.object_id) text += " #" + std::to_string(*in.object_id);
+    if (in.score) text += " " + std::to_string(*in.score).substr(0, 4);
+    int x, y, bw, bh;
+    in.mask.BoundingBox(&x, &y, &bw, &bh);
+    tags.push_back({text, {x + 40, y + 8}, colour * 0.5});
     ++k;
   }
   cv::addWeighted(overlay, 0.45, img, 0.55, 0, img);

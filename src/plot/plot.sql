@@ -29,9 +29,5 @@ JOIN room r ON r.id = c.room_id WHERE r.floor_id = ?1 ORDER BY c.id;
 -- name: plot_camera
 SELECT name, width, height, image_path, projection FROM camera WHERE id = ?1;
 
--- name: plot_instances
-SELECT p.class, p.score, p.mask_rle, p.object_id, p.bbox_x, p.bbox_y
-FROM pano_instance p WHERE p.camera_id = ?1 AND p.stage = ?2 ORDER BY p.id;
-
 -- name: plot_stage_present
 SELECT count(*) FROM pano_instance WHERE camera_id = ?1 AND stage = ?2;
