@@ -111,7 +111,6 @@ SceneQuery::~SceneQuery() = default;
 CameraSpec SceneQuery::StoredCamera(int64_t id) { return query::StoredCamera(db_, id); }
 
 const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
-  Refresh();
   Impl& m = *impl_;
   const std::string key = c.Key();
   for (auto it = m.cache.begin(); it != m.cache.end(); ++it) {
@@ -222,10 +221,12 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
 }
 
 const std::vector<VisibilityRow>& SceneQuery::Visibility(const CameraSpec& c) {
+  Refresh();
   return GetView(c).visibility;
 }
 
 const std::vector<OcclusionRow>& SceneQuery::Occlusion(const CameraSpec& c) {
+  Refresh();
   return GetView(c).occlusion;
 }
 

@@ -77,8 +77,10 @@ class SceneQuery {
  private:
   struct Impl;
   struct View;
-  // Reloads the scene if the database changed since it was read.
+  // Reloads the scene if the database changed since it was read: every public query calls it
+  // first (two pragma reads, a few microseconds).
   void Refresh();
+  // The camera's cast, from the cache or made now. Call after Refresh().
   const View& GetView(const CameraSpec& camera);
   db::Database& db_;
   std::unique_ptr<Impl> impl_;
