@@ -39,8 +39,7 @@ struct Table {
 }  // namespace
 
 int RegisterOcclusion(sqlite3* db, Connection* connection) {
-  return sqlite3_create_module_v2(db, Table::kName, &TableFunction<Table>::Module(), connection,
-                                  nullptr);
+  return TableFunction<Table>::Register(db, connection);
 }
 
 }  // namespace sg3d::query

@@ -44,8 +44,7 @@ struct Table {
 }  // namespace
 
 int RegisterSpatialOrder(sqlite3* db, Connection* connection) {
-  return sqlite3_create_module_v2(db, Table::kName, &TableFunction<Table>::Module(), connection,
-                                  nullptr);
+  return TableFunction<Table>::Register(db, connection);
 }
 
 }  // namespace sg3d::query

@@ -29,9 +29,10 @@ void ResultText(sqlite3_context* ctx, const std::string& s);
 template <typename Table>
 class TableFunction {
  public:
-  static const sqlite3_module& Module() {
+  // Registers the table on `db` under Table::kName, sharing `connection`.
+  static int Register(sqlite3* db, Connection* connection) {
     static const sqlite3_module module = Make();
-    return module;
+    return sqlite3_create_module_v2(db, Table::kName, &module, connection, nullptr);
   }
 
  private:

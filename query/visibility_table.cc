@@ -67,8 +67,7 @@ struct Table {
 }  // namespace
 
 int RegisterVisibility(sqlite3* db, Connection* connection) {
-  return sqlite3_create_module_v2(db, Table::kName, &TableFunction<Table>::Module(), connection,
-                                  nullptr);
+  return TableFunction<Table>::Register(db, connection);
 }
 
 }  // namespace sg3d::query
