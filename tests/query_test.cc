@@ -257,8 +257,20 @@ TEST_F(Query, RowsChangedAfterTheFirstCallAreSeen) {
       ShellQuote("SELECT group_concat(object_id) FROM visibility(1)"));
   ASSERT_EQ(same.exit_code, 0) << same.err;
   EXPECT_EQ(same.out, "1\n0\n2,3\n");
-  // Another process: Python keeps its connection open while the sqlite3 shell gives the faces
-  // back to A.
+  // Another process, in the stock shell: `.shell` runs a second sqlite3 that gives the faces
+  // back to A while the first keeps its connection (and its cached scene).
+  const auto shell = RunCommand(
+      "sqlite3 " + copy + " " + load + " " + ShellQuote("SELECT count(*) FROM occlusion(1)") +
+      " " +
+      ShellQuote(".shell sqlite3 " + copy +
+                 " 'UPDATE face_segment SET object_id = 1 WHERE object_id IS NULL'") +
+      " " + ShellQuote("SELECT count(*) FROM occlusion(1)") + " " +
+      ShellQuote(".shell sqlite3 " + copy +
+                 " 'UPDATE face_segment SET object_id = NULL WHERE object_id = 1'") +
+      " " + ShellQuote("SELECT count(*) FROM occlusion(1)"));
+  ASSERT_EQ(shell.exit_code, 0) << shell.err;
+  EXPECT_EQ(shell.out, "0\n1\n0\n");
+  // And from Python, whose connection stays open while the sqlite3 shell gives the faces back.
   if (!std::filesystem::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
   const std::string script =
       "import sqlite3, subprocess\n"
