@@ -6,15 +6,9 @@ SELECT id FROM building ORDER BY id LIMIT 1;
 -- name: attr_objects
 SELECT id FROM object ORDER BY id;
 
--- name: attr_object_faces
-SELECT face_id, object_id FROM face_segment WHERE object_id IS NOT NULL ORDER BY face_id;
-
 -- name: attr_rooms
 SELECT r.id, f.z_floor, f.z_ceiling FROM room r LEFT JOIN floor f ON f.id = r.floor_id
 ORDER BY r.id;
-
--- name: attr_room_faces
-SELECT face_id, room_id FROM face_segment WHERE room_id IS NOT NULL ORDER BY face_id;
 
 -- name: update_object_attributes
 UPDATE object SET location_x = ?2, location_y = ?3, location_z = ?4,

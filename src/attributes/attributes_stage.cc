@@ -9,6 +9,7 @@
 #include "attributes/shape.h"
 #include "db/bulk_insert.h"
 #include "db/mesh_store.h"
+#include "db/readers.h"
 #include "rooms/segment.h"
 #include "sql/attributes_sql.h"
 #include "util/error.h"
@@ -38,15 +39,15 @@ struct Node {
   std::vector<int64_t> voxels;
 };
 
-void ReadFaces(db::Database& db, std::string_view sql, std::vector<Node>* nodes, size_t num_faces) {
-  std::map<int64_t, size_t> index;
-  for (size_t i = 0; i < nodes->size(); ++i) index[(*nodes)[i].id] = i;
-  db::Statement s = db.Prepare(sql);
-  while (s.Step()) {
-    const int64_t f = s.Int(0);
-    auto it = index.find(s.Int(1));
-    if (it == index.end() || f < 0 || f >= static_cast<int64_t>(num_faces)) continue;
-    (*nodes)[it->second].faces.push_back(static_cast<uint32_t>(f));
+// Each node's faces of `sets` (db::ReadObjectFaces / ReadRoomFaces), those inside the mesh.
+void AssignFaces(const std::map<int64_t, std::vector<uint32_t>>& sets, std::vector<Node>* nodes,
+                 size_t num_faces) {
+  for (Node& n : *nodes) {
+    auto it = sets.find(n.id);
+    if (it == sets.end()) continue;
+    for (uint32_t f : it->second) {
+      if (f < num_faces) n.faces.push_back(f);
+    }
   }
 }
 
@@ -89,8 +90,8 @@ AttributesResult RunAttributes(db::StageScope& scope, const AttributesOptions& o
       rooms.push_back(std::move(n));
     }
   }
-  ReadFaces(db, sql::kAttrObjectFaces, &objects, mesh.NumFaces());
-  ReadFaces(db, sql::kAttrRoomFaces, &rooms, mesh.NumFaces());
+  AssignFaces(db::ReadObjectFaces(db), &objects, mesh.NumFaces());
+  AssignFaces(db::ReadRoomFaces(db), &rooms, mesh.NumFaces());
   const double s = options.voxel_size;
   tbb::parallel_for(size_t{0}, objects.size(), [&](size_t i) {
     Node& n = objects[i];

@@ -1,5 +1,7 @@
 #include "db/readers.h"
 
+#include <cstdint>
+
 #include "db/pose_columns.h"
 #include "sql/readers_sql.h"
 #include "util/error.h"
@@ -49,11 +51,29 @@ std::vector<InstanceRow> InstanceReader::Of(int64_t camera_id, int width, int he
   return out;
 }
 
-std::map<int64_t, std::vector<uint32_t>> ReadObjectFaces(Database& db) {
+namespace {
+
+std::map<int64_t, std::vector<uint32_t>> FaceSets(Database& db, std::string_view sql) {
   std::map<int64_t, std::vector<uint32_t>> out;
-  Statement s = db.Prepare(sql::kReadObjectFaces);
-  while (s.Step()) out[s.Int(1)].push_back(static_cast<uint32_t>(s.Int(0)));
+  Statement s = db.Prepare(sql);
+  while (s.Step()) {
+    const int64_t f = s.Int(0);
+    // A negative id would wrap to a valid-looking face: leave it out.
+    if (f >= 0 && f <= static_cast<int64_t>(UINT32_MAX)) {
+      out[s.Int(1)].push_back(static_cast<uint32_t>(f));
+    }
+  }
   return out;
+}
+
+}  // namespace
+
+std::map<int64_t, std::vector<uint32_t>> ReadObjectFaces(Database& db) {
+  return FaceSets(db, sql::kReadObjectFaces);
+}
+
+std::map<int64_t, std::vector<uint32_t>> ReadRoomFaces(Database& db) {
+  return FaceSets(db, sql::kReadRoomFaces);
 }
 
 }  // namespace sg3d::db

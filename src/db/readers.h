@@ -51,7 +51,9 @@ class InstanceReader {
   Statement statement_;
 };
 
-// The mesh faces of each object (face_segment.object_id), ascending, by object id.
+// The mesh faces of each object (face_segment.object_id) or room (face_segment.room_id),
+// ascending, by id. Face ids are as stored: callers check them against their mesh.
 std::map<int64_t, std::vector<uint32_t>> ReadObjectFaces(Database& db);
+std::map<int64_t, std::vector<uint32_t>> ReadRoomFaces(Database& db);
 
 }  // namespace sg3d::db

@@ -10,3 +10,6 @@ WHERE camera_id = ?1 AND stage = ?2 ORDER BY id;
 
 -- name: read_object_faces
 SELECT face_id, object_id FROM face_segment WHERE object_id IS NOT NULL ORDER BY face_id;
+
+-- name: read_room_faces
+SELECT face_id, room_id FROM face_segment WHERE room_id IS NOT NULL ORDER BY face_id;

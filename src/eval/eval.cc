@@ -178,11 +178,11 @@ void LoadRooms(db::Database& db, size_t faces, std::vector<int32_t>* label,
     category->push_back(r.Text(1));
   }
   label->assign(faces, -1);
-  db::Statement f = db.Prepare(sql::kEvalRoomFaces);
-  while (f.Step()) {
-    auto it = index.find(f.Int(1));
-    if (it != index.end() && f.Int(0) >= 0 && f.Int(0) < static_cast<int64_t>(faces)) {
-      (*label)[f.Int(0)] = it->second;
+  for (const auto& [id, room_faces] : db::ReadRoomFaces(db)) {
+    auto it = index.find(id);
+    if (it == index.end()) continue;
+    for (uint32_t f : room_faces) {
+      if (f < faces) (*label)[f] = it->second;
     }
   }
 }

@@ -15,5 +15,3 @@ SELECT id, class, coalesce(score, 1.0) FROM object WHERE source IN (?1, ?2) ORDE
 -- name: eval_rooms
 SELECT id, coalesce(scene_category, '') FROM room ORDER BY id;
 
--- name: eval_room_faces
-SELECT face_id, room_id FROM face_segment WHERE room_id IS NOT NULL;

@@ -3,9 +3,6 @@
 -- name: rel_objects
 SELECT id, room_id, volume, size_x, size_y, size_z, floor_area FROM object ORDER BY id;
 
--- name: rel_object_faces
-SELECT face_id, object_id FROM face_segment WHERE object_id IS NOT NULL ORDER BY face_id;
-
 -- name: rel_rooms
 SELECT id, volume, size_x, size_y, size_z, floor_area FROM room ORDER BY id;
 

@@ -9,6 +9,7 @@
 
 #include "attributes/shape.h"
 #include "db/mesh_store.h"
+#include "db/readers.h"
 #include "sql/relations_sql.h"
 #include "util/error.h"
 
@@ -62,11 +63,11 @@ RelationsResult RunRelations(db::StageScope& scope, const RelationsOptions& opti
   std::vector<std::vector<double>> distance;
   if (options.surface_distance && n > 1) {
     const Mesh mesh = db::ReadMesh(db);
-    db::Statement s = db.Prepare(sql::kRelObjectFaces);
-    while (s.Step()) {
-      auto it = index.find(s.Int(1));
-      if (it != index.end() && s.Int(0) < static_cast<int64_t>(mesh.NumFaces())) {
-        objects[it->second].faces.push_back(static_cast<uint32_t>(s.Int(0)));
+    for (const auto& [id, faces] : db::ReadObjectFaces(db)) {
+      auto it = index.find(id);
+      if (it == index.end()) continue;
+      for (uint32_t f : faces) {
+        if (f < mesh.NumFaces()) objects[it->second].faces.push_back(f);
       }
     }
     std::vector<std::unique_ptr<DistanceTree>> trees(n);
