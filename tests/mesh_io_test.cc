@@ -173,3 +173,73 @@ TEST(ImageHeader, PngAndJpegSizesAndGarbage) {
 
 }  // namespace
 }  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+// Issue 15: hostile headers and bodies. Each is refused with a line naming the file and what is
+// wrong, before anything is allocated for the declared counts.
+TEST(Ply, HostileCountsAndValuesAreRefused) {
+  testing::TempDir dir;
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex ";
+  const std::string props =
+      "\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n";
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  auto error = [&](const std::string& name, const std::string& text) {
+    testing::WriteFile(dir / name, text);
+    return testing::ErrorOf([&] { ReadMesh(dir / name); });
+  };
+  // 3 × count wraps around 2^64: once a heap overflow.
+  std::string e = error("wrap.ply", head + "6148914691236517206" + props + body);
+  EXPECT_NE(e.find("over the limit"), std::string::npos) << e;
+  EXPECT_NE(e.find("wrap.ply"), std::string::npos) << e;
+  for (const char* n : {"10000000000", "9223372036854775807"}) {
+    e = error("huge.ply", head + n + props + body);
+    EXPECT_NE(e.find("over the limit"), std::string::npos) << n << ": " << e;
+  }
+  // 3e8 vertices in a 150-byte file: refused by the file's size, not after 3.5 GB.
+  e = error("big.ply", head + "300000000" + props + body);
+  EXPECT_NE(e.find("body holds at most"), std::string::npos) << e;
+  e = error("float-count.ply", head + "3" + props.substr(0, props.find("element face")) +
+                                   "element face 1e3\nproperty list uchar int vertex_indices\n"
+                                   "end_header\n" + body);
+  EXPECT_NE(e.find("malformed line 'element face 1e3'"), std::string::npos) << e;
+  // Indices must be integers; coordinates finite decimals.
+  e = error("nan-index.ply", head + "3" + props + "0 0 0\n1 0 0\n0 1 0\n3 nan -nan 2\n");
+  EXPECT_NE(e.find("'nan' is not an integer"), std::string::npos) << e;
+  e = error("hex-index.ply", head + "3" + props + "0 0 0\n1 0 0\n0 1 0\n3 1.9 0x16 2e0\n");
+  EXPECT_NE(e.find("'1.9' is not an integer"), std::string::npos) << e;
+  e = error("inf.ply", head + "3" + props + "0 0 inf\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(e.find("'inf' is not a number"), std::string::npos) << e;
+  // A header that declares fewer faces than the body holds.
+  e = error("short.ply", head + "3" + props + body + "3 0 1 2\n3 0 2 1\n");
+  EXPECT_NE(e.find("follow the last element"), std::string::npos) << e;
+  // A finite coordinate far outside any building.
+  testing::WriteFile(dir / "far.ply", head + "3" + props + "1e19 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  e = testing::ErrorOf([&] { ValidateMesh(ReadMesh(dir / "far.ply"), dir / "far.ply"); });
+  EXPECT_NE(e.find("outside the coordinate limit"), std::string::npos) << e;
+}
+
+TEST(Obj, MalformedLinesAreRefusedNamingTheLine) {
+  testing::TempDir dir;
+  const std::string ok = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {ok + "v nan 0 0\nf 1 2 3\n", "m.obj:4: vertex coordinate 'nan' is not a finite number"},
+      {ok + "v a b c\nf 1 2 3\n", "m.obj:4: vertex coordinate 'a'"},
+      {ok + "v 1 2\nf 1 2 3\n", "m.obj:4: a vertex needs x y z, got 2 values"},
+      {ok + "f 1 2\nf 1 2 3\n", "m.obj:4: a face needs 3 vertices, got 2"},
+      {ok + "f\nf 1 2 3\n", "m.obj:4: a face needs 3 vertices, got 0"},
+      {ok + "f 1 x 3\n", "m.obj:4: face corner 'x' is not a vertex index"},
+  };
+  for (const auto& [text, expected] : cases) {
+    testing::WriteFile(dir / "m.obj", text);
+    const std::string e = testing::ErrorOf([&] { ReadMesh(dir / "m.obj"); });
+    EXPECT_NE(e.find(expected), std::string::npos) << text << "\n" << e;
+  }
+  testing::WriteFile(dir / "m.obj", ok + "f 1 2 3\nf 3/1 2/2 1/3\nf -1 -2 -3\n");
+  EXPECT_EQ(ReadMesh(dir / "m.obj").NumFaces(), 3u);
+}
+
+}  // namespace
+}  // namespace sg3d

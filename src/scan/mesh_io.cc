@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace sg3d {
 
@@ -24,6 +25,14 @@ MeshReport ValidateMesh(const Mesh& mesh, const std::string& path) {
       Fail(path, ": vertex ", i / 3, ": coordinate ", "xyz"[i % 3], " is ", mesh.vertices[i],
            ", expected a finite number");
     }
+    if (std::abs(mesh.vertices[i]) > limits::kMaxCoordinate) {
+      Fail(path, ": vertex ", i / 3, ": coordinate ", "xyz"[i % 3], " is ", mesh.vertices[i],
+           ", outside the coordinate limit of ±", limits::kMaxCoordinate, " m");
+    }
+  }
+  if (mesh.NumVertices() > limits::kMaxVertices || mesh.NumFaces() > limits::kMaxFaces) {
+    Fail(path, ": ", mesh.NumVertices(), " vertices and ", mesh.NumFaces(),
+         " faces: over the limits of ", limits::kMaxVertices, " and ", limits::kMaxFaces);
   }
   const size_t nv = mesh.NumVertices();
   MeshReport report;

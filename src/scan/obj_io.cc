@@ -3,12 +3,68 @@
 // (2D-3D-S) need.
 #include <tiny_obj_loader.h>
 
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
 #include "scan/mesh_io.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace sg3d {
 
+namespace {
+
+struct ObjCounts {
+  size_t vertices = 0;
+  size_t triangles = 0;  // after fan triangulation
+};
+
+// tinyobjloader reads `v nan 0 0`, `v a b c` and `v 1 2` as zeros and drops `f 1 2`, which
+// would shift every later face id (and so every label file): check every v and f line first,
+// naming the line.
+ObjCounts CheckObjLines(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, ": cannot open mesh file");
+  ObjCounts counts;
+  std::string line, word, token;
+  for (size_t number = 1; std::getline(in, line); ++number) {
+    std::istringstream ls(line);
+    if (!(ls >> word)) continue;
+    if (word == "v") {
+      size_t values = 0;
+      while (ls >> token) {
+        double v = 0;
+        const auto r = std::from_chars(token.data(), token.data() + token.size(), v);
+        if (r.ec != std::errc() || r.ptr != token.data() + token.size() || !std::isfinite(v)) {
+          Fail(path, ":", number, ": vertex coordinate '", token, "' is not a finite number");
+        }
+        ++values;
+      }
+      if (values < 3) Fail(path, ":", number, ": a vertex needs x y z, got ", values, " values");
+      ++counts.vertices;
+    } else if (word == "f") {
+      size_t corners = 0;
+      while (ls >> token) {
+        long long i = 0;
+        const auto r = std::from_chars(token.data(), token.data() + token.size(), i);
+        if (r.ec != std::errc() || i == 0 || (r.ptr != token.data() + token.size() && *r.ptr != '/')) {
+          Fail(path, ":", number, ": face corner '", token, "' is not a vertex index");
+        }
+        ++corners;
+      }
+      if (corners < 3) Fail(path, ":", number, ": a face needs 3 vertices, got ", corners);
+      counts.triangles += corners - 2;
+    }
+  }
+  return counts;
+}
+
+}  // namespace
+
 Mesh ReadObj(const std::string& path) {
+  const ObjCounts expected = CheckObjLines(path);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;
@@ -39,6 +95,10 @@ Mesh ReadObj(const std::string& path) {
       shape_index.push_back(static_cast<double>(s));
       offset += n;
     }
+  }
+  if (mesh.NumVertices() != expected.vertices || mesh.NumFaces() != expected.triangles) {
+    Fail(path, ": read ", mesh.NumVertices(), " vertices and ", mesh.NumFaces(),
+         " triangles, but the file has ", expected.vertices, " and ", expected.triangles);
   }
   return mesh;
 }

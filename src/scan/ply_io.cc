@@ -9,6 +9,7 @@
 
 #include "scan/mesh_io.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace sg3d {
 namespace {
@@ -76,8 +77,10 @@ class BodyReader {
     row_ = row;
   }
 
+  size_t pos() const { return pos_; }
+
   double Read(Type t) {
-    if (enc_ == Encoding::kAscii) return ReadAscii();
+    if (enc_ == Encoding::kAscii) return ReadAscii(t);
     const size_t n = TypeSize(t);
     if (pos_ + n > data_.size()) Truncated();
     unsigned char b[8];
@@ -125,17 +128,29 @@ class BodyReader {
   }
 
  private:
-  double ReadAscii() {
+  // One token, read strictly as the property's type: an integer type takes decimal integers
+  // only; a float type takes finite decimal numbers (no nan, inf or hexadecimal).
+  double ReadAscii(Type t) {
     while (pos_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[pos_]))) ++pos_;
     if (pos_ >= data_.size()) Truncated();
     size_t end = pos_;
     while (end < data_.size() && !std::isspace(static_cast<unsigned char>(data_[end]))) ++end;
-    const std::string token(data_.data() + pos_, end - pos_);
+    const char* first = data_.data() + pos_;
+    const char* last = data_.data() + end;
     pos_ = end;
-    char* stop = nullptr;
-    const double v = std::strtod(token.c_str(), &stop);
-    if (stop == token.c_str() || *stop != '\0') {
-      Fail(path_, ": element '", element_, "' row ", row_, ": '", token, "' is not a number");
+    const bool integer = t != Type::kFloat32 && t != Type::kFloat64;
+    double v = 0;
+    std::from_chars_result r{};
+    if (integer) {
+      long long i = 0;
+      r = std::from_chars(first, last, i);
+      v = static_cast<double>(i);
+    } else {
+      r = std::from_chars(first, last, v, std::chars_format::general);
+    }
+    if (r.ec != std::errc() || r.ptr != last || !std::isfinite(v)) {
+      Fail(path_, ": element '", element_, "' row ", row_, ": '", std::string(first, last),
+           "' is not ", integer ? "an integer" : "a number (finite, decimal)");
     }
     return v;
   }
@@ -194,10 +209,15 @@ Mesh ReadPly(const std::string& path) {
       have_format = true;
     } else if (word == "element") {
       Element e;
-      long long count = -1;
-      ls >> e.name >> count;
-      if (e.name.empty() || count < 0) Fail(path, ": header: malformed line '", line, "'");
-      e.count = static_cast<size_t>(count);
+      std::string count, extra;
+      ls >> e.name >> count >> extra;
+      uint64_t n = 0;
+      const auto r = std::from_chars(count.data(), count.data() + count.size(), n);
+      if (e.name.empty() || count.empty() || !extra.empty() || r.ec != std::errc() ||
+          r.ptr != count.data() + count.size()) {
+        Fail(path, ": header: malformed line '", line, "' (expected: element NAME COUNT)");
+      }
+      e.count = n;
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) Fail(path, ": header: property before any element");
@@ -226,6 +246,29 @@ Mesh ReadPly(const std::string& path) {
   }
   if (!have_format) Fail(path, ": header: no 'format' line");
   if (!have_end) Fail(path, ": header: no 'end_header' line (truncated?)");
+  // The counts must fit the body before anything is allocated for them: each row takes at
+  // least its fixed-size properties and list counts (binary), or one character and a separator
+  // per value (ASCII).
+  const uint64_t body_bytes = data.size() - std::min(pos, data.size());
+  uint64_t need = 0;
+  for (const Element& e : elements) {
+    uint64_t row = 0;
+    for (const Property& p : e.properties) {
+      row += enc == Encoding::kAscii ? 2 : TypeSize(p.is_list ? p.count_type : p.type);
+    }
+    if (e.name == "vertex" && e.count > limits::kMaxVertices) {
+      Fail(path, ": header: ", e.count, " vertices is over the limit of ", limits::kMaxVertices);
+    }
+    if (e.name == "face" && e.count > limits::kMaxFaces) {
+      Fail(path, ": header: ", e.count, " faces is over the limit of ", limits::kMaxFaces);
+    }
+    if (row > 0 && e.count > (body_bytes - std::min(need, body_bytes)) / row + 1) {
+      Fail(path, ": header declares ", e.count, " ", e.name, " rows, but the ", body_bytes,
+           "-byte body holds at most ", body_bytes / row,
+           ": the PLY file is truncated or its header is wrong");
+    }
+    need += e.count * row;
+  }
 
   Mesh mesh;
   bool have_vertex = false, have_face = false;
@@ -303,8 +346,8 @@ Mesh ReadPly(const std::string& path) {
             for (long j = 0; j < static_cast<long>(n); ++j) {
               const double v = body.Read(p.type);
               if (static_cast<int>(k) == iv) {
-                if (v < 0 || v > 4294967295.0) {
-                  Fail(path, ": face ", i, ": vertex index ", v, " out of range");
+                if (!(v >= 0 && v <= 4294967295.0) || v != std::floor(v)) {
+                  Fail(path, ": face ", i, ": vertex index ", v, " is not a vertex index");
                 }
                 poly.push_back(static_cast<uint32_t>(v));
               }
@@ -334,6 +377,17 @@ Mesh ReadPly(const std::string& path) {
         }
       }
     }
+  }
+  // Nothing may follow the last element: more data means the header's counts are wrong (a
+  // file whose header says 256 faces over a body of 46 783 would lose the rest silently).
+  size_t end = body.pos();
+  if (enc == Encoding::kAscii) {
+    while (end < data.size() && std::isspace(static_cast<unsigned char>(data[end]))) ++end;
+  }
+  if (end < data.size()) {
+    Fail(path, ": ", data.size() - end, " bytes follow the last element the header declares",
+         " (element '", elements.empty() ? "" : elements.back().name,
+         "'): the header's counts do not match the body");
   }
   if (!have_vertex) Fail(path, ": no 'vertex' element");
   if (!have_face) Fail(path, ": no 'face' element");

@@ -1,0 +1,32 @@
+// The limits sg3d enforces at its boundaries (docs/LIMITS.md): each input is checked against
+// them where it enters, and the error names the limit. Kept in one place so that the
+// documentation, the checks and the tests agree.
+#pragma once
+
+#include <cstdint>
+
+namespace sg3d::limits {
+
+// Mesh files: counts as declared by a header (and as triangulated).
+inline constexpr uint64_t kMaxVertices = uint64_t{1} << 31;
+inline constexpr uint64_t kMaxFaces = uint64_t{1} << 31;
+// Every coordinate (mesh vertices, camera positions, look-at points), metres from the origin.
+// Buildings are at most a few kilometres across; far larger values are unit or parse errors,
+// and ray casting loses its precision (and Embree its assertions) long before 1e19.
+inline constexpr double kMaxCoordinate = 1e6;
+// Images (panoramas, frames, query cameras): pixels a side and in all. The pixel cap is a
+// 4096 × 2048 panorama (2D-3D-S's size); one query camera costs about 1 GB and several
+// seconds there, so the cap is set by cost, not by format.
+inline constexpr int kMaxImageSide = 8192;
+inline constexpr int64_t kMaxImagePixels = int64_t{1} << 23;
+// Pinhole intrinsics, pixels: a focal length below 1e-3 px or above 1e7 px, or a principal
+// point further than 1e6 px from the image, describes no camera.
+inline constexpr double kMinFocal = 1e-3;
+inline constexpr double kMaxFocal = 1e7;
+inline constexpr double kMaxPrincipalOffset = 1e6;
+// Dense pair tables (object_pair, room_pair): n (n − 1) / 2 rows for n nodes.
+inline constexpr int64_t kMaxPairs = 20'000'000;
+// Rooms a building may have (given with a scan or segmented).
+inline constexpr int64_t kMaxRooms = 5000;
+
+}  // namespace sg3d::limits
