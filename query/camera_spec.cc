@@ -35,6 +35,26 @@ Eigen::Vector3d Vector3(const json& j, const char* field) {
   return {v[0], v[1], v[2]};
 }
 
+// What a camera must be for a ray cast to mean anything (util/limits.h): a stored camera and
+// one given as JSON alike.
+void CheckCamera(const CameraSpec& c) {
+  const Eigen::Vector3d& p = c.world_from_camera.position;
+  if (!p.allFinite() || p.cwiseAbs().maxCoeff() > limits::kMaxCoordinate) {
+    Fail("camera: position (", p.x(), ", ", p.y(), ", ", p.z(),
+         ") is outside the coordinate limit of ±1e6 m");
+  }
+  if (!c.world_from_camera.rotation.coeffs().allFinite()) Fail("camera: rotation is not finite");
+  if (c.panorama) return;
+  auto focal = [](double f) { return f >= limits::kMinFocal && f <= limits::kMaxFocal; };
+  if (!focal(c.fx) || !focal(c.fy)) {
+    Fail("camera: focal lengths ", c.fx, ", ", c.fy, " px are outside [1e-3, 1e7]");
+  }
+  if (!(std::abs(c.cx - c.width / 2.0) <= limits::kMaxPrincipalOffset &&
+        std::abs(c.cy - c.height / 2.0) <= limits::kMaxPrincipalOffset)) {
+    Fail("camera: principal point (", c.cx, ", ", c.cy, ") is more than 1e6 px from the image");
+  }
+}
+
 void CheckSize(int w, int h, bool panorama) {
   if (w <= 0 || h <= 0 || w > kMaxSide || h > kMaxSide ||
       static_cast<int64_t>(w) * h > kMaxPixels) {
@@ -93,6 +113,7 @@ CameraSpec StoredCamera(db::Database& db, int64_t id) {
   c.world_from_camera = db::PoseColumns(s, 7);
   c.world_from_camera.rotation.normalize();
   CheckSize(c.width, c.height, c.panorama);
+  CheckCamera(c);
   return c;
 }
 
@@ -100,7 +121,7 @@ CameraSpec CameraFromJson(const std::string& text) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse errors, and numbers beyond a double (1e400)
     Fail("camera JSON: not valid JSON (", e.what(), ")");
   }
   if (!j.is_object()) Fail("camera JSON: expected an object, got ", j.dump());
@@ -112,7 +133,9 @@ CameraSpec CameraFromJson(const std::string& text) {
     if (!ok) Fail("camera JSON: unknown field '", k, "'");
   }
   CameraSpec c;
-  const std::string projection = j.value("projection", std::string("pinhole"));
+  const std::string projection =
+      j.contains("projection") ? json_fields::String(j["projection"], kCamera.Key("projection"))
+                               : std::string("pinhole");
   if (projection != "pinhole" && projection != "equirectangular") {
     Bad("projection", "\"pinhole\" or \"equirectangular\"", j["projection"]);
   }
@@ -176,6 +199,7 @@ CameraSpec CameraFromJson(const std::string& text) {
   } else if (j.contains("fov") || j.contains("intrinsics")) {
     Fail("camera JSON: an equirectangular camera sees everything: fov and intrinsics do not apply");
   }
+  CheckCamera(c);
   return c;
 }
 

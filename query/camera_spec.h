@@ -8,12 +8,14 @@
 
 #include "db/database.h"
 #include "geometry/camera.h"
+#include "util/limits.h"
 
 namespace sg3d::query {
 
-// Resolution cap: a query camera has at most 8192 pixels a side and 16 M pixels in all.
-inline constexpr int kMaxSide = 8192;
-inline constexpr int64_t kMaxPixels = int64_t{1} << 24;
+// Resolution cap (util/limits.h): a query camera has at most 8192 pixels a side and 4096 × 2048
+// pixels in all; its cost in time and memory grows with its pixels.
+inline constexpr int kMaxSide = limits::kMaxImageSide;
+inline constexpr int64_t kMaxPixels = limits::kMaxImagePixels;
 
 struct CameraSpec {
   Pose world_from_camera;

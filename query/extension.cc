@@ -10,6 +10,7 @@
 SQLITE_EXTENSION_INIT1
 #endif
 
+#include <charconv>
 #include <string>
 
 #include "db/migrations.h"
@@ -36,7 +37,12 @@ CameraSpec Connection::Camera(sqlite3_value* v) {
                              static_cast<size_t>(sqlite3_value_bytes(v)));
       const bool digits =
           !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
-      if (digits) return Query().StoredCamera(std::stoll(text));
+      if (digits) {
+        int64_t id = 0;
+        const auto r = std::from_chars(text.data(), text.data() + text.size(), id);
+        if (r.ec != std::errc()) Fail("camera: id ", text, " is out of range");
+        return Query().StoredCamera(id);
+      }
       CameraSpec c = CameraFromJson(text);  // validate before building the scene
       Query();
       return c;

@@ -181,6 +181,32 @@ TEST_F(BadInput, WrongTypeInScanJson) {
   ExpectRefused(s, s + "/y.db", {"scan.json", "not valid JSON"});
 }
 
+// Issue 15: values that once passed ingest and broke later stages, or wrote outside a folder.
+TEST_F(BadInput, CameraValuesAndNamesBeyondTheLimits) {
+  const std::string s = Copy("limits");
+  const json good = Json(s);
+  json j = good;
+  j["panoramas"][0]["world_from_camera"]["position"][0] = 1e19;
+  Save(s, j);
+  ExpectRefused(s, s + "/a.db",
+                {"scan.json", "panoramas[0].world_from_camera.position", "limit of ±1e6 m"});
+  for (const std::string& name :
+       std::vector<std::string>{"../../x", std::string("a\0b", 3), "a/b", ".."}) {
+    j = good;
+    j["panoramas"][0]["name"] = name;
+    Save(s, j);
+    ExpectRefused(s, s + "/b.db", {"scan.json", "panoramas[0].name"});
+  }
+  // 1e400 is no double: a clear line, not an internal error.
+  std::string text = good.dump(2);
+  const size_t at = text.find("\"width\"");
+  text.replace(at, std::string("\"width\"").size(), "\"huge\": 1e400, \"width\"");
+  testing::WriteFile(s + "/scan.json", text);
+  const std::string err = ExpectRefused(s, s + "/c.db", {"scan.json", "not valid JSON"});
+  EXPECT_EQ(err.find("internal error"), std::string::npos) << err;
+  ExpectNoRows(s + "/a.db");
+}
+
 TEST_F(BadInput, NotADatabase) {
   const std::string s = Copy("not-db");
   testing::WriteFile(s + "/x.db", std::string(5000, 'z'));
@@ -214,8 +240,8 @@ TEST_F(BadInput, ForeignDatabaseIsRefusedByEveryCommand) {
   for (const std::string args :
        {"ingest " + s + " --db " + db, "build --db " + db + " --from frame", "info " + db,
         "set " + db + " room 1 name x", "plot " + db + " --floor 0 -o " + s + "/p.png",
-        "sql " + db + " 'SELECT 1'", "show " + db + " object 1", "frames export " + db +
-        " --out " + s + "/frames", "eval --gt " + db + " --pred " + db}) {
+        "sql " + db + " 'SELECT 1'", "show " + db + " object 1",
+        "frames export " + db + " --out " + s + "/frames", "eval --gt " + db + " --pred " + db}) {
     const auto r = RunSg3d(args);
     EXPECT_NE(r.exit_code, 0) << args;
     EXPECT_EQ(testing::Lines(r.err), 1u) << args << "\n" << r.err;

@@ -203,15 +203,16 @@ TEST(Ply, HostileCountsAndValuesAreRefused) {
   EXPECT_NE(e.find("body holds at most"), std::string::npos) << e;
   e = error("float-count.ply", head + "3" + props.substr(0, props.find("element face")) +
                                    "element face 1e3\nproperty list uchar int vertex_indices\n"
-                                   "end_header\n" + body);
+                                   "end_header\n" +
+                                   body);
   EXPECT_NE(e.find("malformed line 'element face 1e3'"), std::string::npos) << e;
   // Indices must be integers; coordinates finite decimals.
   e = error("nan-index.ply", head + "3" + props + "0 0 0\n1 0 0\n0 1 0\n3 nan -nan 2\n");
   EXPECT_NE(e.find("'nan' is not an integer"), std::string::npos) << e;
   e = error("hex-index.ply", head + "3" + props + "0 0 0\n1 0 0\n0 1 0\n3 1.9 0x16 2e0\n");
   EXPECT_NE(e.find("'1.9' is not an integer"), std::string::npos) << e;
-  e = error("inf.ply", head + "3" + props + "0 0 inf\n1 0 0\n0 1 0\n3 0 1 2\n");
-  EXPECT_NE(e.find("'inf' is not a number"), std::string::npos) << e;
+  e = error("hex.ply", head + "3" + props + "0 0 0x10\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(e.find("'0x10' is not a number"), std::string::npos) << e;
   // A header that declares fewer faces than the body holds.
   e = error("short.ply", head + "3" + props + body + "3 0 1 2\n3 0 2 1\n");
   EXPECT_NE(e.find("follow the last element"), std::string::npos) << e;

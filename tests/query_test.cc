@@ -199,6 +199,20 @@ TEST_F(Query, BadInputIsAnSqlErrorNeverACrash) {
       {"SELECT * FROM visibility('{\"position\": [0,0,1], \"fov\": 200}')", "fov"},
       {"SELECT * FROM visibility('{\"position\": [0,0,1], \"zoom\": 2}')", "unknown field 'zoom'"},
       {"SELECT * FROM visibility(NULL)", "camera is NULL"},
+      // Finite values that once aborted the process inside Embree (issue 15).
+      {"SELECT count(*) FROM visibility('{\"position\": [1e19, 0, 0]}')",
+       "outside the coordinate limit"},
+      {"SELECT amodal_mask('{\"position\": [0, 0, 1], \"intrinsics\": {\"fx\": 1e-40, "
+       "\"fy\": 1, \"cx\": 400, \"cy\": 400}}', 1)",
+       "focal lengths"},
+      {"SELECT * FROM occlusion('{\"position\": [0, 0, 1], \"intrinsics\": {\"fx\": 100, "
+       "\"fy\": 100, \"cx\": 1e300, \"cy\": 400}}')",
+       "principal point"},
+      {"SELECT * FROM visibility('{\"position\": [1e400, 0, 0]}')", "not valid JSON"},
+      {"SELECT * FROM visibility('{\"position\": [0, 0, 1], \"projection\": 5}')",
+       "camera JSON: projection: expected a string, got integer 5"},
+      {"SELECT * FROM visibility('99999999999999999999')",
+       "camera: id 99999999999999999999 is out of range"},
       {"SELECT * FROM visibility(1.5)", "expected a camera id (integer) or a camera JSON text"},
       {"SELECT * FROM spatial_order", "give a camera"},
       {"SELECT amodal_mask(1, 99)", "object 99: no object with this id"},
@@ -260,8 +274,7 @@ TEST_F(Query, RowsChangedAfterTheFirstCallAreSeen) {
   // Another process, in the stock shell: `.shell` runs a second sqlite3 that gives the faces
   // back to A while the first keeps its connection (and its cached scene).
   const auto shell = RunCommand(
-      "sqlite3 " + copy + " " + load + " " + ShellQuote("SELECT count(*) FROM occlusion(1)") +
-      " " +
+      "sqlite3 " + copy + " " + load + " " + ShellQuote("SELECT count(*) FROM occlusion(1)") + " " +
       ShellQuote(".shell sqlite3 " + copy +
                  " 'UPDATE face_segment SET object_id = 1 WHERE object_id IS NULL'") +
       " " + ShellQuote("SELECT count(*) FROM occlusion(1)") + " " +

@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -32,6 +33,15 @@ size_t ExportFrames(db::Database& db, const std::string& out_dir,
   for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
     const std::vector<FrameRow> items = frame_reader.Of(p.id);
     if (items.empty()) continue;
+    // Frame names become file names inside out_dir: ingest refuses such camera names, and a
+    // database edited by hand must not write elsewhere either.
+    for (const FrameRow& it : items) {
+      const bool bad = it.name.empty() || it.name == "." || it.name == ".." ||
+                       std::any_of(it.name.begin(), it.name.end(), [](unsigned char c) {
+                         return c < 0x20 || c == 0x7f || c == '/' || c == '\\';
+                       });
+      if (bad) Fail(db.path(), ": frame ", it.id, ": name '", it.name, "' is not a file name");
+    }
     Image8 pano;
     ReadColorImage(p.image_path, &pano);
     FrameSampler sampler(pano.width, pano.height);

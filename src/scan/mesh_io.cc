@@ -30,6 +30,14 @@ MeshReport ValidateMesh(const Mesh& mesh, const std::string& path) {
            ", outside the coordinate limit of ±", limits::kMaxCoordinate, " m");
     }
   }
+  for (const auto& [name, values] : mesh.face_properties) {
+    for (size_t f = 0; f < values.size(); ++f) {
+      if (!std::isfinite(values[f])) {
+        Fail(path, ": face ", f, ": property ", name, " is ", values[f],
+             ", expected a finite number");
+      }
+    }
+  }
   if (mesh.NumVertices() > limits::kMaxVertices || mesh.NumFaces() > limits::kMaxFaces) {
     Fail(path, ": ", mesh.NumVertices(), " vertices and ", mesh.NumFaces(),
          " faces: over the limits of ", limits::kMaxVertices, " and ", limits::kMaxFaces);

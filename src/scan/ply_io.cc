@@ -129,7 +129,8 @@ class BodyReader {
 
  private:
   // One token, read strictly as the property's type: an integer type takes decimal integers
-  // only; a float type takes finite decimal numbers (no nan, inf or hexadecimal).
+  // only; a float type takes decimal numbers (no hexadecimal). A float may be nan or inf, as in
+  // a binary file: ValidateMesh names the vertex and coordinate that is not finite.
   double ReadAscii(Type t) {
     while (pos_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[pos_]))) ++pos_;
     if (pos_ >= data_.size()) Truncated();
@@ -148,9 +149,9 @@ class BodyReader {
     } else {
       r = std::from_chars(first, last, v, std::chars_format::general);
     }
-    if (r.ec != std::errc() || r.ptr != last || !std::isfinite(v)) {
+    if (r.ec != std::errc() || r.ptr != last) {
       Fail(path_, ": element '", element_, "' row ", row_, ": '", std::string(first, last),
-           "' is not ", integer ? "an integer" : "a number (finite, decimal)");
+           "' is not ", integer ? "an integer" : "a number");
     }
     return v;
   }

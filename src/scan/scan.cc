@@ -7,6 +7,7 @@
 
 #include "util/error.h"
 #include "util/json_fields.h"
+#include "util/limits.h"
 
 namespace sg3d {
 
@@ -25,9 +26,29 @@ std::string Resolve(const std::string& dir, const std::string& file, const Ctx& 
   return p.string();
 }
 
+// A camera's name becomes file names (frames export) and labels: printable, no path
+// separators, not "." or "..".
+void CheckName(const std::string& name, const Ctx& ctx) {
+  if (name.empty()) ctx.FailMessage("expected a non-empty name");
+  if (name.size() > 200) ctx.FailMessage("longer than 200 characters");
+  if (name == "." || name == "..") ctx.FailMessage("'" + name + "' is not a name");
+  for (unsigned char c : name) {
+    if (c < 0x20 || c == 0x7f || c == '/' || c == '\\') {
+      ctx.FailMessage("contains a control character or a path separator (" +
+                      std::to_string(static_cast<int>(c)) + "): names become file names");
+    }
+  }
+}
+
 Pose ReadPose(const Json& j, const Ctx& ctx, const ScanReadOptions& options) {
   Object(j, ctx);
   const auto pos = Numbers<3>(Required(j, ctx, "position"), ctx.Key("position"));
+  for (double v : pos) {
+    if (std::abs(v) > limits::kMaxCoordinate) {
+      ctx.Key("position")
+          .FailMessage("coordinate " + std::to_string(v) + " is outside the limit of ±1e6 m");
+    }
+  }
   const Ctx rctx = ctx.Key("rotation");
   const Json& r = Required(j, ctx, "rotation");
   if (!r.is_array() || r.size() != 4) rctx.Fail("an array of 4 numbers [w, x, y, z]", r);
@@ -49,11 +70,17 @@ ScanCamera ReadCamera(const Json& j, const Ctx& ctx, const std::string& dir, boo
   Object(j, ctx);
   ScanCamera cam;
   cam.name = String(Required(j, ctx, "name"), ctx.Key("name"));
-  if (cam.name.empty()) ctx.Key("name").FailMessage("expected a non-empty name");
+  CheckName(cam.name, ctx.Key("name"));
   cam.file = String(Required(j, ctx, "file"), ctx.Key("file"));
   cam.path = Resolve(dir, cam.file, ctx.Key("file"));
   cam.width = PositiveInt(Required(j, ctx, "width"), ctx.Key("width"));
   cam.height = PositiveInt(Required(j, ctx, "height"), ctx.Key("height"));
+  if (cam.width > limits::kMaxImageSide || cam.height > limits::kMaxImageSide ||
+      int64_t{cam.width} * cam.height > limits::kMaxImagePixels) {
+    ctx.FailMessage(std::to_string(cam.width) + "x" + std::to_string(cam.height) +
+                    " is over the image limit (" + std::to_string(limits::kMaxImageSide) +
+                    " a side, " + std::to_string(limits::kMaxImagePixels) + " pixels)");
+  }
   if (!pinhole && cam.width != 2 * cam.height) {
     ctx.FailMessage("panorama is " + std::to_string(cam.width) + "x" + std::to_string(cam.height) +
                     ", expected an equirectangular image with width = 2 x height");
@@ -66,7 +93,14 @@ ScanCamera ReadCamera(const Json& j, const Ctx& ctx, const std::string& dir, boo
     k.fy = Number(Required(in, ictx, "fy"), ictx.Key("fy"));
     k.cx = Number(Required(in, ictx, "cx"), ictx.Key("cx"));
     k.cy = Number(Required(in, ictx, "cy"), ictx.Key("cy"));
-    if (k.fx <= 0 || k.fy <= 0) ictx.FailMessage("focal lengths must be positive");
+    if (!(k.fx >= limits::kMinFocal && k.fx <= limits::kMaxFocal && k.fy >= limits::kMinFocal &&
+          k.fy <= limits::kMaxFocal)) {
+      ictx.FailMessage("focal lengths must be in [1e-3, 1e7] px");
+    }
+    if (std::abs(k.cx - cam.width / 2.0) > limits::kMaxPrincipalOffset ||
+        std::abs(k.cy - cam.height / 2.0) > limits::kMaxPrincipalOffset) {
+      ictx.FailMessage("the principal point is more than 1e6 px from the image");
+    }
     cam.intrinsics = k;
   }
   cam.world_from_camera =
@@ -108,7 +142,7 @@ Scan ReadScan(const std::string& dir, const ScanReadOptions& options) {
   Json root;
   try {
     root = Json::parse(in);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse errors, and numbers beyond a double (1e400)
     Fail(scan.json_path, ": not valid JSON: ", e.what());
   }
   const Ctx ctx{scan.json_path, ""};
