@@ -264,3 +264,27 @@ TEST_F(BadInput, FailedIngestKeepsAnExistingDatabaseAsItWas) {
 
 }  // namespace
 }  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+// Two processes creating one new database at once: both succeed (the second waits for the
+// first's migration instead of running it again).
+TEST(Concurrency, TwoCreatorsOfOneDatabaseBothSucceed) {
+  testing::TempDir dir;
+  ASSERT_EQ(testing::RunSg3d("synth --out " + dir / "scan" + " --rooms 2 --pano-width 128")
+                .exit_code,
+            0);
+  for (int trial = 0; trial < 6; ++trial) {
+    const std::string db = dir / ("race" + std::to_string(trial) + ".db");
+    const std::string one = std::string(SG3D_BINARY) + " ingest " + dir / "scan" + " --db " + db;
+    const auto r = testing::RunCommand(one + " > /dev/null 2>&1 & a=$!; " + one +
+                                       " > /dev/null & b=$!; wait $a; ra=$?; wait $b; rb=$?;"
+                                       " echo rc=$ra,$rb");
+    EXPECT_NE(r.out.find("rc=0,0"), std::string::npos) << r.out << r.err;
+    EXPECT_EQ(r.out.find("error"), std::string::npos) << r.out;
+  }
+}
+
+}  // namespace
+}  // namespace sg3d

@@ -128,12 +128,21 @@ std::unique_ptr<Database> Database::Open(const std::string& path, Mode mode) {
   // Reads only: the first read tells whether the file is a database, and whose.
   const int version = db->CheckIdentity();
   db->Exec("PRAGMA foreign_keys = ON");
-  {
-    Statement s = db->Prepare("PRAGMA journal_mode = WAL");
-    s.Step();
-  }
+  db->EnableWal();
   db->Migrate(version);
   return db;
+}
+
+void Database::EnableWal() {
+  // Switching to WAL needs the file to itself, and SQLite answers BUSY at once rather than
+  // calling the busy handler: two processes creating one database would see "database is
+  // locked". Wait for the other as the busy timeout would (5 s).
+  for (int waited_ms = 0;; waited_ms += 10) {
+    const int rc = sqlite3_exec(handle_, "PRAGMA journal_mode = WAL", nullptr, nullptr, nullptr);
+    if (rc == SQLITE_OK) return;
+    if ((rc & 0xff) != SQLITE_BUSY || waited_ms >= 5000) Throw("cannot switch to WAL");
+    sqlite3_sleep(10);
+  }
 }
 
 std::unique_ptr<Database> Database::Borrow(sqlite3* handle, std::string name) {
@@ -220,6 +229,10 @@ void Database::Migrate(int version) {
   const int latest = LatestSchemaVersion();
   if (version == latest) return;
   Transaction txn(*this);
+  // Another process may have migrated the file between the first look and this write lock
+  // (two creators of one new database): look again, under the lock.
+  version = CheckIdentity();
+  if (version == latest) return;
   for (const Migration& m : Migrations()) {
     if (m.version <= version) continue;
     try {

@@ -142,6 +142,7 @@ class Database {
   // Reads the header's identity and version; throws for a file that is not sg3d's or is too new.
   // Returns the schema version to migrate from (0 for a new file).
   int CheckIdentity();
+  void EnableWal();
   void Migrate(int from_version);
 
   std::string path_;
