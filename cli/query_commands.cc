@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "cli/commands.h"
 #include "cli/parse.h"
@@ -43,14 +44,53 @@ int RunSql(int argc, char** argv) {
   bool json = false;
   size_t max_rows = 1000;
   app.add_option("DB", db_path, "database file")->required();
-  app.add_option("SQL", sql, "the statement")->required();
+  app.add_option("SQL", sql, "one or more statements, run in order as one transaction")
+      ->required();
   app.add_flag("--json", json, "print the rows as a JSON array of objects");
   app.add_option("--max-rows", max_rows, "rows to print (text output)")->capture_default_str();
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   if (sql.find_first_not_of(" \t\r\n;") == std::string::npos) Fail("sql: the statement is empty");
   auto db = OpenWithQueries(db_path);
-  db::Statement s = db->Prepare(sql);
-  std::cout << (json ? db::FormatJson(s) + "\n" : db::FormatTable(s, max_rows));
+  // Every statement runs, in order, inside one savepoint: a failing one undoes those before it
+  // (the file is as it was), and none is silently left out.
+  db->Exec("SAVEPOINT sg3d_sql");
+  std::string out;
+  std::string_view rest = sql;
+  for (int k = 1;; ++k) {
+    size_t used = 0;
+    std::optional<db::Statement> prepared;
+    try {
+      prepared.emplace(db->PrepareFirst(rest, &used));
+    } catch (const Error& e) {
+      Fail("sql: statement ", k, ": ", e.what(), " (nothing was changed)");
+    }
+    db::Statement& s = *prepared;
+    rest.remove_prefix(used);
+    if (!s.has_statement()) break;
+    std::string first;
+    for (char c : s.Sql().substr(0, 12)) first += static_cast<char>(std::toupper(c));
+    for (const char* word : {"BEGIN", "COMMIT", "END", "ROLLBACK", "SAVEPOINT", "RELEASE"}) {
+      if (first.rfind(word, 0) == 0) {
+        Fail("sql: statement ", k, " (", word,
+             "): sg3d sql runs all statements as one transaction; leave out transaction control");
+      }
+    }
+    try {
+      if (s.ColumnCount() == 0) {  // a write: say what it did
+        while (s.Step()) {
+        }
+        const bool dml = first.rfind("INSERT", 0) == 0 || first.rfind("UPDATE", 0) == 0 ||
+                         first.rfind("DELETE", 0) == 0 || first.rfind("REPLACE", 0) == 0;
+        if (!json && dml) out += "(" + std::to_string(db->Changes()) + " rows changed)\n";
+      } else {
+        out += json ? db::FormatJson(s) + "\n" : db::FormatTable(s, max_rows);
+      }
+    } catch (const Error& e) {
+      Fail("sql: statement ", k, ": ", e.what(), " (nothing was changed)");
+    }
+  }
+  db->Exec("RELEASE sg3d_sql");
+  std::cout << out;
   return 0;
 }
 

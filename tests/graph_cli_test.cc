@@ -177,3 +177,33 @@ TEST_F(GraphCli, PlotDrawsPlansAndPanoramas) {
 
 }  // namespace
 }  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+// sg3d sql runs every statement of its argument, as one transaction: none is left out, and a
+// failing one undoes the rest.
+TEST(SqlCli, EveryStatementRunsAndAFailureUndoesThemAll) {
+  testing::TempDir dir;
+  const std::string db = dir / "x.db";
+  ASSERT_EQ(testing::RunSg3d("sql " + db + " 'SELECT 1'").exit_code, 1);  // no such file
+  db::Database::Open(db)->Exec("INSERT INTO building (id, name) VALUES (1, 'b')");
+  auto r = testing::RunSg3d("sql " + db +
+                            " \"UPDATE building SET name = 'c'; SELECT name FROM building\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(1 rows changed)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("c\n"), std::string::npos) << r.out;
+  r = testing::RunSg3d("sql " + db + " \"UPDATE building SET name = 'd'; this is not SQL\"");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(testing::Lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("statement 2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nothing was changed"), std::string::npos) << r.err;
+  auto check = db::Database::Open(db, db::Database::Mode::kExisting);
+  EXPECT_EQ(testing::Int(*check, "SELECT count(*) FROM building WHERE name = 'c'"), 1);
+  r = testing::RunSg3d("sql " + db + " 'BEGIN; SELECT 1'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("leave out transaction control"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace sg3d

@@ -106,6 +106,10 @@ BlobView Statement::Blob(int c) const {
   return b;
 }
 int Statement::ColumnCount() const { return sqlite3_column_count(stmt_); }
+std::string Statement::Sql() const {
+  const char* s = stmt_ ? sqlite3_sql(stmt_) : nullptr;
+  return s ? s : "";
+}
 std::string Statement::ColumnName(int c) const { return sqlite3_column_name(stmt_, c); }
 int Statement::ColumnType(int c) const { return sqlite3_column_type(stmt_, c); }
 
@@ -169,6 +173,17 @@ Statement Database::Prepare(std::string_view sql) {
   return Statement(this, stmt);
 }
 
+Statement Database::PrepareFirst(std::string_view sql, size_t* used) {
+  sqlite3_stmt* stmt = nullptr;
+  const char* tail = nullptr;
+  if (sqlite3_prepare_v2(handle_, sql.data(), static_cast<int>(sql.size()), &stmt, &tail) !=
+      SQLITE_OK) {
+    Throw("cannot prepare statement (" + std::string(sql.substr(0, 60)) + ")");
+  }
+  *used = tail ? static_cast<size_t>(tail - sql.data()) : sql.size();
+  return Statement(this, stmt);
+}
+
 void Database::Exec(std::string_view sql) {
   const std::string text(sql);
   if (sqlite3_exec(handle_, text.c_str(), nullptr, nullptr, nullptr) != SQLITE_OK) {
@@ -178,6 +193,7 @@ void Database::Exec(std::string_view sql) {
 
 int64_t Database::LastInsertRowId() const { return sqlite3_last_insert_rowid(handle_); }
 int64_t Database::TotalChanges() const { return sqlite3_total_changes64(handle_); }
+int64_t Database::Changes() const { return sqlite3_changes64(handle_); }
 
 int64_t Database::DataVersion() {
   Statement s = Prepare("PRAGMA data_version");

@@ -82,6 +82,9 @@ class Statement {
   std::string Text(int column) const;
   BlobView Blob(int column) const;
   int ColumnCount() const;
+  bool has_statement() const { return stmt_ != nullptr; }
+  // The statement's SQL text as prepared.
+  std::string Sql() const;
   std::string ColumnName(int column) const;
   // SQLite's storage class of the column's value: 1 int, 2 float, 3 text, 4 blob, 5 null.
   int ColumnType(int column) const;
@@ -122,11 +125,16 @@ class Database {
   int SchemaVersion();
 
   Statement Prepare(std::string_view sql);
+  // Prepares the first statement of a script and sets `*used` to the characters it took; the
+  // statement is empty (has_statement() false) when only blanks and comments were left.
+  Statement PrepareFirst(std::string_view sql, size_t* used);
   // Runs one or more statements without parameters (DDL, migrations).
   void Exec(std::string_view sql);
   int64_t LastInsertRowId() const;
-  // Rows changed by this connection since it opened (sqlite3_total_changes64).
+  // Rows changed by this connection since it opened, triggers included (total_changes64), and by
+  // its latest INSERT, UPDATE or DELETE alone (changes64).
   int64_t TotalChanges() const;
+  int64_t Changes() const;
   // PRAGMA data_version: changes whenever another connection commits to the file.
   int64_t DataVersion();
   // The connection itself, for registering the query layer's SQL functions on it
