@@ -179,7 +179,7 @@ int RunFrames(int argc, char** argv) {
   exp->add_option("--out", out, "output folder")->required();
   exp->add_option("--quality", o.jpeg_quality, "JPEG quality")->capture_default_str();
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
-  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
   const size_t n = ExportFrames(*db, out, o);
   std::printf("exported %zu frames to %s (index.json lists them)\n", n, out.c_str());
   return 0;
@@ -238,8 +238,8 @@ int RunEval(int argc, char** argv) {
                  "instances to evaluate: project, aggregate (default: the latest present)");
   app.add_flag("--json", json, "print one JSON object");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
-  auto gt = db::Database::Open(gt_path, db::Database::Mode::kExisting);
-  auto pred = db::Database::Open(pred_path, db::Database::Mode::kExisting);
+  auto gt = db::Database::Open(gt_path, db::Database::Mode::kReadOnly);
+  auto pred = db::Database::Open(pred_path, db::Database::Mode::kReadOnly);
   const EvalReport r = Evaluate(*gt, *pred, o);
   std::cout << (json ? EvalToJson(r) + "\n" : EvalToText(r));
   return 0;
@@ -253,9 +253,23 @@ int RunInfo(int argc, char** argv) {
   app.add_option("DB", db_path, "database file")->required();
   app.add_flag("--json", json, "print one JSON object");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
-  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
   const db::DatabaseInfo info = db::ReadInfo(*db);
   std::cout << (json ? db::InfoToJson(info) + "\n" : db::InfoToText(info));
+  return 0;
+}
+
+int RunMigrate(int argc, char** argv) {
+  CLI::App app{
+      "Upgrade a database to this sg3d's schema in one transaction. Commands that only read "
+      "(info, show, mask, plot, eval, frames export) never write, so they refuse a schema "
+      "too old to read as it is; commands that write upgrade it themselves.",
+      "sg3d migrate"};
+  std::string db_path;
+  app.add_option("DB", db_path, "database file")->required();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  std::printf("%s: schema version %d\n", db_path.c_str(), db->SchemaVersion());
   return 0;
 }
 
@@ -302,7 +316,7 @@ int RunPlot(int argc, char** argv) {
   app.add_option("--scale", plan.pixels_per_metre, "plan pixels per metre")->capture_default_str();
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   if (!floor && !camera) Fail("plot: give --floor N or --camera ID");
-  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
   if (floor) {
     PlotFloorPlan(*db, *floor, out, plan);
   } else {
@@ -361,7 +375,7 @@ int RunDemo(int argc, char** argv) {
   RunBuild(*db, b, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
   std::printf("\n== info\n%s", db::InfoToText(db::ReadInfo(*db)).c_str());
   auto gt = db::Database::Open((std::filesystem::path(b.ingest.scan_dir) / "gt.db").string(),
-                               db::Database::Mode::kExisting);
+                               db::Database::Mode::kReadOnly);
   std::printf("\n== eval against the ground truth (COCO, simulated detector)\n%s",
               EvalToText(Evaluate(*gt, *db, {})).c_str());
   std::printf("\n== the scene graph");

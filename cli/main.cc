@@ -41,6 +41,8 @@ constexpr Command kCommands[] = {
     {"mask", "an object's amodal, visible or occluded mask in a camera, as PNG",
      sg3d::cli::RunMask},
     {"info", "row counts, schema version and stage history of a database", sg3d::cli::RunInfo},
+    {"migrate", "upgrade a database of an older schema to this sg3d's (commands that write do it too)",
+     sg3d::cli::RunMigrate},
     {"demo", "synthesise a building, build its scene graph, evaluate, query and draw it",
      sg3d::cli::RunDemo},
 };

@@ -17,8 +17,8 @@ namespace sg3d::cli {
 namespace {
 
 // Opens an existing database with the query functions registered on the connection.
-std::unique_ptr<db::Database> OpenWithQueries(const std::string& path) {
-  auto db = db::Database::Open(path, db::Database::Mode::kExisting);
+std::unique_ptr<db::Database> OpenWithQueries(const std::string& path, db::Database::Mode mode) {
+  auto db = db::Database::Open(path, mode);
   char* error = nullptr;
   if (query::RegisterFunctions(db->RawHandle(), &error) != 0) {
     const std::string message = error ? error : "cannot register the query functions";
@@ -50,7 +50,7 @@ int RunSql(int argc, char** argv) {
   app.add_option("--max-rows", max_rows, "rows to print (text output)")->capture_default_str();
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   if (sql.find_first_not_of(" \t\r\n;") == std::string::npos) Fail("sql: the statement is empty");
-  auto db = OpenWithQueries(db_path);
+  auto db = OpenWithQueries(db_path, db::Database::Mode::kExisting);
   // Every statement runs, in order, inside one savepoint: a failing one undoes those before it
   // (the file is as it was), and none is silently left out.
   db->Exec("SAVEPOINT sg3d_sql");
@@ -107,7 +107,7 @@ int RunShow(int argc, char** argv) {
   app.add_option("ID", id, "the node's id")->required();
   app.add_option("--camera", camera, "a camera id or camera JSON: add what that view shows");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
-  auto db = OpenWithQueries(db_path);
+  auto db = OpenWithQueries(db_path, db::Database::Mode::kReadOnly);
   auto stmt = [&](std::string_view sql, bool with_camera = false) {
     db::Statement s = db->Prepare(sql);
     s.Bind(1, static_cast<long long>(id));
@@ -173,7 +173,7 @@ int RunMask(int argc, char** argv) {
   app.add_option("--kind", kind, "amodal, visible or occluded")->capture_default_str();
   app.add_option("-o,--out", out, "PNG file to write")->required();
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
-  auto db = OpenWithQueries(db_path);
+  auto db = OpenWithQueries(db_path, db::Database::Mode::kReadOnly);
   db::Statement s = db->Prepare(sql::kMaskPng);
   s.Bind(1, camera);
   s.Bind(2, static_cast<long long>(object)).Bind(3, kind);

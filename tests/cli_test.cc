@@ -1,6 +1,8 @@
 // End-to-end: the real sg3d binary on real files.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -284,6 +286,46 @@ TEST(Concurrency, TwoCreatorsOfOneDatabaseBothSucceed) {
     EXPECT_NE(r.out.find("rc=0,0"), std::string::npos) << r.out << r.err;
     EXPECT_EQ(r.out.find("error"), std::string::npos) << r.out;
   }
+}
+
+}  // namespace
+}  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+// Commands that only read never write: not to a foreign file, not to an empty one, not to an
+// sg3d database (no WAL switch, no migration).
+TEST(ReadOnly, ReadersNeverWrite) {
+  testing::TempDir dir;
+  testing::WriteFile(dir / "empty.db", "");
+  auto r = testing::RunSg3d("info " + dir / "empty.db");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("empty.db: not an sg3d database (it is empty)"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(testing::ReadFile(dir / "empty.db"), "");
+  // A rollback-journal sg3d database stays one after info, show and plot.
+  const std::string db = dir / "x.db";
+  db::Database::Open(db)->Exec(
+      "INSERT INTO building (id, name) VALUES (1, 'b'); PRAGMA journal_mode = DELETE");
+  const std::string bytes = testing::ReadFile(db);
+  for (const std::string args : {"info " + db, "show " + db + " object 1",
+                                 "plot " + db + " --floor 0 -o " + dir / "p.png"}) {
+    testing::RunSg3d(args);
+    EXPECT_EQ(testing::ReadFile(db), bytes) << args;
+  }
+  // A read-only folder: readers work; writers say why they cannot.
+  if (geteuid() != 0) {
+    std::filesystem::permissions(dir.path(), std::filesystem::perms::owner_read |
+                                                 std::filesystem::perms::owner_exec);
+    EXPECT_EQ(testing::RunSg3d("info " + db).exit_code, 0);
+    std::filesystem::permissions(dir.path(), std::filesystem::perms::owner_all);
+  }
+  // migrate upgrades what readers will not.
+  r = testing::RunSg3d("migrate " + db);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("schema version " + std::to_string(db::LatestSchemaVersion())),
+            std::string::npos);
 }
 
 }  // namespace

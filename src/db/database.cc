@@ -120,7 +120,9 @@ std::unique_ptr<Database> Database::Open(const std::string& path, Mode mode) {
     Fail(path, ": no such database file");
   }
   sqlite3* handle = nullptr;
-  const int flags = SQLITE_OPEN_READWRITE | (mode == Mode::kCreate ? SQLITE_OPEN_CREATE : 0);
+  const int flags = mode == Mode::kReadOnly
+                        ? SQLITE_OPEN_READONLY
+                        : SQLITE_OPEN_READWRITE | (mode == Mode::kCreate ? SQLITE_OPEN_CREATE : 0);
   const int rc = sqlite3_open_v2(path.c_str(), &handle, flags, nullptr);
   std::unique_ptr<Database> db(new Database(path, handle, true));
   if (rc != SQLITE_OK) {
@@ -131,6 +133,14 @@ std::unique_ptr<Database> Database::Open(const std::string& path, Mode mode) {
   sqlite3_busy_timeout(handle, 5000);
   // Reads only: the first read tells whether the file is a database, and whose.
   const int version = db->CheckIdentity();
+  if (mode == Mode::kReadOnly) {
+    if (version == 0) Fail(path, ": not an sg3d database (it is empty)");
+    if (version < kOldestReadableSchema) {
+      Fail(path, ": schema version ", version, " is older than this sg3d reads without upgrading (",
+           LatestSchemaVersion(), "): run `sg3d migrate ", path, "` once");
+    }
+    return db;
+  }
   db->Exec("PRAGMA foreign_keys = ON");
   db->EnableWal();
   db->Migrate(version);
@@ -144,6 +154,9 @@ void Database::EnableWal() {
   for (int waited_ms = 0;; waited_ms += 10) {
     const int rc = sqlite3_exec(handle_, "PRAGMA journal_mode = WAL", nullptr, nullptr, nullptr);
     if (rc == SQLITE_OK) return;
+    if ((rc & 0xff) == SQLITE_READONLY) {
+      Fail(path_, ": cannot write to the database (the file or its folder is read-only)");
+    }
     if ((rc & 0xff) != SQLITE_BUSY || waited_ms >= 5000) Throw("cannot switch to WAL");
     sqlite3_sleep(10);
   }

@@ -102,8 +102,9 @@ inline constexpr int32_t kApplicationId = 0x53473344;
 class Database {
  public:
   enum class Mode {
-    kCreate,    // create the file if needed (stages that write)
-    kExisting,  // refuse a missing file (readers)
+    kCreate,    // create the file if needed, migrate it (stages that write)
+    kExisting,  // refuse a missing file; migrate an older schema (commands that write)
+    kReadOnly,  // refuse a missing file; never write: no WAL switch, no migration (readers)
   };
 
   // Opens the database, turns on WAL and foreign keys, and migrates an older schema to the
@@ -175,5 +176,7 @@ class Transaction {
 
 // The schema version this build writes (the number of the newest migration).
 int LatestSchemaVersion();
+// The oldest schema a read-only open reads as it is: migration 3 changed only the header.
+inline constexpr int kOldestReadableSchema = 2;
 
 }  // namespace sg3d::db

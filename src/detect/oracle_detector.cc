@@ -113,7 +113,7 @@ class OracleDetector : public Detector {
   OracleDetector(const std::string& gt_db, const std::string& distractors, OracleOptions o)
       : gt_path_(gt_db), options_(o) {
     options_.Check();
-    gt_ = db::Database::Open(gt_db, db::Database::Mode::kExisting);
+    gt_ = db::Database::Open(gt_db, db::Database::Mode::kReadOnly);
     if (!distractors.empty()) LoadDistractors(distractors);
   }
 
