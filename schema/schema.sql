@@ -1,4 +1,4 @@
--- The current full schema (version 3). Must equal the result of applying migrations/ in order;
+-- The current full schema (version 4). Must equal the result of applying migrations/ in order;
 -- tests/db_test.cc checks that it does.
 -- Units: metres, square metres, cubic metres, degrees; world frame right-handed, z up.
 -- Poses are world_from_camera: position (px, py, pz) and unit quaternion (qw, qx, qy, qz),
@@ -258,7 +258,7 @@ CREATE TABLE stage_run (
   finished_at      TEXT NOT NULL,
   rows_written     INTEGER,
   message          TEXT
-);
+, cleared_by INTEGER REFERENCES stage_run(id));  -- the run that cleared this run's rows (migration 4)
 
 -- User-defined attributes on any node, without recompiling.
 CREATE TABLE attribute (

@@ -50,7 +50,7 @@ TEST(Cli, SynthIngestInfoOnSeed3) {
   EXPECT_EQ(j["tables"]["building"], 1);
   EXPECT_EQ(j["tables"]["mesh"], 1);
   EXPECT_GE(j["tables"]["camera"].get<int>(), 4);
-  EXPECT_EQ(j["schema_version"], 3);
+  EXPECT_EQ(j["schema_version"], db::LatestSchemaVersion());
   ASSERT_EQ(j["stages"].size(), 1u);
   EXPECT_EQ(j["stages"][0]["stage"], "ingest");
   auto gt = db::Database::Open(d + "/gt.db", db::Database::Mode::kExisting);
@@ -68,7 +68,7 @@ TEST(Cli, SynthIngestInfoOnSeed3) {
   // The text form too.
   auto text = RunSg3d("info " + d + "/x.db");
   EXPECT_EQ(text.exit_code, 0);
-  EXPECT_NE(text.out.find("schema version 3"), std::string::npos);
+  EXPECT_NE(text.out.find("schema version " + std::to_string(db::LatestSchemaVersion())), std::string::npos);
 }
 
 // Bad input: one clear line naming the file and the field, a non-zero exit, no rows.

@@ -210,8 +210,8 @@ TEST(StageScopeTest, ClearsLatestFirstMarksWritingAndRollsBack) {
   TempDir dir;
   auto db = Database::Open(dir / "x.db");
   db->Exec("CREATE TABLE log (what TEXT)");
-  const std::vector<std::string_view> clears = {"INSERT INTO log VALUES ('first')",
-                                                "INSERT INTO log VALUES ('second')"};
+  const std::vector<StageScope::Clear> clears = {{"toy", "INSERT INTO log VALUES ('first')"},
+                                                 {"later", "INSERT INTO log VALUES ('second')"}};
   {
     StageScope scope(*db, "toy", clears);
     EXPECT_EQ(Int(*db, "SELECT count(*) FROM stage_writing WHERE stage = 'toy'"), 1);

@@ -129,6 +129,11 @@ TEST_F(Pipeline, RerunningAStageReplacesItsRowsAndIsDeterministic) {
   EXPECT_EQ(digest(), first);
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"), instances);
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM stage_run"), 14);  // 8 + detect..relations
+  // The history says what the database holds: the first build's runs from detect on were
+  // cleared by the rerun's detect (run 9); ingest and frame still stand.
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM stage_run WHERE cleared_by IS NULL"), 8);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM stage_run WHERE id BETWEEN 3 AND 8 AND cleared_by = 9"),
+            6);
   // --until stops early; a later --from finishes the job.
   BuildOptions part = Options();
   part.from = "frame";

@@ -27,6 +27,10 @@ ORDER BY id LIMIT 1;
 SELECT name, type FROM sqlite_master WHERE type IN ('table', 'view') AND name NOT LIKE 'sqlite_%'
 ORDER BY type, name;
 
+-- name: mark_stage_runs_cleared
+-- The earlier runs of a stage whose outputs the run ?1 cleared.
+UPDATE stage_run SET cleared_by = ?1 WHERE stage = ?2 AND id < ?1 AND cleared_by IS NULL;
+
 -- name: begin_stage_writing
 INSERT INTO stage_writing (stage) VALUES (?1);
 
@@ -34,7 +38,14 @@ INSERT INTO stage_writing (stage) VALUES (?1);
 DELETE FROM stage_writing WHERE stage = ?1;
 
 -- name: select_stage_runs
-SELECT id, stage, parameters, software_version, started_at, finished_at, rows_written, message
+SELECT id, stage, parameters, software_version, started_at, finished_at, rows_written, message,
+       cleared_by
+FROM stage_run ORDER BY id;
+
+-- name: select_stage_runs_v2
+-- Schema 2 and 3 (read-only opens read them as they are): no cleared_by yet.
+SELECT id, stage, parameters, software_version, started_at, finished_at, rows_written, message,
+       NULL
 FROM stage_run ORDER BY id;
 
 -- Columns people may set (sg3d set; db/edit.h). The manual-change triggers record them.

@@ -28,7 +28,8 @@ DatabaseInfo ReadInfo(Database& db) {
     count.Step();
     t.rows = count.Int(0);
   }
-  Statement runs = db.Prepare(sql::kSelectStageRuns);
+  Statement runs =
+      db.Prepare(info.schema_version >= 4 ? sql::kSelectStageRuns : sql::kSelectStageRunsV2);
   while (runs.Step()) {
     StageRun r;
     r.id = runs.Int(0);
@@ -39,6 +40,7 @@ DatabaseInfo ReadInfo(Database& db) {
     r.finished_at = runs.Text(5);
     r.rows_written = runs.IsNull(6) ? 0 : runs.Int(6);
     r.message = runs.Text(7);
+    r.cleared_by = runs.OptInt(8);
     info.stages.push_back(r);
   }
   return info;
@@ -62,6 +64,7 @@ std::string InfoToJson(const DatabaseInfo& info) {
     s["finished_at"] = r.finished_at;
     s["rows_written"] = r.rows_written;
     s["message"] = r.message;
+    s["cleared_by"] = r.cleared_by ? nlohmann::ordered_json(*r.cleared_by) : nullptr;
     j["stages"].push_back(s);
   }
   return j.dump(2);
@@ -79,8 +82,9 @@ std::string InfoToText(const DatabaseInfo& info) {
   if (info.stages.empty()) out << "  (none)\n";
   for (const auto& r : info.stages) {
     out << "  " << std::setw(3) << r.id << "  " << std::left << std::setw(10) << r.stage
-        << std::right << "  " << r.finished_at << "  v" << r.software_version << "  " << r.message
-        << "\n";
+        << std::right << "  " << r.finished_at << "  v" << r.software_version << "  " << r.message;
+    if (r.cleared_by) out << "  (cleared by run " << *r.cleared_by << ")";
+    out << "\n";
   }
   return out.str();
 }

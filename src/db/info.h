@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@ struct StageRun {
   int64_t id = 0;
   std::string stage, parameters, software_version, started_at, finished_at, message;
   int64_t rows_written = 0;
+  std::optional<int64_t> cleared_by;  // the later run that cleared this one's rows
 };
 
 struct DatabaseInfo {

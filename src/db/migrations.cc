@@ -12,6 +12,7 @@ const std::vector<Migration>& Migrations() {
       {1, "initial", sql::k0001Initial},
       {2, "graph", sql::k0002Graph},
       {3, "identity", sql::k0003Identity},
+      {4, "stage_history", sql::k0004StageHistory},
   };
   return migrations;
 }

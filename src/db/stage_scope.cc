@@ -7,7 +7,7 @@
 
 namespace sg3d::db {
 
-StageScope::StageScope(Database& db, std::string stage, std::vector<std::string_view> clears)
+StageScope::StageScope(Database& db, std::string stage, std::vector<Clear> clears)
     : db_(db),
       stage_(std::move(stage)),
       clears_(std::move(clears)),
@@ -20,7 +20,7 @@ StageScope::~StageScope() = default;  // txn_ rolls back, the mark with it
 
 void StageScope::ClearOutputs() {
   SG3D_CHECK(!cleared_, stage_, ": outputs cleared twice");
-  for (auto it = clears_.rbegin(); it != clears_.rend(); ++it) db_.Exec(*it);
+  for (auto it = clears_.rbegin(); it != clears_.rend(); ++it) db_.Exec(it->sql);
   cleared_ = true;
 }
 
@@ -30,6 +30,9 @@ void StageScope::Commit(const std::string& parameters_json, int64_t rows_written
   db_.Prepare(sql::kInsertStageRun)
       .Run(stage_, parameters_json, std::string(SoftwareVersion()), started_at_, UtcNowIso8601(),
            rows_written, message);
+  const int64_t run = db_.LastInsertRowId();
+  Statement mark = db_.Prepare(sql::kMarkStageRunsCleared);
+  for (const Clear& c : clears_) mark.Run(run, c.stage);
   db_.Prepare(sql::kEndStageWriting).Run(stage_);
   txn_.Commit();
 }

@@ -25,9 +25,15 @@ namespace sg3d::db {
 
 class StageScope {
  public:
-  // `clears`: SQL that deletes the outputs of this stage and of each later stage, in pipeline
-  // order; ClearOutputs runs them latest first (later rows reference earlier ones).
-  StageScope(Database& db, std::string stage, std::vector<std::string_view> clears);
+  // One stage's clear statement: the stage's name and the SQL that deletes what it wrote.
+  struct Clear {
+    std::string stage;
+    std::string_view sql;
+  };
+  // `clears`: this stage's and each later stage's, in pipeline order; ClearOutputs runs them
+  // latest first (later rows reference earlier ones), and Commit marks the stage_run rows of
+  // those stages as cleared by this run.
+  StageScope(Database& db, std::string stage, std::vector<Clear> clears);
   // Rolls back unless committed.
   ~StageScope();
   StageScope(const StageScope&) = delete;
@@ -46,7 +52,7 @@ class StageScope {
  private:
   Database& db_;
   std::string stage_;
-  std::vector<std::string_view> clears_;
+  std::vector<Clear> clears_;
   std::string started_at_;
   Transaction txn_;
   bool cleared_ = false;

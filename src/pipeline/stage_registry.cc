@@ -36,8 +36,10 @@ std::string StageRegistry::Names() const {
 
 db::StageScope StageRegistry::OpenScope(db::Database& db, size_t index) const {
   SG3D_CHECK(index < stages_.size(), "no stage ", index);
-  std::vector<std::string_view> clears;
-  for (size_t i = index; i < stages_.size(); ++i) clears.push_back(stages_[i].clear_sql);
+  std::vector<db::StageScope::Clear> clears;
+  for (size_t i = index; i < stages_.size(); ++i) {
+    clears.push_back({stages_[i].name, stages_[i].clear_sql});
+  }
   return db::StageScope(db, stages_[index].name, std::move(clears));
 }
 
