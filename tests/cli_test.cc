@@ -209,6 +209,35 @@ TEST_F(BadInput, CameraValuesAndNamesBeyondTheLimits) {
   ExpectNoRows(s + "/a.db");
 }
 
+// Issue 15: an image cut short passes libjpeg with only a warning; one replaced after ingest
+// would be used unnoticed.
+TEST_F(BadInput, ImagesCutShortOrChangedAfterIngest) {
+  const std::string s = Copy("images");
+  const json j = Json(s);
+  const std::string image = s + "/" + j["panoramas"][0]["file"].get<std::string>();
+  const std::string bytes = ReadFile(image);
+  testing::WriteFile(image, bytes.substr(0, bytes.size() / 2));
+  ExpectRefused(s, s + "/a.db", {"scan.json", "panoramas[0]", "cut short"});
+  ExpectNoRows(s + "/a.db");
+  testing::WriteFile(image, bytes);
+  ASSERT_EQ(RunSg3d("build " + s + " --db " + s + "/b.db --until frame").exit_code, 0);
+  std::string other = bytes;
+  other[other.size() / 2] ^= 0x55;  // same size, same header: another picture
+  testing::WriteFile(image, other);
+  for (const std::string args :
+       {"frames export " + s + "/b.db --out " + s + "/frames", "plot " + s + "/b.db --camera 1 -o " +
+        s + "/p.png", "build --db " + s + "/b.db --from detect --detector centernet"}) {
+    const auto r = RunSg3d(args);
+    if (args.find("centernet") != std::string::npos && r.err.find("model file missing") !=
+                                                           std::string::npos) {
+      continue;  // no detector model on this machine: the check before it is what refused
+    }
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(testing::Lines(r.err), 1u) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("the file changed since ingest"), std::string::npos) << args << r.err;
+  }
+}
+
 TEST_F(BadInput, NotADatabase) {
   const std::string s = Copy("not-db");
   testing::WriteFile(s + "/x.db", std::string(5000, 'z'));

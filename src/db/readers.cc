@@ -19,6 +19,7 @@ std::vector<PanoramaRow> ReadPanoramas(Database& db) {
     p.height = static_cast<int>(s.Int(3));
     p.image_path = s.Text(4);
     p.world_from_camera = PoseColumns(s, 5);
+    p.image_checksum = s.Text(12);
     out.push_back(std::move(p));
   }
   return out;

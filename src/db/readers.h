@@ -23,6 +23,7 @@ struct PanoramaRow {
   std::string name;
   int width = 0, height = 0;  // pixels
   std::string image_path;     // absolute, as ingest stored it
+  std::string image_checksum;  // FNV-1a 64 of the file at ingest, hex; "" if none recorded
   Pose world_from_camera;     // world frame, metres
 };
 

@@ -1,7 +1,8 @@
 -- Statements of the typed readers (db/readers.h); each one's columns are read in readers.cc.
 
 -- name: read_panoramas
-SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz FROM camera
+SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz,
+       coalesce(image_checksum, '') FROM camera
 WHERE projection = 'equirectangular' ORDER BY id;
 
 -- name: read_instances

@@ -107,11 +107,7 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
     detector->BeginPanorama(pano, specs);
     std::unique_ptr<FrameSampler> sampler;
     if (detector->NeedsImage()) {
-      ReadColorImage(pano.image_path, &pano_image);
-      if (pano_image.width != pano.width || pano_image.height != pano.height) {
-        Fail(pano.image_path, ": panorama is ", pano_image.width, "x", pano_image.height,
-             ", the database says ", pano.width, "x", pano.height);
-      }
+      ReadPanoramaImage(pano, &pano_image);
       sampler = std::make_unique<FrameSampler>(pano.width, pano.height);
       sampler->Prepare(specs);
       sampler->SetPanorama(pano_image);

@@ -43,7 +43,7 @@ size_t ExportFrames(db::Database& db, const std::string& out_dir,
       if (bad) Fail(db.path(), ": frame ", it.id, ": name '", it.name, "' is not a file name");
     }
     Image8 pano;
-    ReadColorImage(p.image_path, &pano);
+    ReadPanoramaImage(p, &pano);
     FrameSampler sampler(pano.width, pano.height);
     std::vector<FrameSpec> specs;
     for (const FrameRow& it : items) specs.push_back(it.spec);

@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "util/checksum.h"
 #include "util/error.h"
 
 namespace sg3d {
@@ -19,6 +20,15 @@ void WriteColorImage(const Image8& image, const std::string& path, int jpeg_qual
                   const_cast<uint8_t*>(image.data.data()));
   if (!cv::imwrite(path, m, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality})) {
     Fail(path, ": cannot write image");
+  }
+}
+
+void ReadPanoramaImage(const db::PanoramaRow& p, Image8* out) {
+  VerifyFileChecksum(p.image_path, p.image_checksum);
+  ReadColorImage(p.image_path, out);
+  if (out->width != p.width || out->height != p.height) {
+    Fail(p.image_path, ": panorama is ", out->width, "x", out->height, ", the database says ",
+         p.width, "x", p.height);
   }
 }
 

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "db/readers.h"
 #include "util/image.h"
 
 namespace sg3d {
@@ -10,5 +11,9 @@ namespace sg3d {
 // Throws sg3d::Error naming the file if it cannot be read as an image.
 void ReadColorImage(const std::string& path, Image8* out);
 void WriteColorImage(const Image8& image, const std::string& path, int jpeg_quality = 95);
+
+// A panorama's image: checked against the checksum ingest recorded (a file replaced or cut
+// since ingest is refused, naming it) and against the stored size.
+void ReadPanoramaImage(const db::PanoramaRow& panorama, Image8* out);
 
 }  // namespace sg3d

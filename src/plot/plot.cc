@@ -11,6 +11,7 @@
 #include "db/readers.h"
 #include "rooms/segment.h"
 #include "sql/plot_sql.h"
+#include "util/checksum.h"
 #include "util/error.h"
 #include "util/rle.h"
 
@@ -192,6 +193,7 @@ void PlotPanorama(db::Database& db, int64_t camera_id, const std::string& png,
   if (!c.Step()) Fail(db.path(), ": no camera with id ", camera_id);
   const int w = static_cast<int>(c.Int(1)), h = static_cast<int>(c.Int(2));
   const std::string path = c.IsNull(3) ? "" : c.Text(3);
+  if (!path.empty()) VerifyFileChecksum(path, c.Text(5));
   cv::Mat3b img = cv::imread(path, cv::IMREAD_COLOR);
   if (img.empty())
     Fail(path, ": cannot read the image of camera ", camera_id, " (", c.Text(0), ")");

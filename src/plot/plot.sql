@@ -27,7 +27,8 @@ SELECT c.id, c.name, c.px, c.py, c.pz, c.qw, c.qx, c.qy, c.qz FROM camera c
 JOIN room r ON r.id = c.room_id WHERE r.floor_id = ?1 ORDER BY c.id;
 
 -- name: plot_camera
-SELECT name, width, height, image_path, projection FROM camera WHERE id = ?1;
+SELECT name, width, height, image_path, projection, coalesce(image_checksum, '') FROM camera
+WHERE id = ?1;
 
 -- name: plot_stage_present
 SELECT count(*) FROM pano_instance WHERE camera_id = ?1 AND stage = ?2;

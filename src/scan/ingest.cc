@@ -35,6 +35,10 @@ void CheckImage(const Scan& scan, const ScanCamera& cam, const char* list, size_
     Fail(scan.json_path, ": ", list, "[", i, "]: image '", cam.file, "' is ", h.width, "x",
          h.height, " but width and height say ", cam.width, "x", cam.height);
   }
+  if (!h.complete) {
+    Fail(scan.json_path, ": ", list, "[", i, "]: image '", cam.file, "' is cut short (no ",
+         h.format == "png" ? "IEND chunk" : "end-of-image marker", " at its end)");
+  }
 }
 
 void InsertCamera(db::Statement& insert, int64_t building_id, const ScanCamera& cam) {

@@ -36,4 +36,13 @@ std::string FileChecksum(const std::string& path) {
   return h.HexDigest();
 }
 
+void VerifyFileChecksum(const std::string& path, const std::string& expected) {
+  if (expected.empty()) return;
+  const std::string got = FileChecksum(path);
+  if (got != expected) {
+    Fail(path, ": the file changed since ingest (checksum ", got, ", ingest recorded ", expected,
+         "): ingest the scan again");
+  }
+}
+
 }  // namespace sg3d

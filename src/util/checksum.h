@@ -19,5 +19,8 @@ class Fnv1a64 {
 
 // Checksum of a whole file; throws sg3d::Error naming the file if it cannot be read.
 std::string FileChecksum(const std::string& path);
+// Throws sg3d::Error naming the file if its checksum is not `expected` (a file that changed
+// since it was recorded). An empty `expected` checks nothing.
+void VerifyFileChecksum(const std::string& path, const std::string& expected);
 
 }  // namespace sg3d
