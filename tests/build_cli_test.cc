@@ -125,6 +125,17 @@ TEST_F(BuildCli, ExportThenImportDetections) {
   bad_class[1]["category_id"] = 12;  // not a COCO id
   refused(bad_class, "[1].category_id");
   refused(json::object(), "expected a JSON array");
+  // Numbers that once wrapped (issue 15): a size beyond int, a run beyond uint32, a polygon
+  // at 1e300.
+  json wrap_size = results;
+  wrap_size[2]["segmentation"]["size"] = {4294968096LL, 800};
+  refused(wrap_size, "[2].segmentation.size: [4294968096, 800] but the frame is 800x800");
+  json wrap_run = results;
+  wrap_run[2]["segmentation"]["counts"] = {4294967306LL, 639990};
+  refused(wrap_run, "[2].segmentation.counts: counts must be integers in [0, 640000]");
+  json far = results;
+  far[0]["segmentation"] = {{-1e300, -1e300, 1e300, -1e300, 1e300, 1e300}};
+  refused(far, "[0].segmentation: polygon point (-1e+300, -1e+300) is far outside");
 }
 
 }  // namespace

@@ -174,6 +174,11 @@ Database::~Database() {
 }
 
 void Database::Throw(const std::string& what) const {
+  if (handle_ && (sqlite3_extended_errcode(handle_) & 0xff) == SQLITE_BUSY) {
+    Fail(path_, ": ", what, ": ", sqlite3_errmsg(handle_),
+         " (another process — a build, sg3d set, a shell in a transaction — has been writing to it "
+         "for over 5 s; try again when it is done)");
+  }
   Fail(path_, ": ", what, ": ", handle_ ? sqlite3_errmsg(handle_) : "no connection");
 }
 

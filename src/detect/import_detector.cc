@@ -1,5 +1,6 @@
 #include "detect/import_detector.h"
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -113,7 +114,8 @@ class ImportDetector : public Detector {
           !seg["size"][0].is_number_integer() || !seg["size"][1].is_number_integer()) {
         Fail(where, ".size: expected [height, width]");
       }
-      const int h = seg["size"][0].get<int>(), w = seg["size"][1].get<int>();
+      // Compared as 64-bit values: [4294968096, 800] read as int was 800 × 800.
+      const int64_t h = seg["size"][0].get<int64_t>(), w = seg["size"][1].get<int64_t>();
       if (h != s || w != s) {
         Fail(where, ".size: [", h, ", ", w, "] but the frame is ", s, "x", s);
       }
@@ -125,8 +127,13 @@ class ImportDetector : public Detector {
           Rle rle{s, s, {}};
           uint64_t total = 0;
           for (const auto& v : c) {
-            if (!v.is_number_integer() || v.get<int64_t>() < 0) Fail("counts must be integers ≥ 0");
-            rle.counts.push_back(v.get<uint32_t>());
+            // One run is at most the frame; a larger one (4294967306 read as uint32 was 10) is
+            // refused before it can wrap.
+            if (!v.is_number_integer() || v.get<int64_t>() < 0 ||
+                v.get<int64_t>() > int64_t{s} * s) {
+              Fail("counts must be integers in [0, ", int64_t{s} * s, "], got ", v.dump());
+            }
+            rle.counts.push_back(static_cast<uint32_t>(v.get<int64_t>()));
             total += rle.counts.back();
           }
           if (total != static_cast<uint64_t>(s) * s) {
@@ -150,6 +157,12 @@ class ImportDetector : public Detector {
         for (size_t k = 0; k < poly.size(); k += 2) {
           if (!poly[k].is_number() || !poly[k + 1].is_number()) {
             Fail(where, ": polygon coordinates must be numbers");
+          }
+          // Within a frame's width of the frame: ±1e300 became a full-frame mask after 7 s.
+          const double x = poly[k].get<double>(), y = poly[k + 1].get<double>();
+          if (!(std::abs(x) <= 2.0 * s && std::abs(y) <= 2.0 * s)) {
+            Fail(where, ": polygon point (", x, ", ", y, ") is far outside the ", s, "x", s,
+                 " frame");
           }
           pts.emplace_back(cvRound(poly[k].get<double>()), cvRound(poly[k + 1].get<double>()));
         }
