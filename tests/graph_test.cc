@@ -9,6 +9,7 @@
 #include "pipeline/build.h"
 #include "relations/relations_stage.h"
 #include "rooms/rooms_stage.h"
+#include "scan/room_labels.h"
 #include "tests/test_support.h"
 #include "util/error.h"
 
@@ -264,6 +265,36 @@ TEST_F(Graph, BadOptionsWriteNothing) {
   rooms.segment.cell = -1;
   EXPECT_THROW(RunStage(*db_, "rooms", &RunRooms, RoomsOptions(rooms)), Error);
   EXPECT_EQ(Q("SELECT count(*) FROM room"), 2);
+}
+
+}  // namespace
+}  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+// Dense pair tables grow as n²: past the limit the stage refuses before writing a row.
+TEST(Limits, PairTablesAreBoundedAndRoomLabelsToo) {
+  testing::TempDir dir;
+  auto db = db::Database::Open(dir / "many.db");
+  db->Exec("INSERT INTO building (id, name) VALUES (1, 'b')");
+  db->Exec(
+      "WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n WHERE i < 6400) "
+      "INSERT INTO object (building_id, class) SELECT 1, 'chair' FROM n");
+  RelationsOptions o;
+  o.surface_distance = false;
+  const std::string e = testing::ErrorOf([&] { RunStage(*db, "relations", &RunRelations, o); });
+  EXPECT_NE(e.find("6400 objects make 20476800 object_pair rows, over the limit of 20000000"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(testing::Int(*db, "SELECT count(*) FROM stage_run"), 0);
+  // One label per face is not a room each.
+  std::string labels;
+  for (int f = 0; f < 6000; ++f) labels += "room_" + std::to_string(f) + "\n";
+  testing::WriteFile(dir / "rooms.txt", labels);
+  const std::string r = testing::ErrorOf([&] { ReadRoomLabels(dir / "rooms.txt", 6000); });
+  EXPECT_NE(r.find("rooms.txt: line 5001: more than 5000 distinct room labels"), std::string::npos)
+      << r;
 }
 
 }  // namespace

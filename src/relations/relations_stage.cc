@@ -12,6 +12,7 @@
 #include "db/readers.h"
 #include "sql/relations_sql.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace sg3d {
 
@@ -38,6 +39,15 @@ std::optional<double> Ratio(const std::optional<double>& a, const std::optional<
   return *a / *b;
 }
 
+// Dense pair tables grow as n²: refuse past the limit before writing any row.
+void CheckPairs(size_t n, const char* nodes, const char* table) {
+  const int64_t pairs = static_cast<int64_t>(n) * (static_cast<int64_t>(n) - 1) / 2;
+  if (pairs > limits::kMaxPairs) {
+    Fail("relations: ", n, " ", nodes, " make ", pairs, " ", table, " rows, over the limit of ",
+         limits::kMaxPairs, " (docs/LIMITS.md)");
+  }
+}
+
 }  // namespace
 
 RelationsResult RunRelations(db::StageScope& scope, const RelationsOptions& options) {
@@ -59,6 +69,7 @@ RelationsResult RunRelations(db::StageScope& scope, const RelationsOptions& opti
     }
   }
   const size_t n = objects.size();
+  CheckPairs(n, "objects", "object_pair");
   // Surface distances: distance[a][b - a - 1] for the pair (a, b), a < b.
   std::vector<std::vector<double>> distance;
   if (options.surface_distance && n > 1) {
@@ -111,6 +122,7 @@ RelationsResult RunRelations(db::StageScope& scope, const RelationsOptions& opti
     db::Statement s = db.Prepare(sql::kRelRooms);
     while (s.Step()) rooms.emplace_back(s.Int(0), Read(s, 1));
   }
+  CheckPairs(rooms.size(), "rooms", "room_pair");
   db::Statement room_pair = db.Prepare(sql::kInsertRoomPair);
   for (size_t a = 0; a < rooms.size(); ++a) {
     for (size_t b = a + 1; b < rooms.size(); ++b) {

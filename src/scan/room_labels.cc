@@ -4,6 +4,7 @@
 #include <map>
 
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace sg3d {
 
@@ -29,7 +30,14 @@ RoomLabels ReadRoomLabels(const std::string& path, size_t num_faces) {
       continue;
     }
     auto [it, added] = index.emplace(line, static_cast<int32_t>(out.names.size()));
-    if (added) out.names.push_back(line);
+    if (added) {
+      out.names.push_back(line);
+      if (static_cast<int64_t>(out.names.size()) > limits::kMaxRooms) {
+        Fail(path, ": line ", n, ": more than ", limits::kMaxRooms,
+             " distinct room labels, the limit of rooms per building (one label per room, not"
+             " per face)");
+      }
+    }
     out.face_room.push_back(it->second);
   }
   if (out.face_room.size() != num_faces) {
