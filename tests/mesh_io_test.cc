@@ -216,6 +216,12 @@ TEST(Ply, HostileCountsAndValuesAreRefused) {
   // A header that declares fewer faces than the body holds.
   e = error("short.ply", head + "3" + props + body + "3 0 1 2\n3 0 2 1\n");
   EXPECT_NE(e.find("follow the last element"), std::string::npos) << e;
+  // An element whose rows hold no property: 1e18 of them once looped for ever (found by
+  // ply_fuzz).
+  testing::WriteFile(dir / "empty-rows.ply",
+                     "ply\nformat ascii 1.0\nelement junk 1000000000000000000\n" +
+                         props.substr(1).replace(0, 0, "element vertex 3\n") + body);
+  EXPECT_EQ(ReadMesh(dir / "empty-rows.ply").NumFaces(), 1u);
   // A finite coordinate far outside any building.
   testing::WriteFile(dir / "far.ply", head + "3" + props + "1e19 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   e = testing::ErrorOf([&] { ValidateMesh(ReadMesh(dir / "far.ply"), dir / "far.ply"); });

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "geometry/mesh.h"
 
@@ -14,6 +15,9 @@ namespace sg3d {
 Mesh ReadMesh(const std::string& path);
 Mesh ReadPly(const std::string& path);
 Mesh ReadObj(const std::string& path);
+// The same from the file's bytes in memory; `path` only names it in errors (fuzz targets).
+Mesh ParsePly(const std::vector<char>& data, const std::string& path);
+Mesh ParseObj(const std::string& text, const std::string& path);
 
 enum class PlyFormat { kBinaryLittleEndian, kAscii };
 // Writes vertices (float x, y, z; uchar r, g, b if present), faces (uchar count, int indices)

@@ -24,9 +24,8 @@ struct ObjCounts {
 // tinyobjloader reads `v nan 0 0`, `v a b c` and `v 1 2` as zeros and drops `f 1 2`, which
 // would shift every later face id (and so every label file): check every v and f line first,
 // naming the line.
-ObjCounts CheckObjLines(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(path, ": cannot open mesh file");
+ObjCounts CheckObjLines(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
   ObjCounts counts;
   std::string line, word, token;
   for (size_t number = 1; std::getline(in, line); ++number) {
@@ -49,7 +48,8 @@ ObjCounts CheckObjLines(const std::string& path) {
       while (ls >> token) {
         long long i = 0;
         const auto r = std::from_chars(token.data(), token.data() + token.size(), i);
-        if (r.ec != std::errc() || i == 0 || (r.ptr != token.data() + token.size() && *r.ptr != '/')) {
+        if (r.ec != std::errc() || i == 0 ||
+            (r.ptr != token.data() + token.size() && *r.ptr != '/')) {
           Fail(path, ":", number, ": face corner '", token, "' is not a vertex index");
         }
         ++corners;
@@ -61,19 +61,8 @@ ObjCounts CheckObjLines(const std::string& path) {
   return counts;
 }
 
-}  // namespace
-
-Mesh ReadObj(const std::string& path) {
-  const ObjCounts expected = CheckObjLines(path);
-  tinyobj::ObjReaderConfig config;
-  config.triangulate = true;
-  config.vertex_color = false;
-  tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(path, config)) {
-    std::string err = reader.Error();
-    while (!err.empty() && err.back() == '\n') err.pop_back();
-    Fail(path, ": cannot read OBJ: ", err.empty() ? "unknown error" : err);
-  }
+// The mesh tinyobjloader read, checked against the counts of CheckObjLines.
+Mesh MeshOf(const tinyobj::ObjReader& reader, const ObjCounts& expected, const std::string& path) {
   const auto& attrib = reader.GetAttrib();
   Mesh mesh;
   mesh.vertices.assign(attrib.vertices.begin(), attrib.vertices.end());
@@ -101,6 +90,39 @@ Mesh ReadObj(const std::string& path) {
          " triangles, but the file has ", expected.vertices, " and ", expected.triangles);
   }
   return mesh;
+}
+
+[[noreturn]] void ReaderFailed(const tinyobj::ObjReader& reader, const std::string& path) {
+  std::string err = reader.Error();
+  while (!err.empty() && err.back() == '\n') err.pop_back();
+  Fail(path, ": cannot read OBJ: ", err.empty() ? "unknown error" : err);
+}
+
+tinyobj::ObjReaderConfig Config() {
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = true;
+  config.vertex_color = false;
+  return config;
+}
+
+}  // namespace
+
+Mesh ReadObj(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, ": cannot open mesh file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const ObjCounts expected = CheckObjLines(text.str(), path);
+  tinyobj::ObjReader reader;  // from the file: it finds the mtllib next to it
+  if (!reader.ParseFromFile(path, Config())) ReaderFailed(reader, path);
+  return MeshOf(reader, expected, path);
+}
+
+Mesh ParseObj(const std::string& text, const std::string& path) {
+  const ObjCounts expected = CheckObjLines(text, path);
+  tinyobj::ObjReader reader;
+  if (!reader.ParseFromString(text, "", Config())) ReaderFailed(reader, path);
+  return MeshOf(reader, expected, path);
 }
 
 }  // namespace sg3d

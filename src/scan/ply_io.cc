@@ -174,8 +174,12 @@ class BodyReader {
 Mesh ReadPly(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) Fail(path, ": cannot open mesh file");
-  std::vector<char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<char> data((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+  return ParsePly(data, path);
+}
 
+Mesh ParsePly(const std::vector<char>& data, const std::string& path) {
   // Header: lines up to "end_header".
   size_t pos = 0;
   auto next_line = [&](std::string* line) {
@@ -365,7 +369,7 @@ Mesh ReadPly(const std::string& path) {
           }
         }
       }
-    } else {
+    } else if (!e.properties.empty()) {  // rows without properties hold nothing to read
       for (size_t i = 0; i < e.count; ++i) {
         body.SetWhere(e.name, i);
         for (const Property& p : e.properties) {
