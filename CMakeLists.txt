@@ -11,6 +11,18 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra)
 
+# Fuzzing build (tests/fuzz, docs/LIMITS.md): clang, every library with ASan, UBSan and
+# libFuzzer's coverage; only the fuzz targets are meant to be built in it.
+option(SG3D_FUZZ "build the libFuzzer targets with sanitizers (clang only)" OFF)
+if(SG3D_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SG3D_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -56,3 +68,6 @@ add_subdirectory(cli)
 enable_testing()
 add_subdirectory(tests)
 add_subdirectory(bench)
+if(SG3D_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

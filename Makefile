@@ -3,7 +3,10 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps models configure build demo test bench format clean
+FUZZ ?= build-fuzz
+FUZZ_SECONDS ?= 300
+
+.PHONY: all deps models configure build demo test bench format clean fuzz-build fuzz fuzz-check
 
 all: build
 
@@ -25,6 +28,19 @@ demo: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
+# Fuzz targets (tests/fuzz): `make fuzz` runs each for FUZZ_SECONDS; `make fuzz-check` (CI)
+# runs each for 20 s from its seed corpus. A crash or sanitizer report fails the run.
+fuzz-build: deps
+	cmake -S . -B $(FUZZ) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSG3D_FUZZ=ON \
+	  -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang > /dev/null
+	cmake --build $(FUZZ) -j$(JOBS) --target fuzz_targets
+
+fuzz: fuzz-build
+	scripts/run-fuzz $(FUZZ) $(FUZZ_SECONDS)
+
+fuzz-check: fuzz-build
+	scripts/run-fuzz $(FUZZ) 20
+
 bench: build
 	scripts/run-benchmarks $(BUILD)
 
@@ -32,4 +48,4 @@ format:
 	find src cli tests bench -name '*.cc' -o -name '*.h' | xargs clang-format -i
 
 clean:
-	rm -rf $(BUILD) demo-out
+	rm -rf $(BUILD) $(FUZZ) demo-out

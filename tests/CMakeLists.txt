@@ -37,3 +37,21 @@ sg3d_test(rooms_test sg3d_rooms)
 sg3d_test(graph_test sg3d_pipeline)
 sg3d_test(graph_cli_test sg3d_db)
 sg3d_test(query_test sg3d_query sg3d_raycast sg3d_db)
+
+# The fuzz targets' seed corpora (tests/fuzz/corpus), regressions included, through the same
+# harnesses in every test run: one ctest per target.
+function(sg3d_fuzz_seeds name)
+  add_executable(${name}_seeds fuzz/${name}.cc fuzz/seed_main.cc)
+  target_link_libraries(${name}_seeds PRIVATE ${ARGN})
+  target_include_directories(${name}_seeds PRIVATE ${PROJECT_SOURCE_DIR})
+  add_test(NAME FuzzSeeds.${name}
+           COMMAND ${name}_seeds ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name})
+endfunction()
+sg3d_fuzz_seeds(ply_fuzz sg3d_scan)
+sg3d_fuzz_seeds(obj_fuzz sg3d_scan)
+sg3d_fuzz_seeds(rle_fuzz sg3d_util)
+sg3d_fuzz_seeds(camera_fuzz sg3d_query)
+sg3d_fuzz_seeds(scan_fuzz sg3d_scan)
+sg3d_fuzz_seeds(room_labels_fuzz sg3d_scan)
+sg3d_fuzz_seeds(import_fuzz sg3d_detect)
+sg3d_fuzz_seeds(sql_functions_fuzz sg3d_query_sql)
