@@ -140,3 +140,55 @@ TEST_F(BuildCli, ExportThenImportDetections) {
 
 }  // namespace
 }  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+using testing::RunSg3d;
+
+// Crash safety: a build killed just before a stage commits leaves a database that passes the
+// integrity check, holds the stages before it, and resumes --from that stage to the same graph
+// as an uninterrupted build.
+TEST(CrashSafety, KilledBuildsResumeToTheSameGraph) {
+  testing::TempDir dir;
+  const std::string scan = dir / "scan";
+  ASSERT_EQ(RunSg3d("synth --out " + scan + " --rooms 3 --pano-width 256").exit_code, 0);
+  const std::string opts = " --frames cube6";
+  ASSERT_EQ(RunSg3d("build " + scan + " --db " + dir / "whole.db" + opts).exit_code, 0);
+  auto digest = [](const std::string& db) {
+    auto d = db::Database::Open(db, db::Database::Mode::kReadOnly);
+    std::string out;
+    for (const char* q : {"SELECT count(*), total(score) FROM detection",
+                          "SELECT count(*), total(area) FROM pano_instance",
+                          "SELECT count(*), total(volume), total(surface_area) FROM object",
+                          "SELECT count(*), total(floor_area) FROM room",
+                          "SELECT count(*) FROM voxel", "SELECT count(*) FROM object_pair",
+                          "SELECT count(*) FROM face_segment WHERE object_id IS NOT NULL"}) {
+      db::Statement s = d->Prepare(q);
+      s.Step();
+      for (int c = 0; c < s.ColumnCount(); ++c) out += s.Text(c) + " ";
+    }
+    return out;
+  };
+  const std::string whole = digest(dir / "whole.db");
+  for (const char* stage : {"ingest", "detect", "project", "attributes", "relations"}) {
+    const std::string db = dir / (std::string(stage) + ".db");
+    const auto killed = testing::RunCommand("SG3D_KILL_BEFORE_COMMIT=" + std::string(stage) + " " +
+                                            SG3D_BINARY + " build " + scan + " --db " + db + opts +
+                                            " > /dev/null 2>&1; echo rc=$?");
+    EXPECT_NE(killed.out.find("rc=137"), std::string::npos) << stage << ": " << killed.out;
+    auto check = testing::RunCommand("sqlite3 " + db + " 'PRAGMA integrity_check'");
+    EXPECT_EQ(check.out, "ok\n") << stage;
+    if (std::string(stage) == "ingest") {
+      auto d = db::Database::Open(db, db::Database::Mode::kReadOnly);
+      EXPECT_EQ(testing::Int(*d, "SELECT count(*) FROM building"), 0);
+    }
+    const std::string from = std::string(stage) == "ingest" ? scan + " " : "";
+    const auto resumed = RunSg3d("build " + from + "--db " + db + " --from " + stage + opts);
+    ASSERT_EQ(resumed.exit_code, 0) << stage << ": " << resumed.err;
+    EXPECT_EQ(digest(db), whole) << stage;
+  }
+}
+
+}  // namespace
+}  // namespace sg3d

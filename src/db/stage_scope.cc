@@ -1,5 +1,8 @@
 #include "db/stage_scope.h"
 
+#include <csignal>
+#include <cstdlib>
+
 #include "db/migrations.h"
 #include "sql/db_sql.h"
 #include "util/error.h"
@@ -34,6 +37,11 @@ void StageScope::Commit(const std::string& parameters_json, int64_t rows_written
   Statement mark = db_.Prepare(sql::kMarkStageRunsCleared);
   for (const Clear& c : clears_) mark.Run(run, c.stage);
   db_.Prepare(sql::kEndStageWriting).Run(stage_);
+  // Fault injection for the crash-safety tests: SG3D_KILL_BEFORE_COMMIT=<stage> kills the
+  // process with every row of that stage written and nothing committed.
+  if (const char* kill = std::getenv("SG3D_KILL_BEFORE_COMMIT"); kill && stage_ == kill) {
+    std::raise(SIGKILL);
+  }
   txn_.Commit();
 }
 

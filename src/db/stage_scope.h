@@ -10,6 +10,9 @@
 //   ... write ...
 //   scope.Commit(options.ToJson(), rows, "3 rooms");  // stage_run row, unmark, COMMIT
 //
+// For tests, SG3D_KILL_BEFORE_COMMIT=<stage> kills the process (SIGKILL) just before that
+// stage's commit, with all its rows written: the database must come back as it was.
+//
 // The clear statements come from the caller (the pipeline's stage registry), in pipeline order
 // starting with the stage itself: this library knows no stage above it.
 #pragma once
