@@ -190,5 +190,28 @@ TEST(CrashSafety, KilledBuildsResumeToTheSameGraph) {
   }
 }
 
+// Readers in the stock shell while a build writes: every read succeeds and sees a committed
+// state. WAL lets readers run beside the writer, but a connection that opens or closes holds
+// the file for a moment, so a reader needs a busy timeout (docs/LIMITS.md): without one, 4 to 8
+// reads in 650 failed with "database is locked".
+TEST(CrashSafety, ShellReadersDuringABuildNeverFail) {
+  testing::TempDir dir;
+  const std::string scan = dir / "scan", db = dir / "b.db";
+  ASSERT_EQ(RunSg3d("synth --out " + scan + " --rooms 3 --pano-width 256").exit_code, 0);
+  ASSERT_EQ(RunSg3d("build " + scan + " --db " + db + " --until ingest").exit_code, 0);
+  const auto r =
+      testing::RunCommand(std::string(SG3D_BINARY) + " build --db " + db +
+                          " --from frame --frames cube6 > /dev/null 2>&1 & b=$!; fails=0; reads=0; "
+                          "while kill -0 $b 2>/dev/null; do reads=$((reads+1)); "
+                          "n=$(sqlite3 -cmd '.timeout 5000' " +
+                          db +
+                          " 'SELECT count(*) FROM stage_run WHERE cleared_by IS NULL') || "
+                          "fails=$((fails+1)); [ -n \"$n\" ] || fails=$((fails+1)); done; wait $b; "
+                          "echo build=$? reads=$reads fails=$fails");
+  EXPECT_NE(r.out.find("build=0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("fails=0"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("reads=0 "), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace sg3d

@@ -79,6 +79,16 @@ class BodyReader {
 
   size_t pos() const { return pos_; }
 
+  // A list's length: a whole number no larger than the bytes left (each item takes at least
+  // one), read as the list's count type.
+  size_t ReadListLength(const Property& p) {
+    const double n = Read(p.count_type);
+    if (!(n >= 0 && n <= static_cast<double>(data_.size() - pos_)) || n != std::floor(n)) {
+      Fail(path_, ": element '", element_, "' row ", row_, ": bad list length ", n);
+    }
+    return static_cast<size_t>(n);
+  }
+
   double Read(Type t) {
     if (enc_ == Encoding::kAscii) return ReadAscii(t);
     const size_t n = TypeSize(t);
@@ -304,8 +314,8 @@ Mesh ParsePly(const std::vector<char>& data, const std::string& path) {
         for (size_t k = 0; k < e.properties.size(); ++k) {
           const Property& p = e.properties[k];
           if (p.is_list) {
-            const double n = body.Read(p.count_type);
-            for (long j = 0; j < static_cast<long>(n); ++j) body.Read(p.type);
+            const size_t n = body.ReadListLength(p);
+            for (size_t j = 0; j < n; ++j) body.Read(p.type);
           } else {
             row[k] = body.Read(p.type);
           }
@@ -346,9 +356,8 @@ Mesh ParsePly(const std::vector<char>& data, const std::string& path) {
         for (size_t k = 0; k < e.properties.size(); ++k) {
           const Property& p = e.properties[k];
           if (p.is_list) {
-            const double n = body.Read(p.count_type);
-            if (n < 0 || n > 1e6) Fail(path, ": element 'face' row ", i, ": bad list length ", n);
-            for (long j = 0; j < static_cast<long>(n); ++j) {
+            const size_t n = body.ReadListLength(p);
+            for (size_t j = 0; j < n; ++j) {
               const double v = body.Read(p.type);
               if (static_cast<int>(k) == iv) {
                 if (!(v >= 0 && v <= 4294967295.0) || v != std::floor(v)) {
@@ -374,8 +383,8 @@ Mesh ParsePly(const std::vector<char>& data, const std::string& path) {
         body.SetWhere(e.name, i);
         for (const Property& p : e.properties) {
           if (p.is_list) {
-            const double n = body.Read(p.count_type);
-            for (long j = 0; j < static_cast<long>(n); ++j) body.Read(p.type);
+            const size_t n = body.ReadListLength(p);
+            for (size_t j = 0; j < n; ++j) body.Read(p.type);
           } else {
             body.Read(p.type);
           }
