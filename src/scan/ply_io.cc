@@ -83,9 +83,10 @@ class BodyReader {
   // one), read as the list's count type.
   size_t ReadListLength(const Property& p) {
     const double n = Read(p.count_type);
-    if (!(n >= 0 && n <= static_cast<double>(data_.size() - pos_)) || n != std::floor(n)) {
+    if (!(n >= 0) || n != std::floor(n)) {
       Fail(path_, ": element '", element_, "' row ", row_, ": bad list length ", n);
     }
+    if (n > static_cast<double>(data_.size() - pos_)) Truncated();  // more items than bytes
     return static_cast<size_t>(n);
   }
 
