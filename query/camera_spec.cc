@@ -59,7 +59,8 @@ void CheckSize(int w, int h, bool panorama) {
   if (w <= 0 || h <= 0 || w > kMaxSide || h > kMaxSide ||
       static_cast<int64_t>(w) * h > kMaxPixels) {
     Fail("camera: ", w, "x", h, " is outside the resolution cap (1..", kMaxSide,
-         " pixels a side, at most ", kMaxPixels, " pixels)");
+         " pixels a side, at most ", kMaxPixels,
+         " pixels: a query's time and memory grow with its pixels; docs/LIMITS.md)");
   }
   if (panorama && w != 2 * h)
     Fail("camera: an equirectangular camera needs width = 2 × height, got ", w, "x", h);

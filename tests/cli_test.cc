@@ -1,6 +1,5 @@
 // End-to-end: the real sg3d binary on real files.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -68,7 +67,8 @@ TEST(Cli, SynthIngestInfoOnSeed3) {
   // The text form too.
   auto text = RunSg3d("info " + d + "/x.db");
   EXPECT_EQ(text.exit_code, 0);
-  EXPECT_NE(text.out.find("schema version " + std::to_string(db::LatestSchemaVersion())), std::string::npos);
+  EXPECT_NE(text.out.find("schema version " + std::to_string(db::LatestSchemaVersion())),
+            std::string::npos);
 }
 
 // Bad input: one clear line naming the file and the field, a non-zero exit, no rows.
@@ -224,12 +224,20 @@ TEST_F(BadInput, ImagesCutShortOrChangedAfterIngest) {
   std::string other = bytes;
   other[other.size() / 2] ^= 0x55;  // same size, same header: another picture
   testing::WriteFile(image, other);
-  for (const std::string args :
-       {"frames export " + s + "/b.db --out " + s + "/frames", "plot " + s + "/b.db --camera 1 -o " +
-        s + "/p.png", "build --db " + s + "/b.db --from detect --detector centernet"}) {
+  // A frame name edited by hand to leave the output folder.
+  testing::RunCommand("sqlite3 " + s +
+                      "/b.db \"UPDATE frame SET name = '../../escaped' WHERE id = 1\"");
+  const auto esc = RunSg3d("frames export " + s + "/b.db --out " + s + "/out/a");
+  EXPECT_NE(esc.err.find("name '../../escaped' is not a file name"), std::string::npos) << esc.err;
+  EXPECT_FALSE(std::filesystem::exists(s + "/escaped.jpg"));
+  testing::RunCommand("sqlite3 " + s +
+                      "/b.db \"UPDATE frame SET name = 'pano_000_ok' WHERE id = 1\"");
+  for (const std::string args : {"frames export " + s + "/b.db --out " + s + "/frames",
+                                 "plot " + s + "/b.db --camera 1 -o " + s + "/p.png",
+                                 "build --db " + s + "/b.db --from detect --detector centernet"}) {
     const auto r = RunSg3d(args);
-    if (args.find("centernet") != std::string::npos && r.err.find("model file missing") !=
-                                                           std::string::npos) {
+    if (args.find("centernet") != std::string::npos &&
+        r.err.find("model file missing") != std::string::npos) {
       continue;  // no detector model on this machine: the check before it is what refused
     }
     EXPECT_NE(r.exit_code, 0) << args;
@@ -303,9 +311,8 @@ namespace {
 // first's migration instead of running it again).
 TEST(Concurrency, TwoCreatorsOfOneDatabaseBothSucceed) {
   testing::TempDir dir;
-  ASSERT_EQ(testing::RunSg3d("synth --out " + dir / "scan" + " --rooms 2 --pano-width 128")
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      testing::RunSg3d("synth --out " + dir / "scan" + " --rooms 2 --pano-width 128").exit_code, 0);
   for (int trial = 0; trial < 6; ++trial) {
     const std::string db = dir / ("race" + std::to_string(trial) + ".db");
     const std::string one = std::string(SG3D_BINARY) + " ingest " + dir / "scan" + " --db " + db;
@@ -330,8 +337,7 @@ TEST(ReadOnly, ReadersNeverWrite) {
   testing::WriteFile(dir / "empty.db", "");
   auto r = testing::RunSg3d("info " + dir / "empty.db");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("empty.db: not an sg3d database (it is empty)"), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find("empty.db: not an sg3d database (it is empty)"), std::string::npos) << r.err;
   EXPECT_EQ(testing::ReadFile(dir / "empty.db"), "");
   // A rollback-journal sg3d database stays one after info, show and plot.
   const std::string db = dir / "x.db";
@@ -345,8 +351,8 @@ TEST(ReadOnly, ReadersNeverWrite) {
   }
   // A read-only folder: readers work; writers say why they cannot.
   if (geteuid() != 0) {
-    std::filesystem::permissions(dir.path(), std::filesystem::perms::owner_read |
-                                                 std::filesystem::perms::owner_exec);
+    std::filesystem::permissions(
+        dir.path(), std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
     EXPECT_EQ(testing::RunSg3d("info " + db).exit_code, 0);
     std::filesystem::permissions(dir.path(), std::filesystem::perms::owner_all);
   }
