@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "scan/mesh_io.h"
@@ -321,15 +322,23 @@ Mesh ParsePly(const std::vector<char>& data, const std::string& path) {
             row[k] = body.Read(p.type);
           }
         }
-        mesh.vertices[3 * i] = static_cast<float>(row[ix]);
-        mesh.vertices[3 * i + 1] = static_cast<float>(row[iy]);
-        mesh.vertices[3 * i + 2] = static_cast<float>(row[iz]);
+        for (int c = 0; c < 3; ++c) {
+          // A finite double beyond float's range has no float (converting it is undefined);
+          // nan and inf pass on for ValidateMesh to name.
+          const double v = row[c == 0 ? ix : c == 1 ? iy : iz];
+          if (std::isfinite(v) && std::abs(v) > std::numeric_limits<float>::max()) {
+            Fail(path, ": vertex ", i, ": coordinate ", "xyz"[c], " is ", v,
+                 ", beyond a float and the coordinate limit of ±1e6 m");
+          }
+          mesh.vertices[3 * i + c] = static_cast<float>(v);
+        }
         if (colors) {
           const bool unit =
               e.properties[ir].type == Type::kFloat32 || e.properties[ir].type == Type::kFloat64;
           const int idx[3] = {ir, ig, ib};
           for (int c = 0; c < 3; ++c) {
-            double v = row[idx[c]] * (unit ? 255.0 : 1.0);
+            const double v = row[idx[c]] * (unit ? 255.0 : 1.0);
+            if (std::isnan(v)) Fail(path, ": vertex ", i, ": colour is not a number");
             mesh.vertex_colors[3 * i + c] = static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
           }
         }
