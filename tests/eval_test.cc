@@ -21,6 +21,31 @@ constexpr double kAp = (3.0 + 7.0 * 51.0 / 101.0) / 10.0;
 constexpr double kAp75 = 51.0 / 101.0;
 constexpr double kAr = (3.0 + 7.0 * 0.5) / 10.0;
 
+// The thresholds equal numpy's np.linspace bit for bit (values printed by numpy 1.24:
+// float(np.linspace(0, 1, 101)[i]).hex()). The naive i / 100 is an ulp low at ten of them.
+TEST(CocoEval, ThresholdsEqualNumpysLinspace) {
+  const std::vector<double> rec = Linspace(0.0, 1.0, 101);
+  ASSERT_EQ(rec.size(), 101u);
+  const std::pair<int, double> numpy_rec[] = {
+      {35, 0x1.6666666666667p-2}, {41, 0x1.a3d70a3d70a3ep-2}, {47, 0x1.e147ae147ae15p-2},
+      {57, 0x1.23d70a3d70a3ep-1}, {69, 0x1.6147ae147ae15p-1}, {70, 0x1.6666666666667p-1},
+      {82, 0x1.a3d70a3d70a3ep-1}, {83, 0x1.a8f5c28f5c290p-1}, {94, 0x1.e147ae147ae15p-1},
+      {95, 0x1.e666666666667p-1}};
+  for (const auto& [i, v] : numpy_rec) {
+    EXPECT_EQ(rec[i], v) << i;
+    EXPECT_NE(rec[i], i * 1.0 / 100) << i;  // the old formula, one ulp away
+  }
+  EXPECT_EQ(rec[0], 0.0);
+  EXPECT_EQ(rec[100], 1.0);
+  const double numpy_iou[] = {0x1.0000000000000p-1, 0x1.199999999999ap-1, 0x1.3333333333333p-1,
+                              0x1.4cccccccccccdp-1, 0x1.6666666666666p-1, 0x1.8000000000000p-1,
+                              0x1.999999999999ap-1, 0x1.b333333333333p-1, 0x1.cccccccccccccp-1,
+                              0x1.e666666666666p-1};
+  const std::vector<double> iou = Linspace(0.5, 0.95, 10);
+  ASSERT_EQ(iou.size(), 10u);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(iou[i], numpy_iou[i]) << i;
+}
+
 TEST(CocoEval, HandComputedCase) {
   EvalImage im;
   im.gts = {{"chair"}, {"chair"}};

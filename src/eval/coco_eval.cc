@@ -7,12 +7,23 @@
 
 namespace sg3d {
 
+std::vector<double> Linspace(double start, double stop, int num) {
+  // numpy's order of operations: step = (stop − start) / (num − 1); y_i = i · step + start;
+  // the last value is `stop` itself. (i · (stop − start) / (num − 1) differs by an ulp at
+  // i = 35, 41, 47, 57, 69, 70, 82, 83, 94, 95 of 0..1 and at i = 7 of 0.5..0.95.)
+  std::vector<double> y(static_cast<size_t>(num));
+  const double step = num > 1 ? (stop - start) / (num - 1) : 0.0;
+  for (int i = 0; i < num; ++i) y[i] = static_cast<double>(i) * step + start;
+  if (num > 1) y.back() = stop;
+  return y;
+}
+
 CocoResult EvaluateCoco(const std::vector<EvalImage>& images,
                         const std::function<double(size_t, size_t, size_t)>& iou, int max_dets) {
-  // np.linspace(.5, 0.95, 10) and np.linspace(0, 1, 101), as pycocotools computes them.
-  std::vector<double> iou_thrs(10), rec_thrs(101);
-  for (int i = 0; i < 10; ++i) iou_thrs[i] = 0.5 + i * (0.95 - 0.5) / 9;
-  for (int i = 0; i < 101; ++i) rec_thrs[i] = i * 1.0 / 100;
+  // pycocotools' thresholds, bit for bit: a class whose recall lands exactly on a threshold
+  // counts the same here as there.
+  const std::vector<double> iou_thrs = Linspace(0.5, 0.95, 10);
+  const std::vector<double> rec_thrs = Linspace(0.0, 1.0, 101);
   CocoResult result;
   result.images = images.size();
   std::set<std::string> classes;

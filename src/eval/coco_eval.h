@@ -34,6 +34,10 @@ struct CocoResult {
   size_t images = 0, gts = 0, dts = 0;
 };
 
+// np.linspace(start, stop, num) (endpoint included), bit for bit: pycocotools' IoU and recall
+// thresholds are np.linspace(.5, .95, 10) and np.linspace(0, 1, 101).
+std::vector<double> Linspace(double start, double stop, int num);
+
 // `iou(image, dt, gt)` gives the IoU of detection dt and ground truth gt of one image.
 CocoResult EvaluateCoco(const std::vector<EvalImage>& images,
                         const std::function<double(size_t, size_t, size_t)>& iou,
