@@ -306,21 +306,21 @@ int RunPlot(int argc, char** argv) {
       "sg3d plot"};
   std::string db_path, out, stage;
   std::optional<int> floor;
-  std::optional<int64_t> camera;
+  std::optional<std::string> camera;
   PlanOptions plan;
   app.add_option("DB", db_path, "database file")->required();
   auto* f = app.add_option("--floor", floor, "floor number (0 = lowest)");
-  app.add_option("--camera", camera, "camera id: its panorama with instances")->excludes(f);
+  app.add_option("--camera", camera, "camera name or id: its panorama with instances")->excludes(f);
   app.add_option("-o,--out", out, "PNG file to write")->required();
   app.add_option("--stage", stage, "instances to draw: project, aggregate or ground_truth");
   app.add_option("--scale", plan.pixels_per_metre, "plan pixels per metre")->capture_default_str();
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
-  if (!floor && !camera) Fail("plot: give --floor N or --camera ID");
+  if (!floor && !camera) Fail("plot: give --floor N or --camera NAME");
   auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
   if (floor) {
     PlotFloorPlan(*db, *floor, out, plan);
   } else {
-    PlotPanorama(*db, *camera, out, stage);
+    PlotPanorama(*db, FindCamera(*db, *camera), out, stage);
   }
   std::printf("wrote %s\n", out.c_str());
   return 0;

@@ -166,12 +166,16 @@ TEST_F(GraphCli, PlotDrawsPlansAndPanoramas) {
   r = RunSg3d("plot " + db_ + " --camera 1 -o " + (*dir_ / "pano.png"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(png_size(*dir_ / "pano.png"), (std::pair<uint32_t, uint32_t>(256, 128)));
+  // By name, as people call a camera: the same picture.
+  r = RunSg3d("plot " + db_ + " --camera pano_000 -o " + (*dir_ / "by-name.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(testing::ReadFile(*dir_ / "by-name.png"), testing::ReadFile(*dir_ / "pano.png"));
   r = RunSg3d("plot " + db_ + " --floor 7 -o " + (*dir_ / "x.png"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("no floor 7 (floors: 0)"), std::string::npos) << r.err;
   r = RunSg3d("plot " + db_ + " --camera 999 -o " + (*dir_ / "x.png"));
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find("no camera with id 999"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no camera with id or name '999'"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(*dir_ / "x.png"));
 }
 
