@@ -46,6 +46,18 @@ TEST(CocoEval, ThresholdsEqualNumpysLinspace) {
   for (int i = 0; i < 10; ++i) EXPECT_EQ(iou[i], numpy_iou[i]) << i;
 }
 
+// Without true instances AP is undefined: n/a in text, null in JSON — not a score of 0.
+TEST(EvalReportTest, NoTruthIsNotApplicable) {
+  EvalReport r;
+  r.stage = "project";
+  r.panorama.images = 3;
+  r.panorama.dts = 5;
+  const std::string text = EvalToText(r);
+  EXPECT_NE(text.find("panorama  AP n/a"), std::string::npos) << text;
+  EXPECT_NE(text.find("no true instances, 5 predicted"), std::string::npos) << text;
+  EXPECT_TRUE(nlohmann::json::parse(EvalToJson(r))["panorama"]["AP"].is_null());
+}
+
 TEST(CocoEval, HandComputedCase) {
   EvalImage im;
   im.gts = {{"chair"}, {"chair"}};

@@ -206,7 +206,11 @@ nlohmann::ordered_json ScoresJson(const CocoScores& s) {
 }
 
 nlohmann::ordered_json ResultJson(const CocoResult& r) {
-  nlohmann::ordered_json j = ScoresJson(r.all);
+  // No true instance: AP and AR are undefined (null), not 0.
+  nlohmann::ordered_json j =
+      r.gts > 0 ? ScoresJson(r.all)
+                : nlohmann::ordered_json{
+                      {"AP", nullptr}, {"AP50", nullptr}, {"AP75", nullptr}, {"AR", nullptr}};
   j["per_class"] = nlohmann::ordered_json::object();
   for (const auto& [cls, s] : r.per_class) j["per_class"][cls] = ScoresJson(s);
   j["images"] = r.images;
@@ -326,6 +330,14 @@ std::string EvalToText(const EvalReport& r) {
   std::ostringstream out;
   char buf[256];
   auto line = [&](const char* name, const CocoResult& c) {
+    if (c.gts == 0) {  // AP and AR are undefined without truth: say so, not 0.000
+      std::snprintf(buf, sizeof buf,
+                    "%-9s AP n/a    AP50 n/a    AP75 n/a    AR n/a     (%zu images, no true "
+                    "instances, %zu predicted)\n",
+                    name, c.images, c.dts);
+      out << buf;
+      return;
+    }
     std::snprintf(
         buf, sizeof buf,
         "%-9s AP %.3f  AP50 %.3f  AP75 %.3f  AR %.3f   (%zu images, %zu true, %zu predicted)\n",
