@@ -2,7 +2,6 @@
 
 #include <tbb/parallel_for.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -13,6 +12,7 @@
 #include "framing/image_io.h"
 #include "sql/detect_sql.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace sg3d {
 
@@ -36,11 +36,10 @@ size_t ExportFrames(db::Database& db, const std::string& out_dir,
     // Frame names become file names inside out_dir: ingest refuses such camera names, and a
     // database edited by hand must not write elsewhere either.
     for (const FrameRow& it : items) {
-      const bool bad = it.name.empty() || it.name == "." || it.name == ".." ||
-                       std::any_of(it.name.begin(), it.name.end(), [](unsigned char c) {
-                         return c < 0x20 || c == 0x7f || c == '/' || c == '\\';
-                       });
-      if (bad) Fail(db.path(), ": frame ", it.id, ": name '", it.name, "' is not a file name");
+      if (!limits::NameProblem(it.name).empty()) {
+        Fail(db.path(), ": frame ", it.id, ": name '", it.name, "' is not a file name (it ",
+             limits::NameProblem(it.name), ")");
+      }
     }
     Image8 pano;
     ReadPanoramaImage(p, &pano);

@@ -29,15 +29,8 @@ std::string Resolve(const std::string& dir, const std::string& file, const Ctx& 
 // A camera's name becomes file names (frames export) and labels: printable, no path
 // separators, not "." or "..".
 void CheckName(const std::string& name, const Ctx& ctx) {
-  if (name.empty()) ctx.FailMessage("expected a non-empty name");
-  if (name.size() > 200) ctx.FailMessage("longer than 200 characters");
-  if (name == "." || name == "..") ctx.FailMessage("'" + name + "' is not a name");
-  for (unsigned char c : name) {
-    if (c < 0x20 || c == 0x7f || c == '/' || c == '\\') {
-      ctx.FailMessage("contains a control character or a path separator (" +
-                      std::to_string(static_cast<int>(c)) + "): names become file names");
-    }
-  }
+  const std::string_view problem = limits::NameProblem(name);
+  if (!problem.empty()) ctx.FailMessage("the name " + std::string(problem));
 }
 
 Pose ReadPose(const Json& j, const Ctx& ctx, const ScanReadOptions& options) {

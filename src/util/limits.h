@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string_view>
 
 namespace sg3d::limits {
 
@@ -28,5 +29,18 @@ inline constexpr double kMaxPrincipalOffset = 1e6;
 inline constexpr int64_t kMaxPairs = 20'000'000;
 // Rooms a building may have (given with a scan or segmented).
 inline constexpr int64_t kMaxRooms = 5000;
+
+// Names that become file names (camera names, hence frame names): 1 to 200 characters, no
+// control character, no path separator, not "." or "..". Returns what is wrong, or "".
+inline std::string_view NameProblem(std::string_view name) {
+  if (name.empty()) return "is empty";
+  if (name.size() > 200) return "is longer than 200 characters";
+  if (name == "." || name == "..") return "is not a name";
+  for (unsigned char c : name) {
+    if (c < 0x20 || c == 0x7f) return "contains a control character";
+    if (c == '/' || c == '\\') return "contains a path separator (names become file names)";
+  }
+  return "";
+}
 
 }  // namespace sg3d::limits
