@@ -45,19 +45,16 @@ void CheckCamera(const CameraSpec& c) {
   }
   if (!c.world_from_camera.rotation.coeffs().allFinite()) Fail("camera: rotation is not finite");
   if (c.panorama) return;
-  auto focal = [](double f) { return f >= limits::kMinFocal && f <= limits::kMaxFocal; };
-  if (!focal(c.fx) || !focal(c.fy)) {
+  if (!limits::FocalWithin(c.fx) || !limits::FocalWithin(c.fy)) {
     Fail("camera: focal lengths ", c.fx, ", ", c.fy, " px are outside [1e-3, 1e7]");
   }
-  if (!(std::abs(c.cx - c.width / 2.0) <= limits::kMaxPrincipalOffset &&
-        std::abs(c.cy - c.height / 2.0) <= limits::kMaxPrincipalOffset)) {
+  if (!limits::PrincipalPointWithin(c.cx, c.cy, c.width, c.height)) {
     Fail("camera: principal point (", c.cx, ", ", c.cy, ") is more than 1e6 px from the image");
   }
 }
 
 void CheckSize(int w, int h, bool panorama) {
-  if (w <= 0 || h <= 0 || w > kMaxSide || h > kMaxSide ||
-      static_cast<int64_t>(w) * h > kMaxPixels) {
+  if (!limits::ImageSizeWithin(w, h)) {
     Fail("camera: ", w, "x", h, " is outside the resolution cap (1..", kMaxSide,
          " pixels a side, at most ", kMaxPixels,
          " pixels: a query's time and memory grow with its pixels; docs/LIMITS.md)");

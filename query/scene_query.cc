@@ -65,9 +65,17 @@ void SceneQuery::Refresh() {
   Impl& m = *next;
   m.data_version = version;
   m.total_changes = changes;
-  m.mesh = db::ReadMesh(db_);  // fails naming the file when there is no mesh
-  if (m.mesh.NumFaces() == 0) Fail(db_.path(), ": the mesh has no faces");
-  m.mesh_checksum = db::MeshChecksum(m.mesh);
+  // The mesh and its Embree scene, the costly part, are kept while the stored checksum is the
+  // same; objects, faces and rooms are read again.
+  m.mesh_checksum = db::StoredMeshChecksum(db_);  // fails naming the file when there is none
+  if (impl_ && impl_->mesh_checksum == m.mesh_checksum) {
+    m.mesh = std::move(impl_->mesh);
+    m.full = std::move(impl_->full);
+  } else {
+    m.mesh = db::ReadMesh(db_);
+    if (m.mesh.NumFaces() == 0) Fail(db_.path(), ": the mesh has no faces");
+    m.full = std::make_unique<RaycastScene>(m.mesh);
+  }
   {
     db::Statement s = db_.Prepare(sql::kQueryObjects);
     while (s.Step()) {
@@ -86,12 +94,6 @@ void SceneQuery::Refresh() {
       m.face_object[f] = it->second;
       m.objects[it->second].faces.push_back(f);
     }
-  }
-  // The whole-mesh scene is the costly one to build: keep it while the mesh is the same.
-  if (impl_ && impl_->mesh_checksum == m.mesh_checksum) {
-    m.full = std::move(impl_->full);
-  } else {
-    m.full = std::make_unique<RaycastScene>(m.mesh);
   }
   // A second scene of the objects' faces only: the all-hits cast for amodal masks then meets
   // objects and nothing else (walls would multiply the hits per ray).

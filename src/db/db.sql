@@ -23,6 +23,9 @@ VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8);
 SELECT vertex_count, face_count, vertices, faces, vertex_colors, checksum FROM mesh
 ORDER BY id LIMIT 1;
 
+-- name: select_mesh_checksum
+SELECT checksum FROM mesh ORDER BY id LIMIT 1;
+
 -- name: select_tables
 SELECT name, type FROM sqlite_master WHERE type IN ('table', 'view') AND name NOT LIKE 'sqlite_%'
 ORDER BY type, name;

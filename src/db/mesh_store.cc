@@ -44,6 +44,12 @@ int64_t WriteMesh(Database& db, int64_t building_id, const Mesh& mesh,
   return db.LastInsertRowId();
 }
 
+std::string StoredMeshChecksum(Database& db) {
+  Statement s = db.Prepare(sql::kSelectMeshChecksum);
+  if (!s.Step()) Fail(db.path(), ": the database holds no mesh (run `sg3d ingest` first)");
+  return s.Text(0);
+}
+
 Mesh ReadMesh(Database& db) {
   Statement s = db.Prepare(sql::kSelectMesh);
   if (!s.Step()) Fail(db.path(), ": the database holds no mesh (run `sg3d ingest` first)");

@@ -20,4 +20,9 @@ int64_t WriteMesh(Database& db, int64_t building_id, const Mesh& mesh,
 // Throws sg3d::Error naming the database if there is none or it is corrupt.
 Mesh ReadMesh(Database& db);
 
+// The checksum stored with the mesh (ReadMesh verifies it against the blobs), read without the
+// blobs: enough to tell whether two databases, or one database at two times, hold one mesh.
+// Throws naming the database if there is no mesh.
+std::string StoredMeshChecksum(Database& db);
+
 }  // namespace sg3d::db

@@ -146,12 +146,7 @@ std::optional<CocoResult> EvaluateMesh(db::Database& gt, db::Database& pred, boo
     LoadObjects(pred, "automatic", "manual", &po, &pf);
   }
   if (po.empty()) return std::nullopt;
-  auto checksum = [](db::Database& db) {
-    db::Statement s = db.Prepare(sql::kEvalMeshChecksum);
-    if (!s.Step()) Fail(db.path(), ": no mesh");
-    return s.Text(0);
-  };
-  if (checksum(gt) != checksum(pred)) {
+  if (db::StoredMeshChecksum(gt) != db::StoredMeshChecksum(pred)) {
     Fail(pred.path(), ": its mesh differs from that of ", gt.path(),
          " (mesh.checksum): face sets cannot be compared");
   }

@@ -3,9 +3,6 @@
 -- name: eval_building
 SELECT scan_checksum, name FROM building ORDER BY id LIMIT 1;
 
--- name: eval_mesh_checksum
-SELECT checksum FROM mesh ORDER BY id LIMIT 1;
-
 -- name: eval_stage_present
 SELECT count(*) FROM pano_instance WHERE stage = ?1;
 

@@ -68,8 +68,7 @@ ScanCamera ReadCamera(const Json& j, const Ctx& ctx, const std::string& dir, boo
   cam.path = Resolve(dir, cam.file, ctx.Key("file"));
   cam.width = PositiveInt(Required(j, ctx, "width"), ctx.Key("width"));
   cam.height = PositiveInt(Required(j, ctx, "height"), ctx.Key("height"));
-  if (cam.width > limits::kMaxImageSide || cam.height > limits::kMaxImageSide ||
-      int64_t{cam.width} * cam.height > limits::kMaxImagePixels) {
+  if (!limits::ImageSizeWithin(cam.width, cam.height)) {
     ctx.FailMessage(std::to_string(cam.width) + "x" + std::to_string(cam.height) +
                     " is over the image limit (" + std::to_string(limits::kMaxImageSide) +
                     " a side, " + std::to_string(limits::kMaxImagePixels) + " pixels)");
@@ -86,12 +85,10 @@ ScanCamera ReadCamera(const Json& j, const Ctx& ctx, const std::string& dir, boo
     k.fy = Number(Required(in, ictx, "fy"), ictx.Key("fy"));
     k.cx = Number(Required(in, ictx, "cx"), ictx.Key("cx"));
     k.cy = Number(Required(in, ictx, "cy"), ictx.Key("cy"));
-    if (!(k.fx >= limits::kMinFocal && k.fx <= limits::kMaxFocal && k.fy >= limits::kMinFocal &&
-          k.fy <= limits::kMaxFocal)) {
+    if (!limits::FocalWithin(k.fx) || !limits::FocalWithin(k.fy)) {
       ictx.FailMessage("focal lengths must be in [1e-3, 1e7] px");
     }
-    if (std::abs(k.cx - cam.width / 2.0) > limits::kMaxPrincipalOffset ||
-        std::abs(k.cy - cam.height / 2.0) > limits::kMaxPrincipalOffset) {
+    if (!limits::PrincipalPointWithin(k.cx, k.cy, cam.width, cam.height)) {
       ictx.FailMessage("the principal point is more than 1e6 px from the image");
     }
     cam.intrinsics = k;

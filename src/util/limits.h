@@ -3,6 +3,7 @@
 // documentation, the checks and the tests agree.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string_view>
 
@@ -29,6 +30,16 @@ inline constexpr double kMaxPrincipalOffset = 1e6;
 inline constexpr int64_t kMaxPairs = 20'000'000;
 // Rooms a building may have (given with a scan or segmented).
 inline constexpr int64_t kMaxRooms = 5000;
+
+// The checks themselves, shared by scan.json and the query layer's cameras.
+inline bool ImageSizeWithin(int64_t w, int64_t h) {
+  return w > 0 && h > 0 && w <= kMaxImageSide && h <= kMaxImageSide && w * h <= kMaxImagePixels;
+}
+inline bool FocalWithin(double f) { return f >= kMinFocal && f <= kMaxFocal; }  // false for NaN
+inline bool PrincipalPointWithin(double cx, double cy, int64_t w, int64_t h) {
+  return std::abs(cx - w / 2.0) <= kMaxPrincipalOffset &&
+         std::abs(cy - h / 2.0) <= kMaxPrincipalOffset;
+}
 
 // Names that become file names (camera names, hence frame names): 1 to 200 characters, no
 // control character, no path separator, not "." or "..". Returns what is wrong, or "".
