@@ -140,6 +140,9 @@ TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
   EXPECT_DOUBLE_EQ(j["panorama"]["AP"].get<double>(), 1.0);
   EXPECT_DOUBLE_EQ(j["mesh"]["AP"].get<double>(), 1.0);
   EXPECT_DOUBLE_EQ(j["mesh"]["AR"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["counts"]["F1"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["counts"]["exact_cell_share"].get<double>(), 1.0);
+  EXPECT_EQ(j["counts"]["matched"], j["counts"]["ground_truth"]);
   for (const char* k : {"AP", "AP50", "AP75", "AR", "per_class"}) {
     EXPECT_TRUE(j["panorama"].contains(k)) << k;
   }
@@ -151,6 +154,47 @@ TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
   auto other = testing::RunSg3d("eval --gt " + dir / "b/gt.db" + " --pred " + dir / "x.db");
   EXPECT_NE(other.exit_code, 0);
   EXPECT_NE(other.err.find("different scans"), std::string::npos) << other.err;
+}
+
+// Counts, hand-computed: faces weigh 1. Truth: chairs A {0..9} and B {10..19} in room r0, a bed
+// {20..29} in r1. Predicted: chair {0..7} (IoU 0.8 with A: a match), chair {8, 9} (0.2: none),
+// couch {10..19} (B's faces, wrong class), bed {20..24} (IoU exactly 0.5: a match).
+TEST(CountEval, HandComputedMatchesAndCells) {
+  auto range = [](uint32_t a, uint32_t b) {
+    std::vector<uint32_t> v;
+    for (uint32_t f = a; f < b; ++f) v.push_back(f);
+    return v;
+  };
+  const std::vector<CountObject> gt = {
+      {"chair", 0, range(0, 10)}, {"chair", 0, range(10, 20)}, {"bed", 1, range(20, 30)}};
+  const std::vector<CountObject> pred = {{"chair", 0, range(0, 8)},
+                                         {"chair", 0, range(8, 10)},
+                                         {"couch", 0, range(10, 20)},
+                                         {"bed", 1, range(20, 25)}};
+  const CountEval e = EvaluateCounts(gt, pred, {"r0", "r1"}, std::vector<double>(30, 1.0));
+  EXPECT_EQ(e.matched, 2u);
+  EXPECT_DOUBLE_EQ(*e.precision, 0.5);
+  EXPECT_DOUBLE_EQ(*e.recall, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(*e.f1, 4.0 / 7.0);
+  EXPECT_DOUBLE_EQ(*e.pred_per_true, 4.0 / 3.0);
+  ASSERT_EQ(e.cells.size(), 3u);  // (r0, chair) 2 vs 2, (r0, couch) 1 vs 0, (r1, bed) 1 vs 1
+  EXPECT_EQ(e.exact_cells, 2u);
+  EXPECT_DOUBLE_EQ(*e.exact_share, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(*e.mean_abs_error, 1.0 / 3.0);
+  for (const CountCell& c : e.cells) {
+    if (c.cls == "couch") {
+      EXPECT_EQ(c.room, "r0");
+      EXPECT_EQ(c.predicted, 1u);
+      EXPECT_EQ(c.truth, 0u);
+    }
+  }
+  // Nothing predicted: recall 0, precision undefined; nothing at all: every share undefined.
+  const CountEval none = EvaluateCounts(gt, {}, {"r0", "r1"}, std::vector<double>(30, 1.0));
+  EXPECT_FALSE(none.precision);
+  EXPECT_DOUBLE_EQ(*none.recall, 0.0);
+  EXPECT_DOUBLE_EQ(*none.f1, 0.0);
+  const CountEval empty = EvaluateCounts({}, {}, {}, {});
+  EXPECT_FALSE(empty.f1 || empty.recall || empty.exact_share);
 }
 
 TEST(RoomEval, HandComputedOverlapsAndSegmentationErrors) {

@@ -1,6 +1,7 @@
 #include "eval/eval.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -136,41 +137,15 @@ std::vector<bool> ObservedFaces(db::Database& gt, const Mesh& mesh) {
   return seen;
 }
 
-std::optional<CocoResult> EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth) {
-  std::vector<std::pair<std::string, double>> go, po;
-  std::vector<std::vector<uint32_t>> gf, pf;
-  LoadObjects(gt, "ground_truth", "ground_truth", &go, &gf);
-  if (pred_is_truth) {
-    LoadObjects(pred, "ground_truth", "ground_truth", &po, &pf);
-  } else {
-    LoadObjects(pred, "automatic", "manual", &po, &pf);
-  }
-  if (po.empty()) return std::nullopt;
-  if (db::StoredMeshChecksum(gt) != db::StoredMeshChecksum(pred)) {
-    Fail(pred.path(), ": its mesh differs from that of ", gt.path(),
-         " (mesh.checksum): face sets cannot be compared");
-  }
-  const Mesh mesh = db::ReadMesh(gt);
-  // Faces no panorama sees (bottoms, backs against walls, insides) count for neither side: no
-  // image-based method can label them (docs/EVALUATION.md).
-  const std::vector<bool> seen = ObservedFaces(gt, mesh);
-  std::vector<double> area(mesh.NumFaces());
-  for (size_t f = 0; f < area.size(); ++f) area[f] = seen[f] ? mesh.FaceArea(f) : 0.0;
-  EvalImage im;
-  for (const auto& [cls, score] : go) im.gts.push_back({cls});
-  for (const auto& [cls, score] : po) im.dts.push_back({cls, score});
-  return EvaluateCoco({im},
-                      [&](size_t, size_t d, size_t g) { return FaceSetIoU(pf[d], gf[g], area); });
-}
-
 // Rooms and per-face room labels of one database.
 void LoadRooms(db::Database& db, size_t faces, std::vector<int32_t>* label,
-               std::vector<std::string>* category) {
+               std::vector<std::string>* category, std::vector<std::string>* names = nullptr) {
   std::map<int64_t, int32_t> index;
   db::Statement r = db.Prepare(sql::kEvalRooms);
   while (r.Step()) {
     index[r.Int(0)] = static_cast<int32_t>(category->size());
     category->push_back(r.Text(1));
+    if (names) names->push_back(r.Text(2));
   }
   label->assign(faces, -1);
   for (const auto& [id, room_faces] : db::ReadRoomFaces(db)) {
@@ -180,6 +155,61 @@ void LoadRooms(db::Database& db, size_t faces, std::vector<int32_t>* label,
       if (f < faces) (*label)[f] = it->second;
     }
   }
+}
+
+// The mesh modality: COCO AP over objects as face sets, and the counts of the graph as stored.
+void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth, EvalReport* report) {
+  std::vector<std::pair<std::string, double>> go, po;
+  std::vector<std::vector<uint32_t>> gf, pf;
+  LoadObjects(gt, "ground_truth", "ground_truth", &go, &gf);
+  if (pred_is_truth) {
+    LoadObjects(pred, "ground_truth", "ground_truth", &po, &pf);
+  } else {
+    LoadObjects(pred, "automatic", "manual", &po, &pf);
+  }
+  if (db::StoredMeshChecksum(gt) != db::StoredMeshChecksum(pred)) {
+    Fail(pred.path(), ": its mesh differs from that of ", gt.path(),
+         " (mesh.checksum): face sets cannot be compared");
+  }
+  const Mesh mesh = db::ReadMesh(gt);
+  // Faces no panorama sees (bottoms, backs against walls, insides) count for neither side: no
+  // image-based method can label them (docs/EVALUATION.md).
+  const std::vector<bool> seen = ObservedFaces(gt, mesh);
+  std::vector<double> area(mesh.NumFaces()), full_area(mesh.NumFaces());
+  for (size_t f = 0; f < area.size(); ++f) {
+    full_area[f] = mesh.FaceArea(f);
+    area[f] = seen[f] ? full_area[f] : 0.0;
+  }
+  if (!po.empty()) {
+    EvalImage im;
+    for (const auto& [cls, score] : go) im.gts.push_back({cls});
+    for (const auto& [cls, score] : po) im.dts.push_back({cls, score});
+    report->mesh = EvaluateCoco(
+        {im}, [&](size_t, size_t d, size_t g) { return FaceSetIoU(pf[d], gf[g], area); });
+  }
+  // Counts per true room: an object lies in the true room that holds most of its face area.
+  std::vector<int32_t> face_room;
+  std::vector<std::string> categories, room_names;
+  LoadRooms(gt, mesh.NumFaces(), &face_room, &categories, &room_names);
+  auto count_objects = [&](const std::vector<std::pair<std::string, double>>& objects,
+                           std::vector<std::vector<uint32_t>>& faces) {
+    std::vector<CountObject> out;
+    for (size_t k = 0; k < objects.size(); ++k) {
+      std::map<int32_t, double> by_room;
+      for (uint32_t f : faces[k]) by_room[face_room[f]] += full_area[f];
+      CountObject o{objects[k].first, -1, std::move(faces[k])};
+      double best = 0;
+      for (const auto& [room, a] : by_room) {
+        if (room >= 0 && a > best) {
+          best = a;
+          o.room = room;
+        }
+      }
+      out.push_back(std::move(o));
+    }
+    return out;
+  };
+  report->counts = EvaluateCounts(count_objects(go, gf), count_objects(po, pf), room_names, area);
 }
 
 std::optional<RoomEval> EvaluateRooms(db::Database& gt, db::Database& pred) {
@@ -214,7 +244,81 @@ nlohmann::ordered_json ResultJson(const CocoResult& r) {
   return j;
 }
 
+nlohmann::ordered_json Optional(const std::optional<double>& v) {
+  return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json();
+}
+
+nlohmann::ordered_json CountsJson(const CountEval& e) {
+  nlohmann::ordered_json cells = nlohmann::ordered_json::array();
+  for (const CountCell& c : e.cells) {
+    cells.push_back(
+        {{"room", c.room}, {"class", c.cls}, {"predicted", c.predicted}, {"truth", c.truth}});
+  }
+  return {{"ground_truth", e.gt_objects},
+          {"predictions", e.pred_objects},
+          {"matched", e.matched},
+          {"precision", Optional(e.precision)},
+          {"recall", Optional(e.recall)},
+          {"F1", Optional(e.f1)},
+          {"predicted_per_true", Optional(e.pred_per_true)},
+          {"exact_cells", e.exact_cells},
+          {"exact_cell_share", Optional(e.exact_share)},
+          {"cell_mean_abs_error", Optional(e.mean_abs_error)},
+          {"cells", cells}};
+}
+
 }  // namespace
+
+CountEval EvaluateCounts(const std::vector<CountObject>& gt, const std::vector<CountObject>& pred,
+                         const std::vector<std::string>& room_names,
+                         const std::vector<double>& area) {
+  CountEval e;
+  e.gt_objects = gt.size();
+  e.pred_objects = pred.size();
+  // One-to-one matches of one class at IoU ≥ 0.5, best overlap first. (Above 0.5 a face set
+  // can overlap at most one disjoint other by that much, so the order only settles exact 0.5.)
+  std::vector<std::tuple<double, size_t, size_t>> pairs;
+  for (size_t g = 0; g < gt.size(); ++g) {
+    for (size_t p = 0; p < pred.size(); ++p) {
+      if (gt[g].cls != pred[p].cls) continue;
+      const double iou = FaceSetIoU(pred[p].faces, gt[g].faces, area);
+      if (iou >= 0.5) pairs.emplace_back(iou, g, p);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) {
+    return std::get<0>(a) != std::get<0>(b) ? std::get<0>(a) > std::get<0>(b) : a < b;
+  });
+  std::vector<bool> g_used(gt.size(), false), p_used(pred.size(), false);
+  for (const auto& [iou, g, p] : pairs) {
+    if (g_used[g] || p_used[p]) continue;
+    g_used[g] = p_used[p] = true;
+    ++e.matched;
+  }
+  const double m = static_cast<double>(e.matched);
+  if (!pred.empty()) e.precision = m / pred.size();
+  if (!gt.empty()) {
+    e.recall = m / gt.size();
+    e.pred_per_true = static_cast<double>(pred.size()) / gt.size();
+  }
+  if (!gt.empty() || !pred.empty()) e.f1 = 2.0 * m / (gt.size() + pred.size());
+  std::map<std::pair<int32_t, std::string>, std::pair<size_t, size_t>> cells;
+  for (const CountObject& o : gt) ++cells[{o.room, o.cls}].second;
+  for (const CountObject& o : pred) ++cells[{o.room, o.cls}].first;
+  double abs_error = 0;
+  for (const auto& [key, n] : cells) {
+    const std::string room = key.first >= 0 && static_cast<size_t>(key.first) < room_names.size()
+                                 ? room_names[key.first]
+                                 : "(no room)";
+    e.cells.push_back({room, key.second, n.first, n.second});
+    e.exact_cells += n.first == n.second;
+    abs_error += std::abs(static_cast<double>(n.first) - static_cast<double>(n.second));
+  }
+  if (!cells.empty()) {
+    e.exact_share = static_cast<double>(e.exact_cells) / cells.size();
+    e.mean_abs_error = abs_error / cells.size();
+  }
+  return e;
+}
 
 RoomEval EvaluateRoomLabels(const std::vector<int32_t>& gt, const std::vector<std::string>& gt_cat,
                             const std::vector<int32_t>& pred,
@@ -293,7 +397,7 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
   }
   report.panorama = EvaluatePanoramas(gt, pred, report.stage);
   if (report.stage == "project" || report.stage == "ground_truth") {
-    report.mesh = EvaluateMesh(gt, pred, report.stage == "ground_truth");
+    EvaluateMesh(gt, pred, report.stage == "ground_truth", &report);
   }
   report.rooms = EvaluateRooms(gt, pred);
   return report;
@@ -304,6 +408,7 @@ std::string EvalToJson(const EvalReport& r) {
   j["stage"] = r.stage;
   j["panorama"] = ResultJson(r.panorama);
   j["mesh"] = r.mesh ? ResultJson(*r.mesh) : nlohmann::ordered_json();
+  j["counts"] = r.counts ? CountsJson(*r.counts) : nlohmann::ordered_json();
   if (r.rooms) {
     const RoomEval& e = *r.rooms;
     j["rooms"] = {
@@ -345,6 +450,25 @@ std::string EvalToText(const EvalReport& r) {
     line("mesh", *r.mesh);
   } else {
     out << "mesh      (no predicted objects: run the project stage)\n";
+  }
+  if (r.counts) {
+    const CountEval& c = *r.counts;
+    auto v = [](const std::optional<double>& x) {
+      char b[16];
+      if (!x) return std::string("n/a");
+      std::snprintf(b, sizeof b, "%.3f", *x);
+      return std::string(b);
+    };
+    std::snprintf(buf, sizeof buf,
+                  "counts    F1 %s  precision %s  recall %s  predicted per true %s   (%zu true, "
+                  "%zu predicted, %zu matched at IoU >= 0.5)\n",
+                  v(c.f1).c_str(), v(c.precision).c_str(), v(c.recall).c_str(),
+                  v(c.pred_per_true).c_str(), c.gt_objects, c.pred_objects, c.matched);
+    out << buf;
+    std::snprintf(
+        buf, sizeof buf, "          (room, class) cells exact %s (%zu of %zu)  mean abs error %s\n",
+        v(c.exact_share).c_str(), c.exact_cells, c.cells.size(), v(c.mean_abs_error).c_str());
+    out << buf;
   }
   if (r.rooms) {
     const RoomEval& e = *r.rooms;

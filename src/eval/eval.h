@@ -36,11 +36,38 @@ RoomEval EvaluateRoomLabels(const std::vector<int32_t>& gt, const std::vector<st
                             const std::vector<std::string>& pred_cat,
                             const std::vector<double>& area);
 
+// Counts (docs/EVALUATION.md): every object the prediction asserts, no score cut. Objects are
+// face sets; `room` indexes the true rooms (the one holding most of the object's face area).
+struct CountObject {
+  std::string cls;
+  int32_t room = -1;
+  std::vector<uint32_t> faces;  // sorted
+};
+struct CountCell {
+  std::string room, cls;
+  size_t predicted = 0, truth = 0;
+};
+struct CountEval {
+  size_t gt_objects = 0, pred_objects = 0;
+  size_t matched = 0;  // one to one, same class, mesh IoU ≥ 0.5
+  // Undefined (empty) when their denominator is 0.
+  std::optional<double> precision, recall, f1, pred_per_true;
+  std::vector<CountCell> cells;  // (true room, class) with a true or a predicted object
+  size_t exact_cells = 0;
+  std::optional<double> exact_share, mean_abs_error;  // over `cells`
+};
+
+// `area` weighs faces in the IoU (as the mesh AP does); `room_names` names the true rooms.
+CountEval EvaluateCounts(const std::vector<CountObject>& gt, const std::vector<CountObject>& pred,
+                         const std::vector<std::string>& room_names,
+                         const std::vector<double>& area);
+
 struct EvalReport {
   std::string stage;  // the stage evaluated
   CocoResult panorama;
-  std::optional<CocoResult> mesh;  // empty when the prediction has no objects
-  std::optional<RoomEval> rooms;   // empty when either side has no rooms
+  std::optional<CocoResult> mesh;   // empty when the prediction has no objects
+  std::optional<CountEval> counts;  // with the mesh modality (stage project or ground_truth)
+  std::optional<RoomEval> rooms;    // empty when either side has no rooms
 };
 
 // Refuses databases of different scans (building.scan_checksum) naming both files.

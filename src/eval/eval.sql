@@ -10,5 +10,5 @@ SELECT count(*) FROM pano_instance WHERE stage = ?1;
 SELECT id, class, coalesce(score, 1.0) FROM object WHERE source IN (?1, ?2) ORDER BY id;
 
 -- name: eval_rooms
-SELECT id, coalesce(scene_category, '') FROM room ORDER BY id;
+SELECT id, coalesce(scene_category, ''), coalesce(name, 'room ' || id) FROM room ORDER BY id;
 
