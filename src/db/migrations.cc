@@ -13,6 +13,7 @@ const std::vector<Migration>& Migrations() {
       {2, "graph", sql::k0002Graph},
       {3, "identity", sql::k0003Identity},
       {4, "stage_history", sql::k0004StageHistory},
+      {5, "object_evidence", sql::k0005ObjectEvidence},
   };
   return migrations;
 }

@@ -1,7 +1,10 @@
 #include "mvc/mvc.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 #include <tbb/parallel_sort.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -10,7 +13,7 @@
 #include <set>
 #include <unordered_map>
 
-#include "raycast/raycast_scene.h"
+#include "mvc/object_prior.h"
 #include "util/disjoint_sets.h"
 #include "util/error.h"
 
@@ -23,13 +26,29 @@ void MvcOptions::Check() const {
   }
   if (!(bridge_gap_m >= 0 && bridge_gap_m < 1)) Fail("mvc: bridge gap must be in [0, 1) m");
   if (!(min_object_area_m2 >= 0)) Fail("mvc: min object area must be >= 0");
+  if (!(min_object_score >= 0 && min_object_score < 1)) {
+    Fail("mvc: min object score must be in [0, 1)");
+  }
+  if (!(merge_gap_m >= 0 && merge_gap_m < 2)) Fail("mvc: merge gap must be in [0, 2) m");
+  if (refine_rounds < 0 || refine_rounds > 5) Fail("mvc: refine rounds must be in [0, 5]");
+  if (!(max_refine_deg > 0 && max_refine_deg <= 10)) {
+    Fail("mvc: max pose refinement must be in (0, 10] degrees");
+  }
+  if (!(max_refine_m > 0 && max_refine_m <= 1)) {
+    Fail("mvc: max pose refinement must be in (0, 1] m");
+  }
 }
 
 std::string MvcOptions::ToJson() const {
   return nlohmann::json{{"mode", mode},
                         {"weld_tolerance_m", weld_tolerance_m},
                         {"bridge_gap_m", bridge_gap_m},
-                        {"min_object_area_m2", min_object_area_m2}}
+                        {"min_object_area_m2", min_object_area_m2},
+                        {"min_object_score", min_object_score},
+                        {"merge_gap_m", merge_gap_m},
+                        {"refine_rounds", mode == "full" ? refine_rounds : 0},
+                        {"max_refine_deg", max_refine_deg},
+                        {"max_refine_m", max_refine_m}}
       .dump();
 }
 
@@ -82,40 +101,55 @@ std::vector<int> WeightedMajority(size_t faces,
   return winner;
 }
 
-}  // namespace
-
-MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>& panoramas,
-                               const MvcOptions& options) {
-  options.Check();
-  const size_t nf = mesh.NumFaces();
-  const RaycastScene scene(mesh);
-  std::vector<Eigen::Vector3d> centroid(nf);
-  std::vector<double> area(nf);
-  for (size_t f = 0; f < nf; ++f) {
-    centroid[f] = mesh.FaceCentroid(f);
-    area[f] = mesh.FaceArea(f);
-  }
-  // Class names ↔ labels 1..K; 0 is background.
-  std::map<std::string, int> label_of;
+// Everything the stage derives from the panoramas and the mesh once, shared by the passes.
+struct Context {
+  const Mesh& mesh;
+  const std::vector<MvcPanorama>& panoramas;
+  const MvcOptions& options;
+  RaycastScene scene;
+  std::vector<Eigen::Vector3d> centroid;
+  std::vector<double> area;
+  std::map<std::string, int> label_of;  // class names ↔ labels 1..K; 0 is background
   std::vector<std::string> names = {""};
-  for (const auto& p : panoramas) {
-    for (const auto& i : p.instances) {
-      if (label_of.emplace(i.cls, static_cast<int>(names.size())).second) names.push_back(i.cls);
+  std::vector<std::vector<int>> instance_label;  // per panorama, per instance: its class label
+
+  Context(const Mesh& m, const std::vector<MvcPanorama>& p, const MvcOptions& o)
+      : mesh(m), panoramas(p), options(o), scene(m) {
+    const size_t nf = mesh.NumFaces();
+    centroid.resize(nf);
+    area.resize(nf);
+    for (size_t f = 0; f < nf; ++f) {
+      centroid[f] = mesh.FaceCentroid(f);
+      area[f] = mesh.FaceArea(f);
+    }
+    for (const auto& pano : panoramas) {
+      std::vector<int> labels;
+      for (const auto& i : pano.instances) {
+        auto [it, added] = label_of.emplace(i.cls, static_cast<int>(names.size()));
+        if (added) names.push_back(i.cls);
+        labels.push_back(it->second);
+      }
+      instance_label.push_back(std::move(labels));
     }
   }
+  int LabelOf(const Observation& o) const {
+    return o.instance == 0 ? 0 : instance_label[o.pano][o.instance - 1];
+  }
+};
 
-  // 1. Visibility and observations: per panorama, per face it sees, its majority instance.
+// 1. Visibility and observations: per panorama (cast from `poses`), per face it sees, its
+// majority instance.
+std::vector<Observation> Observe(const Context& c, const std::vector<Pose>& poses) {
   std::vector<Observation> obs;
   std::vector<RayHit> hits;
   std::vector<uint32_t> pixel_instance;
-  for (size_t p = 0; p < panoramas.size(); ++p) {
-    const MvcPanorama& pano = panoramas[p];
+  std::vector<std::pair<uint32_t, uint32_t>> pairs;  // (face, instance)
+  for (size_t p = 0; p < c.panoramas.size(); ++p) {
+    const MvcPanorama& pano = c.panoramas[p];
     hits.resize(static_cast<size_t>(pano.width) * pano.height);
-    scene.FirstHitsImage(pano.world_from_camera, EquirectangularModel(pano.width, pano.height),
-                         hits.data());
+    c.scene.FirstHitsImage(poses[p], EquirectangularModel(pano.width, pano.height), hits.data());
     PaintInstances(pano, &pixel_instance);
-    std::vector<std::pair<uint32_t, uint32_t>> pairs;  // (face, instance)
-    pairs.reserve(hits.size());
+    pairs.clear();
     for (size_t i = 0; i < hits.size(); ++i) {
       if (hits[i].face != kInvalidFace) pairs.emplace_back(hits[i].face, pixel_instance[i]);
     }
@@ -137,134 +171,518 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
           best = inst;
         }
       }
-      const float d = static_cast<float>((centroid[f] - pano.world_from_camera.position).norm());
+      const float d = static_cast<float>((c.centroid[f] - poses[p].position).norm());
       obs.push_back({f, static_cast<uint32_t>(p), best, std::max(d, 1e-3f)});
     }
   }
-  auto label_of_obs = [&](const Observation& o) {
-    return o.instance == 0 ? 0 : label_of.at(panoramas[o.pano].instances[o.instance - 1].cls);
-  };
-  const bool weighted = options.mode == "full";
+  return obs;
+}
 
-  // 2. Round 1: per-face (weighted) majority over classes and background.
+// 2–3. Per-face labels: round 1 (weighted) majority; round 2 (mode full) each panorama
+// instance's face group takes its most present round-1 label by area and the groups re-vote.
+std::vector<int> VoteFaces(const Context& c, const std::vector<Observation>& obs) {
+  const bool weighted = c.options.mode == "full";
   std::vector<std::tuple<uint32_t, int, float>> votes;
   votes.reserve(obs.size());
   for (const Observation& o : obs) {
-    votes.emplace_back(o.face, label_of_obs(o), weighted ? 1.0f / o.distance : 1.0f);
+    votes.emplace_back(o.face, c.LabelOf(o), weighted ? 1.0f / o.distance : 1.0f);
   }
-  std::vector<int> face_label = WeightedMajority(nf, &votes);
-
-  // 3. Round 2: each panorama instance's face group takes its most present round-1 label
-  // (by area); groups won by background are dropped; the groups vote again.
-  if (weighted) {
-    std::map<std::pair<uint32_t, uint32_t>, std::map<int, double>> group_votes;
-    for (const Observation& o : obs) {
-      if (o.instance) group_votes[{o.pano, o.instance}][face_label[o.face]] += area[o.face];
-    }
-    std::map<std::pair<uint32_t, uint32_t>, int> group_label;
-    for (const auto& [g, hist] : group_votes) {
-      int best = 0;
-      double best_a = -1;
-      for (const auto& [label, a] : hist) {
-        if (a > best_a) {
-          best_a = a;
-          best = label;
-        }
+  std::vector<int> face_label = WeightedMajority(c.mesh.NumFaces(), &votes);
+  if (!weighted) return face_label;
+  std::map<std::pair<uint32_t, uint32_t>, std::map<int, double>> group_votes;
+  for (const Observation& o : obs) {
+    if (o.instance) group_votes[{o.pano, o.instance}][face_label[o.face]] += c.area[o.face];
+  }
+  std::map<std::pair<uint32_t, uint32_t>, int> group_label;
+  for (const auto& [g, hist] : group_votes) {
+    int best = 0;
+    double best_a = -1;
+    for (const auto& [label, a] : hist) {
+      if (a > best_a) {
+        best_a = a;
+        best = label;
       }
-      group_label[g] = best;  // 0: dropped, its faces vote background
     }
-    votes.clear();
-    for (const Observation& o : obs) {
-      const int label = o.instance ? group_label.at({o.pano, o.instance}) : 0;
-      votes.emplace_back(o.face, label, 1.0f / o.distance);
-    }
-    face_label = WeightedMajority(nf, &votes);
+    group_label[g] = best;  // 0: dropped, its faces vote background
   }
+  votes.clear();
+  for (const Observation& o : obs) {
+    const int label = o.instance ? group_label.at({o.pano, o.instance}) : 0;
+    votes.emplace_back(o.face, label, 1.0f / o.distance);
+  }
+  return WeightedMajority(c.mesh.NumFaces(), &votes);
+}
 
-  // 4. 3D connected components over faces of one label: shared (welded) vertices, and gaps up
-  // to bridge_gap_m between vertices (scanned meshes are fragmented).
-  DisjointSets sets(nf);
-  const double cell = std::max(options.bridge_gap_m, options.weld_tolerance_m);
-  auto key = [&](const Eigen::Vector3d& v, int dx, int dy, int dz) {
-    const int64_t x = static_cast<int64_t>(std::floor(v.x() / cell)) + dx;
-    const int64_t y = static_cast<int64_t>(std::floor(v.y() / cell)) + dy;
-    const int64_t z = static_cast<int64_t>(std::floor(v.z() / cell)) + dz;
-    return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
-  };
-  std::unordered_map<int64_t, std::vector<uint32_t>> grid;  // cell → labelled faces
-  for (uint32_t f = 0; f < nf; ++f) {
-    if (!face_label[f]) continue;
-    for (int k = 0; k < 3; ++k) grid[key(mesh.FaceVertex(f, k), 0, 0, 0)].push_back(f);
+// Spatial hash of a position in cells of edge `cell`, shifted by (dx, dy, dz) cells.
+int64_t CellKey(const Eigen::Vector3d& v, double cell, int dx, int dy, int dz) {
+  const int64_t x = static_cast<int64_t>(std::floor(v.x() / cell)) + dx;
+  const int64_t y = static_cast<int64_t>(std::floor(v.y() / cell)) + dy;
+  const int64_t z = static_cast<int64_t>(std::floor(v.z() / cell)) + dz;
+  return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+}
+
+// Calls visit(a, b) for the items a < b of `points` (item, position) that lie within `gap` of
+// each other and for which same(a, b) holds and joined(a, b) does not.
+template <typename Same, typename Joined, typename Visit>
+void ForClosePairs(const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& points, double gap,
+                   Same same, Joined joined, Visit visit) {
+  if (points.empty()) return;
+  const double cell = std::max(gap, 1e-6);
+  std::unordered_map<int64_t, std::vector<uint32_t>> grid;  // cell → indices into points
+  for (uint32_t i = 0; i < points.size(); ++i) {
+    grid[CellKey(points[i].second, cell, 0, 0, 0)].push_back(i);
   }
-  const double gap2 = cell * cell;
-  for (uint32_t f = 0; f < nf; ++f) {
-    if (!face_label[f]) continue;
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d v = mesh.FaceVertex(f, k);
-      for (int dx = -1; dx <= 1; ++dx) {
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dz = -1; dz <= 1; ++dz) {
-            auto it = grid.find(key(v, dx, dy, dz));
-            if (it == grid.end()) continue;
-            for (uint32_t g : it->second) {
-              if (g == f || face_label[g] != face_label[f] || sets.Find(g) == sets.Find(f))
-                continue;
-              for (int j = 0; j < 3; ++j) {
-                if ((mesh.FaceVertex(g, j) - v).squaredNorm() <= gap2) {
-                  sets.Union(f, g);
-                  break;
-                }
-              }
-            }
+  const double gap2 = gap * gap;
+  for (uint32_t i = 0; i < points.size(); ++i) {
+    const auto& [a, v] = points[i];
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = grid.find(CellKey(v, cell, dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (uint32_t j : it->second) {
+            const uint32_t b = points[j].first;
+            if (b <= a || !same(a, b) || joined(a, b)) continue;
+            if ((points[j].second - v).squaredNorm() <= gap2) visit(a, b);
           }
         }
       }
     }
   }
-  std::map<uint32_t, std::vector<uint32_t>> components;
+}
+
+// 4. 3D connected components over faces of one label: shared (welded) vertices, and gaps up to
+// bridge_gap_m between vertices (scanned meshes are fragmented). Sorted face lists, ordered by
+// their first face.
+std::vector<std::vector<uint32_t>> Components(const Context& c, const std::vector<int>& face_label) {
+  const size_t nf = c.mesh.NumFaces();
+  DisjointSets sets(nf);
+  std::vector<std::pair<uint32_t, Eigen::Vector3d>> points;
   for (uint32_t f = 0; f < nf; ++f) {
-    if (face_label[f]) components[sets.Find(f)].push_back(f);
+    if (!face_label[f]) continue;
+    for (int k = 0; k < 3; ++k) points.emplace_back(f, c.mesh.FaceVertex(f, k));
+  }
+  ForClosePairs(
+      points, std::max(c.options.bridge_gap_m, c.options.weld_tolerance_m),
+      [&](uint32_t a, uint32_t b) { return face_label[a] == face_label[b]; },
+      [&](uint32_t a, uint32_t b) { return sets.Find(a) == sets.Find(b); },
+      [&](uint32_t a, uint32_t b) { sets.Union(a, b); });
+  std::map<uint32_t, std::vector<uint32_t>> by_root;
+  for (uint32_t f = 0; f < nf; ++f) {
+    if (face_label[f]) by_root[sets.Find(f)].push_back(f);
+  }
+  std::vector<std::vector<uint32_t>> out;
+  for (auto& [root, faces] : by_root) out.push_back(std::move(faces));
+  return out;
+}
+
+// The seen surface's principal extents: length along its first axis (full range), thickness
+// along its last (5th–95th percentile, robust to scan noise), and the last axis (the normal of
+// a flat piece).
+struct Shape {
+  double length = 0, thickness = 0;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+};
+
+Shape ShapeOf(const Mesh& mesh, const std::vector<uint32_t>& faces) {
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(3 * faces.size());
+  for (uint32_t f : faces) {
+    for (int k = 0; k < 3; ++k) pts.push_back(mesh.FaceVertex(f, k));
+  }
+  Shape s;
+  if (pts.size() < 3) return s;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);  // ascending eigenvalues
+  auto along = [&](const Eigen::Vector3d& axis) {
+    std::vector<double> d;
+    d.reserve(pts.size());
+    for (const auto& p : pts) d.push_back((p - mean).dot(axis));
+    std::sort(d.begin(), d.end());
+    return d;
+  };
+  const std::vector<double> first = along(eig.eigenvectors().col(2));
+  s.length = first.back() - first.front();
+  const std::vector<double> last = along(eig.eigenvectors().col(0));
+  const size_t n = last.size();
+  s.thickness = last[std::min(n - 1, (95 * n) / 100)] - last[(5 * n) / 100];
+  s.normal = eig.eigenvectors().col(0);
+  return s;
+}
+
+// Why a piece is not an object under the rule of docs/MVC.md, or "" if it is one.
+std::string Implausible(const MvcObject& o, double area, const Shape& shape,
+                        const MvcOptions& options) {
+  char buf[160];
+  if (o.score < options.min_object_score) {
+    std::snprintf(buf, sizeof buf, "score %.3f below %.3f (one fleeting detection)", o.score,
+                  options.min_object_score);
+    return buf;
+  }
+  if (area < options.min_object_area_m2) {
+    std::snprintf(buf, sizeof buf, "surface %.4f m2 below %.4f m2", area,
+                  options.min_object_area_m2);
+    return buf;
+  }
+  const ObjectPrior& prior = PriorOf(o.cls);
+  if (shape.length < prior.min_length_m) {
+    std::snprintf(buf, sizeof buf, "%.2f m long, a %s is at least %.2f m", shape.length,
+                  o.cls.c_str(), prior.min_length_m);
+    return buf;
+  }
+  if (shape.thickness < kFlatThickness) {
+    const bool horizontal = std::abs(shape.normal.z()) > 0.9;
+    const bool vertical = std::abs(shape.normal.z()) < 0.3;
+    if (!((horizontal && prior.flat_horizontal) || (vertical && prior.flat_vertical))) {
+      std::snprintf(buf, sizeof buf, "flat (%.3f m thick, %s), a %s is not", shape.thickness,
+                    horizontal ? "horizontal" : vertical ? "vertical" : "slanted", o.cls.c_str());
+      return buf;
+    }
+  }
+  return "";
+}
+
+struct Pieces {
+  std::vector<MvcObject> objects, rejected;
+};
+
+// 5. One object per thing (docs/MVC.md): pieces of one class within merge_gap_m are one object
+// when more panoramas cover both with one instance than with two; a piece that is the main
+// piece of no instance (a leak of an instance that lies mostly elsewhere) is not an object, nor
+// is one that no object of its class could be (Implausible). Views and scores on the way.
+Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
+                   const std::vector<int>& face_label,
+                   std::vector<std::vector<uint32_t>> pieces) {
+  const size_t nf = c.mesh.NumFaces();
+  std::vector<int> piece_of(nf, -1);
+  using InstanceKey = std::pair<uint32_t, uint32_t>;  // (panorama, 1-based instance)
+  // seen[k][p]: area of piece k that panorama p sees; support[instance][k]: area of piece k on
+  // which that instance (of k's class) is its panorama's majority.
+  std::vector<std::map<uint32_t, double>> seen;
+  std::map<InstanceKey, std::map<int, double>> support;
+  auto gather = [&] {
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      for (uint32_t f : pieces[k]) piece_of[f] = static_cast<int>(k);
+    }
+    seen.assign(pieces.size(), {});
+    support.clear();
+    for (const Observation& o : obs) {
+      const int k = piece_of[o.face];
+      if (k < 0) continue;
+      seen[k][o.pano] += c.area[o.face];
+      if (o.instance && c.LabelOf(o) == face_label[o.face]) {
+        support[{o.pano, o.instance}][k] += c.area[o.face];
+      }
+    }
+  };
+  // cover[k][p]: the instance of panorama p holding at least half of what p sees of piece k.
+  auto covers = [&] {
+    std::vector<std::map<uint32_t, std::pair<uint32_t, double>>> best(pieces.size());
+    for (const auto& [inst, by_piece] : support) {
+      for (const auto& [k, a] : by_piece) {
+        auto& b = best[k][inst.first];
+        if (a > b.second) b = {inst.second, a};
+      }
+    }
+    std::vector<std::map<uint32_t, uint32_t>> cover(pieces.size());
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      for (const auto& [p, b] : best[k]) {
+        if (b.second >= 0.5 * seen[k].at(p)) cover[k][p] = b.first;
+      }
+    }
+    return cover;
+  };
+  gather();
+
+  // Pieces of one class within merge_gap_m: one object when the panoramas that cover both more
+  // often do so with one instance than with two.
+  {
+    const auto cover = covers();
+    DisjointSets merged(pieces.size());
+    std::vector<std::pair<uint32_t, Eigen::Vector3d>> points;
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      for (uint32_t f : pieces[k]) {
+        for (int j = 0; j < 3; ++j) points.emplace_back(k, c.mesh.FaceVertex(f, j));
+      }
+    }
+    std::set<std::pair<uint32_t, uint32_t>> close;
+    ForClosePairs(
+        points, c.options.merge_gap_m,
+        [&](uint32_t a, uint32_t b) {
+          return face_label[pieces[a][0]] == face_label[pieces[b][0]];
+        },
+        [&](uint32_t a, uint32_t b) { return close.count({a, b}) > 0; },
+        [&](uint32_t a, uint32_t b) { close.insert({a, b}); });
+    for (const auto& [a, b] : close) {
+      int together = 0, apart = 0;
+      for (const auto& [p, inst] : cover[a]) {
+        auto it = cover[b].find(p);
+        if (it != cover[b].end()) (it->second == inst ? together : apart) += 1;
+      }
+      if (together > apart) merged.Union(a, b);
+    }
+    std::map<uint32_t, std::vector<uint32_t>> groups;  // root piece → faces
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      auto& g = groups[merged.Find(static_cast<uint32_t>(k))];
+      g.insert(g.end(), pieces[k].begin(), pieces[k].end());
+    }
+    pieces.clear();
+    for (auto& [root, faces] : groups) {
+      std::sort(faces.begin(), faces.end());
+      pieces.push_back(std::move(faces));
+    }
+  }
+  gather();
+  const auto cover = covers();
+
+  // The main piece of each instance: where most of its supported area lies.
+  std::vector<bool> is_main(pieces.size(), false);
+  for (const auto& [inst, by_piece] : support) {
+    int best = -1;
+    double best_a = 0;
+    for (const auto& [k, a] : by_piece) {
+      if (a > best_a) {
+        best_a = a;
+        best = k;
+      }
+    }
+    if (best >= 0) is_main[best] = true;
   }
 
-  // 5. Objects, scored by the instances that voted for them: the mean instance score weighted
-  // by the faces each covered, times (1 − e^(−views / 2)).
-  MvcResult result;
-  std::vector<int> face_object(nf, -1);
-  for (auto& [root, faces] : components) {
-    double a = 0;
-    for (uint32_t f : faces) a += area[f];
-    if (a < options.min_object_area_m2) continue;
-    MvcObject obj;
-    obj.cls = names[face_label[faces.front()]];
-    obj.faces = std::move(faces);
-    for (uint32_t f : obj.faces) face_object[f] = static_cast<int>(result.objects.size());
-    result.objects.push_back(std::move(obj));
-  }
-  std::vector<double> score_sum(result.objects.size(), 0), score_n(result.objects.size(), 0);
-  std::vector<std::set<uint32_t>> views(result.objects.size());
+  // Score: the mean score of the instances that voted the piece's class on its faces, each face
+  // weighing its area, × (1 − e^(−views / 2)).
+  std::vector<double> score_sum(pieces.size(), 0), score_w(pieces.size(), 0);
   for (const Observation& o : obs) {
-    const int obj = face_object[o.face];
-    if (obj < 0 || !o.instance) continue;
-    const MvcInstance& inst = panoramas[o.pano].instances[o.instance - 1];
-    if (inst.cls != result.objects[obj].cls) continue;
-    score_sum[obj] += inst.score;
-    score_n[obj] += 1;
-    views[obj].insert(o.pano);
+    const int k = piece_of[o.face];
+    if (k < 0 || !o.instance || c.LabelOf(o) != face_label[o.face]) continue;
+    score_sum[k] += c.panoramas[o.pano].instances[o.instance - 1].score * c.area[o.face];
+    score_w[k] += c.area[o.face];
   }
+  Pieces out;
+  for (size_t k = 0; k < pieces.size(); ++k) {
+    MvcObject o;
+    o.cls = c.names[face_label[pieces[k][0]]];
+    o.views = static_cast<int>(cover[k].size());
+    const double mean = score_w[k] > 0 ? score_sum[k] / score_w[k] : 0.0;
+    o.score = mean * (1.0 - std::exp(-o.views / 2.0));
+    double a = 0;
+    for (uint32_t f : pieces[k]) a += c.area[f];
+    o.rejected = is_main[k] ? Implausible(o, a, ShapeOf(c.mesh, pieces[k]), c.options)
+                            : "part of instances that lie mostly on another piece";
+    o.faces = std::move(pieces[k]);
+    (o.rejected.empty() ? out.objects : out.rejected).push_back(std::move(o));
+  }
+  return out;
+}
+
+Pieces Label(const Context& c, const std::vector<Pose>& poses) {
+  const std::vector<Observation> obs = Observe(c, poses);
+  const std::vector<int> face_label = VoteFaces(c, obs);
+  return Consolidate(c, obs, face_label, Components(c, face_label));
+}
+
+// A small rotation (axis-angle in the camera frame, radians) and translation (world, m).
+Pose Perturb(const Pose& p, const Eigen::Matrix<double, 6, 1>& x) {
+  Pose out = p;
+  const Eigen::Vector3d r = x.head<3>();
+  const double angle = r.norm();
+  if (angle > 0) {
+    out.rotation =
+        (p.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(angle, r / angle))).normalized();
+  }
+  out.position = p.position + x.tail<3>();
+  return out;
+}
+
+// Marks the pixels within `band` (Chebyshev distance) of a marked pixel: a separable dilation.
+std::vector<uint8_t> Dilate(const std::vector<uint8_t>& marked, int width, int height, int band) {
+  std::vector<uint8_t> rows(marked.size(), 0), out(marked.size(), 0);
+  auto at = [&](int x, int y) { return static_cast<size_t>(y) * width + x; };
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0, last = -band - 1; x < width; ++x) {
+      if (marked[at(x, y)]) last = x;
+      if (x - last <= band) rows[at(x, y)] = 1;
+    }
+    for (int x = width - 1, last = width + band; x >= 0; --x) {
+      if (marked[at(x, y)]) last = x;
+      if (last - x <= band) rows[at(x, y)] = 1;
+    }
+  }
+  for (int x = 0; x < width; ++x) {
+    for (int y = 0, last = -band - 1; y < height; ++y) {
+      if (rows[at(x, y)]) last = y;
+      if (y - last <= band) out[at(x, y)] = 1;
+    }
+    for (int y = height - 1, last = height + band; y >= 0; --y) {
+      if (rows[at(x, y)]) last = y;
+      if (last - y <= band) out[at(x, y)] = 1;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width, int height,
+                   const std::vector<int>& face_class, const std::vector<int>& pixel_class,
+                   const MvcOptions& options) {
+  const size_t n = static_cast<size_t>(width) * height;
+  SG3D_CHECK(pixel_class.size() == n, "pixel classes of another size");
+  const EquirectangularModel model(width, height);
+  std::vector<RayHit> hits(n);
+  scene.FirstHitsImage(registered, model, hits.data());
+  std::vector<int> mesh_class(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    if (hits[i].face != kInvalidFace && hits[i].face < face_class.size()) {
+      mesh_class[i] = face_class[hits[i].face];
+    }
+  }
+  // Samples: the pixels near an edge of either label image (elsewhere a small change of pose
+  // changes nothing), as 3D points with the class of the object they lie on.
+  std::vector<uint8_t> edge(n, 0);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const size_t i = static_cast<size_t>(y) * width + x;
+      const size_t r = static_cast<size_t>(y) * width + (x + 1) % width;
+      const size_t d = y + 1 < height ? i + width : i;
+      edge[i] = mesh_class[i] != mesh_class[r] || mesh_class[i] != mesh_class[d] ||
+                pixel_class[i] != pixel_class[r] || pixel_class[i] != pixel_class[d];
+    }
+  }
+  const std::vector<uint8_t> near = Dilate(edge, width, height, std::max(2, width / 512));
+  struct Sample {
+    Eigen::Vector3d point;
+    int cls;
+  };
+  std::vector<Sample> samples;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const size_t i = static_cast<size_t>(y) * width + x;
+      if (!near[i] || hits[i].face == kInvalidFace) continue;
+      const Eigen::Vector3d ray = model.PixelToRay(x + 0.5, y + 0.5);
+      samples.push_back({registered.ToWorld(ray * hits[i].t), mesh_class[i]});
+    }
+  }
+  // At most kMaxSamples, evenly strided: the agreement is a share, and the search evaluates it
+  // a few hundred times.
+  constexpr size_t kMaxSamples = 20000;
+  if (samples.size() > kMaxSamples) {
+    const double stride = static_cast<double>(samples.size()) / kMaxSamples;
+    for (size_t k = 0; k < kMaxSamples; ++k) samples[k] = samples[static_cast<size_t>(k * stride)];
+    samples.resize(kMaxSamples);
+  }
+  MvcPose result;
+  result.refined = registered;
+  result.samples = samples.size();
+  if (samples.empty()) return result;
+  // Agreement of a pose: the share of samples whose pixel in the panorama shows their class.
+  auto agreement = [&](const Pose& pose) {
+    const Eigen::Matrix3d rt = pose.rotation.conjugate().toRotationMatrix();
+    const size_t agree = tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, samples.size(), 2048), size_t{0},
+        [&](const tbb::blocked_range<size_t>& r, size_t acc) {
+          for (size_t s = r.begin(); s < r.end(); ++s) {
+            const Eigen::Vector2d px = model.RayToPixel(rt * (samples[s].point - pose.position));
+            const int x = std::min(width - 1, std::max(0, static_cast<int>(px.x())));
+            const int y = std::min(height - 1, std::max(0, static_cast<int>(px.y())));
+            acc += pixel_class[static_cast<size_t>(y) * width + x] == samples[s].cls;
+          }
+          return acc;
+        },
+        std::plus<size_t>());
+    return static_cast<double>(agree) / samples.size();
+  };
+  // Pattern search: try ± step on each of the six parameters, move to the best improvement,
+  // halve the steps when none improves; within the options' bounds on the correction.
+  Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Zero();
+  const double max_rot = options.max_refine_deg * M_PI / 180.0;
+  double rot_step = 0.25 * M_PI / 180.0, pos_step = 0.02;  // radians, m
+  const double min_rot_step = 0.02 * M_PI / 180.0;
+  result.agreement_before = agreement(registered);
+  double best = result.agreement_before;
+  while (rot_step >= min_rot_step) {
+    Eigen::Matrix<double, 6, 1> best_x = x;
+    for (int k = 0; k < 6; ++k) {
+      for (double sign : {-1.0, 1.0}) {
+        Eigen::Matrix<double, 6, 1> t = x;
+        t[k] += sign * (k < 3 ? rot_step : pos_step);
+        if (t.head<3>().norm() > max_rot || t.tail<3>().norm() > options.max_refine_m) continue;
+        const double a = agreement(Perturb(registered, t));
+        if (a > best) {
+          best = a;
+          best_x = t;
+        }
+      }
+    }
+    if (best_x == x) {
+      rot_step /= 2;
+      pos_step /= 2;
+    } else {
+      x = best_x;
+    }
+  }
+  result.refined = Perturb(registered, x);
+  result.agreement_after = best;
+  result.rotation_deg = x.head<3>().norm() * 180.0 / M_PI;
+  result.translation_m = x.tail<3>().norm();
+  return result;
+}
+
+MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>& panoramas,
+                               const MvcOptions& options) {
+  options.Check();
+  const Context c(mesh, panoramas, options);
+  std::vector<Pose> poses;
+  for (const auto& p : panoramas) poses.push_back(p.world_from_camera);
+
+  // Steps 1–5 from the registered poses; each refinement round refines every pose against the
+  // objects found and labels again from the refined poses.
+  Pieces pieces = Label(c, poses);
+  const int rounds = options.mode == "full" ? options.refine_rounds : 0;
+  MvcResult result;
+  std::vector<uint32_t> instance;
+  for (int round = 0; round < rounds; ++round) {
+    std::vector<int> face_class(mesh.NumFaces(), 0);
+    for (const MvcObject& o : pieces.objects) {
+      for (uint32_t f : o.faces) face_class[f] = c.label_of.at(o.cls);
+    }
+    result.poses.assign(panoramas.size(), {});
+    for (size_t p = 0; p < panoramas.size(); ++p) {
+      const MvcPanorama& pano = panoramas[p];
+      PaintInstances(pano, &instance);
+      std::vector<int> pixel_class(instance.size(), 0);
+      for (size_t i = 0; i < instance.size(); ++i) {
+        if (instance[i]) pixel_class[i] = c.instance_label[p][instance[i] - 1];
+      }
+      // Every round starts from the registered pose: the bound holds against it, and a round on
+      // better objects need not undo the last one's mistakes.
+      result.poses[p] = RefinePose(c.scene, pano.world_from_camera, pano.width, pano.height,
+                                   face_class, pixel_class, options);
+      poses[p] = result.poses[p].refined;
+    }
+    pieces = Label(c, poses);
+  }
+  result.objects = std::move(pieces.objects);
+  result.rejected = std::move(pieces.rejected);
+  std::vector<int> face_object(mesh.NumFaces(), -1);
   for (size_t k = 0; k < result.objects.size(); ++k) {
-    const double mean = score_n[k] > 0 ? score_sum[k] / score_n[k] : 0.0;
-    result.objects[k].score = mean * (1.0 - std::exp(-static_cast<double>(views[k].size()) / 2.0));
+    for (uint32_t f : result.objects[k].faces) face_object[f] = static_cast<int>(k);
   }
 
-  // 6. Back-projection: each pixel shows the object of the face its ray hits. Casting again
-  // (36 ms per panorama) is cheaper than keeping every panorama's hits from step 1 (8 MB each).
+  // 6. Back-projection from the (refined) poses: each pixel shows the object of the face its ray
+  // hits. Casting again (36 ms per panorama) is cheaper than keeping every panorama's hits from
+  // step 1 (8 MB each).
   result.projected.resize(panoramas.size());
+  std::vector<RayHit> hits;
   std::vector<uint32_t> labels;
   for (size_t p = 0; p < panoramas.size(); ++p) {
     const MvcPanorama& pano = panoramas[p];
     hits.resize(static_cast<size_t>(pano.width) * pano.height);
-    scene.FirstHitsImage(pano.world_from_camera, EquirectangularModel(pano.width, pano.height),
-                         hits.data());
+    c.scene.FirstHitsImage(poses[p], EquirectangularModel(pano.width, pano.height), hits.data());
     labels.assign(hits.size(), 0);
     for (size_t i = 0; i < hits.size(); ++i) {
       if (hits[i].face != kInvalidFace && face_object[hits[i].face] >= 0) {

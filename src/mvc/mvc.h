@@ -9,6 +9,7 @@
 
 #include "geometry/camera.h"
 #include "geometry/mesh.h"
+#include "raycast/raycast_scene.h"
 #include "util/rle.h"
 
 namespace sg3d {
@@ -21,6 +22,18 @@ struct MvcOptions {
   double weld_tolerance_m = 1e-3;    // vertices closer than this are one vertex
   double bridge_gap_m = 0.06;        // faces of one label closer than this are connected
   double min_object_area_m2 = 0.01;  // smaller 3D components are dropped (leaks, noise)
+  // Pieces scored below this are not objects: a single one-frame detection in a single panorama
+  // scores at most 0.98 × 0.28 × 0.39 = 0.11, three frames in one panorama 0.22.
+  double min_object_score = 0.15;
+  // Pieces of one class up to this far apart are one object when more panoramas see them in one
+  // instance than in two (docs/MVC.md, "One object per thing").
+  double merge_gap_m = 0.25;
+  // Pose refinement (mode "full" only): rounds of labelling → refining every panorama's pose
+  // against the objects → labelling again; 0 projects from the registered poses. The
+  // correction is bounded: at most max_refine_deg of rotation and max_refine_m of translation.
+  int refine_rounds = 2;
+  double max_refine_deg = 2.0;
+  double max_refine_m = 0.1;
 
   void Check() const;
   std::string ToJson() const;
@@ -41,16 +54,39 @@ struct MvcPanorama {
 struct MvcObject {
   std::string cls;
   double score = 0;
+  int views = 0;  // panoramas with an instance of its class that covers it
   std::vector<uint32_t> faces;
+  // Rejected pieces only: why the piece is not an object (docs/MVC.md).
+  std::string rejected;
+};
+
+// A panorama's pose as refined against the mesh's objects (identity correction where refining
+// found nothing better). agreement: share of the sampled pixels near label edges whose
+// panorama class equals the class of the object their 3D point belongs to.
+struct MvcPose {
+  Pose refined;
+  double rotation_deg = 0, translation_m = 0;  // the correction, registered → refined
+  double agreement_before = 0, agreement_after = 0;
+  size_t samples = 0;
 };
 
 struct MvcResult {
   std::vector<MvcObject> objects;
+  std::vector<MvcObject> rejected;  // pieces the rule kept out of the graph, with the reason
+  std::vector<MvcPose> poses;       // per panorama; empty unless poses were refined
   // Per panorama, back-projected: one mask per object visible in it (object index, mask).
   std::vector<std::vector<std::pair<int, Rle>>> projected;
 };
 
 MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>& panoramas,
                                const MvcOptions& options);
+
+// One panorama's pose refined against objects on the mesh: face_class[f] is the class label
+// (1..K, 0 background) of face f; pixel_class[i] the class label of panorama pixel i (its
+// instance's class, 0 background), W × H row-major. A bounded pattern search over the six pose
+// parameters maximises the agreement of the two at pixels near either's label edges.
+MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width, int height,
+                   const std::vector<int>& face_class, const std::vector<int>& pixel_class,
+                   const MvcOptions& options);
 
 }  // namespace sg3d

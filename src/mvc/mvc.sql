@@ -6,8 +6,18 @@ SELECT id FROM building ORDER BY id LIMIT 1;
 
 -- name: insert_project_object
 INSERT INTO object (building_id, class, score, source, location_x, location_y, location_z,
-                    size_x, size_y, size_z, surface_area)
-VALUES (?1, ?2, ?3, 'automatic', ?4, ?5, ?6, ?7, ?8, ?9, ?10);
+                    size_x, size_y, size_z, surface_area, views)
+VALUES (?1, ?2, ?3, 'automatic', ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11);
+
+-- name: insert_object_candidate
+INSERT INTO object_candidate (building_id, class, score, views, face_count, surface_area,
+                              location_x, location_y, location_z, size_x, size_y, size_z, reason)
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13);
+
+-- name: insert_refined_pose
+INSERT INTO camera_pose_refined (camera_id, px, py, pz, qw, qx, qy, qz, rotation_deg,
+                                 translation_m, agreement_before, agreement_after, samples)
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13);
 
 -- name: upsert_face_objects
 -- Multi-row (db/bulk_insert.h): the value groups go between this and upsert_face_objects_tail.
@@ -26,6 +36,8 @@ VALUES (?1, 'project', ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10);
 -- stage registry hands it to db::StageScope, which marks the stage as writing: the
 -- manual-change triggers ignore these updates).
 DELETE FROM pano_instance WHERE stage = 'project';
+DELETE FROM object_candidate;
+DELETE FROM camera_pose_refined;
 UPDATE face_segment SET object_id = NULL
   WHERE object_id IN (SELECT id FROM object WHERE source = 'automatic');
 DELETE FROM object WHERE source = 'automatic';

@@ -1,5 +1,8 @@
 #include "mvc/mvc_stage.h"
 
+#include <algorithm>
+#include <cstdio>
+
 #include "db/bulk_insert.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
@@ -46,12 +49,30 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   for (const MvcObject& o : r.objects) {
     const Mesh::Extent e = mesh.FaceSetExtent(o.faces);
     const Eigen::Vector3d c = e.box.center(), s = e.box.sizes();
-    insert_object.Run(building, o.cls, o.score, c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area);
+    insert_object.Run(building, o.cls, o.score, c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area,
+                      static_cast<int64_t>(o.views));
     object_ids.push_back(db.LastInsertRowId());
     for (uint32_t f : o.faces) upsert_face.Add(static_cast<int64_t>(f), object_ids.back());
     result.faces += o.faces.size();
   }
   upsert_face.Flush();
+  db::Statement insert_candidate = db.Prepare(sql::kInsertObjectCandidate);
+  for (const MvcObject& o : r.rejected) {
+    const Mesh::Extent e = mesh.FaceSetExtent(o.faces);
+    const Eigen::Vector3d c = e.box.center(), s = e.box.sizes();
+    insert_candidate.Run(building, o.cls, o.score, static_cast<int64_t>(o.views),
+                         static_cast<int64_t>(o.faces.size()), e.area, c.x(), c.y(), c.z(), s.x(),
+                         s.y(), s.z(), o.rejected);
+  }
+  db::Statement insert_pose = db.Prepare(sql::kInsertRefinedPose);
+  for (size_t p = 0; p < r.poses.size(); ++p) {
+    const MvcPose& q = r.poses[p];
+    const Eigen::Quaterniond& rot = q.refined.rotation;
+    insert_pose.Run(camera_ids[p], q.refined.position.x(), q.refined.position.y(),
+                    q.refined.position.z(), rot.w(), rot.x(), rot.y(), rot.z(), q.rotation_deg,
+                    q.translation_m, q.agreement_before, q.agreement_after,
+                    static_cast<int64_t>(q.samples));
+  }
   db::Statement insert_instance = db.Prepare(sql::kInsertProjectInstance);
   for (size_t p = 0; p < panos.size(); ++p) {
     for (const auto& [obj, rle] : r.projected[p]) {
@@ -64,10 +85,26 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
     }
   }
   result.objects = r.objects.size();
-  scope.Commit(options.ToJson(), static_cast<int64_t>(result.objects + result.instances),
+  result.rejected = r.rejected.size();
+  result.refined_poses = r.poses.size();
+  std::string poses;
+  if (!r.poses.empty()) {
+    std::vector<double> deg;
+    for (const MvcPose& q : r.poses) deg.push_back(q.rotation_deg);
+    std::nth_element(deg.begin(), deg.begin() + deg.size() / 2, deg.end());
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "; %zu poses refined (median correction %.2f deg)",
+                  r.poses.size(), deg[deg.size() / 2]);
+    poses = buf;
+  }
+  scope.Commit(options.ToJson(),
+               static_cast<int64_t>(result.objects + result.instances + result.rejected +
+                                    result.refined_poses),
                std::to_string(result.objects) + " objects (" + options.mvc.mode +
                    " multi-view consistency) over " + std::to_string(result.faces) + " faces, " +
-                   std::to_string(result.instances) + " back-projected panorama instances");
+                   std::to_string(result.rejected) + " pieces kept out (object_candidate), " +
+                   std::to_string(result.instances) + " back-projected panorama instances" +
+                   poses);
   return result;
 }
 

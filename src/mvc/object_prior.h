@@ -1,0 +1,27 @@
+// What an object of a class can look like on the mesh, as far as the seen part of it goes: the
+// documented rule (docs/MVC.md, "Which pieces become objects") that keeps a patch no object of
+// that class could be out of the graph.
+#pragma once
+
+#include <string>
+
+namespace sg3d {
+
+struct ObjectPrior {
+  // The seen surface's longest extent (along its first principal axis), m. Half or less of the
+  // class's smallest real size, since a part of the object may be hidden.
+  double min_length_m = 0.05;
+  // Whether the seen surface may be flat (thinner than kFlatThickness across its plane), and in
+  // which orientation: a tv or a clock on a wall, a bed or a table seen from above.
+  bool flat_vertical = false;
+  bool flat_horizontal = false;
+};
+
+// A surface thinner than this across its best-fit plane (5th–95th percentile of its vertices:
+// 4 mm of scan noise spreads a plane over about 1.3 cm) is flat.
+constexpr double kFlatThickness = 0.04;  // m
+
+// The prior of a COCO class; classes the table does not list get the default above.
+const ObjectPrior& PriorOf(const std::string& cls);
+
+}  // namespace sg3d
