@@ -109,6 +109,11 @@ CameraSpec StoredCamera(db::Database& db, int64_t id) {
     c.cy = s.Double(6);
   }
   c.world_from_camera = db::PoseColumns(s, 7);
+  if (db.SchemaVersion() >= 5) {  // a refined pose, where the project stage made one
+    db::Statement r = db.Prepare(sql::kQueryCameraRefined);
+    r.BindAll(id);
+    if (r.Step()) c.world_from_camera = db::PoseColumns(r, 0);
+  }
   c.world_from_camera.rotation.normalize();
   CheckSize(c.width, c.height, c.panorama);
   CheckCamera(c);

@@ -4,6 +4,11 @@
 SELECT projection, width, height, fx, fy, cx, cy, px, py, pz, qw, qx, qy, qz
 FROM camera WHERE id = ?1;
 
+-- name: query_camera_refined
+-- The pose the project stage refined against the mesh (schema 5 on), which its back-projected
+-- instances were cast from.
+SELECT px, py, pz, qw, qx, qy, qz FROM camera_pose_refined WHERE camera_id = ?1;
+
 -- name: query_objects
 SELECT id, class, location_x, location_y, location_z FROM object ORDER BY id;
 

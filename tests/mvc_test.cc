@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <set>
 
@@ -175,6 +176,99 @@ TEST(Mvc, NearCameraOutweighsTwoFarOnesOnlyWithWeights) {
   const MvcResult base = MultiViewConsistency(w.mesh, panos, none);
   EXPECT_TRUE(Classes(full).count("couch"));
   EXPECT_TRUE(Classes(base).count("chair"));
+}
+
+// A chair scanned in two fragments with a 3 cm gap between them is one object.
+TEST(Mvc, ThingInTwoFragmentsIsOneObject) {
+  World w = MakeWorld({{{-0.5, -0.5, 0}, {0.5, -0.015, 0.9}}, {{-0.5, 0.015, 0}, {0.5, 0.5, 0.9}}});
+  for (int& l : w.label) l = l > 0 ? 1 : 0;  // both fragments are the one thing
+  std::vector<MvcPanorama> panos;
+  for (const auto& c : kCameras) panos.push_back(Observe(w, c, {"chair"}));
+  const MvcResult r = MultiViewConsistency(w.mesh, panos, {});
+  ASSERT_EQ(Classes(r), (std::map<std::string, int>{{"chair", 1}}));
+  EXPECT_EQ(r.objects[0].views, 4);
+  // Wider than the bridging gap: one instance covers both in every panorama, so the pieces
+  // merge by the panoramas' vote.
+  MvcOptions narrow;
+  narrow.bridge_gap_m = 0.01;
+  EXPECT_EQ(Classes(MultiViewConsistency(w.mesh, panos, narrow)),
+            (std::map<std::string, int>{{"chair", 1}}));
+}
+
+// Two chairs 10 cm apart, each its own instance in every panorama, stay two objects.
+TEST(Mvc, TwoChairsTenCentimetresApartAreTwo) {
+  const World w =
+      MakeWorld({{{-0.55, -0.25, 0}, {-0.05, 0.25, 0.9}}, {{0.05, -0.25, 0}, {0.55, 0.25, 0.9}}});
+  std::vector<MvcPanorama> panos;
+  for (const auto& c : kCameras) panos.push_back(Observe(w, c, {"chair", "chair"}));
+  const MvcResult r = MultiViewConsistency(w.mesh, panos, {});
+  EXPECT_EQ(Classes(r), (std::map<std::string, int>{{"chair", 2}}));
+}
+
+// A flat patch on the floor that one panorama calls a bed is not an object: too small for a bed
+// and flat; it is kept, with the reason, among the rejected pieces.
+TEST(Mvc, FlatPatchCalledBedFromOneViewIsNotAnObject) {
+  World w = MakeWorld({{{-0.5, -0.5, 0}, {0.5, 0.5, 0.9}}});
+  const size_t before = w.mesh.NumFaces();
+  AddGridBox({2, 2, 0.001}, {2.3, 2.3, 0.002}, 2, 2, &w.mesh, &w.label);  // a 30 cm floor tile
+  w.Finish();
+  ASSERT_GT(w.mesh.NumFaces(), before);
+  std::vector<MvcPanorama> panos;
+  for (size_t c = 0; c < kCameras.size(); ++c) {
+    panos.push_back(Observe(w, kCameras[c], {"chair", c == 2 ? "bed" : ""}));
+    if (c != 2) {  // only the third panorama labels the patch
+      auto& inst = panos.back().instances;
+      inst.erase(std::remove_if(inst.begin(), inst.end(),
+                                [](const MvcInstance& i) { return i.cls.empty(); }),
+                 inst.end());
+    }
+  }
+  const MvcResult r = MultiViewConsistency(w.mesh, panos, {});
+  EXPECT_EQ(Classes(r), (std::map<std::string, int>{{"chair", 1}}));
+  bool bed_rejected = false;
+  for (const MvcObject& o : r.rejected) {
+    if (o.cls == "bed") {
+      bed_rejected = true;
+      EXPECT_NE(o.rejected.find("a bed is at least 0.90 m"), std::string::npos) << o.rejected;
+      EXPECT_EQ(o.views, 1);
+    }
+  }
+  EXPECT_TRUE(bed_rejected);
+}
+
+// A panorama whose registered pose is off by 0.5° is corrected to within 0.1° of the truth, with
+// perfect masks of a room with a few objects.
+TEST(Mvc, RefinePoseCorrectsHalfADegree) {
+  const World w = MakeWorld({{{1.5, -0.5, 0}, {2.5, 0.5, 0.9}},
+                             {{-0.5, 1.8, 0}, {0.5, 2.6, 1.9}},
+                             {{-2.5, -0.6, 0.5}, {-1.8, 0.6, 1.2}},
+                             {{0.4, -2.6, 0}, {1.6, -1.8, 0.5}},
+                             {{-1.5, -2.5, 1.6}, {-0.8, -2.3, 2.2}}});
+  constexpr int W = 2048, H = 1024;
+  const Pose truth = LevelPose({0.1, 0.2, 1.5}, 0.4);
+  std::vector<RayHit> hits(W * H);
+  w.scene->FirstHitsImage(truth, EquirectangularModel(W, H), hits.data());
+  std::vector<int> face_class(w.label.begin(), w.label.end()), pixel_class(W * H, 0);
+  for (int i = 0; i < W * H; ++i) {
+    if (hits[i].face != kInvalidFace) pixel_class[i] = w.label[hits[i].face];
+  }
+  auto angle_deg = [](const Pose& a, const Pose& b) {
+    return a.rotation.angularDistance(b.rotation) * 180.0 / M_PI;
+  };
+  for (const Eigen::Vector3d axis : {Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(1, 0.5, -0.3)}) {
+    Pose registered = truth;
+    registered.rotation =
+        truth.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI / 180, axis.normalized()));
+    ASSERT_NEAR(angle_deg(registered, truth), 0.5, 1e-9);
+    const MvcPose r = RefinePose(*w.scene, registered, W, H, face_class, pixel_class, {});
+    EXPECT_LT(angle_deg(r.refined, truth), 0.1) << axis.transpose();
+    EXPECT_LT((r.refined.position - truth.position).norm(), 0.02);
+    EXPECT_GT(r.agreement_after, r.agreement_before);
+    EXPECT_GT(r.samples, 1000u);
+  }
+  // The true pose stays where it is.
+  const MvcPose same = RefinePose(*w.scene, truth, W, H, face_class, pixel_class, {});
+  EXPECT_LT(angle_deg(same.refined, truth), 0.05);
 }
 
 TEST(Mvc, BackProjectionAgreesWithTheMesh) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <sstream>
 
 #include "db/database.h"
 #include "pipeline/build.h"
@@ -301,6 +302,36 @@ TEST_F(Pipeline, PerfectOracleObjectsMatchTheTrueObjects) {
   EXPECT_GE(found, 12);
   EXPECT_EQ(s.Int(1), found);                             // every class right
   EXPECT_GE(static_cast<double>(s.Int(2)) / found, 0.9);  // pure objects
+}
+
+// With the default (noisy) oracle and registration error: every panorama's pose is refined and
+// stored beside the registered one, every object says how many panoramas support it, and the
+// back-projected instances are exactly what the query layer shows for that panorama (it
+// projects from the refined pose too): 2D and 3D labels agree.
+TEST_F(Pipeline, RefinedPosesAndBackProjectionAgreeWithTheQueryLayer) {
+  const std::string path = *dir_ / "r.db";
+  {
+    auto db = db::Database::Open(path);
+    RunBuild(*db, Options(), [](const std::string&) {});
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM camera_pose_refined"),
+              Int(*db, "SELECT count(*) FROM camera WHERE projection = 'equirectangular'"));
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE views IS NULL OR views < 1"), 0);
+    EXPECT_GT(Int(*db, "SELECT count(*) FROM camera_pose_refined WHERE rotation_deg > 0"), 0);
+    EXPECT_EQ(Int(*db,
+                  "SELECT count(*) FROM camera_pose_refined "
+                  "WHERE agreement_after < agreement_before OR rotation_deg > 2"),
+              0);
+  }
+  const auto r = testing::RunSg3d(
+      "sql " + path +
+      " \"SELECT count(*) || ' ' || sum(mask_rle = amodal_mask(camera_id, object_id, 'visible'))"
+      " FROM pano_instance WHERE stage = 'project'\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream in(r.out.substr(r.out.find_first_of("0123456789")));
+  int64_t total = 0, equal = 0;
+  in >> total >> equal;
+  EXPECT_GT(total, 20);
+  EXPECT_EQ(equal, total) << r.out;
 }
 
 }  // namespace

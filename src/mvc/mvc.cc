@@ -254,7 +254,8 @@ void ForClosePairs(const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& poin
 // 4. 3D connected components over faces of one label: shared (welded) vertices, and gaps up to
 // bridge_gap_m between vertices (scanned meshes are fragmented). Sorted face lists, ordered by
 // their first face.
-std::vector<std::vector<uint32_t>> Components(const Context& c, const std::vector<int>& face_label) {
+std::vector<std::vector<uint32_t>> Components(const Context& c,
+                                              const std::vector<int>& face_label) {
   const size_t nf = c.mesh.NumFaces();
   DisjointSets sets(nf);
   std::vector<std::pair<uint32_t, Eigen::Vector3d>> points;
@@ -339,7 +340,10 @@ std::string Implausible(const MvcObject& o, double area, const Shape& shape,
     const bool vertical = std::abs(shape.normal.z()) < 0.3;
     if (!((horizontal && prior.flat_horizontal) || (vertical && prior.flat_vertical))) {
       std::snprintf(buf, sizeof buf, "flat (%.3f m thick, %s), a %s is not", shape.thickness,
-                    horizontal ? "horizontal" : vertical ? "vertical" : "slanted", o.cls.c_str());
+                    horizontal ? "horizontal"
+                    : vertical ? "vertical"
+                               : "slanted",
+                    o.cls.c_str());
       return buf;
     }
   }
@@ -355,8 +359,7 @@ struct Pieces {
 // piece of no instance (a leak of an instance that lies mostly elsewhere) is not an object, nor
 // is one that no object of its class could be (Implausible). Views and scores on the way.
 Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
-                   const std::vector<int>& face_label,
-                   std::vector<std::vector<uint32_t>> pieces) {
+                   const std::vector<int>& face_label, std::vector<std::vector<uint32_t>> pieces) {
   const size_t nf = c.mesh.NumFaces();
   std::vector<int> piece_of(nf, -1);
   using InstanceKey = std::pair<uint32_t, uint32_t>;  // (panorama, 1-based instance)
@@ -415,8 +418,12 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
         [&](uint32_t a, uint32_t b) {
           return face_label[pieces[a][0]] == face_label[pieces[b][0]];
         },
-        [&](uint32_t a, uint32_t b) { return close.count({a, b}) > 0; },
-        [&](uint32_t a, uint32_t b) { close.insert({a, b}); });
+        [&](uint32_t a, uint32_t b) {
+          return close.count({a, b}) > 0;
+        },
+        [&](uint32_t a, uint32_t b) {
+          close.insert({a, b});
+        });
     for (const auto& [a, b] : close) {
       int together = 0, apart = 0;
       for (const auto& [p, inst] : cover[a]) {

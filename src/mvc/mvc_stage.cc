@@ -103,8 +103,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
                std::to_string(result.objects) + " objects (" + options.mvc.mode +
                    " multi-view consistency) over " + std::to_string(result.faces) + " faces, " +
                    std::to_string(result.rejected) + " pieces kept out (object_candidate), " +
-                   std::to_string(result.instances) + " back-projected panorama instances" +
-                   poses);
+                   std::to_string(result.instances) + " back-projected panorama instances" + poses);
   return result;
 }
 
