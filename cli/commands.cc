@@ -90,6 +90,19 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
       ->capture_default_str();
   app.add_option("--oracle-seed", o->detect.oracle.seed, "seed of the simulated detector")
       ->capture_default_str();
+  // The simulated detector's error terms (docs/ORACLE.md): raise them for a weaker detector.
+  app.add_option("--oracle-miss", o->detect.oracle.miss_base,
+                 "oracle: miss probability of a fully visible object")
+      ->capture_default_str();
+  app.add_option("--oracle-confusion", o->detect.oracle.confusion_base,
+                 "oracle: mislabel probability of a fully visible object")
+      ->capture_default_str();
+  app.add_option("--oracle-boundary", o->detect.oracle.boundary_noise_px,
+                 "oracle: masks dilated or eroded by up to this many frame pixels")
+      ->capture_default_str();
+  app.add_option("--oracle-spurious", o->detect.oracle.spurious_rate,
+                 "oracle: random false detections per frame (Poisson mean)")
+      ->capture_default_str();
   app.add_option("--weights", o->aggregate.aggregation.weighting,
                  "aggregation weights: distance (score / distance to the frame centre, the "
                  "paper) or score (the official code)")
@@ -97,6 +110,10 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
   app.add_option("--mvc", o->project.mvc.mode,
                  "multi-view consistency: full (weighted, two rounds: the paper) or none (per-face "
                  "majority: the pano-projection baseline)")
+      ->capture_default_str();
+  app.add_option("--refine-rounds", o->project.mvc.refine_rounds,
+                 "pose refinement against the mesh before projection (--mvc full): rounds of "
+                 "refine and re-label, 0 projects from the registered poses")
       ->capture_default_str();
   app.add_option("--room-cell", o->rooms.segment.cell, "room segmentation grid cell, m")
       ->capture_default_str();
@@ -379,10 +396,12 @@ int RunDemo(int argc, char** argv) {
   std::printf("\n== eval against the ground truth (COCO, simulated detector)\n%s",
               EvalToText(Evaluate(*gt, *db, {})).c_str());
   std::printf("\n== the scene graph");
+  db->Prepare("ATTACH DATABASE ?1 AS gt").Run(gt->path());  // the true counts, beside ours
   for (std::string_view q :
        {sql::kDemoRoomsByCategory, sql::kDemoObjectsByClass, sql::kDemoRelationshipCounts}) {
     PrintQuestion(*db, q);
   }
+  db->Exec("DETACH DATABASE gt");
   std::printf("\n== questions an analyst might ask");
   if (query::RegisterFunctions(db->RawHandle(), nullptr) != 0) {
     Fail(db_path, ": cannot register the query functions");

@@ -8,9 +8,14 @@ SELECT scene_category, count(*) AS rooms, round(sum(floor_area), 1) AS floor_are
 FROM room GROUP BY scene_category ORDER BY rooms DESC, scene_category;
 
 -- name: demo_objects_by_class
--- Objects by class
-SELECT class, count(*) AS objects, round(sum(volume), 2) AS volume_m3
-FROM object GROUP BY class ORDER BY objects DESC, class;
+-- Objects by class (truth: the synthetic building's ground truth, attached as gt)
+WITH p AS (SELECT class, count(*) AS n, sum(volume) AS v FROM main.object GROUP BY class),
+     g AS (SELECT class, count(*) AS n FROM gt.object GROUP BY class)
+SELECT c.class, coalesce(p.n, 0) AS objects, coalesce(g.n, 0) AS truth,
+       round(p.v, 2) AS volume_m3
+FROM (SELECT class FROM p UNION SELECT class FROM g) c
+LEFT JOIN p ON p.class = c.class LEFT JOIN g ON g.class = c.class
+ORDER BY objects DESC, truth DESC, c.class;
 
 -- name: demo_relationship_counts
 -- Stored relationships

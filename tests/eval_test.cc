@@ -143,6 +143,7 @@ TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
   EXPECT_DOUBLE_EQ(j["counts"]["F1"].get<double>(), 1.0);
   EXPECT_DOUBLE_EQ(j["counts"]["exact_cell_share"].get<double>(), 1.0);
   EXPECT_EQ(j["counts"]["matched"], j["counts"]["ground_truth"]);
+  EXPECT_TRUE(j["poses"].is_null());  // nothing refined in a ground truth
   for (const char* k : {"AP", "AP50", "AP75", "AR", "per_class"}) {
     EXPECT_TRUE(j["panorama"].contains(k)) << k;
   }

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "db/database.h"
+#include "eval/eval.h"
 #include "pipeline/build.h"
 #include "synth/synth.h"
 #include "tests/test_support.h"
@@ -321,6 +322,17 @@ TEST_F(Pipeline, RefinedPosesAndBackProjectionAgreeWithTheQueryLayer) {
                   "SELECT count(*) FROM camera_pose_refined "
                   "WHERE agreement_after < agreement_before OR rotation_deg > 2"),
               0);
+    // sg3d eval measures both poses against the true ones (σ 0.5° per axis in the scan).
+    auto gt = db::Database::Open(*dir_ / "scan/gt.db", db::Database::Mode::kReadOnly);
+    const EvalReport e = Evaluate(*gt, *db, {});
+    ASSERT_TRUE(e.poses);
+    EXPECT_EQ(static_cast<int64_t>(e.poses->cameras),
+              Int(*db, "SELECT count(*) FROM camera_pose_refined"));
+    EXPECT_GT(e.poses->registered_deg, 0.1);
+    EXPECT_LT(e.poses->registered_deg, 2.0);
+    EXPECT_LT(e.poses->refined_deg, 2.5);
+    ASSERT_TRUE(e.counts);
+    EXPECT_GT(*e.counts->f1, 0.5);
   }
   const auto r = testing::RunSg3d(
       "sql " + path +

@@ -1,6 +1,7 @@
 #include "db/readers.h"
 
 #include <cstdint>
+#include <map>
 
 #include "db/pose_columns.h"
 #include "sql/readers_sql.h"
@@ -21,6 +22,15 @@ std::vector<PanoramaRow> ReadPanoramas(Database& db) {
     p.world_from_camera = PoseColumns(s, 5);
     p.image_checksum = s.Text(12);
     out.push_back(std::move(p));
+  }
+  if (db.SchemaVersion() >= 5) {
+    std::map<int64_t, Pose> refined;
+    Statement r = db.Prepare(sql::kReadRefinedPoses);
+    while (r.Step()) refined[r.Int(0)] = PoseColumns(r, 1);
+    for (PanoramaRow& p : out) {
+      auto it = refined.find(p.id);
+      if (it != refined.end()) p.refined = it->second;
+    }
   }
   return out;
 }

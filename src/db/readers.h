@@ -21,10 +21,12 @@ namespace sg3d::db {
 struct PanoramaRow {
   int64_t id = 0;
   std::string name;
-  int width = 0, height = 0;  // pixels
-  std::string image_path;     // absolute, as ingest stored it
+  int width = 0, height = 0;   // pixels
+  std::string image_path;      // absolute, as ingest stored it
   std::string image_checksum;  // FNV-1a 64 of the file at ingest, hex; "" if none recorded
-  Pose world_from_camera;     // world frame, metres
+  Pose world_from_camera;      // world frame, metres
+  // The pose the project stage refined against the mesh (camera_pose_refined), if it did.
+  std::optional<Pose> refined;
 };
 
 // Every panorama, by id.

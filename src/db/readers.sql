@@ -5,6 +5,10 @@ SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz,
        coalesce(image_checksum, '') FROM camera
 WHERE projection = 'equirectangular' ORDER BY id;
 
+-- name: read_refined_poses
+-- Schema 5 on (readers.cc checks the version first).
+SELECT camera_id, px, py, pz, qw, qx, qy, qz FROM camera_pose_refined;
+
 -- name: read_instances
 SELECT id, class, score, mask_rle, object_id FROM pano_instance
 WHERE camera_id = ?1 AND stage = ?2 ORDER BY id;

@@ -104,6 +104,38 @@ CocoResult EvaluatePanoramas(db::Database& gt, db::Database& pred, const std::st
       m.images, [&](size_t im, size_t d, size_t g) { return RleIoU(m.dt[im][d], m.gt[im][g]); });
 }
 
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::optional<PoseEval> EvaluatePoses(db::Database& gt, db::Database& pred) {
+  std::map<std::string, Pose> truth;
+  for (const db::PanoramaRow& p : db::ReadPanoramas(gt)) truth[p.name] = p.world_from_camera;
+  std::vector<double> reg_deg, ref_deg, reg_m, ref_m;
+  PoseEval e;
+  auto deg = [](const Pose& a, const Pose& b) {
+    return a.rotation.normalized().angularDistance(b.rotation.normalized()) * 180.0 / M_PI;
+  };
+  for (const db::PanoramaRow& p : db::ReadPanoramas(pred)) {
+    auto it = truth.find(p.name);
+    if (!p.refined || it == truth.end()) continue;
+    reg_deg.push_back(deg(p.world_from_camera, it->second));
+    ref_deg.push_back(deg(*p.refined, it->second));
+    reg_m.push_back((p.world_from_camera.position - it->second.position).norm());
+    ref_m.push_back((p.refined->position - it->second.position).norm());
+    e.improved += ref_deg.back() < reg_deg.back();
+  }
+  if (reg_deg.empty()) return std::nullopt;
+  e.cameras = reg_deg.size();
+  e.registered_deg = Median(reg_deg);
+  e.refined_deg = Median(ref_deg);
+  e.registered_m = Median(reg_m);
+  e.refined_m = Median(ref_m);
+  return e;
+}
+
 // Objects as sorted face lists.
 void LoadObjects(db::Database& db, const char* source_a, const char* source_b,
                  std::vector<std::pair<std::string, double>>* objects,
@@ -400,6 +432,7 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
     EvaluateMesh(gt, pred, report.stage == "ground_truth", &report);
   }
   report.rooms = EvaluateRooms(gt, pred);
+  report.poses = EvaluatePoses(gt, pred);
   return report;
 }
 
@@ -422,6 +455,17 @@ std::string EvalToJson(const EvalReport& r) {
         {"matched", e.matched}};
   } else {
     j["rooms"] = nullptr;
+  }
+  if (r.poses) {
+    const PoseEval& e = *r.poses;
+    j["poses"] = {{"cameras", e.cameras},
+                  {"improved", e.improved},
+                  {"registered_rotation_deg", e.registered_deg},
+                  {"refined_rotation_deg", e.refined_deg},
+                  {"registered_position_m", e.registered_m},
+                  {"refined_position_m", e.refined_m}};
+  } else {
+    j["poses"] = nullptr;
   }
   return j.dump(2);
 }
@@ -482,6 +526,15 @@ std::string EvalToText(const EvalReport& r) {
     out << buf;
   } else {
     out << "rooms     (no rooms on one side: run the rooms stage)\n";
+  }
+  if (r.poses) {
+    const PoseEval& e = *r.poses;
+    std::snprintf(buf, sizeof buf,
+                  "poses     median error against the true poses: registered %.3f deg %.3f m, "
+                  "refined %.3f deg %.3f m   (%zu cameras, %zu closer in rotation)\n",
+                  e.registered_deg, e.registered_m, e.refined_deg, e.refined_m, e.cameras,
+                  e.improved);
+    out << buf;
   }
   return out.str();
 }

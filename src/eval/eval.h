@@ -62,12 +62,22 @@ CountEval EvaluateCounts(const std::vector<CountObject>& gt, const std::vector<C
                          const std::vector<std::string>& room_names,
                          const std::vector<double>& area);
 
+// Registration error of the panoramas against the true poses (the ground truth's cameras, by
+// name), as registered and as the project stage refined them; medians over the cameras.
+struct PoseEval {
+  size_t cameras = 0;
+  size_t improved = 0;  // cameras whose refined rotation is closer to the truth than registered
+  double registered_deg = 0, refined_deg = 0;  // median rotation error, degrees
+  double registered_m = 0, refined_m = 0;      // median position error, metres
+};
+
 struct EvalReport {
   std::string stage;  // the stage evaluated
   CocoResult panorama;
   std::optional<CocoResult> mesh;   // empty when the prediction has no objects
   std::optional<CountEval> counts;  // with the mesh modality (stage project or ground_truth)
   std::optional<RoomEval> rooms;    // empty when either side has no rooms
+  std::optional<PoseEval> poses;    // empty when no pose was refined
 };
 
 // Refuses databases of different scans (building.scan_checksum) naming both files.
