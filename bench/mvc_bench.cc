@@ -25,13 +25,20 @@ void BM_ProjectStage(benchmark::State& state) {
   b.ingest.scan_dir = dir + "/scan";
   b.until = "aggregate";
   RunBuild(*db, b, [](const std::string&) {});
+  // Argument: pose refinement rounds (0: project from the registered poses; 2: the default).
+  ProjectOptions options;
+  options.mvc.refine_rounds = static_cast<int>(state.range(0));
   size_t panoramas = 0;
-  for (auto _ : state)
-    panoramas = RunStage(*db, "project", &RunProject, ProjectOptions{}).panoramas;
+  for (auto _ : state) panoramas = RunStage(*db, "project", &RunProject, options).panoramas;
   state.counters["panoramas"] = static_cast<double>(panoramas);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_ProjectStage)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_ProjectStage)
+    ->Arg(0)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 }  // namespace
 }  // namespace sg3d

@@ -178,21 +178,32 @@ TEST(Mvc, NearCameraOutweighsTwoFarOnesOnlyWithWeights) {
   EXPECT_TRUE(Classes(base).count("chair"));
 }
 
-// A chair scanned in two fragments with a 3 cm gap between them is one object.
+// A chair scanned in two fragments with a 3 cm gap between them is one object: within the
+// bridging gap (6 cm) directly; with the gap narrowed to 1 cm, by the panoramas' vote, since
+// every panorama sees one instance over both and the smaller could not be a chair by itself.
 TEST(Mvc, ThingInTwoFragmentsIsOneObject) {
-  World w = MakeWorld({{{-0.5, -0.5, 0}, {0.5, -0.015, 0.9}}, {{-0.5, 0.015, 0}, {0.5, 0.5, 0.9}}});
+  World w = MakeWorld({{{-0.5, -0.5, 0}, {0.5, 0.5, 0.9}}, {{-0.2, 0.53, 0.6}, {0.0, 0.6, 0.8}}});
   for (int& l : w.label) l = l > 0 ? 1 : 0;  // both fragments are the one thing
   std::vector<MvcPanorama> panos;
   for (const auto& c : kCameras) panos.push_back(Observe(w, c, {"chair"}));
   const MvcResult r = MultiViewConsistency(w.mesh, panos, {});
   ASSERT_EQ(Classes(r), (std::map<std::string, int>{{"chair", 1}}));
   EXPECT_EQ(r.objects[0].views, 4);
-  // Wider than the bridging gap: one instance covers both in every panorama, so the pieces
-  // merge by the panoramas' vote.
   MvcOptions narrow;
   narrow.bridge_gap_m = 0.01;
-  EXPECT_EQ(Classes(MultiViewConsistency(w.mesh, panos, narrow)),
-            (std::map<std::string, int>{{"chair", 1}}));
+  const MvcResult n = MultiViewConsistency(w.mesh, panos, narrow);
+  ASSERT_EQ(Classes(n), (std::map<std::string, int>{{"chair", 1}}));
+  EXPECT_EQ(n.objects[0].faces, r.objects[0].faces);
+  // Two chair-sized halves 3 cm apart, which each could be a chair, stay two at 1 cm.
+  World halves =
+      MakeWorld({{{-0.5, -0.5, 0}, {0.5, -0.015, 0.9}}, {{-0.5, 0.015, 0}, {0.5, 0.5, 0.9}}});
+  for (int& l : halves.label) l = l > 0 ? 1 : 0;
+  std::vector<MvcPanorama> seen;
+  for (const auto& c : kCameras) seen.push_back(Observe(halves, c, {"chair"}));
+  EXPECT_EQ(Classes(MultiViewConsistency(halves.mesh, seen, {})),
+            (std::map<std::string, int>{{"chair", 1}}));  // bridged
+  EXPECT_EQ(Classes(MultiViewConsistency(halves.mesh, seen, narrow)),
+            (std::map<std::string, int>{{"chair", 2}}));
 }
 
 // Two chairs 10 cm apart, each its own instance in every panorama, stay two objects.

@@ -13,6 +13,7 @@
 #include <set>
 #include <unordered_map>
 
+#include "geometry/floors.h"
 #include "mvc/object_prior.h"
 #include "util/disjoint_sets.h"
 #include "util/error.h"
@@ -37,6 +38,9 @@ void MvcOptions::Check() const {
   if (!(max_refine_m > 0 && max_refine_m <= 1)) {
     Fail("mvc: max pose refinement must be in (0, 1] m");
   }
+  if (!(min_refine_gain >= 0 && min_refine_gain < 1)) {
+    Fail("mvc: min refinement gain must be in [0, 1)");
+  }
 }
 
 std::string MvcOptions::ToJson() const {
@@ -48,7 +52,8 @@ std::string MvcOptions::ToJson() const {
                         {"merge_gap_m", merge_gap_m},
                         {"refine_rounds", mode == "full" ? refine_rounds : 0},
                         {"max_refine_deg", max_refine_deg},
-                        {"max_refine_m", max_refine_m}}
+                        {"max_refine_m", max_refine_m},
+                        {"min_refine_gain", min_refine_gain}}
       .dump();
 }
 
@@ -101,25 +106,100 @@ std::vector<int> WeightedMajority(size_t faces,
   return winner;
 }
 
+// Spatial hash of a position in cells of edge `cell`, shifted by (dx, dy, dz) cells.
+int64_t CellKey(const Eigen::Vector3d& v, double cell, int dx, int dy, int dz) {
+  const int64_t x = static_cast<int64_t>(std::floor(v.x() / cell)) + dx;
+  const int64_t y = static_cast<int64_t>(std::floor(v.y() / cell)) + dy;
+  const int64_t z = static_cast<int64_t>(std::floor(v.z() / cell)) + dz;
+  return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+}
+
+// Faces of smooth surfaces of at least kStructureArea: region growing over faces that share a
+// vertex (welded within kWeld: scans duplicate vertices along seams) and whose normals differ
+// by less than kSmoothDeg. Walls, floors and ceilings; no object of sg3d's classes has a smooth
+// surface that large (a king-size bed's top is 4.2 m²).
+std::vector<bool> LargeSmoothSurfaces(const Mesh& mesh, const std::vector<Eigen::Vector3d>& normal,
+                                      const std::vector<double>& area) {
+  constexpr double kStructureArea = 5.0;  // m²
+  constexpr double kSmoothDeg = 10.0;
+  constexpr double kWeld = 0.01;  // m
+  const size_t nv = mesh.NumVertices(), nf = mesh.NumFaces();
+  DisjointSets weld(nv);
+  std::unordered_map<int64_t, std::vector<uint32_t>> grid;
+  for (uint32_t v = 0; v < nv; ++v) grid[CellKey(mesh.Vertex(v), kWeld, 0, 0, 0)].push_back(v);
+  for (uint32_t v = 0; v < nv; ++v) {
+    const Eigen::Vector3d p = mesh.Vertex(v);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = grid.find(CellKey(p, kWeld, dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (uint32_t w : it->second) {
+            if (w > v && (mesh.Vertex(w) - p).squaredNorm() <= kWeld * kWeld) weld.Union(v, w);
+          }
+        }
+      }
+    }
+  }
+  std::vector<std::vector<uint32_t>> faces_of(nv);  // welded vertex → faces
+  for (uint32_t f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) faces_of[weld.Find(mesh.faces[3 * f + k])].push_back(f);
+  }
+  const double cos_smooth = std::cos(kSmoothDeg * M_PI / 180.0);
+  std::vector<int> region(nf, -1);
+  std::vector<double> region_area;
+  std::vector<uint32_t> stack;
+  for (uint32_t seed = 0; seed < nf; ++seed) {
+    if (region[seed] >= 0) continue;
+    const int r = static_cast<int>(region_area.size());
+    region_area.push_back(0.0);
+    region[seed] = r;
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const uint32_t f = stack.back();
+      stack.pop_back();
+      region_area[r] += area[f];
+      for (int k = 0; k < 3; ++k) {
+        for (uint32_t g : faces_of[weld.Find(mesh.faces[3 * f + k])]) {
+          if (region[g] < 0 && normal[g].dot(normal[f]) > cos_smooth) {
+            region[g] = r;
+            stack.push_back(g);
+          }
+        }
+      }
+    }
+  }
+  std::vector<bool> large(nf);
+  for (size_t f = 0; f < nf; ++f) large[f] = region_area[region[f]] >= kStructureArea;
+  return large;
+}
+
 // Everything the stage derives from the panoramas and the mesh once, shared by the passes.
 struct Context {
   const Mesh& mesh;
   const std::vector<MvcPanorama>& panoramas;
   const MvcOptions& options;
   RaycastScene scene;
-  std::vector<Eigen::Vector3d> centroid;
+  std::vector<Eigen::Vector3d> centroid, normal;
   std::vector<double> area;
   std::map<std::string, int> label_of;  // class names ↔ labels 1..K; 0 is background
   std::vector<std::string> names = {""};
   std::vector<std::vector<int>> instance_label;  // per panorama, per instance: its class label
+  // Structure (docs/MVC.md): faces of a storey's walking surface (horizontal within
+  // kWalkingSurface of a floor level) and of large smooth surfaces (walls, ceilings). They
+  // are no object's, though the masks spill onto them beside objects.
+  std::vector<bool> structure;
+  static constexpr double kWalkingSurface = 0.05;  // m; scan noise is millimetres
 
   Context(const Mesh& m, const std::vector<MvcPanorama>& p, const MvcOptions& o)
       : mesh(m), panoramas(p), options(o), scene(m) {
     const size_t nf = mesh.NumFaces();
     centroid.resize(nf);
+    normal.resize(nf);
     area.resize(nf);
     for (size_t f = 0; f < nf; ++f) {
       centroid[f] = mesh.FaceCentroid(f);
+      normal[f] = mesh.FaceNormal(f);
       area[f] = mesh.FaceArea(f);
     }
     for (const auto& pano : panoramas) {
@@ -130,6 +210,16 @@ struct Context {
         labels.push_back(it->second);
       }
       instance_label.push_back(std::move(labels));
+    }
+    structure = LargeSmoothSurfaces(mesh, normal, area);
+    for (const FloorLevel& level : DetectFloors(mesh, {})) {
+      for (size_t f = 0; f < nf; ++f) {
+        // Either winding: scanned meshes do not orient their faces consistently.
+        if (std::abs(normal[f].z()) > 0.9 &&
+            std::abs(centroid[f].z() - level.z_floor) < kWalkingSurface) {
+          structure[f] = true;
+        }
+      }
     }
   }
   int LabelOf(const Observation& o) const {
@@ -211,14 +301,6 @@ std::vector<int> VoteFaces(const Context& c, const std::vector<Observation>& obs
     votes.emplace_back(o.face, label, 1.0f / o.distance);
   }
   return WeightedMajority(c.mesh.NumFaces(), &votes);
-}
-
-// Spatial hash of a position in cells of edge `cell`, shifted by (dx, dy, dz) cells.
-int64_t CellKey(const Eigen::Vector3d& v, double cell, int dx, int dy, int dz) {
-  const int64_t x = static_cast<int64_t>(std::floor(v.x() / cell)) + dx;
-  const int64_t y = static_cast<int64_t>(std::floor(v.y() / cell)) + dy;
-  const int64_t z = static_cast<int64_t>(std::floor(v.z() / cell)) + dz;
-  return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
 }
 
 // Calls visit(a, b) for the items a < b of `points` (item, position) that lie within `gap` of
@@ -315,24 +397,20 @@ Shape ShapeOf(const Mesh& mesh, const std::vector<uint32_t>& faces) {
   return s;
 }
 
-// Why a piece is not an object under the rule of docs/MVC.md, or "" if it is one.
-std::string Implausible(const MvcObject& o, double area, const Shape& shape,
-                        const MvcOptions& options) {
+// Why a piece of class `cls` cannot be a whole object by its size and shape (docs/MVC.md), or
+// "" if it can.
+std::string ShapeProblem(const std::string& cls, double area, const Shape& shape,
+                         const MvcOptions& options) {
   char buf[160];
-  if (o.score < options.min_object_score) {
-    std::snprintf(buf, sizeof buf, "score %.3f below %.3f (one fleeting detection)", o.score,
-                  options.min_object_score);
-    return buf;
-  }
   if (area < options.min_object_area_m2) {
     std::snprintf(buf, sizeof buf, "surface %.4f m2 below %.4f m2", area,
                   options.min_object_area_m2);
     return buf;
   }
-  const ObjectPrior& prior = PriorOf(o.cls);
+  const ObjectPrior& prior = PriorOf(cls);
   if (shape.length < prior.min_length_m) {
     std::snprintf(buf, sizeof buf, "%.2f m long, a %s is at least %.2f m", shape.length,
-                  o.cls.c_str(), prior.min_length_m);
+                  cls.c_str(), prior.min_length_m);
     return buf;
   }
   if (shape.thickness < kFlatThickness) {
@@ -343,7 +421,7 @@ std::string Implausible(const MvcObject& o, double area, const Shape& shape,
                     horizontal ? "horizontal"
                     : vertical ? "vertical"
                                : "slanted",
-                    o.cls.c_str());
+                    cls.c_str());
       return buf;
     }
   }
@@ -354,10 +432,25 @@ struct Pieces {
   std::vector<MvcObject> objects, rejected;
 };
 
-// 5. One object per thing (docs/MVC.md): pieces of one class within merge_gap_m are one object
-// when more panoramas cover both with one instance than with two; a piece that is the main
-// piece of no instance (a leak of an instance that lies mostly elsewhere) is not an object, nor
-// is one that no object of its class could be (Implausible). Views and scores on the way.
+// Why a piece is not an object under the rule of docs/MVC.md, or "" if it is one.
+std::string Implausible(const MvcObject& o, double area, const Shape& shape,
+                        const MvcOptions& options) {
+  if (o.score < options.min_object_score) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "score %.3f below %.3f (one fleeting detection)", o.score,
+                  options.min_object_score);
+    return buf;
+  }
+  return ShapeProblem(o.cls, area, shape, options);
+}
+
+// 5. One object per thing (docs/MVC.md): a piece of one class within merge_gap_m of another
+// joins it when more panoramas cover both with one instance than with two, and it could not be
+// a whole object by itself (too small or flat for its class, or under a quarter of the other's
+// area: two whole chairs side by side that the panoramas see as one instance stay two); a piece
+// that is the main piece of no instance (a leak of an instance that lies mostly elsewhere) is
+// not an object, nor is one that no object of its class could be (Implausible). Views and
+// scores on the way.
 Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
                    const std::vector<int>& face_label, std::vector<std::vector<uint32_t>> pieces) {
   const size_t nf = c.mesh.NumFaces();
@@ -424,14 +517,40 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
         [&](uint32_t a, uint32_t b) {
           close.insert({a, b});
         });
+    std::vector<double> area(pieces.size(), 0.0);
+    std::vector<int> whole(pieces.size(), -1);  // could be a whole object alone; -1: not known
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      for (uint32_t f : pieces[k]) area[k] += c.area[f];
+    }
+    auto could_be_whole = [&](uint32_t k) {
+      if (whole[k] < 0) {
+        whole[k] = ShapeProblem(c.names[face_label[pieces[k][0]]], area[k],
+                                ShapeOf(c.mesh, pieces[k]), c.options)
+                       .empty();
+      }
+      return whole[k] == 1;
+    };
+    // Each part joins one piece only, the one the panoramas tie it to most (then the largest),
+    // so that a fragment between two chairs does not chain them into one object.
+    std::map<uint32_t, std::tuple<int, double, uint32_t>> partner;  // part → (margin, area, piece)
     for (const auto& [a, b] : close) {
       int together = 0, apart = 0;
       for (const auto& [p, inst] : cover[a]) {
         auto it = cover[b].find(p);
         if (it != cover[b].end()) (it->second == inst ? together : apart) += 1;
       }
-      if (together > apart) merged.Union(a, b);
+      if (together <= apart) continue;
+      const uint32_t part = area[a] < area[b] ? a : b, piece = part == a ? b : a;
+      if (could_be_whole(part)) continue;
+      const std::tuple<int, double, uint32_t> candidate{together - apart, area[piece], piece};
+      auto [it, added] = partner.emplace(part, candidate);
+      if (!added && std::get<0>(candidate) > std::get<0>(it->second)) it->second = candidate;
+      if (!added && std::get<0>(candidate) == std::get<0>(it->second) &&
+          std::get<1>(candidate) > std::get<1>(it->second)) {
+        it->second = candidate;
+      }
     }
+    for (const auto& [part, p] : partner) merged.Union(part, std::get<2>(p));
     std::map<uint32_t, std::vector<uint32_t>> groups;  // root piece → faces
     for (size_t k = 0; k < pieces.size(); ++k) {
       auto& g = groups[merged.Find(static_cast<uint32_t>(k))];
@@ -488,7 +607,10 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
 
 Pieces Label(const Context& c, const std::vector<Pose>& poses) {
   const std::vector<Observation> obs = Observe(c, poses);
-  const std::vector<int> face_label = VoteFaces(c, obs);
+  std::vector<int> face_label = VoteFaces(c, obs);
+  for (size_t f = 0; f < face_label.size(); ++f) {
+    if (c.structure[f]) face_label[f] = 0;
+  }
   return Consolidate(c, obs, face_label, Components(c, face_label));
 }
 
@@ -576,7 +698,7 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
   }
   // At most kMaxSamples, evenly strided: the agreement is a share, and the search evaluates it
   // a few hundred times.
-  constexpr size_t kMaxSamples = 20000;
+  constexpr size_t kMaxSamples = 40000;
   if (samples.size() > kMaxSamples) {
     const double stride = static_cast<double>(samples.size()) / kMaxSamples;
     for (size_t k = 0; k < kMaxSamples; ++k) samples[k] = samples[static_cast<size_t>(k * stride)];
@@ -603,8 +725,10 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
         std::plus<size_t>());
     return static_cast<double>(agree) / samples.size();
   };
-  // Pattern search: try ± step on each of the six parameters, move to the best improvement,
-  // halve the steps when none improves; within the options' bounds on the correction.
+  // Pattern search: try ± step on each of the six parameters, move to the best improvement of
+  // at least kMinStepGain, halve the steps when there is none; within the options' bounds on
+  // the correction.
+  constexpr double kMinStepGain = 0.0005;
   Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Zero();
   const double max_rot = options.max_refine_deg * M_PI / 180.0;
   double rot_step = 0.25 * M_PI / 180.0, pos_step = 0.02;  // radians, m
@@ -619,7 +743,7 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
         t[k] += sign * (k < 3 ? rot_step : pos_step);
         if (t.head<3>().norm() > max_rot || t.tail<3>().norm() > options.max_refine_m) continue;
         const double a = agreement(Perturb(registered, t));
-        if (a > best) {
+        if (a > best + kMinStepGain) {
           best = a;
           best_x = t;
         }
@@ -631,6 +755,12 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
     } else {
       x = best_x;
     }
+  }
+  // A small gain is what the search finds on any pose, a right one included (the maximum of
+  // many noisy evaluations): keep the registered pose unless the refined one is clearly better.
+  if (best - result.agreement_before < options.min_refine_gain) {
+    result.agreement_after = result.agreement_before;
+    return result;
   }
   result.refined = Perturb(registered, x);
   result.agreement_after = best;

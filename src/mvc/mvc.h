@@ -34,6 +34,9 @@ struct MvcOptions {
   int refine_rounds = 2;
   double max_refine_deg = 2.0;
   double max_refine_m = 0.1;
+  // A refined pose is kept only when it raises the agreement (share of edge samples whose
+  // classes agree) by at least this; on a right pose the search finds about 0.01.
+  double min_refine_gain = 0.02;
 
   void Check() const;
   std::string ToJson() const;

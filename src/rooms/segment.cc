@@ -34,7 +34,6 @@ void SegmentOptions::Check() const {
 
 namespace {
 
-constexpr double kUp = 0.9;           // |n_z| of a horizontal face
 constexpr double kBelowFloor = 0.3;   // m, a storey's faces start this far below its floor
 constexpr double kWallOffset = 0.15;  // m, a vertical face belongs to the room in front of it
 
@@ -49,40 +48,6 @@ void SampleTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ei
       fn(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
     }
   }
-}
-
-// Weighted mean height of the faces whose centroid lies within one bin of `z`.
-double RefineLevel(const std::vector<std::pair<double, double>>& z_area, double z, double bin) {
-  double sum = 0, weight = 0;
-  for (const auto& [fz, a] : z_area) {
-    if (std::abs(fz - z) <= bin) sum += fz * a, weight += a;
-  }
-  return weight > 0 ? sum / weight : z;
-}
-
-// Peaks of an area histogram, largest first, at least `separation` apart and holding at
-// least `share` of the largest.
-std::vector<double> Peaks(const std::vector<std::pair<double, double>>& z_area, double bin,
-                          double share, double separation) {
-  if (z_area.empty()) return {};
-  double lo = z_area[0].first, hi = lo;
-  for (const auto& [z, a] : z_area) lo = std::min(lo, z), hi = std::max(hi, z);
-  const size_t n = static_cast<size_t>((hi - lo) / bin) + 1;
-  std::vector<double> hist(n, 0.0);
-  for (const auto& [z, a] : z_area) hist[static_cast<size_t>((z - lo) / bin)] += a;
-  std::vector<size_t> order(n);
-  for (size_t i = 0; i < n; ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return hist[a] > hist[b]; });
-  std::vector<double> peaks;
-  const double largest = hist[order[0]];
-  for (size_t i : order) {
-    if (hist[i] < share * largest || hist[i] <= 0) break;
-    const double z = RefineLevel(z_area, lo + (i + 0.5) * bin, bin);
-    bool apart = true;
-    for (double p : peaks) apart = apart && std::abs(p - z) >= separation;
-    if (apart) peaks.push_back(z);
-  }
-  return peaks;
 }
 
 struct Grid {
@@ -250,10 +215,6 @@ int MergeSmall(std::vector<int32_t>* label, int w, int h, int count, double min_
 
 }  // namespace
 
-bool IsFloorFace(const Mesh& mesh, size_t f, double z_floor) {
-  return mesh.FaceUp(f) && std::abs(mesh.FaceCentroid(f).z() - z_floor) < kFloorTolerance;
-}
-
 int32_t FloorGrid::At(const std::vector<int32_t>& g, double x, double y) const {
   const int i = static_cast<int>(std::floor((x - x0) / cell));
   const int j = static_cast<int>(std::floor((y - y0) / cell));
@@ -275,31 +236,6 @@ int32_t RoomSegmentation::RoomAt(const Eigen::Vector3d& p) const {
   const FloorGrid& g = grids[f];
   const int32_t r = g.At(g.region, p.x(), p.y());
   return r >= 0 ? r : g.At(g.nearest, p.x(), p.y());
-}
-
-std::vector<FloorLevel> DetectFloors(const Mesh& mesh, const SegmentOptions& o) {
-  std::vector<std::pair<double, double>> up, down;  // (centroid z, area)
-  for (size_t f = 0; f < mesh.NumFaces(); ++f) {
-    const Eigen::Vector3d n = mesh.FaceNormal(f);
-    if (n.z() > kUp) up.emplace_back(mesh.FaceCentroid(f).z(), mesh.FaceArea(f));
-    if (n.z() < -kUp) down.emplace_back(mesh.FaceCentroid(f).z(), mesh.FaceArea(f));
-  }
-  std::vector<double> z = Peaks(up, o.histogram_bin, o.min_floor_share, o.min_storey_height);
-  std::sort(z.begin(), z.end());
-  std::vector<FloorLevel> floors;
-  for (size_t k = 0; k < z.size(); ++k) {
-    FloorLevel level;
-    level.z_floor = z[k];
-    const double top = k + 1 < z.size() ? z[k + 1] : 1e300;
-    std::vector<std::pair<double, double>> above;
-    for (const auto& za : down) {
-      if (za.first > z[k] + 1.5 && za.first < top) above.push_back(za);
-    }
-    const std::vector<double> c = Peaks(above, o.histogram_bin, 1.0, 0.0);
-    level.z_ceiling = c.empty() ? NAN : c[0];
-    floors.push_back(level);
-  }
-  return floors;
 }
 
 RoomSegmentation SegmentRooms(const Mesh& mesh, const SegmentOptions& o) {

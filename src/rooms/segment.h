@@ -6,36 +6,20 @@
 #include <string>
 #include <vector>
 
+#include "geometry/floors.h"
 #include "geometry/mesh.h"
 
 namespace sg3d {
 
-struct SegmentOptions {
-  double histogram_bin = 0.05;     // m, height bins of the upward-facing area histogram
-  double min_floor_share = 0.2;    // a storey's peak holds ≥ this share of the largest peak
-  double min_storey_height = 1.8;  // m, between two walking surfaces
-  double cell = 0.1;               // m, free-space grid
-  double wall_band_low = 1.3;      // m above the floor: faces in this band are walls (doors
-  double wall_band_high = 2.0;     // are open below 2 m, furniture is mostly below 1.3 m)
-  double passage_width = 1.0;      // m: openings up to this width (doors) separate rooms
-  double min_room_area = 1.0;      // m^2: smaller rooms join the neighbour they share most with
-  double floor_closing = 0.3;      // m: floor gaps (holes, under furniture) up to this are filled
+struct SegmentOptions : FloorOptions {
+  double cell = 0.1;            // m, free-space grid
+  double wall_band_low = 1.3;   // m above the floor: faces in this band are walls (doors
+  double wall_band_high = 2.0;  // are open below 2 m, furniture is mostly below 1.3 m)
+  double passage_width = 1.0;   // m: openings up to this width (doors) separate rooms
+  double min_room_area = 1.0;   // m^2: smaller rooms join the neighbour they share most with
+  double floor_closing = 0.3;   // m: floor gaps (holes, under furniture) up to this are filled
   void Check() const;
 };
-
-struct FloorLevel {
-  double z_floor = 0;    // walking surface, m
-  double z_ceiling = 0;  // largest downward-facing peak above it, m (NAN: none seen)
-};
-
-// A storey's walking surface: faces facing up within kFloorTolerance of its height. Floor
-// areas (attributes stage) and plans use the same test.
-inline constexpr double kFloorTolerance = 0.15;  // m
-bool IsFloorFace(const Mesh& mesh, size_t face, double z_floor);
-
-// Storeys from the histogram of upward-facing surface area over height: peaks that hold at
-// least min_floor_share of the largest one, at least min_storey_height apart. Lowest first.
-std::vector<FloorLevel> DetectFloors(const Mesh& mesh, const SegmentOptions& options);
 
 // One storey's free-space grid: cell (i, j) covers x in [x0 + i c, x0 + (i + 1) c), likewise y.
 struct FloorGrid {
