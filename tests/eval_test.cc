@@ -166,14 +166,20 @@ TEST(CountEval, HandComputedMatchesAndCells) {
     for (uint32_t f = a; f < b; ++f) v.push_back(f);
     return v;
   };
-  const std::vector<CountObject> gt = {
-      {"chair", 0, range(0, 10)}, {"chair", 0, range(10, 20)}, {"bed", 1, range(20, 30)}};
-  const std::vector<CountObject> pred = {{"chair", 0, range(0, 8)},
-                                         {"chair", 0, range(8, 10)},
-                                         {"couch", 0, range(10, 20)},
-                                         {"bed", 1, range(20, 25)}};
+  const std::vector<CountObject> gt = {{"chair", 0, range(0, 10), 11},
+                                       {"chair", 0, range(10, 20), 12},
+                                       {"bed", 1, range(20, 30), 13}};
+  const std::vector<CountObject> pred = {{"chair", 0, range(0, 8), 1},
+                                         {"chair", 0, range(8, 10), 2},
+                                         {"couch", 0, range(10, 20), 3},
+                                         {"bed", 1, range(20, 25), 4}};
   const CountEval e = EvaluateCounts(gt, pred, {"r0", "r1"}, std::vector<double>(30, 1.0));
   EXPECT_EQ(e.matched, 2u);
+  ASSERT_EQ(e.objects.size(), 4u);
+  EXPECT_EQ(e.objects[0].truth, std::optional<int64_t>(11));
+  EXPECT_EQ(e.objects[1].truth, std::nullopt);
+  EXPECT_EQ(e.objects[2].truth, std::nullopt);
+  EXPECT_EQ(e.objects[3].truth, std::optional<int64_t>(13));
   EXPECT_DOUBLE_EQ(*e.precision, 0.5);
   EXPECT_DOUBLE_EQ(*e.recall, 2.0 / 3.0);
   EXPECT_DOUBLE_EQ(*e.f1, 4.0 / 7.0);

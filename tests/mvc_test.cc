@@ -260,6 +260,8 @@ TEST(Mvc, RefinePoseCorrectsHalfADegree) {
   std::vector<RayHit> hits(W * H);
   w.scene->FirstHitsImage(truth, EquirectangularModel(W, H), hits.data());
   std::vector<int> face_class(w.label.begin(), w.label.end()), pixel_class(W * H, 0);
+  std::vector<int> face_object(face_class.size());
+  for (size_t f = 0; f < face_class.size(); ++f) face_object[f] = face_class[f] - 1;
   for (int i = 0; i < W * H; ++i) {
     if (hits[i].face != kInvalidFace) pixel_class[i] = w.label[hits[i].face];
   }
@@ -271,14 +273,15 @@ TEST(Mvc, RefinePoseCorrectsHalfADegree) {
     registered.rotation =
         truth.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI / 180, axis.normalized()));
     ASSERT_NEAR(angle_deg(registered, truth), 0.5, 1e-9);
-    const MvcPose r = RefinePose(*w.scene, registered, W, H, face_class, pixel_class, {});
+    const MvcPose r =
+        RefinePose(*w.scene, registered, W, H, face_class, face_object, pixel_class, {});
     EXPECT_LT(angle_deg(r.refined, truth), 0.1) << axis.transpose();
     EXPECT_LT((r.refined.position - truth.position).norm(), 0.02);
     EXPECT_GT(r.agreement_after, r.agreement_before);
     EXPECT_GT(r.samples, 1000u);
   }
   // The true pose stays where it is.
-  const MvcPose same = RefinePose(*w.scene, truth, W, H, face_class, pixel_class, {});
+  const MvcPose same = RefinePose(*w.scene, truth, W, H, face_class, face_object, pixel_class, {});
   EXPECT_LT(angle_deg(same.refined, truth), 0.05);
 }
 

@@ -139,13 +139,14 @@ std::optional<PoseEval> EvaluatePoses(db::Database& gt, db::Database& pred) {
 // Objects as sorted face lists.
 void LoadObjects(db::Database& db, const char* source_a, const char* source_b,
                  std::vector<std::pair<std::string, double>>* objects,
-                 std::vector<std::vector<uint32_t>>* faces) {
+                 std::vector<std::vector<uint32_t>>* faces, std::vector<int64_t>* ids) {
   std::map<int64_t, size_t> index;
   db::Statement s = db.Prepare(sql::kEvalObjects);
   s.BindAll(std::string(source_a), std::string(source_b));
   while (s.Step()) {
     index[s.Int(0)] = objects->size();
     objects->emplace_back(s.Text(1), s.Double(2));
+    ids->push_back(s.Int(0));
   }
   faces->assign(objects->size(), {});
   for (auto& [id, f] : db::ReadObjectFaces(db)) {
@@ -193,11 +194,12 @@ void LoadRooms(db::Database& db, size_t faces, std::vector<int32_t>* label,
 void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth, EvalReport* report) {
   std::vector<std::pair<std::string, double>> go, po;
   std::vector<std::vector<uint32_t>> gf, pf;
-  LoadObjects(gt, "ground_truth", "ground_truth", &go, &gf);
+  std::vector<int64_t> gid, pid;
+  LoadObjects(gt, "ground_truth", "ground_truth", &go, &gf, &gid);
   if (pred_is_truth) {
-    LoadObjects(pred, "ground_truth", "ground_truth", &po, &pf);
+    LoadObjects(pred, "ground_truth", "ground_truth", &po, &pf, &pid);
   } else {
-    LoadObjects(pred, "automatic", "manual", &po, &pf);
+    LoadObjects(pred, "automatic", "manual", &po, &pf, &pid);
   }
   if (db::StoredMeshChecksum(gt) != db::StoredMeshChecksum(pred)) {
     Fail(pred.path(), ": its mesh differs from that of ", gt.path(),
@@ -224,12 +226,13 @@ void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth, Eval
   std::vector<std::string> categories, room_names;
   LoadRooms(gt, mesh.NumFaces(), &face_room, &categories, &room_names);
   auto count_objects = [&](const std::vector<std::pair<std::string, double>>& objects,
-                           std::vector<std::vector<uint32_t>>& faces) {
+                           std::vector<std::vector<uint32_t>>& faces,
+                           const std::vector<int64_t>& ids) {
     std::vector<CountObject> out;
     for (size_t k = 0; k < objects.size(); ++k) {
       std::map<int32_t, double> by_room;
       for (uint32_t f : faces[k]) by_room[face_room[f]] += full_area[f];
-      CountObject o{objects[k].first, -1, std::move(faces[k])};
+      CountObject o{objects[k].first, -1, std::move(faces[k]), ids[k], objects[k].second};
       double best = 0;
       for (const auto& [room, a] : by_room) {
         if (room >= 0 && a > best) {
@@ -241,7 +244,8 @@ void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth, Eval
     }
     return out;
   };
-  report->counts = EvaluateCounts(count_objects(go, gf), count_objects(po, pf), room_names, area);
+  report->counts =
+      EvaluateCounts(count_objects(go, gf, gid), count_objects(po, pf, pid), room_names, area);
 }
 
 std::optional<RoomEval> EvaluateRooms(db::Database& gt, db::Database& pred) {
@@ -286,6 +290,14 @@ nlohmann::ordered_json CountsJson(const CountEval& e) {
     cells.push_back(
         {{"room", c.room}, {"class", c.cls}, {"predicted", c.predicted}, {"truth", c.truth}});
   }
+  nlohmann::ordered_json objects = nlohmann::ordered_json::array();
+  for (const CountEval::Match& m : e.objects) {
+    objects.push_back(
+        {{"id", m.id},
+         {"class", m.cls},
+         {"score", m.score},
+         {"truth", m.truth ? nlohmann::ordered_json(*m.truth) : nlohmann::ordered_json()}});
+  }
   return {{"ground_truth", e.gt_objects},
           {"predictions", e.pred_objects},
           {"matched", e.matched},
@@ -296,7 +308,8 @@ nlohmann::ordered_json CountsJson(const CountEval& e) {
           {"exact_cells", e.exact_cells},
           {"exact_cell_share", Optional(e.exact_share)},
           {"cell_mean_abs_error", Optional(e.mean_abs_error)},
-          {"cells", cells}};
+          {"cells", cells},
+          {"objects", objects}};
 }
 
 }  // namespace
@@ -321,9 +334,11 @@ CountEval EvaluateCounts(const std::vector<CountObject>& gt, const std::vector<C
     return std::get<0>(a) != std::get<0>(b) ? std::get<0>(a) > std::get<0>(b) : a < b;
   });
   std::vector<bool> g_used(gt.size(), false), p_used(pred.size(), false);
+  for (const CountObject& o : pred) e.objects.push_back({o.id, o.cls, o.score, std::nullopt});
   for (const auto& [iou, g, p] : pairs) {
     if (g_used[g] || p_used[p]) continue;
     g_used[g] = p_used[p] = true;
+    e.objects[p].truth = gt[g].id;
     ++e.matched;
   }
   const double m = static_cast<double>(e.matched);

@@ -42,6 +42,8 @@ struct CountObject {
   std::string cls;
   int32_t room = -1;
   std::vector<uint32_t> faces;  // sorted
+  int64_t id = 0;               // object.id, for the report
+  double score = 0;
 };
 struct CountCell {
   std::string room, cls;
@@ -55,6 +57,14 @@ struct CountEval {
   std::vector<CountCell> cells;  // (true room, class) with a true or a predicted object
   size_t exact_cells = 0;
   std::optional<double> exact_share, mean_abs_error;  // over `cells`
+  // Every predicted object with the id of the true object it matched (empty: none).
+  struct Match {
+    int64_t id = 0;
+    std::string cls;
+    double score = 0;
+    std::optional<int64_t> truth;
+  };
+  std::vector<Match> objects;
 };
 
 // `area` weighs faces in the IoU (as the mesh AP does); `room_names` names the true rooms.

@@ -38,6 +38,9 @@ void MvcOptions::Check() const {
   if (!(max_refine_m > 0 && max_refine_m <= 1)) {
     Fail("mvc: max pose refinement must be in (0, 1] m");
   }
+  if (!(registration_sigma_deg > 0 && registration_sigma_m > 0)) {
+    Fail("mvc: the expected registration error must be > 0");
+  }
   if (!(min_refine_gain >= 0 && min_refine_gain < 1)) {
     Fail("mvc: min refinement gain must be in [0, 1)");
   }
@@ -53,7 +56,9 @@ std::string MvcOptions::ToJson() const {
                         {"refine_rounds", mode == "full" ? refine_rounds : 0},
                         {"max_refine_deg", max_refine_deg},
                         {"max_refine_m", max_refine_m},
-                        {"min_refine_gain", min_refine_gain}}
+                        {"min_refine_gain", min_refine_gain},
+                        {"registration_sigma_deg", registration_sigma_deg},
+                        {"registration_sigma_m", registration_sigma_m}}
       .dump();
 }
 
@@ -227,7 +232,7 @@ struct Context {
   }
 };
 
-// 1. Visibility and observations: per panorama (cast from `poses`), per face it sees, its
+// 1–2. Visibility and observations: per panorama (cast from `poses`), per face it sees, its
 // majority instance.
 std::vector<Observation> Observe(const Context& c, const std::vector<Pose>& poses) {
   std::vector<Observation> obs;
@@ -268,7 +273,7 @@ std::vector<Observation> Observe(const Context& c, const std::vector<Pose>& pose
   return obs;
 }
 
-// 2–3. Per-face labels: round 1 (weighted) majority; round 2 (mode full) each panorama
+// 3–4. Per-face labels: round 1 (weighted) majority; round 2 (mode full) each panorama
 // instance's face group takes its most present round-1 label by area and the groups re-vote.
 std::vector<int> VoteFaces(const Context& c, const std::vector<Observation>& obs) {
   const bool weighted = c.options.mode == "full";
@@ -333,7 +338,7 @@ void ForClosePairs(const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& poin
   }
 }
 
-// 4. 3D connected components over faces of one label: shared (welded) vertices, and gaps up to
+// 6. 3D connected components over faces of one label: shared (welded) vertices, and gaps up to
 // bridge_gap_m between vertices (scanned meshes are fragmented). Sorted face lists, ordered by
 // their first face.
 std::vector<std::vector<uint32_t>> Components(const Context& c,
@@ -444,13 +449,12 @@ std::string Implausible(const MvcObject& o, double area, const Shape& shape,
   return ShapeProblem(o.cls, area, shape, options);
 }
 
-// 5. One object per thing (docs/MVC.md): a piece of one class within merge_gap_m of another
-// joins it when more panoramas cover both with one instance than with two, and it could not be
-// a whole object by itself (too small or flat for its class, or under a quarter of the other's
-// area: two whole chairs side by side that the panoramas see as one instance stay two); a piece
-// that is the main piece of no instance (a leak of an instance that lies mostly elsewhere) is
-// not an object, nor is one that no object of its class could be (Implausible). Views and
-// scores on the way.
+// 7. One object per thing (docs/MVC.md): a piece within merge_gap_m of a piece of its class
+// joins it when more panoramas cover both with one instance than with two and it could not be
+// a whole object by itself (two whole chairs that the panoramas see as one instance stay two);
+// a piece that is the main piece of no instance (a leak of an instance that lies mostly
+// elsewhere) is not an object, nor is one that no object of its class could be (Implausible).
+// Views and scores on the way.
 Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
                    const std::vector<int>& face_label, std::vector<std::vector<uint32_t>> pieces) {
   const size_t nf = c.mesh.NumFaces();
@@ -494,8 +498,7 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
   };
   gather();
 
-  // Pieces of one class within merge_gap_m: one object when the panoramas that cover both more
-  // often do so with one instance than with two.
+  // Fragments of one class within merge_gap_m of a piece.
   {
     const auto cover = covers();
     DisjointSets merged(pieces.size());
@@ -608,7 +611,7 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
 Pieces Label(const Context& c, const std::vector<Pose>& poses) {
   const std::vector<Observation> obs = Observe(c, poses);
   std::vector<int> face_label = VoteFaces(c, obs);
-  for (size_t f = 0; f < face_label.size(); ++f) {
+  for (size_t f = 0; f < face_label.size(); ++f) {  // 5. structure is no object's
     if (c.structure[f]) face_label[f] = 0;
   }
   return Consolidate(c, obs, face_label, Components(c, face_label));
@@ -657,17 +660,19 @@ std::vector<uint8_t> Dilate(const std::vector<uint8_t>& marked, int width, int h
 }  // namespace
 
 MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width, int height,
-                   const std::vector<int>& face_class, const std::vector<int>& pixel_class,
-                   const MvcOptions& options) {
+                   const std::vector<int>& face_class, const std::vector<int>& face_object,
+                   const std::vector<int>& pixel_class, const MvcOptions& options) {
   const size_t n = static_cast<size_t>(width) * height;
   SG3D_CHECK(pixel_class.size() == n, "pixel classes of another size");
   const EquirectangularModel model(width, height);
   std::vector<RayHit> hits(n);
   scene.FirstHitsImage(registered, model, hits.data());
-  std::vector<int> mesh_class(n, 0);
+  SG3D_CHECK(face_class.size() == face_object.size(), "face classes and objects differ in size");
+  std::vector<int> mesh_class(n, 0), mesh_object(n, -1);
   for (size_t i = 0; i < n; ++i) {
     if (hits[i].face != kInvalidFace && hits[i].face < face_class.size()) {
       mesh_class[i] = face_class[hits[i].face];
+      mesh_object[i] = face_object[hits[i].face];
     }
   }
   // Samples: the pixels near an edge of either label image (elsewhere a small change of pose
@@ -686,6 +691,7 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
   struct Sample {
     Eigen::Vector3d point;
     int cls;
+    int object;  // −1: background
   };
   std::vector<Sample> samples;
   for (int y = 0; y < height; ++y) {
@@ -693,7 +699,7 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
       const size_t i = static_cast<size_t>(y) * width + x;
       if (!near[i] || hits[i].face == kInvalidFace) continue;
       const Eigen::Vector3d ray = model.PixelToRay(x + 0.5, y + 0.5);
-      samples.push_back({registered.ToWorld(ray * hits[i].t), mesh_class[i]});
+      samples.push_back({registered.ToWorld(ray * hits[i].t), mesh_class[i], mesh_object[i]});
     }
   }
   // At most kMaxSamples, evenly strided: the agreement is a share, and the search evaluates it
@@ -709,21 +715,34 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
   result.samples = samples.size();
   if (samples.empty()) return result;
   // Agreement of a pose: the share of samples whose pixel in the panorama shows their class.
+  auto agrees = [&](const Eigen::Matrix3d& rt, const Pose& pose, const Sample& s) {
+    const Eigen::Vector2d px = model.RayToPixel(rt * (s.point - pose.position));
+    const int x = std::min(width - 1, std::max(0, static_cast<int>(px.x())));
+    const int y = std::min(height - 1, std::max(0, static_cast<int>(px.y())));
+    return pixel_class[static_cast<size_t>(y) * width + x] == s.cls;
+  };
   auto agreement = [&](const Pose& pose) {
     const Eigen::Matrix3d rt = pose.rotation.conjugate().toRotationMatrix();
     const size_t agree = tbb::parallel_reduce(
         tbb::blocked_range<size_t>(0, samples.size(), 2048), size_t{0},
         [&](const tbb::blocked_range<size_t>& r, size_t acc) {
-          for (size_t s = r.begin(); s < r.end(); ++s) {
-            const Eigen::Vector2d px = model.RayToPixel(rt * (samples[s].point - pose.position));
-            const int x = std::min(width - 1, std::max(0, static_cast<int>(px.x())));
-            const int y = std::min(height - 1, std::max(0, static_cast<int>(px.y())));
-            acc += pixel_class[static_cast<size_t>(y) * width + x] == samples[s].cls;
-          }
+          for (size_t s = r.begin(); s < r.end(); ++s) acc += agrees(rt, pose, samples[s]);
           return acc;
         },
         std::plus<size_t>());
     return static_cast<double>(agree) / samples.size();
+  };
+  // Per object, how many of its samples agree.
+  auto per_object = [&](const Pose& pose) {
+    const Eigen::Matrix3d rt = pose.rotation.conjugate().toRotationMatrix();
+    std::map<int, std::pair<size_t, size_t>> out;  // object → (agreeing, samples)
+    for (const Sample& s : samples) {
+      if (s.object < 0) continue;
+      auto& o = out[s.object];
+      o.first += agrees(rt, pose, s);
+      ++o.second;
+    }
+    return out;
   };
   // Pattern search: try ± step on each of the six parameters, move to the best improvement of
   // at least kMinStepGain, halve the steps when there is none; within the options' bounds on
@@ -733,6 +752,16 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
   const double max_rot = options.max_refine_deg * M_PI / 180.0;
   double rot_step = 0.25 * M_PI / 180.0, pos_step = 0.02;  // radians, m
   const double min_rot_step = 0.02 * M_PI / 180.0;
+  // A correction must buy agreement beyond a prior on its size, kPrior per squared σ of the
+  // expected registration error: one several σ large must buy a lot (docs/MVC.md). The search
+  // itself is not penalised, so that a correction it keeps is not shrunk.
+  constexpr double kPrior = 0.003;
+  const double sigma_rot = options.registration_sigma_deg * M_PI / 180.0;
+  auto objective = [&](const Eigen::Matrix<double, 6, 1>& t, double a) {
+    return a - kPrior * (t.head<3>().squaredNorm() / (sigma_rot * sigma_rot) +
+                         t.tail<3>().squaredNorm() /
+                             (options.registration_sigma_m * options.registration_sigma_m));
+  };
   result.agreement_before = agreement(registered);
   double best = result.agreement_before;
   while (rot_step >= min_rot_step) {
@@ -758,11 +787,27 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
   }
   // A small gain is what the search finds on any pose, a right one included (the maximum of
   // many noisy evaluations): keep the registered pose unless the refined one is clearly better.
-  if (best - result.agreement_before < options.min_refine_gain) {
+  if (objective(x, best) - result.agreement_before < options.min_refine_gain) {
     result.agreement_after = result.agreement_before;
     return result;
   }
-  result.refined = Perturb(registered, x);
+  // A misregistration moves every object's outline the same way, so the right correction
+  // improves most objects; one that improves some at the others' expense fits the detector's
+  // errors. Kept only when the objects (by samples) that improve outweigh those that worsen
+  // two to one.
+  const Pose refined = Perturb(registered, x);
+  size_t better = 0, worse = 0;
+  const auto before = per_object(registered), after = per_object(refined);
+  for (const auto& [object, b] : before) {
+    const size_t a = after.at(object).first;
+    if (a > b.first) better += b.second;
+    if (a < b.first) worse += b.second;
+  }
+  if (better < 2 * worse) {
+    result.agreement_after = result.agreement_before;
+    return result;
+  }
+  result.refined = refined;
   result.agreement_after = best;
   result.rotation_deg = x.head<3>().norm() * 180.0 / M_PI;
   result.translation_m = x.tail<3>().norm();
@@ -776,16 +821,19 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
   std::vector<Pose> poses;
   for (const auto& p : panoramas) poses.push_back(p.world_from_camera);
 
-  // Steps 1–5 from the registered poses; each refinement round refines every pose against the
-  // objects found and labels again from the refined poses.
+  // Steps 1–8 from the registered poses; each refinement round (9) refines every pose against
+  // the objects found and labels again from the refined poses.
   Pieces pieces = Label(c, poses);
   const int rounds = options.mode == "full" ? options.refine_rounds : 0;
   MvcResult result;
   std::vector<uint32_t> instance;
   for (int round = 0; round < rounds; ++round) {
-    std::vector<int> face_class(mesh.NumFaces(), 0);
-    for (const MvcObject& o : pieces.objects) {
-      for (uint32_t f : o.faces) face_class[f] = c.label_of.at(o.cls);
+    std::vector<int> face_class(mesh.NumFaces(), 0), face_object(mesh.NumFaces(), -1);
+    for (size_t k = 0; k < pieces.objects.size(); ++k) {
+      for (uint32_t f : pieces.objects[k].faces) {
+        face_class[f] = c.label_of.at(pieces.objects[k].cls);
+        face_object[f] = static_cast<int>(k);
+      }
     }
     result.poses.assign(panoramas.size(), {});
     for (size_t p = 0; p < panoramas.size(); ++p) {
@@ -798,7 +846,7 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
       // Every round starts from the registered pose: the bound holds against it, and a round on
       // better objects need not undo the last one's mistakes.
       result.poses[p] = RefinePose(c.scene, pano.world_from_camera, pano.width, pano.height,
-                                   face_class, pixel_class, options);
+                                   face_class, face_object, pixel_class, options);
       poses[p] = result.poses[p].refined;
     }
     pieces = Label(c, poses);
@@ -810,7 +858,7 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
     for (uint32_t f : result.objects[k].faces) face_object[f] = static_cast<int>(k);
   }
 
-  // 6. Back-projection from the (refined) poses: each pixel shows the object of the face its ray
+  // 10. Back-projection from the (refined) poses: each pixel shows the object of the face its ray
   // hits. Casting again (36 ms per panorama) is cheaper than keeping every panorama's hits from
   // step 1 (8 MB each).
   result.projected.resize(panoramas.size());

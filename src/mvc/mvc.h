@@ -37,6 +37,11 @@ struct MvcOptions {
   // A refined pose is kept only when it raises the agreement (share of edge samples whose
   // classes agree) by at least this; on a right pose the search finds about 0.01.
   double min_refine_gain = 0.02;
+  // The expected registration error (σ of rotation and of position): the search's prior on the
+  // correction. Scans registered by structure from motion or a scanner's tracking are off by
+  // tenths of a degree and centimetres.
+  double registration_sigma_deg = 0.5;
+  double registration_sigma_m = 0.02;
 
   void Check() const;
   std::string ToJson() const;
@@ -85,11 +90,12 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
                                const MvcOptions& options);
 
 // One panorama's pose refined against objects on the mesh: face_class[f] is the class label
-// (1..K, 0 background) of face f; pixel_class[i] the class label of panorama pixel i (its
-// instance's class, 0 background), W × H row-major. A bounded pattern search over the six pose
-// parameters maximises the agreement of the two at pixels near either's label edges.
+// (1..K, 0 background) of face f and face_object[f] its object (−1 none); pixel_class[i] the
+// class label of panorama pixel i (its instance's class, 0 background), W × H row-major. A
+// bounded pattern search over the six pose parameters maximises the agreement of the two at
+// pixels near either's label edges (docs/MVC.md, "Pose refinement").
 MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width, int height,
-                   const std::vector<int>& face_class, const std::vector<int>& pixel_class,
-                   const MvcOptions& options);
+                   const std::vector<int>& face_class, const std::vector<int>& face_object,
+                   const std::vector<int>& pixel_class, const MvcOptions& options);
 
 }  // namespace sg3d
