@@ -37,15 +37,14 @@ int RunSql(int argc, char** argv) {
   CLI::App app{
       "Run one SQL statement on a database, with the query layer's functions: "
       "visibility(camera), occlusion(camera), spatial_order(camera), amodal_mask(camera, "
-      "object[, kind[, format]]). A camera is a stored camera's id or camera JSON "
+      "object[, kind[, format]]). A camera is a stored camera's id, name or camera JSON "
       "(docs/QUERY.md).",
       "sg3d sql"};
   std::string db_path, sql;
   bool json = false;
   size_t max_rows = 1000;
   app.add_option("DB", db_path, "database file")->required();
-  app.add_option("SQL", sql, "one or more statements, run in order as one transaction")
-      ->required();
+  app.add_option("SQL", sql, "one or more statements, run in order as one transaction")->required();
   app.add_flag("--json", json, "print the rows as a JSON array of objects");
   app.add_option("--max-rows", max_rows, "rows to print (text output)")->capture_default_str();
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
@@ -105,13 +104,13 @@ int RunShow(int argc, char** argv) {
   app.add_option("DB", db_path, "database file")->required();
   app.add_option("NODE", node, "object, room or camera")->required();
   app.add_option("ID", id, "the node's id")->required();
-  app.add_option("--camera", camera, "a camera id or camera JSON: add what that view shows");
+  app.add_option("--camera", camera, "a camera id, name or camera JSON: add what that view shows");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   auto db = OpenWithQueries(db_path, db::Database::Mode::kReadOnly);
   auto stmt = [&](std::string_view sql, bool with_camera = false) {
     db::Statement s = db->Prepare(sql);
     s.Bind(1, static_cast<long long>(id));
-    if (with_camera) s.Bind(2, camera);  // digits: a stored id; else JSON (the functions decide)
+    if (with_camera) s.Bind(2, camera);  // id, name or JSON: the functions decide
     return s;
   };
   if (node == "object") {
@@ -168,7 +167,7 @@ int RunMask(int argc, char** argv) {
   std::string db_path, camera, out, kind = "amodal";
   int64_t object = 0;
   app.add_option("DB", db_path, "database file")->required();
-  app.add_option("--camera", camera, "a camera id or camera JSON")->required();
+  app.add_option("--camera", camera, "a camera id, name or camera JSON")->required();
   app.add_option("--object", object, "object id")->required();
   app.add_option("--kind", kind, "amodal, visible or occluded")->capture_default_str();
   app.add_option("-o,--out", out, "PNG file to write")->required();

@@ -120,6 +120,13 @@ CameraSpec StoredCamera(db::Database& db, int64_t id) {
   return c;
 }
 
+CameraSpec NamedCamera(db::Database& db, const std::string& name) {
+  db::Statement s = db.Prepare(sql::kQueryCameraNamed);
+  s.BindAll(name);
+  if (!s.Step()) Fail("camera '", name, "': no camera of this name in ", db.path());
+  return StoredCamera(db, s.Int(0));
+}
+
 CameraSpec CameraFromJson(const std::string& text) {
   json j;
   try {

@@ -31,6 +31,8 @@ struct CameraSpec {
 
 // A stored camera by id; fails naming the id if there is none.
 CameraSpec StoredCamera(db::Database& db, int64_t id);
+// The stored camera of that name (camera.name); fails naming it and the database if none.
+CameraSpec NamedCamera(db::Database& db, const std::string& name);
 
 // An ad-hoc camera from JSON (docs/QUERY.md):
 //   {"position": [x, y, z],

@@ -16,7 +16,8 @@ class Connection {
  public:
   explicit Connection(sqlite3* host) : host_(host) {}
   SceneQuery& Query();
-  // A camera argument: a stored camera's id (an integer, or text of digits) or camera JSON.
+  // A camera argument: a stored camera's id (an integer, or text of digits), its name (other
+  // text that does not start with '{') or camera JSON.
   // Fails naming what was expected.
   CameraSpec Camera(sqlite3_value* value);
 

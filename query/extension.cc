@@ -43,6 +43,10 @@ CameraSpec Connection::Camera(sqlite3_value* v) {
         if (r.ec != std::errc()) Fail("camera: id ", text, " is out of range");
         return Query().StoredCamera(id);
       }
+      const size_t first = text.find_first_not_of(" \t\r\n");
+      if (first == std::string::npos || text[first] != '{') {  // not JSON: a camera's name
+        return Query().NamedCamera(text);
+      }
       CameraSpec c = CameraFromJson(text);  // validate before building the scene
       Query();
       return c;

@@ -111,6 +111,9 @@ void SceneQuery::Refresh() {
 SceneQuery::~SceneQuery() = default;
 
 CameraSpec SceneQuery::StoredCamera(int64_t id) { return query::StoredCamera(db_, id); }
+CameraSpec SceneQuery::NamedCamera(const std::string& name) {
+  return query::NamedCamera(db_, name);
+}
 
 const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
   Impl& m = *impl_;

@@ -57,6 +57,7 @@ class SceneQuery {
   SceneQuery& operator=(const SceneQuery&) = delete;
 
   CameraSpec StoredCamera(int64_t camera_id);
+  CameraSpec NamedCamera(const std::string& name);
 
   // Objects the camera's rays meet, by id.
   const std::vector<VisibilityRow>& Visibility(const CameraSpec& camera);

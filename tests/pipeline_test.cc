@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -303,6 +304,29 @@ TEST_F(Pipeline, PerfectOracleObjectsMatchTheTrueObjects) {
   EXPECT_GE(found, 12);
   EXPECT_EQ(s.Int(1), found);                             // every class right
   EXPECT_GE(static_cast<double>(s.Int(2)) / found, 0.9);  // pure objects
+}
+
+// A detector that finds nothing: every stage still runs and completes with zero rows of its
+// kind (zero objects), rooms and attributes included; the project stage still refuses to run
+// before aggregate has.
+TEST_F(Pipeline, NothingDetectedStillBuildsTheRooms) {
+  const std::string empty = *dir_ / "empty.json";
+  std::ofstream(empty) << "[]\n";
+  auto db = db::Database::Open(*dir_ / "n.db");
+  BuildOptions o = Options();
+  o.detect.detector = "import:" + empty;
+  RunBuild(*db, o, [](const std::string&) {});
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM detection"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object"), 0);
+  EXPECT_GT(Int(*db, "SELECT count(*) FROM room"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(DISTINCT stage) FROM stage_run WHERE cleared_by IS NULL"), 8);
+  auto fresh = db::Database::Open(*dir_ / "n2.db");
+  BuildOptions until = Options();
+  until.until = "frame";
+  RunBuild(*fresh, until, [](const std::string&) {});
+  BuildOptions project = Options();
+  project.from = "project";
+  EXPECT_THROW(RunBuild(*fresh, project, [](const std::string&) {}), Error);
 }
 
 // With the default (noisy) oracle and registration error: every panorama's pose is refined and

@@ -163,6 +163,14 @@ TEST_F(Query, SpatialOrderFromEitherSide) {
             "left|front");
 }
 
+// A stored camera by its name answers as by its id.
+TEST_F(Query, ACameraByNameIsTheCameraOfThatName) {
+  const std::string q = "SELECT group_concat(object_id || ':' || visible_pixels) FROM ";
+  EXPECT_EQ(Out(q + "visibility('cam1')"), Out(q + "visibility(1)"));
+  EXPECT_EQ(Out(q + "visibility('cam3')"), Out(q + "visibility(3)"));
+  EXPECT_NE(Out(q + "visibility('cam1')"), Out(q + "visibility(2)"));
+}
+
 TEST_F(Query, AnAdHocCameraEqualToAStoredOneAnswersTheSame) {
   const Eigen::Quaterniond q = pose1_->rotation;
   char json[512];
@@ -214,6 +222,7 @@ TEST_F(Query, BadInputIsAnSqlErrorNeverACrash) {
       {"SELECT * FROM visibility('99999999999999999999')",
        "camera: id 99999999999999999999 is out of range"},
       {"SELECT * FROM visibility(1.5)", "expected a camera id (integer) or a camera JSON text"},
+      {"SELECT * FROM visibility('nope')", "camera 'nope': no camera of this name"},
       {"SELECT * FROM spatial_order", "give a camera"},
       {"SELECT amodal_mask(1, 99)", "object 99: no object with this id"},
       {"SELECT amodal_mask(1, 'x')", "object must be an object id"},

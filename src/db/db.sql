@@ -30,6 +30,10 @@ SELECT checksum FROM mesh ORDER BY id LIMIT 1;
 SELECT name, type FROM sqlite_master WHERE type IN ('table', 'view') AND name NOT LIKE 'sqlite_%'
 ORDER BY type, name;
 
+-- name: stage_is_current
+-- A run of stage ?1 whose outputs no later run cleared.
+SELECT 1 FROM stage_run WHERE stage = ?1 AND cleared_by IS NULL LIMIT 1;
+
 -- name: mark_stage_runs_cleared
 -- The earlier runs of a stage whose outputs the run ?1 cleared.
 UPDATE stage_run SET cleared_by = ?1 WHERE stage = ?2 AND id < ?1 AND cleared_by IS NULL;

@@ -45,4 +45,10 @@ void StageScope::Commit(const std::string& parameters_json, int64_t rows_written
   txn_.Commit();
 }
 
+bool StageIsCurrent(Database& db, std::string_view stage) {
+  Statement s = db.Prepare(sql::kStageIsCurrent);
+  s.BindAll(stage);
+  return s.Step();
+}
+
 }  // namespace sg3d::db

@@ -61,4 +61,8 @@ class StageScope {
   bool cleared_ = false;
 };
 
+// Whether a run of `stage` is recorded whose outputs are still there (no later run cleared
+// them): a stage that found nothing to do is told apart from one that never ran.
+bool StageIsCurrent(Database& db, std::string_view stage);
+
 }  // namespace sg3d::db

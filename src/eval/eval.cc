@@ -10,6 +10,7 @@
 
 #include "db/mesh_store.h"
 #include "db/readers.h"
+#include "db/stage_scope.h"
 #include "raycast/raycast_scene.h"
 #include "sql/eval_sql.h"
 #include "util/error.h"
@@ -437,7 +438,10 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
     db::Statement s = pred.Prepare(sql::kEvalStagePresent);
     s.BindAll(std::string("project"));
     s.Step();
-    report.stage = s.Int(0) > 0 ? "project" : "aggregate";
+    // The project stage's, also when it ran and found nothing (schema 4 records that).
+    const bool projected =
+        s.Int(0) > 0 || (pred.SchemaVersion() >= 4 && db::StageIsCurrent(pred, "project"));
+    report.stage = projected ? "project" : "aggregate";
   } else if (report.stage != "project" && report.stage != "aggregate" &&
              report.stage != "ground_truth") {
     Fail("--stage: expected project, aggregate or ground_truth, got '", report.stage, "'");
@@ -508,7 +512,8 @@ std::string EvalToText(const EvalReport& r) {
   if (r.mesh) {
     line("mesh", *r.mesh);
   } else {
-    out << "mesh      (no predicted objects: run the project stage)\n";
+    out << "mesh      (no predicted objects" << (r.counts ? "" : ": run the project stage")
+        << ")\n";
   }
   if (r.counts) {
     const CountEval& c = *r.counts;

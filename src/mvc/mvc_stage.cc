@@ -17,9 +17,9 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   const Mesh mesh = db::ReadMesh(db);
   std::vector<MvcPanorama> panos;
   std::vector<int64_t> camera_ids;
+  size_t instances = 0;
   {
     db::InstanceReader reader(db);
-    size_t instances = 0;
     for (const db::PanoramaRow& row : db::ReadPanoramas(db)) {
       MvcPanorama p;
       p.width = row.width;
@@ -33,9 +33,13 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
       panos.push_back(std::move(p));
     }
     if (panos.empty()) Fail(db.path(), ": no panoramas (run ingest first)");
-    if (instances == 0) Fail(db.path(), ": no panorama instances to project (run aggregate first)");
+    if (instances == 0 && !db::StageIsCurrent(db, "aggregate")) {
+      Fail(db.path(), ": no panorama instances to project (run aggregate first)");
+    }
   }
-  const MvcResult r = MultiViewConsistency(mesh, panos, options.mvc);
+  // Nothing detected (the aggregate stage ran and found no instance): zero objects, so that the
+  // rooms and later stages still run.
+  const MvcResult r = instances == 0 ? MvcResult{} : MultiViewConsistency(mesh, panos, options.mvc);
 
   ProjectResult result;
   result.panoramas = panos.size();
@@ -74,7 +78,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
                     static_cast<int64_t>(q.samples));
   }
   db::Statement insert_instance = db.Prepare(sql::kInsertProjectInstance);
-  for (size_t p = 0; p < panos.size(); ++p) {
+  for (size_t p = 0; p < r.projected.size(); ++p) {
     for (const auto& [obj, rle] : r.projected[p]) {
       int x, y, w, h;
       rle.BoundingBox(&x, &y, &w, &h);
