@@ -19,6 +19,9 @@ VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
 -- name: building_source
 SELECT source_path FROM building ORDER BY id LIMIT 1;
 
+-- name: detect_frame_count
+SELECT count(*) FROM frame;
+
 -- name: all_frames
 SELECT id, name, size FROM frame ORDER BY id;
 

@@ -15,6 +15,7 @@
 #include "scan/scan.h"
 #include "sql/detect_sql.h"
 #include "util/error.h"
+#include "util/progress.h"
 
 namespace sg3d {
 
@@ -98,6 +99,9 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
   db::Statement insert = db.Prepare(sql::kInsertDetection);
   FrameReader frame_reader(db);
   Image8 pano_image;
+  db::Statement count = db.Prepare(sql::kDetectFrameCount);
+  count.Step();
+  Progress progress("detect", "frames", static_cast<size_t>(count.Int(0)));
   for (const db::PanoramaRow& pano : db::ReadPanoramas(db)) {
     const std::vector<FrameRow> frames = frame_reader.Of(pano.id);
     if (frames.empty()) continue;
@@ -121,6 +125,7 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
         in.image = &image;
       }
       found[i] = detector->Detect(in);
+      progress.Add();
     });
     for (size_t i = 0; i < frames.size(); ++i) {
       ++result.frames;

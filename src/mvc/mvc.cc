@@ -234,7 +234,8 @@ struct Context {
 
 // 1–2. Visibility and observations: per panorama (cast from `poses`), per face it sees, its
 // majority instance.
-std::vector<Observation> Observe(const Context& c, const std::vector<Pose>& poses) {
+std::vector<Observation> Observe(const Context& c, const std::vector<Pose>& poses,
+                                 Progress* progress) {
   std::vector<Observation> obs;
   std::vector<RayHit> hits;
   std::vector<uint32_t> pixel_instance;
@@ -269,6 +270,7 @@ std::vector<Observation> Observe(const Context& c, const std::vector<Pose>& pose
       const float d = static_cast<float>((c.centroid[f] - poses[p].position).norm());
       obs.push_back({f, static_cast<uint32_t>(p), best, std::max(d, 1e-3f)});
     }
+    if (progress) progress->Add();
   }
   return obs;
 }
@@ -608,8 +610,8 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
   return out;
 }
 
-Pieces Label(const Context& c, const std::vector<Pose>& poses) {
-  const std::vector<Observation> obs = Observe(c, poses);
+Pieces Label(const Context& c, const std::vector<Pose>& poses, Progress* progress) {
+  const std::vector<Observation> obs = Observe(c, poses, progress);
   std::vector<int> face_label = VoteFaces(c, obs);
   for (size_t f = 0; f < face_label.size(); ++f) {  // 5. structure is no object's
     if (c.structure[f]) face_label[f] = 0;
@@ -814,8 +816,12 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
   return result;
 }
 
+size_t MvcPasses(const MvcOptions& options) {
+  return 2 + 2 * static_cast<size_t>(options.mode == "full" ? options.refine_rounds : 0);
+}
+
 MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>& panoramas,
-                               const MvcOptions& options) {
+                               const MvcOptions& options, Progress* progress) {
   options.Check();
   const Context c(mesh, panoramas, options);
   std::vector<Pose> poses;
@@ -823,7 +829,7 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
 
   // Steps 1–8 from the registered poses; each refinement round (9) refines every pose against
   // the objects found and labels again from the refined poses.
-  Pieces pieces = Label(c, poses);
+  Pieces pieces = Label(c, poses, progress);
   const int rounds = options.mode == "full" ? options.refine_rounds : 0;
   MvcResult result;
   std::vector<uint32_t> instance;
@@ -848,8 +854,9 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
       result.poses[p] = RefinePose(c.scene, pano.world_from_camera, pano.width, pano.height,
                                    face_class, face_object, pixel_class, options);
       poses[p] = result.poses[p].refined;
+      if (progress) progress->Add();
     }
-    pieces = Label(c, poses);
+    pieces = Label(c, poses, progress);
   }
   result.objects = std::move(pieces.objects);
   result.rejected = std::move(pieces.rejected);
@@ -877,6 +884,7 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
     for (auto& [label, rle] : EncodeLabels(labels.data(), pano.height, pano.width)) {
       result.projected[p].emplace_back(static_cast<int>(label) - 1, std::move(rle));
     }
+    if (progress) progress->Add();
   }
   return result;
 }

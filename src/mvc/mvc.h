@@ -10,6 +10,7 @@
 #include "geometry/camera.h"
 #include "geometry/mesh.h"
 #include "raycast/raycast_scene.h"
+#include "util/progress.h"
 #include "util/rle.h"
 
 namespace sg3d {
@@ -86,8 +87,10 @@ struct MvcResult {
   std::vector<std::vector<std::pair<int, Rle>>> projected;
 };
 
+// `progress`, if given, counts panorama passes: (1 + 2 × refinement rounds + 1) per panorama.
 MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>& panoramas,
-                               const MvcOptions& options);
+                               const MvcOptions& options, Progress* progress = nullptr);
+size_t MvcPasses(const MvcOptions& options);  // passes per panorama, as counted
 
 // One panorama's pose refined against objects on the mesh: face_class[f] is the class label
 // (1..K, 0 background) of face f and face_object[f] its object (−1 none); pixel_class[i] the

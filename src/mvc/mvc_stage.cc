@@ -39,7 +39,9 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   }
   // Nothing detected (the aggregate stage ran and found no instance): zero objects, so that the
   // rooms and later stages still run.
-  const MvcResult r = instances == 0 ? MvcResult{} : MultiViewConsistency(mesh, panos, options.mvc);
+  Progress progress("project", "panorama passes", panos.size() * MvcPasses(options.mvc));
+  const MvcResult r =
+      instances == 0 ? MvcResult{} : MultiViewConsistency(mesh, panos, options.mvc, &progress);
 
   ProjectResult result;
   result.panoramas = panos.size();
