@@ -56,6 +56,9 @@ TEST_F(BuildCli, BadOptionsAreOneLine) {
        {"build " + scan_ + " --db " + (*dir_ / "b.db") + " --from nope",
         "build " + scan_ + " --db " + (*dir_ / "b.db") + " --frames cube7",
         "build " + scan_ + " --db " + (*dir_ / "b.db") + " --detector yolo",
+        "build " + scan_ + " --db " + (*dir_ / "b.db") + " --oracle-miss 1.5",
+        "build " + scan_ + " --db " + (*dir_ / "b.db") + " --oracle-spurious 1e9",
+        "build " + scan_ + " --db " + (*dir_ / "b.db") + " --refine-rounds 9",
         "build --db " + (*dir_ / "none.db") + " --from detect"}) {
     auto r = RunSg3d(args);
     EXPECT_NE(r.exit_code, 0) << args;

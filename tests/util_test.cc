@@ -5,6 +5,7 @@
 #include "util/blob.h"
 #include "util/checksum.h"
 #include "util/error.h"
+#include "util/progress.h"
 #include "util/rle.h"
 
 namespace sg3d {
@@ -110,6 +111,27 @@ TEST(Checksum, KnownFnv1aValues) {
   Fnv1a64 a;
   a.Update("a", 1);
   EXPECT_EQ(a.HexDigest(), "af63dc4c8601ec8c");
+}
+
+// Progress lines: none for work that ends within the interval; with a zero interval every Add
+// prints done/total and the rate, and the end says done.
+TEST(Progress, QuietForShortWorkElseDoneTotalAndRate) {
+  ::testing::internal::CaptureStderr();
+  {
+    Progress quiet("detect", "frames", 10, 60.0);
+    for (int i = 0; i < 10; ++i) quiet.Add();
+    EXPECT_EQ(quiet.done(), 10u);
+  }
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  ::testing::internal::CaptureStderr();
+  {
+    Progress loud("detect", "frames", 10, 0.0);
+    loud.Add(3);
+  }
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("detect: 3/10 frames, "), std::string::npos) << err;
+  EXPECT_NE(err.find("/s"), std::string::npos) << err;
+  EXPECT_NE(err.find(", done\n"), std::string::npos) << err;
 }
 
 }  // namespace

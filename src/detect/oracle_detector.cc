@@ -27,8 +27,11 @@ void OracleOptions::Check() const {
       !unit(score_center_penalty) || !unit(score_truncation_penalty) || !unit(distractor_rate)) {
     Fail("oracle: probabilities, rates and score terms must be in [0, 1]");
   }
-  if (score_noise < 0 || boundary_noise_px < 0 || boundary_noise_px > 20 || spurious_rate < 0) {
-    Fail("oracle: noise terms must be non-negative (boundary noise at most 20 px)");
+  if (score_noise < 0 || boundary_noise_px < 0 || boundary_noise_px > 20 || spurious_rate < 0 ||
+      spurious_rate > 10) {
+    Fail(
+        "oracle: noise terms must be non-negative (boundary noise at most 20 px, spurious "
+        "detections at most 10 per frame)");
   }
 }
 
