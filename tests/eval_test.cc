@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "eval/coco_eval.h"
@@ -152,9 +153,20 @@ TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
       testing::RunSg3d("eval --gt " + dir / "a/gt.db" + " --pred " + dir / "x.db" + " --json");
   ASSERT_EQ(empty.exit_code, 0) << empty.err;
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(empty.out)["panorama"]["AP"].get<double>(), 0.0);
+  // The same mesh under another scan.json (here renamed): a ground truth for it all the same.
+  std::filesystem::copy(dir / "a", dir / "c", std::filesystem::copy_options::recursive);
+  {
+    std::ifstream in(dir / "c/scan.json");
+    nlohmann::json scan = nlohmann::json::parse(in);
+    scan["name"] = "the same building, renamed";
+    std::ofstream(dir / "c/scan.json") << scan.dump(2);
+  }
+  ASSERT_EQ(testing::RunSg3d("ingest " + dir / "c" + " --db " + dir / "y.db").exit_code, 0);
+  const auto renamed = testing::RunSg3d("eval --gt " + dir / "a/gt.db" + " --pred " + dir / "y.db");
+  EXPECT_EQ(renamed.exit_code, 0) << renamed.err;
   auto other = testing::RunSg3d("eval --gt " + dir / "b/gt.db" + " --pred " + dir / "x.db");
   EXPECT_NE(other.exit_code, 0);
-  EXPECT_NE(other.err.find("different scans"), std::string::npos) << other.err;
+  EXPECT_NE(other.err.find("hold different meshes"), std::string::npos) << other.err;
 }
 
 // Counts, hand-computed: faces weigh 1. Truth: chairs A {0..9} and B {10..19} in room r0, a bed

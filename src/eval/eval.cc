@@ -62,10 +62,10 @@ double FaceSetIoU(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b
 
 namespace {
 
-std::string Checksum(db::Database& db) {
+// Fails unless the database holds an ingested building.
+void RequireBuilding(db::Database& db) {
   db::Statement s = db.Prepare(sql::kEvalBuilding);
   if (!s.Step()) Fail(db.path(), ": no building (not an ingested scan)");
-  return s.Text(0);
 }
 
 struct Masks {
@@ -202,11 +202,7 @@ void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth, Eval
   } else {
     LoadObjects(pred, "automatic", "manual", &po, &pf, &pid);
   }
-  if (db::StoredMeshChecksum(gt) != db::StoredMeshChecksum(pred)) {
-    Fail(pred.path(), ": its mesh differs from that of ", gt.path(),
-         " (mesh.checksum): face sets cannot be compared");
-  }
-  const Mesh mesh = db::ReadMesh(gt);
+  const Mesh mesh = db::ReadMesh(gt);  // the same as pred's (Evaluate compared the checksums)
   // Faces no panorama sees (bottoms, backs against walls, insides) count for neither side: no
   // image-based method can label them (docs/EVALUATION.md).
   const std::vector<bool> seen = ObservedFaces(gt, mesh);
@@ -428,9 +424,13 @@ RoomEval EvaluateRoomLabels(const std::vector<int32_t>& gt, const std::vector<st
 }
 
 EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& options) {
-  if (Checksum(gt) != Checksum(pred)) {
+  // Any ground truth of the same mesh will do: one ingested from the same scan with its room
+  // labels, or built from another scan.json around the same mesh (issue 13).
+  RequireBuilding(gt);
+  RequireBuilding(pred);
+  if (db::StoredMeshChecksum(gt) != db::StoredMeshChecksum(pred)) {
     Fail(pred.path(), " and ", gt.path(),
-         " are from different scans (building.scan_checksum differs): refusing to compare");
+         " hold different meshes (mesh.checksum differs): refusing to compare");
   }
   EvalReport report;
   report.stage = options.stage;
