@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "db/database.h"
@@ -109,6 +110,46 @@ TEST_F(GraphCli, RoomsFromTheScansLabelFileOverrideSegmentation) {
       "WHERE gr.name != r.name");
   c.Step();
   EXPECT_EQ(c.Int(0), 0);
+
+  // With a category column (a tab, then the scene category): the rooms keep the given
+  // categories through the rooms stage, marked as the scan's.
+  std::map<std::string, std::string> category;
+  {
+    auto gt = db::Database::Open(scan_ + "/gt.db", db::Database::Mode::kExisting);
+    db::Statement s = gt->Prepare("SELECT name, scene_category FROM room");
+    while (s.Step()) category[s.Text(0)] = s.Text(1);
+  }
+  std::string with_categories;
+  for (const auto& l : labels) {
+    with_categories += l == "-" ? std::string("-\n") : l + "\t" + category.at(l) + "\n";
+  }
+  WriteFile(copy + "/rooms.txt", with_categories);
+  ASSERT_EQ(RunSg3d("ingest " + copy + " --db " + db).exit_code, 0);
+  r = RunSg3d("build --db " + db + " --from rooms");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  {
+    auto d2 = db::Database::Open(db, db::Database::Mode::kExisting);
+    db::Statement s = d2->Prepare("SELECT name, scene_category, scene_category_source FROM room");
+    size_t rooms = 0;
+    while (s.Step()) {
+      EXPECT_EQ(s.Text(1), category.at(s.Text(0))) << s.Text(0);
+      EXPECT_EQ(s.Text(2), "scan");
+      ++rooms;
+    }
+    EXPECT_EQ(rooms, category.size());
+  }
+  // A category sg3d does not know, or two for one room: one line naming the file and the line.
+  ASSERT_NE(labels[0], "-");
+  for (const auto& [first, second] :
+       {std::pair<std::string, std::string>{"\tpalace", ""}, {"\tkitchen", "\tbedroom"}}) {
+    std::string text2 = labels[0] + first + "\n" + labels[0] + second + "\n";
+    for (size_t f = 2; f < labels.size(); ++f) text2 += labels[f] + "\n";
+    WriteFile(copy + "/rooms.txt", text2);
+    r = RunSg3d("ingest " + copy + " --db " + db);
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_EQ(Lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("rooms.txt: line "), std::string::npos) << r.err;
+  }
 
   // A label file of the wrong length: one line naming it, nothing written.
   WriteFile(copy + "/rooms.txt", "room_0\nroom_1\n");

@@ -51,8 +51,7 @@ ImageHeader ReadImageHeader(const std::string& path) {
   const auto got = in.gcount();
   static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (got >= 24 && std::memcmp(sig, kPng, 8) == 0 && std::memcmp(sig + 12, "IHDR", 4) == 0) {
-    return {"png", static_cast<int>(Be32(sig + 16)), static_cast<int>(Be32(sig + 20)),
-            PngEnds(in)};
+    return {"png", static_cast<int>(Be32(sig + 16)), static_cast<int>(Be32(sig + 20)), PngEnds(in)};
   }
   if (got >= 4 && sig[0] == 0xFF && sig[1] == 0xD8) {
     in.clear();

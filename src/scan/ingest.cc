@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "db/mesh_store.h"
 #include "scan/image_header.h"
@@ -98,6 +99,18 @@ IngestResult RunIngest(db::StageScope& scope, const IngestOptions& options) {
   const MeshReport report = ValidateMesh(mesh, scan.mesh_path);
   RoomLabels rooms;
   if (scan.rooms_file) rooms = ReadRoomLabels(*scan.rooms_file, mesh.NumFaces());
+  {
+    db::Statement known = db.Prepare(sql::kIngestSceneCategory);
+    for (size_t r = 0; r < rooms.names.size(); ++r) {
+      if (rooms.categories[r].empty()) continue;
+      known.BindAll(rooms.categories[r]);
+      if (!known.Step()) {
+        Fail(*scan.rooms_file, ": line ", rooms.category_lines[r], ": scene category '",
+             rooms.categories[r], "' of room '", rooms.names[r],
+             "' is not one of sg3d's (docs/ROOMS.md; the scene_category table)");
+      }
+    }
+  }
   IngestResult result;
   scope.ClearOutputs();
   result.building_id = WriteScanRows(db, scan, mesh);
@@ -105,8 +118,10 @@ IngestResult RunIngest(db::StageScope& scope, const IngestOptions& options) {
   if (!rooms.names.empty()) {
     std::vector<int64_t> ids;
     db::Statement insert_room = db.Prepare(sql::kIngestRoom);
-    for (const std::string& name : rooms.names) {
-      insert_room.Run(result.building_id, name);
+    for (size_t r = 0; r < rooms.names.size(); ++r) {
+      const std::string& category = rooms.categories[r];
+      insert_room.Run(result.building_id, rooms.names[r],
+                      category.empty() ? std::nullopt : std::optional<std::string>(category));
       ids.push_back(db.LastInsertRowId());
     }
     db::Statement insert_face = db.Prepare(sql::kIngestFaceRoom);

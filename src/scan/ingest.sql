@@ -18,7 +18,12 @@ VALUES (?1, ?2, 'rgb', ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15,
         ?19, ?20);
 
 -- name: ingest_room
-INSERT INTO room (building_id, name, source) VALUES (?1, ?2, 'scan');
+-- ?3: the scene category the label file gives (NULL: none; the rooms stage infers one).
+INSERT INTO room (building_id, name, source, scene_category, scene_category_source)
+VALUES (?1, ?2, 'scan', ?3, CASE WHEN ?3 IS NULL THEN NULL ELSE 'scan' END);
+
+-- name: ingest_scene_category
+SELECT 1 FROM scene_category WHERE name = ?1;
 
 -- name: ingest_face_room
 INSERT INTO face_segment (face_id, room_id) VALUES (?1, ?2);

@@ -1,5 +1,6 @@
 // A scan's per-face room labels (scan.json "rooms", docs/SCAN_FORMAT.md): one line per face of
-// the mesh, in face order, holding the room's name, or "-" (or nothing) for no room.
+// the mesh, in face order, holding the room's name, or "-" (or nothing) for no room; a tab and
+// a scene category may follow the name, the same on every line of that room that gives one.
 #pragma once
 
 #include <cstdint>
@@ -9,8 +10,10 @@
 namespace sg3d {
 
 struct RoomLabels {
-  std::vector<std::string> names;  // distinct rooms, in order of first appearance
-  std::vector<int32_t> face_room;  // index into names per face, −1 for none
+  std::vector<std::string> names;       // distinct rooms, in order of first appearance
+  std::vector<int32_t> face_room;       // index into names per face, −1 for none
+  std::vector<std::string> categories;  // per room: its scene category, "" if none given
+  std::vector<size_t> category_lines;   // per room: the line that gave it (0: none)
 };
 
 // Fails naming the file and line on a count that differs from `num_faces`.
