@@ -16,6 +16,7 @@
 #include "detect/centernet.h"
 #include "detect/frame_export.h"
 #include "eval/eval.h"
+#include "eval/truth.h"
 #include "framing/image_io.h"
 #include "pipeline/build.h"
 #include "plot/plot.h"
@@ -157,6 +158,37 @@ int RunIngest(int argc, char** argv) {
   o.Check();
   auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
   PrintIngest(db_path, RunStage(*db, "ingest", &sg3d::RunIngest, o));
+  return 0;
+}
+
+int RunTruth(int argc, char** argv) {
+  CLI::App app{
+      "Build a ground-truth database for a scan (docs/EVALUATION.md): the scan ingested (its "
+      "rooms and categories from its room label file), objects from a per-face object label "
+      "file (name, tab, COCO class; '-' for none) and each panorama's true instances cast from "
+      "its pose. sg3d eval --gt takes it for any build of the same mesh.",
+      "sg3d truth"};
+  std::string db_path, objects;
+  IngestOptions o;
+  app.add_option("SCAN", o.scan_dir, "scan folder holding scan.json")->required();
+  app.add_option("--db", db_path, "the ground-truth database to write (must not exist)")
+      ->required();
+  app.add_option("--objects", objects, "per-face object label file")->required();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  o.Check();
+  if (std::filesystem::exists(db_path)) {
+    Fail(db_path, ": exists; a ground truth is written whole into a new file");
+  }
+  try {
+    auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
+    PrintIngest(db_path, RunStage(*db, "ingest", &sg3d::RunIngest, o));
+    const TruthResult t = BuildTruth(*db, objects);
+    std::printf("truth: %zu objects, %zu rooms, %zu panorama instances on %zu panoramas\n",
+                t.objects, t.rooms, t.instances, t.panoramas);
+  } catch (...) {  // no half-made ground truth left behind
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
+    throw;
+  }
   return 0;
 }
 

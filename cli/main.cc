@@ -21,6 +21,8 @@ constexpr Command kCommands[] = {
      sg3d::cli::RunSynth},
     {"ingest", "read a scan folder into a database (building, cameras, mesh)",
      sg3d::cli::RunIngest},
+    {"truth", "build a ground-truth database from a scan and per-face object labels",
+     sg3d::cli::RunTruth},
     {"build",
      "run the pipeline on a scan: ingest, frame, detect, aggregate, project, rooms, "
      "attributes, relations",

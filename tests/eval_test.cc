@@ -216,6 +216,71 @@ TEST(CountEval, HandComputedMatchesAndCells) {
   EXPECT_FALSE(empty.f1 || empty.recall || empty.exact_share);
 }
 
+// sg3d truth: a ground truth built from a scan and per-face labels (objects with classes, rooms
+// with categories) scores a build exactly as the synthetic ground truth does on the mesh
+// (same faces; the scan's poses are exact here), and bad labels leave no file behind.
+TEST(TruthCli, LabelsMakeAGroundTruthThatScoresLikeTheSyntheticOne) {
+  testing::TempDir dir;
+  ASSERT_EQ(testing::RunSg3d("synth --out " + dir / "s" +
+                             " --seed 9 --rooms 3 --pano-width 256 --pose-noise 0 "
+                             "--pose-noise-deg 0")
+                .exit_code,
+            0);
+  std::string objects, rooms;
+  {
+    auto gt = db::Database::Open(dir / "s/gt.db", db::Database::Mode::kReadOnly);
+    db::Statement n = gt->Prepare("SELECT face_count FROM mesh");
+    ASSERT_TRUE(n.Step());
+    std::vector<std::string> o(n.Int(0), "-"), r(n.Int(0), "-");
+    db::Statement s = gt->Prepare(
+        "SELECT f.face_id, o.id, o.class, r.name, r.scene_category FROM face_segment f "
+        "LEFT JOIN object o ON o.id = f.object_id LEFT JOIN room r ON r.id = f.room_id");
+    while (s.Step()) {
+      if (!s.IsNull(1)) o[s.Int(0)] = "thing " + s.Text(1) + "\t" + s.Text(2);
+      if (!s.IsNull(3)) r[s.Int(0)] = s.Text(3) + "\t" + s.Text(4);
+    }
+    for (size_t f = 0; f < o.size(); ++f) {
+      objects += o[f] + "\n";
+      rooms += r[f] + "\n";
+    }
+  }
+  testing::WriteFile(dir / "objects.txt", objects);
+  testing::WriteFile(dir / "s/rooms.txt", rooms);
+  nlohmann::json scan = nlohmann::json::parse(testing::ReadFile(dir / "s/scan.json"));
+  scan["rooms"] = "rooms.txt";
+  testing::WriteFile(dir / "s/scan.json", scan.dump(2));
+  auto t = testing::RunSg3d("truth " + dir / "s" + " --db " + dir / "t.db --objects " +
+                            dir / "objects.txt");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("truth: 14 objects, 3 rooms"), std::string::npos) << t.out;
+  ASSERT_EQ(testing::RunSg3d("build " + dir / "s" + " --db " + dir / "b.db").exit_code, 0);
+  auto eval = [&](const std::string& gt) {
+    const auto r = testing::RunSg3d("eval --gt " + gt + " --pred " + dir / "b.db" + " --json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const auto synthetic = eval(dir / "s/gt.db"), built = eval(dir / "t.db");
+  EXPECT_DOUBLE_EQ(built["mesh"]["AP"].get<double>(), synthetic["mesh"]["AP"].get<double>());
+  EXPECT_EQ(built["counts"]["matched"], synthetic["counts"]["matched"]);
+  EXPECT_DOUBLE_EQ(built["rooms"]["mIoU"].get<double>(), synthetic["rooms"]["mIoU"].get<double>());
+  EXPECT_EQ(built["rooms"]["category_accuracy"], synthetic["rooms"]["category_accuracy"]);
+  EXPECT_GT(built["panorama"]["ground_truth"].get<int>(), 20);
+
+  // An unknown class: one line naming the file and the line; no database left behind.
+  testing::WriteFile(dir / "bad.txt", "a\tunicorn\n" + objects.substr(objects.find('\n') + 1));
+  t = testing::RunSg3d("truth " + dir / "s" + " --db " + dir / "u.db --objects " + dir / "bad.txt");
+  EXPECT_NE(t.exit_code, 0);
+  EXPECT_EQ(testing::Lines(t.err), 1u) << t.err;
+  EXPECT_NE(t.err.find("bad.txt: line 1: 'unicorn' is not a COCO class"), std::string::npos)
+      << t.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "u.db"));
+  // An existing file is not overwritten.
+  t = testing::RunSg3d("truth " + dir / "s" + " --db " + dir / "t.db --objects " +
+                       dir / "objects.txt");
+  EXPECT_NE(t.exit_code, 0);
+  EXPECT_NE(t.err.find("exists"), std::string::npos) << t.err;
+}
+
 TEST(RoomEval, HandComputedOverlapsAndSegmentationErrors) {
   // Six faces; areas 1 1 1 1 2 2. True rooms: {0,1,2} and {3,4,5}; predicted: {0,1}, {2,3},
   // {4,5}. IoU(g0,p0) = 2/3, IoU(g1,p2) = 4/5; both true rooms are split in two.

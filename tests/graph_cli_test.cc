@@ -158,7 +158,7 @@ TEST_F(GraphCli, RoomsFromTheScansLabelFileOverrideSegmentation) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(Lines(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find("rooms.txt"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("2 room labels"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2 labels"), std::string::npos) << r.err;
   EXPECT_EQ(Text(db, "SELECT count(*) FROM stage_run"), before);
   EXPECT_EQ(Text(db, "SELECT count(*) FROM room"), "3");
 }

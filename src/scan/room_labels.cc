@@ -8,7 +8,7 @@
 
 namespace sg3d {
 
-RoomLabels ReadRoomLabels(const std::string& path, size_t num_faces) {
+RoomLabels ReadRoomLabels(const std::string& path, size_t num_faces, const char* column) {
   std::ifstream in(path);
   if (!in) Fail(path, ": cannot open the room label file");
   RoomLabels out;
@@ -23,7 +23,7 @@ RoomLabels ReadRoomLabels(const std::string& path, size_t num_faces) {
     line = a == std::string::npos ? "" : line.substr(a, b - a + 1);
     if (n > num_faces) {
       if (line.empty()) continue;  // trailing blank lines
-      Fail(path, ": line ", n, ": more room labels than the mesh's ", num_faces, " faces");
+      Fail(path, ": line ", n, ": more labels than the mesh's ", num_faces, " faces");
     }
     std::string category;
     if (const size_t tab = line.find('\t'); tab != std::string::npos) {
@@ -38,7 +38,7 @@ RoomLabels ReadRoomLabels(const std::string& path, size_t num_faces) {
     }
     if (line.empty() || line == "-") {
       if (!category.empty()) {
-        Fail(path, ": line ", n, ": a scene category ('", category, "') for a face in no room");
+        Fail(path, ": line ", n, ": a ", column, " ('", category, "') for a face with no label");
       }
       out.face_room.push_back(-1);
       continue;
@@ -61,13 +61,13 @@ RoomLabels ReadRoomLabels(const std::string& path, size_t num_faces) {
         known = category;
         out.category_lines[it->second] = n;
       } else if (known != category) {
-        Fail(path, ": line ", n, ": room '", line, "' has scene category '", known, "' (line ",
+        Fail(path, ": line ", n, ": '", line, "' has ", column, " '", known, "' (line ",
              out.category_lines[it->second], ") and '", category, "'");
       }
     }
   }
   if (out.face_room.size() != num_faces) {
-    Fail(path, ": has ", out.face_room.size(), " room labels but the mesh has ", num_faces,
+    Fail(path, ": has ", out.face_room.size(), " labels but the mesh has ", num_faces,
          " faces (one line per face expected)");
   }
   return out;

@@ -16,7 +16,10 @@ struct RoomLabels {
   std::vector<size_t> category_lines;   // per room: the line that gave it (0: none)
 };
 
-// Fails naming the file and line on a count that differs from `num_faces`.
-RoomLabels ReadRoomLabels(const std::string& path, size_t num_faces);
+// Fails naming the file and line on a count that differs from `num_faces`. `column` names the
+// second column in messages. The truth's per-face object labels use the same format (a class
+// in the second column).
+RoomLabels ReadRoomLabels(const std::string& path, size_t num_faces,
+                          const char* column = "scene category");
 
 }  // namespace sg3d

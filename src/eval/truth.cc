@@ -1,0 +1,100 @@
+#include "eval/truth.h"
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "db/bulk_insert.h"
+#include "db/mesh_store.h"
+#include "db/readers.h"
+#include "db/stage_scope.h"
+#include "raycast/raycast_scene.h"
+#include "scan/room_labels.h"
+#include "sql/truth_sql.h"
+#include "util/error.h"
+#include "util/rle.h"
+
+namespace sg3d {
+
+TruthResult BuildTruth(db::Database& db, const std::string& object_labels) {
+  const Mesh mesh = db::ReadMesh(db);
+  // The same per-face format as the room labels: name, tab, second column (here the class).
+  const RoomLabels labels = ReadRoomLabels(object_labels, mesh.NumFaces(), "class");
+  {
+    db::Statement known = db.Prepare(sql::kTruthClassKnown);
+    for (size_t k = 0; k < labels.names.size(); ++k) {
+      if (labels.categories[k].empty()) {
+        Fail(object_labels, ": object '", labels.names[k],
+             "' has no class (expected the object's name, a tab and its COCO class)");
+      }
+      known.BindAll(labels.categories[k]);
+      if (!known.Step()) {
+        Fail(object_labels, ": line ", labels.category_lines[k], ": '", labels.categories[k],
+             "' is not a COCO class (the class table)");
+      }
+    }
+  }
+  std::vector<std::vector<uint32_t>> faces(labels.names.size());
+  for (size_t f = 0; f < labels.face_room.size(); ++f) {
+    if (labels.face_room[f] >= 0) faces[labels.face_room[f]].push_back(static_cast<uint32_t>(f));
+  }
+
+  db::StageScope scope(db, "truth", {{"truth", sql::kClearTruthOutputs}});
+  scope.ClearOutputs();
+  TruthResult result;
+  db::Statement b = db.Prepare(sql::kTruthBuilding);
+  if (!b.Step()) Fail(db.path(), ": no building (ingest the scan first)");
+  const int64_t building = b.Int(0);
+  db::Statement insert = db.Prepare(sql::kTruthInsertObject);
+  db::BulkInsert face_rows(db, sql::kTruthObjectFaces, 2, sql::kTruthObjectFacesTail);
+  std::vector<int64_t> ids;
+  std::vector<int> face_object(mesh.NumFaces(), -1);
+  for (size_t k = 0; k < faces.size(); ++k) {
+    const Mesh::Extent e = mesh.FaceSetExtent(faces[k]);
+    const Eigen::Vector3d c = e.box.center(), s = e.box.sizes();
+    insert.Run(building, labels.categories[k], c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area);
+    ids.push_back(db.LastInsertRowId());
+    for (uint32_t f : faces[k]) {
+      face_rows.Add(static_cast<int64_t>(f), ids.back());
+      face_object[f] = static_cast<int>(k);
+    }
+  }
+  face_rows.Flush();
+  result.objects = ids.size();
+
+  // What each panorama shows of the objects, cast from its pose (taken as true).
+  const RaycastScene scene(mesh);
+  db::Statement instance = db.Prepare(sql::kTruthInsertInstance);
+  std::vector<RayHit> hits;
+  std::vector<uint32_t> pixel;
+  for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
+    hits.resize(static_cast<size_t>(p.width) * p.height);
+    scene.FirstHitsImage(p.world_from_camera, EquirectangularModel(p.width, p.height), hits.data());
+    pixel.assign(hits.size(), 0);
+    for (size_t i = 0; i < hits.size(); ++i) {
+      if (hits[i].face != kInvalidFace && face_object[hits[i].face] >= 0) {
+        pixel[i] = static_cast<uint32_t>(face_object[hits[i].face] + 1);
+      }
+    }
+    for (const auto& [label, rle] : EncodeLabels(pixel.data(), p.height, p.width)) {
+      int x, y, w, h;
+      rle.BoundingBox(&x, &y, &w, &h);
+      const size_t k = label - 1;
+      instance.Run(p.id, labels.categories[k], static_cast<int64_t>(rle.Area()), x, y, w, h,
+                   RleToString(rle), ids[k]);
+      ++result.instances;
+    }
+    ++result.panoramas;
+  }
+  db.Exec(sql::kTruthRooms);
+  db::Statement rooms = db.Prepare(sql::kTruthRoomCount);
+  rooms.Step();
+  result.rooms = static_cast<size_t>(rooms.Int(0));
+  scope.Commit(nlohmann::json{{"objects", object_labels}}.dump(),
+               static_cast<int64_t>(result.objects + result.instances),
+               std::to_string(result.objects) + " true objects, " +
+                   std::to_string(result.instances) + " true panorama instances, " +
+                   std::to_string(result.rooms) + " true rooms");
+  return result;
+}
+
+}  // namespace sg3d

@@ -1,0 +1,23 @@
+// A ground-truth database for any scan (docs/EVALUATION.md, "Ground truth for any scan"): the
+// scan ingested (its rooms and their categories from its room label file), objects from a
+// per-face object label file, and each panorama's true instances cast from its pose, so that
+// `sg3d eval --gt` scores a build of the same mesh in both modalities.
+#pragma once
+
+#include <string>
+
+#include "db/database.h"
+
+namespace sg3d {
+
+struct TruthResult {
+  size_t objects = 0, rooms = 0, instances = 0, panoramas = 0;
+};
+
+// Writes, into a database the ingest stage filled, objects (source ground_truth) from
+// `object_labels` — one line per face: the object's name, a tab and its COCO class, or "-" —
+// and the ground-truth panorama instances; the scan's rooms become the truth's. One
+// transaction ("truth" in stage_run); on any error (the file names the line) nothing is written.
+TruthResult BuildTruth(db::Database& db, const std::string& object_labels);
+
+}  // namespace sg3d

@@ -1,0 +1,39 @@
+-- Statements of sg3d truth (eval/truth.h).
+
+-- name: truth_building
+SELECT id FROM building ORDER BY id LIMIT 1;
+
+-- name: truth_class_known
+SELECT 1 FROM class WHERE name = ?1;
+
+-- name: truth_insert_object
+INSERT INTO object (building_id, class, score, source, location_x, location_y, location_z,
+                    size_x, size_y, size_z, surface_area)
+VALUES (?1, ?2, 1.0, 'ground_truth', ?3, ?4, ?5, ?6, ?7, ?8, ?9);
+
+-- name: truth_object_faces
+-- Multi-row (db/bulk_insert.h): the value groups go between this and truth_object_faces_tail.
+INSERT INTO face_segment (face_id, object_id) VALUES
+
+-- name: truth_object_faces_tail
+ON CONFLICT (face_id) DO UPDATE SET object_id = excluded.object_id
+
+-- name: truth_insert_instance
+INSERT INTO pano_instance (camera_id, stage, class, score, area, bbox_x, bbox_y, bbox_w, bbox_h,
+                           mask_rle, object_id)
+VALUES (?1, 'ground_truth', ?2, NULL, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
+
+-- name: truth_rooms
+-- The scan's rooms and their given categories are the truth's.
+UPDATE room SET source = 'ground_truth',
+  scene_category_source = CASE WHEN scene_category IS NULL THEN NULL ELSE 'ground_truth' END
+WHERE source = 'scan';
+
+-- name: truth_room_count
+SELECT count(*) FROM room;
+
+-- name: clear_truth_outputs
+DELETE FROM pano_instance WHERE stage = 'ground_truth';
+UPDATE face_segment SET object_id = NULL
+  WHERE object_id IN (SELECT id FROM object WHERE source = 'ground_truth');
+DELETE FROM object WHERE source = 'ground_truth';
