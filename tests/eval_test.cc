@@ -309,6 +309,14 @@ TEST(RoomEval, HandComputedOverlapsAndSegmentationErrors) {
   // No match at IoU ≥ 0.5: no category accuracy.
   e = EvaluateRoomLabels({0, 0, 0}, {"a"}, {0, 1, 2}, {"a", "a", "a"}, {1, 1, 1});
   EXPECT_FALSE(e.category_accuracy);
+  // A 0.5 m² closet beside a 10 m² bedroom, both in one predicted room: under a tenth of it, so
+  // not "under-segmented", but swallowed whole. (The merged room above swallowed room a.)
+  e = EvaluateRoomLabels({0, 0, 1}, {"bedroom", "closet"}, {0, 0, 0}, {"bedroom"}, {5, 5, 0.5});
+  EXPECT_EQ(e.under_segmented, 0u);
+  EXPECT_EQ(e.swallowed, 1u);
+  EXPECT_EQ(EvaluateRoomLabels({0, 1}, {"a", "b"}, {0, 0}, {"a"}, {1, 1.5}).swallowed, 1u);
+  EXPECT_EQ(EvaluateRoomLabels(gt, {"kitchen", "bedroom"}, pred, {"", "", ""}, area).swallowed,
+            0u);  // split rooms are not swallowed
 }
 
 }  // namespace

@@ -392,11 +392,15 @@ RoomEval EvaluateRoomLabels(const std::vector<int32_t>& gt, const std::vector<st
   }
   std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) { return a > b; });
   std::vector<bool> g_used(ng, false), p_used(np, false);
+  std::vector<int64_t> match_of_pred(np, -1);
+  std::vector<double> match_iou(ng, 0.0);
   double sum = 0;
   size_t strong = 0, right = 0;
   for (const auto& [v, g, p] : pairs) {
     if (g_used[g] || p_used[p]) continue;
     g_used[g] = p_used[p] = true;
+    match_of_pred[p] = static_cast<int64_t>(g);
+    match_iou[g] = v;
     sum += v;
     ++e.matched;
     if (v >= 0.5) {
@@ -419,6 +423,16 @@ RoomEval EvaluateRoomLabels(const std::vector<int32_t>& gt, const std::vector<st
     size_t parts = 0;
     for (size_t g = 0; g < ng; ++g) parts += part_of(ag[g], ap[p], inter[g * np + p]);
     e.under_segmented += parts >= 2;
+  }
+  for (size_t g = 0; g < ng; ++g) {
+    if (match_iou[g] >= 0.5 || ag[g] <= 0) continue;
+    for (size_t p = 0; p < np; ++p) {
+      const int64_t owner = match_of_pred[p];
+      if (owner >= 0 && owner != static_cast<int64_t>(g) && inter[g * np + p] >= 0.5 * ag[g]) {
+        ++e.swallowed;
+        break;
+      }
+    }
   }
   return e;
 }
@@ -467,6 +481,7 @@ std::string EvalToJson(const EvalReport& r) {
         {"mIoU", e.mean_iou},
         {"over_segmented", e.over_segmented},
         {"under_segmented", e.under_segmented},
+        {"swallowed", e.swallowed},
         {"category_accuracy", e.category_accuracy ? nlohmann::ordered_json(*e.category_accuracy)
                                                   : nlohmann::ordered_json()},
         {"ground_truth", e.gt_rooms},
@@ -538,9 +553,9 @@ std::string EvalToText(const EvalReport& r) {
     const RoomEval& e = *r.rooms;
     std::snprintf(
         buf, sizeof buf,
-        "rooms     mIoU %.3f  over-segmented %zu  under-segmented %zu  category "
+        "rooms     mIoU %.3f  over-segmented %zu  under-segmented %zu  swallowed %zu  category "
         "accuracy %s   (%zu true, %zu predicted)\n",
-        e.mean_iou, e.over_segmented, e.under_segmented,
+        e.mean_iou, e.over_segmented, e.under_segmented, e.swallowed,
         e.category_accuracy ? std::to_string(*e.category_accuracy).substr(0, 5).c_str() : "n/a",
         e.gt_rooms, e.pred_rooms);
     out << buf;

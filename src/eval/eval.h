@@ -26,6 +26,10 @@ struct RoomEval {
   double mean_iou = 0;         // over true rooms, one-to-one matches (0 where unmatched)
   size_t over_segmented = 0;   // true rooms split among ≥ 2 predicted rooms
   size_t under_segmented = 0;  // predicted rooms that merge ≥ 2 true rooms
+  // True rooms swallowed whole: unmatched (or matched below IoU 0.5), with at least half of
+  // their area inside one predicted room that is another true room's match. A closet a tenth
+  // of its neighbour's size is not "part of" the merged room above, but it is swallowed.
+  size_t swallowed = 0;
   std::optional<double> category_accuracy;  // over matches with IoU ≥ 0.5
 };
 
