@@ -428,12 +428,12 @@ int RunDemo(int argc, char** argv) {
   std::printf("\n== eval against the ground truth (COCO, simulated detector)\n%s",
               EvalToText(Evaluate(*gt, *db, {})).c_str());
   std::printf("\n== the scene graph");
-  db->Prepare("ATTACH DATABASE ?1 AS gt").Run(gt->path());  // the true counts, beside ours
+  db->Prepare(sql::kDemoAttachTruth).Run(gt->path());  // the true counts, beside ours
   for (std::string_view q :
        {sql::kDemoRoomsByCategory, sql::kDemoObjectsByClass, sql::kDemoRelationshipCounts}) {
     PrintQuestion(*db, q);
   }
-  db->Exec("DETACH DATABASE gt");
+  db->Exec(sql::kDemoDetachTruth);
   std::printf("\n== questions an analyst might ask");
   if (query::RegisterFunctions(db->RawHandle(), nullptr) != 0) {
     Fail(db_path, ": cannot register the query functions");

@@ -7,6 +7,12 @@ SELECT scene_category, count(*) AS rooms, round(sum(floor_area), 1) AS floor_are
        round(avg(scene_category_confidence), 2) AS mean_confidence
 FROM room GROUP BY scene_category ORDER BY rooms DESC, scene_category;
 
+-- name: demo_attach_truth
+ATTACH DATABASE ?1 AS gt;
+
+-- name: demo_detach_truth
+DETACH DATABASE gt;
+
 -- name: demo_objects_by_class
 -- Objects by class (truth: the synthetic building's ground truth, attached as gt)
 WITH p AS (SELECT class, count(*) AS n, sum(volume) AS v FROM main.object GROUP BY class),
