@@ -44,18 +44,49 @@ cv::Scalar InstanceColour(int64_t k) {
   return {double(bgr(0, 0)[0]), double(bgr(0, 0)[1]), double(bgr(0, 0)[2])};
 }
 
-// Text on a white box centred at `at`, kept inside the picture.
-void Label(cv::Mat& img, const std::string& text, cv::Point at, double scale,
+// Labels: text on a white box, centred at its anchor where that box is free, else moved up or
+// down by whole label heights to the nearest place where it covers no label drawn before it
+// (so that what is drawn first — rooms — is never hidden); kept inside the picture.
+class Labels {
+ public:
+  explicit Labels(cv::Mat& img) : img_(img) {}
+  void Add(const std::string& text, cv::Point at, double scale,
            const cv::Scalar& colour = {20, 20, 20}) {
-  int base = 0;
-  const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base);
-  cv::Point org(at.x - size.width / 2, at.y + size.height / 2);
-  org.x = std::clamp(org.x, 3, std::max(3, img.cols - size.width - 3));
-  org.y = std::clamp(org.y, size.height + 3, std::max(size.height + 3, img.rows - base - 3));
-  cv::rectangle(img, org + cv::Point(-2, base), org + cv::Point(size.width + 2, -size.height - 2),
-                cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::putText(img, text, org, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
-}
+    int base = 0;
+    const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base);
+    auto box_at = [&](int dy) {
+      cv::Point org(at.x - size.width / 2, at.y + size.height / 2 + dy);
+      org.x = std::clamp(org.x, 3, std::max(3, img_.cols - size.width - 3));
+      org.y = std::clamp(org.y, size.height + 3, std::max(size.height + 3, img_.rows - base - 3));
+      return std::pair{org, cv::Rect(org + cv::Point(-2, -size.height - 2),
+                                     org + cv::Point(size.width + 2, base))};
+    };
+    auto [org, box] = box_at(0);
+    const int step = size.height + base + 6;
+    for (int k = 1; k <= 8 && Overlaps(box); ++k) {
+      for (int dy : {-k * step, k * step}) {
+        auto [o, b] = box_at(dy);
+        if (!Overlaps(b)) {
+          org = o, box = b;
+          break;
+        }
+      }
+    }
+    cv::rectangle(img_, box, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::putText(img_, text, org, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
+    placed_.push_back(box);
+  }
+
+ private:
+  bool Overlaps(const cv::Rect& r) const {
+    for (const cv::Rect& p : placed_) {
+      if ((r & p).area() > 0) return true;
+    }
+    return false;
+  }
+  cv::Mat& img_;
+  std::vector<cv::Rect> placed_;
+};
 
 void Write(const cv::Mat& img, const std::string& png) {
   if (!cv::imwrite(png, img)) Fail(png, ": cannot write the picture");
@@ -144,7 +175,13 @@ void PlotFloorPlan(db::Database& db, int number, const std::string& png, const P
       cv::polylines(img, std::vector<cv::Point>(tri, tri + 3), true, cv::Scalar(70, 70, 70), 2);
     }
   }
-  // Objects: oriented box footprints, labelled by class.
+  // Objects: oriented box footprints, labelled by class (after the rooms' labels).
+  struct ObjectLabel {
+    std::string text;
+    cv::Point at;
+    cv::Scalar colour;
+  };
+  std::vector<ObjectLabel> object_labels;
   db::Statement ob = db.Prepare(sql::kPlotObjects);
   ob.BindAll(floor_id);
   while (ob.Step()) {
@@ -158,7 +195,7 @@ void PlotFloorPlan(db::Database& db, int number, const std::string& png, const P
     }
     const cv::Scalar colour = InstanceColour(ob.Int(0));
     cv::polylines(img, box, true, colour * 0.6, 2, cv::LINE_AA);
-    Label(img, ob.Text(1) + " #" + std::to_string(ob.Int(0)), px(c), 0.33, colour * 0.5);
+    object_labels.push_back({ob.Text(1) + " #" + std::to_string(ob.Int(0)), px(c), colour * 0.5});
   }
   // Cameras: a dot and the direction of the panorama's centre column (camera +z).
   db::Statement cam = db.Prepare(sql::kPlotCameras);
@@ -173,12 +210,14 @@ void PlotFloorPlan(db::Database& db, int number, const std::string& png, const P
     cv::putText(img, cam.Text(1), at + cv::Point(7, -7), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 160), 1, cv::LINE_AA);
   }
+  Labels labels(img);
   for (const auto& [room, at] : label_at) {
     const RoomInfo& r = rooms[room];
     std::string text = r.name + ": " + (r.category.empty() ? "?" : r.category);
     if (r.confidence) text += " (" + std::to_string(*r.confidence).substr(0, 4) + ")";
-    Label(img, text, px({at.x(), at.y(), 0}), 0.55);
+    labels.Add(text, px({at.x(), at.y(), 0}), 0.55);
   }
+  for (const ObjectLabel& l : object_labels) labels.Add(l.text, l.at, 0.33, l.colour);
   cv::putText(img,
               building + " - floor " + std::to_string(number) +
                   "  (1 m = " + std::to_string(static_cast<int>(s)) + " px, north up)",
@@ -249,7 +288,8 @@ void PlotPanorama(db::Database& db, int64_t camera_id, const std::string& png,
   for (size_t i = 0; i < outlines.size(); ++i) {
     cv::polylines(img, outlines[i], true, outline_colours[i], 2, cv::LINE_AA);
   }
-  for (const Tag& t : tags) Label(img, t.text, t.at, 0.45, t.colour);
+  Labels labels(img);
+  for (const Tag& t : tags) labels.Add(t.text, t.at, 0.45, t.colour);
   cv::putText(img, c.Text(0) + " - " + stage + " instances (" + std::to_string(k) + ")", {10, 24},
               cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
   Write(img, png);
