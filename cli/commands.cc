@@ -19,6 +19,7 @@
 #include "eval/truth.h"
 #include "framing/image_io.h"
 #include "pipeline/build.h"
+#include "plot/check.h"
 #include "plot/plot.h"
 #include "query/extension.h"
 #include "scan/ingest.h"
@@ -345,6 +346,59 @@ int RunSet(int argc, char** argv) {
   db::ApplyEdit(*db, e);
   std::printf("%s %lld: %s = %s\n", e.node_type.c_str(), static_cast<long long>(e.id),
               e.key.c_str(), e.value.c_str());
+  return 0;
+}
+
+int RunCheck(int argc, char** argv) {
+  CLI::App app{
+      "Check each panorama's registration against the mesh (docs/CHECK.md): the rotation that "
+      "best aligns the mesh's depth and crease edges, cast from the pose, with the image's own "
+      "edges, in degrees and pixels; cameras above --flag-deg are flagged. --out writes "
+      "overlays (image edges green, mesh edges red).",
+      "sg3d check"};
+  std::string db_path;
+  std::optional<std::string> camera;
+  bool json = false;
+  CheckOptions o;
+  app.add_option("DB", db_path, "database file")->required();
+  app.add_option("--camera", camera, "only this panorama (name or id)");
+  app.add_option("--out", o.overlay_dir, "folder for the overlay pictures");
+  app.add_option("--flag-deg", o.flag_deg, "flag a camera misaligned by more than this, degrees")
+      ->capture_default_str();
+  app.add_flag("--refined", o.use_refined, "check the project stage's refined poses instead");
+  app.add_flag("--json", json, "print the result as JSON");
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
+  if (camera) o.camera = FindCamera(*db, *camera);
+  const std::vector<CameraCheck> checks = CheckRegistration(*db, o);
+  size_t flagged = 0;
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (const CameraCheck& c : checks) {
+    flagged += c.flagged;
+    j.push_back({{"camera_id", c.camera_id},
+                 {"name", c.name},
+                 {"edge_samples", c.edge_samples},
+                 {"misalignment_deg", c.misalignment_deg},
+                 {"misalignment_px", c.misalignment_px},
+                 {"chamfer_px", c.chamfer_px},
+                 {"chamfer_aligned_px", c.chamfer_aligned_px},
+                 {"flagged", c.flagged},
+                 {"overlay", c.overlay}});
+  }
+  if (json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("%-16s %8s %10s %10s %12s\n", "camera", "samples", "misaligned", "(px)",
+              "chamfer px");
+  for (const CameraCheck& c : checks) {
+    std::printf("%-16s %8zu %9.3f° %10.1f %5.2f → %4.2f%s\n", c.name.c_str(), c.edge_samples,
+                c.misalignment_deg, c.misalignment_px, c.chamfer_px, c.chamfer_aligned_px,
+                c.flagged ? "  FLAGGED" : "");
+  }
+  std::printf("%zu of %zu cameras flagged (misaligned by over %.2f deg)%s\n", flagged,
+              checks.size(), o.flag_deg,
+              o.overlay_dir.empty() ? "" : (", overlays in " + o.overlay_dir).c_str());
   return 0;
 }
 

@@ -23,6 +23,8 @@ constexpr Command kCommands[] = {
      sg3d::cli::RunIngest},
     {"truth", "build a ground-truth database from a scan and per-face object labels",
      sg3d::cli::RunTruth},
+    {"check", "does each panorama's pose line up with the mesh? (edges, per camera)",
+     sg3d::cli::RunCheck},
     {"build",
      "run the pipeline on a scan: ingest, frame, detect, aggregate, project, rooms, "
      "attributes, relations",

@@ -1,6 +1,7 @@
 // End-to-end: sg3d build, frames export and the import detector through the real binary.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -66,6 +67,50 @@ TEST_F(BuildCli, BadOptionsAreOneLine) {
   }
   EXPECT_FALSE(std::filesystem::exists(*dir_ / "none.db"));
   EXPECT_FALSE(std::filesystem::exists(*dir_ / "b.db"));  // nothing ran
+}
+
+// sg3d check: with exact poses no camera needs a rotation; one turned by 1.5° about its vertical
+// axis is flagged, misaligned by about that much; overlays are written; --camera takes a name.
+TEST(CheckCli, FlagsTheCameraWhosePoseIsOff) {
+  TempDir dir;
+  ASSERT_EQ(RunSg3d("synth --out " + dir / "s" +
+                    " --seed 9 --rooms 3 --pano-width 1024 --pose-noise 0 --pose-noise-deg 0")
+                .exit_code,
+            0);
+  const std::string db = dir / "s.db";
+  ASSERT_EQ(RunSg3d("ingest " + dir / "s" + " --db " + db).exit_code, 0);
+  {
+    auto d = db::Database::Open(db, db::Database::Mode::kExisting);
+    db::Statement q = d->Prepare("SELECT qw, qx, qy, qz FROM camera WHERE name = 'pano_001'");
+    ASSERT_TRUE(q.Step());
+    const Eigen::Quaterniond turned =
+        Eigen::Quaterniond(q.Double(0), q.Double(1), q.Double(2), q.Double(3)) *
+        Eigen::Quaterniond(Eigen::AngleAxisd(1.5 * M_PI / 180, Eigen::Vector3d::UnitY()));
+    d->Prepare("UPDATE camera SET qw = ?1, qx = ?2, qy = ?3, qz = ?4 WHERE name = 'pano_001'")
+        .Run(turned.w(), turned.x(), turned.y(), turned.z());
+  }
+  auto r = RunSg3d("check " + db + " --json --out " + dir / "overlays");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json checks = json::parse(r.out);
+  ASSERT_GE(checks.size(), 3u);
+  for (const auto& c : checks) {
+    EXPECT_GT(c["edge_samples"].get<int>(), 1000);
+    EXPECT_TRUE(std::filesystem::exists(c["overlay"].get<std::string>()));
+    if (c["name"] == "pano_001") {
+      EXPECT_TRUE(c["flagged"].get<bool>());
+      EXPECT_NEAR(c["misalignment_deg"].get<double>(), 1.5, 0.4) << c.dump();
+      EXPECT_LT(c["chamfer_aligned_px"].get<double>(), c["chamfer_px"].get<double>());
+    } else {
+      EXPECT_FALSE(c["flagged"].get<bool>()) << c.dump();
+      EXPECT_LT(c["misalignment_deg"].get<double>(), 0.3) << c.dump();
+    }
+  }
+  r = RunSg3d("check " + db + " --camera pano_001");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 of 1 cameras flagged"), std::string::npos) << r.out;
+  r = RunSg3d("check " + db + " --camera nope");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(testing::Lines(r.err), 1u) << r.err;
 }
 
 TEST_F(BuildCli, ExportThenImportDetections) {

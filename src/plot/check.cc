@@ -1,0 +1,173 @@
+#include "plot/check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "db/mesh_store.h"
+#include "db/readers.h"
+#include "framing/image_io.h"
+#include "raycast/raycast_scene.h"
+#include "util/error.h"
+
+namespace sg3d {
+
+namespace {
+
+// Mesh edges as seen from a pose: pixels where the depth jumps by more than kDepthJump of the
+// nearer depth, or the surface normal turns by more than kCreaseDeg, towards the right or
+// lower neighbour. Rays that hit nothing are edges against what they border.
+cv::Mat1b MeshEdges(const Mesh& mesh, const std::vector<RayHit>& hits, int w, int h) {
+  constexpr double kDepthJump = 0.05;
+  constexpr double kCreaseDeg = 30.0;
+  const double cos_crease = std::cos(kCreaseDeg * M_PI / 180.0);
+  cv::Mat1b edges(h, w, uchar(0));
+  auto differs = [&](const RayHit& a, const RayHit& b) {
+    if ((a.face == kInvalidFace) != (b.face == kInvalidFace)) return true;
+    if (a.face == kInvalidFace) return false;
+    if (std::abs(a.t - b.t) > kDepthJump * std::min(a.t, b.t)) return true;
+    return a.face != b.face &&
+           std::abs(mesh.FaceNormal(a.face).dot(mesh.FaceNormal(b.face))) < cos_crease;
+  };
+  for (int y = 0; y + 1 < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const RayHit& here = hits[static_cast<size_t>(y) * w + x];
+      if (differs(here, hits[static_cast<size_t>(y) * w + (x + 1) % w]) ||
+          differs(here, hits[static_cast<size_t>(y + 1) * w + x])) {
+        edges(y, x) = 255;
+      }
+    }
+  }
+  return edges;
+}
+
+}  // namespace
+
+std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions& options) {
+  if (!(options.flag_deg > 0)) Fail("check: --flag-deg must be > 0");
+  const Mesh mesh = db::ReadMesh(db);
+  const RaycastScene scene(mesh);
+  if (!options.overlay_dir.empty()) std::filesystem::create_directories(options.overlay_dir);
+  std::vector<CameraCheck> out;
+  std::vector<RayHit> hits;
+  Image8 image;
+  for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
+    if (options.camera && *options.camera != p.id) continue;
+    if (options.use_refined && !p.refined) {
+      Fail(db.path(), ": camera ", p.name, " has no refined pose (run the project stage)");
+    }
+    const Pose pose = options.use_refined ? *p.refined : p.world_from_camera;
+    ReadPanoramaImage(p, &image);
+    const cv::Mat3b bgr(image.height, image.width, reinterpret_cast<cv::Vec3b*>(image.data.data()));
+    cv::Mat1b grey, image_edges;
+    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    cv::GaussianBlur(grey, grey, cv::Size(5, 5), 1.2);
+    cv::Canny(grey, image_edges, 40, 100);
+    // Distance of every pixel to the nearest image edge (0 on one).
+    cv::Mat1f distance;
+    cv::distanceTransform(255 - image_edges, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+
+    hits.resize(static_cast<size_t>(p.width) * p.height);
+    const EquirectangularModel model(p.width, p.height);
+    scene.FirstHitsImage(pose, model, hits.data());
+    const cv::Mat1b mesh_edges = MeshEdges(mesh, hits, p.width, p.height);
+    // Mesh edge points, at latitudes within ±60° (the poles stretch an equirectangular image
+    // without bound), at most kMaxSamples evenly strided.
+    std::vector<Eigen::Vector3d> points;
+    for (int y = p.height / 6; y < p.height - p.height / 6; ++y) {
+      for (int x = 0; x < p.width; ++x) {
+        const RayHit& hit = hits[static_cast<size_t>(y) * p.width + x];
+        if (!mesh_edges(y, x) || hit.face == kInvalidFace) continue;
+        points.push_back(pose.ToWorld(model.PixelToRay(x + 0.5, y + 0.5) * hit.t));
+      }
+    }
+    constexpr size_t kMaxSamples = 30000;
+    if (points.size() > kMaxSamples) {
+      const double stride = static_cast<double>(points.size()) / kMaxSamples;
+      for (size_t k = 0; k < kMaxSamples; ++k) points[k] = points[static_cast<size_t>(k * stride)];
+      points.resize(kMaxSamples);
+    }
+    // Chamfer distance of a rotation (axis-angle in the camera frame): the mean distance from
+    // the projected points to the nearest image edge, each capped at kCap pixels (an edge the
+    // image lacks, or a texture edge, must not dominate), bilinear in the distance map.
+    constexpr float kCap = 8.0f;
+    auto chamfer = [&](const Eigen::Vector3d& r) {
+      Pose q = pose;
+      if (r.norm() > 0) q.rotation = pose.rotation * Eigen::AngleAxisd(r.norm(), r.normalized());
+      double sum = 0;
+      for (const Eigen::Vector3d& x : points) {
+        const Eigen::Vector2d px = model.RayToPixel(q.ToCamera(x));
+        const float u = static_cast<float>(px.x() - 0.5), v = static_cast<float>(px.y() - 0.5);
+        float d = kCap;
+        if (v >= 0 && v < p.height - 1) {
+          const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(v);
+          const float fx = u - std::floor(u), fy = v - y0;
+          auto at = [&](int xx, int yy) {
+            return distance(yy, (xx % p.width + p.width) % p.width);
+          };
+          d = (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
+              fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+        }
+        sum += std::min(d, kCap);
+      }
+      return points.empty() ? 0.0 : sum / points.size();
+    };
+    // Pattern search over the three rotation parameters: ± step, best improvement, halving
+    // from 0.5° to 0.01°, within 5°.
+    Eigen::Vector3d r = Eigen::Vector3d::Zero();
+    double best = chamfer(r);
+    const double before = best;
+    for (double step = 0.5 * M_PI / 180; step >= 0.01 * M_PI / 180;) {
+      Eigen::Vector3d best_r = r;
+      for (int k = 0; k < 3; ++k) {
+        for (double sign : {-1.0, 1.0}) {
+          Eigen::Vector3d t = r;
+          t[k] += sign * step;
+          if (t.norm() > 5 * M_PI / 180) continue;
+          const double c = chamfer(t);
+          if (c < best) {
+            best = c;
+            best_r = t;
+          }
+        }
+      }
+      if (best_r == r) {
+        step /= 2;
+      } else {
+        r = best_r;
+      }
+    }
+    CameraCheck c;
+    c.camera_id = p.id;
+    c.name = p.name;
+    c.edge_samples = points.size();
+    c.chamfer_px = before;
+    c.chamfer_aligned_px = best;
+    c.misalignment_deg = r.norm() * 180 / M_PI;
+    c.misalignment_px = c.misalignment_deg * p.width / 360.0;
+    c.flagged = points.empty() || c.misalignment_deg > options.flag_deg;
+    if (!options.overlay_dir.empty()) {
+      // The image dimmed, its edges green, the mesh's edges red: offsets show as parallel pairs.
+      cv::Mat3b overlay = bgr * 0.5;
+      overlay.setTo(cv::Vec3b(0, 200, 0), image_edges);
+      overlay.setTo(cv::Vec3b(0, 0, 255), mesh_edges);
+      char caption[160];
+      std::snprintf(caption, sizeof caption, "%s: misaligned %.3f deg = %.1f px (%s)",
+                    p.name.c_str(), c.misalignment_deg, c.misalignment_px,
+                    c.flagged ? "FLAGGED" : "ok");
+      cv::putText(overlay, caption, {10, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.8,
+                  cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+      c.overlay = (std::filesystem::path(options.overlay_dir) / (p.name + "-check.png")).string();
+      if (!cv::imwrite(c.overlay, overlay)) Fail(c.overlay, ": cannot write the overlay");
+    }
+    out.push_back(std::move(c));
+  }
+  if (options.camera && out.empty()) {
+    Fail(db.path(), ": camera ", *options.camera, " is not a panorama of this database");
+  }
+  return out;
+}
+
+}  // namespace sg3d
