@@ -122,6 +122,9 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
   app.add_option("--passage-width", o->rooms.segment.passage_width,
                  "openings up to this width (doors) separate rooms, m")
       ->capture_default_str();
+  app.add_option("--min-room-area", o->rooms.segment.min_room_area,
+                 "smaller segmented rooms join the neighbour they share most with, m^2")
+      ->capture_default_str();
   app.add_option("--voxel-size", o->attributes.voxel_size,
                  "edge of the building-wide voxel grid (voxel occupancy), m")
       ->capture_default_str();

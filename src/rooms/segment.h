@@ -16,7 +16,8 @@ struct SegmentOptions : FloorOptions {
   double wall_band_low = 1.3;   // m above the floor: faces in this band are walls (doors
   double wall_band_high = 2.0;  // are open below 2 m, furniture is mostly below 1.3 m)
   double passage_width = 1.0;   // m: openings up to this width (doors) separate rooms
-  double min_room_area = 1.0;   // m^2: smaller rooms join the neighbour they share most with
+  double min_room_area = 0.5;   // m^2: smaller rooms join the neighbour they share most with
+                                // (a closet or a pantry is 0.5 m^2 and up)
   double floor_closing = 0.3;   // m: floor gaps (holes, under furniture) up to this are filled
   void Check() const;
 };
