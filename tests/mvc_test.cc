@@ -268,7 +268,7 @@ TEST(Mvc, RefinePoseCorrectsHalfADegree) {
   auto angle_deg = [](const Pose& a, const Pose& b) {
     return a.rotation.angularDistance(b.rotation) * 180.0 / M_PI;
   };
-  for (const Eigen::Vector3d axis : {Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(1, 0.5, -0.3)}) {
+  for (const Eigen::Vector3d& axis : {Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(1, 0.5, -0.3)}) {
     Pose registered = truth;
     registered.rotation =
         truth.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI / 180, axis.normalized()));

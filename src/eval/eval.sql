@@ -1,7 +1,7 @@
 -- Statements of sg3d eval.
 
 -- name: eval_building
-SELECT scan_checksum, name FROM building ORDER BY id LIMIT 1;
+SELECT 1 FROM building LIMIT 1;
 
 -- name: eval_stage_present
 SELECT count(*) FROM pano_instance WHERE stage = ?1;

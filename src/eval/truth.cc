@@ -64,17 +64,9 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels) {
   // What each panorama shows of the objects, cast from its pose (taken as true).
   const RaycastScene scene(mesh);
   db::Statement instance = db.Prepare(sql::kTruthInsertInstance);
-  std::vector<RayHit> hits;
-  std::vector<uint32_t> pixel;
   for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
-    hits.resize(static_cast<size_t>(p.width) * p.height);
-    scene.FirstHitsImage(p.world_from_camera, EquirectangularModel(p.width, p.height), hits.data());
-    pixel.assign(hits.size(), 0);
-    for (size_t i = 0; i < hits.size(); ++i) {
-      if (hits[i].face != kInvalidFace && face_object[hits[i].face] >= 0) {
-        pixel[i] = static_cast<uint32_t>(face_object[hits[i].face] + 1);
-      }
-    }
+    const std::vector<uint32_t> pixel =
+        scene.LabelImage(p.world_from_camera, EquirectangularModel(p.width, p.height), face_object);
     for (const auto& [label, rle] : EncodeLabels(pixel.data(), p.height, p.width)) {
       int x, y, w, h;
       rle.BoundingBox(&x, &y, &w, &h);

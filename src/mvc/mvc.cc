@@ -119,6 +119,36 @@ int64_t CellKey(const Eigen::Vector3d& v, double cell, int dx, int dy, int dz) {
   return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
 }
 
+// Calls visit(a, b) for the items a < b of `points` (item, position) that lie within `gap` of
+// each other and for which same(a, b) holds and joined(a, b) does not.
+template <typename Same, typename Joined, typename Visit>
+void ForClosePairs(const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& points, double gap,
+                   Same same, Joined joined, Visit visit) {
+  if (points.empty()) return;
+  const double cell = std::max(gap, 1e-6);
+  std::unordered_map<int64_t, std::vector<uint32_t>> grid;  // cell → indices into points
+  for (uint32_t i = 0; i < points.size(); ++i) {
+    grid[CellKey(points[i].second, cell, 0, 0, 0)].push_back(i);
+  }
+  const double gap2 = gap * gap;
+  for (uint32_t i = 0; i < points.size(); ++i) {
+    const auto& [a, v] = points[i];
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = grid.find(CellKey(v, cell, dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (uint32_t j : it->second) {
+            const uint32_t b = points[j].first;
+            if (b <= a || !same(a, b) || joined(a, b)) continue;
+            if ((points[j].second - v).squaredNorm() <= gap2) visit(a, b);
+          }
+        }
+      }
+    }
+  }
+}
+
 // Faces of smooth surfaces of at least kStructureArea: region growing over faces that share a
 // vertex (welded within kWeld: scans duplicate vertices along seams) and whose normals differ
 // by less than kSmoothDeg. Walls, floors and ceilings; no object of sg3d's classes has a smooth
@@ -130,22 +160,13 @@ std::vector<bool> LargeSmoothSurfaces(const Mesh& mesh, const std::vector<Eigen:
   constexpr double kWeld = 0.01;  // m
   const size_t nv = mesh.NumVertices(), nf = mesh.NumFaces();
   DisjointSets weld(nv);
-  std::unordered_map<int64_t, std::vector<uint32_t>> grid;
-  for (uint32_t v = 0; v < nv; ++v) grid[CellKey(mesh.Vertex(v), kWeld, 0, 0, 0)].push_back(v);
-  for (uint32_t v = 0; v < nv; ++v) {
-    const Eigen::Vector3d p = mesh.Vertex(v);
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          auto it = grid.find(CellKey(p, kWeld, dx, dy, dz));
-          if (it == grid.end()) continue;
-          for (uint32_t w : it->second) {
-            if (w > v && (mesh.Vertex(w) - p).squaredNorm() <= kWeld * kWeld) weld.Union(v, w);
-          }
-        }
-      }
-    }
-  }
+  std::vector<std::pair<uint32_t, Eigen::Vector3d>> points;
+  points.reserve(nv);
+  for (uint32_t v = 0; v < nv; ++v) points.emplace_back(v, mesh.Vertex(v));
+  ForClosePairs(
+      points, kWeld, [](uint32_t, uint32_t) { return true; },
+      [&](uint32_t a, uint32_t b) { return weld.Find(a) == weld.Find(b); },
+      [&](uint32_t a, uint32_t b) { weld.Union(a, b); });
   std::vector<std::vector<uint32_t>> faces_of(nv);  // welded vertex → faces
   for (uint32_t f = 0; f < nf; ++f) {
     for (int k = 0; k < 3; ++k) faces_of[weld.Find(mesh.faces[3 * f + k])].push_back(f);
@@ -308,36 +329,6 @@ std::vector<int> VoteFaces(const Context& c, const std::vector<Observation>& obs
     votes.emplace_back(o.face, label, 1.0f / o.distance);
   }
   return WeightedMajority(c.mesh.NumFaces(), &votes);
-}
-
-// Calls visit(a, b) for the items a < b of `points` (item, position) that lie within `gap` of
-// each other and for which same(a, b) holds and joined(a, b) does not.
-template <typename Same, typename Joined, typename Visit>
-void ForClosePairs(const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& points, double gap,
-                   Same same, Joined joined, Visit visit) {
-  if (points.empty()) return;
-  const double cell = std::max(gap, 1e-6);
-  std::unordered_map<int64_t, std::vector<uint32_t>> grid;  // cell → indices into points
-  for (uint32_t i = 0; i < points.size(); ++i) {
-    grid[CellKey(points[i].second, cell, 0, 0, 0)].push_back(i);
-  }
-  const double gap2 = gap * gap;
-  for (uint32_t i = 0; i < points.size(); ++i) {
-    const auto& [a, v] = points[i];
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          auto it = grid.find(CellKey(v, cell, dx, dy, dz));
-          if (it == grid.end()) continue;
-          for (uint32_t j : it->second) {
-            const uint32_t b = points[j].first;
-            if (b <= a || !same(a, b) || joined(a, b)) continue;
-            if ((points[j].second - v).squaredNorm() <= gap2) visit(a, b);
-          }
-        }
-      }
-    }
-  }
 }
 
 // 6. 3D connected components over faces of one label: shared (welded) vertices, and gaps up to
@@ -632,30 +623,27 @@ Pose Perturb(const Pose& p, const Eigen::Matrix<double, 6, 1>& x) {
   return out;
 }
 
-// Marks the pixels within `band` (Chebyshev distance) of a marked pixel: a separable dilation.
+// Along one line of n pixels `stride` apart: marks in `out` the pixels within `band` of a pixel
+// marked in `in`.
+void DilateLine(const uint8_t* in, uint8_t* out, int n, ptrdiff_t stride, int band) {
+  for (int i = 0, last = -band - 1; i < n; ++i) {
+    if (in[i * stride]) last = i;
+    if (i - last <= band) out[i * stride] = 1;
+  }
+  for (int i = n - 1, last = n + band; i >= 0; --i) {
+    if (in[i * stride]) last = i;
+    if (last - i <= band) out[i * stride] = 1;
+  }
+}
+
+// Marks the pixels within `band` (Chebyshev distance) of a marked pixel: rows, then columns.
 std::vector<uint8_t> Dilate(const std::vector<uint8_t>& marked, int width, int height, int band) {
   std::vector<uint8_t> rows(marked.size(), 0), out(marked.size(), 0);
-  auto at = [&](int x, int y) { return static_cast<size_t>(y) * width + x; };
   for (int y = 0; y < height; ++y) {
-    for (int x = 0, last = -band - 1; x < width; ++x) {
-      if (marked[at(x, y)]) last = x;
-      if (x - last <= band) rows[at(x, y)] = 1;
-    }
-    for (int x = width - 1, last = width + band; x >= 0; --x) {
-      if (marked[at(x, y)]) last = x;
-      if (last - x <= band) rows[at(x, y)] = 1;
-    }
+    const size_t row = static_cast<size_t>(y) * width;
+    DilateLine(&marked[row], &rows[row], width, 1, band);
   }
-  for (int x = 0; x < width; ++x) {
-    for (int y = 0, last = -band - 1; y < height; ++y) {
-      if (rows[at(x, y)]) last = y;
-      if (y - last <= band) out[at(x, y)] = 1;
-    }
-    for (int y = height - 1, last = height + band; y >= 0; --y) {
-      if (rows[at(x, y)]) last = y;
-      if (last - y <= band) out[at(x, y)] = 1;
-    }
-  }
+  for (int x = 0; x < width; ++x) DilateLine(&rows[x], &out[x], height, width, band);
   return out;
 }
 
@@ -869,18 +857,10 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
   // hits. Casting again (36 ms per panorama) is cheaper than keeping every panorama's hits from
   // step 1 (8 MB each).
   result.projected.resize(panoramas.size());
-  std::vector<RayHit> hits;
-  std::vector<uint32_t> labels;
   for (size_t p = 0; p < panoramas.size(); ++p) {
     const MvcPanorama& pano = panoramas[p];
-    hits.resize(static_cast<size_t>(pano.width) * pano.height);
-    c.scene.FirstHitsImage(poses[p], EquirectangularModel(pano.width, pano.height), hits.data());
-    labels.assign(hits.size(), 0);
-    for (size_t i = 0; i < hits.size(); ++i) {
-      if (hits[i].face != kInvalidFace && face_object[hits[i].face] >= 0) {
-        labels[i] = static_cast<uint32_t>(face_object[hits[i].face] + 1);
-      }
-    }
+    const std::vector<uint32_t> labels =
+        c.scene.LabelImage(poses[p], EquirectangularModel(pano.width, pano.height), face_object);
     for (auto& [label, rle] : EncodeLabels(labels.data(), pano.height, pano.width)) {
       result.projected[p].emplace_back(static_cast<int>(label) - 1, std::move(rle));
     }

@@ -358,4 +358,19 @@ std::vector<Ray> RaycastScene::PinholeRays(const Pose& pose, const PinholeModel&
   return PixelRays(pose, model);
 }
 
+std::vector<uint32_t> RaycastScene::LabelImage(const Pose& world_from_camera,
+                                               const EquirectangularModel& model,
+                                               const std::vector<int>& face_label) const {
+  std::vector<RayHit> hits(static_cast<size_t>(model.width()) * model.height());
+  FirstHitsImage(world_from_camera, model, hits.data());
+  std::vector<uint32_t> labels(hits.size(), 0);
+  for (size_t i = 0; i < hits.size(); ++i) {
+    const uint32_t f = hits[i].face;
+    if (f != kInvalidFace && f < face_label.size() && face_label[f] >= 0) {
+      labels[i] = static_cast<uint32_t>(face_label[f] + 1);
+    }
+  }
+  return labels;
+}
+
 }  // namespace sg3d

@@ -55,6 +55,11 @@ class RaycastScene {
   void FirstHitsImage(const Pose& world_from_camera, const EquirectangularModel& model,
                       RayHit* hits) const;
   void FirstHitsImage(const Pose& world_from_camera, const PinholeModel& model, RayHit* hits) const;
+  // Per pixel (row-major) of an equirectangular image cast from the pose: 1 + face_label[face]
+  // of the face its ray hits; 0 where it hits nothing or a face labelled below 0. The label
+  // image EncodeLabels turns into one mask per label (back-projection of objects).
+  std::vector<uint32_t> LabelImage(const Pose& world_from_camera, const EquirectangularModel& model,
+                                   const std::vector<int>& face_label) const;
 
   // Every hit along each ray, sorted by t, one entry per face. Ray i's hits are
   // hits[offsets[i] .. offsets[i+1]); offsets has n + 1 entries.
