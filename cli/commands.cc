@@ -9,6 +9,8 @@
 #include <optional>
 
 #include "cli/parse.h"
+#include "datasets/datasets.h"
+#include "datasets/ingest.h"
 #include "db/database.h"
 #include "db/edit.h"
 #include "db/info.h"
@@ -22,8 +24,8 @@
 #include "plot/check.h"
 #include "plot/plot.h"
 #include "query/extension.h"
-#include "scan/ingest.h"
 #include "sql/demo_sql.h"
+#include "synth/layouts.h"
 #include "synth/synth.h"
 #include "util/error.h"
 
@@ -65,6 +67,27 @@ void PrintIngest(const std::string& db, const IngestResult& r) {
   std::printf("\n");
 }
 
+// Where a dataset reader keeps the files it makes (annotation labels, stitched panoramas, a
+// mesh built from layouts): beside the database, named after it.
+std::string DefaultWorkDir(const std::string& db_path) { return db_path + ".sources"; }
+
+// --format and the reader's options, for ingest, build, truth and convert.
+void AddSourceOptions(CLI::App& app, IngestOptions* o) {
+  std::string formats;
+  for (const std::string& f : Formats()) formats += (formats.empty() ? "" : ", ") + f;
+  app.add_option("--format", o->source.format, "layout of SCAN (docs/DATASETS.md): " + formats)
+      ->capture_default_str();
+  app.add_option("--building", o->source.building,
+                 "building name (default: the scan's, the model's, area's or house's)");
+  app.add_option("--annotations", o->source.annotations,
+                 "gibson: the 3D Scene Graph file (default: SCAN/3DSceneGraph_<model>.npz)");
+  app.add_option("--work-dir", o->source.work_dir,
+                 "where a dataset reader keeps what it makes (default: DB.sources)");
+  app.add_option("--quaternion-tolerance", o->source.quaternion_tolerance,
+                 "largest accepted | |q| - 1 | of a pose rotation")
+      ->capture_default_str();
+}
+
 // The stages of the registry, one line each, for --help.
 std::string StageList() {
   std::string out = "Stages, in order (db::StageScope: each one transaction, one stage_run row):";
@@ -92,6 +115,10 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
       ->capture_default_str();
   app.add_option("--oracle-seed", o->detect.oracle.seed, "seed of the simulated detector")
       ->capture_default_str();
+  app.add_option("--oracle-truth", o->detect.oracle_truth,
+                 "oracle: its ground-truth database (default: the scan's; needed for datasets)");
+  app.add_option("--oracle-distractors", o->detect.oracle_distractors,
+                 "oracle: its distractor surfaces (default: the scan's)");
   // The simulated detector's error terms (docs/ORACLE.md): raise them for a weaker detector.
   app.add_option("--oracle-miss", o->detect.oracle.miss_base,
                  "oracle: miss probability of a fully visible object")
@@ -135,14 +162,25 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
 int RunSynth(int argc, char** argv) {
   CLI::App app{
       "Write a synthetic building: a native scan (scan.json, mesh.ply, panoramas) and "
-      "its ground truth gt.db.",
+      "its ground truth gt.db. With --layout, also the same building in a dataset's own "
+      "layout (docs/DATASETS.md): OUT/native holds the native scan, and the dataset folder "
+      "sits beside it.",
       "sg3d synth"};
-  std::string out;
+  std::string out, layout;
   SynthOptions o;
   app.add_option("--out", out, "output folder")->required();
+  app.add_option("--layout", layout, "also write it in this dataset layout: gibson, 2d3ds");
   AddSynthOptions(app, &o);
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
-  PrintSynth(out, Synthesize(out, o));
+  if (layout.empty()) {
+    PrintSynth(out, Synthesize(out, o));
+    return 0;
+  }
+  const std::string native = (std::filesystem::path(out) / "native").string();
+  PrintSynth(native, Synthesize(native, o));
+  const LayoutResult r = WriteLayout(layout, native, out);
+  std::printf("%s layout: %s (%zu panoramas, %zu objects, %zu rooms in its annotations)\n",
+              r.format.c_str(), r.folder.c_str(), r.panoramas, r.objects, r.rooms);
   return 0;
 }
 
@@ -153,12 +191,12 @@ int RunIngest(int argc, char** argv) {
       "sg3d ingest"};
   std::string db_path;
   IngestOptions o;
-  app.add_option("SCAN", o.scan_dir, "scan folder holding scan.json")->required();
+  app.add_option("SCAN", o.scan_dir, "scan folder holding scan.json, or a dataset's folder")
+      ->required();
   app.add_option("--db", db_path, "database file (created if missing)")->required();
-  app.add_option("--quaternion-tolerance", o.quaternion_tolerance,
-                 "largest accepted | |q| - 1 | of a pose rotation")
-      ->capture_default_str();
+  AddSourceOptions(app, &o);
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  if (o.source.work_dir.empty()) o.source.work_dir = DefaultWorkDir(db_path);
   o.Check();
   auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
   PrintIngest(db_path, RunStage(*db, "ingest", &sg3d::RunIngest, o));
@@ -170,23 +208,40 @@ int RunTruth(int argc, char** argv) {
       "Build a ground-truth database for a scan (docs/EVALUATION.md): the scan ingested (its "
       "rooms and categories from its room label file), objects from a per-face object label "
       "file (name, tab, COCO class; '-' for none) and each panorama's true instances cast from "
-      "its pose. sg3d eval --gt takes it for any build of the same mesh.",
+      "its pose. For a dataset (--format), objects and rooms come from the annotations it "
+      "ships (docs/DATASETS.md). sg3d eval --gt takes it for any build of the same mesh.",
       "sg3d truth"};
   std::string db_path, objects;
   IngestOptions o;
-  app.add_option("SCAN", o.scan_dir, "scan folder holding scan.json")->required();
+  app.add_option("SCAN", o.scan_dir, "scan folder holding scan.json, or a dataset's folder")
+      ->required();
   app.add_option("--db", db_path, "the ground-truth database to write (must not exist)")
       ->required();
-  app.add_option("--objects", objects, "per-face object label file")->required();
+  app.add_option("--objects", objects,
+                 "per-face object label file (default for datasets: their annotations)");
+  AddSourceOptions(app, &o);
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  if (o.source.work_dir.empty()) o.source.work_dir = DefaultWorkDir(db_path);
+  o.annotated_rooms = o.source.format != "native";
   o.Check();
+  if (objects.empty() && o.source.format == "native") {
+    Fail("--objects: a native scan needs its per-face object label file");
+  }
   if (std::filesystem::exists(db_path)) {
     Fail(db_path, ": exists; a ground truth is written whole into a new file");
   }
   try {
     auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
-    PrintIngest(db_path, RunStage(*db, "ingest", &sg3d::RunIngest, o));
-    const TruthResult t = BuildTruth(*db, objects);
+    const IngestResult ingested = RunStage(*db, "ingest", &sg3d::RunIngest, o);
+    PrintIngest(db_path, ingested);
+    if (objects.empty()) {
+      if (ingested.truth_objects_file.empty()) {
+        Fail(o.scan_dir, ": the ", o.source.format,
+             " reader found no object annotations (give --objects FILE)");
+      }
+      objects = ingested.truth_objects_file;
+    }
+    const TruthResult t = BuildTruth(*db, objects, ingested.truth_classes);
     std::printf("truth: %zu objects, %zu rooms, %zu panorama instances on %zu panoramas\n",
                 t.objects, t.rooms, t.instances, t.panoramas);
   } catch (...) {  // no half-made ground truth left behind
@@ -205,10 +260,13 @@ int RunBuild(int argc, char** argv) {
   app.footer(StageList());
   std::string db_path;
   BuildOptions o;
-  app.add_option("SCAN", o.ingest.scan_dir, "scan folder (needed when ingest runs)");
+  app.add_option("SCAN", o.ingest.scan_dir,
+                 "scan folder, or a dataset's folder (needed when ingest runs)");
   app.add_option("--db", db_path, "database file")->required();
+  AddSourceOptions(app, &o.ingest);
   AddBuildOptions(app, &o);
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  if (o.ingest.source.work_dir.empty()) o.ingest.source.work_dir = DefaultWorkDir(db_path);
   o.Check();
   const bool ingests = SelectedStages(o).first == 0;
   auto db = db::Database::Open(

@@ -44,7 +44,7 @@ CREATE TABLE building (
   volume      REAL,              -- m^3
   source_path TEXT,              -- scan folder it was ingested from
   scan_checksum TEXT             -- FNV-1a 64 of scan.json
-);
+, source_format TEXT NOT NULL DEFAULT 'native');  -- the reader: native, gibson, ... (migration 6)
 
 CREATE TABLE floor (
   id          INTEGER PRIMARY KEY,

@@ -1,4 +1,4 @@
-#include "scan/ingest.h"
+#include "datasets/ingest.h"
 
 #include <gtest/gtest.h>
 

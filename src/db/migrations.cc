@@ -14,6 +14,7 @@ const std::vector<Migration>& Migrations() {
       {3, "identity", sql::k0003Identity},
       {4, "stage_history", sql::k0004StageHistory},
       {5, "object_evidence", sql::k0005ObjectEvidence},
+      {6, "dataset_sources", sql::k0006DatasetSources},
   };
   return migrations;
 }

@@ -17,7 +17,7 @@ INSERT INTO detection (frame_id, detector, class, score, bbox_x, bbox_y, bbox_w,
 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
 
 -- name: building_source
-SELECT source_path FROM building ORDER BY id LIMIT 1;
+SELECT source_path, source_format FROM building ORDER BY id LIMIT 1;
 
 -- name: detect_frame_count
 SELECT count(*) FROM frame;

@@ -45,11 +45,20 @@ void DetectOptions::Check() const {
     Fail("--threshold: must be in [0, 1], got ", score_threshold);
   }
   oracle.Check();
+  for (const std::string* f : {&oracle_truth, &oracle_distractors}) {
+    if (!f->empty() && !std::filesystem::exists(*f)) {
+      Fail(f == &oracle_truth ? "--oracle-truth" : "--oracle-distractors", ": ", *f, ": not found");
+    }
+  }
 }
 
 std::string DetectOptions::ToJson() const {
   nlohmann::json j{{"detector", detector}, {"score_threshold", score_threshold}};
-  if (detector == "oracle") j["oracle"] = nlohmann::json::parse(oracle.ToJson());
+  if (detector == "oracle") {
+    j["oracle"] = nlohmann::json::parse(oracle.ToJson());
+    if (!oracle_truth.empty()) j["oracle"]["truth"] = oracle_truth;
+    if (!oracle_distractors.empty()) j["oracle"]["distractors"] = oracle_distractors;
+  }
   if (detector == "centernet") {
     j["centernet"] = {{"model", "@vladmandic/human@3.3.6 models/centernet (MB3-CenterNet)"},
                       {"decode_threshold", centernet.decode_threshold},
@@ -74,16 +83,28 @@ std::unique_ptr<Detector> MakeDetector(db::Database& db, const DetectOptions& o)
     while (c.Step()) classes[static_cast<int>(c.Int(0))] = c.Text(1);
     return MakeImportDetector(o.detector.substr(7), frames, classes);
   }
+  if (!o.oracle_truth.empty()) {
+    return MakeOracleDetector(o.oracle_truth, o.oracle_distractors, o.oracle);
+  }
   db::Statement s = db.Prepare(sql::kBuildingSource);
   if (!s.Step()) Fail(db.path(), ": no building (run ingest first)");
-  const std::string dir = s.Text(0);
+  const std::string dir = s.Text(0), format = s.Text(1);
+  if (format != "native") {
+    Fail(db.path(), ": the oracle detector (simulated) needs an sg3d ground truth, and a ", format,
+         " dataset has none of its own: pass --oracle-truth GT.db (from `sg3d truth "
+         "--format ",
+         format, "`) or choose --detector centernet");
+  }
   const Scan scan = ReadScan(dir);
   if (!scan.ground_truth_db) {
     Fail(scan.json_path,
          ": ground_truth.database: the oracle detector (simulated) needs ground "
          "truth, and this scan has none");
   }
-  return MakeOracleDetector(*scan.ground_truth_db, scan.ground_truth_distractors.value_or(""),
+  return MakeOracleDetector(*scan.ground_truth_db,
+                            o.oracle_distractors.empty()
+                                ? scan.ground_truth_distractors.value_or("")
+                                : o.oracle_distractors,
                             o.oracle);
 }
 

@@ -15,6 +15,10 @@ struct DetectOptions {
       "oracle";                  // oracle (simulated; needs ground truth), import:FILE, centernet
   double score_threshold = 0.7;  // the paper keeps detections with score ≥ 0.7
   OracleOptions oracle;
+  // The oracle's ground truth (an sg3d database, e.g. from `sg3d truth`) and its distractor
+  // surfaces; empty: the scan's own (scan.json ground_truth). A dataset read in its own layout
+  // has no sg3d ground truth, so the oracle needs these there.
+  std::string oracle_truth, oracle_distractors;
   CenterNetOptions centernet;
 
   void Check() const;

@@ -73,7 +73,28 @@ struct Masks {
   std::vector<std::vector<Rle>> gt, dt;
 };
 
-CocoResult EvaluatePanoramas(db::Database& gt, db::Database& pred, const std::string& stage) {
+// The classes a truth's annotation can hold (`sg3d truth` from a dataset with fewer classes
+// than COCO records them); empty: all.
+std::set<std::string> TruthClasses(db::Database& gt) {
+  std::set<std::string> classes;
+  db::Statement s = gt.Prepare(sql::kEvalTruthParameters);
+  if (s.Step() && !s.IsNull(0)) {
+    const auto j = nlohmann::json::parse(s.Text(0), nullptr, false);
+    if (j.is_object() && j.contains("classes") && j["classes"].is_array()) {
+      for (const auto& c : j["classes"]) {
+        if (c.is_string()) classes.insert(c.get<std::string>());
+      }
+    }
+  }
+  return classes;
+}
+
+bool Scored(const std::set<std::string>& classes, const std::string& cls) {
+  return classes.empty() || classes.count(cls) > 0;
+}
+
+CocoResult EvaluatePanoramas(db::Database& gt, db::Database& pred, const std::string& stage,
+                             const std::set<std::string>& classes) {
   Masks m;
   std::map<std::string, db::PanoramaRow> pred_by_name;
   for (db::PanoramaRow& p : db::ReadPanoramas(pred)) pred_by_name[p.name] = std::move(p);
@@ -93,6 +114,7 @@ CocoResult EvaluatePanoramas(db::Database& gt, db::Database& pred, const std::st
              ", the ground truth's is ", cam.width, "x", cam.height);
       }
       for (db::InstanceRow& i : pred_instances.Of(p, stage)) {
+        if (!Scored(classes, i.cls)) continue;
         im.dts.push_back({i.cls, i.score.value_or(1.0)});
         d.push_back(std::move(i.mask));
       }
@@ -139,12 +161,14 @@ std::optional<PoseEval> EvaluatePoses(db::Database& gt, db::Database& pred) {
 
 // Objects as sorted face lists.
 void LoadObjects(db::Database& db, const char* source_a, const char* source_b,
+                 const std::set<std::string>& classes,
                  std::vector<std::pair<std::string, double>>* objects,
                  std::vector<std::vector<uint32_t>>* faces, std::vector<int64_t>* ids) {
   std::map<int64_t, size_t> index;
   db::Statement s = db.Prepare(sql::kEvalObjects);
   s.BindAll(std::string(source_a), std::string(source_b));
   while (s.Step()) {
+    if (!Scored(classes, s.Text(1))) continue;
     index[s.Int(0)] = objects->size();
     objects->emplace_back(s.Text(1), s.Double(2));
     ids->push_back(s.Int(0));
@@ -196,11 +220,11 @@ void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth, Eval
   std::vector<std::pair<std::string, double>> go, po;
   std::vector<std::vector<uint32_t>> gf, pf;
   std::vector<int64_t> gid, pid;
-  LoadObjects(gt, "ground_truth", "ground_truth", &go, &gf, &gid);
+  LoadObjects(gt, "ground_truth", "ground_truth", {}, &go, &gf, &gid);
   if (pred_is_truth) {
-    LoadObjects(pred, "ground_truth", "ground_truth", &po, &pf, &pid);
+    LoadObjects(pred, "ground_truth", "ground_truth", report->classes, &po, &pf, &pid);
   } else {
-    LoadObjects(pred, "automatic", "manual", &po, &pf, &pid);
+    LoadObjects(pred, "automatic", "manual", report->classes, &po, &pf, &pid);
   }
   const Mesh mesh = db::ReadMesh(gt);  // the same as pred's (Evaluate compared the checksums)
   // Faces no panorama sees (bottoms, backs against walls, insides) count for neither side: no
@@ -403,9 +427,9 @@ RoomEval EvaluateRoomLabels(const std::vector<int32_t>& gt, const std::vector<st
     match_iou[g] = v;
     sum += v;
     ++e.matched;
-    if (v >= 0.5) {
+    if (v >= 0.5 && !gt_cat[g].empty()) {  // a true room with no category scores nothing
       ++strong;
-      right += !gt_cat[g].empty() && gt_cat[g] == pred_cat[p];
+      right += gt_cat[g] == pred_cat[p];
     }
   }
   e.mean_iou = ng ? sum / ng : 0.0;
@@ -460,7 +484,8 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
              report.stage != "ground_truth") {
     Fail("--stage: expected project, aggregate or ground_truth, got '", report.stage, "'");
   }
-  report.panorama = EvaluatePanoramas(gt, pred, report.stage);
+  report.classes = TruthClasses(gt);
+  report.panorama = EvaluatePanoramas(gt, pred, report.stage, report.classes);
   if (report.stage == "project" || report.stage == "ground_truth") {
     EvaluateMesh(gt, pred, report.stage == "ground_truth", &report);
   }
@@ -472,6 +497,7 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
 std::string EvalToJson(const EvalReport& r) {
   nlohmann::ordered_json j;
   j["stage"] = r.stage;
+  if (!r.classes.empty()) j["classes"] = r.classes;
   j["panorama"] = ResultJson(r.panorama);
   j["mesh"] = r.mesh ? ResultJson(*r.mesh) : nlohmann::ordered_json();
   j["counts"] = r.counts ? CountsJson(*r.counts) : nlohmann::ordered_json();
@@ -523,6 +549,13 @@ std::string EvalToText(const EvalReport& r) {
     out << buf;
   };
   out << "stage evaluated: " << r.stage << "\n";
+  if (!r.classes.empty()) {
+    out << "classes scored: the truth's annotated ones (";
+    for (auto it = r.classes.begin(); it != r.classes.end(); ++it) {
+      out << (it == r.classes.begin() ? "" : ", ") << *it;
+    }
+    out << "); other predictions are not scored\n";
+  }
   line("panorama", r.panorama);
   if (r.mesh) {
     line("mesh", *r.mesh);

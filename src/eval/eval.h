@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,9 @@ struct EvalReport {
   std::optional<CountEval> counts;  // with the mesh modality (stage project or ground_truth)
   std::optional<RoomEval> rooms;    // empty when either side has no rooms
   std::optional<PoseEval> poses;    // empty when no pose was refined
+  // The truth's annotated classes (a dataset annotated with fewer than COCO's): predictions of
+  // other classes are not scored. Empty: all.
+  std::set<std::string> classes;
 };
 
 // Refuses databases of different scans (building.scan_checksum) naming both files.

@@ -12,3 +12,7 @@ SELECT id, class, coalesce(score, 1.0) FROM object WHERE source IN (?1, ?2) ORDE
 -- name: eval_rooms
 SELECT id, coalesce(scene_category, ''), coalesce(name, 'room ' || id) FROM room ORDER BY id;
 
+
+-- name: eval_truth_parameters
+-- The parameters of the latest `sg3d truth` run: its annotated classes, if a dataset gave them.
+SELECT parameters FROM stage_run WHERE stage = 'truth' ORDER BY id DESC LIMIT 1;

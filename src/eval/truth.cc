@@ -1,5 +1,6 @@
 #include "eval/truth.h"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -15,7 +16,8 @@
 
 namespace sg3d {
 
-TruthResult BuildTruth(db::Database& db, const std::string& object_labels) {
+TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
+                       const std::vector<std::string>& classes) {
   const Mesh mesh = db::ReadMesh(db);
   // The same per-face format as the room labels: name, tab, second column (here the class).
   const RoomLabels labels = ReadRoomLabels(object_labels, mesh.NumFaces(), "class");
@@ -30,6 +32,11 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels) {
       if (!known.Step()) {
         Fail(object_labels, ": line ", labels.category_lines[k], ": '", labels.categories[k],
              "' is not a COCO class (the class table)");
+      }
+      if (!classes.empty() &&
+          std::find(classes.begin(), classes.end(), labels.categories[k]) == classes.end()) {
+        Fail(object_labels, ": line ", labels.category_lines[k], ": '", labels.categories[k],
+             "' is not one of the annotation's classes");
       }
     }
   }
@@ -81,8 +88,9 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels) {
   db::Statement rooms = db.Prepare(sql::kTruthRoomCount);
   rooms.Step();
   result.rooms = static_cast<size_t>(rooms.Int(0));
-  scope.Commit(nlohmann::json{{"objects", object_labels}}.dump(),
-               static_cast<int64_t>(result.objects + result.instances),
+  nlohmann::json parameters{{"objects", object_labels}};
+  if (!classes.empty()) parameters["classes"] = classes;
+  scope.Commit(parameters.dump(), static_cast<int64_t>(result.objects + result.instances),
                std::to_string(result.objects) + " true objects, " +
                    std::to_string(result.instances) + " true panorama instances, " +
                    std::to_string(result.rooms) + " true rooms");

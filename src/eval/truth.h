@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "db/database.h"
 
@@ -18,6 +19,9 @@ struct TruthResult {
 // `object_labels` — one line per face: the object's name, a tab and its COCO class, or "-" —
 // and the ground-truth panorama instances; the scan's rooms become the truth's. One
 // transaction ("truth" in stage_run); on any error (the file names the line) nothing is written.
-TruthResult BuildTruth(db::Database& db, const std::string& object_labels);
+// `classes`, where not empty, is the vocabulary the labels come from (a dataset annotated with
+// fewer classes than COCO): recorded with the truth, eval scores predictions of these only.
+TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
+                       const std::vector<std::string>& classes = {});
 
 }  // namespace sg3d

@@ -14,7 +14,7 @@
 #include "pipeline/stage_registry.h"
 #include "relations/relations_stage.h"
 #include "rooms/rooms_stage.h"
-#include "scan/ingest.h"
+#include "datasets/ingest.h"
 
 namespace sg3d {
 

@@ -8,7 +8,7 @@
 #include "sql/mvc_sql.h"
 #include "sql/relations_sql.h"
 #include "sql/rooms_sql.h"
-#include "sql/scan_sql.h"
+#include "sql/datasets_sql.h"
 #include "util/error.h"
 
 namespace sg3d {

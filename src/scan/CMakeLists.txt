@@ -1,4 +1,3 @@
-add_library(sg3d_scan STATIC image_header.cc ply_io.cc obj_io.cc mesh_io.cc scan.cc ingest.cc room_labels.cc)
+add_library(sg3d_scan STATIC image_header.cc ply_io.cc obj_io.cc mesh_io.cc scan.cc room_labels.cc)
 target_link_libraries(sg3d_scan PUBLIC sg3d_db sg3d_geometry
                       PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
-sg3d_embed_sql(TARGET sg3d_scan HEADER scan_sql FILES ingest.sql)

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <set>
 
+#include "scan/mesh_io.h"
 #include "util/error.h"
 #include "util/json_fields.h"
 #include "util/limits.h"
@@ -121,6 +122,60 @@ std::string Relative(const std::string& path, const std::string& dir) {
 }
 
 }  // namespace
+
+void CheckCamera(const ScanCamera& cam, const std::string& where) {
+  const std::string_view problem = limits::NameProblem(cam.name);
+  if (!problem.empty()) Fail(where, ": camera name '", cam.name, "': the name ", problem);
+  if (!limits::ImageSizeWithin(cam.width, cam.height)) {
+    Fail(where, ": image '", cam.path, "' is ", cam.width, "x", cam.height,
+         ", over the image limit (", limits::kMaxImageSide, " a side, ", limits::kMaxImagePixels,
+         " pixels)");
+  }
+  if (!cam.intrinsics && cam.width != 2 * cam.height) {
+    Fail(where, ": panorama '", cam.path, "' is ", cam.width, "x", cam.height,
+         ", expected an equirectangular image with width = 2 x height");
+  }
+  if (cam.intrinsics) {
+    const PinholeIntrinsics& k = *cam.intrinsics;
+    if (!limits::FocalWithin(k.fx) || !limits::FocalWithin(k.fy)) {
+      Fail(where, ": camera '", cam.name, "': focal lengths must be in [1e-3, 1e7] px");
+    }
+    if (!limits::PrincipalPointWithin(k.cx, k.cy, cam.width, cam.height)) {
+      Fail(where, ": camera '", cam.name, "': the principal point is more than 1e6 px away");
+    }
+  }
+  const Eigen::Vector3d& p = cam.world_from_camera.position;
+  if (!p.allFinite() || p.cwiseAbs().maxCoeff() > limits::kMaxCoordinate) {
+    Fail(where, ": camera '", cam.name, "': position is not finite or outside the limit of ±1e6 m");
+  }
+}
+
+Mesh ReadScanMesh(const Scan& scan) {
+  Mesh mesh = ReadMesh(scan.mesh_path);
+  const Eigen::Matrix3d& r = scan.world_from_mesh;
+  if (r.isIdentity(0)) return mesh;
+  // A signed permutation: row i takes coordinate axis[i] times sign[i], exactly.
+  int axis[3];
+  float sign[3];
+  for (int i = 0; i < 3; ++i) {
+    axis[i] = -1;
+    for (int j = 0; j < 3; ++j) {
+      if (r(i, j) == 1 || r(i, j) == -1) {
+        SG3D_CHECK(axis[i] < 0, "world_from_mesh is not a signed permutation");
+        axis[i] = j;
+        sign[i] = static_cast<float>(r(i, j));
+      } else {
+        SG3D_CHECK(r(i, j) == 0, "world_from_mesh is not a signed permutation");
+      }
+    }
+    SG3D_CHECK(axis[i] >= 0, "world_from_mesh is not a signed permutation");
+  }
+  for (size_t v = 0; v < mesh.NumVertices(); ++v) {
+    const float in[3] = {mesh.vertices[3 * v], mesh.vertices[3 * v + 1], mesh.vertices[3 * v + 2]};
+    for (int i = 0; i < 3; ++i) mesh.vertices[3 * v + i] = sign[i] * in[axis[i]];
+  }
+  return mesh;
+}
 
 Scan ReadScan(const std::string& dir, const ScanReadOptions& options) {
   Scan scan;

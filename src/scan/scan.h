@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "geometry/camera.h"
+#include "geometry/mesh.h"
 
 namespace sg3d {
 
@@ -34,6 +35,21 @@ struct Scan {
   std::optional<std::string> ground_truth_db;  // resolved path
   std::optional<std::string> ground_truth_distractors;
   std::optional<std::string> rooms_file;  // per-face room labels
+
+  // Set by the readers of datasets' own layouts (datasets/datasets.h, docs/DATASETS.md):
+  std::string format = "native";  // which reader made this scan
+  // The world frame (z up) from the mesh file's frame: Gibson's mesh.obj is y up. A signed
+  // permutation of the axes, applied exactly (ReadScanMesh), so face ids and coordinates
+  // survive a round trip bit for bit.
+  Eigen::Matrix3d world_from_mesh = Eigen::Matrix3d::Identity();
+  // The annotations a dataset ships, as per-face label files (ground truth for `sg3d truth`;
+  // a build never reads them): objects (name, tab, COCO class) and rooms (name, tab, scene
+  // category), the formats of docs/SCAN_FORMAT.md.
+  std::optional<std::string> truth_objects_file, truth_rooms_file;
+  // The classes the annotation can hold (2D-3D-S: chair, couch, dining table); empty: all of
+  // COCO. Eval scores a build only on these against such a truth.
+  std::vector<std::string> truth_classes;
+  std::vector<std::string> notes;  // what the reader found worth saying (printed by ingest)
 };
 
 struct ScanReadOptions {
@@ -43,6 +59,15 @@ struct ScanReadOptions {
 // Parses and checks scan.json: types of every field, unit quaternions, unique camera names,
 // referenced files exist. Throws sg3d::Error naming the file and the field.
 Scan ReadScan(const std::string& dir, const ScanReadOptions& options = {});
+
+// The checks scan.json's cameras get (name, image size limits, 2:1 panoramas, pinhole
+// intrinsics, position limits), for cameras a dataset reader made; `where` names the file
+// (and line) they came from.
+void CheckCamera(const ScanCamera& cam, const std::string& where);
+
+// The scan's mesh in the world frame: the file read (PLY or OBJ) and `world_from_mesh`
+// applied.
+Mesh ReadScanMesh(const Scan& scan);
 
 // Writes scan.json for `scan` (paths relative to scan.dir are taken from the `file` fields).
 void WriteScan(const Scan& scan);

@@ -13,7 +13,7 @@
 #include "db/database.h"
 #include "db/stage_scope.h"
 #include "raycast/raycast_scene.h"
-#include "scan/ingest.h"
+#include "datasets/ingest.h"
 #include "scan/mesh_io.h"
 #include "scan/scan.h"
 #include "sql/synth_sql.h"

@@ -7,9 +7,9 @@ DELETE FROM face_segment;
 DELETE FROM building;
 
 -- name: insert_building
-INSERT INTO building (name, source_path, scan_checksum,
+INSERT INTO building (name, source_path, source_format, scan_checksum,
                       center_x, center_y, center_z, size_x, size_y, size_z)
-VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10);
 
 -- name: insert_camera
 INSERT INTO camera (building_id, name, modality, projection, width, height, fx, fy, cx, cy,

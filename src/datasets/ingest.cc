@@ -1,6 +1,7 @@
-#include "scan/ingest.h"
+#include "datasets/ingest.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -9,7 +10,7 @@
 #include "scan/image_header.h"
 #include "scan/mesh_io.h"
 #include "scan/room_labels.h"
-#include "sql/scan_sql.h"
+#include "sql/datasets_sql.h"
 #include "util/checksum.h"
 #include "util/error.h"
 
@@ -17,15 +18,16 @@ namespace sg3d {
 
 void IngestOptions::Check() const {
   if (scan_dir.empty()) Fail("ingest: needs a scan folder (SCAN)");
-  if (!(quaternion_tolerance > 0 && quaternion_tolerance < 0.5)) {
-    Fail("ingest: quaternion_tolerance must be in (0, 0.5), got ", quaternion_tolerance);
-  }
+  source.Check();
 }
 
 std::string IngestOptions::ToJson() const {
-  return nlohmann::json{{"quaternion_tolerance", quaternion_tolerance},
-                        {"check_images", check_images}}
-      .dump();
+  nlohmann::json j{{"format", source.format},
+                   {"quaternion_tolerance", source.quaternion_tolerance},
+                   {"check_images", check_images}};
+  if (!source.building.empty()) j["building"] = source.building;
+  if (annotated_rooms) j["annotated_rooms"] = true;
+  return j.dump();
 }
 
 namespace {
@@ -70,8 +72,9 @@ int64_t WriteScanRows(db::Database& db, const Scan& scan, const Mesh& mesh) {
   mesh.Bounds(&lo, &hi);
   const Eigen::Vector3d center = 0.5 * (lo + hi), size = hi - lo;
   db.Prepare(sql::kInsertBuilding)
-      .Run(scan.name, std::filesystem::absolute(scan.dir).string(), FileChecksum(scan.json_path),
-           center.x(), center.y(), center.z(), size.x(), size.y(), size.z());
+      .Run(scan.name, std::filesystem::absolute(scan.dir).string(), scan.format,
+           FileChecksum(scan.json_path), center.x(), center.y(), center.z(), size.x(), size.y(),
+           size.z());
   const int64_t building_id = db.LastInsertRowId();
   db::WriteMesh(db, building_id, mesh, std::filesystem::absolute(scan.mesh_path).string());
   db::Statement insert = db.Prepare(sql::kInsertCamera);
@@ -85,7 +88,15 @@ IngestResult RunIngest(db::StageScope& scope, const IngestOptions& options) {
   db::Database& db = scope.db();
 
   // Read and validate everything first: the database is touched only once all is known good.
-  const Scan scan = ReadScan(options.scan_dir, {options.quaternion_tolerance});
+  Scan scan = ReadSource(options.scan_dir, options.source);
+  for (const std::string& note : scan.notes) std::fprintf(stderr, "ingest: %s\n", note.c_str());
+  if (options.annotated_rooms) {
+    if (!scan.truth_rooms_file) {
+      Fail(options.scan_dir, ": the ", options.source.format,
+           " reader found no annotated rooms (a ground truth needs them)");
+    }
+    scan.rooms_file = scan.truth_rooms_file;
+  }
   if (scan.panoramas.empty() && scan.images.empty()) {
     Fail(scan.json_path, ": panoramas: the scan has no cameras");
   }
@@ -95,7 +106,7 @@ IngestResult RunIngest(db::StageScope& scope, const IngestOptions& options) {
     }
     for (size_t i = 0; i < scan.images.size(); ++i) CheckImage(scan, scan.images[i], "images", i);
   }
-  const Mesh mesh = ReadMesh(scan.mesh_path);
+  const Mesh mesh = ReadScanMesh(scan);
   const MeshReport report = ValidateMesh(mesh, scan.mesh_path);
   RoomLabels rooms;
   if (scan.rooms_file) rooms = ReadRoomLabels(*scan.rooms_file, mesh.NumFaces());
@@ -131,6 +142,8 @@ IngestResult RunIngest(db::StageScope& scope, const IngestOptions& options) {
     }
     result.rooms = rooms.names.size();
   }
+  result.truth_objects_file = scan.truth_objects_file.value_or("");
+  result.truth_classes = scan.truth_classes;
   result.panoramas = scan.panoramas.size();
   result.images = scan.images.size();
   result.vertices = mesh.NumVertices();

@@ -1,9 +1,11 @@
-// Stage 1, ingest (docs/SCAN_FORMAT.md): scan folder → building, cameras and mesh rows.
+// Stage 1, ingest (docs/SCAN_FORMAT.md, docs/DATASETS.md): a scan folder, or a dataset's folder
+// read in place → building, cameras and mesh rows.
 #pragma once
 
 #include <cstdint>
 #include <string>
 
+#include "datasets/datasets.h"
 #include "db/stage_scope.h"
 #include "geometry/mesh.h"
 #include "scan/scan.h"
@@ -11,9 +13,12 @@
 namespace sg3d {
 
 struct IngestOptions {
-  std::string scan_dir;                // the folder holding scan.json
-  double quaternion_tolerance = 1e-3;  // | |q| − 1 | above this is refused
-  bool check_images = true;            // image headers must match the declared size
+  std::string scan_dir;      // the folder holding scan.json, or a dataset's folder (source.format)
+  SourceOptions source;      // which reader, building name, annotations, work folder
+  bool check_images = true;  // image headers must match the declared size
+  // Take the dataset's annotated rooms (Scan::truth_rooms_file) as the scan's rooms: used by
+  // `sg3d truth` for the ground truth; a build segments rooms itself.
+  bool annotated_rooms = false;
 
   void Check() const;
   std::string ToJson() const;
@@ -26,7 +31,9 @@ struct IngestResult {
   size_t vertices = 0;
   size_t faces = 0;
   size_t degenerate_faces = 0;
-  size_t rooms = 0;  // given with the scan (per-face labels)
+  size_t rooms = 0;                // given with the scan (per-face labels)
+  std::string truth_objects_file;  // the dataset's per-face object annotations, if it has some
+  std::vector<std::string> truth_classes;  // the classes they can hold (empty: all)
 };
 
 // Writes the building, mesh and camera rows of an already validated scan into a database with

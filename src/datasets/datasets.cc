@@ -1,0 +1,102 @@
+#include "datasets/datasets.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sql/datasets_scripts.h"
+#include "util/error.h"
+
+extern char** environ;
+
+namespace sg3d {
+
+namespace fs = std::filesystem;
+
+void SourceOptions::Check() const {
+  bool known = false;
+  for (const std::string& f : Formats()) known = known || f == format;
+  if (!known) {
+    std::string list;
+    for (const std::string& f : Formats()) list += (list.empty() ? "" : ", ") + f;
+    Fail("--format: unknown dataset format '", format, "' (formats: ", list, ")");
+  }
+  if (!(quaternion_tolerance > 0 && quaternion_tolerance < 0.5)) {
+    Fail("ingest: quaternion_tolerance must be in (0, 0.5), got ", quaternion_tolerance);
+  }
+}
+
+const std::vector<std::string>& Formats() {
+  static const std::vector<std::string> formats = {"native", "gibson", "2d3ds"};
+  return formats;
+}
+
+Scan ReadSource(const std::string& src, const SourceOptions& options) {
+  options.Check();
+  Scan scan;
+  if (options.format == "native") {
+    scan = ReadScan(src, {options.quaternion_tolerance});
+  } else if (options.format == "gibson") {
+    scan = ReadGibson(src, options);
+  } else {
+    scan = Read2d3ds(src, options);
+  }
+  if (!options.building.empty()) scan.name = options.building;
+  return scan;
+}
+
+void RunNpzHelper(const std::vector<std::string>& args, const std::string& what) {
+  // Debian's python3 (/usr/bin) has python3-numpy; another python3 first on PATH may not.
+  const std::string python =
+      fs::exists("/usr/bin/python3") ? std::string("/usr/bin/python3") : std::string("python3");
+  static std::atomic<int> runs{0};
+  const fs::path dir = fs::temp_directory_path() /
+                       ("sg3d-npz-" + std::to_string(::getpid()) + "-" + std::to_string(runs++));
+  fs::create_directories(dir);
+  const fs::path script = dir / "sg3d_npz.py", errors = dir / "stderr.txt";
+  {
+    std::ofstream out(script);
+    out << sql::kSg3dNpz;
+    if (!out) Fail(script.string(), ": cannot write the annotation helper");
+  }
+  std::vector<std::string> argv_s = {python, script.string()};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, errors.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  int status = 0;
+  if (rc == 0) waitpid(pid, &status, 0);
+  std::ifstream in(errors);
+  std::stringstream err;
+  err << in.rdbuf();
+  std::string message = err.str();
+  fs::remove_all(dir);
+  if (rc != 0) {
+    Fail(what, ": cannot run ", python, " (install python3-numpy: scripts/install-deps)");
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    // The helper's own error is its last line; a traceback (numpy missing) ends in one too.
+    while (!message.empty() && message.back() == '\n') message.pop_back();
+    const size_t nl = message.rfind('\n');
+    if (nl != std::string::npos) message = message.substr(nl + 1);
+    if (message.find("No module named 'numpy'") != std::string::npos) {
+      Fail(what, ": ", python, " has no numpy (install python3-numpy: scripts/install-deps)");
+    }
+    Fail(message.empty() ? what + ": the annotation helper failed" : message);
+  }
+}
+
+}  // namespace sg3d

@@ -1,0 +1,303 @@
+#include "synth/layouts.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "datasets/conventions.h"
+#include "datasets/datasets.h"
+#include "db/database.h"
+#include "db/readers.h"
+#include "scan/mesh_io.h"
+#include "scan/scan.h"
+#include "sql/synth_sql.h"
+#include "util/error.h"
+
+namespace sg3d {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+namespace {
+
+struct TruthObject {
+  int64_t id = 0, room = 0;
+  std::string cls, material;
+  Eigen::Vector3d location, size;
+};
+struct TruthRoom {
+  int64_t id = 0;
+  std::string category;
+  Eigen::Vector3d location, size;
+  double floor_area = 0;
+};
+
+// What the layouts carry of a synthetic building.
+struct Source {
+  Scan scan;
+  Mesh mesh;
+  std::vector<TruthObject> objects;
+  std::vector<TruthRoom> rooms;
+  std::vector<int64_t> face_object, face_room;  // truth ids per face, 0: none
+  std::map<std::string, int64_t> camera_room;
+};
+
+Source ReadSynthetic(const std::string& scan_dir) {
+  Source s;
+  s.scan = ReadScan(scan_dir);
+  if (!s.scan.ground_truth_db) Fail(s.scan.json_path, ": a layout needs the scan's gt.db");
+  s.mesh = ReadMesh(s.scan.mesh_path);
+  auto gt = db::Database::Open(*s.scan.ground_truth_db, db::Database::Mode::kReadOnly);
+  db::Statement o = gt->Prepare(sql::kLayoutObjects);
+  while (o.Step()) {
+    s.objects.push_back({o.Int(0),
+                         o.Int(2),
+                         o.Text(1),
+                         o.Text(3),
+                         {o.Double(4), o.Double(5), o.Double(6)},
+                         {o.Double(7), o.Double(8), o.Double(9)}});
+  }
+  db::Statement r = gt->Prepare(sql::kLayoutRooms);
+  while (r.Step()) {
+    s.rooms.push_back({r.Int(0),
+                       r.Text(1),
+                       {r.Double(2), r.Double(3), r.Double(4)},
+                       {r.Double(5), r.Double(6), r.Double(7)},
+                       r.Double(8)});
+  }
+  db::Statement c = gt->Prepare(sql::kLayoutCameraRooms);
+  while (c.Step()) s.camera_room[c.Text(0)] = c.Int(1);
+  s.face_object.assign(s.mesh.NumFaces(), 0);
+  s.face_room.assign(s.mesh.NumFaces(), 0);
+  for (const auto& [id, faces] : db::ReadObjectFaces(*gt)) {
+    for (uint32_t f : faces) s.face_object.at(f) = id;
+  }
+  for (const auto& [id, faces] : db::ReadRoomFaces(*gt)) {
+    for (uint32_t f : faces) s.face_room.at(f) = id;
+  }
+  return s;
+}
+
+// An OBJ of the mesh with its vertices taken to the file's frame (file_from_world, a signed
+// permutation: exact) and, where given, one material name per face (usemtl when it changes).
+// %.9g keeps every float32 exactly.
+void WriteObj(const Mesh& mesh, const Eigen::Matrix3d& file_from_world, const std::string& path,
+              const std::vector<std::string>* materials, const std::string& mtllib) {
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) Fail(path, ": cannot open for writing");
+  std::fprintf(f, "# written by sg3d synth --layout\n");
+  if (!mtllib.empty()) std::fprintf(f, "mtllib %s\n", mtllib.c_str());
+  for (size_t v = 0; v < mesh.NumVertices(); ++v) {
+    float out[3];
+    for (int i = 0; i < 3; ++i) {
+      out[i] = 0;
+      for (int j = 0; j < 3; ++j) {
+        if (file_from_world(i, j) != 0) {
+          out[i] = static_cast<float>(file_from_world(i, j)) * mesh.vertices[3 * v + j];
+        }
+      }
+    }
+    std::fprintf(f, "v %.9g %.9g %.9g\n", out[0], out[1], out[2]);
+  }
+  const std::string* current = nullptr;
+  for (size_t t = 0; t < mesh.NumFaces(); ++t) {
+    if (materials && (!current || *current != (*materials)[t])) {
+      current = &(*materials)[t];
+      std::fprintf(f, "usemtl %s\n", current->c_str());
+    }
+    std::fprintf(f, "f %u %u %u\n", mesh.faces[3 * t] + 1, mesh.faces[3 * t + 1] + 1,
+                 mesh.faces[3 * t + 2] + 1);
+  }
+  if (std::fclose(f) != 0) Fail(path, ": write failed");
+}
+
+// The panorama re-encoded as PNG: the decoded pixels, unchanged.
+void WritePng(const std::string& from, const std::string& to) {
+  const cv::Mat image = cv::imread(from, cv::IMREAD_COLOR);
+  if (image.empty()) Fail(from, ": cannot read panorama");
+  fs::create_directories(fs::path(to).parent_path());
+  if (!cv::imwrite(to, image)) Fail(to, ": cannot write panorama");
+}
+
+void WriteJson(const Json& j, const std::string& path) {
+  std::ofstream out(path);
+  out << j.dump(1) << "\n";
+  if (!out) Fail(path, ": write failed");
+}
+
+Json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// Euler angles 'sxyz' (static axes; R = Rz(c) Ry(b) Rx(a)), as the 3D Scene Graph stores its
+// camera rotations.
+Eigen::Vector3d EulerSxyz(const Eigen::Matrix3d& r) {
+  return {std::atan2(r(2, 1), r(2, 2)), std::atan2(-r(2, 0), std::hypot(r(0, 0), r(1, 0))),
+          std::atan2(r(1, 0), r(0, 0))};
+}
+
+LayoutResult WriteGibson(const Source& s, const fs::path& root) {
+  const std::string model = "Synthville";
+  const fs::path dir = root / model;
+  fs::create_directories(dir / "pano" / "rgb");
+  WriteObj(s.mesh, GibsonWorldFromMesh().transpose(), (dir / "mesh.obj").string(), nullptr, "");
+  std::ofstream poses(dir / "camera_poses.csv");
+  Json cameras = Json::array();
+  for (size_t i = 0; i < s.scan.panoramas.size(); ++i) {
+    const ScanCamera& cam = s.scan.panoramas[i];
+    const Eigen::Quaterniond q = Sg3dPoseToGibson(cam.world_from_camera);
+    const Eigen::Vector3d& p = cam.world_from_camera.position;
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                  cam.name.c_str(), p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
+    poses << line;
+    WritePng(cam.path, (dir / GibsonPanoramaFile(cam.name)).string());
+    const auto room = s.camera_room.find(cam.name);
+    cameras.push_back({{"id", i + 1},
+                       {"name", cam.name},
+                       {"location", Vec(p)},
+                       {"rotation", Vec(EulerSxyz(q.toRotationMatrix()))},
+                       {"resolution", {cam.height, cam.width}},
+                       {"parent_room", room == s.camera_room.end() ? 0 : room->second}});
+  }
+  if (!poses) Fail((dir / "camera_poses.csv").string(), ": write failed");
+
+  // The annotation, in the release's structure (scripts/sg3d_npz.py write).
+  Json spec;
+  Eigen::Vector3d lo, hi;
+  s.mesh.Bounds(&lo, &hi);
+  spec["bounds"] = {Vec(lo), Vec(hi)};
+  spec["building"] = {{"name", model}, {"num_floors", 1}, {"function", "residential"}};
+  spec["object_of_face"] = s.face_object;
+  spec["room_of_face"] = s.face_room;
+  spec["rooms"] = Json::array();
+  for (const TruthRoom& r : s.rooms) {
+    Json j = {{"id", r.id},
+              {"location", Vec(r.location)},
+              {"size", Vec(r.size)},
+              {"floor_area", r.floor_area}};
+    j["scene_category"] = r.category.empty() ? Json() : Json(r.category);
+    spec["rooms"].push_back(j);
+  }
+  spec["objects"] = Json::array();
+  for (const TruthObject& o : s.objects) {
+    Json j = {{"id", o.id},
+              {"class", o.cls},
+              {"location", Vec(o.location)},
+              {"size", Vec(o.size)},
+              {"parent_room", o.room}};
+    j["material"] = o.material.empty() ? Json::array() : Json::array({o.material});
+    spec["objects"].push_back(j);
+  }
+  spec["cameras"] = cameras;
+  const fs::path spec_path = root / "annotation_spec.json";
+  WriteJson(spec, spec_path.string());
+  const std::string npz = (dir / ("3DSceneGraph_" + model + ".npz")).string();
+  RunNpzHelper({"write", spec_path.string(), npz}, npz);
+  fs::remove(spec_path);
+  return {dir.string(), "gibson", s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
+}
+
+std::string Lookup2d3ds(const std::vector<std::pair<std::string, std::string>>& table,
+                        const std::string& sg3d_name, const std::string& otherwise) {
+  for (const auto& [theirs, ours] : table) {
+    if (ours == sg3d_name) return theirs;
+  }
+  return otherwise;
+}
+
+LayoutResult Write2d3ds(const Source& s, const fs::path& root) {
+  const fs::path dir = root / "area_1";
+  fs::create_directories(dir / "3d");
+  fs::create_directories(dir / "pano" / "pose");
+  fs::create_directories(dir / "pano" / "rgb");
+  // Rooms: roomType_roomNum, numbered per type; categories with no 2D-3D-S type become
+  // openspace (which maps to no category).
+  std::map<int64_t, std::string> room_name;
+  std::map<std::string, int> per_type;
+  for (const TruthRoom& r : s.rooms) {
+    const std::string type = Lookup2d3ds(Stanford2d3dsRoomTypes(), r.category, "openspace");
+    room_name[r.id] = type + "_" + std::to_string(++per_type[type]);
+  }
+  // Objects: class_instance within their room; classes 2D-3D-S lacks are its clutter.
+  std::map<int64_t, std::string> object_label;
+  std::map<std::string, int> per_class_room;
+  for (const TruthObject& o : s.objects) {
+    const std::string cls = Lookup2d3ds(Stanford2d3dsClasses(), o.cls, "clutter");
+    const std::string room = room_name.count(o.room) ? room_name[o.room] : "<UNK>_0";
+    object_label[o.id] =
+        cls + "_" + std::to_string(++per_class_room[cls + "|" + room]) + "_" + room + "_1";
+  }
+  std::vector<std::string> materials(s.mesh.NumFaces());
+  std::map<std::string, int> structure;
+  for (size_t f = 0; f < s.mesh.NumFaces(); ++f) {
+    if (s.face_object[f]) {
+      materials[f] = object_label[s.face_object[f]];
+      continue;
+    }
+    const auto room = room_name.find(s.face_room[f]);
+    if (room == room_name.end()) {
+      materials[f] = "<UNK>_0_<UNK>_0_0";
+      continue;
+    }
+    const double nz = s.mesh.FaceNormal(f).z();
+    const char* cls = nz > 0.9 ? "floor" : nz < -0.9 ? "ceiling" : "wall";
+    materials[f] = std::string(cls) + "_1_" + room->second + "_1";
+  }
+  WriteObj(s.mesh, Eigen::Matrix3d::Identity(), (dir / "3d" / "semantic.obj").string(), &materials,
+           "semantic.mtl");
+  {
+    std::ofstream mtl(dir / "3d" / "semantic.mtl");
+    std::map<std::string, int> seen;
+    for (const std::string& m : materials) {
+      if (seen.emplace(m, static_cast<int>(seen.size())).second) {
+        const int k = static_cast<int>(seen.size());
+        mtl << "newmtl " << m << "\nKd " << (k % 7) / 7.0 << " " << (k % 11) / 11.0 << " "
+            << (k % 13) / 13.0 << "\n";
+      }
+    }
+  }
+  for (const ScanCamera& cam : s.scan.panoramas) {
+    const auto room = s.camera_room.find(cam.name);
+    const std::string room_tag = room != s.camera_room.end() && room_name.count(room->second)
+                                     ? room_name[room->second]
+                                     : std::string("<UNK>_0");
+    const std::string stem = "camera_" + cam.name + "_" + room_tag + "_frame_equirectangular";
+    WritePng(cam.path, (dir / "pano" / "rgb" / (stem + "_domain_rgb.png")).string());
+    // camera_rt_matrix is world → camera (OpenCV axes): [Rᵀ | −Rᵀc].
+    const Eigen::Matrix3d r = cam.world_from_camera.rotation.toRotationMatrix();
+    const Eigen::Matrix3d rt = r.transpose();
+    const Eigen::Vector3d t = -rt * cam.world_from_camera.position;
+    Json m = Json::array();
+    for (int i = 0; i < 3; ++i) m.push_back({rt(i, 0), rt(i, 1), rt(i, 2), t[i]});
+    const double f = cam.height / 2.0;  // a nominal 90° K, as the dataset's panoramas carry
+    Json pose = {
+        {"camera_k_matrix", {{f, 0, cam.width / 2.0}, {0, f, cam.height / 2.0}, {0, 0, 1}}},
+        {"field_of_view_rads", M_PI / 2},
+        {"camera_original_rotation", Vec(EulerSxyz(r))},
+        {"rotation_from_original_to_point", {0, 0, 0}},
+        {"point_uuid", cam.name},
+        {"camera_location", Vec(cam.world_from_camera.position)},
+        {"frame_num", 0},
+        {"camera_rt_matrix", m},
+        {"final_camera_rotation", Vec(EulerSxyz(r))},
+        {"camera_uuid", cam.name},
+        {"room", room_tag + "_1"}};
+    WriteJson(pose, (dir / "pano" / "pose" / (stem + "_domain_pose.json")).string());
+  }
+  return {dir.string(), "2d3ds", s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
+}
+
+}  // namespace
+
+LayoutResult WriteLayout(const std::string& format, const std::string& scan_dir,
+                         const std::string& out_dir) {
+  const Source s = ReadSynthetic(scan_dir);
+  if (format == "gibson") return WriteGibson(s, out_dir);
+  if (format == "2d3ds") return Write2d3ds(s, out_dir);
+  Fail("--layout: no synthetic layout '", format, "' (layouts: gibson, 2d3ds)");
+}
+
+}  // namespace sg3d

@@ -1,0 +1,285 @@
+// The readers of the datasets' own layouts (docs/DATASETS.md): their conventions against
+// hand-computed cases, their errors, and round trips through `sg3d synth --layout`.
+#include "datasets/datasets.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "datasets/conventions.h"
+#include "db/database.h"
+#include "db/mesh_store.h"
+#include "db/readers.h"
+#include "framing/image_io.h"
+#include "scan/mesh_io.h"
+#include "tests/test_support.h"
+#include "util/error.h"
+
+namespace sg3d {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::ErrorOf;
+using testing::RunSg3d;
+using testing::ShellQuote;
+using testing::TempDir;
+using testing::WriteFile;
+
+void WritePanorama(const std::string& path, int width) {
+  fs::create_directories(fs::path(path).parent_path());
+  Image8 image;
+  image.width = width;
+  image.height = width / 2;
+  image.channels = 3;
+  image.data.assign(static_cast<size_t>(image.width) * image.height * 3, 128);
+  WriteColorImage(image, path);
+}
+
+// mesh.obj: one triangle, y up as Gibson's meshes are.
+void WriteGibsonModel(const std::string& dir, const std::string& poses) {
+  fs::create_directories(dir);
+  WriteFile(dir + "/mesh.obj", "v 1 2 3\nv 4 5 6\nv 7 8 10\nf 1 2 3\n");
+  WriteFile(dir + "/camera_poses.csv", poses);
+  WritePanorama(dir + "/" + GibsonPanoramaFile("p0"), 64);
+}
+
+SourceOptions Options(const std::string& format, const std::string& work) {
+  SourceOptions o;
+  o.format = format;
+  o.work_dir = work;
+  return o;
+}
+
+TEST(Gibson, PosesAndMeshFollowTheOfficialPipeline) {
+  TempDir t;
+  // Identity quaternion (x, y, z, w order): the Gibson camera frame is the world's.
+  WriteGibsonModel(t / "Model", "p0, 1.5, 2, 3.25, 0, 0, 0, 1\n");
+  const Scan scan = ReadSource(t / "Model", Options("gibson", t / "work"));
+  ASSERT_EQ(scan.panoramas.size(), 1u);
+  const ScanCamera& cam = scan.panoramas[0];
+  EXPECT_EQ(cam.name, "p0");
+  EXPECT_EQ(cam.width, 64);
+  EXPECT_EQ(scan.name, "Model");
+  EXPECT_TRUE(cam.world_from_camera.position.isApprox(Eigen::Vector3d(1.5, 2, 3.25)));
+  // The panorama's centre looks along Gibson's +y, its top along +z: sg3d's forward (+z) and
+  // down (+y) axes are world +y and −z.
+  const Eigen::Matrix3d r = cam.world_from_camera.rotation.toRotationMatrix();
+  EXPECT_TRUE((r * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitY(), 1e-12));
+  EXPECT_TRUE((r * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitZ(), 1e-12));
+  EXPECT_TRUE((r * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitX(), 1e-12));
+  // mesh.obj is turned z up by +90° about x: (x, y, z) → (x, −z, y), exactly.
+  const Mesh mesh = ReadScanMesh(scan);
+  EXPECT_EQ(mesh.Vertex(0), Eigen::Vector3d(1, -3, 2));
+  EXPECT_EQ(mesh.Vertex(2), Eigen::Vector3d(7, -10, 8));
+  // A 90° turn about Gibson's z (w = x = y = 0.7071..., order x y z w): the panorama centre
+  // then looks along world −x.
+  WriteFile(t / "Model/camera_poses.csv", "p0,0,0,0,0,0,0.70710678118654757,0.70710678118654757\n");
+  const Scan turned = ReadSource(t / "Model", Options("gibson", t / "work"));
+  const Eigen::Matrix3d r2 = turned.panoramas[0].world_from_camera.rotation.toRotationMatrix();
+  EXPECT_TRUE((r2 * Eigen::Vector3d::UnitZ()).isApprox(-Eigen::Vector3d::UnitX(), 1e-9));
+  // And back: the layout writer's inverse gives the file's quaternion.
+  const Eigen::Quaterniond q = Sg3dPoseToGibson(turned.panoramas[0].world_from_camera);
+  EXPECT_NEAR(std::abs(q.z()), 0.70710678118654757, 1e-12);
+  EXPECT_NEAR(std::abs(q.w()), 0.70710678118654757, 1e-12);
+}
+
+TEST(Gibson, BadFilesAreRefusedNamingFileLineAndField) {
+  TempDir t;
+  WriteGibsonModel(t / "M", "p0,1,2,3,0,0,0,1\n");
+  const SourceOptions o = Options("gibson", t / "work");
+  WriteFile(t / "M/camera_poses.csv", "p0,1,2,three,0,0,0,1\n");
+  std::string e = ErrorOf([&] { ReadSource(t / "M", o); });
+  EXPECT_NE(e.find("camera_poses.csv:1: z 'three' is not a finite number"), std::string::npos) << e;
+  WriteFile(t / "M/camera_poses.csv", "p0,1,2,3,0,0,0\n");
+  e = ErrorOf([&] { ReadSource(t / "M", o); });
+  EXPECT_NE(e.find("expected 8 fields (uuid, x, y, z, qx, qy, qz, qw), got 7"), std::string::npos)
+      << e;
+  WriteFile(t / "M/camera_poses.csv", "p0,1,2,3,0,0,0,2\n");
+  e = ErrorOf([&] { ReadSource(t / "M", o); });
+  EXPECT_NE(e.find("has norm 2"), std::string::npos) << e;
+  // A pose whose panorama the folder lacks is skipped and said; none at all is an error.
+  WriteFile(t / "M/camera_poses.csv", "p0,1,2,3,0,0,0,1\nq9,1,2,3,0,0,0,1\n");
+  const Scan scan = ReadSource(t / "M", o);
+  EXPECT_EQ(scan.panoramas.size(), 1u);
+  ASSERT_EQ(scan.notes.size(), 1u);
+  EXPECT_NE(scan.notes[0].find("camera_poses.csv:2: no panorama"), std::string::npos);
+  WriteFile(t / "M/camera_poses.csv", "q9,1,2,3,0,0,0,1\n");
+  e = ErrorOf([&] { ReadSource(t / "M", o); });
+  EXPECT_NE(e.find("no pose names a panorama in pano/rgb/"), std::string::npos) << e;
+  fs::remove(t / "M/mesh.obj");
+  e = ErrorOf([&] { ReadSource(t / "M", o); });
+  EXPECT_NE(e.find("mesh.obj: not found"), std::string::npos) << e;
+  // An annotation that is not a numpy archive: the helper's line names it.
+  WriteFile(t / "M/mesh.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  WriteFile(t / "M/camera_poses.csv", "p0,1,2,3,0,0,0,1\n");
+  WriteFile(t / "M/3DSceneGraph_M.npz", "not a zip");
+  e = ErrorOf([&] { ReadSource(t / "M", o); });
+  EXPECT_NE(e.find("3DSceneGraph_M.npz: not a numpy archive"), std::string::npos) << e;
+  EXPECT_EQ(testing::Lines(e), 0u) << e;
+}
+
+TEST(Stanford2d3ds, MaterialNamesAndVocabularies) {
+  const Stanford2d3dsLabel l = ParseStanford2d3dsLabel("chair_12_office_3_1");
+  EXPECT_TRUE(l.valid);
+  EXPECT_EQ(l.cls, "chair");
+  EXPECT_EQ(l.instance, "12");
+  EXPECT_EQ(l.room_type, "office");
+  EXPECT_EQ(l.room, "office_3");
+  EXPECT_FALSE(ParseStanford2d3dsLabel("<UNK>_0_<UNK>_0_0").valid);
+  EXPECT_FALSE(ParseStanford2d3dsLabel("wall_1").valid);
+}
+
+// One area: a 2 × 2 m floor of two triangles in office_1 (a chair and the floor), one pano.
+void WriteArea(const std::string& dir, const json& pose) {
+  fs::create_directories(dir + "/3d");
+  WriteFile(dir + "/3d/semantic.obj",
+            "mtllib semantic.mtl\nv 0 0 0\nv 2 0 0\nv 2 2 0\nv 0 2 0\n"
+            "usemtl chair_1_office_1_1\nf 1 2 3\nusemtl floor_1_office_1_1\nf 1 3 4\n");
+  fs::create_directories(dir + "/pano/pose");
+  WriteFile(dir + "/pano/pose/camera_abc_office_1_frame_equirectangular_domain_pose.json",
+            pose.dump());
+  WritePanorama(dir + "/pano/rgb/camera_abc_office_1_frame_equirectangular_domain_rgb.png", 64);
+}
+
+TEST(Stanford2d3ds, PoseDirectionIsCheckedAgainstTheCameraLocation) {
+  TempDir t;
+  // A camera at c = (1, 2, 1.5) looking along world +x, OpenCV axes (y down).
+  Eigen::Matrix3d r;  // world from camera: columns are the camera's x, y, z in the world
+  r.col(0) = Eigen::Vector3d(0, -1, 0);
+  r.col(1) = Eigen::Vector3d(0, 0, -1);
+  r.col(2) = Eigen::Vector3d(1, 0, 0);
+  const Eigen::Vector3d c(1, 2, 1.5);
+  auto rows = [](const Eigen::Matrix3d& m, const Eigen::Vector3d& t) {
+    json a = json::array();
+    for (int i = 0; i < 3; ++i) a.push_back({m(i, 0), m(i, 1), m(i, 2), t[i]});
+    return a;
+  };
+  const Eigen::Matrix3d rt = r.transpose();
+  json pose = {{"camera_rt_matrix", rows(rt, -rt * c)},
+               {"camera_location", {c.x(), c.y(), c.z()}},
+               {"camera_uuid", "abc"}};
+  WriteArea(t / "area_1", pose);
+  const SourceOptions o = Options("2d3ds", t / "work");
+  Scan scan = ReadSource(t / "area_1", o);
+  ASSERT_EQ(scan.panoramas.size(), 1u);
+  EXPECT_EQ(scan.panoramas[0].name, "abc");
+  EXPECT_TRUE(scan.panoramas[0].world_from_camera.rotation.toRotationMatrix().isApprox(r, 1e-12));
+  EXPECT_NE(scan.notes.back().find("world to camera"), std::string::npos);
+  // The same pose written camera → world reads the same.
+  pose["camera_rt_matrix"] = rows(r, c);
+  WriteArea(t / "area_1", pose);
+  scan = ReadSource(t / "area_1", o);
+  EXPECT_TRUE(scan.panoramas[0].world_from_camera.rotation.toRotationMatrix().isApprox(r, 1e-12));
+  EXPECT_NE(scan.notes.back().find("camera to world"), std::string::npos);
+  // Per-face truth from the materials: the chair is an object, both faces are office_1's.
+  EXPECT_EQ(testing::ReadFile(*scan.truth_objects_file), "chair_1_office_1\tchair\n-\n");
+  EXPECT_EQ(testing::ReadFile(*scan.truth_rooms_file),
+            "office_1\thome_office\noffice_1\thome_office\n");
+  // Neither reading puts the camera at camera_location: refused, naming both distances.
+  pose["camera_location"] = {5, 5, 5};
+  WriteArea(t / "area_1", pose);
+  const std::string e = ErrorOf([&] { ReadSource(t / "area_1", o); });
+  EXPECT_NE(e.find("camera_rt_matrix and camera_location disagree"), std::string::npos) << e;
+  EXPECT_NE(e.find("_domain_pose.json"), std::string::npos) << e;
+}
+
+// The same synthetic building, native and in a dataset's layout, ingested: the same mesh (bit
+// for bit), cameras and poses; the layout's annotations give the same truth.
+class LayoutRoundTrip : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(LayoutRoundTrip, IngestsAsTheNativeScanDoes) {
+  const std::string format = GetParam();
+  TempDir t;
+  const auto synth = RunSg3d("synth --out " + ShellQuote(t.path()) + " --layout " + format +
+                             " --seed 5 --rooms 2 --pano-width 256");
+  ASSERT_EQ(synth.exit_code, 0) << synth.err;
+  const std::string folder = format == "gibson" ? t / "Synthville" : t / "area_1";
+  const auto a = RunSg3d("ingest " + ShellQuote(t / "native") + " --db " + ShellQuote(t / "n.db"));
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto b = RunSg3d("truth " + ShellQuote(folder) + " --format " + format + " --db " +
+                         ShellQuote(t / "l.db"));
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  auto n = db::Database::Open(t / "n.db", db::Database::Mode::kReadOnly);
+  auto l = db::Database::Open(t / "l.db", db::Database::Mode::kReadOnly);
+  EXPECT_EQ(db::StoredMeshChecksum(*n), db::StoredMeshChecksum(*l));
+  const auto pn = db::ReadPanoramas(*n), pl = db::ReadPanoramas(*l);
+  ASSERT_EQ(pn.size(), pl.size());
+  for (size_t i = 0; i < pn.size(); ++i) {
+    EXPECT_EQ(pn[i].name, pl[i].name);
+    EXPECT_LT((pn[i].world_from_camera.position - pl[i].world_from_camera.position).norm(), 1e-9);
+    EXPECT_LT(pn[i].world_from_camera.rotation.angularDistance(pl[i].world_from_camera.rotation),
+              1e-9);
+  }
+  // The annotation's objects are the synthetic truth's (those of the dataset's classes).
+  auto gt = db::Database::Open(t / "native/gt.db", db::Database::Mode::kReadOnly);
+  const std::string classes =
+      format == "gibson" ? "" : " WHERE class IN ('chair', 'couch', 'dining table')";
+  EXPECT_EQ(testing::Int(*gt, "SELECT count(*) FROM object" + classes),
+            testing::Int(*l, "SELECT count(*) FROM object"));
+  EXPECT_GT(testing::Int(*l, "SELECT count(*) FROM object"), 0);
+  std::multiset<std::vector<uint32_t>> truth_sets, layout_sets;
+  for (auto& [id, faces] : db::ReadObjectFaces(*l)) layout_sets.insert(faces);
+  db::Statement s = gt->Prepare("SELECT id FROM object" + classes);
+  std::set<int64_t> kept;
+  while (s.Step()) kept.insert(s.Int(0));
+  for (auto& [id, faces] : db::ReadObjectFaces(*gt)) {
+    if (kept.count(id)) truth_sets.insert(faces);
+  }
+  EXPECT_EQ(truth_sets, layout_sets);
+  // Rooms: the same face sets; categories where the dataset's vocabulary has them.
+  std::multiset<std::vector<uint32_t>> truth_rooms, layout_rooms;
+  for (auto& [id, faces] : db::ReadRoomFaces(*gt)) truth_rooms.insert(faces);
+  for (auto& [id, faces] : db::ReadRoomFaces(*l)) layout_rooms.insert(faces);
+  EXPECT_EQ(truth_rooms, layout_rooms);
+}
+
+INSTANTIATE_TEST_SUITE_P(Layouts, LayoutRoundTrip, ::testing::Values("gibson", "2d3ds"));
+
+// import → build → eval: a build from the Gibson layout scores as the native scan's build does
+// (the simulated detector given the same truth), and `sg3d truth` from the layout's
+// annotation is a ground truth eval takes.
+TEST(LayoutRoundTrip, BuildFromGibsonScoresAsTheNativeBuild) {
+  TempDir t;
+  const std::string q = ShellQuote(t.path());
+  ASSERT_EQ(RunSg3d("synth --out " + q + " --layout gibson --seed 5 --rooms 2 --pano-width 256")
+                .exit_code,
+            0);
+  const std::string oracle = " --oracle-truth " + ShellQuote(t / "native/gt.db") +
+                             " --oracle-distractors " + ShellQuote(t / "native/distractors.json");
+  auto n = RunSg3d("build " + ShellQuote(t / "native") + " --db " + ShellQuote(t / "n.db"));
+  ASSERT_EQ(n.exit_code, 0) << n.err;
+  auto g = RunSg3d("build " + ShellQuote(t / "Synthville") + " --format gibson --db " +
+                   ShellQuote(t / "g.db") + oracle);
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  // Without a truth the oracle cannot run on a dataset: one clear line.
+  auto refused = RunSg3d("build " + ShellQuote(t / "Synthville") + " --format gibson --db " +
+                         ShellQuote(t / "x.db"));
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.err.find("pass --oracle-truth GT.db"), std::string::npos) << refused.err;
+  auto score = [&](const std::string& pred, const std::string& truth) {
+    auto r = RunSg3d("eval --pred " + ShellQuote(pred) + " --gt " + ShellQuote(truth) + " --json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    json j = json::parse(r.out);
+    j.erase("poses");  // the same poses, through a quaternion round trip: equal to 1e-12
+    return j;
+  };
+  const json native = score(t / "n.db", t / "native/gt.db");
+  EXPECT_EQ(score(t / "g.db", t / "native/gt.db"), native);
+  EXPECT_GT(native["mesh"]["AP"].get<double>(), 0.3);
+  ASSERT_EQ(RunSg3d("truth " + ShellQuote(t / "Synthville") + " --format gibson --db " +
+                    ShellQuote(t / "gl.db"))
+                .exit_code,
+            0);
+  // The layout's truth has the same objects; it takes the file's (registered) poses as true,
+  // so which faces count as seen, and the scores, differ a little from the synthetic truth's.
+  const json from_layout = score(t / "g.db", t / "gl.db");
+  EXPECT_EQ(from_layout["mesh"]["ground_truth"], native["mesh"]["ground_truth"]);
+  EXPECT_EQ(from_layout["mesh"]["predictions"], native["mesh"]["predictions"]);
+  EXPECT_EQ(from_layout["counts"]["exact_cells"], native["counts"]["exact_cells"]);
+}
+
+}  // namespace
+}  // namespace sg3d
