@@ -14,6 +14,7 @@
 #include "db/readers.h"
 #include "framing/image_io.h"
 #include "scan/mesh_io.h"
+#include "scan/scan.h"
 #include "tests/test_support.h"
 #include "util/error.h"
 
@@ -196,7 +197,9 @@ TEST_P(LayoutRoundTrip, IngestsAsTheNativeScanDoes) {
   const auto synth = RunSg3d("synth --out " + ShellQuote(t.path()) + " --layout " + format +
                              " --seed 5 --rooms 2 --pano-width 256");
   ASSERT_EQ(synth.exit_code, 0) << synth.err;
-  const std::string folder = format == "gibson" ? t / "Synthville" : t / "area_1";
+  const std::string folder = format == "gibson"   ? t / "Synthville"
+                             : format == "2d3ds"  ? t / "area_1"
+                                                  : t / "synthHouse1";
   const auto a = RunSg3d("ingest " + ShellQuote(t / "native") + " --db " + ShellQuote(t / "n.db"));
   ASSERT_EQ(a.exit_code, 0) << a.err;
   const auto b = RunSg3d("truth " + ShellQuote(folder) + " --format " + format + " --db " +
@@ -216,7 +219,7 @@ TEST_P(LayoutRoundTrip, IngestsAsTheNativeScanDoes) {
   // The annotation's objects are the synthetic truth's (those of the dataset's classes).
   auto gt = db::Database::Open(t / "native/gt.db", db::Database::Mode::kReadOnly);
   const std::string classes =
-      format == "gibson" ? "" : " WHERE class IN ('chair', 'couch', 'dining table')";
+      format != "2d3ds" ? "" : " WHERE class IN ('chair', 'couch', 'dining table')";
   EXPECT_EQ(testing::Int(*gt, "SELECT count(*) FROM object" + classes),
             testing::Int(*l, "SELECT count(*) FROM object"));
   EXPECT_GT(testing::Int(*l, "SELECT count(*) FROM object"), 0);
@@ -236,7 +239,64 @@ TEST_P(LayoutRoundTrip, IngestsAsTheNativeScanDoes) {
   EXPECT_EQ(truth_rooms, layout_rooms);
 }
 
-INSTANTIATE_TEST_SUITE_P(Layouts, LayoutRoundTrip, ::testing::Values("gibson", "2d3ds"));
+INSTANTIATE_TEST_SUITE_P(Layouts, LayoutRoundTrip,
+                         ::testing::Values("gibson", "2d3ds", "matterport"));
+
+// The skyboxes stitched back: the panorama the synthetic building was rendered as, to within
+// two resamplings (faces at a quarter of the panorama's width, JPEG at 95).
+TEST(Matterport, SkyboxesStitchIntoThePanorama) {
+  TempDir t;
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
+                    " --layout matterport --seed 5 --rooms 2 --pano-width 512")
+                .exit_code,
+            0);
+  const Scan scan = ReadSource(t / "synthHouse1", Options("matterport", t / "work"));
+  const Scan native = ReadScan(t / "native");
+  ASSERT_EQ(scan.panoramas.size(), native.panoramas.size());
+  for (size_t i = 0; i < scan.panoramas.size(); ++i) {
+    Image8 a, b;
+    ReadColorImage(scan.panoramas[i].path, &a);
+    ReadColorImage(native.panoramas[i].path, &b);
+    ASSERT_EQ(a.width, b.width);
+    ASSERT_EQ(a.height, b.height);
+    double diff = 0;
+    for (size_t k = 0; k < a.data.size(); ++k) diff += std::abs(int(a.data[k]) - int(b.data[k]));
+    EXPECT_LT(diff / a.data.size(), 4.0) << scan.panoramas[i].name;
+    // Its pose: skybox 1's orientation, the tripod's centre.
+    EXPECT_LT(scan.panoramas[i].world_from_camera.rotation.angularDistance(
+                  native.panoramas[i].world_from_camera.rotation),
+              1e-9);
+  }
+  // Stitched once: a second read reuses the panoramas (their files are newer than the faces).
+  const auto before = fs::last_write_time(scan.panoramas[0].path);
+  ReadSource(t / "synthHouse1", Options("matterport", t / "work"));
+  EXPECT_EQ(fs::last_write_time(scan.panoramas[0].path), before);
+}
+
+TEST(Matterport, BadHouseFilesAreRefusedNamingTheRecord) {
+  TempDir t;
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
+                    " --layout matterport --seed 5 --rooms 2 --pano-width 128")
+                .exit_code,
+            0);
+  const std::string house = t / "synthHouse1/house_segmentations/synthHouse1.house";
+  const std::string text = testing::ReadFile(house);
+  const SourceOptions o = Options("matterport", t / "work");
+  WriteFile(house, text.substr(0, text.size() / 2));
+  std::string e = ErrorOf([&] { ReadSource(t / "synthHouse1", o); });
+  EXPECT_NE(e.find("synthHouse1.house: "), std::string::npos) << e;
+  EXPECT_NE(e.find(": ended before "), std::string::npos) << e;
+  std::string bad = text;
+  bad.replace(bad.find("\nR "), 3, "\nX ");
+  WriteFile(house, bad);
+  e = ErrorOf([&] { ReadSource(t / "synthHouse1", o); });
+  EXPECT_NE(e.find("region 0: expected 'R', got 'X'"), std::string::npos) << e;
+  bad = text;
+  bad.replace(0, 9, "ASCII 2.0");
+  WriteFile(house, bad);
+  e = ErrorOf([&] { ReadSource(t / "synthHouse1", o); });
+  EXPECT_NE(e.find(".house version '2.0', expected 1.1"), std::string::npos) << e;
+}
 
 // import → build → eval: a build from the Gibson layout scores as the native scan's build does
 // (the simulated detector given the same truth), and `sg3d truth` from the layout's

@@ -34,3 +34,27 @@ const std::vector<std::pair<std::string, std::string>>& Stanford2d3dsClasses();
 const std::vector<std::pair<std::string, std::string>>& Stanford2d3dsRoomTypes();
 
 }  // namespace sg3d
+
+namespace sg3d {
+
+// Matterport3D (docs/DATASETS.md). Skybox k (0 up, 1 the flat camera's yaw-5 view, 2 right,
+// 3 behind, 4 left, 5 down) of a panorama whose sg3d frame is skybox 1's in OpenCV axes:
+// the rotation taking a direction of the panorama's frame to skybox k's (OpenCV axes: x right,
+// y down, z forward; each face a 90° pinhole with a centred principal point).
+Eigen::Matrix3d MatterportSkyboxFromPanorama(int k);
+// The panorama's world_from_camera from the camera → world matrix of its image i1_5 (the
+// Matterport camera looks along −z with y up) and its centre.
+Pose MatterportPanoramaPose(const Eigen::Matrix3d& i1_5_to_world, const Eigen::Vector3d& centre);
+// The inverse: i1_5's camera → world rotation for a panorama's pose.
+Eigen::Matrix3d MatterportI15ToWorld(const Pose& panorama);
+// A region label's scene category ("" where sg3d's vocabulary has none), and an object's COCO
+// class from its raw label and mpcat40 name ("" for structure and classes COCO lacks).
+std::string MatterportRegionCategory(const std::string& label);
+std::string MatterportCocoClass(const std::string& raw_label, const std::string& mpcat40);
+// The tables behind them, for docs and the synthetic layout: (region code, scene category),
+// (raw label, COCO class), (mpcat40 name, COCO class).
+const std::vector<std::pair<std::string, std::string>>& MatterportRegionTable();
+const std::vector<std::pair<std::string, std::string>>& MatterportRawLabelTable();
+const std::vector<std::pair<std::string, std::string>>& MatterportMpcat40Table();
+
+}  // namespace sg3d

@@ -34,7 +34,7 @@ void SourceOptions::Check() const {
 }
 
 const std::vector<std::string>& Formats() {
-  static const std::vector<std::string> formats = {"native", "gibson", "2d3ds"};
+  static const std::vector<std::string> formats = {"native", "gibson", "2d3ds", "matterport"};
   return formats;
 }
 
@@ -45,8 +45,10 @@ Scan ReadSource(const std::string& src, const SourceOptions& options) {
     scan = ReadScan(src, {options.quaternion_tolerance});
   } else if (options.format == "gibson") {
     scan = ReadGibson(src, options);
-  } else {
+  } else if (options.format == "2d3ds") {
     scan = Read2d3ds(src, options);
+  } else {
+    scan = ReadMatterport(src, options);
   }
   if (!options.building.empty()) scan.name = options.building;
   return scan;

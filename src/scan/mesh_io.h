@@ -22,8 +22,11 @@ Mesh ParseObj(const std::string& text, const std::string& path);
 enum class PlyFormat { kBinaryLittleEndian, kAscii };
 // Writes vertices (float x, y, z; uchar r, g, b if present), faces (uchar count, int indices)
 // and each face property as a double.
+// Face properties are written as double, those named in `int_face_properties` as int (as
+// Matterport3D's house segmentations carry face_material, face_segment, face_category).
 void WritePly(const Mesh& mesh, const std::string& path,
-              PlyFormat format = PlyFormat::kBinaryLittleEndian);
+              PlyFormat format = PlyFormat::kBinaryLittleEndian,
+              const std::vector<std::string>& int_face_properties = {});
 
 struct MeshReport {
   size_t degenerate_faces = 0;  // repeated vertex or zero area: kept, so that face ids hold

@@ -1,5 +1,6 @@
 // PLY reader and writer. Reference: Paul Bourke's PLY format description. Every element of
 // the file is parsed (unknown ones are skipped), so truncation is caught wherever it happens.
+#include <algorithm>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -418,7 +419,12 @@ Mesh ParsePly(const std::vector<char>& data, const std::string& path) {
   return mesh;
 }
 
-void WritePly(const Mesh& mesh, const std::string& path, PlyFormat format) {
+void WritePly(const Mesh& mesh, const std::string& path, PlyFormat format,
+              const std::vector<std::string>& int_face_properties) {
+  auto is_int = [&](const std::string& name) {
+    return std::find(int_face_properties.begin(), int_face_properties.end(), name) !=
+           int_face_properties.end();
+  };
   std::ofstream out(path, std::ios::binary);
   if (!out) Fail(path, ": cannot open for writing");
   const bool ascii = format == PlyFormat::kAscii;
@@ -432,7 +438,7 @@ void WritePly(const Mesh& mesh, const std::string& path, PlyFormat format) {
       << "property list uchar int vertex_indices\n";
   for (const auto& [name, values] : mesh.face_properties) {
     SG3D_CHECK(values.size() == mesh.NumFaces(), "face property ", name);
-    out << "property double " << name << "\n";
+    out << "property " << (is_int(name) ? "int " : "double ") << name << "\n";
   }
   out << "end_header\n";
   static_assert(std::endian::native == std::endian::little, "binary PLY writer assumes LE");
@@ -465,7 +471,13 @@ void WritePly(const Mesh& mesh, const std::string& path, PlyFormat format) {
     } else {
       put(uint8_t{3});
       for (int k = 0; k < 3; ++k) put(static_cast<int32_t>(mesh.faces[3 * f + k]));
-      for (const auto& [name, values] : mesh.face_properties) put(values[f]);
+      for (const auto& [name, values] : mesh.face_properties) {
+        if (is_int(name)) {
+          put(static_cast<int32_t>(values[f]));
+        } else {
+          put(values[f]);
+        }
+      }
     }
   }
   out.write(buf.data(), static_cast<std::streamsize>(buf.size()));

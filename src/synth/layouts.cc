@@ -6,7 +6,10 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <iomanip>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "datasets/conventions.h"
 #include "datasets/datasets.h"
@@ -290,6 +293,201 @@ LayoutResult Write2d3ds(const Source& s, const fs::path& root) {
   return {dir.string(), "2d3ds", s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
 }
 
+std::string Hashed(std::string s) {  // .house labels write spaces as '#'
+  for (char& c : s) {
+    if (c == ' ') c = '#';
+  }
+  return s;
+}
+
+// The six skybox faces of a panorama: each face pixel samples the panorama along its ray.
+void WriteSkybox(const ScanCamera& cam, const fs::path& dir) {
+  const cv::Mat pano = cv::imread(cam.path, cv::IMREAD_COLOR);
+  if (pano.empty()) Fail(cam.path, ": cannot read panorama");
+  const int s = pano.cols / 4;
+  const EquirectangularModel model(pano.cols, pano.rows);
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Matrix3d to_pano = MatterportSkyboxFromPanorama(k).transpose();
+    cv::Mat map_x(s, s, CV_32F), map_y(s, s, CV_32F);
+    for (int v = 0; v < s; ++v) {
+      for (int u = 0; u < s; ++u) {
+        const Eigen::Vector3d d(((u + 0.5) - 0.5 * s) / (0.5 * s), ((v + 0.5) - 0.5 * s) / (0.5 * s),
+                                1.0);
+        const Eigen::Vector2d px = model.RayToPixel(to_pano * d);
+        map_x.at<float>(v, u) = static_cast<float>(px.x() - 0.5);
+        map_y.at<float>(v, u) = static_cast<float>(std::clamp(px.y() - 0.5, 0.0, pano.rows - 1.0));
+      }
+    }
+    cv::Mat face;
+    cv::remap(pano, face, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_WRAP);
+    const fs::path out = dir / (cam.name + "_skybox" + std::to_string(k) + "_sami.jpg");
+    if (!cv::imwrite(out.string(), face, {cv::IMWRITE_JPEG_QUALITY, 95})) {
+      Fail(out.string(), ": cannot write skybox image");
+    }
+  }
+}
+
+LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
+  const std::string house = "synthHouse1";
+  const fs::path dir = root / house;
+  for (const char* sub : {"house_segmentations", "undistorted_camera_parameters",
+                          "matterport_skybox_images"}) {
+    fs::create_directories(dir / sub);
+  }
+  // Regions: one per true room, labelled by the region code of its category ('z': other).
+  std::map<int64_t, int> region_of_room;
+  std::vector<std::string> region_lines;
+  for (const TruthRoom& r : s.rooms) {
+    std::string code = "z";
+    for (const auto& [c, category] : MatterportRegionTable()) {
+      if (category == r.category) {
+        code = c;
+        break;
+      }
+    }
+    const Eigen::Vector3d lo = r.location - 0.5 * r.size, hi = r.location + 0.5 * r.size;
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "R  %zu %d 0 0  %s  %.6f %.6f %.6f  %.6f %.6f %.6f  %.6f %.6f %.6f  %.6f  0 0 0 0\n",
+                  region_lines.size(), 0, code.c_str(), r.location.x(), r.location.y(), lo.z(),
+                  lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), r.size.z());
+    region_of_room[r.id] = static_cast<int>(region_lines.size());
+    region_lines.push_back(line);
+  }
+  // Categories: one per class used, and the structure's "wall".
+  std::vector<std::pair<std::string, std::string>> categories;  // (raw label, mpcat40)
+  auto category_of = [&](const std::string& raw, const std::string& mpcat40) {
+    for (size_t i = 0; i < categories.size(); ++i) {
+      if (categories[i].first == raw) return static_cast<int>(i);
+    }
+    categories.emplace_back(raw, mpcat40);
+    return static_cast<int>(categories.size() - 1);
+  };
+  // Objects: the true ones, then per room the structure (walls, floor, ceiling) as one "wall".
+  struct HouseObject {
+    int region, category;
+    Eigen::Vector3d location, size;
+  };
+  std::vector<HouseObject> objects;
+  std::map<int64_t, int> object_of_truth;
+  for (const TruthObject& o : s.objects) {
+    std::string mpcat40 = "objects";
+    for (const auto& [m, coco] : MatterportMpcat40Table()) {
+      if (coco == o.cls) mpcat40 = m;
+    }
+    const auto room = region_of_room.find(o.room);
+    object_of_truth[o.id] = static_cast<int>(objects.size());
+    objects.push_back({room == region_of_room.end() ? -1 : room->second,
+                       category_of(o.cls, mpcat40), o.location, o.size});
+  }
+  std::map<int, int> structure_of_region;
+  for (const auto& [room, region] : region_of_room) {
+    structure_of_region[region] = static_cast<int>(objects.size());
+    objects.push_back({region, category_of("wall", "wall"), Eigen::Vector3d::Zero(),
+                       Eigen::Vector3d::Zero()});
+  }
+  // One segment per object (id = index + 1); each face's segment, object and category.
+  Mesh mesh = s.mesh;
+  auto& material = mesh.face_properties["face_material"];
+  auto& segment = mesh.face_properties["face_segment"];
+  auto& category = mesh.face_properties["face_category"];
+  for (size_t f = 0; f < mesh.NumFaces(); ++f) {
+    int o = -1;
+    if (s.face_object[f]) {
+      o = object_of_truth.at(s.face_object[f]);
+    } else if (region_of_room.count(s.face_room[f])) {
+      o = structure_of_region.at(region_of_room.at(s.face_room[f]));
+    }
+    material.push_back(o < 0 ? -1 : o + 1);
+    segment.push_back(o);
+    category.push_back(o < 0 ? -1 : objects[o].category + 1);
+  }
+  WritePly(mesh, (dir / "house_segmentations" / (house + ".ply")).string(),
+           PlyFormat::kBinaryLittleEndian, {"face_material", "face_segment", "face_category"});
+
+  // The cameras: 3 tilts × 6 yaws per panorama, all at its centre; i1_5 is the skybox's.
+  const double fx = 1075.0, cx = 629.5, cy = 522.5;
+  std::ostringstream conf, images;
+  conf << "dataset matterport\nn_images " << 18 * s.scan.panoramas.size()
+       << "\ndepth_directory undistorted_depth_images\ncolor_directory undistorted_color_images\n";
+  std::ostringstream panoramas;
+  size_t image_index = 0;
+  for (size_t p = 0; p < s.scan.panoramas.size(); ++p) {
+    const ScanCamera& cam = s.scan.panoramas[p];
+    const Eigen::Matrix3d i15 = MatterportI15ToWorld(cam.world_from_camera);
+    const Eigen::Vector3d& c = cam.world_from_camera.position;
+    const auto room = s.camera_room.find(cam.name);
+    const int region = room != s.camera_room.end() && region_of_room.count(room->second)
+                           ? region_of_room.at(room->second)
+                           : -1;
+    char line[256];
+    std::snprintf(line, sizeof line, "P  %s  %zu %d 0  %.9f %.9f %.9f  0 0 0 0 0\n",
+                  cam.name.c_str(), p, region, c.x(), c.y(), c.z());
+    panoramas << line;
+    for (int tilt = 0; tilt < 3; ++tilt) {
+      conf << "intrinsics_matrix " << fx << " 0 " << cx << "  0 " << fx << " " << cy
+           << "  0 0 1\n";
+      for (int yaw = 0; yaw < 6; ++yaw) {
+        // About the Matterport camera's own axes: y (up) for the yaw, x for the tilt.
+        const Eigen::Matrix3d r =
+            i15 * Eigen::AngleAxisd((yaw - 5) * M_PI / 3, Eigen::Vector3d::UnitY()).matrix() *
+            Eigen::AngleAxisd((1 - tilt) * M_PI / 6, Eigen::Vector3d::UnitX()).matrix();
+        Eigen::Matrix4d ctw = Eigen::Matrix4d::Identity();
+        ctw.block<3, 3>(0, 0) = r;
+        ctw.block<3, 1>(0, 3) = c;
+        const std::string stem = cam.name + "_%c" + std::to_string(tilt) + "_" + std::to_string(yaw);
+        char depth[128], color[128];
+        std::snprintf(depth, sizeof depth, stem.c_str(), 'd');
+        std::snprintf(color, sizeof color, stem.c_str(), 'i');
+        conf << "scan " << depth << ".png " << color << ".jpg";
+        for (int k = 0; k < 16; ++k) conf << " " << std::setprecision(17) << ctw(k / 4, k % 4);
+        conf << "\n";
+        const Eigen::Matrix4d wtc = ctw.inverse();
+        images << "I  " << image_index++ << " " << p << "  " << cam.name << "  " << tilt << " "
+               << yaw << " ";
+        for (int k = 0; k < 16; ++k) images << " " << std::setprecision(17) << wtc(k / 4, k % 4);
+        images << "  " << fx << " 0 " << cx << " 0 " << fx << " " << cy << " 0 0 1  1280 1024  "
+               << c.x() << " " << c.y() << " " << c.z() << "  0 0 0 0 0\n";
+      }
+    }
+    WriteSkybox(cam, dir / "matterport_skybox_images");
+  }
+  {
+    std::ofstream out(dir / "undistorted_camera_parameters" / (house + ".conf"));
+    out << conf.str();
+    if (!out) Fail(house, ".conf: write failed");
+  }
+
+  Eigen::Vector3d lo, hi;
+  s.mesh.Bounds(&lo, &hi);
+  std::ofstream h(dir / "house_segmentations" / (house + ".house"));
+  h << std::setprecision(9) << "ASCII 1.1\n";
+  h << "H  " << house << "  house  " << image_index << " " << s.scan.panoramas.size()
+    << " 0 0 " << objects.size() << " " << objects.size() << " " << categories.size() << " "
+    << region_lines.size() << " 0 1  0 0 0 0 0  " << lo.x() << " " << lo.y() << " " << lo.z()
+    << " " << hi.x() << " " << hi.y() << " " << hi.z() << "  0 0 0 0 0\n";
+  h << "L  0 " << region_lines.size() << "  -  " << 0.5 * (lo.x() + hi.x()) << " "
+    << 0.5 * (lo.y() + hi.y()) << " " << lo.z() << "  " << lo.x() << " " << lo.y() << " "
+    << lo.z() << " " << hi.x() << " " << hi.y() << " " << hi.z() << "  0 0 0 0 0\n";
+  for (const std::string& r : region_lines) h << r;
+  h << panoramas.str() << images.str();
+  for (size_t c = 0; c < categories.size(); ++c) {
+    h << "C  " << c << "  " << c + 1 << " " << Hashed(categories[c].first) << "  " << c + 1 << " "
+      << Hashed(categories[c].second) << "  0 0 0 0 0\n";
+  }
+  for (size_t o = 0; o < objects.size(); ++o) {
+    const HouseObject& ob = objects[o];
+    h << "O  " << o << " " << ob.region << " " << ob.category << "  " << ob.location.x() << " "
+      << ob.location.y() << " " << ob.location.z() << "  1 0 0  0 1 0  " << 0.5 * ob.size.x()
+      << " " << 0.5 * ob.size.y() << " " << 0.5 * ob.size.z() << "  0 0 0 0 0 0 0 0\n";
+  }
+  for (size_t o = 0; o < objects.size(); ++o) {
+    h << "E  " << o << " " << o << " " << o + 1 << "  0  0 0 0  0 0 0 0 0 0  0 0 0 0 0\n";
+  }
+  if (!h) Fail(house, ".house: write failed");
+  return {dir.string(), "matterport", s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
+}
+
 }  // namespace
 
 LayoutResult WriteLayout(const std::string& format, const std::string& scan_dir,
@@ -297,7 +495,8 @@ LayoutResult WriteLayout(const std::string& format, const std::string& scan_dir,
   const Source s = ReadSynthetic(scan_dir);
   if (format == "gibson") return WriteGibson(s, out_dir);
   if (format == "2d3ds") return Write2d3ds(s, out_dir);
-  Fail("--layout: no synthetic layout '", format, "' (layouts: gibson, 2d3ds)");
+  if (format == "matterport") return WriteMatterport(s, out_dir);
+  Fail("--layout: no synthetic layout '", format, "' (layouts: gibson, 2d3ds, matterport)");
 }
 
 }  // namespace sg3d
