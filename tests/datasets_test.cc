@@ -14,6 +14,7 @@
 #include "db/readers.h"
 #include "framing/image_io.h"
 #include "scan/mesh_io.h"
+#include "scan/room_labels.h"
 #include "scan/scan.h"
 #include "tests/test_support.h"
 #include "util/error.h"
@@ -271,6 +272,111 @@ TEST(Matterport, SkyboxesStitchIntoThePanorama) {
   const auto before = fs::last_write_time(scan.panoramas[0].path);
   ReadSource(t / "synthHouse1", Options("matterport", t / "work"));
   EXPECT_EQ(fs::last_write_time(scan.panoramas[0].path), before);
+}
+
+TEST(Zind, PosesFollowTheOfficialSphericalMapping) {
+  // A panorama at plan (4, 2), rotation 30°: the official cartesian_to_sphere puts a local
+  // point at azimuth atan2(−x, y), so local +y is the centre column and local −x a quarter
+  // turn to the right.
+  const double mpc = 0.5, scale = 3, rotation = 30;
+  const Eigen::Vector2d t(4, 2);
+  const Eigen::Vector2d world = mpc * ZindPlanFromWorld(t);
+  const Pose pose = ZindCameraPose(rotation, world, 1.5);
+  EXPECT_NEAR(pose.rotation.toRotationMatrix().determinant(), 1.0, 1e-12);
+  const Eigen::Matrix2d rot = Eigen::Rotation2Dd(rotation * M_PI / 180).toRotationMatrix();
+  auto world_of = [&](const Eigen::Vector2d& local) -> Eigen::Vector3d {
+    const Eigen::Vector2d w = mpc * ZindPlanFromWorld(scale * rot * local + t);
+    return {w.x(), w.y(), 1.5};
+  };
+  const EquirectangularModel model(2048, 1024);
+  auto column = [&](const Eigen::Vector2d& local) {
+    const Eigen::Vector3d d = pose.rotation.inverse() * (world_of(local) - pose.position);
+    return model.RayToPixel(d).x();
+  };
+  EXPECT_NEAR(column({0, 2}), 1024, 1e-6);        // straight ahead
+  EXPECT_NEAR(column({-2, 0}), 1024 + 512, 1e-6);  // local −x: to the right
+  EXPECT_NEAR(column({2, 0}), 1024 - 512, 1e-6);
+  EXPECT_NEAR(ZindRotationOf(pose), rotation, 1e-9);
+  EXPECT_EQ(ZindRoomCategory("Primary Bathroom"), "bathroom");
+  EXPECT_EQ(ZindRoomCategory("walk-in closet"), "closet");
+  EXPECT_EQ(ZindRoomCategory("living room"), "living_room");
+  EXPECT_EQ(ZindRoomCategory("other"), "");
+}
+
+// The mesh built from the layouts: each room's floor is its layout's area, its walls its
+// perimeter times its height less its doors.
+TEST(Zind, MeshFromLayoutsHasTheRoomsAndTheirDoors) {
+  TempDir t;
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
+                    " --layout zind --seed 5 --rooms 3 --pano-width 256")
+                .exit_code,
+            0);
+  const Scan scan = ReadSource(t / "000", Options("zind", t / "work"));
+  const Scan native = ReadScan(t / "native");
+  ASSERT_EQ(scan.panoramas.size(), native.panoramas.size());
+  for (const ScanCamera& c : scan.panoramas) {
+    // The synthetic panoramas' registered poses, levelled (ZInD's panoramas are upright).
+    const ScanCamera* n = nullptr;  // the native panorama whose image this one is
+    for (const ScanCamera& m : native.panoramas) {
+      if (testing::ReadFile(m.path) == testing::ReadFile(c.path)) n = &m;
+    }
+    ASSERT_NE(n, nullptr) << c.name;
+    EXPECT_LT((c.world_from_camera.position - n->world_from_camera.position).norm(), 1e-9);
+    EXPECT_LT(c.world_from_camera.rotation.angularDistance(n->world_from_camera.rotation),
+              2.5 * M_PI / 180);
+  }
+  const Mesh mesh = ReadScanMesh(scan);
+  const RoomLabels rooms = ReadRoomLabels(*scan.truth_rooms_file, mesh.NumFaces());
+  const json plan = json::parse(testing::ReadFile(t / "native/plan.json"));
+  ASSERT_EQ(rooms.names.size(), plan["rooms"].size());
+  for (size_t r = 0; r < rooms.names.size(); ++r) {
+    const json& p = plan["rooms"][r];
+    const double w = p["rect"][2].get<double>() - p["rect"][0].get<double>() - 0.1;
+    const double d = p["rect"][3].get<double>() - p["rect"][1].get<double>() - 0.1;
+    double floor = 0, wall = 0;
+    for (size_t f = 0; f < mesh.NumFaces(); ++f) {
+      if (rooms.face_room[f] != static_cast<int32_t>(r)) continue;
+      const double nz = mesh.FaceNormal(f).z();
+      if (nz > 0.9) floor += mesh.FaceArea(f);
+      if (std::abs(nz) < 0.1) wall += mesh.FaceArea(f);
+    }
+    EXPECT_NEAR(floor, w * d, 1e-3) << rooms.names[r];
+    const double doors = 0.9 * 2.1 * p["doors"].size();
+    EXPECT_NEAR(wall, 2 * (w + d) * 2.7 - doors, 1e-2) << rooms.names[r];
+  }
+}
+
+TEST(Zind, BadFilesAreRefusedNamingTheField) {
+  TempDir t;
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
+                    " --layout zind --seed 5 --rooms 2 --pano-width 128")
+                .exit_code,
+            0);
+  const std::string path = t / "000/zind_data.json";
+  const json good = json::parse(testing::ReadFile(path));
+  const SourceOptions o = Options("zind", t / "work");
+  json bad = good;
+  bad["merger"]["floor_01"]["complete_room_01"]["partial_room_01"]["pano_1"]
+     ["floor_plan_transformation"].erase("scale");
+  WriteFile(path, bad.dump());
+  std::string e = ErrorOf([&] { ReadSource(t / "000", o); });
+  EXPECT_NE(e.find("merger.floor_01.complete_room_01.partial_room_01.pano_1.floor_plan_"
+                   "transformation: scale: required field is missing"),
+            std::string::npos)
+      << e;
+  bad = good;
+  bad["merger"]["floor_01"]["complete_room_01"]["partial_room_01"]["pano_1"]["layout_complete"]
+     ["doors"]
+         .erase(0);
+  WriteFile(path, bad.dump());
+  e = ErrorOf([&] { ReadSource(t / "000", o); });
+  EXPECT_NE(e.find("doors: expected triplets [left, right, [bottom, top]]"), std::string::npos)
+      << e;
+  bad = good;
+  bad["scale_meters_per_coordinate"]["floor_01"] = nullptr;
+  WriteFile(path, bad.dump());
+  e = ErrorOf([&] { ReadSource(t / "000", o); });
+  EXPECT_NE(e.find("no room with a scale in metres"), std::string::npos) << e;
 }
 
 TEST(Matterport, BadHouseFilesAreRefusedNamingTheRecord) {

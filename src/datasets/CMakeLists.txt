@@ -1,4 +1,4 @@
-add_library(sg3d_datasets STATIC datasets.cc gibson.cc stanford2d3ds.cc matterport.cc ingest.cc)
+add_library(sg3d_datasets STATIC datasets.cc gibson.cc stanford2d3ds.cc matterport.cc zind.cc ingest.cc)
 target_link_libraries(sg3d_datasets PUBLIC sg3d_scan sg3d_db sg3d_geometry sg3d_util
                       PRIVATE opencv_core opencv_imgproc opencv_imgcodecs
                               nlohmann_json::nlohmann_json)

@@ -58,3 +58,18 @@ const std::vector<std::pair<std::string, std::string>>& MatterportRawLabelTable(
 const std::vector<std::pair<std::string, std::string>>& MatterportMpcat40Table();
 
 }  // namespace sg3d
+
+namespace sg3d {
+
+// ZInD: a panorama's local layout frame (camera at the origin, units of the camera's height,
+// z up; left-handed: its azimuth is atan2(−x, y)) goes to the floor plan by
+// g = scale · Rot(rotation°) · local + translation, and the plan to sg3d's world by
+// (x, y) → metres_per_coordinate · (x, −y), which makes it right-handed.
+Pose ZindCameraPose(double rotation_deg, const Eigen::Vector2d& world_xy, double camera_z);
+double ZindRotationOf(const Pose& pose);  // the inverse: the rotation of a (level) pose
+Eigen::Vector2d ZindPlanFromWorld(const Eigen::Vector2d& world_xy);  // metres → plan units · mpc
+// A room label's scene category (keywords, first match; "" for none) and the table behind it.
+std::string ZindRoomCategory(const std::string& label);
+const std::vector<std::pair<std::string, std::string>>& ZindLabelTable();
+
+}  // namespace sg3d

@@ -34,7 +34,8 @@ void SourceOptions::Check() const {
 }
 
 const std::vector<std::string>& Formats() {
-  static const std::vector<std::string> formats = {"native", "gibson", "2d3ds", "matterport"};
+  static const std::vector<std::string> formats = {"native", "gibson", "2d3ds", "matterport",
+                                                   "zind"};
   return formats;
 }
 
@@ -47,8 +48,10 @@ Scan ReadSource(const std::string& src, const SourceOptions& options) {
     scan = ReadGibson(src, options);
   } else if (options.format == "2d3ds") {
     scan = Read2d3ds(src, options);
-  } else {
+  } else if (options.format == "matterport") {
     scan = ReadMatterport(src, options);
+  } else {
+    scan = ReadZind(src, options);
   }
   if (!options.building.empty()) scan.name = options.building;
   return scan;

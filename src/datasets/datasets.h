@@ -11,7 +11,7 @@
 namespace sg3d {
 
 struct SourceOptions {
-  std::string format = "native";  // native, gibson, 2d3ds, matterport (Formats())
+  std::string format = "native";  // native, gibson, 2d3ds, matterport, zind (Formats())
   std::string building;           // building name; empty: the dataset's own (model, area, house)
   // Gibson: the 3D Scene Graph annotation file; empty: SRC/3DSceneGraph_<model>.npz if present.
   std::string annotations;
@@ -34,6 +34,7 @@ Scan ReadSource(const std::string& src, const SourceOptions& options);
 Scan ReadGibson(const std::string& src, const SourceOptions& options);
 Scan Read2d3ds(const std::string& src, const SourceOptions& options);
 Scan ReadMatterport(const std::string& src, const SourceOptions& options);
+Scan ReadZind(const std::string& src, const SourceOptions& options);
 
 // Runs the embedded 3D Scene Graph helper (scripts/sg3d_npz.py) with Debian's python3:
 // `args` after the script; fails naming `what` with the helper's own error line.

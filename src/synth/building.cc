@@ -13,9 +13,8 @@ namespace {
 using Eigen::Vector3d;
 using Eigen::Vector3f;
 
-constexpr double kWall = 0.05;  // each room's wall slab; two back to back make a 0.1 m wall
+constexpr double kWall = kWallThickness;  // two back to back make a 0.1 m wall
 constexpr double kDoorWidth = 0.9;
-constexpr double kDoorHeight = 2.1;
 constexpr double kMinRoomSide = 2.2;
 
 // --- Floor plan ----------------------------------------------------------------------------

@@ -22,6 +22,9 @@ struct Rect {
   bool Inside(const Rect& o) const { return x0 >= o.x0 && y0 >= o.y0 && x1 <= o.x1 && y1 <= o.y1; }
 };
 
+inline constexpr double kWallThickness = 0.05;  // m, each room's wall slab (two make a wall)
+inline constexpr double kDoorHeight = 2.1;      // m, floor to lintel
+
 // A door in one of a room's walls: edge 0 west (x = x0), 1 east (x1), 2 south (y0), 3 north
 // (y1); [a, b] along the edge's coordinate (y for west/east, x for south/north).
 struct Door {

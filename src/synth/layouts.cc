@@ -134,6 +134,14 @@ void WriteJson(const Json& j, const std::string& path) {
 
 Json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) Fail(path, ": cannot open");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 // Euler angles 'sxyz' (static axes; R = Rz(c) Ry(b) Rx(a)), as the 3D Scene Graph stores its
 // camera rotations.
 Eigen::Vector3d EulerSxyz(const Eigen::Matrix3d& r) {
@@ -488,6 +496,108 @@ LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
   return {dir.string(), "matterport", s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
 }
 
+// ZInD's room labels are free text: the word each scene category is written as (one the
+// reader maps back; categories ZInD's homes lack are "other").
+std::string ZindLabelOf(const std::string& category) {
+  static const std::map<std::string, std::string> words = {
+      {"bathroom", "bathroom"},      {"bedroom", "bedroom"},       {"kitchen", "kitchen"},
+      {"living_room", "living room"}, {"dining_room", "dining room"}, {"corridor", "hallway"},
+      {"home_office", "office"},     {"closet", "closet"},         {"utility_room", "laundry"},
+      {"pantry_room", "pantry"},     {"garage", "garage"},         {"staircase", "stairs"},
+      {"lobby", "entry"},            {"storage_room", "storage"},  {"exercise_room", "gym"},
+      {"playroom", "playroom"}};
+  const auto it = words.find(category);
+  return it == words.end() ? "other" : it->second;
+}
+
+LayoutResult WriteZind(const Source& s, const fs::path& root) {
+  const fs::path dir = root / "000";
+  fs::create_directories(dir / "panos");
+  const Json plan = Json::parse(ReadText(s.scan.dir + "/plan.json"));
+  const double wall = plan["wall"].get<double>(), door = plan["door_height"].get<double>();
+  const double ceiling = plan["ceiling_height"].get<double>();
+  const double mpc = 0.5;  // metres per plan coordinate
+  std::map<std::string, std::vector<const ScanCamera*>> cameras_of_room;
+  // gt.db's rooms are the plan's in order: room id i + 1 is room_<i>.
+  for (const auto& [name, room] : s.camera_room) {
+    for (const ScanCamera& c : s.scan.panoramas) {
+      if (c.name == name && room > 0) cameras_of_room["room_" + std::to_string(room - 1)].push_back(&c);
+    }
+  }
+  Json merger = Json::object(), scales = Json::object();
+  size_t panos = 0, rooms = 0;
+  for (size_t i = 0; i < plan["rooms"].size(); ++i) {
+    const Json& r = plan["rooms"][i];
+    const std::string name = r["name"].get<std::string>();
+    const auto cams = cameras_of_room.find(name);
+    if (cams == cameras_of_room.end()) continue;  // ZInD has rooms only where it has panoramas
+    char floor[32], complete[48], partial[48];
+    std::snprintf(floor, sizeof floor, "floor_%02d", r["floor"].get<int>() + 1);
+    std::snprintf(complete, sizeof complete, "complete_room_%02zu", i + 1);
+    std::snprintf(partial, sizeof partial, "partial_room_%02zu", i + 1);
+    scales[floor] = mpc;
+    const double z0 = r["z0"].get<double>();
+    const double x0 = r["rect"][0].get<double>() + wall, y0 = r["rect"][1].get<double>() + wall,
+                 x1 = r["rect"][2].get<double>() - wall, y1 = r["rect"][3].get<double>() - wall;
+    for (size_t k = 0; k < cams->second.size(); ++k) {
+      const ScanCamera& cam = *cams->second[k];
+      const Eigen::Vector3d& p = cam.world_from_camera.position;
+      const double h = p.z() - z0;  // m: the unit of this panorama's local frame
+      const double theta = ZindRotationOf(cam.world_from_camera);
+      const double scale = h / mpc;
+      const Eigen::Vector2d t = ZindPlanFromWorld(p.head<2>()) / mpc;
+      const Eigen::Matrix2d rot = Eigen::Rotation2Dd(theta * M_PI / 180).toRotationMatrix();
+      auto local = [&](double x, double y) {
+        const Eigen::Vector2d l = rot.transpose() * (ZindPlanFromWorld({x, y}) / mpc - t) / scale;
+        return Json::array({l.x(), l.y()});
+      };
+      Json layout;
+      layout["vertices"] = {local(x0, y0), local(x1, y0), local(x1, y1), local(x0, y1)};
+      layout["doors"] = Json::array();
+      for (const Json& d : r["doors"]) {
+        const int edge = d["edge"].get<int>();
+        const double a = d["a"].get<double>(), b = d["b"].get<double>();
+        const double e = edge == 0 ? x0 : edge == 1 ? x1 : edge == 2 ? y0 : y1;
+        if (edge < 2) {
+          layout["doors"].push_back(local(e, a));
+          layout["doors"].push_back(local(e, b));
+        } else {
+          layout["doors"].push_back(local(a, e));
+          layout["doors"].push_back(local(b, e));
+        }
+        layout["doors"].push_back({(z0 - p.z()) / h, (z0 + door - p.z()) / h});
+      }
+      layout["windows"] = Json::array();
+      layout["openings"] = Json::array();
+      layout["internal"] = Json::array();
+      char image[160];
+      std::snprintf(image, sizeof image, "panos/%s_%s_pano_%zu.jpg", floor, partial, panos + 1);
+      fs::copy_file(cam.path, dir / image, fs::copy_options::overwrite_existing);
+      Json pano = {{"label", ZindLabelOf(r["category"].get<std::string>())},
+                   {"is_primary", k == 0},
+                   {"is_inside", true},
+                   {"is_ceiling_flat", true},
+                   {"ceiling_height", ceiling / h},
+                   {"camera_height", 1.0},
+                   {"floor_number", r["floor"].get<int>()},
+                   {"image_path", image},
+                   {"layout_raw", layout},
+                   {"layout_complete", layout},
+                   {"layout_visible", layout},
+                   {"floor_plan_transformation",
+                    {{"translation", {t.x(), t.y()}}, {"rotation", theta}, {"scale", scale}}}};
+      merger[floor][complete][partial]["pano_" + std::to_string(++panos)] = pano;
+    }
+    ++rooms;
+  }
+  Json root_json = {{"scale_meters_per_coordinate", scales},
+                    {"merger", merger},
+                    {"redraw", Json::object()},
+                    {"floorplan_to_redraw_transformation", Json::object()}};
+  WriteJson(root_json, (dir / "zind_data.json").string());
+  return {dir.string(), "zind", panos, 0, rooms};
+}
+
 }  // namespace
 
 LayoutResult WriteLayout(const std::string& format, const std::string& scan_dir,
@@ -496,7 +606,8 @@ LayoutResult WriteLayout(const std::string& format, const std::string& scan_dir,
   if (format == "gibson") return WriteGibson(s, out_dir);
   if (format == "2d3ds") return Write2d3ds(s, out_dir);
   if (format == "matterport") return WriteMatterport(s, out_dir);
-  Fail("--layout: no synthetic layout '", format, "' (layouts: gibson, 2d3ds, matterport)");
+  if (format == "zind") return WriteZind(s, out_dir);
+  Fail("--layout: no synthetic layout '", format, "' (layouts: gibson, 2d3ds, matterport, zind)");
 }
 
 }  // namespace sg3d

@@ -143,6 +143,34 @@ void WriteDistractors(const synth::Building& b, const std::vector<uint32_t>& kep
   out << j.dump(2) << "\n";
 }
 
+// The floor plan as built (`plan.json` beside scan.json): room rectangles, their doors and the
+// heights, which the ZInD layout (sg3d synth --layout zind) draws its room layouts from.
+void WritePlan(const synth::Building& b, const synth::BuildingOptions& o, const std::string& path) {
+  nlohmann::ordered_json j;
+  j["format"] = "sg3d-synth-plan";
+  j["version"] = 1;
+  j["wall"] = synth::kWallThickness;
+  j["door_height"] = synth::kDoorHeight;
+  j["ceiling_height"] = o.ceiling_height;
+  j["rooms"] = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < b.rooms.size(); ++i) {
+    const synth::RoomPlan& r = b.rooms[i];
+    nlohmann::ordered_json room = {{"name", "room_" + std::to_string(i)},
+                                   {"floor", r.floor},
+                                   {"z0", r.z0},
+                                   {"rect", {r.rect.x0, r.rect.y0, r.rect.x1, r.rect.y1}},
+                                   {"category", r.category}};
+    room["doors"] = nlohmann::ordered_json::array();
+    for (const synth::Door& d : r.doors) {
+      room["doors"].push_back({{"edge", d.edge}, {"a", d.a}, {"b", d.b}});
+    }
+    j["rooms"].push_back(room);
+  }
+  std::ofstream out(path);
+  if (!out) Fail(path, ": cannot open for writing");
+  out << j.dump(2) << "\n";
+}
+
 }  // namespace
 
 SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
@@ -218,6 +246,7 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   const std::string gt_path = (fs::path(out_dir) / "gt.db").string();
   const std::string distractors_path = (fs::path(out_dir) / "distractors.json").string();
   WriteDistractors(b, kept, distractors_path);
+  WritePlan(b, bo, (fs::path(out_dir) / "plan.json").string());
   registered.ground_truth_db = gt_path;
   registered.ground_truth_distractors = distractors_path;
   for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(gt_path + suffix);
