@@ -198,9 +198,9 @@ TEST_P(LayoutRoundTrip, IngestsAsTheNativeScanDoes) {
   const auto synth = RunSg3d("synth --out " + ShellQuote(t.path()) + " --layout " + format +
                              " --seed 5 --rooms 2 --pano-width 256");
   ASSERT_EQ(synth.exit_code, 0) << synth.err;
-  const std::string folder = format == "gibson"   ? t / "Synthville"
-                             : format == "2d3ds"  ? t / "area_1"
-                                                  : t / "synthHouse1";
+  const std::string folder = format == "gibson"  ? t / "Synthville"
+                             : format == "2d3ds" ? t / "area_1"
+                                                 : t / "synthHouse1";
   const auto a = RunSg3d("ingest " + ShellQuote(t / "native") + " --db " + ShellQuote(t / "n.db"));
   ASSERT_EQ(a.exit_code, 0) << a.err;
   const auto b = RunSg3d("truth " + ShellQuote(folder) + " --format " + format + " --db " +
@@ -293,7 +293,7 @@ TEST(Zind, PosesFollowTheOfficialSphericalMapping) {
     const Eigen::Vector3d d = pose.rotation.inverse() * (world_of(local) - pose.position);
     return model.RayToPixel(d).x();
   };
-  EXPECT_NEAR(column({0, 2}), 1024, 1e-6);        // straight ahead
+  EXPECT_NEAR(column({0, 2}), 1024, 1e-6);         // straight ahead
   EXPECT_NEAR(column({-2, 0}), 1024 + 512, 1e-6);  // local −x: to the right
   EXPECT_NEAR(column({2, 0}), 1024 - 512, 1e-6);
   EXPECT_NEAR(ZindRotationOf(pose), rotation, 1e-9);
@@ -346,6 +346,30 @@ TEST(Zind, MeshFromLayoutsHasTheRoomsAndTheirDoors) {
   }
 }
 
+// import → truth → build → eval on the ZInD layout: the rooms the layouts draw are found, and
+// every camera stands in its own.
+TEST(Zind, BuildFindsTheLayoutsRoomsAndPlacesTheCameras) {
+  TempDir t;
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
+                    " --layout zind --seed 5 --rooms 3 --pano-width 256")
+                .exit_code,
+            0);
+  const std::string home = ShellQuote(t / "000");
+  ASSERT_EQ(RunSg3d("truth " + home + " --format zind --db " + ShellQuote(t / "gt.db")).exit_code,
+            0);
+  const auto b = RunSg3d("build " + home + " --format zind --db " + ShellQuote(t / "b.db") +
+                         " --frames cube6 --oracle-truth " + ShellQuote(t / "gt.db"));
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const auto e = RunSg3d("eval --pred " + ShellQuote(t / "b.db") + " --gt " +
+                         ShellQuote(t / "gt.db") + " --json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const json rooms = json::parse(e.out)["rooms"];
+  EXPECT_GT(rooms["mIoU"].get<double>(), 0.95) << rooms;
+  EXPECT_EQ(rooms["ground_truth"], 3);
+  EXPECT_EQ(rooms["cameras"].get<int>(), rooms["cameras_in_right_room"].get<int>());
+  EXPECT_GT(rooms["cameras"].get<int>(), 0);
+}
+
 TEST(Zind, BadFilesAreRefusedNamingTheField) {
   TempDir t;
   ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
@@ -357,7 +381,8 @@ TEST(Zind, BadFilesAreRefusedNamingTheField) {
   const SourceOptions o = Options("zind", t / "work");
   json bad = good;
   bad["merger"]["floor_01"]["complete_room_01"]["partial_room_01"]["pano_1"]
-     ["floor_plan_transformation"].erase("scale");
+     ["floor_plan_transformation"]
+         .erase("scale");
   WriteFile(path, bad.dump());
   std::string e = ErrorOf([&] { ReadSource(t / "000", o); });
   EXPECT_NE(e.find("merger.floor_01.complete_room_01.partial_room_01.pano_1.floor_plan_"

@@ -93,6 +93,55 @@ TEST(Rooms, AnOpenPlanIsOneRoomAndStoreysAreSeparate) {
   EXPECT_NO_THROW(SegmentRooms(two, narrow));
 }
 
+// A 4 × 4 m bedroom and, east of it, a 0.8 × 1.5 m closet behind a 0.7 m door whose lintel is
+// `door_top` up, under a ceiling `ceiling` up.
+Mesh BedroomAndCloset(double door_top, double ceiling) {
+  Mesh m;
+  AddQuad(&m, {0, 0, 0}, {4, 0, 0}, {0, 4, 0});
+  AddQuad(&m, {0, 0, ceiling}, {0, 4, 0}, {4, 0, 0});
+  AddQuad(&m, {4, 0, 0}, {0.8, 0, 0}, {0, 1.5, 0});
+  AddQuad(&m, {4, 0, ceiling}, {0, 1.5, 0}, {0.8, 0, 0});
+  AddWall(&m, 0, 0, 4.8, 0, 0, ceiling);
+  AddWall(&m, 4.8, 0, 4.8, 1.5, 0, ceiling);
+  AddWall(&m, 4.8, 1.5, 4, 1.5, 0, ceiling);
+  AddWall(&m, 4, 1.5, 4, 4, 0, ceiling);
+  AddWall(&m, 4, 4, 0, 4, 0, ceiling);
+  AddWall(&m, 0, 4, 0, 0, 0, ceiling);
+  AddWall(&m, 4, 0, 4, 0.3, 0, ceiling);  // the closet's wall, with the door at y 0.3 … 1.0
+  AddWall(&m, 4, 1.0, 4, 1.5, 0, ceiling);
+  const Eigen::Vector3d lintel(4, 0.3, door_top);
+  AddQuad(&m, lintel, {0, 0.7, 0}, {0, 0, ceiling - door_top});
+  AddQuad(&m, lintel, {0, 0, ceiling - door_top}, {0, 0.7, 0});
+  return m;
+}
+
+TEST(Rooms, AClosetBehindADoorIsItsOwnRoom) {
+  // Too narrow for a core of passage_width (0.8 m < 1 m): the door's lintel closes it off.
+  for (const auto& [door_top, ceiling] : {std::pair{2.1, 2.7}, std::pair{1.9, 2.4}}) {
+    const Mesh m = BedroomAndCloset(door_top, ceiling);
+    const RoomSegmentation s = SegmentRooms(m, {});
+    ASSERT_EQ(s.NumRooms(), 2u) << "door top " << door_top;
+    const int32_t bedroom = s.RoomAt({2, 2, 1.5}), closet = s.RoomAt({4.4, 0.75, 1.5});
+    EXPECT_NE(bedroom, closet);
+    // The closet's floor cells: its 1.2 m², less the cells its walls cover.
+    const FloorGrid& g = s.grids[0];
+    size_t cells = 0;
+    for (int32_t r : g.region) cells += r == closet;
+    EXPECT_GT(cells * g.cell * g.cell, 0.6);
+    EXPECT_LT(cells * g.cell * g.cell, 1.25);
+  }
+  // Under a 2.4 m ceiling the band's top is 0.7 × 2.4 = 1.68 m, below the 1.9 m lintel; a
+  // fixed band up to 2 m takes the lintel for wall: the closet is then walled in, and still a
+  // room of its own.
+  SegmentOptions fixed;
+  fixed.wall_band_ceiling_share = 0;
+  EXPECT_EQ(SegmentRooms(BedroomAndCloset(1.9, 2.4), fixed).NumRooms(), 2u);
+  // Below min_room_area the closet joins the bedroom.
+  SegmentOptions big;
+  big.min_room_area = 2.0;
+  EXPECT_EQ(SegmentRooms(BedroomAndCloset(2.1, 2.7), big).NumRooms(), 1u);
+}
+
 TEST(Rooms, LabelsGivenPerFaceAreKept) {
   Mesh m;
   AddStorey(&m, 0.0, true);
@@ -147,6 +196,39 @@ TEST(SceneCategory, EmptyRoomsByShape) {
   // Confidence is a probability over the 19 categories.
   EXPECT_EQ(SceneCategories().size(), 19u);
   EXPECT_GT(e.confidence, 1.0 / 19);
+}
+
+// An unfurnished building (few objects in its graph): a room's size, shape and doors, and the
+// fixtures its panoramas show, decide; its missing objects say nothing.
+TEST(SceneCategory, UnfurnishedRoomsBySizeDoorsAndFixtures) {
+  const double rate = BuildingDetectionRate(0, 12);
+  EXPECT_DOUBLE_EQ(rate, 0.02);
+  EXPECT_DOUBLE_EQ(BuildingDetectionRate(60, 12), 0.5);  // 5 objects a room: furnished
+  auto room = [&](double area, double long_side, double short_side, int doors) {
+    RoomEvidence e;
+    e.area = area, e.long_side = long_side, e.short_side = short_side, e.doors = doors;
+    e.detection_rate = rate;
+    return e;
+  };
+  EXPECT_EQ(InferSceneCategory(room(1.8, 1.5, 1.2, 1)).category, "closet");
+  EXPECT_EQ(InferSceneCategory(room(6.5, 6.5, 1.0, 4)).category, "corridor");
+  EXPECT_EQ(InferSceneCategory(room(26, 6, 4.5, 3)).category, "living_room");
+  const CategoryGuess plain = InferSceneCategory(room(12, 4, 3, 1));
+  EXPECT_NE(plain.category, "empty_room");
+  EXPECT_LT(plain.confidence, 0.5);  // a 12 m² room could be many things
+  // What its panoramas show settles it.
+  RoomEvidence bath = room(12, 4, 3, 1);
+  bath.fixtures = {{"toilet", 1}, {"sink", 1}};
+  EXPECT_EQ(InferSceneCategory(bath).category, "bathroom");
+  RoomEvidence kitchen = room(12, 4, 3, 1);
+  kitchen.fixtures = {{"refrigerator", 1}, {"oven", 1}};
+  EXPECT_EQ(InferSceneCategory(kitchen).category, "kitchen");
+  // In a furnished building (rate 0.5) size and fixtures carry no weight: the objects decide,
+  // and a room without any is empty.
+  RoomEvidence furnished = room(1.8, 1.5, 1.2, 1);
+  furnished.detection_rate = 0.5;
+  furnished.fixtures = {{"toilet", 2}};
+  EXPECT_EQ(InferSceneCategory(furnished).category, "empty_room");
 }
 
 TEST(SceneCategory, LowScoresWeighLess) {

@@ -42,7 +42,7 @@ const Eigen::Matrix3d& Flip() {
 const Eigen::Matrix3d& SkyboxTransform(int k) {
   static const Eigen::Matrix3d t[6] = {
       (Eigen::Matrix3d() << 1, 0, 0, 0, 0, -1, 0, 1, 0).finished(),   // up
-      Eigen::Matrix3d::Identity(),                                      // i1_5
+      Eigen::Matrix3d::Identity(),                                    // i1_5
       (Eigen::Matrix3d() << 0, 0, -1, 0, 1, 0, 1, 0, 0).finished(),   // right
       (Eigen::Matrix3d() << -1, 0, 0, 0, 1, 0, 0, 0, -1).finished(),  // behind
       (Eigen::Matrix3d() << 0, 0, 1, 0, 1, 0, -1, 0, 0).finished(),   // left
@@ -144,7 +144,8 @@ House ReadHouse(const std::string& path) {
   Tokens t(path);
   House h;
   const std::string ascii = t.Word("'ASCII'"), version = t.Word("the version");
-  if (ascii != "ASCII") Fail(path, ": expected a .house file starting 'ASCII 1.1', got '", ascii, "'");
+  if (ascii != "ASCII")
+    Fail(path, ": expected a .house file starting 'ASCII 1.1', got '", ascii, "'");
   if (version != "1.1") Fail(path, ": .house version '", version, "', expected 1.1");
   t.Expect("H");
   h.name = t.Word("the house name");
@@ -230,7 +231,8 @@ House ReadHouse(const std::string& path) {
     o.region = static_cast<int>(t.Int("region_index"));
     o.category = static_cast<int>(t.Int("category_index"));
     t.Skip(12 + 8, "the object's box");
-    if (o.region >= nregions) Fail(path, ": object ", i, ": region_index ", o.region, " of ", nregions);
+    if (o.region >= nregions)
+      Fail(path, ": object ", i, ": region_index ", o.region, " of ", nregions);
     if (o.category >= ncategories) {
       Fail(path, ": object ", i, ": category_index ", o.category, " of ", ncategories);
     }
@@ -243,7 +245,8 @@ House ReadHouse(const std::string& path) {
     const long object = t.Int("object_index");
     const long id = t.Int("id");
     t.Skip(1 + 3 + 6 + 5, "the segment's area, position and box");
-    if (object >= nobjects) Fail(path, ": segment ", i, ": object_index ", object, " of ", nobjects);
+    if (object >= nobjects)
+      Fail(path, ": segment ", i, ": object_index ", object, " of ", nobjects);
     h.segment_object[id] = static_cast<int>(object);
   }
   for (const House::Panorama& p : h.panoramas) {
@@ -262,7 +265,8 @@ std::map<std::string, Eigen::Matrix4d> ReadConf(const std::string& path) {
     std::istringstream ls(line);
     std::string cmd, depth, color;
     if (!(ls >> cmd) || cmd != "scan") continue;
-    if (!(ls >> depth >> color)) Fail(path, ":", number, ": expected 'scan DEPTH COLOR m00 ... m33'");
+    if (!(ls >> depth >> color))
+      Fail(path, ":", number, ": expected 'scan DEPTH COLOR m00 ... m33'");
     Eigen::Matrix4d m;
     for (int k = 0; k < 16; ++k) {
       double v = 0;
@@ -355,37 +359,59 @@ Eigen::Matrix3d MatterportI15ToWorld(const Pose& panorama) {
 
 const std::vector<std::pair<std::string, std::string>>& MatterportRegionTable() {
   static const std::vector<std::pair<std::string, std::string>> table = {
-      {"a", "bathroom"},      {"b", "bedroom"},        {"c", "closet"},
-      {"d", "dining_room"},   {"e", "lobby"},          {"f", "living_room"},
-      {"g", "garage"},        {"h", "corridor"},       {"j", "utility_room"},
-      {"k", "kitchen"},       {"l", "living_room"},    {"n", "living_room"},
-      {"o", "home_office"},   {"r", "playroom"},       {"s", "staircase"},
-      {"t", "bathroom"},      {"u", "utility_room"},   {"v", "television_room"},
+      {"a", "bathroom"},      {"b", "bedroom"},      {"c", "closet"},
+      {"d", "dining_room"},   {"e", "lobby"},        {"f", "living_room"},
+      {"g", "garage"},        {"h", "corridor"},     {"j", "utility_room"},
+      {"k", "kitchen"},       {"l", "living_room"},  {"n", "living_room"},
+      {"o", "home_office"},   {"r", "playroom"},     {"s", "staircase"},
+      {"t", "bathroom"},      {"u", "utility_room"}, {"v", "television_room"},
       {"w", "exercise_room"}, {"D", "dining_room"}};
   return table;
 }
 
 const std::vector<std::pair<std::string, std::string>>& MatterportRawLabelTable() {
   static const std::vector<std::pair<std::string, std::string>> table = {
-      {"chair", "chair"},           {"office chair", "chair"},    {"dining chair", "chair"},
-      {"sofa", "couch"},            {"couch", "couch"},           {"bed", "bed"},
-      {"toilet", "toilet"},         {"tv", "tv"},                 {"television", "tv"},
-      {"sink", "sink"},             {"plant", "potted plant"},    {"potted plant", "potted plant"},
-      {"refrigerator", "refrigerator"}, {"fridge", "refrigerator"}, {"microwave", "microwave"},
-      {"oven", "oven"},             {"toaster", "toaster"},       {"laptop", "laptop"},
-      {"keyboard", "keyboard"},     {"book", "book"},             {"books", "book"},
-      {"bottle", "bottle"},         {"vase", "vase"},             {"clock", "clock"},
-      {"bowl", "bowl"},             {"cup", "cup"},               {"umbrella", "umbrella"},
-      {"suitcase", "suitcase"},     {"backpack", "backpack"},     {"teddy bear", "teddy bear"},
-      {"dining table", "dining table"}, {"kitchen table", "dining table"},
-      {"table", "dining table"},    {"bench", "bench"}};
+      {"chair", "chair"},
+      {"office chair", "chair"},
+      {"dining chair", "chair"},
+      {"sofa", "couch"},
+      {"couch", "couch"},
+      {"bed", "bed"},
+      {"toilet", "toilet"},
+      {"tv", "tv"},
+      {"television", "tv"},
+      {"sink", "sink"},
+      {"plant", "potted plant"},
+      {"potted plant", "potted plant"},
+      {"refrigerator", "refrigerator"},
+      {"fridge", "refrigerator"},
+      {"microwave", "microwave"},
+      {"oven", "oven"},
+      {"toaster", "toaster"},
+      {"laptop", "laptop"},
+      {"keyboard", "keyboard"},
+      {"book", "book"},
+      {"books", "book"},
+      {"bottle", "bottle"},
+      {"vase", "vase"},
+      {"clock", "clock"},
+      {"bowl", "bowl"},
+      {"cup", "cup"},
+      {"umbrella", "umbrella"},
+      {"suitcase", "suitcase"},
+      {"backpack", "backpack"},
+      {"teddy bear", "teddy bear"},
+      {"dining table", "dining table"},
+      {"kitchen table", "dining table"},
+      {"table", "dining table"},
+      {"bench", "bench"}};
   return table;
 }
 
 const std::vector<std::pair<std::string, std::string>>& MatterportMpcat40Table() {
   static const std::vector<std::pair<std::string, std::string>> table = {
-      {"chair", "chair"}, {"table", "dining table"}, {"sofa", "couch"},
-      {"bed", "bed"},     {"plant", "potted plant"}, {"sink", "sink"},
+      {"chair", "chair"},   {"table", "dining table"}, {"sofa", "couch"},
+      {"bed", "bed"},       {"plant", "potted plant"}, {"sink", "sink"},
       {"toilet", "toilet"}, {"tv_monitor", "tv"}};
   return table;
 }
@@ -415,8 +441,9 @@ Scan ReadMatterport(const std::string& src, const SourceOptions& options) {
   scan.json_path = (dir / "house_segmentations" / (house_id + ".house")).string();
   for (const std::string& p : {scan.mesh_path, scan.json_path}) {
     if (!fs::exists(p)) {
-      Fail(p, ": not found (a Matterport3D house folder holds house_segmentations/<house>.ply and "
-              ".house, undistorted_camera_parameters/<house>.conf and matterport_skybox_images/)");
+      Fail(p,
+           ": not found (a Matterport3D house folder holds house_segmentations/<house>.ply and "
+           ".house, undistorted_camera_parameters/<house>.conf and matterport_skybox_images/)");
     }
   }
   const House house = ReadHouse(scan.json_path);
@@ -496,10 +523,10 @@ Scan ReadMatterport(const std::string& src, const SourceOptions& options) {
   }
   for (size_t o = 0; o < house.objects.size(); ++o) {
     const House::Object& ob = house.objects[o];
-    const std::string coco =
-        ob.category < 0 ? ""
-                        : MatterportCocoClass(house.categories[ob.category].raw,
-                                              house.categories[ob.category].mpcat40);
+    const std::string coco = ob.category < 0
+                                 ? ""
+                                 : MatterportCocoClass(house.categories[ob.category].raw,
+                                                       house.categories[ob.category].mpcat40);
     object_line[o] = coco.empty() ? "-\n" : "object_" + std::to_string(o) + "\t" + coco + "\n";
   }
   for (double m : material->second) {

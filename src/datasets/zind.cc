@@ -145,7 +145,8 @@ class MeshBuilder {
       }
       if (!clipped) break;  // not simple (self-touching): fan what is left
     }
-    for (size_t k = 1; k + 1 < idx.size(); ++k) Split(p[idx[0]], p[idx[k]], p[idx[k + 1]], z, up, room);
+    for (size_t k = 1; k + 1 < idx.size(); ++k)
+      Split(p[idx[0]], p[idx[k]], p[idx[k + 1]], z, up, room);
   }
 
   Mesh mesh;
@@ -160,8 +161,8 @@ class MeshBuilder {
     mesh.faces.insert(mesh.faces.end(), {a, b, c});
     face_room.push_back(room);
   }
-  void Split(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
-             double z, bool up, int room) {
+  void Split(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, double z,
+             bool up, int room) {
     const double longest = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
     if (longest > 2 * kMaxEdge) {
       const Eigen::Vector2d ab = 0.5 * (a + b), bc = 0.5 * (b + c), ca = 0.5 * (c + a);
@@ -249,14 +250,14 @@ std::string ZindRoomCategory(const std::string& label) {
 const std::vector<std::pair<std::string, std::string>>& ZindLabelTable() {
   // First match wins: "primary bathroom" is a bathroom, "walk-in closet" a closet.
   static const std::vector<std::pair<std::string, std::string>> table = {
-      {"bath", "bathroom"},        {"toilet", "bathroom"},      {"powder", "bathroom"},
-      {"closet", "closet"},        {"pantry", "pantry_room"},   {"laundry", "utility_room"},
-      {"utility", "utility_room"}, {"garage", "garage"},        {"kitchen", "kitchen"},
-      {"dining", "dining_room"},   {"bedroom", "bedroom"},      {"office", "home_office"},
-      {"study", "home_office"},    {"living", "living_room"},   {"family", "living_room"},
-      {"den", "living_room"},      {"hall", "corridor"},        {"corridor", "corridor"},
-      {"stair", "staircase"},      {"entry", "lobby"},          {"foyer", "lobby"},
-      {"storage", "storage_room"}, {"gym", "exercise_room"},    {"play", "playroom"}};
+      {"bath", "bathroom"},        {"toilet", "bathroom"},    {"powder", "bathroom"},
+      {"closet", "closet"},        {"pantry", "pantry_room"}, {"laundry", "utility_room"},
+      {"utility", "utility_room"}, {"garage", "garage"},      {"kitchen", "kitchen"},
+      {"dining", "dining_room"},   {"bedroom", "bedroom"},    {"office", "home_office"},
+      {"study", "home_office"},    {"living", "living_room"}, {"family", "living_room"},
+      {"den", "living_room"},      {"hall", "corridor"},      {"corridor", "corridor"},
+      {"stair", "staircase"},      {"entry", "lobby"},        {"foyer", "lobby"},
+      {"storage", "storage_room"}, {"gym", "exercise_room"},  {"play", "playroom"}};
   return table;
 }
 
@@ -328,8 +329,8 @@ Scan ReadZind(const std::string& src, const SourceOptions& options) {
           const Json& t = Field(pano, "floor_plan_transformation", where);
           const std::string twhere = where + ".floor_plan_transformation";
           const double scale = Number(t, "scale", twhere), rotation = Number(t, "rotation", twhere);
-          const std::vector<Eigen::Vector2d> tr = Points(Json::array({Field(t, "translation", twhere)}),
-                                                         twhere + ".translation");
+          const std::vector<Eigen::Vector2d> tr =
+              Points(Json::array({Field(t, "translation", twhere)}), twhere + ".translation");
           if (!(scale > 0)) Fail(twhere, ": scale: expected a positive number");
           const double camera_height = Number(pano, "camera_height", where);
           const double ceiling_height = Number(pano, "ceiling_height", where);
@@ -365,7 +366,8 @@ Scan ReadZind(const std::string& src, const SourceOptions& options) {
           r.name = floor_id + "_" + room_id;
           const Json& label = pano.contains("label") ? pano["label"] : Json();
           r.category = label.is_string() ? ZindRoomCategory(label.get<std::string>()) : "";
-          for (const Eigen::Vector2d& v : Points(Field(layout, "vertices", lwhere), lwhere + ".vertices")) {
+          for (const Eigen::Vector2d& v :
+               Points(Field(layout, "vertices", lwhere), lwhere + ".vertices")) {
             r.polygon.push_back(place.Xy(v));
           }
           if (r.polygon.size() < 3) Fail(lwhere, ".vertices: a room needs at least 3 corners");
@@ -415,8 +417,8 @@ Scan ReadZind(const std::string& src, const SourceOptions& options) {
   if (!objects || !labels) Fail(work.string(), ": cannot write the layouts' label files");
   scan.truth_objects_file = (work / "objects.txt").string();
   scan.truth_rooms_file = (work / "rooms.txt").string();
-  scan.notes.push_back("mesh built from " + std::to_string(rooms.size()) + " room layouts: " +
-                       std::to_string(b.mesh.NumFaces()) + " faces");
+  scan.notes.push_back("mesh built from " + std::to_string(rooms.size()) +
+                       " room layouts: " + std::to_string(b.mesh.NumFaces()) + " faces");
   return scan;
 }
 

@@ -197,7 +197,8 @@ std::vector<bool> ObservedFaces(db::Database& gt, const Mesh& mesh) {
 
 // Rooms and per-face room labels of one database.
 void LoadRooms(db::Database& db, size_t faces, std::vector<int32_t>* label,
-               std::vector<std::string>* category, std::vector<std::string>* names = nullptr) {
+               std::vector<std::string>* category, std::vector<std::string>* names = nullptr,
+               std::map<int64_t, int32_t>* index_of = nullptr) {
   std::map<int64_t, int32_t> index;
   db::Statement r = db.Prepare(sql::kEvalRooms);
   while (r.Step()) {
@@ -205,6 +206,7 @@ void LoadRooms(db::Database& db, size_t faces, std::vector<int32_t>* label,
     category->push_back(r.Text(1));
     if (names) names->push_back(r.Text(2));
   }
+  if (index_of) *index_of = index;
   label->assign(faces, -1);
   for (const auto& [id, room_faces] : db::ReadRoomFaces(db)) {
     auto it = index.find(id);
@@ -273,14 +275,27 @@ std::optional<RoomEval> EvaluateRooms(db::Database& gt, db::Database& pred) {
   const Mesh mesh = db::ReadMesh(pred);
   std::vector<int32_t> gl, pl;
   std::vector<std::string> gc, pc;
-  LoadRooms(gt, mesh.NumFaces(), &gl, &gc);
-  LoadRooms(pred, mesh.NumFaces(), &pl, &pc);
+  std::map<int64_t, int32_t> gi, pi;
+  LoadRooms(gt, mesh.NumFaces(), &gl, &gc, nullptr, &gi);
+  LoadRooms(pred, mesh.NumFaces(), &pl, &pc, nullptr, &pi);
   if (gc.empty() || pc.empty()) return std::nullopt;
   std::vector<double> area(mesh.NumFaces(), 0.0);
   for (size_t f = 0; f < area.size(); ++f) {
     if (mesh.FaceUp(f)) area[f] = mesh.FaceArea(f);
   }
-  return EvaluateRoomLabels(gl, gc, pl, pc, area);
+  RoomEval e = EvaluateRoomLabels(gl, gc, pl, pc, area);
+  std::map<std::string, int32_t> true_room;
+  db::Statement g = gt.Prepare(sql::kEvalCameraRooms);
+  while (g.Step()) true_room[g.Text(0)] = gi.at(g.Int(1));
+  db::Statement p = pred.Prepare(sql::kEvalCameraRooms);
+  while (p.Step()) {
+    const auto t = true_room.find(p.Text(0));
+    const auto r = pi.find(p.Int(1));
+    if (t == true_room.end() || r == pi.end()) continue;
+    ++e.cameras;
+    e.cameras_in_right_room += e.truth_of_pred[r->second] == t->second;
+  }
+  return e;
 }
 
 nlohmann::ordered_json ScoresJson(const CocoScores& s) {
@@ -458,6 +473,7 @@ RoomEval EvaluateRoomLabels(const std::vector<int32_t>& gt, const std::vector<st
       }
     }
   }
+  e.truth_of_pred.assign(match_of_pred.begin(), match_of_pred.end());
   return e;
 }
 
@@ -508,6 +524,8 @@ std::string EvalToJson(const EvalReport& r) {
         {"over_segmented", e.over_segmented},
         {"under_segmented", e.under_segmented},
         {"swallowed", e.swallowed},
+        {"cameras", e.cameras},
+        {"cameras_in_right_room", e.cameras_in_right_room},
         {"category_accuracy", e.category_accuracy ? nlohmann::ordered_json(*e.category_accuracy)
                                                   : nlohmann::ordered_json()},
         {"ground_truth", e.gt_rooms},
@@ -592,6 +610,11 @@ std::string EvalToText(const EvalReport& r) {
         e.category_accuracy ? std::to_string(*e.category_accuracy).substr(0, 5).c_str() : "n/a",
         e.gt_rooms, e.pred_rooms);
     out << buf;
+    if (e.cameras) {
+      std::snprintf(buf, sizeof buf, "          cameras in the right room %zu of %zu\n",
+                    e.cameras_in_right_room, e.cameras);
+      out << buf;
+    }
   } else {
     out << "rooms     (no rooms on one side: run the rooms stage)\n";
   }

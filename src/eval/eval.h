@@ -32,6 +32,10 @@ struct RoomEval {
   // of its neighbour's size is not "part of" the merged room above, but it is swallowed.
   size_t swallowed = 0;
   std::optional<double> category_accuracy;  // over matches with IoU ≥ 0.5
+  std::vector<int32_t> truth_of_pred;       // each predicted room's matched true room, −1: none
+  // Cameras both sides place in a room (by name): those whose predicted room is the match of
+  // their true room.
+  size_t cameras = 0, cameras_in_right_room = 0;
 };
 
 // Overlap of rooms given as per-face labels (−1: none) of one mesh, faces weighted by `area`.

@@ -16,3 +16,6 @@ SELECT id, coalesce(scene_category, ''), coalesce(name, 'room ' || id) FROM room
 -- name: eval_truth_parameters
 -- The parameters of the latest `sg3d truth` run: its annotated classes, if a dataset gave them.
 SELECT parameters FROM stage_run WHERE stage = 'truth' ORDER BY id DESC LIMIT 1;
+
+-- name: eval_camera_rooms
+SELECT name, room_id FROM camera WHERE room_id IS NOT NULL ORDER BY id;

@@ -1,6 +1,7 @@
 #include "eval/truth.h"
 
 #include <algorithm>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -85,6 +86,24 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
     ++result.panoramas;
   }
   db.Exec(sql::kTruthRooms);
+  // Each panorama's true room: the room of the floor straight below it (the first hit of a
+  // ray cast down), as a person placing it on the plan would.
+  {
+    std::map<uint32_t, int64_t> room_of_face;
+    for (const auto& [room, faces] : db::ReadRoomFaces(db)) {
+      for (uint32_t f : faces) room_of_face[f] = room;
+    }
+    db::Statement place = db.Prepare(sql::kTruthCameraRoom);
+    for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
+      Ray down;
+      down.origin = p.world_from_camera.position.cast<float>();
+      down.direction = -Eigen::Vector3f::UnitZ();
+      RayHit hit;
+      scene.FirstHits(&down, 1, &hit);
+      const auto r = room_of_face.find(hit.face);
+      if (hit.face != kInvalidFace && r != room_of_face.end()) place.Run(p.id, r->second);
+    }
+  }
   db::Statement rooms = db.Prepare(sql::kTruthRoomCount);
   rooms.Step();
   result.rooms = static_cast<size_t>(rooms.Int(0));

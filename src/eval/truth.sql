@@ -29,11 +29,15 @@ UPDATE room SET source = 'ground_truth',
   scene_category_source = CASE WHEN scene_category IS NULL THEN NULL ELSE 'ground_truth' END
 WHERE source = 'scan';
 
+-- name: truth_camera_room
+UPDATE camera SET room_id = ?2 WHERE id = ?1;
+
 -- name: truth_room_count
 SELECT count(*) FROM room;
 
 -- name: clear_truth_outputs
 DELETE FROM pano_instance WHERE stage = 'ground_truth';
+UPDATE camera SET room_id = NULL;
 UPDATE face_segment SET object_id = NULL
   WHERE object_id IN (SELECT id FROM object WHERE source = 'ground_truth');
 DELETE FROM object WHERE source = 'ground_truth';

@@ -1,5 +1,6 @@
 #include "rooms/category.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sg3d {
@@ -10,9 +11,34 @@ namespace {
 // figures are expected counts in a typical room of the category (common sense about homes,
 // not fitted to the synthetic buildings), kept coarse on purpose.
 constexpr double kFloor = 0.02;
-// Share of a room's objects a detector finds: without it, every small object a kitchen is
-// expected to hold but the detector missed would count against the kitchen.
+// Share of a room's objects a detector finds (RoomEvidence::detection_rate, at most this):
+// without it, every small object a kitchen is expected to hold but the detector missed would
+// count against the kitchen.
 constexpr double kDetectionRate = 0.5;
+constexpr double kMinDetectionRate = 0.02;
+constexpr double kTypicalObjects = 5;  // a furnished room's objects, as a detector finds them
+constexpr double kFixtureWeight = 0.5;
+
+// Typical floor area (m², the median of a log-normal) with its spread in log units, and the
+// expected number of rooms a room of the category opens into: common sense about homes (a
+// closet 2 m² behind one door, a corridor 7 m² with 3–4), not fitted to any data.
+struct Geometry {
+  double area, log_sigma, doors;
+};
+const std::map<std::string, Geometry>& GeometryTable() {
+  static const std::map<std::string, Geometry> table = {
+      {"bathroom", {5, 0.45, 1.1}},     {"bedroom", {13, 0.35, 1.3}},
+      {"childs_room", {11, 0.35, 1.2}}, {"closet", {2, 0.6, 1.0}},
+      {"corridor", {7, 0.6, 3.5}},      {"dining_room", {14, 0.35, 2.0}},
+      {"empty_room", {12, 0.8, 1.5}},   {"exercise_room", {18, 0.5, 1.2}},
+      {"garage", {30, 0.4, 1.2}},       {"home_office", {10, 0.4, 1.2}},
+      {"kitchen", {12, 0.4, 2.0}},      {"living_room", {24, 0.4, 2.5}},
+      {"lobby", {8, 0.6, 3.0}},         {"pantry_room", {2.5, 0.6, 1.0}},
+      {"playroom", {15, 0.4, 1.3}},     {"staircase", {6, 0.5, 2.0}},
+      {"storage_room", {4, 0.6, 1.0}},  {"television_room", {18, 0.4, 1.5}},
+      {"utility_room", {5, 0.5, 1.2}}};
+  return table;
+}
 
 const std::map<std::string, std::map<std::string, double>>& Table() {
   static const std::map<std::string, std::map<std::string, double>> table = {
@@ -135,8 +161,13 @@ const std::map<std::string, std::map<std::string, double>>& Table() {
 }
 
 // Categories that objects alone cannot tell from an empty room get a lower prior: a staircase
-// needs the steps' geometry, which this model does not look at.
-double LogPrior(const std::string& c) { return c == "staircase" ? std::log(0.2) : 0.0; }
+// needs the steps' geometry, which this model does not look at. A child's room is a bedroom
+// furnished for a child: without the toys that tell it apart, a bed says bedroom.
+double LogPrior(const std::string& c) {
+  if (c == "staircase") return std::log(0.2);
+  if (c == "childs_room") return std::log(0.5);
+  return 0.0;
+}
 
 // Elongation: corridors are long and narrow.
 double LogShape(const std::string& c, const RoomEvidence& e) {
@@ -162,19 +193,41 @@ double ExpectedCount(const std::string& category, const std::string& cls) {
   return it == row.end() ? kFloor : it->second;
 }
 
+double BuildingDetectionRate(double objects, size_t rooms) {
+  if (rooms == 0) return kDetectionRate;
+  return std::clamp(objects / (kTypicalObjects * static_cast<double>(rooms)), kMinDetectionRate,
+                    kDetectionRate);
+}
+
 CategoryGuess InferSceneCategory(const RoomEvidence& e) {
   // The counts seen are the room's objects thinned by detection: Poisson(ρ λ). Then
   // log P(counts | c) = Σ_k n log(ρ λ) − ρ λ − log n!  over every class; the classes absent
   // from the room contribute −ρ λ, so ρ Σ_k λ over all 80 classes enters once per category.
   constexpr int kClasses = 80;
+  const double rho = std::clamp(e.detection_rate, kMinDetectionRate, kDetectionRate);
+  // Size, doors and what the panoramas show speak where the graph's objects cannot: their
+  // weight falls from 1 in an unfurnished building to 0 in a furnished, well detected one,
+  // where the objects decide as in the paper (panoramas also see the next room through its
+  // door, and synthetic rooms, sized by a floor-plan split, keep their categories).
+  const double w = 1.0 - (rho - kMinDetectionRate) / (kDetectionRate - kMinDetectionRate);
+  std::map<std::string, double> seen = e.counts;
+  for (const auto& [k, n] : e.fixtures) seen[k] += w * kFixtureWeight * n;
   std::vector<double> log_post;
   for (const std::string& c : SceneCategories()) {
     const auto& row = Table().at(c);
     double total = kFloor * (kClasses - static_cast<double>(row.size()));
     for (const auto& [k, lambda] : row) total += lambda;
-    double l = LogPrior(c) + LogShape(c, e) - kDetectionRate * total;
-    for (const auto& [k, n] : e.counts) {
-      l += n * std::log(kDetectionRate * ExpectedCount(c, k)) - std::lgamma(n + 1);
+    double l = LogPrior(c) + LogShape(c, e) - rho * total;
+    for (const auto& [k, n] : seen) {
+      l += n * std::log(rho * ExpectedCount(c, k)) - std::lgamma(n + 1);
+    }
+    const Geometry& g = GeometryTable().at(c);
+    if (e.area > 0) {
+      const double z = (std::log(e.area) - std::log(g.area)) / g.log_sigma;
+      l += w * (-0.5 * z * z - std::log(g.log_sigma));
+    }
+    if (e.doors >= 0) {
+      l += w * (e.doors * std::log(g.doors) - g.doors - std::lgamma(e.doors + 1.0));
     }
     log_post.push_back(l);
   }

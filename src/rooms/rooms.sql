@@ -79,3 +79,11 @@ UPDATE room SET scene_category = NULL, scene_category_confidence = NULL,
 UPDATE room SET floor_id = NULL;
 DELETE FROM floor;
 UPDATE building SET num_floors = NULL;
+
+-- name: rooms_panorama_classes
+-- What each panorama's aggregated instances show, for the fixtures of the room it stands in:
+-- the camera's position, a class and how many instances of it (score at least 0.5).
+SELECT c.px, c.py, c.pz, i.class, count(*)
+FROM pano_instance i JOIN camera c ON c.id = i.camera_id
+WHERE i.stage = 'aggregate' AND coalesce(i.score, 1.0) >= 0.5
+GROUP BY c.id, i.class;

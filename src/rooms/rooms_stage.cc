@@ -2,6 +2,7 @@
 
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "db/bulk_insert.h"
 #include "db/mesh_store.h"
@@ -19,6 +20,7 @@ std::string RoomsOptions::ToJson() const {
                         {"min_storey_height", s.min_storey_height},
                         {"cell", s.cell},
                         {"wall_band", {s.wall_band_low, s.wall_band_high}},
+                        {"wall_band_ceiling_share", s.wall_band_ceiling_share},
                         {"passage_width", s.passage_width},
                         {"min_room_area", s.min_room_area},
                         {"floor_closing", s.floor_closing}}
@@ -27,24 +29,56 @@ std::string RoomsOptions::ToJson() const {
 
 namespace {
 
-// Footprint extents of each room from its free-space cells (m).
-void Extents(const RoomSegmentation& s, std::vector<RoomEvidence>* evidence) {
+// Footprint extents, free floor area (m) and doors of each room from its free-space cells:
+// a room opens into each room whose free cells touch its own (through a doorway).
+void Geometry(const RoomSegmentation& s, std::vector<RoomEvidence>* evidence) {
   std::vector<Eigen::AlignedBox2d> boxes(s.NumRooms());
+  std::vector<std::set<int32_t>> neighbours(s.NumRooms());
   for (const FloorGrid& g : s.grids) {
+    auto at = [&](int i, int j) { return g.region[static_cast<size_t>(j) * g.width + i]; };
     for (int j = 0; j < g.height; ++j) {
       for (int i = 0; i < g.width; ++i) {
-        const int32_t r = g.region[static_cast<size_t>(j) * g.width + i];
+        const int32_t r = at(i, j);
         if (r < 0) continue;
         boxes[r].extend(Eigen::Vector2d(g.x0 + i * g.cell, g.y0 + j * g.cell));
         boxes[r].extend(Eigen::Vector2d(g.x0 + (i + 1) * g.cell, g.y0 + (j + 1) * g.cell));
+        (*evidence)[r].area += g.cell * g.cell;
+        for (const int32_t q :
+             {i + 1 < g.width ? at(i + 1, j) : -1, j + 1 < g.height ? at(i, j + 1) : -1}) {
+          if (q >= 0 && q != r) {
+            neighbours[r].insert(q);
+            neighbours[q].insert(r);
+          }
+        }
       }
     }
   }
   for (size_t r = 0; r < boxes.size(); ++r) {
+    (*evidence)[r].doors = static_cast<int>(neighbours[r].size());
     if (boxes[r].isEmpty()) continue;
     const Eigen::Vector2d size = boxes[r].sizes();
     (*evidence)[r].long_side = size.maxCoeff();
     (*evidence)[r].short_side = size.minCoeff();
+  }
+}
+
+// Per room, the classes its panoramas' aggregated instances show more often than its objects
+// hold: the most any one of its panoramas shows, less its objects of the class.
+void Fixtures(db::Database& db, const RoomSegmentation& seg, std::vector<RoomEvidence>* evidence) {
+  std::vector<std::map<std::string, double>> most(seg.NumRooms());
+  db::Statement s = db.Prepare(sql::kRoomsPanoramaClasses);
+  while (s.Step()) {
+    const int32_t r = seg.RoomAt({s.Double(0), s.Double(1), s.Double(2)});
+    if (r < 0) continue;
+    double& m = most[r][s.Text(3)];
+    m = std::max(m, static_cast<double>(s.Int(4)));
+  }
+  for (size_t r = 0; r < most.size(); ++r) {
+    for (const auto& [cls, n] : most[r]) {
+      const auto it = (*evidence)[r].counts.find(cls);
+      const double held = it == (*evidence)[r].counts.end() ? 0.0 : std::round(it->second);
+      if (n > held) (*evidence)[r].fixtures[cls] = n - held;
+    }
   }
 }
 
@@ -139,11 +173,18 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
   }
   std::vector<int32_t> object_room(object_ids.size());
   std::vector<RoomEvidence> evidence(seg.NumRooms());
+  double held = 0;
   for (size_t o = 0; o < object_ids.size(); ++o) {
     object_room[o] = Majority<int32_t>(votes[o], -1);
-    if (object_room[o] >= 0) evidence[object_room[o]].counts[object_class[o]] += object_score[o];
+    if (object_room[o] >= 0) {
+      evidence[object_room[o]].counts[object_class[o]] += object_score[o];
+      held += object_score[o];
+    }
   }
-  Extents(seg, &evidence);
+  Geometry(seg, &evidence);
+  Fixtures(db, seg, &evidence);
+  const double rate = BuildingDetectionRate(held, seg.NumRooms());
+  for (RoomEvidence& e : evidence) e.detection_rate = rate;
   const std::vector<std::string> kept = ManualCategories(db, seg);
 
   scope.ClearOutputs();  // after ManualCategories read the earlier rooms

@@ -29,13 +29,17 @@ void SegmentOptions::Check() const {
          wall_band_high);
   }
   if (!(min_room_area >= 0)) Fail("rooms: min_room_area must be >= 0, got ", min_room_area);
+  if (!(wall_band_ceiling_share >= 0 && wall_band_ceiling_share <= 1)) {
+    Fail("rooms: wall_band_ceiling_share must be in [0, 1], got ", wall_band_ceiling_share);
+  }
   if (!(floor_closing >= 0)) Fail("rooms: floor_closing must be >= 0, got ", floor_closing);
 }
 
 namespace {
 
-constexpr double kBelowFloor = 0.3;   // m, a storey's faces start this far below its floor
-constexpr double kWallOffset = 0.15;  // m, a vertical face belongs to the room in front of it
+constexpr double kBelowFloor = 0.3;     // m, a storey's faces start this far below its floor
+constexpr double kWallOffset = 0.15;    // m, a vertical face belongs to the room in front of it
+constexpr double kBelowCeiling = 0.15;  // m: faces this close under the ceiling are the ceiling's
 
 // Calls `fn` on points spread over the triangle no more than `step` apart.
 template <typename Fn>
@@ -253,14 +257,22 @@ RoomSegmentation SegmentRooms(const Mesh& mesh, const SegmentOptions& o) {
       s.grids.push_back(out);
       continue;
     }
-    const double zf = s.floors[f].z_floor;
+    const double zf = s.floors[f].z_floor, zc = s.floors[f].z_ceiling;
+    // The band's top under this storey's ceiling; lintels lie between it and the ceiling.
+    double band_high = o.wall_band_high;
+    if (std::isfinite(zc) && o.wall_band_ceiling_share > 0) {
+      band_high = std::max(o.wall_band_low + o.cell,
+                           std::min(band_high, o.wall_band_ceiling_share * (zc - zf)));
+    }
     cv::Mat1b floor_mask(g.height, g.width, uchar(0)), wall(g.height, g.width, uchar(0));
+    cv::Mat1b lintel(g.height, g.width, uchar(0));
     for (size_t k = 0; k < mesh.NumFaces(); ++k) {
       if (s.face_floor[k] != f) continue;
       if (IsFloorFace(mesh, k, zf)) {
         Rasterize(mesh, k, g, -1e300, 1e300, &floor_mask);
       } else {
-        Rasterize(mesh, k, g, zf + o.wall_band_low, zf + o.wall_band_high, &wall);
+        Rasterize(mesh, k, g, zf + o.wall_band_low, zf + band_high, &wall);
+        if (std::isfinite(zc)) Rasterize(mesh, k, g, zf + band_high, zc - kBelowCeiling, &lintel);
       }
     }
     const int r = static_cast<int>(std::lround(o.floor_closing / o.cell));
@@ -286,9 +298,43 @@ RoomSegmentation SegmentRooms(const Mesh& mesh, const SegmentOptions& o) {
         if (cores(j, i) > 0) label[j * g.width + i] = cores(j, i) - 1;
       }
     }
+    // Spaces the doors close off: free space less the door cells (under a lintel, one cell
+    // wider each side), in pieces. A piece with no core of its own is too narrow for one (a
+    // closet, a pantry, a corridor under 1 m): it seeds a room if it is large enough.
+    int seeds = std::max(0, n - 1);
+    {
+      cv::Mat1b doors = lintel & free;
+      cv::dilate(doors, doors, cv::Mat1b::ones(3, 3));
+      const cv::Mat1b closed = free & ~doors;
+      cv::Mat1i pieces;
+      const int m = cv::connectedComponents(closed, pieces, 4, CV_32S);
+      std::vector<char> has_core(m, 0);
+      std::vector<int64_t> area(m, 0);
+      for (int j = 0; j < g.height; ++j) {
+        for (int i = 0; i < g.width; ++i) {
+          const int p = pieces(j, i);
+          if (p <= 0) continue;
+          ++area[p];
+          if (cores(j, i) > 0) has_core[p] = 1;
+        }
+      }
+      std::vector<int32_t> seed_of(m, -1);
+      for (int p = 1; p < m; ++p) {
+        if (!has_core[p] &&
+            area[p] * o.cell * o.cell >= std::max(o.min_room_area, o.cell * o.cell)) {
+          seed_of[p] = seeds++;
+        }
+      }
+      for (int j = 0; j < g.height; ++j) {
+        for (int i = 0; i < g.width; ++i) {
+          const int p = pieces(j, i);
+          if (p > 0 && seed_of[p] >= 0) label[j * g.width + i] = seed_of[p];
+        }
+      }
+    }
     Flood(dist, free, &label);
-    const int count = MergeSmall(&label, g.width, g.height, std::max(0, n - 1),
-                                 o.min_room_area / (o.cell * o.cell), rooms);
+    const int count =
+        MergeSmall(&label, g.width, g.height, seeds, o.min_room_area / (o.cell * o.cell), rooms);
     for (int k = 0; k < count; ++k) s.room_floor.push_back(f);
     rooms += count;
     out.region = std::move(label);

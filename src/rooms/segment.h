@@ -15,10 +15,14 @@ struct SegmentOptions : FloorOptions {
   double cell = 0.1;            // m, free-space grid
   double wall_band_low = 1.3;   // m above the floor: faces in this band are walls (doors
   double wall_band_high = 2.0;  // are open below 2 m, furniture is mostly below 1.3 m)
-  double passage_width = 1.0;   // m: openings up to this width (doors) separate rooms
-  double min_room_area = 0.5;   // m^2: smaller rooms join the neighbour they share most with
-                                // (a closet or a pantry is 0.5 m^2 and up)
-  double floor_closing = 0.3;   // m: floor gaps (holes, under furniture) up to this are filled
+  // The band's top follows the storey's measured ceiling height h: min(wall_band_high,
+  // wall_band_ceiling_share · h), so that lower doors under lower ceilings (1.9 m under 2.4 m)
+  // stay open. 0 turns it off.
+  double wall_band_ceiling_share = 0.7;
+  double passage_width = 1.0;  // m: openings up to this width (doors) separate rooms
+  double min_room_area = 0.5;  // m^2: smaller rooms join the neighbour they share most with
+                               // (a closet or a pantry is 0.5 m^2 and up)
+  double floor_closing = 0.3;  // m: floor gaps (holes, under furniture) up to this are filled
   void Check() const;
 };
 
@@ -44,9 +48,12 @@ struct RoomSegmentation {
   int32_t RoomAt(const Eigen::Vector3d& p) const;
 };
 
-// Per floor: free cells = floor surface (closed) not covered by wall-band faces; cores = cells
-// farther than passage_width / 2 from any obstacle; a watershed over the distance grows the
-// cores back to the walls. Faces take the room of the cell in front of them.
+// Per floor: free cells = floor surface (closed) not covered by wall-band faces; door cells =
+// free cells under a lintel (faces between the band's top and the ceiling); seeds = cores,
+// cells farther than passage_width / 2 from any obstacle, and the spaces that doors close off
+// which hold no core (closets, pantries, narrow corridors) of at least min_room_area; a
+// watershed over the distance grows the seeds back to the walls. Faces take the room of the
+// cell in front of them.
 RoomSegmentation SegmentRooms(const Mesh& mesh, const SegmentOptions& options);
 
 // The same grids and face floors for rooms given per face (a scan's room labels, −1: none):

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <iomanip>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -319,8 +319,8 @@ void WriteSkybox(const ScanCamera& cam, const fs::path& dir) {
     cv::Mat map_x(s, s, CV_32F), map_y(s, s, CV_32F);
     for (int v = 0; v < s; ++v) {
       for (int u = 0; u < s; ++u) {
-        const Eigen::Vector3d d(((u + 0.5) - 0.5 * s) / (0.5 * s), ((v + 0.5) - 0.5 * s) / (0.5 * s),
-                                1.0);
+        const Eigen::Vector3d d(((u + 0.5) - 0.5 * s) / (0.5 * s),
+                                ((v + 0.5) - 0.5 * s) / (0.5 * s), 1.0);
         const Eigen::Vector2d px = model.RayToPixel(to_pano * d);
         map_x.at<float>(v, u) = static_cast<float>(px.x() - 0.5);
         map_y.at<float>(v, u) = static_cast<float>(std::clamp(px.y() - 0.5, 0.0, pano.rows - 1.0));
@@ -338,8 +338,8 @@ void WriteSkybox(const ScanCamera& cam, const fs::path& dir) {
 LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
   const std::string house = "synthHouse1";
   const fs::path dir = root / house;
-  for (const char* sub : {"house_segmentations", "undistorted_camera_parameters",
-                          "matterport_skybox_images"}) {
+  for (const char* sub :
+       {"house_segmentations", "undistorted_camera_parameters", "matterport_skybox_images"}) {
     fs::create_directories(dir / sub);
   }
   // Regions: one per true room, labelled by the region code of its category ('z': other).
@@ -355,10 +355,11 @@ LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
     }
     const Eigen::Vector3d lo = r.location - 0.5 * r.size, hi = r.location + 0.5 * r.size;
     char line[512];
-    std::snprintf(line, sizeof line,
-                  "R  %zu %d 0 0  %s  %.6f %.6f %.6f  %.6f %.6f %.6f  %.6f %.6f %.6f  %.6f  0 0 0 0\n",
-                  region_lines.size(), 0, code.c_str(), r.location.x(), r.location.y(), lo.z(),
-                  lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), r.size.z());
+    std::snprintf(
+        line, sizeof line,
+        "R  %zu %d 0 0  %s  %.6f %.6f %.6f  %.6f %.6f %.6f  %.6f %.6f %.6f  %.6f  0 0 0 0\n",
+        region_lines.size(), 0, code.c_str(), r.location.x(), r.location.y(), lo.z(), lo.x(),
+        lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), r.size.z());
     region_of_room[r.id] = static_cast<int>(region_lines.size());
     region_lines.push_back(line);
   }
@@ -391,8 +392,8 @@ LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
   std::map<int, int> structure_of_region;
   for (const auto& [room, region] : region_of_room) {
     structure_of_region[region] = static_cast<int>(objects.size());
-    objects.push_back({region, category_of("wall", "wall"), Eigen::Vector3d::Zero(),
-                       Eigen::Vector3d::Zero()});
+    objects.push_back(
+        {region, category_of("wall", "wall"), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
   }
   // One segment per object (id = index + 1); each face's segment, object and category.
   Mesh mesh = s.mesh;
@@ -433,8 +434,7 @@ LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
                   cam.name.c_str(), p, region, c.x(), c.y(), c.z());
     panoramas << line;
     for (int tilt = 0; tilt < 3; ++tilt) {
-      conf << "intrinsics_matrix " << fx << " 0 " << cx << "  0 " << fx << " " << cy
-           << "  0 0 1\n";
+      conf << "intrinsics_matrix " << fx << " 0 " << cx << "  0 " << fx << " " << cy << "  0 0 1\n";
       for (int yaw = 0; yaw < 6; ++yaw) {
         // About the Matterport camera's own axes: y (up) for the yaw, x for the tilt.
         const Eigen::Matrix3d r =
@@ -443,7 +443,8 @@ LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
         Eigen::Matrix4d ctw = Eigen::Matrix4d::Identity();
         ctw.block<3, 3>(0, 0) = r;
         ctw.block<3, 1>(0, 3) = c;
-        const std::string stem = cam.name + "_%c" + std::to_string(tilt) + "_" + std::to_string(yaw);
+        const std::string stem =
+            cam.name + "_%c" + std::to_string(tilt) + "_" + std::to_string(yaw);
         char depth[128], color[128];
         std::snprintf(depth, sizeof depth, stem.c_str(), 'd');
         std::snprintf(color, sizeof color, stem.c_str(), 'i');
@@ -470,13 +471,13 @@ LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
   s.mesh.Bounds(&lo, &hi);
   std::ofstream h(dir / "house_segmentations" / (house + ".house"));
   h << std::setprecision(9) << "ASCII 1.1\n";
-  h << "H  " << house << "  house  " << image_index << " " << s.scan.panoramas.size()
-    << " 0 0 " << objects.size() << " " << objects.size() << " " << categories.size() << " "
-    << region_lines.size() << " 0 1  0 0 0 0 0  " << lo.x() << " " << lo.y() << " " << lo.z()
-    << " " << hi.x() << " " << hi.y() << " " << hi.z() << "  0 0 0 0 0\n";
+  h << "H  " << house << "  house  " << image_index << " " << s.scan.panoramas.size() << " 0 0 "
+    << objects.size() << " " << objects.size() << " " << categories.size() << " "
+    << region_lines.size() << " 0 1  0 0 0 0 0  " << lo.x() << " " << lo.y() << " " << lo.z() << " "
+    << hi.x() << " " << hi.y() << " " << hi.z() << "  0 0 0 0 0\n";
   h << "L  0 " << region_lines.size() << "  -  " << 0.5 * (lo.x() + hi.x()) << " "
-    << 0.5 * (lo.y() + hi.y()) << " " << lo.z() << "  " << lo.x() << " " << lo.y() << " "
-    << lo.z() << " " << hi.x() << " " << hi.y() << " " << hi.z() << "  0 0 0 0 0\n";
+    << 0.5 * (lo.y() + hi.y()) << " " << lo.z() << "  " << lo.x() << " " << lo.y() << " " << lo.z()
+    << " " << hi.x() << " " << hi.y() << " " << hi.z() << "  0 0 0 0 0\n";
   for (const std::string& r : region_lines) h << r;
   h << panoramas.str() << images.str();
   for (size_t c = 0; c < categories.size(); ++c) {
@@ -486,8 +487,8 @@ LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
   for (size_t o = 0; o < objects.size(); ++o) {
     const HouseObject& ob = objects[o];
     h << "O  " << o << " " << ob.region << " " << ob.category << "  " << ob.location.x() << " "
-      << ob.location.y() << " " << ob.location.z() << "  1 0 0  0 1 0  " << 0.5 * ob.size.x()
-      << " " << 0.5 * ob.size.y() << " " << 0.5 * ob.size.z() << "  0 0 0 0 0 0 0 0\n";
+      << ob.location.y() << " " << ob.location.z() << "  1 0 0  0 1 0  " << 0.5 * ob.size.x() << " "
+      << 0.5 * ob.size.y() << " " << 0.5 * ob.size.z() << "  0 0 0 0 0 0 0 0\n";
   }
   for (size_t o = 0; o < objects.size(); ++o) {
     h << "E  " << o << " " << o << " " << o + 1 << "  0  0 0 0  0 0 0 0 0 0  0 0 0 0 0\n";
@@ -499,13 +500,22 @@ LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
 // ZInD's room labels are free text: the word each scene category is written as (one the
 // reader maps back; categories ZInD's homes lack are "other").
 std::string ZindLabelOf(const std::string& category) {
-  static const std::map<std::string, std::string> words = {
-      {"bathroom", "bathroom"},      {"bedroom", "bedroom"},       {"kitchen", "kitchen"},
-      {"living_room", "living room"}, {"dining_room", "dining room"}, {"corridor", "hallway"},
-      {"home_office", "office"},     {"closet", "closet"},         {"utility_room", "laundry"},
-      {"pantry_room", "pantry"},     {"garage", "garage"},         {"staircase", "stairs"},
-      {"lobby", "entry"},            {"storage_room", "storage"},  {"exercise_room", "gym"},
-      {"playroom", "playroom"}};
+  static const std::map<std::string, std::string> words = {{"bathroom", "bathroom"},
+                                                           {"bedroom", "bedroom"},
+                                                           {"kitchen", "kitchen"},
+                                                           {"living_room", "living room"},
+                                                           {"dining_room", "dining room"},
+                                                           {"corridor", "hallway"},
+                                                           {"home_office", "office"},
+                                                           {"closet", "closet"},
+                                                           {"utility_room", "laundry"},
+                                                           {"pantry_room", "pantry"},
+                                                           {"garage", "garage"},
+                                                           {"staircase", "stairs"},
+                                                           {"lobby", "entry"},
+                                                           {"storage_room", "storage"},
+                                                           {"exercise_room", "gym"},
+                                                           {"playroom", "playroom"}};
   const auto it = words.find(category);
   return it == words.end() ? "other" : it->second;
 }
@@ -521,7 +531,8 @@ LayoutResult WriteZind(const Source& s, const fs::path& root) {
   // gt.db's rooms are the plan's in order: room id i + 1 is room_<i>.
   for (const auto& [name, room] : s.camera_room) {
     for (const ScanCamera& c : s.scan.panoramas) {
-      if (c.name == name && room > 0) cameras_of_room["room_" + std::to_string(room - 1)].push_back(&c);
+      if (c.name == name && room > 0)
+        cameras_of_room["room_" + std::to_string(room - 1)].push_back(&c);
     }
   }
   Json merger = Json::object(), scales = Json::object();

@@ -10,10 +10,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
+#include "datasets/ingest.h"
 #include "db/database.h"
 #include "db/stage_scope.h"
 #include "raycast/raycast_scene.h"
-#include "datasets/ingest.h"
 #include "scan/mesh_io.h"
 #include "scan/scan.h"
 #include "sql/synth_sql.h"
