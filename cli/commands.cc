@@ -25,6 +25,7 @@
 #include "plot/plot.h"
 #include "query/extension.h"
 #include "sql/demo_sql.h"
+#include "scan/mesh_io.h"
 #include "synth/layouts.h"
 #include "synth/synth.h"
 #include "util/error.h"
@@ -200,6 +201,50 @@ int RunIngest(int argc, char** argv) {
   o.Check();
   auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
   PrintIngest(db_path, RunStage(*db, "ingest", &sg3d::RunIngest, o));
+  return 0;
+}
+
+int RunConvert(int argc, char** argv) {
+  CLI::App app{
+      "Write a dataset's folder, read as `sg3d ingest --format` reads it, as a native scan "
+      "folder (docs/SCAN_FORMAT.md): scan.json with the panoramas where they are (absolute "
+      "paths, or the reader's work folder), mesh.ply in sg3d's world frame, and the "
+      "annotations as per-face label files truth_objects.txt and truth_rooms.txt (not used by "
+      "a build: give them to `sg3d truth`).",
+      "sg3d convert"};
+  std::string out;
+  IngestOptions o;
+  app.add_option("SRC", o.scan_dir, "the dataset's folder")->required();
+  app.add_option("--out", out, "the native scan folder to write (must not exist)")->required();
+  AddSourceOptions(app, &o);
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  if (o.source.work_dir.empty()) o.source.work_dir = out + "/sources";
+  o.Check();
+  if (std::filesystem::exists(out)) Fail(out, ": exists; convert writes a new folder");
+  std::filesystem::create_directories(out);
+  Scan scan = ReadSource(o.scan_dir, o.source);
+  for (const std::string& note : scan.notes) std::fprintf(stderr, "convert: %s\n", note.c_str());
+  const Mesh mesh = ReadScanMesh(scan);
+  ValidateMesh(mesh, scan.mesh_path);
+  WritePly(mesh, (std::filesystem::path(out) / "mesh.ply").string());
+  auto copy_labels = [&](const std::optional<std::string>& from, const char* name) {
+    if (!from) return;
+    std::filesystem::copy_file(*from, std::filesystem::path(out) / name);
+    std::printf("  %s/%s (per-face, from the annotations)\n", out.c_str(), name);
+  };
+  Scan native = scan;
+  native.dir = out;
+  native.mesh_file = "mesh.ply";
+  native.rooms_file.reset();
+  native.ground_truth_db.reset();
+  native.ground_truth_distractors.reset();
+  for (ScanCamera& c : native.panoramas) c.file = std::filesystem::absolute(c.path).string();
+  for (ScanCamera& c : native.images) c.file = std::filesystem::absolute(c.path).string();
+  WriteScan(native);
+  std::printf("converted %s (%s) to %s: %zu panoramas, %zu faces\n", o.scan_dir.c_str(),
+              o.source.format.c_str(), out.c_str(), native.panoramas.size(), mesh.NumFaces());
+  copy_labels(scan.truth_objects_file, "truth_objects.txt");
+  copy_labels(scan.truth_rooms_file, "truth_rooms.txt");
   return 0;
 }
 

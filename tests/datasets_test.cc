@@ -240,6 +240,34 @@ TEST_P(LayoutRoundTrip, IngestsAsTheNativeScanDoes) {
   EXPECT_EQ(truth_rooms, layout_rooms);
 }
 
+// sg3d convert: the dataset as a native scan folder, which ingests as the dataset does.
+TEST(Convert, WritesANativeScanOfTheDataset) {
+  TempDir t;
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
+                    " --layout 2d3ds --seed 5 --rooms 2 --pano-width 128")
+                .exit_code,
+            0);
+  const std::string out = t / "converted";
+  const auto c = RunSg3d("convert " + ShellQuote(t / "area_1") + " --format 2d3ds --out " +
+                         ShellQuote(out));
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const Scan scan = ReadScan(out);
+  EXPECT_EQ(scan.panoramas.size(), ReadScan(t / "native").panoramas.size());
+  EXPECT_FALSE(scan.rooms_file.has_value());  // the annotations are truth, not the scan's rooms
+  EXPECT_TRUE(fs::exists(out + "/truth_rooms.txt"));
+  ASSERT_EQ(RunSg3d("ingest " + ShellQuote(out) + " --db " + ShellQuote(t / "c.db")).exit_code, 0);
+  ASSERT_EQ(RunSg3d("ingest " + ShellQuote(t / "native") + " --db " + ShellQuote(t / "n.db"))
+                .exit_code,
+            0);
+  auto a = db::Database::Open(t / "c.db", db::Database::Mode::kReadOnly);
+  auto b = db::Database::Open(t / "n.db", db::Database::Mode::kReadOnly);
+  EXPECT_EQ(db::StoredMeshChecksum(*a), db::StoredMeshChecksum(*b));
+  const auto again = RunSg3d("convert " + ShellQuote(t / "area_1") + " --format 2d3ds --out " +
+                             ShellQuote(out));
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.err.find("exists; convert writes a new folder"), std::string::npos) << again.err;
+}
+
 INSTANTIATE_TEST_SUITE_P(Layouts, LayoutRoundTrip,
                          ::testing::Values("gibson", "2d3ds", "matterport"));
 

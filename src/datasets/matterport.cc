@@ -7,11 +7,13 @@
 //   matterport_skybox_images/<pano>_skybox<k>_sami.jpg   six cube faces per panorama
 // The skyboxes are stitched into equirectangular panoramas in the work folder.
 #include <sys/stat.h>
+#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -290,9 +292,49 @@ bool NewerThanAll(const fs::path& made, const std::vector<fs::path>& inputs) {
   return true;
 }
 
-// The six faces, stitched: each pixel of the panorama (pose as MatterportPanoramaPose) samples
-// the face its ray leaves the cube through, bilinearly, clamped inside the face.
-void Stitch(const std::vector<fs::path>& faces, const fs::path& out) {
+// Where each panorama pixel samples the six faces laid side by side (the face its ray leaves
+// the cube through, clamped inside it): the same for every panorama of one face size.
+struct StitchMaps {
+  int face = 0, width = 0, height = 0;
+  cv::Mat map_x, map_y;
+};
+
+StitchMaps MakeStitchMaps(int s) {
+  StitchMaps m;
+  m.face = s;
+  m.width = std::min(4 * s, 4096);
+  m.height = m.width / 2;
+  const EquirectangularModel model(m.width, m.height);
+  Eigen::Matrix3d a[6];
+  for (int k = 0; k < 6; ++k) a[k] = MatterportSkyboxFromPanorama(k);
+  m.map_x.create(m.height, m.width, CV_32F);
+  m.map_y.create(m.height, m.width, CV_32F);
+  const double half = 0.5 * s;
+  for (int y = 0; y < m.height; ++y) {
+    for (int x = 0; x < m.width; ++x) {
+      const Eigen::Vector3d d = model.PixelToRay(x + 0.5, y + 0.5);
+      int best = 0;
+      Eigen::Vector3d dk = a[0] * d;
+      for (int k = 1; k < 6; ++k) {
+        const Eigen::Vector3d c = a[k] * d;
+        if (c.z() > dk.z()) {
+          best = k;
+          dk = c;
+        }
+      }
+      const double u = std::clamp(half + half * dk.x() / dk.z(), 0.5, s - 0.5);
+      const double v = std::clamp(half + half * dk.y() / dk.z(), 0.5, s - 0.5);
+      m.map_x.at<float>(y, x) = static_cast<float>(best * s + u - 0.5);
+      m.map_y.at<float>(y, x) = static_cast<float>(v - 0.5);
+    }
+  }
+  return m;
+}
+
+// The six faces, stitched into an equirectangular panorama (pose as MatterportPanoramaPose),
+// bilinearly. `maps` is made for the faces' size on first use.
+void Stitch(const std::vector<fs::path>& faces, const fs::path& out, std::mutex* maps_mutex,
+            std::map<int, StitchMaps>* maps) {
   std::vector<cv::Mat> images;
   for (const fs::path& f : faces) {
     cv::Mat m = cv::imread(f.string(), cv::IMREAD_COLOR);
@@ -306,32 +348,15 @@ void Stitch(const std::vector<fs::path>& faces, const fs::path& out) {
   const int s = images[0].cols;
   cv::Mat atlas;
   cv::hconcat(images, atlas);
-  const int width = std::min(4 * s, 4096), height = width / 2;
-  const EquirectangularModel model(width, height);
-  Eigen::Matrix3d a[6];
-  for (int k = 0; k < 6; ++k) a[k] = MatterportSkyboxFromPanorama(k);
-  cv::Mat map_x(height, width, CV_32F), map_y(height, width, CV_32F);
-  const double half = 0.5 * s;
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      const Eigen::Vector3d d = model.PixelToRay(x + 0.5, y + 0.5);
-      int best = 0;
-      Eigen::Vector3d dk = a[0] * d;
-      for (int k = 1; k < 6; ++k) {
-        const Eigen::Vector3d c = a[k] * d;
-        if (c.z() > dk.z()) {
-          best = k;
-          dk = c;
-        }
-      }
-      const double u = std::clamp(half + half * dk.x() / dk.z(), 0.5, s - 0.5);
-      const double v = std::clamp(half + half * dk.y() / dk.z(), 0.5, s - 0.5);
-      map_x.at<float>(y, x) = static_cast<float>(best * s + u - 0.5);
-      map_y.at<float>(y, x) = static_cast<float>(v - 0.5);
-    }
+  const StitchMaps* m = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(*maps_mutex);
+    auto it = maps->find(s);
+    if (it == maps->end()) it = maps->emplace(s, MakeStitchMaps(s)).first;
+    m = &it->second;  // std::map nodes stay put
   }
   cv::Mat pano;
-  cv::remap(atlas, pano, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(atlas, pano, m->map_x, m->map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   fs::create_directories(out.parent_path());
   const fs::path tmp = out.string() + ".tmp.jpg";
   if (!cv::imwrite(tmp.string(), pano, {cv::IMWRITE_JPEG_QUALITY, 95})) {
@@ -452,10 +477,16 @@ Scan ReadMatterport(const std::string& src, const SourceOptions& options) {
 
   SG3D_CHECK(!options.work_dir.empty(), "the Matterport reader needs a work folder");
   const fs::path work = fs::path(options.work_dir) / "matterport" / house_id;
-  Progress progress("ingest", "panoramas stitched", house.panoramas.size());
+  // First the panoramas to stitch (in parallel: each is independent), then the cameras in the
+  // .house's order.
+  struct Todo {
+    std::vector<fs::path> faces;
+    fs::path out;
+  };
+  std::vector<Todo> todo;
+  std::vector<ScanCamera> cameras;
   size_t skipped = 0;
   for (const House::Panorama& p : house.panoramas) {
-    progress.Add();
     std::vector<fs::path> faces;
     for (int k = 0; k < 6; ++k) {
       faces.push_back(dir / "matterport_skybox_images" /
@@ -489,14 +520,34 @@ Scan ReadMatterport(const std::string& src, const SourceOptions& options) {
     ScanCamera cam;
     cam.name = p.name;
     const fs::path out = work / (p.name + ".jpg");
-    if (!NewerThanAll(out, faces)) Stitch(faces, out);
+    if (!NewerThanAll(out, faces)) todo.push_back({faces, out});
     cam.path = out.string();
     cam.file = cam.path;
+    cam.world_from_camera = MatterportPanoramaPose(r, centre);
+    cameras.push_back(std::move(cam));
+  }
+  {
+    Progress progress("ingest", "panoramas stitched", todo.size());
+    std::mutex maps_mutex;
+    std::map<int, StitchMaps> maps;
+    std::vector<std::string> errors(todo.size());
+    tbb::parallel_for(size_t{0}, todo.size(), [&](size_t i) {
+      try {
+        Stitch(todo[i].faces, todo[i].out, &maps_mutex, &maps);
+      } catch (const Error& e) {
+        errors[i] = e.what();
+      }
+      progress.Add();
+    });
+    for (const std::string& e : errors) {
+      if (!e.empty()) Fail(e);
+    }
+  }
+  for (ScanCamera& cam : cameras) {
     const ImageHeader h = ReadImageHeader(cam.path);
     cam.width = h.width;
     cam.height = h.height;
-    cam.world_from_camera = MatterportPanoramaPose(r, centre);
-    CheckCamera(cam, scan.json_path + ": panorama " + p.name);
+    CheckCamera(cam, scan.json_path + ": panorama " + cam.name);
     scan.panoramas.push_back(std::move(cam));
   }
   if (skipped > 5) scan.notes.push_back(std::to_string(skipped) + " panoramas skipped");

@@ -1,0 +1,99 @@
+// The datasets' own index files (docs/DATASETS.md) → their readers, the rest of each layout
+// fixed and valid. The first byte picks the file: 0 Gibson's camera_poses.csv, 1 a 2D-3D-S pose
+// JSON, 2 Matterport's .house, 3 ZInD's zind_data.json; the rest is its content.
+#include <filesystem>
+#include <fstream>
+
+#include "datasets/datasets.h"
+#include "framing/image_io.h"
+#include "scan/mesh_io.h"
+#include "tests/fuzz/fuzz_support.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Layouts {
+  std::string root, gibson, area, house, home;
+};
+
+void Write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+void Image(const fs::path& p, int width) {
+  fs::create_directories(p.parent_path());
+  sg3d::Image8 image;
+  image.Resize(width, width / 2 > 0 ? width / 2 : 1, 3);
+  std::fill(image.data.begin(), image.data.end(), 100);
+  sg3d::WriteColorImage(image, p.string());
+}
+
+const Layouts& Fixed() {
+  static const Layouts l = [] {
+    Layouts l;
+    l.root = fs::path(sg3d::fuzz::Scratch("x", nullptr, 0)).parent_path().string();
+    const fs::path r(l.root);
+    l.gibson = (r / "Model").string();
+    Write(r / "Model/mesh.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    Image(r / "Model/pano/rgb/point_p0_view_equirectangular_domain_rgb.png", 16);
+    l.area = (r / "area_1").string();
+    Write(r / "area_1/3d/semantic.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl chair_1_office_1_1\nf 1 2 3\n");
+    Image(r / "area_1/pano/rgb/camera_a_office_1_frame_equirectangular_domain_rgb.png", 16);
+    l.house = (r / "h1").string();
+    sg3d::Mesh m;
+    m.vertices = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    m.faces = {0, 1, 2};
+    m.face_properties["face_material"] = {1};
+    fs::create_directories(r / "h1/house_segmentations");
+    sg3d::WritePly(m, (r / "h1/house_segmentations/h1.ply").string(),
+                   sg3d::PlyFormat::kBinaryLittleEndian, {"face_material"});
+    std::string conf = "dataset matterport\n";
+    for (int t = 0; t < 3; ++t) {
+      for (int y = 0; y < 6; ++y) {
+        conf += "scan p0_d" + std::to_string(t) + "_" + std::to_string(y) + ".png p0_i" +
+                std::to_string(t) + "_" + std::to_string(y) + ".jpg 1 0 0 0 0 1 0 0 0 0 1 1.5 0 0 0 1\n";
+      }
+    }
+    Write(r / "h1/undistorted_camera_parameters/h1.conf", conf);
+    for (int k = 0; k < 6; ++k) {
+      Image(r / ("h1/matterport_skybox_images/p0_skybox" + std::to_string(k) + "_sami.jpg"), 8);
+    }
+    l.home = (r / "000").string();
+    Image(r / "000/panos/p.jpg", 16);
+    return l;
+  }();
+  return l;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const Layouts& l = Fixed();
+  const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
+  sg3d::SourceOptions o;
+  o.work_dir = l.root + "/work";
+  std::string src;
+  switch (data[0] % 4) {
+    case 0:
+      Write(l.gibson + "/camera_poses.csv", text);
+      o.format = "gibson", src = l.gibson;
+      break;
+    case 1:
+      Write(l.area + "/pano/pose/camera_a_office_1_frame_equirectangular_domain_pose.json", text);
+      o.format = "2d3ds", src = l.area;
+      break;
+    case 2:
+      Write(l.house + "/house_segmentations/h1.house", text);
+      o.format = "matterport", src = l.house;
+      break;
+    default:
+      Write(l.home + "/zind_data.json", text);
+      o.format = "zind", src = l.home;
+      break;
+  }
+  sg3d::fuzz::Expect([&] { sg3d::ReadSource(src, o); });
+  return 0;
+}
