@@ -11,6 +11,12 @@
 
 namespace sg3d {
 
+// The readers' small shared helpers: the value of `key` in a (key, value) table ("" if none),
+// and `text` split at every `sep` (empty fields kept).
+using NameTable = std::vector<std::pair<std::string, std::string>>;
+std::string LookupName(const NameTable& table, const std::string& key);
+std::vector<std::string> SplitOn(const std::string& text, char sep);
+
 // Gibson: camera_poses.csv holds camera → world of a frame whose panorama centre looks along
 // +y with +z up; the world is mesh.obj turned by +90° about x.
 Eigen::Matrix3d GibsonWorldFromMesh();
@@ -30,8 +36,8 @@ struct Stanford2d3dsLabel {
 Stanford2d3dsLabel ParseStanford2d3dsLabel(const std::string& material);
 // The 13 classes' COCO names (where COCO has one) and the 11 room types' scene categories
 // (where sg3d's vocabulary has one): (2D-3D-S name, sg3d name).
-const std::vector<std::pair<std::string, std::string>>& Stanford2d3dsClasses();
-const std::vector<std::pair<std::string, std::string>>& Stanford2d3dsRoomTypes();
+const NameTable& Stanford2d3dsClasses();
+const NameTable& Stanford2d3dsRoomTypes();
 
 }  // namespace sg3d
 
@@ -53,9 +59,9 @@ std::string MatterportRegionCategory(const std::string& label);
 std::string MatterportCocoClass(const std::string& raw_label, const std::string& mpcat40);
 // The tables behind them, for docs and the synthetic layout: (region code, scene category),
 // (raw label, COCO class), (mpcat40 name, COCO class).
-const std::vector<std::pair<std::string, std::string>>& MatterportRegionTable();
-const std::vector<std::pair<std::string, std::string>>& MatterportRawLabelTable();
-const std::vector<std::pair<std::string, std::string>>& MatterportMpcat40Table();
+const NameTable& MatterportRegionTable();
+const NameTable& MatterportRawLabelTable();
+const NameTable& MatterportMpcat40Table();
 
 }  // namespace sg3d
 
@@ -70,6 +76,6 @@ double ZindRotationOf(const Pose& pose);  // the inverse: the rotation of a (lev
 Eigen::Vector2d ZindPlanFromWorld(const Eigen::Vector2d& world_xy);  // metres → plan units · mpc
 // A room label's scene category (keywords, first match; "" for none) and the table behind it.
 std::string ZindRoomCategory(const std::string& label);
-const std::vector<std::pair<std::string, std::string>>& ZindLabelTable();
+const NameTable& ZindLabelTable();
 
 }  // namespace sg3d

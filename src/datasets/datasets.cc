@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "datasets/conventions.h"
 #include "sql/datasets_scripts.h"
 #include "util/error.h"
 
@@ -55,6 +56,25 @@ Scan ReadSource(const std::string& src, const SourceOptions& options) {
   }
   if (!options.building.empty()) scan.name = options.building;
   return scan;
+}
+
+std::string LookupName(const NameTable& table, const std::string& key) {
+  for (const auto& [k, v] : table) {
+    if (k == key) return v;
+  }
+  return "";
+}
+
+std::vector<std::string> SplitOn(const std::string& text, char sep) {
+  std::vector<std::string> out(1);
+  for (char c : text) {
+    if (c == sep) {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
 }
 
 void RunNpzHelper(const std::vector<std::string>& args, const std::string& what) {

@@ -33,18 +33,9 @@ Eigen::Matrix3d GibsonCameraFromSg3d() {
 }
 
 std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  for (char c : line) {
-    if (c == ',') {
-      out.push_back(field);
-      field.clear();
-    } else if (c != '\r') {
-      field += c;
-    }
-  }
-  out.push_back(field);
+  std::vector<std::string> out = SplitOn(line, ',');
   for (std::string& f : out) {
+    if (!f.empty() && f.back() == '\r') f.pop_back();
     const size_t a = f.find_first_not_of(" \t"), b = f.find_last_not_of(" \t");
     f = a == std::string::npos ? "" : f.substr(a, b - a + 1);
   }

@@ -52,14 +52,6 @@ const Eigen::Matrix3d& SkyboxTransform(int k) {
   return t[k];
 }
 
-std::string Lookup(const std::vector<std::pair<std::string, std::string>>& table,
-                   const std::string& key) {
-  for (const auto& [k, v] : table) {
-    if (k == key) return v;
-  }
-  return "";
-}
-
 // Whitespace-separated tokens of a .house file, read in the order mpview's ReadAsciiFile reads
 // them; errors name the file, the record and what was expected.
 class Tokens {
@@ -382,8 +374,8 @@ Eigen::Matrix3d MatterportI15ToWorld(const Pose& panorama) {
   return panorama.rotation.toRotationMatrix() * Flip();
 }
 
-const std::vector<std::pair<std::string, std::string>>& MatterportRegionTable() {
-  static const std::vector<std::pair<std::string, std::string>> table = {
+const NameTable& MatterportRegionTable() {
+  static const NameTable table = {
       {"a", "bathroom"},      {"b", "bedroom"},      {"c", "closet"},
       {"d", "dining_room"},   {"e", "lobby"},        {"f", "living_room"},
       {"g", "garage"},        {"h", "corridor"},     {"j", "utility_room"},
@@ -394,62 +386,61 @@ const std::vector<std::pair<std::string, std::string>>& MatterportRegionTable() 
   return table;
 }
 
-const std::vector<std::pair<std::string, std::string>>& MatterportRawLabelTable() {
-  static const std::vector<std::pair<std::string, std::string>> table = {
-      {"chair", "chair"},
-      {"office chair", "chair"},
-      {"dining chair", "chair"},
-      {"sofa", "couch"},
-      {"couch", "couch"},
-      {"bed", "bed"},
-      {"toilet", "toilet"},
-      {"tv", "tv"},
-      {"television", "tv"},
-      {"sink", "sink"},
-      {"plant", "potted plant"},
-      {"potted plant", "potted plant"},
-      {"refrigerator", "refrigerator"},
-      {"fridge", "refrigerator"},
-      {"microwave", "microwave"},
-      {"oven", "oven"},
-      {"toaster", "toaster"},
-      {"laptop", "laptop"},
-      {"keyboard", "keyboard"},
-      {"book", "book"},
-      {"books", "book"},
-      {"bottle", "bottle"},
-      {"vase", "vase"},
-      {"clock", "clock"},
-      {"bowl", "bowl"},
-      {"cup", "cup"},
-      {"umbrella", "umbrella"},
-      {"suitcase", "suitcase"},
-      {"backpack", "backpack"},
-      {"teddy bear", "teddy bear"},
-      {"dining table", "dining table"},
-      {"kitchen table", "dining table"},
-      {"table", "dining table"},
-      {"bench", "bench"}};
+const NameTable& MatterportRawLabelTable() {
+  static const NameTable table = {{"chair", "chair"},
+                                  {"office chair", "chair"},
+                                  {"dining chair", "chair"},
+                                  {"sofa", "couch"},
+                                  {"couch", "couch"},
+                                  {"bed", "bed"},
+                                  {"toilet", "toilet"},
+                                  {"tv", "tv"},
+                                  {"television", "tv"},
+                                  {"sink", "sink"},
+                                  {"plant", "potted plant"},
+                                  {"potted plant", "potted plant"},
+                                  {"refrigerator", "refrigerator"},
+                                  {"fridge", "refrigerator"},
+                                  {"microwave", "microwave"},
+                                  {"oven", "oven"},
+                                  {"toaster", "toaster"},
+                                  {"laptop", "laptop"},
+                                  {"keyboard", "keyboard"},
+                                  {"book", "book"},
+                                  {"books", "book"},
+                                  {"bottle", "bottle"},
+                                  {"vase", "vase"},
+                                  {"clock", "clock"},
+                                  {"bowl", "bowl"},
+                                  {"cup", "cup"},
+                                  {"umbrella", "umbrella"},
+                                  {"suitcase", "suitcase"},
+                                  {"backpack", "backpack"},
+                                  {"teddy bear", "teddy bear"},
+                                  {"dining table", "dining table"},
+                                  {"kitchen table", "dining table"},
+                                  {"table", "dining table"},
+                                  {"bench", "bench"}};
   return table;
 }
 
-const std::vector<std::pair<std::string, std::string>>& MatterportMpcat40Table() {
-  static const std::vector<std::pair<std::string, std::string>> table = {
-      {"chair", "chair"},   {"table", "dining table"}, {"sofa", "couch"},
-      {"bed", "bed"},       {"plant", "potted plant"}, {"sink", "sink"},
-      {"toilet", "toilet"}, {"tv_monitor", "tv"}};
+const NameTable& MatterportMpcat40Table() {
+  static const NameTable table = {{"chair", "chair"},        {"table", "dining table"},
+                                  {"sofa", "couch"},         {"bed", "bed"},
+                                  {"plant", "potted plant"}, {"sink", "sink"},
+                                  {"toilet", "toilet"},      {"tv_monitor", "tv"}};
   return table;
 }
 
 std::string MatterportRegionCategory(const std::string& label) {
-  return Lookup(MatterportRegionTable(), label);
+  return LookupName(MatterportRegionTable(), label);
 }
 
 std::string MatterportCocoClass(const std::string& raw_label, const std::string& mpcat40) {
   std::string raw = raw_label;
   for (char& c : raw) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  const std::string by_raw = Lookup(MatterportRawLabelTable(), raw);
-  return by_raw.empty() ? Lookup(MatterportMpcat40Table(), mpcat40) : by_raw;
+  const std::string by_raw = LookupName(MatterportRawLabelTable(), raw);
+  return by_raw.empty() ? LookupName(MatterportMpcat40Table(), mpcat40) : by_raw;
 }
 
 Scan ReadMatterport(const std::string& src, const SourceOptions& options) {

@@ -21,35 +21,24 @@ namespace sg3d {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-const std::vector<std::pair<std::string, std::string>>& Stanford2d3dsClasses() {
+const NameTable& Stanford2d3dsClasses() {
   // The 13 classes; only those COCO names become objects (the others are structure or clutter).
-  static const std::vector<std::pair<std::string, std::string>> table = {
-      {"chair", "chair"}, {"sofa", "couch"}, {"table", "dining table"}};
+  static const NameTable table = {{"chair", "chair"}, {"sofa", "couch"}, {"table", "dining table"}};
   return table;
 }
 
-const std::vector<std::pair<std::string, std::string>>& Stanford2d3dsRoomTypes() {
+const NameTable& Stanford2d3dsRoomTypes() {
   // The 11 room types in sg3d's scene categories; conferenceRoom, auditorium and openspace
   // have none, and keep no category rather than a wrong one.
-  static const std::vector<std::pair<std::string, std::string>> table = {
-      {"office", "home_office"},    {"hallway", "corridor"},   {"lobby", "lobby"},
-      {"lounge", "living_room"},    {"pantry", "pantry_room"}, {"storage", "storage_room"},
-      {"copyRoom", "utility_room"}, {"WC", "bathroom"}};
+  static const NameTable table = {{"office", "home_office"},    {"hallway", "corridor"},
+                                  {"lobby", "lobby"},           {"lounge", "living_room"},
+                                  {"pantry", "pantry_room"},    {"storage", "storage_room"},
+                                  {"copyRoom", "utility_room"}, {"WC", "bathroom"}};
   return table;
 }
 
 Stanford2d3dsLabel ParseStanford2d3dsLabel(const std::string& material) {
-  std::vector<std::string> parts;
-  std::string part;
-  for (char c : material) {
-    if (c == '_') {
-      parts.push_back(part);
-      part.clear();
-    } else {
-      part += c;
-    }
-  }
-  parts.push_back(part);
+  const std::vector<std::string> parts = SplitOn(material, '_');
   Stanford2d3dsLabel label;
   if (parts.size() < 5) return label;
   const size_t n = parts.size();
@@ -65,14 +54,6 @@ namespace {
 
 constexpr const char kPoseSuffix[] = "_domain_pose.json";
 constexpr const char kPoseSuffix2[] = "_domain__pose.json";  // the README's spelling
-
-std::string Lookup(const std::vector<std::pair<std::string, std::string>>& table,
-                   const std::string& key) {
-  for (const auto& [k, v] : table) {
-    if (k == key) return v;
-  }
-  return "";
-}
 
 // camera_rt_matrix: 3×4 (or 4×4) rows. Which way it maps is checked against camera_location.
 Pose PoseFromJson(const Json& j, const std::string& path, std::string* direction) {
@@ -234,9 +215,9 @@ Scan Read2d3ds(const std::string& src, const SourceOptions& options) {
       const Stanford2d3dsLabel l = ParseStanford2d3dsLabel(material);
       object_line = room_line = "-\n";
       if (l.valid) {
-        const std::string category = Lookup(Stanford2d3dsRoomTypes(), l.room_type);
+        const std::string category = LookupName(Stanford2d3dsRoomTypes(), l.room_type);
         room_line = l.room + (category.empty() ? "" : "\t" + category) + "\n";
-        const std::string coco = Lookup(Stanford2d3dsClasses(), l.cls);
+        const std::string coco = LookupName(Stanford2d3dsClasses(), l.cls);
         if (!coco.empty())
           object_line = l.cls + "_" + l.instance + "_" + l.room + "\t" + coco + "\n";
       }

@@ -247,9 +247,9 @@ std::string ZindRoomCategory(const std::string& label) {
   return "";
 }
 
-const std::vector<std::pair<std::string, std::string>>& ZindLabelTable() {
+const NameTable& ZindLabelTable() {
   // First match wins: "primary bathroom" is a bathroom, "walk-in closet" a closet.
-  static const std::vector<std::pair<std::string, std::string>> table = {
+  static const NameTable table = {
       {"bath", "bathroom"},        {"toilet", "bathroom"},    {"powder", "bathroom"},
       {"closet", "closet"},        {"pantry", "pantry_room"}, {"laundry", "utility_room"},
       {"utility", "utility_room"}, {"garage", "garage"},      {"kitchen", "kitchen"},
