@@ -64,6 +64,7 @@ add_subdirectory(src/plot)
 add_subdirectory(query)
 add_subdirectory(src/pipeline)
 add_subdirectory(src/eval)
+add_subdirectory(src/export)
 add_subdirectory(cli)
 
 enable_testing()

@@ -19,13 +19,14 @@
 #include "detect/frame_export.h"
 #include "eval/eval.h"
 #include "eval/truth.h"
+#include "export/export.h"
 #include "framing/image_io.h"
 #include "pipeline/build.h"
 #include "plot/check.h"
 #include "plot/plot.h"
 #include "query/extension.h"
-#include "sql/demo_sql.h"
 #include "scan/mesh_io.h"
+#include "sql/demo_sql.h"
 #include "synth/layouts.h"
 #include "synth/synth.h"
 #include "util/error.h"
@@ -245,6 +246,48 @@ int RunConvert(int argc, char** argv) {
               o.source.format.c_str(), out.c_str(), native.panoramas.size(), mesh.NumFaces());
   copy_labels(scan.truth_objects_file, "truth_objects.txt");
   copy_labels(scan.truth_rooms_file, "truth_rooms.txt");
+  return 0;
+}
+
+int RunExport(int argc, char** argv) {
+  CLI::App app{
+      "Export views of one or more buildings with their objects (visible and amodal masks, "
+      "boxes, occlusion, truncation, rooms) and relationships, as COCO instances files (one per "
+      "split) and one JSON per image, with the images as JPEG (docs/EXPORT.md).",
+      "sg3d export"};
+  std::vector<std::string> dbs;
+  std::string out;
+  ExportOptions o;
+  app.add_option("DB", dbs, "databases (one dataset: unique image ids, one category list)")
+      ->required();
+  app.add_option("--out", out, "output folder (must be empty unless --force)")->required();
+  app.add_option("--views", o.views,
+                 "panoramas, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K]; several allowed")
+      ->capture_default_str();
+  app.add_option("--format", o.formats, "coco, json; several allowed")->capture_default_str();
+  app.add_option("--source", o.source, "objects: automatic (and manual) or ground_truth")
+      ->capture_default_str();
+  app.add_option("--min-score", o.min_score, "leave out objects scored below")
+      ->capture_default_str();
+  app.add_option("--min-visible-pixels", o.min_visible_pixels,
+                 "leave an object out of a view where it shows fewer pixels")
+      ->capture_default_str();
+  app.add_option("--min-visible-fraction", o.min_visible_fraction, "or less of its amodal mask")
+      ->capture_default_str();
+  app.add_option("--classes", o.classes, "only these COCO classes");
+  app.add_option("--split", o.split, "splits name=share,... summing to 1")->capture_default_str();
+  app.add_option("--split-by", o.split_by, "kept whole in one split: room or building")
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of the split")->capture_default_str();
+  app.add_option("--quality", o.jpeg_quality, "JPEG quality")->capture_default_str();
+  app.add_flag("--force", o.force, "write into a non-empty folder");
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  const ExportResult r = Export(dbs, out, o);
+  std::printf("exported %zu views, %zu objects, %zu relationships to %s\n", r.views, r.objects,
+              r.relationships, out.c_str());
+  for (const auto& [split, n] : r.per_split)
+    std::printf("  split %s: %zu views\n", split.c_str(), n);
+  for (const auto& [p, n] : r.per_predicate) std::printf("  %-13s %zu\n", p.c_str(), n);
   return 0;
 }
 
@@ -618,6 +661,19 @@ int RunDemo(int argc, char** argv) {
         (std::filesystem::path(out) / (pano.Text(1) + "-instances.png")).string();
     PlotPanorama(*db, pano.Int(0), png);
     std::printf("panorama with instances: %s\n", png.c_str());
+  }
+  // A few training views: two 512 px pinhole views per panorama, COCO and JSON.
+  {
+    ExportOptions e;
+    e.views = {"sample:2,size=512"};
+    e.split = "train=0.8,val=0.2";
+    e.force = true;
+    const std::string dir = (std::filesystem::path(out) / "export").string();
+    const ExportResult r = Export({db_path}, dir, e);
+    std::printf(
+        "\n== training data (sg3d export, docs/EXPORT.md)\n%zu views, %zu objects, %zu "
+        "relationships: %s/coco/instances_train.json, %s/json/, %s/images/\n",
+        r.views, r.objects, r.relationships, dir.c_str(), dir.c_str(), dir.c_str());
   }
   std::error_code ec;
   const auto module =

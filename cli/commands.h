@@ -7,6 +7,7 @@ namespace sg3d::cli {
 int RunSynth(int argc, char** argv);
 int RunIngest(int argc, char** argv);
 int RunConvert(int argc, char** argv);
+int RunExport(int argc, char** argv);
 int RunTruth(int argc, char** argv);
 int RunCheck(int argc, char** argv);
 int RunInfo(int argc, char** argv);

@@ -21,6 +21,8 @@ constexpr Command kCommands[] = {
      sg3d::cli::RunSynth},
     {"ingest", "read a scan folder into a database (building, cameras, mesh)",
      sg3d::cli::RunIngest},
+    {"export", "views of buildings with objects, masks, relationships: COCO and JSON for training",
+     sg3d::cli::RunExport},
     {"convert", "write a dataset's folder (--format) as a native scan folder, for inspection",
      sg3d::cli::RunConvert},
     {"truth", "build a ground-truth database from a scan and per-face object labels",

@@ -1,0 +1,4 @@
+add_library(sg3d_export STATIC export.cc)
+target_link_libraries(sg3d_export PUBLIC sg3d_query sg3d_framing sg3d_db
+                      PRIVATE nlohmann_json::nlohmann_json)
+sg3d_embed_sql(TARGET sg3d_export HEADER export_sql FILES export.sql)

@@ -1,0 +1,473 @@
+#include "export/export.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "db/database.h"
+#include "db/readers.h"
+#include "framing/frame_sampler.h"
+#include "framing/frame_set.h"
+#include "framing/image_io.h"
+#include "query/scene_query.h"
+#include "sql/export_sql.h"
+#include "util/checksum.h"
+#include "util/error.h"
+#include "util/progress.h"
+#include "util/random.h"
+
+namespace sg3d {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+const std::vector<std::string>& ExportPredicates() {
+  static const std::vector<std::string> p = {
+      "left of", "right of", "in front of",  "behind",      "above",
+      "below",   "occludes", "in same room", "larger than", "smaller than"};
+  return p;
+}
+
+namespace {
+
+struct Sample {
+  int n = 0;
+  double fov_lo = 60, fov_hi = 90, pitch_lo = -15, pitch_hi = 15;
+  int size = 512;
+  uint64_t seed = 1;
+};
+
+struct Views {
+  bool panoramas = false;
+  std::vector<Sample> samples;
+};
+
+std::pair<double, double> Range(const std::string& v, const std::string& spec) {
+  const size_t dash = v.find('-', 1);
+  try {
+    if (dash == std::string::npos) {
+      const double x = std::stod(v);
+      return {x, x};
+    }
+    return {std::stod(v.substr(0, dash)), std::stod(v.substr(dash + 1))};
+  } catch (const std::exception&) {
+    Fail("--views: '", spec, "': '", v, "' is not a number or a range A-B");
+  }
+}
+
+Views ParseViews(const std::vector<std::string>& specs) {
+  Views out;
+  for (const std::string& spec : specs) {
+    if (spec == "panoramas") {
+      out.panoramas = true;
+      continue;
+    }
+    if (spec.rfind("sample:", 0) != 0) {
+      Fail("--views: unknown view spec '", spec,
+           "' (expected panoramas or sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K])");
+    }
+    std::stringstream parts(spec.substr(7));
+    std::string part;
+    Sample s;
+    bool first = true;
+    while (std::getline(parts, part, ',')) {
+      if (first) {
+        first = false;
+        try {
+          s.n = std::stoi(part);
+        } catch (const std::exception&) {
+          s.n = -1;
+        }
+        if (s.n < 1 || s.n > 1000) {
+          Fail("--views: '", spec, "': N must be a count from 1 to 1000");
+        }
+        continue;
+      }
+      const size_t eq = part.find('=');
+      const std::string key = part.substr(0, eq),
+                        value = eq == std::string::npos ? "" : part.substr(eq + 1);
+      if (key == "fov") {
+        std::tie(s.fov_lo, s.fov_hi) = Range(value, spec);
+      } else if (key == "pitch") {
+        std::tie(s.pitch_lo, s.pitch_hi) = Range(value, spec);
+      } else if (key == "size") {
+        s.size = static_cast<int>(Range(value, spec).first);
+      } else if (key == "seed") {
+        s.seed = static_cast<uint64_t>(Range(value, spec).first);
+      } else {
+        Fail("--views: '", spec, "': unknown key '", key, "' (fov, pitch, size, seed)");
+      }
+    }
+    if (!(s.fov_lo >= 10 && s.fov_hi <= 150 && s.fov_lo <= s.fov_hi)) {
+      Fail("--views: '", spec, "': fov must lie in [10, 150] degrees, low to high");
+    }
+    if (!(s.pitch_lo >= -80 && s.pitch_hi <= 80 && s.pitch_lo <= s.pitch_hi)) {
+      Fail("--views: '", spec, "': pitch must lie in [-80, 80] degrees, low to high");
+    }
+    if (s.size < 16 || s.size > 4096) Fail("--views: '", spec, "': size must be 16 to 4096 px");
+    out.samples.push_back(s);
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, double>> ParseSplit(const std::string& text) {
+  std::vector<std::pair<std::string, double>> out;
+  std::stringstream parts(text);
+  std::string part;
+  double total = 0;
+  while (std::getline(parts, part, ',')) {
+    const size_t eq = part.find('=');
+    double share = -1;
+    try {
+      share = eq == std::string::npos ? -1 : std::stod(part.substr(eq + 1));
+    } catch (const std::exception&) {
+    }
+    const std::string name = part.substr(0, eq);
+    if (name.empty() || !(share >= 0 && share <= 1) ||
+        name.find_first_of("/\\ ") != std::string::npos) {
+      Fail("--split: '", part, "': expected name=share, share in [0, 1]");
+    }
+    out.emplace_back(name, share);
+    total += share;
+  }
+  if (out.empty() || std::abs(total - 1) > 1e-6) {
+    Fail("--split: '", text, "': the shares must sum to 1, got ", total);
+  }
+  return out;
+}
+
+// A name for files: letters, digits, '-' and '_' kept, everything else '_'.
+std::string FileSafe(const std::string& s) {
+  std::string out;
+  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '-' ? c : '_';
+  return out;
+}
+
+void WriteWhole(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".part";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      Fail(path.string(), ": write failed (disk full?)");
+    }
+  }
+  fs::rename(tmp, path);
+}
+
+void WriteImageWhole(const Image8& image, const fs::path& path, int quality) {
+  const fs::path tmp = path.string() + ".part.jpg";
+  WriteColorImage(image, tmp.string(), quality);
+  fs::rename(tmp, path);
+}
+
+Json PoseJson(const Pose& p) {
+  const Eigen::Quaterniond& q = p.rotation;
+  return {{"position", {p.position.x(), p.position.y(), p.position.z()}},
+          {"rotation", {q.w(), q.x(), q.y(), q.z()}}};
+}
+
+Json BoxJson(int x, int y, int w, int h) { return Json::array({x, y, w, h}); }
+
+struct ObjectInfo {
+  std::string cls, source;
+  int64_t class_id = 0;
+  double score = 1;
+  std::optional<int64_t> room;
+  std::string room_category;
+};
+
+struct Labels {
+  Json objects = Json::array(), relationships = Json::array();
+};
+
+}  // namespace
+
+void ExportOptions::Check() const {
+  ParseViews(views);
+  ParseSplit(split);
+  for (const std::string& f : formats) {
+    if (f != "coco" && f != "json") Fail("--format: unknown format '", f, "' (coco, json)");
+  }
+  if (formats.empty()) Fail("--format: give at least one format (coco, json)");
+  if (source != "automatic" && source != "ground_truth") {
+    Fail("--source: expected automatic or ground_truth, got '", source, "'");
+  }
+  if (split_by != "room" && split_by != "building") {
+    Fail("--split-by: expected room or building, got '", split_by, "'");
+  }
+  if (jpeg_quality < 1 || jpeg_quality > 100) Fail("--quality: must be 1 to 100");
+  if (!(min_visible_fraction >= 0 && min_visible_fraction <= 1)) {
+    Fail("--min-visible-fraction: must be in [0, 1]");
+  }
+}
+
+ExportResult Export(const std::vector<std::string>& databases, const std::string& out,
+                    const ExportOptions& options) {
+  options.Check();
+  if (databases.empty()) Fail("export: give at least one database");
+  const Views views = ParseViews(options.views);
+  const auto splits = ParseSplit(options.split);
+  const bool coco =
+      std::find(options.formats.begin(), options.formats.end(), "coco") != options.formats.end();
+  const bool per_image =
+      std::find(options.formats.begin(), options.formats.end(), "json") != options.formats.end();
+  if (fs::exists(out) && !fs::is_empty(out) && !options.force) {
+    Fail(out, ": not empty (give --force to write into it)");
+  }
+  fs::create_directories(fs::path(out) / "images");
+  if (coco) fs::create_directories(fs::path(out) / "coco");
+  if (per_image) fs::create_directories(fs::path(out) / "json");
+  const std::set<std::string> only(options.classes.begin(), options.classes.end());
+
+  ExportResult result;
+  std::map<std::string, Json> coco_images, coco_annotations;  // per split
+  Json categories = Json::array();
+  int64_t next_image = 1, next_annotation = 1;
+  std::set<std::string> buildings_seen;
+  for (const std::string& path : databases) {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    if (categories.empty()) {
+      db::Statement c = db->Prepare(sql::kExportCategories);
+      while (c.Step()) {
+        categories.push_back({{"id", c.Int(0)}, {"name", c.Text(1)}, {"supercategory", c.Text(2)}});
+      }
+    }
+    db::Statement b = db->Prepare(sql::kExportBuilding);
+    if (!b.Step()) Fail(path, ": no building (run ingest first)");
+    std::string building = b.Text(0);
+    if (!buildings_seen.insert(building).second) {
+      building += "_" + std::to_string(buildings_seen.size());  // unique across the databases
+      buildings_seen.insert(building);
+    }
+    std::map<int64_t, ObjectInfo> objects;
+    {
+      db::Statement s = db->Prepare(sql::kExportObjects);
+      while (s.Step()) {
+        ObjectInfo o{s.Text(1), s.Text(2), s.Int(3), s.Double(4), s.OptInt(5), s.Text(6)};
+        const bool source_ok = options.source == "ground_truth"
+                                   ? o.source == "ground_truth"
+                                   : (o.source == "automatic" || o.source == "manual");
+        if (source_ok && o.score >= options.min_score && (only.empty() || only.count(o.cls))) {
+          objects[s.Int(0)] = o;
+        }
+      }
+    }
+    if (objects.empty()) {
+      Fail(path, ": no ", options.source,
+           " objects to export (run the project stage, or choose "
+           "--source)");
+    }
+    std::map<std::pair<int64_t, int64_t>, std::pair<bool, double>> pairs;  // same room, ratio
+    {
+      db::Statement s = db->Prepare(sql::kExportPairs);
+      while (s.Step()) pairs[{s.Int(0), s.Int(1)}] = {!s.IsNull(2), s.OptDouble(3).value_or(1.0)};
+    }
+    std::map<int64_t, std::pair<std::optional<int64_t>, std::string>> camera_room;
+    {
+      db::Statement s = db->Prepare(sql::kExportCameraRooms);
+      while (s.Step()) camera_room[s.Int(0)] = {s.OptInt(1), s.Text(2)};
+    }
+    query::SceneQuery q(*db);
+    const std::vector<db::PanoramaRow> panoramas = db::ReadPanoramas(*db);
+    size_t per_pano = views.panoramas ? 1 : 0;
+    for (const Sample& s : views.samples) per_pano += s.n;
+    Progress progress("export", "views", panoramas.size() * per_pano);
+
+    for (const db::PanoramaRow& pano : panoramas) {
+      const Pose pose = pano.refined.value_or(pano.world_from_camera);
+      const auto& [room, room_category] = camera_room[pano.id];
+      // The split: what the view's room (or building) hashes to, the same for all its views.
+      Fnv1a64 h;
+      const std::string key = options.split_by == "building"
+                                  ? building
+                                  : building + "/" + std::to_string(room.value_or(-pano.id));
+      h.Update(&options.seed, sizeof options.seed);
+      h.Update(key.data(), key.size());
+      const double u = Random(h.Digest()).Uniform();  // FNV's high bits barely move: mix
+      std::string split = splits.back().first;
+      double acc = 0;
+      for (const auto& [name, share] : splits) {
+        acc += share;
+        if (u < acc) {
+          split = name;
+          break;
+        }
+      }
+
+      Image8 image;
+      ReadPanoramaImage(pano, &image);
+      struct View {
+        std::string name;
+        query::CameraSpec spec;
+        Json view;
+        std::optional<FrameSpec> frame;
+      };
+      std::vector<View> list;
+      if (views.panoramas) {
+        list.push_back({"pano", q.StoredCamera(pano.id), {{"kind", "panorama"}}, std::nullopt});
+      }
+      for (const Sample& s : views.samples) {
+        // Per panorama and spec, its own stream: adding panoramas does not move the others'.
+        Random r(s.seed ^ std::hash<std::string>{}(building + "/" + pano.name));
+        for (int k = 0; k < s.n; ++k) {
+          FrameSpec f;
+          f.yaw_deg = r.Uniform(-180, 180);
+          f.pitch_deg = r.Uniform(s.pitch_lo, s.pitch_hi);
+          f.fov_deg = r.Uniform(s.fov_lo, s.fov_hi);
+          f.size = s.size;
+          query::CameraSpec spec;
+          spec.world_from_camera.position = pose.position;
+          spec.world_from_camera.rotation =
+              Eigen::Quaterniond(pose.rotation.toRotationMatrix() * f.PanoFromFrame()).normalized();
+          const PinholeModel m = f.Model();
+          spec.width = spec.height = f.size;
+          spec.fx = m.fx(), spec.fy = m.fy(), spec.cx = m.cx(), spec.cy = m.cy();
+          list.push_back(
+              {"s" + std::to_string(list.size()),
+               spec,
+               {{"kind", "sample"}, {"yaw", f.yaw_deg}, {"pitch", f.pitch_deg}, {"fov", f.fov_deg}},
+               f});
+        }
+      }
+      std::unique_ptr<FrameSampler> sampler;
+      for (View& v : list) {
+        const std::string file = FileSafe(building) + "__" + FileSafe(pano.name) + "__" + v.name;
+        const query::CameraSpec& spec = v.spec;
+        // The image: the panorama itself, or the frame sampled from it.
+        if (v.frame) {
+          if (!sampler) sampler = std::make_unique<FrameSampler>(image.width, image.height);
+          sampler->Prepare({*v.frame});
+          sampler->SetPanorama(image);
+          Image8 frame;
+          sampler->SampleColor(*v.frame, &frame);
+          WriteImageWhole(frame, fs::path(out) / "images" / (file + ".jpg"), options.jpeg_quality);
+        } else {
+          WriteImageWhole(image, fs::path(out) / "images" / (file + ".jpg"), options.jpeg_quality);
+        }
+        // Objects: the query layer's visibility and masks for this camera.
+        const std::vector<query::VisibilityRow> visible = q.Visibility(spec);
+        Labels labels;
+        std::set<int64_t> kept;
+        const int64_t image_id = next_image++;
+        for (const query::VisibilityRow& row : visible) {
+          const auto it = objects.find(row.object_id);
+          if (it == objects.end() || row.visible_pixels < options.min_visible_pixels) continue;
+          if (row.amodal_pixels <= 0 ||
+              static_cast<double>(row.visible_pixels) / row.amodal_pixels <
+                  options.min_visible_fraction) {
+            continue;
+          }
+          const ObjectInfo& o = it->second;
+          const Rle vis = q.Mask(spec, row.object_id, query::MaskKind::kVisible);
+          const Rle amo = q.Mask(spec, row.object_id, query::MaskKind::kAmodal);
+          int ax, ay, aw, ah;
+          amo.BoundingBox(&ax, &ay, &aw, &ah);
+          kept.insert(row.object_id);
+          Json a = {
+              {"id", next_annotation++},
+              {"image_id", image_id},
+              {"category_id", o.class_id},
+              {"segmentation", {{"size", {spec.height, spec.width}}, {"counts", RleToString(vis)}}},
+              {"area", row.visible_pixels},
+              {"bbox", BoxJson(row.bbox_x, row.bbox_y, row.bbox_w, row.bbox_h)},
+              {"iscrowd", 0},
+              {"amodal_segmentation",
+               {{"size", {spec.height, spec.width}}, {"counts", RleToString(amo)}}},
+              {"amodal_bbox", BoxJson(ax, ay, aw, ah)},
+              {"amodal_area", row.amodal_pixels},
+              {"occluded_fraction", row.occluded_fraction},
+              {"truncation", row.truncated_fraction ? Json(*row.truncated_fraction) : Json()},
+              {"object_id", row.object_id},
+              {"class", o.cls},
+              {"score", o.score},
+              {"room_id", o.room ? Json(*o.room) : Json()},
+              {"room_category", o.room_category.empty() ? Json() : Json(o.room_category)}};
+          labels.objects.push_back(a);
+          if (coco) coco_annotations[split].push_back(a);
+        }
+        // Relationships between the view's objects.
+        auto relate = [&](int64_t s, const std::string& p, int64_t o, Json extra = Json::object()) {
+          Json r = {{"subject", s}, {"predicate", p}, {"object", o}};
+          for (auto& [k, v] : extra.items()) r[k] = v;
+          labels.relationships.push_back(r);
+          ++result.per_predicate[p];
+          ++result.relationships;
+        };
+        for (const query::SpatialRow& r : q.SpatialOrder(spec)) {
+          if (r.kind != "object" || !kept.count(r.a) || !kept.count(r.b)) continue;
+          if (r.horizontal == "left") relate(r.a, "left of", r.b);
+          if (r.horizontal == "right") relate(r.a, "right of", r.b);
+          if (r.depth == "front") relate(r.a, "in front of", r.b);
+          if (r.depth == "behind") relate(r.a, "behind", r.b);
+          if (r.vertical == "above") relate(r.a, "above", r.b);
+          if (r.vertical == "below") relate(r.a, "below", r.b);
+        }
+        for (const query::OcclusionRow& r : q.Occlusion(spec)) {
+          if (kept.count(r.occluder) && kept.count(r.occludee)) {
+            relate(r.occluder, "occludes", r.occludee, {{"fraction", r.fraction}});
+          }
+        }
+        for (auto a = kept.begin(); a != kept.end(); ++a) {
+          for (auto b = std::next(a); b != kept.end(); ++b) {
+            const auto p = pairs.find({*a, *b});
+            if (p == pairs.end()) continue;
+            if (p->second.first) relate(*a, "in same room", *b);
+            if (p->second.second > 1) relate(*a, "larger than", *b);
+            if (p->second.second < 1) relate(*a, "smaller than", *b);
+          }
+        }
+        Json camera = {{"projection", spec.panorama ? "equirectangular" : "pinhole"},
+                       {"width", spec.width},
+                       {"height", spec.height},
+                       {"world_from_camera", PoseJson(spec.world_from_camera)}};
+        if (!spec.panorama) {
+          camera["intrinsics"] = {
+              {"fx", spec.fx}, {"fy", spec.fy}, {"cx", spec.cx}, {"cy", spec.cy}};
+        }
+        Json img = {{"id", image_id},
+                    {"file_name", file + ".jpg"},
+                    {"width", spec.width},
+                    {"height", spec.height},
+                    {"building", building},
+                    {"panorama", pano.name},
+                    {"view", v.view},
+                    {"camera", camera},
+                    {"room_id", room ? Json(*room) : Json()},
+                    {"room_category", room_category.empty() ? Json() : Json(room_category)},
+                    {"split", split}};
+        if (coco) coco_images[split].push_back(img);
+        if (per_image) {
+          Json j = {
+              {"image", img}, {"objects", labels.objects}, {"relationships", labels.relationships}};
+          WriteWhole(fs::path(out) / "json" / (file + ".json"), j.dump(1) + "\n");
+        }
+        result.objects += labels.objects.size();
+        ++result.views;
+        ++result.per_split[split];
+        progress.Add();
+      }
+    }
+  }
+  if (coco) {
+    for (const auto& [name, share] : splits) {
+      Json j = {
+          {"info", {{"description", "sg3d export"}, {"version", "1.0"}}},
+          {"licenses", Json::array()},
+          {"images", coco_images.count(name) ? coco_images[name] : Json::array()},
+          {"annotations", coco_annotations.count(name) ? coco_annotations[name] : Json::array()},
+          {"categories", categories},
+          {"predicates", ExportPredicates()}};
+      WriteWhole(fs::path(out) / "coco" / ("instances_" + name + ".json"), j.dump() + "\n");
+    }
+  }
+  return result;
+}
+
+}  // namespace sg3d

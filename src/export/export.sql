@@ -1,0 +1,21 @@
+-- Statements of sg3d export (docs/EXPORT.md).
+
+-- name: export_categories
+SELECT id, name, supercategory FROM class ORDER BY id;
+
+-- name: export_building
+SELECT name FROM building ORDER BY id LIMIT 1;
+
+-- name: export_objects
+-- Every object with its COCO category id, score, parent room and the room's category.
+SELECT o.id, o.class, o.source, c.id, coalesce(o.score, 1.0), o.room_id,
+       coalesce(r.scene_category, '')
+FROM object o JOIN class c ON c.name = o.class LEFT JOIN room r ON r.id = o.room_id
+ORDER BY o.id;
+
+-- name: export_pairs
+SELECT object_a, object_b, same_room_id, volume_ratio FROM object_pair;
+
+-- name: export_camera_rooms
+SELECT c.id, c.room_id, coalesce(r.scene_category, '')
+FROM camera c LEFT JOIN room r ON r.id = c.room_id;

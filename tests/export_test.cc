@@ -1,0 +1,182 @@
+// sg3d export (docs/EXPORT.md): the files' labels are the query layer's for the same camera,
+// the COCO files hold together, splits do not leak, bad input is refused.
+#include "export/export.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "db/database.h"
+#include "query/scene_query.h"
+#include "tests/test_support.h"
+#include "util/error.h"
+#include "util/rle.h"
+
+namespace sg3d {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::ErrorOf;
+using testing::RunSg3d;
+using testing::ShellQuote;
+using testing::TempDir;
+
+class ExportTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    const std::string d = dir_->path();
+    ASSERT_EQ(
+        RunSg3d("synth --out " + ShellQuote(d + "/scan") + " --seed 4 --rooms 3 --pano-width 256")
+            .exit_code,
+        0);
+    const auto b = RunSg3d("build " + ShellQuote(d + "/scan") + " --db " + ShellQuote(d + "/b.db"));
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string Db() { return dir_->path() + "/b.db"; }
+  static TempDir* dir_;
+};
+TempDir* ExportTest::dir_ = nullptr;
+
+query::CameraSpec SpecOf(const json& camera) {
+  query::CameraSpec s;
+  s.panorama = camera["projection"] == "equirectangular";
+  s.width = camera["width"];
+  s.height = camera["height"];
+  const json& p = camera["world_from_camera"];
+  const auto pos = p["position"].get<std::vector<double>>();
+  const auto rot = p["rotation"].get<std::vector<double>>();
+  s.world_from_camera.position = Eigen::Vector3d(pos[0], pos[1], pos[2]);
+  s.world_from_camera.rotation = Eigen::Quaterniond(rot[0], rot[1], rot[2], rot[3]);
+  if (!s.panorama) {
+    s.fx = camera["intrinsics"]["fx"], s.fy = camera["intrinsics"]["fy"];
+    s.cx = camera["intrinsics"]["cx"], s.cy = camera["intrinsics"]["cy"];
+  }
+  return s;
+}
+
+TEST_F(ExportTest, LabelsAreTheQueryLayersForThatCamera) {
+  TempDir out;
+  ExportOptions o;
+  o.views = {"panoramas", "sample:2,size=128,fov=70-90"};
+  o.split = "train=0.5,val=0.5";
+  const ExportResult r = Export({Db()}, out.path(), o);
+  EXPECT_GT(r.views, 0u);
+  EXPECT_GT(r.objects, 0u);
+  auto db = db::Database::Open(Db(), db::Database::Mode::kReadOnly);
+  query::SceneQuery q(*db);
+  size_t checked = 0, relations = 0;
+  for (const auto& e : fs::directory_iterator(out / "json")) {
+    const json j = json::parse(testing::ReadFile(e.path().string()));
+    ASSERT_TRUE(fs::exists(out / ("images/" + j["image"]["file_name"].get<std::string>())));
+    query::CameraSpec spec = SpecOf(j["image"]["camera"]);
+    if (spec.panorama) spec = q.NamedCamera(j["image"]["panorama"]);
+    std::set<int64_t> kept;
+    for (const json& a : j["objects"]) {
+      const int64_t id = a["object_id"];
+      kept.insert(id);
+      // The masks are amodal_mask()'s pixels, as compressed COCO RLE.
+      EXPECT_EQ(a["segmentation"]["counts"],
+                RleToString(q.Mask(spec, id, query::MaskKind::kVisible)));
+      EXPECT_EQ(a["amodal_segmentation"]["counts"],
+                RleToString(q.Mask(spec, id, query::MaskKind::kAmodal)));
+      const Rle vis = RleFromString(a["segmentation"]["counts"], spec.height, spec.width);
+      EXPECT_EQ(static_cast<int64_t>(vis.Area()), a["area"].get<int64_t>());
+      const auto& box = a["bbox"];
+      EXPECT_GE(box[0].get<int>(), 0);
+      EXPECT_LE(box[0].get<int>() + box[2].get<int>(), spec.width);
+      EXPECT_LE(box[1].get<int>() + box[3].get<int>(), spec.height);
+      ++checked;
+    }
+    // Spatial order and occlusion among the view's objects are the query layer's.
+    std::set<std::tuple<int64_t, std::string, int64_t>> rels;
+    for (const json& rel : j["relationships"]) {
+      rels.insert({rel["subject"].get<int64_t>(), rel["predicate"].get<std::string>(),
+                   rel["object"].get<int64_t>()});
+    }
+    for (const query::SpatialRow& s : q.SpatialOrder(spec)) {
+      if (s.kind != "object" || !kept.count(s.a) || !kept.count(s.b)) continue;
+      if (s.horizontal == "left") EXPECT_TRUE(rels.count({s.a, "left of", s.b}));
+      if (s.depth == "behind") EXPECT_TRUE(rels.count({s.a, "behind", s.b}));
+      if (s.vertical == "above") EXPECT_TRUE(rels.count({s.a, "above", s.b}));
+      ++relations;
+    }
+    for (const query::OcclusionRow& c : q.Occlusion(spec)) {
+      if (kept.count(c.occluder) && kept.count(c.occludee)) {
+        EXPECT_TRUE(rels.count({c.occluder, "occludes", c.occludee}));
+      }
+    }
+    for (const auto& [s, p, o2] : rels) EXPECT_NE(s, o2) << p;  // no self-relationships
+  }
+  EXPECT_GT(checked, 10u);
+  EXPECT_GT(relations, 0u);
+}
+
+TEST_F(ExportTest, CocoFilesHoldTogetherAndSplitsDoNotLeak) {
+  TempDir out;
+  ExportOptions o;
+  o.views = {"panoramas", "sample:1,size=96"};
+  o.formats = {"coco"};
+  o.split = "train=0.6,val=0.4";
+  o.seed = 3;
+  Export({Db()}, out.path(), o);
+  std::set<int64_t> image_ids, annotation_ids;
+  std::map<std::string, std::set<std::string>> splits_of_room;
+  for (const char* split : {"train", "val"}) {
+    const json c =
+        json::parse(testing::ReadFile(out / (std::string("coco/instances_") + split + ".json")));
+    ASSERT_EQ(c["categories"].size(), 80u);
+    std::set<int64_t> category_ids, here;
+    for (const json& cat : c["categories"]) category_ids.insert(cat["id"].get<int64_t>());
+    for (const json& im : c["images"]) {
+      EXPECT_TRUE(image_ids.insert(im["id"].get<int64_t>()).second) << "image id twice";
+      here.insert(im["id"].get<int64_t>());
+      splits_of_room[im["building"].get<std::string>() + "/" + im["room_id"].dump()].insert(split);
+    }
+    for (const json& a : c["annotations"]) {
+      EXPECT_TRUE(annotation_ids.insert(a["id"].get<int64_t>()).second);
+      EXPECT_TRUE(here.count(a["image_id"].get<int64_t>()))
+          << "annotation of an image of another split";
+      EXPECT_TRUE(category_ids.count(a["category_id"].get<int64_t>()));
+      EXPECT_EQ(a["iscrowd"], 0);
+    }
+  }
+  for (const auto& [room, splits] : splits_of_room) EXPECT_EQ(splits.size(), 1u) << room;
+}
+
+TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
+  TempDir out;
+  ExportOptions o;
+  o.source = "ground_truth";
+  o.formats = {"json"};
+  const ExportResult r = Export({dir_->path() + "/scan/gt.db"}, out.path(), o);
+  EXPECT_GT(r.objects, 0u);
+  // A non-empty folder without --force; a build has no ground-truth objects.
+  EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("not empty (give --force"),
+            std::string::npos);
+  TempDir other;
+  EXPECT_NE(ErrorOf([&] { Export({Db()}, other.path(), o); }).find("no ground_truth objects"),
+            std::string::npos);
+  o = {};
+  o.views = {"frames:paper225"};
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("unknown view spec 'frames:paper225'"),
+            std::string::npos);
+  o.views = {"sample:3,fov=5-20"};
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("fov must lie in [10, 150]"), std::string::npos);
+  o = {};
+  o.split = "train=0.5,val=0.3";
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the shares must sum to 1"), std::string::npos);
+  // The CLI: one line, non-zero.
+  const auto cli = RunSg3d("export " + ShellQuote(Db()) + " --out " + ShellQuote(other / "x") +
+                           " --views bogus");
+  EXPECT_NE(cli.exit_code, 0);
+  EXPECT_EQ(testing::Lines(cli.err), 1u) << cli.err;
+}
+
+}  // namespace
+}  // namespace sg3d
