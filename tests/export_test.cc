@@ -101,9 +101,15 @@ TEST_F(ExportTest, LabelsAreTheQueryLayersForThatCamera) {
     }
     for (const query::SpatialRow& s : q.SpatialOrder(spec)) {
       if (s.kind != "object" || !kept.count(s.a) || !kept.count(s.b)) continue;
-      if (s.horizontal == "left") EXPECT_TRUE(rels.count({s.a, "left of", s.b}));
-      if (s.depth == "behind") EXPECT_TRUE(rels.count({s.a, "behind", s.b}));
-      if (s.vertical == "above") EXPECT_TRUE(rels.count({s.a, "above", s.b}));
+      if (s.horizontal == "left") {
+        EXPECT_TRUE(rels.count({s.a, "left of", s.b}));
+      }
+      if (s.depth == "behind") {
+        EXPECT_TRUE(rels.count({s.a, "behind", s.b}));
+      }
+      if (s.vertical == "above") {
+        EXPECT_TRUE(rels.count({s.a, "above", s.b}));
+      }
       ++relations;
     }
     for (const query::OcclusionRow& c : q.Occlusion(spec)) {
