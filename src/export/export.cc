@@ -173,6 +173,14 @@ Json PoseJson(const Pose& p) {
           {"rotation", {q.w(), q.x(), q.y(), q.z()}}};
 }
 
+// "s<k>": a sampled view's name within its panorama (appending avoids a GCC 12 false
+// -Wrestrict on "s" + std::string).
+std::string ViewName(size_t k) {
+  std::string name = "s";
+  name += std::to_string(k);
+  return name;
+}
+
 Json BoxJson(int x, int y, int w, int h) { return Json::array({x, y, w, h}); }
 
 struct ObjectInfo {
@@ -330,7 +338,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
           spec.width = spec.height = f.size;
           spec.fx = m.fx(), spec.fy = m.fy(), spec.cx = m.cx(), spec.cy = m.cy();
           list.push_back(
-              {"s" + std::to_string(list.size()),
+              {ViewName(list.size()),
                spec,
                {{"kind", "sample"}, {"yaw", f.yaw_deg}, {"pitch", f.pitch_deg}, {"fov", f.fov_deg}},
                f});
