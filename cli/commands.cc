@@ -253,7 +253,8 @@ int RunExport(int argc, char** argv) {
   CLI::App app{
       "Export views of one or more buildings with their objects (visible and amodal masks, "
       "boxes, occlusion, truncation, rooms) and relationships, as COCO instances files (one per "
-      "split) and one JSON per image, with the images as JPEG (docs/EXPORT.md).",
+      "split), the scene-graph h5 files of the Scene-Graph-Benchmark lineage and one JSON per "
+      "image, with the images as JPEG (docs/EXPORT.md).",
       "sg3d export"};
   std::vector<std::string> dbs;
   std::string out;
@@ -264,7 +265,7 @@ int RunExport(int argc, char** argv) {
   app.add_option("--views", o.views,
                  "panoramas, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K]; several allowed")
       ->capture_default_str();
-  app.add_option("--format", o.formats, "coco, json; several allowed")->capture_default_str();
+  app.add_option("--format", o.formats, "coco, sgg, json; several allowed")->capture_default_str();
   app.add_option("--source", o.source, "objects: automatic (and manual) or ground_truth")
       ->capture_default_str();
   app.add_option("--min-score", o.min_score, "leave out objects scored below")
@@ -288,6 +289,10 @@ int RunExport(int argc, char** argv) {
   for (const auto& [split, n] : r.per_split)
     std::printf("  split %s: %zu views\n", split.c_str(), n);
   for (const auto& [p, n] : r.per_predicate) std::printf("  %-13s %zu\n", p.c_str(), n);
+  if (std::find(o.formats.begin(), o.formats.end(), "sgg") != o.formats.end()) {
+    std::printf("sgg: %s/sgg/ (num_val_im = %zu: its val images come first)\n", out.c_str(),
+                r.sgg_num_val);
+  }
   return 0;
 }
 

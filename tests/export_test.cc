@@ -155,6 +155,27 @@ TEST_F(ExportTest, CocoFilesHoldTogetherAndSplitsDoNotLeak) {
   for (const auto& [room, splits] : splits_of_room) EXPECT_EQ(splits.size(), 1u) << room;
 }
 
+// The scene-graph files, read from Python as the Scene-Graph-Benchmark loaders read them
+// (tests/data/sgg_check.py, h5py): their invariants hold and every image's boxes and
+// relationships are its JSON's.
+TEST_F(ExportTest, SceneGraphFilesLoadAsTheBenchmarkLoadsThem) {
+  TempDir out;
+  ExportOptions o;
+  o.views = {"panoramas", "sample:2,size=128"};
+  o.formats = {"sgg", "json"};
+  o.split = "train=0.6,val=0.2,test=0.2";
+  const ExportResult r = Export({Db()}, out.path(), o);
+  const auto check = testing::RunCommand(
+      "/usr/bin/python3 " + ShellQuote(std::string(SG3D_SOURCE_DIR) + "/tests/data/sgg_check.py") +
+      " " + ShellQuote(out.path()) + " " + std::to_string(r.sgg_num_val));
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  EXPECT_EQ(check.out, "ok\n") << check.err;
+  // A split the loaders do not know is refused for sgg.
+  o.split = "train=0.5,holdout=0.5";
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the sgg format knows train, val and test"),
+            std::string::npos);
+}
+
 TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
   TempDir out;
   ExportOptions o;

@@ -1,5 +1,8 @@
 #include "export/export.h"
 
+#include <hdf5.h>
+
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -185,11 +188,28 @@ Json BoxJson(int x, int y, int w, int h) { return Json::array({x, y, w, h}); }
 
 struct ObjectInfo {
   std::string cls, source;
-  int64_t class_id = 0;
+  int64_t class_id = 0, class_index = 0;
+  std::string material;
   double score = 1;
   std::optional<int64_t> room;
   std::string room_category;
 };
+
+// A view as the scene-graph files hold it: boxes (x, y, w, h px) with 1-based labels and
+// attributes, relationships between its boxes with 1-based predicates.
+struct SggImage {
+  int64_t id = 0;
+  int width = 0, height = 0;
+  std::string split, file;
+  std::vector<std::array<int, 4>> boxes;
+  std::vector<int> labels, attributes;
+  std::vector<std::array<int, 3>> relationships;  // subject box, object box, predicate
+};
+
+// Writes the Scene-Graph-Benchmark files (sgg/, docs/EXPORT.md): VG-SGG-with-attri.h5,
+// VG-SGG-dicts-with-attri.json, image_data.json, with the images linked as VG_100K/<id>.jpg.
+void WriteSgg(std::vector<SggImage> images, const fs::path& dir, const Json& categories,
+              const std::vector<std::string>& attributes, size_t* num_val);
 
 struct Labels {
   Json objects = Json::array(), relationships = Json::array();
@@ -201,9 +221,18 @@ void ExportOptions::Check() const {
   ParseViews(views);
   ParseSplit(split);
   for (const std::string& f : formats) {
-    if (f != "coco" && f != "json") Fail("--format: unknown format '", f, "' (coco, json)");
+    if (f != "coco" && f != "json" && f != "sgg") {
+      Fail("--format: unknown format '", f, "' (coco, sgg, json)");
+    }
   }
-  if (formats.empty()) Fail("--format: give at least one format (coco, json)");
+  if (formats.empty()) Fail("--format: give at least one format (coco, sgg, json)");
+  if (std::find(formats.begin(), formats.end(), "sgg") != formats.end()) {
+    for (const auto& [name, share] : ParseSplit(split)) {
+      if (name != "train" && name != "val" && name != "test") {
+        Fail("--split: the sgg format knows train, val and test, not '", name, "'");
+      }
+    }
+  }
   if (source != "automatic" && source != "ground_truth") {
     Fail("--source: expected automatic or ground_truth, got '", source, "'");
   }
@@ -224,6 +253,8 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
   const auto splits = ParseSplit(options.split);
   const bool coco =
       std::find(options.formats.begin(), options.formats.end(), "coco") != options.formats.end();
+  const bool sgg =
+      std::find(options.formats.begin(), options.formats.end(), "sgg") != options.formats.end();
   const bool per_image =
       std::find(options.formats.begin(), options.formats.end(), "json") != options.formats.end();
   if (fs::exists(out) && !fs::is_empty(out) && !options.force) {
@@ -232,15 +263,22 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
   fs::create_directories(fs::path(out) / "images");
   if (coco) fs::create_directories(fs::path(out) / "coco");
   if (per_image) fs::create_directories(fs::path(out) / "json");
+  if (sgg) fs::create_directories(fs::path(out) / "sgg" / "VG_100K");
+  std::vector<SggImage> sgg_images;
   const std::set<std::string> only(options.classes.begin(), options.classes.end());
 
   ExportResult result;
   std::map<std::string, Json> coco_images, coco_annotations;  // per split
   Json categories = Json::array();
+  std::vector<std::string> materials;  // the sgg attributes
   int64_t next_image = 1, next_annotation = 1;
   std::set<std::string> buildings_seen;
   for (const std::string& path : databases) {
     auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    if (materials.empty()) {
+      db::Statement m = db->Prepare(sql::kExportMaterials);
+      while (m.Step()) materials.push_back(m.Text(0));
+    }
     if (categories.empty()) {
       db::Statement c = db->Prepare(sql::kExportCategories);
       while (c.Step()) {
@@ -258,7 +296,8 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
     {
       db::Statement s = db->Prepare(sql::kExportObjects);
       while (s.Step()) {
-        ObjectInfo o{s.Text(1), s.Text(2), s.Int(3), s.Double(4), s.OptInt(5), s.Text(6)};
+        ObjectInfo o{s.Text(1), s.Text(2),   s.Int(3),    s.Int(7),
+                     s.Text(8), s.Double(4), s.OptInt(5), s.Text(6)};
         const bool source_ok = options.source == "ground_truth"
                                    ? o.source == "ground_truth"
                                    : (o.source == "automatic" || o.source == "manual");
@@ -363,7 +402,14 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
         const std::vector<query::VisibilityRow> visible = q.Visibility(spec);
         Labels labels;
         std::set<int64_t> kept;
+        // The scene-graph loaders skip Visual Genome's four corrupt image ids: never use them.
+        while (next_image == 1592 || next_image == 1722 || next_image == 4616 ||
+               next_image == 4617) {
+          ++next_image;
+        }
         const int64_t image_id = next_image++;
+        SggImage sgg_image;
+        std::map<int64_t, int> box_of;
         for (const query::VisibilityRow& row : visible) {
           const auto it = objects.find(row.object_id);
           if (it == objects.end() || row.visible_pixels < options.min_visible_pixels) continue;
@@ -398,6 +444,12 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
               {"room_id", o.room ? Json(*o.room) : Json()},
               {"room_category", o.room_category.empty() ? Json() : Json(o.room_category)}};
           labels.objects.push_back(a);
+          box_of[row.object_id] = static_cast<int>(sgg_image.boxes.size());
+          sgg_image.boxes.push_back({row.bbox_x, row.bbox_y, row.bbox_w, row.bbox_h});
+          sgg_image.labels.push_back(static_cast<int>(o.class_index) + 1);
+          const auto m = std::find(materials.begin(), materials.end(), o.material);
+          sgg_image.attributes.push_back(
+              m == materials.end() ? 0 : static_cast<int>(m - materials.begin()) + 1);
           if (coco) coco_annotations[split].push_back(a);
         }
         // Relationships between the view's objects.
@@ -405,6 +457,9 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
           Json r = {{"subject", s}, {"predicate", p}, {"object", o}};
           for (auto& [k, v] : extra.items()) r[k] = v;
           labels.relationships.push_back(r);
+          const auto pi = std::find(ExportPredicates().begin(), ExportPredicates().end(), p);
+          sgg_image.relationships.push_back(
+              {box_of.at(s), box_of.at(o), static_cast<int>(pi - ExportPredicates().begin()) + 1});
           ++result.per_predicate[p];
           ++result.relationships;
         };
@@ -457,11 +512,22 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
           WriteWhole(fs::path(out) / "json" / (file + ".json"), j.dump(1) + "\n");
         }
         result.objects += labels.objects.size();
+        if (sgg) {
+          sgg_image.id = image_id;
+          sgg_image.width = spec.width;
+          sgg_image.height = spec.height;
+          sgg_image.split = split;
+          sgg_image.file = file + ".jpg";
+          sgg_images.push_back(std::move(sgg_image));
+        }
         ++result.views;
         ++result.per_split[split];
         progress.Add();
       }
     }
+  }
+  if (sgg) {
+    WriteSgg(std::move(sgg_images), fs::path(out), categories, materials, &result.sgg_num_val);
   }
   if (coco) {
     for (const auto& [name, share] : splits) {
@@ -477,5 +543,139 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
   }
   return result;
 }
+
+namespace {
+
+// One int32 dataset of `rows` × `cols` (a vector when cols is 0).
+void WriteInts(hid_t file, const char* name, const std::vector<int32_t>& data, size_t rows,
+               size_t cols, const std::string& path) {
+  hsize_t dims[2] = {rows, cols};
+  const hid_t space = H5Screate_simple(cols ? 2 : 1, dims, nullptr);
+  const hid_t set =
+      H5Dcreate2(file, name, H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const herr_t rc = set < 0 || data.empty() ? (set < 0 ? -1 : 0)
+                                            : H5Dwrite(set, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL,
+                                                       H5P_DEFAULT, data.data());
+  if (set >= 0) H5Dclose(set);
+  H5Sclose(space);
+  if (rc < 0) Fail(path, ": cannot write the dataset '", name, "'");
+}
+
+}  // namespace
+
+namespace {
+
+void WriteSgg(std::vector<SggImage> images, const fs::path& dir, const Json& categories,
+              const std::vector<std::string>& attributes, size_t* num_val) {
+  // The loaders take val as the first num_val_im images flagged train (0); test is flag 2.
+  auto order = [](const std::string& split) {
+    return split == "val" ? 0 : split == "train" ? 1 : 2;
+  };
+  std::stable_sort(images.begin(), images.end(), [&](const SggImage& a, const SggImage& b) {
+    return order(a.split) < order(b.split);
+  });
+  *num_val = 0;
+  std::vector<int32_t> split, first_box, last_box, first_rel, last_rel, labels, attrs, b1024, b512,
+      rels, predicates;
+  Json image_data = Json::array();
+  std::map<std::string, size_t> object_count, predicate_count, attribute_count;
+  for (const SggImage& im : images) {
+    *num_val += im.split == "val";
+    split.push_back(im.split == "test" ? 2 : 0);
+    const int32_t base = static_cast<int32_t>(labels.size());
+    first_box.push_back(im.boxes.empty() ? -1 : base);
+    last_box.push_back(im.boxes.empty() ? -1 : base + static_cast<int32_t>(im.boxes.size()) - 1);
+    const double side = std::max(im.width, im.height);
+    for (size_t k = 0; k < im.boxes.size(); ++k) {
+      const auto& [x, y, w, h] = im.boxes[k];
+      labels.push_back(im.labels[k]);
+      ++object_count[categories[im.labels[k] - 1]["name"].get<std::string>()];
+      attrs.push_back(im.attributes[k]);
+      for (int a = 1; a < 10; ++a) attrs.push_back(0);
+      if (im.attributes[k] > 0) ++attribute_count[attributes[im.attributes[k] - 1]];
+      // Centre x, y, width, height at the scale where the longer side is 1024 (512): the
+      // loaders undo it with box / 1024 * max(w, h) and need w, h > 0.
+      for (const auto& [scale, out] : {std::pair<double, std::vector<int32_t>*>{1024, &b1024},
+                                       std::pair<double, std::vector<int32_t>*>{512, &b512}}) {
+        const double f = scale / side;
+        out->push_back(static_cast<int32_t>(std::lround((x + 0.5 * w) * f)));
+        out->push_back(static_cast<int32_t>(std::lround((y + 0.5 * h) * f)));
+        out->push_back(std::max<int32_t>(1, static_cast<int32_t>(std::lround(w * f))));
+        out->push_back(std::max<int32_t>(1, static_cast<int32_t>(std::lround(h * f))));
+      }
+    }
+    const int32_t rel_base = static_cast<int32_t>(predicates.size());
+    first_rel.push_back(im.relationships.empty() ? -1 : rel_base);
+    last_rel.push_back(im.relationships.empty()
+                           ? -1
+                           : rel_base + static_cast<int32_t>(im.relationships.size()) - 1);
+    for (const auto& [s, o, p] : im.relationships) {
+      rels.push_back(base + s);
+      rels.push_back(base + o);
+      predicates.push_back(p);
+      ++predicate_count[ExportPredicates()[p - 1]];
+    }
+    image_data.push_back({{"width", im.width},
+                          {"height", im.height},
+                          {"image_id", im.id},
+                          {"url", im.file},
+                          {"coco_id", nullptr},
+                          {"flickr_id", nullptr}});
+    // The loaders open VG_100K/<image_id>.jpg: a link to the exported image.
+    const fs::path link = dir / "sgg" / "VG_100K" / (std::to_string(im.id) + ".jpg");
+    std::error_code ec;
+    fs::remove(link, ec);
+    fs::create_hard_link(dir / "images" / im.file, link, ec);
+    if (ec) fs::copy_file(dir / "images" / im.file, link);
+  }
+  const fs::path h5 = dir / "sgg" / "VG-SGG-with-attri.h5";
+  const std::string tmp = h5.string() + ".part";
+  const hid_t file = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file < 0) Fail(tmp, ": cannot create the HDF5 file");
+  const size_t n = images.size(), boxes = labels.size(), nrel = predicates.size();
+  try {
+    WriteInts(file, "split", split, n, 0, tmp);
+    WriteInts(file, "img_to_first_box", first_box, n, 0, tmp);
+    WriteInts(file, "img_to_last_box", last_box, n, 0, tmp);
+    WriteInts(file, "img_to_first_rel", first_rel, n, 0, tmp);
+    WriteInts(file, "img_to_last_rel", last_rel, n, 0, tmp);
+    WriteInts(file, "labels", labels, boxes, 1, tmp);
+    WriteInts(file, "attributes", attrs, boxes, 10, tmp);
+    WriteInts(file, "boxes_1024", b1024, boxes, 4, tmp);
+    WriteInts(file, "boxes_512", b512, boxes, 4, tmp);
+    WriteInts(file, "relationships", rels, nrel, 2, tmp);
+    WriteInts(file, "predicates", predicates, nrel, 1, tmp);
+  } catch (...) {
+    H5Fclose(file);
+    fs::remove(tmp);
+    throw;
+  }
+  if (H5Fclose(file) < 0) Fail(tmp, ": cannot close the HDF5 file (disk full?)");
+  fs::rename(tmp, h5);
+
+  Json dicts = {{"label_to_idx", Json::object()},     {"idx_to_label", Json::object()},
+                {"predicate_to_idx", Json::object()}, {"idx_to_predicate", Json::object()},
+                {"attribute_to_idx", Json::object()}, {"idx_to_attribute", Json::object()}};
+  for (size_t k = 0; k < categories.size(); ++k) {
+    const std::string name = categories[k]["name"];
+    dicts["label_to_idx"][name] = k + 1;
+    dicts["idx_to_label"][std::to_string(k + 1)] = name;
+  }
+  for (size_t k = 0; k < ExportPredicates().size(); ++k) {
+    dicts["predicate_to_idx"][ExportPredicates()[k]] = k + 1;
+    dicts["idx_to_predicate"][std::to_string(k + 1)] = ExportPredicates()[k];
+  }
+  for (size_t k = 0; k < attributes.size(); ++k) {
+    dicts["attribute_to_idx"][attributes[k]] = k + 1;
+    dicts["idx_to_attribute"][std::to_string(k + 1)] = attributes[k];
+  }
+  dicts["object_count"] = object_count;
+  dicts["predicate_count"] = predicate_count;
+  dicts["attribute_count"] = attribute_count;
+  WriteWhole(dir / "sgg" / "VG-SGG-dicts-with-attri.json", dicts.dump() + "\n");
+  WriteWhole(dir / "sgg" / "image_data.json", image_data.dump() + "\n");
+}
+
+}  // namespace
 
 }  // namespace sg3d

@@ -15,7 +15,7 @@ struct ExportOptions {
   // [,size=S][,seed=K]" (N pinhole views at each panorama's centre: yaw uniform, field of view
   // and pitch uniform in the ranges, degrees; square S px; pixels sampled from the panorama).
   std::vector<std::string> views = {"panoramas"};
-  std::vector<std::string> formats = {"coco", "json"};  // coco, json
+  std::vector<std::string> formats = {"coco", "json"};  // coco, sgg, json
   std::string source = "automatic";  // objects exported: automatic (and manual), ground_truth
   double min_score = 0;              // objects scored below are left out
   int64_t min_visible_pixels = 1;    // objects showing fewer pixels in a view are left out of it
@@ -34,6 +34,7 @@ struct ExportOptions {
 
 struct ExportResult {
   size_t views = 0, objects = 0, relationships = 0;
+  size_t sgg_num_val = 0;  // the sgg loaders' num_val_im: val images come first
   std::map<std::string, size_t> per_predicate, per_split;
 };
 
