@@ -383,15 +383,24 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
                f});
         }
       }
+      // The sampled views' maps, prepared together once per panorama.
       std::unique_ptr<FrameSampler> sampler;
+      {
+        std::vector<FrameSpec> frames;
+        for (const View& v : list) {
+          if (v.frame) frames.push_back(*v.frame);
+        }
+        if (!frames.empty()) {
+          sampler = std::make_unique<FrameSampler>(image.width, image.height);
+          sampler->Prepare(frames);
+          sampler->SetPanorama(image);
+        }
+      }
       for (View& v : list) {
         const std::string file = FileSafe(building) + "__" + FileSafe(pano.name) + "__" + v.name;
         const query::CameraSpec& spec = v.spec;
         // The image: the panorama itself, or the frame sampled from it.
         if (v.frame) {
-          if (!sampler) sampler = std::make_unique<FrameSampler>(image.width, image.height);
-          sampler->Prepare({*v.frame});
-          sampler->SetPanorama(image);
           Image8 frame;
           sampler->SampleColor(*v.frame, &frame);
           WriteImageWhole(frame, fs::path(out) / "images" / (file + ".jpg"), options.jpeg_quality);
