@@ -263,7 +263,8 @@ int RunExport(int argc, char** argv) {
       ->required();
   app.add_option("--out", out, "output folder (must be empty unless --force)")->required();
   app.add_option("--views", o.views,
-                 "panoramas, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K]; several allowed")
+                 "panoramas, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K], "
+                 "cameras:FILE; several allowed")
       ->capture_default_str();
   app.add_option("--format", o.formats, "coco, sgg, json; several allowed")->capture_default_str();
   app.add_option("--source", o.source, "objects: automatic (and manual) or ground_truth")
@@ -282,6 +283,9 @@ int RunExport(int argc, char** argv) {
   app.add_option("--seed", o.seed, "seed of the split")->capture_default_str();
   app.add_option("--quality", o.jpeg_quality, "JPEG quality")->capture_default_str();
   app.add_flag("--force", o.force, "write into a non-empty folder");
+  app.add_flag("--render", o.render,
+               "cameras:FILE away from every panorama: render the mesh's own colours (marked "
+               "\"rendered\": true)");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   const ExportResult r = Export(dbs, out, o);
   std::printf("exported %zu views, %zu objects, %zu relationships to %s\n", r.views, r.objects,

@@ -176,6 +176,57 @@ TEST_F(ExportTest, SceneGraphFilesLoadAsTheBenchmarkLoadsThem) {
             std::string::npos);
 }
 
+// Frame sets and camera lists as views: a camera at a panorama's centre takes its pixels, one
+// elsewhere is refused unless rendered, and says so.
+TEST_F(ExportTest, FramesAndCameraListsAsViews) {
+  auto db = db::Database::Open(Db(), db::Database::Mode::kReadOnly);
+  query::SceneQuery q(*db);
+  const query::CameraSpec first = q.NamedCamera("pano_000");
+  const Eigen::Vector3d c = first.world_from_camera.position;
+  const std::string cameras = dir_->path() + "/cameras.json";
+  testing::WriteFile(cameras, json::array({{{"position", {c.x(), c.y(), c.z()}},
+                                            {"yaw", 30},
+                                            {"projection", "pinhole"},
+                                            {"fov", 80},
+                                            {"width", 160},
+                                            {"height", 120}},
+                                           {{"position", {c.x() + 0.7, c.y(), c.z()}},
+                                            {"yaw", 30},
+                                            {"projection", "pinhole"},
+                                            {"fov", 80},
+                                            {"width", 160},
+                                            {"height", 120}}})
+                                  .dump());
+  ExportOptions o;
+  o.views = {"frames:cube6", "cameras:" + cameras};
+  o.formats = {"json"};
+  TempDir refused;
+  const std::string e = ErrorOf([&] { Export({Db()}, refused.path(), o); });
+  EXPECT_NE(e.find("cameras.json: [1]: the camera is "), std::string::npos) << e;
+  EXPECT_NE(e.find(" m from the nearest panorama's centre"), std::string::npos) << e;
+  EXPECT_NE(e.find("give --render"), std::string::npos) << e;
+  o.render = true;
+  TempDir out;
+  const ExportResult r = Export({Db()}, out.path(), o);
+  const size_t panoramas = static_cast<size_t>(testing::Int(*db, "SELECT count(*) FROM camera"));
+  EXPECT_EQ(r.views, 6 * panoramas + 2);
+  size_t cams = 0;
+  for (const auto& f : fs::directory_iterator(out / "json")) {
+    const json j = json::parse(testing::ReadFile(f.path().string()));
+    if (j["image"]["view"]["kind"] != "camera") continue;
+    ++cams;
+    const bool far = j["image"]["view"]["index"] == 1;
+    EXPECT_EQ(j["image"]["rendered"], far);
+    EXPECT_EQ(j["image"]["width"], 160);
+    const query::CameraSpec spec = SpecOf(j["image"]["camera"]);
+    for (const json& a : j["objects"]) {
+      EXPECT_EQ(a["segmentation"]["counts"],
+                RleToString(q.Mask(spec, a["object_id"], query::MaskKind::kVisible)));
+    }
+  }
+  EXPECT_EQ(cams, 2u);
+}
+
 TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
   TempDir out;
   ExportOptions o;
@@ -190,9 +241,12 @@ TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
   EXPECT_NE(ErrorOf([&] { Export({Db()}, other.path(), o); }).find("no ground_truth objects"),
             std::string::npos);
   o = {};
-  o.views = {"frames:paper225"};
-  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("unknown view spec 'frames:paper225'"),
-            std::string::npos);
+  o.views = {"pano"};
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("unknown view spec 'pano'"), std::string::npos);
+  o.views = {"frames:paper999"};
+  EXPECT_NE(ErrorOf([&] { o.Check(); }), "");
+  o.views = {"cameras:/nonexistent.json"};
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("cannot open the camera list"), std::string::npos);
   o.views = {"sample:3,fov=5-20"};
   EXPECT_NE(ErrorOf([&] { o.Check(); }).find("fov must lie in [10, 150]"), std::string::npos);
   o = {};

@@ -6,16 +6,20 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
 #include "db/database.h"
+#include "db/mesh_store.h"
 #include "db/readers.h"
 #include "framing/frame_sampler.h"
 #include "framing/frame_set.h"
 #include "framing/image_io.h"
+#include "query/camera_spec.h"
 #include "query/scene_query.h"
+#include "raycast/raycast_scene.h"
 #include "sql/export_sql.h"
 #include "util/checksum.h"
 #include "util/error.h"
@@ -46,6 +50,9 @@ struct Sample {
 struct Views {
   bool panoramas = false;
   std::vector<Sample> samples;
+  std::vector<std::pair<std::string, std::vector<FrameSpec>>> frame_sets;  // name, frames
+  std::vector<query::CameraSpec> cameras;                                  // from cameras:FILE
+  std::string cameras_file;
 };
 
 std::pair<double, double> Range(const std::string& v, const std::string& spec) {
@@ -68,9 +75,34 @@ Views ParseViews(const std::vector<std::string>& specs) {
       out.panoramas = true;
       continue;
     }
+    if (spec.rfind("frames:", 0) == 0) {
+      out.frame_sets.emplace_back(spec.substr(7), MakeFrameSet(spec.substr(7)));
+      continue;
+    }
+    if (spec.rfind("cameras:", 0) == 0) {
+      out.cameras_file = spec.substr(8);
+      std::ifstream in(out.cameras_file);
+      if (!in) Fail("--views: ", out.cameras_file, ": cannot open the camera list");
+      nlohmann::json list;
+      try {
+        list = nlohmann::json::parse(in);
+      } catch (const nlohmann::json::exception& e) {
+        Fail(out.cameras_file, ": not valid JSON: ", e.what());
+      }
+      if (!list.is_array()) Fail(out.cameras_file, ": expected a JSON list of cameras");
+      for (size_t i = 0; i < list.size(); ++i) {
+        try {
+          out.cameras.push_back(query::CameraFromJson(list[i].dump()));
+        } catch (const Error& e) {
+          Fail(out.cameras_file, ": [", i, "]: ", e.what());
+        }
+      }
+      continue;
+    }
     if (spec.rfind("sample:", 0) != 0) {
       Fail("--views: unknown view spec '", spec,
-           "' (expected panoramas or sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K])");
+           "' (expected panoramas, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K] "
+           "or cameras:FILE)");
     }
     std::stringstream parts(spec.substr(7));
     std::string part;
@@ -182,6 +214,85 @@ std::string ViewName(size_t k) {
   std::string name = "s";
   name += std::to_string(k);
   return name;
+}
+
+// The pinhole camera of a frame of a panorama posed `pose` (the frame stage's convention).
+query::CameraSpec FrameCamera(const Pose& pose, const FrameSpec& f) {
+  query::CameraSpec spec;
+  spec.world_from_camera.position = pose.position;
+  spec.world_from_camera.rotation =
+      Eigen::Quaterniond(pose.rotation.toRotationMatrix() * f.PanoFromFrame()).normalized();
+  const PinholeModel m = f.Model();
+  spec.width = spec.height = f.size;
+  spec.fx = m.fx(), spec.fy = m.fy(), spec.cx = m.cx(), spec.cy = m.cy();
+  return spec;
+}
+
+// Unit ray through pixel (x, y) (continuous) of any camera, in its frame.
+Eigen::Vector3d CameraRay(const query::CameraSpec& c, double x, double y) {
+  return c.panorama ? c.Panorama().PixelToRay(x, y) : c.Pinhole().PixelToRay(x, y);
+}
+
+// Any camera at a panorama's centre: each pixel bilinearly from the panorama along its ray.
+void ResampleFromPanorama(const Image8& pano, const Pose& pano_pose, const query::CameraSpec& c,
+                          Image8* out) {
+  out->Resize(c.width, c.height, 3);
+  const EquirectangularModel model(pano.width, pano.height);
+  const Eigen::Matrix3d r = pano_pose.rotation.toRotationMatrix().transpose() *
+                            c.world_from_camera.rotation.toRotationMatrix();
+  for (int y = 0; y < c.height; ++y) {
+    for (int x = 0; x < c.width; ++x) {
+      const Eigen::Vector2d p = model.RayToPixel(r * CameraRay(c, x + 0.5, y + 0.5));
+      const double fx = p.x() - 0.5, fy = std::clamp(p.y() - 0.5, 0.0, pano.height - 1.0);
+      const int x0 = static_cast<int>(std::floor(fx)), y0 = static_cast<int>(std::floor(fy));
+      const double ax = fx - x0, ay = fy - y0;
+      for (int ch = 0; ch < 3; ++ch) {
+        auto at = [&](int u, int v) {
+          u = ((u % pano.width) + pano.width) % pano.width;  // the seam wraps
+          v = std::clamp(v, 0, pano.height - 1);
+          return static_cast<double>(pano.at(u, v, ch));
+        };
+        const double value = (1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x0 + 1, y0)) +
+                             ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1));
+        out->at(x, y, ch) = static_cast<uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+      }
+    }
+  }
+}
+
+// The mesh's own colours seen by a camera (first hits; grey by the facing angle where the mesh
+// has none; black where no surface is).
+void RenderMesh(const Mesh& mesh, const RaycastScene& scene, const query::CameraSpec& c,
+                Image8* out) {
+  out->Resize(c.width, c.height, 3);
+  std::vector<RayHit> hits(static_cast<size_t>(c.width) * c.height);
+  if (c.panorama) {
+    scene.FirstHitsImage(c.world_from_camera, c.Panorama(), hits.data());
+  } else {
+    scene.FirstHitsImage(c.world_from_camera, c.Pinhole(), hits.data());
+  }
+  const bool colours = !mesh.vertex_colors.empty();
+  for (int y = 0; y < c.height; ++y) {
+    for (int x = 0; x < c.width; ++x) {
+      const RayHit& h = hits[static_cast<size_t>(y) * c.width + x];
+      for (int ch = 0; ch < 3; ++ch) out->at(x, y, ch) = 0;
+      if (h.face == kInvalidFace) continue;
+      if (colours) {
+        const uint32_t* v = &mesh.faces[3 * h.face];
+        for (int ch = 0; ch < 3; ++ch) {
+          // Stored r, g, b; images are b, g, r.
+          const double value = (1 - h.u - h.v) * mesh.vertex_colors[3 * v[0] + 2 - ch] +
+                               h.u * mesh.vertex_colors[3 * v[1] + 2 - ch] +
+                               h.v * mesh.vertex_colors[3 * v[2] + 2 - ch];
+          out->at(x, y, ch) = static_cast<uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+        }
+      } else {
+        const Eigen::Vector3d d = c.world_from_camera.rotation * CameraRay(c, x + 0.5, y + 0.5);
+        const double shade = 60 + 160 * std::abs(mesh.FaceNormal(h.face).dot(d));
+        for (int ch = 0; ch < 3; ++ch) out->at(x, y, ch) = static_cast<uint8_t>(shade);
+      }
+    }
+  }
 }
 
 Json BoxJson(int x, int y, int w, int h) { return Json::array({x, y, w, h}); }
@@ -325,9 +436,36 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
     const std::vector<db::PanoramaRow> panoramas = db::ReadPanoramas(*db);
     size_t per_pano = views.panoramas ? 1 : 0;
     for (const Sample& s : views.samples) per_pano += s.n;
-    Progress progress("export", "views", panoramas.size() * per_pano);
+    for (const auto& [name, frames] : views.frame_sets) per_pano += frames.size();
+    // Cameras of cameras:FILE belong to the nearest panorama (its room, its split); one at its
+    // centre (within 5 cm) takes its pixels, one elsewhere has none of its own: rendered from
+    // the mesh with --render, else refused.
+    std::vector<int> camera_pano(views.cameras.size(), -1);
+    std::vector<bool> rendered(views.cameras.size(), false);
+    for (size_t i = 0; i < views.cameras.size(); ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (size_t k = 0; k < panoramas.size(); ++k) {
+        const Pose& pp = panoramas[k].refined.value_or(panoramas[k].world_from_camera);
+        const double d = (pp.position - views.cameras[i].world_from_camera.position).norm();
+        if (d < best) best = d, camera_pano[i] = static_cast<int>(k);
+      }
+      rendered[i] = !(best <= 0.05);
+      if (rendered[i] && !options.render) {
+        Fail(views.cameras_file, ": [", i, "]: the camera is ", best,
+             " m from the nearest panorama's centre, so it has no real pixels (give --render to "
+             "render the mesh's colours)");
+      }
+    }
+    std::unique_ptr<Mesh> mesh;
+    std::unique_ptr<RaycastScene> scene;
+    if (std::find(rendered.begin(), rendered.end(), true) != rendered.end()) {
+      mesh = std::make_unique<Mesh>(db::ReadMesh(*db));
+      scene = std::make_unique<RaycastScene>(*mesh);
+    }
+    Progress progress("export", "views", panoramas.size() * per_pano + views.cameras.size());
 
-    for (const db::PanoramaRow& pano : panoramas) {
+    for (size_t pano_index = 0; pano_index < panoramas.size(); ++pano_index) {
+      const db::PanoramaRow& pano = panoramas[pano_index];
       const Pose pose = pano.refined.value_or(pano.world_from_camera);
       const auto& [room, room_category] = camera_room[pano.id];
       // The split: what the view's room (or building) hashes to, the same for all its views.
@@ -354,11 +492,34 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
         std::string name;
         query::CameraSpec spec;
         Json view;
-        std::optional<FrameSpec> frame;
+        std::optional<FrameSpec> frame;         // sampled by the frame sampler
+        bool resample = false, render = false;  // a camera of cameras:FILE
       };
       std::vector<View> list;
       if (views.panoramas) {
         list.push_back({"pano", q.StoredCamera(pano.id), {{"kind", "panorama"}}, std::nullopt});
+      }
+      for (const auto& [set, frames] : views.frame_sets) {
+        for (const FrameSpec& f : frames) {
+          list.push_back({FileSafe(set) + "_" + FileSafe(f.Suffix()),
+                          FrameCamera(pose, f),
+                          {{"kind", "frame"},
+                           {"set", set},
+                           {"yaw", f.yaw_deg},
+                           {"pitch", f.pitch_deg},
+                           {"fov", f.fov_deg}},
+                          f});
+        }
+      }
+      for (size_t i = 0; i < views.cameras.size(); ++i) {
+        if (camera_pano[i] != static_cast<int>(pano_index)) continue;
+        View v{"c" + std::to_string(i),
+               views.cameras[i],
+               {{"kind", "camera"}, {"index", i}, {"file", views.cameras_file}},
+               std::nullopt};
+        v.resample = !rendered[i];
+        v.render = rendered[i];
+        list.push_back(v);
       }
       for (const Sample& s : views.samples) {
         // Per panorama and spec, its own stream: adding panoramas does not move the others'.
@@ -369,16 +530,9 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
           f.pitch_deg = r.Uniform(s.pitch_lo, s.pitch_hi);
           f.fov_deg = r.Uniform(s.fov_lo, s.fov_hi);
           f.size = s.size;
-          query::CameraSpec spec;
-          spec.world_from_camera.position = pose.position;
-          spec.world_from_camera.rotation =
-              Eigen::Quaterniond(pose.rotation.toRotationMatrix() * f.PanoFromFrame()).normalized();
-          const PinholeModel m = f.Model();
-          spec.width = spec.height = f.size;
-          spec.fx = m.fx(), spec.fy = m.fy(), spec.cx = m.cx(), spec.cy = m.cy();
           list.push_back(
               {ViewName(list.size()),
-               spec,
+               FrameCamera(pose, f),
                {{"kind", "sample"}, {"yaw", f.yaw_deg}, {"pitch", f.pitch_deg}, {"fov", f.fov_deg}},
                f});
         }
@@ -403,6 +557,14 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
         if (v.frame) {
           Image8 frame;
           sampler->SampleColor(*v.frame, &frame);
+          WriteImageWhole(frame, fs::path(out) / "images" / (file + ".jpg"), options.jpeg_quality);
+        } else if (v.resample || v.render) {
+          Image8 frame;
+          if (v.render) {
+            RenderMesh(*mesh, *scene, spec, &frame);
+          } else {
+            ResampleFromPanorama(image, pose, spec, &frame);
+          }
           WriteImageWhole(frame, fs::path(out) / "images" / (file + ".jpg"), options.jpeg_quality);
         } else {
           WriteImageWhole(image, fs::path(out) / "images" / (file + ".jpg"), options.jpeg_quality);
@@ -513,7 +675,8 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
                     {"camera", camera},
                     {"room_id", room ? Json(*room) : Json()},
                     {"room_category", room_category.empty() ? Json() : Json(room_category)},
-                    {"split", split}};
+                    {"split", split},
+                    {"rendered", v.render}};
         if (coco) coco_images[split].push_back(img);
         if (per_image) {
           Json j = {

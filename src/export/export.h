@@ -11,9 +11,11 @@
 namespace sg3d {
 
 struct ExportOptions {
-  // Views, combinable: "panoramas" (the stored panoramas), "sample:N[,fov=A-B][,pitch=A-B]
+  // Views, combinable: "panoramas" (the stored panoramas), "frames:SET" (the frame stage's
+  // frames of each panorama: paper225, cube6, custom), "sample:N[,fov=A-B][,pitch=A-B]
   // [,size=S][,seed=K]" (N pinhole views at each panorama's centre: yaw uniform, field of view
-  // and pitch uniform in the ranges, degrees; square S px; pixels sampled from the panorama).
+  // and pitch uniform in the ranges, degrees; square S px; pixels sampled from the panorama),
+  // "cameras:FILE" (a JSON list of the query layer's camera JSON, docs/QUERY.md).
   std::vector<std::string> views = {"panoramas"};
   std::vector<std::string> formats = {"coco", "json"};  // coco, sgg, json
   std::string source = "automatic";  // objects exported: automatic (and manual), ground_truth
@@ -27,7 +29,8 @@ struct ExportOptions {
   std::string split_by = "room";
   uint64_t seed = 1;
   int jpeg_quality = 92;
-  bool force = false;  // write into a non-empty folder
+  bool force = false;   // write into a non-empty folder
+  bool render = false;  // cameras:FILE away from every panorama: render the mesh's colours
 
   void Check() const;
 };
