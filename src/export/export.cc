@@ -208,10 +208,10 @@ Json PoseJson(const Pose& p) {
           {"rotation", {q.w(), q.x(), q.y(), q.z()}}};
 }
 
-// "s<k>": a sampled view's name within its panorama (appending avoids a GCC 12 false
+// "s<k>", "c<k>": a view's name within its panorama (appending avoids a GCC 12 false
 // -Wrestrict on "s" + std::string).
-std::string ViewName(size_t k) {
-  std::string name = "s";
+std::string ViewName(size_t k, const char* prefix = "s") {
+  std::string name = prefix;
   name += std::to_string(k);
   return name;
 }
@@ -513,7 +513,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
       }
       for (size_t i = 0; i < views.cameras.size(); ++i) {
         if (camera_pano[i] != static_cast<int>(pano_index)) continue;
-        View v{"c" + std::to_string(i),
+        View v{ViewName(i, "c"),
                views.cameras[i],
                {{"kind", "camera"}, {"index", i}, {"file", views.cameras_file}},
                std::nullopt};
