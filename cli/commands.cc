@@ -283,13 +283,17 @@ int RunExport(int argc, char** argv) {
   app.add_option("--seed", o.seed, "seed of the split")->capture_default_str();
   app.add_option("--quality", o.jpeg_quality, "JPEG quality")->capture_default_str();
   app.add_flag("--force", o.force, "write into a non-empty folder");
+  app.add_flag("--resume", o.resume,
+               "continue an export into the same folder with the same options (needs json)");
   app.add_flag("--render", o.render,
                "cameras:FILE away from every panorama: render the mesh's own colours (marked "
                "\"rendered\": true)");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   const ExportResult r = Export(dbs, out, o);
-  std::printf("exported %zu views, %zu objects, %zu relationships to %s\n", r.views, r.objects,
-              r.relationships, out.c_str());
+  std::printf(
+      "exported %zu views (%zu taken from the earlier run), %zu objects, %zu "
+      "relationships to %s\n",
+      r.views, r.resumed, r.objects, r.relationships, out.c_str());
   for (const auto& [split, n] : r.per_split)
     std::printf("  split %s: %zu views\n", split.c_str(), n);
   for (const auto& [p, n] : r.per_predicate) std::printf("  %-13s %zu\n", p.c_str(), n);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -225,6 +226,37 @@ TEST_F(ExportTest, FramesAndCameraListsAsViews) {
     }
   }
   EXPECT_EQ(cams, 2u);
+}
+
+// --resume redoes what is missing or cut short, keeps the rest, and ends with the same files.
+TEST_F(ExportTest, ResumeRedoesOnlyWhatIsMissing) {
+  TempDir out;
+  ExportOptions o;
+  o.views = {"sample:2,size=96"};
+  o.formats = {"coco", "json", "sgg"};
+  o.split = "train=0.5,val=0.5";
+  const ExportResult first = Export({Db()}, out.path(), o);
+  const std::string coco = testing::ReadFile(out / "coco/instances_train.json");
+  std::vector<fs::path> records;
+  for (const auto& e : fs::directory_iterator(out / "json")) records.push_back(e.path());
+  std::sort(records.begin(), records.end());
+  ASSERT_GE(records.size(), 3u);
+  fs::remove(records[0]);  // a view whose record is gone
+  const std::string stem = records[1].stem().string();
+  const std::string jpg = out / ("images/" + stem + ".jpg");
+  const std::string bytes = testing::ReadFile(jpg);
+  testing::WriteFile(jpg, bytes.substr(0, bytes.size() / 2));  // an image cut short
+  EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("not empty"), std::string::npos);
+  o.resume = true;
+  const ExportResult again = Export({Db()}, out.path(), o);
+  EXPECT_EQ(again.views, first.views);
+  EXPECT_EQ(again.resumed, first.views - 2);
+  EXPECT_EQ(again.relationships, first.relationships);
+  EXPECT_EQ(testing::ReadFile(out / "coco/instances_train.json"), coco);
+  EXPECT_EQ(testing::ReadFile(jpg).size(), bytes.size());
+  o.split = "train=0.4,val=0.6";  // other options: refused
+  EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("--resume needs the same"),
+            std::string::npos);
 }
 
 TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {

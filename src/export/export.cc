@@ -196,6 +196,17 @@ void WriteWhole(const fs::path& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
+// A JPEG written whole: it ends with the end-of-image marker.
+bool JpegComplete(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in || in.tellg() < 4) return false;
+  in.seekg(-2, std::ios::end);
+  char tail[2];
+  in.read(tail, 2);
+  return in && static_cast<unsigned char>(tail[0]) == 0xFF &&
+         static_cast<unsigned char>(tail[1]) == 0xD9;
+}
+
 void WriteImageWhole(const Image8& image, const fs::path& path, int quality) {
   const fs::path tmp = path.string() + ".part.jpg";
   WriteColorImage(image, tmp.string(), quality);
@@ -368,13 +379,40 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
       std::find(options.formats.begin(), options.formats.end(), "sgg") != options.formats.end();
   const bool per_image =
       std::find(options.formats.begin(), options.formats.end(), "json") != options.formats.end();
-  if (fs::exists(out) && !fs::is_empty(out) && !options.force) {
-    Fail(out, ": not empty (give --force to write into it)");
+  // What the folder was made with: a resumed export must use the same.
+  const Json made_with = {{"views", options.views},
+                          {"formats", options.formats},
+                          {"source", options.source},
+                          {"min_score", options.min_score},
+                          {"min_visible_pixels", options.min_visible_pixels},
+                          {"min_visible_fraction", options.min_visible_fraction},
+                          {"classes", options.classes},
+                          {"split", options.split},
+                          {"split_by", options.split_by},
+                          {"seed", options.seed},
+                          {"render", options.render},
+                          {"databases", databases}};
+  const fs::path made_with_path = fs::path(out) / "export.json";
+  if (options.resume) {
+    if (!per_image) Fail("--resume: needs the json format (its records are what it resumes from)");
+    if (fs::exists(made_with_path)) {
+      std::ifstream in(made_with_path);
+      std::stringstream text;
+      text << in.rdbuf();
+      if (Json::parse(text.str(), nullptr, false) != made_with) {
+        Fail(made_with_path.string(),
+             ": the folder was exported with other options or "
+             "databases; --resume needs the same");
+      }
+    }
+  } else if (fs::exists(out) && !fs::is_empty(out) && !options.force) {
+    Fail(out, ": not empty (give --force to write into it, or --resume to continue it)");
   }
   fs::create_directories(fs::path(out) / "images");
   if (coco) fs::create_directories(fs::path(out) / "coco");
   if (per_image) fs::create_directories(fs::path(out) / "json");
   if (sgg) fs::create_directories(fs::path(out) / "sgg" / "VG_100K");
+  WriteWhole(made_with_path, made_with.dump(1) + "\n");
   std::vector<SggImage> sgg_images;
   const std::set<std::string> only(options.classes.begin(), options.classes.end());
 
@@ -553,6 +591,64 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
       for (View& v : list) {
         const std::string file = FileSafe(building) + "__" + FileSafe(pano.name) + "__" + v.name;
         const query::CameraSpec& spec = v.spec;
+        // --resume: a view whose record and whole image an earlier run wrote is taken as is.
+        if (options.resume) {
+          const fs::path record = fs::path(out) / "json" / (file + ".json");
+          const fs::path jpg = fs::path(out) / "images" / (file + ".jpg");
+          Json j;
+          if (fs::exists(record) && JpegComplete(jpg)) {
+            std::ifstream in(record);
+            j = Json::parse(in, nullptr, false);
+          }
+          if (j.is_object() && j.contains("image") && j.contains("objects") &&
+              j.contains("relationships")) {
+            const int64_t image_id = j["image"]["id"].get<int64_t>();
+            next_image = std::max(next_image, image_id + 1);
+            SggImage sgg_image;
+            std::map<int64_t, int> box_of;
+            for (const Json& a : j["objects"]) {
+              next_annotation = std::max(next_annotation, a["id"].get<int64_t>() + 1);
+              if (coco) coco_annotations[split].push_back(a);
+              const int64_t id = a["object_id"].get<int64_t>();
+              box_of[id] = static_cast<int>(sgg_image.boxes.size());
+              const auto& b = a["bbox"];
+              sgg_image.boxes.push_back(
+                  {b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>()});
+              const auto it = objects.find(id);
+              sgg_image.labels.push_back(
+                  it == objects.end() ? 1 : static_cast<int>(it->second.class_index) + 1);
+              const auto m = it == objects.end() ? materials.end()
+                                                 : std::find(materials.begin(), materials.end(),
+                                                             it->second.material);
+              sgg_image.attributes.push_back(
+                  m == materials.end() ? 0 : static_cast<int>(m - materials.begin()) + 1);
+            }
+            for (const Json& r : j["relationships"]) {
+              const std::string p = r["predicate"];
+              const auto pi = std::find(ExportPredicates().begin(), ExportPredicates().end(), p);
+              sgg_image.relationships.push_back(
+                  {box_of.at(r["subject"].get<int64_t>()), box_of.at(r["object"].get<int64_t>()),
+                   static_cast<int>(pi - ExportPredicates().begin()) + 1});
+              ++result.per_predicate[p];
+              ++result.relationships;
+            }
+            if (coco) coco_images[split].push_back(j["image"]);
+            if (sgg) {
+              sgg_image.id = image_id;
+              sgg_image.width = j["image"]["width"];
+              sgg_image.height = j["image"]["height"];
+              sgg_image.split = split;
+              sgg_image.file = file + ".jpg";
+              sgg_images.push_back(std::move(sgg_image));
+            }
+            result.objects += j["objects"].size();
+            ++result.views;
+            ++result.resumed;
+            ++result.per_split[split];
+            progress.Add();
+            continue;
+          }
+        }
         // The image: the panorama itself, or the frame sampled from it.
         if (v.frame) {
           Image8 frame;

@@ -31,6 +31,9 @@ struct ExportOptions {
   int jpeg_quality = 92;
   bool force = false;   // write into a non-empty folder
   bool render = false;  // cameras:FILE away from every panorama: render the mesh's colours
+  // Continue an export into the same folder with the same options: a view whose JSON record and
+  // whole image are there is taken from them, not made again. Needs the json format.
+  bool resume = false;
 
   void Check() const;
 };
@@ -38,6 +41,7 @@ struct ExportOptions {
 struct ExportResult {
   size_t views = 0, objects = 0, relationships = 0;
   size_t sgg_num_val = 0;  // the sgg loaders' num_val_im: val images come first
+  size_t resumed = 0;      // views taken from an earlier run (--resume)
   std::map<std::string, size_t> per_predicate, per_split;
 };
 
