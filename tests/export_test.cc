@@ -131,7 +131,11 @@ TEST_F(ExportTest, CocoFilesHoldTogetherAndSplitsDoNotLeak) {
   o.formats = {"coco"};
   o.split = "train=0.6,val=0.4";
   o.seed = 3;
-  Export({Db()}, out.path(), o);
+  // Two databases of one building name make one dataset: unique ids and file names.
+  const ExportResult r = Export({Db(), Db()}, out.path(), o);
+  EXPECT_EQ(static_cast<size_t>(std::distance(fs::directory_iterator(out / "images"),
+                                              fs::directory_iterator())),
+            r.views);
   std::set<int64_t> image_ids, annotation_ids;
   std::map<std::string, std::set<std::string>> splits_of_room;
   for (const char* split : {"train", "val"}) {
