@@ -326,6 +326,19 @@ struct SggImage {
   std::vector<std::array<int, 4>> boxes;
   std::vector<int> labels, attributes;
   std::vector<std::array<int, 3>> relationships;  // subject box, object box, predicate
+  std::map<int64_t, int> box_of;                  // object id → its box
+
+  void AddBox(int64_t object_id, const std::array<int, 4>& box, int label, int attribute) {
+    box_of[object_id] = static_cast<int>(boxes.size());
+    boxes.push_back(box);
+    labels.push_back(label);
+    attributes.push_back(attribute);
+  }
+  void AddRelationship(int64_t subject, const std::string& predicate, int64_t object) {
+    const auto& p = ExportPredicates();
+    const int id = static_cast<int>(std::find(p.begin(), p.end(), predicate) - p.begin()) + 1;
+    relationships.push_back({box_of.at(subject), box_of.at(object), id});
+  }
 };
 
 // Writes the Scene-Graph-Benchmark files (sgg/, docs/EXPORT.md): VG-SGG-with-attri.h5,
@@ -460,6 +473,17 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
            " objects to export (run the project stage, or choose "
            "--source)");
     }
+    // An object's 1-based sgg label and attribute (its material; 0: none).
+    auto label_of = [&](int64_t id) {
+      const auto it = objects.find(id);
+      return it == objects.end() ? 1 : static_cast<int>(it->second.class_index) + 1;
+    };
+    auto attribute_of = [&](int64_t id) {
+      const auto it = objects.find(id);
+      if (it == objects.end()) return 0;
+      const auto m = std::find(materials.begin(), materials.end(), it->second.material);
+      return m == materials.end() ? 0 : static_cast<int>(m - materials.begin()) + 1;
+    };
     std::map<std::pair<int64_t, int64_t>, std::pair<bool, double>> pairs;  // same room, ratio
     {
       db::Statement s = db->Prepare(sql::kExportPairs);
@@ -605,30 +629,18 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
             const int64_t image_id = j["image"]["id"].get<int64_t>();
             next_image = std::max(next_image, image_id + 1);
             SggImage sgg_image;
-            std::map<int64_t, int> box_of;
             for (const Json& a : j["objects"]) {
               next_annotation = std::max(next_annotation, a["id"].get<int64_t>() + 1);
               if (coco) coco_annotations[split].push_back(a);
               const int64_t id = a["object_id"].get<int64_t>();
-              box_of[id] = static_cast<int>(sgg_image.boxes.size());
               const auto& b = a["bbox"];
-              sgg_image.boxes.push_back(
-                  {b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>()});
-              const auto it = objects.find(id);
-              sgg_image.labels.push_back(
-                  it == objects.end() ? 1 : static_cast<int>(it->second.class_index) + 1);
-              const auto m = it == objects.end() ? materials.end()
-                                                 : std::find(materials.begin(), materials.end(),
-                                                             it->second.material);
-              sgg_image.attributes.push_back(
-                  m == materials.end() ? 0 : static_cast<int>(m - materials.begin()) + 1);
+              sgg_image.AddBox(id,
+                               {b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>()},
+                               label_of(id), attribute_of(id));
             }
             for (const Json& r : j["relationships"]) {
               const std::string p = r["predicate"];
-              const auto pi = std::find(ExportPredicates().begin(), ExportPredicates().end(), p);
-              sgg_image.relationships.push_back(
-                  {box_of.at(r["subject"].get<int64_t>()), box_of.at(r["object"].get<int64_t>()),
-                   static_cast<int>(pi - ExportPredicates().begin()) + 1});
+              sgg_image.AddRelationship(r["subject"].get<int64_t>(), p, r["object"].get<int64_t>());
               ++result.per_predicate[p];
               ++result.relationships;
             }
@@ -676,7 +688,6 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
         }
         const int64_t image_id = next_image++;
         SggImage sgg_image;
-        std::map<int64_t, int> box_of;
         for (const query::VisibilityRow& row : visible) {
           const auto it = objects.find(row.object_id);
           if (it == objects.end() || row.visible_pixels < options.min_visible_pixels) continue;
@@ -711,12 +722,8 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
               {"room_id", o.room ? Json(*o.room) : Json()},
               {"room_category", o.room_category.empty() ? Json() : Json(o.room_category)}};
           labels.objects.push_back(a);
-          box_of[row.object_id] = static_cast<int>(sgg_image.boxes.size());
-          sgg_image.boxes.push_back({row.bbox_x, row.bbox_y, row.bbox_w, row.bbox_h});
-          sgg_image.labels.push_back(static_cast<int>(o.class_index) + 1);
-          const auto m = std::find(materials.begin(), materials.end(), o.material);
-          sgg_image.attributes.push_back(
-              m == materials.end() ? 0 : static_cast<int>(m - materials.begin()) + 1);
+          sgg_image.AddBox(row.object_id, {row.bbox_x, row.bbox_y, row.bbox_w, row.bbox_h},
+                           label_of(row.object_id), attribute_of(row.object_id));
           if (coco) coco_annotations[split].push_back(a);
         }
         // Relationships between the view's objects.
@@ -724,9 +731,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
           Json r = {{"subject", s}, {"predicate", p}, {"object", o}};
           for (auto& [k, v] : extra.items()) r[k] = v;
           labels.relationships.push_back(r);
-          const auto pi = std::find(ExportPredicates().begin(), ExportPredicates().end(), p);
-          sgg_image.relationships.push_back(
-              {box_of.at(s), box_of.at(o), static_cast<int>(pi - ExportPredicates().begin()) + 1});
+          sgg_image.AddRelationship(s, p, o);
           ++result.per_predicate[p];
           ++result.relationships;
         };
