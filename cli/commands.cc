@@ -263,7 +263,7 @@ int RunExport(int argc, char** argv) {
       ->required();
   app.add_option("--out", out, "output folder (must be empty unless --force)")->required();
   app.add_option("--views", o.views,
-                 "panoramas, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K], "
+                 "panoramas, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S|WxH][,seed=K], "
                  "cameras:FILE; several allowed")
       ->capture_default_str();
   app.add_option("--format", o.formats, "coco, sgg, json; several allowed")->capture_default_str();

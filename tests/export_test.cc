@@ -64,7 +64,7 @@ query::CameraSpec SpecOf(const json& camera) {
 TEST_F(ExportTest, LabelsAreTheQueryLayersForThatCamera) {
   TempDir out;
   ExportOptions o;
-  o.views = {"panoramas", "sample:2,size=128,fov=70-90"};
+  o.views = {"panoramas", "sample:2,size=128,fov=70-90", "sample:1,size=160x120"};
   o.split = "train=0.5,val=0.5";
   const ExportResult r = Export({Db()}, out.path(), o);
   EXPECT_GT(r.views, 0u);
@@ -133,8 +133,8 @@ TEST_F(ExportTest, CocoFilesHoldTogetherAndSplitsDoNotLeak) {
   o.seed = 3;
   // Two databases of one building name make one dataset: unique ids and file names.
   const ExportResult r = Export({Db(), Db()}, out.path(), o);
-  EXPECT_EQ(static_cast<size_t>(std::distance(fs::directory_iterator(out / "images"),
-                                              fs::directory_iterator())),
+  EXPECT_EQ(static_cast<size_t>(
+                std::distance(fs::directory_iterator(out / "images"), fs::directory_iterator())),
             r.views);
   std::set<int64_t> image_ids, annotation_ids;
   std::map<std::string, std::set<std::string>> splits_of_room;

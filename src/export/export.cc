@@ -1,6 +1,7 @@
 #include "export/export.h"
 
 #include <hdf5.h>
+#include <tbb/parallel_for.h>
 
 #include <array>
 #include <cmath>
@@ -43,7 +44,8 @@ namespace {
 struct Sample {
   int n = 0;
   double fov_lo = 60, fov_hi = 90, pitch_lo = -15, pitch_hi = 15;
-  int size = 512;
+  int size = 512;    // width, px
+  int height = 512;  // px: a square view unless size=WxH
   uint64_t seed = 1;
 };
 
@@ -129,7 +131,11 @@ Views ParseViews(const std::vector<std::string>& specs) {
       } else if (key == "pitch") {
         std::tie(s.pitch_lo, s.pitch_hi) = Range(value, spec);
       } else if (key == "size") {
-        s.size = static_cast<int>(Range(value, spec).first);
+        const size_t x = value.find('x');
+        s.size = static_cast<int>(Range(value.substr(0, x), spec).first);
+        s.height = x == std::string::npos
+                       ? s.size
+                       : static_cast<int>(Range(value.substr(x + 1), spec).first);
       } else if (key == "seed") {
         s.seed = static_cast<uint64_t>(Range(value, spec).first);
       } else {
@@ -142,7 +148,9 @@ Views ParseViews(const std::vector<std::string>& specs) {
     if (!(s.pitch_lo >= -80 && s.pitch_hi <= 80 && s.pitch_lo <= s.pitch_hi)) {
       Fail("--views: '", spec, "': pitch must lie in [-80, 80] degrees, low to high");
     }
-    if (s.size < 16 || s.size > 4096) Fail("--views: '", spec, "': size must be 16 to 4096 px");
+    if (s.size < 16 || s.size > 4096 || s.height < 16 || s.height > 4096) {
+      Fail("--views: '", spec, "': size must be S or WxH, 16 to 4096 px");
+    }
     out.samples.push_back(s);
   }
   return out;
@@ -251,24 +259,26 @@ void ResampleFromPanorama(const Image8& pano, const Pose& pano_pose, const query
   const EquirectangularModel model(pano.width, pano.height);
   const Eigen::Matrix3d r = pano_pose.rotation.toRotationMatrix().transpose() *
                             c.world_from_camera.rotation.toRotationMatrix();
-  for (int y = 0; y < c.height; ++y) {
+  tbb::parallel_for(0, c.height, [&](int y) {
     for (int x = 0; x < c.width; ++x) {
       const Eigen::Vector2d p = model.RayToPixel(r * CameraRay(c, x + 0.5, y + 0.5));
       const double fx = p.x() - 0.5, fy = std::clamp(p.y() - 0.5, 0.0, pano.height - 1.0);
       const int x0 = static_cast<int>(std::floor(fx)), y0 = static_cast<int>(std::floor(fy));
       const double ax = fx - x0, ay = fy - y0;
+      // The seam wraps; the poles clamp.
+      const int u0 = ((x0 % pano.width) + pano.width) % pano.width;
+      const int u1 = u0 + 1 == pano.width ? 0 : u0 + 1;
+      const int v1 = std::min(y0 + 1, pano.height - 1);
+      const uint8_t *a = &pano.at(u0, y0), *b = &pano.at(u1, y0);
+      const uint8_t *d = &pano.at(u0, v1), *e = &pano.at(u1, v1);
+      uint8_t* o = &out->at(x, y);
       for (int ch = 0; ch < 3; ++ch) {
-        auto at = [&](int u, int v) {
-          u = ((u % pano.width) + pano.width) % pano.width;  // the seam wraps
-          v = std::clamp(v, 0, pano.height - 1);
-          return static_cast<double>(pano.at(u, v, ch));
-        };
-        const double value = (1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x0 + 1, y0)) +
-                             ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1));
-        out->at(x, y, ch) = static_cast<uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+        const double value =
+            (1 - ay) * ((1 - ax) * a[ch] + ax * b[ch]) + ay * ((1 - ax) * d[ch] + ax * e[ch]);
+        o[ch] = static_cast<uint8_t>(value + 0.5);
       }
     }
-  }
+  });
 }
 
 // The mesh's own colours seen by a camera (first hits; grey by the facing angle where the mesh
@@ -592,11 +602,20 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
           f.pitch_deg = r.Uniform(s.pitch_lo, s.pitch_hi);
           f.fov_deg = r.Uniform(s.fov_lo, s.fov_hi);
           f.size = s.size;
-          list.push_back(
-              {ViewName(list.size()),
-               FrameCamera(pose, f),
-               {{"kind", "sample"}, {"yaw", f.yaw_deg}, {"pitch", f.pitch_deg}, {"fov", f.fov_deg}},
-               f});
+          View v{
+              ViewName(list.size()),
+              FrameCamera(pose, f),
+              {{"kind", "sample"}, {"yaw", f.yaw_deg}, {"pitch", f.pitch_deg}, {"fov", f.fov_deg}},
+              f};
+          if (s.height != s.size) {
+            // Not square: the same horizontal field of view over W × H, resampled along each
+            // pixel's ray (the frame sampler makes square frames).
+            v.spec.height = s.height;
+            v.spec.cy = 0.5 * s.height;
+            v.frame.reset();
+            v.resample = true;
+          }
+          list.push_back(v);
         }
       }
       // The sampled views' maps, prepared together once per panorama.

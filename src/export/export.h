@@ -13,8 +13,8 @@ namespace sg3d {
 struct ExportOptions {
   // Views, combinable: "panoramas" (the stored panoramas), "frames:SET" (the frame stage's
   // frames of each panorama: paper225, cube6, custom), "sample:N[,fov=A-B][,pitch=A-B]
-  // [,size=S][,seed=K]" (N pinhole views at each panorama's centre: yaw uniform, field of view
-  // and pitch uniform in the ranges, degrees; square S px; pixels sampled from the panorama),
+  // [,size=S|WxH][,seed=K]" (N pinhole views at each panorama's centre: yaw uniform, field of
+  // view (horizontal) and pitch uniform in the ranges, degrees; pixels from the panorama),
   // "cameras:FILE" (a JSON list of the query layer's camera JSON, docs/QUERY.md).
   std::vector<std::string> views = {"panoramas"};
   std::vector<std::string> formats = {"coco", "json"};  // coco, sgg, json
