@@ -48,6 +48,17 @@ void WriteGibsonModel(const std::string& dir, const std::string& poses) {
   WritePanorama(dir + "/" + GibsonPanoramaFile("p0"), 64);
 }
 
+// `sg3d synth --layout FORMAT` into `dir` (seed 5): the native scan in dir/native, the
+// dataset's folder beside it.
+::testing::AssertionResult SynthLayout(const std::string& dir, const std::string& format, int rooms,
+                                       int pano_width) {
+  const auto r =
+      RunSg3d("synth --out " + ShellQuote(dir) + " --layout " + format + " --seed 5 --rooms " +
+              std::to_string(rooms) + " --pano-width " + std::to_string(pano_width));
+  if (r.exit_code == 0) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << r.err;
+}
+
 SourceOptions Options(const std::string& format, const std::string& work) {
   SourceOptions o;
   o.format = format;
@@ -195,9 +206,7 @@ class LayoutRoundTrip : public ::testing::TestWithParam<std::string> {};
 TEST_P(LayoutRoundTrip, IngestsAsTheNativeScanDoes) {
   const std::string format = GetParam();
   TempDir t;
-  const auto synth = RunSg3d("synth --out " + ShellQuote(t.path()) + " --layout " + format +
-                             " --seed 5 --rooms 2 --pano-width 256");
-  ASSERT_EQ(synth.exit_code, 0) << synth.err;
+  ASSERT_TRUE(SynthLayout(t.path(), format, 2, 256));
   const std::string folder = format == "gibson"  ? t / "Synthville"
                              : format == "2d3ds" ? t / "area_1"
                                                  : t / "synthHouse1";
@@ -243,27 +252,24 @@ TEST_P(LayoutRoundTrip, IngestsAsTheNativeScanDoes) {
 // sg3d convert: the dataset as a native scan folder, which ingests as the dataset does.
 TEST(Convert, WritesANativeScanOfTheDataset) {
   TempDir t;
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
-                    " --layout 2d3ds --seed 5 --rooms 2 --pano-width 128")
-                .exit_code,
-            0);
+  ASSERT_TRUE(SynthLayout(t.path(), "2d3ds", 2, 128));
   const std::string out = t / "converted";
-  const auto c = RunSg3d("convert " + ShellQuote(t / "area_1") + " --format 2d3ds --out " +
-                         ShellQuote(out));
+  const auto c =
+      RunSg3d("convert " + ShellQuote(t / "area_1") + " --format 2d3ds --out " + ShellQuote(out));
   ASSERT_EQ(c.exit_code, 0) << c.err;
   const Scan scan = ReadScan(out);
   EXPECT_EQ(scan.panoramas.size(), ReadScan(t / "native").panoramas.size());
   EXPECT_FALSE(scan.rooms_file.has_value());  // the annotations are truth, not the scan's rooms
   EXPECT_TRUE(fs::exists(out + "/truth_rooms.txt"));
   ASSERT_EQ(RunSg3d("ingest " + ShellQuote(out) + " --db " + ShellQuote(t / "c.db")).exit_code, 0);
-  ASSERT_EQ(RunSg3d("ingest " + ShellQuote(t / "native") + " --db " + ShellQuote(t / "n.db"))
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      RunSg3d("ingest " + ShellQuote(t / "native") + " --db " + ShellQuote(t / "n.db")).exit_code,
+      0);
   auto a = db::Database::Open(t / "c.db", db::Database::Mode::kReadOnly);
   auto b = db::Database::Open(t / "n.db", db::Database::Mode::kReadOnly);
   EXPECT_EQ(db::StoredMeshChecksum(*a), db::StoredMeshChecksum(*b));
-  const auto again = RunSg3d("convert " + ShellQuote(t / "area_1") + " --format 2d3ds --out " +
-                             ShellQuote(out));
+  const auto again =
+      RunSg3d("convert " + ShellQuote(t / "area_1") + " --format 2d3ds --out " + ShellQuote(out));
   EXPECT_NE(again.exit_code, 0);
   EXPECT_NE(again.err.find("exists; convert writes a new folder"), std::string::npos) << again.err;
 }
@@ -275,10 +281,7 @@ INSTANTIATE_TEST_SUITE_P(Layouts, LayoutRoundTrip,
 // two resamplings (faces at a quarter of the panorama's width, JPEG at 95).
 TEST(Matterport, SkyboxesStitchIntoThePanorama) {
   TempDir t;
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
-                    " --layout matterport --seed 5 --rooms 2 --pano-width 512")
-                .exit_code,
-            0);
+  ASSERT_TRUE(SynthLayout(t.path(), "matterport", 2, 512));
   const Scan scan = ReadSource(t / "synthHouse1", Options("matterport", t / "work"));
   const Scan native = ReadScan(t / "native");
   ASSERT_EQ(scan.panoramas.size(), native.panoramas.size());
@@ -335,10 +338,7 @@ TEST(Zind, PosesFollowTheOfficialSphericalMapping) {
 // perimeter times its height less its doors.
 TEST(Zind, MeshFromLayoutsHasTheRoomsAndTheirDoors) {
   TempDir t;
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
-                    " --layout zind --seed 5 --rooms 3 --pano-width 256")
-                .exit_code,
-            0);
+  ASSERT_TRUE(SynthLayout(t.path(), "zind", 3, 256));
   const Scan scan = ReadSource(t / "000", Options("zind", t / "work"));
   const Scan native = ReadScan(t / "native");
   ASSERT_EQ(scan.panoramas.size(), native.panoramas.size());
@@ -378,10 +378,7 @@ TEST(Zind, MeshFromLayoutsHasTheRoomsAndTheirDoors) {
 // every camera stands in its own.
 TEST(Zind, BuildFindsTheLayoutsRoomsAndPlacesTheCameras) {
   TempDir t;
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
-                    " --layout zind --seed 5 --rooms 3 --pano-width 256")
-                .exit_code,
-            0);
+  ASSERT_TRUE(SynthLayout(t.path(), "zind", 3, 256));
   const std::string home = ShellQuote(t / "000");
   ASSERT_EQ(RunSg3d("truth " + home + " --format zind --db " + ShellQuote(t / "gt.db")).exit_code,
             0);
@@ -400,10 +397,7 @@ TEST(Zind, BuildFindsTheLayoutsRoomsAndPlacesTheCameras) {
 
 TEST(Zind, BadFilesAreRefusedNamingTheField) {
   TempDir t;
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
-                    " --layout zind --seed 5 --rooms 2 --pano-width 128")
-                .exit_code,
-            0);
+  ASSERT_TRUE(SynthLayout(t.path(), "zind", 2, 128));
   const std::string path = t / "000/zind_data.json";
   const json good = json::parse(testing::ReadFile(path));
   const SourceOptions o = Options("zind", t / "work");
@@ -434,10 +428,7 @@ TEST(Zind, BadFilesAreRefusedNamingTheField) {
 
 TEST(Matterport, BadHouseFilesAreRefusedNamingTheRecord) {
   TempDir t;
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t.path()) +
-                    " --layout matterport --seed 5 --rooms 2 --pano-width 128")
-                .exit_code,
-            0);
+  ASSERT_TRUE(SynthLayout(t.path(), "matterport", 2, 128));
   const std::string house = t / "synthHouse1/house_segmentations/synthHouse1.house";
   const std::string text = testing::ReadFile(house);
   const SourceOptions o = Options("matterport", t / "work");
@@ -462,10 +453,7 @@ TEST(Matterport, BadHouseFilesAreRefusedNamingTheRecord) {
 // annotation is a ground truth eval takes.
 TEST(LayoutRoundTrip, BuildFromGibsonScoresAsTheNativeBuild) {
   TempDir t;
-  const std::string q = ShellQuote(t.path());
-  ASSERT_EQ(RunSg3d("synth --out " + q + " --layout gibson --seed 5 --rooms 2 --pano-width 256")
-                .exit_code,
-            0);
+  ASSERT_TRUE(SynthLayout(t.path(), "gibson", 2, 256));
   const std::string oracle = " --oracle-truth " + ShellQuote(t / "native/gt.db") +
                              " --oracle-distractors " + ShellQuote(t / "native/distractors.json");
   auto n = RunSg3d("build " + ShellQuote(t / "native") + " --db " + ShellQuote(t / "n.db"));

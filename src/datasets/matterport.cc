@@ -155,11 +155,15 @@ House ReadHouse(const std::string& path) {
   }
   t.Skip(5 + 6 + 5, "the header's box");
   auto at = [&](const char* what, long i) { t.At(std::string(what) + " " + std::to_string(i)); };
-  for (long i = 0; i < nlevels; ++i) {
-    at("level", i);
-    t.Expect("L");
-    t.Skip(17, "the level's fields");
-  }
+  // Records sg3d does not use: their kind checked, their fields (after the kind) skipped.
+  auto skip = [&](long count, const char* what, const char* cmd, int fields) {
+    for (long i = 0; i < count; ++i) {
+      at(what, i);
+      t.Expect(cmd);
+      t.Skip(fields, std::string("the ") + what + "'s fields");
+    }
+  };
+  skip(nlevels, "level", "L", 17);
   h.levels = static_cast<int>(nlevels);
   for (long i = 0; i < nregions; ++i) {
     at("region", i);
@@ -173,21 +177,9 @@ House ReadHouse(const std::string& path) {
     if (r.level >= nlevels) Fail(path, ": region ", i, ": level_index ", r.level, " of ", nlevels);
     h.regions.push_back(r);
   }
-  for (long i = 0; i < nportals; ++i) {
-    at("portal", i);
-    t.Expect("P");
-    t.Skip(14, "the portal's fields");
-  }
-  for (long i = 0; i < nsurfaces; ++i) {
-    at("surface", i);
-    t.Expect("S");
-    t.Skip(21, "the surface's fields");
-  }
-  for (long i = 0; i < nvertices; ++i) {
-    at("vertex", i);
-    t.Expect("V");
-    t.Skip(12, "the vertex's fields");
-  }
+  skip(nportals, "portal", "P", 14);
+  skip(nsurfaces, "surface", "S", 21);
+  skip(nvertices, "vertex", "V", 12);
   for (long i = 0; i < npanoramas; ++i) {
     at("panorama", i);
     t.Expect("P");
@@ -200,11 +192,7 @@ House ReadHouse(const std::string& path) {
     t.Skip(5, "five zeros");
     h.panoramas.push_back(p);
   }
-  for (long i = 0; i < nimages; ++i) {
-    at("image", i);
-    t.Expect("I");
-    t.Skip(40, "the image's fields");
-  }
+  skip(nimages, "image", "I", 40);
   for (long i = 0; i < ncategories; ++i) {
     at("category", i);
     t.Expect("C");

@@ -134,14 +134,6 @@ void WriteJson(const Json& j, const std::string& path) {
 
 Json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) Fail(path, ": cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // Euler angles 'sxyz' (static axes; R = Rz(c) Ry(b) Rx(a)), as the 3D Scene Graph stores its
 // camera rotations.
 Eigen::Vector3d EulerSxyz(const Eigen::Matrix3d& r) {
@@ -523,7 +515,9 @@ std::string ZindLabelOf(const std::string& category) {
 LayoutResult WriteZind(const Source& s, const fs::path& root) {
   const fs::path dir = root / "000";
   fs::create_directories(dir / "panos");
-  const Json plan = Json::parse(ReadText(s.scan.dir + "/plan.json"));
+  std::ifstream plan_file(s.scan.dir + "/plan.json");
+  if (!plan_file) Fail(s.scan.dir, "/plan.json: cannot open (sg3d synth writes it)");
+  const Json plan = Json::parse(plan_file);
   const double wall = plan["wall"].get<double>(), door = plan["door_height"].get<double>();
   const double ceiling = plan["ceiling_height"].get<double>();
   const double mpc = 0.5;  // metres per plan coordinate
