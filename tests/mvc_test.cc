@@ -206,6 +206,27 @@ TEST(Mvc, ThingInTwoFragmentsIsOneObject) {
             (std::map<std::string, int>{{"chair", 2}}));
 }
 
+// A toilet's tank 5 cm behind its bowl: toilet-sized by itself, so not joined as a fragment, but
+// every panorama's toilet instance lies mostly on the bowl, so the tank is the main piece of no
+// instance. It joins the bowl rather than being dropped: one toilet with the tank's faces.
+TEST(Mvc, PartThatCouldBeWholeButIsNobodysMainPieceJoinsIt) {
+  World w = MakeWorld({{{-0.3, -0.4, 0}, {0.3, 0.4, 0.45}}, {{-0.25, 0.45, 0}, {0.25, 0.62, 0.4}}});
+  for (int& l : w.label) l = l > 0 ? 1 : 0;
+  std::vector<MvcPanorama> panos;
+  for (const auto& c : kCameras) panos.push_back(Observe(w, c, {"toilet"}));
+  MvcOptions narrow;
+  narrow.bridge_gap_m = 0.01;
+  const MvcResult r = MultiViewConsistency(w.mesh, panos, narrow);
+  ASSERT_EQ(Classes(r), (std::map<std::string, int>{{"toilet", 1}}));
+  // The tank's seen faces (the second box: 6 sides × 4 × 4 cells × 2 triangles; its top alone
+  // has 32) are the toilet's; before this rule it kept 7 of them, the rest a rejected piece.
+  const uint32_t tank_begin = static_cast<uint32_t>(w.label.size()) - 192;
+  EXPECT_GE(std::count_if(r.objects[0].faces.begin(), r.objects[0].faces.end(),
+                          [&](uint32_t f) { return f >= tank_begin; }),
+            32);
+  for (const auto& o : r.rejected) EXPECT_NE(o.cls, "toilet") << o.rejected;
+}
+
 // Two chairs 10 cm apart, each its own instance in every panorama, stay two objects.
 TEST(Mvc, TwoChairsTenCentimetresApartAreTwo) {
   const World w =

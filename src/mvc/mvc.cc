@@ -490,6 +490,26 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
     return cover;
   };
   gather();
+  // Pieces joined by `sets`; new_index maps each piece before the first regroup to its piece.
+  std::vector<uint32_t> new_index(pieces.size());
+  std::iota(new_index.begin(), new_index.end(), 0u);
+  auto regroup = [&](DisjointSets& sets) {
+    std::map<uint32_t, std::vector<uint32_t>> groups;  // root piece → faces
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      auto& g = groups[sets.Find(static_cast<uint32_t>(k))];
+      g.insert(g.end(), pieces[k].begin(), pieces[k].end());
+    }
+    std::map<uint32_t, uint32_t> index_of_root;
+    pieces.clear();
+    for (auto& [root, faces] : groups) {
+      std::sort(faces.begin(), faces.end());
+      index_of_root[root] = static_cast<uint32_t>(pieces.size());
+      pieces.push_back(std::move(faces));
+    }
+    for (uint32_t& k : new_index) k = index_of_root.at(sets.Find(k));
+  };
+  // part → (margin, area, piece) of the parts that could be whole objects by themselves.
+  std::map<uint32_t, std::tuple<int, double, uint32_t>> whole_partner;
 
   // Fragments of one class within merge_gap_m of a piece.
   {
@@ -537,9 +557,9 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
       }
       if (together <= apart) continue;
       const uint32_t part = area[a] < area[b] ? a : b, piece = part == a ? b : a;
-      if (could_be_whole(part)) continue;
       const std::tuple<int, double, uint32_t> candidate{together - apart, area[piece], piece};
-      auto [it, added] = partner.emplace(part, candidate);
+      auto& choice = could_be_whole(part) ? whole_partner : partner;
+      auto [it, added] = choice.emplace(part, candidate);
       if (!added && std::get<0>(candidate) > std::get<0>(it->second)) it->second = candidate;
       if (!added && std::get<0>(candidate) == std::get<0>(it->second) &&
           std::get<1>(candidate) > std::get<1>(it->second)) {
@@ -547,33 +567,44 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
       }
     }
     for (const auto& [part, p] : partner) merged.Union(part, std::get<2>(p));
-    std::map<uint32_t, std::vector<uint32_t>> groups;  // root piece → faces
-    for (size_t k = 0; k < pieces.size(); ++k) {
-      auto& g = groups[merged.Find(static_cast<uint32_t>(k))];
-      g.insert(g.end(), pieces[k].begin(), pieces[k].end());
-    }
-    pieces.clear();
-    for (auto& [root, faces] : groups) {
-      std::sort(faces.begin(), faces.end());
-      pieces.push_back(std::move(faces));
-    }
+    regroup(merged);
   }
   gather();
-  const auto cover = covers();
 
   // The main piece of each instance: where most of its supported area lies.
-  std::vector<bool> is_main(pieces.size(), false);
-  for (const auto& [inst, by_piece] : support) {
-    int best = -1;
-    double best_a = 0;
-    for (const auto& [k, a] : by_piece) {
-      if (a > best_a) {
-        best_a = a;
-        best = k;
+  std::vector<bool> is_main;
+  auto mains = [&] {
+    is_main.assign(pieces.size(), false);
+    for (const auto& [inst, by_piece] : support) {
+      int best = -1;
+      double best_a = 0;
+      for (const auto& [k, a] : by_piece) {
+        if (a > best_a) {
+          best_a = a;
+          best = k;
+        }
       }
+      if (best >= 0) is_main[best] = true;
     }
-    if (best >= 0) is_main[best] = true;
+  };
+  mains();
+  // A part kept apart because it could be a whole object, which then is the main piece of no
+  // instance, is not a second object after all: it joins the main piece it was tied to (one
+  // toilet's seat and tank, detected as one instance everywhere, are one object).
+  {
+    DisjointSets merged(pieces.size());
+    bool any = false;
+    for (const auto& [part, p] : whole_partner) {
+      const uint32_t a = new_index[part], b = new_index[std::get<2>(p)];
+      if (a != b && !is_main[a] && is_main[b]) merged.Union(a, b), any = true;
+    }
+    if (any) {
+      regroup(merged);
+      gather();
+      mains();
+    }
   }
+  const auto cover = covers();
 
   // Score: the mean score of the instances that voted the piece's class on its faces, each face
   // weighing its area, × (1 − e^(−views / 2)).
