@@ -263,6 +263,73 @@ TEST_F(ExportTest, ResumeRedoesOnlyWhatIsMissing) {
             std::string::npos);
 }
 
+// A scan without registration or vertex noise, built with a perfect simulated detector: its
+// export and the export of its ground truth label the same views alike. Each true object of a
+// view (200 pixels or more) has a built object of its class whose visible mask overlaps it at
+// IoU >= 0.8, and the relationships between matched objects are the same triples.
+TEST(ExportOracle, PerfectOracleBuildExportsTheTruthsLabels) {
+  TempDir dir;
+  const std::string d = dir.path();
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(d + "/scan") +
+                    " --seed 4 --rooms 3 --pose-noise 0 --pose-noise-deg 0 --vertex-noise 0")
+                .exit_code,
+            0);
+  const auto b = RunSg3d("build " + ShellQuote(d + "/scan") + " --db " + ShellQuote(d + "/b.db") +
+                         " --oracle-miss 0 --oracle-confusion 0 --oracle-boundary 0 "
+                         "--oracle-spurious 0");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  ExportOptions o;
+  o.formats = {"json"};
+  o.views = {"panoramas", "sample:3,size=320x240"};
+  Export({d + "/b.db"}, d + "/built", o);
+  o.source = "ground_truth";
+  Export({d + "/scan/gt.db"}, d + "/truth", o);
+  size_t objects = 0, matched = 0, relations = 0, same = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(d) / "truth/json")) {
+    const json t = json::parse(testing::ReadFile(e.path().string()));
+    const std::string built_path = d + "/built/json/" + e.path().filename().string();
+    ASSERT_TRUE(fs::exists(built_path)) << built_path;  // the same views, by name
+    const json p = json::parse(testing::ReadFile(built_path));
+    const int h = t["image"]["height"], w = t["image"]["width"];
+    auto pixels = [&](const json& a) {
+      return DecodeMask(RleFromString(a["segmentation"]["counts"], h, w));
+    };
+    std::map<int64_t, int64_t> to_built;  // true object → built object
+    for (const json& a : t["objects"]) {
+      if (a["area"].get<int>() < 200) continue;
+      ++objects;
+      const std::vector<uint8_t> m = pixels(a);
+      double best = 0;
+      int64_t best_id = -1;
+      for (const json& c : p["objects"]) {
+        if (c["class"] != a["class"]) continue;
+        const std::vector<uint8_t> n = pixels(c);
+        size_t both = 0, either = 0;
+        for (size_t i = 0; i < m.size(); ++i) both += m[i] && n[i], either += m[i] || n[i];
+        const double iou = either ? static_cast<double>(both) / either : 0.0;
+        if (iou > best) best = iou, best_id = c["object_id"];
+      }
+      if (best >= 0.8) ++matched, to_built[a["object_id"]] = best_id;
+    }
+    std::set<std::tuple<int64_t, std::string, int64_t>> built;
+    auto triple = [](const json& r) {
+      return std::tuple<int64_t, std::string, int64_t>{r["subject"], r["predicate"], r["object"]};
+    };
+    for (const json& r : p["relationships"]) built.insert(triple(r));
+    for (const json& r : t["relationships"]) {
+      const auto [subject, predicate, object] = triple(r);
+      const auto s = to_built.find(subject), ob = to_built.find(object);
+      if (s == to_built.end() || ob == to_built.end()) continue;
+      ++relations;
+      same += built.count({s->second, predicate, ob->second});
+    }
+  }
+  ASSERT_GT(objects, 50u);
+  EXPECT_GE(static_cast<double>(matched) / objects, 0.95) << matched << " of " << objects;
+  ASSERT_GT(relations, 200u);
+  EXPECT_GE(static_cast<double>(same) / relations, 0.99) << same << " of " << relations;
+}
+
 TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
   TempDir out;
   ExportOptions o;
