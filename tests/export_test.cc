@@ -355,6 +355,22 @@ TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
   o = {};
   o.split = "train=0.5,val=0.3";
   EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the shares must sum to 1"), std::string::npos);
+  // A full disk (the file's temporary name leads to /dev/full, which answers every write with
+  // ENOSPC): one line naming the file, and no file under its final name.
+  for (const std::string& part :
+       {"coco/instances_train.json.part",
+        "images/synthetic_building__seed_4___pano_001__pano.jpg.part.jpg"}) {
+    TempDir full;
+    fs::create_directories(fs::path(full / part).parent_path());
+    fs::create_symlink("/dev/full", full / part);
+    ExportOptions f;
+    f.force = true;
+    const std::string error = ErrorOf([&] { Export({Db()}, full.path(), f); });
+    const std::string final_name = part.substr(0, part.find(".part"));
+    EXPECT_NE(error.find(final_name), std::string::npos) << error;
+    EXPECT_FALSE(fs::exists(full / final_name)) << final_name;
+    EXPECT_FALSE(fs::exists(full / ".spool"));
+  }
   // The CLI: one line, non-zero.
   const auto cli = RunSg3d("export " + ShellQuote(Db()) + " --out " + ShellQuote(other / "x") +
                            " --views bogus");

@@ -189,19 +189,26 @@ std::string FileSafe(const std::string& s) {
   return out;
 }
 
-void WriteWhole(const fs::path& path, const std::string& text) {
+// Writes `path` through write(stream) under a temporary name, renamed when whole.
+template <typename F>
+void WriteStreamed(const fs::path& path, F&& write) {
   const fs::path tmp = path.string() + ".part";
   {
     std::ofstream out(tmp, std::ios::binary);
-    out << text;
+    write(out);
     out.flush();
     if (!out) {
+      out.close();
       std::error_code ec;
       fs::remove(tmp, ec);
       Fail(path.string(), ": write failed (disk full?)");
     }
   }
   fs::rename(tmp, path);
+}
+
+void WriteWhole(const fs::path& path, const std::string& text) {
+  WriteStreamed(path, [&](std::ostream& o) { o << text; });
 }
 
 // A JPEG written whole: it ends with the end-of-image marker.
@@ -217,7 +224,13 @@ bool JpegComplete(const fs::path& path) {
 
 void WriteImageWhole(const Image8& image, const fs::path& path, int quality) {
   const fs::path tmp = path.string() + ".part.jpg";
-  WriteColorImage(image, tmp.string(), quality);
+  try {
+    WriteColorImage(image, tmp.string(), quality);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
   fs::rename(tmp, path);
 }
 
@@ -349,11 +362,90 @@ struct SggImage {
     const int id = static_cast<int>(std::find(p.begin(), p.end(), predicate) - p.begin()) + 1;
     relationships.push_back({box_of.at(subject), box_of.at(object), id});
   }
+  Json ToJson() const {
+    return {{"id", id},
+            {"width", width},
+            {"height", height},
+            {"split", split},
+            {"file", file},
+            {"boxes", boxes},
+            {"labels", labels},
+            {"attributes", attributes},
+            {"relationships", relationships}};
+  }
+  static SggImage FromJson(const Json& j) {
+    SggImage im;
+    im.id = j["id"], im.width = j["width"], im.height = j["height"];
+    im.split = j["split"], im.file = j["file"];
+    im.boxes = j["boxes"].get<std::vector<std::array<int, 4>>>();
+    im.labels = j["labels"].get<std::vector<int>>();
+    im.attributes = j["attributes"].get<std::vector<int>>();
+    im.relationships = j["relationships"].get<std::vector<std::array<int, 3>>>();
+    return im;
+  }
+};
+
+// Records written one JSON line each to a file under the output's .spool/ as the views are
+// made, and read back once at the end: memory stays flat in the number of views.
+class Spool {
+ public:
+  explicit Spool(fs::path path) : path_(std::move(path)), out_(path_, std::ios::binary) {
+    if (!out_) Fail(path_.string(), ": cannot create the spool file");
+  }
+  void Add(const Json& record) {
+    out_ << record.dump() << '\n';
+    if (!out_) Fail(path_.string(), ": write failed (disk full?)");
+    ++count_;
+  }
+  // Calls f(record) for each record, in order.
+  template <typename F>
+  void ForEach(F&& f) {
+    out_.flush();
+    if (!out_) Fail(path_.string(), ": write failed (disk full?)");
+    std::ifstream in(path_, std::ios::binary);
+    std::string line;
+    while (std::getline(in, line)) f(Json::parse(line));
+  }
+  // The records as the elements of a JSON array, appended to `to`.
+  void CopyAsArray(std::ostream& to) {
+    bool first = true;
+    out_.flush();
+    std::ifstream in(path_, std::ios::binary);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (!first) to << ',';
+      to << line;
+      first = false;
+    }
+  }
+  size_t size() const { return count_; }
+
+ private:
+  fs::path path_;
+  std::ofstream out_;
+  size_t count_ = 0;
+};
+
+// The spools of one kind of record, one per split.
+class Spools {
+ public:
+  Spools(fs::path dir, std::string kind) : dir_(std::move(dir)), kind_(std::move(kind)) {}
+  Spool& operator[](const std::string& split) {
+    auto& s = spools_[split];
+    if (!s) s = std::make_unique<Spool>(dir_ / (kind_ + "_" + split + ".jsonl"));
+    return *s;
+  }
+  bool has(const std::string& split) const { return spools_.count(split) > 0; }
+
+ private:
+  fs::path dir_;
+  std::string kind_;
+  std::map<std::string, std::unique_ptr<Spool>> spools_;
 };
 
 // Writes the Scene-Graph-Benchmark files (sgg/, docs/EXPORT.md): VG-SGG-with-attri.h5,
 // VG-SGG-dicts-with-attri.json, image_data.json, with the images linked as VG_100K/<id>.jpg.
-void WriteSgg(std::vector<SggImage> images, const fs::path& dir, const Json& categories,
+void WriteSgg(Spools& images, const fs::path& dir, const Json& categories,
               const std::vector<std::string>& attributes, size_t* num_val);
 
 struct Labels {
@@ -436,11 +528,21 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
   if (per_image) fs::create_directories(fs::path(out) / "json");
   if (sgg) fs::create_directories(fs::path(out) / "sgg" / "VG_100K");
   WriteWhole(made_with_path, made_with.dump(1) + "\n");
-  std::vector<SggImage> sgg_images;
+  const fs::path spool_dir = fs::path(out) / ".spool";
+  fs::remove_all(spool_dir);
+  fs::create_directories(spool_dir);
+  struct RemoveWhenDone {  // the spools go, whether the export succeeds or fails
+    fs::path dir;
+    ~RemoveWhenDone() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } remove_spools{spool_dir};
+  Spools sgg_images(spool_dir, "sgg"), coco_images(spool_dir, "images"),
+      coco_annotations(spool_dir, "annotations");
   const std::set<std::string> only(options.classes.begin(), options.classes.end());
 
   ExportResult result;
-  std::map<std::string, Json> coco_images, coco_annotations;  // per split
   Json categories = Json::array();
   std::vector<std::string> materials;  // the sgg attributes
   int64_t next_image = 1, next_annotation = 1;
@@ -650,7 +752,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
             SggImage sgg_image;
             for (const Json& a : j["objects"]) {
               next_annotation = std::max(next_annotation, a["id"].get<int64_t>() + 1);
-              if (coco) coco_annotations[split].push_back(a);
+              if (coco) coco_annotations[split].Add(a);
               const int64_t id = a["object_id"].get<int64_t>();
               const auto& b = a["bbox"];
               sgg_image.AddBox(id,
@@ -663,14 +765,14 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
               ++result.per_predicate[p];
               ++result.relationships;
             }
-            if (coco) coco_images[split].push_back(j["image"]);
+            if (coco) coco_images[split].Add(j["image"]);
             if (sgg) {
               sgg_image.id = image_id;
               sgg_image.width = j["image"]["width"];
               sgg_image.height = j["image"]["height"];
               sgg_image.split = split;
               sgg_image.file = file + ".jpg";
-              sgg_images.push_back(std::move(sgg_image));
+              sgg_images[split].Add(sgg_image.ToJson());
             }
             result.objects += j["objects"].size();
             ++result.views;
@@ -743,7 +845,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
           labels.objects.push_back(a);
           sgg_image.AddBox(row.object_id, {row.bbox_x, row.bbox_y, row.bbox_w, row.bbox_h},
                            label_of(row.object_id), attribute_of(row.object_id));
-          if (coco) coco_annotations[split].push_back(a);
+          if (coco) coco_annotations[split].Add(a);
         }
         // Relationships between the view's objects.
         auto relate = [&](int64_t s, const std::string& p, int64_t o, Json extra = Json::object()) {
@@ -797,7 +899,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
                     {"room_category", room_category.empty() ? Json() : Json(room_category)},
                     {"split", split},
                     {"rendered", v.render}};
-        if (coco) coco_images[split].push_back(img);
+        if (coco) coco_images[split].Add(img);
         if (per_image) {
           Json j = {
               {"image", img}, {"objects", labels.objects}, {"relationships", labels.relationships}};
@@ -810,7 +912,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
           sgg_image.height = spec.height;
           sgg_image.split = split;
           sgg_image.file = file + ".jpg";
-          sgg_images.push_back(std::move(sgg_image));
+          sgg_images[split].Add(sgg_image.ToJson());
         }
         ++result.views;
         ++result.per_split[split];
@@ -818,19 +920,21 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
       }
     }
   }
-  if (sgg) {
-    WriteSgg(std::move(sgg_images), fs::path(out), categories, materials, &result.sgg_num_val);
-  }
+  if (sgg) WriteSgg(sgg_images, fs::path(out), categories, materials, &result.sgg_num_val);
   if (coco) {
+    // Streamed from the spools: {"info", "licenses", "images", "annotations", "categories",
+    // "predicates"}, the keys in that order.
+    const Json info = {{"description", "sg3d export"}, {"version", "1.0"}};
     for (const auto& [name, share] : splits) {
-      Json j = {
-          {"info", {{"description", "sg3d export"}, {"version", "1.0"}}},
-          {"licenses", Json::array()},
-          {"images", coco_images.count(name) ? coco_images[name] : Json::array()},
-          {"annotations", coco_annotations.count(name) ? coco_annotations[name] : Json::array()},
-          {"categories", categories},
-          {"predicates", ExportPredicates()}};
-      WriteWhole(fs::path(out) / "coco" / ("instances_" + name + ".json"), j.dump() + "\n");
+      const fs::path path = fs::path(out) / "coco" / ("instances_" + name + ".json");
+      WriteStreamed(path, [&](std::ostream& o) {
+        o << "{\"info\":" << info.dump() << ",\"licenses\":[],\"images\":[";
+        coco_images[name].CopyAsArray(o);
+        o << "],\"annotations\":[";
+        coco_annotations[name].CopyAsArray(o);
+        o << "],\"categories\":" << categories.dump()
+          << ",\"predicates\":" << Json(ExportPredicates()).dump() << "}\n";
+      });
     }
   }
   return result;
@@ -838,105 +942,142 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
 
 namespace {
 
-// One int32 dataset of `rows` × `cols` (a vector when cols is 0).
-void WriteInts(hid_t file, const char* name, const std::vector<int32_t>& data, size_t rows,
-               size_t cols, const std::string& path) {
-  hsize_t dims[2] = {rows, cols};
-  const hid_t space = H5Screate_simple(cols ? 2 : 1, dims, nullptr);
-  const hid_t set =
-      H5Dcreate2(file, name, H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  const herr_t rc = set < 0 || data.empty() ? (set < 0 ? -1 : 0)
-                                            : H5Dwrite(set, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL,
-                                                       H5P_DEFAULT, data.data());
-  if (set >= 0) H5Dclose(set);
-  H5Sclose(space);
-  if (rc < 0) Fail(path, ": cannot write the dataset '", name, "'");
-}
+// One int32 dataset of `rows` × `cols` (a vector when cols is 0) of an HDF5 file, written
+// front to back a block of rows at a time.
+class Column {
+ public:
+  Column(hid_t file, const char* name, size_t rows, size_t cols, std::string path)
+      : name_(name), cols_(cols), path_(std::move(path)) {
+    hsize_t dims[2] = {rows, cols};
+    const hid_t space = H5Screate_simple(cols ? 2 : 1, dims, nullptr);
+    set_ = H5Dcreate2(file, name, H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Sclose(space);
+    if (set_ < 0) Fail(path_, ": cannot create the dataset '", name_, "'");
+  }
+  Column(const Column&) = delete;
+  ~Column() { H5Dclose(set_); }
+  void Add(int32_t value) {
+    buffer_.push_back(value);
+    if (buffer_.size() >= (1u << 16) && buffer_.size() % std::max<size_t>(cols_, 1) == 0) Flush();
+  }
+  void Flush() {
+    const size_t width = std::max<size_t>(cols_, 1), rows = buffer_.size() / width;
+    if (rows == 0) return;
+    hsize_t start[2] = {written_, 0}, count[2] = {rows, cols_};
+    const hid_t file_space = H5Dget_space(set_);
+    const hid_t memory_space = H5Screate_simple(cols_ ? 2 : 1, count, nullptr);
+    herr_t rc = H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start, nullptr, count, nullptr);
+    if (rc >= 0) {
+      rc = H5Dwrite(set_, H5T_NATIVE_INT32, memory_space, file_space, H5P_DEFAULT, buffer_.data());
+    }
+    H5Sclose(memory_space);
+    H5Sclose(file_space);
+    if (rc < 0) Fail(path_, ": cannot write the dataset '", name_, "' (disk full?)");
+    written_ += rows;
+    buffer_.clear();
+  }
+
+ private:
+  hid_t set_ = -1;
+  std::string name_;
+  size_t cols_;
+  std::string path_;
+  std::vector<int32_t> buffer_;
+  hsize_t written_ = 0;
+};
 
 }  // namespace
 
 namespace {
 
-void WriteSgg(std::vector<SggImage> images, const fs::path& dir, const Json& categories,
+void WriteSgg(Spools& spools, const fs::path& dir, const Json& categories,
               const std::vector<std::string>& attributes, size_t* num_val) {
   // The loaders take val as the first num_val_im images flagged train (0); test is flag 2.
-  auto order = [](const std::string& split) {
-    return split == "val" ? 0 : split == "train" ? 1 : 2;
+  const std::vector<std::string> order = {"val", "train", "test"};
+  auto for_each_image = [&](auto&& f) {
+    for (const std::string& split : order) {
+      if (spools.has(split))
+        spools[split].ForEach([&](const Json& j) { f(SggImage::FromJson(j)); });
+    }
   };
-  std::stable_sort(images.begin(), images.end(), [&](const SggImage& a, const SggImage& b) {
-    return order(a.split) < order(b.split);
-  });
-  *num_val = 0;
-  std::vector<int32_t> split, first_box, last_box, first_rel, last_rel, labels, attrs, b1024, b512,
-      rels, predicates;
-  Json image_data = Json::array();
+  size_t n = 0, boxes = 0, nrel = 0;
+  for_each_image(
+      [&](const SggImage& im) { ++n, boxes += im.boxes.size(), nrel += im.relationships.size(); });
+  *num_val = spools.has("val") ? spools["val"].size() : 0;
   std::map<std::string, size_t> object_count, predicate_count, attribute_count;
-  for (const SggImage& im : images) {
-    *num_val += im.split == "val";
-    split.push_back(im.split == "test" ? 2 : 0);
-    const int32_t base = static_cast<int32_t>(labels.size());
-    first_box.push_back(im.boxes.empty() ? -1 : base);
-    last_box.push_back(im.boxes.empty() ? -1 : base + static_cast<int32_t>(im.boxes.size()) - 1);
-    const double side = std::max(im.width, im.height);
-    for (size_t k = 0; k < im.boxes.size(); ++k) {
-      const auto& [x, y, w, h] = im.boxes[k];
-      labels.push_back(im.labels[k]);
-      ++object_count[categories[im.labels[k] - 1]["name"].get<std::string>()];
-      attrs.push_back(im.attributes[k]);
-      for (int a = 1; a < 10; ++a) attrs.push_back(0);
-      if (im.attributes[k] > 0) ++attribute_count[attributes[im.attributes[k] - 1]];
-      // Centre x, y, width, height at the scale where the longer side is 1024 (512): the
-      // loaders undo it with box / 1024 * max(w, h) and need w, h > 0.
-      for (const auto& [scale, out] : {std::pair<double, std::vector<int32_t>*>{1024, &b1024},
-                                       std::pair<double, std::vector<int32_t>*>{512, &b512}}) {
-        const double f = scale / side;
-        out->push_back(static_cast<int32_t>(std::lround((x + 0.5 * w) * f)));
-        out->push_back(static_cast<int32_t>(std::lround((y + 0.5 * h) * f)));
-        out->push_back(std::max<int32_t>(1, static_cast<int32_t>(std::lround(w * f))));
-        out->push_back(std::max<int32_t>(1, static_cast<int32_t>(std::lround(h * f))));
-      }
-    }
-    const int32_t rel_base = static_cast<int32_t>(predicates.size());
-    first_rel.push_back(im.relationships.empty() ? -1 : rel_base);
-    last_rel.push_back(im.relationships.empty()
-                           ? -1
-                           : rel_base + static_cast<int32_t>(im.relationships.size()) - 1);
-    for (const auto& [s, o, p] : im.relationships) {
-      rels.push_back(base + s);
-      rels.push_back(base + o);
-      predicates.push_back(p);
-      ++predicate_count[ExportPredicates()[p - 1]];
-    }
-    image_data.push_back({{"width", im.width},
-                          {"height", im.height},
-                          {"image_id", im.id},
-                          {"url", im.file},
-                          {"coco_id", nullptr},
-                          {"flickr_id", nullptr}});
-    // The loaders open VG_100K/<image_id>.jpg: a link to the exported image.
-    const fs::path link = dir / "sgg" / "VG_100K" / (std::to_string(im.id) + ".jpg");
-    std::error_code ec;
-    fs::remove(link, ec);
-    fs::create_hard_link(dir / "images" / im.file, link, ec);
-    if (ec) fs::copy_file(dir / "images" / im.file, link);
-  }
   const fs::path h5 = dir / "sgg" / "VG-SGG-with-attri.h5";
   const std::string tmp = h5.string() + ".part";
+  const fs::path image_data = dir / "sgg" / "image_data.json";
   const hid_t file = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file < 0) Fail(tmp, ": cannot create the HDF5 file");
-  const size_t n = images.size(), boxes = labels.size(), nrel = predicates.size();
   try {
-    WriteInts(file, "split", split, n, 0, tmp);
-    WriteInts(file, "img_to_first_box", first_box, n, 0, tmp);
-    WriteInts(file, "img_to_last_box", last_box, n, 0, tmp);
-    WriteInts(file, "img_to_first_rel", first_rel, n, 0, tmp);
-    WriteInts(file, "img_to_last_rel", last_rel, n, 0, tmp);
-    WriteInts(file, "labels", labels, boxes, 1, tmp);
-    WriteInts(file, "attributes", attrs, boxes, 10, tmp);
-    WriteInts(file, "boxes_1024", b1024, boxes, 4, tmp);
-    WriteInts(file, "boxes_512", b512, boxes, 4, tmp);
-    WriteInts(file, "relationships", rels, nrel, 2, tmp);
-    WriteInts(file, "predicates", predicates, nrel, 1, tmp);
+    Column split(file, "split", n, 0, tmp), first_box(file, "img_to_first_box", n, 0, tmp),
+        last_box(file, "img_to_last_box", n, 0, tmp),
+        first_rel(file, "img_to_first_rel", n, 0, tmp),
+        last_rel(file, "img_to_last_rel", n, 0, tmp), labels(file, "labels", boxes, 1, tmp),
+        attrs(file, "attributes", boxes, 10, tmp), b1024(file, "boxes_1024", boxes, 4, tmp),
+        b512(file, "boxes_512", boxes, 4, tmp), rels(file, "relationships", nrel, 2, tmp),
+        predicates(file, "predicates", nrel, 1, tmp);
+    int32_t base = 0, rel_base = 0;
+    WriteStreamed(image_data, [&](std::ostream& data) {
+      data << '[';
+      bool first = true;
+      for_each_image([&](const SggImage& im) {
+        split.Add(im.split == "test" ? 2 : 0);
+        const auto nb = static_cast<int32_t>(im.boxes.size());
+        first_box.Add(nb ? base : -1);
+        last_box.Add(nb ? base + nb - 1 : -1);
+        const double side = std::max(im.width, im.height);
+        for (size_t k = 0; k < im.boxes.size(); ++k) {
+          const auto& [x, y, w, h] = im.boxes[k];
+          labels.Add(im.labels[k]);
+          ++object_count[categories[im.labels[k] - 1]["name"].get<std::string>()];
+          attrs.Add(im.attributes[k]);
+          for (int a = 1; a < 10; ++a) attrs.Add(0);
+          if (im.attributes[k] > 0) ++attribute_count[attributes[im.attributes[k] - 1]];
+          // Centre x, y, width, height at the scale where the longer side is 1024 (512): the
+          // loaders undo it with box / 1024 * max(w, h) and need w, h > 0.
+          for (const auto& [scale, column] :
+               {std::pair<double, Column*>{1024, &b1024}, std::pair<double, Column*>{512, &b512}}) {
+            const double f = scale / side;
+            column->Add(static_cast<int32_t>(std::lround((x + 0.5 * w) * f)));
+            column->Add(static_cast<int32_t>(std::lround((y + 0.5 * h) * f)));
+            column->Add(std::max<int32_t>(1, static_cast<int32_t>(std::lround(w * f))));
+            column->Add(std::max<int32_t>(1, static_cast<int32_t>(std::lround(h * f))));
+          }
+        }
+        const auto nr = static_cast<int32_t>(im.relationships.size());
+        first_rel.Add(nr ? rel_base : -1);
+        last_rel.Add(nr ? rel_base + nr - 1 : -1);
+        for (const auto& [s, o, p] : im.relationships) {
+          rels.Add(base + s);
+          rels.Add(base + o);
+          predicates.Add(p);
+          ++predicate_count[ExportPredicates()[p - 1]];
+        }
+        base += nb, rel_base += nr;
+        data << (first ? "" : ",")
+             << Json({{"width", im.width},
+                      {"height", im.height},
+                      {"image_id", im.id},
+                      {"url", im.file},
+                      {"coco_id", nullptr},
+                      {"flickr_id", nullptr}})
+                    .dump();
+        first = false;
+        // The loaders open VG_100K/<image_id>.jpg: a link to the exported image.
+        const fs::path link = dir / "sgg" / "VG_100K" / (std::to_string(im.id) + ".jpg");
+        std::error_code ec;
+        fs::remove(link, ec);
+        fs::create_hard_link(dir / "images" / im.file, link, ec);
+        if (ec) fs::copy_file(dir / "images" / im.file, link);
+      });
+      data << "]\n";
+    });
+    for (Column* c : {&split, &first_box, &last_box, &first_rel, &last_rel, &labels, &attrs, &b1024,
+                      &b512, &rels, &predicates}) {
+      c->Flush();
+    }
   } catch (...) {
     H5Fclose(file);
     fs::remove(tmp);
@@ -965,7 +1106,6 @@ void WriteSgg(std::vector<SggImage> images, const fs::path& dir, const Json& cat
   dicts["predicate_count"] = predicate_count;
   dicts["attribute_count"] = attribute_count;
   WriteWhole(dir / "sgg" / "VG-SGG-dicts-with-attri.json", dicts.dump() + "\n");
-  WriteWhole(dir / "sgg" / "image_data.json", image_data.dump() + "\n");
 }
 
 }  // namespace
