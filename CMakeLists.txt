@@ -65,6 +65,8 @@ add_subdirectory(query)
 add_subdirectory(src/pipeline)
 add_subdirectory(src/eval)
 add_subdirectory(src/export)
+add_subdirectory(src/catalog)
+add_subdirectory(src/batch)
 add_subdirectory(cli)
 
 enable_testing()

@@ -22,5 +22,7 @@ int RunPlot(int argc, char** argv);
 int RunSql(int argc, char** argv);
 int RunShow(int argc, char** argv);
 int RunMask(int argc, char** argv);
+int RunBatch(int argc, char** argv);
+int RunCatalog(int argc, char** argv);
 
 }  // namespace sg3d::cli

@@ -1,7 +1,11 @@
 // sg3d: a 3D Scene Graph database. `sg3d COMMAND --help` describes each command.
+#include <tbb/global_control.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <string>
 
 #include "cli/commands.h"
@@ -53,6 +57,11 @@ constexpr Command kCommands[] = {
     {"migrate",
      "upgrade a database of an older schema to this sg3d's (commands that write do it too)",
      sg3d::cli::RunMigrate},
+    {"batch",
+     "whole datasets: plan a manifest, run it here (--jobs) or on Slurm / GNU parallel, status",
+     sg3d::cli::RunBatch},
+    {"catalog", "gather the graphs of many building databases into one SQLite file to query",
+     sg3d::cli::RunCatalog},
     {"demo", "synthesise a building, build its scene graph, evaluate, query and draw it",
      sg3d::cli::RunDemo},
 };
@@ -84,6 +93,19 @@ int main(int argc, char** argv) {
   for (const Command& c : kCommands) {
     if (name != c.name) continue;
     try {
+      // SG3D_THREADS=N: at most N worker threads (sg3d batch gives each build its share of the
+      // cores; a Slurm task its --cpus-per-task).
+      std::unique_ptr<tbb::global_control> threads;
+      if (const char* t = std::getenv("SG3D_THREADS"); t && *t) {
+        char* end = nullptr;
+        const long n = std::strtol(t, &end, 10);
+        if (*end != '\0' || n < 1 || n > 4096) {
+          throw sg3d::Error(std::string("SG3D_THREADS: expected a positive integer, got '") + t +
+                            "'");
+        }
+        threads = std::make_unique<tbb::global_control>(
+            tbb::global_control::max_allowed_parallelism, static_cast<size_t>(n));
+      }
       return c.run(argc - 1, argv + 1);
     } catch (const sg3d::Error& e) {
       std::fprintf(stderr, "sg3d %s: error: %s\n", c.name, e.what());

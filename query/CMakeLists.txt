@@ -11,7 +11,8 @@ target_include_directories(sg3d_query PUBLIC ${PROJECT_SOURCE_DIR})
 sg3d_embed_sql(TARGET sg3d_query HEADER query_sql FILES query.sql)
 
 add_library(sg3d_query_sql STATIC ${SG3D_QUERY_SQL_SOURCES})
-target_link_libraries(sg3d_query_sql PUBLIC sg3d_query PRIVATE SQLite::SQLite3 PNG::PNG)
+target_link_libraries(sg3d_query_sql PUBLIC sg3d_query PRIVATE SQLite::SQLite3 PNG::PNG
+                      nlohmann_json::nlohmann_json)
 
 # The module reads through the host's connection with the host's SQLite: it compiles the query
 # layer and the db connection (sg3d_db_ext) against sqlite3ext.h and links no libsqlite3.

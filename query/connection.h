@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 
 #include "db/database.h"
 #include "query/camera_spec.h"
@@ -22,6 +23,10 @@ class Connection {
   CameraSpec Camera(sqlite3_value* value);
 
  private:
+  // Fails on a catalogue (sg3d catalog), which holds no meshes, naming the building's database.
+  void RefuseCatalog(sqlite3_value* value);
+  db::Database& Db();  // the host connection, wrapped on first use
+  std::optional<int> is_catalog_;  // known after the first camera
   sqlite3* host_;
   std::unique_ptr<db::Database> db_;
   std::unique_ptr<SceneQuery> query_;

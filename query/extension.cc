@@ -11,24 +11,61 @@ SQLITE_EXTENSION_INIT1
 #endif
 
 #include <charconv>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "db/migrations.h"
 #include "query/extension.h"
 #include "query/table_function.h"
+#include "sql/query_sql.h"
 
 namespace sg3d::query {
 
-SceneQuery& Connection::Query() {
-  if (!query_) {
+db::Database& Connection::Db() {
+  if (!db_) {
     const char* file = sqlite3_db_filename(host_, "main");
     db_ = db::Database::Borrow(host_, file && *file ? file : ":memory:");
-    query_ = std::make_unique<SceneQuery>(*db_);
   }
+  return *db_;
+}
+
+SceneQuery& Connection::Query() {
+  if (!query_) query_ = std::make_unique<SceneQuery>(Db());
   return *query_;
 }
 
+// A catalogue holds no meshes: the camera functions refuse it, naming the building's own
+// database (the one of the building the camera JSON names, if it names one).
+void Connection::RefuseCatalog(sqlite3_value* v) {
+  if (!is_catalog_) {
+    db::Statement s = Db().Prepare(sql::kQueryIsCatalog);
+    is_catalog_ = s.Step() && s.Int(0) > 0 ? 1 : 0;
+  }
+  if (*is_catalog_ == 0) return;
+  std::string building;
+  if (sqlite3_value_type(v) == SQLITE_TEXT) {
+    const nlohmann::json j =
+        nlohmann::json::parse(reinterpret_cast<const char*>(sqlite3_value_text(v)), nullptr, false);
+    if (j.is_object() && j.contains("building") && j["building"].is_string()) {
+      building = j["building"];
+    }
+  }
+  db::Statement p = db_->Prepare(sql::kQueryCatalogPath);
+  p.BindAll(building);
+  if (!building.empty() && !p.Step()) {
+    Fail("this is a catalogue (sg3d catalog) and it has no building named '", building, "'");
+  }
+  if (!building.empty()) {
+    Fail("this is a catalogue (sg3d catalog), which holds no meshes: run the camera functions on ",
+         building, "'s own database, ", p.Text(0));
+  }
+  Fail(
+      "this is a catalogue (sg3d catalog), which holds no meshes: run the camera functions on "
+      "the building's own database (catalog_source.database_path)");
+}
+
 CameraSpec Connection::Camera(sqlite3_value* v) {
+  RefuseCatalog(v);
   switch (sqlite3_value_type(v)) {
     case SQLITE_INTEGER:
       return Query().StoredCamera(sqlite3_value_int64(v));

@@ -17,3 +17,12 @@ SELECT id, class, location_x, location_y, location_z FROM object ORDER BY id;
 
 -- name: query_rooms
 SELECT id, coalesce(name, ''), location_x, location_y, location_z FROM room ORDER BY id;
+
+-- name: query_catalog_path
+-- On a catalogue (sg3d catalog), the own database of the building named ?1 ('' for any).
+-- No row: the database is no catalogue (or names no such building).
+SELECT s.database_path FROM catalog_source s JOIN building b ON b.id = s.building_id
+WHERE ?1 = '' OR b.name = ?1 ORDER BY s.building_id LIMIT 1;
+
+-- name: query_is_catalog
+SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'catalog_source';
