@@ -194,7 +194,7 @@ std::vector<BatchEntry> ReadManifest(const std::string& path) {
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
     const json_fields::Ctx ctx{path + ":" + std::to_string(number), ""};
     const Json j = Json::parse(line, nullptr, false);
-    if (j.is_discarded()) ctx.FailMessage("not a JSON object");
+    if (j.is_discarded()) Fail(ctx.file, ": not a JSON object (one building per line)");
     json_fields::Object(j, ctx);
     BatchEntry e;
     e.name = json_fields::String(json_fields::Required(j, ctx, "name"), ctx.Key("name"));
