@@ -191,6 +191,59 @@ TEST_F(Batch, SlurmScriptParallelLineAndArraySpecs) {
   EXPECT_NE(bad.err.find("--index: 4 is not a line of"), std::string::npos) << bad.err;
 }
 
+// For real on Slurm: a single-node cluster of Debian's slurm-wlm (munged, slurmctld, slurmd;
+// tests/slurm/cluster), the manifest's job-array script submitted and waited for. A building
+// that fails fails its task; resubmitting the array spec `batch status --array` prints builds
+// it once its scan is mended.
+TEST_F(Batch, SlurmArrayBuildsTheManifestAndResubmitsItsFailures) {
+  TempDir cluster;
+  const auto up = RunCommand(std::string(SG3D_SOURCE_DIR) + "/tests/slurm/cluster start " +
+                             ShellQuote(cluster.path()));
+  if (up.exit_code == 77) GTEST_SKIP() << up.err;
+  ASSERT_EQ(up.exit_code, 0) << up.err;
+  const std::string env = "SLURM_CONF=" + ShellQuote(cluster / "slurm.conf") + " ";
+  struct Stop {
+    std::string dir;
+    ~Stop() { RunCommand(std::string(SG3D_SOURCE_DIR) + "/tests/slurm/cluster stop " + dir); }
+  } stop{ShellQuote(cluster.path())};
+  const std::string db_dir = dir_->path() + "/db5";
+  const std::string manifest = Plan(db_dir);
+  ASSERT_EQ(
+      RunSg3d("batch slurm " + ShellQuote(manifest) + " --cpus-per-task 1 --mem 1G").exit_code, 0);
+  const std::string scan = Dataset() + "/b2/scan.json";
+  const std::string good = ReadFile(scan);
+  WriteFile(scan, "{\"version\": 1}\n");
+  const auto first = RunCommand(env + "sbatch --wait " + ShellQuote(manifest + ".slurm"));
+  WriteFile(scan, good);
+  EXPECT_NE(first.exit_code, 0);  // one task failed
+  EXPECT_EQ(StagesDone(db_dir + "/b1.db"), 8);
+  EXPECT_EQ(StagesDone(db_dir + "/b3.db"), 8);
+  EXPECT_FALSE(fs::exists(db_dir + "/b2.db"));
+  EXPECT_NE(ReadFile(manifest + ".logs/2.out").find("scan.json"), std::string::npos);
+  EXPECT_NE(ReadFile(manifest + ".logs/1.out").find("b1: complete"), std::string::npos);
+  const std::string left = RunSg3d("batch status " + ShellQuote(manifest) + " --array").out;
+  ASSERT_EQ(left, "2\n");
+  const auto again = RunCommand(env + "sbatch --wait --array=2 " + ShellQuote(manifest + ".slurm"));
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(StagesDone(db_dir + "/b2.db"), 8);
+  EXPECT_EQ(RunSg3d("batch status " + ShellQuote(manifest) + " --array").out, "\n");
+}
+
+// The GNU parallel line, run as printed, builds the manifest.
+TEST_F(Batch, ParallelLineBuildsTheManifest) {
+  if (RunCommand("command -v parallel").exit_code != 0) {
+    GTEST_SKIP() << "GNU parallel is not installed (scripts/install-deps installs it)";
+  }
+  const std::string db_dir = dir_->path() + "/db6";
+  const std::string manifest = Plan(db_dir);
+  const auto line = RunSg3d("batch parallel " + ShellQuote(manifest) + " --jobs 2");
+  ASSERT_EQ(line.exit_code, 0);
+  const auto r = RunCommand("bash -c " + ShellQuote(line.out));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const std::string b : {"b1", "b2", "b3"}) EXPECT_EQ(StagesDone(db_dir + "/" + b + ".db"), 8);
+  EXPECT_EQ(Count(ReadFile(manifest + ".joblog"), "batch run-one"), 3u);
+}
+
 TEST_F(Batch, BadManifestsAndDatasetsAreRefusedNamingTheLine) {
   TempDir d;
   const std::string m = d / "m.jsonl";
