@@ -39,6 +39,7 @@ find_package(CLI11 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
 
 include(cmake/EmbedSql.cmake)
 
@@ -67,6 +68,7 @@ add_subdirectory(src/eval)
 add_subdirectory(src/export)
 add_subdirectory(src/catalog)
 add_subdirectory(src/batch)
+add_subdirectory(src/serve)
 add_subdirectory(cli)
 
 enable_testing()

@@ -24,5 +24,6 @@ int RunShow(int argc, char** argv);
 int RunMask(int argc, char** argv);
 int RunBatch(int argc, char** argv);
 int RunCatalog(int argc, char** argv);
+int RunServe(int argc, char** argv);
 
 }  // namespace sg3d::cli

@@ -62,6 +62,8 @@ constexpr Command kCommands[] = {
      sg3d::cli::RunBatch},
     {"catalog", "gather the graphs of many building databases into one SQLite file to query",
      sg3d::cli::RunCatalog},
+    {"serve", "a local web page to look at, verify and correct the graph (--edit)",
+     sg3d::cli::RunServe},
     {"demo", "synthesise a building, build its scene graph, evaluate, query and draw it",
      sg3d::cli::RunDemo},
 };

@@ -1,4 +1,4 @@
--- The current full schema (version 4). Must equal the result of applying migrations/ in order;
+-- The current full schema (version 7). Must equal the result of applying migrations/ in order;
 -- tests/db_test.cc checks that it does.
 -- Units: metres, square metres, cubic metres, degrees; world frame right-handed, z up.
 -- Poses are world_from_camera: position (px, py, pz) and unit quaternion (qw, qx, qy, qz),
@@ -96,7 +96,9 @@ CREATE TABLE object (
   material        TEXT REFERENCES material(name),
   visual_texture  TEXT REFERENCES visual_texture(name),
   tactile_texture TEXT REFERENCES tactile_texture(name)
-, views INTEGER);  -- panoramas whose instance of its class covers it (migration 5)
+, views INTEGER, review TEXT CHECK (review IN ('accepted', 'rejected')), verified_at TEXT);
+-- views: panoramas whose instance of its class covers it (migration 5); review: a person's
+-- verdict, 'accepted' or 'rejected' (NULL: not reviewed), verified_at: when (migration 7).
 CREATE INDEX object_room ON object(room_id);
 CREATE INDEX object_class ON object(class);
 
@@ -422,6 +424,17 @@ WHEN OLD.name IS NOT NEW.name AND NOT EXISTS (SELECT 1 FROM stage_writing)
 BEGIN
   INSERT INTO manual_change (table_name, row_id, column, old_value, new_value)
   VALUES ('building', NEW.id, 'name', OLD.name, NEW.name);
+END;
+
+-- A person's verdict on an object (migration 7): when, and recorded like the others.
+CREATE TRIGGER object_review_manual AFTER UPDATE OF review ON object
+WHEN OLD.review IS NOT NEW.review AND NOT EXISTS (SELECT 1 FROM stage_writing)
+BEGIN
+  UPDATE object SET verified_at = CASE WHEN NEW.review IS NULL THEN NULL
+                                       ELSE strftime('%Y-%m-%dT%H:%M:%SZ', 'now') END
+   WHERE id = NEW.id;
+  INSERT INTO manual_change (table_name, row_id, column, old_value, new_value)
+  VALUES ('object', NEW.id, 'review', OLD.review, NEW.review);
 END;
 
 -- Voxel occupancy: the building-wide grid's cells (i, j, k) that each object's and room's

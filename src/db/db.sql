@@ -81,6 +81,13 @@ UPDATE object SET visual_texture = ?2 WHERE id = ?1;
 -- name: set_object_tactile_texture
 UPDATE object SET tactile_texture = ?2 WHERE id = ?1;
 
+-- name: set_object_review
+-- 'unreviewed' takes the verdict back (NULL).
+UPDATE object SET review = nullif(?2, 'unreviewed') WHERE id = ?1;
+
+-- name: vocabulary_review
+SELECT 'accepted' UNION ALL SELECT 'rejected' UNION ALL SELECT 'unreviewed';
+
 -- name: last_manual_change
 SELECT coalesce(max(id), 0) FROM manual_change;
 

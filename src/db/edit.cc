@@ -30,6 +30,7 @@ const std::vector<Column>& Columns() {
        "visual texture"},
       {"object", "tactile_texture", sql::kSetObjectTactileTexture, sql::kVocabularyTactileTexture,
        "tactile texture"},
+      {"object", "review", sql::kSetObjectReview, sql::kVocabularyReview, "verdict"},
   };
   return columns;
 }
@@ -74,7 +75,7 @@ void ApplyEdit(Database& db, const Edit& e) {
     Fail("set: ", e.node_type, " has no settable column '", e.key,
          "' (settable: ", SettableColumns(e.node_type), "; use --attribute for a key of your own)");
   }
-  if (!column->vocabulary.empty()) {
+  if (!column->vocabulary.empty() && !e.clear) {
     std::vector<std::string> names;
     Statement v = db.Prepare(column->vocabulary);
     bool known = false;
@@ -93,7 +94,11 @@ void ApplyEdit(Database& db, const Edit& e) {
   last.Step();
   const int64_t before = last.Int(0);
   last.Reset();
-  db.Prepare(column->update).Run(e.id, e.value);
+  if (e.clear) {
+    db.Prepare(column->update).Run(e.id, std::nullopt);
+  } else {
+    db.Prepare(column->update).Run(e.id, e.value);
+  }
   if (!e.changed_by.empty()) db.Prepare(sql::kSignManualChanges).Run(e.changed_by, before);
   txn.Commit();
 }

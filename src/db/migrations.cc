@@ -15,6 +15,7 @@ const std::vector<Migration>& Migrations() {
       {4, "stage_history", sql::k0004StageHistory},
       {5, "object_evidence", sql::k0005ObjectEvidence},
       {6, "dataset_sources", sql::k0006DatasetSources},
+      {7, "review", sql::k0007Review},
   };
   return migrations;
 }

@@ -39,6 +39,17 @@ const std::vector<std::string>& ExportPredicates() {
   return p;
 }
 
+query::CameraSpec FrameCamera(const Pose& pose, const FrameSpec& f) {
+  query::CameraSpec spec;
+  spec.world_from_camera.position = pose.position;
+  spec.world_from_camera.rotation =
+      Eigen::Quaterniond(pose.rotation.toRotationMatrix() * f.PanoFromFrame()).normalized();
+  const PinholeModel m = f.Model();
+  spec.width = spec.height = f.size;
+  spec.fx = m.fx(), spec.fy = m.fy(), spec.cx = m.cx(), spec.cy = m.cy();
+  return spec;
+}
+
 namespace {
 
 struct Sample {
@@ -248,17 +259,6 @@ std::string ViewName(size_t k, const char* prefix = "s") {
   return name;
 }
 
-// The pinhole camera of a frame of a panorama posed `pose` (the frame stage's convention).
-query::CameraSpec FrameCamera(const Pose& pose, const FrameSpec& f) {
-  query::CameraSpec spec;
-  spec.world_from_camera.position = pose.position;
-  spec.world_from_camera.rotation =
-      Eigen::Quaterniond(pose.rotation.toRotationMatrix() * f.PanoFromFrame()).normalized();
-  const PinholeModel m = f.Model();
-  spec.width = spec.height = f.size;
-  spec.fx = m.fx(), spec.fy = m.fy(), spec.cx = m.cx(), spec.cy = m.cy();
-  return spec;
-}
 
 // Unit ray through pixel (x, y) (continuous) of any camera, in its frame.
 Eigen::Vector3d CameraRay(const query::CameraSpec& c, double x, double y) {

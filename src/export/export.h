@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "framing/frame_set.h"
+#include "query/camera_spec.h"
+
 namespace sg3d {
 
 struct ExportOptions {
@@ -53,5 +56,9 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
 
 // The predicates, in the order of their ids (1-based in the files).
 const std::vector<std::string>& ExportPredicates();
+
+// The pinhole camera of a frame of a panorama posed `pose` (the frame stage's convention: the
+// frame sampler's pixels are this camera's).
+query::CameraSpec FrameCamera(const Pose& pose, const FrameSpec& frame);
 
 }  // namespace sg3d

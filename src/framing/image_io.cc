@@ -23,6 +23,16 @@ void WriteColorImage(const Image8& image, const std::string& path, int jpeg_qual
   }
 }
 
+std::string EncodeJpeg(const Image8& image, int jpeg_quality) {
+  const cv::Mat m(image.height, image.width, image.channels == 3 ? CV_8UC3 : CV_8UC1,
+                  const_cast<uint8_t*>(image.data.data()));
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".jpg", m, bytes, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality})) {
+    Fail("cannot encode a ", image.width, "x", image.height, " image as JPEG");
+  }
+  return std::string(bytes.begin(), bytes.end());
+}
+
 void ReadPanoramaImage(const db::PanoramaRow& p, Image8* out) {
   VerifyFileChecksum(p.image_path, p.image_checksum);
   ReadColorImage(p.image_path, out);

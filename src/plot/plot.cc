@@ -94,7 +94,17 @@ void Write(const cv::Mat& img, const std::string& png) {
 
 }  // namespace
 
-void PlotFloorPlan(db::Database& db, int number, const std::string& png, const PlanOptions& o) {
+std::array<int, 3> CategoryRgb(const std::string& category) {
+  const cv::Scalar c = CategoryColour(category);
+  return {static_cast<int>(c[2]), static_cast<int>(c[1]), static_cast<int>(c[0])};
+}
+
+std::array<int, 3> InstanceRgb(int64_t id) {
+  const cv::Scalar c = InstanceColour(id);
+  return {static_cast<int>(c[2]), static_cast<int>(c[1]), static_cast<int>(c[0])};
+}
+
+FloorPlan ReadFloorPlan(db::Database& db, int number) {
   db::Statement fl = db.Prepare(sql::kPlotFloor);
   fl.BindAll(number);
   if (!fl.Step()) {
@@ -103,76 +113,112 @@ void PlotFloorPlan(db::Database& db, int number, const std::string& png, const P
     Fail(db.path(), ": no floor ", number,
          " (floors: ", n.IsNull(0) ? std::string("none, run the rooms stage") : n.Text(0), ")");
   }
-  const int64_t floor_id = fl.Int(0);
+  FloorPlan plan;
+  plan.number = number;
+  plan.floor_id = fl.Int(0);
   const double z_floor = fl.Double(1);
   const double z_top = fl.IsNull(2) ? z_floor + 2.5 : fl.Double(2);
-  const std::string building = fl.Text(3);
+  plan.building = fl.Text(3);
   const Mesh mesh = db::ReadMesh(db);
 
   std::map<int64_t, std::vector<uint32_t>> room_faces;
   {
     db::Statement s = db.Prepare(sql::kPlotRoomFaces);
-    s.BindAll(floor_id);
+    s.BindAll(plan.floor_id);
     while (s.Step()) {
       if (s.Int(0) < static_cast<int64_t>(mesh.NumFaces())) {
         room_faces[s.Int(1)].push_back(static_cast<uint32_t>(s.Int(0)));
       }
     }
   }
-  Eigen::AlignedBox2d bounds;
-  for (const auto& [room, faces] : room_faces) {
-    for (uint32_t f : faces) {
-      for (int k = 0; k < 3; ++k) bounds.extend(Eigen::Vector2d(mesh.FaceVertex(f, k).head<2>()));
+  db::Statement r = db.Prepare(sql::kPlotRooms);
+  r.BindAll(plan.floor_id);
+  while (r.Step()) {
+    PlanRoom room;
+    room.id = r.Int(0);
+    room.name = r.Text(1);
+    room.category = r.IsNull(2) ? "" : r.Text(2);
+    room.confidence = r.OptDouble(3);
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    double area = 0;
+    for (uint32_t f : room_faces[room.id]) {
+      for (int k = 0; k < 3; ++k) {
+        plan.bounds.extend(Eigen::Vector2d(mesh.FaceVertex(f, k).head<2>()));
+      }
+      if (IsFloorFace(mesh, f, z_floor)) {
+        for (int k = 0; k < 3; ++k) room.floor.push_back(mesh.FaceVertex(f, k).head<2>());
+        sum += mesh.FaceArea(f) * mesh.FaceCentroid(f).head<2>();
+        area += mesh.FaceArea(f);
+      } else if (std::abs(mesh.FaceNormal(f).z()) <= 0.3) {
+        // Vertical faces above the furniture and below the ceiling: walls.
+        const double zc = mesh.FaceCentroid(f).z();
+        if (zc < z_floor + 1.2 || zc > z_top) continue;
+        for (int k = 0; k < 3; ++k) room.walls.push_back(mesh.FaceVertex(f, k).head<2>());
+      }
     }
+    if (area > 0) room.label_at = sum / area;
+    plan.rooms.push_back(std::move(room));
   }
-  if (bounds.isEmpty()) Fail(db.path(), ": floor ", number, " has no room faces to draw");
+  if (plan.bounds.isEmpty()) Fail(db.path(), ": floor ", number, " has no room faces to draw");
+  db::Statement ob = db.Prepare(sql::kPlotObjects);
+  ob.BindAll(plan.floor_id);
+  while (ob.Step()) {
+    PlanObject o;
+    o.id = ob.Int(0);
+    o.cls = ob.Text(1);
+    o.centre = {ob.Double(2), ob.Double(3)};
+    const double sx = ob.Double(4), sy = ob.Double(5);
+    const double angle = 2 * std::atan2(ob.Double(7), ob.Double(6));  // about +z only
+    const Eigen::Vector2d ax(std::cos(angle), std::sin(angle)), ay(-ax.y(), ax.x());
+    int k = 0;
+    for (const auto& [u, v] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+      o.corners[k++] = o.centre + 0.5 * u * sx * ax + 0.5 * v * sy * ay;
+    }
+    plan.objects.push_back(o);
+  }
+  db::Statement cam = db.Prepare(sql::kPlotCameras);
+  cam.BindAll(plan.floor_id);
+  while (cam.Step()) {
+    const Pose pose = db::PoseColumns(cam, 2);
+    PlanCamera c;
+    c.id = cam.Int(0);
+    c.name = cam.Text(1);
+    c.at = pose.position.head<2>();
+    const Eigen::Vector3d forward = pose.rotation * Eigen::Vector3d::UnitZ();
+    c.forward = forward.head<2>().norm() > 1e-9 ? Eigen::Vector2d(forward.head<2>().normalized())
+                                                : Eigen::Vector2d(0, 1);
+    plan.cameras.push_back(c);
+  }
+  return plan;
+}
+
+void PlotFloorPlan(db::Database& db, int number, const std::string& png, const PlanOptions& o) {
+  const FloorPlan plan = ReadFloorPlan(db, number);
+  const Eigen::AlignedBox2d& bounds = plan.bounds;
   const double margin = 0.6, s = o.pixels_per_metre;
   const int title = 40;
   const int w = static_cast<int>((bounds.sizes().x() + 2 * margin) * s);
   const int h = static_cast<int>((bounds.sizes().y() + 2 * margin) * s) + title;
   if (w > 8000 || h > 8000) Fail("plot: the plan would be ", w, "x", h, " pixels; lower the scale");
-  auto px = [&](const Eigen::Vector3d& p) {
+  auto px = [&](const Eigen::Vector2d& p) {
     return cv::Point(static_cast<int>((p.x() - bounds.min().x() + margin) * s),
                      h - static_cast<int>((p.y() - bounds.min().y() + margin) * s));
   };
   cv::Mat3b img(h, w, cv::Vec3b(255, 255, 255));
 
   // Rooms: floor faces filled by category; what stands up to the ceiling (walls) in dark grey.
-  struct RoomInfo {
-    std::string name, category;
-    std::optional<double> confidence;
-  };
-  std::map<int64_t, RoomInfo> rooms;
-  {
-    db::Statement r = db.Prepare(sql::kPlotRooms);
-    r.BindAll(floor_id);
-    while (r.Step()) {
-      rooms[r.Int(0)] = {r.Text(1), r.IsNull(2) ? "" : r.Text(2), r.OptDouble(3)};
-    }
-  }
-  std::map<int64_t, Eigen::Vector2d> label_at;
-  for (const auto& [room, faces] : room_faces) {
-    const cv::Scalar colour = CategoryColour(rooms[room].category);
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    double area = 0;
-    for (uint32_t f : faces) {
-      if (!IsFloorFace(mesh, f, z_floor)) continue;
-      cv::Point tri[3] = {px(mesh.FaceVertex(f, 0)), px(mesh.FaceVertex(f, 1)),
-                          px(mesh.FaceVertex(f, 2))};
+  for (const PlanRoom& room : plan.rooms) {
+    const cv::Scalar colour = CategoryColour(room.category);
+    for (size_t k = 0; k + 2 < room.floor.size(); k += 3) {
+      cv::Point tri[3] = {px(room.floor[k]), px(room.floor[k + 1]), px(room.floor[k + 2])};
       cv::fillConvexPoly(img, tri, 3, colour, cv::LINE_8);
-      sum += mesh.FaceArea(f) * mesh.FaceCentroid(f).head<2>();
-      area += mesh.FaceArea(f);
     }
-    if (area > 0) label_at[room] = sum / area;
   }
-  for (const auto& [room, faces] : room_faces) {
-    for (uint32_t f : faces) {
-      if (std::abs(mesh.FaceNormal(f).z()) > 0.3) continue;  // vertical faces only
-      const double zc = mesh.FaceCentroid(f).z();
-      if (zc < z_floor + 1.2 || zc > z_top) continue;  // above the furniture: walls
-      cv::Point tri[3] = {px(mesh.FaceVertex(f, 0)), px(mesh.FaceVertex(f, 1)),
-                          px(mesh.FaceVertex(f, 2))};
-      cv::polylines(img, std::vector<cv::Point>(tri, tri + 3), true, cv::Scalar(70, 70, 70), 2);
+  for (const PlanRoom& room : plan.rooms) {
+    for (size_t k = 0; k + 2 < room.walls.size(); k += 3) {
+      const std::vector<cv::Point> tri = {px(room.walls[k]), px(room.walls[k + 1]),
+                                          px(room.walls[k + 2])};
+      cv::polylines(img, tri, true, cv::Scalar(70, 70, 70), 2);
     }
   }
   // Objects: oriented box footprints, labelled by class (after the rooms' labels).
@@ -182,44 +228,32 @@ void PlotFloorPlan(db::Database& db, int number, const std::string& png, const P
     cv::Scalar colour;
   };
   std::vector<ObjectLabel> object_labels;
-  db::Statement ob = db.Prepare(sql::kPlotObjects);
-  ob.BindAll(floor_id);
-  while (ob.Step()) {
-    const Eigen::Vector3d c(ob.Double(2), ob.Double(3), z_floor);
-    const double sx = ob.Double(4), sy = ob.Double(5);
-    const double angle = 2 * std::atan2(ob.Double(7), ob.Double(6));  // about +z only
-    const Eigen::Vector3d ax(std::cos(angle), std::sin(angle), 0), ay(-ax.y(), ax.x(), 0);
+  for (const PlanObject& ob : plan.objects) {
     std::vector<cv::Point> box;
-    for (const auto& [u, v] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-      box.push_back(px(c + 0.5 * u * sx * ax + 0.5 * v * sy * ay));
-    }
-    const cv::Scalar colour = InstanceColour(ob.Int(0));
+    for (const Eigen::Vector2d& c : ob.corners) box.push_back(px(c));
+    const cv::Scalar colour = InstanceColour(ob.id);
     cv::polylines(img, box, true, colour * 0.6, 2, cv::LINE_AA);
-    object_labels.push_back({ob.Text(1) + " #" + std::to_string(ob.Int(0)), px(c), colour * 0.5});
+    object_labels.push_back({ob.cls + " #" + std::to_string(ob.id), px(ob.centre), colour * 0.5});
   }
   // Cameras: a dot and the direction of the panorama's centre column (camera +z).
-  db::Statement cam = db.Prepare(sql::kPlotCameras);
-  cam.BindAll(floor_id);
-  while (cam.Step()) {
-    const Pose pose = db::PoseColumns(cam, 2);
-    const Eigen::Vector3d forward = pose.rotation * Eigen::Vector3d::UnitZ();
-    const cv::Point at = px(pose.position);
-    cv::arrowedLine(img, at, px(pose.position + 0.5 * forward), cv::Scalar(0, 0, 200), 2,
-                    cv::LINE_AA, 0, 0.3);
+  for (const PlanCamera& c : plan.cameras) {
+    const cv::Point at = px(c.at);
+    cv::arrowedLine(img, at, px(c.at + 0.5 * c.forward), cv::Scalar(0, 0, 200), 2, cv::LINE_AA, 0,
+                    0.3);
     cv::circle(img, at, 5, cv::Scalar(0, 0, 200), cv::FILLED, cv::LINE_AA);
-    cv::putText(img, cam.Text(1), at + cv::Point(7, -7), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+    cv::putText(img, c.name, at + cv::Point(7, -7), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 160), 1, cv::LINE_AA);
   }
   Labels labels(img);
-  for (const auto& [room, at] : label_at) {
-    const RoomInfo& r = rooms[room];
+  for (const PlanRoom& r : plan.rooms) {
+    if (!r.label_at) continue;
     std::string text = r.name + ": " + (r.category.empty() ? "?" : r.category);
     if (r.confidence) text += " (" + std::to_string(*r.confidence).substr(0, 4) + ")";
-    labels.Add(text, px({at.x(), at.y(), 0}), 0.55);
+    labels.Add(text, px(*r.label_at), 0.55);
   }
   for (const ObjectLabel& l : object_labels) labels.Add(l.text, l.at, 0.33, l.colour);
   cv::putText(img,
-              building + " - floor " + std::to_string(number) +
+              plan.building + " - floor " + std::to_string(number) +
                   "  (1 m = " + std::to_string(static_cast<int>(s)) + " px, north up)",
               {10, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   Write(img, png);

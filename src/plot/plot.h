@@ -1,8 +1,12 @@
 // Pictures of a database (sg3d plot): a floor plan, and a panorama with its instances.
 #pragma once
 
+#include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "db/database.h"
 
@@ -11,6 +15,46 @@ namespace sg3d {
 struct PlanOptions {
   double pixels_per_metre = 80;
 };
+
+// What a floor plan shows, in world metres (x east, y north): each room's floor triangles and the
+// wall triangles that stand above the furniture, each object's oriented-box footprint, each
+// camera's position and heading (its centre column). Read once, drawn as a PNG here and as SVG
+// by sg3d serve.
+struct PlanRoom {
+  int64_t id = 0;
+  std::string name, category;  // category "" when unknown
+  std::optional<double> confidence;
+  std::vector<Eigen::Vector2d> floor;       // triangles: 3 points each
+  std::vector<Eigen::Vector2d> walls;       // triangles: 3 points each
+  std::optional<Eigen::Vector2d> label_at;  // the floor's area-weighted centre
+};
+struct PlanObject {
+  int64_t id = 0;
+  std::string cls;
+  Eigen::Vector2d centre;
+  std::array<Eigen::Vector2d, 4> corners;
+};
+struct PlanCamera {
+  int64_t id = 0;
+  std::string name;
+  Eigen::Vector2d at, forward;  // forward: unit, the panorama's centre column
+};
+struct FloorPlan {
+  std::string building;
+  int number = 0;
+  int64_t floor_id = 0;
+  Eigen::AlignedBox2d bounds;  // of the rooms' faces
+  std::vector<PlanRoom> rooms;
+  std::vector<PlanObject> objects;
+  std::vector<PlanCamera> cameras;
+};
+// Fails naming the database and the floors there are when floor `number` is not one of them.
+FloorPlan ReadFloorPlan(db::Database& db, int number);
+
+// The RGB colour (0-255) a room of this scene category is filled with ("" : unknown), and an
+// object's colour by its id: the same in the PNG plans and on the web page.
+std::array<int, 3> CategoryRgb(const std::string& category);
+std::array<int, 3> InstanceRgb(int64_t id);
 
 // Floor `number`: rooms filled by scene category and labelled, objects outlined (oriented
 // box) and labelled, cameras marked with their heading; north (+y) up. Writes a PNG.

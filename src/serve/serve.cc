@@ -1,0 +1,609 @@
+#include "serve/serve.h"
+
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "db/database.h"
+#include "db/edit.h"
+#include "db/readers.h"
+#include "export/export.h"
+#include "framing/frame_sampler.h"
+#include "framing/image_io.h"
+#include "plot/plot.h"
+#include "query/scene_query.h"
+#include "sql/serve_sql.h"
+#include "sql/serve_web.h"
+#include "util/error.h"
+#include "util/rle.h"
+
+// Last: <resolv.h>, which httplib includes, defines _res, a name Eigen's headers use.
+#include <httplib.h>
+
+namespace sg3d {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// A failed request: its HTTP status and one line of JSON, {"error": "..."}.
+struct HttpError {
+  int status;
+  std::string message;
+};
+
+// The row's columns by name; blobs are left out.
+Json RowJson(const db::Statement& s) {
+  Json row = Json::object();
+  for (int c = 0; c < s.ColumnCount(); ++c) {
+    switch (s.ColumnType(c)) {
+      case 1:
+        row[s.ColumnName(c)] = s.Int(c);
+        break;
+      case 2:
+        row[s.ColumnName(c)] = s.Double(c);
+        break;
+      case 3:
+        row[s.ColumnName(c)] = s.Text(c);
+        break;
+      case 5:
+        row[s.ColumnName(c)] = nullptr;
+        break;
+      default:
+        break;
+    }
+  }
+  return row;
+}
+
+template <typename... Args>
+Json Rows(db::Database& db, std::string_view sql, const Args&... args) {
+  db::Statement s = db.Prepare(sql);
+  s.BindAll(args...);
+  Json out = Json::array();
+  while (s.Step()) out.push_back(RowJson(s));
+  return out;
+}
+
+template <typename... Args>
+Json OneRow(db::Database& db, std::string_view sql, const std::string& what, const Args&... args) {
+  db::Statement s = db.Prepare(sql);
+  s.BindAll(args...);
+  if (!s.Step()) throw HttpError{404, "no " + what};
+  return RowJson(s);
+}
+
+std::vector<std::string> Names(db::Database& db, std::string_view sql) {
+  db::Statement s = db.Prepare(sql);
+  std::vector<std::string> out;
+  while (s.Step()) out.push_back(s.Text(0));
+  return out;
+}
+
+Json Point(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
+
+Json Points(const std::vector<Eigen::Vector2d>& points) {
+  Json out = Json::array();
+  for (const Eigen::Vector2d& p : points) {
+    out.push_back(std::round(p.x() * 1000) / 1000);
+    out.push_back(std::round(p.y() * 1000) / 1000);
+  }
+  return out;
+}
+
+// SVG path data in world metres with y negated (so that north is up in SVG's y-down frame), to
+// the centimetre: the floor's triangles, closed.
+std::string FloorPath(const std::vector<Eigen::Vector2d>& triangles) {
+  std::string d;
+  char b[64];
+  for (size_t k = 0; k + 2 < triangles.size(); k += 3) {
+    for (int j = 0; j < 3; ++j) {
+      std::snprintf(b, sizeof b, "%c%.2f %.2f", j ? 'L' : 'M', triangles[k + j].x(),
+                    -triangles[k + j].y());
+      d += b;
+    }
+    d += 'Z';
+  }
+  return d;
+}
+
+// The walls as line segments: a vertical triangle seen from above is the segment between its two
+// farthest points. Triangles stacked up one wall give the same segment, drawn once.
+std::string WallPath(const std::vector<Eigen::Vector2d>& triangles) {
+  std::set<std::array<long, 4>> segments;
+  for (size_t k = 0; k + 2 < triangles.size(); k += 3) {
+    int a = 0, b = 1;
+    double best = -1;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = i + 1; j < 3; ++j) {
+        const double d = (triangles[k + i] - triangles[k + j]).squaredNorm();
+        if (d > best) best = d, a = i, b = j;
+      }
+    }
+    std::array<long, 4> s = {std::lround(100 * triangles[k + a].x()),
+                             std::lround(-100 * triangles[k + a].y()),
+                             std::lround(100 * triangles[k + b].x()),
+                             std::lround(-100 * triangles[k + b].y())};
+    if (std::make_pair(s[2], s[3]) < std::make_pair(s[0], s[1])) {
+      std::swap(s[0], s[2]), std::swap(s[1], s[3]);
+    }
+    if (s[0] != s[2] || s[1] != s[3]) segments.insert(s);
+  }
+  std::string d;
+  char buf[96];
+  for (const auto& s : segments) {
+    std::snprintf(buf, sizeof buf, "M%.2f %.2fL%.2f %.2f", s[0] / 100.0, s[1] / 100.0,
+                  s[2] / 100.0, s[3] / 100.0);
+    d += buf;
+  }
+  return d;
+}
+
+std::string Base64(const std::string& bytes) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    uint32_t v = static_cast<uint8_t>(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= static_cast<uint8_t>(bytes[i + 1]) << 8;
+    if (i + 2 < bytes.size()) v |= static_cast<uint8_t>(bytes[i + 2]);
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? k[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? k[v & 63] : '=';
+  }
+  return out;
+}
+
+int64_t IdOf(const httplib::Request& req, int group = 1) {
+  try {
+    return std::stoll(req.matches[group].str());
+  } catch (const std::exception&) {
+    throw HttpError{400, "the id in the path is out of range"};
+  }
+}
+
+// A number from the query string, within [lo, hi]; `fallback` when absent.
+double Param(const httplib::Request& req, const std::string& name, double fallback, double lo,
+             double hi) {
+  if (!req.has_param(name)) return fallback;
+  const std::string text = req.get_param_value(name);
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(v >= lo && v <= hi)) {
+    std::ostringstream m;
+    m << name << ": expected a number in [" << lo << ", " << hi << "], got '" << text << "'";
+    throw HttpError{400, m.str()};
+  }
+  return v;
+}
+
+std::string RandomToken() {
+  std::random_device rd;
+  std::string out;
+  static const char* hex = "0123456789abcdef";
+  for (int i = 0; i < 32; ++i) out += hex[rd() % 16];
+  return out;
+}
+
+}  // namespace
+
+struct Server::Impl {
+  ServeOptions options;
+  std::unique_ptr<db::Database> db;
+  std::unique_ptr<query::SceneQuery> query;
+  std::mutex mutex;  // one request at a time reads or writes the connection
+  httplib::Server http;
+  int port = 0;
+  // The panorama last sampled, kept for the next pinhole view of the same camera.
+  int64_t pano_id = -1;
+  Image8 pano;
+
+  void Routes();
+  void Check(const httplib::Request& req, bool write) const;
+  Json Overview();
+  Json Plan(int number);
+  Json Object(int64_t id);
+  Json Room(int64_t id);
+  Json Camera(int64_t id);
+  Json Instances(int64_t camera, const std::string& stage);
+  Json View(int64_t camera, const httplib::Request& req);
+  Json Edit(const Json& body);
+  Json Undo(const Json& body);
+};
+
+// Every request: the Host header names this server (DNS rebinding), and an edit comes from
+// this page (its Origin, if any, is ours; its token is this run's; its body is JSON).
+void Server::Impl::Check(const httplib::Request& req, bool write) const {
+  const std::string host = req.get_header_value("Host");
+  const std::string p = ":" + std::to_string(port);
+  const bool local = host == "127.0.0.1" + p || host == "localhost" + p ||
+                     host == options.host + p || host == "[::1]" + p;
+  if (!local) throw HttpError{403, "the Host header '" + host + "' is not this server's"};
+  if (!write) return;
+  if (!options.edit) {
+    throw HttpError{403, "the database is open read-only: start sg3d serve with --edit"};
+  }
+  const std::string origin = req.get_header_value("Origin");
+  if (!origin.empty() && origin != "http://" + host) {
+    throw HttpError{403, "cross-site request refused (Origin " + origin + ")"};
+  }
+  if (req.get_header_value("Sec-Fetch-Site") == "cross-site") {
+    throw HttpError{403, "cross-site request refused"};
+  }
+  if (req.get_header_value("X-SG3D-Token") != options.token) {
+    throw HttpError{403, "missing or wrong X-SG3D-Token (printed when sg3d serve started)"};
+  }
+  if (req.get_header_value("Content-Type").rfind("application/json", 0) != 0) {
+    throw HttpError{415, "an edit's body must be application/json"};
+  }
+}
+
+Json Server::Impl::Overview() {
+  Json j;
+  db::Statement b = db->Prepare(sql::kServeBuilding);
+  j["building"] = b.Step() ? RowJson(b) : Json();
+  j["floors"] = Rows(*db, sql::kServeFloors);
+  j["rooms_by_category"] = Rows(*db, sql::kServeRoomsByCategory);
+  j["objects_by_class"] = Rows(*db, sql::kServeObjectsByClass);
+  j["stages"] = Rows(*db, sql::kServeStages);
+  j["progress"] = OneRow(*db, sql::kServeProgress, "progress");
+  j["edit"] = options.edit;
+  j["database"] = db->path();
+  return j;
+}
+
+Json Server::Impl::Plan(int number) {
+  const FloorPlan plan = ReadFloorPlan(*db, number);
+  Json j = {{"building", plan.building},
+            {"number", plan.number},
+            {"bounds",
+             {plan.bounds.min().x(), plan.bounds.min().y(), plan.bounds.max().x(),
+              plan.bounds.max().y()}}};
+  auto rgb = [](const std::array<int, 3>& c) {
+    char b[8];
+    std::snprintf(b, sizeof b, "#%02x%02x%02x", c[0], c[1], c[2]);
+    return std::string(b);
+  };
+  j["rooms"] = Json::array();
+  for (const PlanRoom& r : plan.rooms) {
+    j["rooms"].push_back({{"id", r.id},
+                          {"name", r.name},
+                          {"category", r.category.empty() ? Json() : Json(r.category)},
+                          {"confidence", r.confidence ? Json(*r.confidence) : Json()},
+                          {"colour", rgb(CategoryRgb(r.category))},
+                          {"floor_path", FloorPath(r.floor)},
+                          {"wall_path", WallPath(r.walls)},
+                          {"label_at", r.label_at ? Point(*r.label_at) : Json()}});
+  }
+  j["objects"] = Json::array();
+  for (const PlanObject& o : plan.objects) {
+    std::vector<Eigen::Vector2d> corners(o.corners.begin(), o.corners.end());
+    j["objects"].push_back({{"id", o.id},
+                            {"class", o.cls},
+                            {"centre", Point(o.centre)},
+                            {"corners", Points(corners)},
+                            {"colour", rgb(InstanceRgb(o.id))}});
+  }
+  j["cameras"] = Json::array();
+  for (const PlanCamera& c : plan.cameras) {
+    j["cameras"].push_back(
+        {{"id", c.id}, {"name", c.name}, {"at", Point(c.at)}, {"forward", Point(c.forward)}});
+  }
+  return j;
+}
+
+Json Server::Impl::Object(int64_t id) {
+  Json j;
+  j["object"] = OneRow(*db, sql::kServeObject, "object " + std::to_string(id), id);
+  if (!j["object"]["room_id"].is_null()) {
+    j["room"] = OneRow(*db, sql::kServeRoom, "room", j["object"]["room_id"].get<int64_t>());
+  }
+  j["relations"] = Rows(*db, sql::kServeObjectRelations, id);
+  {
+    db::Statement a = db->Prepare(sql::kServeAffordances);
+    a.BindAll(id);
+    j["affordances"] = Json::array();
+    while (a.Step()) j["affordances"].push_back(a.Text(0));
+  }
+  j["attributes"] = Rows(*db, sql::kServeNodeAttributes, "object", id);
+  j["changes"] = Rows(*db, sql::kServeNodeChanges, "object", id);
+  j["cameras"] = Rows(*db, sql::kServeObjectCameras, id);
+  return j;
+}
+
+Json Server::Impl::Room(int64_t id) {
+  Json j;
+  j["room"] = OneRow(*db, sql::kServeRoom, "room " + std::to_string(id), id);
+  j["objects"] = Rows(*db, sql::kServeRoomObjects, id);
+  j["cameras"] = Rows(*db, sql::kServeRoomCameras, id);
+  j["rooms"] = Rows(*db, sql::kServeRoomPairs, id);
+  j["attributes"] = Rows(*db, sql::kServeNodeAttributes, "room", id);
+  j["changes"] = Rows(*db, sql::kServeNodeChanges, "room", id);
+  return j;
+}
+
+Json Server::Impl::Camera(int64_t id) {
+  Json j;
+  j["camera"] = OneRow(*db, sql::kServeCamera, "camera " + std::to_string(id), id);
+  j["stages"] = Rows(*db, sql::kServeCameraStages, id);
+  j["attributes"] = Rows(*db, sql::kServeNodeAttributes, "camera", id);
+  return j;
+}
+
+// The camera's instances of a stage, masks as uncompressed COCO counts (column-major runs,
+// starting with background) for the page to paint.
+Json Server::Impl::Instances(int64_t camera, const std::string& stage) {
+  if (stage != "aggregate" && stage != "project" && stage != "ground_truth") {
+    throw HttpError{400, "stage: expected aggregate, project or ground_truth, got '" + stage + "'"};
+  }
+  OneRow(*db, sql::kServeCamera, "camera " + std::to_string(camera), camera);
+  db::Statement s = db->Prepare(sql::kServeCameraInstances);
+  s.BindAll(camera, stage);
+  Json out = Json::array();
+  while (s.Step()) {
+    const Rle rle =
+        RleFromString(s.Text(5), static_cast<int>(s.Int(7)), static_cast<int>(s.Int(6)));
+    out.push_back({{"id", s.Int(0)},
+                   {"object_id", s.IsNull(1) ? Json() : Json(s.Int(1))},
+                   {"class", s.Text(2)},
+                   {"score", s.IsNull(3) ? Json() : Json(s.Double(3))},
+                   {"area", s.Int(4)},
+                   {"counts", rle.counts}});
+  }
+  return {{"stage", stage}, {"instances", out}};
+}
+
+// A pinhole view at a panorama's centre: its pixels sampled from the panorama as the frame stage
+// samples them, and each object's visible and amodal masks from the query layer.
+Json Server::Impl::View(int64_t camera, const httplib::Request& req) {
+  FrameSpec f;
+  f.yaw_deg = Param(req, "yaw", 0, -360, 360);
+  f.pitch_deg = Param(req, "pitch", 0, -89, 89);
+  f.fov_deg = Param(req, "fov", 90, 10, 150);
+  f.size = static_cast<int>(Param(req, "size", 480, 32, 1600));
+  const std::vector<db::PanoramaRow> panoramas = db::ReadPanoramas(*db);
+  const db::PanoramaRow* pano = nullptr;
+  for (const db::PanoramaRow& p : panoramas) {
+    if (p.id == camera) pano = &p;
+  }
+  if (!pano) throw HttpError{404, "no panorama with id " + std::to_string(camera)};
+  if (pano_id != camera) {
+    ReadPanoramaImage(*pano, &this->pano);
+    pano_id = camera;
+  }
+  FrameSampler sampler(this->pano.width, this->pano.height);
+  sampler.Prepare({f});
+  sampler.SetPanorama(this->pano);
+  Image8 frame;
+  sampler.SampleColor(f, &frame);
+  const query::CameraSpec spec = FrameCamera(query->StoredCamera(camera).world_from_camera, f);
+  Json objects = Json::array();
+  for (const query::VisibilityRow& row : query->Visibility(spec)) {
+    if (row.visible_pixels <= 0) continue;
+    objects.push_back(
+        {{"id", row.object_id},
+         {"class", row.cls},
+         {"visible_pixels", row.visible_pixels},
+         {"amodal_pixels", row.amodal_pixels},
+         {"occluded_fraction", row.occluded_fraction},
+         {"visible", query->Mask(spec, row.object_id, query::MaskKind::kVisible).counts},
+         {"amodal", query->Mask(spec, row.object_id, query::MaskKind::kAmodal).counts},
+         {"colour", [&] {
+            const auto c = InstanceRgb(row.object_id);
+            return Json::array({c[0], c[1], c[2]});
+          }()}});
+  }
+  return {{"width", f.size},   {"height", f.size},
+          {"yaw", f.yaw_deg},  {"pitch", f.pitch_deg},
+          {"fov", f.fov_deg},  {"image", "data:image/jpeg;base64," + Base64(EncodeJpeg(frame, 88))},
+          {"objects", objects}};
+}
+
+// {"node_type", "id", "key", "value"}: value null clears the column.
+Json Server::Impl::Edit(const Json& body) {
+  if (!body.is_object() || !body.contains("node_type") || !body["node_type"].is_string() ||
+      !body.contains("id") || !body["id"].is_number_integer() || !body.contains("key") ||
+      !body["key"].is_string() || !body.contains("value") ||
+      !(body["value"].is_string() || body["value"].is_null())) {
+    throw HttpError{400,
+                    "expected {\"node_type\": text, \"id\": integer, \"key\": text, \"value\": "
+                    "text or null}"};
+  }
+  db::Edit e;
+  e.node_type = body["node_type"];
+  e.id = body["id"];
+  e.key = body["key"];
+  e.clear = body["value"].is_null();
+  if (!e.clear) e.value = body["value"];
+  e.changed_by = options.user;
+  db::ApplyEdit(*db, e);
+  return {{"ok", true}, {"changes", Rows(*db, sql::kServeNodeChanges, e.node_type, e.id)}};
+}
+
+// {"change": id}: the column takes back the value it had before that change (itself a change).
+Json Server::Impl::Undo(const Json& body) {
+  if (!body.is_object() || !body.contains("change") || !body["change"].is_number_integer()) {
+    throw HttpError{400, "expected {\"change\": integer}"};
+  }
+  const Json c =
+      OneRow(*db, sql::kServeChange, "change " + std::to_string(body["change"].get<int64_t>()),
+             body["change"].get<int64_t>());
+  db::Edit e;
+  e.node_type = c["table_name"];
+  e.id = c["row_id"];
+  e.key = c["column"];
+  e.clear = c["old_value"].is_null();
+  if (!e.clear) {
+    e.value =
+        c["old_value"].is_string() ? c["old_value"].get<std::string>() : c["old_value"].dump();
+  }
+  if (e.clear && e.key == "review") e.value = "unreviewed", e.clear = false;
+  e.changed_by = options.user + " (undo)";
+  db::ApplyEdit(*db, e);
+  return {{"ok", true}};
+}
+
+void Server::Impl::Routes() {
+  // Wraps a handler: the checks, one request at a time on the connection, errors as JSON.
+  auto json = [this](bool write, auto handler) {
+    return [this, write, handler](const httplib::Request& req, httplib::Response& res) {
+      try {
+        Check(req, write);
+        std::lock_guard<std::mutex> lock(mutex);
+        const Json out = handler(req);
+        res.set_content(out.dump(), "application/json");
+      } catch (const HttpError& e) {
+        res.status = e.status;
+        res.set_content(Json({{"error", e.message}}).dump(), "application/json");
+      } catch (const Error& e) {
+        const std::string m = e.what();
+        res.status = m.find(": no ") != std::string::npos ? 404 : 400;
+        res.set_content(Json({{"error", m}}).dump(), "application/json");
+      } catch (const std::exception& e) {
+        res.status = 500;
+        res.set_content(Json({{"error", std::string("internal error: ") + e.what()}}).dump(),
+                        "application/json");
+      }
+    };
+  };
+  auto body = [](const httplib::Request& req) {
+    const Json j = Json::parse(req.body, nullptr, false);
+    if (j.is_discarded()) throw HttpError{400, "the body is not JSON"};
+    return j;
+  };
+  auto page = [this](std::string_view text, const char* type) {
+    return [this, text, type](const httplib::Request& req, httplib::Response& res) {
+      try {
+        Check(req, false);
+      } catch (const HttpError& e) {
+        res.status = e.status;
+        res.set_content(Json({{"error", e.message}}).dump(), "application/json");
+        return;
+      }
+      res.set_header("Content-Security-Policy",
+                     "default-src 'self'; img-src 'self' data:; style-src 'self'");
+      res.set_header("X-Content-Type-Options", "nosniff");
+      res.set_content(std::string(text), type);
+    };
+  };
+  http.Get("/", page(sql::kIndex, "text/html; charset=utf-8"));
+  http.Get("/app.js", page(sql::kApp, "text/javascript; charset=utf-8"));
+  http.Get("/style.css", page(sql::kStyle, "text/css; charset=utf-8"));
+  http.Get("/api/overview", json(false, [this](const auto&) { return Overview(); }));
+  http.Get("/api/vocabulary", json(false, [this](const auto&) {
+             return Json{{"classes", Names(*db, sql::kServeVocabularyClasses)},
+                         {"scene_categories", Names(*db, sql::kServeVocabularySceneCategories)},
+                         {"materials", Names(*db, sql::kServeVocabularyMaterials)},
+                         {"visual_textures", Names(*db, sql::kServeVocabularyVisualTextures)},
+                         {"tactile_textures", Names(*db, sql::kServeVocabularyTactileTextures)},
+                         {"reviews", {"accepted", "rejected", "unreviewed"}}};
+           }));
+  http.Get(R"(/api/plan/(-?\d+))", json(false, [this](const httplib::Request& req) {
+             return Plan(static_cast<int>(IdOf(req)));
+           }));
+  http.Get("/api/objects",
+           json(false, [this](const auto&) { return Rows(*db, sql::kServeObjects); }));
+  http.Get(R"(/api/objects/(\d+))",
+           json(false, [this](const httplib::Request& req) { return Object(IdOf(req)); }));
+  http.Get("/api/rooms", json(false, [this](const auto&) { return Rows(*db, sql::kServeRooms); }));
+  http.Get(R"(/api/rooms/(\d+))",
+           json(false, [this](const httplib::Request& req) { return Room(IdOf(req)); }));
+  http.Get("/api/cameras",
+           json(false, [this](const auto&) { return Rows(*db, sql::kServeCameras); }));
+  http.Get(R"(/api/cameras/(\d+))",
+           json(false, [this](const httplib::Request& req) { return Camera(IdOf(req)); }));
+  http.Get(R"(/api/cameras/(\d+)/instances)", json(false, [this](const httplib::Request& req) {
+             return Instances(IdOf(req),
+                              req.has_param("stage") ? req.get_param_value("stage") : "project");
+           }));
+  http.Get(R"(/api/cameras/(\d+)/view)",
+           json(false, [this](const httplib::Request& req) { return View(IdOf(req), req); }));
+  http.Get("/api/changes", json(false, [this](const httplib::Request& req) {
+             return Rows(*db, sql::kServeChanges,
+                         static_cast<int64_t>(Param(req, "limit", 200, 1, 10000)));
+           }));
+  // The camera's own image: the one file a request can reach, by the path ingest stored.
+  http.Get(R"(/api/cameras/(\d+)/image)",
+           [this](const httplib::Request& req, httplib::Response& res) {
+             try {
+               Check(req, false);
+               std::string path;
+               {
+                 std::lock_guard<std::mutex> lock(mutex);
+                 const Json c = OneRow(*db, sql::kServeCameraImage, "camera", IdOf(req));
+                 if (!c["image_path"].is_string()) throw HttpError{404, "the camera has no image"};
+                 path = c["image_path"];
+               }
+               std::ifstream in(path, std::ios::binary);
+               if (!in) throw HttpError{404, path + ": cannot read the camera's image"};
+               std::ostringstream bytes;
+               bytes << in.rdbuf();
+               const bool png = path.size() > 4 && path.substr(path.size() - 4) == ".png";
+               res.set_content(bytes.str(), png ? "image/png" : "image/jpeg");
+             } catch (const HttpError& e) {
+               res.status = e.status;
+               res.set_content(Json({{"error", e.message}}).dump(), "application/json");
+             } catch (const Error& e) {
+               res.status = 404;
+               res.set_content(Json({{"error", std::string(e.what())}}).dump(), "application/json");
+             }
+           });
+  http.Post("/api/edit",
+            json(true, [this, body](const httplib::Request& req) { return Edit(body(req)); }));
+  http.Post("/api/undo",
+            json(true, [this, body](const httplib::Request& req) { return Undo(body(req)); }));
+  // No compression: on this machine's loopback it costs more than it saves (Debian's httplib
+  // answers Accept-Encoding: br at brotli's quality 11: 2.3 s for a 40-room plan of 1.6 MB,
+  // which is sent uncompressed in 10 ms). The request is the server's own object.
+  http.set_pre_routing_handler([](const httplib::Request& req, httplib::Response&) {
+    const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+    if (res.body.empty()) {
+      res.set_content(Json({{"error", "HTTP " + std::to_string(res.status)}}).dump(),
+                      "application/json");
+    }
+  });
+}
+
+Server::Server(const std::string& db_path, const ServeOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  if (impl_->options.token.empty()) impl_->options.token = RandomToken();
+  if (!std::ifstream(db_path)) Fail(db_path, ": no such database (make one with sg3d build)");
+  impl_->db = db::Database::Open(
+      db_path, options.edit ? db::Database::Mode::kExisting : db::Database::Mode::kReadOnly);
+  impl_->query = std::make_unique<query::SceneQuery>(*impl_->db);
+  impl_->http.set_payload_max_length(options.max_body_bytes);
+  impl_->http.set_read_timeout(options.timeout_s, 0);
+  impl_->http.set_write_timeout(options.timeout_s, 0);
+  impl_->Routes();
+  impl_->port = options.port == 0
+                    ? impl_->http.bind_to_any_port(options.host)
+                    : (impl_->http.bind_to_port(options.host, options.port) ? options.port : -1);
+  if (impl_->port < 0) {
+    Fail("serve: cannot listen on ", options.host, ":", options.port,
+         " (in use? give another --port)");
+  }
+}
+
+Server::~Server() { Stop(); }
+
+int Server::port() const { return impl_->port; }
+const std::string& Server::token() const { return impl_->options.token; }
+
+std::string Server::Url() const {
+  std::string url = "http://" + impl_->options.host + ":" + std::to_string(impl_->port) + "/";
+  if (impl_->options.edit) url += "?token=" + impl_->options.token;
+  return url;
+}
+
+void Server::Listen() { impl_->http.listen_after_bind(); }
+void Server::Stop() { impl_->http.stop(); }
+
+}  // namespace sg3d

@@ -1,0 +1,442 @@
+// sg3d serve: the page (docs/SERVE.md). One script, no framework; every view reads the JSON API
+// under /api/ and every edit posts to it with this run's token.
+'use strict';
+
+const params = new URLSearchParams(location.search);
+if (params.get('token')) sessionStorage.setItem('sg3d-token', params.get('token'));
+const token = () => sessionStorage.getItem('sg3d-token') || '';
+const main = document.getElementById('main');
+const tip = document.getElementById('tip');
+let overview = null;
+let vocabulary = null;
+
+async function api(path) {
+  const r = await fetch('/api/' + path);
+  const j = await r.json();
+  if (!r.ok) throw new Error(j.error || ('HTTP ' + r.status));
+  return j;
+}
+
+async function post(path, body) {
+  const r = await fetch('/api/' + path, {
+    method: 'POST',
+    headers: {'Content-Type': 'application/json', 'X-SG3D-Token': token()},
+    body: JSON.stringify(body),
+  });
+  const j = await r.json();
+  if (!r.ok) throw new Error(j.error || ('HTTP ' + r.status));
+  return j;
+}
+
+// Elements: el('a', {href: '#/'}, 'text', child, ...).
+function el(tag, attrs, ...children) {
+  const svg = ['svg', 'g', 'path', 'polygon', 'circle', 'line', 'text'].includes(tag);
+  const e = svg ? document.createElementNS('http://www.w3.org/2000/svg', tag)
+                : document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs || {})) {
+    if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+    else if (v !== null && v !== undefined && v !== false) e.setAttribute(k, v);
+  }
+  for (const c of children.flat()) {
+    if (c === null || c === undefined) continue;
+    e.append(c instanceof Node ? c : document.createTextNode(String(c)));
+  }
+  return e;
+}
+
+const link = (href, text) => el('a', {href}, text);
+const fmt = v => v === null || v === undefined ? '—'
+  : typeof v === 'number' ? (Number.isInteger(v) ? String(v) : v.toFixed(3)) : String(v);
+
+// A table of rows (objects) with the given columns; cell(row, key) may return an element.
+function table(rows, columns, cell) {
+  return el('table', {},
+    el('tr', {}, columns.map(c => el('th', {}, c))),
+    rows.map(r => el('tr', {}, columns.map(c => {
+      const v = cell ? cell(r, c) : undefined;
+      const value = v === undefined ? fmt(r[c]) : v;
+      return el('td', {class: typeof r[c] === 'number' && v === undefined ? 'num' : null}, value);
+    }))));
+}
+
+function facts(row) {
+  return el('table', {}, Object.entries(row).map(([k, v]) => el('tr', {}, el('th', {}, k),
+    el('td', {}, fmt(v)))));
+}
+
+function showTip(ev, text) {
+  tip.hidden = false;
+  tip.textContent = text;
+  tip.style.left = (ev.clientX + 12) + 'px';
+  tip.style.top = (ev.clientY + 12) + 'px';
+}
+const hideTip = () => { tip.hidden = true; };
+
+function progressLine() {
+  const p = overview.progress;
+  document.getElementById('progress').textContent =
+    `verified: objects ${p.objects_reviewed}/${p.objects} (${p.objects_accepted} accepted, ` +
+    `${p.objects_rejected} rejected) · rooms set ${p.rooms_set}/${p.rooms}` +
+    (overview.edit ? ' · editing' : ' · read-only');
+}
+
+async function refreshOverview() {
+  overview = await api('overview');
+  progressLine();
+}
+
+// ---- Views ----------------------------------------------------------------------------------
+
+async function viewOverview() {
+  const o = overview;
+  const b = o.building || {};
+  return [
+    el('h1', {}, b.name || 'building'),
+    el('div', {class: 'cols'},
+      el('div', {}, el('h2', {}, 'Building'), facts(b)),
+      el('div', {},
+        el('h2', {}, 'Floors'),
+        table(o.floors, ['number', 'z_floor', 'z_ceiling', 'rooms'],
+              (r, c) => c === 'number' ? link('#/plan/' + r.number, 'floor ' + r.number) : undefined),
+        el('h2', {}, 'Rooms by category'),
+        table(o.rooms_by_category, ['category', 'rooms']),
+        el('h2', {}, 'Objects by class'),
+        table(o.objects_by_class, ['class', 'objects', 'accepted', 'rejected'])),
+      el('div', {}, el('h2', {}, 'Stage history'),
+        table(o.stages, ['id', 'stage', 'finished_at', 'rows_written', 'message', 'cleared_by']))),
+  ];
+}
+
+async function viewPlan(number) {
+  const p = await api('plan/' + number);
+  const [x0, y0, x1, y1] = p.bounds;
+  const m = 0.5;
+  // The server's paths are in world metres with y negated: north is up.
+  const X = x => x.toFixed(2);
+  const Y = y => (-y).toFixed(2);
+  const w = x1 - x0 + 2 * m, h = y1 - y0 + 2 * m;
+  const svg = el('svg', {class: 'plan', viewBox: `${x0 - m} ${-y1 - m} ${w} ${h}`, id: 'plan'});
+  const go = href => () => { hideTip(); location.hash = href; };
+  for (const r of p.rooms) {
+    svg.append(el('path', {class: 'room', d: r.floor_path, fill: r.colour, 'data-room': r.id,
+      onmousemove: ev => showTip(ev, `${r.name}: ${r.category || '?'}` +
+        (r.confidence !== null ? ` (${r.confidence.toFixed(2)})` : '')),
+      onmouseleave: hideTip, onclick: go('#/room/' + r.id)}));
+  }
+  for (const r of p.rooms) {
+    if (r.wall_path) svg.append(el('path', {class: 'wall', d: r.wall_path, 'stroke-width': 0.04}));
+  }
+  for (const o of p.objects) {
+    let pts = '';
+    for (let i = 0; i < o.corners.length; i += 2) pts += `${X(o.corners[i])},${Y(o.corners[i + 1])} `;
+    svg.append(el('polygon', {class: 'object', points: pts, fill: o.colour, stroke: o.colour,
+      'stroke-width': 0.04, 'data-object': o.id,
+      onmousemove: ev => showTip(ev, `${o.class} #${o.id}`), onmouseleave: hideTip,
+      onclick: go('#/object/' + o.id)}));
+  }
+  for (const c of p.cameras) {
+    svg.append(el('line', {class: 'heading', x1: X(c.at[0]), y1: Y(c.at[1]),
+      x2: X(c.at[0] + 0.4 * c.forward[0]), y2: Y(c.at[1] + 0.4 * c.forward[1]), 'stroke-width': 0.05}));
+    svg.append(el('circle', {class: 'camera', cx: X(c.at[0]), cy: Y(c.at[1]), r: 0.12,
+      'data-camera': c.id, onmousemove: ev => showTip(ev, c.name), onmouseleave: hideTip,
+      onclick: go('#/camera/' + c.id)}));
+  }
+  for (const r of p.rooms) {
+    if (!r.label_at) continue;
+    svg.append(el('text', {x: X(r.label_at[0]), y: Y(r.label_at[1]), 'font-size': 0.28,
+      'text-anchor': 'middle'}, `${r.name}: ${r.category || '?'}`));
+  }
+  for (const o of p.objects) {
+    svg.append(el('text', {x: X(o.centre[0]), y: Y(o.centre[1]), 'font-size': 0.16,
+      'text-anchor': 'middle'}, o.class));
+  }
+  // Zoom with the wheel about the pointer, pan by dragging.
+  let vb = [x0 - m, -y1 - m, w, h], drag = null;
+  const setVb = () => svg.setAttribute('viewBox', vb.join(' '));
+  svg.addEventListener('wheel', ev => {
+    ev.preventDefault();
+    const r = svg.getBoundingClientRect();
+    const fx = (ev.clientX - r.left) / r.width, fy = (ev.clientY - r.top) / r.height;
+    const k = ev.deltaY > 0 ? 1.15 : 1 / 1.15;
+    const nw = vb[2] * k, nh = vb[3] * k;
+    vb = [vb[0] + (vb[2] - nw) * fx, vb[1] + (vb[3] - nh) * fy, nw, nh];
+    setVb();
+  }, {passive: false});
+  svg.addEventListener('mousedown', ev => { drag = [ev.clientX, ev.clientY, vb[0], vb[1]]; });
+  window.addEventListener('mouseup', () => { drag = null; });
+  svg.addEventListener('mousemove', ev => {
+    if (!drag) return;
+    const r = svg.getBoundingClientRect();
+    vb[0] = drag[2] - (ev.clientX - drag[0]) * vb[2] / r.width;
+    vb[1] = drag[3] - (ev.clientY - drag[1]) * vb[3] / r.height;
+    setVb();
+  });
+  const floors = overview.floors.map(f => link('#/plan/' + f.number, 'floor ' + f.number));
+  return [el('h1', {}, `${p.building}: floor ${p.number}`),
+          el('div', {class: 'toolbar'}, floors, el('span', {class: 'muted'},
+            ' wheel: zoom · drag: pan · click a room, object or camera')), svg];
+}
+
+// Paints uncompressed COCO counts (column-major runs from background) into RGBA `data`.
+function paintCounts(data, width, height, counts, rgb, alpha) {
+  let p = 0;
+  for (let i = 0; i < counts.length; i++) {
+    if (i % 2 === 1) {
+      for (let k = p; k < p + counts[i]; k++) {
+        const x = Math.floor(k / height), y = k % height, o = 4 * (y * width + x);
+        data[o] = (1 - alpha) * data[o] + alpha * rgb[0];
+        data[o + 1] = (1 - alpha) * data[o + 1] + alpha * rgb[1];
+        data[o + 2] = (1 - alpha) * data[o + 2] + alpha * rgb[2];
+      }
+    }
+    p += counts[i];
+  }
+}
+
+function labelCounts(labels, height, counts, value) {
+  let p = 0;
+  for (let i = 0; i < counts.length; i++) {
+    if (i % 2 === 1) {
+      for (let k = p; k < p + counts[i]; k++) {
+        const x = Math.floor(k / height), y = k % height;
+        labels[y * (labels.length / height) + x] = value;
+      }
+    }
+    p += counts[i];
+  }
+}
+
+const hue = k => {
+  const h = (k * 137.508) % 360 / 60, c = 255, x = c * (1 - Math.abs(h % 2 - 1));
+  return [[c, x, 0], [x, c, 0], [0, c, x], [0, x, c], [x, 0, c], [c, 0, x]][Math.floor(h) % 6];
+};
+
+async function viewCamera(id) {
+  const cam = await api('cameras/' + id);
+  const c = cam.camera;
+  const out = [el('h1', {}, `camera ${c.name} (#${c.id})`)];
+  const stages = cam.stages.map(s => s.stage);
+  let stage = stages.includes('project') ? 'project' : stages[0];
+  const canvas = el('canvas', {id: 'pano', width: c.width, height: c.height});
+  const info = el('div', {class: 'muted'});
+  const toolbar = el('div', {class: 'toolbar'});
+  const img = new Image();
+  let instances = [], labels = null;
+  const draw = () => {
+    const ctx = canvas.getContext('2d', {willReadFrequently: true});
+    ctx.drawImage(img, 0, 0, c.width, c.height);
+    const frame = ctx.getImageData(0, 0, c.width, c.height);
+    labels = new Int32Array(c.width * c.height).fill(-1);
+    instances.forEach((inst, k) => {
+      paintCounts(frame.data, c.width, c.height, inst.counts, hue(inst.object_id || k + 1), 0.45);
+      labelCounts(labels, c.height, inst.counts, k);
+    });
+    ctx.putImageData(frame, 0, 0);
+    document.body.dataset.pano = `camera ${id} ${stage}`;
+  };
+  const load = async () => {
+    instances = stage ? (await api(`cameras/${id}/instances?stage=${stage}`)).instances : [];
+    info.textContent = `${instances.length} instances of stage ${stage || '(none)'}; ` +
+      'click one to open its object';
+    for (const b of toolbar.children) b.classList.toggle('on', b.textContent === stage);
+    if (img.complete && img.naturalWidth) draw();
+  };
+  for (const s of stages) {
+    toolbar.append(el('button', {onclick: () => { stage = s; load(); }}, s));
+  }
+  img.onload = draw;
+  img.src = `/api/cameras/${id}/image`;
+  canvas.addEventListener('mousemove', ev => {
+    const r = canvas.getBoundingClientRect();
+    const x = Math.floor((ev.clientX - r.left) * c.width / r.width);
+    const y = Math.floor((ev.clientY - r.top) * c.height / r.height);
+    const k = labels ? labels[y * c.width + x] : -1;
+    if (k >= 0) showTip(ev, `${instances[k].class} #${instances[k].object_id} ` +
+                             `(${fmt(instances[k].score)})`);
+    else hideTip();
+  });
+  canvas.addEventListener('mouseleave', hideTip);
+  canvas.addEventListener('click', ev => {
+    const r = canvas.getBoundingClientRect();
+    const x = Math.floor((ev.clientX - r.left) * c.width / r.width);
+    const y = Math.floor((ev.clientY - r.top) * c.height / r.height);
+    const k = labels ? labels[y * c.width + x] : -1;
+    if (k >= 0 && instances[k].object_id) { hideTip(); location.hash = '#/object/' + instances[k].object_id; }
+  });
+  out.push(toolbar, canvas, info);
+  await load();
+  if (c.projection === 'equirectangular') out.push(...pinholeView(id));
+  out.push(el('h2', {}, 'Camera'), facts(c));
+  return out;
+}
+
+// Any pinhole view at the panorama's centre, with the query layer's masks.
+function pinholeView(id) {
+  const input = (name, value, min, max) => el('label', {}, `${name} `,
+    el('input', {type: 'number', id: 'view-' + name, value, min, max, step: 1}));
+  const canvas = el('canvas', {id: 'view', width: 480, height: 480});
+  const list = el('div', {});
+  const mode = el('select', {id: 'view-mode'}, el('option', {value: 'visible'}, 'visible masks'),
+    el('option', {value: 'amodal'}, 'amodal masks'));
+  const show = async () => {
+    const q = ['yaw', 'pitch', 'fov', 'size'].map(k => `${k}=${document.getElementById('view-' + k).value}`);
+    const v = await api(`cameras/${id}/view?${q.join('&')}`);
+    canvas.width = v.width;
+    canvas.height = v.height;
+    const img = new Image();
+    img.onload = () => {
+      const ctx = canvas.getContext('2d', {willReadFrequently: true});
+      ctx.drawImage(img, 0, 0);
+      const frame = ctx.getImageData(0, 0, v.width, v.height);
+      for (const o of v.objects) paintCounts(frame.data, v.width, v.height, o[mode.value], o.colour, 0.45);
+      ctx.putImageData(frame, 0, 0);
+      document.body.dataset.view = `camera ${id} ${v.yaw} ${v.pitch} ${v.fov}`;
+    };
+    img.src = v.image;
+    list.replaceChildren(table(v.objects, ['id', 'class', 'visible_pixels', 'amodal_pixels',
+      'occluded_fraction'], (r, c) => c === 'id' ? link('#/object/' + r.id, '#' + r.id) : undefined));
+  };
+  return [el('h2', {}, 'Pinhole view at this camera'),
+          el('div', {class: 'toolbar'}, input('yaw', 0, -180, 180), input('pitch', 0, -89, 89),
+             input('fov', 90, 10, 150), input('size', 480, 32, 1600), mode,
+             el('button', {id: 'view-show', onclick: show}, 'show')),
+          el('div', {class: 'cols'}, canvas, list)];
+}
+
+// An edit control: a select of `values` (or a text input) and a button that posts the change.
+function editor(nodeType, id, key, current, values) {
+  if (!overview.edit) return null;
+  const control = values
+    ? el('select', {id: `edit-${key}`}, values.map(v => el('option', {value: v,
+        selected: v === current ? 'selected' : null}, v)))
+    : el('input', {id: `edit-${key}`, value: current || ''});
+  const status = el('span', {class: 'muted'});
+  const button = el('button', {id: `save-${key}`, onclick: async () => {
+    try {
+      await post('edit', {node_type: nodeType, id, key, value: control.value});
+      status.textContent = 'saved';
+      await refreshOverview();
+      route();
+    } catch (e) { status.textContent = e.message; status.className = 'error'; }
+  }}, 'set');
+  return el('div', {}, el('label', {}, key + ' '), control, button, status);
+}
+
+function changes(rows) {
+  return table(rows, ['id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at', ''],
+    (r, c) => c !== '' ? undefined : overview.edit ? el('button', {class: 'undo', onclick: async () => {
+      await post('undo', {change: r.id});
+      await refreshOverview();
+      route();
+    }}, 'undo') : '');
+}
+
+async function viewObject(id) {
+  const j = await api('objects/' + id);
+  const o = j.object;
+  const review = o.review ? el('span', {class: o.review}, o.review) : el('span', {class: 'muted'}, 'not reviewed');
+  const verdict = v => el('button', {id: 'review-' + v, onclick: async () => {
+    await post('edit', {node_type: 'object', id, key: 'review', value: v});
+    await refreshOverview();
+    route();
+  }}, v === 'accepted' ? 'accept' : v === 'rejected' ? 'reject' : 'undecide');
+  return [
+    el('h1', {}, `${o.class} #${o.id} `, review),
+    overview.edit ? el('div', {class: 'toolbar'}, verdict('accepted'), verdict('rejected'),
+                       verdict('unreviewed')) : null,
+    el('div', {class: 'cols'},
+      el('div', {}, el('h2', {}, 'Attributes'), facts(o)),
+      el('div', {},
+        overview.edit ? [el('h2', {}, 'Correct'),
+          editor('object', id, 'class', o.class, vocabulary.classes),
+          editor('object', id, 'material', o.material, vocabulary.materials),
+          editor('object', id, 'visual_texture', o.visual_texture, vocabulary.visual_textures),
+          editor('object', id, 'tactile_texture', o.tactile_texture, vocabulary.tactile_textures)] : null,
+        el('h2', {}, 'Parent room'),
+        j.room ? link('#/room/' + j.room.id, `${j.room.name || 'room ' + j.room.id}: ${j.room.scene_category || '?'}`) : '—',
+        el('h2', {}, 'Affordances'), j.affordances.join(', ') || '—',
+        el('h2', {}, 'Seen by (final instances)'),
+        table(j.cameras, ['camera', 'name', 'area'],
+              (r, c) => c === 'camera' ? link('#/camera/' + r.camera, '#' + r.camera) : undefined),
+        el('h2', {}, 'User attributes'), table(j.attributes, ['key', 'value', 'source']),
+        el('h2', {}, 'Changes'), changes(j.changes))),
+    el('h2', {}, 'Relationships (stored)'),
+    table(j.relations, ['other', 'class', 'same_room', 'magnitude', 'volume_ratio', 'surface_distance'],
+          (r, c) => c === 'other' ? link('#/object/' + r.other, '#' + r.other) : undefined),
+  ];
+}
+
+async function viewRoom(id) {
+  const j = await api('rooms/' + id);
+  const r = j.room;
+  return [
+    el('h1', {}, `${r.name || 'room ' + r.id}: ${r.scene_category || '?'}`),
+    el('div', {class: 'cols'},
+      el('div', {}, el('h2', {}, 'Attributes'), facts(r)),
+      el('div', {},
+        overview.edit ? [el('h2', {}, 'Correct'),
+          editor('room', id, 'scene_category', r.scene_category, vocabulary.scene_categories),
+          editor('room', id, 'name', r.name, null)] : null,
+        el('h2', {}, 'Objects'),
+        table(j.objects, ['id', 'class', 'score', 'review'],
+              (o, c) => c === 'id' ? link('#/object/' + o.id, '#' + o.id) : undefined),
+        el('h2', {}, 'Cameras'),
+        table(j.cameras, ['id', 'name'], (o, c) => c === 'id' ? link('#/camera/' + o.id, '#' + o.id) : undefined),
+        el('h2', {}, 'Other rooms'),
+        table(j.rooms, ['other', 'name', 'scene_category', 'relation', 'volume_ratio'],
+              (o, c) => c === 'other' ? link('#/room/' + o.other, '#' + o.other) : undefined),
+        el('h2', {}, 'Changes'), changes(j.changes))),
+  ];
+}
+
+async function viewList(kind) {
+  const rows = await api(kind);
+  const columns = {objects: ['id', 'class', 'score', 'room', 'scene_category', 'views', 'review'],
+                   rooms: ['id', 'name', 'scene_category', 'scene_category_source', 'floor_area', 'floor', 'objects'],
+                   cameras: ['id', 'name', 'projection', 'width', 'height', 'room']}[kind];
+  const one = {objects: 'object', rooms: 'room', cameras: 'camera'}[kind];
+  return [el('h1', {}, kind), table(rows, columns,
+    (r, c) => c === 'id' ? link(`#/${one}/${r.id}`, '#' + r.id) : undefined)];
+}
+
+async function viewChanges() {
+  const rows = await api('changes');
+  return [el('h1', {}, 'Manual changes'),
+          table(rows, ['id', 'table_name', 'row_id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at'])];
+}
+
+// ---- Routing --------------------------------------------------------------------------------
+
+async function route() {
+  const parts = location.hash.replace(/^#\/?/, '').split('/');
+  let view;
+  try {
+    switch (parts[0]) {
+      case '': view = await viewOverview(); break;
+      case 'plan': view = await viewPlan(Number(parts[1] || 0)); break;
+      case 'camera': view = await viewCamera(Number(parts[1])); break;
+      case 'object': view = await viewObject(Number(parts[1])); break;
+      case 'room': view = await viewRoom(Number(parts[1])); break;
+      case 'objects': case 'rooms': case 'cameras': view = await viewList(parts[0]); break;
+      case 'changes': view = await viewChanges(); break;
+      default: view = [el('p', {class: 'error'}, 'no such page: ' + location.hash)];
+    }
+  } catch (e) {
+    view = [el('p', {class: 'error'}, e.message)];
+  }
+  main.replaceChildren(...[view].flat().filter(x => x));
+  document.body.dataset.ready = location.hash || '#/';
+}
+
+async function start() {
+  await refreshOverview();
+  vocabulary = await api('vocabulary');
+  const nav = document.getElementById('nav');
+  nav.append(link('#/plan/' + (overview.floors.length ? overview.floors[0].number : 0), 'plan'),
+             link('#/rooms', 'rooms'), link('#/objects', 'objects'), link('#/cameras', 'cameras'),
+             link('#/changes', 'changes'));
+  window.addEventListener('hashchange', route);
+  await route();
+}
+
+start().catch(e => { main.textContent = e.message; });

@@ -1,0 +1,459 @@
+// sg3d serve (docs/SERVE.md): the JSON API against a synthetic building — every endpoint, every
+// edit and its undo, the refusals — and a real browser (Debian's chromium, driven through
+// chromedriver's WebDriver protocol) that opens the floor plan, clicks an object and relabels it.
+#include "serve/serve.h"
+
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "db/database.h"
+#include "export/export.h"
+#include "query/scene_query.h"
+#include "tests/test_support.h"
+#include "util/error.h"
+
+// Last: <resolv.h>, which httplib includes, defines _res, a name Eigen's headers use.
+#include <httplib.h>
+
+namespace sg3d {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::ErrorOf;
+using testing::Int;
+using testing::ReadFile;
+using testing::RunCommand;
+using testing::RunSg3d;
+using testing::ShellQuote;
+using testing::TempDir;
+
+// A server on a free port in a thread of its own, for the life of the object.
+class Running {
+ public:
+  Running(const std::string& db, bool edit) {
+    ServeOptions o;
+    o.port = 0;
+    o.edit = edit;
+    o.token = "tok";
+    o.user = "tester";
+    server_ = std::make_unique<Server>(db, o);
+    thread_ = std::thread([this] { server_->Listen(); });
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", server_->port());
+    for (int i = 0; i < 100 && !client_->Get("/api/overview"); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  ~Running() {
+    server_->Stop();
+    thread_.join();
+  }
+  int port() const { return server_->port(); }
+  httplib::Client& client() { return *client_; }
+  json Get(const std::string& path, int expected = 200) {
+    auto r = client_->Get(path);
+    EXPECT_TRUE(r) << path;
+    if (!r) return {};
+    EXPECT_EQ(r->status, expected) << path << ": " << r->body;
+    return json::parse(r->body);
+  }
+  // A POST as the page makes it: JSON, the token, our own Origin.
+  httplib::Result Post(const std::string& path, const json& body,
+                       httplib::Headers headers = {{"X-SG3D-Token", "tok"}}) {
+    return client_->Post(path, headers, body.dump(), "application/json");
+  }
+
+ private:
+  std::unique_ptr<Server> server_;
+  std::thread thread_;
+  std::unique_ptr<httplib::Client> client_;
+};
+
+class Serve : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    ASSERT_EQ(RunSg3d("synth --out " + (*dir_ / "scan") + " --seed 4 --rooms 3 --pano-width 512")
+                  .exit_code,
+              0);
+    const auto b = RunSg3d("build " + (*dir_ / "scan") + " --db " + (*dir_ / "b.db"));
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  // A fresh copy of the built building, for a test that edits it.
+  static std::string Copy(const std::string& name) {
+    const std::string path = *dir_ / name;
+    fs::copy_file(*dir_ / "b.db", path, fs::copy_options::overwrite_existing);
+    return path;
+  }
+  static TempDir* dir_;
+};
+TempDir* Serve::dir_ = nullptr;
+
+TEST_F(Serve, EveryReadEndpointAnswersWithTheDatabasesRows) {
+  const std::string db_path = Copy("read.db");
+  Running s(db_path, false);
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
+  const json o = s.Get("/api/overview");
+  EXPECT_EQ(o["building"]["name"], "synthetic building (seed 4)");
+  EXPECT_EQ(o["progress"]["objects"], Int(*db, "SELECT count(*) FROM object"));
+  EXPECT_EQ(o["progress"]["objects_reviewed"], 0);
+  EXPECT_EQ(o["edit"], false);
+  EXPECT_EQ(o["stages"].size(), 8u);
+  const json v = s.Get("/api/vocabulary");
+  EXPECT_EQ(v["classes"].size(), 80u);
+  // The plan: every room of floor 0 with floor triangles, every object with four corners.
+  const json plan = s.Get("/api/plan/0");
+  EXPECT_EQ(plan["rooms"].size(), static_cast<size_t>(Int(*db, "SELECT count(*) FROM room")));
+  for (const json& r : plan["rooms"]) {
+    const std::string floor = r["floor_path"];
+    ASSERT_FALSE(floor.empty());
+    EXPECT_EQ(floor[0], 'M');
+    EXPECT_EQ(floor.back(), 'Z');  // closed triangles
+    EXPECT_EQ(std::count(floor.begin(), floor.end(), 'M'),
+              std::count(floor.begin(), floor.end(), 'Z'));
+  }
+  for (const json& ob : plan["objects"]) EXPECT_EQ(ob["corners"].size(), 8u);
+  EXPECT_EQ(plan["cameras"].size(), static_cast<size_t>(Int(*db, "SELECT count(*) FROM camera")));
+  s.Get("/api/plan/7", 404);
+  // Lists and pages.
+  const json objects = s.Get("/api/objects");
+  ASSERT_EQ(objects.size(), static_cast<size_t>(Int(*db, "SELECT count(*) FROM object")));
+  const int64_t id = objects[0]["id"];
+  const json page = s.Get("/api/objects/" + std::to_string(id));
+  EXPECT_EQ(page["object"]["class"], objects[0]["class"]);
+  EXPECT_EQ(page["relations"].size(),
+            static_cast<size_t>(
+                Int(*db, "SELECT count(*) FROM object_pair WHERE object_a = " + std::to_string(id) +
+                             " OR object_b = " + std::to_string(id))));
+  s.Get("/api/objects/99999", 404);
+  EXPECT_EQ(s.Get("/api/rooms").size(), static_cast<size_t>(Int(*db, "SELECT count(*) FROM room")));
+  EXPECT_FALSE(s.Get("/api/rooms/1")["room"].is_null());
+  EXPECT_EQ(s.Get("/api/cameras").size(),
+            static_cast<size_t>(Int(*db, "SELECT count(*) FROM camera")));
+  // A panorama's instances: each mask's counts cover the panorama and hold its area.
+  const json inst = s.Get("/api/cameras/1/instances?stage=project");
+  ASSERT_GT(inst["instances"].size(), 0u);
+  for (const json& i : inst["instances"]) {
+    uint64_t all = 0, ones = 0;
+    for (size_t k = 0; k < i["counts"].size(); ++k) {
+      all += i["counts"][k].get<uint64_t>();
+      if (k % 2) ones += i["counts"][k].get<uint64_t>();
+    }
+    EXPECT_EQ(all, 512u * 256u);
+    EXPECT_EQ(ones, i["area"].get<uint64_t>());
+  }
+  s.Get("/api/cameras/1/instances?stage=bogus", 400);
+  // The image is the file ingest recorded, byte for byte.
+  auto img = s.client().Get("/api/cameras/1/image");
+  ASSERT_TRUE(img);
+  {
+    db::Statement p = db->Prepare("SELECT image_path FROM camera WHERE id = 1");
+    ASSERT_TRUE(p.Step());
+    EXPECT_EQ(img->body, ReadFile(p.Text(0)));
+  }
+  EXPECT_EQ(img->get_header_value("Content-Type"), "image/jpeg");
+  // A pinhole view: its masks are the query layer's for the same camera.
+  const json view = s.Get("/api/cameras/1/view?yaw=30&pitch=-10&fov=80&size=160");
+  EXPECT_EQ(view["width"], 160);
+  EXPECT_EQ(view["image"].get<std::string>().rfind("data:image/jpeg;base64,/9j/", 0), 0u);
+  query::SceneQuery q(*db);
+  FrameSpec f;
+  f.yaw_deg = 30, f.pitch_deg = -10, f.fov_deg = 80, f.size = 160;
+  const query::CameraSpec spec = FrameCamera(q.StoredCamera(1).world_from_camera, f);
+  ASSERT_GT(view["objects"].size(), 0u);
+  for (const json& ob : view["objects"]) {
+    EXPECT_EQ(ob["visible"].get<std::vector<uint32_t>>(),
+              q.Mask(spec, ob["id"], query::MaskKind::kVisible).counts);
+    EXPECT_EQ(ob["amodal"].get<std::vector<uint32_t>>(),
+              q.Mask(spec, ob["id"], query::MaskKind::kAmodal).counts);
+  }
+  s.Get("/api/cameras/1/view?fov=500", 400);
+  s.Get("/api/cameras/99/view", 404);
+  s.Get("/api/changes");
+  s.Get("/no/such/page", 404);
+}
+
+TEST_F(Serve, EditsGoThroughSetAreRecordedAndUndone) {
+  const std::string db_path = Copy("edit.db");
+  Running s(db_path, true);
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
+  const int64_t id = Int(*db, "SELECT min(id) FROM object WHERE class != 'bench'");
+  std::string was;
+  {
+    db::Statement c = db->Prepare("SELECT class FROM object WHERE id = ?1");
+    c.BindAll(id);
+    ASSERT_TRUE(c.Step());
+    was = c.Text(0);
+  }  // (a statement left stepping would hold this connection's read snapshot)
+  // Relabel: the row, and its manual_change signed by the page's user.
+  auto r = s.Post("/api/edit",
+                  {{"node_type", "object"}, {"id", id}, {"key", "class"}, {"value", "bench"}});
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const std::string where = " WHERE id = " + std::to_string(id);
+  EXPECT_EQ(Int(*db, "SELECT class = 'bench' FROM object" + where), 1);
+  const int64_t change = Int(*db, "SELECT max(id) FROM manual_change");
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change WHERE id = " + std::to_string(change) +
+                         " AND table_name = 'object' AND column = 'class' AND old_value = '" + was +
+                         "' AND new_value = 'bench' AND changed_by = 'tester'"),
+            1);
+  // A verdict: verified_at is set, and the progress counts it.
+  r = s.Post("/api/edit",
+             {{"node_type", "object"}, {"id", id}, {"key", "review"}, {"value", "accepted"}});
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(Int(*db, "SELECT verified_at IS NOT NULL AND review = 'accepted' FROM object" + where),
+            1);
+  EXPECT_EQ(s.Get("/api/overview")["progress"]["objects_accepted"], 1);
+  // Undo both: the class comes back, the verdict goes, each undo is itself a change.
+  const int64_t review_change = Int(*db, "SELECT max(id) FROM manual_change");
+  ASSERT_EQ(s.Post("/api/undo", {{"change", review_change}})->status, 200);
+  ASSERT_EQ(s.Post("/api/undo", {{"change", change}})->status, 200);
+  EXPECT_EQ(Int(*db, "SELECT review IS NULL AND verified_at IS NULL FROM object" + where), 1);
+  EXPECT_EQ(Int(*db, "SELECT class = '" + was + "' FROM object" + where), 1);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change WHERE changed_by = 'tester (undo)'"), 2);
+  // A room's category and name; then clearing a name (null).
+  ASSERT_EQ(
+      s.Post("/api/edit",
+             {{"node_type", "room"}, {"id", 1}, {"key", "scene_category"}, {"value", "garage"}})
+          ->status,
+      200);
+  EXPECT_EQ(Int(*db,
+                "SELECT scene_category = 'garage' AND scene_category_source = 'manual' "
+                "FROM room WHERE id = 1"),
+            1);
+  ASSERT_EQ(
+      s.Post("/api/edit", {{"node_type", "room"}, {"id", 1}, {"key", "name"}, {"value", nullptr}})
+          ->status,
+      200);
+  EXPECT_EQ(Int(*db, "SELECT name IS NULL FROM room WHERE id = 1"), 1);
+
+  // Refusals: each a 4xx with a JSON error, and nothing written.
+  const int64_t changes = Int(*db, "SELECT count(*) FROM manual_change");
+  auto expect = [&](const httplib::Result& res, int status, const std::string& text) {
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, status) << res->body;
+    EXPECT_NE(json::parse(res->body)["error"].get<std::string>().find(text), std::string::npos)
+        << res->body;
+  };
+  const json relabel = {{"node_type", "object"}, {"id", id}, {"key", "class"}, {"value", "cat"}};
+  expect(s.Post("/api/edit", relabel, {}), 403, "X-SG3D-Token");
+  expect(s.Post("/api/edit", relabel, {{"X-SG3D-Token", "wrong"}}), 403, "X-SG3D-Token");
+  expect(s.Post("/api/edit", relabel, {{"X-SG3D-Token", "tok"}, {"Origin", "http://evil.example"}}),
+         403, "cross-site");
+  expect(s.Post("/api/edit", relabel, {{"X-SG3D-Token", "tok"}, {"Sec-Fetch-Site", "cross-site"}}),
+         403, "cross-site");
+  expect(s.client().Post("/api/edit", {{"X-SG3D-Token", "tok"}}, relabel.dump(), "text/plain"), 415,
+         "application/json");
+  expect(s.client().Get("/api/overview", {{"Host", "attacker.example:80"}}), 403, "Host header");
+  expect(s.client().Post("/api/edit", {{"X-SG3D-Token", "tok"}}, "{not json", "application/json"),
+         400, "not JSON");
+  expect(s.Post("/api/edit", {{"node_type", "object"}, {"id", id}}), 400, "expected");
+  expect(s.Post("/api/edit",
+                {{"node_type", "object"}, {"id", id}, {"key", "class"}, {"value", "dragon"}}),
+         400, "is not a COCO class");
+  expect(s.Post("/api/edit",
+                {{"node_type", "object"}, {"id", 99999}, {"key", "class"}, {"value", "cat"}}),
+         404, "no object with id 99999");
+  expect(s.Post("/api/undo", {{"change", 99999}}), 404, "no change 99999");
+  auto big = s.client().Post("/api/edit", {{"X-SG3D-Token", "tok"}}, std::string(100000, ' '),
+                             "application/json");
+  ASSERT_TRUE(big);
+  EXPECT_EQ(big->status, 413);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change"), changes);
+}
+
+TEST_F(Serve, ReadOnlyServerRefusesEditsAndLeavesTheFileAsItWas) {
+  const std::string db_path = Copy("ro.db");
+  const std::string before = ReadFile(db_path);
+  {
+    Running s(db_path, false);
+    auto r =
+        s.Post("/api/edit", {{"node_type", "room"}, {"id", 1}, {"key", "name"}, {"value", "x"}});
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 403);
+    EXPECT_NE(r->body.find("read-only"), std::string::npos);
+    s.Get("/api/overview");
+  }
+  EXPECT_EQ(ReadFile(db_path), before);
+  EXPECT_NE(ErrorOf([&] { Server(*dir_ / "missing.db", {}); }).find("no such database"),
+            std::string::npos);
+}
+
+// ---- A real browser -------------------------------------------------------------------------
+
+// chromedriver on a free port, one headless chromium session, its console log.
+class Browser {
+ public:
+  explicit Browser(int port) : port_(port) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      const std::string p = "--port=" + std::to_string(port_);
+      execlp("chromedriver", "chromedriver", p.c_str(), "--log-level=OFF", nullptr);
+      _exit(127);
+    }
+    driver_ = std::make_unique<httplib::Client>("127.0.0.1", port_);
+    driver_->set_read_timeout(60, 0);
+    for (int i = 0; i < 100 && !driver_->Get("/status"); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    const json caps = {{"capabilities",
+                        {{"alwaysMatch",
+                          {{"browserName", "chrome"},
+                           {"goog:chromeOptions",
+                            {{"binary", "/usr/bin/chromium"},
+                             {"args",
+                              {"--headless", "--no-sandbox", "--disable-gpu",
+                               "--window-size=1400,1000", "--hide-scrollbars"}}}},
+                           {"goog:loggingPrefs", {{"browser", "ALL"}}}}}}}};
+    const json s = Call("POST", "/session", caps);
+    session_ = s["value"]["sessionId"];
+  }
+  ~Browser() {
+    if (!session_.empty()) Call("DELETE", "/session/" + session_);
+    kill(pid_, SIGTERM);
+    waitpid(pid_, nullptr, 0);
+  }
+  json Call(const std::string& method, const std::string& path, const json& body = nullptr) {
+    httplib::Result r = method == "POST" ? driver_->Post(path, body.is_null() ? "{}" : body.dump(),
+                                                         "application/json")
+                        : method == "DELETE" ? driver_->Delete(path)
+                                             : driver_->Get(path);
+    if (!r) return {};
+    return json::parse(r->body, nullptr, false);
+  }
+  json Session(const std::string& method, const std::string& path, const json& body = nullptr) {
+    return Call(method, "/session/" + session_ + path, body);
+  }
+  void Go(const std::string& url) { Session("POST", "/url", {{"url", url}}); }
+  json Script(const std::string& script) {
+    return Session("POST", "/execute/sync", {{"script", script}, {"args", json::array()}})["value"];
+  }
+  // Waits until `condition` (a JS expression) holds; false after 20 s.
+  bool WaitFor(const std::string& condition) {
+    for (int i = 0; i < 400; ++i) {
+      if (Script("return !!(" + condition + ");") == true) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  }
+  std::string Element(const std::string& css) {
+    const json e = Session("POST", "/element", {{"using", "css selector"}, {"value", css}});
+    if (!e["value"].is_object() || e["value"].contains("error")) return "";
+    return e["value"].begin().value().get<std::string>();
+  }
+  void Click(const std::string& element) { Session("POST", "/element/" + element + "/click"); }
+  void Screenshot(const std::string& path) {
+    const json s = Session("GET", "/screenshot");
+    std::string b64 = s["value"], bytes;
+    // Base64 → bytes.
+    auto v = [](char c) -> int {
+      if (c >= 'A' && c <= 'Z') return c - 'A';
+      if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+      if (c >= '0' && c <= '9') return c - '0' + 52;
+      return c == '+' ? 62 : c == '/' ? 63 : -1;
+    };
+    int buffer = 0, bits = 0;
+    for (char c : b64) {
+      const int d = v(c);
+      if (d < 0) continue;
+      buffer = (buffer << 6) | d, bits += 6;
+      if (bits >= 8) bits -= 8, bytes += static_cast<char>((buffer >> bits) & 0xFF);
+    }
+    std::ofstream(path, std::ios::binary) << bytes;
+  }
+  // The console's errors (SEVERE) since the last call.
+  std::vector<std::string> Errors() {
+    std::vector<std::string> out;
+    for (const json& e : Session("POST", "/se/log", {{"type", "browser"}})["value"]) {
+      if (e["level"] == "SEVERE") out.push_back(e["message"]);
+    }
+    return out;
+  }
+  bool ok() const { return !session_.empty(); }
+
+ private:
+  int port_;
+  pid_t pid_ = -1;
+  std::unique_ptr<httplib::Client> driver_;
+  std::string session_;
+};
+
+// A port nobody listens on now: bound to port 0, read back, closed.
+int FreePort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t n = sizeof a;
+  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+  close(fd);
+  return ntohs(a.sin_port);
+}
+
+// The floor plan in headless chromium: click an object, relabel it on its page; the row and its
+// manual_change are the database's; screenshots of the four views; no console error anywhere.
+TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
+  if (RunCommand("command -v chromedriver > /dev/null && command -v chromium > /dev/null")
+          .exit_code != 0) {
+    GTEST_SKIP() << "chromium and chromium-driver are not installed (scripts/install-deps)";
+  }
+  const std::string db_path = Copy("browser.db");
+  Running s(db_path, true);
+  Browser b(FreePort());
+  ASSERT_TRUE(b.ok()) << "chromedriver started no session";
+  const std::string base = "http://127.0.0.1:" + std::to_string(s.port()) + "/";
+  const char* shots = std::getenv("SG3D_SCREENSHOTS");  // docs/SERVE.md's pictures
+  auto shot = [&](const std::string& name) {
+    if (shots) b.Screenshot(std::string(shots) + "/" + name + ".png");
+  };
+  b.Go(base + "?token=tok#/");
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/'"));
+  shot("overview");
+  b.Go(base + "#/plan/0");
+  ASSERT_TRUE(b.WaitFor("document.querySelectorAll('#plan [data-object]').length > 0"));
+  shot("plan");
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
+  const int64_t id = Int(*db,
+                         "SELECT min(id) FROM object WHERE class != 'bench' AND id IN "
+                         "(SELECT o.id FROM object o JOIN room r ON r.id = o.room_id)");
+  const std::string polygon = b.Element("#plan [data-object='" + std::to_string(id) + "']");
+  ASSERT_FALSE(polygon.empty());
+  b.Click(polygon);
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/object/" + std::to_string(id) + "'"));
+  ASSERT_TRUE(b.WaitFor("document.getElementById('edit-class')"));
+  b.Script("document.getElementById('edit-class').value = 'bench';");
+  b.Click(b.Element("#save-class"));
+  ASSERT_TRUE(
+      b.WaitFor("document.querySelector('h1') && "
+                "document.querySelector('h1').textContent.startsWith('bench')"));
+  shot("object");
+  EXPECT_EQ(Int(*db, "SELECT class = 'bench' FROM object WHERE id = " + std::to_string(id)), 1);
+  EXPECT_EQ(
+      Int(*db, "SELECT count(*) FROM manual_change WHERE table_name = 'object' AND row_id = " +
+                   std::to_string(id) + " AND new_value = 'bench' AND changed_by = 'tester'"),
+      1);
+  b.Go(base + "#/camera/1");
+  ASSERT_TRUE(b.WaitFor("(document.body.dataset.pano || '').startsWith('camera 1')"));
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/camera/1'"));
+  b.Click(b.Element("#view-show"));
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.view === 'camera 1 0 0 90'"));
+  shot("camera");
+  const std::vector<std::string> errors = b.Errors();
+  EXPECT_TRUE(errors.empty()) << errors.front();
+}
+
+}  // namespace
+}  // namespace sg3d
