@@ -16,8 +16,8 @@ struct Edit {
   std::string key;  // a settable column, or any key with `user_attribute`
   std::string value;
   bool user_attribute = false;
-  bool clear = false;  // set the column to NULL (unknown; undoing a change from NULL)
   std::string changed_by;  // who: recorded with the change
+  bool clear = false;      // set the column to NULL (unknown; undoing a change from NULL)
 };
 
 // The settable columns of a node type, e.g. "scene_category, name" for rooms.
