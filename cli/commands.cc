@@ -269,6 +269,8 @@ int RunExport(int argc, char** argv) {
   app.add_option("--format", o.formats, "coco, sgg, json; several allowed")->capture_default_str();
   app.add_option("--source", o.source, "objects: automatic (and manual) or ground_truth")
       ->capture_default_str();
+  app.add_flag("--accepted-only", o.accepted_only,
+               "only objects a person accepted (sg3d serve --edit, or sg3d set ... review)");
   app.add_option("--min-score", o.min_score, "leave out objects scored below")
       ->capture_default_str();
   app.add_option("--min-visible-pixels", o.min_visible_pixels,

@@ -11,6 +11,7 @@
 #include <set>
 
 #include "db/database.h"
+#include "db/edit.h"
 #include "query/scene_query.h"
 #include "tests/test_support.h"
 #include "util/error.h"
@@ -330,6 +331,31 @@ TEST(ExportOracle, PerfectOracleBuildExportsTheTruthsLabels) {
   EXPECT_GE(static_cast<double>(same) / relations, 0.99) << same << " of " << relations;
 }
 
+// --accepted-only: the objects a person accepted (object.review), no other.
+TEST_F(ExportTest, AcceptedOnlyExportsTheVerifiedObjects) {
+  TempDir out;
+  const std::string db_path = out / "reviewed.db";
+  fs::copy_file(Db(), db_path);
+  int64_t id = 0;
+  {
+    auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+    id = testing::Int(*db, "SELECT min(id) FROM object");
+    db::Edit e;
+    e.node_type = "object", e.id = id, e.key = "review", e.value = "accepted";
+    db::ApplyEdit(*db, e);
+    e.id = id + 1, e.value = "rejected";
+    db::ApplyEdit(*db, e);
+  }
+  ExportOptions o;
+  o.formats = {"coco"};
+  o.accepted_only = true;
+  const ExportResult r = Export({db_path}, out / "x", o);
+  const json coco = json::parse(testing::ReadFile(out / "x/coco/instances_train.json"));
+  ASSERT_GT(coco["annotations"].size(), 0u);
+  for (const json& a : coco["annotations"]) EXPECT_EQ(a["object_id"], id);
+  EXPECT_EQ(r.objects, coco["annotations"].size());
+}
+
 TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
   TempDir out;
   ExportOptions o;
@@ -357,7 +383,7 @@ TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
   EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the shares must sum to 1"), std::string::npos);
   // A full disk (the file's temporary name leads to /dev/full, which answers every write with
   // ENOSPC): one line naming the file, and no file under its final name.
-  for (const std::string& part :
+  for (const std::string part :
        {"coco/instances_train.json.part",
         "images/synthetic_building__seed_4___pano_001__pano.jpg.part.jpg"}) {
     TempDir full;

@@ -499,6 +499,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
                           {"formats", options.formats},
                           {"source", options.source},
                           {"min_score", options.min_score},
+                          {"accepted_only", options.accepted_only},
                           {"min_visible_pixels", options.min_visible_pixels},
                           {"min_visible_fraction", options.min_visible_fraction},
                           {"classes", options.classes},
@@ -575,7 +576,9 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
         const bool source_ok = options.source == "ground_truth"
                                    ? o.source == "ground_truth"
                                    : (o.source == "automatic" || o.source == "manual");
-        if (source_ok && o.score >= options.min_score && (only.empty() || only.count(o.cls))) {
+        const bool review_ok = !options.accepted_only || s.Text(9) == "accepted";
+        if (source_ok && review_ok && o.score >= options.min_score &&
+            (only.empty() || only.count(o.cls))) {
           objects[s.Int(0)] = o;
         }
       }

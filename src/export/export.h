@@ -23,6 +23,7 @@ struct ExportOptions {
   std::vector<std::string> formats = {"coco", "json"};  // coco, sgg, json
   std::string source = "automatic";  // objects exported: automatic (and manual), ground_truth
   double min_score = 0;              // objects scored below are left out
+  bool accepted_only = false;        // only objects a person accepted (object.review, sg3d serve)
   int64_t min_visible_pixels = 1;    // objects showing fewer pixels in a view are left out of it
   double min_visible_fraction = 0;   // or less of their amodal mask
   std::vector<std::string> classes;  // only these (COCO names); empty: all
