@@ -27,6 +27,7 @@
 #include "pipeline/stage_registry.h"
 #include "sql/batch_sql.h"
 #include "util/error.h"
+#include "util/file_whole.h"
 #include "util/json_fields.h"
 #include "util/time.h"
 
@@ -45,22 +46,6 @@ std::string StatusPath(const BatchEntry& e) { return e.db + ".status.json"; }
 void RemovePart(const BatchEntry& e) {
   std::error_code ec;
   for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(Part(e) + suffix, ec);
-}
-
-// A file written whole: under a temporary name, then renamed.
-void WriteFileWhole(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      Fail(path, ": write failed (disk full?)");
-    }
-  }
-  fs::rename(tmp, path);
 }
 
 // Every stage of the registry has a run whose rows stand (none cleared by a later run). Opened

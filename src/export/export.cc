@@ -24,6 +24,7 @@
 #include "sql/export_sql.h"
 #include "util/checksum.h"
 #include "util/error.h"
+#include "util/file_whole.h"
 #include "util/progress.h"
 #include "util/random.h"
 
@@ -200,26 +201,8 @@ std::string FileSafe(const std::string& s) {
   return out;
 }
 
-// Writes `path` through write(stream) under a temporary name, renamed when whole.
-template <typename F>
-void WriteStreamed(const fs::path& path, F&& write) {
-  const fs::path tmp = path.string() + ".part";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    write(out);
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      Fail(path.string(), ": write failed (disk full?)");
-    }
-  }
-  fs::rename(tmp, path);
-}
-
 void WriteWhole(const fs::path& path, const std::string& text) {
-  WriteStreamed(path, [&](std::ostream& o) { o << text; });
+  WriteFileWhole(path.string(), text);
 }
 
 // A JPEG written whole: it ends with the end-of-image marker.
@@ -930,7 +913,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
     const Json info = {{"description", "sg3d export"}, {"version", "1.0"}};
     for (const auto& [name, share] : splits) {
       const fs::path path = fs::path(out) / "coco" / ("instances_" + name + ".json");
-      WriteStreamed(path, [&](std::ostream& o) {
+      WriteFileWhole(path.string(), [&](std::ostream& o) {
         o << "{\"info\":" << info.dump() << ",\"licenses\":[],\"images\":[";
         coco_images[name].CopyAsArray(o);
         o << "],\"annotations\":[";
@@ -1022,7 +1005,7 @@ void WriteSgg(Spools& spools, const fs::path& dir, const Json& categories,
         b512(file, "boxes_512", boxes, 4, tmp), rels(file, "relationships", nrel, 2, tmp),
         predicates(file, "predicates", nrel, 1, tmp);
     int32_t base = 0, rel_base = 0;
-    WriteStreamed(image_data, [&](std::ostream& data) {
+    WriteFileWhole(image_data.string(), [&](std::ostream& data) {
       data << '[';
       bool first = true;
       for_each_image([&](const SggImage& im) {
