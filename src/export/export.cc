@@ -242,7 +242,6 @@ std::string ViewName(size_t k, const char* prefix = "s") {
   return name;
 }
 
-
 // Unit ray through pixel (x, y) (continuous) of any camera, in its frame.
 Eigen::Vector3d CameraRay(const query::CameraSpec& c, double x, double y) {
   return c.panorama ? c.Panorama().PixelToRay(x, y) : c.Pinhole().PixelToRay(x, y);
