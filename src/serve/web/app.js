@@ -304,16 +304,21 @@ function pinholeView(id) {
 }
 
 // An edit control: a select of `values` (or a text input) and a button that posts the change.
+// A column that may be unknown (all but the class) offers '—', which clears it (null).
 function editor(nodeType, id, key, current, values) {
   if (!overview.edit) return null;
+  const nullable = key !== 'class';
+  const options = values && nullable ? [''].concat(values) : values;
   const control = values
-    ? el('select', {id: `edit-${key}`}, values.map(v => el('option', {value: v,
-        selected: v === current ? 'selected' : null}, v)))
+    ? el('select', {id: `edit-${key}`}, options.map(v => el('option', {value: v,
+        selected: v === (current === null || current === undefined ? '' : current) ? 'selected' : null},
+        v === '' ? '—' : v)))
     : el('input', {id: `edit-${key}`, value: current || ''});
   const status = el('span', {class: 'muted'});
   const button = el('button', {id: `save-${key}`, onclick: async () => {
     try {
-      await post('edit', {node_type: nodeType, id, key, value: control.value});
+      const value = control.value === '' && nullable ? null : control.value;
+      await post('edit', {node_type: nodeType, id, key, value});
       status.textContent = 'saved';
       await refreshOverview();
       route();
