@@ -13,8 +13,8 @@ SELECT coalesce(scene_category, '(none)') AS category, count(*) AS rooms FROM ro
 GROUP BY 1 ORDER BY 2 DESC, 1;
 
 -- name: serve_objects_by_class
-SELECT class, count(*) AS objects, sum(review = 'accepted') AS accepted,
-       sum(review = 'rejected') AS rejected
+SELECT class, count(*) AS objects, count(CASE WHEN review = 'accepted' THEN 1 END) AS accepted,
+       count(CASE WHEN review = 'rejected' THEN 1 END) AS rejected
 FROM object GROUP BY 1 ORDER BY 2 DESC, 1;
 
 -- name: serve_stages
