@@ -696,8 +696,10 @@ int RunDemo(int argc, char** argv) {
   std::printf(
       "\nnext: sqlite3 %s \"SELECT class, count(*) FROM object GROUP BY 1\"\n"
       "      sqlite3 %s \".load %s\" \"SELECT * FROM occlusion(1) LIMIT 5\"\n"
-      "      sg3d show %s object 1 --camera 1\n",
-      db_path.c_str(), db_path.c_str(), module.string().c_str(), db_path.c_str());
+      "      sg3d show %s object 1 --camera 1\n"
+      "      sg3d serve %s --edit     # look at it in a browser, verify and correct\n",
+      db_path.c_str(), db_path.c_str(), module.string().c_str(), db_path.c_str(),
+      db_path.c_str());
   return 0;
 }
 
