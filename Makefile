@@ -18,6 +18,7 @@ configure: deps
 
 models: deps
 	scripts/fetch-models
+	scripts/fetch-web
 
 build: configure models
 	cmake --build $(BUILD) -j$(JOBS)

@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -183,6 +184,27 @@ TEST_F(Serve, EveryReadEndpointAnswersWithTheDatabasesRows) {
   s.Get("/api/cameras/99/view", 404);
   s.Get("/api/changes");
   s.Get("/no/such/page", 404);
+  // The mesh: its counts, and each face's object as face_segment says.
+  auto mesh = s.client().Get("/api/mesh");
+  ASSERT_TRUE(mesh);
+  ASSERT_EQ(mesh->body.substr(0, 4), "SG3M");
+  uint32_t head[3];
+  std::memcpy(head, mesh->body.data() + 4, sizeof head);
+  EXPECT_EQ(head[0], Int(*db, "SELECT vertex_count FROM mesh"));
+  EXPECT_EQ(head[1], Int(*db, "SELECT face_count FROM mesh"));
+  const size_t objects_at = 16 + 12 * size_t{head[0]} + 12 * size_t{head[1]};
+  ASSERT_GE(mesh->body.size(), objects_at + 8 * size_t{head[1]});
+  {
+    db::Statement f = db->Prepare("SELECT face_id, coalesce(object_id, -1) FROM face_segment");
+    size_t checked = 0;
+    while (f.Step()) {
+      int32_t object = 0;
+      std::memcpy(&object, mesh->body.data() + objects_at + 4 * f.Int(0), 4);
+      EXPECT_EQ(object, f.Int(1));
+      ++checked;
+    }
+    EXPECT_GT(checked, 0u);
+  }
 }
 
 TEST_F(Serve, EditsGoThroughSetAreRecordedAndUndone) {
@@ -308,15 +330,16 @@ class Browser {
     for (int i = 0; i < 100 && !driver_->Get("/status"); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    const json caps = {{"capabilities",
-                        {{"alwaysMatch",
-                          {{"browserName", "chrome"},
-                           {"goog:chromeOptions",
-                            {{"binary", "/usr/bin/chromium"},
-                             {"args",
-                              {"--headless", "--no-sandbox", "--disable-gpu",
-                               "--window-size=1400,1000", "--hide-scrollbars"}}}},
-                           {"goog:loggingPrefs", {{"browser", "ALL"}}}}}}}};
+    const json caps = {
+        {"capabilities",
+         {{"alwaysMatch",
+           {{"browserName", "chrome"},
+            {"goog:chromeOptions",
+             {{"binary", "/usr/bin/chromium"},
+              {"args",
+               {"--headless", "--no-sandbox", "--disable-gpu", "--window-size=1400,1000",
+                "--hide-scrollbars", "--enable-unsafe-swiftshader"}}}},
+            {"goog:loggingPrefs", {{"browser", "ALL"}}}}}}}};
     const json s = Call("POST", "/session", caps);
     session_ = s["value"]["sessionId"];
   }
@@ -451,6 +474,15 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
   b.Click(b.Element("#view-show"));
   ASSERT_TRUE(b.WaitFor("document.body.dataset.view === 'camera 1 0 0 90'"));
   shot("camera");
+  // The 3D view, where scripts/fetch-web cached three.js (make build does).
+  const char* home = std::getenv("HOME");
+  if (fs::exists(std::string(home ? home : ".") + "/.cache/sg3d/web/three.module.min.js") ||
+      std::getenv("SG3D_WEB_DIR")) {
+    b.Go(base + "#/3d");
+    ASSERT_TRUE(b.WaitFor("document.body.dataset.view3d"))
+        << b.Script("return document.getElementById('main').textContent");
+    shot("3d");
+  }
   const std::vector<std::string> errors = b.Errors();
   EXPECT_TRUE(errors.empty()) << errors.front();
 }

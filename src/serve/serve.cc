@@ -1,5 +1,6 @@
 #include "serve/serve.h"
 
+#include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 
 #include "db/database.h"
 #include "db/edit.h"
+#include "db/mesh_store.h"
 #include "db/readers.h"
 #include "export/export.h"
 #include "framing/frame_sampler.h"
@@ -123,10 +125,9 @@ std::string WallPath(const std::vector<Eigen::Vector2d>& triangles) {
         if (d > best) best = d, a = i, b = j;
       }
     }
-    std::array<long, 4> s = {std::lround(100 * triangles[k + a].x()),
-                             std::lround(-100 * triangles[k + a].y()),
-                             std::lround(100 * triangles[k + b].x()),
-                             std::lround(-100 * triangles[k + b].y())};
+    std::array<long, 4> s = {
+        std::lround(100 * triangles[k + a].x()), std::lround(-100 * triangles[k + a].y()),
+        std::lround(100 * triangles[k + b].x()), std::lround(-100 * triangles[k + b].y())};
     if (std::make_pair(s[2], s[3]) < std::make_pair(s[0], s[1])) {
       std::swap(s[0], s[2]), std::swap(s[1], s[3]);
     }
@@ -135,8 +136,8 @@ std::string WallPath(const std::vector<Eigen::Vector2d>& triangles) {
   std::string d;
   char buf[96];
   for (const auto& s : segments) {
-    std::snprintf(buf, sizeof buf, "M%.2f %.2fL%.2f %.2f", s[0] / 100.0, s[1] / 100.0,
-                  s[2] / 100.0, s[3] / 100.0);
+    std::snprintf(buf, sizeof buf, "M%.2f %.2fL%.2f %.2f", s[0] / 100.0, s[1] / 100.0, s[2] / 100.0,
+                  s[3] / 100.0);
     d += buf;
   }
   return d;
@@ -198,6 +199,10 @@ struct Server::Impl {
   std::mutex mutex;  // one request at a time reads or writes the connection
   httplib::Server http;
   int port = 0;
+  // The mesh as /api/mesh sends it, made on first use and again when the data change.
+  std::string mesh_bytes;
+  int64_t mesh_version = -1;
+  std::string MeshBytes();
   // The panorama last sampled, kept for the next pinhole view of the same camera.
   int64_t pano_id = -1;
   Image8 pano;
@@ -403,6 +408,39 @@ Json Server::Impl::View(int64_t camera, const httplib::Request& req) {
           {"objects", objects}};
 }
 
+// The mesh for the 3D view, little-endian: "SG3M", vertex count V, face count F, 1 if vertex
+// colours follow (uint32 each); V × 3 float32 positions (world m); F × 3 uint32 vertex indices;
+// F int32 object ids and F int32 room ids (-1: none); V × 3 uint8 colours, if any.
+std::string Server::Impl::MeshBytes() {
+  const int64_t version = db->DataVersion();
+  if (version == mesh_version && !mesh_bytes.empty()) return mesh_bytes;
+  const Mesh mesh = db::ReadMesh(*db);
+  const uint32_t v = static_cast<uint32_t>(mesh.NumVertices());
+  const uint32_t f = static_cast<uint32_t>(mesh.NumFaces());
+  std::vector<int32_t> object(f, -1), room(f, -1);
+  db::Statement s = db->Prepare(sql::kServeMeshLabels);
+  while (s.Step()) {
+    const int64_t face = s.Int(0);
+    if (face < 0 || face >= f) continue;
+    if (!s.IsNull(1)) object[face] = static_cast<int32_t>(s.Int(1));
+    if (!s.IsNull(2)) room[face] = static_cast<int32_t>(s.Int(2));
+  }
+  const uint32_t colours = mesh.vertex_colors.size() == 3 * static_cast<size_t>(v) ? 1 : 0;
+  std::string out = "SG3M";
+  auto put = [&](const void* data, size_t bytes) {
+    out.append(static_cast<const char*>(data), bytes);
+  };
+  put(&v, 4), put(&f, 4), put(&colours, 4);
+  put(mesh.vertices.data(), mesh.vertices.size() * sizeof(float));
+  put(mesh.faces.data(), mesh.faces.size() * sizeof(uint32_t));
+  put(object.data(), object.size() * 4);
+  put(room.data(), room.size() * 4);
+  if (colours) put(mesh.vertex_colors.data(), mesh.vertex_colors.size());
+  mesh_bytes = std::move(out);
+  mesh_version = version;
+  return mesh_bytes;
+}
+
 // {"node_type", "id", "key", "value"}: value null clears the column.
 Json Server::Impl::Edit(const Json& body) {
   if (!body.is_object() || !body.contains("node_type") || !body["node_type"].is_string() ||
@@ -552,6 +590,34 @@ void Server::Impl::Routes() {
                res.set_content(Json({{"error", std::string(e.what())}}).dump(), "application/json");
              }
            });
+  http.Get("/api/mesh", [this](const httplib::Request& req, httplib::Response& res) {
+    try {
+      Check(req, false);
+      std::lock_guard<std::mutex> lock(mutex);
+      res.set_content(MeshBytes(), "application/octet-stream");
+    } catch (const HttpError& e) {
+      res.status = e.status;
+      res.set_content(Json({{"error", e.message}}).dump(), "application/json");
+    } catch (const Error& e) {
+      res.status = 404;
+      res.set_content(Json({{"error", std::string(e.what())}}).dump(), "application/json");
+    }
+  });
+  // three.js, as scripts/fetch-web cached it: a fixed file, not a path from the request.
+  http.Get("/vendor/three.module.js", [this](const httplib::Request&, httplib::Response& res) {
+    const std::string path = options.web_dir + "/three.module.min.js";
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      res.status = 404;
+      res.set_content(
+          Json({{"error", path + ": three.js is not cached (run scripts/fetch-web)"}}).dump(),
+          "application/json");
+      return;
+    }
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    res.set_content(bytes.str(), "text/javascript; charset=utf-8");
+  });
   http.Post("/api/edit",
             json(true, [this, body](const httplib::Request& req) { return Edit(body(req)); }));
   http.Post("/api/undo",
@@ -575,6 +641,12 @@ Server::Server(const std::string& db_path, const ServeOptions& options)
     : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
   if (impl_->options.token.empty()) impl_->options.token = RandomToken();
+  if (impl_->options.web_dir.empty()) {
+    const char* env = std::getenv("SG3D_WEB_DIR");
+    const char* home = std::getenv("HOME");
+    impl_->options.web_dir =
+        env && *env ? env : std::string(home ? home : ".") + "/.cache/sg3d/web";
+  }
   if (!std::ifstream(db_path)) Fail(db_path, ": no such database (make one with sg3d build)");
   impl_->db = db::Database::Open(
       db_path, options.edit ? db::Database::Mode::kExisting : db::Database::Mode::kReadOnly);

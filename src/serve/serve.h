@@ -19,6 +19,9 @@ struct ServeOptions {
   std::string user = "sg3d serve";  // manual_change.changed_by of the page's edits
   size_t max_body_bytes = 64 * 1024;
   int timeout_s = 10;  // reading and writing one request
+  // Where scripts/fetch-web cached three.js (the 3D view); empty: $SG3D_WEB_DIR, else
+  // ~/.cache/sg3d/web.
+  std::string web_dir;
 };
 
 class Server {

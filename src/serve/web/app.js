@@ -410,6 +410,121 @@ async function viewChanges() {
           table(rows, ['id', 'table_name', 'row_id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at'])];
 }
 
+// The mesh in 3D (three.js, cached by scripts/fetch-web): coloured by object, by room or by its
+// own vertex colours; cut above a height to see inside; drag to orbit, wheel to zoom, click a
+// face to open its object.
+async function view3d(mode, cut) {
+  const THREE = await import('/vendor/three.module.js');
+  const r = await fetch('/api/mesh');
+  if (!r.ok) throw new Error((await r.json()).error);
+  const buf = await r.arrayBuffer();
+  const head = new Uint32Array(buf, 4, 3);
+  const V = head[0], F = head[1];
+  let off = 16;
+  const pos = new Float32Array(buf, off, 3 * V); off += 12 * V;
+  const faces = new Uint32Array(buf, off, 3 * F); off += 12 * F;
+  const obj = new Int32Array(buf, off, F); off += 4 * F;
+  const room = new Int32Array(buf, off, F); off += 4 * F;
+  const col = head[2] ? new Uint8Array(buf, off, 3 * V) : null;
+  let zmin = Infinity, zmax = -Infinity;
+  for (let i = 2; i < pos.length; i += 3) { zmin = Math.min(zmin, pos[i]); zmax = Math.max(zmax, pos[i]); }
+  if (cut === undefined) cut = Math.min(zmax, zmin + 2.0);
+  const keep = [];
+  for (let f = 0; f < F; f++) {
+    const z = (pos[3 * faces[3 * f] + 2] + pos[3 * faces[3 * f + 1] + 2] + pos[3 * faces[3 * f + 2] + 2]) / 3;
+    if (z <= cut) keep.push(f);
+  }
+  // One colour per object or room, made once; then plain loops over typed arrays.
+  const grey = [200 / 255, 200 / 255, 200 / 255], palette = new Map();
+  const colourOf = id => {
+    if (id < 0) return grey;
+    let rgb = palette.get(id);
+    if (!rgb) {
+      rgb = mode === 'room' ? hue(id * 7 + 3).map(x => (0.5 * x + 110) / 255) : hue(id).map(x => x / 255);
+      palette.set(id, rgb);
+    }
+    return rgb;
+  };
+  const n = keep.length, p = new Float32Array(9 * n), c = new Float32Array(9 * n);
+  for (let k = 0; k < n; k++) {
+    const f = keep[k];
+    const rgb = mode === 'object' ? colourOf(obj[f]) : mode === 'room' ? colourOf(room[f]) : null;
+    for (let j = 0; j < 3; j++) {
+      const v = faces[3 * f + j], o = 9 * k + 3 * j;
+      p[o] = pos[3 * v]; p[o + 1] = pos[3 * v + 1]; p[o + 2] = pos[3 * v + 2];
+      if (rgb) {
+        c[o] = rgb[0]; c[o + 1] = rgb[1]; c[o + 2] = rgb[2];
+      } else if (col) {
+        c[o] = col[3 * v] / 255; c[o + 1] = col[3 * v + 1] / 255; c[o + 2] = col[3 * v + 2] / 255;
+      } else {
+        c[o] = c[o + 1] = c[o + 2] = grey[0];
+      }
+    }
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.BufferAttribute(p, 3));
+  geometry.setAttribute('color', new THREE.BufferAttribute(c, 3));
+  geometry.computeVertexNormals();
+  geometry.computeBoundingSphere();
+  const mesh = new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({vertexColors: true, side: THREE.DoubleSide}));
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0xf4f4f4);
+  scene.add(mesh, new THREE.AmbientLight(0xffffff, 1.6));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+  sun.position.set(0.4, -0.6, 1);
+  scene.add(sun);
+  const width = Math.min(1400, main.clientWidth - 20), height = Math.round(width * 0.6);
+  const renderer = new THREE.WebGLRenderer({antialias: true});
+  renderer.setSize(width, height);
+  renderer.domElement.id = 'mesh3d';
+  const camera = new THREE.PerspectiveCamera(50, width / height, 0.05, 500);
+  camera.up.set(0, 0, 1);
+  const target = geometry.boundingSphere.center.clone();
+  let azimuth = -0.9, elevation = 0.9, distance = 2.2 * geometry.boundingSphere.radius;
+  const render = () => {
+    camera.position.set(target.x + distance * Math.cos(elevation) * Math.cos(azimuth),
+                        target.y + distance * Math.cos(elevation) * Math.sin(azimuth),
+                        target.z + distance * Math.sin(elevation));
+    camera.lookAt(target);
+    renderer.render(scene, camera);
+  };
+  let drag = null, moved = false;
+  const canvas = renderer.domElement;
+  canvas.addEventListener('mousedown', ev => { drag = [ev.clientX, ev.clientY, azimuth, elevation]; moved = false; });
+  window.addEventListener('mouseup', () => { drag = null; });
+  canvas.addEventListener('mousemove', ev => {
+    if (!drag) return;
+    moved = moved || Math.abs(ev.clientX - drag[0]) + Math.abs(ev.clientY - drag[1]) > 3;
+    azimuth = drag[2] - (ev.clientX - drag[0]) * 0.01;
+    elevation = Math.max(-1.5, Math.min(1.5, drag[3] + (ev.clientY - drag[1]) * 0.01));
+    render();
+  });
+  canvas.addEventListener('wheel', ev => {
+    ev.preventDefault();
+    distance *= ev.deltaY > 0 ? 1.1 : 1 / 1.1;
+    render();
+  }, {passive: false});
+  canvas.addEventListener('click', ev => {
+    if (moved) return;
+    const rect = canvas.getBoundingClientRect();
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(new THREE.Vector2((ev.clientX - rect.left) / rect.width * 2 - 1,
+                                        -(ev.clientY - rect.top) / rect.height * 2 + 1), camera);
+    const hit = ray.intersectObject(mesh)[0];
+    if (hit && obj[keep[hit.faceIndex]] >= 0) location.hash = '#/object/' + obj[keep[hit.faceIndex]];
+  });
+  render();
+  const modes = ['object', 'room', 'colour'].map(m => el('button', {class: m === mode ? 'on' : null,
+    onclick: () => { location.hash = `#/3d/${m}/${cut.toFixed(2)}`; }}, 'by ' + m));
+  const cutInput = el('input', {type: 'number', id: 'cut', step: 0.1, value: cut.toFixed(2)});
+  document.body.dataset.view3d = `${keep.length} faces, ${Math.round(performance.now())} ms`;
+  return [el('h1', {}, `3D: ${F} faces`),
+          el('div', {class: 'toolbar'}, modes, el('label', {}, ' cut above z '), cutInput,
+             el('button', {onclick: () => { location.hash = `#/3d/${mode}/${cutInput.value}`; }}, 'cut'),
+             el('span', {class: 'muted'}, ' drag: orbit · wheel: zoom · click: open the object')),
+          canvas];
+}
+
 // ---- Routing --------------------------------------------------------------------------------
 
 async function route() {
@@ -424,6 +539,7 @@ async function route() {
       case 'room': view = await viewRoom(Number(parts[1])); break;
       case 'objects': case 'rooms': case 'cameras': view = await viewList(parts[0]); break;
       case 'changes': view = await viewChanges(); break;
+      case '3d': view = await view3d(parts[1] || 'object', parts[2] ? Number(parts[2]) : undefined); break;
       default: view = [el('p', {class: 'error'}, 'no such page: ' + location.hash)];
     }
   } catch (e) {
@@ -439,7 +555,7 @@ async function start() {
   const nav = document.getElementById('nav');
   nav.append(link('#/plan/' + (overview.floors.length ? overview.floors[0].number : 0), 'plan'),
              link('#/rooms', 'rooms'), link('#/objects', 'objects'), link('#/cameras', 'cameras'),
-             link('#/changes', 'changes'));
+             link('#/changes', 'changes'), link('#/3d', '3D'));
   window.addEventListener('hashchange', route);
   await route();
 }
