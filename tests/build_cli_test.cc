@@ -52,6 +52,36 @@ TEST_F(BuildCli, BuildsWithTheOracleAndRerunsAStage) {
   EXPECT_EQ(info["stages"][2]["parameters"]["oracle"]["simulated"], true);
 }
 
+// People's verdicts and relabels survive a rerun of the project stage where the object is the
+// same thing (the same faces, mostly): the new object takes them; the others stay unjudged.
+TEST_F(BuildCli, VerdictsAndRelabelsSurviveARerun) {
+  const std::string db = *dir_ / "judged.db";
+  ASSERT_EQ(RunSg3d("build " + scan_ + " --db " + db + " --frames cube6").exit_code, 0);
+  const int64_t id = Count(db, "SELECT min(id) FROM object WHERE class != 'bench'");
+  const int64_t faces =
+      Count(db, "SELECT count(*) FROM face_segment WHERE object_id = " + std::to_string(id));
+  ASSERT_EQ(RunSg3d("set " + db + " object " + std::to_string(id) + " class bench").exit_code, 0);
+  ASSERT_EQ(RunSg3d("set " + db + " object " + std::to_string(id) + " review accepted").exit_code,
+            0);
+  const auto r = RunSg3d("build --db " + db + " --from project --frames cube6");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 people's verdicts or classes carried over"), std::string::npos) << r.out;
+  // The new object of those faces: a bench, accepted, with its verdict's time; no other judged.
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM object WHERE review IS NOT NULL"), 1);
+  EXPECT_EQ(Count(db,
+                  "SELECT count(*) FROM object WHERE review = 'accepted' AND class = 'bench' "
+                  "AND verified_at IS NOT NULL"),
+            1);
+  const int64_t now = Count(db, "SELECT id FROM object WHERE review = 'accepted'");
+  EXPECT_NEAR(static_cast<double>(Count(db, "SELECT count(*) FROM face_segment WHERE object_id = " +
+                                                std::to_string(now))),
+              static_cast<double>(faces), 0.5 * faces);
+  EXPECT_EQ(
+      Count(db, "SELECT count(*) FROM pano_instance WHERE stage = 'project' AND object_id = " +
+                    std::to_string(now) + " AND class != 'bench'"),
+      0);
+}
+
 TEST_F(BuildCli, BadOptionsAreOneLine) {
   for (const std::string& args :
        {"build " + scan_ + " --db " + (*dir_ / "b.db") + " --from nope",

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
+#include <optional>
 
 #include "db/bulk_insert.h"
 #include "db/mesh_store.h"
@@ -45,6 +47,43 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
 
   ProjectResult result;
   result.panoramas = panos.size();
+  // People's verdicts and relabels (sg3d serve, sg3d set) on the earlier run's objects go to the
+  // new object that is the same thing: more than half of each one's faces are the other's.
+  std::vector<int> face_new(mesh.NumFaces(), -1);
+  for (size_t k = 0; k < r.objects.size(); ++k) {
+    for (uint32_t f : r.objects[k].faces) face_new[f] = static_cast<int>(k);
+  }
+  struct Judged {
+    std::optional<std::string> review, verified_at, cls;  // cls: set by hand
+    size_t faces = 0;
+    std::map<int, size_t> in_new;  // new object → shared faces
+  };
+  std::map<int64_t, Judged> judged;
+  {
+    db::Statement s = db.Prepare(sql::kProjectReviewedObjects);
+    while (s.Step()) {
+      Judged& j = judged[s.Int(0)];
+      if (!s.IsNull(1)) j.review = s.Text(1);
+      if (!s.IsNull(2)) j.verified_at = s.Text(2);
+      if (s.Int(4)) j.cls = s.Text(3);
+      ++j.faces;
+      const int64_t f = s.Int(5);
+      if (f >= 0 && f < static_cast<int64_t>(face_new.size()) && face_new[f] >= 0) {
+        ++j.in_new[face_new[f]];
+      }
+    }
+  }
+  std::vector<std::string> cls(r.objects.size());
+  std::vector<const Judged*> carried(r.objects.size(), nullptr);
+  for (size_t k = 0; k < r.objects.size(); ++k) cls[k] = r.objects[k].cls;
+  for (const auto& [id, j] : judged) {
+    for (const auto& [k, shared] : j.in_new) {
+      if (2 * shared > j.faces && 2 * shared > r.objects[k].faces.size()) {
+        carried[k] = &j;
+        if (j.cls) cls[k] = *j.cls;
+      }
+    }
+  }
   scope.ClearOutputs();
   db::Statement b = db.Prepare(sql::kProjectBuilding);
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
@@ -52,12 +91,18 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   db::Statement insert_object = db.Prepare(sql::kInsertProjectObject);
   db::BulkInsert upsert_face(db, sql::kUpsertFaceObjects, 2, sql::kUpsertFaceObjectsTail);
   std::vector<int64_t> object_ids;
-  for (const MvcObject& o : r.objects) {
+  db::Statement carry = db.Prepare(sql::kProjectCarryReview);
+  for (size_t k = 0; k < r.objects.size(); ++k) {
+    const MvcObject& o = r.objects[k];
     const Mesh::Extent e = mesh.FaceSetExtent(o.faces);
     const Eigen::Vector3d c = e.box.center(), s = e.box.sizes();
-    insert_object.Run(building, o.cls, o.score, c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area,
+    insert_object.Run(building, cls[k], o.score, c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area,
                       static_cast<int64_t>(o.views));
     object_ids.push_back(db.LastInsertRowId());
+    if (carried[k]) {
+      carry.Run(object_ids.back(), carried[k]->review, carried[k]->verified_at);
+      ++result.carried;
+    }
     for (uint32_t f : o.faces) upsert_face.Add(static_cast<int64_t>(f), object_ids.back());
     result.faces += o.faces.size();
   }
@@ -84,7 +129,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
     for (const auto& [obj, rle] : r.projected[p]) {
       int x, y, w, h;
       rle.BoundingBox(&x, &y, &w, &h);
-      insert_instance.Run(camera_ids[p], r.objects[obj].cls, r.objects[obj].score,
+      insert_instance.Run(camera_ids[p], cls[obj], r.objects[obj].score,
                           static_cast<int64_t>(rle.Area()), x, y, w, h, RleToString(rle),
                           object_ids[obj]);
       ++result.instances;
@@ -109,7 +154,10 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
                std::to_string(result.objects) + " objects (" + options.mvc.mode +
                    " multi-view consistency) over " + std::to_string(result.faces) + " faces, " +
                    std::to_string(result.rejected) + " pieces kept out (object_candidate), " +
-                   std::to_string(result.instances) + " back-projected panorama instances" + poses);
+                   std::to_string(result.instances) + " back-projected panorama instances" + poses +
+                   (result.carried ? "; " + std::to_string(result.carried) +
+                                         " people's verdicts or classes carried over"
+                                   : ""));
   return result;
 }
 

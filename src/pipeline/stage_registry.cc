@@ -3,12 +3,12 @@
 #include "pipeline/build.h"
 #include "sql/aggregate_sql.h"
 #include "sql/attributes_sql.h"
+#include "sql/datasets_sql.h"
 #include "sql/detect_sql.h"
 #include "sql/frame_stage_sql.h"
 #include "sql/mvc_sql.h"
 #include "sql/relations_sql.h"
 #include "sql/rooms_sql.h"
-#include "sql/datasets_sql.h"
 #include "util/error.h"
 
 namespace sg3d {
@@ -95,7 +95,9 @@ StageRegistry MakeDefaultStages() {
       sql::kClearProjectOutputs, &BuildOptions::project, &RunProject,
       +[](const ProjectResult& r, const ProjectOptions& o) {
         return N(r.objects) + " objects (" + o.mvc.mode + " multi-view consistency), " +
-               N(r.instances) + " back-projected panorama instances";
+               N(r.instances) + " back-projected panorama instances" +
+               (r.carried ? ", " + N(r.carried) + " people's verdicts or classes carried over"
+                          : "");
       }));
   r.Add(Entry(
       "rooms", "floors, rooms, parent rooms of objects and cameras, scene categories",
