@@ -16,6 +16,9 @@ namespace sg3d {
 using NameTable = std::vector<std::pair<std::string, std::string>>;
 std::string LookupName(const NameTable& table, const std::string& key);
 std::vector<std::string> SplitOn(const std::string& text, char sep);
+// Whether a file a dataset's own records name is there; false, not an exception, for a name the
+// file system cannot hold (too long, a NUL): such a record names no file we have.
+bool FileExists(const std::string& path);
 
 // Gibson: camera_poses.csv holds camera → world of a frame whose panorama centre looks along
 // +y with +z up; the world is mesh.obj turned by +90° about x.

@@ -65,6 +65,11 @@ std::string LookupName(const NameTable& table, const std::string& key) {
   return "";
 }
 
+bool FileExists(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::exists(path, ec) && !ec;
+}
+
 std::vector<std::string> SplitOn(const std::string& text, char sep) {
   std::vector<std::string> out(1);
   for (char c : text) {

@@ -123,7 +123,7 @@ Scan ReadGibson(const std::string& src, const SourceOptions& options) {
     if (!names.insert(cam.name).second) Fail(where, ": uuid '", cam.name, "' appears twice");
     cam.file = GibsonPanoramaFile(cam.name);
     cam.path = (fs::path(src) / cam.file).string();
-    if (cam.name.empty() || !fs::exists(cam.path)) {
+    if (cam.name.empty() || !FileExists(cam.path)) {
       // Gibson folders list poses of panoramas they do not ship: say so, go on.
       ++missing;
       if (missing <= 5) scan.notes.push_back(where + ": no panorama " + cam.file + "; skipped");

@@ -473,7 +473,7 @@ Scan ReadMatterport(const std::string& src, const SourceOptions& options) {
     }
     const auto i15 = conf.find(p.name + "_i1_5");
     bool complete = i15 != conf.end();
-    for (const fs::path& f : faces) complete = complete && fs::exists(f);
+    for (const fs::path& f : faces) complete = complete && FileExists(f.string());
     if (!complete) {
       if (++skipped <= 5) {
         scan.notes.push_back("panorama " + p.name + ": no six skybox images or no image i1_5 in " +

@@ -171,7 +171,7 @@ Scan Read2d3ds(const std::string& src, const SourceOptions& options) {
     cam.file = "";
     for (const char* rgb : {"_domain_rgb.png", "_domain__rgb.png"}) {
       const fs::path candidate = fs::path(src) / "pano" / "rgb" / (stem + rgb);
-      if (fs::exists(candidate)) {
+      if (FileExists(candidate.string())) {
         cam.file = fs::relative(candidate, src).string();
         cam.path = candidate.string();
       }

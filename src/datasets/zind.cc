@@ -347,7 +347,7 @@ Scan ReadZind(const std::string& src, const SourceOptions& options) {
           cam.file = image.get<std::string>();
           cam.path = (fs::path(src) / cam.file).string();
           cam.name = fs::path(cam.file).stem().string();
-          if (!fs::exists(cam.path)) {
+          if (!FileExists(cam.path)) {
             scan.notes.push_back(where + ": no panorama " + cam.file + "; skipped");
           } else {
             const ImageHeader h = ReadImageHeader(cam.path);
