@@ -138,9 +138,8 @@ TEST_F(Catalog, ABuildingAddedAgainReplacesItsRowsOnly) {
     auto c = db::Database::Open(cat, db::Database::Mode::kReadOnly);
     std::map<std::string, int64_t> n;
     for (const char* t : kTables) n[t] = Int(*c, std::string("SELECT count(*) FROM ") + t);
-    n["b1 objects"] = Int(*c,
-                          "SELECT group_concat(id) FROM (SELECT id FROM object WHERE "
-                          "building_id = 1 ORDER BY id)") != 0;
+    // Building 1's objects keep their ids: their sum and their count are unchanged.
+    n["building 1 object ids"] = Int(*c, "SELECT sum(id) FROM object WHERE building_id = 1");
     return n;
   };
   const auto before = counts();

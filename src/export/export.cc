@@ -427,8 +427,9 @@ class Spools {
 
 // Writes the Scene-Graph-Benchmark files (sgg/, docs/EXPORT.md): VG-SGG-with-attri.h5,
 // VG-SGG-dicts-with-attri.json, image_data.json, with the images linked as VG_100K/<id>.jpg.
-void WriteSgg(Spools& images, const fs::path& dir, const Json& categories,
-              const std::vector<std::string>& attributes, size_t* num_val);
+// `boxes` and `relationships`: the totals over the spooled images (the datasets' sizes).
+void WriteSgg(Spools& images, size_t boxes, size_t relationships, const fs::path& dir,
+              const Json& categories, const std::vector<std::string>& attributes, size_t* num_val);
 
 struct Labels {
   Json objects = Json::array(), relationships = Json::array();
@@ -523,6 +524,12 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
   } remove_spools{spool_dir};
   Spools sgg_images(spool_dir, "sgg"), coco_images(spool_dir, "images"),
       coco_annotations(spool_dir, "annotations");
+  size_t sgg_boxes = 0, sgg_relationships = 0;
+  auto add_sgg = [&](const std::string& split, const SggImage& image) {
+    sgg_images[split].Add(image.ToJson());
+    sgg_boxes += image.boxes.size();
+    sgg_relationships += image.relationships.size();
+  };
   const std::set<std::string> only(options.classes.begin(), options.classes.end());
 
   ExportResult result;
@@ -757,7 +764,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
               sgg_image.height = j["image"]["height"];
               sgg_image.split = split;
               sgg_image.file = file + ".jpg";
-              sgg_images[split].Add(sgg_image.ToJson());
+              add_sgg(split, sgg_image);
             }
             result.objects += j["objects"].size();
             ++result.views;
@@ -897,7 +904,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
           sgg_image.height = spec.height;
           sgg_image.split = split;
           sgg_image.file = file + ".jpg";
-          sgg_images[split].Add(sgg_image.ToJson());
+          add_sgg(split, sgg_image);
         }
         ++result.views;
         ++result.per_split[split];
@@ -905,7 +912,10 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
       }
     }
   }
-  if (sgg) WriteSgg(sgg_images, fs::path(out), categories, materials, &result.sgg_num_val);
+  if (sgg) {
+    WriteSgg(sgg_images, sgg_boxes, sgg_relationships, fs::path(out), categories, materials,
+             &result.sgg_num_val);
+  }
   if (coco) {
     // Streamed from the spools: {"info", "licenses", "images", "annotations", "categories",
     // "predicates"}, the keys in that order.
@@ -975,8 +985,8 @@ class Column {
 
 namespace {
 
-void WriteSgg(Spools& spools, const fs::path& dir, const Json& categories,
-              const std::vector<std::string>& attributes, size_t* num_val) {
+void WriteSgg(Spools& spools, size_t boxes, size_t nrel, const fs::path& dir,
+              const Json& categories, const std::vector<std::string>& attributes, size_t* num_val) {
   // The loaders take val as the first num_val_im images flagged train (0); test is flag 2.
   const std::vector<std::string> order = {"val", "train", "test"};
   auto for_each_image = [&](auto&& f) {
@@ -985,9 +995,8 @@ void WriteSgg(Spools& spools, const fs::path& dir, const Json& categories,
         spools[split].ForEach([&](const Json& j) { f(SggImage::FromJson(j)); });
     }
   };
-  size_t n = 0, boxes = 0, nrel = 0;
-  for_each_image(
-      [&](const SggImage& im) { ++n, boxes += im.boxes.size(), nrel += im.relationships.size(); });
+  size_t n = 0;
+  for (const std::string& split : order) n += spools.has(split) ? spools[split].size() : 0;
   *num_val = spools.has("val") ? spools["val"].size() : 0;
   std::map<std::string, size_t> object_count, predicate_count, attribute_count;
   const fs::path h5 = dir / "sgg" / "VG-SGG-with-attri.h5";

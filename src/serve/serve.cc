@@ -487,46 +487,60 @@ Json Server::Impl::Undo(const Json& body) {
 
 void Server::Impl::Routes() {
   // Wraps a handler: the checks, one request at a time on the connection, errors as JSON.
-  auto json = [this](bool write, auto handler) {
+  // Every handler: the checks, one request at a time on the connection, the page's security
+  // headers, and errors as one line of JSON with a 4xx (5xx for a broken invariant).
+  struct Content {
+    std::string body, type;
+  };
+  auto respond = [this](bool write, auto handler) {
     return [this, write, handler](const httplib::Request& req, httplib::Response& res) {
+      res.set_header("Content-Security-Policy",
+                     "default-src 'self'; img-src 'self' data:; style-src 'self'");
+      res.set_header("X-Content-Type-Options", "nosniff");
+      auto fail = [&res](int status, const std::string& message) {
+        res.status = status;
+        res.set_content(Json({{"error", message}}).dump(), "application/json");
+      };
       try {
         Check(req, write);
-        std::lock_guard<std::mutex> lock(mutex);
-        const Json out = handler(req);
-        res.set_content(out.dump(), "application/json");
+        Content c;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          c = handler(req);
+        }
+        res.set_content(std::move(c.body), c.type);
       } catch (const HttpError& e) {
-        res.status = e.status;
-        res.set_content(Json({{"error", e.message}}).dump(), "application/json");
+        fail(e.status, e.message);
       } catch (const Error& e) {
         const std::string m = e.what();
-        res.status = m.find(": no ") != std::string::npos ? 404 : 400;
-        res.set_content(Json({{"error", m}}).dump(), "application/json");
+        fail(m.find(": no ") != std::string::npos ? 404 : 400, m);
       } catch (const std::exception& e) {
-        res.status = 500;
-        res.set_content(Json({{"error", std::string("internal error: ") + e.what()}}).dump(),
-                        "application/json");
+        fail(500, std::string("internal error: ") + e.what());
       }
     };
+  };
+  auto json = [respond](bool write, auto handler) {
+    return respond(write, [handler](const httplib::Request& req) {
+      return Content{handler(req).dump(), "application/json"};
+    });
+  };
+  auto page = [respond](std::string_view text, const char* type) {
+    return respond(false, [text, type](const httplib::Request&) {
+      return Content{std::string(text), type};
+    });
+  };
+  // A whole file, or 404 naming it.
+  auto read_file = [](const std::string& path, const std::string& what) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw HttpError{404, path + ": cannot read " + what};
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    return bytes.str();
   };
   auto body = [](const httplib::Request& req) {
     const Json j = Json::parse(req.body, nullptr, false);
     if (j.is_discarded()) throw HttpError{400, "the body is not JSON"};
     return j;
-  };
-  auto page = [this](std::string_view text, const char* type) {
-    return [this, text, type](const httplib::Request& req, httplib::Response& res) {
-      try {
-        Check(req, false);
-      } catch (const HttpError& e) {
-        res.status = e.status;
-        res.set_content(Json({{"error", e.message}}).dump(), "application/json");
-        return;
-      }
-      res.set_header("Content-Security-Policy",
-                     "default-src 'self'; img-src 'self' data:; style-src 'self'");
-      res.set_header("X-Content-Type-Options", "nosniff");
-      res.set_content(std::string(text), type);
-    };
   };
   http.Get("/", page(sql::kIndex, "text/html; charset=utf-8"));
   http.Get("/app.js", page(sql::kApp, "text/javascript; charset=utf-8"));
@@ -565,59 +579,23 @@ void Server::Impl::Routes() {
                          static_cast<int64_t>(Param(req, "limit", 200, 1, 10000)));
            }));
   // The camera's own image: the one file a request can reach, by the path ingest stored.
-  http.Get(R"(/api/cameras/(\d+)/image)",
-           [this](const httplib::Request& req, httplib::Response& res) {
-             try {
-               Check(req, false);
-               std::string path;
-               {
-                 std::lock_guard<std::mutex> lock(mutex);
-                 const Json c = OneRow(*db, sql::kServeCameraImage, "camera", IdOf(req));
-                 if (!c["image_path"].is_string()) throw HttpError{404, "the camera has no image"};
-                 path = c["image_path"];
-               }
-               std::ifstream in(path, std::ios::binary);
-               if (!in) throw HttpError{404, path + ": cannot read the camera's image"};
-               std::ostringstream bytes;
-               bytes << in.rdbuf();
-               const bool png = path.size() > 4 && path.substr(path.size() - 4) == ".png";
-               res.set_content(bytes.str(), png ? "image/png" : "image/jpeg");
-             } catch (const HttpError& e) {
-               res.status = e.status;
-               res.set_content(Json({{"error", e.message}}).dump(), "application/json");
-             } catch (const Error& e) {
-               res.status = 404;
-               res.set_content(Json({{"error", std::string(e.what())}}).dump(), "application/json");
-             }
-           });
-  http.Get("/api/mesh", [this](const httplib::Request& req, httplib::Response& res) {
-    try {
-      Check(req, false);
-      std::lock_guard<std::mutex> lock(mutex);
-      res.set_content(MeshBytes(), "application/octet-stream");
-    } catch (const HttpError& e) {
-      res.status = e.status;
-      res.set_content(Json({{"error", e.message}}).dump(), "application/json");
-    } catch (const Error& e) {
-      res.status = 404;
-      res.set_content(Json({{"error", std::string(e.what())}}).dump(), "application/json");
-    }
-  });
+  http.Get(
+      R"(/api/cameras/(\d+)/image)", respond(false, [this, read_file](const httplib::Request& req) {
+        const Json c = OneRow(*db, sql::kServeCameraImage, "camera", IdOf(req));
+        if (!c["image_path"].is_string()) throw HttpError{404, "the camera has no image"};
+        const std::string path = c["image_path"];
+        const bool png = path.size() > 4 && path.substr(path.size() - 4) == ".png";
+        return Content{read_file(path, "the camera's image"), png ? "image/png" : "image/jpeg"};
+      }));
+  http.Get("/api/mesh", respond(false, [this](const httplib::Request&) {
+             return Content{MeshBytes(), "application/octet-stream"};
+           }));
   // three.js, as scripts/fetch-web cached it: a fixed file, not a path from the request.
-  http.Get("/vendor/three.module.js", [this](const httplib::Request&, httplib::Response& res) {
-    const std::string path = options.web_dir + "/three.module.min.js";
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-      res.status = 404;
-      res.set_content(
-          Json({{"error", path + ": three.js is not cached (run scripts/fetch-web)"}}).dump(),
-          "application/json");
-      return;
-    }
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    res.set_content(bytes.str(), "text/javascript; charset=utf-8");
-  });
+  http.Get("/vendor/three.module.js", respond(false, [this, read_file](const httplib::Request&) {
+             return Content{read_file(options.web_dir + "/three.module.min.js",
+                                      "three.js (run scripts/fetch-web)"),
+                            "text/javascript; charset=utf-8"};
+           }));
   http.Post("/api/edit",
             json(true, [this, body](const httplib::Request& req) { return Edit(body(req)); }));
   http.Post("/api/undo",
