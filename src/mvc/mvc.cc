@@ -14,7 +14,7 @@
 #include <unordered_map>
 
 #include "geometry/floors.h"
-#include "mvc/object_prior.h"
+#include "geometry/object_prior.h"
 #include "util/disjoint_sets.h"
 #include "util/error.h"
 
@@ -357,73 +357,26 @@ std::vector<std::vector<uint32_t>> Components(const Context& c,
   return out;
 }
 
-// The seen surface's principal extents: length along its first axis (full range), thickness
-// along its last (5th–95th percentile, robust to scan noise), and the last axis (the normal of
-// a flat piece).
-struct Shape {
-  double length = 0, thickness = 0;
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-};
-
-Shape ShapeOf(const Mesh& mesh, const std::vector<uint32_t>& faces) {
+SurfaceShape ShapeOf(const Mesh& mesh, const std::vector<uint32_t>& faces) {
   std::vector<Eigen::Vector3d> pts;
   pts.reserve(3 * faces.size());
   for (uint32_t f : faces) {
     for (int k = 0; k < 3; ++k) pts.push_back(mesh.FaceVertex(f, k));
   }
-  Shape s;
-  if (pts.size() < 3) return s;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : pts) mean += p;
-  mean /= static_cast<double>(pts.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);  // ascending eigenvalues
-  auto along = [&](const Eigen::Vector3d& axis) {
-    std::vector<double> d;
-    d.reserve(pts.size());
-    for (const auto& p : pts) d.push_back((p - mean).dot(axis));
-    std::sort(d.begin(), d.end());
-    return d;
-  };
-  const std::vector<double> first = along(eig.eigenvectors().col(2));
-  s.length = first.back() - first.front();
-  const std::vector<double> last = along(eig.eigenvectors().col(0));
-  const size_t n = last.size();
-  s.thickness = last[std::min(n - 1, (95 * n) / 100)] - last[(5 * n) / 100];
-  s.normal = eig.eigenvectors().col(0);
-  return s;
+  return ShapeOfPoints(pts);
 }
 
 // Why a piece of class `cls` cannot be a whole object by its size and shape (docs/MVC.md), or
 // "" if it can.
-std::string ShapeProblem(const std::string& cls, double area, const Shape& shape,
+std::string ShapeProblem(const std::string& cls, double area, const SurfaceShape& shape,
                          const MvcOptions& options) {
-  char buf[160];
   if (area < options.min_object_area_m2) {
+    char buf[96];
     std::snprintf(buf, sizeof buf, "surface %.4f m2 below %.4f m2", area,
                   options.min_object_area_m2);
     return buf;
   }
-  const ObjectPrior& prior = PriorOf(cls);
-  if (shape.length < prior.min_length_m) {
-    std::snprintf(buf, sizeof buf, "%.2f m long, a %s is at least %.2f m", shape.length,
-                  cls.c_str(), prior.min_length_m);
-    return buf;
-  }
-  if (shape.thickness < kFlatThickness) {
-    const bool horizontal = std::abs(shape.normal.z()) > 0.9;
-    const bool vertical = std::abs(shape.normal.z()) < 0.3;
-    if (!((horizontal && prior.flat_horizontal) || (vertical && prior.flat_vertical))) {
-      std::snprintf(buf, sizeof buf, "flat (%.3f m thick, %s), a %s is not", shape.thickness,
-                    horizontal ? "horizontal"
-                    : vertical ? "vertical"
-                               : "slanted",
-                    cls.c_str());
-      return buf;
-    }
-  }
-  return "";
+  return ShapeProblem(cls, shape);
 }
 
 struct Pieces {
@@ -431,7 +384,7 @@ struct Pieces {
 };
 
 // Why a piece is not an object under the rule of docs/MVC.md, or "" if it is one.
-std::string Implausible(const MvcObject& o, double area, const Shape& shape,
+std::string Implausible(const MvcObject& o, double area, const SurfaceShape& shape,
                         const MvcOptions& options) {
   if (o.score < options.min_object_score) {
     char buf[96];

@@ -1,9 +1,12 @@
 // What an object of a class can look like on the mesh, as far as the seen part of it goes: the
 // documented rule (docs/MVC.md, "Which pieces become objects") that keeps a patch no object of
-// that class could be out of the graph.
+// that class could be out of the graph. The project stage applies it to mesh pieces, the
+// centernet detector to the surface inside each box (docs/FRAMING.md).
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace sg3d {
 
@@ -23,5 +26,19 @@ constexpr double kFlatThickness = 0.04;  // m
 
 // The prior of a COCO class; classes the table does not list get the default above.
 const ObjectPrior& PriorOf(const std::string& cls);
+
+// A seen surface's principal extents (world frame, m): length along its first axis (full
+// range), thickness along its last (5th–95th percentile, robust to scan noise), and that last
+// axis (the normal of a flat surface).
+struct SurfaceShape {
+  double length = 0, thickness = 0;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+};
+// Of points on the surface (mesh vertices, ray hits); zero for fewer than 3.
+SurfaceShape ShapeOfPoints(const std::vector<Eigen::Vector3d>& points);
+
+// Why a surface of this shape cannot be (the seen part of) an object of class `cls`: too short,
+// or flat in an orientation the class is never flat in. "" if it can.
+std::string ShapeProblem(const std::string& cls, const SurfaceShape& shape);
 
 }  // namespace sg3d

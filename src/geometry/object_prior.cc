@@ -1,5 +1,9 @@
-#include "mvc/object_prior.h"
+#include "geometry/object_prior.h"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <map>
 
 namespace sg3d {
@@ -50,6 +54,54 @@ const ObjectPrior& PriorOf(const std::string& cls) {
   static const ObjectPrior kDefault;
   auto it = kPriors.find(cls);
   return it == kPriors.end() ? kDefault : it->second;
+}
+
+SurfaceShape ShapeOfPoints(const std::vector<Eigen::Vector3d>& pts) {
+  SurfaceShape s;
+  if (pts.size() < 3) return s;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);  // ascending eigenvalues
+  auto along = [&](const Eigen::Vector3d& axis) {
+    std::vector<double> d;
+    d.reserve(pts.size());
+    for (const auto& p : pts) d.push_back((p - mean).dot(axis));
+    std::sort(d.begin(), d.end());
+    return d;
+  };
+  const std::vector<double> first = along(eig.eigenvectors().col(2));
+  s.length = first.back() - first.front();
+  const std::vector<double> last = along(eig.eigenvectors().col(0));
+  const size_t n = last.size();
+  s.thickness = last[std::min(n - 1, (95 * n) / 100)] - last[(5 * n) / 100];
+  s.normal = eig.eigenvectors().col(0);
+  return s;
+}
+
+std::string ShapeProblem(const std::string& cls, const SurfaceShape& shape) {
+  char buf[160];
+  const ObjectPrior& prior = PriorOf(cls);
+  if (shape.length < prior.min_length_m) {
+    std::snprintf(buf, sizeof buf, "%.2f m long, a %s is at least %.2f m", shape.length,
+                  cls.c_str(), prior.min_length_m);
+    return buf;
+  }
+  if (shape.thickness < kFlatThickness) {
+    const bool horizontal = std::abs(shape.normal.z()) > 0.9;
+    const bool vertical = std::abs(shape.normal.z()) < 0.3;
+    if (!((horizontal && prior.flat_horizontal) || (vertical && prior.flat_vertical))) {
+      std::snprintf(buf, sizeof buf, "flat (%.3f m thick, %s), a %s is not", shape.thickness,
+                    horizontal ? "horizontal"
+                    : vertical ? "vertical"
+                               : "slanted",
+                    cls.c_str());
+      return buf;
+    }
+  }
+  return "";
 }
 
 }  // namespace sg3d
