@@ -450,6 +450,8 @@ int RunEval(int argc, char** argv) {
   app.add_option("--pred", pred_path, "prediction database")->required();
   app.add_option("--stage", o.stage,
                  "instances to evaluate: project, aggregate (default: the latest present)");
+  app.add_flag("--accepted-only", o.accepted_only,
+               "only the objects people accepted (object.review, sg3d serve --edit)");
   app.add_flag("--json", json, "print one JSON object");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   auto gt = db::Database::Open(gt_path, db::Database::Mode::kReadOnly);

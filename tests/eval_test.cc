@@ -169,6 +169,42 @@ TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
   EXPECT_NE(other.err.find("hold different meshes"), std::string::npos) << other.err;
 }
 
+// --accepted-only: the prediction side is the objects people accepted and their panorama
+// instances; the truth stays whole, so recall falls with what is left out.
+TEST(EvalCli, AcceptedOnlyScoresTheAcceptedObjects) {
+  testing::TempDir dir;
+  ASSERT_EQ(testing::RunSg3d("synth --out " + dir / "a" + " --seed 7 --rooms 2 --pano-width 256")
+                .exit_code,
+            0);
+  const std::string db = dir / "x.db";
+  ASSERT_EQ(testing::RunSg3d("build " + dir / "a" + " --db " + db).exit_code, 0);
+  const std::string eval = "eval --gt " + dir / "a/gt.db" + " --pred " + db + " --json";
+  auto none = testing::RunSg3d(eval + " --accepted-only");
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  auto j = nlohmann::json::parse(none.out);
+  EXPECT_TRUE(j["accepted_only"].get<bool>());
+  EXPECT_EQ(j["panorama"]["predictions"], 0);
+  EXPECT_TRUE(j["mesh"].is_null());  // nobody accepted anything yet
+  ASSERT_EQ(testing::RunSg3d("set " + db + " object 1 review accepted").exit_code, 0);
+  auto one = testing::RunSg3d(eval + " --accepted-only");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  j = nlohmann::json::parse(one.out);
+  EXPECT_EQ(j["mesh"]["predictions"], 1);
+  EXPECT_EQ(j["counts"]["predictions"], 1);
+  const auto instances =
+      testing::RunSg3d("sql " + db +
+                       " \"SELECT count(*) AS n FROM pano_instance WHERE stage = 'project' AND "
+                       "object_id = 1\" --json");
+  ASSERT_EQ(instances.exit_code, 0) << instances.err;
+  EXPECT_EQ(j["panorama"]["predictions"], nlohmann::json::parse(instances.out)[0]["n"]);
+  auto all = nlohmann::json::parse(testing::RunSg3d(eval).out);
+  EXPECT_GT(all["mesh"]["predictions"].get<int>(), 1);
+  EXPECT_FALSE(all.contains("accepted_only"));
+  auto aggregate = testing::RunSg3d(eval + " --accepted-only --stage aggregate");
+  EXPECT_NE(aggregate.exit_code, 0);
+  EXPECT_NE(aggregate.err.find("project stage"), std::string::npos) << aggregate.err;
+}
+
 // Counts, hand-computed: faces weigh 1. Truth: chairs A {0..9} and B {10..19} in room r0, a bed
 // {20..29} in r1. Predicted: chair {0..7} (IoU 0.8 with A: a match), chair {8, 9} (0.2: none),
 // couch {10..19} (B's faces, wrong class), bed {20..24} (IoU exactly 0.5: a match).

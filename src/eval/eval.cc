@@ -93,8 +93,22 @@ bool Scored(const std::set<std::string>& classes, const std::string& cls) {
   return classes.empty() || classes.count(cls) > 0;
 }
 
+// The ids of the objects people accepted (EvalOptions::accepted_only).
+std::set<int64_t> AcceptedObjects(db::Database& db) {
+  if (db.SchemaVersion() < 7) {
+    Fail(db.path(), ": --accepted-only: schema ", db.SchemaVersion(),
+         " has no verdicts (object.review came with schema 7: open it with this sg3d once)");
+  }
+  std::set<int64_t> ids;
+  db::Statement s = db.Prepare(sql::kEvalAcceptedObjects);
+  while (s.Step()) ids.insert(s.Int(0));
+  return ids;
+}
+
+// `accepted`: when given, only instances of these objects count.
 CocoResult EvaluatePanoramas(db::Database& gt, db::Database& pred, const std::string& stage,
-                             const std::set<std::string>& classes) {
+                             const std::set<std::string>& classes,
+                             const std::optional<std::set<int64_t>>& accepted) {
   Masks m;
   std::map<std::string, db::PanoramaRow> pred_by_name;
   for (db::PanoramaRow& p : db::ReadPanoramas(pred)) pred_by_name[p.name] = std::move(p);
@@ -115,6 +129,7 @@ CocoResult EvaluatePanoramas(db::Database& gt, db::Database& pred, const std::st
       }
       for (db::InstanceRow& i : pred_instances.Of(p, stage)) {
         if (!Scored(classes, i.cls)) continue;
+        if (accepted && !(i.object_id && accepted->count(*i.object_id))) continue;
         im.dts.push_back({i.cls, i.score.value_or(1.0)});
         d.push_back(std::move(i.mask));
       }
@@ -163,12 +178,14 @@ std::optional<PoseEval> EvaluatePoses(db::Database& gt, db::Database& pred) {
 void LoadObjects(db::Database& db, const char* source_a, const char* source_b,
                  const std::set<std::string>& classes,
                  std::vector<std::pair<std::string, double>>* objects,
-                 std::vector<std::vector<uint32_t>>* faces, std::vector<int64_t>* ids) {
+                 std::vector<std::vector<uint32_t>>* faces, std::vector<int64_t>* ids,
+                 const std::optional<std::set<int64_t>>& accepted = std::nullopt) {
   std::map<int64_t, size_t> index;
   db::Statement s = db.Prepare(sql::kEvalObjects);
   s.BindAll(std::string(source_a), std::string(source_b));
   while (s.Step()) {
     if (!Scored(classes, s.Text(1))) continue;
+    if (accepted && !accepted->count(s.Int(0))) continue;
     index[s.Int(0)] = objects->size();
     objects->emplace_back(s.Text(1), s.Double(2));
     ids->push_back(s.Int(0));
@@ -218,7 +235,8 @@ void LoadRooms(db::Database& db, size_t faces, std::vector<int32_t>* label,
 }
 
 // The mesh modality: COCO AP over objects as face sets, and the counts of the graph as stored.
-void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth, EvalReport* report) {
+void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth,
+                  const std::optional<std::set<int64_t>>& accepted, EvalReport* report) {
   std::vector<std::pair<std::string, double>> go, po;
   std::vector<std::vector<uint32_t>> gf, pf;
   std::vector<int64_t> gid, pid;
@@ -226,7 +244,7 @@ void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth, Eval
   if (pred_is_truth) {
     LoadObjects(pred, "ground_truth", "ground_truth", report->classes, &po, &pf, &pid);
   } else {
-    LoadObjects(pred, "automatic", "manual", report->classes, &po, &pf, &pid);
+    LoadObjects(pred, "automatic", "manual", report->classes, &po, &pf, &pid, accepted);
   }
   const Mesh mesh = db::ReadMesh(gt);  // the same as pred's (Evaluate compared the checksums)
   // Faces no panorama sees (bottoms, backs against walls, insides) count for neither side: no
@@ -500,10 +518,19 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
              report.stage != "ground_truth") {
     Fail("--stage: expected project, aggregate or ground_truth, got '", report.stage, "'");
   }
+  std::optional<std::set<int64_t>> accepted;
+  if (options.accepted_only) {
+    if (report.stage != "project") {
+      Fail("--accepted-only: verdicts are on objects, which the project stage makes (got --stage ",
+           report.stage, ")");
+    }
+    accepted = AcceptedObjects(pred);
+  }
+  report.accepted_only = options.accepted_only;
   report.classes = TruthClasses(gt);
-  report.panorama = EvaluatePanoramas(gt, pred, report.stage, report.classes);
+  report.panorama = EvaluatePanoramas(gt, pred, report.stage, report.classes, accepted);
   if (report.stage == "project" || report.stage == "ground_truth") {
-    EvaluateMesh(gt, pred, report.stage == "ground_truth", &report);
+    EvaluateMesh(gt, pred, report.stage == "ground_truth", accepted, &report);
   }
   report.rooms = EvaluateRooms(gt, pred);
   report.poses = EvaluatePoses(gt, pred);
@@ -513,6 +540,7 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
 std::string EvalToJson(const EvalReport& r) {
   nlohmann::ordered_json j;
   j["stage"] = r.stage;
+  if (r.accepted_only) j["accepted_only"] = true;
   if (!r.classes.empty()) j["classes"] = r.classes;
   j["panorama"] = ResultJson(r.panorama);
   j["mesh"] = r.mesh ? ResultJson(*r.mesh) : nlohmann::ordered_json();
@@ -566,7 +594,8 @@ std::string EvalToText(const EvalReport& r) {
         name, c.all.ap, c.all.ap50, c.all.ap75, c.all.ar, c.images, c.gts, c.dts);
     out << buf;
   };
-  out << "stage evaluated: " << r.stage << "\n";
+  out << "stage evaluated: " << r.stage << (r.accepted_only ? ", accepted objects only" : "")
+      << "\n";
   if (!r.classes.empty()) {
     out << "classes scored: the truth's annotated ones (";
     for (auto it = r.classes.begin(); it != r.classes.end(); ++it) {

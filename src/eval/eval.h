@@ -18,6 +18,9 @@ struct EvalOptions {
   // Which prediction instances: "project", "aggregate", "ground_truth", or empty for the latest
   // stage present (project if it ran, else aggregate).
   std::string stage;
+  // Only the objects people accepted (object.review = 'accepted', schema 7: sg3d serve --edit,
+  // sg3d set) and the project stage's instances of them; the truth is whole.
+  bool accepted_only = false;
 };
 
 // Rooms against the true rooms, by floor area: each face facing up (n_z > 0.9) weighs its
@@ -91,7 +94,8 @@ struct PoseEval {
 };
 
 struct EvalReport {
-  std::string stage;  // the stage evaluated
+  std::string stage;           // the stage evaluated
+  bool accepted_only = false;  // only objects people accepted (EvalOptions)
   CocoResult panorama;
   std::optional<CocoResult> mesh;   // empty when the prediction has no objects
   std::optional<CountEval> counts;  // with the mesh modality (stage project or ground_truth)

@@ -9,6 +9,10 @@ SELECT count(*) FROM pano_instance WHERE stage = ?1;
 -- name: eval_objects
 SELECT id, class, coalesce(score, 1.0) FROM object WHERE source IN (?1, ?2) ORDER BY id;
 
+-- name: eval_accepted_objects
+-- Schema 7 on (eval.cc checks the version first).
+SELECT id FROM object WHERE review = 'accepted' ORDER BY id;
+
 -- name: eval_rooms
 SELECT id, coalesce(scene_category, ''), coalesce(name, 'room ' || id) FROM room ORDER BY id;
 
