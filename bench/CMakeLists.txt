@@ -9,7 +9,11 @@ target_link_libraries(framing_bench PRIVATE sg3d_aggregate sg3d_framing TBB::tbb
 target_include_directories(framing_bench PRIVATE ${PROJECT_SOURCE_DIR})
 
 add_executable(centernet_bench centernet_bench.cc)
-target_link_libraries(centernet_bench PRIVATE sg3d_detect sg3d_framing benchmark::benchmark)
+# OpenBLAS (Debian's libopenblas-dev) only for the GEMM floor in BM_Sgemm.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
+target_link_libraries(centernet_bench PRIVATE sg3d_detect sg3d_framing opencv_core
+                      PkgConfig::OPENBLAS benchmark::benchmark)
 target_include_directories(centernet_bench PRIVATE ${PROJECT_SOURCE_DIR})
 
 add_executable(mvc_bench mvc_bench.cc)

@@ -113,6 +113,15 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
       ->capture_default_str();
   app.add_option("--model-dir", o->detect.centernet.model_dir,
                  "CenterNet files (default: $SG3D_MODEL_DIR or ~/.cache/sg3d/centernet)");
+  app.add_option("--centernet-runtime", o->detect.centernet.runtime,
+                 "centernet: xnnpack (frames side by side, one core each) or opencv")
+      ->capture_default_str();
+  app.add_option("--centernet-input", o->detect.centernet.input,
+                 "centernet: side of the square input in pixels (multiple of 32)")
+      ->capture_default_str();
+  app.add_option("--centernet-prior", o->detect.centernet.geometry_prior,
+                 "centernet: drop boxes whose mesh surface cannot be their class (on/off)")
+      ->capture_default_str();
   app.add_option("--threshold", o->detect.score_threshold, "keep detections with score >= this")
       ->capture_default_str();
   app.add_option("--oracle-seed", o->detect.oracle.seed, "seed of the simulated detector")
@@ -404,20 +413,26 @@ int RunDetectImage(int argc, char** argv) {
       "Run a detector on one image and print its detections (class, score, box in "
       "pixels x y w h).",
       "sg3d detect"};
-  std::string image, detector = "centernet", model_dir = DefaultCenterNetDir();
+  std::string image, detector = "centernet", model_dir = DefaultCenterNetDir(), runtime = "xnnpack";
+  int input = 512;
   double threshold = 0.3;
   bool json = false;
   app.add_option("IMAGE", image, "JPEG or PNG file")->required();
   app.add_option("--detector", detector, "centernet")->capture_default_str();
   app.add_option("--model-dir", model_dir, "CenterNet files (scripts/fetch-models)")
       ->capture_default_str();
+  app.add_option("--centernet-runtime", runtime, "xnnpack or opencv")->capture_default_str();
+  app.add_option("--centernet-input", input, "side of the square input (multiple of 32)")
+      ->capture_default_str();
   app.add_option("--threshold", threshold, "lowest score shown")->capture_default_str();
   app.add_flag("--json", json, "print a JSON array");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   if (detector != "centernet") Fail("--detector: only centernet runs on plain images");
+  const CenterNetRuntime rt = ParseCenterNetRuntime(runtime);
+  CheckCenterNetInput(rt, input);
   Image8 img;
   ReadColorImage(image, &img);
-  const CenterNet net(model_dir);
+  const CenterNet net(model_dir, rt, input);
   const std::vector<Detection> dets = net.Detect(img, threshold);
   if (json) {
     nlohmann::json out = nlohmann::json::array();
@@ -700,8 +715,7 @@ int RunDemo(int argc, char** argv) {
       "      sqlite3 %s \".load %s\" \"SELECT * FROM occlusion(1) LIMIT 5\"\n"
       "      sg3d show %s object 1 --camera 1\n"
       "      sg3d serve %s --edit     # look at it in a browser, verify and correct\n",
-      db_path.c_str(), db_path.c_str(), module.string().c_str(), db_path.c_str(),
-      db_path.c_str());
+      db_path.c_str(), db_path.c_str(), module.string().c_str(), db_path.c_str(), db_path.c_str());
   return 0;
 }
 

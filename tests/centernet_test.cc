@@ -1,14 +1,18 @@
-// The real detector: the tfjs graph read into OpenCV DNN, on Debian's darknet photos, and the
-// mesh masks cut from its boxes. Needs scripts/fetch-models (make test runs it) and the darknet
+// The real detector: the tfjs graph read into XNNPACK and into OpenCV DNN, on Debian's darknet
+// photos, the two runtimes against each other, its cost by hand, and the mesh masks cut from its
+// boxes. Needs scripts/fetch-models (make test runs it) and the darknet
 // package (scripts/install-deps).
 #include "detect/centernet.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "detect/centernet_detector.h"
+#include "framing/image_io.h"
 #include "raycast/raycast_scene.h"
 #include "tests/test_support.h"
 #include "util/error.h"
@@ -46,6 +50,95 @@ TEST(CenterNet, FindsTheDogAndThePersonInDarknetPhotos) {
   }
   auto horses = testing::RunSg3d(std::string("detect ") + kPhotos + "horses.jpg --json");
   EXPECT_TRUE(Finds(json::parse(horses.out), "horse", 0.5)) << horses.out;
+}
+
+double BoxIou(const Detection& a, const Detection& b) {
+  const double x0 = std::max(a.bbox_x, b.bbox_x), y0 = std::max(a.bbox_y, b.bbox_y);
+  const double x1 = std::min(a.bbox_x + a.bbox_w, b.bbox_x + b.bbox_w);
+  const double y1 = std::min(a.bbox_y + a.bbox_h, b.bbox_y + b.bbox_h);
+  const double inter = std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0);
+  return inter / (a.bbox_w * a.bbox_h + b.bbox_w * b.bbox_h - inter);
+}
+
+// The two runtimes build one graph each way (NHWC XNNPACK with the concatenations as placing
+// convolutions, NCHW OpenCV): the same detections, to float rounding.
+TEST(CenterNet, XnnpackAndOpenCvGiveTheSameDetections) {
+  const CenterNet xnn(DefaultCenterNetDir(), CenterNetRuntime::kXnnpack);
+  const CenterNet cv(DefaultCenterNetDir(), CenterNetRuntime::kOpenCv);
+  size_t compared = 0;
+  for (const char* photo : {"dog.jpg", "horses.jpg", "person.jpg", "kite.jpg"}) {
+    Image8 image;
+    ReadColorImage(std::string(kPhotos) + photo, &image);
+    const std::vector<Detection> a = xnn.Detect(image, 0.2), b = cv.Detect(image, 0.2);
+    ASSERT_EQ(a.size(), b.size()) << photo;
+    for (size_t i = 0; i < a.size(); ++i, ++compared) {
+      EXPECT_EQ(a[i].cls, b[i].cls) << photo << " #" << i;
+      EXPECT_NEAR(a[i].score, b[i].score, 1e-3) << photo << " #" << i;
+      EXPECT_GT(BoxIou(a[i], b[i]), 0.99) << photo << " #" << i;
+    }
+  }
+  EXPECT_GE(compared, 30u);  // 7 + 5 + 7 + 19 at 0.2
+  // Concurrent callers get a runtime each and the same answers.
+  Image8 dog;
+  ReadColorImage(std::string(kPhotos) + "dog.jpg", &dog);
+  const std::vector<Detection> alone = xnn.Detect(dog, 0.2);
+  std::vector<std::vector<Detection>> side_by_side(4);
+  std::vector<std::thread> threads;
+  for (auto& out : side_by_side) threads.emplace_back([&] { out = xnn.Detect(dog, 0.2); });
+  for (auto& t : threads) t.join();
+  for (const auto& out : side_by_side) {
+    ASSERT_EQ(out.size(), alone.size());
+    for (size_t i = 0; i < out.size(); ++i) EXPECT_EQ(out[i].score, alone[i].score);
+  }
+}
+
+// A smaller input (the head's upsampling scaled with it) still sees the photos' subjects, with
+// boxes in the image's own pixels.
+TEST(CenterNet, SmallerInputFindsTheSameSubjects) {
+  const CenterNet small(DefaultCenterNetDir(), CenterNetRuntime::kXnnpack, 384);
+  Image8 dog, horses;
+  ReadColorImage(std::string(kPhotos) + "dog.jpg", &dog);
+  ReadColorImage(std::string(kPhotos) + "horses.jpg", &horses);
+  auto has = [](const std::vector<Detection>& ds, const std::string& cls, double score) {
+    return std::any_of(ds.begin(), ds.end(),
+                       [&](const Detection& d) { return d.cls == cls && d.score >= score; });
+  };
+  const std::vector<Detection> d = small.Detect(dog, 0.3), h = small.Detect(horses, 0.3);
+  EXPECT_TRUE(has(d, "dog", 0.3));
+  EXPECT_TRUE(has(d, "bicycle", 0.3));
+  EXPECT_TRUE(has(h, "horse", 0.5));
+  for (const Detection& x : d) EXPECT_LE(x.bbox_x + x.bbox_w, 768.0 + 1e-6);
+}
+
+// Multiply-adds counted from the weights: the stem is a 3 × 3 convolution at stride 2 from 3 to
+// 16 channels, so 256 · 256 output pixels × 16 × 3 · 3 · 3. The whole graph is 1.33 G.
+TEST(CenterNet, CostCountsMultiplyAddsFromTheWeights) {
+  const CenterNet net(DefaultCenterNetDir());
+  double total = 0, stem = -1, depthwise = 0;
+  for (const CenterNet::LayerCost& c : net.Cost()) {
+    total += c.mult_adds;
+    if (c.type == "Convolution 3x3") stem = c.mult_adds;
+    if (c.type == "Convolution depthwise") depthwise = c.mult_adds;
+  }
+  EXPECT_EQ(stem, 256.0 * 256 * 16 * 3 * 3 * 3);
+  EXPECT_GT(depthwise, 0);
+  EXPECT_GT(total, 1.2e9);
+  EXPECT_LT(total, 1.5e9);
+}
+
+TEST(CenterNet, RuntimeAndInputOptionsAreChecked) {
+  EXPECT_EQ(ParseCenterNetRuntime("opencv"), CenterNetRuntime::kOpenCv);
+  EXPECT_THROW(ParseCenterNetRuntime("cuda"), Error);
+  EXPECT_THROW(CheckCenterNetInput(CenterNetRuntime::kXnnpack, 500), Error);  // not 32k
+  EXPECT_THROW(CheckCenterNetInput(CenterNetRuntime::kOpenCv, 384), Error);   // fixed 512
+  CheckCenterNetInput(CenterNetRuntime::kXnnpack, 384);
+  auto r = testing::RunSg3d(std::string("detect ") + kPhotos + "dog.jpg --centernet-input 100");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--centernet-input"), std::string::npos) << r.err;
+  auto o = testing::RunSg3d(std::string("detect ") + kPhotos +
+                            "dog.jpg --json --centernet-runtime opencv");
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_TRUE(Finds(json::parse(o.out), "dog", 0.3)) << o.out;
 }
 
 TEST(CenterNet, MissingModelFilesAreNamed) {
@@ -87,9 +180,45 @@ TEST(DepthLayerMask, KeepsTheObjectNotTheWallBehind) {
   }
   EXPECT_GT(object, 1000u);
   EXPECT_EQ(agree, 200u * 200u);
+  // The mask's surface points are the object's front face (z = 2.0 m), every pixel of it.
+  std::vector<Eigen::Vector3d> points;
+  DepthLayerMask(scene, pano, spec, box, {}, &points);
+  EXPECT_EQ(points.size(), object);
+  for (const Eigen::Vector3d& p : points) EXPECT_NEAR(p.z(), 2.0, 1e-4);
   // A box that sees no mesh gives no mask (GrabCut takes over in the detector).
   const RaycastScene empty(Mesh{});
   EXPECT_FALSE(DepthLayerMask(empty, pano, spec, box, {}).has_value());
+}
+
+// A regular grid of points over [x0, x1] × [y0, y1] × [z0, z1] (one of the three flat).
+std::vector<Eigen::Vector3d> Patch(Eigen::Vector3d lo, Eigen::Vector3d hi) {
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i <= 20; ++i) {
+    for (int j = 0; j <= 20; ++j) {
+      for (int k = 0; k <= 20; ++k) {
+        const Eigen::Vector3d t(i / 20.0, j / 20.0, k / 20.0);
+        const Eigen::Vector3d p = lo + (hi - lo).cwiseProduct(t);
+        if (out.empty() || (p - out.back()).norm() > 0) out.push_back(p);
+      }
+    }
+  }
+  return out;
+}
+
+// Trust from geometry: the surface in a box must be able to be its class's object.
+TEST(GeometryProblem, DropsWallFridgesFloorBedsAndTinyBeds) {
+  const std::vector<double> floors{0.0};
+  const auto wall = Patch({0, 0, 0.5}, {1.2, 0, 1.8});  // 1.2 × 1.3 m, vertical, flat
+  EXPECT_NE(GeometryProblem("refrigerator", wall, floors).find("flat"), std::string::npos);
+  EXPECT_EQ(GeometryProblem("tv", wall, floors), "");  // a tv is flat on a wall
+  const auto floor = Patch({0, 0, 0.01}, {2, 1.5, 0.01});
+  EXPECT_NE(GeometryProblem("bed", floor, floors).find("the floor"), std::string::npos);
+  const auto mattress = Patch({0, 0, 0.55}, {2, 1.5, 0.55});  // the same, 0.55 m up
+  EXPECT_EQ(GeometryProblem("bed", mattress, floors), "");
+  EXPECT_EQ(GeometryProblem("bed", floor, {}), "");          // no storey known: kept
+  const auto cushion = Patch({0, 0, 0.4}, {0.3, 0.3, 0.6});  // 0.47 m across, not flat
+  EXPECT_NE(GeometryProblem("bed", cushion, floors).find("at least"), std::string::npos);
+  EXPECT_EQ(GeometryProblem("chair", cushion, floors), "");
 }
 
 }  // namespace

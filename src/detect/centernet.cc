@@ -1,6 +1,7 @@
 #include "detect/centernet.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -11,10 +12,14 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/dnn.hpp>
+#include <opencv2/dnn/shape_utils.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <regex>
 #include <set>
 
+#include "detect/centernet_xnnpack.h"
+#include "detect/tfjs_graph.h"
 #include "util/error.h"
 
 namespace sg3d {
@@ -27,87 +32,129 @@ std::string DefaultCenterNetDir() {
 
 namespace {
 
-using Json = nlohmann::json;
-
-constexpr int kInput = 512;  // the graph's input is 1 × 512 × 512 × 3, RGB 0…255
+constexpr int kInput = 512;  // the graph's input is 1 × 512 × 512 × 3, RGB 0…255 (OpenCV)
 constexpr const char* kHeatmap = "tower_0/keypoints";
 constexpr const char* kBoxes = "tower_0/wh";
 
-float HalfToFloat(uint16_t h) {
-  const uint32_t sign = (h & 0x8000u) << 16;
-  uint32_t exp = (h >> 10) & 0x1f, mant = h & 0x3ff, bits;
-  if (exp == 0) {
-    if (mant == 0) {
-      bits = sign;
-    } else {  // subnormal: normalise
-      exp = 127 - 15 + 1;
-      while (!(mant & 0x400)) {
-        mant <<= 1;
-        --exp;
-      }
-      bits = sign | (exp << 23) | ((mant & 0x3ff) << 13);
-    }
-  } else if (exp == 31) {
-    bits = sign | 0x7f800000u | (mant << 13);
-  } else {
-    bits = sign | ((exp + 127 - 15) << 23) | (mant << 13);
-  }
-  float f;
-  std::memcpy(&f, &bits, 4);
-  return f;
-}
-
-struct Tensor {
-  std::vector<int> shape;
-  std::vector<float> values;  // int32 weights are stored as floats too (small integers)
+// Heatmap peaks of image n of a batch as boxes in that image's pixels. `heat` holds the class
+// scores and `wh` the box sides (left, top, right, bottom, in input pixels) of a grid of gh × gw
+// cells; value (c, y, x) of image n is at n · image_stride + c · channel_stride +
+// (y · gw + x) · pixel_stride, with strides of each map (NCHW from OpenCV, NHWC from XNNPACK).
+struct HeadOutput {
+  const float* heat = nullptr;
+  const float* wh = nullptr;
+  int classes = 0, gh = 0, gw = 0;
+  size_t channel_stride = 0, pixel_stride = 0, image_stride = 0;  // of heat
+  size_t wh_channel_stride = 0, wh_pixel_stride = 0, wh_image_stride = 0;
 };
 
-std::string Attr(const Json& node, const char* key) {
-  const auto& a = node["attr"];
-  if (!a.contains(key) || !a[key].contains("s")) return "";
-  // tfjs stores strings base64-encoded.
-  static const std::string kChars =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  const std::string in = a[key]["s"].get<std::string>();
-  std::string out;
-  int val = 0, bits = -8;
-  for (char c : in) {
-    const auto pos = kChars.find(c);
-    if (pos == std::string::npos) break;
-    val = (val << 6) + static_cast<int>(pos);
-    bits += 6;
-    if (bits >= 0) {
-      out.push_back(static_cast<char>((val >> bits) & 0xff));
-      bits -= 8;
+std::vector<Detection> Decode(const HeadOutput& o, int n, int input, const Image8& bgr,
+                              const std::vector<std::string>& labels, double min_score,
+                              int max_detections) {
+  const int gh = o.gh, gw = o.gw;
+  const size_t cs = o.channel_stride, ps = o.pixel_stride;
+  const float* hp = o.heat + static_cast<size_t>(n) * o.image_stride;
+  const float* bp = o.wh + static_cast<size_t>(n) * o.wh_image_stride;
+  const double sx = static_cast<double>(bgr.width) / input,
+               sy = static_cast<double>(bgr.height) / input;
+  const int stride = input / gw;
+  std::vector<Detection> out;
+  for (int c = 0; c < o.classes; ++c) {
+    const float* h = hp + c * cs;
+    auto at = [&](int y, int x) { return h[(static_cast<size_t>(y) * gw + x) * ps]; };
+    for (int y = 0; y < gh; ++y) {
+      for (int x = 0; x < gw; ++x) {
+        const float v = at(y, x);
+        if (v < min_score) continue;
+        bool peak = true;  // 3 × 3 local maximum
+        for (int dy = -1; dy <= 1 && peak; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int yy = y + dy, xx = x + dx;
+            if ((dy || dx) && yy >= 0 && yy < gh && xx >= 0 && xx < gw && at(yy, xx) > v) {
+              peak = false;
+              break;
+            }
+          }
+        }
+        if (!peak) continue;
+        const float* b = bp + (static_cast<size_t>(y) * gw + x) * o.wh_pixel_stride;
+        const size_t bs = o.wh_channel_stride;
+        const double l = b[0], t = b[bs], r = b[2 * bs], bo = b[3 * bs];
+        double x0 = (stride * x - l) * sx, y0 = (stride * y - t) * sy;
+        double x1 = (stride * x + r) * sx, y1 = (stride * y + bo) * sy;
+        x0 = std::clamp(x0, 0.0, double(bgr.width));
+        x1 = std::clamp(x1, 0.0, double(bgr.width));
+        y0 = std::clamp(y0, 0.0, double(bgr.height));
+        y1 = std::clamp(y1, 0.0, double(bgr.height));
+        if (x1 - x0 < 1 || y1 - y0 < 1) continue;
+        Detection d;
+        d.cls = labels[c];
+        d.score = v;
+        d.bbox_x = x0;
+        d.bbox_y = y0;
+        d.bbox_w = x1 - x0;
+        d.bbox_h = y1 - y0;
+        out.push_back(d);
+      }
     }
   }
+  std::sort(out.begin(), out.end(),
+            [](const Detection& a, const Detection& b) { return a.score > b.score; });
+  if (static_cast<int>(out.size()) > max_detections) out.resize(max_detections);
   return out;
 }
 
-std::vector<std::string> FusedOps(const Json& node) {
-  std::vector<std::string> ops;
-  if (!node["attr"].contains("fused_ops")) return ops;
-  for (const auto& s : node["attr"]["fused_ops"]["list"].value("s", Json::array())) {
-    Json tmp;
-    tmp["attr"]["x"]["s"] = s;
-    ops.push_back(Attr(tmp, "x"));
+// Multiply-adds of one layer for a given network input. Convolutions are counted from their
+// weights (output pixels × output channels × input channels per group × kernel area): OpenCV's
+// getFLOPS ignores groups and so counts a depthwise convolution as a full one. Any other layer
+// counts one per output value.
+double MultiplyAdds(cv::dnn::Net& net, int id, const cv::dnn::MatShape& input) {
+  std::vector<cv::dnn::MatShape> in, out;
+  net.getLayerShapes(input, id, in, out);
+  if (out.empty()) return 0;
+  const double outputs = static_cast<double>(cv::dnn::total(out[0]));
+  const cv::Ptr<cv::dnn::Layer> layer = net.getLayer(id);
+  if (layer->type == "Convolution" && !layer->blobs.empty()) {
+    const cv::Mat& w = layer->blobs[0];  // out channels × in channels per group × kh × kw
+    return outputs * w.size[1] * w.size[2] * w.size[3];
   }
-  return ops;
-}
-
-std::vector<int> IntList(const Json& node, const char* key) {
-  std::vector<int> out;
-  if (!node["attr"].contains(key)) return out;
-  for (const auto& v : node["attr"][key]["list"].value("i", Json::array())) {
-    out.push_back(std::stoi(v.get<std::string>()));
-  }
-  return out;
+  return outputs;
 }
 
 }  // namespace
 
+CenterNetRuntime ParseCenterNetRuntime(const std::string& name) {
+  if (name == "xnnpack") return CenterNetRuntime::kXnnpack;
+  if (name == "opencv") return CenterNetRuntime::kOpenCv;
+  Fail("--centernet-runtime: unknown runtime '", name, "' (expected xnnpack or opencv)");
+}
+
+const char* CenterNetRuntimeName(CenterNetRuntime runtime) {
+  return runtime == CenterNetRuntime::kXnnpack ? "xnnpack" : "opencv";
+}
+
+void CheckCenterNetInput(CenterNetRuntime runtime, int input) {
+  if (input < 128 || input > 1024 || input % 32 != 0) {
+    Fail("--centernet-input: must be a multiple of 32 in 128…1024, got ", input);
+  }
+  if (input != kInput && runtime != CenterNetRuntime::kXnnpack) {
+    Fail("--centernet-input: only the xnnpack runtime runs other input sizes than ", kInput);
+  }
+}
+
 struct CenterNet::Impl {
+  CenterNetRuntime runtime = CenterNetRuntime::kXnnpack;
+  int input = kInput;  // XNNPACK: the side of the square input
+  // XNNPACK: runtimes not in use, each with its input buffer (512 × 512 × 3 RGB floats).
+  struct Slot {
+    std::unique_ptr<XnnNetwork> net;
+    std::vector<float> input;
+  };
+  std::vector<std::unique_ptr<Slot>> idle;
+  // OpenCV: built at load for the OpenCV runtime, on first need (Cost) for XNNPACK.
+  bool opencv_built = false;
   cv::dnn::Net net;
+  std::unique_ptr<tfjs::Graph> graph;
   std::vector<std::string> labels;  // heatmap channel → COCO class name
   std::string heat_layer, box_layer;
   mutable std::mutex mutex;
@@ -121,17 +168,36 @@ struct CenterNet::Impl {
       }
     }
     ReadLabels(labels_path);
-    std::ifstream jin(json_path);
-    Json model;
-    try {
-      model = Json::parse(jin);
-    } catch (const Json::exception& e) {
-      Fail(json_path, ": not valid JSON: ", e.what());
+    graph = std::make_unique<tfjs::Graph>(json_path, bin_path);
+    if (runtime == CenterNetRuntime::kOpenCv) {
+      BuildOpenCv(*graph);
+    } else {
+      idle.push_back(NewSlot());  // one now, so a graph XNNPACK cannot run fails at load
     }
-    const std::map<std::string, Tensor> weights = ReadWeights(model, json_path, bin_path);
-    std::map<std::string, const Json*> nodes;
-    for (const auto& n : model["modelTopology"]["node"]) nodes[n["name"].get<std::string>()] = &n;
-    Build(nodes, weights, json_path);
+  }
+
+  std::unique_ptr<Slot> NewSlot() const {
+    auto slot = std::make_unique<Slot>();
+    slot->net = std::make_unique<XnnNetwork>(*graph, kHeatmap, kBoxes, input, 1);
+    slot->input.resize(static_cast<size_t>(input) * input * 3 + XnnNetwork::kInputPadding);
+    return slot;
+  }
+
+  std::unique_ptr<Slot> Acquire() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!idle.empty()) {
+        std::unique_ptr<Slot> s = std::move(idle.back());
+        idle.pop_back();
+        return s;
+      }
+    }
+    return NewSlot();  // another caller at the same time: a runtime of its own
+  }
+
+  void Release(std::unique_ptr<Slot> slot) {
+    std::lock_guard<std::mutex> lock(mutex);
+    idle.push_back(std::move(slot));
   }
 
   void ReadLabels(const std::string& path) {
@@ -152,53 +218,6 @@ struct CenterNet::Impl {
     }
   }
 
-  static std::map<std::string, Tensor> ReadWeights(const Json& model, const std::string& json_path,
-                                                   const std::string& bin_path) {
-    std::ifstream in(bin_path, std::ios::binary);
-    std::vector<char> bin((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    std::map<std::string, Tensor> out;
-    size_t pos = 0;
-    for (const auto& group : model["weightsManifest"]) {
-      for (const auto& w : group["weights"]) {
-        Tensor t;
-        size_t n = 1;
-        for (const auto& d : w["shape"]) {
-          t.shape.push_back(d.get<int>());
-          n *= d.get<size_t>();
-        }
-        const bool half = w.contains("quantization") &&
-                          w["quantization"].value("dtype", std::string()) == "float16";
-        const std::string dtype = w["dtype"].get<std::string>();
-        const size_t bytes = n * (half ? 2 : 4);
-        if (pos + bytes > bin.size()) {
-          Fail(bin_path, ": ends inside weight '", w["name"].get<std::string>(), "' (truncated)");
-        }
-        t.values.resize(n);
-        for (size_t i = 0; i < n; ++i) {
-          const char* p = bin.data() + pos + i * (half ? 2 : 4);
-          if (half) {
-            uint16_t h;
-            std::memcpy(&h, p, 2);
-            t.values[i] = HalfToFloat(h);
-          } else if (dtype == "int32") {
-            int32_t v;
-            std::memcpy(&v, p, 4);
-            t.values[i] = static_cast<float>(v);
-          } else if (dtype == "float32") {
-            std::memcpy(&t.values[i], p, 4);
-          } else {
-            Fail(json_path, ": weight '", w["name"].get<std::string>(), "': dtype ", dtype,
-                 " not supported");
-          }
-        }
-        pos += bytes;
-        out[w["name"].get<std::string>()] = std::move(t);
-      }
-    }
-    if (pos != bin.size()) Fail(bin_path, ": ", bin.size() - pos, " bytes left over");
-    return out;
-  }
-
   // A tensor of the network: the layer and output that produce it; `vector` marks 1 × 1 maps
   // (squeeze-and-excite branches), which multiply feature maps channel-wise.
   struct Port {
@@ -206,24 +225,8 @@ struct CenterNet::Impl {
     bool vector = false;
   };
 
-  void Build(const std::map<std::string, const Json*>& nodes,
-             const std::map<std::string, Tensor>& weights, const std::string& path) {
+  void BuildOpenCv(const tfjs::Graph& g) {
     std::map<std::string, Port> ports;
-    auto strip = [](std::string s) {
-      if (!s.empty() && s[0] == '^') s.erase(0, 1);
-      return s.substr(0, s.find(':'));
-    };
-    auto node = [&](const std::string& name) -> const Json& {
-      auto it = nodes.find(name);
-      if (it == nodes.end()) Fail(path, ": graph has no node '", name, "'");
-      return *it->second;
-    };
-    auto weight = [&](const std::string& name) -> const Tensor& {
-      auto it = weights.find(name);
-      if (it == weights.end()) Fail(path, ": no weights for '", name, "'");
-      return it->second;
-    };
-    auto is_const = [&](const std::string& name) { return node(name)["op"] == "Const"; };
     int counter = 0;
     auto add = [&](const std::string& type, cv::dnn::LayerParams lp, std::vector<Port> inputs,
                    bool vector) {
@@ -235,14 +238,11 @@ struct CenterNet::Impl {
       }
       return Port{id, 0, vector};
     };
-    std::function<Port(const std::string&)> make = [&](const std::string& raw) -> Port {
-      const std::string name = strip(raw);
+    std::function<Port(const std::string&)> make = [&](const std::string& name) -> Port {
       if (auto it = ports.find(name); it != ports.end()) return it->second;
-      const Json& n = node(name);
+      const tfjs::Json& n = g.Node(name);
       const std::string op = n["op"].get<std::string>();
-      std::vector<std::string> in;
-      for (const auto& i : n.value("input", Json::array()))
-        in.push_back(strip(i.get<std::string>()));
+      const std::vector<std::string> in = g.Inputs(n);
       Port port;
       if (op == "Placeholder") {
         net.setInputsNames({"images"});
@@ -252,17 +252,17 @@ struct CenterNet::Impl {
       } else if (op == "_FusedConv2D" || op == "FusedDepthwiseConv2dNative" || op == "Conv2D" ||
                  op == "DepthwiseConv2dNative") {
         const Port x = make(in.at(0));
-        const Tensor& w = weight(in.at(1));
+        const tfjs::Tensor& w = g.Weight(in.at(1));
         const bool depthwise = op.find("Depthwise") != std::string::npos;
         const int kh = w.shape.at(0), kw = w.shape.at(1), ci = w.shape.at(2), co = w.shape.at(3);
         const int out_channels = depthwise ? ci * co : co;
         cv::dnn::LayerParams lp;
         lp.set("kernel_h", kh);
         lp.set("kernel_w", kw);
-        const std::vector<int> strides = IntList(n, "strides");
+        const std::vector<int> strides = tfjs::IntList(n, "strides");
         lp.set("stride_h", strides.size() == 4 ? strides[1] : 1);
         lp.set("stride_w", strides.size() == 4 ? strides[2] : 1);
-        lp.set("pad_mode", Attr(n, "padding"));  // TensorFlow's SAME / VALID
+        lp.set("pad_mode", tfjs::Attr(n, "padding"));  // TensorFlow's SAME / VALID
         lp.set("num_output", out_channels);
         lp.set("group", depthwise ? ci : 1);
         const int in_per_group = depthwise ? 1 : ci;
@@ -281,11 +281,11 @@ struct CenterNet::Impl {
           }
         }
         lp.blobs.push_back(blob);
-        const std::vector<std::string> fused = FusedOps(n);
+        const std::vector<std::string> fused = tfjs::FusedOps(n);
         const bool bias = std::find(fused.begin(), fused.end(), "BiasAdd") != fused.end();
         lp.set("bias_term", bias);
         if (bias) {
-          const Tensor& bt = weight(in.at(2));
+          const tfjs::Tensor& bt = g.Weight(in.at(2));
           cv::Mat bm(1, out_channels, CV_32F);
           std::copy(bt.values.begin(), bt.values.end(), bm.ptr<float>());
           lp.blobs.push_back(bm);
@@ -300,7 +300,7 @@ struct CenterNet::Impl {
             port = add("ReLU6", r, {port}, port.vector);
           }
           if (f != "BiasAdd" && f != "Relu" && f != "Relu6") {
-            Fail(path, ": node '", name, "': fused op ", f, " not supported");
+            Fail(g.path(), ": node '", name, "': fused op ", f, " not supported");
           }
         }
       } else if (op == "Relu" || op == "Sigmoid") {
@@ -312,11 +312,19 @@ struct CenterNet::Impl {
         r.set("min_value", 0.0f);
         r.set("max_value", 6.0f);
         port = add("ReLU6", r, {x}, x.vector);
+      } else if (const auto x = g.HardSwishInput(n)) {
+        port = add("HardSwish", {}, {make(*x)}, false);
+      } else if (const auto hs = g.HardSigmoidInput(n)) {
+        const Port x = make(*hs);
+        cv::dnn::LayerParams lp;  // max(0, min(1, alpha · x + beta))
+        lp.set("alpha", 1.0f / 6);
+        lp.set("beta", 0.5f);
+        port = add("HardSigmoid", lp, {x}, x.vector);
       } else if (op == "Add" || op == "Mul") {
-        const bool c0 = is_const(in.at(0)), c1 = is_const(in.at(1));
+        const bool c0 = g.IsConst(in.at(0)), c1 = g.IsConst(in.at(1));
         if (c0 || c1) {
-          const Tensor& k = weight(c0 ? in[0] : in[1]);
-          if (k.values.size() != 1) Fail(path, ": node '", name, "': only scalar constants");
+          const tfjs::Tensor& k = g.Weight(c0 ? in[0] : in[1]);
+          if (k.values.size() != 1) Fail(g.path(), ": node '", name, "': only scalar constants");
           const Port x = make(c0 ? in[1] : in[0]);
           cv::dnn::LayerParams lp;  // Power: (shift + scale · x)^1
           lp.set("power", 1.0f);
@@ -346,7 +354,7 @@ struct CenterNet::Impl {
         port = add("Pooling", lp, {x}, true);
       } else if (op == "ResizeBilinear") {
         const Port x = make(in.at(0));
-        const Tensor& size = weight(in.at(1));
+        const tfjs::Tensor& size = g.Weight(in.at(1));
         cv::dnn::LayerParams lp;
         lp.set("interpolation", "bilinear");
         lp.set("height", static_cast<int>(size.values.at(0)));
@@ -357,15 +365,15 @@ struct CenterNet::Impl {
       } else if (op == "ConcatV2") {
         std::vector<Port> xs;
         for (size_t k = 0; k + 1 < in.size(); ++k) xs.push_back(make(in[k]));
-        const Tensor& axis = weight(in.back());
+        const tfjs::Tensor& axis = g.Weight(in.back());
         if (axis.values.at(0) != 3 && axis.values.at(0) != -1) {
-          Fail(path, ": node '", name, "': concat only over channels");
+          Fail(g.path(), ": node '", name, "': concat only over channels");
         }
         cv::dnn::LayerParams lp;
         lp.set("axis", 1);  // NHWC channels → NCHW
         port = add("Concat", lp, xs, false);
       } else {
-        Fail(path, ": node '", name, "': op ", op, " not supported");
+        Fail(g.path(), ": node '", name, "': op ", op, " not supported");
       }
       ports[name] = port;
       return port;
@@ -375,10 +383,15 @@ struct CenterNet::Impl {
     box_layer = net.getLayerNames()[box.layer - 1];
     net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
     net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+    opencv_built = true;
   }
 };
 
-CenterNet::CenterNet(const std::string& model_dir) : impl_(std::make_unique<Impl>()) {
+CenterNet::CenterNet(const std::string& model_dir, CenterNetRuntime runtime, int input)
+    : impl_(std::make_unique<Impl>()) {
+  CheckCenterNetInput(runtime, input);
+  impl_->runtime = runtime;
+  impl_->input = input;
   impl_->Load(model_dir);
 }
 
@@ -386,65 +399,105 @@ CenterNet::~CenterNet() = default;
 
 std::vector<Detection> CenterNet::Detect(const Image8& bgr, double min_score,
                                          int max_detections) const {
-  SG3D_CHECK(bgr.channels == 3 && bgr.width > 0 && bgr.height > 0);
-  const cv::Mat img(bgr.height, bgr.width, CV_8UC3, const_cast<uint8_t*>(bgr.data.data()));
-  const cv::Mat blob = cv::dnn::blobFromImage(img, 1.0, cv::Size(kInput, kInput), cv::Scalar(),
-                                              /*swapRB=*/true, /*crop=*/false, CV_32F);
+  return DetectBatch({&bgr}, min_score, max_detections).at(0);
+}
+
+std::vector<std::vector<Detection>> CenterNet::DetectBatch(const std::vector<const Image8*>& bgr,
+                                                           double min_score,
+                                                           int max_detections) const {
+  std::vector<cv::Mat> images;
+  for (const Image8* im : bgr) {
+    SG3D_CHECK(im != nullptr && im->channels == 3 && im->width > 0 && im->height > 0);
+    images.emplace_back(im->height, im->width, CV_8UC3, const_cast<uint8_t*>(im->data.data()));
+  }
+  std::vector<std::vector<Detection>> all;
+  if (impl_->runtime == CenterNetRuntime::kXnnpack) {
+    std::unique_ptr<Impl::Slot> slot = impl_->Acquire();
+    XnnNetwork& net = *slot->net;
+    for (size_t n = 0; n < images.size(); ++n) {
+      // As blobFromImage: a bilinear resize to the input, BGR → RGB, 0…255 floats; NHWC.
+      cv::Mat resized, rgb;
+      const int in = impl_->input;
+      cv::resize(images[n], resized, cv::Size(in, in), 0, 0, cv::INTER_LINEAR);
+      cv::cvtColor(resized, rgb, cv::COLOR_BGR2RGB);
+      cv::Mat input(in, in, CV_32FC3, slot->input.data());
+      rgb.convertTo(input, CV_32F);
+      net.Run(slot->input.data());
+      HeadOutput o;  // NHWC
+      o.heat = net.heat();
+      o.wh = net.boxes();
+      o.classes = net.classes();
+      o.gh = net.grid_h();
+      o.gw = net.grid_w();
+      o.channel_stride = 1;
+      o.pixel_stride = o.classes;
+      o.wh_channel_stride = 1;
+      o.wh_pixel_stride = 4;
+      all.push_back(Decode(o, 0, in, *bgr[n], impl_->labels, min_score, max_detections));
+    }
+    impl_->Release(std::move(slot));
+    return all;
+  }
+  const cv::Mat blob = cv::dnn::blobFromImages(images, 1.0, cv::Size(kInput, kInput), cv::Scalar(),
+                                               /*swapRB=*/true, /*crop=*/false, CV_32F);
   std::vector<cv::Mat> outs;
   {
     std::lock_guard<std::mutex> lock(impl_->mutex);
     impl_->net.setInput(blob);
     impl_->net.forward(outs, std::vector<cv::String>{impl_->heat_layer, impl_->box_layer});
   }
-  const cv::Mat& heat = outs[0];  // 1 × 80 × 128 × 128
-  const cv::Mat& wh = outs[1];    // 1 × 4 × 128 × 128: left, top, right, bottom (input px)
-  const int classes = heat.size[1], gh = heat.size[2], gw = heat.size[3];
-  const float* hp = heat.ptr<float>();
-  const float* bp = wh.ptr<float>();
-  const double sx = static_cast<double>(bgr.width) / kInput,
-               sy = static_cast<double>(bgr.height) / kInput;
-  const int stride = kInput / gw;
-  std::vector<Detection> out;
-  for (int c = 0; c < classes; ++c) {
-    const float* h = hp + static_cast<size_t>(c) * gh * gw;
-    for (int y = 0; y < gh; ++y) {
-      for (int x = 0; x < gw; ++x) {
-        const float v = h[y * gw + x];
-        if (v < min_score) continue;
-        bool peak = true;  // 3 × 3 local maximum
-        for (int dy = -1; dy <= 1 && peak; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int yy = y + dy, xx = x + dx;
-            if ((dy || dx) && yy >= 0 && yy < gh && xx >= 0 && xx < gw && h[yy * gw + xx] > v) {
-              peak = false;
-              break;
-            }
-          }
-        }
-        if (!peak) continue;
-        const size_t k = static_cast<size_t>(y) * gw + x, plane = static_cast<size_t>(gh) * gw;
-        const double l = bp[k], t = bp[plane + k], r = bp[2 * plane + k], b = bp[3 * plane + k];
-        double x0 = (stride * x - l) * sx, y0 = (stride * y - t) * sy;
-        double x1 = (stride * x + r) * sx, y1 = (stride * y + b) * sy;
-        x0 = std::clamp(x0, 0.0, double(bgr.width));
-        x1 = std::clamp(x1, 0.0, double(bgr.width));
-        y0 = std::clamp(y0, 0.0, double(bgr.height));
-        y1 = std::clamp(y1, 0.0, double(bgr.height));
-        if (x1 - x0 < 1 || y1 - y0 < 1) continue;
-        Detection d;
-        d.cls = impl_->labels[c];
-        d.score = v;
-        d.bbox_x = x0;
-        d.bbox_y = y0;
-        d.bbox_w = x1 - x0;
-        d.bbox_h = y1 - y0;
-        out.push_back(d);
-      }
-    }
+  for (size_t n = 0; n < bgr.size(); ++n) {
+    HeadOutput o;  // NCHW
+    o.heat = outs[0].ptr<float>();
+    o.wh = outs[1].ptr<float>();
+    o.classes = outs[0].size[1];
+    o.gh = outs[0].size[2];
+    o.gw = outs[0].size[3];
+    o.channel_stride = static_cast<size_t>(o.gh) * o.gw;
+    o.pixel_stride = 1;
+    o.image_stride = o.classes * o.channel_stride;
+    o.wh_channel_stride = o.channel_stride;
+    o.wh_pixel_stride = 1;
+    o.wh_image_stride = 4 * o.channel_stride;
+    all.push_back(
+        Decode(o, static_cast<int>(n), kInput, *bgr[n], impl_->labels, min_score, max_detections));
   }
+  return all;
+}
+
+std::vector<CenterNet::LayerCost> CenterNet::Cost() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (!impl_->opencv_built) {  // built and run once on a blank image, so that shapes are set
+    impl_->BuildOpenCv(*impl_->graph);
+    const int size[] = {1, 3, kInput, kInput};
+    impl_->net.setInput(cv::Mat(4, size, CV_32F, cv::Scalar(0)));
+    impl_->net.forward(impl_->heat_layer);
+  }
+  cv::dnn::Net& net = impl_->net;
+  const cv::dnn::MatShape input{1, 3, kInput, kInput};
+  std::vector<double> timings;
+  net.getPerfProfile(timings);
+  const std::vector<cv::String> names = net.getLayerNames();
+  std::map<std::string, LayerCost> by_type;
+  const double tick_ms = 1000.0 / cv::getTickFrequency();
+  for (size_t i = 0; i < names.size(); ++i) {
+    const int id = net.getLayerId(names[i]);
+    const cv::Ptr<cv::dnn::Layer> layer = net.getLayer(id);
+    std::string type = layer->type;
+    if (type == "Convolution" && !layer->blobs.empty()) {  // by kind: where the time goes
+      const cv::Mat& w = layer->blobs[0];
+      type += w.size[1] == 1 ? " depthwise" : w.size[2] == 1 ? " 1x1" : " 3x3";
+    }
+    LayerCost& c = by_type[type];
+    c.type = type;
+    ++c.layers;
+    c.mult_adds += MultiplyAdds(net, id, input);
+    if (i < timings.size()) c.ms += timings[i] * tick_ms;
+  }
+  std::vector<LayerCost> out;
+  for (auto& [type, c] : by_type) out.push_back(c);
   std::sort(out.begin(), out.end(),
-            [](const Detection& a, const Detection& b) { return a.score > b.score; });
-  if (static_cast<int>(out.size()) > max_detections) out.resize(max_detections);
+            [](const LayerCost& a, const LayerCost& b) { return a.mult_adds > b.mult_adds; });
   return out;
 }
 

@@ -1,11 +1,14 @@
 #include "detect/centernet_detector.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "detect/centernet.h"
+#include "geometry/floors.h"
+#include "geometry/object_prior.h"
 #include "raycast/raycast_scene.h"
 #include "util/error.h"
 
@@ -15,8 +18,13 @@ namespace {
 class CenterNetDetector : public Detector {
  public:
   CenterNetDetector(const CenterNetOptions& o, Mesh mesh)
-      : options_(o), net_(o.model_dir.empty() ? DefaultCenterNetDir() : o.model_dir) {
-    if (mesh.NumFaces() > 0) scene_ = std::make_unique<RaycastScene>(mesh);
+      : options_(o),
+        net_(o.model_dir.empty() ? DefaultCenterNetDir() : o.model_dir,
+             ParseCenterNetRuntime(o.runtime), o.input) {
+    if (mesh.NumFaces() > 0) {
+      for (const FloorLevel& f : DetectFloors(mesh, FloorOptions{})) floor_z_.push_back(f.z_floor);
+      scene_ = std::make_unique<RaycastScene>(mesh);
+    }
   }
 
   std::string Name() const override { return "centernet"; }
@@ -27,12 +35,23 @@ class CenterNetDetector : public Detector {
 
   std::vector<Detection> Detect(const FrameInput& frame) const override {
     SG3D_CHECK(frame.image != nullptr);
-    std::vector<Detection> dets = net_.Detect(*frame.image, options_.decode_threshold);
-    for (Detection& d : dets) {
-      if (scene_) d.mask = DepthLayerMask(*scene_, pose_, frame.spec, d, options_);
+    std::vector<Detection> out;
+    for (Detection& d : net_.Detect(*frame.image, options_.decode_threshold)) {
+      std::vector<Eigen::Vector3d> points;
+      if (scene_) d.mask = DepthLayerMask(*scene_, pose_, frame.spec, d, options_, &points);
+      if (d.mask && options_.geometry_prior && !GeometryProblem(d.cls, points, floor_z_).empty()) {
+        ++dropped_;
+        continue;
+      }
       if (!d.mask) GrabCutMask(*frame.image, &d);
+      out.push_back(std::move(d));
     }
-    return dets;
+    return out;
+  }
+
+  std::string Summary() const override {
+    if (!options_.geometry_prior) return "";
+    return std::to_string(dropped_.load()) + " boxes dropped by the geometry prior";
   }
 
  private:
@@ -53,14 +72,32 @@ class CenterNetDetector : public Detector {
   CenterNetOptions options_;
   CenterNet net_;
   std::unique_ptr<RaycastScene> scene_;
+  std::vector<double> floor_z_;  // storeys' walking surfaces, m
+  mutable std::atomic<size_t> dropped_{0};
   Pose pose_;
 };
 
 }  // namespace
 
+std::string GeometryProblem(const std::string& cls, const std::vector<Eigen::Vector3d>& points,
+                            const std::vector<double>& floor_z) {
+  const SurfaceShape shape = ShapeOfPoints(points);
+  if (std::string why = ShapeProblem(cls, shape); !why.empty()) return why;
+  if (shape.thickness < kFlatThickness && std::abs(shape.normal.z()) > 0.9) {
+    double z = 0;
+    for (const Eigen::Vector3d& p : points) z += p.z();
+    z /= static_cast<double>(points.size());
+    for (double f : floor_z) {
+      if (std::abs(z - f) <= kFloorTolerance) return "the floor, not a " + cls;
+    }
+  }
+  return "";
+}
+
 std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
                                   const FrameSpec& spec, const Detection& box,
-                                  const CenterNetOptions& options) {
+                                  const CenterNetOptions& options,
+                                  std::vector<Eigen::Vector3d>* points) {
   const int s = spec.size;
   const int x0 = std::max(0, static_cast<int>(box.bbox_x));
   const int y0 = std::max(0, static_cast<int>(box.bbox_y));
@@ -104,12 +141,24 @@ std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
                               static_cast<float>(options.depth_extent) * width_m);
   const float best_lo = mode - half, best_hi = mode + half;
   cv::Mat m = cv::Mat::zeros(y1 - y0, x1 - x0, CV_8U);
-  size_t k = 0;
+  size_t k = 0, kept = 0;
   for (int y = y0; y < y1; ++y) {
     for (int x = x0; x < x1; ++x, ++k) {
       const RayHit& h = hits[k];
-      if (h.face != kInvalidFace && h.t >= best_lo && h.t <= best_hi)
+      if (h.face != kInvalidFace && h.t >= best_lo && h.t <= best_hi) {
         m.at<uint8_t>(y - y0, x - x0) = 1;
+        ++kept;
+      }
+    }
+  }
+  if (points) {  // every step-th mask pixel's surface point
+    points->clear();
+    const size_t step = std::max<size_t>(1, (kept + kMaxShapePoints - 1) / kMaxShapePoints);
+    size_t i = 0;
+    for (size_t j = 0; j < hits.size(); ++j) {
+      const RayHit& h = hits[j];
+      if (h.face == kInvalidFace || h.t < best_lo || h.t > best_hi || i++ % step) continue;
+      points->push_back((rays[j].origin + h.t * rays[j].direction).cast<double>());
     }
   }
   return EncodeMaskRoi(m.data, x0, y0, m.cols, m.rows, s, s);

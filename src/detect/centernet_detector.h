@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "detect/detector.h"
 #include "geometry/mesh.h"
@@ -13,8 +14,10 @@
 namespace sg3d {
 
 struct CenterNetOptions {
-  std::string model_dir;          // empty: DefaultCenterNetDir()
-  double decode_threshold = 0.3;  // heatmap peaks kept before the stage's score threshold
+  std::string model_dir;            // empty: DefaultCenterNetDir()
+  std::string runtime = "xnnpack";  // or "opencv" (centernet.h)
+  int input = 512;                  // side of the square input (multiple of 32; XNNPACK)
+  double decode_threshold = 0.3;    // heatmap peaks kept before the stage's score threshold
   // Mask from the mesh: the box's pixels are cast into the mesh; the dominant depth is the
   // fullest window of width max(5 cm, bin_fraction × median depth); pixels within
   // max(min_half_depth_m, depth_extent × the box's width in metres at that depth) of it form
@@ -22,16 +25,29 @@ struct CenterNetOptions {
   double bin_fraction = 0.03;
   double min_half_depth_m = 0.2;
   double depth_extent = 0.5;
+  // Trust from geometry: a box whose mesh surface no object of its class could be (too short,
+  // flat where the class is never flat: geometry/object_prior.h), or that is a storey's floor,
+  // is dropped. Boxes without a mesh mask are kept.
+  bool geometry_prior = true;
 };
 
 class RaycastScene;
 
 // The mask of a box from the mesh: the box's pixels of a frame taken from a panorama at
 // `world_from_pano` are cast into `scene` and the dominant depth layer is kept (see
-// CenterNetOptions). Empty if no ray in the box hits the mesh.
+// CenterNetOptions). Empty if no ray in the box hits the mesh. `points`, if given, receives
+// the mask's surface points (world frame, m): every pixel's, or a regular subset of at most
+// kMaxShapePoints.
 std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& world_from_pano,
                                   const FrameSpec& spec, const Detection& box,
-                                  const CenterNetOptions& options);
+                                  const CenterNetOptions& options,
+                                  std::vector<Eigen::Vector3d>* points = nullptr);
+inline constexpr size_t kMaxShapePoints = 4096;
+
+// Why the surface `points` of a box of class `cls` cannot be that object (the object prior, or
+// a storey's floor: flat, horizontal, within kFloorTolerance of one of `floor_z`), or "".
+std::string GeometryProblem(const std::string& cls, const std::vector<Eigen::Vector3d>& points,
+                            const std::vector<double>& floor_z);
 
 // `mesh` may be empty: then every mask comes from GrabCut.
 std::unique_ptr<Detector> MakeCenterNetDetector(const CenterNetOptions& options, Mesh mesh);

@@ -31,6 +31,7 @@ void DetectOptions::Check() const {
     Fail(detector.substr(7), ": detections file not found (--detector import:FILE)");
   }
   if (detector == "centernet") {
+    CheckCenterNetInput(ParseCenterNetRuntime(centernet.runtime), centernet.input);
     const std::string dir =
         centernet.model_dir.empty() ? DefaultCenterNetDir() : centernet.model_dir;
     for (const char* f : {"centernet.json", "centernet.bin", "labels.ts"}) {
@@ -61,11 +62,14 @@ std::string DetectOptions::ToJson() const {
   }
   if (detector == "centernet") {
     j["centernet"] = {{"model", "@vladmandic/human@3.3.6 models/centernet (MB3-CenterNet)"},
+                      {"runtime", centernet.runtime},
+                      {"input", centernet.input},
                       {"decode_threshold", centernet.decode_threshold},
                       {"mask", "dominant mesh depth layer in the box, GrabCut fallback"},
                       {"bin_fraction", centernet.bin_fraction},
                       {"min_half_depth_m", centernet.min_half_depth_m},
-                      {"depth_extent", centernet.depth_extent}};
+                      {"depth_extent", centernet.depth_extent},
+                      {"geometry_prior", centernet.geometry_prior}};
   }
   return j.dump();
 }
@@ -169,7 +173,8 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
   scope.Commit(options.ToJson(), static_cast<int64_t>(result.detections),
                std::to_string(result.detections) + " detections" + simulated + " on " +
                    std::to_string(result.frames) + " frames, " +
-                   std::to_string(result.below_threshold) + " below threshold");
+                   std::to_string(result.below_threshold) + " below threshold" +
+                   (detector->Summary().empty() ? "" : ", " + detector->Summary()));
   return result;
 }
 

@@ -43,6 +43,8 @@ class Detector {
   virtual void BeginPanorama(const PanoramaInfo& pano, const std::vector<FrameSpec>& specs) = 0;
   // Thread-safe between BeginPanorama calls; deterministic for the same inputs.
   virtual std::vector<Detection> Detect(const FrameInput& frame) const = 0;
+  // What the stage's summary should add about this run (e.g. boxes dropped); "" for nothing.
+  virtual std::string Summary() const { return ""; }
 };
 
 }  // namespace sg3d

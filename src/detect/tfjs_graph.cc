@@ -1,0 +1,214 @@
+#include "detect/tfjs_graph.h"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "util/error.h"
+
+namespace sg3d::tfjs {
+namespace {
+
+std::string Strip(std::string s) {
+  if (!s.empty() && s[0] == '^') s.erase(0, 1);
+  return s.substr(0, s.find(':'));
+}
+
+float HalfToFloat(uint16_t h) {
+  const uint32_t sign = (h & 0x8000u) << 16;
+  uint32_t exp = (h >> 10) & 0x1f, mant = h & 0x3ff, bits;
+  if (exp == 0) {
+    if (mant == 0) {
+      bits = sign;
+    } else {  // subnormal: normalise
+      exp = 127 - 15 + 1;
+      while (!(mant & 0x400)) {
+        mant <<= 1;
+        --exp;
+      }
+      bits = sign | (exp << 23) | ((mant & 0x3ff) << 13);
+    }
+  } else if (exp == 31) {
+    bits = sign | 0x7f800000u | (mant << 13);
+  } else {
+    bits = sign | ((exp + 127 - 15) << 23) | (mant << 13);
+  }
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
+
+std::map<std::string, Tensor> ReadWeights(const Json& model, const std::string& json_path,
+                                          const std::string& bin_path) {
+  std::ifstream in(bin_path, std::ios::binary);
+  std::vector<char> bin((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::map<std::string, Tensor> out;
+  size_t pos = 0;
+  for (const auto& group : model["weightsManifest"]) {
+    for (const auto& w : group["weights"]) {
+      Tensor t;
+      size_t n = 1;
+      for (const auto& d : w["shape"]) {
+        t.shape.push_back(d.get<int>());
+        n *= d.get<size_t>();
+      }
+      const bool half = w.contains("quantization") &&
+                        w["quantization"].value("dtype", std::string()) == "float16";
+      const std::string dtype = w["dtype"].get<std::string>();
+      const size_t bytes = n * (half ? 2 : 4);
+      if (pos + bytes > bin.size()) {
+        Fail(bin_path, ": ends inside weight '", w["name"].get<std::string>(), "' (truncated)");
+      }
+      t.values.resize(n);
+      for (size_t i = 0; i < n; ++i) {
+        const char* p = bin.data() + pos + i * (half ? 2 : 4);
+        if (half) {
+          uint16_t h;
+          std::memcpy(&h, p, 2);
+          t.values[i] = HalfToFloat(h);
+        } else if (dtype == "int32") {
+          int32_t v;
+          std::memcpy(&v, p, 4);
+          t.values[i] = static_cast<float>(v);
+        } else if (dtype == "float32") {
+          std::memcpy(&t.values[i], p, 4);
+        } else {
+          Fail(json_path, ": weight '", w["name"].get<std::string>(), "': dtype ", dtype,
+               " not supported");
+        }
+      }
+      pos += bytes;
+      out[w["name"].get<std::string>()] = std::move(t);
+    }
+  }
+  if (pos != bin.size()) Fail(bin_path, ": ", bin.size() - pos, " bytes left over");
+  return out;
+}
+
+}  // namespace
+
+std::string Attr(const Json& node, const char* key) {
+  const auto& a = node["attr"];
+  if (!a.contains(key) || !a[key].contains("s")) return "";
+  // tfjs stores strings base64-encoded.
+  static const std::string kChars =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const std::string in = a[key]["s"].get<std::string>();
+  std::string out;
+  int val = 0, bits = -8;
+  for (char c : in) {
+    const auto pos = kChars.find(c);
+    if (pos == std::string::npos) break;
+    val = (val << 6) + static_cast<int>(pos);
+    bits += 6;
+    if (bits >= 0) {
+      out.push_back(static_cast<char>((val >> bits) & 0xff));
+      bits -= 8;
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> FusedOps(const Json& node) {
+  std::vector<std::string> ops;
+  if (!node["attr"].contains("fused_ops")) return ops;
+  for (const auto& s : node["attr"]["fused_ops"]["list"].value("s", Json::array())) {
+    Json tmp;
+    tmp["attr"]["x"]["s"] = s;
+    ops.push_back(Attr(tmp, "x"));
+  }
+  return ops;
+}
+
+std::vector<int> IntList(const Json& node, const char* key) {
+  std::vector<int> out;
+  if (!node["attr"].contains(key)) return out;
+  for (const auto& v : node["attr"][key]["list"].value("i", Json::array())) {
+    out.push_back(std::stoi(v.get<std::string>()));
+  }
+  return out;
+}
+
+Graph::Graph(const std::string& json_path, const std::string& bin_path) : json_path_(json_path) {
+  std::ifstream in(json_path);
+  try {
+    model_ = Json::parse(in);
+  } catch (const Json::exception& e) {
+    Fail(json_path, ": not valid JSON: ", e.what());
+  }
+  weights_ = ReadWeights(model_, json_path, bin_path);
+  for (const auto& n : model_["modelTopology"]["node"]) nodes_[n["name"].get<std::string>()] = &n;
+}
+
+const Json& Graph::Node(const std::string& name) const {
+  auto it = nodes_.find(name);
+  if (it == nodes_.end()) Fail(json_path_, ": graph has no node '", name, "'");
+  return *it->second;
+}
+
+const Tensor& Graph::Weight(const std::string& name) const {
+  auto it = weights_.find(name);
+  if (it == weights_.end()) Fail(json_path_, ": no weights for '", name, "'");
+  return it->second;
+}
+
+std::vector<std::string> Graph::Inputs(const Json& node) const {
+  std::vector<std::string> in;
+  for (const auto& i : node.value("input", Json::array()))
+    in.push_back(Strip(i.get<std::string>()));
+  return in;
+}
+
+size_t Graph::InputSide() const {
+  for (const auto& [name, n] : nodes_) {
+    if ((*n)["op"] != "Placeholder") continue;
+    const Json& dims = (*n)["attr"]["shape"]["shape"]["dim"];
+    if (dims.size() == 4 && dims[1] == dims[2] && dims[3]["size"] == "3") {
+      return std::stoul(dims[1]["size"].get<std::string>());
+    }
+    Fail(json_path_, ": placeholder '", name, "': expected an N × S × S × 3 image input");
+  }
+  Fail(json_path_, ": the graph has no placeholder (input)");
+}
+
+bool Graph::IsScalar(const std::string& name, float value) const {
+  if (!IsConst(name)) return false;
+  const Tensor& t = Weight(name);
+  // The weights are stored as float16: 1/6 reads as 0.16663.
+  return t.values.size() == 1 && std::abs(t.values[0] - value) < 1e-3f * std::abs(value);
+}
+
+std::optional<std::string> Graph::OtherThan(const Json& node, float value) const {
+  const std::vector<std::string> in = Inputs(node);
+  if (in.size() != 2) return std::nullopt;
+  if (IsScalar(in[0], value) && !IsConst(in[1])) return in[1];
+  if (IsScalar(in[1], value) && !IsConst(in[0])) return in[0];
+  return std::nullopt;
+}
+
+std::optional<std::string> Graph::Relu6Plus3(const std::string& name) const {
+  const Json& r = Node(name);
+  if (r["op"] != "Relu6") return std::nullopt;
+  const Json& a = Node(Inputs(r).at(0));
+  if (a["op"] != "Add" && a["op"] != "AddV2") return std::nullopt;
+  return OtherThan(a, 3.0f);
+}
+
+std::optional<std::string> Graph::HardSigmoidInput(const Json& mul) const {
+  if (mul["op"] != "Mul") return std::nullopt;
+  const std::optional<std::string> r = OtherThan(mul, 1.0f / 6);
+  return r ? Relu6Plus3(*r) : std::nullopt;
+}
+
+std::optional<std::string> Graph::HardSwishInput(const Json& mul) const {
+  if (mul["op"] != "Mul") return std::nullopt;
+  const std::vector<std::string> in = Inputs(mul);
+  if (in.size() != 2) return std::nullopt;
+  for (int k = 0; k < 2; ++k) {
+    const std::optional<std::string> x = Relu6Plus3(in[k]);
+    if (x && Node(in[1 - k])["op"] == "Mul" && OtherThan(Node(in[1 - k]), 1.0f / 6) == x) return x;
+  }
+  return std::nullopt;
+}
+
+}  // namespace sg3d::tfjs

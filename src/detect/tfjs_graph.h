@@ -1,0 +1,59 @@
+// The TensorFlow.js graph model (model JSON + weights binary) that both CenterNet runtimes
+// build their networks from (centernet.cc: OpenCV DNN; centernet_xnnpack.cc: XNNPACK). Internal
+// to src/detect. Tensors stay in TensorFlow's layout (NHWC maps, HWIO filters).
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sg3d::tfjs {
+
+using Json = nlohmann::json;
+
+struct Tensor {
+  std::vector<int> shape;
+  std::vector<float> values;  // float16 and int32 weights are widened to float
+};
+
+class Graph {
+ public:
+  // Throws sg3d::Error naming the file if one is malformed or the weights do not match.
+  Graph(const std::string& json_path, const std::string& bin_path);
+
+  const std::string& path() const { return json_path_; }
+  const Json& Node(const std::string& name) const;      // fails if absent
+  const Tensor& Weight(const std::string& name) const;  // fails if absent
+  bool IsConst(const std::string& name) const { return Node(name)["op"] == "Const"; }
+  // The side of the placeholder's square N × side × side × 3 input; fails for another shape.
+  size_t InputSide() const;
+  // A node's inputs without control marks (^) and output indices (:k).
+  std::vector<std::string> Inputs(const Json& node) const;
+
+  // MobileNetV3's activations arrive as four nodes each: x · relu6(x + 3) · (1/6) (hard swish)
+  // and relu6(x + 3) · (1/6) (hard sigmoid, in the squeeze-and-excite branches). For the final
+  // Mul of either pattern, its x; else nothing. Both runtimes build one activation from it.
+  std::optional<std::string> HardSwishInput(const Json& mul) const;
+  std::optional<std::string> HardSigmoidInput(const Json& mul) const;
+
+ private:
+  bool IsScalar(const std::string& name, float value) const;
+  std::optional<std::string> OtherThan(const Json& node, float value) const;
+  std::optional<std::string> Relu6Plus3(const std::string& name) const;
+
+  std::string json_path_;
+  Json model_;
+  std::map<std::string, const Json*> nodes_;
+  std::map<std::string, Tensor> weights_;
+};
+
+// A string attribute (tfjs stores them base64-encoded); empty if absent.
+std::string Attr(const Json& node, const char* key);
+// The ops of a _Fused* node (BiasAdd, Relu, Relu6, ...).
+std::vector<std::string> FusedOps(const Json& node);
+// An integer list attribute (strides, dilations).
+std::vector<int> IntList(const Json& node, const char* key);
+
+}  // namespace sg3d::tfjs
