@@ -73,7 +73,7 @@ TEST(CenterNet, XnnpackAndOpenCvGiveTheSameDetections) {
     ASSERT_EQ(a.size(), b.size()) << photo;
     for (size_t i = 0; i < a.size(); ++i, ++compared) {
       EXPECT_EQ(a[i].cls, b[i].cls) << photo << " #" << i;
-      EXPECT_NEAR(a[i].score, b[i].score, 1e-3) << photo << " #" << i;
+      EXPECT_NEAR(a[i].score, b[i].score, 1e-5) << photo << " #" << i;
       EXPECT_GT(BoxIou(a[i], b[i]), 0.99) << photo << " #" << i;
     }
   }

@@ -238,6 +238,15 @@ struct CenterNet::Impl {
       }
       return Port{id, 0, vector};
     };
+    // x · k, as a Power layer: (shift + scale · x)^1; nothing for k = 1.
+    auto scale = [&](Port x, float k) {
+      if (k == 1.0f) return x;
+      cv::dnn::LayerParams lp;
+      lp.set("power", 1.0f);
+      lp.set("scale", k);
+      lp.set("shift", 0.0f);
+      return add("Power", lp, {x}, x.vector);
+    };
     std::function<Port(const std::string&)> make = [&](const std::string& name) -> Port {
       if (auto it = ports.find(name); it != ports.end()) return it->second;
       const tfjs::Json& n = g.Node(name);
@@ -312,14 +321,15 @@ struct CenterNet::Impl {
         r.set("min_value", 0.0f);
         r.set("max_value", 6.0f);
         port = add("ReLU6", r, {x}, x.vector);
-      } else if (const auto x = g.HardSwishInput(n)) {
-        port = add("HardSwish", {}, {make(*x)}, false);
-      } else if (const auto hs = g.HardSigmoidInput(n)) {
-        const Port x = make(*hs);
+      } else if (const auto hs = g.HardSwish(n)) {
+        const Port x = make(hs->input);
+        port = scale(add("HardSwish", {}, {x}, x.vector), 6 * hs->c);
+      } else if (const auto hg = g.HardSigmoid(n)) {
+        const Port x = make(hg->input);
         cv::dnn::LayerParams lp;  // max(0, min(1, alpha · x + beta))
         lp.set("alpha", 1.0f / 6);
         lp.set("beta", 0.5f);
-        port = add("HardSigmoid", lp, {x}, x.vector);
+        port = scale(add("HardSigmoid", lp, {x}, x.vector), 6 * hg->c);
       } else if (op == "Add" || op == "Mul") {
         const bool c0 = g.IsConst(in.at(0)), c1 = g.IsConst(in.at(1));
         if (c0 || c1) {

@@ -155,20 +155,25 @@ struct XnnNetwork::Impl {
                                           hi, x.id, fid, bid, v.id, flags),
                 name);
         }
-      } else if (const auto hx = g.HardSwishInput(n)) {
-        const Value x = make(*hx);
+      } else if (const auto hs = g.HardSwish(n)) {
+        const Value x = make(hs->input);
         v.dims = x.dims;
         v.id = Define(v.dims);
         Check(xnn_define_hardswish(subgraph, x.id, v.id, 0), name);
-      } else if (const auto sx = g.HardSigmoidInput(n)) {
-        // relu6(x + 3) / 6: an add clamped to [0, 6], then a multiply.
-        const Value x = make(*sx);
-        const uint32_t three = Static({3.0f}, {1}), sixth = Static({1.0f / 6}, {1});
+        if (6 * hs->c != 1.0f) {  // the graph's c is not quite 1/6 (tfjs_graph.h)
+          const uint32_t k = Static({6 * hs->c}, {1}), scaled = Define(v.dims);
+          Check(xnn_define_multiply2(subgraph, -inf, inf, v.id, k, scaled, 0), name);
+          v.id = scaled;
+        }
+      } else if (const auto hg = g.HardSigmoid(n)) {
+        // relu6(x + 3) · c: an add clamped to [0, 6], then a multiply.
+        const Value x = make(hg->input);
+        const uint32_t three = Static({3.0f}, {1}), c = Static({hg->c}, {1});
         const uint32_t t = Define(x.dims);
         Check(xnn_define_add2(subgraph, 0.0f, 6.0f, x.id, three, t, 0), name);
         v.dims = x.dims;
         v.id = Define(v.dims);
-        Check(xnn_define_multiply2(subgraph, -inf, inf, t, sixth, v.id, 0), name);
+        Check(xnn_define_multiply2(subgraph, -inf, inf, t, c, v.id, 0), name);
       } else if (op == "Relu" || op == "Relu6") {
         const Value x = make(in.at(0));
         v.dims = x.dims;

@@ -178,11 +178,14 @@ bool Graph::IsScalar(const std::string& name, float value) const {
   return t.values.size() == 1 && std::abs(t.values[0] - value) < 1e-3f * std::abs(value);
 }
 
-std::optional<std::string> Graph::OtherThan(const Json& node, float value) const {
+std::optional<std::pair<std::string, float>> Graph::OtherThan(const Json& node, float value) const {
   const std::vector<std::string> in = Inputs(node);
   if (in.size() != 2) return std::nullopt;
-  if (IsScalar(in[0], value) && !IsConst(in[1])) return in[1];
-  if (IsScalar(in[1], value) && !IsConst(in[0])) return in[0];
+  for (int k = 0; k < 2; ++k) {
+    if (IsScalar(in[k], value) && !IsConst(in[1 - k])) {
+      return std::make_pair(in[1 - k], Weight(in[k]).values[0]);
+    }
+  }
   return std::nullopt;
 }
 
@@ -191,22 +194,27 @@ std::optional<std::string> Graph::Relu6Plus3(const std::string& name) const {
   if (r["op"] != "Relu6") return std::nullopt;
   const Json& a = Node(Inputs(r).at(0));
   if (a["op"] != "Add" && a["op"] != "AddV2") return std::nullopt;
-  return OtherThan(a, 3.0f);
+  const auto x = OtherThan(a, 3.0f);  // 3 is exact in float16
+  return x ? std::optional<std::string>(x->first) : std::nullopt;
 }
 
-std::optional<std::string> Graph::HardSigmoidInput(const Json& mul) const {
+std::optional<Graph::HardActivation> Graph::HardSigmoid(const Json& mul) const {
   if (mul["op"] != "Mul") return std::nullopt;
-  const std::optional<std::string> r = OtherThan(mul, 1.0f / 6);
-  return r ? Relu6Plus3(*r) : std::nullopt;
+  const auto r = OtherThan(mul, 1.0f / 6);
+  if (!r) return std::nullopt;
+  const std::optional<std::string> x = Relu6Plus3(r->first);
+  return x ? std::optional<HardActivation>({*x, r->second}) : std::nullopt;
 }
 
-std::optional<std::string> Graph::HardSwishInput(const Json& mul) const {
+std::optional<Graph::HardActivation> Graph::HardSwish(const Json& mul) const {
   if (mul["op"] != "Mul") return std::nullopt;
   const std::vector<std::string> in = Inputs(mul);
   if (in.size() != 2) return std::nullopt;
   for (int k = 0; k < 2; ++k) {
     const std::optional<std::string> x = Relu6Plus3(in[k]);
-    if (x && Node(in[1 - k])["op"] == "Mul" && OtherThan(Node(in[1 - k]), 1.0f / 6) == x) return x;
+    if (!x || Node(in[1 - k])["op"] != "Mul") continue;
+    const auto scaled = OtherThan(Node(in[1 - k]), 1.0f / 6);
+    if (scaled && scaled->first == *x) return HardActivation{*x, scaled->second};
   }
   return std::nullopt;
 }

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sg3d::tfjs {
@@ -32,15 +33,23 @@ class Graph {
   // A node's inputs without control marks (^) and output indices (:k).
   std::vector<std::string> Inputs(const Json& node) const;
 
-  // MobileNetV3's activations arrive as four nodes each: x · relu6(x + 3) · (1/6) (hard swish)
-  // and relu6(x + 3) · (1/6) (hard sigmoid, in the squeeze-and-excite branches). For the final
-  // Mul of either pattern, its x; else nothing. Both runtimes build one activation from it.
-  std::optional<std::string> HardSwishInput(const Json& mul) const;
-  std::optional<std::string> HardSigmoidInput(const Json& mul) const;
+  // MobileNetV3's activations arrive as four nodes each: x · relu6(x + 3) · c (hard swish) and
+  // relu6(x + 3) · c (hard sigmoid, in the squeeze-and-excite branches), c ≈ 1/6. For the final
+  // Mul of either pattern, its x and c; else nothing. Both runtimes build one activation from
+  // it, then scale by 6c: c is a float16 weight (0.16663), and the runtimes' activations have
+  // 1/6 built in. Without that scale the outputs drift 2·10⁻³ from TensorFlow.js's.
+  struct HardActivation {
+    std::string input;
+    float c = 1.0f / 6;
+  };
+  std::optional<HardActivation> HardSwish(const Json& mul) const;
+  std::optional<HardActivation> HardSigmoid(const Json& mul) const;
 
  private:
   bool IsScalar(const std::string& name, float value) const;
-  std::optional<std::string> OtherThan(const Json& node, float value) const;
+  // The non-constant input of a two-input node whose other input is a scalar near `value`,
+  // and that scalar.
+  std::optional<std::pair<std::string, float>> OtherThan(const Json& node, float value) const;
   std::optional<std::string> Relu6Plus3(const std::string& name) const;
 
   std::string json_path_;
