@@ -105,8 +105,15 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
       ->default_str(DefaultStages().stages().front().name);
   app.add_option("--until", o->until, "last stage to run (default: all)");
   app.add_option("--frames", o->frame.frame_set,
-                 "frame set: paper225, cube6 or yaw:pitch:fov[:size],...")
-      ->capture_default_str();
+                 "frame set: paper225, ring24, cube6 or yaw:pitch:fov[:size],... (default: "
+                 "paper225, the paper's; ring24 with --detector centernet)");
+  // The real detector's default frames: ring24 keeps paper225's AP at a tenth of its passes
+  // (docs/BENCHMARKS.md); an explicit --frames always wins.
+  app.parse_complete_callback([&app, o] {
+    if (app.count("--frames") == 0 && o->detect.detector == "centernet") {
+      o->frame.frame_set = "ring24";
+    }
+  });
   app.add_option("--detector", o->detect.detector,
                  "oracle (simulated from the scan's ground truth), import:FILE (COCO results), "
                  "centernet (real, CPU)")

@@ -3,7 +3,9 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "db/database.h"
 #include "tests/test_support.h"
@@ -80,6 +82,58 @@ TEST_F(BuildCli, VerdictsAndRelabelsSurviveARerun) {
       Count(db, "SELECT count(*) FROM pano_instance WHERE stage = 'project' AND object_id = " +
                     std::to_string(now) + " AND class != 'bench'"),
       0);
+}
+
+// The real detector inside the stage: both runtimes store the same detections (masks from the
+// mesh), the run records its runtime, and the geometry prior's drops are counted and are the
+// difference to a run without it.
+TEST(CenterNetBuild, RuntimesAgreeInTheStageAndThePriorCountsItsDrops) {
+  TempDir dir;
+  const std::string scan = dir / "scan";
+  ASSERT_EQ(RunSg3d("synth --out " + scan + " --seed 4 --rooms 2 --pano-width 512").exit_code, 0);
+  std::string frames = "--frames ";  // a ring of 12 small frames at pitch 0
+  for (int yaw = -180; yaw < 180; yaw += 30) {
+    frames += std::to_string(yaw) + ":0:75:320" + (yaw < 150 ? "," : "");
+  }
+  std::map<std::string, std::vector<std::tuple<std::string, double, double>>> rows;
+  std::map<std::string, std::string> summary;
+  for (const std::string run : {"xnnpack", "opencv", "noprior"}) {
+    const std::string db = dir / ("cn_" + run + ".db");
+    const std::string extra =
+        run == "noprior" ? " --centernet-prior off" : " --centernet-runtime " + run;
+    auto r = RunSg3d("build " + scan + " --db " + db + " --until detect --detector centernet " +
+                     "--threshold 0.2 " + frames + extra);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto d = db::Database::Open(db, db::Database::Mode::kReadOnly);
+    db::Statement s = d->Prepare(
+        "SELECT class, score, bbox_x, mask_rle IS NOT NULL FROM detection ORDER BY frame_id, "
+        "score DESC, class");
+    while (s.Step()) {
+      rows[run].emplace_back(s.Text(0), s.Double(1), s.Double(2));
+      EXPECT_EQ(s.Int(3), 1);  // the scan's mesh sees every box
+    }
+    const json info = json::parse(RunSg3d("info " + db + " --json").out);
+    const json& detect = info["stages"].back();
+    EXPECT_EQ(detect["parameters"]["centernet"]["runtime"], run == "noprior" ? "xnnpack" : run);
+    EXPECT_EQ(detect["parameters"]["centernet"]["geometry_prior"], run != "noprior");
+    summary[run] = detect["message"].get<std::string>();
+  }
+  ASSERT_FALSE(rows["xnnpack"].empty());
+  ASSERT_EQ(rows["xnnpack"].size(), rows["opencv"].size());
+  for (size_t i = 0; i < rows["xnnpack"].size(); ++i) {
+    EXPECT_EQ(std::get<0>(rows["xnnpack"][i]), std::get<0>(rows["opencv"][i]));
+    EXPECT_NEAR(std::get<1>(rows["xnnpack"][i]), std::get<1>(rows["opencv"][i]), 1e-5);
+    EXPECT_NEAR(std::get<2>(rows["xnnpack"][i]), std::get<2>(rows["opencv"][i]), 0.05);
+  }
+  // "N boxes dropped by the geometry prior": N is what the run without the prior keeps more.
+  const std::string& sum = summary["xnnpack"];
+  const size_t at = sum.find(" boxes dropped by the geometry prior");
+  ASSERT_NE(at, std::string::npos) << sum;
+  const size_t start = sum.rfind(' ', at - 1) + 1;
+  const size_t dropped = std::stoul(sum.substr(start, at - start));
+  EXPECT_GT(dropped, 0u) << sum;  // 7 here: bottles, potted plants, a traffic light
+  EXPECT_EQ(rows["noprior"].size(), rows["xnnpack"].size() + dropped) << sum;
+  EXPECT_EQ(summary["noprior"].find("dropped"), std::string::npos);
 }
 
 TEST_F(BuildCli, BadOptionsAreOneLine) {

@@ -19,6 +19,15 @@ TEST(FrameSet, PaperAndCubeSets) {
   EXPECT_EQ(names.size(), 225u);
   EXPECT_TRUE(names.count("y-180_p-15_f75"));
   EXPECT_TRUE(names.count("y180_p15_f105"));  // both ends of the yaw range, as in the official code
+  const auto ring = MakeFrameSet("ring24");   // yaw every 30° at pitch 0, two FoVs, no repeat
+  ASSERT_EQ(ring.size(), 24u);
+  names.clear();
+  for (const auto& f : ring) {
+    EXPECT_EQ(f.pitch_deg, 0);
+    names.insert(f.Suffix());
+  }
+  EXPECT_EQ(names.size(), 24u);
+  EXPECT_TRUE(names.count("y-180_p0_f75") && names.count("y150_p0_f105"));
   const auto cube = MakeFrameSet("cube6");
   ASSERT_EQ(cube.size(), 6u);
   EXPECT_EQ(cube[4].pitch_deg, 90);

@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <filesystem>
+#include <future>
 #include <nlohmann/json.hpp>
 
 #include "db/mesh_store.h"
@@ -127,17 +128,38 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
   db::Statement count = db.Prepare(sql::kDetectFrameCount);
   count.Step();
   Progress progress("detect", "frames", static_cast<size_t>(count.Int(0)));
-  for (const db::PanoramaRow& pano : db::ReadPanoramas(db)) {
+  const std::vector<db::PanoramaRow> panoramas = db::ReadPanoramas(db);
+  // One sampler while the panorama size stays: its maps (per pitch, FoV and size) are made once.
+  std::unique_ptr<FrameSampler> sampler;
+  std::pair<int, int> sampler_size;
+  // The next panorama's image is decoded on a thread of its own while this one's frames run,
+  // so no core waits for the JPEG decoder between panoramas.
+  std::future<Image8> next_image;
+  auto decode = [&](size_t k) {
+    return std::async(std::launch::async, [&panoramas, k] {
+      Image8 image;
+      ReadPanoramaImage(panoramas[k], &image);
+      return image;
+    });
+  };
+  if (detector->NeedsImage() && !panoramas.empty()) next_image = decode(0);
+  for (size_t p = 0; p < panoramas.size(); ++p) {
+    const db::PanoramaRow& pano = panoramas[p];
+    if (detector->NeedsImage()) {
+      pano_image = next_image.get();  // rethrows a decoding error naming the file
+      if (p + 1 < panoramas.size()) next_image = decode(p + 1);
+    }
     const std::vector<FrameRow> frames = frame_reader.Of(pano.id);
     if (frames.empty()) continue;
     ++result.panoramas;
     std::vector<FrameSpec> specs;
     for (const FrameRow& f : frames) specs.push_back(f.spec);
     detector->BeginPanorama(pano, specs);
-    std::unique_ptr<FrameSampler> sampler;
     if (detector->NeedsImage()) {
-      ReadPanoramaImage(pano, &pano_image);
-      sampler = std::make_unique<FrameSampler>(pano.width, pano.height);
+      if (!sampler || sampler_size != std::make_pair(pano.width, pano.height)) {
+        sampler = std::make_unique<FrameSampler>(pano.width, pano.height);
+        sampler_size = {pano.width, pano.height};
+      }
       sampler->Prepare(specs);
       sampler->SetPanorama(pano_image);
     }
@@ -145,7 +167,7 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
     tbb::parallel_for(size_t{0}, frames.size(), [&](size_t i) {
       Image8 image;
       FrameInput in{frames[i].name, frames[i].spec, nullptr};
-      if (sampler) {
+      if (detector->NeedsImage()) {
         sampler->SampleColor(frames[i].spec, &image);
         in.image = &image;
       }

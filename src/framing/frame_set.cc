@@ -37,6 +37,12 @@ std::vector<FrameSpec> MakeFrameSet(const std::string& name) {
     }
     return out;
   }
+  if (name == "ring24") {  // the centernet detector's default (docs/FRAMING.md)
+    for (double fov : {75.0, 105.0}) {
+      for (int k = 0; k < 12; ++k) out.push_back({-180.0 + 30.0 * k, 0.0, fov, 800});
+    }
+    return out;
+  }
   if (name == "cube6") {
     for (double yaw : {0.0, 90.0, 180.0, -90.0}) out.push_back({yaw, 0.0, 90.0, 800});
     out.push_back({0.0, 90.0, 90.0, 800});
@@ -45,7 +51,7 @@ std::vector<FrameSpec> MakeFrameSet(const std::string& name) {
   }
   if (name.find(':') == std::string::npos) {
     Fail("--frames: unknown frame set '", name,
-         "' (expected paper225, cube6 or a list yaw:pitch:fov[:size],...)");
+         "' (expected paper225, ring24, cube6 or a list yaw:pitch:fov[:size],...)");
   }
   std::stringstream list(name);
   std::string item;

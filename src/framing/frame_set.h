@@ -27,8 +27,10 @@ struct FrameSpec {
 };
 
 // Named sets: "paper225" (yaw −180°…180° step 15°, both ends as in the official code; pitch
-// −15°, 0°, 15°; FoV 75°, 90°, 105°; 800 px), "cube6" (four horizontal 90° frames and straight
-// up and down: the paper's baseline, no overlap), or a custom list "yaw:pitch:fov[:size],...".
+// −15°, 0°, 15°; FoV 75°, 90°, 105°; 800 px), "ring24" (yaw −180°…150° step 30°, pitch 0°, FoV
+// 75° and 105°: the real detector's default, measured against paper225 in docs/BENCHMARKS.md),
+// "cube6" (four horizontal 90° frames and straight up and down: the paper's baseline, no
+// overlap), or a custom list "yaw:pitch:fov[:size],...".
 // Throws sg3d::Error for an unknown name or a malformed list.
 std::vector<FrameSpec> MakeFrameSet(const std::string& name);
 
