@@ -3,6 +3,7 @@
 //     AVX2), per thread: the arithmetic ceiling.
 //   - BM_Sgemm: OpenBLAS single-precision GEMM, square and shaped like the network's biggest
 //     1 × 1 convolutions: what a tuned kernel reaches with memory traffic.
+//   - BM_XnnpackForward: the network alone on XNNPACK, one core, against that floor.
 //   - BM_CenterNetFrame800: one 800×800 frame (resized to the graph's 512×512 input), forward
 //     pass and decoding; BM_CenterNetBatch/N: N frames in one pass (time per frame);
 //     BM_CenterNetThreads/T: OpenCV's thread count; BM_CenterNetLoad: the model load.
@@ -20,6 +21,8 @@
 #include <vector>
 
 #include "detect/centernet.h"
+#include "detect/centernet_xnnpack.h"
+#include "detect/tfjs_graph.h"
 #include "framing/image_io.h"
 
 namespace sg3d {
@@ -86,12 +89,28 @@ void BM_Sgemm(benchmark::State& state) {
 BENCHMARK(BM_Sgemm)
     ->Args({1024, 1024, 1024, 1})
     ->Args({1024, 1024, 1024, 2})
-    // A 1 × 1 convolution of the backbone at stride 8: 64 × 64 pixels, 40 → 120 channels.
-    ->Args({120, 64 * 64, 40, 2})
-    // One of the head: 128 × 128 pixels, 64 → 64 channels.
-    ->Args({64, 128 * 128, 64, 2})
+    // The network's 1 × 1 convolutions as GEMMs, one core: at stride 8 (64 × 64 pixels,
+    // 40 → 120 channels), at stride 32 (16 × 16 pixels, 160 → 960), in the head (128 × 128
+    // pixels, 64 → 64).
+    ->Args({120, 64 * 64, 40, 1})
+    ->Args({960, 16 * 16, 160, 1})
+    ->Args({64, 128 * 128, 64, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The XNNPACK forward pass alone (no resize, no decoding), one core: what is compared with the
+// floor above.
+void BM_XnnpackForward(benchmark::State& state) {
+  const std::string dir = DefaultCenterNetDir();
+  const tfjs::Graph graph(dir + "/centernet.json", dir + "/centernet.bin");
+  const int side = static_cast<int>(state.range(0));
+  XnnNetwork net(graph, "tower_0/keypoints", "tower_0/wh", side, 1);
+  std::vector<float> input(static_cast<size_t>(side) * side * 3 + XnnNetwork::kInputPadding,
+                           128.0f);
+  for (auto _ : state) net.Run(input.data());
+  state.SetLabel("input " + std::to_string(side));
+}
+BENCHMARK(BM_XnnpackForward)->Arg(512)->Arg(384)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 Image8 Frame800() {
   Image8 photo;

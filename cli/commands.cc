@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -202,6 +203,26 @@ int RunSynth(int argc, char** argv) {
   return 0;
 }
 
+// Opens (creating it and its folder if missing) the database a build starts in and runs `work`.
+// If `work` fails and no stage ever finished in the database, a file this call created is
+// removed again: a failed first ingest leaves nothing behind.
+void WithNewDatabase(const std::string& db_path, const std::function<void(db::Database&)>& work) {
+  const std::filesystem::path file(db_path);
+  const bool existed = std::filesystem::exists(file);
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+  auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
+  try {
+    work(*db);
+  } catch (...) {
+    const bool empty = !existed && db::ReadInfo(*db).stages.empty();
+    db.reset();
+    if (empty) {
+      for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
+    }
+    throw;
+  }
+}
+
 int RunIngest(int argc, char** argv) {
   CLI::App app{
       "Read a scan folder (scan.json, docs/SCAN_FORMAT.md) into a database: building, "
@@ -216,8 +237,9 @@ int RunIngest(int argc, char** argv) {
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   if (o.source.work_dir.empty()) o.source.work_dir = DefaultWorkDir(db_path);
   o.Check();
-  auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
-  PrintIngest(db_path, RunStage(*db, "ingest", &sg3d::RunIngest, o));
+  WithNewDatabase(db_path, [&](db::Database& db) {
+    PrintIngest(db_path, RunStage(db, "ingest", &sg3d::RunIngest, o));
+  });
   return 0;
 }
 
@@ -388,9 +410,14 @@ int RunBuild(int argc, char** argv) {
   if (o.ingest.source.work_dir.empty()) o.ingest.source.work_dir = DefaultWorkDir(db_path);
   o.Check();
   const bool ingests = SelectedStages(o).first == 0;
-  auto db = db::Database::Open(
-      db_path, ingests ? db::Database::Mode::kCreate : db::Database::Mode::kExisting);
-  RunBuild(*db, o, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
+  if (!ingests) {
+    auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+    RunBuild(*db, o, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
+    return 0;
+  }
+  WithNewDatabase(db_path, [&](db::Database& db) {
+    RunBuild(db, o, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
+  });
   return 0;
 }
 

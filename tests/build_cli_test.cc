@@ -136,6 +136,28 @@ TEST(CenterNetBuild, RuntimesAgreeInTheStageAndThePriorCountsItsDrops) {
   EXPECT_EQ(summary["noprior"].find("dropped"), std::string::npos);
 }
 
+// A build makes the database's folder; a first build that fails before any stage finished
+// leaves no file behind.
+TEST_F(BuildCli, MakesTheFolderAndLeavesNothingWhenTheFirstStageFails) {
+  const std::string db = *dir_ / "new/folder/a.db";
+  auto r = RunSg3d("build " + scan_ + " --db " + db + " --until ingest");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM stage_run"), 1);
+  const std::string broken = *dir_ / "broken";
+  std::filesystem::create_directories(broken);
+  testing::WriteFile(broken + "/scan.json", "{\"version\": 1}");
+  const std::string failed = *dir_ / "other/b.db";
+  auto f = RunSg3d("build " + broken + " --db " + failed);
+  EXPECT_NE(f.exit_code, 0);
+  EXPECT_NE(f.err.find("scan.json"), std::string::npos) << f.err;
+  EXPECT_FALSE(std::filesystem::exists(failed));
+  EXPECT_FALSE(std::filesystem::exists(failed + "-wal"));
+  // An existing database that a failed build reran in stays.
+  auto again = RunSg3d("build " + broken + " --db " + db);
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM stage_run"), 1);
+}
+
 TEST_F(BuildCli, BadOptionsAreOneLine) {
   for (const std::string& args :
        {"build " + scan_ + " --db " + (*dir_ / "b.db") + " --from nope",

@@ -103,7 +103,11 @@ class BadInput : public ::testing::Test {
     for (const auto& n : needles) EXPECT_NE(r.err.find(n), std::string::npos) << r.err;
     return r.err;
   }
+  // A refused first ingest leaves no database file behind (and so no rows).
   void ExpectNoRows(const std::string& db) {
+    EXPECT_FALSE(std::filesystem::exists(db)) << db;
+    EXPECT_FALSE(std::filesystem::exists(db + "-wal")) << db;
+    if (!std::filesystem::exists(db)) return;
     auto info = RunSg3d("info " + db + " --json");
     ASSERT_EQ(info.exit_code, 0) << info.err;
     const json j = json::parse(info.out);
