@@ -1,5 +1,7 @@
 #include "cli/commands.h"
 
+#include <tbb/parallel_for.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -31,6 +33,7 @@
 #include "synth/layouts.h"
 #include "synth/synth.h"
 #include "util/error.h"
+#include "util/progress.h"
 
 namespace sg3d::cli {
 namespace {
@@ -444,14 +447,16 @@ int RunFrames(int argc, char** argv) {
 
 int RunDetectImage(int argc, char** argv) {
   CLI::App app{
-      "Run a detector on one image and print its detections (class, score, box in "
-      "pixels x y w h).",
+      "Run the real detector on images and print their detections (class, score, box in "
+      "pixels x y w h). Several images run side by side, one per core, with progress on "
+      "stderr.",
       "sg3d detect"};
-  std::string image, detector = "centernet", model_dir = DefaultCenterNetDir(), runtime = "xnnpack";
+  std::vector<std::string> images;
+  std::string detector = "centernet", model_dir = DefaultCenterNetDir(), runtime = "xnnpack";
   int input = 512;
   double threshold = 0.3;
   bool json = false;
-  app.add_option("IMAGE", image, "JPEG or PNG file")->required();
+  app.add_option("IMAGE", images, "JPEG or PNG files")->required();
   app.add_option("--detector", detector, "centernet")->capture_default_str();
   app.add_option("--model-dir", model_dir, "CenterNet files (scripts/fetch-models)")
       ->capture_default_str();
@@ -459,27 +464,41 @@ int RunDetectImage(int argc, char** argv) {
   app.add_option("--centernet-input", input, "side of the square input (multiple of 32)")
       ->capture_default_str();
   app.add_option("--threshold", threshold, "lowest score shown")->capture_default_str();
-  app.add_flag("--json", json, "print a JSON array");
+  app.add_flag("--json", json,
+               "print a JSON array (one image) or an object of arrays by file (several)");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   if (detector != "centernet") Fail("--detector: only centernet runs on plain images");
   const CenterNetRuntime rt = ParseCenterNetRuntime(runtime);
   CheckCenterNetInput(rt, input);
-  Image8 img;
-  ReadColorImage(image, &img);
   const CenterNet net(model_dir, rt, input);
-  const std::vector<Detection> dets = net.Detect(img, threshold);
-  if (json) {
+  std::vector<std::vector<Detection>> found(images.size());
+  Progress progress("detect", "images", images.size());
+  tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {
+    Image8 img;
+    ReadColorImage(images[i], &img);
+    found[i] = net.Detect(img, threshold);
+    progress.Add();
+  });
+  auto as_json = [](const std::vector<Detection>& dets) {
     nlohmann::json out = nlohmann::json::array();
     for (const auto& d : dets) {
       out.push_back({{"class", d.cls},
                      {"score", d.score},
                      {"bbox", {d.bbox_x, d.bbox_y, d.bbox_w, d.bbox_h}}});
     }
-    std::printf("%s\n", out.dump(2).c_str());
-  } else {
-    for (const auto& d : dets) {
-      std::printf("%-14s %.3f  %7.1f %7.1f %7.1f %7.1f\n", d.cls.c_str(), d.score, d.bbox_x,
-                  d.bbox_y, d.bbox_w, d.bbox_h);
+    return out;
+  };
+  if (json) {
+    nlohmann::ordered_json out = nlohmann::ordered_json::object();
+    for (size_t i = 0; i < images.size(); ++i) out[images[i]] = as_json(found[i]);
+    std::printf("%s\n", (images.size() == 1 ? as_json(found[0]).dump(2) : out.dump(2)).c_str());
+    return 0;
+  }
+  for (size_t i = 0; i < images.size(); ++i) {
+    const std::string prefix = images.size() == 1 ? "" : images[i] + "  ";
+    for (const auto& d : found[i]) {
+      std::printf("%s%-14s %.3f  %7.1f %7.1f %7.1f %7.1f\n", prefix.c_str(), d.cls.c_str(), d.score,
+                  d.bbox_x, d.bbox_y, d.bbox_w, d.bbox_h);
     }
   }
   return 0;

@@ -50,6 +50,18 @@ TEST(CenterNet, FindsTheDogAndThePersonInDarknetPhotos) {
   }
   auto horses = testing::RunSg3d(std::string("detect ") + kPhotos + "horses.jpg --json");
   EXPECT_TRUE(Finds(json::parse(horses.out), "horse", 0.5)) << horses.out;
+  // Several images at once: an object of arrays by file, each the same as alone.
+  const std::string dog_path = std::string(kPhotos) + "dog.jpg",
+                    horses_path = std::string(kPhotos) + "horses.jpg";
+  auto both = testing::RunSg3d("detect " + dog_path + " " + horses_path + " --json");
+  ASSERT_EQ(both.exit_code, 0) << both.err;
+  const json b = json::parse(both.out);
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[dog_path], d);
+  EXPECT_EQ(b[horses_path], json::parse(horses.out));
+  auto missing = testing::RunSg3d("detect " + dog_path + " /nonexistent/x.jpg");
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("/nonexistent/x.jpg"), std::string::npos) << missing.err;
 }
 
 double BoxIou(const Detection& a, const Detection& b) {
