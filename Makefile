@@ -19,6 +19,7 @@ configure: deps
 models: deps
 	scripts/fetch-models
 	scripts/fetch-web
+	scripts/fetch-tfjs
 
 build: configure models
 	cmake --build $(BUILD) -j$(JOBS)

@@ -7,11 +7,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "detect/centernet_detector.h"
+#include "detect/centernet_xnnpack.h"
+#include "detect/tfjs_graph.h"
 #include "framing/image_io.h"
 #include "raycast/raycast_scene.h"
 #include "tests/test_support.h"
@@ -102,6 +107,63 @@ TEST(CenterNet, XnnpackAndOpenCvGiveTheSameDetections) {
     ASSERT_EQ(out.size(), alone.size());
     for (size_t i = 0; i < out.size(); ++i) EXPECT_EQ(out[i].score, alone[i].score);
   }
+}
+
+// The XNNPACK network against TensorFlow.js itself (scripts/fetch-tfjs, run by make), which
+// defines what the graph computes: the same heatmap and box sides, to float rounding, on a
+// darknet photo.
+TEST(CenterNet, XnnpackMatchesTensorFlowJs) {
+  const char* env = std::getenv("SG3D_TFJS_DIR");
+  const std::string tfjs =
+      env && *env ? env : std::string(std::getenv("HOME")) + "/.cache/sg3d/tfjs";
+  ASSERT_TRUE(std::filesystem::exists(tfjs + "/node_modules/@tensorflow/tfjs-core"))
+      << tfjs << ": run scripts/fetch-tfjs";
+  constexpr int kSide = 512;
+  Image8 photo;
+  ReadColorImage(std::string(kPhotos) + "dog.jpg", &photo);
+  std::string rgb(static_cast<size_t>(kSide) * kSide * 3, '\0');  // nearest resize, BGR → RGB
+  std::vector<float> input(rgb.size() + XnnNetwork::kInputPadding);
+  for (int y = 0; y < kSide; ++y) {
+    for (int x = 0; x < kSide; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        const uint8_t v = photo.at(x * photo.width / kSide, y * photo.height / kSide, 2 - c);
+        rgb[(static_cast<size_t>(y) * kSide + x) * 3 + c] = static_cast<char>(v);
+        input[(static_cast<size_t>(y) * kSide + x) * 3 + c] = v;
+      }
+    }
+  }
+  testing::TempDir dir;
+  const std::string in = dir / "dog.rgb";
+  testing::WriteFile(in, rgb);
+  const std::string model = DefaultCenterNetDir();
+  const auto ref = testing::RunCommand(
+      "node " + std::string(SG3D_SOURCE_DIR) + "/tests/tfjs/reference.js " + tfjs + " " + model +
+      "/centernet.json " + model + "/centernet.bin 512 tower_0/keypoints,tower_0/wh " + in);
+  ASSERT_EQ(ref.exit_code, 0) << ref.err;
+  EXPECT_EQ(ref.out, "1x128x128x80\n1x128x128x4\n");
+  const tfjs::Graph graph(model + "/centernet.json", model + "/centernet.bin");
+  XnnNetwork net(graph, "tower_0/keypoints", "tower_0/wh", kSide, 1);
+  net.Run(input.data());
+  auto floats = [](const std::string& path) {
+    const std::string bytes = testing::ReadFile(path);
+    std::vector<float> v(bytes.size() / 4);
+    std::memcpy(v.data(), bytes.data(), bytes.size());
+    return v;
+  };
+  const std::vector<float> heat = floats(in + ".0.f32"), boxes = floats(in + ".1.f32");
+  ASSERT_EQ(heat.size(), 128u * 128 * 80);
+  ASSERT_EQ(boxes.size(), 128u * 128 * 4);
+  double heat_diff = 0, box_diff = 0, peak = 0;
+  for (size_t i = 0; i < heat.size(); ++i) {
+    heat_diff = std::max(heat_diff, double(std::abs(heat[i] - net.heat()[i])));
+    peak = std::max(peak, double(heat[i]));
+  }
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    box_diff = std::max(box_diff, double(std::abs(boxes[i] - net.boxes()[i])));
+  }
+  EXPECT_GT(peak, 0.3);        // the photo's subjects are there
+  EXPECT_LT(heat_diff, 1e-5);  // measured 8e-7
+  EXPECT_LT(box_diff, 0.02);   // input pixels; measured 0.003
 }
 
 // A smaller input (the head's upsampling scaled with it) still sees the photos' subjects, with
