@@ -131,7 +131,7 @@ TEST(CenterNetBuild, RuntimesAgreeInTheStageAndThePriorCountsItsDrops) {
   ASSERT_NE(at, std::string::npos) << sum;
   const size_t start = sum.rfind(' ', at - 1) + 1;
   const size_t dropped = std::stoul(sum.substr(start, at - start));
-  EXPECT_GT(dropped, 0u) << sum;  // 7 here: bottles, potted plants, a traffic light
+  EXPECT_GT(dropped, 0u) << sum;  // 5 here: a bottle and potted plants
   EXPECT_EQ(rows["noprior"].size(), rows["xnnpack"].size() + dropped) << sum;
   EXPECT_EQ(summary["noprior"].find("dropped"), std::string::npos);
 }

@@ -282,17 +282,38 @@ std::vector<Eigen::Vector3d> Patch(Eigen::Vector3d lo, Eigen::Vector3d hi) {
 // Trust from geometry: the surface in a box must be able to be its class's object.
 TEST(GeometryProblem, DropsWallFridgesFloorBedsAndTinyBeds) {
   const std::vector<double> floors{0.0};
-  const auto wall = Patch({0, 0, 0.5}, {1.2, 0, 1.8});  // 1.2 × 1.3 m, vertical, flat
-  EXPECT_NE(GeometryProblem("refrigerator", wall, floors).find("flat"), std::string::npos);
-  EXPECT_EQ(GeometryProblem("tv", wall, floors), "");  // a tv is flat on a wall
+  const auto door = Patch({0, 0, 0.5}, {0.7, 0, 1.8});  // 0.7 × 1.3 m, vertical, flat
+  // The plane goes on around the box: a wall, not a refrigerator.
+  const auto wall_around = Patch({-0.3, 0, 0.2}, {1.0, 0, 2.1});
+  EXPECT_NE(GeometryProblem("refrigerator", door, wall_around, floors).find("larger flat"),
+            std::string::npos);
+  EXPECT_EQ(GeometryProblem("tv", door, wall_around, floors), "");  // a tv may be flat on a wall
+  // Around the box the wall is 0.6 m behind: the door of a refrigerator standing there.
+  const auto wall_behind = Patch({-0.3, 0.6, 0.2}, {1.0, 0.6, 2.1});
+  EXPECT_EQ(GeometryProblem("refrigerator", door, wall_behind, floors), "");
   const auto floor = Patch({0, 0, 0.01}, {2, 1.5, 0.01});
-  EXPECT_NE(GeometryProblem("bed", floor, floors).find("the floor"), std::string::npos);
+  EXPECT_NE(GeometryProblem("bed", floor, {}, floors).find("the floor"), std::string::npos);
   const auto mattress = Patch({0, 0, 0.55}, {2, 1.5, 0.55});  // the same, 0.55 m up
-  EXPECT_EQ(GeometryProblem("bed", mattress, floors), "");
-  EXPECT_EQ(GeometryProblem("bed", floor, {}), "");          // no storey known: kept
+  EXPECT_EQ(GeometryProblem("bed", mattress, {}, floors), "");
+  EXPECT_EQ(GeometryProblem("bed", floor, {}, {}), "");      // no storey known: kept
   const auto cushion = Patch({0, 0, 0.4}, {0.3, 0.3, 0.6});  // 0.47 m across, not flat
-  EXPECT_NE(GeometryProblem("bed", cushion, floors).find("at least"), std::string::npos);
-  EXPECT_EQ(GeometryProblem("chair", cushion, floors), "");
+  EXPECT_NE(GeometryProblem("bed", cushion, {}, floors).find("at least"), std::string::npos);
+  EXPECT_EQ(GeometryProblem("chair", cushion, {}, floors), "");
+}
+
+// The points around a box in front of a wall are the wall's.
+TEST(GeometryProblem, SurfaceAroundSeesWhatIsBesideTheBox) {
+  Mesh m = testing::BoxMesh({-0.5, -0.5, 2.0}, {0.5, 0.5, 2.6});
+  m.Append(testing::BoxMesh({-4, -4, 6}, {4, 4, 6.2}));
+  const RaycastScene scene(m);
+  Detection box;  // the object's image: 200-px frame, 90°, so ±0.5 m at 2 m is x 50…150
+  box.bbox_x = 50;
+  box.bbox_y = 50;
+  box.bbox_w = 100;
+  box.bbox_h = 100;
+  const auto around = SurfaceAround(scene, Pose{}, FrameSpec{0, 0, 90, 200}, box);
+  ASSERT_EQ(around.size(), 4u * 48);  // all inside the frame, all on the wall
+  for (const Eigen::Vector3d& p : around) EXPECT_NEAR(p.z(), 6.0, 1e-4);
 }
 
 }  // namespace

@@ -39,7 +39,9 @@ class CenterNetDetector : public Detector {
     for (Detection& d : net_.Detect(*frame.image, options_.decode_threshold)) {
       std::vector<Eigen::Vector3d> points;
       if (scene_) d.mask = DepthLayerMask(*scene_, pose_, frame.spec, d, options_, &points);
-      if (d.mask && options_.geometry_prior && !GeometryProblem(d.cls, points, floor_z_).empty()) {
+      if (d.mask && options_.geometry_prior &&
+          !GeometryProblem(d.cls, points, SurfaceAround(*scene_, pose_, frame.spec, d), floor_z_)
+               .empty()) {
         ++dropped_;
         continue;
       }
@@ -79,19 +81,73 @@ class CenterNetDetector : public Detector {
 
 }  // namespace
 
-std::string GeometryProblem(const std::string& cls, const std::vector<Eigen::Vector3d>& points,
-                            const std::vector<double>& floor_z) {
-  const SurfaceShape shape = ShapeOfPoints(points);
-  if (std::string why = ShapeProblem(cls, shape); !why.empty()) return why;
-  if (shape.thickness < kFlatThickness && std::abs(shape.normal.z()) > 0.9) {
-    double z = 0;
-    for (const Eigen::Vector3d& p : points) z += p.z();
-    z /= static_cast<double>(points.size());
-    for (double f : floor_z) {
-      if (std::abs(z - f) <= kFloorTolerance) return "the floor, not a " + cls;
+std::vector<Eigen::Vector3d> SurfaceAround(const RaycastScene& scene, const Pose& pose,
+                                           const FrameSpec& spec, const Detection& box) {
+  const double margin = std::max(8.0, 0.15 * std::max(box.bbox_w, box.bbox_h));
+  const double x0 = box.bbox_x - margin, y0 = box.bbox_y - margin;
+  const double x1 = box.bbox_x + box.bbox_w + margin, y1 = box.bbox_y + box.bbox_h + margin;
+  const Eigen::Matrix3d world_from_frame = pose.rotation.toRotationMatrix() * spec.PanoFromFrame();
+  const PinholeModel model = spec.Model();
+  std::vector<Ray> rays;
+  auto add = [&](double x, double y) {
+    if (x < 0 || y < 0 || x >= spec.size || y >= spec.size) return;  // outside the frame
+    Ray r;
+    r.origin = pose.position.cast<float>();
+    r.direction = (world_from_frame * model.PixelToRay(x, y)).cast<float>();
+    rays.push_back(r);
+  };
+  const int n = 48;  // samples per side
+  for (int k = 0; k < n; ++k) {
+    const double t = (k + 0.5) / n;
+    add(x0 + t * (x1 - x0), y0), add(x0 + t * (x1 - x0), y1);
+    add(x0, y0 + t * (y1 - y0)), add(x1, y0 + t * (y1 - y0));
+  }
+  std::vector<Eigen::Vector3d> out;
+  const std::vector<RayHit> hits = scene.FirstHits(rays);
+  for (size_t i = 0; i < hits.size(); ++i) {
+    if (hits[i].face != kInvalidFace) {
+      out.push_back((rays[i].origin + hits[i].t * rays[i].direction).cast<double>());
     }
   }
-  return "";
+  return out;
+}
+
+std::string GeometryProblem(const std::string& cls, const std::vector<Eigen::Vector3d>& points,
+                            const std::vector<Eigen::Vector3d>& around,
+                            const std::vector<double>& floor_z) {
+  const SurfaceShape shape = ShapeOfPoints(points);
+  const ObjectPrior& prior = PriorOf(cls);
+  char buf[160];
+  if (shape.length < prior.min_length_m) {
+    std::snprintf(buf, sizeof buf, "%.2f m long, a %s is at least %.2f m", shape.length,
+                  cls.c_str(), prior.min_length_m);
+    return buf;
+  }
+  if (shape.thickness >= kFlatThickness || points.empty()) return "";
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) centre += p;
+  centre /= static_cast<double>(points.size());
+  const bool horizontal = std::abs(shape.normal.z()) > 0.9;
+  const bool vertical = std::abs(shape.normal.z()) < 0.3;
+  if (horizontal) {
+    for (double f : floor_z) {
+      if (std::abs(centre.z() - f) <= kFloorTolerance) return "the floor, not a " + cls;
+    }
+  }
+  if ((horizontal && prior.flat_horizontal) || (vertical && prior.flat_vertical)) return "";
+  // A flat face of an object (a refrigerator's door seen head-on) ends where its box ends; a
+  // wall or a floor goes on past it. Only the second is not the object.
+  size_t on_plane = 0;
+  for (const Eigen::Vector3d& p : around) {
+    on_plane += std::abs((p - centre).dot(shape.normal)) < kPlaneContinues;
+  }
+  if (around.empty() || 2 * on_plane < around.size()) return "";
+  std::snprintf(buf, sizeof buf, "part of a larger flat %s surface, a %s is not flat",
+                horizontal ? "horizontal"
+                : vertical ? "vertical"
+                           : "slanted",
+                cls.c_str());
+  return buf;
 }
 
 std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,

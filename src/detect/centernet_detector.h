@@ -44,9 +44,21 @@ std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& world_f
                                   std::vector<Eigen::Vector3d>* points = nullptr);
 inline constexpr size_t kMaxShapePoints = 4096;
 
-// Why the surface `points` of a box of class `cls` cannot be that object (the object prior, or
-// a storey's floor: flat, horizontal, within kFloorTolerance of one of `floor_z`), or "".
+// The mesh points seen just outside a box: 48 rays along each side of the box grown by
+// max(8 px, 15 % of its larger side), those inside the frame.
+std::vector<Eigen::Vector3d> SurfaceAround(const RaycastScene& scene, const Pose& world_from_pano,
+                                           const FrameSpec& spec, const Detection& box);
+
+// Points around a flat surface this close to its plane (m) continue it.
+inline constexpr double kPlaneContinues = 0.03;
+
+// Why the surface `points` of a box of class `cls` cannot be that object, or "". Three rules
+// (docs/FRAMING.md): shorter than the class's min_length_m (geometry/object_prior.h); flat,
+// horizontal and within kFloorTolerance of one of `floor_z` (the floor); flat in an orientation
+// the class is never flat in, and part of a larger flat surface: at least half of `around`
+// (SurfaceAround) on its plane (a wall, not a refrigerator's door).
 std::string GeometryProblem(const std::string& cls, const std::vector<Eigen::Vector3d>& points,
+                            const std::vector<Eigen::Vector3d>& around,
                             const std::vector<double>& floor_z);
 
 // `mesh` may be empty: then every mask comes from GrabCut.
