@@ -3,10 +3,11 @@
 //     AVX2), per thread: the arithmetic ceiling.
 //   - BM_Sgemm: OpenBLAS single-precision GEMM, square and shaped like the network's biggest
 //     1 × 1 convolutions: what a tuned kernel reaches with memory traffic.
-//   - BM_XnnpackForward: the network alone on XNNPACK, one core, against that floor.
+//   - BM_XnnpackForward: the network alone on XNNPACK, one core, against that floor, also with
+//     several frames per pass (a batch).
 //   - BM_CenterNetFrame800: one 800×800 frame (resized to the graph's 512×512 input), forward
-//     pass and decoding; BM_CenterNetBatch/N: N frames in one pass (time per frame);
-//     BM_CenterNetThreads/T: OpenCV's thread count; BM_CenterNetLoad: the model load.
+//     pass and decoding; BM_CenterNetTwoCallers: two frames at a time, as the detect stage
+//     runs them; BM_CenterNetOpenCvThreads/T: OpenCV's thread count; BM_CenterNetLoad.
 // `centernet_bench --cost` prints the network's multiply-adds and last-pass milliseconds by
 // layer type instead of benchmarking.
 #include <benchmark/benchmark.h>
@@ -100,17 +101,26 @@ BENCHMARK(BM_Sgemm)
 
 // The XNNPACK forward pass alone (no resize, no decoding), one core: what is compared with the
 // floor above.
+// Args: input side, frames per pass (a batch); time per frame.
 void BM_XnnpackForward(benchmark::State& state) {
   const std::string dir = DefaultCenterNetDir();
   const tfjs::Graph graph(dir + "/centernet.json", dir + "/centernet.bin");
-  const int side = static_cast<int>(state.range(0));
-  XnnNetwork net(graph, "tower_0/keypoints", "tower_0/wh", side, 1);
-  std::vector<float> input(static_cast<size_t>(side) * side * 3 + XnnNetwork::kInputPadding,
-                           128.0f);
+  const int side = static_cast<int>(state.range(0)), batch = static_cast<int>(state.range(1));
+  XnnNetwork net(graph, "tower_0/keypoints", "tower_0/wh", side, 1, batch);
+  std::vector<float> input(
+      static_cast<size_t>(batch) * side * side * 3 + XnnNetwork::kInputPadding, 128.0f);
   for (auto _ : state) net.Run(input.data());
-  state.SetLabel("input " + std::to_string(side));
+  state.counters["ms_per_frame"] = benchmark::Counter(
+      1e3 * state.iterations() * batch, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel("input " + std::to_string(side) + ", batch " + std::to_string(batch));
 }
-BENCHMARK(BM_XnnpackForward)->Arg(512)->Arg(384)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_XnnpackForward)
+    ->Args({512, 1})
+    ->Args({512, 2})
+    ->Args({512, 4})
+    ->Args({384, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 Image8 Frame800() {
   Image8 photo;
@@ -175,21 +185,6 @@ BENCHMARK(BM_CenterNetTwoCallers)
     ->Threads(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-
-// Arg: frames per forward pass (OpenCV; XNNPACK runs them one by one); time per frame.
-void BM_CenterNetBatch(benchmark::State& state) {
-  const CenterNet net(DefaultCenterNetDir(), CenterNetRuntime::kOpenCv);
-  const Image8 frame = Frame800();
-  const std::vector<const Image8*> batch(state.range(0), &frame);
-  for (auto _ : state) {
-    auto d = net.DetectBatch(batch, 0.3);
-    benchmark::DoNotOptimize(d.data());
-  }
-  state.counters["ms_per_frame"] =
-      benchmark::Counter(1e3 * state.iterations() * state.range(0),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-BENCHMARK(BM_CenterNetBatch)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Arg: OpenCV's thread count.
 void BM_CenterNetOpenCvThreads(benchmark::State& state) {

@@ -36,25 +36,26 @@ constexpr int kInput = 512;  // the graph's input is 1 × 512 × 512 × 3, RGB 0
 constexpr const char* kHeatmap = "tower_0/keypoints";
 constexpr const char* kBoxes = "tower_0/wh";
 
-// Heatmap peaks of image n of a batch as boxes in that image's pixels. `heat` holds the class
-// scores and `wh` the box sides (left, top, right, bottom, in input pixels) of a grid of gh × gw
-// cells; value (c, y, x) of image n is at n · image_stride + c · channel_stride +
-// (y · gw + x) · pixel_stride, with strides of each map (NCHW from OpenCV, NHWC from XNNPACK).
+// The network's two outputs: `heat`, the class scores, and `wh`, the box sides (left, top,
+// right, bottom, in input pixels), on a grid of gh × gw cells; value (c, y, x) is at
+// c · channel_stride + (y · gw + x) · pixel_stride, with each map's strides (NCHW from OpenCV,
+// NHWC from XNNPACK).
 struct HeadOutput {
   const float* heat = nullptr;
   const float* wh = nullptr;
   int classes = 0, gh = 0, gw = 0;
-  size_t channel_stride = 0, pixel_stride = 0, image_stride = 0;  // of heat
-  size_t wh_channel_stride = 0, wh_pixel_stride = 0, wh_image_stride = 0;
+  size_t channel_stride = 0, pixel_stride = 0;  // of heat
+  size_t wh_channel_stride = 0, wh_pixel_stride = 0;
 };
 
-std::vector<Detection> Decode(const HeadOutput& o, int n, int input, const Image8& bgr,
+// Heatmap peaks as boxes in the image's pixels, for an input of input × input pixels.
+std::vector<Detection> Decode(const HeadOutput& o, int input, const Image8& bgr,
                               const std::vector<std::string>& labels, double min_score,
                               int max_detections) {
   const int gh = o.gh, gw = o.gw;
   const size_t cs = o.channel_stride, ps = o.pixel_stride;
-  const float* hp = o.heat + static_cast<size_t>(n) * o.image_stride;
-  const float* bp = o.wh + static_cast<size_t>(n) * o.wh_image_stride;
+  const float* hp = o.heat;
+  const float* bp = o.wh;
   const double sx = static_cast<double>(bgr.width) / input,
                sy = static_cast<double>(bgr.height) / input;
   const int stride = input / gw;
@@ -409,70 +410,49 @@ CenterNet::~CenterNet() = default;
 
 std::vector<Detection> CenterNet::Detect(const Image8& bgr, double min_score,
                                          int max_detections) const {
-  return DetectBatch({&bgr}, min_score, max_detections).at(0);
-}
-
-std::vector<std::vector<Detection>> CenterNet::DetectBatch(const std::vector<const Image8*>& bgr,
-                                                           double min_score,
-                                                           int max_detections) const {
-  std::vector<cv::Mat> images;
-  for (const Image8* im : bgr) {
-    SG3D_CHECK(im != nullptr && im->channels == 3 && im->width > 0 && im->height > 0);
-    images.emplace_back(im->height, im->width, CV_8UC3, const_cast<uint8_t*>(im->data.data()));
-  }
-  std::vector<std::vector<Detection>> all;
+  SG3D_CHECK(bgr.channels == 3 && bgr.width > 0 && bgr.height > 0);
+  const cv::Mat image(bgr.height, bgr.width, CV_8UC3, const_cast<uint8_t*>(bgr.data.data()));
+  HeadOutput o;
   if (impl_->runtime == CenterNetRuntime::kXnnpack) {
     std::unique_ptr<Impl::Slot> slot = impl_->Acquire();
     XnnNetwork& net = *slot->net;
-    for (size_t n = 0; n < images.size(); ++n) {
-      // As blobFromImage: a bilinear resize to the input, BGR → RGB, 0…255 floats; NHWC.
-      cv::Mat resized, rgb;
-      const int in = impl_->input;
-      cv::resize(images[n], resized, cv::Size(in, in), 0, 0, cv::INTER_LINEAR);
-      cv::cvtColor(resized, rgb, cv::COLOR_BGR2RGB);
-      cv::Mat input(in, in, CV_32FC3, slot->input.data());
-      rgb.convertTo(input, CV_32F);
-      net.Run(slot->input.data());
-      HeadOutput o;  // NHWC
-      o.heat = net.heat();
-      o.wh = net.boxes();
-      o.classes = net.classes();
-      o.gh = net.grid_h();
-      o.gw = net.grid_w();
-      o.channel_stride = 1;
-      o.pixel_stride = o.classes;
-      o.wh_channel_stride = 1;
-      o.wh_pixel_stride = 4;
-      all.push_back(Decode(o, 0, in, *bgr[n], impl_->labels, min_score, max_detections));
-    }
+    // As blobFromImage: a bilinear resize to the input, BGR → RGB, 0…255 floats; NHWC.
+    cv::Mat resized, rgb;
+    const int in = impl_->input;
+    cv::resize(image, resized, cv::Size(in, in), 0, 0, cv::INTER_LINEAR);
+    cv::cvtColor(resized, rgb, cv::COLOR_BGR2RGB);
+    cv::Mat input(in, in, CV_32FC3, slot->input.data());
+    rgb.convertTo(input, CV_32F);
+    net.Run(slot->input.data());
+    o.heat = net.heat();
+    o.wh = net.boxes();
+    o.classes = net.classes();
+    o.gh = net.grid_h();
+    o.gw = net.grid_w();
+    o.channel_stride = 1;  // NHWC
+    o.pixel_stride = o.classes;
+    o.wh_channel_stride = 1;
+    o.wh_pixel_stride = 4;
+    std::vector<Detection> out = Decode(o, in, bgr, impl_->labels, min_score, max_detections);
     impl_->Release(std::move(slot));
-    return all;
+    return out;
   }
-  const cv::Mat blob = cv::dnn::blobFromImages(images, 1.0, cv::Size(kInput, kInput), cv::Scalar(),
-                                               /*swapRB=*/true, /*crop=*/false, CV_32F);
+  const cv::Mat blob = cv::dnn::blobFromImage(image, 1.0, cv::Size(kInput, kInput), cv::Scalar(),
+                                              /*swapRB=*/true, /*crop=*/false, CV_32F);
   std::vector<cv::Mat> outs;
-  {
-    std::lock_guard<std::mutex> lock(impl_->mutex);
-    impl_->net.setInput(blob);
-    impl_->net.forward(outs, std::vector<cv::String>{impl_->heat_layer, impl_->box_layer});
-  }
-  for (size_t n = 0; n < bgr.size(); ++n) {
-    HeadOutput o;  // NCHW
-    o.heat = outs[0].ptr<float>();
-    o.wh = outs[1].ptr<float>();
-    o.classes = outs[0].size[1];
-    o.gh = outs[0].size[2];
-    o.gw = outs[0].size[3];
-    o.channel_stride = static_cast<size_t>(o.gh) * o.gw;
-    o.pixel_stride = 1;
-    o.image_stride = o.classes * o.channel_stride;
-    o.wh_channel_stride = o.channel_stride;
-    o.wh_pixel_stride = 1;
-    o.wh_image_stride = 4 * o.channel_stride;
-    all.push_back(
-        Decode(o, static_cast<int>(n), kInput, *bgr[n], impl_->labels, min_score, max_detections));
-  }
-  return all;
+  std::lock_guard<std::mutex> lock(impl_->mutex);  // one pass at a time, and its outputs
+  impl_->net.setInput(blob);
+  impl_->net.forward(outs, std::vector<cv::String>{impl_->heat_layer, impl_->box_layer});
+  o.heat = outs[0].ptr<float>();
+  o.wh = outs[1].ptr<float>();
+  o.classes = outs[0].size[1];
+  o.gh = outs[0].size[2];
+  o.gw = outs[0].size[3];
+  o.channel_stride = static_cast<size_t>(o.gh) * o.gw;  // NCHW
+  o.pixel_stride = 1;
+  o.wh_channel_stride = o.channel_stride;
+  o.wh_pixel_stride = 1;
+  return Decode(o, kInput, bgr, impl_->labels, min_score, max_detections);
 }
 
 std::vector<CenterNet::LayerCost> CenterNet::Cost() const {

@@ -21,7 +21,7 @@ std::string DefaultCenterNetDir();
 // rounding (tests/centernet_test.cc).
 enum class CenterNetRuntime {
   kXnnpack,  // one single-threaded runtime per concurrent caller: frames run side by side
-  kOpenCv,   // OpenCV DNN: one pass at a time, parallel inside; batches in one pass
+  kOpenCv,   // OpenCV DNN: one pass at a time, parallel inside
 };
 // "xnnpack" or "opencv"; throws naming the option otherwise.
 CenterNetRuntime ParseCenterNetRuntime(const std::string& name);
@@ -44,11 +44,6 @@ class CenterNet {
   // each, made on first need); with OpenCV one pass runs at a time.
   std::vector<Detection> Detect(const Image8& bgr, double min_score,
                                 int max_detections = 100) const;
-
-  // The same for several images: with OpenCV in one forward pass (a batch of N × 3 × 512 ×
-  // 512), with XNNPACK one pass after another on this thread.
-  std::vector<std::vector<Detection>> DetectBatch(const std::vector<const Image8*>& bgr,
-                                                  double min_score, int max_detections = 100) const;
 
   // What one 512 × 512 pass costs: multiply-adds by layer type (convolutions by kind), and,
   // after at least one OpenCV pass, that pass's milliseconds by layer type. Counted on the

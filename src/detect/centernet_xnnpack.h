@@ -16,7 +16,7 @@ class Graph;
 
 class XnnNetwork {
  public:
-  // The subgraph from the placeholder to the nodes `heat` and `boxes`, for an input of
+  // The subgraph from the placeholder to the nodes `heat` and `boxes`, for `batch` inputs of
   // input × input × 3. `threads` ≤ 1 runs each pass on the caller's thread. Throws sg3d::Error
   // naming the model file for an op it cannot express.
   XnnNetwork(const tfjs::Graph& graph, const std::string& heat, const std::string& boxes, int input,
