@@ -53,6 +53,10 @@ __attribute__((target("avx2,fma"))) double Fma256Loop(int64_t iterations) {
 
 void BM_FmaPeak(benchmark::State& state) {
   const bool avx512 = __builtin_cpu_supports("avx512f");
+  if (!avx512 && !(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))) {
+    state.SkipWithError("neither AVX-512 nor AVX2 with FMA on this CPU");
+    return;
+  }
   const int threads = static_cast<int>(state.range(0));
   const int64_t n = 20'000'000;
   const double lanes = avx512 ? 16 : 8;
