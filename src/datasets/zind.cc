@@ -314,12 +314,24 @@ Scan ReadZind(const std::string& src, const SourceOptions& options) {
       Fail(path, ": scale_meters_per_coordinate.", floor_id, ": expected a positive number");
     }
     double top = floor_z;
+    if (!floor.is_object()) Fail(fwhere, ": expected an object of complete rooms");
     for (const auto& [room_id, complete] : floor.items()) {
       bool shaped = false;
+      if (!complete.is_object()) {
+        Fail(fwhere, ".", room_id, ": expected an object of partial rooms");
+      }
       for (const auto& [partial_id, partial] : complete.items()) {
+        const std::string pwhere = fwhere + "." + room_id + "." + partial_id;
+        if (!partial.is_object()) Fail(pwhere, ": expected an object of panoramas");
         // Primary panoramas first: the annotator drew the room from them.
         std::vector<std::pair<std::string, const Json*>> panos;
-        for (const auto& [pano_id, pano] : partial.items()) panos.emplace_back(pano_id, &pano);
+        for (const auto& [pano_id, pano] : partial.items()) {
+          if (!pano.is_object()) Fail(pwhere, ".", pano_id, ": expected a panorama (an object)");
+          if (pano.contains("is_primary") && !pano["is_primary"].is_boolean()) {
+            Fail(pwhere, ".", pano_id, ".is_primary: expected true or false");
+          }
+          panos.emplace_back(pano_id, &pano);
+        }
         std::stable_sort(panos.begin(), panos.end(), [](const auto& a, const auto& b) {
           return a.second->value("is_primary", false) > b.second->value("is_primary", false);
         });
