@@ -110,9 +110,9 @@ void BM_XnnpackForward(benchmark::State& state) {
   const std::string dir = DefaultCenterNetDir();
   const tfjs::Graph graph(dir + "/centernet.json", dir + "/centernet.bin");
   const int side = static_cast<int>(state.range(0)), batch = static_cast<int>(state.range(1));
-  XnnNetwork net(graph, "tower_0/keypoints", "tower_0/wh", side, 1, batch);
-  std::vector<float> input(
-      static_cast<size_t>(batch) * side * side * 3 + XnnNetwork::kInputPadding, 128.0f);
+  XnnNetwork net(graph, "tower_0/keypoints", "tower_0/wh", side, batch);
+  std::vector<float> input(static_cast<size_t>(batch) * side * side * 3 + XnnNetwork::kInputPadding,
+                           128.0f);
   for (auto _ : state) net.Run(input.data());
   state.counters["ms_per_frame"] = benchmark::Counter(
       1e3 * state.iterations() * batch, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);

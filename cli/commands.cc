@@ -468,9 +468,7 @@ int RunDetectImage(int argc, char** argv) {
                "print a JSON array (one image) or an object of arrays by file (several)");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   if (detector != "centernet") Fail("--detector: only centernet runs on plain images");
-  const CenterNetRuntime rt = ParseCenterNetRuntime(runtime);
-  CheckCenterNetInput(rt, input);
-  const CenterNet net(model_dir, rt, input);
+  const CenterNet net(model_dir, ParseCenterNetRuntime(runtime), input);  // checks `input`
   std::vector<std::vector<Detection>> found(images.size());
   Progress progress("detect", "images", images.size());
   tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {

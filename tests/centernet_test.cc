@@ -142,7 +142,7 @@ TEST(CenterNet, XnnpackMatchesTensorFlowJs) {
   ASSERT_EQ(ref.exit_code, 0) << ref.err;
   EXPECT_EQ(ref.out, "1x128x128x80\n1x128x128x4\n");
   const tfjs::Graph graph(model + "/centernet.json", model + "/centernet.bin");
-  XnnNetwork net(graph, "tower_0/keypoints", "tower_0/wh", kSide, 1);
+  XnnNetwork net(graph, "tower_0/keypoints", "tower_0/wh", kSide);
   net.Run(input.data());
   auto floats = [](const std::string& path) {
     const std::string bytes = testing::ReadFile(path);

@@ -5,6 +5,7 @@
 #include "util/blob.h"
 #include "util/checksum.h"
 #include "util/error.h"
+#include "util/majority.h"
 #include "util/progress.h"
 #include "util/rle.h"
 
@@ -132,6 +133,21 @@ TEST(Progress, QuietForShortWorkElseDoneTotalAndRate) {
   EXPECT_NE(err.find("detect: 3/10 frames, "), std::string::npos) << err;
   EXPECT_NE(err.find("/s"), std::string::npos) << err;
   EXPECT_NE(err.find(", done\n"), std::string::npos) << err;
+}
+
+// Hand case: new sets A = {0,1,2,3}, B = {4,5}, faces 6, 7 in none. Earlier set 10 = {0,1,2}
+// (3 of A's 4: the same), 11 = {3,4,5,6,7} (B's 2 of 5: not more than half of 11), 12 = {4}
+// (half of B only: not the same), 13 = {99} (out of range: nothing).
+TEST(SameThings, MoreThanHalfBothWays) {
+  const std::vector<int32_t> face_new{0, 0, 0, 0, 1, 1, -1, -1};
+  SameThings same(face_new);
+  for (int64_t f : {0, 1, 2}) same.Add(10, f);
+  for (int64_t f : {3, 4, 5, 6, 7}) same.Add(11, f);
+  same.Add(12, 4);
+  same.Add(13, 99);
+  const std::map<int64_t, int32_t> m = same.Matches();
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m.at(10), 0);
 }
 
 }  // namespace

@@ -1,22 +1,18 @@
 #include "detect/centernet.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/dnn.hpp>
 #include <opencv2/dnn/shape_utils.hpp>
 #include <opencv2/imgproc.hpp>
-#include <optional>
 #include <regex>
-#include <set>
+#include <sstream>
 
 #include "detect/centernet_xnnpack.h"
 #include "detect/tfjs_graph.h"
@@ -179,7 +175,7 @@ struct CenterNet::Impl {
 
   std::unique_ptr<Slot> NewSlot() const {
     auto slot = std::make_unique<Slot>();
-    slot->net = std::make_unique<XnnNetwork>(*graph, kHeatmap, kBoxes, input, 1);
+    slot->net = std::make_unique<XnnNetwork>(*graph, kHeatmap, kBoxes, input);
     slot->input.resize(static_cast<size_t>(input) * input * 3 + XnnNetwork::kInputPadding);
     return slot;
   }

@@ -116,25 +116,18 @@ std::string GeometryProblem(const std::string& cls, const std::vector<Eigen::Vec
                             const std::vector<Eigen::Vector3d>& around,
                             const std::vector<double>& floor_z) {
   const SurfaceShape shape = ShapeOfPoints(points);
-  const ObjectPrior& prior = PriorOf(cls);
-  char buf[160];
-  if (shape.length < prior.min_length_m) {
-    std::snprintf(buf, sizeof buf, "%.2f m long, a %s is at least %.2f m", shape.length,
-                  cls.c_str(), prior.min_length_m);
-    return buf;
-  }
+  if (std::string why = LengthProblem(cls, shape); !why.empty()) return why;
   if (shape.thickness >= kFlatThickness || points.empty()) return "";
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& p : points) centre += p;
   centre /= static_cast<double>(points.size());
-  const bool horizontal = std::abs(shape.normal.z()) > 0.9;
-  const bool vertical = std::abs(shape.normal.z()) < 0.3;
-  if (horizontal) {
+  if (IsHorizontal(shape)) {
     for (double f : floor_z) {
       if (std::abs(centre.z() - f) <= kFloorTolerance) return "the floor, not a " + cls;
     }
   }
-  if ((horizontal && prior.flat_horizontal) || (vertical && prior.flat_vertical)) return "";
+  const std::string flat = FlatProblem(cls, shape);
+  if (flat.empty()) return "";
   // A flat face of an object (a refrigerator's door seen head-on) ends where its box ends; a
   // wall or a floor goes on past it. Only the second is not the object.
   size_t on_plane = 0;
@@ -142,12 +135,7 @@ std::string GeometryProblem(const std::string& cls, const std::vector<Eigen::Vec
     on_plane += std::abs((p - centre).dot(shape.normal)) < kPlaneContinues;
   }
   if (around.empty() || 2 * on_plane < around.size()) return "";
-  std::snprintf(buf, sizeof buf, "part of a larger flat %s surface, a %s is not flat",
-                horizontal ? "horizontal"
-                : vertical ? "vertical"
-                           : "slanted",
-                cls.c_str());
-  return buf;
+  return flat + ", and part of a larger flat surface";
 }
 
 std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,

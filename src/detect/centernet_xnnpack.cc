@@ -42,7 +42,6 @@ struct Value {
 struct XnnNetwork::Impl {
   xnn_subgraph_t subgraph = nullptr;
   xnn_runtime_t runtime = nullptr;
-  pthreadpool_t pool = nullptr;
   std::deque<std::vector<float>> statics;  // filters, biases, constants: outlive the runtime
   std::vector<float> heat, boxes;
   int classes = 0, grid_h = 0, grid_w = 0;
@@ -51,7 +50,6 @@ struct XnnNetwork::Impl {
   ~Impl() {
     if (runtime) xnn_delete_runtime(runtime);
     if (subgraph) xnn_delete_subgraph(subgraph);
-    if (pool) pthreadpool_destroy(pool);
   }
 
   uint32_t Define(const std::vector<size_t>& dims, const float* data = nullptr,
@@ -292,13 +290,12 @@ struct XnnNetwork::Impl {
 };
 
 XnnNetwork::XnnNetwork(const tfjs::Graph& graph, const std::string& heat, const std::string& boxes,
-                       int input, int threads, int batch)
+                       int input, int batch)
     : impl_(std::make_unique<Impl>()) {
   InitializeOnce();
   impl_->Build(graph, heat, boxes, input, batch);
-  if (threads > 1) impl_->pool = pthreadpool_create(static_cast<size_t>(threads));
-  Check(xnn_create_runtime_v2(impl_->subgraph, impl_->pool, 0, &impl_->runtime),
-        "runtime creation");
+  // No thread pool: a pass runs on the caller's thread; callers run side by side instead.
+  Check(xnn_create_runtime_v2(impl_->subgraph, nullptr, 0, &impl_->runtime), "runtime creation");
 }
 
 XnnNetwork::~XnnNetwork() = default;

@@ -17,10 +17,10 @@ class Graph;
 class XnnNetwork {
  public:
   // The subgraph from the placeholder to the nodes `heat` and `boxes`, for `batch` inputs of
-  // input × input × 3. `threads` ≤ 1 runs each pass on the caller's thread. Throws sg3d::Error
-  // naming the model file for an op it cannot express.
+  // input × input × 3. Each pass runs on the caller's thread. Throws sg3d::Error naming the
+  // model file for an op it cannot express.
   XnnNetwork(const tfjs::Graph& graph, const std::string& heat, const std::string& boxes, int input,
-             int threads, int batch = 1);
+             int batch = 1);
   ~XnnNetwork();
   XnnNetwork(const XnnNetwork&) = delete;
   XnnNetwork& operator=(const XnnNetwork&) = delete;

@@ -128,7 +128,15 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
   db::Statement count = db.Prepare(sql::kDetectFrameCount);
   count.Step();
   Progress progress("detect", "frames", static_cast<size_t>(count.Int(0)));
-  const std::vector<db::PanoramaRow> panoramas = db::ReadPanoramas(db);
+  // The panoramas that have frames, with their frames.
+  std::vector<db::PanoramaRow> panoramas;
+  std::vector<std::vector<FrameRow>> frames_of;
+  for (db::PanoramaRow& pano : db::ReadPanoramas(db)) {
+    std::vector<FrameRow> frames = frame_reader.Of(pano.id);
+    if (frames.empty()) continue;
+    panoramas.push_back(std::move(pano));
+    frames_of.push_back(std::move(frames));
+  }
   // One sampler while the panorama size stays: its maps (per pitch, FoV and size) are made once.
   std::unique_ptr<FrameSampler> sampler;
   std::pair<int, int> sampler_size;
@@ -149,8 +157,7 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
       pano_image = next_image.get();  // rethrows a decoding error naming the file
       if (p + 1 < panoramas.size()) next_image = decode(p + 1);
     }
-    const std::vector<FrameRow> frames = frame_reader.Of(pano.id);
-    if (frames.empty()) continue;
+    const std::vector<FrameRow>& frames = frames_of[p];
     ++result.panoramas;
     std::vector<FrameSpec> specs;
     for (const FrameRow& f : frames) specs.push_back(f.spec);

@@ -81,27 +81,32 @@ SurfaceShape ShapeOfPoints(const std::vector<Eigen::Vector3d>& pts) {
   return s;
 }
 
-std::string ShapeProblem(const std::string& cls, const SurfaceShape& shape) {
-  char buf[160];
+std::string LengthProblem(const std::string& cls, const SurfaceShape& shape) {
   const ObjectPrior& prior = PriorOf(cls);
-  if (shape.length < prior.min_length_m) {
-    std::snprintf(buf, sizeof buf, "%.2f m long, a %s is at least %.2f m", shape.length,
-                  cls.c_str(), prior.min_length_m);
-    return buf;
-  }
-  if (shape.thickness < kFlatThickness) {
-    const bool horizontal = std::abs(shape.normal.z()) > 0.9;
-    const bool vertical = std::abs(shape.normal.z()) < 0.3;
-    if (!((horizontal && prior.flat_horizontal) || (vertical && prior.flat_vertical))) {
-      std::snprintf(buf, sizeof buf, "flat (%.3f m thick, %s), a %s is not", shape.thickness,
-                    horizontal ? "horizontal"
-                    : vertical ? "vertical"
-                               : "slanted",
-                    cls.c_str());
-      return buf;
-    }
-  }
-  return "";
+  if (shape.length >= prior.min_length_m) return "";
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.2f m long, a %s is at least %.2f m", shape.length, cls.c_str(),
+                prior.min_length_m);
+  return buf;
+}
+
+std::string FlatProblem(const std::string& cls, const SurfaceShape& shape) {
+  if (shape.thickness >= kFlatThickness) return "";
+  const ObjectPrior& prior = PriorOf(cls);
+  const bool horizontal = IsHorizontal(shape), vertical = std::abs(shape.normal.z()) < 0.3;
+  if ((horizontal && prior.flat_horizontal) || (vertical && prior.flat_vertical)) return "";
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "flat (%.3f m thick, %s), a %s is not", shape.thickness,
+                horizontal ? "horizontal"
+                : vertical ? "vertical"
+                           : "slanted",
+                cls.c_str());
+  return buf;
+}
+
+std::string ShapeProblem(const std::string& cls, const SurfaceShape& shape) {
+  std::string why = LengthProblem(cls, shape);
+  return why.empty() ? FlatProblem(cls, shape) : why;
 }
 
 }  // namespace sg3d

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -37,8 +38,14 @@ struct SurfaceShape {
 // Of points on the surface (mesh vertices, ray hits); zero for fewer than 3.
 SurfaceShape ShapeOfPoints(const std::vector<Eigen::Vector3d>& points);
 
-// Why a surface of this shape cannot be (the seen part of) an object of class `cls`: too short,
-// or flat in an orientation the class is never flat in. "" if it can.
+// Flat (thinner than kFlatThickness) with its normal within about 25° of the vertical.
+inline bool IsHorizontal(const SurfaceShape& s) { return std::abs(s.normal.z()) > 0.9; }
+
+// Why a surface of this shape cannot be (the seen part of) an object of class `cls`, or "" if
+// it can: LengthProblem (shorter than the class's min_length_m), else FlatProblem (flat in an
+// orientation the class is never flat in).
+std::string LengthProblem(const std::string& cls, const SurfaceShape& shape);
+std::string FlatProblem(const std::string& cls, const SurfaceShape& shape);
 std::string ShapeProblem(const std::string& cls, const SurfaceShape& shape);
 
 }  // namespace sg3d

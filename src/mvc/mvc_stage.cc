@@ -10,6 +10,7 @@
 #include "db/readers.h"
 #include "sql/mvc_sql.h"
 #include "util/error.h"
+#include "util/majority.h"
 
 namespace sg3d {
 
@@ -49,16 +50,15 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   result.panoramas = panos.size();
   // People's verdicts and relabels (sg3d serve, sg3d set) on the earlier run's objects go to the
   // new object that is the same thing: more than half of each one's faces are the other's.
-  std::vector<int> face_new(mesh.NumFaces(), -1);
+  std::vector<int32_t> face_new(mesh.NumFaces(), -1);
   for (size_t k = 0; k < r.objects.size(); ++k) {
-    for (uint32_t f : r.objects[k].faces) face_new[f] = static_cast<int>(k);
+    for (uint32_t f : r.objects[k].faces) face_new[f] = static_cast<int32_t>(k);
   }
   struct Judged {
     std::optional<std::string> review, verified_at, cls;  // cls: set by hand
-    size_t faces = 0;
-    std::map<int, size_t> in_new;  // new object → shared faces
   };
   std::map<int64_t, Judged> judged;
+  SameThings same(face_new);
   {
     db::Statement s = db.Prepare(sql::kProjectReviewedObjects);
     while (s.Step()) {
@@ -66,23 +66,16 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
       if (!s.IsNull(1)) j.review = s.Text(1);
       if (!s.IsNull(2)) j.verified_at = s.Text(2);
       if (s.Int(4)) j.cls = s.Text(3);
-      ++j.faces;
-      const int64_t f = s.Int(5);
-      if (f >= 0 && f < static_cast<int64_t>(face_new.size()) && face_new[f] >= 0) {
-        ++j.in_new[face_new[f]];
-      }
+      same.Add(s.Int(0), s.Int(5));
     }
   }
   std::vector<std::string> cls(r.objects.size());
   std::vector<const Judged*> carried(r.objects.size(), nullptr);
   for (size_t k = 0; k < r.objects.size(); ++k) cls[k] = r.objects[k].cls;
-  for (const auto& [id, j] : judged) {
-    for (const auto& [k, shared] : j.in_new) {
-      if (2 * shared > j.faces && 2 * shared > r.objects[k].faces.size()) {
-        carried[k] = &j;
-        if (j.cls) cls[k] = *j.cls;
-      }
-    }
+  for (const auto& [id, k] : same.Matches()) {
+    const Judged& j = judged[id];
+    carried[k] = &j;
+    if (j.cls) cls[k] = *j.cls;
   }
   scope.ClearOutputs();
   db::Statement b = db.Prepare(sql::kProjectBuilding);

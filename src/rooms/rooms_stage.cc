@@ -86,32 +86,14 @@ void Fixtures(db::Database& db, const RoomSegmentation& seg, std::vector<RoomEvi
 // space (each holds more than half of the other's faces), or "".
 std::vector<std::string> ManualCategories(db::Database& db, const RoomSegmentation& seg) {
   std::vector<std::string> kept(seg.NumRooms());
-  struct Old {
-    std::string category;
-    size_t faces = 0;
-    std::map<int32_t, size_t> in_new;  // new room → shared faces
-  };
-  std::map<int64_t, Old> old;
+  std::map<int64_t, std::string> category;
+  SameThings same(seg.face_room);
   db::Statement s = db.Prepare(sql::kRoomsManualCategories);
   while (s.Step()) {
-    Old& o = old[s.Int(0)];
-    o.category = s.Text(1);
-    ++o.faces;
-    const int64_t f = s.Int(2);
-    if (f >= 0 && f < static_cast<int64_t>(seg.face_room.size()) && seg.face_room[f] >= 0) {
-      ++o.in_new[seg.face_room[f]];
-    }
+    category[s.Int(0)] = s.Text(1);
+    same.Add(s.Int(0), s.Int(2));
   }
-  if (old.empty()) return kept;
-  std::vector<size_t> new_faces(seg.NumRooms(), 0);
-  for (int32_t r : seg.face_room) {
-    if (r >= 0) ++new_faces[r];
-  }
-  for (const auto& [id, o] : old) {
-    for (const auto& [r, shared] : o.in_new) {
-      if (2 * shared > o.faces && 2 * shared > new_faces[r]) kept[r] = o.category;
-    }
-  }
+  for (const auto& [id, r] : same.Matches()) kept[r] = category[id];
   return kept;
 }
 
