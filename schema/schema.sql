@@ -1,4 +1,4 @@
--- The current full schema (version 7). Must equal the result of applying migrations/ in order;
+-- The current full schema (version 8). Must equal the result of applying migrations/ in order;
 -- tests/db_test.cc checks that it does.
 -- Units: metres, square metres, cubic metres, degrees; world frame right-handed, z up.
 -- Poses are world_from_camera: position (px, py, pz) and unit quaternion (qw, qx, qy, qz),
@@ -436,6 +436,24 @@ BEGIN
   INSERT INTO manual_change (table_name, row_id, column, old_value, new_value)
   VALUES ('object', NEW.id, 'review', OLD.review, NEW.review);
 END;
+
+-- Merges people made, in force (migration 8): the kept node, the merged (deleted) node's id,
+-- and a JSON snapshot of both before the merge, for undo and for carrying it over a rerun.
+CREATE TABLE object_merge (
+  change_id INTEGER PRIMARY KEY REFERENCES manual_change(id),
+  object_id INTEGER NOT NULL REFERENCES object(id) ON DELETE CASCADE,  -- kept
+  merged_id INTEGER NOT NULL,                                          -- deleted
+  snapshot  TEXT NOT NULL
+);
+CREATE INDEX object_merge_object ON object_merge(object_id);
+
+CREATE TABLE room_merge (
+  change_id INTEGER PRIMARY KEY REFERENCES manual_change(id),
+  room_id   INTEGER NOT NULL REFERENCES room(id) ON DELETE CASCADE,  -- kept
+  merged_id INTEGER NOT NULL,                                      -- deleted
+  snapshot  TEXT NOT NULL
+);
+CREATE INDEX room_merge_room ON room_merge(room_id);
 
 -- Voxel occupancy: the building-wide grid's cells (i, j, k) that each object's and room's
 -- surface touches; cell (i, j, k) spans [i s, (i + 1) s) × … with s = building.voxel_size.

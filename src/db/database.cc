@@ -106,6 +106,7 @@ BlobView Statement::Blob(int c) const {
   return b;
 }
 int Statement::ColumnCount() const { return sqlite3_column_count(stmt_); }
+int Statement::ParameterCount() const { return sqlite3_bind_parameter_count(stmt_); }
 std::string Statement::Sql() const {
   const char* s = stmt_ ? sqlite3_sql(stmt_) : nullptr;
   return s ? s : "";
@@ -281,12 +282,15 @@ void Database::Migrate(int version) {
 
 // --- Transaction -----------------------------------------------------------------------------
 
-Transaction::Transaction(Database& db) : db_(db) { db_.Exec("BEGIN IMMEDIATE"); }
+Transaction::Transaction(Database& db)
+    : db_(db), nested_(sqlite3_get_autocommit(db.RawHandle()) == 0) {
+  db_.Exec(nested_ ? "SAVEPOINT sg3d_nested" : "BEGIN IMMEDIATE");
+}
 
 Transaction::~Transaction() {
   if (!done_) {
     try {
-      db_.Exec("ROLLBACK");
+      db_.Exec(nested_ ? "ROLLBACK TO sg3d_nested; RELEASE sg3d_nested" : "ROLLBACK");
     } catch (...) {
       // Nothing to do: the connection rolls back on close anyway.
     }
@@ -294,7 +298,7 @@ Transaction::~Transaction() {
 }
 
 void Transaction::Commit() {
-  db_.Exec("COMMIT");
+  db_.Exec(nested_ ? "RELEASE sg3d_nested" : "COMMIT");
   done_ = true;
 }
 

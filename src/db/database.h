@@ -82,6 +82,8 @@ class Statement {
   std::string Text(int column) const;
   BlobView Blob(int column) const;
   int ColumnCount() const;
+  // The statement's parameters: the largest N of its ?N.
+  int ParameterCount() const;
   bool has_statement() const { return stmt_ != nullptr; }
   // The statement's SQL text as prepared.
   std::string Sql() const;
@@ -131,6 +133,9 @@ class Database {
   Statement PrepareFirst(std::string_view sql, size_t* used);
   // Runs one or more statements without parameters (DDL, migrations).
   void Exec(std::string_view sql);
+  // Runs each statement of a script in turn, each bound to those of `args` it names (?1..?N).
+  template <typename... Args>
+  void RunScript(std::string_view sql, const Args&... args);
   int64_t LastInsertRowId() const;
   // Rows changed by this connection since it opened, triggers included (total_changes64), and by
   // its latest INSERT, UPDATE or DELETE alone (changes64).
@@ -159,8 +164,24 @@ class Database {
   bool owned_ = true;
 };
 
-// BEGIN IMMEDIATE on construction; ROLLBACK on destruction unless committed. One writer
-// transaction at a time per connection (no nesting).
+template <typename... Args>
+void Database::RunScript(std::string_view sql, const Args&... args) {
+  for (;;) {
+    size_t used = 0;
+    Statement s = PrepareFirst(sql, &used);
+    sql.remove_prefix(used);
+    if (!s.has_statement()) return;
+    const int n = s.ParameterCount();
+    int i = 0;
+    ((++i <= n ? (void)s.Bind(i, args) : (void)0), ...);
+    while (s.Step()) {
+    }
+  }
+}
+
+// BEGIN IMMEDIATE on construction; ROLLBACK on destruction unless committed. Inside another
+// transaction of the connection it is a savepoint instead (RELEASE on commit, ROLLBACK TO on
+// destruction), so that a change and the stages it reruns commit or fail as one (sg3d merge).
 class Transaction {
  public:
   explicit Transaction(Database& db);
@@ -171,6 +192,7 @@ class Transaction {
 
  private:
   Database& db_;
+  bool nested_ = false;
   bool done_ = false;
 };
 

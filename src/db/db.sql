@@ -34,6 +34,10 @@ ORDER BY type, name;
 -- A run of stage ?1 whose outputs no later run cleared.
 SELECT 1 FROM stage_run WHERE stage = ?1 AND cleared_by IS NULL LIMIT 1;
 
+-- name: current_stage_parameters
+-- The options (JSON) of the latest run of stage ?1 whose outputs are still there.
+SELECT parameters FROM stage_run WHERE stage = ?1 AND cleared_by IS NULL ORDER BY id DESC LIMIT 1;
+
 -- name: mark_stage_runs_cleared
 -- The earlier runs of a stage whose outputs the run ?1 cleared.
 UPDATE stage_run SET cleared_by = ?1 WHERE stage = ?2 AND id < ?1 AND cleared_by IS NULL;
@@ -87,6 +91,9 @@ UPDATE object SET review = nullif(?2, 'unreviewed') WHERE id = ?1;
 
 -- name: vocabulary_review
 SELECT 'accepted' UNION ALL SELECT 'rejected' UNION ALL SELECT 'unreviewed';
+
+-- name: select_manual_change
+SELECT table_name, row_id, column, old_value FROM manual_change WHERE id = ?1;
 
 -- name: last_manual_change
 SELECT coalesce(max(id), 0) FROM manual_change;

@@ -103,4 +103,23 @@ void ApplyEdit(Database& db, const Edit& e) {
   txn.Commit();
 }
 
+std::pair<std::string, int64_t> UndoEdit(Database& db, int64_t change_id,
+                                         const std::string& changed_by) {
+  Statement c = db.Prepare(sql::kSelectManualChange);
+  c.BindAll(change_id);
+  if (!c.Step()) Fail("undo: no change ", change_id);
+  Edit e;
+  e.node_type = c.Text(0);
+  e.id = c.Int(1);
+  e.key = c.Text(2);
+  e.clear = c.IsNull(3);
+  if (!e.clear) e.value = c.Text(3);
+  c.Reset();
+  // A verdict taken back to none is spelt as sg3d set spells it.
+  if (e.clear && e.key == "review") e.value = "unreviewed", e.clear = false;
+  e.changed_by = changed_by;
+  ApplyEdit(db, e);
+  return {e.node_type, e.id};
+}
+
 }  // namespace sg3d::db

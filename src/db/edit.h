@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include "db/database.h"
 
@@ -25,5 +26,12 @@ std::string SettableColumns(const std::string& node_type);
 
 // One transaction; fails naming the node, the key and what was expected.
 void ApplyEdit(Database& db, const Edit& edit);
+
+// Undoes column change `change_id` of manual_change: the column takes back the value it had
+// before that change, itself recorded as a change (signed `changed_by`). Fails naming the
+// change when there is none. Merges are undone by db/merge.h UndoMerge. Returns the node's
+// type and id.
+std::pair<std::string, int64_t> UndoEdit(Database& db, int64_t change_id,
+                                         const std::string& changed_by);
 
 }  // namespace sg3d::db

@@ -16,6 +16,7 @@ const std::vector<Migration>& Migrations() {
       {5, "object_evidence", sql::k0005ObjectEvidence},
       {6, "dataset_sources", sql::k0006DatasetSources},
       {7, "review", sql::k0007Review},
+      {8, "merge", sql::k0008Merge},
   };
   return migrations;
 }

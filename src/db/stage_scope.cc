@@ -51,4 +51,11 @@ bool StageIsCurrent(Database& db, std::string_view stage) {
   return s.Step();
 }
 
+std::optional<std::string> CurrentStageParameters(Database& db, std::string_view stage) {
+  Statement s = db.Prepare(sql::kCurrentStageParameters);
+  s.BindAll(stage);
+  if (!s.Step()) return std::nullopt;
+  return s.Text(0);
+}
+
 }  // namespace sg3d::db

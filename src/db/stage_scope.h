@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -64,5 +65,7 @@ class StageScope {
 // Whether a run of `stage` is recorded whose outputs are still there (no later run cleared
 // them): a stage that found nothing to do is told apart from one that never ran.
 bool StageIsCurrent(Database& db, std::string_view stage);
+// The options (JSON) that run was made with; nullopt when there is none.
+std::optional<std::string> CurrentStageParameters(Database& db, std::string_view stage);
 
 }  // namespace sg3d::db
