@@ -25,6 +25,7 @@
 #include "export/export.h"
 #include "framing/image_io.h"
 #include "pipeline/build.h"
+#include "pipeline/review.h"
 #include "plot/check.h"
 #include "plot/plot.h"
 #include "query/extension.h"
@@ -578,6 +579,53 @@ int RunSet(int argc, char** argv) {
   db::ApplyEdit(*db, e);
   std::printf("%s %lld: %s = %s\n", e.node_type.c_str(), static_cast<long long>(e.id),
               e.key.c_str(), e.value.c_str());
+  return 0;
+}
+
+int RunMerge(int argc, char** argv) {
+  CLI::App app{
+      "Merge two objects or two rooms by hand: MERGED's faces, instances (objects) or objects "
+      "and cameras (rooms) go to KEPT, and MERGED is deleted. The attributes and relations "
+      "stages run again where they had run. Recorded as a manual change, undone by sg3d undo; "
+      "a rerun of the project (rooms) stage makes the merge again on the new objects (rooms) "
+      "that are the same things.",
+      "sg3d merge"};
+  std::string db_path;
+  db::Merge m;
+  app.add_option("DB", db_path, "database file")->required();
+  app.add_option("NODE", m.node_type, "object or room")->required();
+  app.add_option("KEPT", m.kept, "the id that stays")->required();
+  app.add_option("MERGED", m.merged, "the id merged into it")->required();
+  m.changed_by = std::getenv("USER") ? std::getenv("USER") : "sg3d merge";
+  app.add_option("--by", m.changed_by, "who makes the change")->capture_default_str();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  const int64_t change = MergeNodes(
+      *db, m, [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+  std::printf("%s %lld merged into %s %lld (change %lld)\n", m.node_type.c_str(),
+              static_cast<long long>(m.merged), m.node_type.c_str(), static_cast<long long>(m.kept),
+              static_cast<long long>(change));
+  return 0;
+}
+
+int RunUndo(int argc, char** argv) {
+  CLI::App app{
+      "Undo a manual change (its id in manual_change, sg3d info or sg3d serve): a column "
+      "takes back its value from before, a merge is undone; the undo is itself a change.",
+      "sg3d undo"};
+  std::string db_path;
+  int64_t change = 0;
+  app.add_option("DB", db_path, "database file")->required();
+  app.add_option("CHANGE", change, "manual_change.id")->required();
+  std::string by = std::getenv("USER") ? std::getenv("USER") : "sg3d undo";
+  app.add_option("--by", by, "who makes the change")->capture_default_str();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  const auto [type, id] = UndoChange(*db, change, by + " (undo)", [](const std::string& line) {
+    std::fprintf(stderr, "%s\n", line.c_str());
+  });
+  std::printf("change %lld undone (%s %lld)\n", static_cast<long long>(change), type.c_str(),
+              static_cast<long long>(id));
   return 0;
 }
 

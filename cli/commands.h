@@ -18,6 +18,8 @@ int RunFrames(int argc, char** argv);
 int RunDetectImage(int argc, char** argv);
 int RunDemo(int argc, char** argv);
 int RunSet(int argc, char** argv);
+int RunMerge(int argc, char** argv);
+int RunUndo(int argc, char** argv);
 int RunPlot(int argc, char** argv);
 int RunSql(int argc, char** argv);
 int RunShow(int argc, char** argv);

@@ -296,6 +296,51 @@ TEST_F(Serve, EditsGoThroughSetAreRecordedAndUndone) {
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change"), changes);
 }
 
+// Merges through the API (pipeline/review.h; tests/merge_test.cc checks what they move): the
+// merged object is gone, the kept one answers with the change, an undo brings it back, the
+// 3D view's mesh follows, and bad merges get a 4xx naming what was wrong.
+TEST_F(Serve, MergesAreMadeAndUndoneThroughTheApi) {
+  const std::string db_path = Copy("merge.db");
+  Running s(db_path, true);
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
+  const int64_t kept = Int(*db, "SELECT min(id) FROM object");
+  const json nearby = s.Get("/api/objects/" + std::to_string(kept))["nearby"];
+  ASSERT_FALSE(nearby.empty());
+  const int64_t merged = nearby[0]["id"];
+  ASSERT_TRUE(nearby[0]["distance"].is_number());
+  const auto mesh_before = s.client().Get("/api/mesh")->body;
+  auto r = s.Post("/api/merge", {{"node_type", "object"}, {"kept", kept}, {"merged", merged}});
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json j = json::parse(r->body);
+  EXPECT_EQ(j["reran"].size(), 2u);
+  EXPECT_EQ(j["changes"][0]["column"], "merge");
+  EXPECT_EQ(j["changes"][0]["new_value"], merged);
+  s.Get("/api/objects/" + std::to_string(merged), 404);
+  const auto mesh_after = s.client().Get("/api/mesh")->body;
+  EXPECT_NE(mesh_after, mesh_before);  // the faces' object ids changed
+  // Rooms list the rooms of their floor to merge with.
+  EXPECT_TRUE(s.Get("/api/rooms/1")["nearby"].is_array());
+  auto expect = [&](const httplib::Result& res, int status, const std::string& text) {
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, status) << res->body;
+    EXPECT_NE(json::parse(res->body)["error"].get<std::string>().find(text), std::string::npos)
+        << res->body;
+  };
+  expect(s.Post("/api/merge", {{"node_type", "object"}, {"kept", kept}}), 400, "expected");
+  expect(s.Post("/api/merge", {{"node_type", "object"}, {"kept", kept}, {"merged", kept}}), 400,
+         "into itself");
+  expect(s.Post("/api/merge", {{"node_type", "object"}, {"kept", kept}, {"merged", merged}}), 404,
+         "no object " + std::to_string(merged));
+  expect(s.Post("/api/merge", {{"node_type", "floor"}, {"kept", 1}, {"merged", 2}}), 400,
+         "expected object or room");
+  // The undo, then the same undo again.
+  ASSERT_EQ(s.Post("/api/undo", {{"change", j["change"]}})->status, 200);
+  EXPECT_EQ(s.Get("/api/objects/" + std::to_string(merged))["object"]["id"], merged);
+  EXPECT_EQ(s.client().Get("/api/mesh")->body, mesh_before);
+  expect(s.Post("/api/undo", {{"change", j["change"]}}), 400, "no longer in force");
+}
+
 TEST_F(Serve, ReadOnlyServerRefusesEditsAndLeavesTheFileAsItWas) {
   const std::string db_path = Copy("ro.db");
   const std::string before = ReadFile(db_path);
@@ -306,6 +351,9 @@ TEST_F(Serve, ReadOnlyServerRefusesEditsAndLeavesTheFileAsItWas) {
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 403);
     EXPECT_NE(r->body.find("read-only"), std::string::npos);
+    r = s.Post("/api/merge", {{"node_type", "room"}, {"kept", 1}, {"merged", 2}});
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 403);
     s.Get("/api/overview");
   }
   EXPECT_EQ(ReadFile(db_path), before);
@@ -468,6 +516,23 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
       Int(*db, "SELECT count(*) FROM manual_change WHERE table_name = 'object' AND row_id = " +
                    std::to_string(id) + " AND new_value = 'bench' AND changed_by = 'tester'"),
       1);
+  // Merge the nearest object into this one from its page, then undo that from its changes.
+  const std::string other =
+      std::to_string(s.Get("/api/objects/" + std::to_string(id))["nearby"][0]["id"].get<int64_t>());
+  const std::string merge_cells =
+      "[...document.querySelectorAll('td')].filter(td => td.textContent === 'merge').length";
+  b.Script("document.getElementById('merge-with').value = '" + other + "';");
+  b.Click(b.Element("#merge"));
+  ASSERT_TRUE(b.WaitFor(merge_cells + " === 1"));
+  shot("object-merged");
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE id = " + other), 0);
+  EXPECT_EQ(
+      Int(*db, "SELECT count(*) FROM manual_change WHERE column = 'merge' AND row_id = " +
+                   std::to_string(id) + " AND new_value = " + other + " AND changed_by = 'tester'"),
+      1);
+  b.Click(b.Element("button.undo"));  // the latest change comes first
+  ASSERT_TRUE(b.WaitFor(merge_cells + " === 2"));
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE id = " + other), 1);
   b.Go(base + "#/camera/1");
   ASSERT_TRUE(b.WaitFor("(document.body.dataset.pano || '').startsWith('camera 1')"));
   ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/camera/1'"));

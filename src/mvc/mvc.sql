@@ -31,6 +31,9 @@ INSERT INTO pano_instance (camera_id, stage, class, score, area, bbox_x, bbox_y,
                            mask_rle, object_id)
 VALUES (?1, 'project', ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10);
 
+-- name: project_instance_count
+SELECT count(*) FROM pano_instance WHERE stage = 'project';
+
 -- name: clear_project_outputs
 -- What this stage wrote, deleted when it or an earlier stage reruns (the pipeline's
 -- stage registry hands it to db::StageScope, which marks the stage as writing: the

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "db/bulk_insert.h"
+#include "db/merge.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
 #include "sql/mvc_sql.h"
@@ -58,6 +59,9 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
     std::optional<std::string> review, verified_at, cls;  // cls: set by hand
   };
   std::map<int64_t, Judged> judged;
+  // Merges people made go first, so that a verdict on a merged object finds the united one.
+  const std::vector<db::MergeRecord> merges = db::ReadMerges(db, "object");
+  const std::vector<db::MatchedMerge> matched = db::MatchMerges(merges, &face_new);
   SameThings same(face_new);
   {
     db::Statement s = db.Prepare(sql::kProjectReviewedObjects);
@@ -128,7 +132,12 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
       ++result.instances;
     }
   }
-  result.objects = r.objects.size();
+  result.merges = db::CarryMerges(db, "object", merges, matched, object_ids);
+  result.objects = r.objects.size() - result.merges;
+  if (result.merges) {  // united instances: one per object, panorama and stage
+    db::Statement n = db.Prepare(sql::kProjectInstanceCount);
+    if (n.Step()) result.instances = n.Int(0);
+  }
   result.rejected = r.rejected.size();
   result.refined_poses = r.poses.size();
   std::string poses;
@@ -141,16 +150,19 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
                   r.poses.size(), deg[deg.size() / 2]);
     poses = buf;
   }
-  scope.Commit(options.ToJson(),
-               static_cast<int64_t>(result.objects + result.instances + result.rejected +
-                                    result.refined_poses),
-               std::to_string(result.objects) + " objects (" + options.mvc.mode +
-                   " multi-view consistency) over " + std::to_string(result.faces) + " faces, " +
-                   std::to_string(result.rejected) + " pieces kept out (object_candidate), " +
-                   std::to_string(result.instances) + " back-projected panorama instances" + poses +
-                   (result.carried ? "; " + std::to_string(result.carried) +
-                                         " people's verdicts or classes carried over"
-                                   : ""));
+  scope.Commit(
+      options.ToJson(),
+      static_cast<int64_t>(result.objects + result.instances + result.rejected +
+                           result.refined_poses),
+      std::to_string(result.objects) + " objects (" + options.mvc.mode +
+          " multi-view consistency) over " + std::to_string(result.faces) + " faces, " +
+          std::to_string(result.rejected) + " pieces kept out (object_candidate), " +
+          std::to_string(result.instances) + " back-projected panorama instances" + poses +
+          (result.carried ? "; " + std::to_string(result.carried) +
+                                " people's verdicts or classes carried over"
+                          : "") +
+          (result.merges ? "; " + std::to_string(result.merges) + " people's merges made again"
+                         : ""));
   return result;
 }
 

@@ -97,7 +97,8 @@ StageRegistry MakeDefaultStages() {
         return N(r.objects) + " objects (" + o.mvc.mode + " multi-view consistency), " +
                N(r.instances) + " back-projected panorama instances" +
                (r.carried ? ", " + N(r.carried) + " people's verdicts or classes carried over"
-                          : "");
+                          : "") +
+               (r.merges ? ", " + N(r.merges) + " people's merges made again" : "");
       }));
   r.Add(Entry(
       "rooms", "floors, rooms, parent rooms of objects and cameras, scene categories",
@@ -105,7 +106,8 @@ StageRegistry MakeDefaultStages() {
       +[](const RoomsResult& r, const RoomsOptions&) {
         return N(r.floors) + " floors, " + N(r.rooms) + " rooms (" +
                (r.given ? "given with the scan" : "segmented") + "), " + N(r.objects_placed) +
-               " objects and " + N(r.cameras_placed) + " cameras placed";
+               " objects and " + N(r.cameras_placed) + " cameras placed" +
+               (r.merges ? ", " + N(r.merges) + " people's merges made again" : "");
       }));
   r.Add(Entry(
       "attributes", "object, room and building measures; voxel occupancy",

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "db/bulk_insert.h"
+#include "db/merge.h"
 #include "db/mesh_store.h"
 #include "rooms/category.h"
 #include "sql/rooms_sql.h"
@@ -84,10 +85,12 @@ void Fixtures(db::Database& db, const RoomSegmentation& seg, std::vector<RoomEvi
 
 // For each new room, the category a person set on the earlier automatic room that is the same
 // space (each holds more than half of the other's faces), or "".
-std::vector<std::string> ManualCategories(db::Database& db, const RoomSegmentation& seg) {
+// `face_room`: the new rooms with people's merges made again.
+std::vector<std::string> ManualCategories(db::Database& db, const RoomSegmentation& seg,
+                                          const std::vector<int32_t>& face_room) {
   std::vector<std::string> kept(seg.NumRooms());
   std::map<int64_t, std::string> category;
-  SameThings same(seg.face_room);
+  SameThings same(face_room);
   db::Statement s = db.Prepare(sql::kRoomsManualCategories);
   while (s.Step()) {
     category[s.Int(0)] = s.Text(1);
@@ -167,7 +170,16 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
   Fixtures(db, seg, &evidence);
   const double rate = BuildingDetectionRate(held, seg.NumRooms());
   for (RoomEvidence& e : evidence) e.detection_rate = rate;
-  const std::vector<std::string> kept = ManualCategories(db, seg);
+  // Merges people made on the earlier automatic rooms go first, so that a category set on a
+  // merged room finds the united one.
+  std::vector<db::MergeRecord> merges;
+  std::vector<db::MatchedMerge> matched;
+  std::vector<int32_t> face_united = seg.face_room;
+  if (!result.given) {
+    merges = db::ReadMerges(db, "room");
+    matched = db::MatchMerges(merges, &face_united);
+  }
+  const std::vector<std::string> kept = ManualCategories(db, seg, face_united);
 
   scope.ClearOutputs();  // after ManualCategories read the earlier rooms
   db::Statement b = db.Prepare(sql::kRoomsBuilding);
@@ -231,8 +243,9 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
     camera.Run(cams.Int(0), room_ids[r]);
     ++result.cameras_placed;
   }
+  result.merges = db::CarryMerges(db, "room", merges, matched, room_ids);
   result.floors = seg.floors.size();
-  result.rooms = seg.NumRooms();
+  result.rooms = seg.NumRooms() - result.merges;
   scope.Commit(options.ToJson(), static_cast<int64_t>(result.floors + result.rooms + result.faces),
                std::to_string(result.floors) + " floors, " + std::to_string(result.rooms) +
                    " rooms (" + (result.given ? "given with the scan" : "segmented") + ")");

@@ -10,11 +10,13 @@
 
 #include "db/database.h"
 #include "db/edit.h"
+#include "db/merge.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
 #include "export/export.h"
 #include "framing/frame_sampler.h"
 #include "framing/image_io.h"
+#include "pipeline/review.h"
 #include "plot/plot.h"
 #include "query/scene_query.h"
 #include "sql/serve_sql.h"
@@ -201,7 +203,7 @@ struct Server::Impl {
   int port = 0;
   // The mesh as /api/mesh sends it, made on first use and again when the data change.
   std::string mesh_bytes;
-  int64_t mesh_version = -1;
+  std::pair<int64_t, int64_t> mesh_version{-1, -1};  // others' commits, this connection's changes
   std::string MeshBytes();
   // The panorama last sampled, kept for the next pinhole view of the same camera.
   int64_t pano_id = -1;
@@ -217,6 +219,7 @@ struct Server::Impl {
   Json Instances(int64_t camera, const std::string& stage);
   Json View(int64_t camera, const httplib::Request& req);
   Json Edit(const Json& body);
+  Json Merge(const Json& body);
   Json Undo(const Json& body);
 };
 
@@ -317,6 +320,7 @@ Json Server::Impl::Object(int64_t id) {
   j["attributes"] = Rows(*db, sql::kServeNodeAttributes, "object", id);
   j["changes"] = Rows(*db, sql::kServeNodeChanges, "object", id);
   j["cameras"] = Rows(*db, sql::kServeObjectCameras, id);
+  j["nearby"] = Rows(*db, sql::kServeObjectsNearby, id);
   return j;
 }
 
@@ -328,6 +332,7 @@ Json Server::Impl::Room(int64_t id) {
   j["rooms"] = Rows(*db, sql::kServeRoomPairs, id);
   j["attributes"] = Rows(*db, sql::kServeNodeAttributes, "room", id);
   j["changes"] = Rows(*db, sql::kServeNodeChanges, "room", id);
+  j["nearby"] = Rows(*db, sql::kServeRoomsNearby, id);
   return j;
 }
 
@@ -412,7 +417,7 @@ Json Server::Impl::View(int64_t camera, const httplib::Request& req) {
 // colours follow (uint32 each); V × 3 float32 positions (world m); F × 3 uint32 vertex indices;
 // F int32 object ids and F int32 room ids (-1: none); V × 3 uint8 colours, if any.
 std::string Server::Impl::MeshBytes() {
-  const int64_t version = db->DataVersion();
+  const std::pair<int64_t, int64_t> version{db->DataVersion(), db->TotalChanges()};
   if (version == mesh_version && !mesh_bytes.empty()) return mesh_bytes;
   const Mesh mesh = db::ReadMesh(*db);
   const uint32_t v = static_cast<uint32_t>(mesh.NumVertices());
@@ -462,27 +467,36 @@ Json Server::Impl::Edit(const Json& body) {
   return {{"ok", true}, {"changes", Rows(*db, sql::kServeNodeChanges, e.node_type, e.id)}};
 }
 
-// {"change": id}: the column takes back the value it had before that change (itself a change).
+// {"node_type", "kept", "merged"}: the merged node's faces and what hangs on it go to the kept
+// one (pipeline/review.h), with the attributes and relations stages run again.
+Json Server::Impl::Merge(const Json& body) {
+  if (!body.is_object() || !body.contains("node_type") || !body["node_type"].is_string() ||
+      !body.contains("kept") || !body["kept"].is_number_integer() || !body.contains("merged") ||
+      !body["merged"].is_number_integer()) {
+    throw HttpError{400,
+                    "expected {\"node_type\": \"object\" or \"room\", \"kept\": integer, "
+                    "\"merged\": integer}"};
+  }
+  const db::Merge m{body["node_type"], body["kept"], body["merged"], options.user};
+  Json reran = Json::array();
+  const int64_t change =
+      MergeNodes(*db, m, [&reran](const std::string& line) { reran.push_back(line); });
+  return {{"ok", true},
+          {"change", change},
+          {"reran", reran},
+          {"changes", Rows(*db, sql::kServeNodeChanges, m.node_type, m.kept)}};
+}
+
+// {"change": id}: a column takes back its value from before that change, a merge is undone, the
+// undo of a merge merges again; each itself a change.
 Json Server::Impl::Undo(const Json& body) {
   if (!body.is_object() || !body.contains("change") || !body["change"].is_number_integer()) {
     throw HttpError{400, "expected {\"change\": integer}"};
   }
-  const Json c =
-      OneRow(*db, sql::kServeChange, "change " + std::to_string(body["change"].get<int64_t>()),
-             body["change"].get<int64_t>());
-  db::Edit e;
-  e.node_type = c["table_name"];
-  e.id = c["row_id"];
-  e.key = c["column"];
-  e.clear = c["old_value"].is_null();
-  if (!e.clear) {
-    e.value =
-        c["old_value"].is_string() ? c["old_value"].get<std::string>() : c["old_value"].dump();
-  }
-  if (e.clear && e.key == "review") e.value = "unreviewed", e.clear = false;
-  e.changed_by = options.user + " (undo)";
-  db::ApplyEdit(*db, e);
-  return {{"ok", true}};
+  Json reran = Json::array();
+  const auto [type, id] = UndoChange(*db, body["change"].get<int64_t>(), options.user + " (undo)",
+                                     [&reran](const std::string& line) { reran.push_back(line); });
+  return {{"ok", true}, {"node_type", type}, {"id", id}, {"reran", reran}};
 }
 
 void Server::Impl::Routes() {
@@ -598,6 +612,8 @@ void Server::Impl::Routes() {
            }));
   http.Post("/api/edit",
             json(true, [this, body](const httplib::Request& req) { return Edit(body(req)); }));
+  http.Post("/api/merge",
+            json(true, [this, body](const httplib::Request& req) { return Merge(body(req)); }));
   http.Post("/api/undo",
             json(true, [this, body](const httplib::Request& req) { return Undo(body(req)); }));
   // No compression: on this machine's loopback it costs more than it saves (Debian's httplib

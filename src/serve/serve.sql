@@ -114,8 +114,24 @@ WHERE p.camera_id = ?1 AND p.stage = ?2 ORDER BY p.area DESC;
 SELECT id, table_name, row_id, column, old_value, new_value, changed_by, changed_at
 FROM manual_change ORDER BY id DESC LIMIT ?1;
 
--- name: serve_change
-SELECT table_name, row_id, column, old_value FROM manual_change WHERE id = ?1;
+-- name: serve_objects_nearby
+-- What a person may merge object ?1 with: the other objects by the distance of their centres
+-- (m), nearest first.
+SELECT o.id, o.class, o.score, o.room_id,
+       round(sqrt((o.location_x - t.location_x) * (o.location_x - t.location_x) +
+                  (o.location_y - t.location_y) * (o.location_y - t.location_y) +
+                  (o.location_z - t.location_z) * (o.location_z - t.location_z)), 2) AS distance
+FROM object o, object t WHERE t.id = ?1 AND o.id != ?1 AND o.building_id = t.building_id
+ORDER BY distance IS NULL, distance, o.id LIMIT 12;
+
+-- name: serve_rooms_nearby
+-- What a person may merge room ?1 with: the other rooms of its floor, nearest first.
+SELECT r.id, r.name, r.scene_category,
+       round(sqrt((r.location_x - t.location_x) * (r.location_x - t.location_x) +
+                  (r.location_y - t.location_y) * (r.location_y - t.location_y)), 2) AS distance
+FROM room r, room t WHERE t.id = ?1 AND r.id != ?1 AND r.building_id = t.building_id
+  AND r.floor_id IS t.floor_id
+ORDER BY distance IS NULL, distance, r.id LIMIT 20;
 
 -- name: serve_vocabulary_scene_categories
 SELECT name FROM scene_category ORDER BY name;

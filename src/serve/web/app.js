@@ -327,12 +327,34 @@ function editor(nodeType, id, key, current, values) {
   return el('div', {}, el('label', {}, key + ' '), control, button, status);
 }
 
-function changes(rows) {
-  return table(rows, ['id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at', ''],
-    (r, c) => c !== '' ? undefined : overview.edit ? el('button', {class: 'undo', onclick: async () => {
-      await post('undo', {change: r.id});
+// A merge control: pick another node (nearest first) to merge into this one; the attributes and
+// relations stages run again on the server, and the page shows the united node.
+function merger(nodeType, id, nearby, describe) {
+  if (!overview.edit || !nearby.length) return null;
+  const control = el('select', {id: 'merge-with'},
+    nearby.map(n => el('option', {value: n.id}, describe(n))));
+  const status = el('span', {class: 'muted'});
+  const button = el('button', {id: 'merge', onclick: async () => {
+    const other = Number(control.value);
+    try {
+      status.textContent = 'merging…';
+      await post('merge', {node_type: nodeType, kept: id, merged: other});
       await refreshOverview();
       route();
+    } catch (e) { status.textContent = e.message; status.className = 'error'; }
+  }}, 'merge into this');
+  return el('div', {}, el('label', {}, 'merge '), control, button, status);
+}
+
+function changes(rows) {
+  return table(rows, ['id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at', ''],
+    (r, c) => r.column === 'merge' && (c === 'old_value' || c === 'new_value') && r[c] !== null
+      ? `#${r[c]} merged` : c !== '' ? undefined : overview.edit ? el('button', {class: 'undo', onclick: async ev => {
+      try {
+        await post('undo', {change: r.id});
+        await refreshOverview();
+        route();
+      } catch (e) { ev.target.replaceWith(el('span', {class: 'error'}, e.message)); }
     }}, 'undo') : '');
 }
 
@@ -356,7 +378,9 @@ async function viewObject(id) {
           editor('object', id, 'class', o.class, vocabulary.classes),
           editor('object', id, 'material', o.material, vocabulary.materials),
           editor('object', id, 'visual_texture', o.visual_texture, vocabulary.visual_textures),
-          editor('object', id, 'tactile_texture', o.tactile_texture, vocabulary.tactile_textures)] : null,
+          editor('object', id, 'tactile_texture', o.tactile_texture, vocabulary.tactile_textures),
+          merger('object', id, j.nearby, n => `#${n.id} ${n.class}` +
+                 (n.distance === null ? '' : ` (${n.distance} m away)`))] : null,
         el('h2', {}, 'Parent room'),
         j.room ? link('#/room/' + j.room.id, `${j.room.name || 'room ' + j.room.id}: ${j.room.scene_category || '?'}`) : '—',
         el('h2', {}, 'Affordances'), j.affordances.join(', ') || '—',
@@ -381,7 +405,9 @@ async function viewRoom(id) {
       el('div', {},
         overview.edit ? [el('h2', {}, 'Correct'),
           editor('room', id, 'scene_category', r.scene_category, vocabulary.scene_categories),
-          editor('room', id, 'name', r.name, null)] : null,
+          editor('room', id, 'name', r.name, null),
+          merger('room', id, j.nearby, n => `#${n.id} ${n.name || 'room'}: ${n.scene_category || '?'}` +
+                 (n.distance === null ? '' : ` (${n.distance} m away)`))] : null,
         el('h2', {}, 'Objects'),
         table(j.objects, ['id', 'class', 'score', 'review'],
               (o, c) => c === 'id' ? link('#/object/' + o.id, '#' + o.id) : undefined),

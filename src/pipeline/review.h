@@ -1,0 +1,29 @@
+// A person's merge of two objects or two rooms, or an undo (db/merge.h, db/edit.h), together with
+// the stages whose outputs it makes stale: the attributes stage (the kept node's measures and
+// voxels) and the relations stage (its pairs), each run again when its outputs are current,
+// with the options of its recorded run. Merge and reruns are one transaction: a failing rerun
+// leaves the database as it was before the merge. sg3d merge and sg3d serve --edit use it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+
+#include "db/merge.h"
+
+namespace sg3d {
+
+// Returns the change's id; `report` gets each rerun stage's line.
+int64_t MergeNodes(db::Database& db, const db::Merge& merge,
+                   const std::function<void(const std::string&)>& report);
+
+// Undoes change `change_id` of manual_change, itself recorded as a change: a column takes back
+// its value from before (db::UndoEdit); a merge is undone (db::UndoMerge) and the undo of a merge
+// merges again, each with the reruns above. Returns the node's type and id (the kept node's for
+// a merge).
+std::pair<std::string, int64_t> UndoChange(db::Database& db, int64_t change_id,
+                                           const std::string& changed_by,
+                                           const std::function<void(const std::string&)>& report);
+
+}  // namespace sg3d

@@ -1,0 +1,330 @@
+// Merging two objects or two rooms by hand (db/merge.h, pipeline/review.h, sg3d merge / undo):
+// what moves, the numbers that add up exactly (faces, surface and floor areas, instance masks),
+// an undo that puts every row back, a failed merge that leaves nothing, and merges made again by
+// a rerun of the stage that makes the nodes.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "db/database.h"
+#include "pipeline/review.h"
+#include "tests/test_support.h"
+#include "util/rle.h"
+
+namespace sg3d {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ErrorOf;
+using testing::Int;
+using testing::Real;
+using testing::RunCommand;
+using testing::RunSg3d;
+using testing::TempDir;
+
+// Every row of a query as text, for comparing a table before and after.
+std::string Dump(db::Database& db, const std::string& sql) {
+  db::Statement s = db.Prepare(sql);
+  std::string out;
+  while (s.Step()) {
+    for (int c = 0; c < s.ColumnCount(); ++c) {
+      out += s.IsNull(c) ? "NULL" : s.ColumnType(c) == 2 ? std::to_string(s.Double(c)) : s.Text(c);
+      out += '|';
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+// The tables a merge touches, whole.
+std::map<std::string, std::string> Tables(db::Database& db) {
+  std::map<std::string, std::string> t;
+  for (const char* q :
+       {"SELECT * FROM object ORDER BY id", "SELECT * FROM room ORDER BY id",
+        "SELECT * FROM face_segment ORDER BY face_id", "SELECT * FROM pano_instance ORDER BY id",
+        "SELECT * FROM attribute ORDER BY id", "SELECT * FROM object_pair ORDER BY 1, 2",
+        "SELECT * FROM room_pair ORDER BY 1, 2", "SELECT * FROM voxel ORDER BY 1, 2, 3, 4, 5",
+        "SELECT id, room_id FROM camera ORDER BY id"}) {
+    t[q] = Dump(db, q);
+  }
+  return t;
+}
+
+void ExpectSameTables(const std::map<std::string, std::string>& a,
+                      const std::map<std::string, std::string>& b) {
+  for (const auto& [q, rows] : a) EXPECT_EQ(rows, b.at(q)) << q;
+}
+
+std::string S(int64_t v) { return std::to_string(v); }
+
+void Quiet(const std::string&) {}
+
+class Merge : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    scan_ = *dir_ / "scan";
+    ASSERT_EQ(RunSg3d("synth --out " + scan_ + " --seed 4 --rooms 3 --pano-width 512").exit_code,
+              0);
+    const auto b = RunSg3d("build " + scan_ + " --db " + (*dir_ / "b.db") + " --frames cube6");
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string Copy(const std::string& name) {
+    const std::string path = *dir_ / name;
+    fs::copy_file(*dir_ / "b.db", path, fs::copy_options::overwrite_existing);
+    return path;
+  }
+  // Two objects with project instances in one panorama: (kept, merged, camera).
+  static std::tuple<int64_t, int64_t, int64_t> TwoSeenTogether(db::Database& db) {
+    db::Statement s = db.Prepare(
+        "SELECT a.object_id, b.object_id, a.camera_id FROM pano_instance a JOIN pano_instance b "
+        "ON a.camera_id = b.camera_id AND a.stage = 'project' AND b.stage = 'project' "
+        "AND a.object_id < b.object_id ORDER BY a.camera_id, a.object_id, b.object_id LIMIT 1");
+    EXPECT_TRUE(s.Step());
+    return {s.Int(0), s.Int(1), s.Int(2)};
+  }
+  static TempDir* dir_;
+  static std::string scan_;
+};
+TempDir* Merge::dir_ = nullptr;
+std::string Merge::scan_;
+
+// Faces, surface area and instance pixels add up exactly; the merged object's pairs and voxels
+// go, the kept one's are computed again; an undo puts every row of every touched table back.
+TEST_F(Merge, ObjectsAddUpAndAnUndoPutsEveryRowBack) {
+  auto db = db::Database::Open(Copy("objects.db"), db::Database::Mode::kExisting);
+  const auto [kept, merged, camera] = TwoSeenTogether(*db);
+  const std::string k = S(kept), m = S(merged);
+  db->Exec("INSERT INTO attribute (node_type, node_id, key, value) VALUES ('object', " + m +
+           ", 'note', 'left leg')");
+  const auto before = Tables(*db);
+  const int64_t objects = Int(*db, "SELECT count(*) FROM object");
+  const int64_t faces_k = Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + k);
+  const int64_t faces_m = Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + m);
+  const double area =
+      Real(*db, "SELECT sum(surface_area) FROM object WHERE id IN (" + k + ", " + m + ")");
+  const double score =
+      Real(*db, "SELECT max(score) FROM object WHERE id IN (" + k + ", " + m + ")");
+  // The two instances' union, counted by hand.
+  uint64_t union_pixels = 0;
+  {
+    db::Statement s = db->Prepare(
+        "SELECT i.mask_rle, c.width, c.height FROM pano_instance i JOIN camera c ON "
+        "c.id = i.camera_id WHERE i.stage = 'project' AND i.camera_id = ?1 AND i.object_id IN "
+        "(?2, ?3)");
+    s.BindAll(camera, kept, merged);
+    std::vector<uint8_t> u;
+    while (s.Step()) {
+      const std::vector<uint8_t> mask = DecodeMask(
+          RleFromString(s.Text(0), static_cast<int>(s.Int(2)), static_cast<int>(s.Int(1))));
+      if (u.empty()) u.assign(mask.size(), 0);
+      for (size_t i = 0; i < mask.size(); ++i) u[i] |= mask[i];
+    }
+    for (uint8_t v : u) union_pixels += v;
+  }
+
+  std::vector<std::string> reran;
+  const int64_t change = MergeNodes(*db, {"object", kept, merged, "ann"},
+                                    [&](const std::string& l) { reran.push_back(l); });
+  ASSERT_EQ(reran.size(), 2u);  // attributes and relations ran again
+  EXPECT_EQ(reran[0].rfind("attributes:", 0), 0u) << reran[0];
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object"), objects - 1);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE id = " + m), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + k),
+            faces_k + faces_m);
+  EXPECT_NEAR(Real(*db, "SELECT surface_area FROM object WHERE id = " + k), area, 1e-9 * area);
+  EXPECT_DOUBLE_EQ(Real(*db, "SELECT score FROM object WHERE id = " + k), score);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM pano_instance WHERE object_id = " + m), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM pano_instance WHERE stage = 'project' AND object_id = " +
+                         k + " AND camera_id = " + S(camera)),
+            1);
+  EXPECT_EQ(Int(*db, "SELECT area FROM pano_instance WHERE stage = 'project' AND object_id = " + k +
+                         " AND camera_id = " + S(camera)),
+            static_cast<int64_t>(union_pixels));
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM pano_instance WHERE object_id = " + k +
+                         " AND class != (SELECT class FROM object WHERE id = " + k + ")"),
+            0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object_pair WHERE " + m + " IN (object_a, object_b)"),
+            0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object_pair WHERE " + k + " IN (object_a, object_b)"),
+            objects - 2);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM voxel WHERE node_type = 'object' AND node_id = " + m),
+            0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM attribute WHERE node_id = " + m), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change WHERE id = " + S(change) +
+                         " AND table_name = 'object' AND row_id = " + k +
+                         " AND column = 'merge' AND old_value IS NULL AND new_value = " + m +
+                         " AND changed_by = 'ann'"),
+            1);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object_merge WHERE object_id = " + k), 1);
+
+  // The undo: every row as it was, the undo recorded; the same undo again is refused.
+  const auto [type, id] = UndoChange(*db, change, "ann (undo)", Quiet);
+  EXPECT_EQ(type, "object");
+  EXPECT_EQ(id, kept);
+  ExpectSameTables(before, Tables(*db));
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object_merge"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change WHERE column = 'merge' AND old_value = " +
+                         m + " AND new_value IS NULL AND changed_by = 'ann (undo)'"),
+            1);
+  EXPECT_NE(ErrorOf([&] { db::UndoMerge(*db, change, "ann"); }).find("no longer in force"),
+            std::string::npos);
+  // Undoing the undo merges again.
+  const int64_t undo = Int(*db, "SELECT max(id) FROM manual_change");
+  UndoChange(*db, undo, "ann", Quiet);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE id = " + m), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + k),
+            faces_k + faces_m);
+}
+
+// A merge of merges: undone latest first; the earlier one refuses until then.
+TEST_F(Merge, ChainsAreUndoneLatestFirst) {
+  auto db = db::Database::Open(Copy("chain.db"), db::Database::Mode::kExisting);
+  const auto before = Tables(*db);
+  db::Statement s = db->Prepare("SELECT id FROM object ORDER BY id LIMIT 3");
+  std::vector<int64_t> ids;
+  while (s.Step()) ids.push_back(s.Int(0));
+  s.Reset();
+  ASSERT_EQ(ids.size(), 3u);
+  const int64_t first = MergeNodes(*db, {"object", ids[1], ids[2], "ann"}, Quiet);
+  const int64_t second = MergeNodes(*db, {"object", ids[0], ids[1], "ann"}, Quiet);
+  // The first merge now lives in the object it went into.
+  EXPECT_EQ(Int(*db, "SELECT object_id FROM object_merge WHERE change_id = " + S(first)), ids[0]);
+  EXPECT_NE(ErrorOf([&] { UndoChange(*db, first, "ann", Quiet); }).find("undo that first"),
+            std::string::npos);
+  UndoChange(*db, second, "ann", Quiet);
+  UndoChange(*db, first, "ann", Quiet);
+  ExpectSameTables(before, Tables(*db));
+}
+
+// Rooms: faces, objects and cameras move; floor areas add up; an undo puts every row back.
+TEST_F(Merge, RoomsAddUpAndAnUndoPutsEveryRowBack) {
+  auto db = db::Database::Open(Copy("rooms.db"), db::Database::Mode::kExisting);
+  const int64_t kept = Int(*db, "SELECT min(id) FROM room");
+  const int64_t merged =
+      Int(*db, "SELECT min(id) FROM room WHERE id > " + S(kept) +
+                   " AND floor_id IS (SELECT floor_id FROM room WHERE id = " + S(kept) + ")");
+  const std::string k = S(kept), m = S(merged), both = "(" + k + ", " + m + ")";
+  db->Exec("UPDATE room SET scene_category = 'kitchen' WHERE id = " + k);  // a person's
+  const auto before = Tables(*db);
+  const int64_t objects = Int(*db, "SELECT count(*) FROM object WHERE room_id IN " + both);
+  const int64_t cameras = Int(*db, "SELECT count(*) FROM camera WHERE room_id IN " + both);
+  const int64_t faces = Int(*db, "SELECT count(*) FROM face_segment WHERE room_id IN " + both);
+  const double floor = Real(*db, "SELECT sum(floor_area) FROM room WHERE id IN " + both);
+  ASSERT_GT(cameras, 1);
+  const int64_t change = MergeNodes(*db, {"room", kept, merged, "ann"}, Quiet);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room WHERE id = " + m), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE room_id = " + k), objects);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM camera WHERE room_id = " + k), cameras);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment WHERE room_id = " + k), faces);
+  EXPECT_NEAR(Real(*db, "SELECT floor_area FROM room WHERE id = " + k), floor, 1e-9 * floor);
+  EXPECT_EQ(Int(*db, "SELECT scene_category = 'kitchen' FROM room WHERE id = " + k), 1);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room_pair WHERE " + m + " IN (room_a, room_b)"), 0);
+  UndoChange(*db, change, "ann", Quiet);
+  ExpectSameTables(before, Tables(*db));
+}
+
+// Refusals name what was wrong and write nothing.
+TEST_F(Merge, RefusalsNameTheNodeAndWriteNothing) {
+  auto db = db::Database::Open(Copy("refuse.db"), db::Database::Mode::kExisting);
+  const auto before = Tables(*db);
+  const int64_t id = Int(*db, "SELECT min(id) FROM object");
+  EXPECT_NE(ErrorOf([&] {
+              MergeNodes(*db, {"object", id, id, "x"}, Quiet);
+            }).find("cannot be merged into itself"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              MergeNodes(*db, {"object", id, 99999, "x"}, Quiet);
+            }).find("merge: no object 99999"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              MergeNodes(*db, {"camera", 1, 2, "x"}, Quiet);
+            }).find("unknown node type 'camera' (expected object or room)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { UndoChange(*db, 99999, "x", Quiet); }).find("no change 99999"),
+            std::string::npos);
+  ExpectSameTables(before, Tables(*db));
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change"), 0);
+}
+
+// The CLI: a merge killed before its reruns commit leaves the file as it was; a merge survives a
+// rerun of the project stage (made again on the new objects, signed as carried over), and the
+// carried change can be undone; a room merge survives a rerun of the rooms stage.
+TEST_F(Merge, TheCliMergesAtomicallyAndRerunsMakeMergesAgain) {
+  const std::string path = Copy("cli.db");
+  std::string kept, merged;
+  size_t objects = 0, rooms = 0;
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    const auto [k, m, camera] = TwoSeenTogether(*db);
+    kept = S(k), merged = S(m);
+    objects = Int(*db, "SELECT count(*) FROM object");
+    rooms = Int(*db, "SELECT count(*) FROM room");
+  }
+  auto killed = RunCommand("SG3D_KILL_BEFORE_COMMIT=relations " SG3D_BINARY " merge " + path +
+                           " object " + kept + " " + merged);
+  EXPECT_NE(killed.exit_code, 0);
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM object"), static_cast<int64_t>(objects));
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change"), 0);
+  }
+  auto r = RunSg3d("merge " + path + " object " + kept + " " + merged + " --by ann");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("object " + merged + " merged into object " + kept), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.err.find("relations:"), std::string::npos) << r.err;
+  int64_t united_faces = 0;
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    united_faces = Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + kept);
+  }
+  r = RunSg3d("build --db " + path + " --from project --frames cube6");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 people's merges made again"), std::string::npos) << r.out;
+  int64_t carried = 0;
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM object"), static_cast<int64_t>(objects - 1));
+    carried = Int(*db, "SELECT change_id FROM object_merge");
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change WHERE id = " + S(carried) +
+                           " AND changed_by = 'ann (carried over)'"),
+              1);
+    const int64_t now = Int(*db, "SELECT object_id FROM object_merge");
+    EXPECT_NEAR(static_cast<double>(
+                    Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + S(now))),
+                static_cast<double>(united_faces), 0.1 * united_faces);
+  }
+  // The first change no longer applies; the carried one undoes.
+  r = RunSg3d("undo " + path + " 1");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("no longer in force"), std::string::npos) << r.err;
+  r = RunSg3d("undo " + path + " " + S(carried));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM object"), static_cast<int64_t>(objects));
+  }
+  // Rooms: two of one floor merged, then the rooms stage again.
+  std::string a, b;
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    a = S(Int(*db, "SELECT min(id) FROM room"));
+    b = S(Int(*db, "SELECT min(id) FROM room WHERE id > " + a +
+                       " AND floor_id IS (SELECT floor_id FROM room WHERE id = " + a + ")"));
+  }
+  r = RunSg3d("merge " + path + " room " + a + " " + b);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunSg3d("build --db " + path + " --from rooms");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 people's merges made again"), std::string::npos) << r.out;
+  auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room"), static_cast<int64_t>(rooms - 1));
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room_merge"), 1);
+}
+
+}  // namespace
+}  // namespace sg3d
