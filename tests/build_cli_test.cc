@@ -65,9 +65,16 @@ TEST_F(BuildCli, VerdictsAndRelabelsSurviveARerun) {
   ASSERT_EQ(RunSg3d("set " + db + " object " + std::to_string(id) + " class bench").exit_code, 0);
   ASSERT_EQ(RunSg3d("set " + db + " object " + std::to_string(id) + " review accepted").exit_code,
             0);
+  const int64_t old_max = Count(db, "SELECT max(id) FROM object");
   const auto r = RunSg3d("build --db " + db + " --from project --frames cube6");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("1 people's verdicts or classes carried over"), std::string::npos) << r.out;
+  // The new objects are numbered above the old: none shows an old object's history.
+  EXPECT_GT(Count(db, "SELECT min(id) FROM object"), old_max);
+  EXPECT_EQ(Count(db,
+                  "SELECT count(*) FROM object o JOIN manual_change m ON m.table_name = 'object' "
+                  "AND m.row_id = o.id"),
+            0);
   // The new object of those faces: a bench, accepted, with its verdict's time; no other judged.
   EXPECT_EQ(Count(db, "SELECT count(*) FROM object WHERE review IS NOT NULL"), 1);
   EXPECT_EQ(Count(db,

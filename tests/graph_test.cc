@@ -216,8 +216,11 @@ TEST_F(Graph, ManualChangesAreRecordedAndSurviveStages) {
   db::ApplyEdit(*db_, {"building", 1, "function", "office", false, ""});
   RunStage(*db_, "attributes", &RunAttributes, AttributesOptions{});
   EXPECT_EQ(Q("SELECT count(*) FROM building WHERE function = 'office'"), 1);
+  const double old_max = Q("SELECT max(id) FROM room");
   RunStage(*db_, "rooms", &RunRooms, RoomsOptions{});
   EXPECT_EQ(Q("SELECT count(*) FROM manual_change"), 3);
+  // The new rooms are numbered above the old, so no old room's history names one of them.
+  EXPECT_GT(Q("SELECT min(id) FROM room"), old_max);
   EXPECT_EQ(Q("SELECT count(*) FROM stage_writing"), 0);
   EXPECT_EQ(Q("SELECT count(*) FROM object WHERE id = 2 AND material = 'paper'"), 1);
   // The category set by hand carried over to the rerun's room that is the same space.

@@ -95,6 +95,23 @@ SELECT 'accepted' UNION ALL SELECT 'rejected' UNION ALL SELECT 'unreviewed';
 -- name: select_manual_change
 SELECT table_name, row_id, column, old_value FROM manual_change WHERE id = ?1;
 
+-- name: first_unused_object_id
+-- Above every object id in the table or named by people's changes, user attributes or merges.
+SELECT 1 + max(coalesce((SELECT max(id) FROM object), 0),
+  coalesce((SELECT max(row_id) FROM manual_change WHERE table_name = 'object'), 0),
+  coalesce((SELECT max(node_id) FROM attribute WHERE node_type = 'object'), 0),
+  coalesce((SELECT max(merged_id) FROM object_merge), 0),
+  coalesce((SELECT max(CAST(coalesce(new_value, old_value) AS INTEGER)) FROM manual_change
+            WHERE table_name = 'object' AND column = 'merge'), 0));
+
+-- name: first_unused_room_id
+SELECT 1 + max(coalesce((SELECT max(id) FROM room), 0),
+  coalesce((SELECT max(row_id) FROM manual_change WHERE table_name = 'room'), 0),
+  coalesce((SELECT max(node_id) FROM attribute WHERE node_type = 'room'), 0),
+  coalesce((SELECT max(merged_id) FROM room_merge), 0),
+  coalesce((SELECT max(CAST(coalesce(new_value, old_value) AS INTEGER)) FROM manual_change
+            WHERE table_name = 'room' AND column = 'merge'), 0));
+
 -- name: last_manual_change
 SELECT coalesce(max(id), 0) FROM manual_change;
 

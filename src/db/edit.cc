@@ -103,6 +103,14 @@ void ApplyEdit(Database& db, const Edit& e) {
   txn.Commit();
 }
 
+int64_t FirstUnusedId(Database& db, const std::string& node_type) {
+  SG3D_CHECK(node_type == "object" || node_type == "room", "no ids of ", node_type);
+  Statement s =
+      db.Prepare(node_type == "object" ? sql::kFirstUnusedObjectId : sql::kFirstUnusedRoomId);
+  SG3D_CHECK(s.Step(), "no id");
+  return s.Int(0);
+}
+
 std::pair<std::string, int64_t> UndoEdit(Database& db, int64_t change_id,
                                          const std::string& changed_by) {
   Statement c = db.Prepare(sql::kSelectManualChange);

@@ -27,6 +27,11 @@ std::string SettableColumns(const std::string& node_type);
 // One transaction; fails naming the node, the key and what was expected.
 void ApplyEdit(Database& db, const Edit& edit);
 
+// The first object (room) id above every one in the table or named by people's changes, user
+// attributes or merges. A stage that replaces its nodes numbers the new ones from here, read
+// before it clears the old: ids then only grow, and a new node never shows an old one's history.
+int64_t FirstUnusedId(Database& db, const std::string& node_type);
+
 // Undoes column change `change_id` of manual_change: the column takes back the value it had
 // before that change, itself recorded as a change (signed `changed_by`). Fails naming the
 // change when there is none. Merges are undone by db/merge.h UndoMerge. Returns the node's

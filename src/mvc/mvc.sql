@@ -6,8 +6,8 @@ SELECT id FROM building ORDER BY id LIMIT 1;
 
 -- name: insert_project_object
 INSERT INTO object (building_id, class, score, source, location_x, location_y, location_z,
-                    size_x, size_y, size_z, surface_area, views)
-VALUES (?1, ?2, ?3, 'automatic', ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11);
+                    size_x, size_y, size_z, surface_area, views, id)
+VALUES (?1, ?2, ?3, 'automatic', ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12);
 
 -- name: insert_object_candidate
 INSERT INTO object_candidate (building_id, class, score, views, face_count, surface_area,

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "db/bulk_insert.h"
+#include "db/edit.h"
 #include "db/merge.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
@@ -81,6 +82,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
     carried[k] = &j;
     if (j.cls) cls[k] = *j.cls;
   }
+  int64_t next_id = db::FirstUnusedId(db, "object");  // before the old objects go
   scope.ClearOutputs();
   db::Statement b = db.Prepare(sql::kProjectBuilding);
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
@@ -94,7 +96,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
     const Mesh::Extent e = mesh.FaceSetExtent(o.faces);
     const Eigen::Vector3d c = e.box.center(), s = e.box.sizes();
     insert_object.Run(building, cls[k], o.score, c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area,
-                      static_cast<int64_t>(o.views));
+                      static_cast<int64_t>(o.views), next_id++);
     object_ids.push_back(db.LastInsertRowId());
     if (carried[k]) {
       carry.Run(object_ids.back(), carried[k]->review, carried[k]->verified_at);

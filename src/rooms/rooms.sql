@@ -29,8 +29,8 @@ UPDATE building SET num_floors = ?2 WHERE id = ?1;
 
 -- name: rooms_insert_room
 INSERT INTO room (building_id, floor_id, name, scene_category, scene_category_confidence,
-                  scene_category_source, source)
-VALUES (?1, ?2, ?3, ?4, ?5, ?6, 'automatic');
+                  scene_category_source, source, id)
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, 'automatic', ?7);
 
 -- name: rooms_manual_categories
 -- Categories people set on automatic rooms, with the rooms' faces: a rerun carries them over

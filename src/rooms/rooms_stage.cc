@@ -5,6 +5,7 @@
 #include <set>
 
 #include "db/bulk_insert.h"
+#include "db/edit.h"
 #include "db/merge.h"
 #include "db/mesh_store.h"
 #include "rooms/category.h"
@@ -181,7 +182,8 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
   }
   const std::vector<std::string> kept = ManualCategories(db, seg, face_united);
 
-  scope.ClearOutputs();  // after ManualCategories read the earlier rooms
+  int64_t next_id = db::FirstUnusedId(db, "room");  // before the old rooms go
+  scope.ClearOutputs();                             // after ManualCategories read the earlier rooms
   db::Statement b = db.Prepare(sql::kRoomsBuilding);
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
   const int64_t building = b.Int(0);
@@ -214,10 +216,10 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
       const CategoryGuess g = InferSceneCategory(evidence[r]);
       if (kept[r].empty()) {
         insert.Run(building, floor_id(r), "room_" + std::to_string(r + 1), g.category, g.confidence,
-                   "inferred");
+                   "inferred", next_id++);
       } else {
         insert.Run(building, floor_id(r), "room_" + std::to_string(r + 1), kept[r], std::nullopt,
-                   "manual");
+                   "manual", next_id++);
       }
       room_ids[r] = db.LastInsertRowId();
     }
