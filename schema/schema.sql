@@ -438,10 +438,12 @@ BEGIN
 END;
 
 -- Merges people made, in force (migration 8): the kept node, the merged (deleted) node's id,
--- and a JSON snapshot of both before the merge, for undo and for carrying it over a rerun.
+-- and a JSON snapshot of both before the merge, for undo and for carrying it over a rerun;
+-- carried_edit: people's verdicts, classes, categories and names on nodes a rerun replaced,
+-- waiting for the stage that makes the new ones.
 CREATE TABLE object_merge (
   change_id INTEGER PRIMARY KEY REFERENCES manual_change(id),
-  object_id INTEGER NOT NULL REFERENCES object(id) ON DELETE CASCADE,  -- kept
+  object_id INTEGER NOT NULL,  -- kept (gone while a rerun replaces the objects)
   merged_id INTEGER NOT NULL,                                          -- deleted
   snapshot  TEXT NOT NULL
 );
@@ -449,11 +451,23 @@ CREATE INDEX object_merge_object ON object_merge(object_id);
 
 CREATE TABLE room_merge (
   change_id INTEGER PRIMARY KEY REFERENCES manual_change(id),
-  room_id   INTEGER NOT NULL REFERENCES room(id) ON DELETE CASCADE,  -- kept
+  room_id   INTEGER NOT NULL,    -- kept (gone while a rerun replaces the rooms)
   merged_id INTEGER NOT NULL,                                      -- deleted
   snapshot  TEXT NOT NULL
 );
 CREATE INDEX room_merge_room ON room_merge(room_id);
+
+CREATE TABLE carried_edit (
+  id             INTEGER PRIMARY KEY,
+  node_type      TEXT NOT NULL CHECK (node_type IN ('object', 'room')),
+  old_id         INTEGER NOT NULL,  -- the deleted node's id, which its manual_change rows name
+  faces          TEXT NOT NULL,     -- JSON array of its face ids
+  class          TEXT,              -- objects: the class, when a person set it
+  review         TEXT,              -- objects: the verdict, and when it was given
+  verified_at    TEXT,
+  scene_category TEXT,              -- rooms: the category, when a person set it
+  name           TEXT               -- rooms: the name, when a person set it
+);
 
 -- Voxel occupancy: the building-wide grid's cells (i, j, k) that each object's and room's
 -- surface touches; cell (i, j, k) spans [i s, (i + 1) s) × … with s = building.voxel_size.

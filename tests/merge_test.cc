@@ -326,5 +326,65 @@ TEST_F(Merge, TheCliMergesAtomicallyAndRerunsMakeMergesAgain) {
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM room_merge"), 1);
 }
 
+// A rerun from an earlier stage clears the nodes before the stage that makes them runs: people's
+// edits wait in carried_edit (and merges in object_merge / room_merge) and reach the new nodes
+// when it does. A waiting merge cannot be undone; re-ingesting the scan drops them all.
+TEST_F(Merge, EditsWaitForTheStageThatMakesTheirNodes) {
+  const std::string path = Copy("wait.db");
+  std::string a, b, object;
+  int64_t rooms = 0;
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    a = S(Int(*db, "SELECT min(id) FROM room"));
+    b = S(Int(*db, "SELECT min(id) FROM room WHERE id > " + a +
+                       " AND floor_id IS (SELECT floor_id FROM room WHERE id = " + a + ")"));
+    object = S(Int(*db, "SELECT min(id) FROM object"));
+    rooms = Int(*db, "SELECT count(*) FROM room");
+  }
+  ASSERT_EQ(RunSg3d("merge " + path + " room " + a + " " + b).exit_code, 0);
+  ASSERT_EQ(RunSg3d("set " + path + " room " + a + " scene_category garage").exit_code, 0);
+  ASSERT_EQ(RunSg3d("set " + path + " room " + a + " name workshop").exit_code, 0);
+  ASSERT_EQ(RunSg3d("set " + path + " object " + object + " review accepted").exit_code, 0);
+  const int64_t merge_change = 1;
+  // Until the project stage only: the rooms are gone, the room edits wait.
+  auto r = RunSg3d("build --db " + path + " --from aggregate --until project --frames cube6");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 people's verdicts or classes carried over"), std::string::npos) << r.out;
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM room"), 0);
+    EXPECT_EQ(Int(*db,
+                  "SELECT count(*) FROM carried_edit WHERE node_type = 'room' AND "
+                  "scene_category = 'garage' AND name = 'workshop'"),
+              1);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM room_merge"), 1);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE review = 'accepted'"), 1);
+  }
+  r = RunSg3d("undo " + path + " " + S(merge_change));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("a rerun is replacing the rooms"), std::string::npos) << r.err;
+  // The rooms stage: the merge made again, then the category and the name on the united room.
+  r = RunSg3d("build --db " + path + " --from rooms");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 people's merges made again"), std::string::npos) << r.out;
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM room"), rooms - 1);
+    EXPECT_EQ(Int(*db,
+                  "SELECT count(*) FROM room r JOIN room_merge m ON m.room_id = r.id WHERE "
+                  "r.scene_category = 'garage' AND r.scene_category_source = 'manual' AND "
+                  "r.name = 'workshop'"),
+              1);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM carried_edit"), 0);
+  }
+  // Re-ingesting the scan: a new mesh's faces, so nothing people set on the old one is kept.
+  r = RunSg3d("build " + scan_ + " --db " + path + " --frames cube6");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room"), rooms);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room_merge"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE review IS NOT NULL"), 0);
+}
+
 }  // namespace
 }  // namespace sg3d

@@ -4,6 +4,9 @@
 -- Re-ingesting replaces everything: the cascade removes cameras, mesh, rooms, objects, frames,
 -- detections, instances and pairs; face_segment is keyed by face and cleared by hand.
 DELETE FROM face_segment;
+DELETE FROM carried_edit;  -- people's edits and merges name faces of the old mesh
+DELETE FROM object_merge;
+DELETE FROM room_merge;
 DELETE FROM building;
 
 -- name: insert_building

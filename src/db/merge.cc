@@ -156,6 +156,11 @@ std::pair<std::string, int64_t> UndoMerge(Database& db, int64_t change_id,
   }
   const int64_t kept = f.Int(0), merged = f.Int(1);
   const std::string snapshot = f.Text(2);
+  if (!f.Int(4)) {
+    Fail("undo: ", node_type, " ", kept, " of merge ", change_id,
+         " is gone: a rerun is replacing the ", node_type,
+         "s, and the merge is made again when the stage that makes them runs");
+  }
   if (f.Int(3) != change_id) {
     Fail("undo: ", node_type, " ", kept, " has a later merge (change ", f.Int(3),
          "): undo that first");
@@ -207,6 +212,10 @@ std::vector<MatchedMerge> MatchMerges(const std::vector<MergeRecord>& records,
 size_t CarryMerges(Database& db, const std::string& node_type,
                    const std::vector<MergeRecord>& records,
                    const std::vector<MatchedMerge>& matched, const std::vector<int64_t>& ids) {
+  const bool object = IsObject(node_type);
+  for (const MergeRecord& r : records) {
+    db.RunScript(object ? sql::kMergeDeleteObjectMerge : sql::kMergeDeleteRoomMerge, r.change_id);
+  }
   for (const MatchedMerge& m : matched) {
     SG3D_CHECK(m.kept >= 0 && static_cast<size_t>(m.kept) < ids.size() && m.merged >= 0 &&
                    static_cast<size_t>(m.merged) < ids.size() && m.record < records.size(),
@@ -215,6 +224,26 @@ size_t CarryMerges(Database& db, const std::string& node_type,
                     records[m.record].changed_by + " (carried over)"});
   }
   return matched.size();
+}
+
+std::vector<CarriedEdit> TakeCarriedEdits(Database& db, const std::string& node_type) {
+  IsObject(node_type);
+  std::vector<CarriedEdit> out;
+  {
+    Statement s = db.Prepare(sql::kCarriedEdits);
+    s.BindAll(node_type);
+    auto text = [&s](int c) {
+      return s.IsNull(c) ? std::nullopt : std::optional<std::string>(s.Text(c));
+    };
+    while (s.Step()) {
+      const Json faces = Json::parse(s.Text(1), nullptr, false);
+      SG3D_CHECK(faces.is_array(), "carried_edit for ", node_type, " ", s.Int(0),
+                 ": faces are not a JSON array");
+      out.push_back({s.Int(0), Ids(faces), text(2), text(3), text(4), text(5), text(6)});
+    }
+  }
+  db.RunScript(sql::kDropCarriedEdits, node_type);
+  return out;
 }
 
 }  // namespace sg3d::db

@@ -73,10 +73,23 @@ struct MatchedMerge {
 std::vector<MatchedMerge> MatchMerges(const std::vector<MergeRecord>& records,
                                       std::vector<int32_t>* face_new);
 
-// Makes the matched merges on the new nodes (ids[k]: new node k's id), each as a new change
-// signed "<who> (carried over)". Returns how many.
+// Replaces `records` (all of them: those that matched nothing are dropped) by the matched merges
+// made on the new nodes (ids[k]: new node k's id), each as a new change signed
+// "<who> (carried over)". Returns how many were made.
 size_t CarryMerges(Database& db, const std::string& node_type,
                    const std::vector<MergeRecord>& records,
                    const std::vector<MatchedMerge>& matched, const std::vector<int64_t>& ids);
+
+// What people set on nodes that a rerun replaced, waiting in carried_edit (migration 8) for the
+// new nodes: objects' hand-set class and verdict, rooms' hand-set category and name.
+struct CarriedEdit {
+  int64_t old_id = 0;
+  std::vector<int64_t> faces;
+  std::optional<std::string> cls, review, verified_at;  // objects
+  std::optional<std::string> scene_category, name;      // rooms
+};
+// Reads the entries of `node_type` and deletes them: the stage gives each to the new node that
+// is the same thing, if any, and the rest are dropped.
+std::vector<CarriedEdit> TakeCarriedEdits(Database& db, const std::string& node_type);
 
 }  // namespace sg3d::db

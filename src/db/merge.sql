@@ -136,14 +136,17 @@ INSERT INTO room_merge (change_id, room_id, merged_id, snapshot) VALUES (?1, ?2,
 SELECT table_name, row_id, column, old_value, new_value FROM manual_change WHERE id = ?1;
 
 -- name: merge_object_in_force
--- A merge in force, and the latest merge in force on the same kept object.
+-- A merge in force, the latest merge in force on the same kept object, and whether that object
+-- is there (a rerun may be replacing it).
 SELECT object_id, merged_id, snapshot,
-       (SELECT max(change_id) FROM object_merge l WHERE l.object_id = m.object_id)
+       (SELECT max(change_id) FROM object_merge l WHERE l.object_id = m.object_id),
+       EXISTS (SELECT 1 FROM object o WHERE o.id = m.object_id)
 FROM object_merge m WHERE change_id = ?1;
 
 -- name: merge_room_in_force
 SELECT room_id, merged_id, snapshot,
-       (SELECT max(change_id) FROM room_merge l WHERE l.room_id = m.room_id)
+       (SELECT max(change_id) FROM room_merge l WHERE l.room_id = m.room_id),
+       EXISTS (SELECT 1 FROM room r WHERE r.id = m.room_id)
 FROM room_merge m WHERE change_id = ?1;
 
 -- name: merge_restore_object
@@ -208,13 +211,22 @@ DELETE FROM object_merge WHERE change_id = ?1;
 DELETE FROM room_merge WHERE change_id = ?1;
 
 -- name: merges_object
--- The merges in force on automatic objects (those a rerun replaces), oldest first, with who
--- made them.
+-- The merges in force on automatic objects, or on objects a rerun has deleted (the merge waits
+-- for the new ones), oldest first, with who made them.
 SELECT m.change_id, c.changed_by, m.snapshot FROM object_merge m
-JOIN manual_change c ON c.id = m.change_id JOIN object o ON o.id = m.object_id
-WHERE o.source = 'automatic' ORDER BY m.change_id;
+JOIN manual_change c ON c.id = m.change_id LEFT JOIN object o ON o.id = m.object_id
+WHERE o.id IS NULL OR o.source = 'automatic' ORDER BY m.change_id;
 
 -- name: merges_room
 SELECT m.change_id, c.changed_by, m.snapshot FROM room_merge m
-JOIN manual_change c ON c.id = m.change_id JOIN room r ON r.id = m.room_id
-WHERE r.source = 'automatic' ORDER BY m.change_id;
+JOIN manual_change c ON c.id = m.change_id LEFT JOIN room r ON r.id = m.room_id
+WHERE r.id IS NULL OR r.source = 'automatic' ORDER BY m.change_id;
+
+-- name: carried_edits
+-- What people set on the nodes of type ?1 a rerun replaced (carried_edit, filled by the clear
+-- statements of the project and rooms stages), oldest first.
+SELECT old_id, faces, class, review, verified_at, scene_category, name FROM carried_edit
+WHERE node_type = ?1 ORDER BY id;
+
+-- name: drop_carried_edits
+DELETE FROM carried_edit WHERE node_type = ?1;

@@ -38,25 +38,23 @@ SELECT count(*) FROM pano_instance WHERE stage = 'project';
 -- What this stage wrote, deleted when it or an earlier stage reruns (the pipeline's
 -- stage registry hands it to db::StageScope, which marks the stage as writing: the
 -- manual-change triggers ignore these updates).
+-- People's verdicts and hand-set classes wait in carried_edit for the new objects.
+INSERT INTO carried_edit (node_type, old_id, faces, class, review, verified_at)
+SELECT 'object', o.id,
+       (SELECT json_group_array(f.face_id) FROM face_segment f WHERE f.object_id = o.id),
+       CASE WHEN EXISTS (SELECT 1 FROM manual_change m WHERE m.table_name = 'object'
+                         AND m.row_id = o.id AND m.column = 'class') THEN o.class END,
+       o.review, o.verified_at
+FROM object o
+WHERE o.source = 'automatic' AND (o.review IS NOT NULL OR EXISTS
+  (SELECT 1 FROM manual_change m WHERE m.table_name = 'object' AND m.row_id = o.id
+   AND m.column = 'class'));
 DELETE FROM pano_instance WHERE stage = 'project';
 DELETE FROM object_candidate;
 DELETE FROM camera_pose_refined;
 UPDATE face_segment SET object_id = NULL
   WHERE object_id IN (SELECT id FROM object WHERE source = 'automatic');
 DELETE FROM object WHERE source = 'automatic';
-
--- name: project_reviewed_objects
--- Objects of the earlier run that people judged or relabelled, with their faces: a rerun
--- carries the verdict and the class over to the new object that is the same thing.
-SELECT o.id, o.review, o.verified_at, o.class,
-       EXISTS (SELECT 1 FROM manual_change m WHERE m.table_name = 'object' AND m.row_id = o.id
-               AND m.column = 'class') AS relabelled,
-       f.face_id
-FROM object o JOIN face_segment f ON f.object_id = o.id
-WHERE o.source = 'automatic' AND (o.review IS NOT NULL OR EXISTS
-  (SELECT 1 FROM manual_change m WHERE m.table_name = 'object' AND m.row_id = o.id
-   AND m.column = 'class'))
-ORDER BY o.id;
 
 -- name: project_carry_review
 UPDATE object SET review = ?2, verified_at = ?3 WHERE id = ?1;

@@ -50,40 +50,30 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
 
   ProjectResult result;
   result.panoramas = panos.size();
-  // People's verdicts and relabels (sg3d serve, sg3d set) on the earlier run's objects go to the
-  // new object that is the same thing: more than half of each one's faces are the other's.
+  int64_t next_id = db::FirstUnusedId(db, "object");  // before the old objects go
+  scope.ClearOutputs();  // the old objects' verdicts and classes wait in carried_edit
+  // People's merges, verdicts and relabels (sg3d serve, sg3d set, sg3d merge) on the objects of
+  // an earlier run go to the new object that is the same thing: more than half of each one's
+  // faces are the other's. Merges go first, so that a verdict on a merged object finds the
+  // united one.
   std::vector<int32_t> face_new(mesh.NumFaces(), -1);
   for (size_t k = 0; k < r.objects.size(); ++k) {
     for (uint32_t f : r.objects[k].faces) face_new[f] = static_cast<int32_t>(k);
   }
-  struct Judged {
-    std::optional<std::string> review, verified_at, cls;  // cls: set by hand
-  };
-  std::map<int64_t, Judged> judged;
-  // Merges people made go first, so that a verdict on a merged object finds the united one.
   const std::vector<db::MergeRecord> merges = db::ReadMerges(db, "object");
   const std::vector<db::MatchedMerge> matched = db::MatchMerges(merges, &face_new);
+  const std::vector<db::CarriedEdit> edits = db::TakeCarriedEdits(db, "object");
   SameThings same(face_new);
-  {
-    db::Statement s = db.Prepare(sql::kProjectReviewedObjects);
-    while (s.Step()) {
-      Judged& j = judged[s.Int(0)];
-      if (!s.IsNull(1)) j.review = s.Text(1);
-      if (!s.IsNull(2)) j.verified_at = s.Text(2);
-      if (s.Int(4)) j.cls = s.Text(3);
-      same.Add(s.Int(0), s.Int(5));
-    }
+  for (size_t e = 0; e < edits.size(); ++e) {
+    for (int64_t f : edits[e].faces) same.Add(static_cast<int64_t>(e), f);
   }
   std::vector<std::string> cls(r.objects.size());
-  std::vector<const Judged*> carried(r.objects.size(), nullptr);
+  std::vector<const db::CarriedEdit*> carried(r.objects.size(), nullptr);
   for (size_t k = 0; k < r.objects.size(); ++k) cls[k] = r.objects[k].cls;
-  for (const auto& [id, k] : same.Matches()) {
-    const Judged& j = judged[id];
-    carried[k] = &j;
-    if (j.cls) cls[k] = *j.cls;
+  for (const auto& [e, k] : same.Matches()) {
+    carried[k] = &edits[e];
+    if (edits[e].cls) cls[k] = *edits[e].cls;
   }
-  int64_t next_id = db::FirstUnusedId(db, "object");  // before the old objects go
-  scope.ClearOutputs();
   db::Statement b = db.Prepare(sql::kProjectBuilding);
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
   const int64_t building = b.Int(0);

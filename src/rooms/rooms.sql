@@ -32,12 +32,6 @@ INSERT INTO room (building_id, floor_id, name, scene_category, scene_category_co
                   scene_category_source, source, id)
 VALUES (?1, ?2, ?3, ?4, ?5, ?6, 'automatic', ?7);
 
--- name: rooms_manual_categories
--- Categories people set on automatic rooms, with the rooms' faces: a rerun carries them over
--- to the new room that is the same space.
-SELECT r.id, r.scene_category, f.face_id FROM room r JOIN face_segment f ON f.room_id = r.id
-WHERE r.source = 'automatic' AND r.scene_category_source = 'manual' ORDER BY r.id;
-
 -- name: update_given_room
 -- A scan's room keeps a category set by hand or by the scan; otherwise it is inferred.
 UPDATE room SET floor_id = ?2,
@@ -66,6 +60,17 @@ UPDATE camera SET room_id = ?2 WHERE id = ?1;
 -- What this stage wrote, deleted when it or an earlier stage reruns (the pipeline's
 -- stage registry hands it to db::StageScope, which marks the stage as writing: the
 -- manual-change triggers ignore these updates).
+-- People's categories and names on automatic rooms wait in carried_edit for the new rooms.
+INSERT INTO carried_edit (node_type, old_id, faces, scene_category, name)
+SELECT 'room', r.id,
+       (SELECT json_group_array(f.face_id) FROM face_segment f WHERE f.room_id = r.id),
+       CASE WHEN r.scene_category_source = 'manual' THEN r.scene_category END,
+       CASE WHEN EXISTS (SELECT 1 FROM manual_change m WHERE m.table_name = 'room'
+                         AND m.row_id = r.id AND m.column = 'name') THEN r.name END
+FROM room r
+WHERE r.source = 'automatic' AND (r.scene_category_source = 'manual' OR EXISTS
+  (SELECT 1 FROM manual_change m WHERE m.table_name = 'room' AND m.row_id = r.id
+   AND m.column = 'name'));
 UPDATE object SET room_id = NULL WHERE source != 'ground_truth';
 UPDATE camera SET room_id = NULL;
 DELETE FROM face_segment

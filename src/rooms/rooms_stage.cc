@@ -84,20 +84,18 @@ void Fixtures(db::Database& db, const RoomSegmentation& seg, std::vector<RoomEvi
   }
 }
 
-// For each new room, the category a person set on the earlier automatic room that is the same
-// space (each holds more than half of the other's faces), or "".
-// `face_room`: the new rooms with people's merges made again.
-std::vector<std::string> ManualCategories(db::Database& db, const RoomSegmentation& seg,
-                                          const std::vector<int32_t>& face_room) {
-  std::vector<std::string> kept(seg.NumRooms());
-  std::map<int64_t, std::string> category;
+// For each new room, what a person set on the earlier automatic room that is the same space
+// (each holds more than half of the other's faces), or nullptr. `face_room`: the new rooms with
+// people's merges made again.
+std::vector<const db::CarriedEdit*> PeoplesEdits(const std::vector<db::CarriedEdit>& edits,
+                                                 const std::vector<int32_t>& face_room,
+                                                 size_t rooms) {
+  std::vector<const db::CarriedEdit*> kept(rooms, nullptr);
   SameThings same(face_room);
-  db::Statement s = db.Prepare(sql::kRoomsManualCategories);
-  while (s.Step()) {
-    category[s.Int(0)] = s.Text(1);
-    same.Add(s.Int(0), s.Int(2));
+  for (size_t e = 0; e < edits.size(); ++e) {
+    for (int64_t f : edits[e].faces) same.Add(static_cast<int64_t>(e), f);
   }
-  for (const auto& [id, r] : same.Matches()) kept[r] = category[id];
+  for (const auto& [e, r] : same.Matches()) kept[r] = &edits[e];
   return kept;
 }
 
@@ -171,8 +169,11 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
   Fixtures(db, seg, &evidence);
   const double rate = BuildingDetectionRate(held, seg.NumRooms());
   for (RoomEvidence& e : evidence) e.detection_rate = rate;
-  // Merges people made on the earlier automatic rooms go first, so that a category set on a
-  // merged room finds the united one.
+
+  int64_t next_id = db::FirstUnusedId(db, "room");  // before the old rooms go
+  scope.ClearOutputs();  // people's categories and names on the old rooms wait in carried_edit
+  // Merges people made on earlier automatic rooms go first, so that a category set on a merged
+  // room finds the united one.
   std::vector<db::MergeRecord> merges;
   std::vector<db::MatchedMerge> matched;
   std::vector<int32_t> face_united = seg.face_room;
@@ -180,10 +181,8 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
     merges = db::ReadMerges(db, "room");
     matched = db::MatchMerges(merges, &face_united);
   }
-  const std::vector<std::string> kept = ManualCategories(db, seg, face_united);
-
-  int64_t next_id = db::FirstUnusedId(db, "room");  // before the old rooms go
-  scope.ClearOutputs();                             // after ManualCategories read the earlier rooms
+  const std::vector<db::CarriedEdit> edits = db::TakeCarriedEdits(db, "room");
+  const std::vector<const db::CarriedEdit*> kept = PeoplesEdits(edits, face_united, seg.NumRooms());
   db::Statement b = db.Prepare(sql::kRoomsBuilding);
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
   const int64_t building = b.Int(0);
@@ -214,12 +213,13 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
     db::Statement insert = db.Prepare(sql::kRoomsInsertRoom);
     for (size_t r = 0; r < seg.NumRooms(); ++r) {
       const CategoryGuess g = InferSceneCategory(evidence[r]);
-      if (kept[r].empty()) {
-        insert.Run(building, floor_id(r), "room_" + std::to_string(r + 1), g.category, g.confidence,
-                   "inferred", next_id++);
+      const std::string name =
+          kept[r] && kept[r]->name ? *kept[r]->name : "room_" + std::to_string(r + 1);
+      if (kept[r] && kept[r]->scene_category) {
+        insert.Run(building, floor_id(r), name, *kept[r]->scene_category, std::nullopt, "manual",
+                   next_id++);
       } else {
-        insert.Run(building, floor_id(r), "room_" + std::to_string(r + 1), kept[r], std::nullopt,
-                   "manual", next_id++);
+        insert.Run(building, floor_id(r), name, g.category, g.confidence, "inferred", next_id++);
       }
       room_ids[r] = db.LastInsertRowId();
     }
