@@ -3,13 +3,16 @@
 #include <tbb/parallel_for.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 
 #include "cli/parse.h"
 #include "datasets/datasets.h"
@@ -605,6 +608,70 @@ int RunMerge(int argc, char** argv) {
   std::printf("%s %lld merged into %s %lld (change %lld)\n", m.node_type.c_str(),
               static_cast<long long>(m.merged), m.node_type.c_str(), static_cast<long long>(m.kept),
               static_cast<long long>(change));
+  return 0;
+}
+
+// "3,7,10-12" → 3, 7, 10, 11, 12 (face ids); throws naming `flag` for anything else.
+std::vector<int64_t> ParseFaceList(const std::string& text, const std::string& flag) {
+  std::vector<int64_t> out;
+  std::stringstream in(text);
+  std::string token;
+  while (std::getline(in, token, ',')) {
+    const size_t dash = token.find('-', 1);
+    try {
+      size_t used = 0;
+      const int64_t a = std::stoll(token.substr(0, dash), &used);
+      if (used != token.substr(0, dash).size() || a < 0) throw std::invalid_argument(token);
+      int64_t b = a;
+      if (dash != std::string::npos) {
+        b = std::stoll(token.substr(dash + 1), &used);
+        if (used != token.substr(dash + 1).size() || b < a) throw std::invalid_argument(token);
+      }
+      for (int64_t f = a; f <= b; ++f) out.push_back(f);
+    } catch (const std::exception&) {
+      Fail(flag, ": '", token, "' is not a face id or a range A-B of them");
+    }
+  }
+  return out;
+}
+
+int RunSplit(int argc, char** argv) {
+  CLI::App app{
+      "Split faces off an object by hand: they become a new object (of --class, or the "
+      "object's), with the object's instances split by the pixels that see them. The "
+      "attributes and relations stages run again where they had run. Recorded as a manual "
+      "change, undone by sg3d undo; a rerun of the project stage makes the split again.",
+      "sg3d split"};
+  std::string db_path, faces, faces_file;
+  Split split;
+  app.add_option("DB", db_path, "database file")->required();
+  app.add_option("OBJECT", split.object, "the object's id")->required();
+  app.add_option("--faces", faces, "face ids to split off: 3,7,10-12");
+  app.add_option("--faces-file", faces_file, "a file of face ids (whitespace or commas)");
+  app.add_option("--class", split.cls, "the new object's class (COCO; default: the object's)");
+  split.changed_by = std::getenv("USER") ? std::getenv("USER") : "sg3d split";
+  app.add_option("--by", split.changed_by, "who makes the change")->capture_default_str();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  split.faces = ParseFaceList(faces, "--faces");
+  if (!faces_file.empty()) {
+    std::ifstream in(faces_file);
+    if (!in) Fail(faces_file, ": cannot read the face list");
+    std::string token;
+    while (in >> token) {
+      std::replace(token.begin(), token.end(), ',', ' ');
+      std::stringstream parts(token);
+      std::string part;
+      while (parts >> part) {
+        for (int64_t f : ParseFaceList(part, faces_file)) split.faces.push_back(f);
+      }
+    }
+  }
+  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  const auto [change, made] = SplitObject(
+      *db, split, [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+  std::printf("%zu faces of object %lld split off as object %lld (change %lld)\n",
+              split.faces.size(), static_cast<long long>(split.object),
+              static_cast<long long>(made), static_cast<long long>(change));
   return 0;
 }
 

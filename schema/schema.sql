@@ -457,6 +457,17 @@ CREATE TABLE room_merge (
 );
 CREATE INDEX room_merge_room ON room_merge(room_id);
 
+-- A split in force: faces of object_id went to the new object new_id. snapshot: JSON object with
+-- both face sets (faces: the object's before, split_faces), the object's instances and measures
+-- from before, and new_id's class.
+CREATE TABLE object_split (
+  change_id INTEGER PRIMARY KEY REFERENCES manual_change(id),
+  object_id INTEGER NOT NULL,  -- split (gone while a rerun replaces the objects)
+  new_id    INTEGER NOT NULL,  -- made of the split faces
+  snapshot  TEXT NOT NULL
+);
+CREATE INDEX object_split_object ON object_split(object_id);
+
 CREATE TABLE carried_edit (
   id             INTEGER PRIMARY KEY,
   node_type      TEXT NOT NULL CHECK (node_type IN ('object', 'room')),

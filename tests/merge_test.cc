@@ -326,6 +326,128 @@ TEST_F(Merge, TheCliMergesAtomicallyAndRerunsMakeMergesAgain) {
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM room_merge"), 1);
 }
 
+// The object with most faces: (id, its faces in order).
+std::pair<int64_t, std::vector<int64_t>> Largest(db::Database& db) {
+  const int64_t id = Int(db,
+                         "SELECT object_id FROM face_segment WHERE object_id IS NOT NULL "
+                         "GROUP BY object_id ORDER BY count(*) DESC, object_id LIMIT 1");
+  db::Statement s = db.Prepare("SELECT face_id FROM face_segment WHERE object_id = ?1 ORDER BY 1");
+  s.BindAll(id);
+  std::vector<int64_t> faces;
+  while (s.Step()) faces.push_back(s.Int(0));
+  return {id, faces};
+}
+
+// A split partitions the faces, the surface area and every instance's pixels exactly; the new
+// object has its class and its own pairs; an undo puts every row back.
+TEST_F(Merge, SplitsPartitionFacesAndPixelsAndAnUndoPutsEveryRowBack) {
+  auto db = db::Database::Open(Copy("split.db"), db::Database::Mode::kExisting);
+  const auto [id, faces] = Largest(*db);
+  const std::string o = S(id);
+  const auto before = Tables(*db);
+  const int64_t objects = Int(*db, "SELECT count(*) FROM object");
+  const double area = Real(*db, "SELECT surface_area FROM object WHERE id = " + o);
+  std::map<int64_t, int64_t> pixels;  // camera → the object's project instance area
+  {
+    db::Statement s = db->Prepare(
+        "SELECT camera_id, area FROM pano_instance WHERE stage = 'project' AND object_id = ?1");
+    s.BindAll(id);
+    while (s.Step()) pixels[s.Int(0)] = s.Int(1);
+  }
+  ASSERT_GT(pixels.size(), 1u);
+  const std::vector<int64_t> half(faces.begin(), faces.begin() + faces.size() / 2);
+  std::vector<std::string> reran;
+  const auto [change, made] = SplitObject(*db, {id, half, "chair", "ann"},
+                                          [&](const std::string& l) { reran.push_back(l); });
+  EXPECT_EQ(reran.size(), 2u);
+  const std::string n = S(made);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object"), objects + 1);
+  EXPECT_EQ(Int(*db, "SELECT class = 'chair' AND review IS NULL FROM object WHERE id = " + n), 1);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + n),
+            static_cast<int64_t>(half.size()));
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + o),
+            static_cast<int64_t>(faces.size() - half.size()));
+  EXPECT_NEAR(Real(*db, "SELECT sum(surface_area) FROM object WHERE id IN (" + o + ", " + n + ")"),
+              area, 1e-9 * area);
+  for (const auto& [camera, total] : pixels) {
+    EXPECT_EQ(Int(*db,
+                  "SELECT coalesce(sum(area), 0) FROM pano_instance WHERE stage = 'project' "
+                  "AND camera_id = " +
+                      S(camera) + " AND object_id IN (" + o + ", " + n + ")"),
+              total)
+        << "camera " << camera;
+  }
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM pano_instance WHERE object_id = " + n +
+                         " AND class != 'chair'"),
+            0);
+  EXPECT_GT(Int(*db, "SELECT count(*) FROM pano_instance WHERE object_id = " + n), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object_pair WHERE " + n + " IN (object_a, object_b)"),
+            objects);
+  EXPECT_EQ(
+      Int(*db, "SELECT count(*) FROM manual_change WHERE id = " + S(change) + " AND row_id = " + o +
+                   " AND column = 'split' AND new_value = " + n + " AND changed_by = 'ann'"),
+      1);
+  UndoChange(*db, change, "ann (undo)", Quiet);
+  ExpectSameTables(before, Tables(*db));
+  EXPECT_NE(ErrorOf([&] { UndoChange(*db, change + 1, "ann", Quiet); }).find("undid a split"),
+            std::string::npos);
+  // Refusals, each naming the object, none writing.
+  const auto refused = Tables(*db);
+  auto error = [&](const Split& s) { return ErrorOf([&] { SplitObject(*db, s, Quiet); }); };
+  EXPECT_NE(error({id, {}, "", "x"}).find("no faces to split off"), std::string::npos);
+  EXPECT_NE(error({id, faces, "", "x"}).find("those are all its"), std::string::npos);
+  EXPECT_NE(error({id, {-5}, "", "x"}).find("face -5 is not the object's"), std::string::npos);
+  EXPECT_NE(error({id, half, "dragon", "x"}).find("'dragon' is not a COCO class"),
+            std::string::npos);
+  EXPECT_NE(error({99999, half, "", "x"}).find("split: no object 99999"), std::string::npos);
+  ExpectSameTables(refused, Tables(*db));
+}
+
+// A split survives a rerun of the project stage: made again on the new object that is the same
+// thing, the piece keeps the class it was given and a person's verdict on it.
+TEST_F(Merge, ARerunMakesASplitAgain) {
+  const std::string path = Copy("split_rerun.db");
+  int64_t objects = 0;
+  std::string list;
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    const auto [id, faces] = Largest(*db);
+    objects = Int(*db, "SELECT count(*) FROM object");
+    // Its first half, in a file: runs of consecutive ids as ranges, one item per line.
+    std::string text;
+    for (size_t i = 0, j; i < faces.size() / 2; i = j) {
+      for (j = i + 1; j < faces.size() / 2 && faces[j] == faces[j - 1] + 1;) ++j;
+      text += S(faces[i]) + (j - i > 1 ? "-" + S(faces[j - 1]) : "") + "\n";
+    }
+    list = *dir_ / "half.txt";
+    testing::WriteFile(list, text);
+    auto r = RunSg3d("split " + path + " " + S(id) + " --faces-file " + list + " --class chair");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("split off as object"), std::string::npos) << r.out;
+  }
+  ASSERT_EQ(RunSg3d("set " + path + " object " + S([&] {
+                      auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+                      return Int(*db, "SELECT new_id FROM object_split");
+                    }()) +
+                    " review accepted")
+                .exit_code,
+            0);
+  auto r = RunSg3d("build --db " + path + " --from project --frames cube6");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 people's splits made again"), std::string::npos) << r.out;
+  auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object"), objects + 1);
+  EXPECT_EQ(Int(*db,
+                "SELECT count(*) FROM object o JOIN object_split s ON s.new_id = o.id WHERE "
+                "o.class = 'chair' AND o.review = 'accepted'"),
+            1);
+  // A list that is not one is refused with the flag's name.
+  r = RunSg3d("split " + path + " 1 --faces 3,x");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--faces: 'x' is not a face id or a range A-B of them"), std::string::npos)
+      << r.err;
+}
+
 // A rerun from an earlier stage clears the nodes before the stage that makes them runs: people's
 // edits wait in carried_edit (and merges in object_merge / room_merge) and reach the new nodes
 // when it does. A waiting merge cannot be undone; re-ingesting the scan drops them all.

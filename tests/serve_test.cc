@@ -339,6 +339,33 @@ TEST_F(Serve, MergesAreMadeAndUndoneThroughTheApi) {
   EXPECT_EQ(s.Get("/api/objects/" + std::to_string(merged))["object"]["id"], merged);
   EXPECT_EQ(s.client().Get("/api/mesh")->body, mesh_before);
   expect(s.Post("/api/undo", {{"change", j["change"]}}), 400, "no longer in force");
+  // A split of the kept object's first face run (faces as [first, last] runs), and its undo.
+  std::vector<int64_t> faces;
+  {
+    db::Statement f =
+        db->Prepare("SELECT face_id FROM face_segment WHERE object_id = ?1 ORDER BY 1");
+    f.BindAll(kept);
+    while (f.Step()) faces.push_back(f.Int(0));
+  }
+  ASSERT_GT(faces.size(), 2u);
+  r = s.Post("/api/split", {{"object", kept},
+                            {"faces", {json::array({faces[0], faces[0]}), faces[1]}},
+                            {"class", "cup"}});
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json split = json::parse(r->body);
+  const int64_t piece = split["object"];
+  EXPECT_EQ(s.Get("/api/objects/" + std::to_string(piece))["object"]["class"], "cup");
+  EXPECT_EQ(
+      Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + std::to_string(piece)), 2);
+  expect(s.Post("/api/split", {{"object", kept}, {"faces", "all"}}), 400, "expected");
+  expect(s.Post("/api/split", {{"object", kept}, {"faces", {json::array({5, 1})}}}), 400,
+         "expected");
+  expect(s.Post("/api/split", {{"object", kept}, {"faces", {faces[0]}}}), 400,
+         "is not the object's");
+  ASSERT_EQ(s.Post("/api/undo", {{"change", split["change"]}})->status, 200);
+  s.Get("/api/objects/" + std::to_string(piece), 404);
+  EXPECT_EQ(s.client().Get("/api/mesh")->body, mesh_before);
 }
 
 TEST_F(Serve, ReadOnlyServerRefusesEditsAndLeavesTheFileAsItWas) {
@@ -547,6 +574,42 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
     ASSERT_TRUE(b.WaitFor("document.body.dataset.view3d"))
         << b.Script("return document.getElementById('main').textContent");
     shot("3d");
+    // Split the object's faces above its centre off into a new object, from the 3D view.
+    b.Go(base + "about:blank");
+    b.Go(base + "#/3d/split/" + std::to_string(id));
+    ASSERT_TRUE(b.WaitFor("document.getElementById('split-above')"))
+        << b.Script("return document.getElementById('main').textContent");
+    // A shift-drag over the whole view selects every face of the object; then a fresh start.
+    b.Script(
+        "const c = document.getElementById('mesh3d'), r = c.getBoundingClientRect();"
+        "const at = (type, x, y, target) => target.dispatchEvent(new MouseEvent(type, "
+        "{clientX: x, clientY: y, shiftKey: true, bubbles: true}));"
+        "at('mousedown', r.left + 1, r.top + 1, c); at('mousemove', r.right - 1, r.bottom - 1, c);"
+        "at('mouseup', r.right - 1, r.bottom - 1, window);");
+    ASSERT_TRUE(
+        b.WaitFor("(t => t[0] === t[2] && t[0] !== '0')("
+                  "document.getElementById('split-count').textContent.split(' '))"))
+        << b.Script("return document.getElementById('split-count').textContent");
+    b.Script(
+        "[...document.querySelectorAll('button')].find(x => x.textContent === 'clear').click()");
+    b.Click(b.Element("#split-above"));
+    ASSERT_TRUE(b.WaitFor("!document.getElementById('split-count').textContent.startsWith('0 ')"));
+    shot("split");
+    b.Click(b.Element("#split-go"));
+    ASSERT_TRUE(
+        b.WaitFor("(document.body.dataset.ready || '').startsWith('#/object/') && "
+                  "document.body.dataset.ready !== '#/object/" +
+                  std::to_string(id) + "'"))
+        << b.Script("return document.getElementById('main').textContent");
+    EXPECT_EQ(Int(*db,
+                  "SELECT count(*) FROM object_split s JOIN manual_change m ON m.id = "
+                  "s.change_id WHERE s.object_id = " +
+                      std::to_string(id) + " AND m.changed_by = 'tester'"),
+              1);
+    EXPECT_GT(Int(*db,
+                  "SELECT count(*) FROM face_segment WHERE object_id = (SELECT new_id FROM "
+                  "object_split)"),
+              0);
   }
   const std::vector<std::string> errors = b.Errors();
   EXPECT_TRUE(errors.empty()) << errors.front();

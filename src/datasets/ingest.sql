@@ -6,6 +6,7 @@
 DELETE FROM face_segment;
 DELETE FROM carried_edit;  -- people's edits and merges name faces of the old mesh
 DELETE FROM object_merge;
+DELETE FROM object_split;
 DELETE FROM room_merge;
 DELETE FROM building;
 

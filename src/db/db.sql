@@ -101,8 +101,9 @@ SELECT 1 + max(coalesce((SELECT max(id) FROM object), 0),
   coalesce((SELECT max(row_id) FROM manual_change WHERE table_name = 'object'), 0),
   coalesce((SELECT max(node_id) FROM attribute WHERE node_type = 'object'), 0),
   coalesce((SELECT max(merged_id) FROM object_merge), 0),
+  coalesce((SELECT max(new_id) FROM object_split), 0),
   coalesce((SELECT max(CAST(coalesce(new_value, old_value) AS INTEGER)) FROM manual_change
-            WHERE table_name = 'object' AND column = 'merge'), 0));
+            WHERE table_name = 'object' AND column IN ('merge', 'split')), 0));
 
 -- name: first_unused_room_id
 SELECT 1 + max(coalesce((SELECT max(id) FROM room), 0),

@@ -135,6 +135,12 @@ std::optional<MergeChange> ReadMergeChange(Database& db, int64_t change_id) {
   return m;
 }
 
+std::string ChangeColumn(Database& db, int64_t change_id) {
+  Statement c = db.Prepare(sql::kMergeChange);
+  c.BindAll(change_id);
+  return c.Step() ? c.Text(2) : "";
+}
+
 std::pair<std::string, int64_t> UndoMerge(Database& db, int64_t change_id,
                                           const std::string& changed_by) {
   Transaction txn(db);
@@ -193,37 +199,91 @@ std::vector<MergeRecord> ReadMerges(Database& db, const std::string& node_type) 
   return out;
 }
 
-std::vector<MatchedMerge> MatchMerges(const std::vector<MergeRecord>& records,
-                                      std::vector<int32_t>* face_new) {
-  std::vector<MatchedMerge> out;
-  for (size_t r = 0; r < records.size(); ++r) {
-    SameThings same(*face_new);
-    for (int64_t f : records[r].kept_faces) same.Add(0, f);
-    for (int64_t f : records[r].merged_faces) same.Add(1, f);
-    const std::map<int64_t, int32_t> match = same.Matches();
-    if (!match.count(0) || !match.count(1) || match.at(0) == match.at(1)) continue;
-    const int32_t kept = match.at(0), merged = match.at(1);
-    std::replace(face_new->begin(), face_new->end(), merged, kept);
-    out.push_back({kept, merged, r});
+std::vector<SplitRecord> ReadSplits(Database& db) {
+  Statement s = db.Prepare(sql::kMergeSplits);
+  std::vector<SplitRecord> out;
+  while (s.Step()) {
+    const Json j = Json::parse(s.Text(2), nullptr, false);
+    SG3D_CHECK(!j.is_discarded() && j.contains("faces") && j.contains("split_faces") &&
+                   j.contains("class") && j["class"].is_string(),
+               "split ", s.Int(0), ": snapshot without face sets or class");
+    out.push_back({s.Int(0), s.IsNull(1) ? "" : s.Text(1), j["class"].get<std::string>(),
+                   Ids(j["faces"]), Ids(j["split_faces"])});
   }
   return out;
 }
 
-size_t CarryMerges(Database& db, const std::string& node_type,
-                   const std::vector<MergeRecord>& records,
-                   const std::vector<MatchedMerge>& matched, const std::vector<int64_t>& ids) {
+std::vector<Replay> MatchReplays(const std::vector<MergeRecord>& merges,
+                                 const std::vector<SplitRecord>& splits,
+                                 std::vector<int32_t>* face_new, int32_t next_label) {
+  std::vector<std::pair<int64_t, Replay>> order;  // by change id
+  for (size_t r = 0; r < merges.size(); ++r) order.push_back({merges[r].change_id, {false, r}});
+  for (size_t r = 0; r < splits.size(); ++r) order.push_back({splits[r].change_id, {true, r}});
+  std::sort(order.begin(), order.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Replay> out;
+  std::vector<int32_t>& label = *face_new;
+  for (auto& [change, p] : order) {
+    SameThings same(label);
+    if (!p.split) {
+      const MergeRecord& m = merges[p.record];
+      for (int64_t f : m.kept_faces) same.Add(0, f);
+      for (int64_t f : m.merged_faces) same.Add(1, f);
+      const std::map<int64_t, int32_t> match = same.Matches();
+      if (!match.count(0) || !match.count(1) || match.at(0) == match.at(1)) continue;
+      p.node = match.at(0), p.other = match.at(1);
+      std::replace(label.begin(), label.end(), p.other, p.node);
+    } else {
+      const SplitRecord& sp = splits[p.record];
+      for (int64_t f : sp.faces) same.Add(0, f);
+      const std::map<int64_t, int32_t> match = same.Matches();
+      if (!match.count(0)) continue;
+      p.node = match.at(0);
+      size_t held = 0;
+      for (int32_t l : label) held += l == p.node;
+      for (int64_t f : sp.split_faces) {
+        if (f >= 0 && f < static_cast<int64_t>(label.size()) && label[f] == p.node) {
+          p.faces.push_back(f);
+        }
+      }
+      if (p.faces.empty() || p.faces.size() == held) continue;
+      p.other = next_label++;
+      for (int64_t f : p.faces) label[f] = p.other;
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+Carried CarryReplays(Database& db, const std::string& node_type,
+                     const std::vector<MergeRecord>& merges, const std::vector<SplitRecord>& splits,
+                     const std::vector<Replay>& replays, std::vector<int64_t>* ids,
+                     const std::function<int64_t(int64_t node, const std::vector<int64_t>& faces,
+                                                 const SplitRecord& record)>& split) {
   const bool object = IsObject(node_type);
-  for (const MergeRecord& r : records) {
+  for (const MergeRecord& r : merges) {
     db.RunScript(object ? sql::kMergeDeleteObjectMerge : sql::kMergeDeleteRoomMerge, r.change_id);
   }
-  for (const MatchedMerge& m : matched) {
-    SG3D_CHECK(m.kept >= 0 && static_cast<size_t>(m.kept) < ids.size() && m.merged >= 0 &&
-                   static_cast<size_t>(m.merged) < ids.size() && m.record < records.size(),
-               "merge carried to a node that was not written");
-    ApplyMerge(db, {node_type, ids[m.kept], ids[m.merged],
-                    records[m.record].changed_by + " (carried over)"});
+  for (const SplitRecord& r : splits) db.RunScript(sql::kMergeDeleteSplit, r.change_id);
+  Carried carried;
+  auto id = [ids](int32_t k) {
+    SG3D_CHECK(k >= 0 && static_cast<size_t>(k) < ids->size(),
+               "a merge or split carried to a node that was not written");
+    return (*ids)[k];
+  };
+  for (const Replay& p : replays) {
+    if (!p.split) {
+      ApplyMerge(db, {node_type, id(p.node), id(p.other),
+                      merges.at(p.record).changed_by + " (carried over)"});
+      ++carried.merges;
+    } else {
+      SG3D_CHECK(object && split && static_cast<size_t>(p.other) == ids->size(),
+                 "a split carried out of order");
+      ids->push_back(split(id(p.node), p.faces, splits.at(p.record)));
+      ++carried.splits;
+    }
   }
-  return matched.size();
+  return carried;
 }
 
 std::vector<CarriedEdit> TakeCarriedEdits(Database& db, const std::string& node_type) {

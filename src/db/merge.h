@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,6 +51,8 @@ struct MergeChange {
   bool undo = false;  // the undo of a merge: undoing it merges again
 };
 std::optional<MergeChange> ReadMergeChange(Database& db, int64_t change_id);
+// The column of change `change_id` ("merge", "split", "class", ...); "" when there is none.
+std::string ChangeColumn(Database& db, int64_t change_id);
 
 // A merge in force as a rerun sees it: both face sets from before it.
 struct MergeRecord {
@@ -61,24 +64,47 @@ struct MergeRecord {
 // first. The stage that makes those nodes reads them before it clears its outputs.
 std::vector<MergeRecord> ReadMerges(Database& db, const std::string& node_type);
 
-// The merges of `records` that apply to a new labelling of the faces (face_new[f]: face f's new
-// node, −1 for none): in order, the new node that is the same thing as the kept face set and
-// the one that is the same thing as the merged set (util/majority.h SameThings), when both exist
-// and differ. Each found merge relabels the merged node's faces in `face_new`, so that later
-// records and what else the rerun carries over (verdicts, categories) see the united node.
-struct MatchedMerge {
-  int32_t kept = 0, merged = 0;  // new node indices
-  size_t record = 0;             // index into `records`
+// A split in force as a rerun sees it (mvc/split.h makes splits; object_split, migration 8).
+struct SplitRecord {
+  int64_t change_id = 0;
+  std::string changed_by;
+  std::string cls;                          // the new object's class
+  std::vector<int64_t> faces, split_faces;  // the object's faces before, and those split off
 };
-std::vector<MatchedMerge> MatchMerges(const std::vector<MergeRecord>& records,
-                                      std::vector<int32_t>* face_new);
+// The splits in force on automatic objects (or on objects a rerun deleted), oldest first.
+std::vector<SplitRecord> ReadSplits(Database& db);
 
-// Replaces `records` (all of them: those that matched nothing are dropped) by the matched merges
-// made on the new nodes (ids[k]: new node k's id), each as a new change signed
-// "<who> (carried over)". Returns how many were made.
-size_t CarryMerges(Database& db, const std::string& node_type,
-                   const std::vector<MergeRecord>& records,
-                   const std::vector<MatchedMerge>& matched, const std::vector<int64_t>& ids);
+// People's merges and splits made again on a new labelling of the faces (face_new[f]: face f's
+// new node, −1 for none), in the order people made them (by change id). A merge applies when the
+// new node that is the same thing as the kept face set (util/majority.h SameThings) and the one
+// that is the same thing as the merged set both exist and differ; it relabels the merged node's
+// faces. A split applies when a new node is the same thing as the split object's faces before
+// the split and holds some, not all, of the split faces; they get the label `next_label`, then
+// the next. Later records and what else the rerun carries over (verdicts, categories) see the
+// result.
+struct Replay {
+  bool split = false;
+  size_t record = 0;           // index into the merges or the splits
+  int32_t node = 0;            // merge: the kept node; split: the node split
+  int32_t other = 0;           // merge: the merged node; split: the new node's label
+  std::vector<int64_t> faces;  // split: the faces the new node takes
+};
+std::vector<Replay> MatchReplays(const std::vector<MergeRecord>& merges,
+                                 const std::vector<SplitRecord>& splits,
+                                 std::vector<int32_t>* face_new, int32_t next_label);
+
+// Replaces the records read (all: those that matched nothing are dropped) by the replays made on
+// the new nodes (ids[k]: new node k's id), each as a new change signed "<who> (carried over)".
+// `split` makes a split (mvc/split.h) and returns the new node's id, appended to `ids`: the
+// labels of MatchReplays. Returns the merges and the splits made.
+struct Carried {
+  size_t merges = 0, splits = 0;
+};
+Carried CarryReplays(Database& db, const std::string& node_type,
+                     const std::vector<MergeRecord>& merges, const std::vector<SplitRecord>& splits,
+                     const std::vector<Replay>& replays, std::vector<int64_t>* ids,
+                     const std::function<int64_t(int64_t node, const std::vector<int64_t>& faces,
+                                                 const SplitRecord& record)>& split);
 
 // What people set on nodes that a rerun replaced, waiting in carried_edit (migration 8) for the
 // new nodes: objects' hand-set class and verdict, rooms' hand-set category and name.

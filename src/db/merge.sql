@@ -230,3 +230,13 @@ WHERE node_type = ?1 ORDER BY id;
 
 -- name: drop_carried_edits
 DELETE FROM carried_edit WHERE node_type = ?1;
+
+-- name: merge_splits
+-- The splits in force on automatic objects, or on objects a rerun has deleted (the split waits
+-- for the new ones), oldest first, with who made them (mvc/split.h makes them).
+SELECT s.change_id, c.changed_by, s.snapshot FROM object_split s
+JOIN manual_change c ON c.id = s.change_id LEFT JOIN object o ON o.id = s.object_id
+WHERE o.id IS NULL OR o.source = 'automatic' ORDER BY s.change_id;
+
+-- name: merge_delete_split
+DELETE FROM object_split WHERE change_id = ?1;

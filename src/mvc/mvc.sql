@@ -56,5 +56,10 @@ UPDATE face_segment SET object_id = NULL
   WHERE object_id IN (SELECT id FROM object WHERE source = 'automatic');
 DELETE FROM object WHERE source = 'automatic';
 
+-- name: project_carry_class
+-- A class a person set, carried to a split-off piece made again, and to its instances.
+UPDATE object SET class = ?2 WHERE id = ?1;
+UPDATE pano_instance SET class = ?2 WHERE object_id = ?1 AND stage = 'project';
+
 -- name: project_carry_review
 UPDATE object SET review = ?2, verified_at = ?3 WHERE id = ?1;

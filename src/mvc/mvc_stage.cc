@@ -10,6 +10,7 @@
 #include "db/merge.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
+#include "mvc/split.h"
 #include "sql/mvc_sql.h"
 #include "util/error.h"
 #include "util/majority.h"
@@ -52,27 +53,29 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   result.panoramas = panos.size();
   int64_t next_id = db::FirstUnusedId(db, "object");  // before the old objects go
   scope.ClearOutputs();  // the old objects' verdicts and classes wait in carried_edit
-  // People's merges, verdicts and relabels (sg3d serve, sg3d set, sg3d merge) on the objects of
-  // an earlier run go to the new object that is the same thing: more than half of each one's
-  // faces are the other's. Merges go first, so that a verdict on a merged object finds the
-  // united one.
+  // People's merges, splits, verdicts and relabels (sg3d serve, sg3d set, sg3d merge, sg3d split)
+  // on the objects of an earlier run go to the new object that is the same thing: more than half
+  // of each one's faces are the other's. Merges and splits go first, in the order people made
+  // them, so that a verdict on a merged or split-off object finds the new one.
   std::vector<int32_t> face_new(mesh.NumFaces(), -1);
   for (size_t k = 0; k < r.objects.size(); ++k) {
     for (uint32_t f : r.objects[k].faces) face_new[f] = static_cast<int32_t>(k);
   }
   const std::vector<db::MergeRecord> merges = db::ReadMerges(db, "object");
-  const std::vector<db::MatchedMerge> matched = db::MatchMerges(merges, &face_new);
+  const std::vector<db::SplitRecord> splits = db::ReadSplits(db);
+  const int32_t made = static_cast<int32_t>(r.objects.size());  // split pieces are numbered on
+  const std::vector<db::Replay> replays = db::MatchReplays(merges, splits, &face_new, made);
   const std::vector<db::CarriedEdit> edits = db::TakeCarriedEdits(db, "object");
   SameThings same(face_new);
   for (size_t e = 0; e < edits.size(); ++e) {
     for (int64_t f : edits[e].faces) same.Add(static_cast<int64_t>(e), f);
   }
   std::vector<std::string> cls(r.objects.size());
-  std::vector<const db::CarriedEdit*> carried(r.objects.size(), nullptr);
+  std::map<int32_t, const db::CarriedEdit*> carried;  // by new object (or split piece)
   for (size_t k = 0; k < r.objects.size(); ++k) cls[k] = r.objects[k].cls;
   for (const auto& [e, k] : same.Matches()) {
     carried[k] = &edits[e];
-    if (edits[e].cls) cls[k] = *edits[e].cls;
+    if (k < made && edits[e].cls) cls[k] = *edits[e].cls;
   }
   db::Statement b = db.Prepare(sql::kProjectBuilding);
   if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
@@ -88,8 +91,9 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
     insert_object.Run(building, cls[k], o.score, c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area,
                       static_cast<int64_t>(o.views), next_id++);
     object_ids.push_back(db.LastInsertRowId());
-    if (carried[k]) {
-      carry.Run(object_ids.back(), carried[k]->review, carried[k]->verified_at);
+    if (carried.count(static_cast<int32_t>(k))) {
+      const db::CarriedEdit* e = carried[static_cast<int32_t>(k)];
+      carry.Run(object_ids.back(), e->review, e->verified_at);
       ++result.carried;
     }
     for (uint32_t f : o.faces) upsert_face.Add(static_cast<int64_t>(f), object_ids.back());
@@ -124,9 +128,25 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
       ++result.instances;
     }
   }
-  result.merges = db::CarryMerges(db, "object", merges, matched, object_ids);
-  result.objects = r.objects.size() - result.merges;
-  if (result.merges) {  // united instances: one per object, panorama and stage
+  std::unique_ptr<RaycastScene> scene;  // built only for a split to make again
+  const db::Carried again = db::CarryReplays(
+      db, "object", merges, splits, replays, &object_ids,
+      [&](int64_t node, const std::vector<int64_t>& faces, const db::SplitRecord& record) {
+        if (!scene) scene = std::make_unique<RaycastScene>(mesh);
+        return ApplySplit(db, mesh, *scene,
+                          {node, faces, record.cls, record.changed_by + " (carried over)"})
+            .second;
+      });
+  for (const auto& [k, e] : carried) {  // the verdicts and classes of split-off pieces
+    if (k < made) continue;
+    carry.Run(object_ids.at(k), e->review, e->verified_at);
+    if (e->cls) db.RunScript(sql::kProjectCarryClass, object_ids.at(k), *e->cls);
+    ++result.carried;
+  }
+  result.merges = again.merges;
+  result.splits = again.splits;
+  result.objects = r.objects.size() - result.merges + result.splits;
+  if (result.merges || result.splits) {  // instances united or split
     db::Statement n = db.Prepare(sql::kProjectInstanceCount);
     if (n.Step()) result.instances = n.Int(0);
   }
@@ -154,6 +174,8 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
                                 " people's verdicts or classes carried over"
                           : "") +
           (result.merges ? "; " + std::to_string(result.merges) + " people's merges made again"
+                         : "") +
+          (result.splits ? "; " + std::to_string(result.splits) + " people's splits made again"
                          : ""));
   return result;
 }

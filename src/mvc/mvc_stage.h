@@ -18,6 +18,7 @@ struct ProjectResult {
   size_t rejected = 0, refined_poses = 0;  // object_candidate and camera_pose_refined rows
   size_t carried = 0;  // new objects that took an earlier one's verdict or hand-set class
   size_t merges = 0;   // people's merges made again on the new objects (db/merge.h)
+  size_t splits = 0;   // people's splits made again (mvc/split.h)
 };
 
 // Replaces earlier automatic objects and project instances inside `scope`.

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "db/edit.h"
+#include "db/mesh_store.h"
 #include "db/stage_scope.h"
 #include "pipeline/build.h"
 #include "util/error.h"
@@ -44,10 +45,28 @@ int64_t MergeNodes(db::Database& db, const db::Merge& merge,
   return change;
 }
 
+std::pair<int64_t, int64_t> SplitObject(db::Database& db, const Split& split,
+                                        const std::function<void(const std::string&)>& report) {
+  db::Transaction txn(db);
+  const Mesh mesh = db::ReadMesh(db);
+  const RaycastScene scene(mesh);
+  const auto made = ApplySplit(db, mesh, scene, split);
+  Refresh(db, report);
+  txn.Commit();
+  return made;
+}
+
 std::pair<std::string, int64_t> UndoChange(db::Database& db, int64_t change_id,
                                            const std::string& changed_by,
                                            const std::function<void(const std::string&)>& report) {
   const std::optional<db::MergeChange> merge = db::ReadMergeChange(db, change_id);
+  if (!merge && db::ChangeColumn(db, change_id) == "split") {
+    db::Transaction txn(db);
+    const int64_t object = UndoSplit(db, change_id, changed_by);
+    Refresh(db, report);
+    txn.Commit();
+    return {"object", object};
+  }
   if (!merge) return db::UndoEdit(db, change_id, changed_by);
   db::Transaction txn(db);
   std::pair<std::string, int64_t> node{merge->node_type, merge->kept};

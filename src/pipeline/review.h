@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "db/merge.h"
+#include "mvc/split.h"
 
 namespace sg3d {
 
@@ -18,10 +19,14 @@ namespace sg3d {
 int64_t MergeNodes(db::Database& db, const db::Merge& merge,
                    const std::function<void(const std::string&)>& report);
 
+// Splits faces off an object (mvc/split.h) the same way; returns (change id, new object id).
+std::pair<int64_t, int64_t> SplitObject(db::Database& db, const Split& split,
+                                        const std::function<void(const std::string&)>& report);
+
 // Undoes change `change_id` of manual_change, itself recorded as a change: a column takes back
 // its value from before (db::UndoEdit); a merge is undone (db::UndoMerge) and the undo of a merge
-// merges again, each with the reruns above. Returns the node's type and id (the kept node's for
-// a merge).
+// merges again, a split is undone (mvc/split.h), each with the reruns above. Returns the node's
+// type and id (the kept node's for a merge).
 std::pair<std::string, int64_t> UndoChange(db::Database& db, int64_t change_id,
                                            const std::string& changed_by,
                                            const std::function<void(const std::string&)>& report);

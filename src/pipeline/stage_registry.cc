@@ -98,7 +98,8 @@ StageRegistry MakeDefaultStages() {
                N(r.instances) + " back-projected panorama instances" +
                (r.carried ? ", " + N(r.carried) + " people's verdicts or classes carried over"
                           : "") +
-               (r.merges ? ", " + N(r.merges) + " people's merges made again" : "");
+               (r.merges ? ", " + N(r.merges) + " people's merges made again" : "") +
+               (r.splits ? ", " + N(r.splits) + " people's splits made again" : "");
       }));
   r.Add(Entry(
       "rooms", "floors, rooms, parent rooms of objects and cameras, scene categories",

@@ -175,11 +175,11 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
   // Merges people made on earlier automatic rooms go first, so that a category set on a merged
   // room finds the united one.
   std::vector<db::MergeRecord> merges;
-  std::vector<db::MatchedMerge> matched;
+  std::vector<db::Replay> replays;
   std::vector<int32_t> face_united = seg.face_room;
   if (!result.given) {
     merges = db::ReadMerges(db, "room");
-    matched = db::MatchMerges(merges, &face_united);
+    replays = db::MatchReplays(merges, {}, &face_united, static_cast<int32_t>(seg.NumRooms()));
   }
   const std::vector<db::CarriedEdit> edits = db::TakeCarriedEdits(db, "room");
   const std::vector<const db::CarriedEdit*> kept = PeoplesEdits(edits, face_united, seg.NumRooms());
@@ -245,7 +245,7 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
     camera.Run(cams.Int(0), room_ids[r]);
     ++result.cameras_placed;
   }
-  result.merges = db::CarryMerges(db, "room", merges, matched, room_ids);
+  result.merges = db::CarryReplays(db, "room", merges, {}, replays, &room_ids, nullptr).merges;
   result.floors = seg.floors.size();
   result.rooms = seg.NumRooms() - result.merges;
   scope.Commit(options.ToJson(), static_cast<int64_t>(result.floors + result.rooms + result.faces),

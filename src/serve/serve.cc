@@ -220,6 +220,7 @@ struct Server::Impl {
   Json View(int64_t camera, const httplib::Request& req);
   Json Edit(const Json& body);
   Json Merge(const Json& body);
+  Json SplitOff(const Json& body);
   Json Undo(const Json& body);
 };
 
@@ -487,6 +488,41 @@ Json Server::Impl::Merge(const Json& body) {
           {"changes", Rows(*db, sql::kServeNodeChanges, m.node_type, m.kept)}};
 }
 
+// {"object": id, "faces": [id or [first, last], ...], "class": text (optional)}: the faces
+// become a new object (pipeline/review.h), with the attributes and relations stages run again.
+Json Server::Impl::SplitOff(const Json& body) {
+  constexpr size_t kMaxFaces = 10'000'000;  // a bound on what a request may make us hold
+  const char* expected =
+      "expected {\"object\": integer, \"faces\": [face id or [first, last], ...], \"class\": "
+      "text (optional)}";
+  if (!body.is_object() || !body.contains("object") || !body["object"].is_number_integer() ||
+      !body.contains("faces") || !body["faces"].is_array() ||
+      (body.contains("class") && !body["class"].is_string())) {
+    throw HttpError{400, expected};
+  }
+  Split split;
+  split.object = body["object"];
+  split.cls = body.value("class", "");
+  split.changed_by = options.user;
+  for (const Json& f : body["faces"]) {
+    if (f.is_number_integer()) {
+      split.faces.push_back(f);
+    } else if (f.is_array() && f.size() == 2 && f[0].is_number_integer() &&
+               f[1].is_number_integer() && f[0] <= f[1]) {
+      for (int64_t k = f[0]; k <= f[1].get<int64_t>() && split.faces.size() <= kMaxFaces; ++k) {
+        split.faces.push_back(k);
+      }
+    } else {
+      throw HttpError{400, expected};
+    }
+    if (split.faces.size() > kMaxFaces) throw HttpError{413, "more than 10 M faces"};
+  }
+  Json reran = Json::array();
+  const auto [change, made] =
+      SplitObject(*db, split, [&reran](const std::string& line) { reran.push_back(line); });
+  return {{"ok", true}, {"change", change}, {"object", made}, {"reran", reran}};
+}
+
 // {"change": id}: a column takes back its value from before that change, a merge is undone, the
 // undo of a merge merges again; each itself a change.
 Json Server::Impl::Undo(const Json& body) {
@@ -614,6 +650,8 @@ void Server::Impl::Routes() {
             json(true, [this, body](const httplib::Request& req) { return Edit(body(req)); }));
   http.Post("/api/merge",
             json(true, [this, body](const httplib::Request& req) { return Merge(body(req)); }));
+  http.Post("/api/split",
+            json(true, [this, body](const httplib::Request& req) { return SplitOff(body(req)); }));
   http.Post("/api/undo",
             json(true, [this, body](const httplib::Request& req) { return Undo(body(req)); }));
   // No compression: on this machine's loopback it costs more than it saves (Debian's httplib

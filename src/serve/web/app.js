@@ -380,7 +380,8 @@ async function viewObject(id) {
           editor('object', id, 'visual_texture', o.visual_texture, vocabulary.visual_textures),
           editor('object', id, 'tactile_texture', o.tactile_texture, vocabulary.tactile_textures),
           merger('object', id, j.nearby, n => `#${n.id} ${n.class}` +
-                 (n.distance === null ? '' : ` (${n.distance} m away)`))] : null,
+                 (n.distance === null ? '' : ` (${n.distance} m away)`)),
+          el('div', {}, link('#/3d/split/' + id, 'split off faces in 3D…'))] : null,
         el('h2', {}, 'Parent room'),
         j.room ? link('#/room/' + j.room.id, `${j.room.name || 'room ' + j.room.id}: ${j.room.scene_category || '?'}`) : '—',
         el('h2', {}, 'Affordances'), j.affordances.join(', ') || '—',
@@ -439,7 +440,9 @@ async function viewChanges() {
 // The mesh in 3D (three.js, cached by scripts/fetch-web): coloured by object, by room or by its
 // own vertex colours; cut above a height to see inside; drag to orbit, wheel to zoom, click a
 // face to open its object.
-async function view3d(mode, cut) {
+// The mesh in 3D, coloured by object, room or vertex colour; mode 'split' shows object `split`
+// in orange among grey, its selected faces in blue, and splits them off into a new object.
+async function view3d(mode, cut, split) {
   const THREE = await import('/vendor/three.module.js');
   const r = await fetch('/api/mesh');
   if (!r.ok) throw new Error((await r.json()).error);
@@ -471,10 +474,18 @@ async function view3d(mode, cut) {
     }
     return rgb;
   };
+  const selected = new Set();  // split mode: faces to split off
+  const orange = [1, 0.6, 0.2], blue = [0.1, 0.4, 0.95], pale = [0.86, 0.86, 0.86];
+  const faceRgb = f => mode === 'split' ? (obj[f] !== split ? pale : selected.has(f) ? blue : orange)
+    : mode === 'object' ? colourOf(obj[f]) : mode === 'room' ? colourOf(room[f]) : null;
   const n = keep.length, p = new Float32Array(9 * n), c = new Float32Array(9 * n);
+  const paint = k => {
+    const rgb = faceRgb(keep[k]);
+    for (let j = 0; j < 9; j++) c[9 * k + j] = rgb[j % 3];
+  };
   for (let k = 0; k < n; k++) {
     const f = keep[k];
-    const rgb = mode === 'object' ? colourOf(obj[f]) : mode === 'room' ? colourOf(room[f]) : null;
+    const rgb = faceRgb(f);
     for (let j = 0; j < 3; j++) {
       const v = faces[3 * f + j], o = 9 * k + 3 * j;
       p[o] = pos[3 * v]; p[o + 1] = pos[3 * v + 1]; p[o + 2] = pos[3 * v + 2];
@@ -505,8 +516,18 @@ async function view3d(mode, cut) {
   renderer.domElement.id = 'mesh3d';
   const camera = new THREE.PerspectiveCamera(50, width / height, 0.05, 500);
   camera.up.set(0, 0, 1);
-  const target = geometry.boundingSphere.center.clone();
+  let target = geometry.boundingSphere.center.clone();
   let azimuth = -0.9, elevation = 0.9, distance = 2.2 * geometry.boundingSphere.radius;
+  const mine = [];  // split mode: the indices (into keep) of the object's faces, and its centre
+  if (mode === 'split') {
+    for (let k = 0; k < n; k++) if (obj[keep[k]] === split) mine.push(k);
+    if (mine.length) {
+      const box = new THREE.Box3();
+      for (const k of mine) for (let j = 0; j < 3; j++) box.expandByPoint(new THREE.Vector3(p[9 * k + 3 * j], p[9 * k + 3 * j + 1], p[9 * k + 3 * j + 2]));
+      target = box.getCenter(new THREE.Vector3());
+      distance = Math.max(1, 2.5 * box.getSize(new THREE.Vector3()).length());
+    }
+  }
   const render = () => {
     camera.position.set(target.x + distance * Math.cos(elevation) * Math.cos(azimuth),
                         target.y + distance * Math.cos(elevation) * Math.sin(azimuth),
@@ -514,11 +535,56 @@ async function view3d(mode, cut) {
     camera.lookAt(target);
     renderer.render(scene, camera);
   };
-  let drag = null, moved = false;
+  let drag = null, moved = false, box = null;
   const canvas = renderer.domElement;
-  canvas.addEventListener('mousedown', ev => { drag = [ev.clientX, ev.clientY, azimuth, elevation]; moved = false; });
-  window.addEventListener('mouseup', () => { drag = null; });
+  const frame = el('div', {class: 'frame3d'}, canvas);
+  const band = el('div', {class: 'band'});
+  // Split mode: faces of the object whose centre falls inside a shift-dragged rectangle are
+  // selected (alt: deselected); a face's centre is the mean of its corners.
+  const centre = k => new THREE.Vector3((p[9 * k] + p[9 * k + 3] + p[9 * k + 6]) / 3,
+    (p[9 * k + 1] + p[9 * k + 4] + p[9 * k + 7]) / 3, (p[9 * k + 2] + p[9 * k + 5] + p[9 * k + 8]) / 3);
+  const count = el('span', {id: 'split-count'});
+  const select = (test, on) => {
+    for (const k of mine) {
+      if (!test(k)) continue;
+      if (on) selected.add(keep[k]); else selected.delete(keep[k]);
+      paint(k);
+    }
+    geometry.attributes.color.needsUpdate = true;
+    count.textContent = `${selected.size} of ${mine.length} faces selected`;
+    render();
+  };
+  canvas.addEventListener('mousedown', ev => {
+    if (mode === 'split' && (ev.shiftKey || ev.altKey)) {
+      const r = canvas.getBoundingClientRect();
+      box = {x: ev.clientX - r.left, y: ev.clientY - r.top, on: !ev.altKey};
+      frame.append(band);
+      return;
+    }
+    drag = [ev.clientX, ev.clientY, azimuth, elevation]; moved = false;
+  });
+  window.addEventListener('mouseup', ev => {
+    drag = null;
+    if (!box) return;
+    const r = canvas.getBoundingClientRect();
+    const x0 = Math.min(box.x, ev.clientX - r.left), x1 = Math.max(box.x, ev.clientX - r.left);
+    const y0 = Math.min(box.y, ev.clientY - r.top), y1 = Math.max(box.y, ev.clientY - r.top);
+    const on = box.on;
+    box = null; moved = true;
+    band.remove();
+    select(k => {
+      const q = centre(k).project(camera);
+      const x = (q.x + 1) / 2 * r.width, y = (1 - q.y) / 2 * r.height;
+      return q.z < 1 && x >= x0 && x <= x1 && y >= y0 && y <= y1;
+    }, on);
+  });
   canvas.addEventListener('mousemove', ev => {
+    if (box) {
+      const r = canvas.getBoundingClientRect(), x = ev.clientX - r.left, y = ev.clientY - r.top;
+      Object.assign(band.style, {left: Math.min(x, box.x) + 'px', top: Math.min(y, box.y) + 'px',
+        width: Math.abs(x - box.x) + 'px', height: Math.abs(y - box.y) + 'px'});
+      return;
+    }
     if (!drag) return;
     moved = moved || Math.abs(ev.clientX - drag[0]) + Math.abs(ev.clientY - drag[1]) > 3;
     azimuth = drag[2] - (ev.clientX - drag[0]) * 0.01;
@@ -531,7 +597,7 @@ async function view3d(mode, cut) {
     render();
   }, {passive: false});
   canvas.addEventListener('click', ev => {
-    if (moved) return;
+    if (moved || mode === 'split') return;
     const rect = canvas.getBoundingClientRect();
     const ray = new THREE.Raycaster();
     ray.setFromCamera(new THREE.Vector2((ev.clientX - rect.left) / rect.width * 2 - 1,
@@ -544,11 +610,43 @@ async function view3d(mode, cut) {
     onclick: () => { location.hash = `#/3d/${m}/${cut.toFixed(2)}`; }}, 'by ' + m));
   const cutInput = el('input', {type: 'number', id: 'cut', step: 0.1, value: cut.toFixed(2)});
   document.body.dataset.view3d = `${keep.length} faces, ${Math.round(performance.now())} ms`;
+  if (mode === 'split') {
+    const o = (await api('objects/' + split)).object;
+    const z = el('input', {type: 'number', id: 'split-z', step: 0.05, value: (o.location_z ?? 0).toFixed(2)});
+    const cls = el('select', {id: 'split-class'}, vocabulary.classes.map(v =>
+      el('option', {value: v, selected: v === o.class ? 'selected' : null}, v)));
+    const status = el('span', {class: 'muted'});
+    const above = el('button', {id: 'split-above', onclick: () =>
+      select(k => centre(k).z > Number(z.value), true)}, 'select above');
+    const below = el('button', {id: 'split-below', onclick: () =>
+      select(k => centre(k).z < Number(z.value), true)}, 'select below');
+    const go = el('button', {id: 'split-go', onclick: async () => {
+      // Runs of consecutive ids as [first, last]: a short body for large selections.
+      const ids = [...selected].sort((a, b) => a - b), runs = [];
+      for (const f of ids) {
+        if (runs.length && runs[runs.length - 1][1] === f - 1) runs[runs.length - 1][1] = f;
+        else runs.push([f, f]);
+      }
+      try {
+        status.textContent = 'splitting…';
+        const j = await post('split', {object: split, faces: runs, class: cls.value});
+        await refreshOverview();
+        location.hash = '#/object/' + j.object;
+      } catch (e) { status.textContent = e.message; status.className = 'error'; }
+    }}, 'split off as a new object');
+    select(() => false, true);
+    return [el('h1', {}, link('#/object/' + split, `${o.class} #${split}`), ': split off faces'),
+            el('div', {class: 'toolbar'}, 'shift-drag: select · alt-drag: deselect · drag: orbit · wheel: zoom · ',
+               el('label', {}, 'z '), z, above, below,
+               el('button', {onclick: () => select(() => true, false)}, 'clear'), ' ', count),
+            el('div', {class: 'toolbar'}, el('label', {}, 'new object\'s class '), cls, go, status),
+            frame];
+  }
   return [el('h1', {}, `3D: ${F} faces`),
           el('div', {class: 'toolbar'}, modes, el('label', {}, ' cut above z '), cutInput,
              el('button', {onclick: () => { location.hash = `#/3d/${mode}/${cutInput.value}`; }}, 'cut'),
              el('span', {class: 'muted'}, ' drag: orbit · wheel: zoom · click: open the object')),
-          canvas];
+          frame];
 }
 
 // ---- Routing --------------------------------------------------------------------------------
@@ -565,7 +663,9 @@ async function route() {
       case 'room': view = await viewRoom(Number(parts[1])); break;
       case 'objects': case 'rooms': case 'cameras': view = await viewList(parts[0]); break;
       case 'changes': view = await viewChanges(); break;
-      case '3d': view = await view3d(parts[1] || 'object', parts[2] ? Number(parts[2]) : undefined); break;
+      case '3d': view = parts[1] === 'split'
+        ? await view3d('split', parts[3] ? Number(parts[3]) : undefined, Number(parts[2]))
+        : await view3d(parts[1] || 'object', parts[2] ? Number(parts[2]) : undefined); break;
       default: view = [el('p', {class: 'error'}, 'no such page: ' + location.hash)];
     }
   } catch (e) {
