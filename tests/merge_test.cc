@@ -195,6 +195,17 @@ TEST_F(Merge, ChainsAreUndoneLatestFirst) {
   EXPECT_EQ(Int(*db, "SELECT object_id FROM object_merge WHERE change_id = " + S(first)), ids[0]);
   EXPECT_NE(ErrorOf([&] { UndoChange(*db, first, "ann", Quiet); }).find("undo that first"),
             std::string::npos);
+  // A split of the united object after both merges: each merge waits for it.
+  db::Statement f = db->Prepare("SELECT face_id FROM face_segment WHERE object_id = ?1 LIMIT 1");
+  f.BindAll(ids[0]);
+  ASSERT_TRUE(f.Step());
+  const int64_t split = SplitObject(*db, {ids[0], {f.Int(0)}, "", "ann"}, Quiet).first;
+  f.Reset();
+  EXPECT_NE(ErrorOf([&] {
+              UndoChange(*db, second, "ann", Quiet);
+            }).find("a later merge or split (change " + S(split) + ")"),
+            std::string::npos);
+  UndoChange(*db, split, "ann", Quiet);
   UndoChange(*db, second, "ann", Quiet);
   UndoChange(*db, first, "ann", Quiet);
   ExpectSameTables(before, Tables(*db));

@@ -162,14 +162,14 @@ std::pair<std::string, int64_t> UndoMerge(Database& db, int64_t change_id,
   }
   const int64_t kept = f.Int(0), merged = f.Int(1);
   const std::string snapshot = f.Text(2);
+  if (f.Int(3) != change_id) {
+    Fail("undo: a later merge or split (change ", f.Int(3), ") involves ", node_type, " ", kept,
+         ": undo that first");
+  }
   if (!f.Int(4)) {
     Fail("undo: ", node_type, " ", kept, " of merge ", change_id,
          " is gone: a rerun is replacing the ", node_type,
          "s, and the merge is made again when the stage that makes them runs");
-  }
-  if (f.Int(3) != change_id) {
-    Fail("undo: ", node_type, " ", kept, " has a later merge (change ", f.Int(3),
-         "): undo that first");
   }
   f.Reset();
   Statement exists = db.Prepare(object ? sql::kMergeObjectExists : sql::kMergeRoomExists);

@@ -136,16 +136,19 @@ INSERT INTO room_merge (change_id, room_id, merged_id, snapshot) VALUES (?1, ?2,
 SELECT table_name, row_id, column, old_value, new_value FROM manual_change WHERE id = ?1;
 
 -- name: merge_object_in_force
--- A merge in force, the latest merge in force on the same kept object, and whether that object
--- is there (a rerun may be replacing it).
+-- A merge in force, the latest merge or split in force that involves the kept object, and
+-- whether that object is there (a rerun may be replacing it).
 SELECT object_id, merged_id, snapshot,
-       (SELECT max(change_id) FROM object_merge l WHERE l.object_id = m.object_id),
+       max((SELECT max(change_id) FROM object_merge l
+             WHERE m.object_id IN (l.object_id, l.merged_id)),
+           (SELECT coalesce(max(change_id), 0) FROM object_split s
+             WHERE m.object_id IN (s.object_id, s.new_id))),
        EXISTS (SELECT 1 FROM object o WHERE o.id = m.object_id)
 FROM object_merge m WHERE change_id = ?1;
 
 -- name: merge_room_in_force
 SELECT room_id, merged_id, snapshot,
-       (SELECT max(change_id) FROM room_merge l WHERE l.room_id = m.room_id),
+       (SELECT max(change_id) FROM room_merge l WHERE m.room_id IN (l.room_id, l.merged_id)),
        EXISTS (SELECT 1 FROM room r WHERE r.id = m.room_id)
 FROM room_merge m WHERE change_id = ?1;
 

@@ -346,10 +346,11 @@ function merger(nodeType, id, nearby, describe) {
   return el('div', {}, el('label', {}, 'merge '), control, button, status);
 }
 
-function changes(rows) {
+function changes(rows, nodeType) {
   return table(rows, ['id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at', ''],
-    (r, c) => r.column === 'merge' && (c === 'old_value' || c === 'new_value') && r[c] !== null
-      ? `#${r[c]} merged` : c !== '' ? undefined : overview.edit ? el('button', {class: 'undo', onclick: async ev => {
+    (r, c) => (r.column === 'merge' || r.column === 'split') && (c === 'old_value' || c === 'new_value') && r[c] !== null
+      ? link(`#/${nodeType}/` + r[c], `#${r[c]} ${r.column === 'merge' ? 'merged' : 'split off'}`)
+      : c !== '' ? undefined : overview.edit ? el('button', {class: 'undo', onclick: async ev => {
       try {
         await post('undo', {change: r.id});
         await refreshOverview();
@@ -389,7 +390,7 @@ async function viewObject(id) {
         table(j.cameras, ['camera', 'name', 'area'],
               (r, c) => c === 'camera' ? link('#/camera/' + r.camera, '#' + r.camera) : undefined),
         el('h2', {}, 'User attributes'), table(j.attributes, ['key', 'value', 'source']),
-        el('h2', {}, 'Changes'), changes(j.changes))),
+        el('h2', {}, 'Changes'), changes(j.changes, 'object'))),
     el('h2', {}, 'Relationships (stored)'),
     table(j.relations, ['other', 'class', 'same_room', 'magnitude', 'volume_ratio', 'surface_distance'],
           (r, c) => c === 'other' ? link('#/object/' + r.other, '#' + r.other) : undefined),
@@ -417,7 +418,7 @@ async function viewRoom(id) {
         el('h2', {}, 'Other rooms'),
         table(j.rooms, ['other', 'name', 'scene_category', 'relation', 'volume_ratio'],
               (o, c) => c === 'other' ? link('#/room/' + o.other, '#' + o.other) : undefined),
-        el('h2', {}, 'Changes'), changes(j.changes))),
+        el('h2', {}, 'Changes'), changes(j.changes, 'room'))),
   ];
 }
 
