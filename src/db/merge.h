@@ -1,5 +1,6 @@
 // Merging two objects or two rooms by hand (sg3d merge, sg3d serve --edit; docs/SERVE.md), and
-// undoing it. A merge moves the merged node's faces and what hangs on it to the kept node and
+// undoing it; what reruns need to make people's merges and splits again, and the other edits
+// they carry (carried_edit). A merge moves the merged node's faces and what hangs on it to the kept node and
 // deletes it; it is one manual_change row (column 'merge', new_value the merged id) and one
 // object_merge / room_merge row holding a snapshot of both nodes from before (migration 8).
 //
@@ -37,8 +38,9 @@ int64_t ApplyMerge(Database& db, const Merge& merge);
 // Undoes merge change `change_id`: the merged node comes back with its id, row, faces,
 // instances (objects), children (rooms) and user attributes, and the kept node's changed columns
 // take their old values. Recorded as a change (column 'merge', old_value the merged id, new_value
-// NULL). Fails when that merge is no longer in force (undone, or its nodes rebuilt by a rerun),
-// when a later merge into the same node is (undo that first), or when the merged id is taken.
+// NULL). Fails when that merge is no longer in force (undone, or carried over by a rerun), when
+// a later merge or split involves the kept node (undo that first), when the kept node is gone (a
+// rerun is replacing it) or when the merged id is taken.
 // Returns (node type, kept id).
 std::pair<std::string, int64_t> UndoMerge(Database& db, int64_t change_id,
                                           const std::string& changed_by);
