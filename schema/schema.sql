@@ -477,7 +477,8 @@ CREATE TABLE carried_edit (
   review         TEXT,              -- objects: the verdict, and when it was given
   verified_at    TEXT,
   scene_category TEXT,              -- rooms: the category, when a person set it
-  name           TEXT               -- rooms: the name, when a person set it
+  name           TEXT,              -- rooms: the name, when a person set it
+  changed_by     TEXT               -- who made the node's latest change
 );
 
 -- Voxel occupancy: the building-wide grid's cells (i, j, k) that each object's and room's

@@ -66,15 +66,28 @@ TEST_F(BuildCli, VerdictsAndRelabelsSurviveARerun) {
   ASSERT_EQ(RunSg3d("set " + db + " object " + std::to_string(id) + " review accepted").exit_code,
             0);
   const int64_t old_max = Count(db, "SELECT max(id) FROM object");
-  const auto r = RunSg3d("build --db " + db + " --from project --frames cube6");
+  const int64_t old_changes = Count(db, "SELECT max(id) FROM manual_change");
+  auto r = RunSg3d("build --db " + db + " --from project --frames cube6");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("1 people's verdicts or classes carried over"), std::string::npos) << r.out;
-  // The new objects are numbered above the old: none shows an old object's history.
+  // The new objects are numbered above the old: none shows an old object's history. The carried
+  // class is recorded on the new object, signed as carried over.
   EXPECT_GT(Count(db, "SELECT min(id) FROM object"), old_max);
   EXPECT_EQ(Count(db,
                   "SELECT count(*) FROM object o JOIN manual_change m ON m.table_name = 'object' "
-                  "AND m.row_id = o.id"),
+                  "AND m.row_id = o.id AND m.id <= " +
+                      std::to_string(old_changes)),
             0);
+  EXPECT_EQ(Count(db,
+                  "SELECT count(*) FROM object o JOIN manual_change m ON m.table_name = 'object' "
+                  "AND m.row_id = o.id AND m.column = 'class' AND m.new_value = 'bench' AND "
+                  "m.changed_by LIKE '% (carried over)'"),
+            1);
+  // And again: the class a person set holds over any number of reruns.
+  r = RunSg3d("build --db " + db + " --from project --frames cube6");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM object WHERE review = 'accepted' AND class = 'bench'"),
+            1);
   // The new object of those faces: a bench, accepted, with its verdict's time; no other judged.
   EXPECT_EQ(Count(db, "SELECT count(*) FROM object WHERE review IS NOT NULL"), 1);
   EXPECT_EQ(Count(db,

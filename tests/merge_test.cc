@@ -461,7 +461,8 @@ TEST_F(Merge, ARerunMakesASplitAgain) {
 
 // A rerun from an earlier stage clears the nodes before the stage that makes them runs: people's
 // edits wait in carried_edit (and merges in object_merge / room_merge) and reach the new nodes
-// when it does. A waiting merge cannot be undone; re-ingesting the scan drops them all.
+// when it does. A waiting merge cannot be undone. Re-ingesting the same mesh keeps them all;
+// another mesh drops them.
 TEST_F(Merge, EditsWaitForTheStageThatMakesTheirNodes) {
   const std::string path = Copy("wait.db");
   std::string a, b, object;
@@ -510,13 +511,30 @@ TEST_F(Merge, EditsWaitForTheStageThatMakesTheirNodes) {
               1);
     EXPECT_EQ(Int(*db, "SELECT count(*) FROM carried_edit"), 0);
   }
-  // Re-ingesting the scan: a new mesh's faces, so nothing people set on the old one is kept.
+  // Re-ingesting the same scan (the same mesh): everything is made again, people's edits too.
   r = RunSg3d("build " + scan_ + " --db " + path + " --frames cube6");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 people's merges made again"), std::string::npos) << r.out;
+  {
+    auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM room"), rooms - 1);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM room WHERE name = 'workshop'"), 1);
+    EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE review = 'accepted'"), 1);
+  }
+  // Another mesh (the same rooms, its vertices moved): its faces are other faces, so nothing
+  // people set on the old one is kept.
+  const std::string moved = *dir_ / "moved";
+  ASSERT_EQ(
+      RunSg3d("synth --out " + moved + " --seed 4 --rooms 3 --pano-width 512 --vertex-noise 0.002")
+          .exit_code,
+      0);
+  r = RunSg3d("build " + moved + " --db " + path + " --frames cube6");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
-  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room"), rooms);
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM room_merge"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM carried_edit"), 0);
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE review IS NOT NULL"), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM room WHERE name = 'workshop'"), 0);
 }
 
 }  // namespace

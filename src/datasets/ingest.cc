@@ -123,8 +123,13 @@ IngestResult RunIngest(db::StageScope& scope, const IngestOptions& options) {
     }
   }
   IngestResult result;
+  // People's edits on the old objects and rooms wait for the stages that make the new ones; they
+  // name faces, so they are kept only if the mesh is the same one.
+  std::optional<std::string> old_mesh;
+  if (db.Prepare(sql::kIngestHasMesh).Step()) old_mesh = db::StoredMeshChecksum(db);
   scope.ClearOutputs();
   result.building_id = WriteScanRows(db, scan, mesh);
+  if (old_mesh != db::MeshChecksum(mesh)) db.RunScript(sql::kIngestDropEdits);
   // The scan's rooms (source 'scan'): the rooms stage keeps them instead of segmenting.
   if (!rooms.names.empty()) {
     std::vector<int64_t> ids;

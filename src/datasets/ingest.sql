@@ -4,11 +4,18 @@
 -- Re-ingesting replaces everything: the cascade removes cameras, mesh, rooms, objects, frames,
 -- detections, instances and pairs; face_segment is keyed by face and cleared by hand.
 DELETE FROM face_segment;
-DELETE FROM carried_edit;  -- people's edits and merges name faces of the old mesh
+DELETE FROM building;
+
+-- name: ingest_drop_edits
+-- People's edits waiting for the new objects and rooms (carried_edit) and their merges and
+-- splits name faces of the old mesh: dropped when the new mesh differs.
+DELETE FROM carried_edit;
 DELETE FROM object_merge;
 DELETE FROM object_split;
 DELETE FROM room_merge;
-DELETE FROM building;
+
+-- name: ingest_has_mesh
+SELECT 1 FROM mesh LIMIT 1;
 
 -- name: insert_building
 INSERT INTO building (name, source_path, source_format, scan_checksum,

@@ -299,7 +299,8 @@ std::vector<CarriedEdit> TakeCarriedEdits(Database& db, const std::string& node_
       const Json faces = Json::parse(s.Text(1), nullptr, false);
       SG3D_CHECK(faces.is_array(), "carried_edit for ", node_type, " ", s.Int(0),
                  ": faces are not a JSON array");
-      out.push_back({s.Int(0), Ids(faces), text(2), text(3), text(4), text(5), text(6)});
+      out.push_back({s.Int(0), Ids(faces), text(2), text(3), text(4), text(5), text(6),
+                     text(7).value_or("")});
     }
   }
   db.RunScript(sql::kDropCarriedEdits, node_type);

@@ -1,8 +1,8 @@
 // Merging two objects or two rooms by hand (sg3d merge, sg3d serve --edit; docs/SERVE.md), and
 // undoing it; what reruns need to make people's merges and splits again, and the other edits
-// they carry (carried_edit). A merge moves the merged node's faces and what hangs on it to the kept node and
-// deletes it; it is one manual_change row (column 'merge', new_value the merged id) and one
-// object_merge / room_merge row holding a snapshot of both nodes from before (migration 8).
+// they carry (carried_edit). A merge moves the merged node's faces and what hangs on it to the kept
+// node and deletes it; it is one manual_change row (column 'merge', new_value the merged id) and
+// one object_merge / room_merge row holding a snapshot of both nodes from before (migration 8).
 //
 // The kept node's measures, voxels and pairs are the attributes and relations stages' outputs:
 // they are stale after a merge until those stages run again, which pipeline/review.h does in the
@@ -115,6 +115,7 @@ struct CarriedEdit {
   std::vector<int64_t> faces;
   std::optional<std::string> cls, review, verified_at;  // objects
   std::optional<std::string> scene_category, name;      // rooms
+  std::string changed_by;                               // who made the node's latest change
 };
 // Reads the entries of `node_type` and deletes them: the stage gives each to the new node that
 // is the same thing, if any, and the rest are dropped.

@@ -228,7 +228,7 @@ WHERE r.id IS NULL OR r.source = 'automatic' ORDER BY m.change_id;
 -- name: carried_edits
 -- What people set on the nodes of type ?1 a rerun replaced (carried_edit, filled by the clear
 -- statements of the project and rooms stages), oldest first.
-SELECT old_id, faces, class, review, verified_at, scene_category, name FROM carried_edit
+SELECT old_id, faces, class, review, verified_at, scene_category, name, changed_by FROM carried_edit
 WHERE node_type = ?1 ORDER BY id;
 
 -- name: drop_carried_edits

@@ -39,12 +39,14 @@ SELECT count(*) FROM pano_instance WHERE stage = 'project';
 -- stage registry hands it to db::StageScope, which marks the stage as writing: the
 -- manual-change triggers ignore these updates).
 -- People's verdicts and hand-set classes wait in carried_edit for the new objects.
-INSERT INTO carried_edit (node_type, old_id, faces, class, review, verified_at)
+INSERT INTO carried_edit (node_type, old_id, faces, class, review, verified_at, changed_by)
 SELECT 'object', o.id,
        (SELECT json_group_array(f.face_id) FROM face_segment f WHERE f.object_id = o.id),
        CASE WHEN EXISTS (SELECT 1 FROM manual_change m WHERE m.table_name = 'object'
                          AND m.row_id = o.id AND m.column = 'class') THEN o.class END,
-       o.review, o.verified_at
+       o.review, o.verified_at,
+       (SELECT m.changed_by FROM manual_change m WHERE m.table_name = 'object'
+         AND m.row_id = o.id ORDER BY m.id DESC LIMIT 1)
 FROM object o
 WHERE o.source = 'automatic' AND (o.review IS NOT NULL OR EXISTS
   (SELECT 1 FROM manual_change m WHERE m.table_name = 'object' AND m.row_id = o.id
@@ -60,6 +62,12 @@ DELETE FROM object WHERE source = 'automatic';
 -- A class a person set, carried to a split-off piece made again, and to its instances.
 UPDATE object SET class = ?2 WHERE id = ?1;
 UPDATE pano_instance SET class = ?2 WHERE object_id = ?1 AND stage = 'project';
+
+-- name: project_record_carried_class
+-- A hand-set class carried to a new object is recorded on it (so that the next rerun carries it
+-- again): ?2 the class the stage gave, ?3 the person's.
+INSERT INTO manual_change (table_name, row_id, column, old_value, new_value, changed_by)
+VALUES ('object', ?1, 'class', ?2, ?3, ?4);
 
 -- name: project_carry_review
 UPDATE object SET review = ?2, verified_at = ?3 WHERE id = ?1;

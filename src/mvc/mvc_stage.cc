@@ -84,6 +84,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   db::BulkInsert upsert_face(db, sql::kUpsertFaceObjects, 2, sql::kUpsertFaceObjectsTail);
   std::vector<int64_t> object_ids;
   db::Statement carry = db.Prepare(sql::kProjectCarryReview);
+  db::Statement record_class = db.Prepare(sql::kProjectRecordCarriedClass);
   for (size_t k = 0; k < r.objects.size(); ++k) {
     const MvcObject& o = r.objects[k];
     const Mesh::Extent e = mesh.FaceSetExtent(o.faces);
@@ -94,6 +95,8 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
     if (carried.count(static_cast<int32_t>(k))) {
       const db::CarriedEdit* e = carried[static_cast<int32_t>(k)];
       carry.Run(object_ids.back(), e->review, e->verified_at);
+      if (e->cls)
+        record_class.Run(object_ids.back(), o.cls, *e->cls, e->changed_by + " (carried over)");
       ++result.carried;
     }
     for (uint32_t f : o.faces) upsert_face.Add(static_cast<int64_t>(f), object_ids.back());
@@ -140,7 +143,14 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   for (const auto& [k, e] : carried) {  // the verdicts and classes of split-off pieces
     if (k < made) continue;
     carry.Run(object_ids.at(k), e->review, e->verified_at);
-    if (e->cls) db.RunScript(sql::kProjectCarryClass, object_ids.at(k), *e->cls);
+    if (e->cls) {
+      const db::Replay& p = *std::find_if(replays.begin(), replays.end(), [k = k](const auto& p) {
+        return p.split && p.other == k;
+      });
+      db.RunScript(sql::kProjectCarryClass, object_ids.at(k), *e->cls);
+      record_class.Run(object_ids.at(k), splits.at(p.record).cls, *e->cls,
+                       e->changed_by + " (carried over)");
+    }
     ++result.carried;
   }
   result.merges = again.merges;

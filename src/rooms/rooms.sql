@@ -32,6 +32,12 @@ INSERT INTO room (building_id, floor_id, name, scene_category, scene_category_co
                   scene_category_source, source, id)
 VALUES (?1, ?2, ?3, ?4, ?5, ?6, 'automatic', ?7);
 
+-- name: rooms_record_carried_name
+-- A hand-set name carried to a new room is recorded on it (so that the next rerun carries it
+-- again): ?2 the name the stage would give, ?3 the person's.
+INSERT INTO manual_change (table_name, row_id, column, old_value, new_value, changed_by)
+VALUES ('room', ?1, 'name', ?2, ?3, ?4);
+
 -- name: update_given_room
 -- A scan's room keeps a category set by hand or by the scan; otherwise it is inferred.
 UPDATE room SET floor_id = ?2,
@@ -61,12 +67,14 @@ UPDATE camera SET room_id = ?2 WHERE id = ?1;
 -- stage registry hands it to db::StageScope, which marks the stage as writing: the
 -- manual-change triggers ignore these updates).
 -- People's categories and names on automatic rooms wait in carried_edit for the new rooms.
-INSERT INTO carried_edit (node_type, old_id, faces, scene_category, name)
+INSERT INTO carried_edit (node_type, old_id, faces, scene_category, name, changed_by)
 SELECT 'room', r.id,
        (SELECT json_group_array(f.face_id) FROM face_segment f WHERE f.room_id = r.id),
        CASE WHEN r.scene_category_source = 'manual' THEN r.scene_category END,
        CASE WHEN EXISTS (SELECT 1 FROM manual_change m WHERE m.table_name = 'room'
-                         AND m.row_id = r.id AND m.column = 'name') THEN r.name END
+                         AND m.row_id = r.id AND m.column = 'name') THEN r.name END,
+       (SELECT m.changed_by FROM manual_change m WHERE m.table_name = 'room'
+         AND m.row_id = r.id ORDER BY m.id DESC LIMIT 1)
 FROM room r
 WHERE r.source = 'automatic' AND (r.scene_category_source = 'manual' OR EXISTS
   (SELECT 1 FROM manual_change m WHERE m.table_name = 'room' AND m.row_id = r.id

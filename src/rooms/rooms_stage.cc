@@ -211,6 +211,7 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
     }
   } else {
     db::Statement insert = db.Prepare(sql::kRoomsInsertRoom);
+    db::Statement record_name = db.Prepare(sql::kRoomsRecordCarriedName);
     for (size_t r = 0; r < seg.NumRooms(); ++r) {
       const CategoryGuess g = InferSceneCategory(evidence[r]);
       const std::string name =
@@ -222,6 +223,10 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
         insert.Run(building, floor_id(r), name, g.category, g.confidence, "inferred", next_id++);
       }
       room_ids[r] = db.LastInsertRowId();
+      if (kept[r] && kept[r]->name) {
+        record_name.Run(room_ids[r], "room_" + std::to_string(r + 1), *kept[r]->name,
+                        kept[r]->changed_by + " (carried over)");
+      }
     }
     db::BulkInsert face(db, sql::kUpsertFaceRooms, 2, sql::kUpsertFaceRoomsTail);
     for (size_t f = 0; f < seg.face_room.size(); ++f) {
