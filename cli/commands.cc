@@ -4,12 +4,14 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -611,12 +613,14 @@ int RunMerge(int argc, char** argv) {
   return 0;
 }
 
-// "3,7,10-12" → 3, 7, 10, 11, 12 (face ids); throws naming `flag` for anything else.
+// "3,7,10-12" → 3, 7, 10, 11, 12 (face ids; empty items are skipped); throws naming `flag` for
+// anything else.
 std::vector<int64_t> ParseFaceList(const std::string& text, const std::string& flag) {
   std::vector<int64_t> out;
   std::stringstream in(text);
   std::string token;
   while (std::getline(in, token, ',')) {
+    if (token.empty()) continue;
     const size_t dash = token.find('-', 1);
     try {
       size_t used = 0;
@@ -656,15 +660,10 @@ int RunSplit(int argc, char** argv) {
   if (!faces_file.empty()) {
     std::ifstream in(faces_file);
     if (!in) Fail(faces_file, ": cannot read the face list");
-    std::string token;
-    while (in >> token) {
-      std::replace(token.begin(), token.end(), ',', ' ');
-      std::stringstream parts(token);
-      std::string part;
-      while (parts >> part) {
-        for (int64_t f : ParseFaceList(part, faces_file)) split.faces.push_back(f);
-      }
-    }
+    std::string list((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::replace_if(
+        list.begin(), list.end(), [](char c) { return std::isspace(c); }, ',');
+    for (int64_t f : ParseFaceList(list, faces_file)) split.faces.push_back(f);
   }
   auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
   const auto [change, made] = SplitObject(

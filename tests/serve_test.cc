@@ -319,8 +319,18 @@ TEST_F(Serve, MergesAreMadeAndUndoneThroughTheApi) {
   s.Get("/api/objects/" + std::to_string(merged), 404);
   const auto mesh_after = s.client().Get("/api/mesh")->body;
   EXPECT_NE(mesh_after, mesh_before);  // the faces' object ids changed
-  // Rooms list the rooms of their floor to merge with.
-  EXPECT_TRUE(s.Get("/api/rooms/1")["nearby"].is_array());
+  // A room lists the other rooms of its floor to merge with, nearest first.
+  const int64_t room = Int(*db, "SELECT min(id) FROM room");
+  const json rooms = s.Get("/api/rooms/" + std::to_string(room))["nearby"];
+  EXPECT_EQ(static_cast<int64_t>(rooms.size()),
+            Int(*db,
+                "SELECT count(*) - 1 FROM room WHERE floor_id IS (SELECT floor_id FROM room "
+                "WHERE id = " +
+                    std::to_string(room) + ")"));
+  for (size_t i = 0; i < rooms.size(); ++i) {
+    EXPECT_NE(rooms[i]["id"], room);
+    if (i) EXPECT_GE(rooms[i]["distance"].get<double>(), rooms[i - 1]["distance"].get<double>());
+  }
   auto expect = [&](const httplib::Result& res, int status, const std::string& text) {
     ASSERT_TRUE(res);
     EXPECT_EQ(res->status, status) << res->body;

@@ -28,7 +28,9 @@ void MoveInstances(Database& db, int64_t kept, int64_t merged) {
     std::optional<double> score;
     std::string rle;
     int width, height;
-    std::optional<int64_t> into;
+    std::optional<int64_t> into;  // the kept object's instance there, its mask and score
+    std::string into_rle;
+    std::optional<double> into_score;
   };
   std::vector<Moved> moved;
   {
@@ -36,10 +38,10 @@ void MoveInstances(Database& db, int64_t kept, int64_t merged) {
     s.BindAll(kept, merged);
     while (s.Step()) {
       moved.push_back({s.Int(0), s.Int(1), s.OptDouble(3), s.Text(4), static_cast<int>(s.Int(5)),
-                       static_cast<int>(s.Int(6)), s.OptInt(7)});
+                       static_cast<int>(s.Int(6)), s.OptInt(7), s.IsNull(8) ? "" : s.Text(8),
+                       s.OptDouble(9)});
     }
   }
-  Statement mask = db.Prepare(sql::kMergeInstanceMask);
   Statement unite = db.Prepare(sql::kMergeUniteInstance);
   Statement remove = db.Prepare(sql::kMergeDeleteInstance);
   Statement move = db.Prepare(sql::kMergeMoveInstance);
@@ -48,17 +50,13 @@ void MoveInstances(Database& db, int64_t kept, int64_t merged) {
       move.Run(m.id, kept);
       continue;
     }
-    mask.BindAll(*m.into);
-    SG3D_CHECK(mask.Step(), "instance ", *m.into, " vanished");
-    const std::string into_rle = mask.Text(0);
-    std::optional<double> score = mask.OptDouble(1);
-    mask.Reset();
-    std::vector<uint8_t> a = DecodeMask(RleFromString(into_rle, m.height, m.width));
+    std::vector<uint8_t> a = DecodeMask(RleFromString(m.into_rle, m.height, m.width));
     const std::vector<uint8_t> b = DecodeMask(RleFromString(m.rle, m.height, m.width));
     for (size_t i = 0; i < a.size(); ++i) a[i] |= b[i];
     const Rle both = EncodeMask(a.data(), m.height, m.width);
     int x, y, w, h;
     both.BoundingBox(&x, &y, &w, &h);
+    std::optional<double> score = m.into_score;
     if (m.score && (!score || *m.score > *score)) score = m.score;
     unite.Run(*m.into, score, static_cast<int64_t>(both.Area()), x, y, w, h, RleToString(both));
     remove.Run(m.id);
@@ -100,15 +98,9 @@ int64_t ApplyMerge(Database& db, const Merge& m) {
   snap.Reset();
 
   if (object) {
-    const Json j = Json::parse(snapshot);
     MoveInstances(db, m.kept, m.merged);
     db.RunScript(sql::kMergeMoveObjectFaces, m.kept, m.merged);
-    const Json& merged = j["merged"];
-    const std::optional<double> score =
-        merged["score"].is_null() ? std::nullopt : std::optional(merged["score"].get<double>());
-    const std::optional<int64_t> views =
-        merged["views"].is_null() ? std::nullopt : std::optional(merged["views"].get<int64_t>());
-    db.RunScript(sql::kMergeUpdateKeptObject, m.kept, score, views);
+    db.RunScript(sql::kMergeUpdateKeptObject, m.kept, m.merged);
     db.RunScript(sql::kMergeDeleteObject, m.merged, m.kept);
   } else {
     db.RunScript(sql::kMergeMoveRoomFaces, m.kept, m.merged);
@@ -180,10 +172,15 @@ std::pair<std::string, int64_t> UndoMerge(Database& db, int64_t change_id,
   }
   exists.Reset();
   db.RunScript(object ? sql::kMergeRestoreObject : sql::kMergeRestoreRoom, snapshot, kept);
+  RestoreSnapshotRows(db, snapshot);
   db.RunScript(object ? sql::kMergeDeleteObjectMerge : sql::kMergeDeleteRoomMerge, change_id);
   db.RunScript(sql::kMergeRecordChange, node_type, kept, merged, std::nullopt, changed_by);
   txn.Commit();
   return {node_type, kept};
+}
+
+void RestoreSnapshotRows(Database& db, const std::string& snapshot) {
+  db.RunScript(sql::kRestoreSnapshotRows, snapshot);
 }
 
 std::vector<MergeRecord> ReadMerges(Database& db, const std::string& node_type) {

@@ -45,6 +45,10 @@ int64_t ApplyMerge(Database& db, const Merge& merge);
 std::pair<std::string, int64_t> UndoMerge(Database& db, int64_t change_id,
                                           const std::string& changed_by);
 
+// Puts back the pano_instance and attribute rows a snapshot (JSON: "instances", "attributes")
+// holds, ids included: the part of an undo that merges and splits (mvc/split.h) share.
+void RestoreSnapshotRows(Database& db, const std::string& snapshot);
+
 // Change `change_id` when it is a merge or the undo of one (manual_change.column 'merge');
 // nullopt for any other change, or none.
 struct MergeChange {

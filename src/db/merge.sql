@@ -3,7 +3,7 @@
 -- puts them back column for column.
 
 -- name: merge_object_exists
-SELECT building_id, source FROM object WHERE id = ?1;
+SELECT building_id FROM object WHERE id = ?1;
 
 -- name: merge_room_exists
 SELECT building_id, floor_id FROM room WHERE id = ?1;
@@ -66,16 +66,15 @@ SELECT json_object(
   'inner', (SELECT json_group_array(change_id) FROM room_merge WHERE room_id = ?2));
 
 -- name: merge_object_instances
--- The merged object's instances, and the kept object's instance of the same panorama and stage
--- (NULL when it has none).
+-- The merged object's instances, each with the kept object's instance of the same panorama and
+-- stage (NULLs when it has none): its id, mask and score.
 SELECT m.id, m.camera_id, m.stage, m.score, m.mask_rle, c.width, c.height,
-       (SELECT k.id FROM pano_instance k WHERE k.object_id = ?1 AND k.camera_id = m.camera_id
-         AND k.stage = m.stage ORDER BY k.id LIMIT 1) AS kept_instance
+       k.id, k.mask_rle, k.score
 FROM pano_instance m JOIN camera c ON c.id = m.camera_id
+LEFT JOIN pano_instance k ON k.id = (SELECT x.id FROM pano_instance x WHERE x.object_id = ?1
+                                       AND x.camera_id = m.camera_id AND x.stage = m.stage
+                                     ORDER BY x.id LIMIT 1)
 WHERE m.object_id = ?2 ORDER BY m.id;
-
--- name: merge_instance_mask
-SELECT mask_rle, score FROM pano_instance WHERE id = ?1;
 
 -- name: merge_unite_instance
 UPDATE pano_instance SET score = ?2, area = ?3, bbox_x = ?4, bbox_y = ?5, bbox_w = ?6,
@@ -96,11 +95,14 @@ UPDATE face_segment SET object_id = ?1 WHERE object_id = ?2;
 UPDATE face_segment SET room_id = ?1 WHERE room_id = ?2;
 
 -- name: merge_update_kept_object
--- The united object: the better score of the two, the more views (the panoramas that saw
--- either are at least as many), the room that holds most of its faces.
+-- The united object ?1 (before merged object ?2 goes): the better score of the two, the more
+-- views (the panoramas that saw either are at least as many), the room that holds most of its
+-- faces.
 UPDATE object SET
-  score = max(coalesce(score, ?2), coalesce(?2, score)),
-  views = max(coalesce(views, ?3), coalesce(?3, views)),
+  score = (SELECT max(coalesce(object.score, m.score), coalesce(m.score, object.score))
+           FROM object m WHERE m.id = ?2),
+  views = (SELECT max(coalesce(object.views, m.views), coalesce(m.views, object.views))
+           FROM object m WHERE m.id = ?2),
   room_id = coalesce((SELECT room_id FROM face_segment WHERE object_id = ?1
                        AND room_id IS NOT NULL GROUP BY room_id
                        ORDER BY count(*) DESC, room_id LIMIT 1), room_id)
@@ -153,8 +155,8 @@ SELECT room_id, merged_id, snapshot,
 FROM room_merge m WHERE change_id = ?1;
 
 -- name: merge_restore_object
--- ?1: the snapshot. The merged row, its faces, the instances of both as they were, the merged
--- row's user attributes, the kept row's changed columns and the merges it held.
+-- ?1: the snapshot. The merged row, its faces, the kept row's changed columns and the merges it
+-- held (then restore_snapshot_rows: the instances of both and the merged row's attributes).
 INSERT INTO object (id, building_id, room_id, class, score, source, location_x, location_y,
   location_z, size_x, size_y, size_z, obb_center_x, obb_center_y, obb_center_z, obb_size_x,
   obb_size_y, obb_size_z, obb_qw, obb_qx, obb_qy, obb_qz, volume, floor_area, surface_area,
@@ -170,16 +172,6 @@ SELECT j ->> 'id', j ->> 'building_id', j ->> 'room_id', j ->> 'class', j ->> 's
 FROM (SELECT ?1 -> 'merged' AS j);
 UPDATE face_segment SET object_id = ?1 ->> '$.merged.id'
 WHERE object_id = ?2 AND face_id IN (SELECT value FROM json_each(?1, '$.merged_faces'));
-INSERT OR REPLACE INTO pano_instance (id, camera_id, stage, class, score, area, bbox_x, bbox_y,
-  bbox_w, bbox_h, mask_rle, object_id)
-SELECT value ->> 'id', value ->> 'camera_id', value ->> 'stage', value ->> 'class',
-  value ->> 'score', value ->> 'area', value ->> 'bbox_x', value ->> 'bbox_y', value ->> 'bbox_w',
-  value ->> 'bbox_h', value ->> 'mask_rle', value ->> 'object_id'
-FROM json_each(?1, '$.instances');
-INSERT INTO attribute (id, node_type, node_id, key, value, source, created_at)
-SELECT value ->> 'id', value ->> 'node_type', value ->> 'node_id', value ->> 'key',
-  value ->> 'value', value ->> 'source', value ->> 'created_at'
-FROM json_each(?1, '$.attributes');
 UPDATE object SET score = ?1 ->> '$.kept.score', views = ?1 ->> '$.kept.views',
   room_id = ?1 ->> '$.kept.room_id' WHERE id = ?2;
 UPDATE object_merge SET object_id = ?1 ->> '$.merged.id'
@@ -200,12 +192,22 @@ UPDATE object SET room_id = ?1 ->> '$.merged.id'
 WHERE room_id = ?2 AND id IN (SELECT value FROM json_each(?1, '$.objects'));
 UPDATE camera SET room_id = ?1 ->> '$.merged.id'
 WHERE room_id = ?2 AND id IN (SELECT value FROM json_each(?1, '$.cameras'));
+UPDATE room_merge SET room_id = ?1 ->> '$.merged.id'
+WHERE change_id IN (SELECT value FROM json_each(?1, '$.inner'));
+
+-- name: restore_snapshot_rows
+-- The pano_instance and attribute rows of a merge's or a split's snapshot (?1), as they were,
+-- ids included.
+INSERT OR REPLACE INTO pano_instance (id, camera_id, stage, class, score, area, bbox_x, bbox_y,
+  bbox_w, bbox_h, mask_rle, object_id)
+SELECT value ->> 'id', value ->> 'camera_id', value ->> 'stage', value ->> 'class',
+  value ->> 'score', value ->> 'area', value ->> 'bbox_x', value ->> 'bbox_y', value ->> 'bbox_w',
+  value ->> 'bbox_h', value ->> 'mask_rle', value ->> 'object_id'
+FROM json_each(?1, '$.instances');
 INSERT INTO attribute (id, node_type, node_id, key, value, source, created_at)
 SELECT value ->> 'id', value ->> 'node_type', value ->> 'node_id', value ->> 'key',
   value ->> 'value', value ->> 'source', value ->> 'created_at'
 FROM json_each(?1, '$.attributes');
-UPDATE room_merge SET room_id = ?1 ->> '$.merged.id'
-WHERE change_id IN (SELECT value FROM json_each(?1, '$.inner'));
 
 -- name: merge_delete_object_merge
 DELETE FROM object_merge WHERE change_id = ?1;

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "db/edit.h"
+#include "db/merge.h"
 #include "db/readers.h"
 #include "sql/split_sql.h"
 #include "util/error.h"
@@ -168,6 +169,7 @@ int64_t UndoSplit(db::Database& db, int64_t change_id, const std::string& change
   }
   s.Reset();
   db.RunScript(sql::kSplitRestore, snapshot, object, made);
+  db::RestoreSnapshotRows(db, snapshot);
   db.RunScript(sql::kSplitDeleteSplit, change_id);
   db.RunScript(sql::kSplitRecordChange, object, made, std::nullopt, changed_by);
   txn.Commit();

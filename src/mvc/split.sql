@@ -1,7 +1,7 @@
 -- Statements of mvc/split.cc: splitting faces off an object by hand, and undoing it.
 
 -- name: split_object
-SELECT class, source FROM object WHERE id = ?1;
+SELECT class FROM object WHERE id = ?1;
 
 -- name: split_faces_of
 SELECT face_id FROM face_segment WHERE object_id = ?1 ORDER BY face_id;
@@ -84,14 +84,9 @@ FROM object_split s WHERE s.change_id = ?1;
 
 -- name: split_restore
 -- ?1: the snapshot, ?2: the split object, ?3: the new one. The new object's pixels and faces
--- go back, the split object's instances and measures are as they were, the new object goes.
+-- go back, the split object's measures are as they were, the new object goes (then
+-- restore_snapshot_rows, db/merge.h: the split object's instances).
 DELETE FROM pano_instance WHERE object_id = ?3;
-INSERT OR REPLACE INTO pano_instance (id, camera_id, stage, class, score, area, bbox_x, bbox_y,
-  bbox_w, bbox_h, mask_rle, object_id)
-SELECT value ->> 'id', value ->> 'camera_id', value ->> 'stage', value ->> 'class',
-  value ->> 'score', value ->> 'area', value ->> 'bbox_x', value ->> 'bbox_y', value ->> 'bbox_w',
-  value ->> 'bbox_h', value ->> 'mask_rle', value ->> 'object_id'
-FROM json_each(?1, '$.instances');
 UPDATE face_segment SET object_id = ?2 WHERE object_id = ?3;
 UPDATE object SET location_x = ?1 ->> '$.kept.location_x', location_y = ?1 ->> '$.kept.location_y',
   location_z = ?1 ->> '$.kept.location_z', size_x = ?1 ->> '$.kept.size_x',

@@ -34,50 +34,49 @@ void Refresh(db::Database& db, const std::function<void(const std::string&)>& re
   RunBuild(db, o, report);
 }
 
+// `change` (a merge, split or undo of one) and the reruns, in one transaction.
+template <typename Change>
+auto WithRefresh(db::Database& db, const std::function<void(const std::string&)>& report,
+                 Change change) {
+  db::Transaction txn(db);
+  auto result = change();
+  Refresh(db, report);
+  txn.Commit();
+  return result;
+}
+
 }  // namespace
 
 int64_t MergeNodes(db::Database& db, const db::Merge& merge,
                    const std::function<void(const std::string&)>& report) {
-  db::Transaction txn(db);
-  const int64_t change = db::ApplyMerge(db, merge);
-  Refresh(db, report);
-  txn.Commit();
-  return change;
+  return WithRefresh(db, report, [&] { return db::ApplyMerge(db, merge); });
 }
 
 std::pair<int64_t, int64_t> SplitObject(db::Database& db, const Split& split,
                                         const std::function<void(const std::string&)>& report) {
-  db::Transaction txn(db);
-  const Mesh mesh = db::ReadMesh(db);
-  const RaycastScene scene(mesh);
-  const auto made = ApplySplit(db, mesh, scene, split);
-  Refresh(db, report);
-  txn.Commit();
-  return made;
+  return WithRefresh(db, report, [&] {
+    const Mesh mesh = db::ReadMesh(db);
+    const RaycastScene scene(mesh);
+    return ApplySplit(db, mesh, scene, split);
+  });
 }
 
 std::pair<std::string, int64_t> UndoChange(db::Database& db, int64_t change_id,
                                            const std::string& changed_by,
                                            const std::function<void(const std::string&)>& report) {
-  const std::optional<db::MergeChange> merge = db::ReadMergeChange(db, change_id);
-  if (!merge && db::ChangeColumn(db, change_id) == "split") {
-    db::Transaction txn(db);
-    const int64_t object = UndoSplit(db, change_id, changed_by);
-    Refresh(db, report);
-    txn.Commit();
-    return {"object", object};
+  const std::string column = db::ChangeColumn(db, change_id);
+  if (column == "split") {
+    return WithRefresh(db, report, [&] {
+      return std::pair<std::string, int64_t>("object", UndoSplit(db, change_id, changed_by));
+    });
   }
-  if (!merge) return db::UndoEdit(db, change_id, changed_by);
-  db::Transaction txn(db);
-  std::pair<std::string, int64_t> node{merge->node_type, merge->kept};
-  if (merge->undo) {
-    db::ApplyMerge(db, {merge->node_type, merge->kept, merge->merged, changed_by});
-  } else {
-    node = db::UndoMerge(db, change_id, changed_by);
-  }
-  Refresh(db, report);
-  txn.Commit();
-  return node;
+  if (column != "merge") return db::UndoEdit(db, change_id, changed_by);
+  const db::MergeChange merge = *db::ReadMergeChange(db, change_id);
+  return WithRefresh(db, report, [&] {
+    if (!merge.undo) return db::UndoMerge(db, change_id, changed_by);
+    db::ApplyMerge(db, {merge.node_type, merge.kept, merge.merged, changed_by});  // merge again
+    return std::pair<std::string, int64_t>(merge.node_type, merge.kept);
+  });
 }
 
 }  // namespace sg3d
