@@ -313,7 +313,11 @@ int RunExport(int argc, char** argv) {
                  "panoramas, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S|WxH][,seed=K], "
                  "cameras:FILE; several allowed")
       ->capture_default_str();
-  app.add_option("--format", o.formats, "coco, sgg, json; several allowed")->capture_default_str();
+  std::string formats;
+  for (const ExportFormat& f : DefaultExportFormats()) formats += "\n  " + f.name + ": " + f.summary;
+  app.add_option("--format", o.formats, "file formats, several allowed (a,b or a b):" + formats)
+      ->delimiter(',')
+      ->capture_default_str();
   app.add_option("--source", o.source, "objects: automatic (and manual) or ground_truth")
       ->capture_default_str();
   app.add_flag("--accepted-only", o.accepted_only,

@@ -127,6 +127,17 @@ CameraSpec NamedCamera(db::Database& db, const std::string& name) {
   return StoredCamera(db, s.Int(0));
 }
 
+CameraSpec FrameCamera(const Pose& world_from_pano, const Eigen::Matrix3d& pano_from_frame,
+                       const PinholeModel& m) {
+  CameraSpec spec;
+  spec.world_from_camera.position = world_from_pano.position;
+  spec.world_from_camera.rotation =
+      Eigen::Quaterniond(world_from_pano.rotation.toRotationMatrix() * pano_from_frame).normalized();
+  spec.width = m.width(), spec.height = m.height();
+  spec.fx = m.fx(), spec.fy = m.fy(), spec.cx = m.cx(), spec.cy = m.cy();
+  return spec;
+}
+
 CameraSpec CameraFromJson(const std::string& text) {
   json j;
   try {

@@ -34,6 +34,12 @@ CameraSpec StoredCamera(db::Database& db, int64_t id);
 // The stored camera of that name (camera.name); fails naming it and the database if none.
 CameraSpec NamedCamera(db::Database& db, const std::string& name);
 
+// The pinhole camera `model` turned by `pano_from_frame` (camera directions of the frame to
+// those of the panorama) at a panorama posed `world_from_pano`: a frame of the frame stage,
+// whose sampled pixels are this camera's (framing/frame_set.h: FrameSpec::PanoFromFrame, Model).
+CameraSpec FrameCamera(const Pose& world_from_pano, const Eigen::Matrix3d& pano_from_frame,
+                       const PinholeModel& model);
+
 // An ad-hoc camera from JSON (docs/QUERY.md):
 //   {"position": [x, y, z],
 //    "yaw": deg, "pitch": deg, "roll": deg      -- or "look_at": [x, y, z] (+ "roll"),

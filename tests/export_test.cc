@@ -1,6 +1,7 @@
 // sg3d export (docs/EXPORT.md): the files' labels are the query layer's for the same camera,
 // the COCO files hold together, splits do not leak, bad input is refused.
 #include "export/export.h"
+#include "export/writer.h"
 
 #include <gtest/gtest.h>
 
@@ -402,6 +403,123 @@ TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
                            " --views bogus");
   EXPECT_NE(cli.exit_code, 0);
   EXPECT_EQ(testing::Lines(cli.err), 1u) << cli.err;
+}
+
+// The format table is the one place a format is added: a writer of a few lines, given a view at
+// a time, sees exactly the views and labels the json writer writes, resumed ones included.
+TEST_F(ExportTest, AThrowAwayWriterRunsEndToEnd) {
+  struct Counted {
+    size_t views = 0, objects = 0, relationships = 0, resumed = 0, ended = 0;
+    std::set<std::string> files;
+  };
+  auto counted = std::make_shared<Counted>();
+  class CountWriter : public ExportWriter {
+   public:
+    explicit CountWriter(std::shared_ptr<Counted> c) : c_(std::move(c)) {}
+    void Begin(const ExportBegin& begin) override { dir_ = begin.out / "count"; }
+    void View(const ExportView& v) override {
+      ++c_->views, c_->objects += v.objects->size(), c_->relationships += v.relationships->size();
+      c_->resumed += v.resumed;
+      c_->files.insert(v.file);
+      EXPECT_EQ(v.labels.size(), v.objects->size());
+    }
+    void End(ExportResult*) override { ++c_->ended; }
+
+   private:
+    std::shared_ptr<Counted> c_;
+    fs::path dir_;
+  };
+  std::vector<ExportFormat> formats = DefaultExportFormats();
+  formats.push_back({"count", "views and labels counted", [counted] {
+                       return std::unique_ptr<ExportWriter>(new CountWriter(counted));
+                     }, nullptr});
+  TempDir out;
+  ExportOptions o;
+  o.views = {"panoramas", "sample:1,size=96"};
+  o.formats = {"json", "count"};
+  EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("unknown format 'count' (coco, sgg, json)"),
+            std::string::npos);
+  const ExportResult r = Export({Db()}, out.path(), o, formats);
+  EXPECT_EQ(counted->ended, 1u);
+  EXPECT_EQ(counted->views, r.views);
+  EXPECT_EQ(counted->objects, r.objects);
+  EXPECT_EQ(counted->relationships, r.relationships);
+  std::set<std::string> json_files;
+  for (const auto& e : fs::directory_iterator(out / "json")) json_files.insert(e.path().stem());
+  EXPECT_EQ(counted->files, json_files);
+  // Resumed: every view from its record, with the same labels.
+  *counted = {};
+  o.resume = true;
+  const ExportResult again = Export({Db()}, out.path(), o, formats);
+  EXPECT_EQ(again.resumed, r.views);
+  EXPECT_EQ(counted->resumed, r.views);
+  EXPECT_EQ(counted->objects, r.objects);
+  EXPECT_EQ(counted->relationships, r.relationships);
+}
+
+// ExportOptions both ways: every field of ToJson read back by FromJson; export.json holds them.
+TEST(ExportOptionsJson, EveryFieldRoundTrips) {
+  ExportOptions o;
+  o.views = {"panoramas", "sample:3,size=64"};
+  o.formats = {"sgg"};
+  o.source = "ground_truth";
+  o.min_score = 0.25;
+  o.accepted_only = true;
+  o.min_visible_pixels = 7;
+  o.min_visible_fraction = 0.125;
+  o.classes = {"chair", "bed"};
+  o.split = "train=0.5,test=0.5";
+  o.split_by = "building";
+  o.seed = 9;
+  o.jpeg_quality = 70;
+  o.render = true;
+  const ExportOptions back = ExportOptions::FromJson(o.ToJson());
+  EXPECT_EQ(back.ToJson(), o.ToJson());
+  EXPECT_EQ(back.views, o.views);
+  EXPECT_EQ(back.formats, o.formats);
+  EXPECT_EQ(back.source, o.source);
+  EXPECT_EQ(back.min_score, o.min_score);
+  EXPECT_EQ(back.accepted_only, o.accepted_only);
+  EXPECT_EQ(back.min_visible_pixels, o.min_visible_pixels);
+  EXPECT_EQ(back.min_visible_fraction, o.min_visible_fraction);
+  EXPECT_EQ(back.classes, o.classes);
+  EXPECT_EQ(back.split, o.split);
+  EXPECT_EQ(back.split_by, o.split_by);
+  EXPECT_EQ(back.seed, o.seed);
+  EXPECT_EQ(back.jpeg_quality, o.jpeg_quality);
+  EXPECT_EQ(back.render, o.render);
+  // How a run writes is not what it writes.
+  o.force = o.resume = true;
+  EXPECT_EQ(json::parse(o.ToJson()).count("force"), 0u);
+  EXPECT_NE(ErrorOf([] { ExportOptions::FromJson(R"({"seed": "one"})"); }).find("seed"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { ExportOptions::FromJson(R"({"sed": 1})"); }).find("unknown field 'sed'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { ExportOptions::FromJson("[1]"); }), "");
+}
+
+// Building names that differ only where file names cannot ("Casa Mia", "Casa_Mia") still get
+// files of their own: every image listed is there, and holds its own building's pixels.
+TEST_F(ExportTest, BuildingsWhoseFileNamesWouldCollideStayApart) {
+  TempDir out;
+  const std::string a = out / "a.db", b = out / "b.db";
+  fs::copy_file(Db(), a);
+  fs::copy_file(Db(), b);
+  db::Database::Open(a, db::Database::Mode::kExisting)->Exec("UPDATE building SET name = 'Casa Mia'");
+  db::Database::Open(b, db::Database::Mode::kExisting)->Exec("UPDATE building SET name = 'Casa_Mia'");
+  ExportOptions o;
+  o.formats = {"coco"};
+  const ExportResult r = Export({a, b}, out / "x", o);
+  const json coco = json::parse(testing::ReadFile(out / "x/coco/instances_train.json"));
+  std::set<std::string> files;
+  for (const json& im : coco["images"]) {
+    EXPECT_TRUE(files.insert(im["file_name"].get<std::string>()).second) << im["file_name"];
+    EXPECT_TRUE(fs::exists(out / ("x/images/" + im["file_name"].get<std::string>())));
+  }
+  EXPECT_EQ(files.size(), r.views);
+  EXPECT_EQ(static_cast<size_t>(std::distance(fs::directory_iterator(out / "x/images"),
+                                              fs::directory_iterator())),
+            r.views);
 }
 
 }  // namespace

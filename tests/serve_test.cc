@@ -172,7 +172,7 @@ TEST_F(Serve, EveryReadEndpointAnswersWithTheDatabasesRows) {
   query::SceneQuery q(*db);
   FrameSpec f;
   f.yaw_deg = 30, f.pitch_deg = -10, f.fov_deg = 80, f.size = 160;
-  const query::CameraSpec spec = FrameCamera(q.StoredCamera(1).world_from_camera, f);
+  const query::CameraSpec spec = query::FrameCamera(q.StoredCamera(1).world_from_camera, f.PanoFromFrame(), f.Model());
   ASSERT_GT(view["objects"].size(), 0u);
   for (const json& ob : view["objects"]) {
     EXPECT_EQ(ob["visible"].get<std::vector<uint32_t>>(),

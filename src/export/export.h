@@ -1,10 +1,13 @@
 // Training data for 2D models (docs/EXPORT.md): views of one or more buildings with their
 // objects, masks and relationships, computed by the query layer, in the files training code
-// reads (COCO instances, one JSON per image).
+// reads. Each file format is a writer (export/writer.h) in the format table below: Export()
+// lists the views, computes each view's labels once and hands them to every chosen writer.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,7 +23,7 @@ struct ExportOptions {
   // view (horizontal) and pitch uniform in the ranges, degrees; pixels from the panorama),
   // "cameras:FILE" (a JSON list of the query layer's camera JSON, docs/QUERY.md).
   std::vector<std::string> views = {"panoramas"};
-  std::vector<std::string> formats = {"coco", "json"};  // coco, sgg, json
+  std::vector<std::string> formats = {"coco", "json"};  // names of the format table
   std::string source = "automatic";  // objects exported: automatic (and manual), ground_truth
   double min_score = 0;              // objects scored below are left out
   bool accepted_only = false;        // only objects a person accepted (object.review, sg3d serve)
@@ -33,13 +36,20 @@ struct ExportOptions {
   std::string split_by = "room";
   uint64_t seed = 1;
   int jpeg_quality = 92;
-  bool force = false;   // write into a non-empty folder
   bool render = false;  // cameras:FILE away from every panorama: render the mesh's colours
+  // How this run writes, not what it writes (left out of ToJson):
+  bool force = false;  // write into a non-empty folder
   // Continue an export into the same folder with the same options: a view whose JSON record and
   // whole image are there is taken from them, not made again. Needs the json format.
   bool resume = false;
 
+  // Checks against the default format table (Export checks against the one it is given).
   void Check() const;
+  // What the export is made of: every field but force and resume, as a JSON object (export.json
+  // holds it, with the databases). FromJson reads it back, field for field; a field missing
+  // keeps its default, an unknown or mistyped one fails naming it.
+  std::string ToJson() const;
+  static ExportOptions FromJson(const std::string& text);
 };
 
 struct ExportResult {
@@ -49,17 +59,29 @@ struct ExportResult {
   std::map<std::string, size_t> per_predicate, per_split;
 };
 
-// Writes OUT/images/*.jpg, OUT/coco/instances_<split>.json and OUT/json/<image>.json. Files are
-// written under temporary names and renamed when whole. Fails naming the database, the view
-// spec or the file.
+class ExportWriter;  // export/writer.h
+
+// One entry of the format table: the name --format takes, a line for --help, the writer, and
+// the option checks the format needs beyond ExportOptions::Check (may be empty).
+struct ExportFormat {
+  std::string name;
+  std::string summary;
+  std::function<std::unique_ptr<ExportWriter>()> make;
+  std::function<void(const ExportOptions&)> check;
+  bool resumable = false;  // its per-view files are what --resume reads back (json)
+};
+
+// The formats sg3d writes: coco, sgg, json. Tests may add their own to a copy.
+const std::vector<ExportFormat>& DefaultExportFormats();
+
+// Writes OUT/images/*.jpg, OUT/export.json and each chosen format's files. Files are written
+// under temporary names and renamed when whole. Fails naming the database, the view spec or the
+// file.
 ExportResult Export(const std::vector<std::string>& databases, const std::string& out,
-                    const ExportOptions& options);
+                    const ExportOptions& options,
+                    const std::vector<ExportFormat>& formats = DefaultExportFormats());
 
 // The predicates, in the order of their ids (1-based in the files).
 const std::vector<std::string>& ExportPredicates();
-
-// The pinhole camera of a frame of a panorama posed `pose` (the frame stage's convention: the
-// frame sampler's pixels are this camera's).
-query::CameraSpec FrameCamera(const Pose& pose, const FrameSpec& frame);
 
 }  // namespace sg3d

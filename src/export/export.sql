@@ -7,9 +7,10 @@ SELECT id, name, supercategory FROM class ORDER BY id;
 SELECT name FROM building ORDER BY id LIMIT 1;
 
 -- name: export_objects
--- Every object with its COCO category id, score, parent room and the room's category.
-SELECT o.id, o.class, o.source, c.id, coalesce(o.score, 1.0), o.room_id,
-       coalesce(r.scene_category, ''), c.idx, coalesce(o.material, ''), coalesce(o.review, '')
+-- Every object with its COCO category id and index, score, parent room and the room's category,
+-- material and review: the columns in the order of export.cc's ObjectInfo (after the id).
+SELECT o.id, o.class, o.source, c.id, c.idx, coalesce(o.score, 1.0), o.room_id,
+       coalesce(r.scene_category, ''), coalesce(o.material, ''), coalesce(o.review, '')
 FROM object o JOIN class c ON c.name = o.class LEFT JOIN room r ON r.id = o.room_id
 ORDER BY o.id;
 

@@ -13,7 +13,6 @@
 #include "db/merge.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
-#include "export/export.h"
 #include "framing/frame_sampler.h"
 #include "framing/image_io.h"
 #include "pipeline/review.h"
@@ -391,7 +390,8 @@ Json Server::Impl::View(int64_t camera, const httplib::Request& req) {
   sampler.SetPanorama(this->pano);
   Image8 frame;
   sampler.SampleColor(f, &frame);
-  const query::CameraSpec spec = FrameCamera(query->StoredCamera(camera).world_from_camera, f);
+  const query::CameraSpec spec = query::FrameCamera(query->StoredCamera(camera).world_from_camera, f.PanoFromFrame(),
+                                                  f.Model());
   Json objects = Json::array();
   for (const query::VisibilityRow& row : query->Visibility(spec)) {
     if (row.visible_pixels <= 0) continue;

@@ -1,0 +1,37 @@
+#include "export/writer.h"
+
+#include "util/error.h"
+
+namespace sg3d {
+
+Spool::Spool(std::filesystem::path path) : path_(std::move(path)), out_(path_, std::ios::binary) {
+  if (!out_) Fail(path_.string(), ": cannot create the spool file");
+}
+
+void Spool::Add(const ExportJson& record) {
+  out_ << record.dump() << '\n';
+  if (!out_) Fail(path_.string(), ": write failed (disk full?)");
+  ++count_;
+}
+
+std::ifstream Spool::Reopen() {
+  out_.flush();
+  if (!out_) Fail(path_.string(), ": write failed (disk full?)");
+  return std::ifstream(path_, std::ios::binary);
+}
+
+void Spool::CopyAsArray(std::ostream& to) {
+  bool first = true;
+  for (std::ifstream in = Reopen(); std::getline(in, line_); first = false) {
+    if (!first) to << ',';
+    to << line_;
+  }
+}
+
+Spool& Spools::operator[](const std::string& split) {
+  auto& s = spools_[split];
+  if (!s) s = std::make_unique<Spool>(dir_ / (kind_ + "_" + split + ".jsonl"));
+  return *s;
+}
+
+}  // namespace sg3d
