@@ -36,7 +36,6 @@
 #include "query/extension.h"
 #include "scan/mesh_io.h"
 #include "sql/demo_sql.h"
-#include "synth/layouts.h"
 #include "synth/synth.h"
 #include "util/error.h"
 #include "util/progress.h"
@@ -86,8 +85,8 @@ std::string DefaultWorkDir(const std::string& db_path) { return db_path + ".sour
 // --format and the reader's options, for ingest, build, truth and convert.
 void AddSourceOptions(CLI::App& app, IngestOptions* o) {
   std::string formats;
-  for (const std::string& f : Formats()) formats += (formats.empty() ? "" : ", ") + f;
-  app.add_option("--format", o->source.format, "layout of SCAN (docs/DATASETS.md): " + formats)
+  for (const DatasetFormat& f : DefaultDatasetFormats()) formats += "\n  " + f.name + ": " + f.summary;
+  app.add_option("--format", o->source.format, "layout of SCAN (docs/DATASETS.md):" + formats)
       ->capture_default_str();
   app.add_option("--building", o->source.building,
                  "building name (default: the scan's, the model's, area's or house's)");
@@ -197,16 +196,20 @@ int RunSynth(int argc, char** argv) {
   std::string out, layout;
   SynthOptions o;
   app.add_option("--out", out, "output folder")->required();
-  app.add_option("--layout", layout, "also write it in this dataset layout: gibson, 2d3ds");
+  app.add_option("--layout", layout,
+                 "also write it in this dataset layout: " +
+                     DatasetFormatNames(DefaultDatasetFormats(), /*with_layout=*/true));
   AddSynthOptions(app, &o);
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   if (layout.empty()) {
     PrintSynth(out, Synthesize(out, o));
     return 0;
   }
+  const DatasetFormat& format = FindDatasetFormat(DefaultDatasetFormats(), layout, "--layout");
+  if (!format.write_layout) Fail("--layout: ", layout, " is sg3d's own layout; leave --layout out");
   const std::string native = (std::filesystem::path(out) / "native").string();
   PrintSynth(native, Synthesize(native, o));
-  const LayoutResult r = WriteLayout(layout, native, out);
+  const LayoutResult r = format.write_layout(native, out);
   std::printf("%s layout: %s (%zu panoramas, %zu objects, %zu rooms in its annotations)\n",
               r.format.c_str(), r.folder.c_str(), r.panoramas, r.objects, r.rooms);
   return 0;
@@ -268,31 +271,13 @@ int RunConvert(int argc, char** argv) {
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   if (o.source.work_dir.empty()) o.source.work_dir = out + "/sources";
   o.Check();
-  if (std::filesystem::exists(out)) Fail(out, ": exists; convert writes a new folder");
-  std::filesystem::create_directories(out);
-  Scan scan = ReadSource(o.scan_dir, o.source);
-  for (const std::string& note : scan.notes) std::fprintf(stderr, "convert: %s\n", note.c_str());
-  const Mesh mesh = ReadScanMesh(scan);
-  ValidateMesh(mesh, scan.mesh_path);
-  WritePly(mesh, (std::filesystem::path(out) / "mesh.ply").string());
-  auto copy_labels = [&](const std::optional<std::string>& from, const char* name) {
-    if (!from) return;
-    std::filesystem::copy_file(*from, std::filesystem::path(out) / name);
-    std::printf("  %s/%s (per-face, from the annotations)\n", out.c_str(), name);
-  };
-  Scan native = scan;
-  native.dir = out;
-  native.mesh_file = "mesh.ply";
-  native.rooms_file.reset();
-  native.ground_truth_db.reset();
-  native.ground_truth_distractors.reset();
-  for (ScanCamera& c : native.panoramas) c.file = std::filesystem::absolute(c.path).string();
-  for (ScanCamera& c : native.images) c.file = std::filesystem::absolute(c.path).string();
-  WriteScan(native);
+  const ConvertResult r = ConvertToNative(o.scan_dir, out, o.source);
+  for (const std::string& note : r.notes) std::fprintf(stderr, "convert: %s\n", note.c_str());
   std::printf("converted %s (%s) to %s: %zu panoramas, %zu faces\n", o.scan_dir.c_str(),
-              o.source.format.c_str(), out.c_str(), native.panoramas.size(), mesh.NumFaces());
-  copy_labels(scan.truth_objects_file, "truth_objects.txt");
-  copy_labels(scan.truth_rooms_file, "truth_rooms.txt");
+              o.source.format.c_str(), out.c_str(), r.scan.panoramas.size(), r.faces);
+  for (const std::string& f : r.label_files) {
+    std::printf("  %s (per-face, from the annotations)\n", f.c_str());
+  }
   return 0;
 }
 

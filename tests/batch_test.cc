@@ -266,7 +266,7 @@ TEST_F(Batch, BadManifestsAndDatasetsAreRefusedNamingTheLine) {
   EXPECT_NE(ErrorOf([&] { PlanBatch(Dataset(), o); }).find("holds NAME/mesh.obj"),
             std::string::npos);
   o.format = "laser";
-  EXPECT_NE(ErrorOf([&] { PlanBatch(Dataset(), o); }).find("unknown format 'laser'"),
+  EXPECT_NE(ErrorOf([&] { PlanBatch(Dataset(), o); }).find("unknown dataset format 'laser'"),
             std::string::npos);
   const auto bad_threads = RunCommand("SG3D_THREADS=two " + std::string(SG3D_BINARY) + " info x");
   EXPECT_NE(bad_threads.exit_code, 0);

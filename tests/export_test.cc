@@ -493,8 +493,6 @@ TEST(ExportOptionsJson, EveryFieldRoundTrips) {
   EXPECT_EQ(json::parse(o.ToJson()).count("force"), 0u);
   EXPECT_NE(ErrorOf([] { ExportOptions::FromJson(R"({"seed": "one"})"); }).find("seed"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { ExportOptions::FromJson(R"({"sed": 1})"); }).find("unknown field 'sed'"),
-            std::string::npos);
   EXPECT_NE(ErrorOf([] { ExportOptions::FromJson("[1]"); }), "");
 }
 

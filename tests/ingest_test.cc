@@ -189,3 +189,41 @@ TEST(ScanFormat, WriteThenReadRoundTrip) {
 
 }  // namespace
 }  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+// The dataset format table is the one place a reader is added: a throw-away format (a native
+// scan kept under inner/, marked by flat.txt) is one entry, read by ingest and the whole build.
+TEST(DatasetFormatTable, AThrowAwayFormatBuildsEndToEnd) {
+  TempDir dir;
+  MakeScan(dir / "b/inner");
+  testing::WriteFile(dir / "b/flat.txt", "a flat scan\n");
+  DatasetFormats formats = DefaultDatasetFormats();
+  formats.push_back({"flat", "a native scan under inner/",
+                     [](const std::string& src, const SourceOptions& o) {
+                       Scan s = ReadScan(src + "/inner", {o.quaternion_tolerance});
+                       s.format = "flat";
+                       return s;
+                     },
+                     [](const std::filesystem::path& d) { return d / "flat.txt"; }, nullptr});
+  BuildOptions o;
+  o.ingest.scan_dir = dir / "b";
+  o.ingest.source.format = "flat";
+  EXPECT_NE(testing::ErrorOf([&] { o.ingest.Check(); })
+                .find("unknown dataset format 'flat' (formats: native, gibson, 2d3ds, matterport, "
+                      "zind)"),
+            std::string::npos);
+  o.ingest.source.formats = &formats;
+  o.detect.oracle_truth = dir / "b/inner/gt.db";  // a non-native building has no truth of its own
+  EXPECT_EQ(formats.back().marker(dir / "b"), dir / "b/flat.txt");
+  auto db = db::Database::Open(dir / "x.db");
+  RunBuild(*db, o, [](const std::string&) {});
+  EXPECT_EQ(Rows(*db, "building WHERE source_format = 'flat'"), 1);
+  EXPECT_EQ(Rows(*db, "camera"), static_cast<int64_t>(ReadScan(dir / "b/inner").panoramas.size()));
+  EXPECT_GT(Rows(*db, "object"), 0);
+  EXPECT_GT(Rows(*db, "object_pair"), 0);
+}
+
+}  // namespace
+}  // namespace sg3d

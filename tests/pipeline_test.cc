@@ -372,3 +372,168 @@ TEST_F(Pipeline, RefinedPosesAndBackProjectionAgreeWithTheQueryLayer) {
 
 }  // namespace
 }  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+// Options both ways: every field of every stage's options, set away from its default, comes back
+// from FromJson(ToJson()) (a rerun after an edit reads the recorded options through FromJson).
+#define SG3D_EXPECT_SAME(field) EXPECT_EQ(back.field, o.field) << #field
+
+TEST(OptionsJson, EveryStageOptionRoundTrips) {
+  {
+    IngestOptions o;
+    o.source.format = "zind", o.source.building = "home", o.source.quaternion_tolerance = 0.01;
+    o.check_images = false, o.annotated_rooms = true;
+    const IngestOptions back = IngestOptions::FromJson(o.ToJson());
+    SG3D_EXPECT_SAME(source.format);
+    SG3D_EXPECT_SAME(source.building);
+    SG3D_EXPECT_SAME(source.quaternion_tolerance);
+    SG3D_EXPECT_SAME(check_images);
+    SG3D_EXPECT_SAME(annotated_rooms);
+  }
+  {
+    FrameOptions o;
+    o.frame_set = "cube6";
+    const FrameOptions back = FrameOptions::FromJson(o.ToJson());
+    SG3D_EXPECT_SAME(frame_set);
+  }
+  for (const std::string detector : {"oracle", "centernet"}) {
+    DetectOptions o;
+    o.detector = detector, o.score_threshold = 0.33;
+    o.oracle_truth = "/t/gt.db", o.oracle_distractors = "/t/d.txt";
+    OracleOptions& r = o.oracle;
+    r.seed = 7, r.min_area_fraction = 0.1, r.miss_base = 0.2, r.miss_truncation = 0.3;
+    r.confusion_base = 0.4, r.confusion_truncation = 0.5, r.score_max = 0.6;
+    r.score_center_penalty = 0.7, r.score_truncation_penalty = 0.8, r.score_noise = 0.9;
+    r.boundary_noise_px = 5, r.distractor_rate = 0.11, r.spurious_rate = 0.12;
+    CenterNetOptions& c = o.centernet;
+    c.runtime = "opencv", c.input = 384, c.decode_threshold = 0.2, c.bin_fraction = 0.05;
+    c.min_half_depth_m = 0.3, c.depth_extent = 0.6, c.geometry_prior = false;
+    const DetectOptions back = DetectOptions::FromJson(o.ToJson());
+    EXPECT_EQ(back.ToJson(), o.ToJson());
+    SG3D_EXPECT_SAME(detector);
+    SG3D_EXPECT_SAME(score_threshold);
+    if (detector == "oracle") {  // each detector records only its own options
+      SG3D_EXPECT_SAME(oracle_truth);
+      SG3D_EXPECT_SAME(oracle_distractors);
+      SG3D_EXPECT_SAME(oracle.seed);
+      SG3D_EXPECT_SAME(oracle.min_area_fraction);
+      SG3D_EXPECT_SAME(oracle.miss_base);
+      SG3D_EXPECT_SAME(oracle.miss_truncation);
+      SG3D_EXPECT_SAME(oracle.confusion_base);
+      SG3D_EXPECT_SAME(oracle.confusion_truncation);
+      SG3D_EXPECT_SAME(oracle.score_max);
+      SG3D_EXPECT_SAME(oracle.score_center_penalty);
+      SG3D_EXPECT_SAME(oracle.score_truncation_penalty);
+      SG3D_EXPECT_SAME(oracle.score_noise);
+      SG3D_EXPECT_SAME(oracle.boundary_noise_px);
+      SG3D_EXPECT_SAME(oracle.distractor_rate);
+      SG3D_EXPECT_SAME(oracle.spurious_rate);
+    } else {
+      SG3D_EXPECT_SAME(centernet.runtime);
+      SG3D_EXPECT_SAME(centernet.input);
+      SG3D_EXPECT_SAME(centernet.decode_threshold);
+      SG3D_EXPECT_SAME(centernet.bin_fraction);
+      SG3D_EXPECT_SAME(centernet.min_half_depth_m);
+      SG3D_EXPECT_SAME(centernet.depth_extent);
+      SG3D_EXPECT_SAME(centernet.geometry_prior);
+    }
+  }
+  {
+    AggregateOptions o;
+    o.aggregation.weighting = "score", o.aggregation.min_instance_fraction = 1e-3;
+    o.aggregation.support_frames = 5;
+    const AggregateOptions back = AggregateOptions::FromJson(o.ToJson());
+    SG3D_EXPECT_SAME(aggregation.weighting);
+    SG3D_EXPECT_SAME(aggregation.min_instance_fraction);
+    SG3D_EXPECT_SAME(aggregation.support_frames);
+  }
+  {
+    ProjectOptions o;
+    MvcOptions& m = o.mvc;
+    m.mode = "full", m.weld_tolerance_m = 2e-3, m.bridge_gap_m = 0.07, m.min_object_area_m2 = 0.02;
+    m.min_object_score = 0.2, m.merge_gap_m = 0.3, m.refine_rounds = 3, m.max_refine_deg = 1.5;
+    m.max_refine_m = 0.05, m.min_refine_gain = 0.03, m.registration_sigma_deg = 0.6;
+    m.registration_sigma_m = 0.03;
+    const ProjectOptions back = ProjectOptions::FromJson(o.ToJson());
+    SG3D_EXPECT_SAME(mvc.mode);
+    SG3D_EXPECT_SAME(mvc.weld_tolerance_m);
+    SG3D_EXPECT_SAME(mvc.bridge_gap_m);
+    SG3D_EXPECT_SAME(mvc.min_object_area_m2);
+    SG3D_EXPECT_SAME(mvc.min_object_score);
+    SG3D_EXPECT_SAME(mvc.merge_gap_m);
+    SG3D_EXPECT_SAME(mvc.refine_rounds);
+    SG3D_EXPECT_SAME(mvc.max_refine_deg);
+    SG3D_EXPECT_SAME(mvc.max_refine_m);
+    SG3D_EXPECT_SAME(mvc.min_refine_gain);
+    SG3D_EXPECT_SAME(mvc.registration_sigma_deg);
+    SG3D_EXPECT_SAME(mvc.registration_sigma_m);
+  }
+  {
+    RoomsOptions o;
+    SegmentOptions& s = o.segment;
+    s.histogram_bin = 0.04, s.min_floor_share = 0.3, s.min_storey_height = 2.0, s.cell = 0.05;
+    s.wall_band_low = 1.2, s.wall_band_high = 1.9, s.wall_band_ceiling_share = 0.6;
+    s.passage_width = 0.9, s.min_room_area = 0.4, s.floor_closing = 0.2;
+    const RoomsOptions back = RoomsOptions::FromJson(o.ToJson());
+    SG3D_EXPECT_SAME(segment.histogram_bin);
+    SG3D_EXPECT_SAME(segment.min_floor_share);
+    SG3D_EXPECT_SAME(segment.min_storey_height);
+    SG3D_EXPECT_SAME(segment.cell);
+    SG3D_EXPECT_SAME(segment.wall_band_low);
+    SG3D_EXPECT_SAME(segment.wall_band_high);
+    SG3D_EXPECT_SAME(segment.wall_band_ceiling_share);
+    SG3D_EXPECT_SAME(segment.passage_width);
+    SG3D_EXPECT_SAME(segment.min_room_area);
+    SG3D_EXPECT_SAME(segment.floor_closing);
+  }
+  {
+    AttributesOptions o;
+    o.voxel_size = 0.25;
+    const AttributesOptions back = AttributesOptions::FromJson(o.ToJson());
+    SG3D_EXPECT_SAME(voxel_size);
+  }
+  {
+    RelationsOptions o;
+    o.surface_distance = false;
+    const RelationsOptions back = RelationsOptions::FromJson(o.ToJson());
+    SG3D_EXPECT_SAME(surface_distance);
+  }
+  {
+    SynthOptions o;
+    o.seed = 3, o.floors = 2, o.rooms = 4, o.pano_width = 512, o.max_cameras_per_room = 2;
+    o.max_edge = 0.3, o.pose_noise_m = 0.01, o.pose_noise_deg = 0.2, o.vertex_noise_m = 0.002;
+    o.fragmentation = 0.01, o.hole_fraction = 0.02, o.mirror = false, o.picture = false;
+    o.jpeg_quality = 80;
+    const SynthOptions back = SynthOptions::FromJson(o.ToJson());
+    SG3D_EXPECT_SAME(seed);
+    SG3D_EXPECT_SAME(floors);
+    SG3D_EXPECT_SAME(rooms);
+    SG3D_EXPECT_SAME(pano_width);
+    SG3D_EXPECT_SAME(max_cameras_per_room);
+    SG3D_EXPECT_SAME(max_edge);
+    SG3D_EXPECT_SAME(pose_noise_m);
+    SG3D_EXPECT_SAME(pose_noise_deg);
+    SG3D_EXPECT_SAME(vertex_noise_m);
+    SG3D_EXPECT_SAME(fragmentation);
+    SG3D_EXPECT_SAME(hole_fraction);
+    SG3D_EXPECT_SAME(mirror);
+    SG3D_EXPECT_SAME(picture);
+    SG3D_EXPECT_SAME(jpeg_quality);
+  }
+  // A mistyped field is refused naming the options and the field; a missing one keeps its
+  // default.
+  EXPECT_NE(testing::ErrorOf([] { AttributesOptions::FromJson(R"({"voxel_size": "big"})"); })
+                .find("attributes options: voxel_size: expected a number, got string"),
+            std::string::npos);
+  EXPECT_NE(testing::ErrorOf([] { OracleOptions::FromJson(R"({"seed": -1})"); })
+                .find("oracle options: seed: expected an integer"),
+            std::string::npos);
+  EXPECT_EQ(RelationsOptions::FromJson("{}").surface_distance, true);
+  EXPECT_NE(testing::ErrorOf([] { FrameOptions::FromJson("not json"); }), "");
+}
+#undef SG3D_EXPECT_SAME
+
+}  // namespace
+}  // namespace sg3d

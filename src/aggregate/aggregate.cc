@@ -13,6 +13,7 @@
 #include "util/disjoint_sets.h"
 #include "util/error.h"
 #include "util/majority.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -31,6 +32,15 @@ std::string AggregationOptions::ToJson() const {
                         {"min_instance_fraction", min_instance_fraction},
                         {"support_frames", support_frames}}
       .dump();
+}
+
+AggregationOptions AggregationOptions::FromJson(const std::string& text) {
+  const json_fields::OptionsJson j("aggregate options", text);
+  AggregationOptions o;
+  j.Get("weighting", &o.weighting);
+  j.Get("min_instance_fraction", &o.min_instance_fraction);
+  j.Get("support_frames", &o.support_frames);
+  return o;
 }
 
 namespace {

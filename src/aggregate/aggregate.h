@@ -22,6 +22,7 @@ struct AggregationOptions {
 
   void Check() const;
   std::string ToJson() const;
+  static AggregationOptions FromJson(const std::string& text);  // ToJson's text back
 };
 
 struct FrameDetections {

@@ -12,6 +12,9 @@ struct AggregateOptions {
   AggregationOptions aggregation;
   void Check() const { aggregation.Check(); }
   std::string ToJson() const { return aggregation.ToJson(); }
+  static AggregateOptions FromJson(const std::string& text) {
+    return {AggregationOptions::FromJson(text)};
+  }
 };
 
 struct AggregateResult {

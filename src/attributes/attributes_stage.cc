@@ -13,6 +13,7 @@
 #include "rooms/segment.h"
 #include "sql/attributes_sql.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -24,6 +25,12 @@ void AttributesOptions::Check() const {
 
 std::string AttributesOptions::ToJson() const {
   return nlohmann::json{{"voxel_size", voxel_size}}.dump();
+}
+
+AttributesOptions AttributesOptions::FromJson(const std::string& text) {
+  AttributesOptions o;
+  json_fields::OptionsJson("attributes options", text).Get("voxel_size", &o.voxel_size);
+  return o;
 }
 
 namespace {

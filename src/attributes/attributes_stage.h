@@ -12,6 +12,7 @@ struct AttributesOptions {
   double voxel_size = 0.1;  // m, edge of the building-wide voxel grid
   void Check() const;
   std::string ToJson() const;
+  static AttributesOptions FromJson(const std::string& text);  // ToJson's text back
 };
 
 struct AttributesResult {

@@ -23,6 +23,7 @@
 #include <sstream>
 #include <thread>
 
+#include "datasets/formats.h"
 #include "db/database.h"
 #include "pipeline/stage_registry.h"
 #include "sql/batch_sql.h"
@@ -218,16 +219,8 @@ void WriteManifest(const std::string& path, const std::vector<BatchEntry>& entri
 
 std::vector<BatchEntry> PlanBatch(const std::string& dataset_dir, const BatchPlanOptions& options) {
   if (!fs::is_directory(dataset_dir)) Fail(dataset_dir, ": no such folder");
-  auto marker = [&](const fs::path& dir) -> fs::path {
-    const std::string& f = options.format;
-    if (f == "native") return dir / "scan.json";
-    if (f == "gibson") return dir / "mesh.obj";
-    if (f == "2d3ds") return dir / "3d" / "semantic.obj";
-    if (f == "matterport")
-      return dir / "house_segmentations" / (dir.filename().string() + ".house");
-    if (f == "zind") return dir / "zind_data.json";
-    Fail("--format: unknown format '", f, "' (native, gibson, 2d3ds, matterport, zind)");
-  };
+  const DatasetFormat& format = FindDatasetFormat(DefaultDatasetFormats(), options.format);
+  auto marker = [&](const fs::path& dir) { return format.marker(dir); };
   const fs::path db_dir = fs::absolute(options.db_dir.empty() ? fs::path(dataset_dir) / "db"
                                                               : fs::path(options.db_dir));
   std::vector<fs::path> dirs;

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "datasets/conventions.h"
+#include "scan/mesh_io.h"
 #include "sql/datasets_scripts.h"
 #include "util/error.h"
 
@@ -22,40 +23,47 @@ namespace sg3d {
 namespace fs = std::filesystem;
 
 void SourceOptions::Check() const {
-  bool known = false;
-  for (const std::string& f : Formats()) known = known || f == format;
-  if (!known) {
-    std::string list;
-    for (const std::string& f : Formats()) list += (list.empty() ? "" : ", ") + f;
-    Fail("--format: unknown dataset format '", format, "' (formats: ", list, ")");
-  }
+  FindDatasetFormat(Table(), format);
   if (!(quaternion_tolerance > 0 && quaternion_tolerance < 0.5)) {
     Fail("ingest: quaternion_tolerance must be in (0, 0.5), got ", quaternion_tolerance);
   }
 }
 
-const std::vector<std::string>& Formats() {
-  static const std::vector<std::string> formats = {"native", "gibson", "2d3ds", "matterport",
-                                                   "zind"};
-  return formats;
-}
-
 Scan ReadSource(const std::string& src, const SourceOptions& options) {
   options.Check();
-  Scan scan;
-  if (options.format == "native") {
-    scan = ReadScan(src, {options.quaternion_tolerance});
-  } else if (options.format == "gibson") {
-    scan = ReadGibson(src, options);
-  } else if (options.format == "2d3ds") {
-    scan = Read2d3ds(src, options);
-  } else if (options.format == "matterport") {
-    scan = ReadMatterport(src, options);
-  } else {
-    scan = ReadZind(src, options);
-  }
+  Scan scan = FindDatasetFormat(options.Table(), options.format).read(src, options);
   if (!options.building.empty()) scan.name = options.building;
   return scan;
+}
+
+ConvertResult ConvertToNative(const std::string& src, const std::string& out,
+                              const SourceOptions& options) {
+  options.Check();
+  if (fs::exists(out)) Fail(out, ": exists; convert writes a new folder");
+  fs::create_directories(out);
+  const Scan scan = ReadSource(src, options);
+  ConvertResult r;
+  r.notes = scan.notes;
+  const Mesh mesh = ReadScanMesh(scan);
+  ValidateMesh(mesh, scan.mesh_path);
+  WritePly(mesh, (fs::path(out) / "mesh.ply").string());
+  r.faces = mesh.NumFaces();
+  Scan& native = r.scan = scan;
+  native.dir = out;
+  native.mesh_file = "mesh.ply";
+  native.rooms_file.reset();
+  native.ground_truth_db.reset();
+  native.ground_truth_distractors.reset();
+  for (ScanCamera& c : native.panoramas) c.file = fs::absolute(c.path).string();
+  for (ScanCamera& c : native.images) c.file = fs::absolute(c.path).string();
+  WriteScan(native);
+  for (const auto& [from, name] : {std::pair{scan.truth_objects_file, "truth_objects.txt"},
+                                   std::pair{scan.truth_rooms_file, "truth_rooms.txt"}}) {
+    if (!from) continue;
+    fs::copy_file(*from, fs::path(out) / name);
+    r.label_files.push_back((fs::path(out) / name).string());
+  }
+  return r;
 }
 
 std::string LookupName(const NameTable& table, const std::string& key) {

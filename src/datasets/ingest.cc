@@ -13,6 +13,7 @@
 #include "sql/datasets_sql.h"
 #include "util/checksum.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -28,6 +29,17 @@ std::string IngestOptions::ToJson() const {
   if (!source.building.empty()) j["building"] = source.building;
   if (annotated_rooms) j["annotated_rooms"] = true;
   return j.dump();
+}
+
+IngestOptions IngestOptions::FromJson(const std::string& text) {
+  const json_fields::OptionsJson j("ingest options", text);
+  IngestOptions o;
+  j.Get("format", &o.source.format);
+  j.Get("quaternion_tolerance", &o.source.quaternion_tolerance);
+  j.Get("check_images", &o.check_images);
+  j.Get("building", &o.source.building);
+  j.Get("annotated_rooms", &o.annotated_rooms);
+  return o;
 }
 
 namespace {

@@ -22,6 +22,7 @@ struct IngestOptions {
 
   void Check() const;
   std::string ToJson() const;
+  static IngestOptions FromJson(const std::string& text);  // ToJson's text back
 };
 
 struct IngestResult {

@@ -17,6 +17,7 @@
 #include "sql/detect_sql.h"
 #include "util/error.h"
 #include "util/progress.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -73,6 +74,28 @@ std::string DetectOptions::ToJson() const {
                       {"geometry_prior", centernet.geometry_prior}};
   }
   return j.dump();
+}
+
+DetectOptions DetectOptions::FromJson(const std::string& text) {
+  const json_fields::OptionsJson j("detect options", text);
+  DetectOptions o;
+  j.Get("detector", &o.detector);
+  j.Get("score_threshold", &o.score_threshold);
+  if (j.Has("oracle")) {
+    const json_fields::OptionsJson oracle = j.Sub("oracle");
+    o.oracle = OracleOptions::FromJson(oracle.Text());
+    oracle.Get("truth", &o.oracle_truth);
+    oracle.Get("distractors", &o.oracle_distractors);
+  }
+  const json_fields::OptionsJson c = j.Sub("centernet");  // the model is the one fetched
+  c.Get("runtime", &o.centernet.runtime);
+  c.Get("input", &o.centernet.input);
+  c.Get("decode_threshold", &o.centernet.decode_threshold);
+  c.Get("bin_fraction", &o.centernet.bin_fraction);
+  c.Get("min_half_depth_m", &o.centernet.min_half_depth_m);
+  c.Get("depth_extent", &o.centernet.depth_extent);
+  c.Get("geometry_prior", &o.centernet.geometry_prior);
+  return o;
 }
 
 namespace {

@@ -23,6 +23,7 @@ struct DetectOptions {
 
   void Check() const;
   std::string ToJson() const;
+  static DetectOptions FromJson(const std::string& text);  // ToJson's text back
 };
 
 struct DetectResult {

@@ -17,6 +17,7 @@
 #include "util/checksum.h"
 #include "util/error.h"
 #include "util/random.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -51,6 +52,25 @@ std::string OracleOptions::ToJson() const {
                         {"distractor_rate", distractor_rate},
                         {"spurious_rate", spurious_rate}}
       .dump();
+}
+
+OracleOptions OracleOptions::FromJson(const std::string& text) {
+  const json_fields::OptionsJson j("oracle options", text);
+  OracleOptions o;
+  j.Get("seed", &o.seed);
+  j.Get("min_area_fraction", &o.min_area_fraction);
+  j.Get("miss_base", &o.miss_base);
+  j.Get("miss_truncation", &o.miss_truncation);
+  j.Get("confusion_base", &o.confusion_base);
+  j.Get("confusion_truncation", &o.confusion_truncation);
+  j.Get("score_max", &o.score_max);
+  j.Get("score_center_penalty", &o.score_center_penalty);
+  j.Get("score_truncation_penalty", &o.score_truncation_penalty);
+  j.Get("score_noise", &o.score_noise);
+  j.Get("boundary_noise_px", &o.boundary_noise_px);
+  j.Get("distractor_rate", &o.distractor_rate);
+  j.Get("spurious_rate", &o.spurious_rate);
+  return o;
 }
 
 namespace {

@@ -35,6 +35,7 @@ struct OracleOptions {
 
   void Check() const;
   std::string ToJson() const;
+  static OracleOptions FromJson(const std::string& text);  // ToJson's text back
 };
 
 // `gt_db`: the ground-truth database; `distractors`: distractors.json, or empty.

@@ -17,6 +17,7 @@
 #include "util/checksum.h"
 #include "util/error.h"
 #include "util/file_whole.h"
+#include "util/json_fields.h"
 #include "util/progress.h"
 #include "util/random.h"
 
@@ -490,29 +491,21 @@ std::string ExportOptions::ToJson() const {
 }
 
 ExportOptions ExportOptions::FromJson(const std::string& text) {
-  const Json j = Json::parse(text, nullptr, false);
-  if (!j.is_object()) Fail("export options: expected a JSON object, got '", text, "'");
+  const json_fields::OptionsJson j("export options", text);
   ExportOptions o;
-  for (const auto& [key, value] : j.items()) {
-    try {
-      if (key == "views") o.views = value.get<std::vector<std::string>>();
-      else if (key == "formats") o.formats = value.get<std::vector<std::string>>();
-      else if (key == "source") o.source = value.get<std::string>();
-      else if (key == "min_score") o.min_score = value.get<double>();
-      else if (key == "accepted_only") o.accepted_only = value.get<bool>();
-      else if (key == "min_visible_pixels") o.min_visible_pixels = value.get<int64_t>();
-      else if (key == "min_visible_fraction") o.min_visible_fraction = value.get<double>();
-      else if (key == "classes") o.classes = value.get<std::vector<std::string>>();
-      else if (key == "split") o.split = value.get<std::string>();
-      else if (key == "split_by") o.split_by = value.get<std::string>();
-      else if (key == "seed") o.seed = value.get<uint64_t>();
-      else if (key == "render") o.render = value.get<bool>();
-      else if (key == "jpeg_quality") o.jpeg_quality = value.get<int>();
-      else Fail("export options: unknown field '", key, "'");
-    } catch (const Json::exception&) {
-      Fail("export options: ", key, ": wrong type (", value.type_name(), ")");
-    }
-  }
+  j.Get("views", &o.views);
+  j.Get("formats", &o.formats);
+  j.Get("source", &o.source);
+  j.Get("min_score", &o.min_score);
+  j.Get("accepted_only", &o.accepted_only);
+  j.Get("min_visible_pixels", &o.min_visible_pixels);
+  j.Get("min_visible_fraction", &o.min_visible_fraction);
+  j.Get("classes", &o.classes);
+  j.Get("split", &o.split);
+  j.Get("split_by", &o.split_by);
+  j.Get("seed", &o.seed);
+  j.Get("render", &o.render);
+  j.Get("jpeg_quality", &o.jpeg_quality);
   return o;
 }
 

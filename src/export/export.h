@@ -47,7 +47,7 @@ struct ExportOptions {
   void Check() const;
   // What the export is made of: every field but force and resume, as a JSON object (export.json
   // holds it, with the databases). FromJson reads it back, field for field; a field missing
-  // keeps its default, an unknown or mistyped one fails naming it.
+  // keeps its default, a mistyped one fails naming it (util/json_fields.h, OptionsJson).
   std::string ToJson() const;
   static ExportOptions FromJson(const std::string& text);
 };

@@ -6,12 +6,19 @@
 #include "framing/frame_set.h"
 #include "sql/frame_stage_sql.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
 void FrameOptions::Check() const { MakeFrameSet(frame_set); }
 
 std::string FrameOptions::ToJson() const { return nlohmann::json{{"frame_set", frame_set}}.dump(); }
+
+FrameOptions FrameOptions::FromJson(const std::string& text) {
+  FrameOptions o;
+  json_fields::OptionsJson("frame options", text).Get("frame_set", &o.frame_set);
+  return o;
+}
 
 FrameReader::FrameReader(db::Database& db) : statement_(db.Prepare(sql::kFramesOfCamera)) {}
 

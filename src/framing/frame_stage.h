@@ -15,6 +15,7 @@ struct FrameOptions {
   std::string frame_set = "paper225";  // paper225, cube6 or yaw:pitch:fov[:size],...
   void Check() const;
   std::string ToJson() const;
+  static FrameOptions FromJson(const std::string& text);  // ToJson's text back
 };
 
 struct FrameResult {

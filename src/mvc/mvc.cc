@@ -17,6 +17,7 @@
 #include "geometry/object_prior.h"
 #include "util/disjoint_sets.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -60,6 +61,24 @@ std::string MvcOptions::ToJson() const {
                         {"registration_sigma_deg", registration_sigma_deg},
                         {"registration_sigma_m", registration_sigma_m}}
       .dump();
+}
+
+MvcOptions MvcOptions::FromJson(const std::string& text) {
+  const json_fields::OptionsJson j("project options", text);
+  MvcOptions o;
+  j.Get("mode", &o.mode);
+  j.Get("weld_tolerance_m", &o.weld_tolerance_m);
+  j.Get("bridge_gap_m", &o.bridge_gap_m);
+  j.Get("min_object_area_m2", &o.min_object_area_m2);
+  j.Get("min_object_score", &o.min_object_score);
+  j.Get("merge_gap_m", &o.merge_gap_m);
+  j.Get("refine_rounds", &o.refine_rounds);  // 0 unless mode is full: it refines only then
+  j.Get("max_refine_deg", &o.max_refine_deg);
+  j.Get("max_refine_m", &o.max_refine_m);
+  j.Get("min_refine_gain", &o.min_refine_gain);
+  j.Get("registration_sigma_deg", &o.registration_sigma_deg);
+  j.Get("registration_sigma_m", &o.registration_sigma_m);
+  return o;
 }
 
 namespace {

@@ -46,6 +46,7 @@ struct MvcOptions {
 
   void Check() const;
   std::string ToJson() const;
+  static MvcOptions FromJson(const std::string& text);  // ToJson's text back
 };
 
 // One panorama as the stage sees it: its registered pose and size, and its instances.

@@ -11,6 +11,7 @@ struct ProjectOptions {
   MvcOptions mvc;
   void Check() const { mvc.Check(); }
   std::string ToJson() const { return mvc.ToJson(); }
+  static ProjectOptions FromJson(const std::string& text) { return {MvcOptions::FromJson(text)}; }
 };
 
 struct ProjectResult {

@@ -1,7 +1,5 @@
 #include "pipeline/review.h"
 
-#include <nlohmann/json.hpp>
-
 #include "db/edit.h"
 #include "db/mesh_store.h"
 #include "db/stage_scope.h"
@@ -21,16 +19,8 @@ void Refresh(db::Database& db, const std::function<void(const std::string&)>& re
   BuildOptions o;
   o.from = "attributes";
   o.until = relations ? "relations" : "attributes";
-  const nlohmann::json a = nlohmann::json::parse(*attributes, nullptr, false);
-  if (a.is_object() && a.contains("voxel_size") && a["voxel_size"].is_number()) {
-    o.attributes.voxel_size = a["voxel_size"];
-  }
-  if (relations) {
-    const nlohmann::json r = nlohmann::json::parse(*relations, nullptr, false);
-    if (r.is_object() && r.contains("surface_distance") && r["surface_distance"].is_boolean()) {
-      o.relations.surface_distance = r["surface_distance"];
-    }
-  }
+  o.attributes = AttributesOptions::FromJson(*attributes);
+  if (relations) o.relations = RelationsOptions::FromJson(*relations);
   RunBuild(db, o, report);
 }
 

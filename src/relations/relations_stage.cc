@@ -13,11 +13,18 @@
 #include "sql/relations_sql.h"
 #include "util/error.h"
 #include "util/limits.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
 std::string RelationsOptions::ToJson() const {
   return nlohmann::json{{"surface_distance", surface_distance}}.dump();
+}
+
+RelationsOptions RelationsOptions::FromJson(const std::string& text) {
+  RelationsOptions o;
+  json_fields::OptionsJson("relations options", text).Get("surface_distance", &o.surface_distance);
+  return o;
 }
 
 namespace {

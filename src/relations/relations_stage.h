@@ -14,6 +14,7 @@ struct RelationsOptions {
   bool surface_distance = true;  // minimum surface distance of every object pair
   void Check() const {}          // every value is valid
   std::string ToJson() const;
+  static RelationsOptions FromJson(const std::string& text);  // ToJson's text back
 };
 
 struct RelationsResult {

@@ -12,6 +12,7 @@
 #include "sql/rooms_sql.h"
 #include "util/error.h"
 #include "util/majority.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -27,6 +28,25 @@ std::string RoomsOptions::ToJson() const {
                         {"min_room_area", s.min_room_area},
                         {"floor_closing", s.floor_closing}}
       .dump();
+}
+
+RoomsOptions RoomsOptions::FromJson(const std::string& text) {
+  const json_fields::OptionsJson j("rooms options", text);
+  RoomsOptions o;
+  SegmentOptions& s = o.segment;
+  j.Get("histogram_bin", &s.histogram_bin);
+  j.Get("min_floor_share", &s.min_floor_share);
+  j.Get("min_storey_height", &s.min_storey_height);
+  j.Get("cell", &s.cell);
+  std::vector<double> band = {s.wall_band_low, s.wall_band_high};
+  j.Get("wall_band", &band);
+  if (band.size() != 2) Fail("rooms options: wall_band: expected [low, high], metres");
+  s.wall_band_low = band[0], s.wall_band_high = band[1];
+  j.Get("wall_band_ceiling_share", &s.wall_band_ceiling_share);
+  j.Get("passage_width", &s.passage_width);
+  j.Get("min_room_area", &s.min_room_area);
+  j.Get("floor_closing", &s.floor_closing);
+  return o;
 }
 
 namespace {

@@ -13,6 +13,7 @@ struct RoomsOptions {
   SegmentOptions segment;
   void Check() const { segment.Check(); }
   std::string ToJson() const;
+  static RoomsOptions FromJson(const std::string& text);  // ToJson's text back
 };
 
 struct RoomsResult {

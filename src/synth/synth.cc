@@ -21,6 +21,7 @@
 #include "synth/render.h"
 #include "util/error.h"
 #include "util/rle.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -60,6 +61,26 @@ std::string SynthOptions::ToJson() const {
                         {"picture", picture},
                         {"jpeg_quality", jpeg_quality}}
       .dump();
+}
+
+SynthOptions SynthOptions::FromJson(const std::string& text) {
+  const json_fields::OptionsJson j("synth options", text);
+  SynthOptions o;
+  j.Get("seed", &o.seed);
+  j.Get("floors", &o.floors);
+  j.Get("rooms", &o.rooms);
+  j.Get("pano_width", &o.pano_width);
+  j.Get("max_cameras_per_room", &o.max_cameras_per_room);
+  j.Get("max_edge", &o.max_edge);
+  j.Get("pose_noise_m", &o.pose_noise_m);
+  j.Get("pose_noise_deg", &o.pose_noise_deg);
+  j.Get("vertex_noise_m", &o.vertex_noise_m);
+  j.Get("fragmentation", &o.fragmentation);
+  j.Get("hole_fraction", &o.hole_fraction);
+  j.Get("mirror", &o.mirror);
+  j.Get("picture", &o.picture);
+  j.Get("jpeg_quality", &o.jpeg_quality);
+  return o;
 }
 
 namespace {

@@ -33,6 +33,7 @@ struct SynthOptions {
 
   void Check() const;
   std::string ToJson() const;
+  static SynthOptions FromJson(const std::string& text);  // ToJson's text back
 };
 
 struct SynthResult {

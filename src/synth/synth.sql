@@ -28,17 +28,3 @@ INSERT INTO pano_instance (camera_id, stage, class, score, area, bbox_x, bbox_y,
                            mask_rle, object_id)
 SELECT id, 'ground_truth', ?3, 1.0, ?4, ?5, ?6, ?7, ?8, ?9, ?10 FROM camera
 WHERE building_id = ?1 AND name = ?2;
-
--- name: layout_objects
--- The ground truth's objects, for a synthetic building written in a dataset's layout.
-SELECT id, class, coalesce(room_id, 0), coalesce(material, ''), location_x, location_y,
-       location_z, size_x, size_y, size_z
-FROM object ORDER BY id;
-
--- name: layout_rooms
-SELECT id, coalesce(scene_category, ''), location_x, location_y, location_z, size_x, size_y,
-       size_z, coalesce(floor_area, 0)
-FROM room ORDER BY id;
-
--- name: layout_camera_rooms
-SELECT name, coalesce(room_id, 0) FROM camera ORDER BY id;

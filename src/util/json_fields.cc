@@ -77,4 +77,16 @@ const Json& Object(const Json& j, const Ctx& ctx) {
   return j;
 }
 
+OptionsJson::OptionsJson(const std::string& what, const std::string& text)
+    : ctx_{what, ""}, json_(Json::parse(text, nullptr, false)) {
+  if (!json_.is_object()) ctx_.FailMessage("expected a JSON object of options, got '" + text + "'");
+}
+
+OptionsJson OptionsJson::Sub(const std::string& key) const {
+  if (!json_.contains(key)) return {ctx_.Key(key), Json::object()};
+  const Json& v = json_.at(key);
+  if (!v.is_object()) ctx_.Key(key).Fail("an object", v);
+  return {ctx_.Key(key), v};
+}
+
 }  // namespace sg3d::json_fields

@@ -1,12 +1,13 @@
 // Typed access to JSON fields with errors that name the file and the field path, e.g.
 // "scan.json: panoramas[2].width: expected a positive integer, got string "wide"".
-// For .cc files only (scan.json, room labels, camera JSON of the query layer): nlohmann types
-// stay out of the public headers.
+// For .cc files only (scan.json, room labels, camera JSON of the query layer, options read back
+// from their JSON): nlohmann types stay out of the public headers.
 #pragma once
 
 #include <array>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <type_traits>
 
 namespace sg3d::json_fields {
 
@@ -40,5 +41,54 @@ std::array<double, N> Numbers(const Json& j, const Ctx& ctx) {
   for (size_t i = 0; i < N; ++i) out[i] = Number(j[i], ctx.Index(i));
   return out;
 }
+
+// Options read back from the text their ToJson wrote (FromJson, e.g. a stage's recorded
+// parameters when an edit reruns it): a field missing keeps its default; one of the wrong type
+// fails naming `what` and the field. Keys the reader does not ask for are ignored (ToJson also
+// writes descriptions, such as the detector's model).
+class OptionsJson {
+ public:
+  OptionsJson(const std::string& what, const std::string& text);
+  bool Has(const std::string& key) const { return json_.contains(key); }
+  std::string Text() const { return json_.dump(); }  // for a nested struct's own FromJson
+  template <typename T>
+  void Get(const std::string& key, T* value) const {
+    if (!json_.contains(key)) return;
+    const Json& v = json_.at(key);
+    bool ok;
+    if constexpr (std::is_same_v<T, bool>) {
+      ok = v.is_boolean();
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      ok = v.is_string();
+    } else if constexpr (std::is_integral_v<T>) {
+      ok = std::is_signed_v<T> ? v.is_number_integer() : v.is_number_unsigned();
+    } else if constexpr (std::is_floating_point_v<T>) {
+      ok = v.is_number();
+    } else {
+      ok = v.is_array();
+    }
+    if (!ok) ctx_.Key(key).Fail(Expected<T>(), v);
+    try {
+      *value = v.get<T>();
+    } catch (const Json::exception&) {
+      ctx_.Key(key).Fail(Expected<T>(), v);
+    }
+  }
+  // The object under `key` ({} when missing); fails when it is not an object.
+  OptionsJson Sub(const std::string& key) const;
+
+ private:
+  OptionsJson(Ctx ctx, Json json) : ctx_(std::move(ctx)), json_(std::move(json)) {}
+  template <typename T>
+  static const char* Expected() {
+    if constexpr (std::is_same_v<T, bool>) return "a boolean";
+    if constexpr (std::is_same_v<T, std::string>) return "a string";
+    if constexpr (std::is_integral_v<T>) return "an integer";
+    if constexpr (std::is_floating_point_v<T>) return "a number";
+    return "an array";
+  }
+  Ctx ctx_;
+  Json json_;
+};
 
 }  // namespace sg3d::json_fields

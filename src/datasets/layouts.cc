@@ -1,4 +1,4 @@
-#include "synth/layouts.h"
+#include "datasets/layouts.h"
 
 #include <cmath>
 #include <cstdio>
@@ -17,7 +17,7 @@
 #include "db/readers.h"
 #include "scan/mesh_io.h"
 #include "scan/scan.h"
-#include "sql/synth_sql.h"
+#include "sql/layouts_sql.h"
 #include "util/error.h"
 
 namespace sg3d {
@@ -605,14 +605,17 @@ LayoutResult WriteZind(const Source& s, const fs::path& root) {
 
 }  // namespace
 
-LayoutResult WriteLayout(const std::string& format, const std::string& scan_dir,
-                         const std::string& out_dir) {
-  const Source s = ReadSynthetic(scan_dir);
-  if (format == "gibson") return WriteGibson(s, out_dir);
-  if (format == "2d3ds") return Write2d3ds(s, out_dir);
-  if (format == "matterport") return WriteMatterport(s, out_dir);
-  if (format == "zind") return WriteZind(s, out_dir);
-  Fail("--layout: no synthetic layout '", format, "' (layouts: gibson, 2d3ds, matterport, zind)");
+LayoutResult WriteGibsonLayout(const std::string& scan_dir, const std::string& out_dir) {
+  return WriteGibson(ReadSynthetic(scan_dir), out_dir);
+}
+LayoutResult Write2d3dsLayout(const std::string& scan_dir, const std::string& out_dir) {
+  return Write2d3ds(ReadSynthetic(scan_dir), out_dir);
+}
+LayoutResult WriteMatterportLayout(const std::string& scan_dir, const std::string& out_dir) {
+  return WriteMatterport(ReadSynthetic(scan_dir), out_dir);
+}
+LayoutResult WriteZindLayout(const std::string& scan_dir, const std::string& out_dir) {
+  return WriteZind(ReadSynthetic(scan_dir), out_dir);
 }
 
 }  // namespace sg3d

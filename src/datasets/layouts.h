@@ -1,0 +1,21 @@
+// A synthetic building written in a dataset's own layout (`sg3d synth --layout`,
+// docs/DATASETS.md), so that each reader round-trips on a building whose truth is known: the
+// layout writers of the dataset format table (formats.h).
+#pragma once
+
+#include <string>
+
+#include "datasets/formats.h"
+
+namespace sg3d {
+
+// Each writes the synthetic scan of `scan_dir` (as Synthesize wrote it: scan.json, mesh,
+// panoramas, gt.db) under `out_dir` in its dataset's layout: its mesh, its panoramas
+// (re-encoded losslessly as PNG where the dataset uses PNG), its registered poses and the
+// ground truth as the dataset's annotations. Files follow the datasets' own field for field.
+LayoutResult WriteGibsonLayout(const std::string& scan_dir, const std::string& out_dir);
+LayoutResult Write2d3dsLayout(const std::string& scan_dir, const std::string& out_dir);
+LayoutResult WriteMatterportLayout(const std::string& scan_dir, const std::string& out_dir);
+LayoutResult WriteZindLayout(const std::string& scan_dir, const std::string& out_dir);
+
+}  // namespace sg3d
