@@ -1,4 +1,5 @@
 // sg3d sql, show and mask: the query layer for people (docs/QUERY.md).
+#include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -7,6 +8,7 @@
 #include "cli/commands.h"
 #include "cli/parse.h"
 #include "db/database.h"
+#include "db/readers.h"
 #include "db/table_text.h"
 #include "query/extension.h"
 #include "sql/show_sql.h"
@@ -99,14 +101,22 @@ int RunShow(int argc, char** argv) {
       "room, same-room objects, nearest objects, relative magnitude; with --camera also "
       "visibility, occlusion and spatial order in that view), a room or a camera.",
       "sg3d show"};
-  std::string db_path, node, camera;
-  int64_t id = 0;
+  std::string db_path, node, camera, id_text;
   app.add_option("DB", db_path, "database file")->required();
   app.add_option("NODE", node, "object, room or camera")->required();
-  app.add_option("ID", id, "the node's id")->required();
+  app.add_option("ID", id_text, "the node's id (a camera's name also)")->required();
   app.add_option("--camera", camera, "a camera id, name or camera JSON: add what that view shows");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   auto db = OpenWithQueries(db_path, db::Database::Mode::kReadOnly);
+  int64_t id = 0;
+  if (node == "camera") {
+    id = db::FindCamera(*db, id_text);
+  } else {
+    const auto r = std::from_chars(id_text.data(), id_text.data() + id_text.size(), id);
+    if (r.ec != std::errc() || r.ptr != id_text.data() + id_text.size()) {
+      Fail("show: ", node, " ID must be an integer id, got '", id_text, "'");
+    }
+  }
   auto stmt = [&](std::string_view sql, bool with_camera = false) {
     db::Statement s = db->Prepare(sql);
     s.Bind(1, static_cast<long long>(id));

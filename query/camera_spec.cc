@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "db/pose_columns.h"
+#include "db/readers.h"
 #include "sql/query_sql.h"
 #include "util/error.h"
 #include "util/json_fields.h"
@@ -120,11 +121,8 @@ CameraSpec StoredCamera(db::Database& db, int64_t id) {
   return c;
 }
 
-CameraSpec NamedCamera(db::Database& db, const std::string& name) {
-  db::Statement s = db.Prepare(sql::kQueryCameraNamed);
-  s.BindAll(name);
-  if (!s.Step()) Fail("camera '", name, "': no camera of this name in ", db.path());
-  return StoredCamera(db, s.Int(0));
+CameraSpec NamedCamera(db::Database& db, const std::string& id_or_name) {
+  return StoredCamera(db, db::FindCamera(db, id_or_name));
 }
 
 CameraSpec FrameCamera(const Pose& world_from_pano, const Eigen::Matrix3d& pano_from_frame,

@@ -31,8 +31,9 @@ struct CameraSpec {
 
 // A stored camera by id; fails naming the id if there is none.
 CameraSpec StoredCamera(db::Database& db, int64_t id);
-// The stored camera of that name (camera.name); fails naming it and the database if none.
-CameraSpec NamedCamera(db::Database& db, const std::string& name);
+// The stored camera of that name (camera.name), else of that id (db::FindCamera); fails naming
+// it and the database if none.
+CameraSpec NamedCamera(db::Database& db, const std::string& id_or_name);
 
 // The pinhole camera `model` turned by `pano_from_frame` (camera directions of the frame to
 // those of the panorama) at a panorama posed `world_from_pano`: a frame of the frame stage,

@@ -72,16 +72,8 @@ CameraSpec Connection::Camera(sqlite3_value* v) {
     case SQLITE_TEXT: {
       const std::string text(reinterpret_cast<const char*>(sqlite3_value_text(v)),
                              static_cast<size_t>(sqlite3_value_bytes(v)));
-      const bool digits =
-          !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
-      if (digits) {
-        int64_t id = 0;
-        const auto r = std::from_chars(text.data(), text.data() + text.size(), id);
-        if (r.ec != std::errc()) Fail("camera: id ", text, " is out of range");
-        return Query().StoredCamera(id);
-      }
       const size_t first = text.find_first_not_of(" \t\r\n");
-      if (first == std::string::npos || text[first] != '{') {  // not JSON: a camera's name
+      if (first == std::string::npos || text[first] != '{') {  // not JSON: a name or an id
         return Query().NamedCamera(text);
       }
       CameraSpec c = CameraFromJson(text);  // validate before building the scene

@@ -4,9 +4,6 @@
 SELECT projection, width, height, fx, fy, cx, cy, px, py, pz, qw, qx, qy, qz
 FROM camera WHERE id = ?1;
 
--- name: query_camera_named
-SELECT id FROM camera WHERE name = ?1 ORDER BY id LIMIT 1;
-
 -- name: query_camera_refined
 -- The pose the project stage refined against the mesh (schema 5 on), which its back-projected
 -- instances were cast from.

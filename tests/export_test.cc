@@ -12,7 +12,7 @@
 #include <set>
 
 #include "db/database.h"
-#include "db/edit.h"
+#include "edits/edit.h"
 #include "query/scene_query.h"
 #include "tests/test_support.h"
 #include "util/error.h"
@@ -341,11 +341,11 @@ TEST_F(ExportTest, AcceptedOnlyExportsTheVerifiedObjects) {
   {
     auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
     id = testing::Int(*db, "SELECT min(id) FROM object");
-    db::Edit e;
+    edits::Edit e;
     e.node_type = "object", e.id = id, e.key = "review", e.value = "accepted";
-    db::ApplyEdit(*db, e);
+    edits::ApplyEdit(*db, e);
     e.id = id + 1, e.value = "rejected";
-    db::ApplyEdit(*db, e);
+    edits::ApplyEdit(*db, e);
   }
   ExportOptions o;
   o.formats = {"coco"};

@@ -4,7 +4,7 @@
 
 #include "attributes/attributes_stage.h"
 #include "db/database.h"
-#include "db/edit.h"
+#include "edits/edit.h"
 #include "db/mesh_store.h"
 #include "pipeline/build.h"
 #include "relations/relations_stage.h"
@@ -195,25 +195,25 @@ TEST_F(Graph, ManualChangesAreRecordedAndSurviveStages) {
               "scene_category_confidence IS NULL"),
             1);
   // Through the edit API, signed; a value outside the vocabulary changes nothing.
-  db::ApplyEdit(*db_, {"object", 2, "material", "paper", false, "tester"});
+  edits::ApplyEdit(*db_, {"object", 2, "material", "paper", false, "tester"});
   EXPECT_EQ(
       Q("SELECT count(*) FROM manual_change WHERE column = 'material' AND changed_by = 'tester'"),
       1);
   try {
-    db::ApplyEdit(*db_, {"object", 2, "material", "papyrus", false, "tester"});
+    edits::ApplyEdit(*db_, {"object", 2, "material", "papyrus", false, "tester"});
     ADD_FAILURE() << "accepted a material outside the vocabulary";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("'papyrus' is not a material"), std::string::npos)
         << e.what();
     EXPECT_NE(std::string(e.what()).find("polished stone"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(db::ApplyEdit(*db_, {"object", 99, "material", "paper", false, ""}), Error);
-  EXPECT_THROW(db::ApplyEdit(*db_, {"room", room, "volume", "3", false, ""}), Error);
-  db::ApplyEdit(*db_, {"camera", 1, "lens", "fisheye", true, ""});
+  EXPECT_THROW(edits::ApplyEdit(*db_, {"object", 99, "material", "paper", false, ""}), Error);
+  EXPECT_THROW(edits::ApplyEdit(*db_, {"room", room, "volume", "3", false, ""}), Error);
+  edits::ApplyEdit(*db_, {"camera", 1, "lens", "fisheye", true, ""});
   EXPECT_EQ(Q("SELECT count(*) FROM attribute WHERE node_type = 'camera' AND key = 'lens'"), 1);
   EXPECT_EQ(Q("SELECT count(*) FROM manual_change"), 2);
   // A person's function survives the attributes stage; stages record no manual changes.
-  db::ApplyEdit(*db_, {"building", 1, "function", "office", false, ""});
+  edits::ApplyEdit(*db_, {"building", 1, "function", "office", false, ""});
   RunStage(*db_, "attributes", &RunAttributes, AttributesOptions{});
   EXPECT_EQ(Q("SELECT count(*) FROM building WHERE function = 'office'"), 1);
   const double old_max = Q("SELECT max(id) FROM room");

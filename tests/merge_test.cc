@@ -170,7 +170,7 @@ TEST_F(Merge, ObjectsAddUpAndAnUndoPutsEveryRowBack) {
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change WHERE column = 'merge' AND old_value = " +
                          m + " AND new_value IS NULL AND changed_by = 'ann (undo)'"),
             1);
-  EXPECT_NE(ErrorOf([&] { db::UndoMerge(*db, change, "ann"); }).find("no longer in force"),
+  EXPECT_NE(ErrorOf([&] { edits::UndoMerge(*db, change, "ann"); }).find("no longer in force"),
             std::string::npos);
   // Undoing the undo merges again.
   const int64_t undo = Int(*db, "SELECT max(id) FROM manual_change");
@@ -404,7 +404,7 @@ TEST_F(Merge, SplitsPartitionFacesAndPixelsAndAnUndoPutsEveryRowBack) {
             std::string::npos);
   // Refusals, each naming the object, none writing.
   const auto refused = Tables(*db);
-  auto error = [&](const Split& s) { return ErrorOf([&] { SplitObject(*db, s, Quiet); }); };
+  auto error = [&](const edits::Split& s) { return ErrorOf([&] { SplitObject(*db, s, Quiet); }); };
   EXPECT_NE(error({id, {}, "", "x"}).find("no faces to split off"), std::string::npos);
   EXPECT_NE(error({id, faces, "", "x"}).find("those are all its"), std::string::npos);
   EXPECT_NE(error({id, {-5}, "", "x"}).find("face -5 is not the object's"), std::string::npos);

@@ -220,9 +220,9 @@ TEST_F(Query, BadInputIsAnSqlErrorNeverACrash) {
       {"SELECT * FROM visibility('{\"position\": [0, 0, 1], \"projection\": 5}')",
        "camera JSON: projection: expected a string, got integer 5"},
       {"SELECT * FROM visibility('99999999999999999999')",
-       "camera: id 99999999999999999999 is out of range"},
+       "no camera with id or name '99999999999999999999'"},
       {"SELECT * FROM visibility(1.5)", "expected a camera id (integer) or a camera JSON text"},
-      {"SELECT * FROM visibility('nope')", "camera 'nope': no camera of this name"},
+      {"SELECT * FROM visibility('nope')", "no camera with id or name 'nope'"},
       {"SELECT * FROM spatial_order", "give a camera"},
       {"SELECT amodal_mask(1, 99)", "object 99: no object with this id"},
       {"SELECT amodal_mask(1, 'x')", "object must be an object id"},
@@ -385,7 +385,11 @@ TEST_F(Query, CliSqlShowAndMask) {
   r = RunSg3d("mask " + db_ + " --camera 7 --object 2 -o " + (*dir_ / "x.png"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(Lines(r.err), 1u) << r.err;
-  EXPECT_NE(r.err.find("no camera with this id"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no camera with id or name '7'"), std::string::npos) << r.err;
+  // Names are taken wherever an id is, by the one resolver (db::FindCamera).
+  r = RunSg3d("show " + db_ + " camera cam1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("camera 1\n", 0), 0u) << r.out;
   r = RunSg3d("sql " + db_ + " \"SELECT * FROM no_such_table\"");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("no such table: no_such_table"), std::string::npos) << r.err;

@@ -1,8 +1,5 @@
 -- Statements of the attributes stage.
 
--- name: attr_building
-SELECT id FROM building ORDER BY id LIMIT 1;
-
 -- name: attr_objects
 SELECT id FROM object ORDER BY id;
 

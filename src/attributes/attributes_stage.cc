@@ -10,7 +10,7 @@
 #include "db/bulk_insert.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
-#include "rooms/segment.h"
+#include "geometry/floors.h"
 #include "sql/attributes_sql.h"
 #include "util/error.h"
 #include "util/json_fields.h"
@@ -125,9 +125,7 @@ AttributesResult RunAttributes(db::StageScope& scope, const AttributesOptions& o
 
   AttributesResult result;
   scope.ClearOutputs();
-  db::Statement b = db.Prepare(sql::kAttrBuilding);
-  if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
-  const int64_t building = b.Int(0);
+  const int64_t building = db::ReadBuilding(db).id;
   db.Prepare(sql::kInsertVoxelGrid).Run(building, s);
 
   db::BulkInsert voxels(db, sql::kInsertVoxels, 5);

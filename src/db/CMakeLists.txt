@@ -1,4 +1,4 @@
-add_library(sg3d_db STATIC database.cc migrations.cc stage_scope.cc mesh_store.cc info.cc edit.cc merge.cc table_text.cc bulk_insert.cc
+add_library(sg3d_db STATIC database.cc migrations.cc stage_scope.cc mesh_store.cc info.cc table_text.cc bulk_insert.cc
             readers.cc)
 target_link_libraries(sg3d_db PUBLIC sg3d_geometry sg3d_util PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
 sg3d_embed_sql(TARGET sg3d_db HEADER migrations_sql
@@ -12,7 +12,6 @@ sg3d_embed_sql(TARGET sg3d_db HEADER migrations_sql
   ${PROJECT_SOURCE_DIR}/migrations/0008_merge.sql ${PROJECT_SOURCE_DIR}/schema/schema.sql)
 sg3d_embed_sql(TARGET sg3d_db HEADER db_sql FILES db.sql)
 sg3d_embed_sql(TARGET sg3d_db HEADER readers_sql FILES readers.sql)
-sg3d_embed_sql(TARGET sg3d_db HEADER merge_sql FILES merge.sql)
 
 # The connection and the readers the query layer needs, compiled once more against the host's
 # API table (sqlite3ext.h) for the loadable module (query/CMakeLists.txt).

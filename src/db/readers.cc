@@ -9,6 +9,19 @@
 
 namespace sg3d::db {
 
+int64_t FindCamera(Database& db, const std::string& id_or_name) {
+  Statement s = db.Prepare(sql::kFindCamera);
+  s.BindAll(id_or_name);
+  if (!s.Step()) Fail(db.path(), ": no camera with id or name '", id_or_name, "'");
+  return s.Int(0);
+}
+
+BuildingRow ReadBuilding(Database& db) {
+  Statement s = db.Prepare(sql::kReadBuilding);
+  if (!s.Step()) Fail(db.path(), ": no building (run ingest first)");
+  return {s.Int(0), s.Text(1), s.Text(2), s.Text(3)};
+}
+
 std::vector<PanoramaRow> ReadPanoramas(Database& db) {
   std::vector<PanoramaRow> out;
   Statement s = db.Prepare(sql::kReadPanoramas);

@@ -17,6 +17,18 @@
 
 namespace sg3d::db {
 
+// The database's building (a database holds one; a catalogue's first).
+struct BuildingRow {
+  int64_t id = 0;
+  std::string name, source_path, source_format;
+};
+// Fails naming the database when there is none: "no building (run ingest first)".
+BuildingRow ReadBuilding(Database& db);
+
+// The id of the camera named `id_or_name`, else of the one with that id: the one resolver of
+// every command and SQL function that takes a camera. Fails naming the database and the text.
+int64_t FindCamera(Database& db, const std::string& id_or_name);
+
 // An equirectangular camera (width = 2 × height) with its registered pose.
 struct PanoramaRow {
   int64_t id = 0;

@@ -1,5 +1,14 @@
 -- Statements of the typed readers (db/readers.h); each one's columns are read in readers.cc.
 
+-- name: read_building
+SELECT id, name, source_path, source_format FROM building ORDER BY id LIMIT 1;
+
+-- name: find_camera
+-- By name first: a camera may be named with digits only.
+SELECT id FROM camera WHERE name = ?1
+UNION ALL SELECT id FROM camera WHERE CAST(id AS TEXT) = ?1
+LIMIT 1;
+
 -- name: read_panoramas
 SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz,
        coalesce(image_checksum, '') FROM camera

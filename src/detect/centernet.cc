@@ -1,5 +1,7 @@
 #include "detect/centernet.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -16,7 +18,9 @@
 
 #include "detect/centernet_xnnpack.h"
 #include "detect/tfjs_graph.h"
+#include "framing/image_io.h"
 #include "util/error.h"
+#include "util/progress.h"
 
 namespace sg3d {
 
@@ -485,6 +489,20 @@ std::vector<CenterNet::LayerCost> CenterNet::Cost() const {
   std::sort(out.begin(), out.end(),
             [](const LayerCost& a, const LayerCost& b) { return a.mult_adds > b.mult_adds; });
   return out;
+}
+
+std::vector<std::vector<Detection>> DetectImages(const CenterNet& net,
+                                                 const std::vector<std::string>& paths,
+                                                 double min_score) {
+  std::vector<std::vector<Detection>> found(paths.size());
+  Progress progress("detect", "images", paths.size());
+  tbb::parallel_for(size_t{0}, paths.size(), [&](size_t i) {
+    Image8 img;
+    ReadColorImage(paths[i], &img);
+    found[i] = net.Detect(img, min_score);
+    progress.Add();
+  });
+  return found;
 }
 
 }  // namespace sg3d

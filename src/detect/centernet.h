@@ -60,4 +60,11 @@ class CenterNet {
   std::unique_ptr<Impl> impl_;
 };
 
+// `sg3d detect`: the detections of image files (JPEG or PNG) scored at least `min_score`, in
+// their order. Images run side by side, one per core (each pass is single-threaded), with
+// progress on stderr; a file that cannot be read fails naming it.
+std::vector<std::vector<Detection>> DetectImages(const CenterNet& net,
+                                                 const std::vector<std::string>& paths,
+                                                 double min_score);
+
 }  // namespace sg3d

@@ -10,14 +10,9 @@ WHERE p.camera_id = ?1 AND p.stage = 'ground_truth' ORDER BY p.object_id;
 -- name: oracle_room_classes
 SELECT o.class FROM object o JOIN room r ON r.id = o.room_id WHERE r.name = ?1 ORDER BY o.id;
 
-
-
 -- name: insert_detection
 INSERT INTO detection (frame_id, detector, class, score, bbox_x, bbox_y, bbox_w, bbox_h, mask_rle)
 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
-
--- name: building_source
-SELECT source_path, source_format FROM building ORDER BY id LIMIT 1;
 
 -- name: detect_frame_count
 SELECT count(*) FROM frame;

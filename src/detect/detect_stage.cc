@@ -114,9 +114,8 @@ std::unique_ptr<Detector> MakeDetector(db::Database& db, const DetectOptions& o)
   if (!o.oracle_truth.empty()) {
     return MakeOracleDetector(o.oracle_truth, o.oracle_distractors, o.oracle);
   }
-  db::Statement s = db.Prepare(sql::kBuildingSource);
-  if (!s.Step()) Fail(db.path(), ": no building (run ingest first)");
-  const std::string dir = s.Text(0), format = s.Text(1);
+  const db::BuildingRow building = db::ReadBuilding(db);
+  const std::string &dir = building.source_path, &format = building.source_format;
   if (format != "native") {
     Fail(db.path(), ": the oracle detector (simulated) needs an sg3d ground truth, and a ", format,
          " dataset has none of its own: pass --oracle-truth GT.db (from `sg3d truth "

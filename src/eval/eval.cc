@@ -64,8 +64,7 @@ namespace {
 
 // Fails unless the database holds an ingested building.
 void RequireBuilding(db::Database& db) {
-  db::Statement s = db.Prepare(sql::kEvalBuilding);
-  if (!s.Step()) Fail(db.path(), ": no building (not an ingested scan)");
+  db::ReadBuilding(db);
 }
 
 struct Masks {

@@ -1,8 +1,5 @@
 -- Statements of sg3d eval.
 
--- name: eval_building
-SELECT 1 FROM building LIMIT 1;
-
 -- name: eval_stage_present
 SELECT count(*) FROM pano_instance WHERE stage = ?1;
 
@@ -15,7 +12,6 @@ SELECT id FROM object WHERE review = 'accepted' ORDER BY id;
 
 -- name: eval_rooms
 SELECT id, coalesce(scene_category, ''), coalesce(name, 'room ' || id) FROM room ORDER BY id;
-
 
 -- name: eval_truth_parameters
 -- The parameters of the latest `sg3d truth` run: its annotated classes, if a dataset gave them.

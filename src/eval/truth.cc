@@ -1,6 +1,7 @@
 #include "eval/truth.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -9,6 +10,7 @@
 #include "db/mesh_store.h"
 #include "db/readers.h"
 #include "db/stage_scope.h"
+#include "pipeline/build.h"
 #include "raycast/raycast_scene.h"
 #include "scan/room_labels.h"
 #include "sql/truth_sql.h"
@@ -49,9 +51,7 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
   db::StageScope scope(db, "truth", {{"truth", sql::kClearTruthOutputs}});
   scope.ClearOutputs();
   TruthResult result;
-  db::Statement b = db.Prepare(sql::kTruthBuilding);
-  if (!b.Step()) Fail(db.path(), ": no building (ingest the scan first)");
-  const int64_t building = b.Int(0);
+  const int64_t building = db::ReadBuilding(db).id;
   db::Statement insert = db.Prepare(sql::kTruthInsertObject);
   db::BulkInsert face_rows(db, sql::kTruthObjectFaces, 2, sql::kTruthObjectFacesTail);
   std::vector<int64_t> ids;
@@ -114,6 +114,35 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
                    std::to_string(result.instances) + " true panorama instances, " +
                    std::to_string(result.rooms) + " true rooms");
   return result;
+}
+
+TruthDatabaseResult WriteTruthDatabase(const std::string& db_path, IngestOptions ingest,
+                                       std::string object_labels) {
+  ingest.annotated_rooms = ingest.source.format != "native";
+  ingest.Check();
+  if (object_labels.empty() && ingest.source.format == "native") {
+    Fail("--objects: a native scan needs its per-face object label file");
+  }
+  if (std::filesystem::exists(db_path)) {
+    Fail(db_path, ": exists; a ground truth is written whole into a new file");
+  }
+  TruthDatabaseResult r;
+  try {
+    auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);
+    r.ingested = RunStage(*db, "ingest", &RunIngest, ingest);
+    if (object_labels.empty()) {
+      if (r.ingested.truth_objects_file.empty()) {
+        Fail(ingest.scan_dir, ": the ", ingest.source.format,
+             " reader found no object annotations (give --objects FILE)");
+      }
+      object_labels = r.ingested.truth_objects_file;
+    }
+    r.truth = BuildTruth(*db, object_labels, r.ingested.truth_classes);
+  } catch (...) {  // no half-made ground truth left behind
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
+    throw;
+  }
+  return r;
 }
 
 }  // namespace sg3d

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "datasets/ingest.h"
 #include "db/database.h"
 
 namespace sg3d {
@@ -23,5 +24,16 @@ struct TruthResult {
 // fewer classes than COCO): recorded with the truth, eval scores predictions of these only.
 TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
                        const std::vector<std::string>& classes = {});
+
+// `sg3d truth`: a new database `db_path` (which must not exist) holding the scan of `ingest`
+// ingested (a dataset's annotated rooms as the truth's rooms) and BuildTruth's rows from
+// `object_labels`, or from the dataset reader's own object annotations when that is empty. On
+// any error no file is left behind.
+struct TruthDatabaseResult {
+  IngestResult ingested;
+  TruthResult truth;
+};
+TruthDatabaseResult WriteTruthDatabase(const std::string& db_path, IngestOptions ingest,
+                                       std::string object_labels);
 
 }  // namespace sg3d

@@ -1,8 +1,5 @@
 -- Statements of sg3d truth (eval/truth.h).
 
--- name: truth_building
-SELECT id FROM building ORDER BY id LIMIT 1;
-
 -- name: truth_class_known
 SELECT 1 FROM class WHERE name = ?1;
 

@@ -146,14 +146,12 @@ struct BuildingInputs {
   }
 };
 
-BuildingInputs ReadBuilding(db::Database& db, const std::string& path, const ExportOptions& o,
+BuildingInputs ReadBuildingInputs(db::Database& db, const std::string& path, const ExportOptions& o,
                             std::set<std::string>* names_seen) {
   BuildingInputs b;
-  db::Statement s = db.Prepare(sql::kExportBuilding);
-  if (!s.Step()) Fail(path, ": no building (run ingest first)");
   // Unique across the databases as file names see it ("Casa Mia" and "Casa_Mia" are one
   // prefix): a name taken gets "_<k>" for the first k that is free.
-  b.name = s.Text(0);
+  b.name = db::ReadBuilding(db).name;
   const std::string base = b.name;
   for (size_t k = names_seen->size(); !names_seen->insert(FileSafe(b.name)).second; ++k) {
     b.name = base;
@@ -429,7 +427,7 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
                    const std::vector<std::pair<std::string, double>>& splits,
                    std::set<std::string>* names_seen) {
   auto db = db::Database::Open(path, db::Database::Mode::kReadOnly);
-  const BuildingInputs b = ReadBuilding(*db, path, options, names_seen);
+  const BuildingInputs b = ReadBuildingInputs(*db, path, options, names_seen);
   query::SceneQuery q(*db);
   const std::vector<db::PanoramaRow> panoramas = db::ReadPanoramas(*db);
   const CameraOwners owners = AssignCameras(specs, panoramas, options.render);

@@ -3,9 +3,6 @@
 -- name: export_categories
 SELECT id, name, supercategory FROM class ORDER BY id;
 
--- name: export_building
-SELECT name FROM building ORDER BY id LIMIT 1;
-
 -- name: export_objects
 -- Every object with its COCO category id and index, score, parent room and the room's category,
 -- material and review: the columns in the order of export.cc's ObjectInfo (after the id).

@@ -1,9 +1,5 @@
 -- Statements of the project (multi-view consistency) stage.
 
-
--- name: project_building
-SELECT id FROM building ORDER BY id LIMIT 1;
-
 -- name: insert_project_object
 INSERT INTO object (building_id, class, score, source, location_x, location_y, location_z,
                     size_x, size_y, size_z, surface_area, views, id)
@@ -57,17 +53,3 @@ DELETE FROM camera_pose_refined;
 UPDATE face_segment SET object_id = NULL
   WHERE object_id IN (SELECT id FROM object WHERE source = 'automatic');
 DELETE FROM object WHERE source = 'automatic';
-
--- name: project_carry_class
--- A class a person set, carried to a split-off piece made again, and to its instances.
-UPDATE object SET class = ?2 WHERE id = ?1;
-UPDATE pano_instance SET class = ?2 WHERE object_id = ?1 AND stage = 'project';
-
--- name: project_record_carried_class
--- A hand-set class carried to a new object is recorded on it (so that the next rerun carries it
--- again): ?2 the class the stage gave, ?3 the person's.
-INSERT INTO manual_change (table_name, row_id, column, old_value, new_value, changed_by)
-VALUES ('object', ?1, 'class', ?2, ?3, ?4);
-
--- name: project_carry_review
-UPDATE object SET review = ?2, verified_at = ?3 WHERE id = ?1;

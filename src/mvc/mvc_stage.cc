@@ -6,14 +6,12 @@
 #include <optional>
 
 #include "db/bulk_insert.h"
-#include "db/edit.h"
-#include "db/merge.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
-#include "mvc/split.h"
+#include "edits/carry.h"
+#include "edits/edit.h"
 #include "sql/mvc_sql.h"
 #include "util/error.h"
-#include "util/majority.h"
 
 namespace sg3d {
 
@@ -51,40 +49,24 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
 
   ProjectResult result;
   result.panoramas = panos.size();
-  int64_t next_id = db::FirstUnusedId(db, "object");  // before the old objects go
+  int64_t next_id = edits::FirstUnusedId(db, "object");  // before the old objects go
   scope.ClearOutputs();  // the old objects' verdicts and classes wait in carried_edit
   // People's merges, splits, verdicts and relabels (sg3d serve, sg3d set, sg3d merge, sg3d split)
-  // on the objects of an earlier run go to the new object that is the same thing: more than half
-  // of each one's faces are the other's. Merges and splits go first, in the order people made
-  // them, so that a verdict on a merged or split-off object finds the new one.
+  // on the objects of an earlier run go to the new object that is the same thing (edits/carry.h).
   std::vector<int32_t> face_new(mesh.NumFaces(), -1);
   for (size_t k = 0; k < r.objects.size(); ++k) {
     for (uint32_t f : r.objects[k].faces) face_new[f] = static_cast<int32_t>(k);
   }
-  const std::vector<db::MergeRecord> merges = db::ReadMerges(db, "object");
-  const std::vector<db::SplitRecord> splits = db::ReadSplits(db);
-  const int32_t made = static_cast<int32_t>(r.objects.size());  // split pieces are numbered on
-  const std::vector<db::Replay> replays = db::MatchReplays(merges, splits, &face_new, made);
-  const std::vector<db::CarriedEdit> edits = db::TakeCarriedEdits(db, "object");
-  SameThings same(face_new);
-  for (size_t e = 0; e < edits.size(); ++e) {
-    for (int64_t f : edits[e].faces) same.Add(static_cast<int64_t>(e), f);
-  }
+  edits::Carrier carrier(db, "object", std::move(face_new), static_cast<int32_t>(r.objects.size()),
+                         &mesh);
   std::vector<std::string> cls(r.objects.size());
-  std::map<int32_t, const db::CarriedEdit*> carried;  // by new object (or split piece)
-  for (size_t k = 0; k < r.objects.size(); ++k) cls[k] = r.objects[k].cls;
-  for (const auto& [e, k] : same.Matches()) {
-    carried[k] = &edits[e];
-    if (k < made && edits[e].cls) cls[k] = *edits[e].cls;
+  for (size_t k = 0; k < r.objects.size(); ++k) {
+    cls[k] = carrier.ClassOf(static_cast<int32_t>(k), r.objects[k].cls);
   }
-  db::Statement b = db.Prepare(sql::kProjectBuilding);
-  if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
-  const int64_t building = b.Int(0);
+  const int64_t building = db::ReadBuilding(db).id;
   db::Statement insert_object = db.Prepare(sql::kInsertProjectObject);
   db::BulkInsert upsert_face(db, sql::kUpsertFaceObjects, 2, sql::kUpsertFaceObjectsTail);
   std::vector<int64_t> object_ids;
-  db::Statement carry = db.Prepare(sql::kProjectCarryReview);
-  db::Statement record_class = db.Prepare(sql::kProjectRecordCarriedClass);
   for (size_t k = 0; k < r.objects.size(); ++k) {
     const MvcObject& o = r.objects[k];
     const Mesh::Extent e = mesh.FaceSetExtent(o.faces);
@@ -92,13 +74,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
     insert_object.Run(building, cls[k], o.score, c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area,
                       static_cast<int64_t>(o.views), next_id++);
     object_ids.push_back(db.LastInsertRowId());
-    if (carried.count(static_cast<int32_t>(k))) {
-      const db::CarriedEdit* e = carried[static_cast<int32_t>(k)];
-      carry.Run(object_ids.back(), e->review, e->verified_at);
-      if (e->cls)
-        record_class.Run(object_ids.back(), o.cls, *e->cls, e->changed_by + " (carried over)");
-      ++result.carried;
-    }
+    carrier.Record(static_cast<int32_t>(k), object_ids.back(), o.cls);
     for (uint32_t f : o.faces) upsert_face.Add(static_cast<int64_t>(f), object_ids.back());
     result.faces += o.faces.size();
   }
@@ -131,28 +107,8 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
       ++result.instances;
     }
   }
-  std::unique_ptr<RaycastScene> scene;  // built only for a split to make again
-  const db::Carried again = db::CarryReplays(
-      db, "object", merges, splits, replays, &object_ids,
-      [&](int64_t node, const std::vector<int64_t>& faces, const db::SplitRecord& record) {
-        if (!scene) scene = std::make_unique<RaycastScene>(mesh);
-        return ApplySplit(db, mesh, *scene,
-                          {node, faces, record.cls, record.changed_by + " (carried over)"})
-            .second;
-      });
-  for (const auto& [k, e] : carried) {  // the verdicts and classes of split-off pieces
-    if (k < made) continue;
-    carry.Run(object_ids.at(k), e->review, e->verified_at);
-    if (e->cls) {
-      const db::Replay& p = *std::find_if(replays.begin(), replays.end(), [k = k](const auto& p) {
-        return p.split && p.other == k;
-      });
-      db.RunScript(sql::kProjectCarryClass, object_ids.at(k), *e->cls);
-      record_class.Run(object_ids.at(k), splits.at(p.record).cls, *e->cls,
-                       e->changed_by + " (carried over)");
-    }
-    ++result.carried;
-  }
+  const edits::Carried again = carrier.Finish(&object_ids);
+  result.carried = again.edits;
   result.merges = again.merges;
   result.splits = again.splits;
   result.objects = r.objects.size() - result.merges + result.splits;

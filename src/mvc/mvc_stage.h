@@ -18,8 +18,8 @@ struct ProjectResult {
   size_t panoramas = 0, objects = 0, instances = 0, faces = 0;
   size_t rejected = 0, refined_poses = 0;  // object_candidate and camera_pose_refined rows
   size_t carried = 0;  // new objects that took an earlier one's verdict or hand-set class
-  size_t merges = 0;   // people's merges made again on the new objects (db/merge.h)
-  size_t splits = 0;   // people's splits made again (mvc/split.h)
+  size_t merges = 0;   // people's merges made again on the new objects (edits/merge.h)
+  size_t splits = 0;   // people's splits made again (edits/split.h)
 };
 
 // Replaces earlier automatic objects and project instances inside `scope`.

@@ -1,6 +1,6 @@
 #include "pipeline/review.h"
 
-#include "db/edit.h"
+#include "edits/edit.h"
 #include "db/mesh_store.h"
 #include "db/stage_scope.h"
 #include "pipeline/build.h"
@@ -37,34 +37,34 @@ auto WithRefresh(db::Database& db, const std::function<void(const std::string&)>
 
 }  // namespace
 
-int64_t MergeNodes(db::Database& db, const db::Merge& merge,
+int64_t MergeNodes(db::Database& db, const edits::Merge& merge,
                    const std::function<void(const std::string&)>& report) {
-  return WithRefresh(db, report, [&] { return db::ApplyMerge(db, merge); });
+  return WithRefresh(db, report, [&] { return edits::ApplyMerge(db, merge); });
 }
 
-std::pair<int64_t, int64_t> SplitObject(db::Database& db, const Split& split,
+std::pair<int64_t, int64_t> SplitObject(db::Database& db, const edits::Split& split,
                                         const std::function<void(const std::string&)>& report) {
   return WithRefresh(db, report, [&] {
     const Mesh mesh = db::ReadMesh(db);
     const RaycastScene scene(mesh);
-    return ApplySplit(db, mesh, scene, split);
+    return edits::ApplySplit(db, mesh, scene, split);
   });
 }
 
 std::pair<std::string, int64_t> UndoChange(db::Database& db, int64_t change_id,
                                            const std::string& changed_by,
                                            const std::function<void(const std::string&)>& report) {
-  const std::string column = db::ChangeColumn(db, change_id);
+  const std::string column = edits::ChangeColumn(db, change_id);
   if (column == "split") {
     return WithRefresh(db, report, [&] {
-      return std::pair<std::string, int64_t>("object", UndoSplit(db, change_id, changed_by));
+      return std::pair<std::string, int64_t>("object", edits::UndoSplit(db, change_id, changed_by));
     });
   }
-  if (column != "merge") return db::UndoEdit(db, change_id, changed_by);
-  const db::MergeChange merge = *db::ReadMergeChange(db, change_id);
+  if (column != "merge") return edits::UndoEdit(db, change_id, changed_by);
+  const edits::MergeChange merge = *edits::ReadMergeChange(db, change_id);
   return WithRefresh(db, report, [&] {
-    if (!merge.undo) return db::UndoMerge(db, change_id, changed_by);
-    db::ApplyMerge(db, {merge.node_type, merge.kept, merge.merged, changed_by});  // merge again
+    if (!merge.undo) return edits::UndoMerge(db, change_id, changed_by);
+    edits::ApplyMerge(db, {merge.node_type, merge.kept, merge.merged, changed_by});  // merge again
     return std::pair<std::string, int64_t>(merge.node_type, merge.kept);
   });
 }

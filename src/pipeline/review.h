@@ -1,4 +1,4 @@
-// A person's merge of two objects or two rooms, or an undo (db/merge.h, db/edit.h), together with
+// A person's merge of two objects or two rooms, or an undo (edits/merge.h, edits/edit.h), together with
 // the stages whose outputs it makes stale: the attributes stage (the kept node's measures and
 // voxels) and the relations stage (its pairs), each run again when its outputs are current,
 // with the options of its recorded run. Merge and reruns are one transaction: a failing rerun
@@ -10,22 +10,22 @@
 #include <string>
 #include <utility>
 
-#include "db/merge.h"
-#include "mvc/split.h"
+#include "edits/merge.h"
+#include "edits/split.h"
 
 namespace sg3d {
 
 // Returns the change's id; `report` gets each rerun stage's line.
-int64_t MergeNodes(db::Database& db, const db::Merge& merge,
+int64_t MergeNodes(db::Database& db, const edits::Merge& merge,
                    const std::function<void(const std::string&)>& report);
 
-// Splits faces off an object (mvc/split.h) the same way; returns (change id, new object id).
-std::pair<int64_t, int64_t> SplitObject(db::Database& db, const Split& split,
+// Splits faces off an object (edits/split.h) the same way; returns (change id, new object id).
+std::pair<int64_t, int64_t> SplitObject(db::Database& db, const edits::Split& split,
                                         const std::function<void(const std::string&)>& report);
 
 // Undoes change `change_id` of manual_change, itself recorded as a change: a column takes back
-// its value from before (db::UndoEdit); a merge is undone (db::UndoMerge) and the undo of a merge
-// merges again, a split is undone (mvc/split.h), each with the reruns above. Returns the node's
+// its value from before (edits::UndoEdit); a merge is undone (edits::UndoMerge) and the undo of a merge
+// merges again, a split is undone (edits/split.h), each with the reruns above. Returns the node's
 // type and id (the kept node's for a merge).
 std::pair<std::string, int64_t> UndoChange(db::Database& db, int64_t change_id,
                                            const std::string& changed_by,

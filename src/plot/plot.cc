@@ -329,11 +329,4 @@ void PlotPanorama(db::Database& db, int64_t camera_id, const std::string& png,
   Write(img, png);
 }
 
-int64_t FindCamera(db::Database& db, const std::string& id_or_name) {
-  db::Statement s = db.Prepare(sql::kPlotFindCamera);
-  s.BindAll(id_or_name);
-  if (!s.Step()) Fail(db.path(), ": no camera with id or name '", id_or_name, "'");
-  return s.Int(0);
-}
-
 }  // namespace sg3d

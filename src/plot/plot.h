@@ -66,8 +66,4 @@ void PlotFloorPlan(db::Database& db, int number, const std::string& png,
 void PlotPanorama(db::Database& db, int64_t camera_id, const std::string& png,
                   const std::string& stage = "");
 
-// A camera given as people name it: its id (digits) or its name ("pano_003"). Fails naming the
-// database when there is no such camera.
-int64_t FindCamera(db::Database& db, const std::string& id_or_name);
-
 }  // namespace sg3d

@@ -32,9 +32,3 @@ WHERE id = ?1;
 
 -- name: plot_stage_present
 SELECT count(*) FROM pano_instance WHERE camera_id = ?1 AND stage = ?2;
-
--- name: plot_find_camera
--- By name first: a camera may be named with digits only.
-SELECT id FROM camera WHERE name = ?1
-UNION ALL SELECT id FROM camera WHERE CAST(id AS TEXT) = ?1
-LIMIT 1;

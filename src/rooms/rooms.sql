@@ -1,8 +1,5 @@
 -- Statements of the rooms stage.
 
--- name: rooms_building
-SELECT id FROM building ORDER BY id LIMIT 1;
-
 -- name: rooms_given
 -- Rooms that came with the scan (ingest), which the stage keeps instead of segmenting.
 SELECT id, scene_category_source FROM room WHERE source = 'scan' ORDER BY id;
@@ -31,12 +28,6 @@ UPDATE building SET num_floors = ?2 WHERE id = ?1;
 INSERT INTO room (building_id, floor_id, name, scene_category, scene_category_confidence,
                   scene_category_source, source, id)
 VALUES (?1, ?2, ?3, ?4, ?5, ?6, 'automatic', ?7);
-
--- name: rooms_record_carried_name
--- A hand-set name carried to a new room is recorded on it (so that the next rerun carries it
--- again): ?2 the name the stage would give, ?3 the person's.
-INSERT INTO manual_change (table_name, row_id, column, old_value, new_value, changed_by)
-VALUES ('room', ?1, 'name', ?2, ?3, ?4);
 
 -- name: update_given_room
 -- A scan's room keeps a category set by hand or by the scan; otherwise it is inferred.

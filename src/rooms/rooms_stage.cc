@@ -5,9 +5,10 @@
 #include <set>
 
 #include "db/bulk_insert.h"
-#include "db/edit.h"
-#include "db/merge.h"
 #include "db/mesh_store.h"
+#include "db/readers.h"
+#include "edits/carry.h"
+#include "edits/edit.h"
 #include "rooms/category.h"
 #include "sql/rooms_sql.h"
 #include "util/error.h"
@@ -104,21 +105,6 @@ void Fixtures(db::Database& db, const RoomSegmentation& seg, std::vector<RoomEvi
   }
 }
 
-// For each new room, what a person set on the earlier automatic room that is the same space
-// (each holds more than half of the other's faces), or nullptr. `face_room`: the new rooms with
-// people's merges made again.
-std::vector<const db::CarriedEdit*> PeoplesEdits(const std::vector<db::CarriedEdit>& edits,
-                                                 const std::vector<int32_t>& face_room,
-                                                 size_t rooms) {
-  std::vector<const db::CarriedEdit*> kept(rooms, nullptr);
-  SameThings same(face_room);
-  for (size_t e = 0; e < edits.size(); ++e) {
-    for (int64_t f : edits[e].faces) same.Add(static_cast<int64_t>(e), f);
-  }
-  for (const auto& [e, r] : same.Matches()) kept[r] = &edits[e];
-  return kept;
-}
-
 }  // namespace
 
 RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
@@ -190,22 +176,13 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
   const double rate = BuildingDetectionRate(held, seg.NumRooms());
   for (RoomEvidence& e : evidence) e.detection_rate = rate;
 
-  int64_t next_id = db::FirstUnusedId(db, "room");  // before the old rooms go
+  int64_t next_id = edits::FirstUnusedId(db, "room");  // before the old rooms go
   scope.ClearOutputs();  // people's categories and names on the old rooms wait in carried_edit
-  // Merges people made on earlier automatic rooms go first, so that a category set on a merged
-  // room finds the united one.
-  std::vector<db::MergeRecord> merges;
-  std::vector<db::Replay> replays;
-  std::vector<int32_t> face_united = seg.face_room;
-  if (!result.given) {
-    merges = db::ReadMerges(db, "room");
-    replays = db::MatchReplays(merges, {}, &face_united, static_cast<int32_t>(seg.NumRooms()));
-  }
-  const std::vector<db::CarriedEdit> edits = db::TakeCarriedEdits(db, "room");
-  const std::vector<const db::CarriedEdit*> kept = PeoplesEdits(edits, face_united, seg.NumRooms());
-  db::Statement b = db.Prepare(sql::kRoomsBuilding);
-  if (!b.Step()) Fail(db.path(), ": no building (run ingest first)");
-  const int64_t building = b.Int(0);
+  // People's merges of earlier automatic rooms, and categories and names set on them, go to the
+  // new room that is the same space (edits/carry.h); rooms given with the scan replay no merge.
+  edits::Carrier carrier(db, "room", seg.face_room, static_cast<int32_t>(seg.NumRooms()), &mesh,
+                         /*replay=*/!result.given);
+  const int64_t building = db::ReadBuilding(db).id;
   std::vector<int64_t> floor_ids;
   db::Statement insert_floor = db.Prepare(sql::kRoomsInsertFloor);
   for (size_t f = 0; f < seg.floors.size(); ++f) {
@@ -231,22 +208,19 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
     }
   } else {
     db::Statement insert = db.Prepare(sql::kRoomsInsertRoom);
-    db::Statement record_name = db.Prepare(sql::kRoomsRecordCarriedName);
     for (size_t r = 0; r < seg.NumRooms(); ++r) {
       const CategoryGuess g = InferSceneCategory(evidence[r]);
-      const std::string name =
-          kept[r] && kept[r]->name ? *kept[r]->name : "room_" + std::to_string(r + 1);
-      if (kept[r] && kept[r]->scene_category) {
-        insert.Run(building, floor_id(r), name, *kept[r]->scene_category, std::nullopt, "manual",
+      const edits::CarriedEdit* e = carrier.EditOf(static_cast<int32_t>(r));
+      const std::string automatic = "room_" + std::to_string(r + 1);
+      const std::string name = e && e->name ? *e->name : automatic;
+      if (e && e->scene_category) {
+        insert.Run(building, floor_id(r), name, *e->scene_category, std::nullopt, "manual",
                    next_id++);
       } else {
         insert.Run(building, floor_id(r), name, g.category, g.confidence, "inferred", next_id++);
       }
       room_ids[r] = db.LastInsertRowId();
-      if (kept[r] && kept[r]->name) {
-        record_name.Run(room_ids[r], "room_" + std::to_string(r + 1), *kept[r]->name,
-                        kept[r]->changed_by + " (carried over)");
-      }
+      carrier.Record(static_cast<int32_t>(r), room_ids[r], automatic);
     }
     db::BulkInsert face(db, sql::kUpsertFaceRooms, 2, sql::kUpsertFaceRoomsTail);
     for (size_t f = 0; f < seg.face_room.size(); ++f) {
@@ -270,7 +244,7 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
     camera.Run(cams.Int(0), room_ids[r]);
     ++result.cameras_placed;
   }
-  result.merges = db::CarryReplays(db, "room", merges, {}, replays, &room_ids, nullptr).merges;
+  result.merges = carrier.Finish(&room_ids).merges;
   result.floors = seg.floors.size();
   result.rooms = seg.NumRooms() - result.merges;
   scope.Commit(options.ToJson(), static_cast<int64_t>(result.floors + result.rooms + result.faces),

@@ -19,7 +19,7 @@ struct RoomsOptions {
 struct RoomsResult {
   size_t floors = 0, rooms = 0, faces = 0, objects_placed = 0, cameras_placed = 0;
   bool given = false;  // the scan's rooms were kept
-  size_t merges = 0;   // people's merges made again on the new rooms (db/merge.h)
+  size_t merges = 0;   // people's merges made again on the new rooms (edits/merge.h)
 };
 
 // Replaces earlier automatic rooms and floors inside `scope`. Rooms that came with the

@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "db/database.h"
-#include "db/edit.h"
-#include "db/merge.h"
+#include "edits/edit.h"
+#include "edits/merge.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
 #include "framing/frame_sampler.h"
@@ -457,14 +457,14 @@ Json Server::Impl::Edit(const Json& body) {
                     "expected {\"node_type\": text, \"id\": integer, \"key\": text, \"value\": "
                     "text or null}"};
   }
-  db::Edit e;
+  edits::Edit e;
   e.node_type = body["node_type"];
   e.id = body["id"];
   e.key = body["key"];
   e.clear = body["value"].is_null();
   if (!e.clear) e.value = body["value"];
   e.changed_by = options.user;
-  db::ApplyEdit(*db, e);
+  edits::ApplyEdit(*db, e);
   return {{"ok", true}, {"changes", Rows(*db, sql::kServeNodeChanges, e.node_type, e.id)}};
 }
 
@@ -478,7 +478,7 @@ Json Server::Impl::Merge(const Json& body) {
                     "expected {\"node_type\": \"object\" or \"room\", \"kept\": integer, "
                     "\"merged\": integer}"};
   }
-  const db::Merge m{body["node_type"], body["kept"], body["merged"], options.user};
+  const edits::Merge m{body["node_type"], body["kept"], body["merged"], options.user};
   Json reran = Json::array();
   const int64_t change =
       MergeNodes(*db, m, [&reran](const std::string& line) { reran.push_back(line); });
@@ -500,7 +500,7 @@ Json Server::Impl::SplitOff(const Json& body) {
       (body.contains("class") && !body["class"].is_string())) {
     throw HttpError{400, expected};
   }
-  Split split;
+  edits::Split split;
   split.object = body["object"];
   split.cls = body.value("class", "");
   split.changed_by = options.user;

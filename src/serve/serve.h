@@ -1,7 +1,7 @@
 // sg3d serve (docs/SERVE.md): a local web page to look at a building's graph — overview, floor
 // plans, panoramas with their instances and pinhole views with live masks, object, room and
 // camera pages — and, with --edit, to verify and correct it: every change goes through
-// db::ApplyEdit (as sg3d set does), lands in manual_change and can be undone. The pages are
+// edits::ApplyEdit (as sg3d set does), lands in manual_change and can be undone. The pages are
 // embedded in the binary; the JSON API under /api/ serves them and scripts alike.
 #pragma once
 

@@ -1,11 +1,14 @@
-#include "db/edit.h"
+#include "edits/edit.h"
 
 #include <vector>
 
-#include "sql/db_sql.h"
+#include "sql/edit_sql.h"
 #include "util/error.h"
 
-namespace sg3d::db {
+namespace sg3d::edits {
+
+using db::Statement;
+using db::Transaction;
 
 namespace {
 
@@ -130,4 +133,4 @@ std::pair<std::string, int64_t> UndoEdit(Database& db, int64_t change_id,
   return {e.node_type, e.id};
 }
 
-}  // namespace sg3d::db
+}  // namespace sg3d::edits

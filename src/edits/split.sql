@@ -1,4 +1,4 @@
--- Statements of mvc/split.cc: splitting faces off an object by hand, and undoing it.
+-- Statements of edits/split.cc: splitting faces off an object by hand, and undoing it.
 
 -- name: split_object
 SELECT class FROM object WHERE id = ?1;
@@ -10,15 +10,11 @@ SELECT face_id FROM face_segment WHERE object_id = ?1 ORDER BY face_id;
 SELECT 1 FROM class WHERE name = ?1;
 
 -- name: split_snapshot
--- What undoing a split of object ?1 needs: its faces, instances and measures from before.
+-- What undoing a split of object ?1 needs: its faces, instances (?2) and measures from before.
 SELECT json_object(
   'faces', (SELECT json_group_array(face_id) FROM
     (SELECT face_id FROM face_segment WHERE object_id = ?1 ORDER BY face_id)),
-  'instances', (SELECT json_group_array(json_object(
-      'id', id, 'camera_id', camera_id, 'stage', stage, 'class', class, 'score', score,
-      'area', area, 'bbox_x', bbox_x, 'bbox_y', bbox_y, 'bbox_w', bbox_w, 'bbox_h', bbox_h,
-      'mask_rle', mask_rle, 'object_id', object_id))
-    FROM pano_instance WHERE object_id = ?1),
+  'instances', json(?2),  -- snapshot_instances of the object
   'kept', (SELECT json_object('location_x', location_x, 'location_y', location_y,
       'location_z', location_z, 'size_x', size_x, 'size_y', size_y, 'size_z', size_z,
       'surface_area', surface_area, 'room_id', room_id) FROM object WHERE id = ?1));
@@ -85,7 +81,7 @@ FROM object_split s WHERE s.change_id = ?1;
 -- name: split_restore
 -- ?1: the snapshot, ?2: the split object, ?3: the new one. The new object's pixels and faces
 -- go back, the split object's measures are as they were, the new object goes (then
--- restore_snapshot_rows, db/merge.h: the split object's instances).
+-- restore_snapshot_rows, edits/merge.h: the split object's instances).
 DELETE FROM pano_instance WHERE object_id = ?3;
 UPDATE face_segment SET object_id = ?2 WHERE object_id = ?3;
 UPDATE object SET location_x = ?1 ->> '$.kept.location_x', location_y = ?1 ->> '$.kept.location_y',

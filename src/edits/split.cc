@@ -1,18 +1,18 @@
-#include "mvc/split.h"
+#include "edits/split.h"
 
 #include <algorithm>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "db/edit.h"
-#include "db/merge.h"
+#include "edits/edit.h"
+#include "edits/merge.h"
 #include "db/readers.h"
 #include "sql/split_sql.h"
 #include "util/error.h"
 #include "util/rle.h"
 
-namespace sg3d {
+namespace sg3d::edits {
 
 namespace {
 
@@ -56,7 +56,7 @@ std::pair<int64_t, int64_t> ApplySplit(db::Database& db, const Mesh& mesh,
     Fail(what, ": those are all its ", held.size(), " faces (relabel it instead)");
   }
   db::Statement snap = db.Prepare(sql::kSplitSnapshot);
-  snap.BindAll(split.object);
+  snap.BindAll(split.object, InstanceSnapshot(db, {split.object}));
   SG3D_CHECK(snap.Step(), "no snapshot");
   nlohmann::json snapshot = nlohmann::json::parse(snap.Text(0));
   snap.Reset();
@@ -64,7 +64,7 @@ std::pair<int64_t, int64_t> ApplySplit(db::Database& db, const Mesh& mesh,
   snapshot["class"] = cls;
 
   // The new object and the faces.
-  const int64_t id = db::FirstUnusedId(db, "object");
+  const int64_t id = FirstUnusedId(db, "object");
   db.RunScript(sql::kSplitInsertObject, split.object, id, cls);
   std::vector<uint32_t> kept, moved;
   db::Statement move = db.Prepare(sql::kSplitMoveFace);
@@ -169,11 +169,11 @@ int64_t UndoSplit(db::Database& db, int64_t change_id, const std::string& change
   }
   s.Reset();
   db.RunScript(sql::kSplitRestore, snapshot, object, made);
-  db::RestoreSnapshotRows(db, snapshot);
+  RestoreSnapshotRows(db, snapshot);
   db.RunScript(sql::kSplitDeleteSplit, change_id);
   db.RunScript(sql::kSplitRecordChange, object, made, std::nullopt, changed_by);
   txn.Commit();
   return object;
 }
 
-}  // namespace sg3d
+}  // namespace sg3d::edits

@@ -1,4 +1,4 @@
--- Statements of db/merge.cc: merging two objects or two rooms by hand, and undoing it. Rows are
+-- Statements of edits/merge.cc: merging two objects or two rooms by hand, and undoing it. Rows are
 -- kept as JSON (SQLite's json_object) in object_merge.snapshot / room_merge.snapshot; an undo
 -- puts them back column for column.
 
@@ -8,9 +8,19 @@ SELECT building_id FROM object WHERE id = ?1;
 -- name: merge_room_exists
 SELECT building_id, floor_id FROM room WHERE id = ?1;
 
+-- name: snapshot_instances
+-- The pano_instance rows of the objects in ?1 (a JSON array of ids), column for column: the one
+-- list of the columns a merge's or a split's snapshot holds (restore_snapshot_rows puts them
+-- back).
+SELECT json_group_array(json_object(
+      'id', id, 'camera_id', camera_id, 'stage', stage, 'class', class, 'score', score,
+      'area', area, 'bbox_x', bbox_x, 'bbox_y', bbox_y, 'bbox_w', bbox_w, 'bbox_h', bbox_h,
+      'mask_rle', mask_rle, 'object_id', object_id))
+FROM pano_instance WHERE object_id IN (SELECT value FROM json_each(?1));
+
 -- name: merge_object_snapshot
 -- What undoing a merge of object ?2 into ?1 needs: the merged row, the kept columns the merge
--- changes, both face sets, and the instances and user attributes that move.
+-- changes, both face sets, and the instances (?3) and user attributes that move.
 SELECT json_object(
   'merged', (SELECT json_object(
       'id', id, 'building_id', building_id, 'room_id', room_id, 'class', class, 'score', score,
@@ -29,11 +39,7 @@ SELECT json_object(
     (SELECT face_id FROM face_segment WHERE object_id = ?1 ORDER BY face_id)),
   'merged_faces', (SELECT json_group_array(face_id) FROM
     (SELECT face_id FROM face_segment WHERE object_id = ?2 ORDER BY face_id)),
-  'instances', (SELECT json_group_array(json_object(
-      'id', id, 'camera_id', camera_id, 'stage', stage, 'class', class, 'score', score,
-      'area', area, 'bbox_x', bbox_x, 'bbox_y', bbox_y, 'bbox_w', bbox_w, 'bbox_h', bbox_h,
-      'mask_rle', mask_rle, 'object_id', object_id))
-    FROM pano_instance WHERE object_id IN (?1, ?2)),
+  'instances', json(?3),  -- snapshot_instances of both
   'attributes', (SELECT json_group_array(json_object(
       'id', id, 'node_type', node_type, 'node_id', node_id, 'key', key, 'value', value,
       'source', source, 'created_at', created_at))
@@ -238,7 +244,7 @@ DELETE FROM carried_edit WHERE node_type = ?1;
 
 -- name: merge_splits
 -- The splits in force on automatic objects, or on objects a rerun has deleted (the split waits
--- for the new ones), oldest first, with who made them (mvc/split.h makes them).
+-- for the new ones), oldest first, with who made them (edits/split.h makes them).
 SELECT s.change_id, c.changed_by, s.snapshot FROM object_split s
 JOIN manual_change c ON c.id = s.change_id LEFT JOIN object o ON o.id = s.object_id
 WHERE o.id IS NULL OR o.source = 'automatic' ORDER BY s.change_id;

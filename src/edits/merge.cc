@@ -1,4 +1,4 @@
-#include "db/merge.h"
+#include "edits/merge.h"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -8,17 +8,14 @@
 #include "util/majority.h"
 #include "util/rle.h"
 
-namespace sg3d::db {
+namespace sg3d::edits {
+
+using db::Statement;
+using db::Transaction;
 
 namespace {
 
 using Json = nlohmann::json;
-
-bool IsObject(const std::string& node_type) {
-  if (node_type == "object") return true;
-  if (node_type == "room") return false;
-  Fail("merge: unknown node type '", node_type, "' (expected object or room)");
-}
 
 // The merged object's instances: united with the kept object's in the same panorama and stage,
 // or handed to the kept object.
@@ -63,16 +60,16 @@ void MoveInstances(Database& db, int64_t kept, int64_t merged) {
   }
 }
 
-std::vector<int64_t> Ids(const Json& array) {
-  std::vector<int64_t> out;
-  for (const Json& v : array) out.push_back(v.get<int64_t>());
-  return out;
-}
-
 }  // namespace
 
+bool IsObjectNode(const std::string& node_type) {
+  if (node_type == "object") return true;
+  if (node_type == "room") return false;
+  Fail("merge: unknown node type '", node_type, "' (expected object or room)");
+}
+
 int64_t ApplyMerge(Database& db, const Merge& m) {
-  const bool object = IsObject(m.node_type);
+  const bool object = IsObjectNode(m.node_type);
   const std::string what = m.node_type + " ";
   if (m.kept == m.merged) Fail("merge: ", what, m.kept, " cannot be merged into itself");
   Transaction txn(db);
@@ -92,7 +89,11 @@ int64_t ApplyMerge(Database& db, const Merge& m) {
   exists.Reset();
 
   Statement snap = db.Prepare(object ? sql::kMergeObjectSnapshot : sql::kMergeRoomSnapshot);
-  snap.BindAll(m.kept, m.merged);
+  if (object) {
+    snap.BindAll(m.kept, m.merged, InstanceSnapshot(db, {m.kept, m.merged}));
+  } else {
+    snap.BindAll(m.kept, m.merged);
+  }
   SG3D_CHECK(snap.Step(), "no snapshot");
   const std::string snapshot = snap.Text(0);
   snap.Reset();
@@ -144,7 +145,7 @@ std::pair<std::string, int64_t> UndoMerge(Database& db, int64_t change_id,
     Fail("undo: change ", change_id, " is not a merge");
   }
   c.Reset();
-  const bool object = IsObject(node_type);
+  const bool object = IsObjectNode(node_type);
   Statement f = db.Prepare(object ? sql::kMergeObjectInForce : sql::kMergeRoomInForce);
   f.BindAll(change_id);
   if (!f.Step()) {
@@ -179,129 +180,15 @@ std::pair<std::string, int64_t> UndoMerge(Database& db, int64_t change_id,
   return {node_type, kept};
 }
 
+std::string InstanceSnapshot(Database& db, const std::vector<int64_t>& objects) {
+  Statement s = db.Prepare(sql::kSnapshotInstances);
+  s.BindAll(Json(objects).dump());
+  SG3D_CHECK(s.Step(), "no instance snapshot");
+  return s.Text(0);
+}
+
 void RestoreSnapshotRows(Database& db, const std::string& snapshot) {
   db.RunScript(sql::kRestoreSnapshotRows, snapshot);
 }
 
-std::vector<MergeRecord> ReadMerges(Database& db, const std::string& node_type) {
-  Statement s = db.Prepare(IsObject(node_type) ? sql::kMergesObject : sql::kMergesRoom);
-  std::vector<MergeRecord> out;
-  while (s.Step()) {
-    const Json j = Json::parse(s.Text(2), nullptr, false);
-    SG3D_CHECK(!j.is_discarded() && j.contains("kept_faces") && j.contains("merged_faces"),
-               "merge ", s.Int(0), ": snapshot without face sets");
-    out.push_back(
-        {s.Int(0), s.IsNull(1) ? "" : s.Text(1), Ids(j["kept_faces"]), Ids(j["merged_faces"])});
-  }
-  return out;
-}
-
-std::vector<SplitRecord> ReadSplits(Database& db) {
-  Statement s = db.Prepare(sql::kMergeSplits);
-  std::vector<SplitRecord> out;
-  while (s.Step()) {
-    const Json j = Json::parse(s.Text(2), nullptr, false);
-    SG3D_CHECK(!j.is_discarded() && j.contains("faces") && j.contains("split_faces") &&
-                   j.contains("class") && j["class"].is_string(),
-               "split ", s.Int(0), ": snapshot without face sets or class");
-    out.push_back({s.Int(0), s.IsNull(1) ? "" : s.Text(1), j["class"].get<std::string>(),
-                   Ids(j["faces"]), Ids(j["split_faces"])});
-  }
-  return out;
-}
-
-std::vector<Replay> MatchReplays(const std::vector<MergeRecord>& merges,
-                                 const std::vector<SplitRecord>& splits,
-                                 std::vector<int32_t>* face_new, int32_t next_label) {
-  std::vector<std::pair<int64_t, Replay>> order;  // by change id
-  for (size_t r = 0; r < merges.size(); ++r) order.push_back({merges[r].change_id, {false, r}});
-  for (size_t r = 0; r < splits.size(); ++r) order.push_back({splits[r].change_id, {true, r}});
-  std::sort(order.begin(), order.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::vector<Replay> out;
-  std::vector<int32_t>& label = *face_new;
-  for (auto& [change, p] : order) {
-    SameThings same(label);
-    if (!p.split) {
-      const MergeRecord& m = merges[p.record];
-      for (int64_t f : m.kept_faces) same.Add(0, f);
-      for (int64_t f : m.merged_faces) same.Add(1, f);
-      const std::map<int64_t, int32_t> match = same.Matches();
-      if (!match.count(0) || !match.count(1) || match.at(0) == match.at(1)) continue;
-      p.node = match.at(0), p.other = match.at(1);
-      std::replace(label.begin(), label.end(), p.other, p.node);
-    } else {
-      const SplitRecord& sp = splits[p.record];
-      for (int64_t f : sp.faces) same.Add(0, f);
-      const std::map<int64_t, int32_t> match = same.Matches();
-      if (!match.count(0)) continue;
-      p.node = match.at(0);
-      size_t held = 0;
-      for (int32_t l : label) held += l == p.node;
-      for (int64_t f : sp.split_faces) {
-        if (f >= 0 && f < static_cast<int64_t>(label.size()) && label[f] == p.node) {
-          p.faces.push_back(f);
-        }
-      }
-      if (p.faces.empty() || p.faces.size() == held) continue;
-      p.other = next_label++;
-      for (int64_t f : p.faces) label[f] = p.other;
-    }
-    out.push_back(std::move(p));
-  }
-  return out;
-}
-
-Carried CarryReplays(Database& db, const std::string& node_type,
-                     const std::vector<MergeRecord>& merges, const std::vector<SplitRecord>& splits,
-                     const std::vector<Replay>& replays, std::vector<int64_t>* ids,
-                     const std::function<int64_t(int64_t node, const std::vector<int64_t>& faces,
-                                                 const SplitRecord& record)>& split) {
-  const bool object = IsObject(node_type);
-  for (const MergeRecord& r : merges) {
-    db.RunScript(object ? sql::kMergeDeleteObjectMerge : sql::kMergeDeleteRoomMerge, r.change_id);
-  }
-  for (const SplitRecord& r : splits) db.RunScript(sql::kMergeDeleteSplit, r.change_id);
-  Carried carried;
-  auto id = [ids](int32_t k) {
-    SG3D_CHECK(k >= 0 && static_cast<size_t>(k) < ids->size(),
-               "a merge or split carried to a node that was not written");
-    return (*ids)[k];
-  };
-  for (const Replay& p : replays) {
-    if (!p.split) {
-      ApplyMerge(db, {node_type, id(p.node), id(p.other),
-                      merges.at(p.record).changed_by + " (carried over)"});
-      ++carried.merges;
-    } else {
-      SG3D_CHECK(object && split && static_cast<size_t>(p.other) == ids->size(),
-                 "a split carried out of order");
-      ids->push_back(split(id(p.node), p.faces, splits.at(p.record)));
-      ++carried.splits;
-    }
-  }
-  return carried;
-}
-
-std::vector<CarriedEdit> TakeCarriedEdits(Database& db, const std::string& node_type) {
-  IsObject(node_type);
-  std::vector<CarriedEdit> out;
-  {
-    Statement s = db.Prepare(sql::kCarriedEdits);
-    s.BindAll(node_type);
-    auto text = [&s](int c) {
-      return s.IsNull(c) ? std::nullopt : std::optional<std::string>(s.Text(c));
-    };
-    while (s.Step()) {
-      const Json faces = Json::parse(s.Text(1), nullptr, false);
-      SG3D_CHECK(faces.is_array(), "carried_edit for ", node_type, " ", s.Int(0),
-                 ": faces are not a JSON array");
-      out.push_back({s.Int(0), Ids(faces), text(2), text(3), text(4), text(5), text(6),
-                     text(7).value_or("")});
-    }
-  }
-  db.RunScript(sql::kDropCarriedEdits, node_type);
-  return out;
-}
-
-}  // namespace sg3d::db
+}  // namespace sg3d::edits

@@ -1,8 +1,8 @@
 // Splitting faces off an object by hand (sg3d split, sg3d serve --edit; docs/SERVE.md), and its
-// undo. The counterpart of a merge (db/merge.h): two things the project stage made one. Its
+// undo. The counterpart of a merge (edits/merge.h): two things the project stage made one. Its
 // history is a manual_change row (column 'split', new_value the new object's id) and an
 // object_split row with a snapshot from before (migration 8); a rerun of the project stage makes
-// the split again on the new object that is the same thing (db::MatchReplays).
+// the split again on the new object that is the same thing (edits/carry.h).
 #pragma once
 
 #include <cstdint>
@@ -14,7 +14,7 @@
 #include "geometry/mesh.h"
 #include "raycast/raycast_scene.h"
 
-namespace sg3d {
+namespace sg3d::edits {
 
 struct Split {
   int64_t object = 0;
@@ -24,7 +24,7 @@ struct Split {
 };
 
 // One transaction (a savepoint inside another). The faces become a new object, numbered by
-// db::FirstUnusedId, with the object's room, score, views and source and their own box and
+// FirstUnusedId, with the object's room, score, views and source and their own box and
 // surface area (the object's are made again from what it keeps). Each instance of the object is
 // split by what its pixels show: cast from the pose the project stage used (refined where it
 // refined it) against `scene` (of `mesh`, the database's), the pixels that see a split face go to
@@ -41,4 +41,4 @@ std::pair<int64_t, int64_t> ApplySplit(db::Database& db, const Mesh& mesh,
 // either (undo that first). Returns the split object's id.
 int64_t UndoSplit(db::Database& db, int64_t change_id, const std::string& changed_by);
 
-}  // namespace sg3d
+}  // namespace sg3d::edits
