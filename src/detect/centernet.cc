@@ -227,7 +227,6 @@ struct CenterNet::Impl {
   };
 
   void BuildOpenCv(const tfjs::Graph& g) {
-    std::map<std::string, Port> ports;
     int counter = 0;
     auto add = [&](const std::string& type, cv::dnn::LayerParams lp, std::vector<Port> inputs,
                    bool vector) {
@@ -248,103 +247,99 @@ struct CenterNet::Impl {
       lp.set("shift", 0.0f);
       return add("Power", lp, {x}, x.vector);
     };
-    std::function<Port(const std::string&)> make = [&](const std::string& name) -> Port {
-      if (auto it = ports.find(name); it != ports.end()) return it->second;
-      const tfjs::Json& n = g.Node(name);
-      const std::string op = n["op"].get<std::string>();
-      const std::vector<std::string> in = g.Inputs(n);
+    auto relu6 = [&](Port x) {
+      cv::dnn::LayerParams r;
+      r.set("min_value", 0.0f);
+      r.set("max_value", 6.0f);
+      return add("ReLU6", r, {x}, x.vector);
+    };
+    const tfjs::Lowered lowered = tfjs::Lower(g, {kHeatmap, kBoxes});
+    std::vector<Port> ports;  // per op
+    using Kind = tfjs::Op::Kind;
+    for (const tfjs::Op& op : lowered.ops) {
+      auto in = [&](size_t k) { return ports.at(op.inputs.at(k)); };
       Port port;
-      if (op == "Placeholder") {
-        net.setInputsNames({"images"});
-        port = Port{0, 0, false};
-      } else if (op == "Identity") {
-        port = make(in.at(0));
-      } else if (op == "_FusedConv2D" || op == "FusedDepthwiseConv2dNative" || op == "Conv2D" ||
-                 op == "DepthwiseConv2dNative") {
-        const Port x = make(in.at(0));
-        const tfjs::Tensor& w = g.Weight(in.at(1));
-        const bool depthwise = op.find("Depthwise") != std::string::npos;
-        const int kh = w.shape.at(0), kw = w.shape.at(1), ci = w.shape.at(2), co = w.shape.at(3);
-        const int out_channels = depthwise ? ci * co : co;
-        cv::dnn::LayerParams lp;
-        lp.set("kernel_h", kh);
-        lp.set("kernel_w", kw);
-        const std::vector<int> strides = tfjs::IntList(n, "strides");
-        lp.set("stride_h", strides.size() == 4 ? strides[1] : 1);
-        lp.set("stride_w", strides.size() == 4 ? strides[2] : 1);
-        lp.set("pad_mode", tfjs::Attr(n, "padding"));  // TensorFlow's SAME / VALID
-        lp.set("num_output", out_channels);
-        lp.set("group", depthwise ? ci : 1);
-        const int in_per_group = depthwise ? 1 : ci;
-        const int sz[] = {out_channels, in_per_group, kh, kw};
-        cv::Mat blob(4, sz, CV_32F);
-        float* b = blob.ptr<float>();
-        for (int y = 0; y < kh; ++y) {
-          for (int xx = 0; xx < kw; ++xx) {
-            for (int c = 0; c < ci; ++c) {
-              for (int o = 0; o < co; ++o) {
-                const float v = w.values[((static_cast<size_t>(y) * kw + xx) * ci + c) * co + o];
-                const int oc = depthwise ? c * co + o : o, ic = depthwise ? 0 : c;
-                b[((static_cast<size_t>(oc) * in_per_group + ic) * kh + y) * kw + xx] = v;
+      switch (op.kind) {
+        case Kind::kInput:
+          net.setInputsNames({"images"});
+          port = Port{0, 0, false};
+          break;
+        case Kind::kConv: {
+          const Port x = in(0);
+          const tfjs::Tensor& w = *op.filter;
+          const int kh = w.shape.at(0), kw = w.shape.at(1), ci = w.shape.at(2), co = w.shape.at(3);
+          const int out_channels = op.depthwise ? ci * co : co;
+          cv::dnn::LayerParams lp;
+          lp.set("kernel_h", kh);
+          lp.set("kernel_w", kw);
+          lp.set("stride_h", op.stride_h);
+          lp.set("stride_w", op.stride_w);
+          lp.set("pad_mode", op.same_padding ? "SAME" : "VALID");  // TensorFlow's padding
+          lp.set("num_output", out_channels);
+          lp.set("group", op.depthwise ? ci : 1);
+          const int in_per_group = op.depthwise ? 1 : ci;
+          const int sz[] = {out_channels, in_per_group, kh, kw};
+          cv::Mat blob(4, sz, CV_32F);
+          float* b = blob.ptr<float>();
+          for (int y = 0; y < kh; ++y) {
+            for (int xx = 0; xx < kw; ++xx) {
+              for (int c = 0; c < ci; ++c) {
+                for (int o = 0; o < co; ++o) {
+                  const float v = w.values[((static_cast<size_t>(y) * kw + xx) * ci + c) * co + o];
+                  const int oc = op.depthwise ? c * co + o : o, ic = op.depthwise ? 0 : c;
+                  b[((static_cast<size_t>(oc) * in_per_group + ic) * kh + y) * kw + xx] = v;
+                }
               }
             }
           }
-        }
-        lp.blobs.push_back(blob);
-        const std::vector<std::string> fused = tfjs::FusedOps(n);
-        const bool bias = std::find(fused.begin(), fused.end(), "BiasAdd") != fused.end();
-        lp.set("bias_term", bias);
-        if (bias) {
-          const tfjs::Tensor& bt = g.Weight(in.at(2));
-          cv::Mat bm(1, out_channels, CV_32F);
-          std::copy(bt.values.begin(), bt.values.end(), bm.ptr<float>());
-          lp.blobs.push_back(bm);
-        }
-        port = add("Convolution", lp, {x}, x.vector);
-        for (const std::string& f : fused) {
-          if (f == "Relu") port = add("ReLU", {}, {port}, port.vector);
-          if (f == "Relu6") {
-            cv::dnn::LayerParams r;
-            r.set("min_value", 0.0f);
-            r.set("max_value", 6.0f);
-            port = add("ReLU6", r, {port}, port.vector);
+          lp.blobs.push_back(blob);
+          lp.set("bias_term", op.bias != nullptr);
+          if (op.bias) {
+            cv::Mat bm(1, out_channels, CV_32F);
+            std::copy(op.bias->values.begin(), op.bias->values.end(), bm.ptr<float>());
+            lp.blobs.push_back(bm);
           }
-          if (f != "BiasAdd" && f != "Relu" && f != "Relu6") {
-            Fail(g.path(), ": node '", name, "': fused op ", f, " not supported");
-          }
+          port = add("Convolution", lp, {x}, x.vector);
+          if (op.activation == tfjs::Op::Activation::kRelu) port = add("ReLU", {}, {port}, port.vector);
+          if (op.activation == tfjs::Op::Activation::kRelu6) port = relu6(port);
+          break;
         }
-      } else if (op == "Relu" || op == "Sigmoid") {
-        const Port x = make(in.at(0));
-        port = add(op == "Relu" ? "ReLU" : "Sigmoid", {}, {x}, x.vector);
-      } else if (op == "Relu6") {
-        const Port x = make(in.at(0));
-        cv::dnn::LayerParams r;
-        r.set("min_value", 0.0f);
-        r.set("max_value", 6.0f);
-        port = add("ReLU6", r, {x}, x.vector);
-      } else if (const auto hs = g.HardSwish(n)) {
-        const Port x = make(hs->input);
-        port = scale(add("HardSwish", {}, {x}, x.vector), 6 * hs->c);
-      } else if (const auto hg = g.HardSigmoid(n)) {
-        const Port x = make(hg->input);
-        cv::dnn::LayerParams lp;  // max(0, min(1, alpha · x + beta))
-        lp.set("alpha", 1.0f / 6);
-        lp.set("beta", 0.5f);
-        port = scale(add("HardSigmoid", lp, {x}, x.vector), 6 * hg->c);
-      } else if (op == "Add" || op == "Mul") {
-        const bool c0 = g.IsConst(in.at(0)), c1 = g.IsConst(in.at(1));
-        if (c0 || c1) {
-          const tfjs::Tensor& k = g.Weight(c0 ? in[0] : in[1]);
-          if (k.values.size() != 1) Fail(g.path(), ": node '", name, "': only scalar constants");
-          const Port x = make(c0 ? in[1] : in[0]);
-          cv::dnn::LayerParams lp;  // Power: (shift + scale · x)^1
-          lp.set("power", 1.0f);
-          lp.set("scale", op == "Mul" ? k.values[0] : 1.0f);
-          lp.set("shift", op == "Add" ? k.values[0] : 0.0f);
-          port = add("Power", lp, {x}, x.vector);
-        } else {
-          const Port a = make(in[0]), b = make(in[1]);
-          if (op == "Mul" && a.vector != b.vector) {
+        case Kind::kRelu:
+        case Kind::kSigmoid: {
+          const Port x = in(0);
+          port = add(op.kind == Kind::kRelu ? "ReLU" : "Sigmoid", {}, {x}, x.vector);
+          break;
+        }
+        case Kind::kRelu6:
+          port = relu6(in(0));
+          break;
+        case Kind::kHardSwish: {
+          const Port x = in(0);
+          port = scale(add("HardSwish", {}, {x}, x.vector), 6 * op.c);
+          break;
+        }
+        case Kind::kHardSigmoid: {
+          const Port x = in(0);
+          cv::dnn::LayerParams lp;  // max(0, min(1, alpha · x + beta))
+          lp.set("alpha", 1.0f / 6);
+          lp.set("beta", 0.5f);
+          port = scale(add("HardSigmoid", lp, {x}, x.vector), 6 * op.c);
+          break;
+        }
+        case Kind::kAdd:
+        case Kind::kMul: {
+          const bool mul = op.kind == Kind::kMul;
+          if (op.scalar) {
+            const Port x = in(0);
+            cv::dnn::LayerParams lp;  // Power: (shift + scale · x)^1
+            lp.set("power", 1.0f);
+            lp.set("scale", mul ? *op.scalar : 1.0f);
+            lp.set("shift", mul ? 0.0f : *op.scalar);
+            port = add("Power", lp, {x}, x.vector);
+            break;
+          }
+          const Port a = in(0), b = in(1);
+          if (mul && a.vector != b.vector) {
             // Feature map × per-channel vector: Scale with the vector as second input.
             const Port map = a.vector ? b : a, vec = a.vector ? a : b;
             cv::dnn::LayerParams lp;
@@ -353,43 +348,40 @@ struct CenterNet::Impl {
             port = add("Scale", lp, {map, vec}, false);
           } else {
             cv::dnn::LayerParams lp;
-            lp.set("operation", op == "Add" ? "sum" : "prod");
+            lp.set("operation", mul ? "prod" : "sum");
             port = add("Eltwise", lp, {a, b}, a.vector && b.vector);
           }
+          break;
         }
-      } else if (op == "Mean") {
-        const Port x = make(in.at(0));
-        cv::dnn::LayerParams lp;
-        lp.set("pool", "ave");
-        lp.set("global_pooling", true);
-        port = add("Pooling", lp, {x}, true);
-      } else if (op == "ResizeBilinear") {
-        const Port x = make(in.at(0));
-        const tfjs::Tensor& size = g.Weight(in.at(1));
-        cv::dnn::LayerParams lp;
-        lp.set("interpolation", "bilinear");
-        lp.set("height", static_cast<int>(size.values.at(0)));
-        lp.set("width", static_cast<int>(size.values.at(1)));
-        lp.set("align_corners", false);
-        lp.set("half_pixel_centers", false);
-        port = add("Resize", lp, {x}, false);
-      } else if (op == "ConcatV2") {
-        std::vector<Port> xs;
-        for (size_t k = 0; k + 1 < in.size(); ++k) xs.push_back(make(in[k]));
-        const tfjs::Tensor& axis = g.Weight(in.back());
-        if (axis.values.at(0) != 3 && axis.values.at(0) != -1) {
-          Fail(g.path(), ": node '", name, "': concat only over channels");
+        case Kind::kMean: {
+          cv::dnn::LayerParams lp;
+          lp.set("pool", "ave");
+          lp.set("global_pooling", true);
+          port = add("Pooling", lp, {in(0)}, true);
+          break;
         }
-        cv::dnn::LayerParams lp;
-        lp.set("axis", 1);  // NHWC channels → NCHW
-        port = add("Concat", lp, xs, false);
-      } else {
-        Fail(g.path(), ": node '", name, "': op ", op, " not supported");
+        case Kind::kResize: {
+          cv::dnn::LayerParams lp;
+          lp.set("interpolation", "bilinear");
+          lp.set("height", op.height);
+          lp.set("width", op.width);
+          lp.set("align_corners", false);
+          lp.set("half_pixel_centers", op.half_pixel_centers);
+          port = add("Resize", lp, {in(0)}, false);
+          break;
+        }
+        case Kind::kConcat: {
+          std::vector<Port> xs;
+          for (size_t k = 0; k < op.inputs.size(); ++k) xs.push_back(in(k));
+          cv::dnn::LayerParams lp;
+          lp.set("axis", 1);  // NHWC channels → NCHW
+          port = add("Concat", lp, xs, false);
+          break;
+        }
       }
-      ports[name] = port;
-      return port;
-    };
-    const Port heat = make(kHeatmap), box = make(kBoxes);
+      ports.push_back(port);
+    }
+    const Port heat = ports[lowered.outputs[0]], box = ports[lowered.outputs[1]];
     heat_layer = net.getLayerNames()[heat.layer - 1];
     box_layer = net.getLayerNames()[box.layer - 1];
     net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);

@@ -65,57 +65,29 @@ struct XnnNetwork::Impl {
     return Define(dims, statics.back().data());
   }
 
-  void Build(const tfjs::Graph& g, const std::string& heat_name, const std::string& boxes_name,
-             int input, int batch) {
-    Check(xnn_create_subgraph(3, 0, &subgraph), "subgraph creation");
-    std::map<std::string, Value> values;
+  // The XNNPACK values of one lowered op (tfjs_graph.h), its inputs in `values`.
+  Value DefineOp(const tfjs::Graph& g, const tfjs::Op& op, const std::vector<Value>& values,
+                 int input, int batch) {
+    using Kind = tfjs::Op::Kind;
     const float inf = std::numeric_limits<float>::infinity();
-    std::function<Value(const std::string&)> make = [&](const std::string& name) -> Value {
-      if (auto it = values.find(name); it != values.end()) return it->second;
-      const tfjs::Json& n = g.Node(name);
-      const std::string op = n["op"].get<std::string>();
-      const std::vector<std::string> in = g.Inputs(n);
-      auto unsupported = [&](const std::string& why) {
-        Fail(g.path(), ": node '", name, "' (", op, "): ", why, " not supported");
-      };
-      Value v;
-      if (op == "Placeholder") {
+    auto in = [&](size_t k) { return values.at(op.inputs.at(k)); };
+    const std::string& name = op.name;
+    Value v;
+    switch (op.kind) {
+      case Kind::kInput:
         v.dims = {size_t(batch), size_t(input), size_t(input), 3};
         v.id = Define(v.dims, nullptr, kInputId, XNN_VALUE_FLAG_EXTERNAL_INPUT);
-      } else if (op == "Identity") {
-        v = make(in.at(0));
-      } else if (op == "_FusedConv2D" || op == "FusedDepthwiseConv2dNative" || op == "Conv2D" ||
-                 op == "DepthwiseConv2dNative") {
-        const Value x = make(in.at(0));
-        const tfjs::Tensor& w = g.Weight(in.at(1));  // HWIO, or H W C multiplier
+        break;
+      case Kind::kConv: {
+        const Value x = in(0);
+        const tfjs::Tensor& w = *op.filter;  // HWIO, or H W C multiplier
         const size_t kh = w.shape.at(0), kw = w.shape.at(1), ci = w.shape.at(2), co = w.shape.at(3);
-        const bool depthwise = op.find("Depthwise") != std::string::npos;
-        const size_t out_channels = depthwise ? ci * co : co;
-        const std::vector<int> strides = tfjs::IntList(n, "strides");
-        const size_t sh = strides.size() == 4 ? strides[1] : 1,
-                     sw = strides.size() == 4 ? strides[2] : 1;
-        for (int d : tfjs::IntList(n, "dilations")) {
-          if (d != 1) unsupported("dilation");
-        }
-        const std::string padding = tfjs::Attr(n, "padding");
-        if (padding != "SAME" && padding != "VALID") unsupported("padding " + padding);
-        const bool same = padding == "SAME";
-        float lo = -inf, hi = inf;
-        bool bias = false;
-        for (const std::string& f : tfjs::FusedOps(n)) {
-          if (f == "BiasAdd") {
-            bias = true;
-          } else if (f == "Relu") {
-            lo = 0;
-          } else if (f == "Relu6") {
-            lo = 0;
-            hi = 6;
-          } else {
-            unsupported("fused op " + f);
-          }
-        }
+        const size_t out_channels = op.depthwise ? ci * co : co;
+        const size_t sh = op.stride_h, sw = op.stride_w;
+        const float lo = op.activation == tfjs::Op::Activation::kNone ? -inf : 0.0f;
+        const float hi = op.activation == tfjs::Op::Activation::kRelu6 ? 6.0f : inf;
         std::vector<float> filter(w.values.size());
-        if (depthwise) {
+        if (op.depthwise) {
           filter = w.values;  // [kh, kw, ci, multiplier] is [1, kh, kw, ci · multiplier]
         } else {
           for (size_t y = 0; y < kh; ++y) {
@@ -129,22 +101,18 @@ struct XnnNetwork::Impl {
             }
           }
         }
-        std::vector<float> b(out_channels, 0.0f);
-        if (bias) {
-          const tfjs::Tensor& bt = g.Weight(in.at(2));
-          if (bt.values.size() != out_channels) unsupported("bias size");
-          b = bt.values;
-        }
-        const uint32_t fid = depthwise ? Static(std::move(filter), {1, kh, kw, out_channels})
-                                       : Static(std::move(filter), {co, kh, kw, ci});
+        std::vector<float> b = op.bias ? op.bias->values : std::vector<float>(out_channels, 0.0f);
+        const uint32_t fid = op.depthwise ? Static(std::move(filter), {1, kh, kw, out_channels})
+                                          : Static(std::move(filter), {co, kh, kw, ci});
         const uint32_t bid = Static(std::move(b), {out_channels});
         const size_t ih = x.dims[1], iw = x.dims[2];
+        const bool same = op.same_padding;
         const size_t oh = same ? (ih + sh - 1) / sh : (ih - kh) / sh + 1;
         const size_t ow = same ? (iw + sw - 1) / sw : (iw - kw) / sw + 1;
         v.dims = {x.dims[0], oh, ow, out_channels};
         v.id = Define(v.dims);
         const uint32_t flags = same ? XNN_FLAG_TENSORFLOW_SAME_PADDING : 0;
-        if (depthwise) {
+        if (op.depthwise) {
           Check(xnn_define_depthwise_convolution_2d(subgraph, 0, 0, 0, 0, kh, kw, sh, sw, 1, 1, co,
                                                     ci, lo, hi, x.id, fid, bid, v.id, flags),
                 name);
@@ -153,97 +121,97 @@ struct XnnNetwork::Impl {
                                           hi, x.id, fid, bid, v.id, flags),
                 name);
         }
-      } else if (const auto hs = g.HardSwish(n)) {
-        const Value x = make(hs->input);
+        break;
+      }
+      case Kind::kHardSwish: {
+        const Value x = in(0);
         v.dims = x.dims;
         v.id = Define(v.dims);
         Check(xnn_define_hardswish(subgraph, x.id, v.id, 0), name);
-        if (6 * hs->c != 1.0f) {  // the graph's c is not quite 1/6 (tfjs_graph.h)
-          const uint32_t k = Static({6 * hs->c}, {1}), scaled = Define(v.dims);
+        if (6 * op.c != 1.0f) {  // the graph's c is not quite 1/6 (tfjs_graph.h)
+          const uint32_t k = Static({6 * op.c}, {1}), scaled = Define(v.dims);
           Check(xnn_define_multiply2(subgraph, -inf, inf, v.id, k, scaled, 0), name);
           v.id = scaled;
         }
-      } else if (const auto hg = g.HardSigmoid(n)) {
+        break;
+      }
+      case Kind::kHardSigmoid: {
         // relu6(x + 3) · c: an add clamped to [0, 6], then a multiply.
-        const Value x = make(hg->input);
-        const uint32_t three = Static({3.0f}, {1}), c = Static({hg->c}, {1});
+        const Value x = in(0);
+        const uint32_t three = Static({3.0f}, {1}), c = Static({op.c}, {1});
         const uint32_t t = Define(x.dims);
         Check(xnn_define_add2(subgraph, 0.0f, 6.0f, x.id, three, t, 0), name);
         v.dims = x.dims;
         v.id = Define(v.dims);
         Check(xnn_define_multiply2(subgraph, -inf, inf, t, c, v.id, 0), name);
-      } else if (op == "Relu" || op == "Relu6") {
-        const Value x = make(in.at(0));
+        break;
+      }
+      case Kind::kRelu:
+      case Kind::kRelu6: {
+        const Value x = in(0);
         v.dims = x.dims;
         v.id = Define(v.dims);
-        Check(xnn_define_clamp(subgraph, 0.0f, op == "Relu" ? inf : 6.0f, x.id, v.id, 0), name);
-      } else if (op == "Sigmoid") {
-        const Value x = make(in.at(0));
+        Check(xnn_define_clamp(subgraph, 0.0f, op.kind == Kind::kRelu ? inf : 6.0f, x.id, v.id, 0),
+              name);
+        break;
+      }
+      case Kind::kSigmoid: {
+        const Value x = in(0);
         v.dims = x.dims;
         v.id = Define(v.dims);
         Check(xnn_define_sigmoid(subgraph, x.id, v.id, 0), name);
-      } else if (op == "Add" || op == "AddV2" || op == "Mul") {
-        const bool c0 = g.IsConst(in.at(0)), c1 = g.IsConst(in.at(1));
-        Value a, b;
-        if (c0 || c1) {
-          const tfjs::Tensor& k = g.Weight(c0 ? in[0] : in[1]);
-          if (k.values.size() != 1) unsupported("a non-scalar constant");
-          a = make(c0 ? in[1] : in[0]);
-          b.id = Static({k.values[0]}, {1});
+        break;
+      }
+      case Kind::kAdd:
+      case Kind::kMul: {
+        Value a = in(0), b;
+        if (op.scalar) {
+          b.id = Static({*op.scalar}, {1});
           b.dims = {1, 1, 1, 1};
         } else {
-          a = make(in[0]);
-          b = make(in[1]);
+          b = in(1);
         }
         v.dims = a.dims;  // numpy broadcasting over equal ranks
         for (size_t d = 0; d < v.dims.size(); ++d) v.dims[d] = std::max(a.dims[d], b.dims[d]);
         v.id = Define(v.dims);
-        Check(op == "Mul" ? xnn_define_multiply2(subgraph, -inf, inf, a.id, b.id, v.id, 0)
-                          : xnn_define_add2(subgraph, -inf, inf, a.id, b.id, v.id, 0),
+        Check(op.kind == Kind::kMul ? xnn_define_multiply2(subgraph, -inf, inf, a.id, b.id, v.id, 0)
+                                    : xnn_define_add2(subgraph, -inf, inf, a.id, b.id, v.id, 0),
               name);
-      } else if (op == "Mean") {
-        const tfjs::Tensor& axes = g.Weight(in.at(1));
-        if (axes.values != std::vector<float>{1, 2})
-          unsupported("a mean over other axes than H, W");
-        if (!n["attr"].contains("keep_dims") || !n["attr"]["keep_dims"].value("b", false)) {
-          unsupported("a mean without keep_dims");
-        }
-        const Value x = make(in.at(0));
+        break;
+      }
+      case Kind::kMean: {
+        const Value x = in(0);
         v.dims = {x.dims[0], 1, 1, x.dims[3]};
         v.id = Define(v.dims);
         Check(xnn_define_global_average_pooling_2d(subgraph, -inf, inf, x.id, v.id, 0), name);
-      } else if (op == "ResizeBilinear") {
-        const Value x = make(in.at(0));
-        const tfjs::Tensor& size = g.Weight(in.at(1));
-        auto flag = [&](const char* key) {
-          return n["attr"].contains(key) && n["attr"][key].value("b", false);
-        };
-        if (flag("align_corners")) unsupported("align_corners");
+        break;
+      }
+      case Kind::kResize: {
+        const Value x = in(0);
         // TensorFlow's legacy sampling (no half-pixel centres) unless the node asks for them.
-        const uint32_t flags = flag("half_pixel_centers") ? 0 : XNN_FLAG_TENSORFLOW_LEGACY_MODE;
+        const uint32_t flags = op.half_pixel_centers ? 0 : XNN_FLAG_TENSORFLOW_LEGACY_MODE;
         // The sizes are constants for the graph's own input; they scale with ours.
         const size_t graph_input = g.InputSide();
-        v.dims = {x.dims[0], size_t(size.values.at(0)) * input / graph_input,
-                  size_t(size.values.at(1)) * input / graph_input, x.dims[3]};
+        v.dims = {x.dims[0], size_t(op.height) * input / graph_input,
+                  size_t(op.width) * input / graph_input, x.dims[3]};
         v.id = Define(v.dims);
         Check(
             xnn_define_static_resize_bilinear_2d(subgraph, v.dims[1], v.dims[2], x.id, v.id, flags),
             name);
-      } else if (op == "ConcatV2") {
+        break;
+      }
+      case Kind::kConcat: {
         // This XNNPACK has no concatenation: each input goes through a 1 × 1 convolution that
         // places its channels at their offset (weights 0 and 1, so exact), and the results are
         // added. About 3 % more multiply-adds than the network has.
-        std::vector<Value> xs;
-        for (size_t k = 0; k + 1 < in.size(); ++k) xs.push_back(make(in[k]));
-        const tfjs::Tensor& axis = g.Weight(in.back());
-        if (axis.values.at(0) != 3 && axis.values.at(0) != -1) unsupported("concat over space");
         size_t total = 0;
-        for (const Value& x : xs) total += x.dims[3];
-        v.dims = xs[0].dims;
+        for (size_t k = 0; k < op.inputs.size(); ++k) total += in(k).dims[3];
+        v.dims = in(0).dims;
         v.dims[3] = total;
         size_t offset = 0;
         uint32_t sum = XNN_INVALID_VALUE_ID;
-        for (const Value& x : xs) {
+        for (size_t k = 0; k < op.inputs.size(); ++k) {
+          const Value x = in(k);
           const size_t c = x.dims[3];
           std::vector<float> filter(total * c, 0.0f);  // OHWI: [total, 1, 1, c]
           for (size_t j = 0; j < c; ++j) filter[(offset + j) * c + j] = 1.0f;
@@ -263,14 +231,22 @@ struct XnnNetwork::Impl {
           offset += c;
         }
         v.id = sum;
-      } else {
-        unsupported("the op");
+        break;
       }
-      values[name] = v;
-      return v;
-    };
-    // The two outputs are copied into external values by identity clamps.
-    const Value heat_v = make(heat_name), boxes_v = make(boxes_name);
+    }
+    return v;
+  }
+
+  void Build(const tfjs::Graph& g, const std::string& heat_name, const std::string& boxes_name,
+             int input, int batch) {
+    Check(xnn_create_subgraph(3, 0, &subgraph), "subgraph creation");
+    const tfjs::Lowered lowered = tfjs::Lower(g, {heat_name, boxes_name});
+    std::vector<Value> values;  // per op
+    const float inf = std::numeric_limits<float>::infinity();
+    for (const tfjs::Op& op : lowered.ops) {
+      values.push_back(DefineOp(g, op, values, input, batch));
+    }
+    const Value heat_v = values[lowered.outputs[0]], boxes_v = values[lowered.outputs[1]];
     const float lo = -inf, hi = inf;
     const uint32_t heat_out = Define(heat_v.dims, nullptr, kHeatId, XNN_VALUE_FLAG_EXTERNAL_OUTPUT);
     const uint32_t boxes_out =

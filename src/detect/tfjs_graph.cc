@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 
 #include "util/error.h"
 
@@ -217,6 +218,114 @@ std::optional<Graph::HardActivation> Graph::HardSwish(const Json& mul) const {
     if (scaled && scaled->first == *x) return HardActivation{*x, scaled->second};
   }
   return std::nullopt;
+}
+
+Lowered Lower(const Graph& g, const std::vector<std::string>& outputs) {
+  Lowered out;
+  std::map<std::string, size_t> index;  // node name → its op
+  std::function<size_t(const std::string&)> lower = [&](const std::string& name) -> size_t {
+    if (const auto it = index.find(name); it != index.end()) return it->second;
+    const Json& n = g.Node(name);
+    const std::string type = n["op"].get<std::string>();
+    const std::vector<std::string> in = g.Inputs(n);
+    auto unsupported = [&](const std::string& why) {
+      Fail(g.path(), ": node '", name, "' (", type, "): ", why, " not supported");
+    };
+    Op op;
+    op.name = name;
+    if (type == "Identity") {
+      const size_t k = lower(in.at(0));
+      index[name] = k;
+      return k;
+    }
+    if (type == "Placeholder") {
+      op.kind = Op::Kind::kInput;
+    } else if (type == "_FusedConv2D" || type == "FusedDepthwiseConv2dNative" ||
+               type == "Conv2D" || type == "DepthwiseConv2dNative") {
+      op.kind = Op::Kind::kConv;
+      op.inputs = {lower(in.at(0))};
+      op.filter = &g.Weight(in.at(1));
+      if (op.filter->shape.size() != 4) unsupported("a filter that is not 4-D");
+      op.depthwise = type.find("Depthwise") != std::string::npos;
+      const std::vector<int> strides = IntList(n, "strides");
+      op.stride_h = strides.size() == 4 ? strides[1] : 1;
+      op.stride_w = strides.size() == 4 ? strides[2] : 1;
+      for (int d : IntList(n, "dilations")) {
+        if (d != 1) unsupported("dilation");
+      }
+      const std::string padding = Attr(n, "padding");
+      if (padding != "SAME" && padding != "VALID") unsupported("padding " + padding);
+      op.same_padding = padding == "SAME";
+      const size_t out_channels = static_cast<size_t>(op.filter->shape[op.depthwise ? 2 : 3]) *
+                                  (op.depthwise ? op.filter->shape[3] : 1);
+      for (const std::string& f : FusedOps(n)) {
+        if (f == "BiasAdd") {
+          op.bias = &g.Weight(in.at(2));
+          if (op.bias->values.size() != out_channels) unsupported("bias size");
+        } else if ((f == "Relu" || f == "Relu6") && op.activation == Op::Activation::kNone) {
+          op.activation = f == "Relu" ? Op::Activation::kRelu : Op::Activation::kRelu6;
+        } else {
+          unsupported("fused op " + f);
+        }
+      }
+    } else if (const auto hs = g.HardSwish(n)) {
+      op.kind = Op::Kind::kHardSwish;
+      op.inputs = {lower(hs->input)};
+      op.c = hs->c;
+    } else if (const auto hg = g.HardSigmoid(n)) {
+      op.kind = Op::Kind::kHardSigmoid;
+      op.inputs = {lower(hg->input)};
+      op.c = hg->c;
+    } else if (type == "Relu" || type == "Relu6" || type == "Sigmoid") {
+      op.kind = type == "Relu"    ? Op::Kind::kRelu
+                : type == "Relu6" ? Op::Kind::kRelu6
+                                  : Op::Kind::kSigmoid;
+      op.inputs = {lower(in.at(0))};
+    } else if (type == "Add" || type == "AddV2" || type == "Mul") {
+      op.kind = type == "Mul" ? Op::Kind::kMul : Op::Kind::kAdd;
+      const bool c0 = g.IsConst(in.at(0)), c1 = g.IsConst(in.at(1));
+      if (c0 || c1) {
+        const Tensor& k = g.Weight(c0 ? in[0] : in[1]);
+        if (k.values.size() != 1) unsupported("a non-scalar constant");
+        op.scalar = k.values[0];
+        op.inputs = {lower(c0 ? in[1] : in[0])};
+      } else {
+        const size_t a = lower(in[0]);
+        op.inputs = {a, lower(in[1])};
+      }
+    } else if (type == "Mean") {
+      op.kind = Op::Kind::kMean;
+      if (g.Weight(in.at(1)).values != std::vector<float>{1, 2}) {
+        unsupported("a mean over other axes than H, W");
+      }
+      if (!n["attr"].contains("keep_dims") || !n["attr"]["keep_dims"].value("b", false)) {
+        unsupported("a mean without keep_dims");
+      }
+      op.inputs = {lower(in.at(0))};
+    } else if (type == "ResizeBilinear") {
+      op.kind = Op::Kind::kResize;
+      op.inputs = {lower(in.at(0))};
+      const Tensor& size = g.Weight(in.at(1));
+      auto flag = [&](const char* key) {
+        return n["attr"].contains(key) && n["attr"][key].value("b", false);
+      };
+      if (flag("align_corners")) unsupported("align_corners");
+      op.half_pixel_centers = flag("half_pixel_centers");
+      op.height = static_cast<int>(size.values.at(0));
+      op.width = static_cast<int>(size.values.at(1));
+    } else if (type == "ConcatV2") {
+      op.kind = Op::Kind::kConcat;
+      for (size_t k = 0; k + 1 < in.size(); ++k) op.inputs.push_back(lower(in[k]));
+      const float axis = g.Weight(in.back()).values.at(0);
+      if (axis != 3 && axis != -1) unsupported("concat over space");
+    } else {
+      unsupported("the op");
+    }
+    out.ops.push_back(std::move(op));
+    return index[name] = out.ops.size() - 1;
+  };
+  for (const std::string& name : outputs) out.outputs.push_back(lower(name));
+  return out;
 }
 
 }  // namespace sg3d::tfjs

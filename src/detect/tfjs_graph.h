@@ -1,6 +1,7 @@
-// The TensorFlow.js graph model (model JSON + weights binary) that both CenterNet runtimes
-// build their networks from (centernet.cc: OpenCV DNN; centernet_xnnpack.cc: XNNPACK). Internal
-// to src/detect. Tensors stay in TensorFlow's layout (NHWC maps, HWIO filters).
+// The TensorFlow.js graph model (model JSON + weights binary), and its one lowering to typed ops
+// (Lower) that both CenterNet runtimes build their networks from (centernet.cc: OpenCV DNN;
+// centernet_xnnpack.cc: XNNPACK). Internal to src/detect. Tensors stay in TensorFlow's layout
+// (NHWC maps, HWIO filters).
 #pragma once
 
 #include <map>
@@ -57,6 +58,55 @@ class Graph {
   std::map<std::string, const Json*> nodes_;
   std::map<std::string, Tensor> weights_;
 };
+
+// One op of the network as both runtimes build it: the graph lowered once (Lower), every
+// attribute read and checked there, so that a runtime only maps ops to its own layers.
+// Identity nodes are folded away; MobileNetV3's four-node activations become one op each.
+struct Op {
+  enum class Kind {
+    kInput,        // the placeholder: N × side × side × 3
+    kConv,         // _FusedConv2D, Conv2D, (Fused)DepthwiseConv2dNative
+    kHardSwish,    // x · relu6(x + 3) · c
+    kHardSigmoid,  // relu6(x + 3) · c
+    kRelu,
+    kRelu6,
+    kSigmoid,
+    kAdd,          // Add, AddV2: two inputs (broadcast), or one and `scalar`
+    kMul,          // likewise
+    kMean,         // over H and W, keep_dims (a global average pool)
+    kResize,       // ResizeBilinear, without align_corners
+    kConcat,       // ConcatV2 over channels
+  };
+  enum class Activation { kNone, kRelu, kRelu6 };
+
+  Kind kind = Kind::kInput;
+  std::string name;            // the graph node's (for errors)
+  std::vector<size_t> inputs;  // indices of earlier ops
+  // kConv: TensorFlow's filter (HWIO; depthwise H W C multiplier) and bias (null: none), both
+  // owned by the graph; strides; SAME (else VALID) padding; the fused activation.
+  const Tensor* filter = nullptr;
+  const Tensor* bias = nullptr;
+  bool depthwise = false;
+  int stride_h = 1, stride_w = 1;
+  bool same_padding = true;
+  Activation activation = Activation::kNone;
+  float c = 1.0f / 6;           // kHardSwish, kHardSigmoid (Graph::HardActivation)
+  std::optional<float> scalar;  // kAdd, kMul with a constant operand
+  // kResize: the output size for the graph's own input side (InputSide()); sampling.
+  int height = 0, width = 0;
+  bool half_pixel_centers = false;
+};
+
+struct Lowered {
+  std::vector<Op> ops;          // each after its inputs
+  std::vector<size_t> outputs;  // the ops of the names asked for, in their order
+};
+
+// The ops `outputs` need, in the order of a depth-first walk from each output in turn (inputs
+// in their order), so that a runtime that builds them in this order numbers its layers as it
+// would walking the graph itself. Fails naming the file and the node for an op or attribute
+// that neither runtime supports.
+Lowered Lower(const Graph& g, const std::vector<std::string>& outputs);
 
 // A string attribute (tfjs stores them base64-encoded); empty if absent.
 std::string Attr(const Json& node, const char* key);
