@@ -327,6 +327,68 @@ void WriteSkybox(const ScanCamera& cam, const fs::path& dir) {
   }
 }
 
+// The .house file's panorama (P) and image (I) records, as MatterportCameras writes them.
+struct MatterportImages {
+  std::ostringstream panoramas, images;
+  size_t count = 0;
+};
+
+// Each panorama as Matterport's 18 undistorted images (their .conf file) and its skybox.
+void MatterportCameras(const Source& s, const std::map<int64_t, int>& region_of_room,
+                       const fs::path& dir, const std::string& house, MatterportImages* images) {
+  MatterportImages& out = *images;
+  // The cameras: 3 tilts × 6 yaws per panorama, all at its centre; i1_5 is the skybox's.
+  const double fx = 1075.0, cx = 629.5, cy = 522.5;
+  std::ostringstream conf;
+  conf << "dataset matterport\nn_images " << 18 * s.scan.panoramas.size()
+       << "\ndepth_directory undistorted_depth_images\ncolor_directory undistorted_color_images\n";
+  for (size_t p = 0; p < s.scan.panoramas.size(); ++p) {
+    const ScanCamera& cam = s.scan.panoramas[p];
+    const Eigen::Matrix3d i15 = MatterportI15ToWorld(cam.world_from_camera);
+    const Eigen::Vector3d& c = cam.world_from_camera.position;
+    const auto room = s.camera_room.find(cam.name);
+    const int region = room != s.camera_room.end() && region_of_room.count(room->second)
+                           ? region_of_room.at(room->second)
+                           : -1;
+    char line[256];
+    std::snprintf(line, sizeof line, "P  %s  %zu %d 0  %.9f %.9f %.9f  0 0 0 0 0\n",
+                  cam.name.c_str(), p, region, c.x(), c.y(), c.z());
+    out.panoramas << line;
+    for (int tilt = 0; tilt < 3; ++tilt) {
+      conf << "intrinsics_matrix " << fx << " 0 " << cx << "  0 " << fx << " " << cy << "  0 0 1\n";
+      for (int yaw = 0; yaw < 6; ++yaw) {
+        // About the Matterport camera's own axes: y (up) for the yaw, x for the tilt.
+        const Eigen::Matrix3d r =
+            i15 * Eigen::AngleAxisd((yaw - 5) * M_PI / 3, Eigen::Vector3d::UnitY()).matrix() *
+            Eigen::AngleAxisd((1 - tilt) * M_PI / 6, Eigen::Vector3d::UnitX()).matrix();
+        Eigen::Matrix4d ctw = Eigen::Matrix4d::Identity();
+        ctw.block<3, 3>(0, 0) = r;
+        ctw.block<3, 1>(0, 3) = c;
+        const std::string stem =
+            cam.name + "_%c" + std::to_string(tilt) + "_" + std::to_string(yaw);
+        char depth[128], color[128];
+        std::snprintf(depth, sizeof depth, stem.c_str(), 'd');
+        std::snprintf(color, sizeof color, stem.c_str(), 'i');
+        conf << "scan " << depth << ".png " << color << ".jpg";
+        for (int k = 0; k < 16; ++k) conf << " " << std::setprecision(17) << ctw(k / 4, k % 4);
+        conf << "\n";
+        const Eigen::Matrix4d wtc = ctw.inverse();
+        out.images << "I  " << out.count++ << " " << p << "  " << cam.name << "  " << tilt << " "
+               << yaw << " ";
+        for (int k = 0; k < 16; ++k) out.images << " " << std::setprecision(17) << wtc(k / 4, k % 4);
+        out.images << "  " << fx << " 0 " << cx << " 0 " << fx << " " << cy << " 0 0 1  1280 1024  "
+               << c.x() << " " << c.y() << " " << c.z() << "  0 0 0 0 0\n";
+      }
+    }
+    WriteSkybox(cam, dir / "matterport_skybox_images");
+  }
+  {
+    std::ofstream out(dir / "undistorted_camera_parameters" / (house + ".conf"));
+    out << conf.str();
+    if (!out) Fail(house, ".conf: write failed");
+  }
+}
+
 LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
   const std::string house = "synthHouse1";
   const fs::path dir = root / house;
@@ -406,58 +468,10 @@ LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
   WritePly(mesh, (dir / "house_segmentations" / (house + ".ply")).string(),
            PlyFormat::kBinaryLittleEndian, {"face_material", "face_segment", "face_category"});
 
-  // The cameras: 3 tilts × 6 yaws per panorama, all at its centre; i1_5 is the skybox's.
-  const double fx = 1075.0, cx = 629.5, cy = 522.5;
-  std::ostringstream conf, images;
-  conf << "dataset matterport\nn_images " << 18 * s.scan.panoramas.size()
-       << "\ndepth_directory undistorted_depth_images\ncolor_directory undistorted_color_images\n";
-  std::ostringstream panoramas;
-  size_t image_index = 0;
-  for (size_t p = 0; p < s.scan.panoramas.size(); ++p) {
-    const ScanCamera& cam = s.scan.panoramas[p];
-    const Eigen::Matrix3d i15 = MatterportI15ToWorld(cam.world_from_camera);
-    const Eigen::Vector3d& c = cam.world_from_camera.position;
-    const auto room = s.camera_room.find(cam.name);
-    const int region = room != s.camera_room.end() && region_of_room.count(room->second)
-                           ? region_of_room.at(room->second)
-                           : -1;
-    char line[256];
-    std::snprintf(line, sizeof line, "P  %s  %zu %d 0  %.9f %.9f %.9f  0 0 0 0 0\n",
-                  cam.name.c_str(), p, region, c.x(), c.y(), c.z());
-    panoramas << line;
-    for (int tilt = 0; tilt < 3; ++tilt) {
-      conf << "intrinsics_matrix " << fx << " 0 " << cx << "  0 " << fx << " " << cy << "  0 0 1\n";
-      for (int yaw = 0; yaw < 6; ++yaw) {
-        // About the Matterport camera's own axes: y (up) for the yaw, x for the tilt.
-        const Eigen::Matrix3d r =
-            i15 * Eigen::AngleAxisd((yaw - 5) * M_PI / 3, Eigen::Vector3d::UnitY()).matrix() *
-            Eigen::AngleAxisd((1 - tilt) * M_PI / 6, Eigen::Vector3d::UnitX()).matrix();
-        Eigen::Matrix4d ctw = Eigen::Matrix4d::Identity();
-        ctw.block<3, 3>(0, 0) = r;
-        ctw.block<3, 1>(0, 3) = c;
-        const std::string stem =
-            cam.name + "_%c" + std::to_string(tilt) + "_" + std::to_string(yaw);
-        char depth[128], color[128];
-        std::snprintf(depth, sizeof depth, stem.c_str(), 'd');
-        std::snprintf(color, sizeof color, stem.c_str(), 'i');
-        conf << "scan " << depth << ".png " << color << ".jpg";
-        for (int k = 0; k < 16; ++k) conf << " " << std::setprecision(17) << ctw(k / 4, k % 4);
-        conf << "\n";
-        const Eigen::Matrix4d wtc = ctw.inverse();
-        images << "I  " << image_index++ << " " << p << "  " << cam.name << "  " << tilt << " "
-               << yaw << " ";
-        for (int k = 0; k < 16; ++k) images << " " << std::setprecision(17) << wtc(k / 4, k % 4);
-        images << "  " << fx << " 0 " << cx << " 0 " << fx << " " << cy << " 0 0 1  1280 1024  "
-               << c.x() << " " << c.y() << " " << c.z() << "  0 0 0 0 0\n";
-      }
-    }
-    WriteSkybox(cam, dir / "matterport_skybox_images");
-  }
-  {
-    std::ofstream out(dir / "undistorted_camera_parameters" / (house + ".conf"));
-    out << conf.str();
-    if (!out) Fail(house, ".conf: write failed");
-  }
+  MatterportImages cameras;
+  MatterportCameras(s, region_of_room, dir, house, &cameras);
+  std::ostringstream &panoramas = cameras.panoramas, &images = cameras.images;
+  const size_t image_index = cameras.count;
 
   Eigen::Vector3d lo, hi;
   s.mesh.Bounds(&lo, &hi);

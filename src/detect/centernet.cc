@@ -143,6 +143,49 @@ void CheckCenterNetInput(CenterNetRuntime runtime, int input) {
   }
 }
 
+namespace {
+
+// OpenCV's Convolution layer of a lowered conv (tfjs_graph.h): TensorFlow's HWIO filter
+// (depthwise: H W C multiplier) as OIHW with one group per input channel for depthwise.
+cv::dnn::LayerParams ConvolutionParams(const tfjs::Op& op) {
+  const tfjs::Tensor& w = *op.filter;
+  const int kh = w.shape.at(0), kw = w.shape.at(1), ci = w.shape.at(2), co = w.shape.at(3);
+  const int out_channels = op.depthwise ? ci * co : co;
+  cv::dnn::LayerParams lp;
+  lp.set("kernel_h", kh);
+  lp.set("kernel_w", kw);
+  lp.set("stride_h", op.stride_h);
+  lp.set("stride_w", op.stride_w);
+  lp.set("pad_mode", op.same_padding ? "SAME" : "VALID");  // TensorFlow's padding
+  lp.set("num_output", out_channels);
+  lp.set("group", op.depthwise ? ci : 1);
+  const int in_per_group = op.depthwise ? 1 : ci;
+  const int sz[] = {out_channels, in_per_group, kh, kw};
+  cv::Mat blob(4, sz, CV_32F);
+  float* b = blob.ptr<float>();
+  for (int y = 0; y < kh; ++y) {
+    for (int xx = 0; xx < kw; ++xx) {
+      for (int c = 0; c < ci; ++c) {
+        for (int o = 0; o < co; ++o) {
+          const float v = w.values[((static_cast<size_t>(y) * kw + xx) * ci + c) * co + o];
+          const int oc = op.depthwise ? c * co + o : o, ic = op.depthwise ? 0 : c;
+          b[((static_cast<size_t>(oc) * in_per_group + ic) * kh + y) * kw + xx] = v;
+        }
+      }
+    }
+  }
+  lp.blobs.push_back(blob);
+  lp.set("bias_term", op.bias != nullptr);
+  if (op.bias) {
+    cv::Mat bm(1, out_channels, CV_32F);
+    std::copy(op.bias->values.begin(), op.bias->values.end(), bm.ptr<float>());
+    lp.blobs.push_back(bm);
+  }
+  return lp;
+}
+
+}  // namespace
+
 struct CenterNet::Impl {
   CenterNetRuntime runtime = CenterNetRuntime::kXnnpack;
   int input = kInput;  // XNNPACK: the side of the square input
@@ -266,39 +309,7 @@ struct CenterNet::Impl {
           break;
         case Kind::kConv: {
           const Port x = in(0);
-          const tfjs::Tensor& w = *op.filter;
-          const int kh = w.shape.at(0), kw = w.shape.at(1), ci = w.shape.at(2), co = w.shape.at(3);
-          const int out_channels = op.depthwise ? ci * co : co;
-          cv::dnn::LayerParams lp;
-          lp.set("kernel_h", kh);
-          lp.set("kernel_w", kw);
-          lp.set("stride_h", op.stride_h);
-          lp.set("stride_w", op.stride_w);
-          lp.set("pad_mode", op.same_padding ? "SAME" : "VALID");  // TensorFlow's padding
-          lp.set("num_output", out_channels);
-          lp.set("group", op.depthwise ? ci : 1);
-          const int in_per_group = op.depthwise ? 1 : ci;
-          const int sz[] = {out_channels, in_per_group, kh, kw};
-          cv::Mat blob(4, sz, CV_32F);
-          float* b = blob.ptr<float>();
-          for (int y = 0; y < kh; ++y) {
-            for (int xx = 0; xx < kw; ++xx) {
-              for (int c = 0; c < ci; ++c) {
-                for (int o = 0; o < co; ++o) {
-                  const float v = w.values[((static_cast<size_t>(y) * kw + xx) * ci + c) * co + o];
-                  const int oc = op.depthwise ? c * co + o : o, ic = op.depthwise ? 0 : c;
-                  b[((static_cast<size_t>(oc) * in_per_group + ic) * kh + y) * kw + xx] = v;
-                }
-              }
-            }
-          }
-          lp.blobs.push_back(blob);
-          lp.set("bias_term", op.bias != nullptr);
-          if (op.bias) {
-            cv::Mat bm(1, out_channels, CV_32F);
-            std::copy(op.bias->values.begin(), op.bias->values.end(), bm.ptr<float>());
-            lp.blobs.push_back(bm);
-          }
+          cv::dnn::LayerParams lp = ConvolutionParams(op);
           port = add("Convolution", lp, {x}, x.vector);
           if (op.activation == tfjs::Op::Activation::kRelu) port = add("ReLU", {}, {port}, port.vector);
           if (op.activation == tfjs::Op::Activation::kRelu6) port = relu6(port);

@@ -420,108 +420,38 @@ std::string Implausible(const MvcObject& o, double area, const SurfaceShape& sha
 // a piece that is the main piece of no instance (a leak of an instance that lies mostly
 // elsewhere) is not an object, nor is one that no object of its class could be (Implausible).
 // Views and scores on the way.
-Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
-                   const std::vector<int>& face_label, std::vector<std::vector<uint32_t>> pieces) {
-  const size_t nf = c.mesh.NumFaces();
-  std::vector<int> piece_of(nf, -1);
-  using InstanceKey = std::pair<uint32_t, uint32_t>;  // (panorama, 1-based instance)
-  // seen[k][p]: area of piece k that panorama p sees; support[instance][k]: area of piece k on
-  // which that instance (of k's class) is its panorama's majority.
-  std::vector<std::map<uint32_t, double>> seen;
-  std::map<InstanceKey, std::map<int, double>> support;
-  auto gather = [&] {
-    for (size_t k = 0; k < pieces.size(); ++k) {
-      for (uint32_t f : pieces[k]) piece_of[f] = static_cast<int>(k);
-    }
-    seen.assign(pieces.size(), {});
-    support.clear();
-    for (const Observation& o : obs) {
-      const int k = piece_of[o.face];
-      if (k < 0) continue;
-      seen[k][o.pano] += c.area[o.face];
-      if (o.instance && c.LabelOf(o) == face_label[o.face]) {
-        support[{o.pano, o.instance}][k] += c.area[o.face];
-      }
-    }
-  };
-  // cover[k][p]: the instance of panorama p holding at least half of what p sees of piece k.
-  auto covers = [&] {
-    std::vector<std::map<uint32_t, std::pair<uint32_t, double>>> best(pieces.size());
-    for (const auto& [inst, by_piece] : support) {
-      for (const auto& [k, a] : by_piece) {
-        auto& b = best[k][inst.first];
-        if (a > b.second) b = {inst.second, a};
-      }
-    }
-    std::vector<std::map<uint32_t, uint32_t>> cover(pieces.size());
-    for (size_t k = 0; k < pieces.size(); ++k) {
-      for (const auto& [p, b] : best[k]) {
-        if (b.second >= 0.5 * seen[k].at(p)) cover[k][p] = b.first;
-      }
-    }
-    return cover;
-  };
-  gather();
-  // Pieces joined by `sets`; new_index maps each piece before the first regroup to its piece.
-  std::vector<uint32_t> new_index(pieces.size());
-  std::iota(new_index.begin(), new_index.end(), 0u);
-  auto regroup = [&](DisjointSets& sets) {
-    std::map<uint32_t, std::vector<uint32_t>> groups;  // root piece → faces
-    for (size_t k = 0; k < pieces.size(); ++k) {
-      auto& g = groups[sets.Find(static_cast<uint32_t>(k))];
-      g.insert(g.end(), pieces[k].begin(), pieces[k].end());
-    }
-    std::map<uint32_t, uint32_t> index_of_root;
-    pieces.clear();
-    for (auto& [root, faces] : groups) {
-      std::sort(faces.begin(), faces.end());
-      index_of_root[root] = static_cast<uint32_t>(pieces.size());
-      pieces.push_back(std::move(faces));
-    }
-    for (uint32_t& k : new_index) k = index_of_root.at(sets.Find(k));
-  };
-  // part → (margin, area, piece) of the parts that could be whole objects by themselves.
-  std::map<uint32_t, std::tuple<int, double, uint32_t>> whole_partner;
+// The state of Consolidate: the pieces, and what the panoramas' instances say of them.
+class Consolidation {
+ public:
+  Consolidation(const Context& c, const std::vector<Observation>& obs,
+                const std::vector<int>& face_label, std::vector<std::vector<uint32_t>> pieces)
+      : c_(c), obs_(obs), face_label_(face_label), pieces_(std::move(pieces)),
+        piece_of_(c.mesh.NumFaces(), -1), new_index_(pieces_.size()) {
+    std::iota(new_index_.begin(), new_index_.end(), 0u);
+    Gather();
+  }
 
-  // Fragments of one class within merge_gap_m of a piece.
-  {
-    const auto cover = covers();
-    DisjointSets merged(pieces.size());
-    std::vector<std::pair<uint32_t, Eigen::Vector3d>> points;
-    for (size_t k = 0; k < pieces.size(); ++k) {
-      for (uint32_t f : pieces[k]) {
-        for (int j = 0; j < 3; ++j) points.emplace_back(k, c.mesh.FaceVertex(f, j));
-      }
+  // Fragments of one class within merge_gap_m of a piece join the piece the panoramas tie them
+  // to most (then the largest), so that a fragment between two chairs does not chain them into
+  // one object; a part that could be a whole object by itself is kept apart for now.
+  void JoinFragments() {
+    const auto cover = Covers();
+    DisjointSets merged(pieces_.size());
+    std::vector<double> area(pieces_.size(), 0.0);
+    for (size_t k = 0; k < pieces_.size(); ++k) {
+      for (uint32_t f : pieces_[k]) area[k] += c_.area[f];
     }
-    std::set<std::pair<uint32_t, uint32_t>> close;
-    ForClosePairs(
-        points, c.options.merge_gap_m,
-        [&](uint32_t a, uint32_t b) {
-          return face_label[pieces[a][0]] == face_label[pieces[b][0]];
-        },
-        [&](uint32_t a, uint32_t b) {
-          return close.count({a, b}) > 0;
-        },
-        [&](uint32_t a, uint32_t b) {
-          close.insert({a, b});
-        });
-    std::vector<double> area(pieces.size(), 0.0);
-    std::vector<int> whole(pieces.size(), -1);  // could be a whole object alone; -1: not known
-    for (size_t k = 0; k < pieces.size(); ++k) {
-      for (uint32_t f : pieces[k]) area[k] += c.area[f];
-    }
+    std::vector<int> whole(pieces_.size(), -1);  // could be a whole object alone; -1: not known
     auto could_be_whole = [&](uint32_t k) {
       if (whole[k] < 0) {
-        whole[k] = ShapeProblem(c.names[face_label[pieces[k][0]]], area[k],
-                                ShapeOf(c.mesh, pieces[k]), c.options)
+        whole[k] = ShapeProblem(c_.names[face_label_[pieces_[k][0]]], area[k],
+                                ShapeOf(c_.mesh, pieces_[k]), c_.options)
                        .empty();
       }
       return whole[k] == 1;
     };
-    // Each part joins one piece only, the one the panoramas tie it to most (then the largest),
-    // so that a fragment between two chairs does not chain them into one object.
     std::map<uint32_t, std::tuple<int, double, uint32_t>> partner;  // part → (margin, area, piece)
-    for (const auto& [a, b] : close) {
+    for (const auto& [a, b] : ClosePairs()) {
       int together = 0, apart = 0;
       for (const auto& [p, inst] : cover[a]) {
         auto it = cover[b].find(p);
@@ -530,7 +460,7 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
       if (together <= apart) continue;
       const uint32_t part = area[a] < area[b] ? a : b, piece = part == a ? b : a;
       const std::tuple<int, double, uint32_t> candidate{together - apart, area[piece], piece};
-      auto& choice = could_be_whole(part) ? whole_partner : partner;
+      auto& choice = could_be_whole(part) ? whole_partner_ : partner;
       auto [it, added] = choice.emplace(part, candidate);
       if (!added && std::get<0>(candidate) > std::get<0>(it->second)) it->second = candidate;
       if (!added && std::get<0>(candidate) == std::get<0>(it->second) &&
@@ -539,15 +469,136 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
       }
     }
     for (const auto& [part, p] : partner) merged.Union(part, std::get<2>(p));
-    regroup(merged);
+    Regroup(merged);
+    Gather();
+    FindMains();
   }
-  gather();
+
+  // A part kept apart because it could be a whole object, which then is the main piece of no
+  // instance, is not a second object after all: it joins the main piece it was tied to (one
+  // toilet's seat and tank, detected as one instance everywhere, are one object).
+  void JoinWholeParts() {
+    DisjointSets merged(pieces_.size());
+    bool any = false;
+    for (const auto& [part, p] : whole_partner_) {
+      const uint32_t a = new_index_[part], b = new_index_[std::get<2>(p)];
+      if (a != b && !is_main_[a] && is_main_[b]) merged.Union(a, b), any = true;
+    }
+    if (any) {
+      Regroup(merged);
+      Gather();
+      FindMains();
+    }
+  }
+
+  // Views, scores and the rule that keeps pieces out. Score: the mean score of the instances
+  // that voted the piece's class on its faces, each face weighing its area, × (1 − e^(−views/2)).
+  Pieces Finish() {
+    const auto cover = Covers();
+    std::vector<double> score_sum(pieces_.size(), 0), score_w(pieces_.size(), 0);
+    for (const Observation& o : obs_) {
+      const int k = piece_of_[o.face];
+      if (k < 0 || !o.instance || c_.LabelOf(o) != face_label_[o.face]) continue;
+      score_sum[k] += c_.panoramas[o.pano].instances[o.instance - 1].score * c_.area[o.face];
+      score_w[k] += c_.area[o.face];
+    }
+    Pieces out;
+    for (size_t k = 0; k < pieces_.size(); ++k) {
+      MvcObject o;
+      o.cls = c_.names[face_label_[pieces_[k][0]]];
+      o.views = static_cast<int>(cover[k].size());
+      const double mean = score_w[k] > 0 ? score_sum[k] / score_w[k] : 0.0;
+      o.score = mean * (1.0 - std::exp(-o.views / 2.0));
+      double a = 0;
+      for (uint32_t f : pieces_[k]) a += c_.area[f];
+      o.rejected = is_main_[k] ? Implausible(o, a, ShapeOf(c_.mesh, pieces_[k]), c_.options)
+                               : "part of instances that lie mostly on another piece";
+      o.faces = std::move(pieces_[k]);
+      (o.rejected.empty() ? out.objects : out.rejected).push_back(std::move(o));
+    }
+    return out;
+  }
+
+ private:
+  using InstanceKey = std::pair<uint32_t, uint32_t>;  // (panorama, 1-based instance)
+
+  // seen_[k][p]: area of piece k that panorama p sees; support_[instance][k]: area of piece k on
+  // which that instance (of k's class) is its panorama's majority.
+  void Gather() {
+    for (size_t k = 0; k < pieces_.size(); ++k) {
+      for (uint32_t f : pieces_[k]) piece_of_[f] = static_cast<int>(k);
+    }
+    seen_.assign(pieces_.size(), {});
+    support_.clear();
+    for (const Observation& o : obs_) {
+      const int k = piece_of_[o.face];
+      if (k < 0) continue;
+      seen_[k][o.pano] += c_.area[o.face];
+      if (o.instance && c_.LabelOf(o) == face_label_[o.face]) {
+        support_[{o.pano, o.instance}][k] += c_.area[o.face];
+      }
+    }
+  }
+
+  // cover[k][p]: the instance of panorama p holding at least half of what p sees of piece k.
+  std::vector<std::map<uint32_t, uint32_t>> Covers() const {
+    std::vector<std::map<uint32_t, std::pair<uint32_t, double>>> best(pieces_.size());
+    for (const auto& [inst, by_piece] : support_) {
+      for (const auto& [k, a] : by_piece) {
+        auto& b = best[k][inst.first];
+        if (a > b.second) b = {inst.second, a};
+      }
+    }
+    std::vector<std::map<uint32_t, uint32_t>> cover(pieces_.size());
+    for (size_t k = 0; k < pieces_.size(); ++k) {
+      for (const auto& [p, b] : best[k]) {
+        if (b.second >= 0.5 * seen_[k].at(p)) cover[k][p] = b.first;
+      }
+    }
+    return cover;
+  }
+
+  // Pieces of one class within merge_gap_m of each other (a < b).
+  std::set<std::pair<uint32_t, uint32_t>> ClosePairs() const {
+    std::vector<std::pair<uint32_t, Eigen::Vector3d>> points;
+    for (size_t k = 0; k < pieces_.size(); ++k) {
+      for (uint32_t f : pieces_[k]) {
+        for (int j = 0; j < 3; ++j) points.emplace_back(k, c_.mesh.FaceVertex(f, j));
+      }
+    }
+    std::set<std::pair<uint32_t, uint32_t>> close;
+    ForClosePairs(
+        points, c_.options.merge_gap_m,
+        [&](uint32_t a, uint32_t b) {
+          return face_label_[pieces_[a][0]] == face_label_[pieces_[b][0]];
+        },
+        [&](uint32_t a, uint32_t b) { return close.count({a, b}) > 0; },
+        [&](uint32_t a, uint32_t b) { close.insert({a, b}); });
+    return close;
+  }
+
+  // The pieces joined by `sets`; new_index_ maps each piece before the first regroup to its
+  // piece.
+  void Regroup(DisjointSets& sets) {
+    std::map<uint32_t, std::vector<uint32_t>> groups;  // root piece → faces
+    for (size_t k = 0; k < pieces_.size(); ++k) {
+      auto& g = groups[sets.Find(static_cast<uint32_t>(k))];
+      g.insert(g.end(), pieces_[k].begin(), pieces_[k].end());
+    }
+    std::map<uint32_t, uint32_t> index_of_root;
+    pieces_.clear();
+    for (auto& [root, faces] : groups) {
+      std::sort(faces.begin(), faces.end());
+      index_of_root[root] = static_cast<uint32_t>(pieces_.size());
+      pieces_.push_back(std::move(faces));
+    }
+    for (uint32_t& k : new_index_) k = index_of_root.at(sets.Find(k));
+  }
 
   // The main piece of each instance: where most of its supported area lies.
-  std::vector<bool> is_main;
-  auto mains = [&] {
-    is_main.assign(pieces.size(), false);
-    for (const auto& [inst, by_piece] : support) {
+  void FindMains() {
+    is_main_.assign(pieces_.size(), false);
+    for (const auto& [inst, by_piece] : support_) {
       int best = -1;
       double best_a = 0;
       for (const auto& [k, a] : by_piece) {
@@ -556,52 +607,29 @@ Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
           best = k;
         }
       }
-      if (best >= 0) is_main[best] = true;
-    }
-  };
-  mains();
-  // A part kept apart because it could be a whole object, which then is the main piece of no
-  // instance, is not a second object after all: it joins the main piece it was tied to (one
-  // toilet's seat and tank, detected as one instance everywhere, are one object).
-  {
-    DisjointSets merged(pieces.size());
-    bool any = false;
-    for (const auto& [part, p] : whole_partner) {
-      const uint32_t a = new_index[part], b = new_index[std::get<2>(p)];
-      if (a != b && !is_main[a] && is_main[b]) merged.Union(a, b), any = true;
-    }
-    if (any) {
-      regroup(merged);
-      gather();
-      mains();
+      if (best >= 0) is_main_[best] = true;
     }
   }
-  const auto cover = covers();
 
-  // Score: the mean score of the instances that voted the piece's class on its faces, each face
-  // weighing its area, × (1 − e^(−views / 2)).
-  std::vector<double> score_sum(pieces.size(), 0), score_w(pieces.size(), 0);
-  for (const Observation& o : obs) {
-    const int k = piece_of[o.face];
-    if (k < 0 || !o.instance || c.LabelOf(o) != face_label[o.face]) continue;
-    score_sum[k] += c.panoramas[o.pano].instances[o.instance - 1].score * c.area[o.face];
-    score_w[k] += c.area[o.face];
-  }
-  Pieces out;
-  for (size_t k = 0; k < pieces.size(); ++k) {
-    MvcObject o;
-    o.cls = c.names[face_label[pieces[k][0]]];
-    o.views = static_cast<int>(cover[k].size());
-    const double mean = score_w[k] > 0 ? score_sum[k] / score_w[k] : 0.0;
-    o.score = mean * (1.0 - std::exp(-o.views / 2.0));
-    double a = 0;
-    for (uint32_t f : pieces[k]) a += c.area[f];
-    o.rejected = is_main[k] ? Implausible(o, a, ShapeOf(c.mesh, pieces[k]), c.options)
-                            : "part of instances that lie mostly on another piece";
-    o.faces = std::move(pieces[k]);
-    (o.rejected.empty() ? out.objects : out.rejected).push_back(std::move(o));
-  }
-  return out;
+  const Context& c_;
+  const std::vector<Observation>& obs_;
+  const std::vector<int>& face_label_;
+  std::vector<std::vector<uint32_t>> pieces_;
+  std::vector<int> piece_of_;
+  std::vector<std::map<uint32_t, double>> seen_;
+  std::map<InstanceKey, std::map<int, double>> support_;
+  std::vector<uint32_t> new_index_;
+  // part → (margin, area, piece) of the parts that could be whole objects by themselves.
+  std::map<uint32_t, std::tuple<int, double, uint32_t>> whole_partner_;
+  std::vector<bool> is_main_;
+};
+
+Pieces Consolidate(const Context& c, const std::vector<Observation>& obs,
+                   const std::vector<int>& face_label, std::vector<std::vector<uint32_t>> pieces) {
+  Consolidation s(c, obs, face_label, std::move(pieces));
+  s.JoinFragments();
+  s.JoinWholeParts();
+  return s.Finish();
 }
 
 Pieces Label(const Context& c, const std::vector<Pose>& poses, Progress* progress) {
@@ -652,9 +680,20 @@ std::vector<uint8_t> Dilate(const std::vector<uint8_t>& marked, int width, int h
 
 }  // namespace
 
-MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width, int height,
-                   const std::vector<int>& face_class, const std::vector<int>& face_object,
-                   const std::vector<int>& pixel_class, const MvcOptions& options) {
+// A point of the mesh near an edge of the labels, with the class of the object it lies on.
+struct PoseSample {
+  Eigen::Vector3d point;
+  int cls;
+  int object;  // −1: background
+};
+
+// Samples for refining a panorama's pose: the pixels near an edge of either label image, the
+// mesh's (cast from the registered pose) or the panorama's (elsewhere a small change of pose
+// changes nothing), as 3D points with the class of the object they lie on.
+std::vector<PoseSample> EdgeSamples(const RaycastScene& scene, const Pose& registered, int width,
+                                    int height, const std::vector<int>& face_class,
+                                    const std::vector<int>& face_object,
+                                    const std::vector<int>& pixel_class) {
   const size_t n = static_cast<size_t>(width) * height;
   SG3D_CHECK(pixel_class.size() == n, "pixel classes of another size");
   const EquirectangularModel model(width, height);
@@ -668,8 +707,6 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
       mesh_object[i] = face_object[hits[i].face];
     }
   }
-  // Samples: the pixels near an edge of either label image (elsewhere a small change of pose
-  // changes nothing), as 3D points with the class of the object they lie on.
   std::vector<uint8_t> edge(n, 0);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
@@ -681,12 +718,7 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
     }
   }
   const std::vector<uint8_t> near = Dilate(edge, width, height, std::max(2, width / 512));
-  struct Sample {
-    Eigen::Vector3d point;
-    int cls;
-    int object;  // −1: background
-  };
-  std::vector<Sample> samples;
+  std::vector<PoseSample> samples;
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const size_t i = static_cast<size_t>(y) * width + x;
@@ -703,12 +735,21 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
     for (size_t k = 0; k < kMaxSamples; ++k) samples[k] = samples[static_cast<size_t>(k * stride)];
     samples.resize(kMaxSamples);
   }
+  return samples;
+}
+
+MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width, int height,
+                   const std::vector<int>& face_class, const std::vector<int>& face_object,
+                   const std::vector<int>& pixel_class, const MvcOptions& options) {
+  const EquirectangularModel model(width, height);
+  const std::vector<PoseSample> samples =
+      EdgeSamples(scene, registered, width, height, face_class, face_object, pixel_class);
   MvcPose result;
   result.refined = registered;
   result.samples = samples.size();
   if (samples.empty()) return result;
   // Agreement of a pose: the share of samples whose pixel in the panorama shows their class.
-  auto agrees = [&](const Eigen::Matrix3d& rt, const Pose& pose, const Sample& s) {
+  auto agrees = [&](const Eigen::Matrix3d& rt, const Pose& pose, const PoseSample& s) {
     const Eigen::Vector2d px = model.RayToPixel(rt * (s.point - pose.position));
     const int x = std::min(width - 1, std::max(0, static_cast<int>(px.x())));
     const int y = std::min(height - 1, std::max(0, static_cast<int>(px.y())));
@@ -729,7 +770,7 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
   auto per_object = [&](const Pose& pose) {
     const Eigen::Matrix3d rt = pose.rotation.conjugate().toRotationMatrix();
     std::map<int, std::pair<size_t, size_t>> out;  // object → (agreeing, samples)
-    for (const Sample& s : samples) {
+    for (const PoseSample& s : samples) {
       if (s.object < 0) continue;
       auto& o = out[s.object];
       o.first += agrees(rt, pose, s);

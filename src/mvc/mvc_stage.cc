@@ -15,32 +15,95 @@
 
 namespace sg3d {
 
+namespace {
+
+// The panoramas with their registered poses and the aggregate stage's instances.
+struct ProjectInputs {
+  std::vector<MvcPanorama> panoramas;
+  std::vector<int64_t> camera_ids;  // per panorama
+  size_t instances = 0;
+};
+
+ProjectInputs ReadProjectInputs(db::Database& db) {
+  ProjectInputs in;
+  db::InstanceReader reader(db);
+  for (const db::PanoramaRow& row : db::ReadPanoramas(db)) {
+    MvcPanorama p;
+    p.width = row.width;
+    p.height = row.height;
+    p.world_from_camera = row.world_from_camera;
+    for (db::InstanceRow& i : reader.Of(row, "aggregate")) {
+      p.instances.push_back({std::move(i.cls), i.score.value_or(0.0), std::move(i.mask)});
+    }
+    in.instances += p.instances.size();
+    in.camera_ids.push_back(row.id);
+    in.panoramas.push_back(std::move(p));
+  }
+  if (in.panoramas.empty()) Fail(db.path(), ": no panoramas (run ingest first)");
+  if (in.instances == 0 && !db::StageIsCurrent(db, "aggregate")) {
+    Fail(db.path(), ": no panorama instances to project (run aggregate first)");
+  }
+  return in;
+}
+
+// The pieces kept out (object_candidate) and the refined poses (camera_pose_refined).
+void WriteCandidatesAndPoses(db::Database& db, const Mesh& mesh, int64_t building,
+                             const MvcResult& r, const std::vector<int64_t>& camera_ids) {
+  db::Statement insert_candidate = db.Prepare(sql::kInsertObjectCandidate);
+  for (const MvcObject& o : r.rejected) {
+    const Mesh::Extent e = mesh.FaceSetExtent(o.faces);
+    const Eigen::Vector3d c = e.box.center(), s = e.box.sizes();
+    insert_candidate.Run(building, o.cls, o.score, static_cast<int64_t>(o.views),
+                         static_cast<int64_t>(o.faces.size()), e.area, c.x(), c.y(), c.z(), s.x(),
+                         s.y(), s.z(), o.rejected);
+  }
+  db::Statement insert_pose = db.Prepare(sql::kInsertRefinedPose);
+  for (size_t p = 0; p < r.poses.size(); ++p) {
+    const MvcPose& q = r.poses[p];
+    const Eigen::Quaterniond& rot = q.refined.rotation;
+    insert_pose.Run(camera_ids[p], q.refined.position.x(), q.refined.position.y(),
+                    q.refined.position.z(), rot.w(), rot.x(), rot.y(), rot.z(), q.rotation_deg,
+                    q.translation_m, q.agreement_before, q.agreement_after,
+                    static_cast<int64_t>(q.samples));
+  }
+}
+
+// The stage_run message: what was made, kept out, refined and carried over.
+std::string ProjectMessage(const ProjectResult& result, const MvcResult& r,
+                           const ProjectOptions& options) {
+  std::string poses;
+  if (!r.poses.empty()) {
+    std::vector<double> deg;
+    for (const MvcPose& q : r.poses) deg.push_back(q.rotation_deg);
+    std::nth_element(deg.begin(), deg.begin() + deg.size() / 2, deg.end());
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "; %zu poses refined (median correction %.2f deg)",
+                  r.poses.size(), deg[deg.size() / 2]);
+    poses = buf;
+  }
+  return std::to_string(result.objects) + " objects (" + options.mvc.mode +
+         " multi-view consistency) over " + std::to_string(result.faces) + " faces, " +
+         std::to_string(result.rejected) + " pieces kept out (object_candidate), " +
+         std::to_string(result.instances) + " back-projected panorama instances" + poses +
+         (result.carried ? "; " + std::to_string(result.carried) +
+                               " people's verdicts or classes carried over"
+                         : "") +
+         (result.merges ? "; " + std::to_string(result.merges) + " people's merges made again"
+                        : "") +
+         (result.splits ? "; " + std::to_string(result.splits) + " people's splits made again"
+                        : "");
+}
+
+}  // namespace
+
 ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   options.Check();
   db::Database& db = scope.db();
   const Mesh mesh = db::ReadMesh(db);
-  std::vector<MvcPanorama> panos;
-  std::vector<int64_t> camera_ids;
-  size_t instances = 0;
-  {
-    db::InstanceReader reader(db);
-    for (const db::PanoramaRow& row : db::ReadPanoramas(db)) {
-      MvcPanorama p;
-      p.width = row.width;
-      p.height = row.height;
-      p.world_from_camera = row.world_from_camera;
-      for (db::InstanceRow& i : reader.Of(row, "aggregate")) {
-        p.instances.push_back({std::move(i.cls), i.score.value_or(0.0), std::move(i.mask)});
-      }
-      instances += p.instances.size();
-      camera_ids.push_back(row.id);
-      panos.push_back(std::move(p));
-    }
-    if (panos.empty()) Fail(db.path(), ": no panoramas (run ingest first)");
-    if (instances == 0 && !db::StageIsCurrent(db, "aggregate")) {
-      Fail(db.path(), ": no panorama instances to project (run aggregate first)");
-    }
-  }
+  const ProjectInputs in = ReadProjectInputs(db);
+  const std::vector<MvcPanorama>& panos = in.panoramas;
+  const std::vector<int64_t>& camera_ids = in.camera_ids;
+  const size_t instances = in.instances;
   // Nothing detected (the aggregate stage ran and found no instance): zero objects, so that the
   // rooms and later stages still run.
   Progress progress("project", "panorama passes", panos.size() * MvcPasses(options.mvc));
@@ -79,23 +142,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
     result.faces += o.faces.size();
   }
   upsert_face.Flush();
-  db::Statement insert_candidate = db.Prepare(sql::kInsertObjectCandidate);
-  for (const MvcObject& o : r.rejected) {
-    const Mesh::Extent e = mesh.FaceSetExtent(o.faces);
-    const Eigen::Vector3d c = e.box.center(), s = e.box.sizes();
-    insert_candidate.Run(building, o.cls, o.score, static_cast<int64_t>(o.views),
-                         static_cast<int64_t>(o.faces.size()), e.area, c.x(), c.y(), c.z(), s.x(),
-                         s.y(), s.z(), o.rejected);
-  }
-  db::Statement insert_pose = db.Prepare(sql::kInsertRefinedPose);
-  for (size_t p = 0; p < r.poses.size(); ++p) {
-    const MvcPose& q = r.poses[p];
-    const Eigen::Quaterniond& rot = q.refined.rotation;
-    insert_pose.Run(camera_ids[p], q.refined.position.x(), q.refined.position.y(),
-                    q.refined.position.z(), rot.w(), rot.x(), rot.y(), rot.z(), q.rotation_deg,
-                    q.translation_m, q.agreement_before, q.agreement_after,
-                    static_cast<int64_t>(q.samples));
-  }
+  WriteCandidatesAndPoses(db, mesh, building, r, camera_ids);
   db::Statement insert_instance = db.Prepare(sql::kInsertProjectInstance);
   for (size_t p = 0; p < r.projected.size(); ++p) {
     for (const auto& [obj, rle] : r.projected[p]) {
@@ -118,31 +165,10 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   }
   result.rejected = r.rejected.size();
   result.refined_poses = r.poses.size();
-  std::string poses;
-  if (!r.poses.empty()) {
-    std::vector<double> deg;
-    for (const MvcPose& q : r.poses) deg.push_back(q.rotation_deg);
-    std::nth_element(deg.begin(), deg.begin() + deg.size() / 2, deg.end());
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "; %zu poses refined (median correction %.2f deg)",
-                  r.poses.size(), deg[deg.size() / 2]);
-    poses = buf;
-  }
-  scope.Commit(
-      options.ToJson(),
-      static_cast<int64_t>(result.objects + result.instances + result.rejected +
-                           result.refined_poses),
-      std::to_string(result.objects) + " objects (" + options.mvc.mode +
-          " multi-view consistency) over " + std::to_string(result.faces) + " faces, " +
-          std::to_string(result.rejected) + " pieces kept out (object_candidate), " +
-          std::to_string(result.instances) + " back-projected panorama instances" + poses +
-          (result.carried ? "; " + std::to_string(result.carried) +
-                                " people's verdicts or classes carried over"
-                          : "") +
-          (result.merges ? "; " + std::to_string(result.merges) + " people's merges made again"
-                         : "") +
-          (result.splits ? "; " + std::to_string(result.splits) + " people's splits made again"
-                         : ""));
+  scope.Commit(options.ToJson(),
+               static_cast<int64_t>(result.objects + result.instances + result.rejected +
+                                    result.refined_poses),
+               ProjectMessage(result, r, options));
   return result;
 }
 

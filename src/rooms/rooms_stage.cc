@@ -105,54 +105,51 @@ void Fixtures(db::Database& db, const RoomSegmentation& seg, std::vector<RoomEvi
   }
 }
 
-}  // namespace
-
-RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
-  options.Check();
-  db::Database& db = scope.db();
-  const Mesh mesh = db::ReadMesh(db);
-  RoomsResult result;
-
-  // Rooms given with the scan, else automatic segmentation.
-  std::vector<int64_t> given_ids;
+// Rooms given with the scan (their ids in `given_ids`, by index), else automatic segmentation.
+RoomSegmentation ReadOrSegmentRooms(db::Database& db, const Mesh& mesh, const RoomsOptions& options,
+                                    std::vector<int64_t>* given_ids) {
   std::map<int64_t, int32_t> given_index;
   {
     db::Statement s = db.Prepare(sql::kRoomsGiven);
     while (s.Step()) {
-      given_index[s.Int(0)] = static_cast<int32_t>(given_ids.size());
-      given_ids.push_back(s.Int(0));
+      given_index[s.Int(0)] = static_cast<int32_t>(given_ids->size());
+      given_ids->push_back(s.Int(0));
     }
   }
-  RoomSegmentation seg;
-  if (!given_ids.empty()) {
-    std::vector<int32_t> labels(mesh.NumFaces(), -1);
-    db::Statement s = db.Prepare(sql::kRoomsGivenFaces);
-    while (s.Step()) {
-      const int64_t f = s.Int(0);
-      if (f >= 0 && f < static_cast<int64_t>(labels.size())) labels[f] = given_index[s.Int(1)];
-    }
-    seg = RoomsFromLabels(mesh, labels, static_cast<int>(given_ids.size()), options.segment);
-    result.given = true;
-  } else {
-    seg = SegmentRooms(mesh, options.segment);
+  if (given_ids->empty()) return SegmentRooms(mesh, options.segment);
+  std::vector<int32_t> labels(mesh.NumFaces(), -1);
+  db::Statement s = db.Prepare(sql::kRoomsGivenFaces);
+  while (s.Step()) {
+    const int64_t f = s.Int(0);
+    if (f >= 0 && f < static_cast<int64_t>(labels.size())) labels[f] = given_index[s.Int(1)];
   }
-  if (seg.floors.empty()) Fail(db.path(), ": no floor found (no upward-facing surfaces)");
+  return RoomsFromLabels(mesh, labels, static_cast<int>(given_ids->size()), options.segment);
+}
 
-  // Parent room of each object: the room holding most of its faces.
-  std::vector<int64_t> object_ids;
+// Each object's parent room (the room holding most of its faces; −1: none) and what the
+// objects say of each room's category.
+struct ObjectPlaces {
+  std::vector<int64_t> ids;
+  std::vector<int32_t> room;           // per object
+  std::vector<RoomEvidence> evidence;  // per room: the objects' classes, by score
+  double held = 0;                     // the score of all objects placed
+};
+
+ObjectPlaces PlaceObjects(db::Database& db, const Mesh& mesh, const RoomSegmentation& seg) {
+  ObjectPlaces out;
   std::vector<std::string> object_class;
   std::vector<double> object_score;
   std::map<int64_t, size_t> object_index;
   {
     db::Statement s = db.Prepare(sql::kRoomsObjects);
     while (s.Step()) {
-      object_index[s.Int(0)] = object_ids.size();
-      object_ids.push_back(s.Int(0));
+      object_index[s.Int(0)] = out.ids.size();
+      out.ids.push_back(s.Int(0));
       object_class.push_back(s.Text(1));
       object_score.push_back(s.OptDouble(2).value_or(1.0));
     }
   }
-  std::vector<std::map<int32_t, size_t>> votes(object_ids.size());
+  std::vector<std::map<int32_t, size_t>> votes(out.ids.size());
   {
     db::Statement s = db.Prepare(sql::kRoomsObjectFaces);
     while (s.Step()) {
@@ -161,19 +158,36 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
       ++votes[object_index[s.Int(1)]][seg.face_room[f]];
     }
   }
-  std::vector<int32_t> object_room(object_ids.size());
-  std::vector<RoomEvidence> evidence(seg.NumRooms());
-  double held = 0;
-  for (size_t o = 0; o < object_ids.size(); ++o) {
-    object_room[o] = Majority<int32_t>(votes[o], -1);
-    if (object_room[o] >= 0) {
-      evidence[object_room[o]].counts[object_class[o]] += object_score[o];
-      held += object_score[o];
+  out.room.resize(out.ids.size());
+  out.evidence.resize(seg.NumRooms());
+  for (size_t o = 0; o < out.ids.size(); ++o) {
+    out.room[o] = Majority<int32_t>(votes[o], -1);
+    if (out.room[o] >= 0) {
+      out.evidence[out.room[o]].counts[object_class[o]] += object_score[o];
+      out.held += object_score[o];
     }
   }
+  return out;
+}
+
+}  // namespace
+
+RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
+  options.Check();
+  db::Database& db = scope.db();
+  const Mesh mesh = db::ReadMesh(db);
+  RoomsResult result;
+
+  std::vector<int64_t> given_ids;  // rooms given with the scan, by their index
+  const RoomSegmentation seg = ReadOrSegmentRooms(db, mesh, options, &given_ids);
+  result.given = !given_ids.empty();
+  if (seg.floors.empty()) Fail(db.path(), ": no floor found (no upward-facing surfaces)");
+
+  const ObjectPlaces objects = PlaceObjects(db, mesh, seg);
+  std::vector<RoomEvidence> evidence = objects.evidence;
   Geometry(seg, &evidence);
   Fixtures(db, seg, &evidence);
-  const double rate = BuildingDetectionRate(held, seg.NumRooms());
+  const double rate = BuildingDetectionRate(objects.held, seg.NumRooms());
   for (RoomEvidence& e : evidence) e.detection_rate = rate;
 
   int64_t next_id = edits::FirstUnusedId(db, "room");  // before the old rooms go
@@ -231,9 +245,9 @@ RoomsResult RunRooms(db::StageScope& scope, const RoomsOptions& options) {
   }
   for (int32_t r : seg.face_room) result.faces += r >= 0;
   db::Statement object = db.Prepare(sql::kUpdateObjectRoom);
-  for (size_t o = 0; o < object_ids.size(); ++o) {
-    if (object_room[o] < 0) continue;
-    object.Run(object_ids[o], room_ids[object_room[o]]);
+  for (size_t o = 0; o < objects.ids.size(); ++o) {
+    if (objects.room[o] < 0) continue;
+    object.Run(objects.ids[o], room_ids[objects.room[o]]);
     ++result.objects_placed;
   }
   db::Statement cams = db.Prepare(sql::kRoomsCameras);

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -208,7 +209,17 @@ struct Server::Impl {
   int64_t pano_id = -1;
   Image8 pano;
 
+  struct Content {
+    std::string body, type;
+  };
+  httplib::Server::Handler Respond(bool write,
+                                   std::function<Content(const httplib::Request&)> handler);
+  httplib::Server::Handler RespondJson(bool write,
+                                       std::function<Json(const httplib::Request&)> handler);
   void Routes();
+  void FileRoutes();
+  void ReadRoutes();
+  void EditRoutes();
   void Check(const httplib::Request& req, bool write) const;
   Json Overview();
   Json Plan(int number);
@@ -535,68 +546,98 @@ Json Server::Impl::Undo(const Json& body) {
   return {{"ok", true}, {"node_type", type}, {"id", id}, {"reran", reran}};
 }
 
-void Server::Impl::Routes() {
-  // Wraps a handler: the checks, one request at a time on the connection, errors as JSON.
-  // Every handler: the checks, one request at a time on the connection, the page's security
-  // headers, and errors as one line of JSON with a 4xx (5xx for a broken invariant).
-  struct Content {
-    std::string body, type;
-  };
-  auto respond = [this](bool write, auto handler) {
-    return [this, write, handler](const httplib::Request& req, httplib::Response& res) {
-      res.set_header("Content-Security-Policy",
-                     "default-src 'self'; img-src 'self' data:; style-src 'self'");
-      res.set_header("X-Content-Type-Options", "nosniff");
-      auto fail = [&res](int status, const std::string& message) {
-        res.status = status;
-        res.set_content(Json({{"error", message}}).dump(), "application/json");
-      };
-      try {
-        Check(req, write);
-        Content c;
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          c = handler(req);
-        }
-        res.set_content(std::move(c.body), c.type);
-      } catch (const HttpError& e) {
-        fail(e.status, e.message);
-      } catch (const Error& e) {
-        const std::string m = e.what();
-        fail(m.find(": no ") != std::string::npos ? 404 : 400, m);
-      } catch (const std::exception& e) {
-        fail(500, std::string("internal error: ") + e.what());
-      }
+// Every handler: the checks, one request at a time on the connection, the page's security
+// headers, and errors as one line of JSON with a 4xx (5xx for a broken invariant).
+httplib::Server::Handler Server::Impl::Respond(
+    bool write, std::function<Content(const httplib::Request&)> handler) {
+  return [this, write, handler](const httplib::Request& req, httplib::Response& res) {
+    res.set_header("Content-Security-Policy",
+                   "default-src 'self'; img-src 'self' data:; style-src 'self'");
+    res.set_header("X-Content-Type-Options", "nosniff");
+    auto fail = [&res](int status, const std::string& message) {
+      res.status = status;
+      res.set_content(Json({{"error", message}}).dump(), "application/json");
     };
+    try {
+      Check(req, write);
+      Content c;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        c = handler(req);
+      }
+      res.set_content(std::move(c.body), c.type);
+    } catch (const HttpError& e) {
+      fail(e.status, e.message);
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      fail(m.find(": no ") != std::string::npos ? 404 : 400, m);
+    } catch (const std::exception& e) {
+      fail(500, std::string("internal error: ") + e.what());
+    }
   };
-  auto json = [respond](bool write, auto handler) {
-    return respond(write, [handler](const httplib::Request& req) {
-      return Content{handler(req).dump(), "application/json"};
-    });
-  };
-  auto page = [respond](std::string_view text, const char* type) {
-    return respond(false, [text, type](const httplib::Request&) {
+}
+
+httplib::Server::Handler Server::Impl::RespondJson(
+    bool write, std::function<Json(const httplib::Request&)> handler) {
+  return Respond(write, [handler](const httplib::Request& req) {
+    return Content{handler(req).dump(), "application/json"};
+  });
+}
+
+namespace {
+
+// A whole file, or 404 naming it.
+std::string ReadWholeFile(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw HttpError{404, path + ": cannot read " + what};
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
+}
+
+Json BodyOf(const httplib::Request& req) {
+  const Json j = Json::parse(req.body, nullptr, false);
+  if (j.is_discarded()) throw HttpError{400, "the body is not JSON"};
+  return j;
+}
+
+}  // namespace
+
+// The page, its script and style, three.js, and the files the API serves whole.
+void Server::Impl::FileRoutes() {
+  auto page = [this](std::string_view text, const char* type) {
+    return Respond(false, [text, type](const httplib::Request&) {
       return Content{std::string(text), type};
     });
-  };
-  // A whole file, or 404 naming it.
-  auto read_file = [](const std::string& path, const std::string& what) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw HttpError{404, path + ": cannot read " + what};
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    return bytes.str();
-  };
-  auto body = [](const httplib::Request& req) {
-    const Json j = Json::parse(req.body, nullptr, false);
-    if (j.is_discarded()) throw HttpError{400, "the body is not JSON"};
-    return j;
   };
   http.Get("/", page(sql::kIndex, "text/html; charset=utf-8"));
   http.Get("/app.js", page(sql::kApp, "text/javascript; charset=utf-8"));
   http.Get("/style.css", page(sql::kStyle, "text/css; charset=utf-8"));
-  http.Get("/api/overview", json(false, [this](const auto&) { return Overview(); }));
-  http.Get("/api/vocabulary", json(false, [this](const auto&) {
+  // The camera's own image: the one file a request can reach, by the path ingest stored.
+  http.Get(R"(/api/cameras/(\d+)/image)", Respond(false, [this](const httplib::Request& req) {
+             const Json c = OneRow(*db, sql::kServeCameraImage, "camera", IdOf(req));
+             if (!c["image_path"].is_string()) throw HttpError{404, "the camera has no image"};
+             const std::string path = c["image_path"];
+             const bool png = path.size() > 4 && path.substr(path.size() - 4) == ".png";
+             return Content{ReadWholeFile(path, "the camera's image"),
+                            png ? "image/png" : "image/jpeg"};
+           }));
+  http.Get("/api/mesh", Respond(false, [this](const httplib::Request&) {
+             return Content{MeshBytes(), "application/octet-stream"};
+           }));
+  // three.js, as scripts/fetch-web cached it: a fixed file, not a path from the request.
+  http.Get("/vendor/three.module.js", Respond(false, [this](const httplib::Request&) {
+             return Content{ReadWholeFile(options.web_dir + "/three.module.min.js",
+                                          "three.js (run scripts/fetch-web)"),
+                            "text/javascript; charset=utf-8"};
+           }));
+}
+
+// The read API: the graph's nodes, lists, plans, views and changes as JSON.
+void Server::Impl::ReadRoutes() {
+  auto json = [this](auto handler) { return RespondJson(false, handler); };
+  http.Get("/api/overview", json([this](const auto&) { return Overview(); }));
+  http.Get("/api/vocabulary", json([this](const auto&) {
              return Json{{"classes", Names(*db, sql::kServeVocabularyClasses)},
                          {"scene_categories", Names(*db, sql::kServeVocabularySceneCategories)},
                          {"materials", Names(*db, sql::kServeVocabularyMaterials)},
@@ -604,56 +645,47 @@ void Server::Impl::Routes() {
                          {"tactile_textures", Names(*db, sql::kServeVocabularyTactileTextures)},
                          {"reviews", {"accepted", "rejected", "unreviewed"}}};
            }));
-  http.Get(R"(/api/plan/(-?\d+))", json(false, [this](const httplib::Request& req) {
+  http.Get(R"(/api/plan/(-?\d+))", json([this](const httplib::Request& req) {
              return Plan(static_cast<int>(IdOf(req)));
            }));
   http.Get("/api/objects",
-           json(false, [this](const auto&) { return Rows(*db, sql::kServeObjects); }));
+           json([this](const auto&) { return Rows(*db, sql::kServeObjects); }));
   http.Get(R"(/api/objects/(\d+))",
-           json(false, [this](const httplib::Request& req) { return Object(IdOf(req)); }));
-  http.Get("/api/rooms", json(false, [this](const auto&) { return Rows(*db, sql::kServeRooms); }));
+           json([this](const httplib::Request& req) { return Object(IdOf(req)); }));
+  http.Get("/api/rooms", json([this](const auto&) { return Rows(*db, sql::kServeRooms); }));
   http.Get(R"(/api/rooms/(\d+))",
-           json(false, [this](const httplib::Request& req) { return Room(IdOf(req)); }));
+           json([this](const httplib::Request& req) { return Room(IdOf(req)); }));
   http.Get("/api/cameras",
-           json(false, [this](const auto&) { return Rows(*db, sql::kServeCameras); }));
+           json([this](const auto&) { return Rows(*db, sql::kServeCameras); }));
   http.Get(R"(/api/cameras/(\d+))",
-           json(false, [this](const httplib::Request& req) { return Camera(IdOf(req)); }));
-  http.Get(R"(/api/cameras/(\d+)/instances)", json(false, [this](const httplib::Request& req) {
+           json([this](const httplib::Request& req) { return Camera(IdOf(req)); }));
+  http.Get(R"(/api/cameras/(\d+)/instances)", json([this](const httplib::Request& req) {
              return Instances(IdOf(req),
                               req.has_param("stage") ? req.get_param_value("stage") : "project");
            }));
   http.Get(R"(/api/cameras/(\d+)/view)",
-           json(false, [this](const httplib::Request& req) { return View(IdOf(req), req); }));
-  http.Get("/api/changes", json(false, [this](const httplib::Request& req) {
+           json([this](const httplib::Request& req) { return View(IdOf(req), req); }));
+  http.Get("/api/changes", json([this](const httplib::Request& req) {
              return Rows(*db, sql::kServeChanges,
                          static_cast<int64_t>(Param(req, "limit", 200, 1, 10000)));
            }));
-  // The camera's own image: the one file a request can reach, by the path ingest stored.
-  http.Get(
-      R"(/api/cameras/(\d+)/image)", respond(false, [this, read_file](const httplib::Request& req) {
-        const Json c = OneRow(*db, sql::kServeCameraImage, "camera", IdOf(req));
-        if (!c["image_path"].is_string()) throw HttpError{404, "the camera has no image"};
-        const std::string path = c["image_path"];
-        const bool png = path.size() > 4 && path.substr(path.size() - 4) == ".png";
-        return Content{read_file(path, "the camera's image"), png ? "image/png" : "image/jpeg"};
-      }));
-  http.Get("/api/mesh", respond(false, [this](const httplib::Request&) {
-             return Content{MeshBytes(), "application/octet-stream"};
-           }));
-  // three.js, as scripts/fetch-web cached it: a fixed file, not a path from the request.
-  http.Get("/vendor/three.module.js", respond(false, [this, read_file](const httplib::Request&) {
-             return Content{read_file(options.web_dir + "/three.module.min.js",
-                                      "three.js (run scripts/fetch-web)"),
-                            "text/javascript; charset=utf-8"};
-           }));
-  http.Post("/api/edit",
-            json(true, [this, body](const httplib::Request& req) { return Edit(body(req)); }));
+}
+
+// The edit API (--edit): sg3d set, merge, split and undo, through the code of the CLI.
+void Server::Impl::EditRoutes() {
+  auto json = [this](auto handler) { return RespondJson(true, handler); };
+  http.Post("/api/edit", json([this](const httplib::Request& req) { return Edit(BodyOf(req)); }));
   http.Post("/api/merge",
-            json(true, [this, body](const httplib::Request& req) { return Merge(body(req)); }));
+            json([this](const httplib::Request& req) { return Merge(BodyOf(req)); }));
   http.Post("/api/split",
-            json(true, [this, body](const httplib::Request& req) { return SplitOff(body(req)); }));
-  http.Post("/api/undo",
-            json(true, [this, body](const httplib::Request& req) { return Undo(body(req)); }));
+            json([this](const httplib::Request& req) { return SplitOff(BodyOf(req)); }));
+  http.Post("/api/undo", json([this](const httplib::Request& req) { return Undo(BodyOf(req)); }));
+}
+
+void Server::Impl::Routes() {
+  FileRoutes();
+  ReadRoutes();
+  EditRoutes();
   // No compression: on this machine's loopback it costs more than it saves (Debian's httplib
   // answers Accept-Encoding: br at brotli's quality 11: 2.3 s for a 40-room plan of 1.6 MB,
   // which is sent uncompressed in 10 ms). The request is the server's own object.

@@ -192,6 +192,34 @@ void WritePlan(const synth::Building& b, const synth::BuildingOptions& o, const 
   out << j.dump(2) << "\n";
 }
 
+// The truth's floors and rooms (each room's box inside its walls), and the building's floor
+// count and area. Returns the room ids, by the building's room index.
+std::vector<int64_t> WriteTruthFloorsAndRooms(db::Database& db, int64_t building_id,
+                                              const synth::Building& b,
+                                              const synth::BuildingOptions& bo, int floors) {
+  std::vector<int64_t> floor_ids;
+  for (int f = 0; f < floors; ++f) {
+    db.Prepare(sql::kInsertFloor)
+        .Run(building_id, f, f * bo.storey_height, f * bo.storey_height + bo.ceiling_height);
+    floor_ids.push_back(db.LastInsertRowId());
+  }
+  double total_area = 0;
+  std::vector<int64_t> room_ids;
+  db::Statement insert_room = db.Prepare(sql::kInsertRoom);
+  for (size_t i = 0; i < b.rooms.size(); ++i) {
+    const auto& room = b.rooms[i];
+    const synth::Rect in = room.rect.Grow(-0.05);
+    const double h = bo.ceiling_height;
+    total_area += in.Area();
+    insert_room.Run(building_id, floor_ids[room.floor], "room_" + std::to_string(i), room.category,
+                    in.Area(), 0.5 * (in.x0 + in.x1), 0.5 * (in.y0 + in.y1), room.z0 + h / 2,
+                    in.Width(), in.Depth(), h, in.Area() * h);
+    room_ids.push_back(db.LastInsertRowId());
+  }
+  db.Prepare(sql::kUpdateBuildingGt).Run(building_id, floors, total_area);
+  return room_ids;
+}
+
 }  // namespace
 
 SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
@@ -279,26 +307,7 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   db::StageScope scope(*db, "synth", {});  // a new file: nothing to clear
   scope.ClearOutputs();
   const int64_t building_id = WriteScanRows(*db, scan, scanned);
-  std::vector<int64_t> floor_ids;
-  for (int f = 0; f < o.floors; ++f) {
-    db->Prepare(sql::kInsertFloor)
-        .Run(building_id, f, f * bo.storey_height, f * bo.storey_height + bo.ceiling_height);
-    floor_ids.push_back(db->LastInsertRowId());
-  }
-  double total_area = 0;
-  std::vector<int64_t> room_ids;
-  db::Statement insert_room = db->Prepare(sql::kInsertRoom);
-  for (size_t i = 0; i < b.rooms.size(); ++i) {
-    const auto& room = b.rooms[i];
-    const synth::Rect in = room.rect.Grow(-0.05);
-    const double h = bo.ceiling_height;
-    total_area += in.Area();
-    insert_room.Run(building_id, floor_ids[room.floor], "room_" + std::to_string(i), room.category,
-                    in.Area(), 0.5 * (in.x0 + in.x1), 0.5 * (in.y0 + in.y1), room.z0 + h / 2,
-                    in.Width(), in.Depth(), h, in.Area() * h);
-    room_ids.push_back(db->LastInsertRowId());
-  }
-  db->Prepare(sql::kUpdateBuildingGt).Run(building_id, o.floors, total_area);
+  const std::vector<int64_t> room_ids = WriteTruthFloorsAndRooms(*db, building_id, b, bo, o.floors);
 
   // Objects: box and surface area from the exact geometry.
   std::vector<std::vector<uint32_t>> object_faces(b.objects.size());
