@@ -41,7 +41,7 @@ int RunSynth(int argc, char** argv) {
   PrintSynth(native, Synthesize(native, o));
   const LayoutResult r = format.write_layout(native, out);
   std::printf("%s layout: %s (%zu panoramas, %zu objects, %zu rooms in its annotations)\n",
-              r.format.c_str(), r.folder.c_str(), r.panoramas, r.objects, r.rooms);
+              format.name.c_str(), r.folder.c_str(), r.panoramas, r.objects, r.rooms);
   return 0;
 }
 

@@ -63,10 +63,7 @@ int RunExport(int argc, char** argv) {
   for (const auto& [split, n] : r.per_split)
     std::printf("  split %s: %zu views\n", split.c_str(), n);
   for (const auto& [p, n] : r.per_predicate) std::printf("  %-13s %zu\n", p.c_str(), n);
-  if (std::find(o.formats.begin(), o.formats.end(), "sgg") != o.formats.end()) {
-    std::printf("sgg: %s/sgg/ (num_val_im = %zu: its val images come first)\n", out.c_str(),
-                r.sgg_num_val);
-  }
+  for (const std::string& note : r.notes) std::printf("%s\n", note.c_str());
   return 0;
 }
 

@@ -202,9 +202,7 @@ TEST(DatasetFormatTable, AThrowAwayFormatBuildsEndToEnd) {
   DatasetFormats formats = DefaultDatasetFormats();
   formats.push_back({"flat", "a native scan under inner/",
                      [](const std::string& src, const SourceOptions& o) {
-                       Scan s = ReadScan(src + "/inner", {o.quaternion_tolerance});
-                       s.format = "flat";
-                       return s;
+                       return ReadScan(src + "/inner", {o.quaternion_tolerance});
                      },
                      [](const std::filesystem::path& d) { return d / "flat.txt"; }, nullptr});
   BuildOptions o;

@@ -31,7 +31,9 @@ void SourceOptions::Check() const {
 
 Scan ReadSource(const std::string& src, const SourceOptions& options) {
   options.Check();
-  Scan scan = FindDatasetFormat(options.Table(), options.format).read(src, options);
+  const DatasetFormat& format = FindDatasetFormat(options.Table(), options.format);
+  Scan scan = format.read(src, options);
+  scan.format = format.name;  // the building's source_format
   if (!options.building.empty()) scan.name = options.building;
   return scan;
 }

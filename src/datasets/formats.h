@@ -16,7 +16,6 @@ struct SourceOptions;
 // What `sg3d synth --layout` wrote.
 struct LayoutResult {
   std::string folder;  // the dataset folder to give `sg3d ingest --format`
-  std::string format;
   size_t panoramas = 0, objects = 0, rooms = 0;
 };
 

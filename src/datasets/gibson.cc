@@ -83,7 +83,6 @@ Scan ReadGibson(const std::string& src, const SourceOptions& options) {
                                 ? fs::path(src).lexically_normal().parent_path().filename().string()
                                 : fs::path(src).lexically_normal().filename().string();
   Scan scan;
-  scan.format = "gibson";
   scan.dir = src;
   scan.name = model;
   scan.mesh_file = "mesh.obj";

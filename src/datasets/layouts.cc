@@ -200,7 +200,7 @@ LayoutResult WriteGibson(const Source& s, const fs::path& root) {
   const std::string npz = (dir / ("3DSceneGraph_" + model + ".npz")).string();
   RunNpzHelper({"write", spec_path.string(), npz}, npz);
   fs::remove(spec_path);
-  return {dir.string(), "gibson", s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
+  return {dir.string(), s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
 }
 
 std::string Lookup2d3ds(const std::vector<std::pair<std::string, std::string>>& table,
@@ -290,7 +290,7 @@ LayoutResult Write2d3ds(const Source& s, const fs::path& root) {
         {"room", room_tag + "_1"}};
     WriteJson(pose, (dir / "pano" / "pose" / (stem + "_domain_pose.json")).string());
   }
-  return {dir.string(), "2d3ds", s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
+  return {dir.string(), s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
 }
 
 std::string Hashed(std::string s) {  // .house labels write spaces as '#'
@@ -500,7 +500,7 @@ LayoutResult WriteMatterport(const Source& s, const fs::path& root) {
     h << "E  " << o << " " << o << " " << o + 1 << "  0  0 0 0  0 0 0 0 0 0  0 0 0 0 0\n";
   }
   if (!h) Fail(house, ".house: write failed");
-  return {dir.string(), "matterport", s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
+  return {dir.string(), s.scan.panoramas.size(), s.objects.size(), s.rooms.size()};
 }
 
 // ZInD's room labels are free text: the word each scene category is written as (one the
@@ -614,7 +614,7 @@ LayoutResult WriteZind(const Source& s, const fs::path& root) {
                     {"redraw", Json::object()},
                     {"floorplan_to_redraw_transformation", Json::object()}};
   WriteJson(root_json, (dir / "zind_data.json").string());
-  return {dir.string(), "zind", panos, 0, rooms};
+  return {dir.string(), panos, 0, rooms};
 }
 
 }  // namespace

@@ -437,7 +437,6 @@ Scan ReadMatterport(const std::string& src, const SourceOptions& options) {
   if (house_id.empty()) house_id = fs::path(src).lexically_normal().parent_path().filename();
   const fs::path dir(src);
   Scan scan;
-  scan.format = "matterport";
   scan.dir = src;
   scan.name = house_id;
   scan.mesh_file = "house_segmentations/" + house_id + ".ply";

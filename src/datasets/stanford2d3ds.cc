@@ -125,7 +125,6 @@ std::string StemOf(const std::string& file) {
 Scan Read2d3ds(const std::string& src, const SourceOptions& options) {
   if (!fs::is_directory(src)) Fail(src, ": not a 2D-3D-S area folder (no such directory)");
   Scan scan;
-  scan.format = "2d3ds";
   scan.dir = src;
   scan.name = fs::path(src).lexically_normal().filename().string();
   if (scan.name.empty()) scan.name = fs::path(src).lexically_normal().parent_path().filename();

@@ -283,7 +283,6 @@ Scan ReadZind(const std::string& src, const SourceOptions& options) {
   std::string home = fs::path(src).lexically_normal().filename().string();
   if (home.empty()) home = fs::path(src).lexically_normal().parent_path().filename();
   Scan scan;
-  scan.format = "zind";
   scan.dir = src;
   scan.name = home;
   scan.json_path = (fs::path(src) / "zind_data.json").string();

@@ -57,6 +57,7 @@ struct ExportResult {
   size_t sgg_num_val = 0;  // the sgg loaders' num_val_im: val images come first
   size_t resumed = 0;      // views taken from an earlier run (--resume)
   std::map<std::string, size_t> per_predicate, per_split;
+  std::vector<std::string> notes;  // lines the writers add for people (what a loader assumes)
 };
 
 class ExportWriter;  // export/writer.h

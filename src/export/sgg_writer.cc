@@ -254,6 +254,8 @@ class SggWriter : public ExportWriter {
   void End(ExportResult* result) override {
     WriteSgg(*images_, boxes_, relationships_, begin_->out, begin_->categories, begin_->materials,
              &result->sgg_num_val);
+    result->notes.push_back("sgg: " + (begin_->out / "sgg").string() + "/ (num_val_im = " +
+                            std::to_string(result->sgg_num_val) + ": its val images come first)");
   }
 
  private:
