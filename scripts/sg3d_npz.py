@@ -11,10 +11,69 @@
 #                                  (synthetic buildings in the Gibson layout, tests)
 #
 # Errors go to stderr as one line naming the file and the key, exit status 2.
+#
+# The 'output' entry is a pickle, and a pickle can name any function to call: it is read with an
+# unpickler that admits only the numpy and builtin types the release's files are made of
+# (SAFE_GLOBALS) and refuses anything else, naming it, before anything runs. sg3d runs this
+# script with python3 -I: no PYTHON* variables, no user site, not its own folder on the path.
 import json
+import pickle
 import sys
+import zipfile
 
 import numpy as np
+
+# (module, name) pairs a 3D Scene Graph annotation's pickle may name: numpy arrays, dtypes and
+# scalars (numpy 1 and 2 spell the module differently), bytes as Python 3 pickles them, and
+# plain containers. Nothing here runs code chosen by the file.
+SAFE_GLOBALS = {
+    ("numpy.core.multiarray", "_reconstruct"), ("numpy._core.multiarray", "_reconstruct"),
+    ("numpy.core.multiarray", "scalar"), ("numpy._core.multiarray", "scalar"),
+    ("numpy.core.numeric", "_frombuffer"), ("numpy._core.numeric", "_frombuffer"),
+    ("numpy", "ndarray"), ("numpy", "dtype"),
+    ("_codecs", "encode"),
+    ("builtins", "set"), ("builtins", "frozenset"), ("builtins", "complex"),
+    ("collections", "OrderedDict"),
+}
+
+
+class RestrictedUnpickler(pickle.Unpickler):
+    def find_class(self, module, name):
+        if (module, name) in SAFE_GLOBALS:
+            return super().find_class(module, name)
+        raise pickle.UnpicklingError(
+            "refused to load %s.%s: a 3D Scene Graph annotation holds only numpy arrays, "
+            "numbers, strings, lists and dicts" % (module, name))
+
+
+def load_output(npz_path):
+    """The 'output' entry of the archive, unpickled with RestrictedUnpickler."""
+    try:
+        archive = zipfile.ZipFile(npz_path)
+    except Exception as e:  # not a zip, truncated
+        fail(npz_path, "not a numpy archive: %s" % e)
+    with archive:
+        if "output.npy" not in archive.namelist():
+            fail(npz_path, "no 'output' entry (expected the release's dict under 'output')")
+        with archive.open("output.npy") as f:
+            try:
+                version = np.lib.format.read_magic(f)
+                header = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                          else np.lib.format.read_array_header_2_0)
+                shape, fortran, dtype = header(f)
+            except Exception as e:
+                fail(npz_path, "'output' is not a numpy array: %s" % e)
+            if not dtype.hasobject:
+                fail(npz_path, "'output' holds a %s array, expected a pickled dict" % dtype)
+            try:
+                value = RestrictedUnpickler(f, encoding="ASCII").load()
+            except pickle.UnpicklingError as e:
+                fail(npz_path, "'output': %s" % e)
+            except Exception as e:
+                fail(npz_path, "'output' does not hold a pickled dict: %s" % e)
+    if isinstance(value, np.ndarray) and value.shape == ():
+        value = value.item()
+    return value
 
 
 def fail(path, message):
@@ -65,16 +124,7 @@ def segmentation(building, key, path):
 
 
 def read(npz_path, out_dir):
-    try:
-        archive = np.load(npz_path, allow_pickle=True)
-    except Exception as e:  # not a zip, not a numpy archive, truncated
-        fail(npz_path, "not a numpy archive: %s" % e)
-    if "output" not in archive.files:
-        fail(npz_path, "no 'output' entry (expected the release's dict under 'output')")
-    try:
-        data = archive["output"].item()
-    except Exception as e:
-        fail(npz_path, "'output' does not hold a pickled dict: %s" % e)
+    data = load_output(npz_path)
     if not isinstance(data, dict):
         fail(npz_path, "'output' holds %s, expected a dict" % type(data).__name__)
     for key in ("building", "room", "object"):

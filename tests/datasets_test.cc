@@ -134,6 +134,48 @@ TEST(Gibson, BadFilesAreRefusedNamingFileLineAndField) {
   EXPECT_EQ(testing::Lines(e), 0u) << e;
 }
 
+// An annotation is data, never code: a pickle that names os.system is refused, naming what it
+// asked for, before it can run; and the helper imports nothing from PYTHONPATH or its folder.
+TEST(Gibson, AnAnnotationThatWouldRunCodeIsRefusedBeforeItRuns) {
+  TempDir t;
+  ASSERT_TRUE(SynthLayout(t / "s", "gibson", 2, 128));
+  const std::string model = t / "s/Synthville", marker = t / "PWNED";
+  // The same structure as the release's, with one object whose pickle calls os.system.
+  const auto made = testing::RunCommand(
+      "/usr/bin/python3 -c " +
+      ShellQuote("import numpy as np, os, sys\n"
+                 "class Evil:\n"
+                 "    def __reduce__(self): return (os.system, ('touch ' + sys.argv[2],))\n"
+                 "a = np.empty((), dtype=object)\n"
+                 "a[()] = {'building': {'name': Evil()}, 'room': {}, 'object': {}}\n"
+                 "np.savez(sys.argv[1], output=a)\n") +
+      " " + ShellQuote(model + "/3DSceneGraph_Synthville.npz") + " " + ShellQuote(marker));
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const auto r = RunSg3d("ingest " + ShellQuote(model) + " --format gibson --db " +
+                         ShellQuote(t / "x.db"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("3DSceneGraph_Synthville.npz: 'output': refused to load posix.system"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(testing::Lines(r.err), 1u) << r.err;
+  EXPECT_FALSE(fs::exists(marker)) << "the pickle ran";
+  EXPECT_FALSE(fs::exists(t / "x.db"));
+}
+
+TEST(Gibson, TheHelperImportsNothingFromThePythonPath) {
+  TempDir t;
+  ASSERT_TRUE(SynthLayout(t / "s", "gibson", 2, 128));
+  // A json.py where Python would look first if it searched PYTHONPATH (the helper imports json).
+  fs::create_directories(t / "evil");
+  WriteFile(t / "evil/json.py", "open('" + std::string(t / "PWNED") + "', 'w').write('x')\n");
+  const auto r = testing::RunCommand("PYTHONPATH=" + ShellQuote(t / "evil") + " " +
+                                     ShellQuote(SG3D_BINARY) + " ingest " +
+                                     ShellQuote(t / "s/Synthville") + " --format gibson --db " +
+                                     ShellQuote(t / "x.db"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(t / "PWNED")) << "the helper imported PYTHONPATH's json.py";
+}
+
 TEST(Stanford2d3ds, MaterialNamesAndVocabularies) {
   const Stanford2d3dsLabel l = ParseStanford2d3dsLabel("chair_12_office_3_1");
   EXPECT_TRUE(l.valid);

@@ -5,8 +5,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <atomic>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -96,17 +98,22 @@ void RunNpzHelper(const std::vector<std::string>& args, const std::string& what)
   // Debian's python3 (/usr/bin) has python3-numpy; another python3 first on PATH may not.
   const std::string python =
       fs::exists("/usr/bin/python3") ? std::string("/usr/bin/python3") : std::string("python3");
-  static std::atomic<int> runs{0};
-  const fs::path dir = fs::temp_directory_path() /
-                       ("sg3d-npz-" + std::to_string(::getpid()) + "-" + std::to_string(runs++));
-  fs::create_directories(dir);
+  // A fresh private folder (mkdtemp: a random name, mode 0700), never one another user could
+  // have made beforehand, and python3 -I: neither the script's folder nor PYTHON* variables nor
+  // the user's site packages are searched for the modules it imports.
+  std::string name = (fs::temp_directory_path() / "sg3d-npz-XXXXXX").string();
+  if (!::mkdtemp(name.data())) {
+    Fail(what, ": cannot make a private temporary folder in ", fs::temp_directory_path().string(),
+         ": ", std::strerror(errno));
+  }
+  const fs::path dir = name;
   const fs::path script = dir / "sg3d_npz.py", errors = dir / "stderr.txt";
   {
     std::ofstream out(script);
     out << sql::kSg3dNpz;
     if (!out) Fail(script.string(), ": cannot write the annotation helper");
   }
-  std::vector<std::string> argv_s = {python, script.string()};
+  std::vector<std::string> argv_s = {python, "-I", script.string()};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : argv_s) argv.push_back(a.data());
