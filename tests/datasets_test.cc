@@ -466,6 +466,18 @@ TEST(Zind, BadFilesAreRefusedNamingTheField) {
   WriteFile(path, bad.dump());
   e = ErrorOf([&] { ReadSource(t / "000", o); });
   EXPECT_NE(e.find("no room with a scale in metres"), std::string::npos) << e;
+  // An image path must stay in the home's folder: neither '..' nor an absolute path is taken.
+  for (const std::string escape : {"../../other/pano_000.jpg", "panos/../../x.jpg", "/etc/x.jpg"}) {
+    bad = good;
+    bad["merger"]["floor_01"]["complete_room_01"]["partial_room_01"]["pano_1"]["image_path"] =
+        escape;
+    WriteFile(path, bad.dump());
+    e = ErrorOf([&] { ReadSource(t / "000", o); });
+    EXPECT_NE(e.find("pano_1: image_path '" + escape + "'"), std::string::npos) << e;
+    EXPECT_TRUE(e.find("leaves its folder") != std::string::npos ||
+                e.find("is absolute") != std::string::npos)
+        << e;
+  }
 }
 
 TEST(Matterport, BadHouseFilesAreRefusedNamingTheRecord) {
@@ -488,6 +500,18 @@ TEST(Matterport, BadHouseFilesAreRefusedNamingTheRecord) {
   WriteFile(house, bad);
   e = ErrorOf([&] { ReadSource(t / "synthHouse1", o); });
   EXPECT_NE(e.find(".house version '2.0', expected 1.1"), std::string::npos) << e;
+  // A panorama name becomes the stitched panorama's file name: one that would write outside the
+  // work folder is refused before anything is stitched.
+  bad = text;
+  const size_t name = bad.find("\nP  ") + 4;
+  bad.replace(name, bad.find(' ', name) - name, "../../../escaped");
+  WriteFile(house, bad);
+  e = ErrorOf([&] { ReadSource(t / "synthHouse1", o); });
+  EXPECT_NE(e.find("panorama 0: the name '../../../escaped' contains a path separator"),
+            std::string::npos)
+      << e;
+  EXPECT_FALSE(fs::exists(t / "escaped.jpg"));
+  EXPECT_FALSE(fs::exists(t / "work/escaped.jpg"));
 }
 
 // import → build → eval: a build from the Gibson layout scores as the native scan's build does

@@ -24,6 +24,7 @@
 #include "scan/image_header.h"
 #include "scan/mesh_io.h"
 #include "util/error.h"
+#include "util/limits.h"
 #include "util/progress.h"
 
 namespace sg3d {
@@ -185,6 +186,10 @@ House ReadHouse(const std::string& path) {
     t.Expect("P");
     House::Panorama p;
     p.name = t.Word("the panorama name");
+    // Names become the stitched panoramas' file names: checked before any path is made.
+    if (const std::string_view problem = limits::NameProblem(p.name); !problem.empty()) {
+      Fail(path, ": panorama ", i, ": the name '", p.name, "' ", problem);
+    }
     t.Int("panorama_index");
     p.region = static_cast<int>(t.Int("region_index"));
     t.Skip(1, "a zero");

@@ -13,6 +13,7 @@
 #include "scan/image_header.h"
 #include "scan/mesh_io.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace sg3d {
 
@@ -356,6 +357,10 @@ Scan ReadZind(const std::string& src, const SourceOptions& options) {
           const Json& image = Field(pano, "image_path", where);
           if (!image.is_string()) Fail(where, ": image_path: expected a string");
           cam.file = image.get<std::string>();
+          if (const std::string_view problem = limits::RelativePathProblem(cam.file);
+              !problem.empty()) {
+            Fail(where, ": image_path '", cam.file, "' ", problem);
+          }
           cam.path = (fs::path(src) / cam.file).string();
           cam.name = fs::path(cam.file).stem().string();
           if (!FileExists(cam.path)) {

@@ -54,4 +54,24 @@ inline std::string_view NameProblem(std::string_view name) {
   return "";
 }
 
+// A path a dataset file gives relative to its own folder (ZInD's image_path): relative, with no
+// ".." component and no control character, so it cannot leave the folder. Returns what is
+// wrong, or "".
+inline std::string_view RelativePathProblem(std::string_view path) {
+  if (path.empty()) return "is empty";
+  if (path.front() == '/' || path.front() == '\\') return "is absolute (it must stay in the folder)";
+  size_t start = 0;
+  while (start <= path.size()) {
+    const size_t end = path.find_first_of("/\\", start);
+    const std::string_view part = path.substr(start, end == std::string_view::npos ? end : end - start);
+    if (part == "..") return "leaves its folder ('..')";
+    if (end == std::string_view::npos) break;
+    start = end + 1;
+  }
+  for (unsigned char c : path) {
+    if (c < 0x20 || c == 0x7f) return "contains a control character";
+  }
+  return "";
+}
+
 }  // namespace sg3d::limits
