@@ -175,12 +175,24 @@ TEST_F(Batch, SlurmScriptParallelLineAndArraySpecs) {
   EXPECT_TRUE(fs::is_directory(manifest + ".logs"));
   const auto p =
       RunSg3d("batch parallel " + ShellQuote(manifest) + " --jobs 3 --sshlogin 2/node1,2/node2");
-  EXPECT_NE(p.out.find("parallel --jobs 3 --joblog " + manifest +
+  EXPECT_NE(p.out.find("parallel -q --jobs 3 --joblog " + manifest +
                        ".joblog --sshlogin "
                        "2/node1,2/node2 "),
             std::string::npos)
       << p.out;
   EXPECT_NE(p.out.find("batch run-one " + manifest + " --index {} ::: $(seq 1 3)"),
+            std::string::npos);
+  // A newline in a path would be a command of its own in either script: refused, naming it.
+  EXPECT_NE(ErrorOf([&] { SlurmScript("/x\ntouch INJECTED\n/m.jsonl", 3, {}); })
+                .find("the manifest's path: '/x"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ParallelCommand("/x\ny/m.jsonl", 3, 2, "", ""); })
+                .find("holds a control character"),
+            std::string::npos);
+  SlurmOptions spaced;
+  spaced.partition = "a b";
+  EXPECT_NE(ErrorOf([&] { SlurmScript(manifest, 3, spaced); })
+                .find("--partition: 'a b' holds a space, which a #SBATCH line cannot carry"),
             std::string::npos);
   EXPECT_EQ(ArraySpec({1, 2, 3, 5, 7, 8}), "1-3,5,7-8");
   EXPECT_EQ(ArraySpec({4}), "4");
@@ -229,16 +241,24 @@ TEST_F(Batch, SlurmArrayBuildsTheManifestAndResubmitsItsFailures) {
   EXPECT_EQ(RunSg3d("batch status " + ShellQuote(manifest) + " --array").out, "\n");
 }
 
-// The GNU parallel line, run as printed, builds the manifest.
+// The GNU parallel line, run as printed, builds the manifest, wherever it lies: a folder whose
+// name holds a space, quotes and a shell command is one word to both shells, and runs nothing.
 TEST_F(Batch, ParallelLineBuildsTheManifest) {
   if (RunCommand("command -v parallel").exit_code != 0) {
     GTEST_SKIP() << "GNU parallel is not installed (scripts/install-deps installs it)";
   }
   const std::string db_dir = dir_->path() + "/db6";
-  const std::string manifest = Plan(db_dir);
+  const std::string planned = Plan(db_dir);
+  TempDir cwd;
+  const std::string hostile = cwd / "a b;touch INJECTED;'c'$(touch INJECTED2)";
+  fs::create_directories(hostile);
+  const std::string manifest = hostile + "/m.jsonl";
+  fs::copy_file(planned, manifest);
   const auto line = RunSg3d("batch parallel " + ShellQuote(manifest) + " --jobs 2");
   ASSERT_EQ(line.exit_code, 0);
-  const auto r = RunCommand("bash -c " + ShellQuote(line.out));
+  const auto r = RunCommand("cd " + ShellQuote(cwd.path()) + " && bash -c " + ShellQuote(line.out));
+  EXPECT_FALSE(fs::exists(cwd / "INJECTED")) << line.out;
+  EXPECT_FALSE(fs::exists(cwd / "INJECTED2")) << line.out;
   EXPECT_EQ(r.exit_code, 0) << r.err;
   for (const std::string b : {"b1", "b2", "b3"}) EXPECT_EQ(StagesDone(db_dir + "/" + b + ".db"), 8);
   EXPECT_EQ(Count(ReadFile(manifest + ".joblog"), "batch run-one"), 3u);

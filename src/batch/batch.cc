@@ -147,6 +147,21 @@ std::string Shell(const std::string& s) {
   return out + "'";
 }
 
+// A value that goes into a generated script: no control character (a newline would start a
+// command of its own), and, on a #SBATCH line, which sbatch splits at white space and the shell
+// never reads, no white space either. Fails naming what it is.
+void CheckScriptValue(const std::string& value, const std::string& what, bool sbatch_line) {
+  for (unsigned char c : value) {
+    if (c < 0x20 || c == 0x7f) {
+      Fail(what, ": '", value, "' holds a control character (a newline would be a command of ",
+           "its own in the script); refused");
+    }
+    if (sbatch_line && c == ' ') {
+      Fail(what, ": '", value, "' holds a space, which a #SBATCH line cannot carry");
+    }
+  }
+}
+
 }  // namespace
 
 const char* StateName(BuildState state) {
@@ -415,6 +430,13 @@ std::string SlurmScript(const std::string& manifest, size_t count, const SlurmOp
   const std::string m = fs::absolute(manifest).string();
   const std::string logs = o.log_dir.empty() ? m + ".logs" : fs::absolute(o.log_dir).string();
   const std::string sg3d = o.sg3d.empty() ? SelfBinary() : o.sg3d;
+  CheckScriptValue(m, "the manifest's path", false);
+  CheckScriptValue(sg3d, "--sg3d", false);
+  CheckScriptValue(logs, o.log_dir.empty() ? "the log folder (MANIFEST.logs; give --log-dir)"
+                                           : "--log-dir", true);
+  CheckScriptValue(o.mem, "--mem", true);
+  CheckScriptValue(o.time, "--time", true);
+  CheckScriptValue(o.partition, "--partition", true);
   std::ostringstream s;
   s << "#!/bin/bash\n"
     << "# sg3d batch: one Slurm array task per building of " << m << " (docs/BATCH.md).\n"
@@ -439,8 +461,13 @@ std::string ParallelCommand(const std::string& manifest, size_t count, int jobs,
                             const std::string& sshlogin, const std::string& sg3d_binary) {
   const std::string m = fs::absolute(manifest).string();
   const std::string sg3d = sg3d_binary.empty() ? SelfBinary() : sg3d_binary;
+  CheckScriptValue(m, "the manifest's path", false);
+  CheckScriptValue(sg3d, "--sg3d", false);
+  CheckScriptValue(sshlogin, "--sshlogin", false);
+  // GNU parallel joins its command's words and gives them to a shell again: -q quotes them for
+  // that shell, so the words quoted here for the shell reading this line stay one word each.
   std::ostringstream s;
-  s << "parallel --jobs " << jobs << " --joblog " << Shell(m + ".joblog");
+  s << "parallel -q --jobs " << jobs << " --joblog " << Shell(m + ".joblog");
   if (!sshlogin.empty()) s << " --sshlogin " << Shell(sshlogin);
   s << " " << Shell(sg3d) << " batch run-one " << Shell(m) << " --index {} ::: $(seq 1 " << count
     << ")";

@@ -84,10 +84,14 @@ struct SlurmOptions {
   std::string log_dir;    // one log per task (%a: array index); default MANIFEST.logs
   std::string sg3d;       // the sg3d binary the tasks run; default this process's own
 };
-// A Slurm job-array script: one task per manifest line running `sg3d batch run-one`.
+// A Slurm job-array script: one task per manifest line running `sg3d batch run-one`. Paths are
+// quoted for the shell; a path or value with a control character (anywhere) or a space (on a
+// #SBATCH line) is refused, naming it.
 std::string SlurmScript(const std::string& manifest, size_t count, const SlurmOptions& options);
 
-// The GNU parallel command line running the manifest (--jobs, --sshlogin for many machines).
+// The GNU parallel command line running the manifest (--jobs, --sshlogin for many machines),
+// every word quoted for the shell that reads it and for the one parallel runs (-q). Fails for a
+// path or value with a control character, which no quoting carries safely.
 std::string ParallelCommand(const std::string& manifest, size_t count, int jobs,
                             const std::string& sshlogin, const std::string& sg3d);
 
