@@ -35,6 +35,11 @@ TEST(FrameSet, PaperAndCubeSets) {
   ASSERT_EQ(custom.size(), 2u);
   EXPECT_EQ(custom[1].size, 400);
   EXPECT_THROW(MakeFrameSet("paper226"), Error);
+  // Angles that are not finite are refused naming them, not passed to the ray caster.
+  for (const std::string bad : {"nan:0:90", "inf:0:90", "-inf:0:90", "0:nan:90", "0:inf:90",
+                                "0:0:nan", "0:0:inf", "400:0:90"}) {
+    EXPECT_THROW(MakeFrameSet(bad), Error) << bad;
+  }
   EXPECT_THROW(MakeFrameSet("10:5"), Error);
   EXPECT_THROW(MakeFrameSet("10:5:200"), Error);
   EXPECT_THROW(MakeFrameSet("10:5:60,10:5:60"), Error);

@@ -65,9 +65,15 @@ std::vector<FrameSpec> MakeFrameSet(const std::string& name) {
       Fail("--frames: '", item, "' is not yaw:pitch:fov[:size] (degrees, pixels)");
     }
     f.size = size;
+    // NaN and infinities fail every comparison below (nan or inf yaws reached the ray caster).
+    if (!(std::abs(f.yaw_deg) <= 360)) {
+      Fail("--frames: '", item, "': yaw must be a finite angle in [-360, 360] degrees");
+    }
     if (!(f.fov_deg > 1 && f.fov_deg < 170))
       Fail("--frames: '", item, "': FoV must be in (1, 170)");
-    if (std::abs(f.pitch_deg) > 90) Fail("--frames: '", item, "': pitch must be in [-90, 90]");
+    if (!(std::abs(f.pitch_deg) <= 90)) {
+      Fail("--frames: '", item, "': pitch must be in [-90, 90]");
+    }
     if (f.size < 16 || f.size > 4096) Fail("--frames: '", item, "': size must be 16..4096");
     out.push_back(f);
   }
