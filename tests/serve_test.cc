@@ -128,6 +128,8 @@ TEST_F(Serve, EveryReadEndpointAnswersWithTheDatabasesRows) {
   for (const json& ob : plan["objects"]) EXPECT_EQ(ob["corners"].size(), 8u);
   EXPECT_EQ(plan["cameras"].size(), static_cast<size_t>(Int(*db, "SELECT count(*) FROM camera")));
   s.Get("/api/plan/7", 404);
+  s.Get("/api/plan/4294967296", 404);  // not floor 0 cut to 32 bits
+  s.Get("/api/plan/99999999999999999999", 400);
   // Lists and pages.
   const json objects = s.Get("/api/objects");
   ASSERT_EQ(objects.size(), static_cast<size_t>(Int(*db, "SELECT count(*) FROM object")));

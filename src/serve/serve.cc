@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -646,7 +647,14 @@ void Server::Impl::ReadRoutes() {
                          {"reviews", {"accepted", "rejected", "unreviewed"}}};
            }));
   http.Get(R"(/api/plan/(-?\d+))", json([this](const httplib::Request& req) {
-             return Plan(static_cast<int>(IdOf(req)));
+             // Floor numbers are ints: a number beyond one names no floor (it was cut to 32
+             // bits, and 4294967296 answered floor 0).
+             const int64_t number = IdOf(req);
+             if (number < std::numeric_limits<int>::min() ||
+                 number > std::numeric_limits<int>::max()) {
+               throw HttpError{404, "no floor " + std::to_string(number)};
+             }
+             return Plan(static_cast<int>(number));
            }));
   http.Get("/api/objects",
            json([this](const auto&) { return Rows(*db, sql::kServeObjects); }));
