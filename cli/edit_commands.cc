@@ -1,6 +1,7 @@
 // sg3d set, merge, split and undo: people's edits (src/edits), with the reruns they make stale
 // (pipeline/review.h).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -17,6 +18,9 @@ namespace {
 
 // "3,7,10-12" → 3, 7, 10, 11, 12 (face ids; empty items are skipped); throws naming `flag` for
 // anything else.
+// A hand-listed face set is bounded before it is expanded: a range 0-1e12 would never end.
+constexpr int64_t kMaxListedFaces = 10'000'000;
+
 std::vector<int64_t> ParseFaceList(const std::string& text, const std::string& flag) {
   std::vector<int64_t> out;
   std::stringstream in(text);
@@ -33,11 +37,19 @@ std::vector<int64_t> ParseFaceList(const std::string& text, const std::string& f
         b = std::stoll(token.substr(dash + 1), &used);
         if (used != token.substr(dash + 1).size() || b < a) throw std::invalid_argument(token);
       }
+      if (b - a >= kMaxListedFaces - static_cast<int64_t>(out.size())) {
+        Fail(flag, ": more than ", kMaxListedFaces, " faces listed");
+      }
       for (int64_t f = a; f <= b; ++f) out.push_back(f);
-    } catch (const std::exception&) {
+    } catch (const std::invalid_argument&) {
+      Fail(flag, ": '", token, "' is not a face id or a range A-B of them");
+    } catch (const std::out_of_range&) {
       Fail(flag, ": '", token, "' is not a face id or a range A-B of them");
     }
   }
+  // Each face once, in order: "3,3" or overlapping ranges name one face once.
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 

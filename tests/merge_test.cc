@@ -457,6 +457,22 @@ TEST_F(Merge, ARerunMakesASplitAgain) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("--faces: 'x' is not a face id or a range A-B of them"), std::string::npos)
       << r.err;
+  // A face named twice is one face: the line counts the faces that moved.
+  int64_t object = 0, face = 0;
+  {
+    auto rdb = db::Database::Open(path, db::Database::Mode::kReadOnly);
+    object = Int(*rdb, "SELECT object_id FROM face_segment WHERE object_id IS NOT NULL "
+                       "GROUP BY object_id HAVING count(*) > 1 ORDER BY object_id LIMIT 1");
+    face = Int(*rdb, "SELECT min(face_id) FROM face_segment WHERE object_id = " + S(object));
+  }
+  r = RunSg3d("split " + path + " " + S(object) + " --faces " + S(face) + "," + S(face) + "," +
+              S(face) + "-" + S(face));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("1 faces of object " + S(object) + " split off", 0), 0u) << r.out;
+  // A range is bounded before it is expanded.
+  r = RunSg3d("split " + path + " " + S(object) + " --faces 0-1000000000000");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--faces: more than 10000000 faces listed"), std::string::npos) << r.err;
 }
 
 // A rerun from an earlier stage clears the nodes before the stage that makes them runs: people's
