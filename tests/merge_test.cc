@@ -309,6 +309,29 @@ TEST_F(Merge, TheCliMergesAtomicallyAndRerunsMakeMergesAgain) {
                     Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + S(now))),
                 static_cast<double>(united_faces), 0.1 * united_faces);
   }
+  // Column changes undo latest first: undoing an earlier one would drop the later one silently.
+  {
+    const std::string sets = Copy("sets.db");
+    ASSERT_EQ(RunSg3d("set " + sets + " object 1 class chair --by ann").exit_code, 0);
+    ASSERT_EQ(RunSg3d("set " + sets + " object 1 class couch --by bob").exit_code, 0);
+    auto sdb = db::Database::Open(sets, db::Database::Mode::kReadOnly);
+    const int64_t first = Int(*sdb, "SELECT min(id) FROM manual_change WHERE column = 'class'"),
+                  second = Int(*sdb, "SELECT max(id) FROM manual_change WHERE column = 'class'");
+    sdb.reset();
+    auto u = RunSg3d("undo " + sets + " " + S(first));
+    EXPECT_NE(u.exit_code, 0);
+    EXPECT_NE(u.err.find("was changed again by change " + S(second) + " (bob): undo that first"),
+              std::string::npos)
+        << u.err;
+    sdb = db::Database::Open(sets, db::Database::Mode::kReadOnly);
+    EXPECT_EQ(testing::Real(*sdb, "SELECT count(*) FROM object WHERE id = 1 AND class = 'couch'"),
+              1);
+    sdb.reset();
+    ASSERT_EQ(RunSg3d("undo " + sets + " " + S(second)).exit_code, 0);
+    sdb = db::Database::Open(sets, db::Database::Mode::kReadOnly);
+    EXPECT_EQ(testing::Real(*sdb, "SELECT count(*) FROM object WHERE id = 1 AND class = 'chair'"),
+              1);
+  }
   // The first change no longer applies; the carried one undoes.
   r = RunSg3d("undo " + path + " 1");
   EXPECT_NE(r.exit_code, 0);

@@ -126,6 +126,17 @@ std::pair<std::string, int64_t> UndoEdit(Database& db, int64_t change_id,
   e.clear = c.IsNull(3);
   if (!e.clear) e.value = c.Text(3);
   c.Reset();
+  // Latest first, as merges and splits: undoing an earlier change would take back the later
+  // one too, without a word.
+  Statement later = db.Prepare(sql::kLaterManualChange);
+  later.BindAll(e.node_type, e.id, e.key, change_id);
+  if (later.Step()) {
+    Fail("undo: change ", change_id, " (", e.node_type, " ", e.id, " ", e.key,
+         ") was changed again by change ", later.Int(0),
+         later.Text(1).empty() ? std::string() : " (" + later.Text(1) + ")",
+         ": undo that first");
+  }
+  later.Reset();
   // A verdict taken back to none is spelt as sg3d set spells it.
   if (e.clear && e.key == "review") e.value = "unreviewed", e.clear = false;
   e.changed_by = changed_by;

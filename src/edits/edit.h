@@ -36,8 +36,9 @@ int64_t FirstUnusedId(Database& db, const std::string& node_type);
 
 // Undoes column change `change_id` of manual_change: the column takes back the value it had
 // before that change, itself recorded as a change (signed `changed_by`). Fails naming the
-// change when there is none. Merges are undone by edits/merge.h UndoMerge. Returns the node's
-// type and id.
+// change when there is none, and when a later change of the same node's column exists (undo
+// that first: latest first, as merges and splits). Merges are undone by edits/merge.h
+// UndoMerge. Returns the node's type and id.
 std::pair<std::string, int64_t> UndoEdit(Database& db, int64_t change_id,
                                          const std::string& changed_by);
 

@@ -36,6 +36,12 @@ SELECT 'accepted' UNION ALL SELECT 'rejected' UNION ALL SELECT 'unreviewed';
 -- name: select_manual_change
 SELECT table_name, row_id, column, old_value FROM manual_change WHERE id = ?1;
 
+-- name: later_manual_change
+-- The latest change after ?4 of the same node's column: an undo of ?4 would silently drop it.
+SELECT id, coalesce(changed_by, '') FROM manual_change
+WHERE table_name = ?1 AND row_id = ?2 AND column = ?3 AND id > ?4
+ORDER BY id DESC LIMIT 1;
+
 -- name: first_unused_object_id
 -- Above every object id in the table or named by people's changes, user attributes or merges.
 SELECT 1 + max(coalesce((SELECT max(id) FROM object), 0),
