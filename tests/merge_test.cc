@@ -578,3 +578,41 @@ TEST_F(Merge, EditsWaitForTheStageThatMakesTheirNodes) {
 
 }  // namespace
 }  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+// Three writers at once, each setting one object's class 40 times: every set lands. A writer
+// that waits waits its busy timeout; none may fail at once with "database is locked" (a read left
+// open before BEGIN IMMEDIATE made SQLite refuse without waiting).
+TEST(ConcurrentEdits, EverySetFromParallelWritersLands) {
+  testing::TempDir dir;
+  const std::string scan = dir / "scan", path = dir / "b.db";
+  ASSERT_EQ(testing::RunSg3d("synth --out " + testing::ShellQuote(scan) +
+                             " --seed 2 --rooms 2 --pano-width 128")
+                .exit_code,
+            0);
+  ASSERT_EQ(testing::RunSg3d("build " + testing::ShellQuote(scan) + " --db " +
+                             testing::ShellQuote(path) + " --frames cube6 --until project")
+                .exit_code,
+            0);
+  const std::string sg3d = testing::ShellQuote(SG3D_BINARY), db = testing::ShellQuote(path);
+  std::string script = "fails=0; ";
+  for (int object = 1; object <= 3; ++object) {
+    script += "(for k in $(seq 1 20); do " + sg3d + " set " + db + " object " +
+              std::to_string(object) + " class chair > /dev/null || echo FAIL; " + sg3d + " set " +
+              db + " object " + std::to_string(object) +
+              " class couch > /dev/null || echo FAIL; done) & ";
+  }
+  script += "wait";
+  const auto r = testing::RunCommand("bash -c " + testing::ShellQuote(script) + " 2>&1");
+  EXPECT_EQ(r.out.find("FAIL"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("locked"), std::string::npos) << r.out;
+  auto rdb = db::Database::Open(path, db::Database::Mode::kReadOnly);
+  EXPECT_EQ(testing::Int(*rdb, "SELECT count(*) FROM manual_change WHERE column = 'class' AND "
+                               "row_id IN (1, 2, 3)"),
+            120);
+}
+
+}  // namespace
+}  // namespace sg3d

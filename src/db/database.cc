@@ -175,6 +175,12 @@ Database::~Database() {
 }
 
 void Database::Throw(const std::string& what) const {
+  // A snapshot that another process's commit made stale cannot become a write transaction:
+  // SQLite says so at once, without waiting (a read left open before a write; a bug here).
+  if (handle_ && sqlite3_extended_errcode(handle_) == SQLITE_BUSY_SNAPSHOT) {
+    Fail(path_, ": ", what, ": ", sqlite3_errmsg(handle_),
+         " (another process wrote to it while this one was reading; try again)");
+  }
   if (handle_ && (sqlite3_extended_errcode(handle_) & 0xff) == SQLITE_BUSY) {
     Fail(path_, ": ", what, ": ", sqlite3_errmsg(handle_),
          " (another process — a build, sg3d set, a shell in a transaction — has been writing to it "

@@ -59,10 +59,17 @@ std::string SettableColumns(const std::string& node_type) {
 }
 
 void ApplyEdit(Database& db, const Edit& e) {
-  Statement exists = db.Prepare(ExistsSql(e.node_type));
-  exists.BindAll(e.id);
-  if (!exists.Step()) Fail(db.path(), ": no ", e.node_type, " with id ", e.id);
+  // The write lock first, then every read: a read statement left open before BEGIN IMMEDIATE
+  // holds a snapshot that, once another process commits, can never become a write
+  // transaction, so SQLite answers SQLITE_BUSY at once instead of waiting its busy timeout
+  // (concurrent sg3d set lost edits within milliseconds).
+  const std::string_view exists_sql = ExistsSql(e.node_type);
   Transaction txn(db);
+  {
+    Statement exists = db.Prepare(exists_sql);
+    exists.BindAll(e.id);
+    if (!exists.Step()) Fail(db.path(), ": no ", e.node_type, " with id ", e.id);
+  }
   if (e.user_attribute) {
     if (e.key.empty()) Fail("set: the attribute key is empty");
     db.Prepare(sql::kSetUserAttribute)
