@@ -139,7 +139,7 @@ CameraSpec FrameCamera(const Pose& world_from_pano, const Eigen::Matrix3d& pano_
 CameraSpec CameraFromJson(const std::string& text) {
   json j;
   try {
-    j = json::parse(text);
+    j = json::parse(text, json_fields::DepthLimit("camera JSON"));
   } catch (const json::exception& e) {  // parse errors, and numbers beyond a double (1e400)
     Fail("camera JSON: not valid JSON (", e.what(), ")");
   }

@@ -10,7 +10,6 @@
 SQLITE_EXTENSION_INIT1
 #endif
 
-#include <charconv>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -18,6 +17,7 @@ SQLITE_EXTENSION_INIT1
 #include "query/extension.h"
 #include "query/table_function.h"
 #include "sql/query_sql.h"
+#include "util/json_fields.h"
 
 namespace sg3d::query {
 
@@ -45,7 +45,8 @@ void Connection::RefuseCatalog(sqlite3_value* v) {
   std::string building;
   if (sqlite3_value_type(v) == SQLITE_TEXT) {
     const nlohmann::json j =
-        nlohmann::json::parse(reinterpret_cast<const char*>(sqlite3_value_text(v)), nullptr, false);
+        nlohmann::json::parse(reinterpret_cast<const char*>(sqlite3_value_text(v)),
+                              json_fields::DepthLimit("camera JSON"), false);
     if (j.is_object() && j.contains("building") && j["building"].is_string()) {
       building = j["building"];
     }

@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "util/blob.h"
 #include "util/checksum.h"
 #include "util/error.h"
+#include "util/json_fields.h"
+#include "util/limits.h"
 #include "util/majority.h"
 #include "util/progress.h"
 #include "util/rle.h"
@@ -148,6 +151,35 @@ TEST(SameThings, MoreThanHalfBothWays) {
   const std::map<int64_t, int32_t> m = same.Matches();
   ASSERT_EQ(m.size(), 1u);
   EXPECT_EQ(m.at(10), 0);
+}
+
+}  // namespace
+}  // namespace sg3d
+
+namespace sg3d {
+namespace {
+
+// JSON from outside nests at most limits::kMaxJsonDepth levels: deeper text is refused while it
+// is parsed, naming its source, and shallower text parses as before.
+TEST(JsonDepth, DeeperThanTheLimitIsRefusedWhileParsing) {
+  auto nested = [](int depth) { return std::string(depth, '[') + std::string(depth, ']'); };
+  EXPECT_NO_THROW(nlohmann::json::parse(nested(limits::kMaxJsonDepth),
+                                        json_fields::DepthLimit("x.json")));
+  try {
+    nlohmann::json::parse(nested(200000), json_fields::DepthLimit("x.json"));
+    ADD_FAILURE() << "200 000 nested arrays parsed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("x.json: JSON nested deeper than 64 levels"),
+              std::string::npos)
+        << e.what();
+  }
+  // Objects count as arrays do, and ordered_json takes the same callback.
+  std::string objects;
+  for (int i = 0; i < 100; ++i) objects += "{\"a\":";
+  objects += "1" + std::string(100, '}');
+  EXPECT_THROW(nlohmann::ordered_json::parse(objects,
+                                             json_fields::DepthLimit<nlohmann::ordered_json>("y")),
+               Error);
 }
 
 }  // namespace

@@ -194,7 +194,7 @@ std::vector<BatchEntry> ReadManifest(const std::string& path) {
   for (size_t number = 1; std::getline(in, line); ++number) {
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
     const json_fields::Ctx ctx{path + ":" + std::to_string(number), ""};
-    const Json j = Json::parse(line, nullptr, false);
+    const Json j = Json::parse(line, json_fields::DepthLimit(ctx.file), false);
     if (j.is_discarded()) Fail(ctx.file, ": not a JSON object (one building per line)");
     json_fields::Object(j, ctx);
     BatchEntry e;
@@ -263,7 +263,7 @@ std::vector<BatchEntry> PlanBatch(const std::string& dataset_dir, const BatchPla
 BuildOutcome StatusOf(const BatchEntry& entry) {
   BuildOutcome o;
   std::ifstream in(StatusPath(entry));
-  const Json j = in ? Json::parse(in, nullptr, false) : Json();
+  const Json j = in ? Json::parse(in, json_fields::DepthLimit(StatusPath(entry)), false) : Json();
   if (j.is_object()) {
     o.error = j.value("error", "");
     o.attempts = j.value("attempts", 0);

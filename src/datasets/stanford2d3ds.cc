@@ -15,6 +15,7 @@
 #include "datasets/datasets.h"
 #include "scan/image_header.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -152,7 +153,7 @@ Scan Read2d3ds(const std::string& src, const SourceOptions& options) {
     std::ifstream in(p);
     Json j;
     try {
-      j = Json::parse(in);
+      j = Json::parse(in, json_fields::DepthLimit(p.string()));
     } catch (const Json::exception& e) {
       Fail(p.string(), ": not valid JSON: ", e.what());
     }

@@ -14,6 +14,7 @@
 #include "scan/mesh_io.h"
 #include "util/error.h"
 #include "util/limits.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -291,7 +292,7 @@ Scan ReadZind(const std::string& src, const SourceOptions& options) {
   if (!in) Fail(scan.json_path, ": not found (a ZInD home holds zind_data.json and panos/)");
   Json root;
   try {
-    root = Json::parse(in);
+    root = Json::parse(in, json_fields::DepthLimit(scan.json_path));
   } catch (const Json::exception& e) {
     Fail(scan.json_path, ": not valid JSON: ", e.what());
   }

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 namespace {
@@ -23,7 +24,7 @@ class ImportDetector : public Detector {
     if (!in) Fail(path, ": cannot open detections file");
     Json root;
     try {
-      root = Json::parse(in);
+      root = Json::parse(in, json_fields::DepthLimit(path));
     } catch (const Json::exception& e) {
       Fail(path, ": not valid JSON: ", e.what());
     }

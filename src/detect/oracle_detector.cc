@@ -260,7 +260,7 @@ class OracleDetector : public Detector {
     if (!in) Fail(path, ": cannot open distractors file");
     nlohmann::json j;
     try {
-      j = nlohmann::json::parse(in);
+      j = nlohmann::json::parse(in, json_fields::DepthLimit(path));
     } catch (const nlohmann::json::exception& e) {
       Fail(path, ": not valid JSON: ", e.what());
     }

@@ -314,7 +314,7 @@ std::optional<Json> EarlierRecord(const fs::path& out, const std::string& file) 
   const fs::path record = out / "json" / (file + ".json");
   if (!fs::exists(record) || !JpegComplete(out / "images" / (file + ".jpg"))) return std::nullopt;
   std::ifstream in(record);
-  Json j = Json::parse(in, nullptr, false);
+  Json j = Json::parse(in, json_fields::DepthLimit<Json>(record.string()), false);
   if (!j.is_object() || !j.contains("image") || !j.contains("objects") ||
       !j.contains("relationships")) {
     return std::nullopt;

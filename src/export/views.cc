@@ -10,6 +10,7 @@
 #include "framing/image_io.h"
 #include "util/error.h"
 #include "util/random.h"
+#include "util/json_fields.h"
 
 namespace sg3d {
 
@@ -49,7 +50,7 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs) {
       if (!in) Fail("--views: ", out.cameras_file, ": cannot open the camera list");
       nlohmann::json list;
       try {
-        list = nlohmann::json::parse(in);
+        list = nlohmann::json::parse(in, json_fields::DepthLimit(out.cameras_file));
       } catch (const nlohmann::json::exception& e) {
         Fail(out.cameras_file, ": not valid JSON: ", e.what());
       }

@@ -186,7 +186,7 @@ Scan ReadScan(const std::string& dir, const ScanReadOptions& options) {
   if (!in) Fail(scan.json_path, ": cannot open (a scan folder holds scan.json)");
   Json root;
   try {
-    root = Json::parse(in);
+    root = Json::parse(in, json_fields::DepthLimit(scan.json_path));
   } catch (const Json::exception& e) {  // parse errors, and numbers beyond a double (1e400)
     Fail(scan.json_path, ": not valid JSON: ", e.what());
   }

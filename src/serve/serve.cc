@@ -24,6 +24,7 @@
 #include "sql/serve_web.h"
 #include "util/error.h"
 #include "util/rle.h"
+#include "util/json_fields.h"
 
 // Last: <resolv.h>, which httplib includes, defines _res, a name Eigen's headers use.
 #include <httplib.h>
@@ -597,7 +598,7 @@ std::string ReadWholeFile(const std::string& path, const std::string& what) {
 }
 
 Json BodyOf(const httplib::Request& req) {
-  const Json j = Json::parse(req.body, nullptr, false);
+  const Json j = Json::parse(req.body, json_fields::DepthLimit<Json>("the request body"), false);
   if (j.is_discarded()) throw HttpError{400, "the body is not JSON"};
   return j;
 }

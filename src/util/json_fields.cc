@@ -78,7 +78,7 @@ const Json& Object(const Json& j, const Ctx& ctx) {
 }
 
 OptionsJson::OptionsJson(const std::string& what, const std::string& text)
-    : ctx_{what, ""}, json_(Json::parse(text, nullptr, false)) {
+    : ctx_{what, ""}, json_(Json::parse(text, DepthLimit(what), false)) {
   if (!json_.is_object()) ctx_.FailMessage("expected a JSON object of options, got '" + text + "'");
 }
 

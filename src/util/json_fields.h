@@ -9,9 +9,27 @@
 #include <string>
 #include <type_traits>
 
+#include "util/error.h"
+#include "util/limits.h"
+
 namespace sg3d::json_fields {
 
 using Json = nlohmann::json;
+
+// A parser callback for JSON from outside: nesting deeper than limits::kMaxJsonDepth is refused
+// naming `what` while the text is parsed, before the tree is deep (a 400 KB label of 200 000
+// nested arrays crashed the recursive copy that followed). Pass it as parse()'s second
+// argument, for nlohmann::json or ordered_json.
+template <typename J = Json>
+typename J::parser_callback_t DepthLimit(std::string what) {
+  return [what = std::move(what)](int depth, typename J::parse_event_t event, J&) {
+    if (depth >= limits::kMaxJsonDepth && (event == J::parse_event_t::object_start ||
+                                            event == J::parse_event_t::array_start)) {
+      sg3d::Fail(what, ": JSON nested deeper than ", limits::kMaxJsonDepth, " levels; refused");
+    }
+    return true;
+  };
+}
 
 struct Ctx {
   std::string file;  // shown first in every message

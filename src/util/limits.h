@@ -30,6 +30,10 @@ inline constexpr double kMaxPrincipalOffset = 1e6;
 inline constexpr int64_t kMaxPairs = 20'000'000;
 // Rooms a building may have (given with a scan or segmented).
 inline constexpr int64_t kMaxRooms = 5000;
+// Nesting of JSON read from outside (dataset files, scan.json, COCO results, camera JSON,
+// manifests, request bodies): deeper input is refused while it is parsed. sg3d's own files
+// nest under 10 levels.
+inline constexpr int kMaxJsonDepth = 64;
 
 // The checks themselves, shared by scan.json and the query layer's cameras.
 inline bool ImageSizeWithin(int64_t w, int64_t h) {
