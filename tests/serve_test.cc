@@ -167,6 +167,23 @@ TEST_F(Serve, EveryReadEndpointAnswersWithTheDatabasesRows) {
     EXPECT_EQ(img->body, ReadFile(p.Text(0)));
   }
   EXPECT_EQ(img->get_header_value("Content-Type"), "image/jpeg");
+  // What the stored path holds now is served only if it is what ingest read: a symlink put in
+  // its place (to a text file) is refused, and the file back in place is served again.
+  {
+    db::Statement p = db->Prepare("SELECT image_path FROM camera WHERE id = 1");
+    ASSERT_TRUE(p.Step());
+    const std::string image = p.Text(0), kept = image + ".kept";
+    fs::rename(image, kept);
+    testing::WriteFile(image + ".txt", "not an image\n");
+    fs::create_symlink(image + ".txt", image);
+    const auto swapped = s.client().Get("/api/cameras/1/image");
+    ASSERT_TRUE(swapped);
+    EXPECT_EQ(swapped->status, 409) << swapped->body;
+    EXPECT_EQ(swapped->body.find("not an image"), std::string::npos);
+    fs::remove(image);
+    fs::rename(kept, image);
+    EXPECT_EQ(s.client().Get("/api/cameras/1/image")->status, 200);
+  }
   // A pinhole view: its masks are the query layer's for the same camera.
   const json view = s.Get("/api/cameras/1/view?yaw=30&pitch=-10&fov=80&size=160");
   EXPECT_EQ(view["width"], 160);

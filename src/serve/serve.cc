@@ -22,6 +22,7 @@
 #include "query/scene_query.h"
 #include "sql/serve_sql.h"
 #include "sql/serve_web.h"
+#include "util/checksum.h"
 #include "util/error.h"
 #include "util/rle.h"
 #include "util/json_fields.h"
@@ -621,8 +622,18 @@ void Server::Impl::FileRoutes() {
              if (!c["image_path"].is_string()) throw HttpError{404, "the camera has no image"};
              const std::string path = c["image_path"];
              const bool png = path.size() > 4 && path.substr(path.size() - 4) == ".png";
-             return Content{ReadWholeFile(path, "the camera's image"),
-                            png ? "image/png" : "image/jpeg"};
+             // Only the bytes ingest read: a file replaced since (by another image, a symlink
+             // to a text file) is refused, checked on the bytes that would be sent.
+             std::string bytes = ReadWholeFile(path, "the camera's image");
+             const std::string expected = c["image_checksum"];
+             if (!expected.empty()) {
+               Fnv1a64 h;
+               h.Update(bytes.data(), bytes.size());
+               if (h.HexDigest() != expected) {
+                 throw HttpError{409, path + ": the file changed since ingest; not served"};
+               }
+             }
+             return Content{std::move(bytes), png ? "image/png" : "image/jpeg"};
            }));
   http.Get("/api/mesh", Respond(false, [this](const httplib::Request&) {
              return Content{MeshBytes(), "application/octet-stream"};

@@ -99,7 +99,8 @@ SELECT id, name, projection, width, height, fx, fy, cx, cy, fov_h, fov_v, px, py
        qw, qx, qy, qz, room_id, image_checksum FROM camera WHERE id = ?1;
 
 -- name: serve_camera_image
-SELECT image_path, projection FROM camera WHERE id = ?1;
+SELECT image_path, projection, coalesce(image_checksum, '') AS image_checksum FROM camera
+WHERE id = ?1;
 
 -- name: serve_camera_stages
 SELECT stage, count(*) AS instances FROM pano_instance WHERE camera_id = ?1 GROUP BY 1
