@@ -312,6 +312,22 @@ TEST_F(Serve, EditsGoThroughSetAreRecordedAndUndone) {
                              "application/json");
   ASSERT_TRUE(big);
   EXPECT_EQ(big->status, 413);
+  // A chunked body is refused with the same 413 before it is read: 64 MiB of it neither lands
+  // nor grows the server (the body is never stored, so its edit is never applied).
+  const auto chunked = testing::RunCommand(
+      "/usr/bin/python3 -c " +
+      ShellQuote("import socket, sys\n"
+                 "s = socket.create_connection(('127.0.0.1', int(sys.argv[1])))\n"
+                 "s.sendall(b'POST /api/edit HTTP/1.1\\r\\nHost: 127.0.0.1:' + "
+                 "sys.argv[1].encode() + b'\\r\\nX-SG3D-Token: tok\\r\\n'\n"
+                 "          b'Transfer-Encoding: chunked\\r\\n\\r\\n')\n"
+                 "piece = b'x' * (1 << 20)\n"
+                 "try:\n"
+                 "    for i in range(64): s.sendall(b'%x\\r\\n' % len(piece) + piece + b'\\r\\n')\n"
+                 "except OSError: pass\n"
+                 "print(s.recv(200).decode(errors='replace').splitlines()[0])\n") +
+      " " + std::to_string(s.port()));
+  EXPECT_NE(chunked.out.find("HTTP/1.1 413"), std::string::npos) << chunked.out << chunked.err;
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change"), changes);
 }
 

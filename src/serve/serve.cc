@@ -709,8 +709,22 @@ void Server::Impl::Routes() {
   // No compression: on this machine's loopback it costs more than it saves (Debian's httplib
   // answers Accept-Encoding: br at brotli's quality 11: 2.3 s for a 40-room plan of 1.6 MB,
   // which is sent uncompressed in 10 ms). The request is the server's own object.
-  http.set_pre_routing_handler([](const httplib::Request& req, httplib::Response&) {
+  http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
+    // This httplib bounds a body by its Content-Length only: a chunked body of any size was
+    // read whole into memory (256 MiB applied, 1 GiB took 5 GB). No client of the page sends
+    // chunked bodies, so any transfer encoding is refused before its body is read, with the
+    // documented 413, and the connection closed (its unread body is no next request).
+    if (req.has_header("Transfer-Encoding")) {
+      res.status = 413;
+      res.set_header("Connection", "close");
+      res.set_content(Json({{"error", "a body with a Transfer-Encoding is not accepted: send it "
+                                      "with a Content-Length, at most " +
+                                          std::to_string(options.max_body_bytes) + " bytes"}})
+                          .dump(),
+                      "application/json");
+      return httplib::Server::HandlerResponse::Handled;
+    }
     return httplib::Server::HandlerResponse::Unhandled;
   });
   http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
