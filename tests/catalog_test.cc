@@ -201,6 +201,31 @@ TEST_F(Catalog, RefusesWhatItCannotHoldAndWritesNothing) {
   auto c = db::Database::Open(cat, db::Database::Mode::kReadOnly);
   EXPECT_EQ(Int(*c, "SELECT count(*) FROM building"), 1);
   EXPECT_GE(fs::file_size(cat), size);
+  // A reference of the wrong type or to nothing: refused naming the source, the table, the row
+  // and the column, before it could link a row to another building's.
+  for (const auto& [update, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"UPDATE object SET room_id = 'abc' WHERE id = (SELECT min(id) FROM object)",
+            ": room_id = 'abc' is not the id of a room of this database"},
+           {"UPDATE object SET room_id = 99999 WHERE id = (SELECT min(id) FROM object)",
+            ": room_id = 99999 is not the id of a room of this database"},
+           {"UPDATE attribute SET node_id = 'x' WHERE id = (SELECT min(id) FROM attribute)",
+            ": node_id = 'x' is not an integer id"}}) {
+    const std::string bad = out / "bad.db";
+    fs::remove(bad);
+    fs::copy_file(Db(3), bad);
+    {
+      auto b = db::Database::Open(bad, db::Database::Mode::kExisting);
+      b->Exec("PRAGMA foreign_keys = OFF");
+      if (update.find("attribute") != std::string::npos) {
+        b->Exec("INSERT INTO attribute (node_type, node_id, key, value, source) "
+                "SELECT 'object', min(id), 'k', 'v', 'manual' FROM object");
+      }
+      b->Exec(update);
+    }
+    e = ErrorOf([&] { AddToCatalog(cat, {bad}); });
+    EXPECT_NE(e.find(fs::canonical(bad).string() + ": "), std::string::npos) << e;
+    EXPECT_NE(e.find(expected), std::string::npos) << e;
+  }
   // The CLI: one line, non-zero.
   const auto cli = RunSg3d("catalog " + ShellQuote(cat) + " " + ShellQuote(old));
   EXPECT_NE(cli.exit_code, 0);

@@ -84,9 +84,9 @@ std::vector<std::string> Columns(db::Database& db, const std::string& table,
   return out;
 }
 
-// INSERT INTO main.T (columns) SELECT moved or copied FROM src.T s, temp.catalog_offset o. The
-// one place besides `sg3d info` where identifiers are spliced: table names from Tables(), column
-// names from the schema, each quoted.
+// INSERT INTO main.T (columns) SELECT moved or copied FROM src.T s, temp.catalog_offset o. With
+// CheckReferences, the one place besides `sg3d info` where identifiers are spliced: table names
+// from Tables() and References(), column names from the schema or References(), each quoted.
 std::string CopyStatement(db::Database& db, const TableCopy& t) {
   const std::vector<std::string> source = Columns(db, t.table, "src");
   const std::set<std::string> in_source(source.begin(), source.end());
@@ -106,6 +106,53 @@ std::string CopyStatement(db::Database& db, const TableCopy& t) {
   }
   return "INSERT INTO main." + Quote(t.table) + " (" + columns + ") SELECT " + values +
          " FROM src." + Quote(t.table) + " AS s, temp.catalog_offset AS o";
+}
+
+// The references a copy moves by offsets: each must be NULL or the integer id of a row of the
+// source's own table, or the copy would link a row to another building's (a room_id 'abc' plus
+// an offset is a number) or fail on a foreign key naming the catalogue.
+struct Reference {
+  const char *table, *column, *target;  // target "": an id of the node type in the row
+  const char* row = "'row ' || s.rowid";  // names the row in a message (pairs have no rowid)
+};
+const std::vector<Reference>& References() {
+  static const char* object_pair = "'pair (' || s.object_a || ', ' || s.object_b || ')'";
+  static const char* room_pair = "'pair (' || s.room_a || ', ' || s.room_b || ')'";
+  static const std::vector<Reference> r = {
+      {"floor", "building_id", "building"},
+      {"room", "building_id", "building"},
+      {"room", "floor_id", "floor"},
+      {"object", "building_id", "building"},
+      {"object", "room_id", "room"},
+      {"camera", "building_id", "building"},
+      {"camera", "room_id", "room"},
+      {"object_pair", "object_a", "object", object_pair},
+      {"object_pair", "object_b", "object", object_pair},
+      {"object_pair", "same_room_id", "room", object_pair},
+      {"room_pair", "room_a", "room", room_pair},
+      {"room_pair", "room_b", "room", room_pair},
+      {"attribute", "node_id", ""},
+      {"manual_change", "row_id", ""},
+  };
+  return r;
+}
+
+// Fails naming the source, the table, the row and the column of the first reference that is not
+// an id of its table in the source (run with the source attached as src).
+void CheckReferences(db::Database& cat, const std::string& source) {
+  for (const Reference& r : References()) {
+    const std::string col = "s." + Quote(r.column);
+    std::string bad = "typeof(" + col + ") <> 'integer'";
+    if (*r.target) bad += " OR " + col + " NOT IN (SELECT id FROM src." + Quote(r.target) + ")";
+    db::Statement s = cat.Prepare("SELECT " + std::string(r.row) + ", quote(" + col +
+                                  ") FROM src." + Quote(r.table) + " AS s WHERE " + col +
+                                  " IS NOT NULL AND (" + bad + ") LIMIT 1");
+    if (s.Step()) {
+      Fail(source, ": ", r.table, " ", s.Text(0), ": ", r.column, " = ", s.Text(1),
+           *r.target ? std::string(" is not the id of a ") + r.target + " of this database"
+                     : std::string(" is not an integer id"));
+    }
+  }
 }
 
 struct Source {
@@ -190,6 +237,7 @@ CatalogResult AddToCatalog(const std::string& out, const std::vector<std::string
   for (const Source& s : sources) {
     attach.Run(s.path);
     try {
+      CheckReferences(*cat, s.path);
       db::Transaction t(*cat);
       db::Statement find = cat->Prepare(sql::kCatalogFindSource);
       find.BindAll(s.path);
