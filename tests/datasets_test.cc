@@ -466,6 +466,16 @@ TEST(Zind, BadFilesAreRefusedNamingTheField) {
   WriteFile(path, bad.dump());
   e = ErrorOf([&] { ReadSource(t / "000", o); });
   EXPECT_NE(e.find("no room with a scale in metres"), std::string::npos) << e;
+  // Rooms within the coordinate limit but far too large for a mesh: refused before the memory
+  // goes (a 10 KB file of 1e5 m rooms took 1.6 GB, then std::bad_alloc).
+  bad = good;
+  bad["merger"]["floor_01"]["complete_room_01"]["partial_room_01"]["pano_1"]["layout_complete"]
+     ["vertices"] = json::array({{-50000, -50000}, {50000, -50000}, {50000, 50000}, {-50000, 50000}});
+  WriteFile(path, bad.dump());
+  e = ErrorOf([&] { ReadSource(t / "000", o); });
+  EXPECT_NE(e.find("zind_data.json: the room layouts make over 5000000 mesh faces"),
+            std::string::npos)
+      << e;
   // An image path must stay in the home's folder: neither '..' nor an absolute path is taken.
   for (const std::string escape : {"../../other/pano_000.jpg", "panos/../../x.jpg", "/etc/x.jpg"}) {
     bad = good;

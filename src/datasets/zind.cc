@@ -94,11 +94,21 @@ struct RoomShape {
 
 class MeshBuilder {
  public:
+  explicit MeshBuilder(std::string file) : file_(std::move(file)) {}
+  // Fails before `n` more faces would pass limits::kMaxLayoutFaces, naming the file and the room.
+  void Reserve(double n, int room) const {
+    if (static_cast<double>(face_room.size()) + n > static_cast<double>(limits::kMaxLayoutFaces)) {
+      Fail(file_, ": the room layouts make over ", limits::kMaxLayoutFaces,
+           " mesh faces (room ", room, " is too large: its floor or walls would need ", n,
+           " more); refused");
+    }
+  }
   // Rectangle o + s u + t v, s, t ∈ [0, 1], facing u × v, cut to at most kMaxEdge.
   void Quad(const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
             int room) {
-    const int nu = std::max(1, static_cast<int>(std::ceil(u.norm() / kMaxEdge)));
-    const int nv = std::max(1, static_cast<int>(std::ceil(v.norm() / kMaxEdge)));
+    const double cu = std::ceil(u.norm() / kMaxEdge), cv = std::ceil(v.norm() / kMaxEdge);
+    Reserve(2 * std::max(1.0, cu) * std::max(1.0, cv), room);  // before a vertex is made
+    const int nu = std::max(1, static_cast<int>(cu)), nv = std::max(1, static_cast<int>(cv));
     const uint32_t base = static_cast<uint32_t>(mesh.NumVertices());
     for (int j = 0; j <= nv; ++j) {
       for (int i = 0; i <= nu; ++i) Vertex(o + u * (double(i) / nu) + v * (double(j) / nv));
@@ -155,6 +165,7 @@ class MeshBuilder {
   std::vector<int> face_room;
 
  private:
+  std::string file_;
   uint32_t Vertex(const Eigen::Vector3d& v) {
     for (int k = 0; k < 3; ++k) mesh.vertices.push_back(static_cast<float>(v[k]));
     return static_cast<uint32_t>(mesh.NumVertices() - 1);
@@ -167,6 +178,8 @@ class MeshBuilder {
              bool up, int room) {
     const double longest = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
     if (longest > 2 * kMaxEdge) {
+      // Each level halves every edge: 4^levels triangles in all, known before any is made.
+      Reserve(std::pow(4.0, std::ceil(std::log2(longest / (2 * kMaxEdge)))), room);
       const Eigen::Vector2d ab = 0.5 * (a + b), bc = 0.5 * (b + c), ca = 0.5 * (c + a);
       Split(a, ab, ca, z, up, room);
       Split(ab, b, bc, z, up, room);
@@ -174,6 +187,7 @@ class MeshBuilder {
       Split(ab, bc, ca, z, up, room);
       return;
     }
+    Reserve(1, room);
     const uint32_t ia = Vertex({a.x(), a.y(), z}), ib = Vertex({b.x(), b.y(), z}),
                    ic = Vertex({c.x(), c.y(), z});
     if (up) {
@@ -414,7 +428,7 @@ Scan ReadZind(const std::string& src, const SourceOptions& options) {
   if (scan.panoramas.empty()) Fail(path, ": no panorama found under panos/");
 
   // The mesh, built once per read (deterministic), and the rooms per face.
-  MeshBuilder b;
+  MeshBuilder b(path);
   for (size_t i = 0; i < rooms.size(); ++i) {
     b.Polygon(rooms[i].polygon, rooms[i].z0, true, static_cast<int>(i));
     b.Polygon(rooms[i].polygon, rooms[i].z1, false, static_cast<int>(i));

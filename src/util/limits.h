@@ -34,6 +34,10 @@ inline constexpr int64_t kMaxRooms = 5000;
 // manifests, request bodies): deeper input is refused while it is parsed. sg3d's own files
 // nest under 10 levels.
 inline constexpr int kMaxJsonDepth = 64;
+// Faces of a mesh a reader builds from room layouts (ZInD): a home of 200 m² makes about 40 000
+// at 0.25 m; more than this (rooms of 1e5 m within the coordinate limit) is refused before the
+// memory goes (each face costs about 50 bytes while it is built).
+inline constexpr uint64_t kMaxLayoutFaces = 5'000'000;
 
 // The checks themselves, shared by scan.json and the query layer's cameras.
 inline bool ImageSizeWithin(int64_t w, int64_t h) {
