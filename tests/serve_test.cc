@@ -43,8 +43,9 @@ using testing::TempDir;
 // A server on a free port in a thread of its own, for the life of the object.
 class Running {
  public:
-  Running(const std::string& db, bool edit) {
+  Running(const std::string& db, bool edit, int timeout_s = 10) {
     ServeOptions o;
+    o.timeout_s = timeout_s;
     o.port = 0;
     o.edit = edit;
     o.token = "tok";
@@ -329,6 +330,46 @@ TEST_F(Serve, EditsGoThroughSetAreRecordedAndUndone) {
       " " + std::to_string(s.port()));
   EXPECT_NE(chunked.out.find("HTTP/1.1 413"), std::string::npos) << chunked.out << chunked.err;
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change"), changes);
+}
+
+// Slow clients (slowloris: a header byte now and then) hold a worker each until the read
+// deadline cuts them off, and never keep the others from being answered: twelve of them (more
+// than httplib's 8 default workers, which froze the server) are still open while four ordinary
+// requests are answered, and all twelve are closed by the server once the deadline passes.
+TEST_F(Serve, SlowClientsAreCutOffAndNeverFreezeTheServer) {
+  Running s(*dir_ / "b.db", false, /*timeout_s=*/2);
+  std::vector<int> slow;
+  for (int i = 0; i < 12; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<uint16_t>(s.port()));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    ASSERT_EQ(::send(fd, "GET /api/overview HTTP/1.1\r\n", 27, MSG_NOSIGNAL), 27);
+    slow.push_back(fd);
+  }
+  auto open = [](int fd) {  // the server has not closed it
+    char c;
+    const ssize_t n = ::recv(fd, &c, 1, MSG_DONTWAIT | MSG_PEEK);
+    return n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK);
+  };
+  for (int k = 0; k < 4; ++k) s.Get("/api/overview");
+  size_t still_open = 0;
+  for (int fd : slow) still_open += open(fd);
+  EXPECT_EQ(still_open, slow.size()) << "the ordinary requests waited for the slow clients' cut";
+  // A byte a second keeps each recv within its timeout; the deadline still closes them.
+  for (int t = 0; t < 40 && still_open > 0; ++t) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    still_open = 0;
+    for (int fd : slow) {
+      if (t % 4 == 0) ::send(fd, "X", 1, MSG_NOSIGNAL);
+      still_open += open(fd);
+    }
+  }
+  EXPECT_EQ(still_open, 0u) << "slow clients were never cut off";
+  for (int fd : slow) ::close(fd);
+  s.Get("/api/overview");
 }
 
 // Merges through the API (pipeline/review.h; tests/merge_test.cc checks what they move): the

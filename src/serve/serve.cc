@@ -1,20 +1,29 @@
 #include "serve/serve.h"
 
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
-#include <limits>
 #include <functional>
+#include <limits>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "db/database.h"
-#include "edits/edit.h"
-#include "edits/merge.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
+#include "edits/edit.h"
+#include "edits/merge.h"
 #include "framing/frame_sampler.h"
 #include "framing/image_io.h"
 #include "pipeline/review.h"
@@ -35,8 +44,13 @@ namespace sg3d {
 namespace {
 
 using Json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
 
 // A failed request: its HTTP status and one line of JSON, {"error": "..."}.
+// Workers serving requests side by side (httplib's pool); slow clients hold one each until the
+// read deadline.
+constexpr size_t kWorkers = 32;
+
 struct HttpError {
   int status;
   std::string message;
@@ -211,6 +225,13 @@ struct Server::Impl {
   // The panorama last sampled, kept for the next pinhole view of the same camera.
   int64_t pano_id = -1;
   Image8 pano;
+  // The read deadline (Watch): connections whose request has reached its handler, by the
+  // client's port; the watchdog thread and its stop flag.
+  std::mutex handling_mutex;
+  std::set<int> handling;
+  std::atomic<bool> stopping{false};
+  std::thread watchdog;
+  void Watch();
 
   struct Content {
     std::string body, type;
@@ -561,6 +582,10 @@ httplib::Server::Handler Server::Impl::Respond(
       res.status = status;
       res.set_content(Json({{"error", message}}).dump(), "application/json");
     };
+    {
+      std::lock_guard<std::mutex> lock(handling_mutex);
+      handling.insert(req.remote_port);  // read whole: the deadline no longer applies
+    }
     try {
       Check(req, write);
       Content c;
@@ -735,6 +760,59 @@ void Server::Impl::Routes() {
   });
 }
 
+// The read deadline: httplib times each recv, so a client sending a byte every few seconds
+// held a worker for ever, and eight of them froze the server. Every half second this looks at
+// the process's connected sockets (each a connection to one client port) and shuts down those
+// that have been open for timeout_s without their request reaching a handler (Respond marks
+// it): slow clients lose their connection, the others are answered by the free workers.
+void Server::Impl::Watch() {
+  using Clock = std::chrono::steady_clock;
+  std::map<std::pair<int, int>, Clock::time_point> first_seen;  // (fd, client port) → when
+  const auto deadline = std::chrono::seconds(options.timeout_s);
+  while (!stopping) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const Clock::time_point now = Clock::now();
+    std::map<std::pair<int, int>, Clock::time_point> seen;
+    std::set<int> ports;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator("/proc/self/fd", ec)) {
+      int fd = -1;
+      try {
+        fd = std::stoi(e.path().filename().string());
+      } catch (const std::exception&) {
+        continue;
+      }
+      struct stat st;
+      if (::fstat(fd, &st) != 0 || !S_ISSOCK(st.st_mode)) continue;
+      sockaddr_storage peer{};
+      socklen_t len = sizeof peer;
+      if (::getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &len) != 0) continue;  // listener
+      int port = -1;
+      if (peer.ss_family == AF_INET) port = ntohs(reinterpret_cast<sockaddr_in*>(&peer)->sin_port);
+      if (peer.ss_family == AF_INET6) {
+        port = ntohs(reinterpret_cast<sockaddr_in6*>(&peer)->sin6_port);
+      }
+      if (port < 0) continue;
+      ports.insert(port);
+      const auto key = std::make_pair(fd, port);
+      const auto it = first_seen.find(key);
+      const Clock::time_point since = it == first_seen.end() ? now : it->second;
+      seen[key] = since;
+      bool handled;
+      {
+        std::lock_guard<std::mutex> lock(handling_mutex);
+        handled = handling.count(port) > 0;
+      }
+      if (!handled && now - since > deadline) ::shutdown(fd, SHUT_RDWR);
+    }
+    first_seen = std::move(seen);
+    std::lock_guard<std::mutex> lock(handling_mutex);
+    for (auto it = handling.begin(); it != handling.end();) {
+      it = ports.count(*it) ? std::next(it) : handling.erase(it);  // that connection is gone
+    }
+  }
+}
+
 Server::Server(const std::string& db_path, const ServeOptions& options)
     : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
@@ -752,6 +830,10 @@ Server::Server(const std::string& db_path, const ServeOptions& options)
   impl_->http.set_payload_max_length(options.max_body_bytes);
   impl_->http.set_read_timeout(options.timeout_s, 0);
   impl_->http.set_write_timeout(options.timeout_s, 0);
+  // One request per connection, so that the read deadline (Watch) counts from its accept; and
+  // workers enough that slow clients, until the deadline cuts them off, leave others free.
+  impl_->http.set_keep_alive_max_count(1);
+  impl_->http.new_task_queue = [] { return new httplib::ThreadPool(kWorkers); };
   impl_->Routes();
   impl_->port = options.port == 0
                     ? impl_->http.bind_to_any_port(options.host)
@@ -773,7 +855,13 @@ std::string Server::Url() const {
   return url;
 }
 
-void Server::Listen() { impl_->http.listen_after_bind(); }
+void Server::Listen() {
+  impl_->stopping = false;
+  impl_->watchdog = std::thread([this] { impl_->Watch(); });
+  impl_->http.listen_after_bind();
+  impl_->stopping = true;
+  impl_->watchdog.join();
+}
 void Server::Stop() { impl_->http.stop(); }
 
 }  // namespace sg3d
