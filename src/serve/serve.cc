@@ -1,5 +1,6 @@
 #include "serve/serve.h"
 
+#include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -14,9 +15,11 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
+#include <vector>
 #include <thread>
 
 #include "db/database.h"
@@ -228,10 +231,11 @@ struct Server::Impl {
   // The read deadline (Watch): connections whose request has reached its handler, by the
   // client's port; the watchdog thread and its stop flag.
   std::mutex handling_mutex;
-  std::set<int> handling;
+  std::set<ino_t> handling;  // by the socket's inode (ConnectionSocket)
   std::atomic<bool> stopping{false};
   std::thread watchdog;
   void Watch();
+  std::optional<ino_t> ConnectionSocket(const std::string& address, int port);
 
   struct Content {
     std::string body, type;
@@ -570,6 +574,57 @@ Json Server::Impl::Undo(const Json& body) {
   return {{"ok", true}, {"node_type", type}, {"id", id}, {"reran", reran}};
 }
 
+namespace {
+
+// The process's connected sockets (/proc/self/fd): each one's inode (unique while it exists)
+// and its client's address and port. Listening sockets have no peer and are left out.
+struct ConnectedSocket {
+  int fd;
+  ino_t inode;
+  std::string address;
+  int port;
+};
+std::vector<ConnectedSocket> ConnectedSockets() {
+  std::vector<ConnectedSocket> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc/self/fd", ec)) {
+    int fd = -1;
+    try {
+      fd = std::stoi(e.path().filename().string());
+    } catch (const std::exception&) {
+      continue;
+    }
+    struct stat st;
+    if (::fstat(fd, &st) != 0 || !S_ISSOCK(st.st_mode)) continue;
+    sockaddr_storage peer{};
+    socklen_t len = sizeof peer;
+    if (::getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &len) != 0) continue;
+    char text[INET6_ADDRSTRLEN] = "";
+    int port = -1;
+    if (peer.ss_family == AF_INET) {
+      const auto* a = reinterpret_cast<sockaddr_in*>(&peer);
+      ::inet_ntop(AF_INET, &a->sin_addr, text, sizeof text);
+      port = ntohs(a->sin_port);
+    } else if (peer.ss_family == AF_INET6) {
+      const auto* a = reinterpret_cast<sockaddr_in6*>(&peer);
+      ::inet_ntop(AF_INET6, &a->sin6_addr, text, sizeof text);
+      port = ntohs(a->sin6_port);
+    }
+    if (port >= 0) out.push_back({fd, st.st_ino, text, port});
+  }
+  return out;
+}
+
+}  // namespace
+
+// The socket of the connection a request came on, by its client's address and port.
+std::optional<ino_t> Server::Impl::ConnectionSocket(const std::string& address, int port) {
+  for (const ConnectedSocket& c : ConnectedSockets()) {
+    if (c.port == port && c.address == address) return c.inode;
+  }
+  return std::nullopt;
+}
+
 // Every handler: the checks, one request at a time on the connection, the page's security
 // headers, and errors as one line of JSON with a 4xx (5xx for a broken invariant).
 httplib::Server::Handler Server::Impl::Respond(
@@ -582,9 +637,9 @@ httplib::Server::Handler Server::Impl::Respond(
       res.status = status;
       res.set_content(Json({{"error", message}}).dump(), "application/json");
     };
-    {
+    if (const std::optional<ino_t> socket = ConnectionSocket(req.remote_addr, req.remote_port)) {
       std::lock_guard<std::mutex> lock(handling_mutex);
-      handling.insert(req.remote_port);  // read whole: the deadline no longer applies
+      handling.insert(*socket);  // read whole: the deadline no longer applies
     }
     try {
       Check(req, write);
@@ -767,48 +822,25 @@ void Server::Impl::Routes() {
 // it): slow clients lose their connection, the others are answered by the free workers.
 void Server::Impl::Watch() {
   using Clock = std::chrono::steady_clock;
-  std::map<std::pair<int, int>, Clock::time_point> first_seen;  // (fd, client port) → when
+  // By the socket's inode: fd numbers are reused at once, and on loopback so are client ports
+  // (TIME_WAIT reuse), so a new connection keyed by either could inherit an old one's age (and
+  // be cut off as it arrived) or its handled mark (and never be).
+  std::map<ino_t, Clock::time_point> first_seen;
   const auto deadline = std::chrono::seconds(options.timeout_s);
   while (!stopping) {
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     const Clock::time_point now = Clock::now();
-    std::map<std::pair<int, int>, Clock::time_point> seen;
-    std::set<int> ports;
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator("/proc/self/fd", ec)) {
-      int fd = -1;
-      try {
-        fd = std::stoi(e.path().filename().string());
-      } catch (const std::exception&) {
-        continue;
-      }
-      struct stat st;
-      if (::fstat(fd, &st) != 0 || !S_ISSOCK(st.st_mode)) continue;
-      sockaddr_storage peer{};
-      socklen_t len = sizeof peer;
-      if (::getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &len) != 0) continue;  // listener
-      int port = -1;
-      if (peer.ss_family == AF_INET) port = ntohs(reinterpret_cast<sockaddr_in*>(&peer)->sin_port);
-      if (peer.ss_family == AF_INET6) {
-        port = ntohs(reinterpret_cast<sockaddr_in6*>(&peer)->sin6_port);
-      }
-      if (port < 0) continue;
-      ports.insert(port);
-      const auto key = std::make_pair(fd, port);
-      const auto it = first_seen.find(key);
+    std::map<ino_t, Clock::time_point> seen;
+    std::lock_guard<std::mutex> lock(handling_mutex);
+    for (const ConnectedSocket& c : ConnectedSockets()) {
+      const auto it = first_seen.find(c.inode);
       const Clock::time_point since = it == first_seen.end() ? now : it->second;
-      seen[key] = since;
-      bool handled;
-      {
-        std::lock_guard<std::mutex> lock(handling_mutex);
-        handled = handling.count(port) > 0;
-      }
-      if (!handled && now - since > deadline) ::shutdown(fd, SHUT_RDWR);
+      seen[c.inode] = since;
+      if (!handling.count(c.inode) && now - since > deadline) ::shutdown(c.fd, SHUT_RDWR);
     }
     first_seen = std::move(seen);
-    std::lock_guard<std::mutex> lock(handling_mutex);
     for (auto it = handling.begin(); it != handling.end();) {
-      it = ports.count(*it) ? std::next(it) : handling.erase(it);  // that connection is gone
+      it = first_seen.count(*it) ? std::next(it) : handling.erase(it);  // that connection is gone
     }
   }
 }

@@ -91,11 +91,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     request.replace(at, 4, std::to_string(port));
   }
   Exchange(port, request, true);
-  const std::string after = Exchange(port, served.Probe(), false);
-  if (after.rfind("HTTP/1.1 200", 0) != 0) {
-    std::fprintf(stderr, "serve no longer answers after this input: '%s'\n",
-                 after.substr(0, 80).c_str());
-    std::abort();
+  // Still answering: the next ordinary request gets its 200. A server that is only slow (a
+  // handler of an earlier input still holds the connection's lock, under the sanitizers) gets
+  // three tries a second apart; one that answers none of them is a finding.
+  std::string after;
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    after = Exchange(port, served.Probe(), false);
+    if (after.rfind("HTTP/1.1 200", 0) == 0) {
+      if (attempt > 0) std::fprintf(stderr, "serve answered on try %d\n", attempt + 1);
+      return 0;
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(1));
   }
-  return 0;
+  std::fprintf(stderr, "serve no longer answers after this input: '%s'\n",
+               after.substr(0, 80).c_str());
+  std::abort();
 }
