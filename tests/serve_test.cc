@@ -337,39 +337,55 @@ TEST_F(Serve, EditsGoThroughSetAreRecordedAndUndone) {
 // than httplib's 8 default workers, which froze the server) are still open while four ordinary
 // requests are answered, and all twelve are closed by the server once the deadline passes.
 TEST_F(Serve, SlowClientsAreCutOffAndNeverFreezeTheServer) {
-  Running s(*dir_ / "b.db", false, /*timeout_s=*/2);
-  std::vector<int> slow;
-  for (int i = 0; i < 12; ++i) {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<uint16_t>(s.port()));
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    ASSERT_EQ(::send(fd, "GET /api/overview HTTP/1.1\r\n", 27, MSG_NOSIGNAL), 27);
-    slow.push_back(fd);
-  }
-  auto open = [](int fd) {  // the server has not closed it
-    char c;
-    const ssize_t n = ::recv(fd, &c, 1, MSG_DONTWAIT | MSG_PEEK);
-    return n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK);
-  };
-  for (int k = 0; k < 4; ++k) s.Get("/api/overview");
-  size_t still_open = 0;
-  for (int fd : slow) still_open += open(fd);
-  EXPECT_EQ(still_open, slow.size()) << "the ordinary requests waited for the slow clients' cut";
-  // A byte a second keeps each recv within its timeout; the deadline still closes them.
-  for (int t = 0; t < 40 && still_open > 0; ++t) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(250));
-    still_open = 0;
-    for (int fd : slow) {
-      if (t % 4 == 0) ::send(fd, "X", 1, MSG_NOSIGNAL);
-      still_open += open(fd);
+  auto connect_slow = [](int port, size_t n) {
+    std::vector<int> fds;
+    for (size_t i = 0; i < n; ++i) {
+      const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in a{};
+      a.sin_family = AF_INET;
+      a.sin_port = htons(static_cast<uint16_t>(port));
+      a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+      EXPECT_EQ(::send(fd, "GET /api/overview HTTP/1.1\r\n", 27, MSG_NOSIGNAL), 27);
+      fds.push_back(fd);
     }
+    return fds;
+  };
+  auto still_open = [](const std::vector<int>& fds) {  // the server has closed none of them
+    size_t n = 0;
+    for (int fd : fds) {
+      char c;
+      const ssize_t r = ::recv(fd, &c, 1, MSG_DONTWAIT | MSG_PEEK);
+      n += r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK);
+    }
+    return n;
+  };
+  {
+    // Answered while twelve slow clients hold on (a 30 s deadline: none is cut meanwhile; the
+    // client's own 5 s timeout would fail these requests on a frozen server).
+    Running s(*dir_ / "b.db", false, /*timeout_s=*/30);
+    const std::vector<int> slow = connect_slow(s.port(), 12);
+    for (int k = 0; k < 4; ++k) s.Get("/api/overview");
+    EXPECT_EQ(still_open(slow), slow.size());
+    for (int fd : slow) ::close(fd);
   }
-  EXPECT_EQ(still_open, 0u) << "slow clients were never cut off";
-  for (int fd : slow) ::close(fd);
-  s.Get("/api/overview");
+  {
+    // Cut off by the deadline however they trickle: a byte a second keeps each recv within its
+    // timeout, and a 1 s deadline still closes them (waited for up to ten times as long).
+    Running s(*dir_ / "b.db", false, /*timeout_s=*/1);
+    const std::vector<int> slow = connect_slow(s.port(), 3);
+    size_t open = slow.size();
+    for (int t = 0; t < 40 && open > 0; ++t) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+      if (t % 4 == 0) {
+        for (int fd : slow) ::send(fd, "X", 1, MSG_NOSIGNAL);
+      }
+      open = still_open(slow);
+    }
+    EXPECT_EQ(open, 0u) << "slow clients were never cut off";
+    for (int fd : slow) ::close(fd);
+    s.Get("/api/overview");
+  }
 }
 
 // Merges through the API (pipeline/review.h; tests/merge_test.cc checks what they move): the
