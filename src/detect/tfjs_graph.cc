@@ -86,8 +86,7 @@ std::map<std::string, Tensor> ReadWeights(const Json& model, const std::string& 
   return out;
 }
 
-}  // namespace
-
+// A string attribute (tfjs stores them base64-encoded); empty if absent.
 std::string Attr(const Json& node, const char* key) {
   const auto& a = node["attr"];
   if (!a.contains(key) || !a[key].contains("s")) return "";
@@ -110,6 +109,7 @@ std::string Attr(const Json& node, const char* key) {
   return out;
 }
 
+// The ops of a _Fused* node (BiasAdd, Relu, Relu6, ...).
 std::vector<std::string> FusedOps(const Json& node) {
   std::vector<std::string> ops;
   if (!node["attr"].contains("fused_ops")) return ops;
@@ -121,6 +121,7 @@ std::vector<std::string> FusedOps(const Json& node) {
   return ops;
 }
 
+// An integer list attribute (strides, dilations).
 std::vector<int> IntList(const Json& node, const char* key) {
   std::vector<int> out;
   if (!node["attr"].contains(key)) return out;
@@ -129,6 +130,8 @@ std::vector<int> IntList(const Json& node, const char* key) {
   }
   return out;
 }
+
+}  // namespace
 
 Graph::Graph(const std::string& json_path, const std::string& bin_path) : json_path_(json_path) {
   std::ifstream in(json_path);

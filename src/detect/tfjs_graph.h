@@ -108,11 +108,4 @@ struct Lowered {
 // that neither runtime supports.
 Lowered Lower(const Graph& g, const std::vector<std::string>& outputs);
 
-// A string attribute (tfjs stores them base64-encoded); empty if absent.
-std::string Attr(const Json& node, const char* key);
-// The ops of a _Fused* node (BiasAdd, Relu, Relu6, ...).
-std::vector<std::string> FusedOps(const Json& node);
-// An integer list attribute (strides, dilations).
-std::vector<int> IntList(const Json& node, const char* key);
-
 }  // namespace sg3d::tfjs

@@ -525,7 +525,6 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
   ExportBegin begin;
   begin.out = out;
   begin.spool = spool.dir;
-  begin.options = &options;
   for (const auto& [name, share] : splits) begin.splits.push_back(name);
   ReadVocabularies(databases.front(), &begin);
   std::vector<std::unique_ptr<ExportWriter>> writers;

@@ -21,7 +21,6 @@ using ExportJson = nlohmann::ordered_json;
 struct ExportBegin {
   std::filesystem::path out;                // the export's folder
   std::filesystem::path spool;              // a scratch folder, removed when the export ends
-  const ExportOptions* options = nullptr;
   std::vector<std::string> splits;          // the --split names, in their order
   ExportJson categories;                    // COCO categories (id, name, supercategory) by id
   std::vector<std::string> materials;       // material names by name: the sgg attributes
