@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include "geometry/depth_mesh.h"
 #include "raycast/raycast_scene.h"
 #include "tests/test_support.h"
 
@@ -149,6 +150,51 @@ TEST(Raycast, EmptySceneMissesEverything) {
   const RaycastScene scene(Mesh{});
   const auto hits = scene.FirstHits(std::vector<Ray>{MakeRay({0, 0, 0}, {0, 0, 1})});
   EXPECT_EQ(hits[0].face, kInvalidFace);
+}
+
+
+// A depth panorama's own mesh puts a vertex exactly on every pixel-centre ray (as depth cameras
+// and scanners do): casting those rays again must hit the mesh at every pixel, at the depth it
+// was made from. When the test was written, 13 349 of these 131 072 rays slipped through with
+// neither the robust scene nor the re-cast of misses, 282 with the robust scene alone.
+TEST(Raycast, RaysThroughTheVerticesOfADepthMadeMeshAllHit) {
+  const Mesh room = BoxMesh({0, 0, 0}, {4.1, 3.3, 2.6});
+  Pose pose;
+  pose.position = {1.37, 1.13, 1.42};
+  pose.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX());  // y down → z up
+  const EquirectangularModel model(512, 256);
+  const size_t n = 512 * 256;
+  std::vector<RayHit> hits(n);
+  RaycastScene(room).FirstHitsImage(pose, model, hits.data());
+  std::vector<float> depth(n);
+  for (size_t i = 0; i < n; ++i) {
+    ASSERT_NE(hits[i].face, kInvalidFace);
+    depth[i] = hits[i].t;
+  }
+  const Mesh scan = MeshFromDepthPanorama(depth, model, pose);
+  ASSERT_EQ(scan.NumVertices(), n + 2);  // a vertex per pixel and the two poles
+  const RaycastScene scene(scan);
+  scene.FirstHitsImage(pose, model, hits.data());
+  size_t misses = 0;
+  double worst = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (hits[i].face == kInvalidFace) {
+      ++misses;
+    } else {
+      worst = std::max(worst, std::abs(double(hits[i].t) - depth[i]));
+    }
+  }
+  EXPECT_EQ(misses, 0u);
+  EXPECT_LT(worst, 1e-4);  // metres: the hit is the vertex itself
+
+  // All hits: every ray finds the surface at least once (the room is closed, one layer).
+  std::vector<uint32_t> offsets;
+  std::vector<RayHit> all;
+  scene.AllHitsImage(pose, model, &offsets, &all);
+  size_t empty = 0;
+  for (size_t i = 0; i < n; ++i) empty += offsets[i + 1] == offsets[i];
+  EXPECT_EQ(empty, 0u);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <mutex>
 #include <string>
@@ -81,6 +82,68 @@ RayHit HitOf(const RTCRayHit16& rh, int k) {
   return RayHit{rh.ray.tfar[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k]};
 }
 
+// Four directions a hair off `d` (RecastMisses's rule): offsets of kJitter radians (0.1 mm at
+// 10 m) along two directions orthogonal to it, far above float rounding (1e-7) and far below a
+// pixel (1e-3 at 2048 px). Empty if d is zero.
+std::vector<Eigen::Vector3f> JitteredDirections(const Eigen::Vector3f& d) {
+  constexpr float kJitter = 1e-5f;
+  const float len = d.norm();
+  if (!(len > 0)) return {};
+  const Eigen::Vector3f a =
+      (std::abs(d.x()) < 0.9f * len ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY())
+          .cross(d)
+          .normalized();
+  const Eigen::Vector3f b = d.cross(a).normalized();
+  const float e = kJitter * len;
+  return {d + e * a, d - e * a, d + e * b, d - e * b};
+}
+
+void FillRay(const Ray& ray, const Eigen::Vector3f& dir, unsigned id, RTCRayHit* rh) {
+  rh->ray.org_x = ray.origin.x();
+  rh->ray.org_y = ray.origin.y();
+  rh->ray.org_z = ray.origin.z();
+  rh->ray.dir_x = dir.x();
+  rh->ray.dir_y = dir.y();
+  rh->ray.dir_z = dir.z();
+  rh->ray.tnear = ray.tnear;
+  rh->ray.tfar = ray.tfar;
+  rh->ray.time = 0.f;
+  rh->ray.mask = 0xFFFFFFFFu;
+  rh->ray.id = id;
+  rh->ray.flags = 0;
+  rh->hit.geomID = rh->hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+}
+
+// The nearest hit of the rays a hair off `ray`; a miss if none hits.
+RayHit JitteredHit(RTCScene scene, const Ray& ray) {
+  RayHit best;
+  for (const Eigen::Vector3f& dir : JitteredDirections(ray.direction)) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    alignas(16) RTCRayHit rh;
+    FillRay(ray, dir, 0, &rh);
+    rtcIntersect1(scene, &context, &rh);
+    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID && rh.ray.tfar < best.t) {
+      best = RayHit{rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v};
+    }
+  }
+  return best;
+}
+
+// Misses of a traced packet that another lane of it hit around are cast again a hair off
+// (JitteredHit): even the watertight test lets a few rays through a vertex where float
+// rounding puts the vertex a hair off the ray (1 % of a depth-made mesh's pixel rays). A packet
+// whose rays all miss looks at open space and costs nothing more.
+void RecastMisses(RTCScene scene, const Ray* rays, int count, RayHit* lane_hits) {
+  bool any_hit = false, any_miss = false;
+  for (int k = 0; k < count; ++k) (lane_hits[k].face == kInvalidFace ? any_miss : any_hit) = true;
+  if (!any_hit || !any_miss) return;
+  for (int k = 0; k < count; ++k) {
+    if (lane_hits[k].face == kInvalidFace) lane_hits[k] = JitteredHit(scene, rays[k]);
+  }
+}
+
 // Camera-frame unit directions through pixel centres, separable per row and column so that
 // a whole image costs a few multiplications per pixel (no trigonometry in the inner loop).
 class PixelDirections {
@@ -155,7 +218,10 @@ struct RaycastScene::Impl {
     if (!device) Fail("cannot create the Embree device (error ", rtcGetDeviceError(nullptr), ")");
     rtcSetDeviceErrorFunction(device, OnEmbreeError, &last_error);
     scene = rtcNewScene(device);
-    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+    // Robust: the watertight triangle test, so that a ray through a shared vertex or edge hits
+    // one of its faces. Meshes made from depth (and scanners) put vertices exactly on pixel
+    // rays; without it 7 % of such a panorama's rays slipped through (docs/CONVENTIONS.md).
+    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION | RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
     num_faces = faces.size() / 3;
     if (num_faces > 0) {
@@ -205,6 +271,7 @@ void RaycastScene::FirstHits(const Ray* rays, size_t n, RayHit* hits) const {
       FillPacket(rays, begin, count, &rh, valid);
       rtcIntersect16(valid, scene, &context, &rh);
       for (size_t k = 0; k < count; ++k) hits[begin + k] = HitOf(rh, static_cast<int>(k));
+      RecastMisses(scene, rays + begin, static_cast<int>(count), hits + begin);
     }
   });
 }
@@ -248,7 +315,10 @@ void RaycastScene::TiledFirstHits(const Pose& pose, int w, int h, const Directio
         context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // camera rays of one 4×4 tile
         FillPacket(rays, 0, count, &rh, valid);
         rtcIntersect16(valid, scene, &context, &rh);
-        for (int k = 0; k < count; ++k) hits[static_cast<size_t>(py[k]) * w + px[k]] = HitOf(rh, k);
+        RayHit lane_hits[kPacket];
+        for (int k = 0; k < count; ++k) lane_hits[k] = HitOf(rh, k);
+        RecastMisses(scene, rays, count, lane_hits);
+        for (int k = 0; k < count; ++k) hits[static_cast<size_t>(py[k]) * w + px[k]] = lane_hits[k];
       }
     }
   });
@@ -329,6 +399,19 @@ void RaycastScene::CollectAllHits(const Ray* rays, size_t n, bool coherent,
       ctx.lanes = lanes;
       FillPacket(rays, begin, count, &rh, valid);
       rtcIntersect16(valid, scene, &ctx.context, &rh);
+      // A ray with no hit where another of the packet has some may have slipped through a
+      // vertex (RecastMisses): the first of the rays a hair off that hits anything stands in.
+      const bool any_hit =
+          std::any_of(lanes, lanes + count, [](const auto& l) { return !l.empty(); });
+      for (size_t k = 0; any_hit && k < count; ++k) {
+        if (!lanes[k].empty()) continue;
+        for (const Eigen::Vector3f& dir : JitteredDirections(rays[begin + k].direction)) {
+          alignas(16) RTCRayHit one;
+          FillRay(rays[begin + k], dir, static_cast<unsigned>(k), &one);
+          rtcIntersect1(scene, &ctx.context, &one);
+          if (!lanes[k].empty()) break;
+        }
+      }
       for (size_t k = 0; k < count; ++k) {
         auto& list = lanes[k];
         std::sort(list.begin(), list.end(), [](const RayHit& a, const RayHit& b) {
