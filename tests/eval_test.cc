@@ -153,6 +153,19 @@ TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
       testing::RunSg3d("eval --gt " + dir / "a/gt.db" + " --pred " + dir / "x.db" + " --json");
   ASSERT_EQ(empty.exit_code, 0) << empty.err;
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(empty.out)["panorama"]["AP"].get<double>(), 0.0);
+  // A build that found no object (a detector that found nothing): every true object missed,
+  // mesh AP 0, not "not applicable".
+  testing::WriteFile(dir / "none.json", "[]");
+  ASSERT_EQ(testing::RunSg3d("build " + dir / "a" + " --db " + dir / "z.db --detector import:" +
+                             dir / "none.json")
+                .exit_code,
+            0);
+  const auto nothing = nlohmann::json::parse(
+      testing::RunSg3d("eval --gt " + dir / "a/gt.db" + " --pred " + dir / "z.db" + " --json")
+          .out);
+  EXPECT_DOUBLE_EQ(nothing["mesh"]["AP"].get<double>(), 0.0);
+  EXPECT_EQ(nothing["mesh"]["predictions"], 0);
+  EXPECT_GT(nothing["mesh"]["ground_truth"].get<int>(), 0);
   // The same mesh under another scan.json (here renamed): a ground truth for it all the same.
   std::filesystem::copy(dir / "a", dir / "c", std::filesystem::copy_options::recursive);
   {
@@ -184,7 +197,8 @@ TEST(EvalCli, AcceptedOnlyScoresTheAcceptedObjects) {
   auto j = nlohmann::json::parse(none.out);
   EXPECT_TRUE(j["accepted_only"].get<bool>());
   EXPECT_EQ(j["panorama"]["predictions"], 0);
-  EXPECT_TRUE(j["mesh"].is_null());  // nobody accepted anything yet
+  EXPECT_DOUBLE_EQ(j["mesh"]["AP"].get<double>(), 0.0);  // nobody accepted anything yet
+  EXPECT_EQ(j["mesh"]["predictions"], 0);
   ASSERT_EQ(testing::RunSg3d("set " + db + " object 1 review accepted").exit_code, 0);
   auto one = testing::RunSg3d(eval + " --accepted-only");
   ASSERT_EQ(one.exit_code, 0) << one.err;
@@ -289,6 +303,16 @@ TEST(TruthCli, LabelsMakeAGroundTruthThatScoresLikeTheSyntheticOne) {
                             dir / "objects.txt");
   ASSERT_EQ(t.exit_code, 0) << t.err;
   EXPECT_NE(t.out.find("truth: 14 objects, 3 rooms"), std::string::npos) << t.out;
+  {  // The label file's object names are kept, one per true object.
+    auto truth = db::Database::Open(dir / "t.db", db::Database::Mode::kReadOnly);
+    db::Statement names = truth->Prepare(
+        "SELECT count(*), count(DISTINCT a.value), min(a.value) FROM object o JOIN attribute a "
+        "ON a.node_type = 'object' AND a.node_id = o.id AND a.key = 'name'");
+    ASSERT_TRUE(names.Step());
+    EXPECT_EQ(names.Int(0), 14);
+    EXPECT_EQ(names.Int(1), 14);
+    EXPECT_EQ(names.Text(2).rfind("thing ", 0), 0u) << names.Text(2);
+  }
   ASSERT_EQ(testing::RunSg3d("build " + dir / "s" + " --db " + dir / "b.db").exit_code, 0);
   auto eval = [&](const std::string& gt) {
     const auto r = testing::RunSg3d("eval --gt " + gt + " --pred " + dir / "b.db" + " --json");

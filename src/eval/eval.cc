@@ -254,7 +254,8 @@ void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth,
     full_area[f] = mesh.FaceArea(f);
     area[f] = seen[f] ? full_area[f] : 0.0;
   }
-  if (!po.empty()) {
+  // Truth and no prediction is AP 0 (every true object missed); no truth leaves it undefined.
+  if (!po.empty() || !go.empty()) {
     EvalImage im;
     for (const auto& [cls, score] : go) im.gts.push_back({cls});
     for (const auto& [cls, score] : po) im.dts.push_back({cls, score});
@@ -606,8 +607,7 @@ std::string EvalToText(const EvalReport& r) {
   if (r.mesh) {
     line("mesh", *r.mesh);
   } else {
-    out << "mesh      (no predicted objects" << (r.counts ? "" : ": run the project stage")
-        << ")\n";
+    out << "mesh      (no true and no predicted objects)\n";
   }
   if (r.counts) {
     const CountEval& c = *r.counts;

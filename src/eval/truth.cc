@@ -53,6 +53,7 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
   TruthResult result;
   const int64_t building = db::ReadBuilding(db).id;
   db::Statement insert = db.Prepare(sql::kTruthInsertObject);
+  db::Statement name = db.Prepare(sql::kTruthObjectName);
   db::BulkInsert face_rows(db, sql::kTruthObjectFaces, 2, sql::kTruthObjectFacesTail);
   std::vector<int64_t> ids;
   std::vector<int> face_object(mesh.NumFaces(), -1);
@@ -61,6 +62,7 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
     const Eigen::Vector3d c = e.box.center(), s = e.box.sizes();
     insert.Run(building, labels.categories[k], c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area);
     ids.push_back(db.LastInsertRowId());
+    name.Run(ids.back(), labels.names[k]);
     for (uint32_t f : faces[k]) {
       face_rows.Add(static_cast<int64_t>(f), ids.back());
       face_object[f] = static_cast<int>(k);

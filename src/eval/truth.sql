@@ -8,6 +8,11 @@ INSERT INTO object (building_id, class, score, source, location_x, location_y, l
                     size_x, size_y, size_z, surface_area)
 VALUES (?1, ?2, 1.0, 'ground_truth', ?3, ?4, ?5, ?6, ?7, ?8, ?9);
 
+-- name: truth_object_name
+-- The object's name in the label file (e.g. chair_3), as a node attribute (docs/EVALUATION.md).
+INSERT INTO attribute (node_type, node_id, key, value, source)
+VALUES ('object', ?1, 'name', ?2, 'ground_truth');
+
 -- name: truth_object_faces
 -- Multi-row (db/bulk_insert.h): the value groups go between this and truth_object_faces_tail.
 INSERT INTO face_segment (face_id, object_id) VALUES
@@ -37,4 +42,5 @@ DELETE FROM pano_instance WHERE stage = 'ground_truth';
 UPDATE camera SET room_id = NULL;
 UPDATE face_segment SET object_id = NULL
   WHERE object_id IN (SELECT id FROM object WHERE source = 'ground_truth');
+DELETE FROM attribute WHERE node_type = 'object' AND key = 'name' AND source = 'ground_truth';
 DELETE FROM object WHERE source = 'ground_truth';
