@@ -88,7 +88,7 @@ MvcPanorama Observe(const World& w, const Eigen::Vector3d& pos,
     labels = grown;
   }
   for (const auto& [k, rle] : EncodeLabels(labels.data(), kH, kW)) {
-    p.instances.push_back({classes[k - 1], 0.9, rle});
+    p.instances.push_back({classes[k - 1], 0.9, rle, 3});  // as if three frames detected it
   }
   if (!extra.empty()) {
     std::vector<uint8_t> mask(kW * kH, 0);
@@ -98,7 +98,7 @@ MvcPanorama Observe(const World& w, const Eigen::Vector3d& pos,
         if (!labels[y * kW + x]) mask[y * kW + x] = 1;
       }
     }
-    p.instances.push_back({extra, 0.95, EncodeMask(mask.data(), kH, kW)});
+    p.instances.push_back({extra, 0.95, EncodeMask(mask.data(), kH, kW), 1});  // one frame's
   }
   return p;
 }
@@ -136,6 +136,33 @@ TEST(Mvc, FalsePositiveSeenFromOneCameraOfFourIsRemoved) {
   none.mode = "none";
   EXPECT_EQ(Classes(MultiViewConsistency(w.mesh, panos, none)),
             (std::map<std::string, int>{{"chair", 1}}));
+}
+
+// The evidence rule (docs/MVC.md, "Flukes"): what one panorama alone supports is an object when
+// two or more frames detected it, whatever its score (CenterNet's objects score 0.1–0.2), and a
+// fluke when one frame did.
+TEST(Mvc, OnePanoramaMakesAnObjectFromTwoFramesNotFromOne) {
+  const World w = MakeWorld({{{-0.5, -0.5, 0}, {0.5, 0.5, 1}}});
+  MvcPanorama p = Observe(w, kCameras[0], {"chair"});
+  ASSERT_EQ(p.instances.size(), 1u);
+  p.instances[0].score = 0.35;  // a real detector's score
+  for (const int frames : {1, 2, 5}) {
+    p.instances[0].frames = frames;
+    const MvcResult r = MultiViewConsistency(w.mesh, {p}, {});
+    if (frames == 1) {
+      EXPECT_TRUE(r.objects.empty());
+      ASSERT_EQ(r.rejected.size(), 1u);
+      EXPECT_EQ(r.rejected[0].rejected, "one panorama, 1 frame below 2 (one fleeting detection)");
+    } else {
+      ASSERT_EQ(Classes(r), (std::map<std::string, int>{{"chair", 1}})) << frames;
+      EXPECT_EQ(r.objects[0].views, 1);
+      EXPECT_EQ(r.objects[0].frames, frames);
+      EXPECT_NEAR(r.objects[0].score, 0.35 * (1 - std::exp(-0.5)), 1e-9);
+    }
+  }
+  MvcOptions strict;
+  strict.min_single_view_frames = 6;
+  EXPECT_TRUE(MultiViewConsistency(w.mesh, {p}, strict).objects.empty());
 }
 
 TEST(Mvc, LabelsLeakingOverTheBoundaryAreCorrected) {
@@ -304,6 +331,31 @@ TEST(Mvc, RefinePoseCorrectsHalfADegree) {
   // The true pose stays where it is.
   const MvcPose same = RefinePose(*w.scene, truth, W, H, face_class, face_object, pixel_class, {});
   EXPECT_LT(angle_deg(same.refined, truth), 0.05);
+}
+
+// With no object to align against, the panorama's instances alone do not move a pose: an empty
+// room (every face background) seen with a detection on its wall keeps its exact pose, and so
+// does a room with one object (one outline cannot tell rotation from translation).
+TEST(Mvc, RefinePoseNeedsObjectsToMove) {
+  const World w = MakeWorld({{{1.5, -0.5, 0}, {2.5, 0.5, 0.9}}});
+  constexpr int W = 1024, H = 512;
+  const Pose truth = LevelPose({0.1, 0.2, 1.5}, 0.4);
+  std::vector<int> pixel_class(W * H, 0);
+  for (int y = 200; y < 300; ++y) {
+    for (int x = 100; x < 260; ++x) pixel_class[y * W + x] = 1;  // a detection, 3D or not
+  }
+  const std::vector<int> none(w.label.size(), 0), no_object(w.label.size(), -1);
+  const MvcPose empty = RefinePose(*w.scene, truth, W, H, none, no_object, pixel_class, {});
+  EXPECT_EQ(empty.refined.rotation.coeffs(), truth.rotation.coeffs());
+  EXPECT_EQ(empty.refined.position, truth.position);
+  EXPECT_EQ(empty.rotation_deg, 0.0);
+  EXPECT_EQ(empty.translation_m, 0.0);
+
+  std::vector<int> one_class(w.label.begin(), w.label.end()), one_object(w.label.size());
+  for (size_t f = 0; f < one_class.size(); ++f) one_object[f] = one_class[f] - 1;
+  const MvcPose one = RefinePose(*w.scene, truth, W, H, one_class, one_object, pixel_class, {});
+  EXPECT_EQ(one.refined.position, truth.position);
+  EXPECT_EQ(one.translation_m, 0.0);
 }
 
 TEST(Mvc, BackProjectionAgreesWithTheMesh) {

@@ -1,6 +1,10 @@
 #include "geometry/mesh.h"
 
+#include <cmath>
 #include <limits>
+#include <unordered_map>
+
+#include "util/error.h"
 
 namespace sg3d {
 
@@ -54,6 +58,54 @@ bool Mesh::Bounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const {
     *hi = hi->cwiseMax(Vertex(i));
   }
   return true;
+}
+
+std::vector<uint32_t> Mesh::WeldedVertices(double tolerance) const {
+  SG3D_CHECK(tolerance > 0, "weld tolerance must be > 0");
+  const size_t nv = NumVertices();
+  std::vector<uint32_t> rep(nv);
+  auto cell_of = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / tolerance)),
+                           static_cast<int>(std::floor(p.y() / tolerance)),
+                           static_cast<int>(std::floor(p.z() / tolerance)));
+  };
+  auto key = [](const Eigen::Vector3i& c) {
+    return (static_cast<int64_t>(c.x()) * 73856093) ^ (static_cast<int64_t>(c.y()) * 19349663) ^
+           (static_cast<int64_t>(c.z()) * 83492791);
+  };
+  // cell → the last representative in it; next[r]: the representative before r in r's cell.
+  std::unordered_map<int64_t, uint32_t> head;
+  head.reserve(nv);
+  constexpr uint32_t kEnd = 0xFFFFFFFFu;
+  std::vector<uint32_t> next(nv, kEnd);
+  const double tol2 = tolerance * tolerance;
+  for (uint32_t v = 0; v < nv; ++v) {
+    const Eigen::Vector3d p = Vertex(v);
+    const Eigen::Vector3i c = cell_of(p);
+    rep[v] = v;
+    for (int dx = -1; dx <= 1 && rep[v] == v; ++dx) {
+      for (int dy = -1; dy <= 1 && rep[v] == v; ++dy) {
+        for (int dz = -1; dz <= 1 && rep[v] == v; ++dz) {
+          auto it = head.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == head.end()) continue;
+          for (uint32_t r = it->second; r != kEnd; r = next[r]) {
+            if ((Vertex(r) - p).squaredNorm() <= tol2) {
+              rep[v] = r;
+              break;
+            }
+          }
+        }
+      }
+    }
+    if (rep[v] == v) {
+      auto [it, added] = head.try_emplace(key(c), v);
+      if (!added) {
+        next[v] = it->second;
+        it->second = v;
+      }
+    }
+  }
+  return rep;
 }
 
 }  // namespace sg3d

@@ -45,6 +45,12 @@ struct Mesh {
   Extent FaceSetExtent(const std::vector<uint32_t>& face_ids) const;
   // Axis-aligned bounds of all vertices; false for an empty mesh.
   bool Bounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const;
+  // Per vertex, the vertex it is welded to: the first vertex (in index order) within
+  // `tolerance` metres that is its own representative, or itself. Bounded and not transitive:
+  // a weld spans at most `tolerance` (chaining vertices 9 mm apart welded a scanned ceiling
+  // into one vertex of 122 k faces), and it costs linear time through a grid of cells of
+  // `tolerance`.
+  std::vector<uint32_t> WeldedVertices(double tolerance) const;
 };
 
 }  // namespace sg3d

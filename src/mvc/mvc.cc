@@ -12,9 +12,11 @@
 #include <numeric>
 #include <set>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "geometry/floors.h"
 #include "geometry/object_prior.h"
+#include "geometry/structure.h"
 #include "util/disjoint_sets.h"
 #include "util/error.h"
 #include "util/json_fields.h"
@@ -28,6 +30,9 @@ void MvcOptions::Check() const {
   }
   if (!(bridge_gap_m >= 0 && bridge_gap_m < 1)) Fail("mvc: bridge gap must be in [0, 1) m");
   if (!(min_object_area_m2 >= 0)) Fail("mvc: min object area must be >= 0");
+  if (min_single_view_frames < 1 || min_single_view_frames > 1000) {
+    Fail("mvc: min single-view frames must be in [1, 1000]");
+  }
   if (!(min_object_score >= 0 && min_object_score < 1)) {
     Fail("mvc: min object score must be in [0, 1)");
   }
@@ -52,6 +57,7 @@ std::string MvcOptions::ToJson() const {
                         {"weld_tolerance_m", weld_tolerance_m},
                         {"bridge_gap_m", bridge_gap_m},
                         {"min_object_area_m2", min_object_area_m2},
+                        {"min_single_view_frames", min_single_view_frames},
                         {"min_object_score", min_object_score},
                         {"merge_gap_m", merge_gap_m},
                         {"refine_rounds", mode == "full" ? refine_rounds : 0},
@@ -70,6 +76,7 @@ MvcOptions MvcOptions::FromJson(const std::string& text) {
   j.Get("weld_tolerance_m", &o.weld_tolerance_m);
   j.Get("bridge_gap_m", &o.bridge_gap_m);
   j.Get("min_object_area_m2", &o.min_object_area_m2);
+  j.Get("min_single_view_frames", &o.min_single_view_frames);
   j.Get("min_object_score", &o.min_object_score);
   j.Get("merge_gap_m", &o.merge_gap_m);
   j.Get("refine_rounds", &o.refine_rounds);  // 0 unless mode is full: it refines only then
@@ -168,55 +175,36 @@ void ForClosePairs(const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& poin
   }
 }
 
-// Faces of smooth surfaces of at least kStructureArea: region growing over faces that share a
-// vertex (welded within kWeld: scans duplicate vertices along seams) and whose normals differ
-// by less than kSmoothDeg. Walls, floors and ceilings; no object of sg3d's classes has a smooth
-// surface that large (a king-size bed's top is 4.2 m²).
-std::vector<bool> LargeSmoothSurfaces(const Mesh& mesh, const std::vector<Eigen::Vector3d>& normal,
-                                      const std::vector<double>& area) {
-  constexpr double kStructureArea = 5.0;  // m²
-  constexpr double kSmoothDeg = 10.0;
-  constexpr double kWeld = 0.01;  // m
-  const size_t nv = mesh.NumVertices(), nf = mesh.NumFaces();
-  DisjointSets weld(nv);
-  std::vector<std::pair<uint32_t, Eigen::Vector3d>> points;
-  points.reserve(nv);
-  for (uint32_t v = 0; v < nv; ++v) points.emplace_back(v, mesh.Vertex(v));
-  ForClosePairs(
-      points, kWeld, [](uint32_t, uint32_t) { return true; },
-      [&](uint32_t a, uint32_t b) { return weld.Find(a) == weld.Find(b); },
-      [&](uint32_t a, uint32_t b) { weld.Union(a, b); });
-  std::vector<std::vector<uint32_t>> faces_of(nv);  // welded vertex → faces
-  for (uint32_t f = 0; f < nf; ++f) {
-    for (int k = 0; k < 3; ++k) faces_of[weld.Find(mesh.faces[3 * f + k])].push_back(f);
-  }
-  const double cos_smooth = std::cos(kSmoothDeg * M_PI / 180.0);
-  std::vector<int> region(nf, -1);
-  std::vector<double> region_area;
-  std::vector<uint32_t> stack;
-  for (uint32_t seed = 0; seed < nf; ++seed) {
-    if (region[seed] >= 0) continue;
-    const int r = static_cast<int>(region_area.size());
-    region_area.push_back(0.0);
-    region[seed] = r;
-    stack.assign(1, seed);
-    while (!stack.empty()) {
-      const uint32_t f = stack.back();
-      stack.pop_back();
-      region_area[r] += area[f];
-      for (int k = 0; k < 3; ++k) {
-        for (uint32_t g : faces_of[weld.Find(mesh.faces[3 * f + k])]) {
-          if (region[g] < 0 && normal[g].dot(normal[f]) > cos_smooth) {
-            region[g] = r;
-            stack.push_back(g);
-          }
-        }
-      }
+// One point per item per cube of edge `cell` (the first in input order), so that ForClosePairs
+// stays near-linear on dense meshes: at 1 M faces a 25 cm cell held thousands of one piece's
+// vertices and the pair search took most of the project stage. The least distance between two
+// items' representatives differs from theirs by at most 2·√3·cell; callers pick cell a small
+// fraction of their gap (the gaps are judgements, not measurements).
+std::vector<std::pair<uint32_t, Eigen::Vector3d>> Representatives(
+    const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& points, double cell) {
+  struct Key {
+    uint32_t item;
+    int64_t x, y, z;
+    bool operator==(const Key& o) const {
+      return item == o.item && x == o.x && y == o.y && z == o.z;
     }
+  };
+  struct Hash {
+    size_t operator()(const Key& k) const {
+      return static_cast<size_t>((k.x * 73856093) ^ (k.y * 19349663) ^ (k.z * 83492791) ^
+                                 (static_cast<int64_t>(k.item) * 2654435761LL));
+    }
+  };
+  std::unordered_set<Key, Hash> seen;
+  seen.reserve(points.size());
+  std::vector<std::pair<uint32_t, Eigen::Vector3d>> out;
+  for (const auto& [item, p] : points) {
+    const Key k{item, static_cast<int64_t>(std::floor(p.x() / cell)),
+                static_cast<int64_t>(std::floor(p.y() / cell)),
+                static_cast<int64_t>(std::floor(p.z() / cell))};
+    if (seen.insert(k).second) out.emplace_back(item, p);
   }
-  std::vector<bool> large(nf);
-  for (size_t f = 0; f < nf; ++f) large[f] = region_area[region[f]] >= kStructureArea;
-  return large;
+  return out;
 }
 
 // Everything the stage derives from the panoramas and the mesh once, shared by the passes.
@@ -230,11 +218,10 @@ struct Context {
   std::map<std::string, int> label_of;  // class names ↔ labels 1..K; 0 is background
   std::vector<std::string> names = {""};
   std::vector<std::vector<int>> instance_label;  // per panorama, per instance: its class label
-  // Structure (docs/MVC.md): faces of a storey's walking surface (horizontal within
-  // kWalkingSurface of a floor level) and of large smooth surfaces (walls, ceilings). They
-  // are no object's, though the masks spill onto them beside objects.
+  // Structure (geometry/structure.h): walking surfaces, walls, ceilings. They are no object's,
+  // though the masks spill onto them beside objects.
   std::vector<bool> structure;
-  static constexpr double kWalkingSurface = 0.05;  // m; scan noise is millimetres
+  std::vector<uint32_t> weld;  // per vertex, its welded vertex (weld_tolerance_m)
 
   Context(const Mesh& m, const std::vector<MvcPanorama>& p, const MvcOptions& o)
       : mesh(m), panoramas(p), options(o), scene(m) {
@@ -256,16 +243,8 @@ struct Context {
       }
       instance_label.push_back(std::move(labels));
     }
-    structure = LargeSmoothSurfaces(mesh, normal, area);
-    for (const FloorLevel& level : DetectFloors(mesh, {})) {
-      for (size_t f = 0; f < nf; ++f) {
-        // Either winding: scanned meshes do not orient their faces consistently.
-        if (std::abs(normal[f].z()) > 0.9 &&
-            std::abs(centroid[f].z() - level.z_floor) < kWalkingSurface) {
-          structure[f] = true;
-        }
-      }
-    }
+    structure = StructureFaces(mesh);
+    weld = mesh.WeldedVertices(options.weld_tolerance_m);
   }
   int LabelOf(const Observation& o) const {
     return o.instance == 0 ? 0 : instance_label[o.pano][o.instance - 1];
@@ -357,13 +336,31 @@ std::vector<std::vector<uint32_t>> Components(const Context& c,
                                               const std::vector<int>& face_label) {
   const size_t nf = c.mesh.NumFaces();
   DisjointSets sets(nf);
+  // Faces of one label that share a (welded) vertex first: exact and linear. Then the gaps,
+  // between representatives (a sixth of the gap apart) of what is joined so far.
+  {
+    std::vector<uint32_t> first_face(c.mesh.NumVertices(), kInvalidFace);
+    for (uint32_t f = 0; f < nf; ++f) {
+      if (!face_label[f]) continue;
+      for (int k = 0; k < 3; ++k) {
+        uint32_t& g = first_face[c.weld[c.mesh.faces[3 * f + k]]];
+        if (g == kInvalidFace) {
+          g = f;
+        } else if (face_label[g] == face_label[f]) {
+          sets.Union(g, f);
+        }
+      }
+    }
+  }
+  const double gap = std::max(c.options.bridge_gap_m, c.options.weld_tolerance_m);
   std::vector<std::pair<uint32_t, Eigen::Vector3d>> points;
   for (uint32_t f = 0; f < nf; ++f) {
     if (!face_label[f]) continue;
-    for (int k = 0; k < 3; ++k) points.emplace_back(f, c.mesh.FaceVertex(f, k));
+    for (int k = 0; k < 3; ++k) points.emplace_back(sets.Find(f), c.mesh.FaceVertex(f, k));
   }
+  points = Representatives(points, gap / 6);
   ForClosePairs(
-      points, std::max(c.options.bridge_gap_m, c.options.weld_tolerance_m),
+      points, gap,
       [&](uint32_t a, uint32_t b) { return face_label[a] == face_label[b]; },
       [&](uint32_t a, uint32_t b) { return sets.Find(a) == sets.Find(b); },
       [&](uint32_t a, uint32_t b) { sets.Union(a, b); });
@@ -405,10 +402,15 @@ struct Pieces {
 // Why a piece is not an object under the rule of docs/MVC.md, or "" if it is one.
 std::string Implausible(const MvcObject& o, double area, const SurfaceShape& shape,
                         const MvcOptions& options) {
+  if (o.views < 2 && o.frames < options.min_single_view_frames) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "one panorama, %d frame%s below %d (one fleeting detection)",
+                  o.frames, o.frames == 1 ? "" : "s", options.min_single_view_frames);
+    return buf;
+  }
   if (o.score < options.min_object_score) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, "score %.3f below %.3f (one fleeting detection)", o.score,
-                  options.min_object_score);
+    std::snprintf(buf, sizeof buf, "score %.3f below %.3f", o.score, options.min_object_score);
     return buf;
   }
   return ShapeProblem(o.cls, area, shape, options);
@@ -507,6 +509,9 @@ class Consolidation {
       MvcObject o;
       o.cls = c_.names[face_label_[pieces_[k][0]]];
       o.views = static_cast<int>(cover[k].size());
+      for (const auto& [pano, instance] : cover[k]) {
+        o.frames += c_.panoramas[pano].instances[instance - 1].frames;
+      }
       const double mean = score_w[k] > 0 ? score_sum[k] / score_w[k] : 0.0;
       o.score = mean * (1.0 - std::exp(-o.views / 2.0));
       double a = 0;
@@ -566,6 +571,7 @@ class Consolidation {
         for (int j = 0; j < 3; ++j) points.emplace_back(k, c_.mesh.FaceVertex(f, j));
       }
     }
+    points = Representatives(points, c_.options.merge_gap_m / 4);
     std::set<std::pair<uint32_t, uint32_t>> close;
     ForClosePairs(
         points, c_.options.merge_gap_m,
@@ -747,7 +753,20 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
   MvcPose result;
   result.refined = registered;
   result.samples = samples.size();
-  if (samples.empty()) return result;
+  // Evidence to align against: the outlines of at least kMinObjects objects in view, each with
+  // kMinObjectSamples samples. Without it the search fits the pose to the panorama's instances
+  // alone (on a real scan with no object yet it moved an exact pose by 0.28° and 10 cm).
+  constexpr int kMinObjects = 2;
+  constexpr size_t kMinObjectSamples = 100;
+  {
+    std::map<int, size_t> per_object_samples;
+    for (const PoseSample& s : samples) {
+      if (s.object >= 0) ++per_object_samples[s.object];
+    }
+    int objects = 0;
+    for (const auto& [object, n] : per_object_samples) objects += n >= kMinObjectSamples;
+    if (objects < kMinObjects) return result;
+  }
   // Agreement of a pose: the share of samples whose pixel in the panorama shows their class.
   auto agrees = [&](const Eigen::Matrix3d& rt, const Pose& pose, const PoseSample& s) {
     const Eigen::Vector2d px = model.RayToPixel(rt * (s.point - pose.position));
@@ -837,7 +856,7 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
     if (a > b.first) better += b.second;
     if (a < b.first) worse += b.second;
   }
-  if (better < 2 * worse) {
+  if (better == 0 || better < 2 * worse) {
     result.agreement_after = result.agreement_before;
     return result;
   }

@@ -23,9 +23,15 @@ struct MvcOptions {
   double weld_tolerance_m = 1e-3;    // vertices closer than this are one vertex
   double bridge_gap_m = 0.06;        // faces of one label closer than this are connected
   double min_object_area_m2 = 0.01;  // smaller 3D components are dropped (leaks, noise)
-  // Pieces scored below this are not objects: a single one-frame detection in a single panorama
-  // scores at most 0.98 × 0.28 × 0.39 = 0.11, three frames in one panorama 0.22.
-  double min_object_score = 0.15;
+  // Evidence (docs/MVC.md, "Flukes"): a piece that only one panorama's instance supports is an
+  // object when that instance rests on at least this many frames' detections; a piece two or
+  // more panoramas support needs no more. A false detection is one frame's; a thing in one
+  // panorama of a real scan is seen by the several frames that overlap on it, whatever the
+  // detector's score scale.
+  int min_single_view_frames = 2;
+  // Pieces scored below this are not objects either (0: off; the score is a ranking, on the
+  // detector's scale: CenterNet's objects score 0.1–0.2 where the oracle's score 0.6–0.9).
+  double min_object_score = 0.0;
   // Pieces of one class up to this far apart are one object when more panoramas see them in one
   // instance than in two (docs/MVC.md, "One object per thing").
   double merge_gap_m = 0.25;
@@ -54,6 +60,7 @@ struct MvcInstance {
   std::string cls;
   double score = 0;
   Rle mask;
+  int frames = 1;  // frames whose detections made it (its evidence)
 };
 struct MvcPanorama {
   Pose world_from_camera;
@@ -64,7 +71,8 @@ struct MvcPanorama {
 struct MvcObject {
   std::string cls;
   double score = 0;
-  int views = 0;  // panoramas with an instance of its class that covers it
+  int views = 0;   // panoramas with an instance of its class that covers it
+  int frames = 0;  // frames behind those instances, summed
   std::vector<uint32_t> faces;
   // Rejected pieces only: why the piece is not an object (docs/MVC.md).
   std::string rejected;

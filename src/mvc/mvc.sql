@@ -1,5 +1,12 @@
 -- Statements of the project (multi-view consistency) stage.
 
+-- name: instance_frames
+-- The frames whose detections made each aggregate instance of a panorama: its evidence.
+SELECT d.pano_instance_id, count(DISTINCT d.frame_id)
+FROM detection d JOIN pano_instance i ON i.id = d.pano_instance_id
+WHERE i.camera_id = ?1 AND i.stage = 'aggregate'
+GROUP BY d.pano_instance_id;
+
 -- name: insert_project_object
 INSERT INTO object (building_id, class, score, source, location_x, location_y, location_z,
                     size_x, size_y, size_z, surface_area, views, id)

@@ -27,13 +27,20 @@ struct ProjectInputs {
 ProjectInputs ReadProjectInputs(db::Database& db) {
   ProjectInputs in;
   db::InstanceReader reader(db);
+  db::Statement frames_of = db.Prepare(sql::kInstanceFrames);
   for (const db::PanoramaRow& row : db::ReadPanoramas(db)) {
     MvcPanorama p;
     p.width = row.width;
     p.height = row.height;
     p.world_from_camera = row.world_from_camera;
+    std::map<int64_t, int> frames;
+    frames_of.BindAll(row.id);
+    while (frames_of.Step()) frames[frames_of.Int(0)] = static_cast<int>(frames_of.Int(1));
     for (db::InstanceRow& i : reader.Of(row, "aggregate")) {
-      p.instances.push_back({std::move(i.cls), i.score.value_or(0.0), std::move(i.mask)});
+      // An instance without detections (written by hand or another tool) counts as one frame.
+      const auto f = frames.find(i.id);
+      p.instances.push_back({std::move(i.cls), i.score.value_or(0.0), std::move(i.mask),
+                             f == frames.end() ? 1 : f->second});
     }
     in.instances += p.instances.size();
     in.camera_ids.push_back(row.id);
