@@ -264,6 +264,44 @@ TEST(DepthLayerMask, KeepsTheObjectNotTheWallBehind) {
   EXPECT_FALSE(DepthLayerMask(empty, pano, spec, box, {}).has_value());
 }
 
+// A thin thing on a wall (a tv 4 cm in front of it) under a box that also covers the wall and
+// the ceiling: the depth layer alone keeps the wall around the tv (within its depth), the mask
+// cut by the structure keeps the tv and nothing else.
+TEST(DepthLayerMask, CutByStructureKeepsAThinThingOnAWall) {
+  Mesh m = testing::BoxMesh({-0.4, -0.25, 2.96}, {0.4, 0.25, 3.0});  // the tv, faces 0..11
+  const Mesh wall = testing::BoxMesh({-4, -3, 3.0}, {4, 1.2, 3.2});  // 8 × 4.2 m: structure
+  m.Append(wall);
+  const RaycastScene scene(m);
+  std::vector<bool> structure(m.NumFaces(), false);
+  for (size_t f = 12; f < m.NumFaces(); ++f) structure[f] = true;
+  const Pose pano;
+  const FrameSpec spec{0, 0, 90, 200};
+  Detection box;  // three times the tv's width, four times its height
+  box.bbox_x = 60, box.bbox_y = 65, box.bbox_w = 80, box.bbox_h = 70;
+  std::vector<RayHit> hits(200 * 200);
+  scene.FirstHitsImage(Pose{}, spec.Model(), hits.data());
+  auto score = [&](const Rle& mask, size_t* tv, size_t* extra) {
+    const auto bits = DecodeMask(mask);
+    *tv = *extra = 0;
+    for (int i = 0; i < 200 * 200; ++i) {
+      if (!bits[i]) continue;
+      (hits[i].face < 12 ? *tv : *extra) += 1;
+    }
+  };
+  size_t tv_pixels = 0;
+  for (const RayHit& h : hits) tv_pixels += h.face < 12;
+  ASSERT_GT(tv_pixels, 300u);
+  size_t tv = 0, extra = 0;
+  score(*DepthLayerMask(scene, pano, spec, box, {}), &tv, &extra);
+  EXPECT_GT(extra, tv_pixels);  // the layer alone spills over the wall
+  score(*DepthLayerMask(scene, pano, spec, box, {}, nullptr, &structure), &tv, &extra);
+  EXPECT_EQ(tv, tv_pixels);
+  EXPECT_EQ(extra, 0u);
+  // A box on the bare wall: nothing but structure, no mask.
+  box.bbox_x = 5, box.bbox_y = 5, box.bbox_w = 30, box.bbox_h = 30;
+  EXPECT_FALSE(DepthLayerMask(scene, pano, spec, box, {}, nullptr, &structure).has_value());
+}
+
 // A regular grid of points over [x0, x1] × [y0, y1] × [z0, z1] (one of the three flat).
 std::vector<Eigen::Vector3d> Patch(Eigen::Vector3d lo, Eigen::Vector3d hi) {
   std::vector<Eigen::Vector3d> out;

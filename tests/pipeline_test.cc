@@ -398,6 +398,15 @@ TEST(OptionsJson, EveryStageOptionRoundTrips) {
     const FrameOptions back = FrameOptions::FromJson(o.ToJson());
     SG3D_EXPECT_SAME(frame_set);
   }
+  {  // Each detector's own default threshold, recorded as the one in force.
+    DetectOptions o;
+    EXPECT_DOUBLE_EQ(o.Threshold(), 0.7);
+    o.detector = "centernet";
+    EXPECT_DOUBLE_EQ(o.Threshold(), 0.3);
+    EXPECT_DOUBLE_EQ(*DetectOptions::FromJson(o.ToJson()).score_threshold, 0.3);
+    o.score_threshold = 0.45;
+    EXPECT_DOUBLE_EQ(o.Threshold(), 0.45);
+  }
   for (const std::string detector : {"oracle", "centernet"}) {
     DetectOptions o;
     o.detector = detector, o.score_threshold = 0.33;
@@ -453,7 +462,7 @@ TEST(OptionsJson, EveryStageOptionRoundTrips) {
     ProjectOptions o;
     MvcOptions& m = o.mvc;
     m.mode = "full", m.weld_tolerance_m = 2e-3, m.bridge_gap_m = 0.07, m.min_object_area_m2 = 0.02;
-    m.min_object_score = 0.2, m.merge_gap_m = 0.3, m.refine_rounds = 3, m.max_refine_deg = 1.5;
+    m.min_object_score = 0.2, m.min_single_view_frames = 4, m.merge_gap_m = 0.3, m.refine_rounds = 3, m.max_refine_deg = 1.5;
     m.max_refine_m = 0.05, m.min_refine_gain = 0.03, m.registration_sigma_deg = 0.6;
     m.registration_sigma_m = 0.03;
     const ProjectOptions back = ProjectOptions::FromJson(o.ToJson());
@@ -462,6 +471,7 @@ TEST(OptionsJson, EveryStageOptionRoundTrips) {
     SG3D_EXPECT_SAME(mvc.bridge_gap_m);
     SG3D_EXPECT_SAME(mvc.min_object_area_m2);
     SG3D_EXPECT_SAME(mvc.min_object_score);
+    SG3D_EXPECT_SAME(mvc.min_single_view_frames);
     SG3D_EXPECT_SAME(mvc.merge_gap_m);
     SG3D_EXPECT_SAME(mvc.refine_rounds);
     SG3D_EXPECT_SAME(mvc.max_refine_deg);

@@ -9,6 +9,7 @@
 #include "detect/centernet.h"
 #include "geometry/floors.h"
 #include "geometry/object_prior.h"
+#include "geometry/structure.h"
 #include "raycast/raycast_scene.h"
 #include "util/error.h"
 
@@ -23,6 +24,7 @@ class CenterNetDetector : public Detector {
              ParseCenterNetRuntime(o.runtime), o.input) {
     if (mesh.NumFaces() > 0) {
       for (const FloorLevel& f : DetectFloors(mesh, FloorOptions{})) floor_z_.push_back(f.z_floor);
+      structure_ = StructureFaces(mesh);
       scene_ = std::make_unique<RaycastScene>(mesh);
     }
   }
@@ -38,7 +40,15 @@ class CenterNetDetector : public Detector {
     std::vector<Detection> out;
     for (Detection& d : net_.Detect(*frame.image, options_.decode_threshold)) {
       std::vector<Eigen::Vector3d> points;
-      if (scene_) d.mask = DepthLayerMask(*scene_, pose_, frame.spec, d, options_, &points);
+      if (scene_) {
+        d.mask = DepthLayerMask(*scene_, pose_, frame.spec, d, options_, &points, &structure_);
+        // A box that sees the mesh but only its walls, floors and ceilings holds no object.
+        if (!d.mask && options_.geometry_prior &&
+            DepthLayerMask(*scene_, pose_, frame.spec, d, options_)) {
+          ++dropped_;
+          continue;
+        }
+      }
       if (d.mask && options_.geometry_prior &&
           !GeometryProblem(d.cls, points, SurfaceAround(*scene_, pose_, frame.spec, d), floor_z_)
                .empty()) {
@@ -75,6 +85,7 @@ class CenterNetDetector : public Detector {
   CenterNet net_;
   std::unique_ptr<RaycastScene> scene_;
   std::vector<double> floor_z_;  // storeys' walking surfaces, m
+  std::vector<bool> structure_;  // per mesh face: wall, floor or ceiling (geometry/structure.h)
   mutable std::atomic<size_t> dropped_{0};
   Pose pose_;
 };
@@ -141,7 +152,8 @@ std::string GeometryProblem(const std::string& cls, const std::vector<Eigen::Vec
 std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
                                   const FrameSpec& spec, const Detection& box,
                                   const CenterNetOptions& options,
-                                  std::vector<Eigen::Vector3d>* points) {
+                                  std::vector<Eigen::Vector3d>* points,
+                                  const std::vector<bool>* structure) {
   const int s = spec.size;
   const int x0 = std::max(0, static_cast<int>(box.bbox_x));
   const int y0 = std::max(0, static_cast<int>(box.bbox_y));
@@ -160,7 +172,14 @@ std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
       rays.push_back(r);
     }
   }
-  const std::vector<RayHit> hits = scene.FirstHits(rays);
+  std::vector<RayHit> hits = scene.FirstHits(rays);
+  if (structure) {  // walls, floors and ceilings are no object's: as if the ray saw nothing
+    for (RayHit& h : hits) {
+      if (h.face != kInvalidFace && h.face < structure->size() && (*structure)[h.face]) {
+        h = RayHit{};
+      }
+    }
+  }
   std::vector<float> depths;
   for (const RayHit& h : hits) {
     if (h.face != kInvalidFace) depths.push_back(h.t);
@@ -184,15 +203,50 @@ std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
   const float half = std::max(static_cast<float>(options.min_half_depth_m),
                               static_cast<float>(options.depth_extent) * width_m);
   const float best_lo = mode - half, best_hi = mode + half;
-  cv::Mat m = cv::Mat::zeros(y1 - y0, x1 - x0, CV_8U);
-  size_t k = 0, kept = 0;
-  for (int y = y0; y < y1; ++y) {
-    for (int x = x0; x < x1; ++x, ++k) {
-      const RayHit& h = hits[k];
-      if (h.face != kInvalidFace && h.t >= best_lo && h.t <= best_hi) {
-        m.at<uint8_t>(y - y0, x - x0) = 1;
-        ++kept;
+  const int bw = x1 - x0, bh = y1 - y0;
+  auto in_layer = [&](size_t i) {
+    return hits[i].face != kInvalidFace && hits[i].t >= best_lo && hits[i].t <= best_hi;
+  };
+  std::vector<uint8_t> keep(hits.size(), 0);
+  for (size_t i = 0; i < hits.size(); ++i) keep[i] = in_layer(i);
+  if (structure) {
+    // The largest 4-connected piece of the layer, neighbours joined where their depths differ
+    // by less than kJump of the nearer (a depth jump is an outline).
+    constexpr float kJump = 0.03f;
+    std::vector<int> piece(hits.size(), -1);
+    std::vector<size_t> size, stack;
+    for (size_t seed = 0; seed < hits.size(); ++seed) {
+      if (!keep[seed] || piece[seed] >= 0) continue;
+      const int id = static_cast<int>(size.size());
+      size.push_back(0);
+      piece[seed] = id;
+      stack.assign(1, seed);
+      while (!stack.empty()) {
+        const size_t i = stack.back();
+        stack.pop_back();
+        ++size[id];
+        const int x = static_cast<int>(i % bw), y = static_cast<int>(i / bw);
+        const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+        for (int q = 0; q < 4; ++q) {
+          if (nx[q] < 0 || nx[q] >= bw || ny[q] < 0 || ny[q] >= bh) continue;
+          const size_t j = static_cast<size_t>(ny[q]) * bw + nx[q];
+          if (!keep[j] || piece[j] >= 0) continue;
+          if (std::abs(hits[j].t - hits[i].t) > kJump * std::min(hits[j].t, hits[i].t)) continue;
+          piece[j] = id;
+          stack.push_back(j);
+        }
       }
+    }
+    const int largest =
+        static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+    for (size_t i = 0; i < hits.size(); ++i) keep[i] = keep[i] && piece[i] == largest;
+  }
+  cv::Mat m = cv::Mat::zeros(bh, bw, CV_8U);
+  size_t kept = 0;
+  for (size_t i = 0; i < hits.size(); ++i) {
+    if (keep[i]) {
+      m.at<uint8_t>(static_cast<int>(i / bw), static_cast<int>(i % bw)) = 1;
+      ++kept;
     }
   }
   if (points) {  // every step-th mask pixel's surface point
@@ -200,9 +254,8 @@ std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
     const size_t step = std::max<size_t>(1, (kept + kMaxShapePoints - 1) / kMaxShapePoints);
     size_t i = 0;
     for (size_t j = 0; j < hits.size(); ++j) {
-      const RayHit& h = hits[j];
-      if (h.face == kInvalidFace || h.t < best_lo || h.t > best_hi || i++ % step) continue;
-      points->push_back((rays[j].origin + h.t * rays[j].direction).cast<double>());
+      if (!keep[j] || i++ % step) continue;
+      points->push_back((rays[j].origin + hits[j].t * rays[j].direction).cast<double>());
     }
   }
   return EncodeMaskRoi(m.data, x0, y0, m.cols, m.rows, s, s);

@@ -38,10 +38,16 @@ class RaycastScene;
 // CenterNetOptions). Empty if no ray in the box hits the mesh. `points`, if given, receives
 // the mask's surface points (world frame, m): every pixel's, or a regular subset of at most
 // kMaxShapePoints.
+// With `structure` (per mesh face, geometry/structure.h), the box's mask is cut by the
+// geometry: pixels on walls, floors and ceilings are left out before the layer is found, and of
+// the layer only the largest piece connected without a depth jump is kept, so that a box's
+// mask does not spill over the wall or ceiling beside a thin thing in front of it (a tv, a
+// clock) or onto the thing next to it.
 std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& world_from_pano,
                                   const FrameSpec& spec, const Detection& box,
                                   const CenterNetOptions& options,
-                                  std::vector<Eigen::Vector3d>* points = nullptr);
+                                  std::vector<Eigen::Vector3d>* points = nullptr,
+                                  const std::vector<bool>* structure = nullptr);
 inline constexpr size_t kMaxShapePoints = 4096;
 
 // The mesh points seen just outside a box: 48 rays along each side of the box grown by

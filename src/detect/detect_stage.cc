@@ -44,8 +44,8 @@ void DetectOptions::Check() const {
       }
     }
   }
-  if (!(score_threshold >= 0 && score_threshold <= 1)) {
-    Fail("--threshold: must be in [0, 1], got ", score_threshold);
+  if (score_threshold && !(*score_threshold >= 0 && *score_threshold <= 1)) {
+    Fail("--threshold: must be in [0, 1], got ", *score_threshold);
   }
   oracle.Check();
   for (const std::string* f : {&oracle_truth, &oracle_distractors}) {
@@ -55,8 +55,17 @@ void DetectOptions::Check() const {
   }
 }
 
+double DefaultScoreThreshold(const std::string& detector) {
+  return detector == "centernet" ? 0.3 : 0.7;
+}
+
+double DetectOptions::Threshold() const {
+  return score_threshold ? *score_threshold : DefaultScoreThreshold(detector);
+}
+
 std::string DetectOptions::ToJson() const {
-  nlohmann::json j{{"detector", detector}, {"score_threshold", score_threshold}};
+  // The threshold in force, so that a rerun from these options keeps it.
+  nlohmann::json j{{"detector", detector}, {"score_threshold", Threshold()}};
   if (detector == "oracle") {
     j["oracle"] = nlohmann::json::parse(oracle.ToJson());
     if (!oracle_truth.empty()) j["oracle"]["truth"] = oracle_truth;
@@ -80,7 +89,11 @@ DetectOptions DetectOptions::FromJson(const std::string& text) {
   const json_fields::OptionsJson j("detect options", text);
   DetectOptions o;
   j.Get("detector", &o.detector);
-  j.Get("score_threshold", &o.score_threshold);
+  if (j.Has("score_threshold")) {
+    double t = 0;
+    j.Get("score_threshold", &t);
+    o.score_threshold = t;
+  }
   if (j.Has("oracle")) {
     const json_fields::OptionsJson oracle = j.Sub("oracle");
     o.oracle = OracleOptions::FromJson(oracle.Text());
@@ -143,6 +156,7 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
   std::unique_ptr<Detector> detector = MakeDetector(db, options);
 
   DetectResult result;
+  const double threshold = options.Threshold();
   scope.ClearOutputs();
   db::Statement insert = db.Prepare(sql::kInsertDetection);
   FrameReader frame_reader(db);
@@ -206,7 +220,7 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
     for (size_t i = 0; i < frames.size(); ++i) {
       ++result.frames;
       for (const Detection& d : found[i]) {
-        if (d.score < options.score_threshold) {
+        if (d.score < threshold) {
           ++result.below_threshold;
           continue;
         }
@@ -224,7 +238,8 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
   scope.Commit(options.ToJson(), static_cast<int64_t>(result.detections),
                std::to_string(result.detections) + " detections" + simulated + " on " +
                    std::to_string(result.frames) + " frames, " +
-                   std::to_string(result.below_threshold) + " below threshold" +
+                   std::to_string(result.below_threshold) + " below threshold " +
+                   nlohmann::json(threshold).dump() +
                    (detector->Summary().empty() ? "" : ", " + detector->Summary()));
   return result;
 }

@@ -1,5 +1,7 @@
 #include "pipeline/stage_registry.h"
 
+#include <cstdio>
+
 #include "pipeline/build.h"
 #include "sql/aggregate_sql.h"
 #include "sql/attributes_sql.h"
@@ -80,9 +82,12 @@ StageRegistry MakeDefaultStages() {
   r.Add(Entry(
       "detect", "detection rows: a detector on every frame", sql::kClearDetectOutputs,
       &BuildOptions::detect, &RunDetect, +[](const DetectResult& r, const DetectOptions& o) {
+        char threshold[32];
+        std::snprintf(threshold, sizeof threshold, "%.2f", o.Threshold());
         return N(r.detections) + " detections (" + o.detector +
                (o.detector == "oracle" ? ", simulated" : "") + "), " + N(r.below_threshold) +
-               " below the score threshold";
+               " below the score threshold " + threshold +
+               (o.score_threshold ? "" : " (the detector's default)");
       }));
   r.Add(Entry(
       "aggregate", "pano_instance rows: the frames' detections voted onto each panorama",
