@@ -24,6 +24,13 @@ void AddSynthOptions(CLI::App& app, SynthOptions* o) {
       ->capture_default_str();
   app.add_option("--fragmentation", o->fragmentation, "probability a surface patch is detached")
       ->capture_default_str();
+  app.add_option("--mesh", o->mesh,
+                 "scanned mesh: model (the building's triangles, noisy) or depth (scanner-like: "
+                 "made from each panorama's depth, vertices on the pixel rays)")
+      ->capture_default_str();
+  app.add_option("--scan-width", o->scan_width,
+                 "--mesh depth: width of each panorama's depth image (height is half)")
+      ->capture_default_str();
   app.add_option("--holes", o->hole_fraction, "fraction of mesh faces removed, in clusters")
       ->capture_default_str();
   app.add_option("--max-cameras-per-room", o->max_cameras_per_room)->capture_default_str();
@@ -100,8 +107,9 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
   app.add_option("--centernet-prior", o->detect.centernet.geometry_prior,
                  "centernet: drop boxes whose mesh surface cannot be their class (on/off)")
       ->capture_default_str();
-  app.add_option("--threshold", o->detect.score_threshold, "keep detections with score >= this")
-      ->capture_default_str();
+  app.add_option("--threshold", o->detect.score_threshold,
+                 "keep detections with score >= this (default: the detector's, 0.7 for oracle "
+                 "and import, 0.3 for centernet)");
   app.add_option("--oracle-seed", o->detect.oracle.seed, "seed of the simulated detector")
       ->capture_default_str();
   app.add_option("--oracle-truth", o->detect.oracle_truth,
@@ -128,6 +136,9 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
   app.add_option("--mvc", o->project.mvc.mode,
                  "multi-view consistency: full (weighted, two rounds: the paper) or none (per-face "
                  "majority: the pano-projection baseline)")
+      ->capture_default_str();
+  app.add_option("--single-view-frames", o->project.mvc.min_single_view_frames,
+                 "an object only one panorama supports needs this many frames' detections")
       ->capture_default_str();
   app.add_option("--refine-rounds", o->project.mvc.refine_rounds,
                  "pose refinement against the mesh before projection (--mvc full): rounds of "

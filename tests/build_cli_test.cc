@@ -239,6 +239,42 @@ TEST(CheckCli, FlagsTheCameraWhosePoseIsOff) {
   EXPECT_EQ(testing::Lines(r.err), 1u) << r.err;
 }
 
+// A scanner-like scan (synth --mesh depth: vertices on the pixel rays, range noise, the
+// panoramas' surfaces overlapping) with exact poses reads 0.000° everywhere, and the same 1.5°
+// turn is found. Face normals of such a mesh are noise: the check's creases come from chords.
+TEST(CheckCli, ADepthMadeMeshWithExactPosesReadsZero) {
+  TempDir dir;
+  ASSERT_EQ(RunSg3d("synth --out " + dir / "s" +
+                    " --seed 3 --rooms 3 --pano-width 1024 --mesh depth --scan-width 1024 "
+                    "--max-cameras-per-room 1 --pose-noise 0 --pose-noise-deg 0")
+                .exit_code,
+            0);
+  const std::string db = dir / "s.db";
+  ASSERT_EQ(RunSg3d("ingest " + dir / "s" + " --db " + db).exit_code, 0);
+  auto r = RunSg3d("check " + db + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  json checks = json::parse(r.out);
+  ASSERT_EQ(checks.size(), 3u);
+  for (const auto& c : checks) {
+    EXPECT_EQ(c["misalignment_deg"].get<double>(), 0.0) << c.dump();
+    EXPECT_GT(c["edge_samples"].get<int>(), 1000);
+  }
+  {
+    auto d = db::Database::Open(db, db::Database::Mode::kExisting);
+    db::Statement q = d->Prepare("SELECT qw, qx, qy, qz FROM camera WHERE name = 'pano_001'");
+    ASSERT_TRUE(q.Step());
+    const Eigen::Quaterniond turned =
+        Eigen::Quaterniond(q.Double(0), q.Double(1), q.Double(2), q.Double(3)) *
+        Eigen::Quaterniond(Eigen::AngleAxisd(1.5 * M_PI / 180, Eigen::Vector3d::UnitY()));
+    d->Prepare("UPDATE camera SET qw = ?1, qx = ?2, qy = ?3, qz = ?4 WHERE name = 'pano_001'")
+        .Run(turned.w(), turned.x(), turned.y(), turned.z());
+  }
+  r = RunSg3d("check " + db + " --camera pano_001 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  checks = json::parse(r.out);
+  EXPECT_NEAR(checks[0]["misalignment_deg"].get<double>(), 1.5, 0.4) << checks.dump();
+}
+
 TEST_F(BuildCli, ExportThenImportDetections) {
   const std::string db = *dir_ / "c.db";
   ASSERT_EQ(RunSg3d("build " + scan_ + " --db " + db + " --frames cube6 --until frame").exit_code,

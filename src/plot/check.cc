@@ -17,27 +17,49 @@ namespace sg3d {
 namespace {
 
 // Mesh edges as seen from a pose: pixels where the depth jumps by more than kDepthJump of the
-// nearer depth, or the surface normal turns by more than kCreaseDeg, towards the right or
-// lower neighbour. Rays that hit nothing are edges against what they border.
-cv::Mat1b MeshEdges(const Mesh& mesh, const std::vector<RayHit>& hits, int w, int h) {
+// nearer depth towards the right or lower neighbour, or where the surface bends by more than
+// kCreaseDeg along the row or the column: the chords to the points `s` pixels either side
+// turn by that much (wall corners, door frames, furniture outlines). Rays that hit nothing are
+// edges against what they border. Creases come from chords of the cast points, not from face
+// normals: on a scanned or depth-made mesh, millimetres of range noise on centimetre faces turn
+// face normals by tens of degrees everywhere, and the check saw edges on every pixel and
+// drifted an exact pose by 5°.
+cv::Mat1b MeshEdges(const EquirectangularModel& model, const std::vector<RayHit>& hits) {
   constexpr double kDepthJump = 0.05;
   constexpr double kCreaseDeg = 30.0;
+  const int w = model.width(), h = model.height();
+  const int s = std::max(2, w / 256);  // pixels: 4 at 1024, 8 at 2048
   const double cos_crease = std::cos(kCreaseDeg * M_PI / 180.0);
-  cv::Mat1b edges(h, w, uchar(0));
-  auto differs = [&](const RayHit& a, const RayHit& b) {
-    if ((a.face == kInvalidFace) != (b.face == kInvalidFace)) return true;
-    if (a.face == kInvalidFace) return false;
-    if (std::abs(a.t - b.t) > kDepthJump * std::min(a.t, b.t)) return true;
-    return a.face != b.face &&
-           std::abs(mesh.FaceNormal(a.face).dot(mesh.FaceNormal(b.face))) < cos_crease;
+  std::vector<Eigen::Vector3d> point(hits.size());
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const size_t i = static_cast<size_t>(y) * w + x;
+      if (hits[i].face != kInvalidFace) point[i] = model.PixelToRay(x + 0.5, y + 0.5) * hits[i].t;
+    }
+  }
+  auto jump = [&](size_t a, size_t b) {
+    if ((hits[a].face == kInvalidFace) != (hits[b].face == kInvalidFace)) return true;
+    if (hits[a].face == kInvalidFace) return false;
+    return std::abs(hits[a].t - hits[b].t) > kDepthJump * std::min(hits[a].t, hits[b].t);
   };
+  // The chords from a − s to a and from a to a + s turn by more than kCreaseDeg (all hits).
+  auto bends = [&](size_t before, size_t at, size_t after) {
+    if (hits[before].face == kInvalidFace || hits[after].face == kInvalidFace) return false;
+    const Eigen::Vector3d u = point[at] - point[before], v = point[after] - point[at];
+    const double n = u.norm() * v.norm();
+    return n > 0 && u.dot(v) < cos_crease * n;
+  };
+  cv::Mat1b edges(h, w, uchar(0));
+  auto at = [&](int x, int y) { return static_cast<size_t>(y) * w + ((x % w) + w) % w; };
   for (int y = 0; y + 1 < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      const RayHit& here = hits[static_cast<size_t>(y) * w + x];
-      if (differs(here, hits[static_cast<size_t>(y) * w + (x + 1) % w]) ||
-          differs(here, hits[static_cast<size_t>(y + 1) * w + x])) {
-        edges(y, x) = 255;
+      const size_t i = at(x, y);
+      bool edge = jump(i, at(x + 1, y)) || jump(i, at(x, y + 1));
+      if (!edge && hits[i].face != kInvalidFace) {
+        edge = bends(at(x - s, y), i, at(x + s, y)) ||
+               (y >= s && y + s < h && bends(at(x, y - s), i, at(x, y + s)));
       }
+      if (edge) edges(y, x) = 255;
     }
   }
   return edges;
@@ -72,7 +94,7 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
     hits.resize(static_cast<size_t>(p.width) * p.height);
     const EquirectangularModel model(p.width, p.height);
     scene.FirstHitsImage(pose, model, hits.data());
-    const cv::Mat1b mesh_edges = MeshEdges(mesh, hits, p.width, p.height);
+    const cv::Mat1b mesh_edges = MeshEdges(model, hits);
     // Mesh edge points, at latitudes within ±60° (the poles stretch an equirectangular image
     // without bound), at most kMaxSamples evenly strided.
     std::vector<Eigen::Vector3d> points;

@@ -17,6 +17,7 @@
 #include "scan/mesh_io.h"
 #include "scan/scan.h"
 #include "sql/synth_sql.h"
+#include "geometry/depth_mesh.h"
 #include "synth/building.h"
 #include "synth/render.h"
 #include "util/error.h"
@@ -43,6 +44,12 @@ void SynthOptions::Check() const {
   if (!in(fragmentation, 0, 1)) Fail("synth: fragmentation must be in [0, 1]");
   if (!in(hole_fraction, 0, 0.5)) Fail("synth: hole fraction must be in [0, 0.5]");
   if (!in(jpeg_quality, 1, 100)) Fail("synth: jpeg quality must be 1..100");
+  if (mesh != "model" && mesh != "depth") {
+    Fail("synth: --mesh must be model or depth, got '", mesh, "'");
+  }
+  if (scan_width < 64 || scan_width > 4096 || scan_width % 2 != 0) {
+    Fail("synth: --scan-width must be even and in 64..4096, got ", scan_width);
+  }
 }
 
 std::string SynthOptions::ToJson() const {
@@ -57,6 +64,8 @@ std::string SynthOptions::ToJson() const {
                         {"vertex_noise_m", vertex_noise_m},
                         {"fragmentation", fragmentation},
                         {"hole_fraction", hole_fraction},
+                        {"mesh", mesh},
+                        {"scan_width", scan_width},
                         {"mirror", mirror},
                         {"picture", picture},
                         {"jpeg_quality", jpeg_quality}}
@@ -77,6 +86,8 @@ SynthOptions SynthOptions::FromJson(const std::string& text) {
   j.Get("vertex_noise_m", &o.vertex_noise_m);
   j.Get("fragmentation", &o.fragmentation);
   j.Get("hole_fraction", &o.hole_fraction);
+  j.Get("mesh", &o.mesh);
+  j.Get("scan_width", &o.scan_width);
   j.Get("mirror", &o.mirror);
   j.Get("picture", &o.picture);
   j.Get("jpeg_quality", &o.jpeg_quality);
@@ -118,6 +129,64 @@ std::vector<uint32_t> PunchHoles(const Mesh& mesh, double fraction, Random* r) {
     if (!removed[f]) kept.push_back(static_cast<uint32_t>(f));
   }
   return kept;
+}
+
+// The scanner-like mesh (SynthOptions::mesh "depth"): per panorama, the exact mesh's depth
+// from the true pose at scan_width, range noise along each ray, clusters of pixels dropped
+// (dark, shiny or out-of-range spots), a depth-made mesh; the panoramas' meshes together.
+// `source` receives, per face, the exact face its vertices' rays hit most (its tag).
+Mesh DepthScan(const Mesh& exact, const RaycastScene& scene, const std::vector<Pose>& poses,
+               const SynthOptions& o, Random* r, std::vector<uint32_t>* source) {
+  const EquirectangularModel model(o.scan_width, o.scan_width / 2);
+  const size_t n = static_cast<size_t>(model.width()) * model.height();
+  Mesh scanned;
+  source->clear();
+  std::vector<RayHit> hits(n);
+  std::vector<float> depth(n);
+  std::vector<uint32_t> vertex_pixel;
+  for (const Pose& pose : poses) {
+    scene.FirstHitsImage(pose, model, hits.data());
+    for (size_t i = 0; i < n; ++i) {
+      depth[i] = hits[i].face == kInvalidFace
+                     ? 0.0f
+                     : static_cast<float>(hits[i].t + r->Normal(o.vertex_noise_m));
+    }
+    // Holes: discs of 2–8 pixels' radius until hole_fraction of the pixels are gone.
+    const size_t target = static_cast<size_t>(o.hole_fraction * n);
+    for (size_t gone = 0, guard = 0; gone < target && guard < 100000; ++guard) {
+      const int cx = static_cast<int>(r->Uniform() * model.width());
+      const int cy = static_cast<int>(r->Uniform() * model.height());
+      const int radius = static_cast<int>(r->Uniform(2, 8));
+      for (int y = std::max(0, cy - radius); y <= std::min(model.height() - 1, cy + radius); ++y) {
+        for (int dx = -radius; dx <= radius; ++dx) {
+          if (dx * dx + (y - cy) * (y - cy) > radius * radius) continue;
+          const size_t i = static_cast<size_t>(y) * model.width() +
+                           (cx + dx + model.width()) % model.width();
+          if (depth[i] > 0) {
+            depth[i] = 0;
+            ++gone;
+          }
+        }
+      }
+    }
+    const Mesh part = MeshFromDepthPanorama(depth, model, pose, {}, &vertex_pixel);
+    for (size_t f = 0; f < part.NumFaces(); ++f) {
+      // The exact face most of its three vertices' rays hit (the first one's on a tie).
+      uint32_t hit[3];
+      int k_used = 0;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t px = vertex_pixel[part.faces[3 * f + k]];
+        if (px != kNoPixel) hit[k_used++] = hits[px].face;
+      }
+      uint32_t tag_face = hit[0];
+      if (k_used == 3 && hit[1] == hit[2]) tag_face = hit[1];
+      source->push_back(tag_face);
+    }
+    scanned.Append(part);
+  }
+  SG3D_CHECK(source->size() == scanned.NumFaces(), "a depth face without its source");
+  (void)exact;
+  return scanned;
 }
 
 Pose PerturbPose(const Pose& p, double sigma_m, double sigma_deg, Random* r) {
@@ -271,18 +340,26 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
     scan.panoramas.push_back(cam);
   }
 
-  // 3. The scanned mesh: holes, then vertex noise. Face ids of gt.db index this mesh.
+  // 3. The scanned mesh: holes, then vertex noise; or made from depth. Face ids of gt.db index
+  // this mesh; kept[f] is the exact face whose tag face f has.
   Random holes = StreamRandom(o.seed, kHoles);
-  const std::vector<uint32_t> kept = PunchHoles(exact, o.hole_fraction, &holes);
+  std::vector<uint32_t> kept;
   Mesh scanned;
-  scanned.vertices = exact.vertices;
-  scanned.faces.reserve(3 * kept.size());
-  for (uint32_t f : kept) {
-    for (int k = 0; k < 3; ++k) scanned.faces.push_back(exact.faces[3 * f + k]);
+  if (o.mesh == "depth") {
+    std::vector<Pose> true_poses;
+    for (const ScanCamera& cam : scan.panoramas) true_poses.push_back(cam.world_from_camera);
+    scanned = DepthScan(exact, scene, true_poses, o, &holes, &kept);
+  } else {
+    kept = PunchHoles(exact, o.hole_fraction, &holes);
+    scanned.vertices = exact.vertices;
+    scanned.faces.reserve(3 * kept.size());
+    for (uint32_t f : kept) {
+      for (int k = 0; k < 3; ++k) scanned.faces.push_back(exact.faces[3 * f + k]);
+    }
+    b.builder.ShrinkDetachedPatches(0.97, &scanned);
+    Random vnoise = StreamRandom(o.seed, kVertexNoise);
+    for (float& v : scanned.vertices) v += static_cast<float>(vnoise.Normal(o.vertex_noise_m));
   }
-  b.builder.ShrinkDetachedPatches(0.97, &scanned);
-  Random vnoise = StreamRandom(o.seed, kVertexNoise);
-  for (float& v : scanned.vertices) v += static_cast<float>(vnoise.Normal(o.vertex_noise_m));
   WritePly(scanned, scan.mesh_path);
 
   // 4. The scan as registered: noisy poses.

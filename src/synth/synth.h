@@ -27,6 +27,13 @@ struct SynthOptions {
   double vertex_noise_m = 0.004;  // σ of the mesh vertex noise, m
   double fragmentation = 0.03;    // probability that a surface patch is detached
   double hole_fraction = 0.01;    // fraction of faces removed, in clusters
+  // The scanned mesh: "model", the building's own triangles with holes, fragments and vertex
+  // noise; or "depth", scanner-like (docs/SYNTH.md): rebuilt from each panorama's depth image
+  // of scan_width × scan_width / 2, vertices on the pixel rays with range noise of
+  // vertex_noise_m, holes of hole_fraction in clusters, the panoramas' surfaces overlapping
+  // where they meet, as a depth camera's or scanner's mesh is.
+  std::string mesh = "model";
+  int scan_width = 512;
   bool mirror = true;             // a mirror in the bathroom (reflections)
   bool picture = true;            // a framed picture of a potted plant in the living room
   int jpeg_quality = 92;
