@@ -197,5 +197,36 @@ TEST(Raycast, RaysThroughTheVerticesOfADepthMadeMeshAllHit) {
   EXPECT_EQ(empty, 0u);
 }
 
+// The depth mesh leaves a gap at a depth jump, as scanners do: a thing at 2 m over a wall at 3 m
+// gets no triangle from one to the other, and every other 2 × 2 block gets its two.
+TEST(DepthMesh, NoSkinAcrossADepthJump) {
+  const EquirectangularModel model(64, 32);
+  std::vector<float> depth(64 * 32, 3.0f);
+  for (int y = 0; y < 32; ++y) {
+    for (int x = 20; x < 30; ++x) depth[y * 64 + x] = 2.0f;  // columns 20..29: the thing
+  }
+  const Mesh m = MeshFromDepthPanorama(depth, model, Pose{}, {}, nullptr);
+  size_t across = 0, fans = 0;
+  for (size_t f = 0; f < m.NumFaces(); ++f) {
+    if (std::max({m.faces[3 * f], m.faces[3 * f + 1], m.faces[3 * f + 2]}) >= 64 * 32) {
+      ++fans;  // a pole fan's: the pole is at the row's mean depth, no jump test there
+      continue;
+    }
+    double lo = 1e9, hi = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double d = m.FaceVertex(f, k).norm();
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+    across += hi - lo > 0.5;
+  }
+  EXPECT_EQ(across, 0u);
+  // 64 blocks a row of which 2 straddle the jump, 31 rows, 2 triangles each; a fan triangle per
+  // column at each pole, less the few at the jump seen edge-on.
+  EXPECT_EQ(m.NumFaces() - fans, size_t(62 * 31 * 2));
+  EXPECT_GE(fans, 120u);
+  EXPECT_LE(fans, 128u);
+}
+
 }  // namespace
 }  // namespace sg3d

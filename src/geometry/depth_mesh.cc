@@ -43,7 +43,15 @@ Mesh MeshFromDepthPanorama(const std::vector<float>& depth, const Equirectangula
     }
     return hi - lo <= options.max_jump * lo;
   };
+  const Eigen::Vector3f eye = world_from_camera.position.cast<float>();
+  auto vertex = [&](uint32_t v) {
+    return Eigen::Vector3f(mesh.vertices[3 * v], mesh.vertices[3 * v + 1], mesh.vertices[3 * v + 2]);
+  };
   auto add_face = [&](size_t a, size_t b, size_t c) {
+    const Eigen::Vector3f pa = vertex(index[a]), pb = vertex(index[b]), pc = vertex(index[c]);
+    const Eigen::Vector3f n = (pb - pa).cross(pc - pa), ray = (pa + pb + pc) / 3.0f - eye;
+    const float norms = n.norm() * ray.norm();
+    if (!(norms > 0) || std::abs(n.dot(ray)) < options.min_view_cosine * norms) return;
     mesh.faces.insert(mesh.faces.end(), {index[a], index[b], index[c]});
   };
   for (int y = 0; y + 1 < h; ++y) {

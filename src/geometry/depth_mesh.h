@@ -16,7 +16,12 @@ struct DepthMeshOptions {
   // A 2 × 2 block whose nearest and farthest depths differ by more than this fraction of the
   // nearest is a depth jump (an object's silhouette against what is behind): no triangles
   // there, as a scanner leaves a gap rather than a skin from the object to the wall.
-  double max_jump = 0.1;
+  double max_jump = 0.05;
+  // A triangle seen at a grazing angle, its normal within this cosine of perpendicular to the
+  // ray to its centre, is a skin across a silhouette that the jump test let through (a thing
+  // 10 cm in front of a wall 2 m away is a 5 % jump): dropped, as depth-fusion pipelines drop
+  // them. 0.1 is 84°: a floor stays up to 14 m from a camera 1.5 m above it.
+  double min_view_cosine = 0.1;
   // Close the two pole caps (a fan from each first and last pixel row to a vertex on the
   // pole at the row's mean depth), so that the mesh of a closed room is closed.
   bool close_poles = true;
