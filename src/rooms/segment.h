@@ -20,7 +20,7 @@ struct SegmentOptions : FloorOptions {
   // stay open. 0 turns it off.
   double wall_band_ceiling_share = 0.7;
   double passage_width = 1.0;  // m: openings up to this width (doors) separate rooms
-  double min_room_area = 0.5;  // m^2: smaller rooms join the neighbour they share most with
+  double min_room_area = 0.25;  // m^2: smaller rooms join the neighbour they share most with
                                // (a closet or a pantry is 0.5 m^2 and up)
   double floor_closing = 0.3;  // m: floor gaps (holes, under furniture) up to this are filled
   void Check() const;
