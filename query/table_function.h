@@ -83,8 +83,13 @@ class TableFunction {
     return SQLITE_OK;
   }
 
-  // The camera must be given: a plan without it is refused here, before anything runs.
-  static int BestIndex(sqlite3_vtab* vtab, sqlite3_index_info* info) {
+  // The camera must be given. SQLite asks for plans without it too: once per term of an OR, for
+  // other join orders, for subqueries. One whose camera another table of the join could pass
+  // in is refused (SQLITE_CONSTRAINT, as SQLite's own series.c does); one with no camera at all
+  // gets a prohibitive cost, so that the planner takes it only when nothing else can answer,
+  // and then Filter says the camera is missing. Refusing those with SQLITE_ERROR failed every
+  // OR over the functions' columns.
+  static int BestIndex(sqlite3_vtab*, sqlite3_index_info* info) {
     bool unusable = false;
     for (int i = 0; i < info->nConstraint; ++i) {
       const auto& c = info->aConstraint[i];
@@ -100,9 +105,9 @@ class TableFunction {
       return SQLITE_OK;
     }
     if (unusable) return SQLITE_CONSTRAINT;  // another join order can pass the camera in
-    SetVtabError(vtab, std::string(Table::kName) + ": give a camera (an id or camera JSON), e.g. " +
-                           "SELECT * FROM " + Table::kName + "(1)");
-    return SQLITE_ERROR;
+    info->estimatedCost = 1e300;
+    info->estimatedRows = 1000000000;
+    return SQLITE_OK;
   }
 
   static int Open(sqlite3_vtab*, sqlite3_vtab_cursor** out) {
@@ -124,7 +129,12 @@ class TableFunction {
     c->rows.clear();
     c->row = 0;
     try {
-      SG3D_CHECK(argc == 1, Table::kName, ": the planner passed no camera");
+      if (argc != 1) {
+        SetVtabError(cur->pVtab, std::string(Table::kName) +
+                                     ": give a camera (an id or camera JSON), e.g. SELECT * FROM " +
+                                     Table::kName + "(1)");
+        return SQLITE_ERROR;
+      }
       sqlite3_value_free(c->camera);
       c->camera = sqlite3_value_dup(argv[0]);
       const CameraSpec camera = connection.Camera(argv[0]);

@@ -163,6 +163,73 @@ TEST_F(Query, SpatialOrderFromEitherSide) {
             "left|front");
 }
 
+// Any WHERE the camera functions can be planned for works (issue 28): OR, IN, NOT, CTEs
+// materialized or not, subqueries, LEFT JOIN and joins over camera, in the stock shell; a query
+// with no camera anywhere still says to give one.
+TEST_F(Query, EveryPlannableWhereAnswers) {
+  // Each query over the functions, against the same query over plain tables holding their rows
+  // for camera 1 (made first, in the same shell session).
+  const std::string tables =
+      "CREATE TEMP TABLE so AS SELECT * FROM spatial_order(1); "
+      "CREATE TEMP TABLE vis AS SELECT * FROM visibility(1); "
+      "CREATE TEMP TABLE occ AS SELECT * FROM occlusion(1); ";
+  const std::pair<std::string, std::string> cases[] = {
+      {"SELECT count(*) FROM spatial_order(1) WHERE a = 1 OR b = 1",
+       "SELECT count(*) FROM so WHERE a = 1 OR b = 1"},
+      {"SELECT count(*) FROM spatial_order(1) WHERE kind = 'object' AND (a = 3 OR b = 3)",
+       "SELECT count(*) FROM so WHERE kind = 'object' AND (a = 3 OR b = 3)"},
+      {"SELECT count(*) FROM spatial_order(1) WHERE a IN (1, 2) AND kind = 'object'",
+       "SELECT count(*) FROM so WHERE a IN (1, 2) AND kind = 'object'"},
+      {"SELECT count(*) FROM spatial_order(1) WHERE NOT (a = 1)",
+       "SELECT count(*) FROM so WHERE NOT (a = 1)"},
+      {"SELECT count(*) FROM visibility(1) WHERE object_id = 1 OR object_id = 2",
+       "SELECT count(*) FROM vis WHERE object_id = 1 OR object_id = 2"},
+      {"SELECT count(*) FROM occlusion(1) WHERE occluder = 1 OR occludee = 1",
+       "SELECT count(*) FROM occ WHERE occluder = 1 OR occludee = 1"},
+      {"WITH v AS (SELECT * FROM visibility(1)) SELECT count(*) FROM v WHERE object_id = 2 OR "
+       "object_id = 1",
+       "SELECT count(*) FROM vis WHERE object_id = 2 OR object_id = 1"},
+      {"WITH v AS MATERIALIZED (SELECT * FROM visibility(1)) SELECT count(*) FROM v WHERE "
+       "object_id = 2 OR object_id = 3",
+       "SELECT count(*) FROM vis WHERE object_id = 2 OR object_id = 3"},
+      {"WITH v AS NOT MATERIALIZED (SELECT * FROM visibility(1)) SELECT count(*) FROM v WHERE "
+       "object_id = 2 OR object_id = 1",
+       "SELECT count(*) FROM vis WHERE object_id = 2 OR object_id = 1"},
+      {"SELECT count(*) FROM (SELECT * FROM spatial_order(1)) WHERE a = 1 OR b = 1",
+       "SELECT count(*) FROM so WHERE a = 1 OR b = 1"},
+      {"SELECT count(v.object_id) FROM object o LEFT JOIN visibility(1) v ON "
+       "v.object_id = o.id",
+       "SELECT count(v.object_id) FROM object o LEFT JOIN vis v ON v.object_id = o.id"},
+      {"SELECT count(*) FROM camera c, visibility(c.id) v WHERE c.id = 1 AND (v.object_id = 1 OR "
+       "v.object_id = 2)",
+       "SELECT count(*) FROM vis v WHERE v.object_id = 1 OR v.object_id = 2"},
+      {"SELECT count(*) FROM camera c JOIN occlusion(c.id) o WHERE c.id = 1 AND (o.occluder = 1 "
+       "OR o.occludee = 2)",
+       "SELECT count(*) FROM occ o WHERE o.occluder = 1 OR o.occludee = 2"},
+      {"SELECT count(*) FROM object WHERE id IN (SELECT object_id FROM visibility(1) WHERE "
+       "visible_pixels > 0 OR amodal_pixels > 0)",
+       "SELECT count(*) FROM object WHERE id IN (SELECT object_id FROM vis WHERE "
+       "visible_pixels > 0 OR amodal_pixels > 0)"},
+  };
+  for (const auto& [sql, plain] : cases) {
+    const std::string both = Out(tables + "SELECT 'f', (" + sql + ");" + "SELECT 't', (" + plain +
+                                 ");");
+    const size_t nl = both.find('\n');
+    ASSERT_NE(nl, std::string::npos) << sql << "\n" << both;
+    EXPECT_EQ(both.substr(2, nl - 2), both.substr(nl + 3)) << sql;
+    EXPECT_NE(both.substr(2, nl - 2), "0") << sql;  // the cases are chosen to find rows
+  }
+  // Over all cameras at once, and an OR over a join, equal the per-camera sums.
+  EXPECT_EQ(Out("SELECT count(*) FROM camera c, visibility(c.id) v WHERE v.object_id = 1 OR "
+                "v.object_id = 3"),
+            Out("SELECT (SELECT count(*) FROM visibility(1) WHERE object_id IN (1, 3)) + "
+                "(SELECT count(*) FROM visibility(2) WHERE object_id IN (1, 3)) + "
+                "(SELECT count(*) FROM visibility(3) WHERE object_id IN (1, 3))"));
+  const auto r = Sql("SELECT count(*) FROM spatial_order WHERE a = 1 OR b = 1");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("give a camera"), std::string::npos) << r.err;
+}
+
 // A stored camera by its name answers as by its id.
 TEST_F(Query, ACameraByNameIsTheCameraOfThatName) {
   const std::string q = "SELECT group_concat(object_id || ':' || visible_pixels) FROM ";
