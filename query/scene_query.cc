@@ -164,15 +164,19 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
       const int32_t o = m.subface_object[hits[h].face];
       if (std::find(list.begin(), list.end(), o) == list.end()) list.push_back(o);
     }
-    for (size_t i = 0; i < list.size(); ++i) {
-      ++amodal_count[list[i]];
-      for (size_t j = 0; j < i; ++j) {
-        ++occ[(static_cast<uint64_t>(list[j]) << 32) | static_cast<uint32_t>(list[i])];
+    for (const int32_t o : list) ++amodal_count[o];
+    // Occlusion: a hides b at this pixel when a is what the camera sees here (the first hit of
+    // the whole mesh, walls included) and b lies behind it. Pairs that a wall hides from the
+    // camera, or that a third object hides, count nothing (docs/QUERY.md).
+    const int32_t o = v->visible[p];
+    if (o >= 0) {
+      const auto front = std::find(list.begin(), list.end(), o);
+      for (auto b = front == list.end() ? list.end() : front + 1; b != list.end(); ++b) {
+        ++occ[(static_cast<uint64_t>(o) << 32) | static_cast<uint32_t>(*b)];
       }
     }
     v->amodal.insert(v->amodal.end(), list.begin(), list.end());
     v->offsets[p + 1] = static_cast<uint32_t>(v->amodal.size());
-    const int32_t o = v->visible[p];
     if (o >= 0) {
       ++visible_count[o];
       const int x = static_cast<int>(p % c.width), y = static_cast<int>(p / c.width);

@@ -422,6 +422,35 @@ TEST_F(Query, PythonsSqliteModuleLoadsIt) {
   EXPECT_EQ(r.out, "[(1, 2, 0.5)]\n");
 }
 
+// A wall between the camera and two objects that overlap behind it: they form no occlusion
+// pair (the camera sees neither), though both keep their amodal masks.
+TEST_F(Query, ObjectsBehindAWallOccludeNothing) {
+  const std::string copy = *dir_ / "walled.db";
+  std::filesystem::copy_file(db_, copy, std::filesystem::copy_options::overwrite_existing);
+  {
+    auto db = db::Database::Open(copy, db::Database::Mode::kExisting);
+    Mesh walled = *mesh_;
+    walled.Append(BoxMesh({2, -4, -2}, {2.1, 4, 5}));  // no face_segment row: structure
+    db->Exec("DELETE FROM mesh");
+    db::WriteMesh(*db, 1, walled, "boxes");
+  }
+  auto db = db::Database::Open(copy, db::Database::Mode::kExisting);
+  query::SceneQuery q(*db);
+  const query::CameraSpec c = q.StoredCamera(1);
+  EXPECT_TRUE(q.Occlusion(c).empty());
+  size_t seen = 0;
+  for (const auto& r : q.Visibility(c)) {
+    EXPECT_EQ(r.visible_pixels, 0) << r.object_id;
+    EXPECT_GT(r.amodal_pixels, 0) << r.object_id;
+    ++seen;
+  }
+  EXPECT_GE(seen, 2u);
+  // Without the wall the same camera sees A hide half of B.
+  auto open = db::Database::Open(db_, db::Database::Mode::kExisting);
+  query::SceneQuery plain(*open);
+  ASSERT_EQ(plain.Occlusion(plain.StoredCamera(1)).size(), 1u);
+}
+
 TEST_F(Query, CppApiCachesPerCamera) {
   auto db = db::Database::Open(db_, db::Database::Mode::kExisting);
   query::SceneQuery q(*db);
