@@ -28,7 +28,9 @@ struct SceneQuery::Impl {
   int64_t data_version = 0, total_changes = 0;  // of the connection when it was read
   std::string mesh_checksum;
   Mesh mesh;
-  std::unique_ptr<RaycastScene> full, objects_only;
+  // The whole mesh; its objects' faces only (amodal masks); everything else (walls, floors:
+  // what stands between two objects for occlusion).
+  std::unique_ptr<RaycastScene> full, objects_only, structure_only;
   std::vector<int32_t> face_object;     // full-mesh face → object index, −1
   std::vector<int32_t> subface_object;  // objects-only face → object index
   struct Object {
@@ -36,6 +38,7 @@ struct SceneQuery::Impl {
     std::string cls;
     std::optional<Eigen::Vector3d> centre;
     std::vector<uint32_t> faces;
+    Eigen::AlignedBox3d box;  // of its faces; empty without faces
   };
   std::vector<Object> objects;
   std::map<int64_t, int32_t> object_index;
@@ -80,7 +83,7 @@ void SceneQuery::Refresh() {
     db::Statement s = db_.Prepare(sql::kQueryObjects);
     while (s.Step()) {
       m.object_index[s.Int(0)] = static_cast<int32_t>(m.objects.size());
-      m.objects.push_back({s.Int(0), s.Text(1), Centre(s, 2), {}});
+      m.objects.push_back({s.Int(0), s.Text(1), Centre(s, 2), {}, {}});
     }
     db::Statement r = db_.Prepare(sql::kQueryRooms);
     while (r.Step()) m.rooms.push_back({r.Int(0), Centre(r, 2)});
@@ -95,15 +98,19 @@ void SceneQuery::Refresh() {
       m.objects[it->second].faces.push_back(f);
     }
   }
+  for (auto& o : m.objects) o.box = m.mesh.FaceSetExtent(o.faces).box;
   // A second scene of the objects' faces only: the all-hits cast for amodal masks then meets
   // objects and nothing else (walls would multiply the hits per ray).
-  std::vector<uint32_t> faces;
+  std::vector<uint32_t> faces, others;
   for (size_t f = 0; f < m.face_object.size(); ++f) {
-    if (m.face_object[f] < 0) continue;
-    for (int k = 0; k < 3; ++k) faces.push_back(m.mesh.faces[3 * f + k]);
-    m.subface_object.push_back(m.face_object[f]);
+    auto& to = m.face_object[f] < 0 ? others : faces;
+    for (int k = 0; k < 3; ++k) to.push_back(m.mesh.faces[3 * f + k]);
+    if (m.face_object[f] >= 0) m.subface_object.push_back(m.face_object[f]);
   }
   if (!faces.empty()) m.objects_only = std::make_unique<RaycastScene>(m.mesh.vertices, faces);
+  if (!others.empty()) {
+    m.structure_only = std::make_unique<RaycastScene>(m.mesh.vertices, others);
+  }
   impl_ = std::move(next);  // the cache of views goes with the old scene
   ++loads_;
 }
@@ -157,26 +164,59 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
   std::unordered_map<uint64_t, int64_t> occ;  // occluder << 32 | occludee → pixels
   v->offsets.assign(n + 1, 0);
   v->amodal.reserve(hits.size());
-  std::vector<int32_t> list;
+  std::vector<float> amodal_t;  // per v->amodal entry: where its ray first meets that object
+  amodal_t.reserve(hits.size());
   for (size_t p = 0; p < n; ++p) {
-    list.clear();
+    const size_t begin = v->amodal.size();
     for (uint32_t h = offsets[p]; h < offsets[p + 1]; ++h) {
       const int32_t o = m.subface_object[hits[h].face];
-      if (std::find(list.begin(), list.end(), o) == list.end()) list.push_back(o);
-    }
-    for (const int32_t o : list) ++amodal_count[o];
-    // Occlusion: a hides b at this pixel when a is what the camera sees here (the first hit of
-    // the whole mesh, walls included) and b lies behind it. Pairs that a wall hides from the
-    // camera, or that a third object hides, count nothing (docs/QUERY.md).
-    const int32_t o = v->visible[p];
-    if (o >= 0) {
-      const auto front = std::find(list.begin(), list.end(), o);
-      for (auto b = front == list.end() ? list.end() : front + 1; b != list.end(); ++b) {
-        ++occ[(static_cast<uint64_t>(o) << 32) | static_cast<uint32_t>(*b)];
+      if (std::find(v->amodal.begin() + begin, v->amodal.end(), o) == v->amodal.end()) {
+        v->amodal.push_back(o);
+        amodal_t.push_back(hits[h].t);
       }
     }
-    v->amodal.insert(v->amodal.end(), list.begin(), list.end());
     v->offsets[p + 1] = static_cast<uint32_t>(v->amodal.size());
+  }
+  // Occlusion: a hides b at a pixel when a is what the camera sees there (the first hit of the
+  // whole mesh, walls included) and b is the next thing behind it, no wall or floor between
+  // them: the first hit of the structure beyond a's surface must be farther than b. Objects
+  // behind a wall, and pairs a third object or a wall hides, count nothing (docs/QUERY.md).
+  std::vector<size_t> behind;  // pixels whose visible object has another behind it
+  std::vector<Ray> onward;
+  const Eigen::Matrix3d rotation = c.world_from_camera.rotation.toRotationMatrix();
+  for (size_t p = 0; p < n; ++p) {
+    const int32_t o = v->visible[p];
+    if (o < 0 || v->offsets[p + 1] - v->offsets[p] < 2) continue;
+    behind.push_back(p);
+    const double x = static_cast<double>(p % c.width) + 0.5;
+    const double y = static_cast<double>(p / c.width) + 0.5;
+    Ray r;
+    r.origin = c.world_from_camera.position.cast<float>();
+    r.direction = (rotation * (c.panorama ? c.Panorama().PixelToRay(x, y)
+                                          : c.Pinhole().PixelToRay(x, y))).cast<float>();
+    r.tnear = first[p].t;
+    onward.push_back(r);
+  }
+  std::vector<RayHit> wall(onward.size());
+  if (m.structure_only && !onward.empty()) {
+    m.structure_only->FirstHits(onward.data(), onward.size(), wall.data());
+  }
+  for (size_t k = 0; k < behind.size(); ++k) {
+    const size_t p = behind[k];
+    const int32_t o = v->visible[p];
+    bool past = false;  // past the visible object in the pixel's list
+    for (uint32_t e = v->offsets[p]; e < v->offsets[p + 1]; ++e) {
+      if (v->amodal[e] == o) {
+        past = true;
+        continue;
+      }
+      if (!past || amodal_t[e] >= wall[k].t) continue;
+      ++occ[(static_cast<uint64_t>(o) << 32) | static_cast<uint32_t>(v->amodal[e])];
+    }
+  }
+  for (size_t p = 0; p < n; ++p) {
+    for (uint32_t e = v->offsets[p]; e < v->offsets[p + 1]; ++e) ++amodal_count[v->amodal[e]];
+    const int32_t o = v->visible[p];
     if (o >= 0) {
       ++visible_count[o];
       const int x = static_cast<int>(p % c.width), y = static_cast<int>(p / c.width);
@@ -262,8 +302,10 @@ std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c) {
   struct Seen {
     int64_t id;
     Eigen::Vector3d cam, world;
+    const Eigen::AlignedBox3d* box;  // objects: their faces' box; rooms: none
   };
-  auto seen = [&](int64_t id, const Eigen::Vector3d& w, std::vector<Seen>* out) {
+  auto seen = [&](int64_t id, const Eigen::Vector3d& w, const Eigen::AlignedBox3d* box,
+                  std::vector<Seen>* out) {
     const Eigen::Vector3d q = c.world_from_camera.ToCamera(w);
     if (!c.panorama) {
       Eigen::Vector2d px;
@@ -272,7 +314,7 @@ std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c) {
         return;
       }
     }
-    out->push_back({id, q, w});
+    out->push_back({id, q, w, box});
   };
   const double m = spatial_margin;
   auto relate = [&](const char* kind, const std::vector<Seen>& s, std::vector<SpatialRow>* out) {
@@ -298,18 +340,25 @@ std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c) {
           if (std::abs(dx) >= m) r.horizontal = dx < 0 ? "left" : "right";
           if (std::abs(dz) >= m) r.depth = dz < 0 ? "front" : "behind";
         }
+        // Above and below only where one is over the other: objects whose plan footprints
+        // (their boxes in x and y) overlap. Two things side by side on the floor are neither.
+        const bool over =
+            !a.box || !b.box ||
+            (!a.box->isEmpty() && !b.box->isEmpty() &&
+             a.box->min().x() < b.box->max().x() && b.box->min().x() < a.box->max().x() &&
+             a.box->min().y() < b.box->max().y() && b.box->min().y() < a.box->max().y());
         const double up = a.world.z() - b.world.z();
-        if (std::abs(up) >= m) r.vertical = up > 0 ? "above" : "below";
+        if (over && std::abs(up) >= m) r.vertical = up > 0 ? "above" : "below";
         out->push_back(std::move(r));
       }
     }
   };
   std::vector<Seen> objects, rooms;
   for (const auto& o : impl_->objects) {
-    if (o.centre) seen(o.id, *o.centre, &objects);
+    if (o.centre) seen(o.id, *o.centre, &o.box, &objects);
   }
   for (const auto& r : impl_->rooms) {
-    if (r.centre) seen(r.id, *r.centre, &rooms);
+    if (r.centre) seen(r.id, *r.centre, nullptr, &rooms);
   }
   std::vector<SpatialRow> out;
   out.reserve(objects.size() * objects.size() / 2 + rooms.size() * rooms.size() / 2);

@@ -149,15 +149,16 @@ TEST_F(Query, MasksDecodeToTheDirectRender) {
 }
 
 TEST_F(Query, SpatialOrderFromEitherSide) {
-  // From camera 1: A (1) is left of and in front of B (2), level with it; C (3), above B, is
-  // 0.25 m nearer than B's centre and level with it left to right.
+  // From camera 1: A (1) is left of and in front of B (2), level with it; C (3), over B, is
+  // 0.25 m nearer than B's centre and level with it left to right. A is lower than C but not
+  // below it: their footprints do not overlap (above/below only where one is over the other).
   EXPECT_EQ(Out("SELECT a, b, horizontal, depth, vertical FROM spatial_order(1) "
                 "WHERE kind = 'object' ORDER BY a, b"),
-            "1|2|left|front|\n1|3|left|front|below\n2|3||behind|below");
+            "1|2|left|front|\n1|3|left|front|\n2|3||behind|below");
   // From the far side the horizontal and depth relations flip; above/below do not.
   EXPECT_EQ(Out("SELECT a, b, horizontal, depth, vertical FROM spatial_order(2) "
                 "WHERE kind = 'object' ORDER BY a, b"),
-            "1|2|right|behind|\n1|3|right|behind|below\n2|3||front|below");
+            "1|2|right|behind|\n1|3|right|behind|\n2|3||front|below");
   // The panorama at camera 1's place sees the same order by longitude.
   EXPECT_EQ(Out("SELECT horizontal, depth FROM spatial_order(3) WHERE a = 1 AND b = 2"),
             "left|front");
