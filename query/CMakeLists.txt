@@ -6,7 +6,7 @@ set(SG3D_QUERY_SQL_SOURCES extension.cc visibility_table.cc occlusion_table.cc
 
 add_library(sg3d_query STATIC ${SG3D_QUERY_SOURCES})
 target_link_libraries(sg3d_query PUBLIC sg3d_raycast sg3d_db sg3d_geometry sg3d_util
-                      PRIVATE nlohmann_json::nlohmann_json)
+                      PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(sg3d_query PUBLIC ${PROJECT_SOURCE_DIR})
 sg3d_embed_sql(TARGET sg3d_query HEADER query_sql FILES query.sql)
 
@@ -22,7 +22,7 @@ set_target_properties(sg3d_extension PROPERTIES OUTPUT_NAME sg3d PREFIX ""
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 target_compile_definitions(sg3d_extension PRIVATE SG3D_SQLITE_EXTENSION)
 target_link_libraries(sg3d_extension PRIVATE sg3d_raycast sg3d_geometry sg3d_util PNG::PNG
-                      nlohmann_json::nlohmann_json)
+                      TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(sg3d_extension PRIVATE ${PROJECT_SOURCE_DIR} ${SQLite3_INCLUDE_DIRS}
                            ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(sg3d_extension sg3d_query)  # its generated query_sql.h

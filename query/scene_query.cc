@@ -1,5 +1,8 @@
 #include "query/scene_query.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <list>
@@ -48,6 +51,11 @@ struct SceneQuery::Impl {
   };
   std::vector<Room> rooms;
   std::list<std::pair<std::string, std::unique_ptr<View>>> cache;  // most recent first
+  // Scratch of GetView, kept between views: a 2048 × 1024 panorama's casts fill 60 MB, and
+  // fresh buffers cost their page faults on every camera.
+  std::vector<RayHit> first, hits;
+  std::vector<uint32_t> offsets;
+  std::vector<float> amodal_t;
 };
 
 namespace {
@@ -136,7 +144,8 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
   v->height = c.height;
   const size_t n = static_cast<size_t>(c.width) * c.height;
   // Visible: the first hit of the whole mesh.
-  std::vector<RayHit> first(n);
+  std::vector<RayHit>& first = m.first;
+  first.resize(n);
   if (c.panorama) {
     m.full->FirstHitsImage(c.world_from_camera, c.Panorama(), first.data());
   } else {
@@ -147,8 +156,8 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
     v->visible[p] = first[p].face == kInvalidFace ? -1 : m.face_object[first[p].face];
   }
   // Amodal: every object the ray meets, nearest first (faces come sorted by distance).
-  std::vector<uint32_t> offsets;
-  std::vector<RayHit> hits;
+  std::vector<uint32_t>& offsets = m.offsets;
+  std::vector<RayHit>& hits = m.hits;
   if (m.objects_only) {
     if (c.panorama) {
       m.objects_only->AllHitsImage(c.world_from_camera, c.Panorama(), &offsets, &hits);
@@ -162,21 +171,37 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
   std::vector<int64_t> amodal_count(no, 0), visible_count(no, 0);
   std::vector<int> x0(no, c.width), y0(no, c.height), x1(no, -1), y1(no, -1);
   std::unordered_map<uint64_t, int64_t> occ;  // occluder << 32 | occludee → pixels
+  // Per pixel, the objects its ray meets, nearest first, each once (a ray meets an object's
+  // front and back): counted per pixel, then written, both in parallel over rows.
   v->offsets.assign(n + 1, 0);
-  v->amodal.reserve(hits.size());
-  std::vector<float> amodal_t;  // per v->amodal entry: where its ray first meets that object
-  amodal_t.reserve(hits.size());
-  for (size_t p = 0; p < n; ++p) {
-    const size_t begin = v->amodal.size();
+  auto unique_objects = [&](size_t p, int32_t* out, float* out_t) {
+    int32_t k = 0;
     for (uint32_t h = offsets[p]; h < offsets[p + 1]; ++h) {
       const int32_t o = m.subface_object[hits[h].face];
-      if (std::find(v->amodal.begin() + begin, v->amodal.end(), o) == v->amodal.end()) {
-        v->amodal.push_back(o);
-        amodal_t.push_back(hits[h].t);
+      bool seen_before = false;
+      for (uint32_t j = offsets[p]; j < h && !seen_before; ++j) {
+        seen_before = m.subface_object[hits[j].face] == o;
       }
+      if (seen_before) continue;
+      if (out) out[k] = o, out_t[k] = hits[h].t;
+      ++k;
     }
-    v->offsets[p + 1] = static_cast<uint32_t>(v->amodal.size());
-  }
+    return k;
+  };
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const auto& r) {
+    for (size_t p = r.begin(); p != r.end(); ++p) {
+      v->offsets[p + 1] = static_cast<uint32_t>(unique_objects(p, nullptr, nullptr));
+    }
+  });
+  for (size_t p = 0; p < n; ++p) v->offsets[p + 1] += v->offsets[p];
+  v->amodal.resize(v->offsets[n]);
+  std::vector<float>& amodal_t = m.amodal_t;  // per v->amodal entry: where its ray first meets it
+  amodal_t.resize(v->offsets[n]);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const auto& r) {
+    for (size_t p = r.begin(); p != r.end(); ++p) {
+      unique_objects(p, v->amodal.data() + v->offsets[p], amodal_t.data() + v->offsets[p]);
+    }
+  });
   // Occlusion: a hides b at a pixel when a is what the camera sees there (the first hit of the
   // whole mesh, walls included) and b is the next thing behind it, no wall or floor between
   // them: the first hit of the structure beyond a's surface must be farther than b. Objects

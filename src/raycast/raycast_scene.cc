@@ -144,6 +144,43 @@ void RecastMisses(RTCScene scene, const Ray* rays, int count, RayHit* lane_hits)
   }
 }
 
+// Every hit of a packet of `count` rays into lanes[0..count), each sorted by t with one entry
+// per face; a ray with no hit where another of the packet has some may have slipped through a
+// vertex (RecastMisses): the first of the rays a hair off that hits anything stands in.
+void CollectPacket(RTCScene scene, const Ray* rays, int count, bool coherent,
+                   std::vector<RayHit>* lanes) {
+  CollectContext ctx;
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[kPacket];
+  for (int k = 0; k < kPacket; ++k) lanes[k].clear();
+  rtcInitIntersectContext(&ctx.context);
+  if (coherent) ctx.context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  ctx.context.filter = CollectFilter;
+  ctx.lanes = lanes;
+  FillPacket(rays, 0, static_cast<size_t>(count), &rh, valid);
+  rtcIntersect16(valid, scene, &ctx.context, &rh);
+  const bool any_hit = std::any_of(lanes, lanes + count, [](const auto& l) { return !l.empty(); });
+  for (int k = 0; any_hit && k < count; ++k) {
+    if (!lanes[k].empty()) continue;
+    for (const Eigen::Vector3f& dir : JitteredDirections(rays[k].direction)) {
+      alignas(16) RTCRayHit one;
+      FillRay(rays[k], dir, static_cast<unsigned>(k), &one);
+      rtcIntersect1(scene, &ctx.context, &one);
+      if (!lanes[k].empty()) break;
+    }
+  }
+  for (int k = 0; k < count; ++k) {
+    auto& list = lanes[k];
+    std::sort(list.begin(), list.end(), [](const RayHit& a, const RayHit& b) {
+      return a.t < b.t || (a.t == b.t && a.face < b.face);
+    });
+    // A face reached twice (BVH leaves may share references) counts once.
+    list.erase(std::unique(list.begin(), list.end(),
+                           [](const RayHit& a, const RayHit& b) { return a.face == b.face; }),
+               list.end());
+  }
+}
+
 // Camera-frame unit directions through pixel centres, separable per row and column so that
 // a whole image costs a few multiplications per pixel (no trigonometry in the inner loop).
 class PixelDirections {
@@ -337,42 +374,75 @@ void RaycastScene::AllHits(const Ray* rays, size_t n, std::vector<uint32_t>* off
 
 void RaycastScene::AllHitsImage(const Pose& pose, const EquirectangularModel& model,
                                 std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const {
-  TiledAllHits(PixelRays(pose, model), model.width(), model.height(), offsets, hits);
+  TiledAllHits(pose, model.width(), model.height(), PixelDirections(model), offsets, hits);
 }
 
 void RaycastScene::AllHitsImage(const Pose& pose, const PinholeModel& model,
                                 std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const {
-  TiledAllHits(PixelRays(pose, model), model.width(), model.height(), offsets, hits);
+  TiledAllHits(pose, model.width(), model.height(), PixelDirections(model), offsets, hits);
 }
 
-void RaycastScene::TiledAllHits(std::vector<Ray> rays, int w, int h, std::vector<uint32_t>* offsets,
-                                std::vector<RayHit>* hits) const {
-  // Reorder row-major rays into 4 × 4 tiles, so that each packet of 16 is one tile, trace them
-  // as coherent packets, and put the answers back in pixel order.
-  const size_t n = rays.size();
-  std::vector<uint32_t> order;
-  order.reserve(n);
-  for (int ty = 0; ty < h; ty += 4) {
-    for (int tx = 0; tx < w; tx += 4) {
-      for (int y = ty; y < std::min(ty + 4, h); ++y) {
-        for (int x = tx; x < std::min(tx + 4, w); ++x)
-          order.push_back(static_cast<uint32_t>(y) * w + x);
+template <typename Directions>
+void RaycastScene::TiledAllHits(const Pose& pose, int w, int h, const Directions& dirs,
+                                std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const {
+  // Rays are made inside 4 × 4 tiles and traced as coherent packets, as in TiledFirstHits; each
+  // band of four rows keeps its hits in one vector with each pixel's span, and the bands are
+  // stitched in pixel order at the end. (Making every ray first, then reordering them into tiles,
+  // cost 200 MB of page faults per 2048 × 1024 panorama and most of the time.)
+  const int tiles_x = (w + 3) / 4, tiles_y = (h + 3) / 4;
+  const Eigen::Matrix3f r = pose.rotation.toRotationMatrix().cast<float>();
+  const Eigen::Vector3f origin = pose.position.cast<float>();
+  RTCScene scene = impl_->scene;
+  struct Band {
+    std::vector<RayHit> hits;
+    std::vector<std::pair<uint32_t, uint32_t>> span;  // per pixel of the band: (start, count)
+  };
+  std::vector<Band> bands(tiles_y);
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_y), [&](const auto& range) {
+    std::vector<RayHit> lanes[kPacket];
+    Ray rays[kPacket];
+    int px[kPacket], py[kPacket];
+    for (int ty = range.begin(); ty != range.end(); ++ty) {
+      Band& band = bands[ty];
+      band.span.assign(static_cast<size_t>(4) * w, {0, 0});
+      for (int tx = 0; tx < tiles_x; ++tx) {
+        int count = 0;
+        for (int k = 0; k < kPacket; ++k) {
+          const int x = 4 * tx + (k & 3), y = 4 * ty + (k >> 2);
+          if (x >= w || y >= h) continue;
+          px[count] = x;
+          py[count] = y;
+          rays[count].origin = origin;
+          rays[count].direction = r * dirs(x, y);
+          ++count;
+        }
+        CollectPacket(scene, rays, count, true, lanes);
+        for (int k = 0; k < count; ++k) {
+          band.span[static_cast<size_t>(py[k] - 4 * ty) * w + px[k]] = {
+              static_cast<uint32_t>(band.hits.size()), static_cast<uint32_t>(lanes[k].size())};
+          band.hits.insert(band.hits.end(), lanes[k].begin(), lanes[k].end());
+        }
       }
     }
-  }
-  std::vector<Ray> tiled(n);
-  for (size_t k = 0; k < n; ++k) tiled[k] = rays[order[k]];
-  std::vector<uint32_t> tiled_offsets;
-  std::vector<RayHit> tiled_hits;
-  CollectAllHits(tiled.data(), n, true, &tiled_offsets, &tiled_hits);
+  });
+  const size_t n = static_cast<size_t>(w) * h;
   offsets->assign(n + 1, 0);
-  for (size_t k = 0; k < n; ++k) (*offsets)[order[k] + 1] = tiled_offsets[k + 1] - tiled_offsets[k];
-  for (size_t i = 0; i < n; ++i) (*offsets)[i + 1] += (*offsets)[i];
-  hits->resize(tiled_hits.size());
-  for (size_t k = 0; k < n; ++k) {
-    std::copy(tiled_hits.begin() + tiled_offsets[k], tiled_hits.begin() + tiled_offsets[k + 1],
-              hits->begin() + (*offsets)[order[k]]);
+  for (size_t i = 0; i < n; ++i) {
+    const Band& band = bands[i / w / 4];
+    (*offsets)[i + 1] = (*offsets)[i] + band.span[i - static_cast<size_t>(i / w / 4) * 4 * w].second;
   }
+  hits->resize(offsets->back());
+  tbb::parallel_for(0, tiles_y, [&](int ty) {
+    const Band& band = bands[ty];
+    for (int y = 4 * ty; y < std::min(h, 4 * ty + 4); ++y) {
+      for (int x = 0; x < w; ++x) {
+        const size_t i = static_cast<size_t>(y) * w + x;
+        const auto [start, count] = band.span[static_cast<size_t>(y - 4 * ty) * w + x];
+        std::copy(band.hits.begin() + start, band.hits.begin() + start + count,
+                  hits->begin() + (*offsets)[i]);
+      }
+    }
+  });
 }
 
 void RaycastScene::CollectAllHits(const Ray* rays, size_t n, bool coherent,
@@ -385,44 +455,14 @@ void RaycastScene::CollectAllHits(const Ray* rays, size_t n, bool coherent,
   std::vector<uint32_t> counts(n, 0);
   RTCScene scene = impl_->scene;
   tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
-    CollectContext ctx;
-    alignas(64) RTCRayHit16 rh;
-    alignas(64) int valid[kPacket];
     std::vector<RayHit> lanes[kPacket];
     const size_t chunk_end = std::min(n, (c + 1) * kChunk);
     for (size_t begin = c * kChunk; begin < chunk_end; begin += kPacket) {
       const size_t count = std::min<size_t>(kPacket, chunk_end - begin);
-      for (auto& l : lanes) l.clear();
-      rtcInitIntersectContext(&ctx.context);
-      if (coherent) ctx.context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      ctx.context.filter = CollectFilter;
-      ctx.lanes = lanes;
-      FillPacket(rays, begin, count, &rh, valid);
-      rtcIntersect16(valid, scene, &ctx.context, &rh);
-      // A ray with no hit where another of the packet has some may have slipped through a
-      // vertex (RecastMisses): the first of the rays a hair off that hits anything stands in.
-      const bool any_hit =
-          std::any_of(lanes, lanes + count, [](const auto& l) { return !l.empty(); });
-      for (size_t k = 0; any_hit && k < count; ++k) {
-        if (!lanes[k].empty()) continue;
-        for (const Eigen::Vector3f& dir : JitteredDirections(rays[begin + k].direction)) {
-          alignas(16) RTCRayHit one;
-          FillRay(rays[begin + k], dir, static_cast<unsigned>(k), &one);
-          rtcIntersect1(scene, &ctx.context, &one);
-          if (!lanes[k].empty()) break;
-        }
-      }
+      CollectPacket(scene, rays + begin, static_cast<int>(count), coherent, lanes);
       for (size_t k = 0; k < count; ++k) {
-        auto& list = lanes[k];
-        std::sort(list.begin(), list.end(), [](const RayHit& a, const RayHit& b) {
-          return a.t < b.t || (a.t == b.t && a.face < b.face);
-        });
-        // A face reached twice (BVH leaves may share references) counts once.
-        list.erase(std::unique(list.begin(), list.end(),
-                               [](const RayHit& a, const RayHit& b) { return a.face == b.face; }),
-                   list.end());
-        counts[begin + k] = static_cast<uint32_t>(list.size());
-        chunk_hits[c].insert(chunk_hits[c].end(), list.begin(), list.end());
+        counts[begin + k] = static_cast<uint32_t>(lanes[k].size());
+        chunk_hits[c].insert(chunk_hits[c].end(), lanes[k].begin(), lanes[k].end());
       }
     }
   });

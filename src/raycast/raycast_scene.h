@@ -81,8 +81,9 @@ class RaycastScene {
  private:
   void CollectAllHits(const Ray* rays, size_t n, bool coherent, std::vector<uint32_t>* offsets,
                       std::vector<RayHit>* hits) const;
-  void TiledAllHits(std::vector<Ray> rays, int width, int height, std::vector<uint32_t>* offsets,
-                    std::vector<RayHit>* hits) const;
+  template <typename Directions>
+  void TiledAllHits(const Pose& pose, int width, int height, const Directions& dirs,
+                    std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const;
   template <typename Directions>
   void TiledFirstHits(const Pose& pose, int width, int height, const Directions& dirs,
                       RayHit* hits) const;
