@@ -230,6 +230,18 @@ CREATE TABLE object_pair (
   CHECK (object_a < object_b)
 ) WITHOUT ROWID;
 
+-- Both directions of object_pair, subject first, ratios subject / object (migration 9).
+CREATE VIEW object_relation AS
+SELECT object_a AS subject, object_b AS object, same_room_id, same_room_id IS NOT NULL AS same_room,
+       surface_distance, volume_ratio, size_x_ratio, size_y_ratio, size_z_ratio,
+       floor_area_ratio
+FROM object_pair
+UNION ALL
+SELECT object_b, object_a, same_room_id, same_room_id IS NOT NULL, surface_distance,
+       1.0 / volume_ratio, 1.0 / size_x_ratio, 1.0 / size_y_ratio, 1.0 / size_z_ratio,
+       1.0 / floor_area_ratio
+FROM object_pair;
+
 CREATE TABLE room_pair (
   room_a            INTEGER NOT NULL REFERENCES room(id) ON DELETE CASCADE,
   room_b            INTEGER NOT NULL REFERENCES room(id) ON DELETE CASCADE,

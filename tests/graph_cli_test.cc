@@ -66,6 +66,31 @@ TEST_F(GraphCli, BuildMakesTheWholeGraphAndEvalScoresTheRooms) {
   EXPECT_DOUBLE_EQ(json::parse(r.out)["rooms"]["category_accuracy"].get<double>(), 1.0);
 }
 
+// object_relation reads object_pair both ways: twice the rows, each pair's reverse with the
+// inverse ratios, and "what is within 1 m of X in its room" answered in one WHERE.
+TEST_F(GraphCli, ObjectRelationReadsEveryPairBothWays) {
+  const std::string pairs = Text(db_, "SELECT count(*) FROM object_pair");
+  ASSERT_NE(pairs, "0");
+  EXPECT_EQ(Text(db_, "SELECT count(*) FROM object_relation"),
+            std::to_string(2 * std::stoi(pairs)));
+  EXPECT_EQ(Text(db_,
+                 "SELECT count(*) FROM object_relation f JOIN object_relation r ON "
+                 "r.subject = f.object AND r.object = f.subject WHERE "
+                 "abs(f.volume_ratio * r.volume_ratio - 1) > 1e-9 OR "
+                 "f.surface_distance IS NOT r.surface_distance OR f.same_room IS NOT r.same_room"),
+            "0");
+  // Within 1 m and in the same room: exactly the pairs object_pair has, counted from both ends.
+  EXPECT_EQ(Text(db_,
+                 "SELECT count(*) FROM object_relation WHERE same_room AND surface_distance < 1"),
+            std::to_string(2 * std::stoi(Text(db_,
+                                              "SELECT count(*) FROM object_pair WHERE "
+                                              "same_room_id IS NOT NULL AND surface_distance < 1"))));
+  EXPECT_EQ(Text(db_,
+                 "SELECT count(*) FROM object_relation r JOIN object a ON a.id = r.subject JOIN "
+                 "object b ON b.id = r.object WHERE r.same_room AND a.room_id IS NOT b.room_id"),
+            "0");
+}
+
 TEST_F(GraphCli, RoomsFromTheScansLabelFileOverrideSegmentation) {
   // The true rooms as a per-face label file, named in a copy of scan.json.
   const std::string copy = *dir_ / "labelled";

@@ -17,6 +17,7 @@ const std::vector<Migration>& Migrations() {
       {6, "dataset_sources", sql::k0006DatasetSources},
       {7, "review", sql::k0007Review},
       {8, "merge", sql::k0008Merge},
+      {9, "object_relation", sql::k0009ObjectRelation},
   };
   return migrations;
 }
