@@ -197,6 +197,19 @@ TEST_F(BuildCli, BadOptionsAreOneLine) {
 
 // sg3d check: with exact poses no camera needs a rotation; one turned by 1.5° about its vertical
 // axis is flagged, misaligned by about that much; overlays are written; --camera takes a name.
+// Turns a stored camera's registered pose by `deg` degrees about its own vertical (y) axis.
+void TurnCamera(const std::string& db, const std::string& name, double deg) {
+  auto d = db::Database::Open(db, db::Database::Mode::kExisting);
+  db::Statement q = d->Prepare("SELECT qw, qx, qy, qz FROM camera WHERE name = ?1");
+  q.BindAll(name);
+  ASSERT_TRUE(q.Step()) << name;
+  const Eigen::Quaterniond turned =
+      Eigen::Quaterniond(q.Double(0), q.Double(1), q.Double(2), q.Double(3)) *
+      Eigen::Quaterniond(Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitY()));
+  d->Prepare("UPDATE camera SET qw = ?1, qx = ?2, qy = ?3, qz = ?4 WHERE name = ?5")
+      .Run(turned.w(), turned.x(), turned.y(), turned.z(), name);
+}
+
 TEST(CheckCli, FlagsTheCameraWhosePoseIsOff) {
   TempDir dir;
   ASSERT_EQ(RunSg3d("synth --out " + dir / "s" +
@@ -205,16 +218,7 @@ TEST(CheckCli, FlagsTheCameraWhosePoseIsOff) {
             0);
   const std::string db = dir / "s.db";
   ASSERT_EQ(RunSg3d("ingest " + dir / "s" + " --db " + db).exit_code, 0);
-  {
-    auto d = db::Database::Open(db, db::Database::Mode::kExisting);
-    db::Statement q = d->Prepare("SELECT qw, qx, qy, qz FROM camera WHERE name = 'pano_001'");
-    ASSERT_TRUE(q.Step());
-    const Eigen::Quaterniond turned =
-        Eigen::Quaterniond(q.Double(0), q.Double(1), q.Double(2), q.Double(3)) *
-        Eigen::Quaterniond(Eigen::AngleAxisd(1.5 * M_PI / 180, Eigen::Vector3d::UnitY()));
-    d->Prepare("UPDATE camera SET qw = ?1, qx = ?2, qy = ?3, qz = ?4 WHERE name = 'pano_001'")
-        .Run(turned.w(), turned.x(), turned.y(), turned.z());
-  }
+  TurnCamera(db, "pano_001", 1.5);
   auto r = RunSg3d("check " + db + " --json --out " + dir / "overlays");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json checks = json::parse(r.out);
@@ -259,16 +263,7 @@ TEST(CheckCli, ADepthMadeMeshWithExactPosesReadsZero) {
     EXPECT_EQ(c["misalignment_deg"].get<double>(), 0.0) << c.dump();
     EXPECT_GT(c["edge_samples"].get<int>(), 1000);
   }
-  {
-    auto d = db::Database::Open(db, db::Database::Mode::kExisting);
-    db::Statement q = d->Prepare("SELECT qw, qx, qy, qz FROM camera WHERE name = 'pano_001'");
-    ASSERT_TRUE(q.Step());
-    const Eigen::Quaterniond turned =
-        Eigen::Quaterniond(q.Double(0), q.Double(1), q.Double(2), q.Double(3)) *
-        Eigen::Quaterniond(Eigen::AngleAxisd(1.5 * M_PI / 180, Eigen::Vector3d::UnitY()));
-    d->Prepare("UPDATE camera SET qw = ?1, qx = ?2, qy = ?3, qz = ?4 WHERE name = 'pano_001'")
-        .Run(turned.w(), turned.x(), turned.y(), turned.z());
-  }
+  TurnCamera(db, "pano_001", 1.5);
   r = RunSg3d("check " + db + " --camera pano_001 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   checks = json::parse(r.out);

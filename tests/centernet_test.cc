@@ -299,7 +299,15 @@ TEST(DepthLayerMask, CutByStructureKeepsAThinThingOnAWall) {
   EXPECT_EQ(extra, 0u);
   // A box on the bare wall: nothing but structure, no mask.
   box.bbox_x = 5, box.bbox_y = 5, box.bbox_w = 30, box.bbox_h = 30;
-  EXPECT_FALSE(DepthLayerMask(scene, pano, spec, box, {}, nullptr, &structure).has_value());
+  bool only_structure = false;
+  EXPECT_FALSE(
+      DepthLayerMask(scene, pano, spec, box, {}, nullptr, &structure, &only_structure).has_value());
+  EXPECT_TRUE(only_structure);
+  // A box that sees no mesh at all is not "only structure" (GrabCut takes over there).
+  const RaycastScene empty(Mesh{});
+  EXPECT_FALSE(
+      DepthLayerMask(empty, pano, spec, box, {}, nullptr, &structure, &only_structure).has_value());
+  EXPECT_FALSE(only_structure);
 }
 
 // A regular grid of points over [x0, x1] × [y0, y1] × [z0, z1] (one of the three flat).

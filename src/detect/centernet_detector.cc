@@ -41,10 +41,11 @@ class CenterNetDetector : public Detector {
     for (Detection& d : net_.Detect(*frame.image, options_.decode_threshold)) {
       std::vector<Eigen::Vector3d> points;
       if (scene_) {
-        d.mask = DepthLayerMask(*scene_, pose_, frame.spec, d, options_, &points, &structure_);
+        bool only_structure = false;
+        d.mask = DepthLayerMask(*scene_, pose_, frame.spec, d, options_, &points, &structure_,
+                                &only_structure);
         // A box that sees the mesh but only its walls, floors and ceilings holds no object.
-        if (!d.mask && options_.geometry_prior &&
-            DepthLayerMask(*scene_, pose_, frame.spec, d, options_)) {
+        if (only_structure && options_.geometry_prior) {
           ++dropped_;
           continue;
         }
@@ -153,7 +154,8 @@ std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
                                   const FrameSpec& spec, const Detection& box,
                                   const CenterNetOptions& options,
                                   std::vector<Eigen::Vector3d>* points,
-                                  const std::vector<bool>* structure) {
+                                  const std::vector<bool>* structure, bool* only_structure) {
+  if (only_structure) *only_structure = false;
   const int s = spec.size;
   const int x0 = std::max(0, static_cast<int>(box.bbox_x));
   const int y0 = std::max(0, static_cast<int>(box.bbox_y));
@@ -173,10 +175,12 @@ std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
     }
   }
   std::vector<RayHit> hits = scene.FirstHits(rays);
+  bool saw_mesh = false;
   if (structure) {  // walls, floors and ceilings are no object's: as if the ray saw nothing
     for (RayHit& h : hits) {
       if (h.face != kInvalidFace && h.face < structure->size() && (*structure)[h.face]) {
         h = RayHit{};
+        saw_mesh = true;
       }
     }
   }
@@ -184,7 +188,10 @@ std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
   for (const RayHit& h : hits) {
     if (h.face != kInvalidFace) depths.push_back(h.t);
   }
-  if (depths.empty()) return std::nullopt;
+  if (depths.empty()) {
+    if (only_structure) *only_structure = saw_mesh;
+    return std::nullopt;
+  }
   // The dominant depth: the fullest bin of a histogram whose bins widen with distance.
   std::sort(depths.begin(), depths.end());
   const float median = depths[depths.size() / 2];

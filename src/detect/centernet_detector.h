@@ -42,12 +42,14 @@ class RaycastScene;
 // geometry: pixels on walls, floors and ceilings are left out before the layer is found, and of
 // the layer only the largest piece connected without a depth jump is kept, so that a box's
 // mask does not spill over the wall or ceiling beside a thin thing in front of it (a tv, a
-// clock) or onto the thing next to it.
+// clock) or onto the thing next to it. `only_structure`, if given, is set when the box sees
+// the mesh but nothing of it other than structure (then there is no mask).
 std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& world_from_pano,
                                   const FrameSpec& spec, const Detection& box,
                                   const CenterNetOptions& options,
                                   std::vector<Eigen::Vector3d>* points = nullptr,
-                                  const std::vector<bool>* structure = nullptr);
+                                  const std::vector<bool>* structure = nullptr,
+                                  bool* only_structure = nullptr);
 inline constexpr size_t kMaxShapePoints = 4096;
 
 // The mesh points seen just outside a box: 48 rays along each side of the box grown by

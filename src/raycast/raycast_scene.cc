@@ -133,7 +133,7 @@ RayHit JitteredHit(RTCScene scene, const Ray& ray) {
 
 // Misses of a traced packet that another lane of it hit around are cast again a hair off
 // (JitteredHit): even the watertight test lets a few rays through a vertex where float
-// rounding puts the vertex a hair off the ray (1 % of a depth-made mesh's pixel rays). A packet
+// rounding puts the vertex a hair off the ray (0.2 % of a depth-made mesh's pixel rays). A packet
 // whose rays all miss looks at open space and costs nothing more.
 void RecastMisses(RTCScene scene, const Ray* rays, int count, RayHit* lane_hits) {
   bool any_hit = false, any_miss = false;
@@ -219,6 +219,25 @@ class PixelDirections {
   std::vector<float> col_a_, col_b_, row_a_, row_b_;
 };
 
+// The camera rays of 4 × 4 tile (tx, ty) of a w × h image, in packet order (the most coherent
+// packets of 16, docs/CONVENTIONS.md), with their pixels; returns how many lie in the image.
+template <typename Directions>
+int TileRays(int tx, int ty, int w, int h, const Eigen::Vector3f& origin,
+             const Eigen::Matrix3f& world_from_camera, const Directions& dirs, Ray* rays, int* px,
+             int* py) {
+  int count = 0;
+  for (int k = 0; k < kPacket; ++k) {
+    const int x = 4 * tx + (k & 3), y = 4 * ty + (k >> 2);
+    if (x >= w || y >= h) continue;
+    px[count] = x;
+    py[count] = y;
+    rays[count].origin = origin;
+    rays[count].direction = world_from_camera * dirs(x, y);
+    ++count;
+  }
+  return count;
+}
+
 template <typename Model>
 std::vector<Ray> PixelRays(const Pose& pose, const Model& model) {
   const int w = model.width(), h = model.height();
@@ -257,7 +276,8 @@ struct RaycastScene::Impl {
     scene = rtcNewScene(device);
     // Robust: the watertight triangle test, so that a ray through a shared vertex or edge hits
     // one of its faces. Meshes made from depth (and scanners) put vertices exactly on pixel
-    // rays; without it 7 % of such a panorama's rays slipped through (docs/CONVENTIONS.md).
+    // rays; with neither it nor the re-cast of misses, 10 % of such a panorama's rays slipped
+    // through (docs/CONVENTIONS.md).
     rtcSetSceneFlags(scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION | RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
     num_faces = faces.size() / 3;
@@ -338,16 +358,7 @@ void RaycastScene::TiledFirstHits(const Pose& pose, int w, int h, const Directio
     int px[kPacket], py[kPacket];
     for (int ty = range.begin(); ty != range.end(); ++ty) {
       for (int tx = 0; tx < tiles_x; ++tx) {
-        int count = 0;
-        for (int k = 0; k < kPacket; ++k) {
-          const int x = 4 * tx + (k & 3), y = 4 * ty + (k >> 2);
-          if (x >= w || y >= h) continue;
-          px[count] = x;
-          py[count] = y;
-          rays[count].origin = origin;
-          rays[count].direction = r * dirs(x, y);
-          ++count;
-        }
+        const int count = TileRays(tx, ty, w, h, origin, r, dirs, rays, px, py);
         rtcInitIntersectContext(&context);
         context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // camera rays of one 4×4 tile
         FillPacket(rays, 0, count, &rh, valid);
@@ -406,16 +417,7 @@ void RaycastScene::TiledAllHits(const Pose& pose, int w, int h, const Directions
       Band& band = bands[ty];
       band.span.assign(static_cast<size_t>(4) * w, {0, 0});
       for (int tx = 0; tx < tiles_x; ++tx) {
-        int count = 0;
-        for (int k = 0; k < kPacket; ++k) {
-          const int x = 4 * tx + (k & 3), y = 4 * ty + (k >> 2);
-          if (x >= w || y >= h) continue;
-          px[count] = x;
-          py[count] = y;
-          rays[count].origin = origin;
-          rays[count].direction = r * dirs(x, y);
-          ++count;
-        }
+        const int count = TileRays(tx, ty, w, h, origin, r, dirs, rays, px, py);
         CollectPacket(scene, rays, count, true, lanes);
         for (int k = 0; k < count; ++k) {
           band.span[static_cast<size_t>(py[k] - 4 * ty) * w + px[k]] = {
@@ -427,9 +429,11 @@ void RaycastScene::TiledAllHits(const Pose& pose, int w, int h, const Directions
   });
   const size_t n = static_cast<size_t>(w) * h;
   offsets->assign(n + 1, 0);
-  for (size_t i = 0; i < n; ++i) {
-    const Band& band = bands[i / w / 4];
-    (*offsets)[i + 1] = (*offsets)[i] + band.span[i - static_cast<size_t>(i / w / 4) * 4 * w].second;
+  size_t i = 0;  // pixels in order: each band's spans, row by row
+  for (const Band& band : bands) {
+    for (size_t j = 0; j < band.span.size() && i < n; ++j, ++i) {
+      (*offsets)[i + 1] = (*offsets)[i] + band.span[j].second;
+    }
   }
   hits->resize(offsets->back());
   tbb::parallel_for(0, tiles_y, [&](int ty) {
