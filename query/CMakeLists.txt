@@ -2,7 +2,7 @@
 # CLI (sg3d_query_sql) and as the loadable module build/lib/sg3d.so.
 set(SG3D_QUERY_SOURCES camera_spec.cc scene_query.cc)
 set(SG3D_QUERY_SQL_SOURCES extension.cc visibility_table.cc occlusion_table.cc
-    spatial_order_table.cc amodal_mask.cc)
+    spatial_order_table.cc spatial_relation_table.cc amodal_mask.cc)
 
 add_library(sg3d_query STATIC ${SG3D_QUERY_SOURCES})
 target_link_libraries(sg3d_query PUBLIC sg3d_raycast sg3d_db sg3d_geometry sg3d_util

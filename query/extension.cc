@@ -101,6 +101,15 @@ void ResultText(sqlite3_context* ctx, const std::string& s) {
   }
 }
 
+Scope ScopeArgument(sqlite3_value* value) {
+  const unsigned char* t = sqlite3_value_type(value) == SQLITE_TEXT ? sqlite3_value_text(value)
+                                                                     : nullptr;
+  const std::string s = t ? reinterpret_cast<const char*>(t) : "";
+  if (s == "seen") return Scope::kSeen;
+  if (s == "all") return Scope::kAll;
+  Fail("scope: expected 'seen' (the objects the camera sees) or 'all'");
+}
+
 namespace {
 
 void DeleteConnection(void* p) { delete static_cast<Connection*>(p); }
@@ -131,6 +140,7 @@ int RegisterFunctions(sqlite3* db, char** error) {
       {"visibility", RegisterVisibility},
       {"occlusion", RegisterOcclusion},
       {"spatial_order", RegisterSpatialOrder},
+      {"spatial_relation", RegisterSpatialRelation},
       {"amodal_mask", RegisterAmodalMask},
   };
   for (const auto& part : kParts) {

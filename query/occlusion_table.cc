@@ -16,7 +16,8 @@ struct Table {
   enum Column { kOccluder, kOccludee, kPixels, kFraction, kCamera };
   using Row = OcclusionRow;
 
-  static std::vector<Row> Rows(SceneQuery& q, const CameraSpec& camera) {
+  static constexpr bool kHasScope = false;
+  static std::vector<Row> Rows(SceneQuery& q, const CameraSpec& camera, Scope) {
     return q.Occlusion(camera);
   }
 

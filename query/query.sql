@@ -23,3 +23,8 @@ WHERE ?1 = '' OR b.name = ?1 ORDER BY s.building_id LIMIT 1;
 
 -- name: query_is_catalog
 SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'catalog_source';
+
+-- name: query_object_pairs
+-- The stored relations of the pairs (?1, b), b > ?1 (the pair table's key).
+SELECT object_b, same_room_id, volume_ratio, support, support_gap, containment
+FROM object_pair WHERE object_a = ?1 ORDER BY object_b;

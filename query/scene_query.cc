@@ -25,6 +25,7 @@ struct SceneQuery::View {
   std::vector<int32_t> amodal;
   std::vector<VisibilityRow> visibility;
   std::vector<OcclusionRow> occlusion;
+  std::vector<char> object_seen, room_seen;  // by index: some pixel's first hit is theirs
 };
 
 struct SceneQuery::Impl {
@@ -36,6 +37,7 @@ struct SceneQuery::Impl {
   std::unique_ptr<RaycastScene> full, objects_only, structure_only;
   std::vector<int32_t> face_object;     // full-mesh face → object index, −1
   std::vector<int32_t> subface_object;  // objects-only face → object index
+  std::vector<int32_t> face_room;       // full-mesh face → room index, −1
   struct Object {
     int64_t id;
     std::string cls;
@@ -96,6 +98,18 @@ void SceneQuery::Refresh() {
     db::Statement r = db_.Prepare(sql::kQueryRooms);
     while (r.Step()) m.rooms.push_back({r.Int(0), Centre(r, 2)});
   }
+  m.face_room.assign(m.mesh.NumFaces(), -1);
+  {
+    std::map<int64_t, int32_t> room_index;
+    for (size_t k = 0; k < m.rooms.size(); ++k) room_index[m.rooms[k].id] = static_cast<int32_t>(k);
+    for (const auto& [id, faces] : db::ReadRoomFaces(db_)) {
+      auto it = room_index.find(id);
+      if (it == room_index.end()) continue;
+      for (uint32_t f : faces) {
+        if (f < m.mesh.NumFaces()) m.face_room[f] = it->second;
+      }
+    }
+  }
   m.face_object.assign(m.mesh.NumFaces(), -1);
   for (const auto& [id, faces] : db::ReadObjectFaces(db_)) {
     auto it = m.object_index.find(id);
@@ -152,8 +166,11 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
     m.full->FirstHitsImage(c.world_from_camera, c.Pinhole(), first.data());
   }
   v->visible.resize(n);
+  v->room_seen.assign(m.rooms.size(), 0);
   for (size_t p = 0; p < n; ++p) {
-    v->visible[p] = first[p].face == kInvalidFace ? -1 : m.face_object[first[p].face];
+    const uint32_t f = first[p].face;
+    v->visible[p] = f == kInvalidFace ? -1 : m.face_object[f];
+    if (f != kInvalidFace && m.face_room[f] >= 0) v->room_seen[m.face_room[f]] = 1;
   }
   // Amodal: every object the ray meets, nearest first (faces come sorted by distance).
   std::vector<uint32_t>& offsets = m.offsets;
@@ -249,8 +266,10 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
       x1[o] = std::max(x1[o], x), y1[o] = std::max(y1[o], y);
     }
   }
+  v->object_seen.assign(no, 0);
   for (size_t o = 0; o < no; ++o) {
     if (amodal_count[o] == 0) continue;
+    v->object_seen[o] = visible_count[o] > 0;
     VisibilityRow r;
     r.object_id = m.objects[o].id;
     r.cls = m.objects[o].cls;
@@ -321,25 +340,14 @@ Rle SceneQuery::Mask(const CameraSpec& c, int64_t object_id, MaskKind kind) {
   return EncodeMask(mask.data(), v.height, v.width);
 }
 
-std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c) {
+std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c, Scope scope) {
   Refresh();
-  // Camera-frame centres of what the camera sees.
+  const View* view = scope == Scope::kSeen ? &GetView(c) : nullptr;
+  // Camera-frame centres of the nodes in scope.
   struct Seen {
     int64_t id;
     Eigen::Vector3d cam, world;
     const Eigen::AlignedBox3d* box;  // objects: their faces' box; rooms: none
-  };
-  auto seen = [&](int64_t id, const Eigen::Vector3d& w, const Eigen::AlignedBox3d* box,
-                  std::vector<Seen>* out) {
-    const Eigen::Vector3d q = c.world_from_camera.ToCamera(w);
-    if (!c.panorama) {
-      Eigen::Vector2d px;
-      if (q.z() <= 0 || !c.Pinhole().Project(q, &px) || px.x() < 0 || px.y() < 0 ||
-          px.x() >= c.width || px.y() >= c.height) {
-        return;
-      }
-    }
-    out->push_back({id, q, w, box});
   };
   const double m = spatial_margin;
   auto relate = [&](const char* kind, const std::vector<Seen>& s, std::vector<SpatialRow>* out) {
@@ -348,8 +356,9 @@ std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c) {
         const Seen& a = s[i];
         const Seen& b = s[j];
         SpatialRow r{kind, a.id, b.id, "", "", ""};
+        double dh, dd;  // a − b, m
         if (c.panorama) {
-          // Longitude (positive to the right of the centre column); the margin is the arc at
+          // Longitude (positive to the right of the centre column); the offset is the arc at
           // the nearer centre's horizontal range.
           const double la = std::atan2(a.cam.x(), a.cam.z()), lb = std::atan2(b.cam.x(), b.cam.z());
           double d = la - lb;
@@ -357,14 +366,14 @@ std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c) {
           while (d <= -M_PI) d += 2 * M_PI;
           const double range =
               std::min(std::hypot(a.cam.x(), a.cam.z()), std::hypot(b.cam.x(), b.cam.z()));
-          if (std::abs(d) * range >= m) r.horizontal = d < 0 ? "left" : "right";
-          const double da = a.cam.norm(), db = b.cam.norm();
-          if (std::abs(da - db) >= m) r.depth = da < db ? "front" : "behind";
+          dh = d * range;
+          dd = a.cam.norm() - b.cam.norm();
         } else {
-          const double dx = a.cam.x() - b.cam.x(), dz = a.cam.z() - b.cam.z();
-          if (std::abs(dx) >= m) r.horizontal = dx < 0 ? "left" : "right";
-          if (std::abs(dz) >= m) r.depth = dz < 0 ? "front" : "behind";
+          dh = a.cam.x() - b.cam.x();
+          dd = a.cam.z() - b.cam.z();
         }
+        if (std::abs(dh) >= m) r.horizontal = dh < 0 ? "left" : "right";
+        if (std::abs(dd) >= m) r.depth = dd < 0 ? "front" : "behind";
         // Above and below only where one is over the other: objects whose plan footprints
         // (their boxes in x and y) overlap. Two things side by side on the floor are neither.
         const bool over =
@@ -374,21 +383,101 @@ std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c) {
              a.box->min().y() < b.box->max().y() && b.box->min().y() < a.box->max().y());
         const double up = a.world.z() - b.world.z();
         if (over && std::abs(up) >= m) r.vertical = up > 0 ? "above" : "below";
+        r.horizontal_m = std::abs(dh), r.depth_m = std::abs(dd), r.vertical_m = std::abs(up);
         out->push_back(std::move(r));
       }
     }
   };
   std::vector<Seen> objects, rooms;
-  for (const auto& o : impl_->objects) {
-    if (o.centre) seen(o.id, *o.centre, &o.box, &objects);
+  for (size_t k = 0; k < impl_->objects.size(); ++k) {
+    const auto& o = impl_->objects[k];
+    if (!o.centre || (view && !view->object_seen[k])) continue;
+    objects.push_back({o.id, c.world_from_camera.ToCamera(*o.centre), *o.centre, &o.box});
   }
-  for (const auto& r : impl_->rooms) {
-    if (r.centre) seen(r.id, *r.centre, nullptr, &rooms);
+  for (size_t k = 0; k < impl_->rooms.size(); ++k) {
+    const auto& r = impl_->rooms[k];
+    if (!r.centre || (view && !view->room_seen[k])) continue;
+    rooms.push_back({r.id, c.world_from_camera.ToCamera(*r.centre), *r.centre, nullptr});
   }
   std::vector<SpatialRow> out;
   out.reserve(objects.size() * objects.size() / 2 + rooms.size() * rooms.size() / 2);
   relate("object", objects, &out);
   relate("room", rooms, &out);
+  return out;
+}
+
+const std::vector<std::pair<std::string, std::string>>& SceneQuery::Predicates() {
+  static const std::vector<std::pair<std::string, std::string>> p = {
+      {"left of", "right of"},     {"right of", "left of"},        {"in front of", "behind"},
+      {"behind", "in front of"},   {"above", "below"},             {"below", "above"},
+      {"occludes", "occluded by"}, {"occluded by", "occludes"},    {"in same room", "in same room"},
+      {"larger than", "smaller than"}, {"smaller than", "larger than"}, {"on", "supports"},
+      {"supports", "on"},          {"inside", "contains"},         {"contains", "inside"}};
+  return p;
+}
+
+std::vector<RelationRow> SceneQuery::SpatialRelation(const CameraSpec& c, Scope scope) {
+  Refresh();
+  std::vector<RelationRow> out;
+  auto both = [&](int64_t a, const char* p, const char* inverse, int64_t b,
+                  std::optional<double> value) {
+    out.push_back({a, p, b, value});
+    out.push_back({b, inverse, a, value});
+  };
+  for (const SpatialRow& r : SpatialOrder(c, scope)) {
+    if (r.kind != "object") continue;
+    if (r.horizontal == "left") both(r.a, "left of", "right of", r.b, r.horizontal_m);
+    if (r.horizontal == "right") both(r.a, "right of", "left of", r.b, r.horizontal_m);
+    if (r.depth == "front") both(r.a, "in front of", "behind", r.b, r.depth_m);
+    if (r.depth == "behind") both(r.a, "behind", "in front of", r.b, r.depth_m);
+    if (r.vertical == "above") both(r.a, "above", "below", r.b, r.vertical_m);
+    if (r.vertical == "below") both(r.a, "below", "above", r.b, r.vertical_m);
+  }
+  const View& v = GetView(c);
+  const Impl& m = *impl_;
+  auto in_scope = [&](int64_t id) {
+    const auto it = m.object_index.find(id);
+    return it != m.object_index.end() && (scope == Scope::kAll || v.object_seen[it->second]);
+  };
+  for (const OcclusionRow& r : v.occlusion) {
+    if (in_scope(r.occluder) && in_scope(r.occludee)) {
+      both(r.occluder, "occludes", "occluded by", r.occludee, r.fraction);
+    }
+  }
+  // The stored relations of the pairs in scope, by the pair table's key (a < b).
+  std::vector<char> wanted(m.objects.size());
+  for (size_t k = 0; k < m.objects.size(); ++k) wanted[k] = in_scope(m.objects[k].id);
+  db::Statement s = db_.Prepare(sql::kQueryObjectPairs);
+  for (size_t k = 0; k < m.objects.size(); ++k) {
+    if (!wanted[k]) continue;
+    const int64_t a = m.objects[k].id;
+    s.Reset();
+    s.BindAll(a);
+    while (s.Step()) {
+      const int64_t b = s.Int(0);
+      const auto it = m.object_index.find(b);
+      if (it == m.object_index.end() || !wanted[it->second]) continue;
+      if (!s.IsNull(1)) both(a, "in same room", "in same room", b, std::nullopt);
+      const std::optional<double> ratio = s.OptDouble(2);
+      if (ratio && *ratio > 1) {
+        out.push_back({a, "larger than", b, ratio}), out.push_back({b, "smaller than", a, 1 / *ratio});
+      } else if (ratio && *ratio < 1 && *ratio > 0) {
+        out.push_back({a, "smaller than", b, ratio}), out.push_back({b, "larger than", a, 1 / *ratio});
+      }
+      const std::string support = s.IsNull(3) ? "" : s.Text(3);
+      if (support == "a_on_b") both(a, "on", "supports", b, s.OptDouble(4));
+      if (support == "b_on_a") both(b, "on", "supports", a, s.OptDouble(4));
+      const std::string containment = s.IsNull(5) ? "" : s.Text(5);
+      if (containment == "a_in_b") both(a, "inside", "contains", b, std::nullopt);
+      if (containment == "b_in_a") both(b, "inside", "contains", a, std::nullopt);
+    }
+  }
+  std::map<std::string, size_t> order;
+  for (const auto& [p, inverse] : Predicates()) order.emplace(p, order.size());
+  std::stable_sort(out.begin(), out.end(), [&](const RelationRow& x, const RelationRow& y) {
+    return std::make_tuple(x.subject, x.object, order[x.predicate]) <
+           std::make_tuple(y.subject, y.object, order[y.predicate]);
+  });
   return out;
 }
 

@@ -44,7 +44,25 @@ struct SpatialRow {
   std::string horizontal;  // left | right | ""
   std::string depth;       // front | behind | ""
   std::string vertical;    // above | below | ""
+  // How far apart, m, whatever the margin said: the horizontal offset (pinhole: camera x;
+  // panorama: the arc at the nearer centre's range), the depth (pinhole: camera z; panorama:
+  // range) and the height of the centres.
+  double horizontal_m = 0, depth_m = 0, vertical_m = 0;
 };
+
+// "subject <predicate> object", one row per direction (docs/QUERY.md): the camera's own
+// predicates (left of, right of, in front of, behind, above, below, occludes, occluded by) and
+// the stored ones (in same room, larger than, smaller than, on, supports, inside, contains).
+struct RelationRow {
+  int64_t subject = 0;
+  std::string predicate;
+  int64_t object = 0;
+  std::optional<double> value;  // m, a fraction or a ratio by predicate; none for some
+};
+
+// Which nodes a camera relation covers: those the camera sees (at least one pixel where a ray's
+// first hit is theirs: an object's faces, a room's faces), or every one with a centre.
+enum class Scope { kSeen, kAll };
 
 enum class MaskKind { kAmodal, kVisible, kOccluded };
 
@@ -63,9 +81,12 @@ class SceneQuery {
   const std::vector<VisibilityRow>& Visibility(const CameraSpec& camera);
   // Pairs with at least one pixel of occlusion, by occludee then occluder.
   const std::vector<OcclusionRow>& Occlusion(const CameraSpec& camera);
-  // Pairs (a < b) of objects, then of rooms, whose centres the camera sees (pinhole: in front
-  // and inside the image; panorama: all). No ray cast.
-  std::vector<SpatialRow> SpatialOrder(const CameraSpec& camera);
+  // Pairs (a < b) of objects, then of rooms, in `scope`.
+  std::vector<SpatialRow> SpatialOrder(const CameraSpec& camera, Scope scope = Scope::kSeen);
+  // Both directions of every relation between the objects in `scope`, by subject, object.
+  std::vector<RelationRow> SpatialRelation(const CameraSpec& camera, Scope scope = Scope::kSeen);
+  // Every predicate SpatialRelation gives, with its inverse (itself for "in same room").
+  static const std::vector<std::pair<std::string, std::string>>& Predicates();
   // Row-major over the camera's image. Fails for an unknown object.
   Rle Mask(const CameraSpec& camera, int64_t object_id, MaskKind kind);
 

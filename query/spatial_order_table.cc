@@ -1,6 +1,6 @@
-// spatial_order(camera): for each pair of objects (then rooms) whose centres the camera sees,
-// left/right, front/behind and above/below as seen from it, beyond a 0.10 m margin
-// (docs/QUERY.md).
+// spatial_order(camera [, scope]): for each pair of objects (then rooms) the camera sees (scope
+// 'seen', the default) or of all of them ('all'), left/right, front/behind and above/below as
+// seen from it, beyond a 0.10 m margin (docs/QUERY.md).
 //
 //   .load build/lib/sg3d
 //   SELECT a, b, horizontal, depth FROM spatial_order(2) WHERE kind = 'object';
@@ -13,12 +13,13 @@ struct Table {
   static constexpr const char* kName = "spatial_order";
   static constexpr const char* kSchema =
       "CREATE TABLE x(kind TEXT, a INTEGER, b INTEGER, horizontal TEXT, depth TEXT, "
-      "vertical TEXT, camera HIDDEN)";
-  enum Column { kKind, kA, kB, kHorizontal, kDepth, kVertical, kCamera };
+      "vertical TEXT, camera HIDDEN, scope HIDDEN)";
+  enum Column { kKind, kA, kB, kHorizontal, kDepth, kVertical, kCamera, kScope };
+  static constexpr bool kHasScope = true;
   using Row = SpatialRow;
 
-  static std::vector<Row> Rows(SceneQuery& q, const CameraSpec& camera) {
-    return q.SpatialOrder(camera);
+  static std::vector<Row> Rows(SceneQuery& q, const CameraSpec& camera, Scope scope) {
+    return q.SpatialOrder(camera, scope);
   }
 
   static void Result(sqlite3_context* ctx, const Row& r, int column) {

@@ -1,14 +1,16 @@
 // The shared machinery of the query layer's table-valued functions: an eponymous virtual table
-// whose one HIDDEN column `camera` is its argument (SELECT * FROM visibility(3)), and a cursor
-// over the rows SceneQuery computes for that camera. Each table is a file of its own
+// whose HIDDEN column `camera` is its argument (SELECT * FROM visibility(3)), optionally
+// followed by a HIDDEN `scope` ('seen', the default, or 'all': spatial_order(3, 'all')), and a
+// cursor over the rows SceneQuery computes for that camera. Each table is a file of its own
 // (visibility_table.cc, ...) that supplies a `Table` struct:
 //
 //   struct Table {
 //     static constexpr const char* kName = "occlusion";
 //     static constexpr const char* kSchema = "CREATE TABLE x(occluder INTEGER, ..., camera
-//     HIDDEN)"; enum Column { kOccluder, ..., kCamera };           // kCamera last, in schema order
+//     HIDDEN)"; enum Column { kOccluder, ..., kCamera };   // kCamera (then kScope) last
+//     static constexpr bool kHasScope = false;            // true: a kScope column after kCamera
 //     using Row = OcclusionRow;
-//     static std::vector<Row> Rows(SceneQuery&, const CameraSpec&);
+//     static std::vector<Row> Rows(SceneQuery&, const CameraSpec&, Scope);
 //     static void Result(sqlite3_context*, const Row&, int column);
 //   };
 #pragma once
@@ -25,6 +27,8 @@ namespace sg3d::query {
 void SetVtabError(sqlite3_vtab* vtab, const std::string& message);
 // Text result, NULL for "".
 void ResultText(sqlite3_context* ctx, const std::string& s);
+// A scope argument: 'seen' or 'all'; fails naming what was expected.
+Scope ScopeArgument(sqlite3_value* value);
 
 template <typename Table>
 class TableFunction {
@@ -45,6 +49,7 @@ class TableFunction {
     std::vector<typename Table::Row> rows;
     size_t row = 0;
     sqlite3_value* camera = nullptr;
+    Scope scope = Scope::kSeen;
   };
 
   static sqlite3_module Make() {
@@ -84,29 +89,46 @@ class TableFunction {
   }
 
   // The camera must be given. SQLite asks for plans without it too: once per term of an OR, for
-  // other join orders, for subqueries. One whose camera another table of the join could pass
-  // in is refused (SQLITE_CONSTRAINT, as SQLite's own series.c does); one with no camera at all
-  // gets a prohibitive cost, so that the planner takes it only when nothing else can answer,
-  // and then Filter says the camera is missing. Refusing those with SQLITE_ERROR failed every
-  // OR over the functions' columns.
+  // other join orders, for subqueries. One whose camera (or scope) another table of the join
+  // could pass in is refused (SQLITE_CONSTRAINT, as SQLite's own series.c does); one with no
+  // camera at all gets a prohibitive cost, so that the planner takes it only when nothing else
+  // can answer, and then Filter says the camera is missing. Refusing those with SQLITE_ERROR
+  // failed every OR over the functions' columns. idxNum: bit 0 camera given, bit 1 scope given.
   static int BestIndex(sqlite3_vtab*, sqlite3_index_info* info) {
+    int camera = -1, scope = -1;
     bool unusable = false;
     for (int i = 0; i < info->nConstraint; ++i) {
       const auto& c = info->aConstraint[i];
-      if (c.iColumn != Table::kCamera || c.op != SQLITE_INDEX_CONSTRAINT_EQ) continue;
+      const bool is_scope = [&] {
+        if constexpr (Table::kHasScope) return c.iColumn == Table::kScope;
+        return false;
+      }();
+      if ((c.iColumn != Table::kCamera && !is_scope) || c.op != SQLITE_INDEX_CONSTRAINT_EQ) {
+        continue;
+      }
       if (!c.usable) {
         unusable = true;
         continue;
       }
-      info->aConstraintUsage[i].argvIndex = 1;
-      info->aConstraintUsage[i].omit = 1;
-      info->estimatedCost = 1000;
-      info->estimatedRows = 100;
+      (is_scope ? scope : camera) = i;
+    }
+    if (camera < 0) {
+      if (unusable) return SQLITE_CONSTRAINT;  // another join order can pass the camera in
+      info->estimatedCost = 1e300;
+      info->estimatedRows = 1000000000;
       return SQLITE_OK;
     }
-    if (unusable) return SQLITE_CONSTRAINT;  // another join order can pass the camera in
-    info->estimatedCost = 1e300;
-    info->estimatedRows = 1000000000;
+    if (unusable && scope < 0) return SQLITE_CONSTRAINT;
+    info->aConstraintUsage[camera].argvIndex = 1;
+    info->aConstraintUsage[camera].omit = 1;
+    info->idxNum = 1;
+    if (scope >= 0) {
+      info->aConstraintUsage[scope].argvIndex = 2;
+      info->aConstraintUsage[scope].omit = 1;
+      info->idxNum |= 2;
+    }
+    info->estimatedCost = 1000;
+    info->estimatedRows = 100;
     return SQLITE_OK;
   }
 
@@ -123,13 +145,14 @@ class TableFunction {
     return SQLITE_OK;
   }
 
-  static int Filter(sqlite3_vtab_cursor* cur, int, const char*, int argc, sqlite3_value** argv) {
+  static int Filter(sqlite3_vtab_cursor* cur, int idx, const char*, int argc,
+                    sqlite3_value** argv) {
     auto* c = reinterpret_cast<Cursor*>(cur);
     Connection& connection = *reinterpret_cast<VTab*>(cur->pVtab)->connection;
     c->rows.clear();
     c->row = 0;
     try {
-      if (argc != 1) {
+      if (!(idx & 1) || argc < 1) {
         SetVtabError(cur->pVtab, std::string(Table::kName) +
                                      ": give a camera (an id or camera JSON), e.g. SELECT * FROM " +
                                      Table::kName + "(1)");
@@ -138,7 +161,8 @@ class TableFunction {
       sqlite3_value_free(c->camera);
       c->camera = sqlite3_value_dup(argv[0]);
       const CameraSpec camera = connection.Camera(argv[0]);
-      c->rows = Table::Rows(connection.Query(), camera);
+      c->scope = (idx & 2) && argc >= 2 ? ScopeArgument(argv[1]) : Scope::kSeen;
+      c->rows = Table::Rows(connection.Query(), camera, c->scope);
       return SQLITE_OK;
     } catch (const std::exception& e) {
       SetVtabError(cur->pVtab, std::string(Table::kName) + ": " + e.what());
@@ -160,6 +184,8 @@ class TableFunction {
     auto* c = reinterpret_cast<Cursor*>(cur);
     if (column == Table::kCamera) {
       sqlite3_result_value(ctx, c->camera);
+    } else if (Table::kHasScope && column == Table::kCamera + 1) {
+      ResultText(ctx, c->scope == Scope::kAll ? "all" : "seen");
     } else {
       Table::Result(ctx, c->rows[c->row], column);
     }
@@ -177,6 +203,7 @@ class TableFunction {
 int RegisterVisibility(sqlite3* db, Connection* connection);
 int RegisterOcclusion(sqlite3* db, Connection* connection);
 int RegisterSpatialOrder(sqlite3* db, Connection* connection);
+int RegisterSpatialRelation(sqlite3* db, Connection* connection);
 int RegisterAmodalMask(sqlite3* db, Connection* connection);
 
 }  // namespace sg3d::query

@@ -30,7 +30,8 @@ struct Table {
   };
   using Row = VisibilityRow;
 
-  static std::vector<Row> Rows(SceneQuery& q, const CameraSpec& camera) {
+  static constexpr bool kHasScope = false;
+  static std::vector<Row> Rows(SceneQuery& q, const CameraSpec& camera, Scope) {
     return q.Visibility(camera);
   }
 

@@ -225,22 +225,47 @@ CREATE TABLE object_pair (
   volume_ratio      REAL,
   size_x_ratio      REAL, size_y_ratio REAL, size_z_ratio REAL,
   floor_area_ratio  REAL,
-  surface_distance  REAL,             -- minimum distance between the surfaces, m
+  surface_distance  REAL, support TEXT CHECK (support IN ('a_on_b', 'b_on_a')), support_gap REAL, containment TEXT CHECK (containment IN ('a_in_b', 'b_in_a')),             -- minimum distance between the surfaces, m
   PRIMARY KEY (object_a, object_b),
   CHECK (object_a < object_b)
 ) WITHOUT ROWID;
 
--- Both directions of object_pair, subject first, ratios subject / object (migration 9).
+-- Both directions of object_pair, subject first, ratios subject / object (migrations 9, 10).
 CREATE VIEW object_relation AS
 SELECT object_a AS subject, object_b AS object, same_room_id, same_room_id IS NOT NULL AS same_room,
        surface_distance, volume_ratio, size_x_ratio, size_y_ratio, size_z_ratio,
-       floor_area_ratio
+       floor_area_ratio, support IS 'a_on_b' AS on_object, support IS 'b_on_a' AS supports,
+       support_gap, containment IS 'a_in_b' AS inside, containment IS 'b_in_a' AS contains
 FROM object_pair
 UNION ALL
 SELECT object_b, object_a, same_room_id, same_room_id IS NOT NULL, surface_distance,
        1.0 / volume_ratio, 1.0 / size_x_ratio, 1.0 / size_y_ratio, 1.0 / size_z_ratio,
-       1.0 / floor_area_ratio
+       1.0 / floor_area_ratio, support IS 'b_on_a', support IS 'a_on_b', support_gap,
+       containment IS 'b_in_a', containment IS 'a_in_b'
 FROM object_pair;
+
+-- The camera-independent relations as (subject, predicate, object, value) triples, both
+-- directions: what spatial_relation(camera) adds to the camera's own predicates.
+CREATE VIEW object_predicate AS
+SELECT subject, 'in same room' AS predicate, object, same_room_id AS value
+  FROM object_relation WHERE same_room
+UNION ALL
+SELECT subject, 'larger than', object, volume_ratio FROM object_relation WHERE volume_ratio > 1
+UNION ALL
+SELECT subject, 'smaller than', object, volume_ratio FROM object_relation WHERE volume_ratio < 1
+UNION ALL
+SELECT subject, 'on', object, support_gap FROM object_relation WHERE on_object
+UNION ALL
+SELECT subject, 'supports', object, support_gap FROM object_relation WHERE supports
+UNION ALL
+SELECT subject, 'inside', object, NULL FROM object_relation WHERE inside
+UNION ALL
+SELECT subject, 'contains', object, NULL FROM object_relation WHERE contains;
+
+-- Axis-aligned boxes of the objects' and rooms' faces, world frame, m (the relations stage).
+-- R*Tree stores 32-bit floats rounded outward, so a box never shrinks.
+CREATE VIRTUAL TABLE object_box USING rtree(id, min_x, max_x, min_y, max_y, min_z, max_z);
+CREATE VIRTUAL TABLE room_box USING rtree(id, min_x, max_x, min_y, max_y, min_z, max_z);
 
 CREATE TABLE room_pair (
   room_a            INTEGER NOT NULL REFERENCES room(id) ON DELETE CASCADE,

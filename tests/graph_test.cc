@@ -183,6 +183,69 @@ TEST_F(Graph, PairsAndTheirViews) {
               2.5, 1e-4);
 }
 
+// Support, containment and the boxes, on pieces whose answers are known: a cup 1 cm above a
+// table top, a bowl in a closed cabinet, a chair beside the table and a plate on the floor
+// beside the cabinet, touching both of them (on nothing: the floor is no object).
+TEST(Relations, OnInsideAndBoxes) {
+  TempDir dir;
+  auto db = db::Database::Open(dir / "r.db");
+  Mesh m;
+  const Mesh pieces[] = {BoxMesh({0, 0, 0}, {2, 1, 0.75}),           // 1 table
+                         BoxMesh({0.5, 0.4, 0.76}, {0.6, 0.5, 0.86}),  // 2 cup, 1 cm up
+                         BoxMesh({3, 0, 0}, {4, 1, 1}),              // 3 cabinet
+                         BoxMesh({3.3, 0.3, 0.2}, {3.5, 0.5, 0.3}),    // 4 bowl, inside
+                         BoxMesh({0, 1.5, 0}, {0.5, 2, 0.9}),        // 5 chair
+                         BoxMesh({2, 0, 0}, {3, 0.3, 0.02})};        // 6 plate on the floor
+  const char* classes[] = {"dining table", "cup", "refrigerator", "bowl", "chair", "bowl"};
+  db::Transaction txn(*db);
+  db->Exec("INSERT INTO building (id, name) VALUES (1, 'pieces')");
+  for (int k = 0; k < 6; ++k) {
+    const size_t first = m.NumFaces();
+    m.Append(pieces[k]);
+    db->Prepare("INSERT INTO object (id, building_id, class) VALUES (?1, 1, ?2)")
+        .Run(k + 1, classes[k]);
+    for (size_t f = first; f < m.NumFaces(); ++f) {
+      db->Prepare("INSERT INTO face_segment (face_id, object_id) VALUES (?1, ?2)")
+          .Run(static_cast<int64_t>(f), k + 1);
+    }
+  }
+  db::WriteMesh(*db, 1, m, "pieces");
+  txn.Commit();
+  const RelationsResult r = RunStage(*db, "relations", &RunRelations, RelationsOptions{});
+  EXPECT_EQ(r.supports, 1u);
+  EXPECT_EQ(r.containments, 1u);
+  auto text = [&](const std::string& sql) {
+    db::Statement s = db->Prepare(sql);
+    std::string out;
+    while (s.Step()) out += (out.empty() ? "" : ";") + s.Text(0);
+    return out;
+  };
+  EXPECT_EQ(text("SELECT subject || ' ' || predicate || ' ' || object FROM object_predicate "
+                 "WHERE predicate IN ('on', 'supports', 'inside', 'contains') "
+                 "ORDER BY subject, object"),
+            "1 supports 2;2 on 1;3 contains 4;4 inside 3");
+  EXPECT_NEAR(Real(*db, "SELECT value FROM object_predicate WHERE predicate = 'on'"), 0.01, 1e-6);
+  EXPECT_EQ(Real(*db, "SELECT on_object + 2 * inside FROM object_relation WHERE subject = 2 AND "
+                      "object = 1"),
+            1);
+  EXPECT_EQ(Real(*db, "SELECT supports + 2 * contains FROM object_relation WHERE subject = 3 AND "
+                      "object = 4"),
+            2);
+  // The R*Tree: every piece's box (32-bit floats, rounded outward), and a box query.
+  EXPECT_EQ(Real(*db, "SELECT count(*) FROM object_box"), 6);
+  EXPECT_NEAR(Real(*db, "SELECT max_z FROM object_box WHERE id = 1"), 0.75, 1e-6);
+  EXPECT_EQ(text("SELECT id FROM object_box WHERE max_x >= 2.9 AND min_x <= 3.6 AND max_y >= 0 "
+                 "AND min_y <= 1 AND min_z <= 0.5 ORDER BY id"),
+            "3;4;6");
+  // Options out of range are refused by name, before anything is written.
+  RelationsOptions bad;
+  bad.support_overlap = 2;
+  EXPECT_NE(testing::ErrorOf([&] { RunStage(*db, "relations", &RunRelations, bad); })
+                .find("support_overlap"),
+            std::string::npos);
+  EXPECT_EQ(Real(*db, "SELECT count(*) FROM object_box"), 6);
+}
+
 TEST_F(Graph, ManualChangesAreRecordedAndSurviveStages) {
   RunAll();
   const int64_t room = static_cast<int64_t>(Q("SELECT room_id FROM object WHERE id = 1"));

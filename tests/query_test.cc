@@ -164,6 +164,36 @@ TEST_F(Query, SpatialOrderFromEitherSide) {
             "left|front");
 }
 
+// spatial_relation: both directions of every relation among what camera 1 sees, with values
+// from the centres (camera x of A, B, C: −1, 0, 0 m; depth 3.25, 5.5, 5.25 m; heights 1, 1,
+// 3.25 m) and the occlusion fraction. This scene has no stored pairs (no relations stage).
+TEST_F(Query, SpatialRelationBothWaysWithValues) {
+  EXPECT_EQ(Out("SELECT subject, predicate, object, round(value, 6) FROM spatial_relation(1)"),
+            "1|left of|2|1.0\n1|in front of|2|2.25\n1|occludes|2|0.5\n"
+            "1|left of|3|1.0\n1|in front of|3|2.0\n"
+            "2|right of|1|1.0\n2|behind|1|2.25\n2|occluded by|1|0.5\n"
+            "2|behind|3|0.25\n2|below|3|2.25\n"
+            "3|right of|1|1.0\n3|behind|1|2.0\n3|in front of|2|0.25\n3|above|2|2.25");
+  // A camera looking away from every object sees none: nothing in scope 'seen', and the
+  // relations of every object with scope 'all' (no occlusion: no ray meets them).
+  const std::string away =
+      "'{\"position\": [0, 0, 1], \"yaw\": 180, \"fov\": 60, \"width\": 64, \"height\": 64}'";
+  EXPECT_EQ(Out("SELECT count(*) FROM spatial_relation(" + away + ")"), "0");
+  EXPECT_EQ(Out("SELECT count(*) FROM spatial_order(" + away + ")"), "0");
+  EXPECT_EQ(Out("SELECT count(*) FROM spatial_order(" + away + ", 'all') WHERE kind = 'object'"),
+            "3");
+  EXPECT_EQ(Out("SELECT count(*) FROM spatial_relation(" + away + ", 'all')"),
+            Out("SELECT 2 * (count(horizontal) + count(depth) + count(vertical)) FROM "
+                "spatial_order(" + away + ", 'all') WHERE kind = 'object'"));
+  EXPECT_EQ(Out("SELECT DISTINCT scope FROM spatial_relation(1, 'all')"), "all");
+  EXPECT_EQ(Out("SELECT DISTINCT scope FROM spatial_relation(1)"), "seen");
+  // An OR over its columns plans, as over the others.
+  EXPECT_EQ(Out("SELECT count(*) FROM spatial_relation(1) WHERE subject = 3 OR object = 3"), "8");
+  const auto bad = Sql("SELECT * FROM spatial_relation(1, 'visible')");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("scope: expected 'seen'"), std::string::npos) << bad.err;
+}
+
 // Any WHERE the camera functions can be planned for works (issue 28): OR, IN, NOT, CTEs
 // materialized or not, subqueries, LEFT JOIN and joins over camera, in the stock shell; a query
 // with no camera anywhere still says to give one.

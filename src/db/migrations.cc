@@ -18,6 +18,7 @@ const std::vector<Migration>& Migrations() {
       {7, "review", sql::k0007Review},
       {8, "merge", sql::k0008Merge},
       {9, "object_relation", sql::k0009ObjectRelation},
+      {10, "support_and_boxes", sql::k0010SupportAndBoxes},
   };
   return migrations;
 }

@@ -28,8 +28,8 @@ using Json = ExportJson;
 
 const std::vector<std::string>& ExportPredicates() {
   static const std::vector<std::string> p = {
-      "left of", "right of", "in front of",  "behind",      "above",
-      "below",   "occludes", "in same room", "larger than", "smaller than"};
+      "left of", "right of",    "in front of",  "behind", "above", "below", "occludes",
+      "in same room", "larger than", "smaller than", "on", "inside"};
   return p;
 }
 
@@ -130,7 +130,6 @@ struct ObjectInfo {
 struct BuildingInputs {
   std::string name;                       // unique across the export's databases
   std::map<int64_t, ObjectInfo> objects;  // the objects the options keep
-  std::map<std::pair<int64_t, int64_t>, std::pair<bool, double>> pairs;  // same room, ratio
   std::map<int64_t, std::pair<std::optional<int64_t>, std::string>> camera_room;
 
   // An object's 1-based sgg label and attribute (its material; 0: none).
@@ -175,10 +174,6 @@ BuildingInputs ReadBuildingInputs(db::Database& db, const std::string& path, con
   }
   if (b.objects.empty()) {
     Fail(path, ": no ", o.source, " objects to export (run the project stage, or choose --source)");
-  }
-  db::Statement pairs = db.Prepare(sql::kExportPairs);
-  while (pairs.Step()) {
-    b.pairs[{pairs.Int(0), pairs.Int(1)}] = {!pairs.IsNull(2), pairs.OptDouble(3).value_or(1.0)};
   }
   db::Statement rooms = db.Prepare(sql::kExportCameraRooms);
   while (rooms.Step()) b.camera_room[rooms.Int(0)] = {rooms.OptInt(1), rooms.Text(2)};
@@ -258,28 +253,18 @@ Labels LabelView(query::SceneQuery& q, const query::CameraSpec& spec, const Buil
     for (auto& [k, v] : extra.items()) r[k] = v;
     labels.relationships.push_back(r);
   };
-  for (const query::SpatialRow& r : q.SpatialOrder(spec)) {
-    if (r.kind != "object" || !kept.count(r.a) || !kept.count(r.b)) continue;
-    if (r.horizontal == "left") relate(r.a, "left of", r.b);
-    if (r.horizontal == "right") relate(r.a, "right of", r.b);
-    if (r.depth == "front") relate(r.a, "in front of", r.b);
-    if (r.depth == "behind") relate(r.a, "behind", r.b);
-    if (r.vertical == "above") relate(r.a, "above", r.b);
-    if (r.vertical == "below") relate(r.a, "below", r.b);
-  }
-  for (const query::OcclusionRow& r : q.Occlusion(spec)) {
-    if (kept.count(r.occluder) && kept.count(r.occludee)) {
-      relate(r.occluder, "occludes", r.occludee, {{"fraction", r.fraction}});
-    }
-  }
-  for (auto a = kept.begin(); a != kept.end(); ++a) {
-    for (auto c = std::next(a); c != kept.end(); ++c) {
-      const auto p = b.pairs.find({*a, *c});
-      if (p == b.pairs.end()) continue;
-      if (p->second.first) relate(*a, "in same room", *c);
-      if (p->second.second > 1) relate(*a, "larger than", *c);
-      if (p->second.second < 1) relate(*a, "smaller than", *c);
-    }
+  // The query layer's spatial_relation rows between kept objects, one direction of each:
+  // of a predicate and its inverse, both exported (left of / right of), the row whose subject
+  // has the smaller id; of one exported without its inverse (occludes, on, inside), its rows.
+  const std::set<std::string> exported(ExportPredicates().begin(), ExportPredicates().end());
+  std::map<std::string, std::string> inverse(query::SceneQuery::Predicates().begin(),
+                                             query::SceneQuery::Predicates().end());
+  for (const query::RelationRow& r : q.SpatialRelation(spec)) {
+    if (!exported.count(r.predicate) || !kept.count(r.subject) || !kept.count(r.object)) continue;
+    if (exported.count(inverse[r.predicate]) && r.subject > r.object) continue;
+    Json extra = Json::object();
+    if (r.predicate == "occludes" && r.value) extra["fraction"] = *r.value;
+    relate(r.subject, r.predicate, r.object, extra);
   }
   return labels;
 }

@@ -11,9 +11,6 @@ SELECT o.id, o.class, o.source, c.id, c.idx, coalesce(o.score, 1.0), o.room_id,
 FROM object o JOIN class c ON c.name = o.class LEFT JOIN room r ON r.id = o.room_id
 ORDER BY o.id;
 
--- name: export_pairs
-SELECT object_a, object_b, same_room_id, volume_ratio FROM object_pair;
-
 -- name: export_camera_rooms
 SELECT c.id, c.room_id, coalesce(r.scene_category, '')
 FROM camera c LEFT JOIN room r ON r.id = c.room_id;
