@@ -74,6 +74,17 @@ TEST_F(Catalog, HoldsEveryBuildingsRowsWithTheirReferences) {
                 Int(*b, std::string("SELECT count(*) FROM ") + t))
           << t << " of building " << i;
     }
+    // The R*Trees hold the building's boxes under the nodes' catalogue ids.
+    EXPECT_GT(Int(*b, "SELECT count(*) FROM object_box"), 0);
+    EXPECT_EQ(Int(*c, "SELECT count(*) FROM object_box x JOIN object o USING (id) "
+                      "WHERE o.building_id = " + std::to_string(id)),
+              Int(*b, "SELECT count(*) FROM object_box"));
+    EXPECT_EQ(Int(*c, "SELECT round(sum(x.min_x + x.max_z) * 1000) FROM object_box x JOIN object "
+                      "o USING (id) WHERE o.building_id = " + std::to_string(id)),
+              Int(*b, "SELECT round(sum(min_x + max_z) * 1000) FROM object_box"));
+    EXPECT_EQ(Int(*c, "SELECT count(*) FROM room_box x JOIN room r USING (id) "
+                      "WHERE r.building_id = " + std::to_string(id)),
+              Int(*b, "SELECT count(*) FROM room_box"));
     // An analyst's question gives the building's own answer: chairs per room category.
     const std::string q =
         "SELECT group_concat(n) FROM (SELECT r.scene_category, count(*) AS n FROM object o "
@@ -138,6 +149,8 @@ TEST_F(Catalog, ABuildingAddedAgainReplacesItsRowsOnly) {
     auto c = db::Database::Open(cat, db::Database::Mode::kReadOnly);
     std::map<std::string, int64_t> n;
     for (const char* t : kTables) n[t] = Int(*c, std::string("SELECT count(*) FROM ") + t);
+    n["object_box"] = Int(*c, "SELECT count(*) FROM object_box");
+    n["room_box"] = Int(*c, "SELECT count(*) FROM room_box");
     // Building 1's objects keep their ids: their sum and their count are unchanged.
     n["building 1 object ids"] = Int(*c, "SELECT sum(id) FROM object WHERE building_id = 1");
     return n;

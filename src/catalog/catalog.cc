@@ -59,6 +59,8 @@ const std::vector<TableCopy>& Tables() {
         {"building_id", "o.new_building"}}},
       {"attribute",
        {{"id", "s.id + o.attribute"}, {"node_id", node}, {"building_id", "o.new_building"}}},
+      {"object_box", {{"id", "s.id + o.object"}}},  // R*Trees: the ids are the nodes'
+      {"room_box", {{"id", "s.id + o.room"}}},
       {"stage_run",
        {{"id", "s.id + o.stage_run"},
         {"cleared_by", "s.cleared_by + o.stage_run"},
@@ -132,6 +134,8 @@ const std::vector<Reference>& References() {
       {"room_pair", "room_a", "room", room_pair},
       {"room_pair", "room_b", "room", room_pair},
       {"attribute", "node_id", ""},
+      {"object_box", "id", "object"},
+      {"room_box", "id", "room"},
       {"manual_change", "row_id", ""},
   };
   return r;
@@ -248,6 +252,7 @@ CatalogResult AddToCatalog(const std::string& out, const std::vector<std::string
                                    sql::kCatalogDeleteManualChanges, sql::kCatalogDeleteBuilding}) {
           cat->Prepare(q).Run(old);
         }
+        cat->Exec(sql::kCatalogDeleteBoxes);  // the R*Trees have no building column
         ++result.replaced;
       } else {
         ++result.added;

@@ -78,6 +78,11 @@ DELETE FROM manual_change WHERE building_id = ?1;
 -- Floors, rooms, objects, cameras and the catalog_source row go with it (ON DELETE CASCADE).
 DELETE FROM building WHERE id = ?1;
 
+-- name: catalog_delete_boxes
+-- After the building's nodes went: the boxes of nodes no longer there.
+DELETE FROM object_box WHERE id NOT IN (SELECT id FROM object);
+DELETE FROM room_box WHERE id NOT IN (SELECT id FROM room);
+
 -- name: catalog_record_source
 INSERT INTO catalog_source (building_id, database_path, schema_version, database_bytes,
                             building_offset, floor_offset, room_offset, object_offset,
