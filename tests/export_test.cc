@@ -234,6 +234,37 @@ TEST_F(ExportTest, FramesAndCameraListsAsViews) {
   EXPECT_EQ(cams, 2u);
 }
 
+// A camera list may name stored panoramas (by name or id): each is that panorama's own view,
+// the same objects and relationships as the panorama view; an unknown name is refused by name.
+TEST_F(ExportTest, CameraListsTakeStoredPanoramasByNameOrId) {
+  const std::string cameras = dir_->path() + "/named.json";
+  testing::WriteFile(cameras, json::array({"pano_001", 1}).dump());
+  ExportOptions o;
+  o.views = {"panoramas", "cameras:" + cameras};
+  o.formats = {"json"};
+  TempDir out;
+  Export({Db()}, out.path(), o);
+  std::map<std::string, json> by_view;  // "<panorama>/<kind>[/<index>]" → record
+  for (const auto& f : fs::directory_iterator(out / "json")) {
+    const json j = json::parse(testing::ReadFile(f.path().string()));
+    const json& v = j["image"]["view"];
+    std::string key = j["image"]["panorama"].get<std::string>() + "/" + v["kind"].get<std::string>();
+    if (v.contains("index")) key += "/" + v["index"].dump();
+    by_view[key] = j;
+  }
+  for (const auto& [named, pano] : {std::pair<std::string, std::string>{"pano_001/camera/0", "pano_001/panorama"},
+                                    {"pano_000/camera/1", "pano_000/panorama"}}) {
+    ASSERT_TRUE(by_view.count(named)) << named;
+    EXPECT_EQ(by_view[named]["objects"].size(), by_view[pano]["objects"].size()) << named;
+    EXPECT_EQ(by_view[named]["relationships"], by_view[pano]["relationships"]) << named;
+    EXPECT_EQ(by_view[named]["image"]["rendered"], false);
+  }
+  testing::WriteFile(cameras, json::array({"pano_001", "kitchen"}).dump());
+  TempDir refused;
+  const std::string e = ErrorOf([&] { Export({Db()}, refused.path(), o); });
+  EXPECT_NE(e.find("named.json: [1]: no panorama named 'kitchen'"), std::string::npos) << e;
+}
+
 // --resume redoes what is missing or cut short, keeps the rest, and ends with the same files.
 TEST_F(ExportTest, ResumeRedoesOnlyWhatIsMissing) {
   TempDir out;

@@ -56,6 +56,15 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs) {
       }
       if (!list.is_array()) Fail(out.cameras_file, ": expected a JSON list of cameras");
       for (size_t i = 0; i < list.size(); ++i) {
+        // A stored panorama by name ("pano_002") or id (3 or "3"): resolved in each building.
+        if (list[i].is_string() || list[i].is_number_integer()) {
+          out.camera_names.push_back(list[i].is_string() ? list[i].get<std::string>()
+                                                         : std::to_string(list[i].get<int64_t>()));
+          if (out.camera_names.back().empty()) Fail(out.cameras_file, ": [", i, "]: empty name");
+          out.cameras.emplace_back();
+          continue;
+        }
+        out.camera_names.emplace_back();
         try {
           out.cameras.push_back(query::CameraFromJson(list[i].dump()));
         } catch (const Error& e) {
@@ -253,6 +262,18 @@ CameraOwners AssignCameras(const ViewSpecs& specs, const std::vector<db::Panoram
   owners.panorama.assign(specs.cameras.size(), -1);
   owners.rendered.assign(specs.cameras.size(), false);
   for (size_t i = 0; i < specs.cameras.size(); ++i) {
+    if (!specs.camera_names[i].empty()) {
+      const std::string& name = specs.camera_names[i];
+      for (size_t k = 0; k < panoramas.size() && owners.panorama[i] < 0; ++k) {
+        if (panoramas[k].name == name || std::to_string(panoramas[k].id) == name) {
+          owners.panorama[i] = static_cast<int>(k);
+        }
+      }
+      if (owners.panorama[i] < 0) {
+        Fail(specs.cameras_file, ": [", i, "]: no panorama named '", name, "' (or with that id)");
+      }
+      continue;
+    }
     double best = std::numeric_limits<double>::infinity();
     for (size_t k = 0; k < panoramas.size(); ++k) {
       const Pose& pp = panoramas[k].refined.value_or(panoramas[k].world_from_camera);
@@ -288,11 +309,13 @@ std::vector<ViewSource> ListViews(const ViewSpecs& specs, const CameraOwners& ow
   }
   for (size_t i = 0; i < specs.cameras.size(); ++i) {
     if (owners.panorama[i] != static_cast<int>(index)) continue;
+    const bool named = !specs.camera_names[i].empty();
     ViewSource v{ViewName(i, "c"),
-                 specs.cameras[i],
+                 named ? stored : specs.cameras[i],
                  {{"kind", "camera"}, {"index", i}, {"file", specs.cameras_file}},
                  std::nullopt};
-    v.resample = !owners.rendered[i];
+    if (named) v.view["name"] = specs.camera_names[i];
+    v.resample = !named && !owners.rendered[i];
     v.render = owners.rendered[i];
     list.push_back(v);
   }

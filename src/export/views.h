@@ -34,6 +34,9 @@ struct ViewSpecs {
   std::vector<ViewSample> samples;
   std::vector<std::pair<std::string, std::vector<FrameSpec>>> frame_sets;  // name, frames
   std::vector<query::CameraSpec> cameras;                                  // from cameras:FILE
+  // Per camera of the file: the stored panorama it names (its name, or its id as text), or "":
+  // camera JSON. A named one is that panorama's own view, resolved in each building.
+  std::vector<std::string> camera_names;
   std::string cameras_file;
 
   // Views made of each panorama (cameras:FILE not counted: they belong to one each).
@@ -45,7 +48,8 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs);
 
 // Cameras of cameras:FILE belong to the nearest panorama (its room, its split); one at its
 // centre (within 5 cm) takes its pixels, one elsewhere has none of its own: rendered from the
-// mesh with --render, else refused naming the file and the camera.
+// mesh with --render, else refused naming the file and the camera. A named one belongs to the
+// panorama of that name or id, and fails naming the file, the entry and the name without one.
 struct CameraOwners {
   std::vector<int> panorama;  // index into the panoramas, per camera
   std::vector<bool> rendered;
