@@ -153,7 +153,17 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
       return *m.cache.front().second;
     }
   }
-  auto v = std::make_unique<View>();
+  // A full cache gives its least recent view's buffers to the new one (tens of MB a panorama,
+  // whose fresh pages cost more than filling them).
+  std::unique_ptr<View> v;
+  if (m.cache.size() >= std::max<size_t>(1, cache_capacity)) {
+    v = std::move(m.cache.back().second);
+    m.cache.pop_back();
+    v->visibility.clear();
+    v->occlusion.clear();
+  } else {
+    v = std::make_unique<View>();
+  }
   v->width = c.width;
   v->height = c.height;
   const size_t n = static_cast<size_t>(c.width) * c.height;

@@ -498,6 +498,32 @@ TEST_F(Query, CppApiCachesPerCamera) {
   EXPECT_THROW(q.Mask(c, 42, query::MaskKind::kAmodal), Error);
 }
 
+// A full cache hands its oldest view's buffers to the next camera: the answers are those of a
+// fresh query, whichever cameras came before (a pinhole and a panorama of other sizes).
+TEST_F(Query, RecycledViewsAnswerAsFreshOnes) {
+  auto db = db::Database::Open(db_, db::Database::Mode::kExisting);
+  auto answers = [](query::SceneQuery& q, const query::CameraSpec& c) {
+    std::string s;
+    for (const auto& v : q.Visibility(c)) {
+      s += std::to_string(v.object_id) + ":" + std::to_string(v.visible_pixels) + "/" +
+           std::to_string(v.amodal_pixels) + " ";
+    }
+    for (const auto& o : q.Occlusion(c)) s += std::to_string(o.pixels) + " ";
+    for (int id = 1; id <= 3; ++id) {
+      s += RleToString(q.Mask(c, id, query::MaskKind::kOccluded)) + " ";
+    }
+    return s;
+  };
+  std::map<int, std::string> fresh;
+  for (int id = 1; id <= 3; ++id) {
+    query::SceneQuery q(*db);
+    fresh[id] = answers(q, q.StoredCamera(id));
+  }
+  query::SceneQuery q(*db);
+  q.cache_capacity = 1;
+  for (int id : {1, 3, 2, 1, 3, 3, 2}) EXPECT_EQ(answers(q, q.StoredCamera(id)), fresh[id]) << id;
+}
+
 TEST_F(Query, CliSqlShowAndMask) {
   auto r = RunSg3d("sql " + db_ + " \"SELECT occluder, occludee FROM occlusion(1)\" --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -408,7 +408,14 @@ void RaycastScene::TiledAllHits(const Pose& pose, int w, int h, const Directions
     std::vector<RayHit> hits;
     std::vector<std::pair<uint32_t, uint32_t>> span;  // per pixel of the band: (start, count)
   };
-  std::vector<Band> bands(tiles_y);
+  // Kept per calling thread between casts: a 2048 × 1024 panorama's bands hold 16 MB of spans,
+  // and fresh ones cost their page faults on every cast (a sixth of a query over many cameras).
+  // (The lambdas below run on TBB's threads: they must see the caller's vector, by reference,
+  // not name the thread_local, which is each thread's own.)
+  thread_local std::vector<Band> kept;
+  std::vector<Band>& bands = kept;
+  bands.resize(tiles_y);
+  for (Band& b : bands) b.hits.clear();
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_y), [&](const auto& range) {
     std::vector<RayHit> lanes[kPacket];
     Ray rays[kPacket];
