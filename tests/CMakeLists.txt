@@ -43,6 +43,7 @@ sg3d_test(rooms_test sg3d_rooms)
 sg3d_test(graph_test sg3d_pipeline)
 sg3d_test(graph_cli_test sg3d_db)
 sg3d_test(query_test sg3d_query sg3d_raycast sg3d_db)
+sg3d_test(cookbook_test sg3d_pipeline)
 
 # The fuzz targets' seed corpora (tests/fuzz/corpus), regressions included, through the same
 # harnesses in every test run: one ctest per target.
