@@ -262,7 +262,8 @@ TEST_F(ExportTest, CameraListsTakeStoredPanoramasByNameOrId) {
   testing::WriteFile(cameras, json::array({"pano_001", "kitchen"}).dump());
   TempDir refused;
   const std::string e = ErrorOf([&] { Export({Db()}, refused.path(), o); });
-  EXPECT_NE(e.find("named.json: [1]: no panorama named 'kitchen'"), std::string::npos) << e;
+  EXPECT_NE(e.find("named.json: [1]: "), std::string::npos) << e;
+  EXPECT_NE(e.find("no camera with id or name 'kitchen'"), std::string::npos) << e;
 }
 
 // --resume redoes what is missing or cut short, keeps the rest, and ends with the same files.

@@ -415,7 +415,7 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
   const BuildingInputs b = ReadBuildingInputs(*db, path, options, names_seen);
   query::SceneQuery q(*db);
   const std::vector<db::PanoramaRow> panoramas = db::ReadPanoramas(*db);
-  const CameraOwners owners = AssignCameras(specs, panoramas, options.render);
+  const CameraOwners owners = AssignCameras(*db, specs, panoramas, options.render);
   std::unique_ptr<Mesh> mesh;
   std::unique_ptr<RaycastScene> scene;
   if (owners.any_rendered()) {

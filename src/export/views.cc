@@ -256,21 +256,25 @@ bool CameraOwners::any_rendered() const {
   return std::find(rendered.begin(), rendered.end(), true) != rendered.end();
 }
 
-CameraOwners AssignCameras(const ViewSpecs& specs, const std::vector<db::PanoramaRow>& panoramas,
-                           bool render) {
+CameraOwners AssignCameras(db::Database& db, const ViewSpecs& specs,
+                           const std::vector<db::PanoramaRow>& panoramas, bool render) {
   CameraOwners owners;
   owners.panorama.assign(specs.cameras.size(), -1);
   owners.rendered.assign(specs.cameras.size(), false);
   for (size_t i = 0; i < specs.cameras.size(); ++i) {
     if (!specs.camera_names[i].empty()) {
-      const std::string& name = specs.camera_names[i];
-      for (size_t k = 0; k < panoramas.size() && owners.panorama[i] < 0; ++k) {
-        if (panoramas[k].name == name || std::to_string(panoramas[k].id) == name) {
-          owners.panorama[i] = static_cast<int>(k);
-        }
+      int64_t id = 0;
+      try {
+        id = db::FindCamera(db, specs.camera_names[i]);
+      } catch (const Error& e) {
+        Fail(specs.cameras_file, ": [", i, "]: ", e.what());
+      }
+      for (size_t k = 0; k < panoramas.size(); ++k) {
+        if (panoramas[k].id == id) owners.panorama[i] = static_cast<int>(k);
       }
       if (owners.panorama[i] < 0) {
-        Fail(specs.cameras_file, ": [", i, "]: no panorama named '", name, "' (or with that id)");
+        Fail(specs.cameras_file, ": [", i, "]: camera '", specs.camera_names[i],
+             "' is no panorama");
       }
       continue;
     }

@@ -49,14 +49,14 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs);
 // Cameras of cameras:FILE belong to the nearest panorama (its room, its split); one at its
 // centre (within 5 cm) takes its pixels, one elsewhere has none of its own: rendered from the
 // mesh with --render, else refused naming the file and the camera. A named one belongs to the
-// panorama of that name or id, and fails naming the file, the entry and the name without one.
+// panorama of that name or id (db::FindCamera), and fails naming the file and the entry.
 struct CameraOwners {
   std::vector<int> panorama;  // index into the panoramas, per camera
   std::vector<bool> rendered;
   bool any_rendered() const;
 };
-CameraOwners AssignCameras(const ViewSpecs& specs, const std::vector<db::PanoramaRow>& panoramas,
-                           bool render);
+CameraOwners AssignCameras(db::Database& db, const ViewSpecs& specs,
+                           const std::vector<db::PanoramaRow>& panoramas, bool render);
 
 // One view of a panorama.
 struct ViewSource {
