@@ -1,6 +1,7 @@
 #include "query/scene_query.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include "raycast/raycast_scene.h"
 #include "sql/query_sql.h"
 #include "util/error.h"
+#include "util/huge_pages.h"
 
 namespace sg3d::query {
 
@@ -169,18 +171,30 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
   const size_t n = static_cast<size_t>(c.width) * c.height;
   // Visible: the first hit of the whole mesh.
   std::vector<RayHit>& first = m.first;
+  ReserveHuge(&first, n);
   first.resize(n);
   if (c.panorama) {
     m.full->FirstHitsImage(c.world_from_camera, c.Panorama(), first.data());
   } else {
     m.full->FirstHitsImage(c.world_from_camera, c.Pinhole(), first.data());
   }
+  ReserveHuge(&v->visible, n);
   v->visible.resize(n);
   v->room_seen.assign(m.rooms.size(), 0);
-  for (size_t p = 0; p < n; ++p) {
-    const uint32_t f = first[p].face;
-    v->visible[p] = f == kInvalidFace ? -1 : m.face_object[f];
-    if (f != kInvalidFace && m.face_room[f] >= 0) v->room_seen[m.face_room[f]] = 1;
+  {
+    tbb::combinable<std::vector<char>> rooms_seen(
+        [&] { return std::vector<char>(m.rooms.size(), 0); });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16384), [&](const auto& r) {
+      std::vector<char>& seen = rooms_seen.local();
+      for (size_t p = r.begin(); p != r.end(); ++p) {
+        const uint32_t f = first[p].face;
+        v->visible[p] = f == kInvalidFace ? -1 : m.face_object[f];
+        if (f != kInvalidFace && m.face_room[f] >= 0) seen[m.face_room[f]] = 1;
+      }
+    });
+    rooms_seen.combine_each([&](const std::vector<char>& seen) {
+      for (size_t k = 0; k < seen.size(); ++k) v->room_seen[k] |= seen[k];
+    });
   }
   // Amodal: every object the ray meets, nearest first (faces come sorted by distance).
   std::vector<uint32_t>& offsets = m.offsets;
@@ -200,6 +214,7 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
   std::unordered_map<uint64_t, int64_t> occ;  // occluder << 32 | occludee → pixels
   // Per pixel, the objects its ray meets, nearest first, each once (a ray meets an object's
   // front and back): counted per pixel, then written, both in parallel over rows.
+  ReserveHuge(&v->offsets, n + 1);
   v->offsets.assign(n + 1, 0);
   auto unique_objects = [&](size_t p, int32_t* out, float* out_t) {
     int32_t k = 0;
@@ -221,8 +236,10 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
     }
   });
   for (size_t p = 0; p < n; ++p) v->offsets[p + 1] += v->offsets[p];
+  ReserveHuge(&v->amodal, v->offsets[n]);
   v->amodal.resize(v->offsets[n]);
   std::vector<float>& amodal_t = m.amodal_t;  // per v->amodal entry: where its ray first meets it
+  ReserveHuge(&amodal_t, v->offsets[n]);
   amodal_t.resize(v->offsets[n]);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const auto& r) {
     for (size_t p = r.begin(); p != r.end(); ++p) {
@@ -266,16 +283,37 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
       ++occ[(static_cast<uint64_t>(o) << 32) | static_cast<uint32_t>(v->amodal[e])];
     }
   }
-  for (size_t p = 0; p < n; ++p) {
-    for (uint32_t e = v->offsets[p]; e < v->offsets[p + 1]; ++e) ++amodal_count[v->amodal[e]];
-    const int32_t o = v->visible[p];
-    if (o >= 0) {
-      ++visible_count[o];
-      const int x = static_cast<int>(p % c.width), y = static_cast<int>(p / c.width);
-      x0[o] = std::min(x0[o], x), y0[o] = std::min(y0[o], y);
-      x1[o] = std::max(x1[o], x), y1[o] = std::max(y1[o], y);
+  // Per object: amodal and visible pixels and the visible box, counted per thread over rows.
+  struct Counts {
+    std::vector<int64_t> amodal, visible;
+    std::vector<int> x0, y0, x1, y1;
+  };
+  tbb::combinable<Counts> counts([&] {
+    return Counts{std::vector<int64_t>(no, 0), std::vector<int64_t>(no, 0),
+                  std::vector<int>(no, c.width), std::vector<int>(no, c.height),
+                  std::vector<int>(no, -1), std::vector<int>(no, -1)};
+  });
+  tbb::parallel_for(tbb::blocked_range<int>(0, c.height, 16), [&](const auto& rows) {
+    Counts& k = counts.local();
+    for (int y = rows.begin(); y != rows.end(); ++y) {
+      for (int x = 0; x < c.width; ++x) {
+        const size_t p = static_cast<size_t>(y) * c.width + x;
+        for (uint32_t e = v->offsets[p]; e < v->offsets[p + 1]; ++e) ++k.amodal[v->amodal[e]];
+        const int32_t o = v->visible[p];
+        if (o < 0) continue;
+        ++k.visible[o];
+        k.x0[o] = std::min(k.x0[o], x), k.y0[o] = std::min(k.y0[o], y);
+        k.x1[o] = std::max(k.x1[o], x), k.y1[o] = std::max(k.y1[o], y);
+      }
     }
-  }
+  });
+  counts.combine_each([&](const Counts& k) {
+    for (size_t o = 0; o < no; ++o) {
+      amodal_count[o] += k.amodal[o], visible_count[o] += k.visible[o];
+      x0[o] = std::min(x0[o], k.x0[o]), y0[o] = std::min(y0[o], k.y0[o]);
+      x1[o] = std::max(x1[o], k.x1[o]), y1[o] = std::max(y1[o], k.y1[o]);
+    }
+  });
   v->object_seen.assign(no, 0);
   for (size_t o = 0; o < no; ++o) {
     if (amodal_count[o] == 0) continue;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "util/error.h"
+#include "util/huge_pages.h"
 
 namespace sg3d {
 namespace {
@@ -435,6 +436,7 @@ void RaycastScene::TiledAllHits(const Pose& pose, int w, int h, const Directions
     }
   });
   const size_t n = static_cast<size_t>(w) * h;
+  ReserveHuge(offsets, n + 1);
   offsets->assign(n + 1, 0);
   size_t i = 0;  // pixels in order: each band's spans, row by row
   for (const Band& band : bands) {
@@ -442,6 +444,7 @@ void RaycastScene::TiledAllHits(const Pose& pose, int w, int h, const Directions
       (*offsets)[i + 1] = (*offsets)[i] + band.span[j].second;
     }
   }
+  ReserveHuge(hits, offsets->back());
   hits->resize(offsets->back());
   tbb::parallel_for(0, tiles_y, [&](int ty) {
     const Band& band = bands[ty];
