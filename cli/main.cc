@@ -51,7 +51,7 @@ constexpr Command kCommands[] = {
     {"undo", "undo a manual change (a set, a merge or a split)", sg3d::cli::RunUndo},
     {"plot", "draw a floor plan (--floor N) or a panorama with its instances (--camera ID)",
      sg3d::cli::RunPlot},
-    {"sql", "run SQL with the query functions (visibility, occlusion, spatial_order, masks)",
+    {"sql", "run SQL with the query functions (visibility, occlusion, spatial order and relations, masks)",
      sg3d::cli::RunSql},
     {"show", "an object's, room's or camera's relationships, readably (--camera for a view)",
      sg3d::cli::RunShow},

@@ -38,8 +38,8 @@ void Section(const char* title, db::Statement& s, size_t max_rows = 30) {
 int RunSql(int argc, char** argv) {
   CLI::App app{
       "Run one SQL statement on a database, with the query layer's functions: "
-      "visibility(camera), occlusion(camera), spatial_order(camera), amodal_mask(camera, "
-      "object[, kind[, format]]). A camera is a stored camera's id, name or camera JSON "
+      "visibility(camera), occlusion(camera), spatial_order(camera[, scope]), "
+      "spatial_relation(camera[, scope]), amodal_mask(camera, object[, kind[, format]]). A camera is a stored camera's id, name or camera JSON "
       "(docs/QUERY.md).",
       "sg3d sql"};
   std::string db_path, sql;
@@ -134,6 +134,8 @@ int RunShow(int argc, char** argv) {
     Section("nearest objects (surface distance):", near);
     db::Statement mag = stmt(sql::kShowObjectMagnitude);
     Section("relative magnitude (this object's volume against the others'):", mag);
+    db::Statement support = stmt(sql::kShowObjectSupport);
+    Section("support and containment (this object is ... the other):", support);
     if (!camera.empty()) {
       std::printf("\nin camera %s:\n", camera.c_str());
       db::Statement vis = stmt(sql::kShowObjectVisibility, true);
@@ -143,7 +145,7 @@ int RunShow(int argc, char** argv) {
       db::Statement occ = stmt(sql::kShowObjectOccludes, true);
       Section("occludes:", occ);
       db::Statement sp = stmt(sql::kShowObjectSpatial, true);
-      Section("spatial order (this object is ... of the other; visible objects):", sp);
+      Section("spatial relations (this object is ... the other; objects the camera sees):", sp);
     }
   } else if (node == "room") {
     if (!camera.empty()) Fail("show: --camera applies to objects");

@@ -18,12 +18,16 @@ SELECT s.other_id AS object, o.class FROM same_parent_room s JOIN object o ON o.
 WHERE s.object_id = ?1 ORDER BY s.other_id;
 
 -- name: show_object_nearest
-SELECT CASE WHEN p.object_a = ?1 THEN p.object_b ELSE p.object_a END AS object, o.class,
-       round(p.surface_distance, 3) AS surface_distance_m
-FROM object_pair p JOIN object o
-  ON o.id = CASE WHEN p.object_a = ?1 THEN p.object_b ELSE p.object_a END
-WHERE ?1 IN (p.object_a, p.object_b) AND p.surface_distance IS NOT NULL
-ORDER BY p.surface_distance LIMIT 5;
+SELECT r.object, o.class, round(r.surface_distance, 3) AS surface_distance_m
+FROM object_relation r JOIN object o ON o.id = r.object
+WHERE r.subject = ?1 AND r.surface_distance IS NOT NULL
+ORDER BY r.surface_distance, r.object LIMIT 5;
+
+-- name: show_object_support
+SELECT p.predicate, p.object, o.class, round(p.value, 3) AS gap_m
+FROM object_predicate p JOIN object o ON o.id = p.object
+WHERE p.subject = ?1 AND p.predicate IN ('on', 'supports', 'inside', 'contains')
+ORDER BY p.predicate, p.object;
 
 -- name: show_object_magnitude
 SELECT relation, count(*) AS objects, round(min(volume_ratio), 3) AS min_volume_ratio,
@@ -46,21 +50,12 @@ FROM occlusion(?2) v JOIN object o ON o.id = v.occludee WHERE v.occluder = ?1
 ORDER BY v.fraction DESC;
 
 -- name: show_object_spatial
--- The object's place among the objects visible in the camera: "this object is … of other".
-SELECT CASE WHEN s.a = ?1 THEN s.b ELSE s.a END AS other, o.class,
-       CASE WHEN s.a = ?1 THEN s.horizontal
-            ELSE CASE s.horizontal WHEN 'left' THEN 'right' WHEN 'right' THEN 'left' END END
-         AS horizontal,
-       CASE WHEN s.a = ?1 THEN s.depth
-            ELSE CASE s.depth WHEN 'front' THEN 'behind' WHEN 'behind' THEN 'front' END END
-         AS depth,
-       CASE WHEN s.a = ?1 THEN s.vertical
-            ELSE CASE s.vertical WHEN 'above' THEN 'below' WHEN 'below' THEN 'above' END END
-         AS vertical
-FROM spatial_order(?2) s JOIN object o ON o.id = CASE WHEN s.a = ?1 THEN s.b ELSE s.a END
-WHERE s.kind = 'object' AND ?1 IN (s.a, s.b)
-  AND o.id IN (SELECT object_id FROM visibility(?2) WHERE visible_pixels > 0)
-ORDER BY other;
+-- "this object is … of other", among the objects the camera sees.
+SELECT r.object AS other, o.class, group_concat(r.predicate, ', ') AS relations
+FROM spatial_relation(?2) r JOIN object o ON o.id = r.object
+WHERE r.subject = ?1 AND r.predicate IN ('left of', 'right of', 'in front of', 'behind',
+                                         'above', 'below')
+GROUP BY r.object ORDER BY r.object;
 
 -- name: show_room
 SELECT r.id, r.name, r.source, f.number AS floor, r.scene_category,
