@@ -182,11 +182,17 @@ BuildingInputs ReadBuildingInputs(db::Database& db, const std::string& path, con
 
 // The split of a panorama's views: what its room (or building) hashes to, the same for all of
 // them.
+// What a split is drawn for: the building, or its room (a panorama without one on its own).
+std::string SplitKey(const ExportOptions& o, const std::string& building,
+                     std::optional<int64_t> room, int64_t pano_id) {
+  return o.split_by == "building" ? building
+                                  : building + "/" + std::to_string(room.value_or(-pano_id));
+}
+
 std::string SplitOf(const ExportOptions& o, const std::vector<std::pair<std::string, double>>& splits,
                     const std::string& building, std::optional<int64_t> room, int64_t pano_id) {
   Fnv1a64 h;
-  const std::string key =
-      o.split_by == "building" ? building : building + "/" + std::to_string(room.value_or(-pano_id));
+  const std::string key = SplitKey(o, building, room, pano_id);
   h.Update(&o.seed, sizeof o.seed);
   h.Update(key.data(), key.size());
   const double u = Random(h.Digest()).Uniform();  // FNV's high bits barely move: mix
@@ -196,6 +202,28 @@ std::string SplitOf(const ExportOptions& o, const std::vector<std::pair<std::str
     if (u < acc) return name;
   }
   return splits.back().first;
+}
+
+// A note for every split whose share of the views is more than 10 points from the one asked:
+// views go to splits a room (or building) at a time, so a few units cannot share out evenly.
+void SplitWarnings(const ExportOptions& o,
+                   const std::vector<std::pair<std::string, double>>& splits, size_t units,
+                   ExportResult* r) {
+  if (r->views == 0) return;
+  for (const auto& [name, share] : splits) {
+    const auto it = r->per_split.find(name);
+    const double got = it == r->per_split.end() ? 0.0 : static_cast<double>(it->second) / r->views;
+    if (std::abs(got - share) <= 0.10) continue;
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "warning: split %s holds %.0f %% of the views, %.0f %% were asked: views are "
+                  "split by %s, and %zu %s%s cannot share out evenly (more %s, or another "
+                  "--seed, moves it)",
+                  name.c_str(), 100 * got, 100 * share, o.split_by.c_str(), units,
+                  o.split_by == "building" ? "building" : "room", units == 1 ? "" : "s",
+                  o.split_by == "building" ? "buildings" : "rooms or buildings");
+    r->notes.push_back(line);
+  }
 }
 
 // ---- One view's labels ----------------------------------------------------------------------
@@ -364,6 +392,7 @@ struct Run {
   std::vector<std::unique_ptr<ExportWriter>>& writers;
   ExportResult result;
   int64_t next_image = 1, next_annotation = 1;
+  std::set<std::string> units;  // the rooms or buildings the splits were drawn for
 
   // Hands a view to every writer and counts it.
   void Emit(const std::string& split, const std::string& file, const Json& image,
@@ -428,6 +457,7 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
     const Pose pose = pano.refined.value_or(pano.world_from_camera);
     const auto& room = b.camera_room.at(pano.id);
     const std::string split = SplitOf(options, splits, b.name, room.first, pano.id);
+    units.insert(SplitKey(options, b.name, room.first, pano.id));
     const std::vector<ViewSource> views =
         ListViews(specs, owners, pano, index, pose,
                   specs.panoramas ? q.StoredCamera(pano.id) : query::CameraSpec{}, b.name);
@@ -523,6 +553,7 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
   std::set<std::string> names_seen;
   for (const std::string& path : databases) run.Building(path, specs, splits, &names_seen);
   for (auto& w : writers) w->End(&run.result);
+  SplitWarnings(options, splits, run.units.size(), &run.result);
   return run.result;
 }
 

@@ -77,6 +77,13 @@ struct SggImage {
   }
 };
 
+// How the rows fall into the loader's splits.
+struct SggSplits {
+  size_t num_val_im = 0;         // val rows with boxes and relationships, first, flag 0
+  size_t val_unread = 0;         // val rows without, flag 1
+  size_t train_non_overlap = 0;  // train rows filter_non_overlap drops
+};
+
 // One int32 dataset of `rows` × `cols` (a vector when cols is 0) of an HDF5 file, written
 // front to back a block of rows at a time.
 class Column {
@@ -121,19 +128,56 @@ class Column {
   hsize_t written_ = 0;
 };
 
+// Does any relationship of `im` join two boxes that overlap as maskrcnn's boxlist_iou sees
+// them (at the 1024 scale, with its one-pixel slop)? load_graphs drops train images where none
+// does (filter_non_overlap, its default for train).
+bool AnyRelatedBoxesOverlap(const SggImage& im) {
+  const double f = 1024.0 / std::max(im.width, im.height);
+  auto box = [&](int k) {
+    const auto& [x, y, w, h] = im.boxes[k];
+    const double cx = std::lround((x + 0.5 * w) * f), cy = std::lround((y + 0.5 * h) * f);
+    const double bw = std::max<long>(1, std::lround(w * f)), bh = std::max<long>(1, std::lround(h * f));
+    return std::array<double, 4>{cx - bw / 2, cy - bh / 2, cx + bw / 2, cy + bh / 2};
+  };
+  for (const auto& [s, o, p] : im.relationships) {
+    const auto a = box(s), b = box(o);
+    const double w = std::min(a[2], b[2]) - std::max(a[0], b[0]) + 1;
+    const double h = std::min(a[3], b[3]) - std::max(a[1], b[1]) + 1;
+    if (w > 0 && h > 0) return true;
+  }
+  return false;
+}
+
+// Scene-Graph-Benchmark's load_graphs reads the rows flagged 0 (train and val) or 2 (test),
+// drops those without boxes and, by default (filter_empty_rels), without relationships, and
+// takes val as the first num_val_im of what is left. So that its val is exactly the val views
+// under either filter_empty_rels setting, the rows go: val views with boxes and relationships
+// (flag 0, num_val_im of them), train (0), test (2), and last the val views without boxes or
+// relationships, flagged 1, which no split of the loader reads (with filter_empty_rels=False
+// they would otherwise slide into train).
 void WriteSgg(Spools& spools, size_t boxes, size_t nrel, const fs::path& dir,
-              const Json& categories, const std::vector<std::string>& attributes, size_t* num_val) {
-  // The loaders take val as the first num_val_im images flagged train (0); test is flag 2.
-  const std::vector<std::string> order = {"val", "train", "test"};
+              const Json& categories, const std::vector<std::string>& attributes,
+              SggSplits* counts) {
+  auto usable = [](const SggImage& im) { return !im.boxes.empty() && !im.relationships.empty(); };
+  // (split, which val rows): 1 = the usable ones, 2 = the rest, 0 = every row.
+  const std::vector<std::pair<std::string, int>> order = {
+      {"val", 1}, {"train", 0}, {"test", 0}, {"val", 2}};
   auto for_each_image = [&](auto&& f) {
-    for (const std::string& split : order) {
-      if (spools.has(split))
-        spools[split].ForEach([&](const Json& j) { f(SggImage::FromJson(j)); });
+    for (const auto& [split, part] : order) {
+      if (!spools.has(split)) continue;
+      spools[split].ForEach([&](const Json& j) {
+        const SggImage im = SggImage::FromJson(j);
+        if (part == 0 || (part == 1) == usable(im)) f(im, part == 2);
+      });
     }
   };
   size_t n = 0;
-  for (const std::string& split : order) n += spools.has(split) ? spools[split].size() : 0;
-  *num_val = spools.has("val") ? spools["val"].size() : 0;
+  for (const std::string split : {"val", "train", "test"}) n += spools.has(split) ? spools[split].size() : 0;
+  *counts = SggSplits{};
+  for_each_image([&](const SggImage& im, bool hidden) {
+    if (im.split == "val") (hidden ? counts->val_unread : counts->num_val_im) += 1;
+    if (im.split == "train" && usable(im) && !AnyRelatedBoxesOverlap(im)) ++counts->train_non_overlap;
+  });
   std::map<std::string, size_t> object_count, predicate_count, attribute_count;
   const fs::path h5 = dir / "sgg" / "VG-SGG-with-attri.h5";
   const std::string tmp = h5.string() + ".part";
@@ -152,8 +196,8 @@ void WriteSgg(Spools& spools, size_t boxes, size_t nrel, const fs::path& dir,
     WriteFileWhole(image_data.string(), [&](std::ostream& data) {
       data << '[';
       bool first = true;
-      for_each_image([&](const SggImage& im) {
-        split.Add(im.split == "test" ? 2 : 0);
+      for_each_image([&](const SggImage& im, bool hidden) {
+        split.Add(hidden ? 1 : im.split == "test" ? 2 : 0);
         const auto nb = static_cast<int32_t>(im.boxes.size());
         first_box.Add(nb ? base : -1);
         last_box.Add(nb ? base + nb - 1 : -1);
@@ -252,10 +296,32 @@ class SggWriter : public ExportWriter {
     relationships_ += image.relationships.size();
   }
   void End(ExportResult* result) override {
+    SggSplits c;
     WriteSgg(*images_, boxes_, relationships_, begin_->out, begin_->categories, begin_->materials,
-             &result->sgg_num_val);
-    result->notes.push_back("sgg: " + (begin_->out / "sgg").string() + "/ (num_val_im = " +
-                            std::to_string(result->sgg_num_val) + ": its val images come first)");
+             &c);
+    result->sgg_num_val = c.num_val_im;
+    const std::string dir = (begin_->out / "sgg").string() + "/";
+    std::string note = "sgg: " + dir + " for Scene-Graph-Benchmark's VGDataset / load_graphs: ";
+    if (c.num_val_im > 0) {
+      note += "give num_val_im = " + std::to_string(c.num_val_im) +
+              " (the val views with relationships, first)";
+    } else {
+      note += std::string(c.val_unread > 0 ? "no val view has relationships"
+                                             : "the export has no val views") +
+              ", so there is no val split: a loader given num_val_im = 0 reads its val as the "
+              "whole train split";
+    }
+    if (c.val_unread > 0) {
+      note += "; " + std::to_string(c.val_unread) +
+              " val views without boxes or relationships are flagged 1, in no split";
+    }
+    if (c.train_non_overlap > 0) {
+      note += "; with filter_non_overlap (its default for train) it also drops " +
+              std::to_string(c.train_non_overlap) +
+              " train views whose related boxes never overlap (and, with filter_empty_rels="
+              "False, the train views without relationships)";
+    }
+    result->notes.push_back(note);
   }
 
  private:

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 # Reads sg3d export's scene-graph files as the Scene-Graph-Benchmark loaders do (load_info,
 # load_image_filenames, load_graphs of its visual_genome.py) and checks every invariant they
-# assume, and that each image's boxes and relationships are its JSON's.
+# assume, that each image's boxes and relationships are its JSON's, and that load_graphs's own
+# selection (split flag, images without boxes or relationships dropped, val the first
+# num_val_im) gives exactly each split's views under both filter_empty_rels settings.
 # Usage: sgg_check.py EXPORT_DIR NUM_VAL; prints "ok" or fails with an assertion.
 import json, os, sys
 
@@ -42,12 +44,15 @@ assert np.all(all_labels >= 1) and np.all(all_labels < len(classes))
 assert np.all(rel_predicates >= 1) and np.all(rel_predicates < len(predicates))
 split = h5["split"][:]
 seen = 0
+view_split, has_boxes, has_rels = [], [], []
 for i, im in enumerate(images):
     view = json.load(open(os.path.join(out, "json", im["url"][:-4] + ".json")))
-    expected = {"val": 0, "train": 0, "test": 2}[view["image"]["split"]]
+    view_split.append(view["image"]["split"])
+    usable = bool(view["objects"]) and bool(view["relationships"])
+    expected = {"val": 0 if usable else 1, "train": 0, "test": 2}[view["image"]["split"]]
     assert split[i] == expected, (i, split[i], view["image"]["split"])
-    if i < num_val:
-        assert view["image"]["split"] == "val"  # val is the first num_val_im train images
+    has_boxes.append(bool(view["objects"]))
+    has_rels.append(bool(view["relationships"]))
     first, last = h5["img_to_first_box"][i], h5["img_to_last_box"][i]
     objects = view["objects"]
     if first < 0:
@@ -71,4 +76,28 @@ for i, im in enumerate(images):
             r["subject"], r["predicate"], r["object"])
     seen += 1
 assert seen > 0
+
+# load_graphs's selection of rows, as its code does it.
+def selected(which, filter_empty_rels):
+    mask = split == (2 if which == "test" else 0)
+    mask &= h5["img_to_first_box"][:] >= 0
+    if filter_empty_rels:
+        mask &= h5["img_to_first_rel"][:] >= 0
+    index = np.where(mask)[0]
+    if num_val > 0:
+        if which == "val":
+            index = index[:num_val]
+        elif which == "train":
+            index = index[num_val:]
+    return set(int(i) for i in index)
+
+for which in ("train", "val", "test"):
+    if which == "val" and num_val == 0:
+        continue  # no val split: the loader would read train as val, as the summary says
+    for filter_empty_rels in (True, False):
+        need_rels = filter_empty_rels or which == "val"
+        views = {i for i in range(n) if view_split[i] == which and has_boxes[i]
+                 and (has_rels[i] or not need_rels)}
+        got = selected(which, filter_empty_rels)
+        assert got == views, (which, filter_empty_rels, sorted(got ^ views)[:10])
 print("ok")
