@@ -177,6 +177,16 @@ TEST_F(ExportTest, SceneGraphFilesLoadAsTheBenchmarkLoadsThem) {
       " " + ShellQuote(out.path()) + " " + std::to_string(r.sgg_num_val));
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
   EXPECT_EQ(check.out, "ok\n") << check.err;
+  // A split far from its share is warned of, and only such a split.
+  for (const auto& [name, share] : {std::pair<std::string, double>{"train", 0.6}, {"val", 0.2},
+                                    {"test", 0.2}}) {
+    const double got = static_cast<double>(r.per_split.count(name) ? r.per_split.at(name) : 0) /
+                       static_cast<double>(r.views);
+    const bool warned = std::any_of(r.notes.begin(), r.notes.end(), [&](const std::string& n) {
+      return n.find("warning: split " + name + " holds") != std::string::npos;
+    });
+    EXPECT_EQ(warned, std::abs(got - share) > 0.10) << name << " " << got;
+  }
   // A split the loaders do not know is refused for sgg.
   o.split = "train=0.5,holdout=0.5";
   EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the sgg format knows train, val and test"),
