@@ -433,7 +433,7 @@ TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
     fs::create_directories(fs::path(full / part).parent_path());
     fs::create_symlink("/dev/full", full / part);
     ExportOptions f;
-    f.force = true;
+    f.resume = true;  // (--force would clear the folder, and the trap with it)
     const std::string error = ErrorOf([&] { Export({Db()}, full.path(), f); });
     const std::string final_name = part.substr(0, part.find(".part"));
     EXPECT_NE(error.find(final_name), std::string::npos) << error;
@@ -445,6 +445,51 @@ TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
                            " --views bogus");
   EXPECT_NE(cli.exit_code, 0);
   EXPECT_EQ(testing::Lines(cli.err), 1u) << cli.err;
+}
+
+// What a user meets at the command line: unknown classes refused by name before anything is
+// written; a failed export leaves nothing, so the retry needs no --force; --force replaces the
+// whole earlier export (no stale split, format or image) and nothing else in the folder; the
+// ground-truth hint names the truth's own database.
+TEST_F(ExportTest, FailuresLeaveNothingAndForceReplacesTheWholeExport) {
+  TempDir dir;
+  const std::string out = dir / "x";
+  ExportOptions o;
+  o.formats = {"json"};
+  o.classes = {"chair", "unicorn"};
+  const std::string unknown = ErrorOf([&] { Export({Db()}, out, o); });
+  EXPECT_NE(unknown.find("--classes: 'unicorn' is no class of"), std::string::npos) << unknown;
+  EXPECT_FALSE(fs::exists(out));
+  o.classes = {};
+  o.source = "ground_truth";
+  const std::string truth = ErrorOf([&] { Export({Db()}, out, o); });
+  EXPECT_NE(truth.find("gt.db"), std::string::npos) << truth;
+  EXPECT_NE(truth.find("sg3d truth"), std::string::npos) << truth;
+  EXPECT_FALSE(fs::exists(out)) << "a failed export left its folder";
+  // An export of three splits and two formats, then --force with one split and one format.
+  o = {};
+  o.views = {"panoramas", "sample:1,size=64"};
+  o.formats = {"coco", "json"};
+  o.split = "train=0.4,val=0.3,test=0.3";
+  Export({Db()}, out, o);
+  testing::WriteFile(out + "/notes.txt", "mine");
+  std::set<std::string> coco_before;
+  for (const auto& e : fs::directory_iterator(out + "/coco")) coco_before.insert(e.path().filename());
+  ASSERT_GT(coco_before.size(), 1u);
+  o.formats = {"json"};
+  o.split = "train=1";
+  o.views = {"sample:1,size=64"};
+  const std::string refused = ErrorOf([&] { Export({Db()}, out, o); });
+  EXPECT_NE(refused.find("not empty"), std::string::npos);
+  o.force = true;
+  const ExportResult r = Export({Db()}, out, o);
+  EXPECT_FALSE(fs::exists(out + "/coco"));
+  size_t images = 0, records = 0;
+  for (const auto& e : fs::directory_iterator(out + "/images")) images += e.is_regular_file();
+  for (const auto& e : fs::directory_iterator(out + "/json")) records += e.is_regular_file();
+  EXPECT_EQ(images, r.views);
+  EXPECT_EQ(records, r.views);
+  EXPECT_EQ(testing::ReadFile(out + "/notes.txt"), "mine");
 }
 
 // The format table is the one place a format is added: a writer of a few lines, given a view at

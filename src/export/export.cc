@@ -173,6 +173,11 @@ BuildingInputs ReadBuildingInputs(db::Database& db, const std::string& path, con
     }
   }
   if (b.objects.empty()) {
+    if (o.source == "ground_truth") {
+      Fail(path, ": no ground_truth objects to export: a built database holds predicted ones. "
+                 "The truth is a database of its own: SCAN/gt.db of `sg3d synth`, or what "
+                 "`sg3d truth SCAN` makes; export that one with --source ground_truth");
+    }
     Fail(path, ": no ", o.source, " objects to export (run the project stage, or choose --source)");
   }
   db::Statement rooms = db.Prepare(sql::kExportCameraRooms);
@@ -337,9 +342,19 @@ std::optional<Json> EarlierRecord(const fs::path& out, const std::string& file) 
 
 // ---- The export's folder --------------------------------------------------------------------
 
+// What an export writes into its folder: export.json, images/, one folder per format and the
+// spool. --force and a failed export remove these, and only these: a folder given by mistake
+// keeps whatever else it holds.
+void RemoveExport(const fs::path& out, const std::vector<ExportFormat>& formats) {
+  std::error_code ec;
+  fs::remove(out / "export.json", ec);
+  for (const char* d : {"images", ".spool"}) fs::remove_all(out / d, ec);
+  for (const ExportFormat& f : formats) fs::remove_all(out / f.name, ec);
+}
+
 // Refuses a folder it may not write into, makes it, writes export.json.
 void PrepareFolder(const fs::path& out, const ExportOptions& o, const Json& made_with,
-                   bool resumable) {
+                   bool resumable, const std::vector<ExportFormat>& formats) {
   const fs::path made_with_path = out / "export.json";
   if (o.resume) {
     if (!resumable) Fail("--resume: needs the json format (its records are what it resumes from)");
@@ -353,8 +368,12 @@ void PrepareFolder(const fs::path& out, const ExportOptions& o, const Json& made
              "same");
       }
     }
-  } else if (fs::exists(out) && !fs::is_empty(out) && !o.force) {
-    Fail(out.string(), ": not empty (give --force to write into it, or --resume to continue it)");
+  } else if (fs::exists(out) && !fs::is_empty(out)) {
+    if (!o.force) {
+      Fail(out.string(), ": not empty (give --force to replace the export in it, or --resume to "
+                         "continue it)");
+    }
+    RemoveExport(out, formats);  // the earlier export goes whole: no stale split or image stays
   }
   fs::create_directories(out / "images");
 }
@@ -533,26 +552,46 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
   // What the folder was made with: a resumed export must use the same.
   Json made_with = Json::parse(options.ToJson());
   made_with["databases"] = databases;
-  PrepareFolder(out, options, made_with,
-                std::any_of(chosen.begin(), chosen.end(),
-                            [](const ExportFormat* f) { return f->resumable; }));
-  const SpoolFolder spool(out / ".spool");
+  std::vector<std::unique_ptr<ExportWriter>> writers;
   ExportBegin begin;
   begin.out = out;
-  begin.spool = spool.dir;
   for (const auto& [name, share] : splits) begin.splits.push_back(name);
   ReadVocabularies(databases.front(), &begin);
-  std::vector<std::unique_ptr<ExportWriter>> writers;
-  for (const ExportFormat* f : chosen) {
-    writers.push_back(f->make());
-    writers.back()->Begin(begin);
+  for (const std::string& c : options.classes) {
+    if (std::none_of(begin.categories.begin(), begin.categories.end(),
+                     [&](const Json& k) { return k["name"] == c; })) {
+      Fail("--classes: '", c, "' is no class of ", databases.front(),
+           " (its classes are COCO's 80, e.g. 'chair', 'dining table', 'potted plant')");
+    }
   }
-  WriteFileWhole((out / "export.json").string(), made_with.dump(1) + "\n");
-
+  const bool existed = fs::exists(out);
+  PrepareFolder(out, options, made_with,
+                std::any_of(chosen.begin(), chosen.end(),
+                            [](const ExportFormat* f) { return f->resumable; }),
+                formats);
+  // A failed export leaves nothing of itself (a resumed one keeps what it had: that is what
+  // --resume continues from).
   Run run{options, out, begin, writers, {}};
-  std::set<std::string> names_seen;
-  for (const std::string& path : databases) run.Building(path, specs, splits, &names_seen);
-  for (auto& w : writers) w->End(&run.result);
+  try {
+    const SpoolFolder spool(out / ".spool");
+    begin.spool = spool.dir;
+    for (const ExportFormat* f : chosen) {
+      writers.push_back(f->make());
+      writers.back()->Begin(begin);
+    }
+    WriteFileWhole((out / "export.json").string(), made_with.dump(1) + "\n");
+    std::set<std::string> names_seen;
+    for (const std::string& path : databases) run.Building(path, specs, splits, &names_seen);
+    for (auto& w : writers) w->End(&run.result);
+  } catch (...) {
+    writers.clear();  // their open files closed first
+    if (!options.resume) {
+      std::error_code ec;
+      RemoveExport(out, formats);
+      if (!existed && fs::is_empty(out, ec)) fs::remove(out, ec);
+    }
+    throw;
+  }
   SplitWarnings(options, splits, run.units.size(), &run.result);
   return run.result;
 }
