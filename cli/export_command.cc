@@ -42,6 +42,10 @@ int RunExport(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--min-visible-fraction", o.min_visible_fraction, "or less of its amodal mask")
       ->capture_default_str();
+  app.add_option("--min-occlusion-fraction", o.min_occlusion_fraction,
+                 "an 'occludes' relationship only where the occluder hides at least this share of "
+                 "the other's amodal mask")
+      ->capture_default_str();
   app.add_option("--classes", o.classes, "only these COCO classes");
   app.add_option("--split", o.split, "splits name=share,... summing to 1")->capture_default_str();
   app.add_option("--split-by", o.split_by, "kept whole in one split: room or building")

@@ -447,6 +447,35 @@ TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
   EXPECT_EQ(testing::Lines(cli.err), 1u) << cli.err;
 }
 
+// --min-occlusion-fraction drops exactly the "occludes" below it, and nothing else.
+TEST_F(ExportTest, SmallOcclusionsAreDroppedOnRequest) {
+  auto relationships = [&](double min) {
+    TempDir out;
+    ExportOptions o;
+    o.views = {"panoramas"};
+    o.formats = {"json"};
+    o.min_occlusion_fraction = min;
+    Export({Db()}, out.path(), o);
+    std::multiset<std::string> rows;
+    std::vector<double> fractions;
+    for (const auto& f : fs::directory_iterator(out / "json")) {
+      const json view = json::parse(testing::ReadFile(f.path().string()));
+      for (const json& r : view["relationships"]) {
+        if (r["predicate"] == "occludes") fractions.push_back(r["fraction"]);
+        if (r["predicate"] != "occludes" || r["fraction"].get<double>() >= 0.05) {
+          rows.insert(f.path().filename().string() + r.dump());
+        }
+      }
+    }
+    return std::pair{rows, fractions};
+  };
+  const auto [all, all_fractions] = relationships(0);
+  const auto [kept, kept_fractions] = relationships(0.05);
+  EXPECT_EQ(kept, all);  // the same rows as the full export's, once those under 5 % are gone
+  ASSERT_GT(all_fractions.size(), kept_fractions.size()) << "the building has small occlusions";
+  for (double f : kept_fractions) EXPECT_GE(f, 0.05);
+}
+
 // What a user meets at the command line: unknown classes refused by name before anything is
 // written; a failed export leaves nothing, so the retry needs no --force; --force replaces the
 // whole earlier export (no stale split, format or image) and nothing else in the folder; the
@@ -554,6 +583,7 @@ TEST(ExportOptionsJson, EveryFieldRoundTrips) {
   o.accepted_only = true;
   o.min_visible_pixels = 7;
   o.min_visible_fraction = 0.125;
+  o.min_occlusion_fraction = 0.01;
   o.classes = {"chair", "bed"};
   o.split = "train=0.5,test=0.5";
   o.split_by = "building";
@@ -569,6 +599,7 @@ TEST(ExportOptionsJson, EveryFieldRoundTrips) {
   EXPECT_EQ(back.accepted_only, o.accepted_only);
   EXPECT_EQ(back.min_visible_pixels, o.min_visible_pixels);
   EXPECT_EQ(back.min_visible_fraction, o.min_visible_fraction);
+  EXPECT_EQ(back.min_occlusion_fraction, o.min_occlusion_fraction);
   EXPECT_EQ(back.classes, o.classes);
   EXPECT_EQ(back.split, o.split);
   EXPECT_EQ(back.split_by, o.split_by);

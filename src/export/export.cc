@@ -114,6 +114,9 @@ void CheckOptions(const ExportOptions& o, const std::vector<ExportFormat>& forma
   if (!(o.min_visible_fraction >= 0 && o.min_visible_fraction <= 1)) {
     Fail("--min-visible-fraction: must be in [0, 1]");
   }
+  if (!(o.min_occlusion_fraction >= 0 && o.min_occlusion_fraction <= 1)) {
+    Fail("--min-occlusion-fraction: must be in [0, 1]");
+  }
 }
 
 // ---- One building's inputs ----------------------------------------------------------------
@@ -295,6 +298,7 @@ Labels LabelView(query::SceneQuery& q, const query::CameraSpec& spec, const Buil
   for (const query::RelationRow& r : q.SpatialRelation(spec)) {
     if (!exported.count(r.predicate) || !kept.count(r.subject) || !kept.count(r.object)) continue;
     if (exported.count(inverse[r.predicate]) && r.subject > r.object) continue;
+    if (r.predicate == "occludes" && r.value.value_or(0) < o.min_occlusion_fraction) continue;
     Json extra = Json::object();
     if (r.predicate == "occludes" && r.value) extra["fraction"] = *r.value;
     relate(r.subject, r.predicate, r.object, extra);
@@ -513,6 +517,7 @@ std::string ExportOptions::ToJson() const {
               {"accepted_only", accepted_only},
               {"min_visible_pixels", min_visible_pixels},
               {"min_visible_fraction", min_visible_fraction},
+              {"min_occlusion_fraction", min_occlusion_fraction},
               {"classes", classes},
               {"split", split},
               {"split_by", split_by},
@@ -532,6 +537,7 @@ ExportOptions ExportOptions::FromJson(const std::string& text) {
   j.Get("accepted_only", &o.accepted_only);
   j.Get("min_visible_pixels", &o.min_visible_pixels);
   j.Get("min_visible_fraction", &o.min_visible_fraction);
+  j.Get("min_occlusion_fraction", &o.min_occlusion_fraction);
   j.Get("classes", &o.classes);
   j.Get("split", &o.split);
   j.Get("split_by", &o.split_by);

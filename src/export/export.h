@@ -29,6 +29,9 @@ struct ExportOptions {
   bool accepted_only = false;        // only objects a person accepted (object.review, sg3d serve)
   int64_t min_visible_pixels = 1;    // objects showing fewer pixels in a view are left out of it
   double min_visible_fraction = 0;   // or less of their amodal mask
+  // "occludes" only where the occluder hides at least this share of the occludee's amodal mask
+  // (0: from one pixel on).
+  double min_occlusion_fraction = 0;
   std::vector<std::string> classes;  // only these (COCO names); empty: all
   // Splits "name=share,..." (shares sum to 1) and what a split keeps whole: every view of a
   // room (room) or of a building (building) lands in one split. Deterministic for the seed.
