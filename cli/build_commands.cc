@@ -32,13 +32,13 @@ int RunSynth(int argc, char** argv) {
   AddSynthOptions(app, &o);
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   if (layout.empty()) {
-    PrintSynth(out, Synthesize(out, o));
+    PrintSynth(out, SynthesizeWithTruth(out, o));
     return 0;
   }
   const DatasetFormat& format = FindDatasetFormat(DefaultDatasetFormats(), layout, "--layout");
   if (!format.write_layout) Fail("--layout: ", layout, " is sg3d's own layout; leave --layout out");
   const std::string native = (std::filesystem::path(out) / "native").string();
-  PrintSynth(native, Synthesize(native, o));
+  PrintSynth(native, SynthesizeWithTruth(native, o));
   const LayoutResult r = format.write_layout(native, out);
   std::printf("%s layout: %s (%zu panoramas, %zu objects, %zu rooms in its annotations)\n",
               format.name.c_str(), r.folder.c_str(), r.panoramas, r.objects, r.rooms);

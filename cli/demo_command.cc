@@ -61,7 +61,7 @@ int RunDemo(int argc, char** argv) {
   b.Check();
   const std::string db_path = (std::filesystem::path(out) / "building.db").string();
   std::printf("== synth (seed %llu)\n", static_cast<unsigned long long>(o.seed));
-  PrintSynth(b.ingest.scan_dir, Synthesize(b.ingest.scan_dir, o));
+  PrintSynth(b.ingest.scan_dir, SynthesizeWithTruth(b.ingest.scan_dir, o));
   std::printf("\n== build\n");
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
   auto db = db::Database::Open(db_path, db::Database::Mode::kCreate);

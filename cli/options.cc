@@ -4,7 +4,9 @@
 #include <filesystem>
 
 #include "datasets/formats.h"
+#include "db/database.h"
 #include "db/info.h"
+#include "eval/truth.h"
 #include "pipeline/stage_registry.h"
 
 namespace sg3d::cli {
@@ -36,6 +38,13 @@ void AddSynthOptions(CLI::App& app, SynthOptions* o) {
   app.add_option("--max-cameras-per-room", o->max_cameras_per_room)->capture_default_str();
   app.add_flag("!--no-mirror", o->mirror, "leave out the bathroom mirror");
   app.add_flag("!--no-picture", o->picture, "leave out the framed picture");
+}
+
+SynthResult SynthesizeWithTruth(const std::string& dir, const SynthOptions& o) {
+  const SynthResult r = Synthesize(dir, o);
+  auto db = db::Database::Open(r.gt_db, db::Database::Mode::kExisting);
+  CompleteTruth(*db);
+  return r;
 }
 
 void PrintSynth(const std::string& dir, const SynthResult& r) {

@@ -15,6 +15,8 @@ namespace sg3d::cli {
 
 void AddSynthOptions(CLI::App& app, SynthOptions* o);
 void PrintSynth(const std::string& dir, const SynthResult& r);
+// Synthesize, then its gt.db completed (eval's CompleteTruth: attributes and relations).
+SynthResult SynthesizeWithTruth(const std::string& dir, const SynthOptions& o);
 void PrintIngest(const std::string& db, const IngestResult& r);
 
 // Where a dataset reader keeps the files it makes (annotation labels, stitched panoramas, a

@@ -312,6 +312,10 @@ TEST(TruthCli, LabelsMakeAGroundTruthThatScoresLikeTheSyntheticOne) {
     EXPECT_EQ(names.Int(0), 14);
     EXPECT_EQ(names.Int(1), 14);
     EXPECT_EQ(names.Text(2).rfind("thing ", 0), 0u) << names.Text(2);
+    // Completed as a build is: measures, every pair of the 14 objects, their boxes.
+    EXPECT_EQ(testing::Int(*truth, "SELECT count(*) FROM object WHERE volume > 0"), 14);
+    EXPECT_EQ(testing::Int(*truth, "SELECT count(*) FROM object_pair"), 14 * 13 / 2);
+    EXPECT_EQ(testing::Int(*truth, "SELECT count(*) FROM object_box"), 14);
   }
   ASSERT_EQ(testing::RunSg3d("build " + dir / "s" + " --db " + dir / "b.db").exit_code, 0);
   auto eval = [&](const std::string& gt) {

@@ -406,6 +406,11 @@ TEST_F(ExportTest, GroundTruthExportsAndBadInputIsRefused) {
   o.formats = {"json"};
   const ExportResult r = Export({dir_->path() + "/scan/gt.db"}, out.path(), o);
   EXPECT_GT(r.objects, 0u);
+  // The truth carries the stored relations as a build does (synth completes its gt.db with the
+  // attributes and relations stages).
+  for (const char* p : {"in same room", "larger than", "smaller than"}) {
+    EXPECT_GT(r.per_predicate.count(p) ? r.per_predicate.at(p) : 0, 0u) << p;
+  }
   // A non-empty folder without --force; a build has no ground-truth objects.
   EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("not empty (give --force"),
             std::string::npos);

@@ -10,7 +10,9 @@
 #include "db/mesh_store.h"
 #include "db/readers.h"
 #include "db/stage_scope.h"
+#include "attributes/attributes_stage.h"
 #include "pipeline/build.h"
+#include "relations/relations_stage.h"
 #include "raycast/raycast_scene.h"
 #include "scan/room_labels.h"
 #include "sql/truth_sql.h"
@@ -118,6 +120,11 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
   return result;
 }
 
+size_t CompleteTruth(db::Database& db) {
+  RunStage(db, "attributes", &RunAttributes, AttributesOptions{});
+  return RunStage(db, "relations", &RunRelations, RelationsOptions{}).object_pairs;
+}
+
 TruthDatabaseResult WriteTruthDatabase(const std::string& db_path, IngestOptions ingest,
                                        std::string object_labels) {
   ingest.annotated_rooms = ingest.source.format != "native";
@@ -140,6 +147,7 @@ TruthDatabaseResult WriteTruthDatabase(const std::string& db_path, IngestOptions
       object_labels = r.ingested.truth_objects_file;
     }
     r.truth = BuildTruth(*db, object_labels, r.ingested.truth_classes);
+    CompleteTruth(*db);
   } catch (...) {  // no half-made ground truth left behind
     for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
     throw;

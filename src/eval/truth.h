@@ -25,9 +25,16 @@ struct TruthResult {
 TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
                        const std::vector<std::string>& classes = {});
 
+// The attributes and relations stages, with their defaults, on a ground truth: its objects'
+// and rooms' measures, the object and room pairs (same room, magnitudes, distances, support,
+// containment) and the boxes, so that an export or a query of the truth is as rich as one of a
+// build. sg3d synth's gt.db and sg3d truth run it. Returns the object pairs written.
+size_t CompleteTruth(db::Database& db);
+
 // `sg3d truth`: a new database `db_path` (which must not exist) holding the scan of `ingest`
 // ingested (a dataset's annotated rooms as the truth's rooms) and BuildTruth's rows from
-// `object_labels`, or from the dataset reader's own object annotations when that is empty. On
+// `object_labels`, or from the dataset reader's own object annotations when that is empty,
+// completed by CompleteTruth. On
 // any error no file is left behind.
 struct TruthDatabaseResult {
   IngestResult ingested;
