@@ -310,7 +310,8 @@ TEST_F(ExportTest, ResumeRedoesOnlyWhatIsMissing) {
 // A scan without registration or vertex noise, built with a perfect simulated detector: its
 // export and the export of its ground truth label the same views alike. Each true object of a
 // view (200 pixels or more) has a built object of its class whose visible mask overlaps it at
-// IoU >= 0.8, and the relationships between matched objects are the same triples.
+// IoU >= 0.8, and the relationships between matched objects are the same triples (the camera's
+// to 1 %, the stored ones, from each object's faces, to 5 %).
 TEST(ExportOracle, PerfectOracleBuildExportsTheTruthsLabels) {
   TempDir dir;
   const std::string d = dir.path();
@@ -328,7 +329,7 @@ TEST(ExportOracle, PerfectOracleBuildExportsTheTruthsLabels) {
   Export({d + "/b.db"}, d + "/built", o);
   o.source = "ground_truth";
   Export({d + "/scan/gt.db"}, d + "/truth", o);
-  size_t objects = 0, matched = 0, relations = 0, same = 0;
+  size_t objects = 0, matched = 0, relations = 0, same = 0, stored_relations = 0, stored_same = 0;
   for (const auto& e : fs::directory_iterator(fs::path(d) / "truth/json")) {
     const json t = json::parse(testing::ReadFile(e.path().string()));
     const std::string built_path = d + "/built/json/" + e.path().filename().string();
@@ -364,14 +365,24 @@ TEST(ExportOracle, PerfectOracleBuildExportsTheTruthsLabels) {
       const auto [subject, predicate, object] = triple(r);
       const auto s = to_built.find(subject), ob = to_built.find(object);
       if (s == to_built.end() || ob == to_built.end()) continue;
-      ++relations;
-      same += built.count({s->second, predicate, ob->second});
+      const bool stored = predicate == "in same room" || predicate == "larger than" ||
+                          predicate == "smaller than" || predicate == "on" || predicate == "inside";
+      ++(stored ? stored_relations : relations);
+      (stored ? stored_same : same) += built.count({s->second, predicate, ob->second});
     }
   }
   ASSERT_GT(objects, 50u);
   EXPECT_GE(static_cast<double>(matched) / objects, 0.95) << matched << " of " << objects;
+  // The camera's relations come from the views alone: the same to 1 %.
   ASSERT_GT(relations, 200u);
   EXPECT_GE(static_cast<double>(same) / relations, 0.99) << same << " of " << relations;
+  // The stored ones (the truth's since CompleteTruth) come from each object's faces, which even
+  // a perfect detector's build does not reproduce whole: a potted plant of 186 faces where the
+  // truth has 424 is smaller than the chairs it should be larger than (most of the 19 misses
+  // at seed 4, of 578 stored relations).
+  ASSERT_GT(stored_relations, 200u);
+  EXPECT_GE(static_cast<double>(stored_same) / stored_relations, 0.95)
+      << stored_same << " of " << stored_relations;
 }
 
 // --accepted-only: the objects a person accepted (object.review), no other.
