@@ -193,6 +193,30 @@ TEST_F(ExportTest, SceneGraphFilesLoadAsTheBenchmarkLoadsThem) {
             std::string::npos);
 }
 
+// SGG-Benchmark's COCO layout and RelTR's files, read as their loaders read them
+// (tests/data/relation_coco_check.py): each image's boxes, classes and relationships are its
+// JSON record's; a split RelTR does not know is refused.
+TEST_F(ExportTest, RelationCocoFilesLoadAsTheirLoadersRead) {
+  TempDir out;
+  ExportOptions o;
+  o.views = {"panoramas", "sample:2,size=128"};
+  o.formats = {"sgg_coco", "reltr", "json"};
+  o.split = "train=0.6,val=0.2,test=0.2";
+  const ExportResult r = Export({Db()}, out.path(), o);
+  const auto check = testing::RunCommand(
+      "/usr/bin/python3 " +
+      ShellQuote(std::string(SG3D_SOURCE_DIR) + "/tests/data/relation_coco_check.py") + " " +
+      ShellQuote(out.path()) + " train val test");
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  EXPECT_EQ(check.out, "ok\n") << check.err;
+  EXPECT_TRUE(std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) {
+    return n.rfind("reltr: ", 0) == 0;
+  }));
+  o.split = "train=0.5,holdout=0.5";
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the reltr format knows train, val and test"),
+            std::string::npos);
+}
+
 // Frame sets and camera lists as views: a camera at a panorama's centre takes its pixels, one
 // elsewhere is refused unless rendered, and says so.
 TEST_F(ExportTest, FramesAndCameraListsAsViews) {

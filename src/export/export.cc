@@ -41,8 +41,24 @@ const std::vector<ExportFormat>& DefaultExportFormats() {
        &MakeSggWriter, &CheckSggOptions, false},
       {"json", "one JSON per view: image, objects, relationships (json/)", &MakeJsonWriter,
        nullptr, true},
+      {"sgg_coco",
+       "SGG-Benchmark's COCO layout: <split>/_annotations.coco.json with rel_annotations, and "
+       "the split's images (sgg_coco/)",
+       &MakeSggCocoWriter, nullptr, false},
+      {"reltr", "RelTR's and EGTR's train/val/test.json and rel.json (reltr/)", &MakeRelTrWriter,
+       [](const ExportOptions& o) { CheckLoaderSplits(o, "reltr"); }, false},
   };
   return formats;
+}
+
+void CheckLoaderSplits(const ExportOptions& options, const char* format) {
+  std::stringstream parts(options.split);
+  for (std::string part; std::getline(parts, part, ',');) {
+    const std::string name = part.substr(0, part.find('='));
+    if (name != "train" && name != "val" && name != "test") {
+      Fail("--split: the ", format, " format knows train, val and test, not '", name, "'");
+    }
+  }
 }
 
 namespace {

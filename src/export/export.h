@@ -75,7 +75,7 @@ struct ExportFormat {
   bool resumable = false;  // its per-view files are what --resume reads back (json)
 };
 
-// The formats sg3d writes: coco, sgg, json. Tests may add their own to a copy.
+// The formats sg3d writes: coco, sgg, json, sgg_coco, reltr. Tests may add their own to a copy.
 const std::vector<ExportFormat>& DefaultExportFormats();
 
 // Writes OUT/images/*.jpg, OUT/export.json and each chosen format's files. Files are written

@@ -335,14 +335,6 @@ class SggWriter : public ExportWriter {
 std::unique_ptr<ExportWriter> MakeSggWriter() { return std::make_unique<SggWriter>(); }
 
 // The loaders know three splits, by their flags.
-void CheckSggOptions(const ExportOptions& options) {
-  std::stringstream parts(options.split);
-  for (std::string part; std::getline(parts, part, ',');) {
-    const std::string name = part.substr(0, part.find('='));
-    if (name != "train" && name != "val" && name != "test") {
-      Fail("--split: the sgg format knows train, val and test, not '", name, "'");
-    }
-  }
-}
+void CheckSggOptions(const ExportOptions& options) { CheckLoaderSplits(options, "sgg"); }
 
 }  // namespace sg3d

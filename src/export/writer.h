@@ -50,11 +50,15 @@ class ExportWriter {
   virtual void End(ExportResult* result) = 0;
 };
 
-// The writers of the default table (coco_writer.cc, sgg_writer.cc, json_writer.cc).
+// The writers of the default table (coco_writer.cc, sgg_writer.cc, json_writer.cc, ...).
 std::unique_ptr<ExportWriter> MakeCocoWriter();
 std::unique_ptr<ExportWriter> MakeSggWriter();
 std::unique_ptr<ExportWriter> MakeJsonWriter();
+std::unique_ptr<ExportWriter> MakeSggCocoWriter();  // sgg_coco_writer.cc
+std::unique_ptr<ExportWriter> MakeRelTrWriter();    // reltr_writer.cc
 void CheckSggOptions(const ExportOptions& options);
+// Fails unless every --split name is train, val or test: the loaders of `format` know no other.
+void CheckLoaderSplits(const ExportOptions& options, const char* format);
 
 // Records written one JSON line each to a file under the spool folder as the views are made,
 // and read back once at the end: memory stays flat in the number of views.
