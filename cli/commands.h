@@ -8,6 +8,7 @@ int RunSynth(int argc, char** argv);
 int RunIngest(int argc, char** argv);
 int RunConvert(int argc, char** argv);
 int RunExport(int argc, char** argv);
+int RunExportGraph(int argc, char** argv);
 int RunTruth(int argc, char** argv);
 int RunCheck(int argc, char** argv);
 int RunInfo(int argc, char** argv);

@@ -6,6 +6,7 @@
 #include "cli/commands.h"
 #include "cli/parse.h"
 #include "export/export.h"
+#include "export/graph_json.h"
 
 namespace sg3d::cli {
 
@@ -52,7 +53,7 @@ int RunExport(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", o.seed, "seed of the split")->capture_default_str();
   app.add_option("--quality", o.jpeg_quality, "JPEG quality")->capture_default_str();
-  app.add_flag("--force", o.force, "write into a non-empty folder");
+  app.add_flag("--force", o.force, "replace the export in a non-empty folder");
   app.add_flag("--resume", o.resume,
                "continue an export into the same folder with the same options (needs json)");
   app.add_flag("--render", o.render,
@@ -68,6 +69,22 @@ int RunExport(int argc, char** argv) {
     std::printf("  split %s: %zu views\n", split.c_str(), n);
   for (const auto& [p, n] : r.per_predicate) std::printf("  %-13s %zu\n", p.c_str(), n);
   for (const std::string& note : r.notes) std::printf("%s\n", note.c_str());
+  return 0;
+}
+
+int RunExportGraph(int argc, char** argv) {
+  CLI::App app{
+      "Write a building's graph for graph tools: NetworkX node-link JSON (networkx."
+      "node_link_graph reads it), one node per building, floor, room, object and camera with "
+      "its columns, links to children and one per stored object or room pair "
+      "(docs/EXPORT.md).",
+      "sg3d export-graph"};
+  std::string db, out;
+  app.add_option("DB", db, "database")->required();
+  app.add_option("--out", out, "JSON file to write")->required();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  const GraphJsonResult r = WriteNodeLinkGraph(db, out);
+  std::printf("wrote %s: %zu nodes, %zu links\n", out.c_str(), r.nodes, r.links);
   return 0;
 }
 

@@ -27,6 +27,8 @@ constexpr Command kCommands[] = {
      sg3d::cli::RunIngest},
     {"export", "views of buildings with objects, masks, relationships: COCO and JSON for training",
      sg3d::cli::RunExport},
+    {"export-graph", "a building's graph as NetworkX node-link JSON, for graph tools",
+     sg3d::cli::RunExportGraph},
     {"convert", "write a dataset's folder (--format) as a native scan folder, for inspection",
      sg3d::cli::RunConvert},
     {"truth", "build a ground-truth database from a scan and per-face object labels",

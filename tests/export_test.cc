@@ -217,6 +217,51 @@ TEST_F(ExportTest, RelationCocoFilesLoadAsTheirLoadersRead) {
             std::string::npos);
 }
 
+// The graph as NetworkX node-link JSON (sg3d export-graph): every node once with its layer and
+// columns, every link between nodes that exist, the parent links a tree under the building
+// (one parent per node), one link per stored pair, in the CLI too.
+TEST_F(ExportTest, TheGraphAsNodeLinkJson) {
+  TempDir out;
+  const std::string path = out / "graph.json";
+  const auto cli = RunSg3d("export-graph " + ShellQuote(Db()) + " --out " + ShellQuote(path));
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  const json g = json::parse(testing::ReadFile(path));
+  EXPECT_EQ(g["directed"], true);
+  EXPECT_EQ(g["multigraph"], false);
+  auto db = db::Database::Open(Db(), db::Database::Mode::kReadOnly);
+  std::map<std::string, json> nodes;
+  std::map<std::string, size_t> per_layer;
+  for (const json& n : g["nodes"]) {
+    EXPECT_TRUE(nodes.emplace(n["id"], n).second) << n["id"];
+    ++per_layer[n["layer"]];
+  }
+  for (const char* layer : {"building", "floor", "room", "object", "camera"}) {
+    EXPECT_EQ(per_layer[layer], static_cast<size_t>(testing::Int(
+                                    *db, std::string("SELECT count(*) FROM ") + layer)))
+        << layer;
+  }
+  std::map<std::string, int> parents;
+  size_t pairs = 0;
+  for (const json& l : g["links"]) {
+    ASSERT_TRUE(nodes.count(l["source"]) && nodes.count(l["target"])) << l.dump();
+    if (l["kind"] == "parent") {
+      ++parents[l["target"]];
+    } else {
+      ++pairs;
+    }
+  }
+  for (const auto& [id, n] : nodes) EXPECT_EQ(parents[id], n["layer"] == "building" ? 0 : 1) << id;
+  EXPECT_EQ(pairs, static_cast<size_t>(testing::Int(
+                       *db, "SELECT (SELECT count(*) FROM object_pair) + (SELECT count(*) FROM "
+                            "room_pair)")));
+  // A node carries its row: an object's class and room, by the same ids as the database.
+  const json& o = nodes.at("object:1");
+  EXPECT_EQ(o["class"], testing::RunCommand("sqlite3 " + ShellQuote(Db()) +
+                                            " 'SELECT class FROM object WHERE id = 1'")
+                            .out.substr(0, o["class"].get<std::string>().size()));
+  EXPECT_EQ(o["sg3d_id"], 1);
+}
+
 // Frame sets and camera lists as views: a camera at a panorama's centre takes its pixels, one
 // elsewhere is refused unless rendered, and says so.
 TEST_F(ExportTest, FramesAndCameraListsAsViews) {

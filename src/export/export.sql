@@ -17,3 +17,26 @@ FROM camera c LEFT JOIN room r ON r.id = c.room_id;
 
 -- name: export_materials
 SELECT name FROM material ORDER BY name;
+
+-- name: graph_buildings
+-- The graph's nodes (graph_json.cc): every column, read by name.
+SELECT * FROM building ORDER BY id;
+
+-- name: graph_floors
+SELECT * FROM floor ORDER BY id;
+
+-- name: graph_rooms
+SELECT * FROM room ORDER BY id;
+
+-- name: graph_objects
+SELECT * FROM object ORDER BY id;
+
+-- name: graph_cameras
+SELECT * FROM camera ORDER BY id;
+
+-- name: graph_object_pairs
+-- The pair columns first: a, b.
+SELECT object_a, object_b, * FROM object_pair ORDER BY object_a, object_b;
+
+-- name: graph_room_pairs
+SELECT room_a, room_b, * FROM room_pair ORDER BY room_a, room_b;
