@@ -638,7 +638,7 @@ TEST_F(ExportTest, AThrowAwayWriterRunsEndToEnd) {
   ExportOptions o;
   o.views = {"panoramas", "sample:1,size=96"};
   o.formats = {"json", "count"};
-  EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("unknown format 'count' (coco, sgg, json)"),
+  EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("unknown format 'count' (coco, sgg, json, sgg_coco, reltr)"),
             std::string::npos);
   const ExportResult r = Export({Db()}, out.path(), o, formats);
   EXPECT_EQ(counted->ended, 1u);
