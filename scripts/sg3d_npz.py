@@ -187,11 +187,24 @@ def read(npz_path, out_dir):
         json.dump(annotation, f)
 
 
+def occupancy(cells, lo, voxel, res):
+    """Per cell of the release's grid (voxel_centers' order, numpy's "ij" meshgrid), the id of
+    a node with a voxel of the truth's finer grid inside it (0: none; the last one listed where
+    several share a cell). `cells` holds [id, x, y, z] centres of those voxels."""
+    out = np.zeros((int(np.prod(res)), 1), dtype=np.int64)
+    for node, x, y, z in cells:
+        i, j, k = (int(np.floor((c - lo[a]) / voxel)) for a, c in enumerate((x, y, z)))
+        if 0 <= i < res[0] and 0 <= j < res[1] and 0 <= k < res[2]:
+            out[(i * res[1] + j) * res[2] + k, 0] = node
+    return out
+
+
 def write(json_path, npz_path):
     with open(json_path) as f:
         spec = json.load(f)
-    faces_object = np.asarray(spec["object_of_face"], dtype=np.float64).reshape(-1, 1)
-    faces_room = np.asarray(spec["room_of_face"], dtype=np.float64).reshape(-1, 1)
+    # Integer ids: load.py keys its objects and rooms by np.unique of these arrays.
+    faces_object = np.asarray(spec["object_of_face"], dtype=np.int64).reshape(-1, 1)
+    faces_room = np.asarray(spec["room_of_face"], dtype=np.int64).reshape(-1, 1)
     lo = np.asarray(spec["bounds"][0], dtype=np.float64)
     hi = np.asarray(spec["bounds"][1], dtype=np.float64)
     voxel = 0.5
@@ -207,8 +220,8 @@ def write(json_path, npz_path):
         "reference_point": np.zeros(3), "size": hi - lo, "volume": float(np.prod(hi - lo)),
         "voxel_centers": centers, "voxel_size": voxel, "voxel_resolution": res,
         "object_inst_segmentation": faces_object, "room_inst_segmentation": faces_room,
-        "object_voxel_occupancy": np.zeros((centers.shape[0], 1)),
-        "room_voxel_occupancy": np.zeros((centers.shape[0], 1)),
+        "object_voxel_occupancy": occupancy(spec.get("object_voxels", []), lo, voxel, res),
+        "room_voxel_occupancy": occupancy(spec.get("room_voxels", []), lo, voxel, res),
     }
     rooms = {}
     for r in spec["rooms"]:
@@ -220,7 +233,7 @@ def write(json_path, npz_path):
     objects = {}
     for o in spec["objects"]:
         objects[o["id"]] = {
-            "action_affordance": [], "floor_area": o.get("floor_area"),
+            "action_affordance": o.get("action_affordance", []), "floor_area": o.get("floor_area"),
             "surface_coverage": o.get("surface_coverage"), "class_": o["class"],
             "id": o["id"], "location": np.asarray(o["location"]),
             "material": o.get("material", []), "size": np.asarray(o["size"]),

@@ -134,6 +134,35 @@ TEST(Gibson, BadFilesAreRefusedNamingFileLineAndField) {
   EXPECT_EQ(testing::Lines(e), 0u) << e;
 }
 
+// The annotation carries what the release's own files do, as its tools/load.py reads it:
+// integer ids (np.unique of the face segmentation keys load.py's objects), every object's and
+// room's voxel occupancy on the 0.5 m grid, volumes, areas, surface coverage and affordances.
+TEST(Gibson, TheAnnotationCarriesVoxelsMeasuresAndAffordances) {
+  TempDir t;
+  ASSERT_TRUE(SynthLayout(t / "s", "gibson", 2, 128));
+  const auto r = testing::RunCommand(
+      "/usr/bin/python3 -c " +
+      ShellQuote("import numpy as np, sys\n"
+                 "d = np.load(sys.argv[1], allow_pickle=True)['output'].item()\n"
+                 "b = d['building']\n"
+                 "assert b['object_inst_segmentation'].dtype.kind == 'i'\n"
+                 "ids = [int(i) for i in np.unique(b['object_inst_segmentation']) if i]\n"
+                 "assert ids and set(ids) == set(d['object']), (ids, list(d['object']))\n"
+                 "occ = b['object_voxel_occupancy'][:, 0]\n"
+                 "assert occ.shape[0] == b['voxel_centers'].shape[0]\n"
+                 "assert all((occ == i).any() for i in ids)\n"
+                 "assert all((b['room_voxel_occupancy'][:, 0] == r).any() for r in d['room'])\n"
+                 "o = list(d['object'].values())\n"
+                 "assert all(x['volume'] > 0 and x['floor_area'] > 0 and x['surface_coverage'] > 0 "
+                 "for x in o)\n"
+                 "assert any(x['action_affordance'] for x in o)\n"
+                 "assert all(x['volume'] > 0 for x in d['room'].values())\n"
+                 "print('ok')\n") +
+      " " + ShellQuote(t / "s/Synthville/3DSceneGraph_Synthville.npz"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "ok\n") << r.err;
+}
+
 // An annotation is data, never code: a pickle that names os.system is refused, naming what it
 // asked for, before it can run; and the helper imports nothing from PYTHONPATH or its folder.
 TEST(Gibson, AnAnnotationThatWouldRunCodeIsRefusedBeforeItRuns) {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 
 #include "datasets/conventions.h"
@@ -31,12 +32,15 @@ struct TruthObject {
   int64_t id = 0, room = 0;
   std::string cls, material;
   Eigen::Vector3d location, size;
+  std::optional<double> volume, floor_area, surface_area;  // the attributes stage's
+  std::string affordances;                                 // '|'-separated, of its class
 };
 struct TruthRoom {
   int64_t id = 0;
   std::string category;
   Eigen::Vector3d location, size;
   double floor_area = 0;
+  std::optional<double> volume;
 };
 
 // What the layouts carry of a synthetic building.
@@ -47,6 +51,7 @@ struct Source {
   std::vector<TruthRoom> rooms;
   std::vector<int64_t> face_object, face_room;  // truth ids per face, 0: none
   std::map<std::string, int64_t> camera_room;
+  Json object_voxels = Json::array(), room_voxels = Json::array();  // [id, x, y, z] cell centres
 };
 
 Source ReadSynthetic(const std::string& scan_dir) {
@@ -62,7 +67,11 @@ Source ReadSynthetic(const std::string& scan_dir) {
                          o.Text(1),
                          o.Text(3),
                          {o.Double(4), o.Double(5), o.Double(6)},
-                         {o.Double(7), o.Double(8), o.Double(9)}});
+                         {o.Double(7), o.Double(8), o.Double(9)},
+                         o.OptDouble(10),
+                         o.OptDouble(11),
+                         o.OptDouble(12),
+                         o.IsNull(13) ? "" : o.Text(13)});
   }
   db::Statement r = gt->Prepare(sql::kLayoutRooms);
   while (r.Step()) {
@@ -70,7 +79,13 @@ Source ReadSynthetic(const std::string& scan_dir) {
                        r.Text(1),
                        {r.Double(2), r.Double(3), r.Double(4)},
                        {r.Double(5), r.Double(6), r.Double(7)},
-                       r.Double(8)});
+                       r.Double(8),
+                       r.OptDouble(9)});
+  }
+  db::Statement v = gt->Prepare(sql::kLayoutVoxels);
+  while (v.Step()) {
+    (v.Text(0) == "object" ? s.object_voxels : s.room_voxels)
+        .push_back({v.Int(1), v.Double(2), v.Double(3), v.Double(4)});
   }
   db::Statement c = gt->Prepare(sql::kLayoutCameraRooms);
   while (c.Step()) s.camera_room[c.Text(0)] = c.Int(1);
@@ -182,6 +197,7 @@ LayoutResult WriteGibson(const Source& s, const fs::path& root) {
               {"size", Vec(r.size)},
               {"floor_area", r.floor_area}};
     j["scene_category"] = r.category.empty() ? Json() : Json(r.category);
+    if (r.volume) j["volume"] = *r.volume;
     spec["rooms"].push_back(j);
   }
   spec["objects"] = Json::array();
@@ -192,8 +208,16 @@ LayoutResult WriteGibson(const Source& s, const fs::path& root) {
               {"size", Vec(o.size)},
               {"parent_room", o.room}};
     j["material"] = o.material.empty() ? Json::array() : Json::array({o.material});
+    if (o.volume) j["volume"] = *o.volume;
+    if (o.floor_area) j["floor_area"] = *o.floor_area;
+    if (o.surface_area) j["surface_coverage"] = *o.surface_area;
+    j["action_affordance"] = Json::array();
+    std::stringstream a(o.affordances);
+    for (std::string part; std::getline(a, part, '|');) j["action_affordance"].push_back(part);
     spec["objects"].push_back(j);
   }
+  spec["object_voxels"] = s.object_voxels;
+  spec["room_voxels"] = s.room_voxels;
   spec["cameras"] = cameras;
   const fs::path spec_path = root / "annotation_spec.json";
   WriteJson(spec, spec_path.string());
