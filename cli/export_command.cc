@@ -47,7 +47,7 @@ int RunExport(int argc, char** argv) {
                  "an 'occludes' relationship only where the occluder hides at least this share of "
                  "the other's amodal mask")
       ->capture_default_str();
-  app.add_option("--classes", o.classes, "only these COCO classes");
+  app.add_option("--classes", o.classes, "only these COCO classes (a,b or a b)")->delimiter(',');
   app.add_option("--split", o.split, "splits name=share,... summing to 1")->capture_default_str();
   app.add_option("--split-by", o.split_by, "kept whole in one split: room or building")
       ->capture_default_str();

@@ -604,6 +604,21 @@ TEST_F(ExportTest, FailuresLeaveNothingAndForceReplacesTheWholeExport) {
   EXPECT_EQ(images, r.views);
   EXPECT_EQ(records, r.views);
   EXPECT_EQ(testing::ReadFile(out + "/notes.txt"), "mine");
+  // Lists take commas at the command line, --classes too.
+  const std::string listed = dir / "listed";
+  const auto cli = RunSg3d("export " + ShellQuote(Db()) + " --out " + ShellQuote(listed) +
+                           " --views panoramas --format json,coco --classes chair,bed");
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  size_t objects = 0;
+  for (const auto& e : fs::directory_iterator(listed + "/json")) {
+    const json view = json::parse(testing::ReadFile(e.path().string()));
+    for (const json& o : view["objects"]) {
+      EXPECT_TRUE(o["class"] == "chair" || o["class"] == "bed") << o["class"];
+      ++objects;
+    }
+  }
+  EXPECT_GT(objects, 0u);
+  EXPECT_TRUE(fs::exists(listed + "/coco"));
 }
 
 // The format table is the one place a format is added: a writer of a few lines, given a view at
