@@ -650,6 +650,12 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
       std::to_string(s.Get("/api/objects/" + std::to_string(id))["nearby"][0]["id"].get<int64_t>());
   const std::string merge_cells =
       "[...document.querySelectorAll('td')].filter(td => td.textContent === 'merge').length";
+  // Nothing is preselected: a click without a choice merges nothing and says why.
+  EXPECT_EQ(b.Script("return document.getElementById('merge-with').value"), "");
+  b.Click(b.Element("#merge"));
+  ASSERT_TRUE(b.WaitFor("document.getElementById('merge').nextSibling.textContent.startsWith("
+                        "'choose')"));
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE id = " + other), 1);
   b.Script("document.getElementById('merge-with').value = '" + other + "';");
   b.Click(b.Element("#merge"));
   ASSERT_TRUE(b.WaitFor(merge_cells + " === 1"));
@@ -659,12 +665,19 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
       Int(*db, "SELECT count(*) FROM manual_change WHERE column = 'merge' AND row_id = " +
                    std::to_string(id) + " AND new_value = " + other + " AND changed_by = 'tester'"),
       1);
+  // Undone from #/changes, which lists every change with its undo.
+  b.Go(base + "#/changes");
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/changes' && "
+                        "document.querySelectorAll('button.undo').length >= 2"));
   b.Click(b.Element("button.undo"));  // the latest change comes first
   ASSERT_TRUE(b.WaitFor(merge_cells + " === 2"));
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE id = " + other), 1);
   b.Go(base + "#/camera/1");
   ASSERT_TRUE(b.WaitFor("(document.body.dataset.pano || '').startsWith('camera 1')"));
   ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/camera/1'"));
+  // The pinhole view is drawn on load, and again on "show".
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.view === 'camera 1 0 0 90'"));
+  b.Script("document.body.dataset.view = ''; document.getElementById('view-yaw').value = 0;");
   b.Click(b.Element("#view-show"));
   ASSERT_TRUE(b.WaitFor("document.body.dataset.view === 'camera 1 0 0 90'"));
   shot("camera");

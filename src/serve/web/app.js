@@ -272,14 +272,15 @@ async function viewCamera(id) {
 
 // Any pinhole view at the panorama's centre, with the query layer's masks.
 function pinholeView(id) {
+  const inputs = {};
   const input = (name, value, min, max) => el('label', {}, `${name} `,
-    el('input', {type: 'number', id: 'view-' + name, value, min, max, step: 1}));
+    inputs[name] = el('input', {type: 'number', id: 'view-' + name, value, min, max, step: 1}));
   const canvas = el('canvas', {id: 'view', width: 480, height: 480});
   const list = el('div', {});
   const mode = el('select', {id: 'view-mode'}, el('option', {value: 'visible'}, 'visible masks'),
     el('option', {value: 'amodal'}, 'amodal masks'));
   const show = async () => {
-    const q = ['yaw', 'pitch', 'fov', 'size'].map(k => `${k}=${document.getElementById('view-' + k).value}`);
+    const q = ['yaw', 'pitch', 'fov', 'size'].map(k => `${k}=${inputs[k].value}`);
     const v = await api(`cameras/${id}/view?${q.join('&')}`);
     canvas.width = v.width;
     canvas.height = v.height;
@@ -296,11 +297,14 @@ function pinholeView(id) {
     list.replaceChildren(table(v.objects, ['id', 'class', 'visible_pixels', 'amodal_pixels',
       'occluded_fraction'], (r, c) => c === 'id' ? link('#/object/' + r.id, '#' + r.id) : undefined));
   };
-  return [el('h2', {}, 'Pinhole view at this camera'),
+  const out = [el('h2', {}, 'Pinhole view at this camera'),
           el('div', {class: 'toolbar'}, input('yaw', 0, -180, 180), input('pitch', 0, -89, 89),
              input('fov', 90, 10, 150), input('size', 480, 32, 1600), mode,
              el('button', {id: 'view-show', onclick: show}, 'show')),
           el('div', {class: 'cols'}, canvas, list)];
+  mode.addEventListener('change', show);
+  show().catch(e => list.replaceChildren(el('span', {class: 'error'}, e.message)));  // drawn on load
+  return out;
 }
 
 // An edit control: a select of `values` (or a text input) and a button that posts the change.
@@ -331,10 +335,16 @@ function editor(nodeType, id, key, current, values) {
 // relations stages run again on the server, and the page shows the united node.
 function merger(nodeType, id, nearby, describe) {
   if (!overview.edit || !nearby.length) return null;
+  // Nothing is chosen at first: a merge is one click from done, so it must be asked for.
   const control = el('select', {id: 'merge-with'},
-    nearby.map(n => el('option', {value: n.id}, describe(n))));
+    [el('option', {value: '', selected: true, disabled: true}, 'choose…'),
+     ...nearby.map(n => el('option', {value: n.id}, describe(n)))]);
   const status = el('span', {class: 'muted'});
   const button = el('button', {id: 'merge', onclick: async () => {
+    if (control.value === '') {
+      status.textContent = 'choose what to merge into this first';
+      return;
+    }
     const other = Number(control.value);
     try {
       status.textContent = 'merging…';
@@ -346,10 +356,16 @@ function merger(nodeType, id, nearby, describe) {
   return el('div', {}, el('label', {}, 'merge '), control, button, status);
 }
 
+// A table of manual changes with an undo button each (with --edit); `nodeType` names their
+// table, or null for rows of several tables (their table_name and row_id are shown).
 function changes(rows, nodeType) {
-  return table(rows, ['id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at', ''],
-    (r, c) => (r.column === 'merge' || r.column === 'split') && (c === 'old_value' || c === 'new_value') && r[c] !== null
-      ? link(`#/${nodeType}/` + r[c], `#${r[c]} ${r.column === 'merge' ? 'merged' : 'split off'}`)
+  const columns = nodeType ? ['id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at', '']
+    : ['id', 'table_name', 'row_id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at', ''];
+  return table(rows, columns,
+    (r, c) => c === 'row_id' && !nodeType && ['object', 'room', 'camera'].includes(r.table_name)
+      ? link(`#/${r.table_name}/` + r.row_id, '#' + r.row_id)
+      : (r.column === 'merge' || r.column === 'split') && (c === 'old_value' || c === 'new_value') && r[c] !== null
+      ? link(`#/${nodeType || r.table_name}/` + r[c], `#${r[c]} ${r.column === 'merge' ? 'merged' : 'split off'}`)
       : c !== '' ? undefined : overview.edit ? el('button', {class: 'undo', onclick: async ev => {
       try {
         await post('undo', {change: r.id});
@@ -434,8 +450,7 @@ async function viewList(kind) {
 
 async function viewChanges() {
   const rows = await api('changes');
-  return [el('h1', {}, 'Manual changes'),
-          table(rows, ['id', 'table_name', 'row_id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at'])];
+  return [el('h1', {}, 'Manual changes'), changes(rows, null)];
 }
 
 // The mesh in 3D (three.js, cached by scripts/fetch-web): coloured by object, by room or by its
@@ -511,7 +526,9 @@ async function view3d(mode, cut, split) {
   const sun = new THREE.DirectionalLight(0xffffff, 1.6);
   sun.position.set(0.4, -0.6, 1);
   scene.add(sun);
-  const width = Math.min(1400, main.clientWidth - 20), height = Math.round(width * 0.6);
+  // Inside the window: no taller than what the bar, the title and the toolbar above it leave.
+  const width = Math.min(1400, main.clientWidth - 20);
+  const height = Math.max(240, Math.min(Math.round(width * 0.6), window.innerHeight - 150));
   const renderer = new THREE.WebGLRenderer({antialias: true});
   renderer.setSize(width, height);
   renderer.domElement.id = 'mesh3d';
