@@ -689,6 +689,31 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
     ASSERT_TRUE(b.WaitFor("document.body.dataset.view3d"))
         << b.Script("return document.getElementById('main').textContent");
     shot("3d");
+    // By room: a proper colouring, no two rooms that meet (their boxes within 0.3 m) alike.
+    b.Go(base + "about:blank");
+    b.Go(base + "#/3d/room");
+    ASSERT_TRUE(b.WaitFor("document.body.dataset.view3d && document.body.dataset.roomColours"));
+    const json colours = json::parse(b.Script("return document.body.dataset.roomColours").get<std::string>());
+    std::map<int64_t, std::array<double, 6>> boxes;
+    db::Statement rb = db->Prepare("SELECT id, min_x, min_y, min_z, max_x, max_y, max_z FROM room_box");
+    while (rb.Step()) {
+      boxes[rb.Int(0)] = {rb.Double(1), rb.Double(2), rb.Double(3), rb.Double(4), rb.Double(5),
+                          rb.Double(6)};
+    }
+    ASSERT_GE(boxes.size(), 2u);
+    size_t neighbours = 0;
+    for (const auto& [a, p] : boxes) {
+      for (const auto& [c, q] : boxes) {
+        if (a >= c) continue;
+        bool meet = true;
+        for (int k = 0; k < 3; ++k) meet = meet && p[k] - 0.25 <= q[k + 3] && q[k] - 0.25 <= p[k + 3];
+        if (!meet) continue;
+        ++neighbours;
+        EXPECT_NE(colours[std::to_string(a)], colours[std::to_string(c)]) << a << " and " << c;
+      }
+    }
+    EXPECT_GT(neighbours, 0u);
+    shot("3d-rooms");
     // Split the object's faces above its centre off into a new object, from the 3D view.
     b.Go(base + "about:blank");
     b.Go(base + "#/3d/split/" + std::to_string(id));

@@ -479,13 +479,42 @@ async function view3d(mode, cut, split) {
     const z = (pos[3 * faces[3 * f] + 2] + pos[3 * faces[3 * f + 1] + 2] + pos[3 * faces[3 * f + 2] + 2]) / 3;
     if (z <= cut) keep.push(f);
   }
-  // One colour per object or room, made once; then plain loops over typed arrays.
+  // One colour per object or room, made once; then plain loops over typed arrays. Rooms get a
+  // proper colouring: two rooms whose boxes (of their faces, grown by 0.3 m) meet never share a
+  // colour, the colours picked greedily by room id from a palette of well-apart hues.
+  const roomColour = new Map();
+  if (mode === 'room') {
+    const box = new Map();
+    for (let f = 0; f < F; f++) {
+      if (room[f] < 0) continue;
+      let b = box.get(room[f]);
+      if (!b) box.set(room[f], b = [Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity]);
+      for (let k = 0; k < 3; k++) {
+        const v = 3 * faces[3 * f + k];
+        for (let a = 0; a < 3; a++) {
+          b[a] = Math.min(b[a], pos[v + a]);
+          b[a + 3] = Math.max(b[a + 3], pos[v + a]);
+        }
+      }
+    }
+    const ids = [...box.keys()].sort((a, b) => a - b), g = 0.3;
+    const meet = (p, q) => [0, 1, 2].every(a => p[a] - g <= q[a + 3] && q[a] - g <= p[a + 3]);
+    for (const id of ids) {
+      const used = new Set(ids.filter(o => roomColour.has(o) && meet(box.get(id), box.get(o)))
+                              .map(o => roomColour.get(o)));
+      let k = 0;
+      while (used.has(k)) k++;
+      roomColour.set(id, k);
+    }
+    document.body.dataset.roomColours = JSON.stringify(Object.fromEntries(roomColour));
+  }
   const grey = [200 / 255, 200 / 255, 200 / 255], palette = new Map();
   const colourOf = id => {
     if (id < 0) return grey;
     let rgb = palette.get(id);
     if (!rgb) {
-      rgb = mode === 'room' ? hue(id * 7 + 3).map(x => (0.5 * x + 110) / 255) : hue(id).map(x => x / 255);
+      rgb = mode === 'room' ? hue(roomColour.get(id) ?? id).map(x => (0.5 * x + 110) / 255)
+                            : hue(id).map(x => x / 255);
       palette.set(id, rgb);
     }
     return rgb;
