@@ -178,8 +178,10 @@ async function viewPlan(number) {
 }
 
 // Paints uncompressed COCO counts (column-major runs from background) into RGBA `data`.
+// Paints a column-major mask's pixels over `data`; returns the mean of its pixels ([x, y]), or
+// null for an empty mask, where a label may go.
 function paintCounts(data, width, height, counts, rgb, alpha) {
-  let p = 0;
+  let p = 0, n = 0, sx = 0, sy = 0;
   for (let i = 0; i < counts.length; i++) {
     if (i % 2 === 1) {
       for (let k = p; k < p + counts[i]; k++) {
@@ -187,10 +189,24 @@ function paintCounts(data, width, height, counts, rgb, alpha) {
         data[o] = (1 - alpha) * data[o] + alpha * rgb[0];
         data[o + 1] = (1 - alpha) * data[o + 1] + alpha * rgb[1];
         data[o + 2] = (1 - alpha) * data[o + 2] + alpha * rgb[2];
+        n++, sx += x, sy += y;
       }
     }
     p += counts[i];
   }
+  return n ? [sx / n, sy / n] : null;
+}
+
+// A class name at (x, y) of a canvas, dark on a light halo so that it reads on any image.
+function labelAt(ctx, text, x, y) {
+  ctx.font = '13px sans-serif';
+  ctx.textAlign = 'center';
+  ctx.textBaseline = 'middle';
+  ctx.lineWidth = 3;
+  ctx.strokeStyle = 'rgba(255, 255, 255, 0.85)';
+  ctx.strokeText(text, x, y);
+  ctx.fillStyle = '#111';
+  ctx.fillText(text, x, y);
 }
 
 function labelCounts(labels, height, counts, value) {
@@ -289,8 +305,9 @@ function pinholeView(id) {
       const ctx = canvas.getContext('2d', {willReadFrequently: true});
       ctx.drawImage(img, 0, 0);
       const frame = ctx.getImageData(0, 0, v.width, v.height);
-      for (const o of v.objects) paintCounts(frame.data, v.width, v.height, o[mode.value], o.colour, 0.45);
+      const at = v.objects.map(o => paintCounts(frame.data, v.width, v.height, o[mode.value], o.colour, 0.45));
       ctx.putImageData(frame, 0, 0);
+      v.objects.forEach((o, k) => at[k] && labelAt(ctx, o.class, at[k][0], at[k][1]));
       document.body.dataset.view = `camera ${id} ${v.yaw} ${v.pitch} ${v.fov}`;
     };
     img.src = v.image;
