@@ -624,6 +624,15 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
   shot("overview");
   b.Go(base + "#/plan/0");
   ASSERT_TRUE(b.WaitFor("document.querySelectorAll('#plan [data-object]').length > 0"));
+  // No two labels that show overlap; those that would are hidden, least important first.
+  ASSERT_TRUE(b.WaitFor("document.getElementById('plan').dataset.hiddenLabels !== undefined"));
+  EXPECT_EQ(b.Script("const s = [...document.querySelectorAll('#plan text.label')]"
+                     ".filter(t => t.style.display !== 'none').map(t => t.getBBox());"
+                     "let n = 0; for (let i = 0; i < s.length; i++) for (let j = i + 1; j < "
+                     "s.length; j++) { const a = s[i], b = s[j]; if (a.x < b.x + b.width && b.x < "
+                     "a.x + a.width && a.y < b.y + b.height && b.y < a.y + a.height) n++; }"
+                     "return n;"),
+            0);
   shot("plan");
   auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
   const int64_t id = Int(*db,

@@ -141,15 +141,45 @@ async function viewPlan(number) {
       'data-camera': c.id, onmousemove: ev => showTip(ev, c.name), onmouseleave: hideTip,
       onclick: go('#/camera/' + c.id)}));
   }
+  // Labels, most important first: rooms, then objects by plan area (largest first). Once the
+  // plan is on the page, a label that would overlap one placed before it is hidden (its object
+  // still names itself on hover), so no two labels ever overlap.
+  const labels = [];
   for (const r of p.rooms) {
     if (!r.label_at) continue;
-    svg.append(el('text', {x: X(r.label_at[0]), y: Y(r.label_at[1]), 'font-size': 0.28,
-      'text-anchor': 'middle'}, `${r.name}: ${r.category || '?'}`));
+    labels.push(el('text', {x: X(r.label_at[0]), y: Y(r.label_at[1]), 'font-size': 0.28,
+      'text-anchor': 'middle', class: 'label'}, `${r.name}: ${r.category || '?'}`));
   }
-  for (const o of p.objects) {
-    svg.append(el('text', {x: X(o.centre[0]), y: Y(o.centre[1]), 'font-size': 0.16,
-      'text-anchor': 'middle'}, o.class));
+  const area = o => {
+    let a = 0;
+    for (let i = 0; i < o.corners.length; i += 2) {
+      const j = (i + 2) % o.corners.length;
+      a += o.corners[i] * o.corners[j + 1] - o.corners[j] * o.corners[i + 1];
+    }
+    return Math.abs(a) / 2;
+  };
+  for (const o of [...p.objects].sort((a, b) => area(b) - area(a))) {
+    labels.push(el('text', {x: X(o.centre[0]), y: Y(o.centre[1]), 'font-size': 0.16,
+      'text-anchor': 'middle', class: 'label', 'data-label-object': o.id}, o.class));
   }
+  svg.append(...labels);
+  const declutter = () => {
+    if (!svg.isConnected) return requestAnimationFrame(declutter);
+    const kept = [];
+    let hidden = 0;
+    for (const t of labels) {
+      const b = t.getBBox();
+      if (kept.some(k => b.x < k.x + k.width && k.x < b.x + b.width &&
+                         b.y < k.y + k.height && k.y < b.y + b.height)) {
+        t.style.display = 'none';
+        ++hidden;
+      } else {
+        kept.push(b);
+      }
+    }
+    svg.dataset.hiddenLabels = hidden;
+  };
+  requestAnimationFrame(declutter);
   // Zoom with the wheel about the pointer, pan by dragging.
   let vb = [x0 - m, -y1 - m, w, h], drag = null;
   const setVb = () => svg.setAttribute('viewBox', vb.join(' '));
