@@ -227,6 +227,38 @@ TEST_F(Serve, EveryReadEndpointAnswersWithTheDatabasesRows) {
   }
 }
 
+// The verification view of every object in a final instance: from the panorama whose instance
+// of it is largest, centred on it, the whole box in frame with 20 % to spare, so the object
+// shows and fills a good part of the view; an object in no panorama is a 404.
+TEST_F(Serve, EachObjectHasItsVerificationView) {
+  const std::string db_path = Copy("crop.db");
+  Running s(db_path, false);
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
+  db::Statement objects = db->Prepare(
+      "SELECT object_id, (SELECT camera_id FROM pano_instance q WHERE q.object_id = p.object_id "
+      "AND q.stage = 'project' ORDER BY q.area DESC LIMIT 1) FROM pano_instance p "
+      "WHERE stage = 'project' AND object_id IS NOT NULL GROUP BY object_id");
+  size_t n = 0, filled = 0;
+  while (objects.Step()) {
+    const int64_t id = objects.Int(0);
+    const json v = s.Get("/api/objects/" + std::to_string(id) + "/crop?size=160");
+    ASSERT_EQ(v["camera"], objects.Int(1)) << id;
+    EXPECT_GE(v["fov"].get<double>(), 10);
+    EXPECT_LE(v["fov"].get<double>(), 150);
+    int64_t visible = 0;
+    for (const json& o : v["objects"]) {
+      if (o["id"] == id) visible = o["visible_pixels"];
+    }
+    EXPECT_GT(visible, 0) << "object " << id << " does not show in its own view";
+    filled += visible >= 0.05 * 160 * 160;
+    ++n;
+  }
+  ASSERT_GT(n, 5u);
+  EXPECT_GE(static_cast<double>(filled) / n, 0.8) << filled << " of " << n;
+  const json missing = s.Get("/api/objects/999999/crop", 404);
+  EXPECT_NE(missing["error"].get<std::string>().find("in no panorama"), std::string::npos);
+}
+
 TEST_F(Serve, EditsGoThroughSetAreRecordedAndUndone) {
   const std::string db_path = Copy("edit.db");
   Running s(db_path, true);
@@ -643,11 +675,14 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
   b.Click(polygon);
   ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/object/" + std::to_string(id) + "'"));
   ASSERT_TRUE(b.WaitFor("document.getElementById('edit-class')"));
-  b.Script("document.getElementById('edit-class').value = 'bench';");
+  ASSERT_TRUE(b.WaitFor("(document.body.dataset.crop || '').startsWith('object " +
+                        std::to_string(id) + " camera')"));
+  b.Script("document.getElementById('edit-class').value = 'bench'; document.body.dataset.crop = '';");
   b.Click(b.Element("#save-class"));
   ASSERT_TRUE(
       b.WaitFor("document.querySelector('h1') && "
                 "document.querySelector('h1').textContent.startsWith('bench')"));
+  ASSERT_TRUE(b.WaitFor("(document.body.dataset.crop || '').startsWith('object')"));
   shot("object");
   EXPECT_EQ(Int(*db, "SELECT class = 'bench' FROM object WHERE id = " + std::to_string(id)), 1);
   EXPECT_EQ(

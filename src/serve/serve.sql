@@ -70,6 +70,9 @@ WHERE table_name = ?1 AND row_id = ?2 ORDER BY id DESC;
 SELECT p.camera_id AS camera, c.name, p.area FROM pano_instance p JOIN camera c ON c.id = p.camera_id
 WHERE p.object_id = ?1 AND p.stage = 'project' ORDER BY p.area DESC;
 
+-- name: serve_object_box
+SELECT min_x, min_y, min_z, max_x, max_y, max_z FROM object_box WHERE id = ?1;
+
 -- name: serve_rooms
 SELECT r.id, r.name, r.scene_category, r.scene_category_confidence, r.scene_category_source,
        r.floor_area, f.number AS floor,

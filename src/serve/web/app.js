@@ -422,6 +422,32 @@ function changes(rows, nodeType) {
     }}, 'undo') : '');
 }
 
+// The paper's verification view of an object: centred on it, its whole box and 20 % more in
+// frame, from the panorama whose final instance of it is largest, its visible mask drawn and
+// its class named (GET /api/objects/ID/crop).
+function cropView(id) {
+  const canvas = el('canvas', {id: 'crop', width: 320, height: 320});
+  const note = el('div', {class: 'muted'});
+  api(`objects/${id}/crop?size=320`).then(v => {
+    const img = new Image();
+    img.onload = () => {
+      const ctx = canvas.getContext('2d', {willReadFrequently: true});
+      ctx.drawImage(img, 0, 0);
+      const frame = ctx.getImageData(0, 0, v.width, v.height);
+      const me = v.objects.find(o => o.id === id);
+      const at = me ? paintCounts(frame.data, v.width, v.height, me.visible, me.colour, 0.45) : null;
+      ctx.putImageData(frame, 0, 0);
+      if (at) labelAt(ctx, me.class, at[0], at[1]);
+      note.replaceChildren(link('#/camera/' + v.camera, 'camera #' + v.camera),
+        ` · yaw ${v.yaw.toFixed(0)}° pitch ${v.pitch.toFixed(0)}° fov ${v.fov.toFixed(0)}°` +
+        (me ? ` · ${me.visible_pixels} visible pixels` : ' · not visible from there'));
+      document.body.dataset.crop = `object ${id} camera ${v.camera}`;
+    };
+    img.src = v.image;
+  }).catch(e => note.replaceChildren(el('span', {class: 'error'}, e.message)));
+  return el('div', {}, el('h2', {}, 'Verification view'), canvas, note);
+}
+
 async function viewObject(id) {
   const j = await api('objects/' + id);
   const o = j.object;
@@ -437,7 +463,7 @@ async function viewObject(id) {
                        verdict('unreviewed')) : null,
     el('div', {class: 'cols'},
       el('div', {}, el('h2', {}, 'Attributes'), facts(o)),
-      el('div', {},
+      el('div', {}, cropView(id),
         overview.edit ? [el('h2', {}, 'Correct'),
           editor('object', id, 'class', o.class, vocabulary.classes),
           editor('object', id, 'material', o.material, vocabulary.materials),
