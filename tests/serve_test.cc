@@ -725,6 +725,29 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
   b.Click(b.Element("#view-show"));
   ASSERT_TRUE(b.WaitFor("document.body.dataset.view === 'camera 1 0 0 90'"));
   shot("camera");
+  // The review queue: the first object without a verdict, its verification view; the key 'a'
+  // accepts it and the queue moves on, the button rejects the next; progress counts both.
+  const int64_t first = Int(*db, "SELECT min(id) FROM object WHERE review IS NULL");
+  const int64_t reviewed = Int(*db, "SELECT count(*) FROM object WHERE review IS NOT NULL");
+  const int64_t total = Int(*db, "SELECT count(*) FROM object");
+  b.Go(base + "#/review");
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/review' && "
+                        "(document.body.dataset.crop || '').startsWith('object " +
+                        std::to_string(first) + " ')"));
+  EXPECT_EQ(b.Script("return document.body.dataset.review"),
+            std::to_string(reviewed) + "/" + std::to_string(total));
+  shot("review");
+  b.Script("window.dispatchEvent(new KeyboardEvent('keydown', {key: 'a'}))");
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.review === '" + std::to_string(reviewed + 1) + "/" +
+                        std::to_string(total) + "'"));
+  EXPECT_EQ(Int(*db, "SELECT review = 'accepted' FROM object WHERE id = " + std::to_string(first)), 1);
+  const int64_t second = Int(*db, "SELECT min(id) FROM object WHERE review IS NULL AND id > " +
+                                      std::to_string(first));
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/review/" + std::to_string(second) + "'"));
+  b.Click(b.Element("#review-reject"));
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.review === '" + std::to_string(reviewed + 2) + "/" +
+                        std::to_string(total) + "'"));
+  EXPECT_EQ(Int(*db, "SELECT review = 'rejected' FROM object WHERE id = " + std::to_string(second)), 1);
   // The 3D view, where scripts/fetch-web cached three.js (make build does).
   const char* home = std::getenv("HOME");
   if (fs::exists(std::string(home ? home : ".") + "/.cache/sg3d/web/three.module.min.js") ||

@@ -511,6 +511,54 @@ async function viewRoom(id) {
   ];
 }
 
+// The review queue (#/review, #/review/ID): object after object, the first not yet reviewed
+// (or ID), its verification view and class; keys a accept, r reject, n or → next, and the
+// class list to relabel. Progress: how many are reviewed, of how many.
+let reviewKeys = null;
+async function viewReview(start) {
+  const rows = await api('objects');
+  const left = rows.filter(r => !r.review);
+  const o = start ? rows.find(r => r.id === start) : left[0];
+  const done = rows.length - left.length;
+  document.body.dataset.review = `${done}/${rows.length}`;
+  const head = el('h1', {}, `Review: ${done} of ${rows.length} objects reviewed`);
+  if (reviewKeys) window.removeEventListener('keydown', reviewKeys);
+  reviewKeys = null;
+  if (!o) return [head, el('p', {}, 'Every object has a verdict.')];
+  const next = () => {
+    const after = left.find(r => r.id > o.id) || left.find(r => r.id !== o.id);
+    location.hash = after ? '#/review/' + after.id : '#/review';
+  };
+  const verdict = async v => {
+    await post('edit', {node_type: 'object', id: o.id, key: 'review', value: v});
+    await refreshOverview();
+    const after = left.find(r => r.id > o.id) || left.find(r => r.id !== o.id);
+    const target = after ? '#/review/' + after.id : '#/review';
+    if (location.hash === target) route(); else location.hash = target;
+  };
+  if (overview.edit) {
+    reviewKeys = ev => {
+      if (!location.hash.startsWith('#/review') || ev.target.tagName === 'SELECT') return;
+      if (ev.key === 'a') verdict('accepted');
+      else if (ev.key === 'r') verdict('rejected');
+      else if (ev.key === 'n' || ev.key === 'ArrowRight') next();
+    };
+    window.addEventListener('keydown', reviewKeys);
+  }
+  const button = (id, text, onclick) => el('button', {id, onclick}, text);
+  return [head,
+    el('p', {class: 'muted'}, `${left.length} left · ` +
+       (overview.edit ? 'keys: a accept · r reject · n next' : 'read-only: serve with --edit to review')),
+    el('h2', {}, link('#/object/' + o.id, `${o.class} #${o.id}`), ' ',
+       el('span', {class: o.review || 'muted'}, o.review || 'not reviewed')),
+    cropView(o.id),
+    overview.edit ? el('div', {class: 'toolbar'},
+      button('review-accept', 'accept (a)', () => verdict('accepted')),
+      button('review-reject', 'reject (r)', () => verdict('rejected')),
+      button('review-next', 'next (n)', next),
+      editor('object', o.id, 'class', o.class, vocabulary.classes)) : null];
+}
+
 async function viewList(kind) {
   const rows = await api(kind);
   const columns = {objects: ['id', 'class', 'score', 'room', 'scene_category', 'views', 'review'],
@@ -783,6 +831,7 @@ async function route() {
       case 'room': view = await viewRoom(Number(parts[1])); break;
       case 'objects': case 'rooms': case 'cameras': view = await viewList(parts[0]); break;
       case 'changes': view = await viewChanges(); break;
+      case 'review': view = await viewReview(parts[1] ? Number(parts[1]) : undefined); break;
       case '3d': view = parts[1] === 'split'
         ? await view3d('split', parts[3] ? Number(parts[3]) : undefined, Number(parts[2]))
         : await view3d(parts[1] || 'object', parts[2] ? Number(parts[2]) : undefined); break;
@@ -801,7 +850,7 @@ async function start() {
   const nav = document.getElementById('nav');
   nav.append(link('#/plan/' + (overview.floors.length ? overview.floors[0].number : 0), 'plan'),
              link('#/rooms', 'rooms'), link('#/objects', 'objects'), link('#/cameras', 'cameras'),
-             link('#/changes', 'changes'), link('#/3d', '3D'));
+             link('#/review', 'review'), link('#/changes', 'changes'), link('#/3d', '3D'));
   window.addEventListener('hashchange', route);
   await route();
 }
