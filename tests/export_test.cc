@@ -313,6 +313,36 @@ TEST_F(ExportTest, FramesAndCameraListsAsViews) {
   EXPECT_EQ(cams, 2u);
 }
 
+// --views crops: each object's verification view, one per object in a final instance, from the
+// panorama whose instance of it is largest, and the object shows in it; a bad size is refused.
+TEST_F(ExportTest, CropsAreEachObjectsVerificationView) {
+  TempDir out;
+  ExportOptions o;
+  o.views = {"crops:128"};
+  o.formats = {"json"};
+  const ExportResult r = Export({Db()}, out.path(), o);
+  auto db = db::Database::Open(Db(), db::Database::Mode::kReadOnly);
+  EXPECT_EQ(r.views, static_cast<size_t>(testing::Int(
+                         *db, "SELECT count(DISTINCT p.object_id) FROM pano_instance p JOIN "
+                              "object_box b ON b.id = p.object_id WHERE p.stage = 'project'")));
+  size_t shown = 0;
+  for (const auto& e : fs::directory_iterator(out / "json")) {
+    const json j = json::parse(testing::ReadFile(e.path().string()));
+    const json& v = j["image"]["view"];
+    EXPECT_EQ(v["kind"], "crop");
+    const int64_t best = testing::Int(
+        *db, "SELECT camera_id FROM pano_instance WHERE stage = 'project' AND object_id = " +
+                 v["object"].dump() + " ORDER BY area DESC, camera_id LIMIT 1");
+    EXPECT_EQ(j["image"]["panorama"], testing::RunCommand(
+        "sqlite3 " + ShellQuote(Db()) + " 'SELECT name FROM camera WHERE id = " +
+        std::to_string(best) + "'").out.substr(0, j["image"]["panorama"].get<std::string>().size()));
+    for (const json& a : j["objects"]) shown += a["object_id"] == v["object"];
+  }
+  EXPECT_EQ(shown, r.views);
+  o.views = {"crops:8"};
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the size must lie in [32, 4096]"), std::string::npos);
+}
+
 // A camera list may name stored panoramas (by name or id): each is that panorama's own view,
 // the same objects and relationships as the panorama view; an unknown name is refused by name.
 TEST_F(ExportTest, CameraListsTakeStoredPanoramasByNameOrId) {

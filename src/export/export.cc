@@ -490,7 +490,22 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
     mesh = std::make_unique<Mesh>(db::ReadMesh(*db));
     scene = std::make_unique<RaycastScene>(*mesh);
   }
-  Progress progress("export", "views", panoramas.size() * specs.PerPanorama() + specs.cameras.size());
+  // crops: each kept object's verification view, on the panorama whose final instance of it is
+  // largest (an object without one, or without a box, has none).
+  std::map<int64_t, std::vector<ObjectCrop>> crops;  // panorama id → its objects
+  size_t ncrops = 0;
+  if (specs.crops) {
+    db::Statement c = db->Prepare(sql::kExportCrops);
+    while (c.Step()) {
+      if (!b.objects.count(c.Int(0))) continue;
+      crops[c.Int(1)].push_back(
+          {c.Int(0), Eigen::AlignedBox3d(Eigen::Vector3d(c.Double(2), c.Double(3), c.Double(4)),
+                                         Eigen::Vector3d(c.Double(5), c.Double(6), c.Double(7)))});
+      ++ncrops;
+    }
+  }
+  Progress progress("export", "views",
+                    panoramas.size() * specs.PerPanorama() + specs.cameras.size() + ncrops);
   for (size_t index = 0; index < panoramas.size(); ++index) {
     const db::PanoramaRow& pano = panoramas[index];
     const Pose pose = pano.refined.value_or(pano.world_from_camera);
@@ -499,7 +514,8 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
     units.insert(SplitKey(options, b.name, room.first, pano.id));
     const std::vector<ViewSource> views =
         ListViews(specs, owners, pano, index, pose,
-                  specs.panoramas ? q.StoredCamera(pano.id) : query::CameraSpec{}, b.name);
+                  specs.panoramas ? q.StoredCamera(pano.id) : query::CameraSpec{}, b.name,
+                  crops[pano.id]);
     const ViewPixels pixels(pano, pose, views, mesh.get(), scene.get());
     for (const ViewSource& v : views) {
       const std::string file = FileSafe(b.name) + "__" + FileSafe(pano.name) + "__" + v.name;

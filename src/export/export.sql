@@ -40,3 +40,11 @@ SELECT object_a, object_b, * FROM object_pair ORDER BY object_a, object_b;
 
 -- name: graph_room_pairs
 SELECT room_a, room_b, * FROM room_pair ORDER BY room_a, room_b;
+
+-- name: export_crops
+-- Per object, the panorama whose final (project) instance of it is largest, and its box: where
+-- its verification view is made (--views crops).
+SELECT o.id, (SELECT p.camera_id FROM pano_instance p WHERE p.object_id = o.id
+              AND p.stage = 'project' ORDER BY p.area DESC, p.camera_id LIMIT 1) AS camera,
+       b.min_x, b.min_y, b.min_z, b.max_x, b.max_y, b.max_z
+FROM object o JOIN object_box b ON b.id = o.id WHERE camera IS NOT NULL ORDER BY o.id;

@@ -44,6 +44,22 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs) {
       out.frame_sets.emplace_back(spec.substr(7), MakeFrameSet(spec.substr(7)));
       continue;
     }
+    if (spec == "crops" || spec.rfind("crops:", 0) == 0) {
+      out.crops = 480;
+      if (spec.size() > 6) {
+        try {
+          size_t used = 0;
+          out.crops = std::stoi(spec.substr(6), &used);
+          if (used != spec.size() - 6) throw std::invalid_argument("trailing");
+        } catch (const std::exception&) {
+          Fail("--views: '", spec, "': expected crops or crops:SIZE (pixels)");
+        }
+      }
+      if (out.crops < 32 || out.crops > 4096) {
+        Fail("--views: '", spec, "': the size must lie in [32, 4096]");
+      }
+      continue;
+    }
     if (spec.rfind("cameras:", 0) == 0) {
       out.cameras_file = spec.substr(8);
       std::ifstream in(out.cameras_file);
@@ -75,8 +91,8 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs) {
     }
     if (spec.rfind("sample:", 0) != 0) {
       Fail("--views: unknown view spec '", spec,
-           "' (expected panoramas, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K] "
-           "or cameras:FILE)");
+           "' (expected panoramas, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K], "
+           "cameras:FILE or crops[:SIZE])");
     }
     std::stringstream parts(spec.substr(7));
     std::string part;
@@ -296,7 +312,8 @@ CameraOwners AssignCameras(db::Database& db, const ViewSpecs& specs,
 
 std::vector<ViewSource> ListViews(const ViewSpecs& specs, const CameraOwners& owners,
                                   const db::PanoramaRow& pano, size_t index, const Pose& pose,
-                                  const query::CameraSpec& stored, const std::string& building) {
+                                  const query::CameraSpec& stored, const std::string& building,
+                                  const std::vector<ObjectCrop>& crops) {
   std::vector<ViewSource> list;
   if (specs.panoramas) list.push_back({"pano", stored, {{"kind", "panorama"}}, std::nullopt});
   for (const auto& [set, frames] : specs.frame_sets) {
@@ -347,6 +364,17 @@ std::vector<ViewSource> ListViews(const ViewSpecs& specs, const CameraOwners& ow
       }
       list.push_back(v);
     }
+  }
+  for (const ObjectCrop& c : crops) {
+    const FrameSpec f = CropFrame(pose, c.box, specs.crops);
+    list.push_back({"o" + std::to_string(c.object),
+                    query::FrameCamera(pose, f.PanoFromFrame(), f.Model()),
+                    {{"kind", "crop"},
+                     {"object", c.object},
+                     {"yaw", f.yaw_deg},
+                     {"pitch", f.pitch_deg},
+                     {"fov", f.fov_deg}},
+                    f});
   }
   return list;
 }

@@ -31,6 +31,7 @@ struct ViewSample {
 
 struct ViewSpecs {
   bool panoramas = false;
+  int crops = 0;  // crops[:SIZE]: each object's verification view, SIZE px (0: none)
   std::vector<ViewSample> samples;
   std::vector<std::pair<std::string, std::vector<FrameSpec>>> frame_sets;  // name, frames
   std::vector<query::CameraSpec> cameras;                                  // from cameras:FILE
@@ -67,11 +68,20 @@ struct ViewSource {
   bool resample = false, render = false;  // along each pixel's ray / from the mesh
 };
 
+// An object's verification view (crops): the object and its box, on the panorama whose final
+// instance of it is largest.
+struct ObjectCrop {
+  int64_t object = 0;
+  Eigen::AlignedBox3d box;
+};
+
 // The views of panorama `index` (posed `pose`; `stored` its stored camera), in the order the
-// files list them: the panorama, frame sets, cameras of the file, samples.
+// files list them: the panorama, frame sets, cameras of the file, samples, crops (`crops`: the
+// objects whose verification view is this panorama's).
 std::vector<ViewSource> ListViews(const ViewSpecs& specs, const CameraOwners& owners,
                                   const db::PanoramaRow& pano, size_t index, const Pose& pose,
-                                  const query::CameraSpec& stored, const std::string& building);
+                                  const query::CameraSpec& stored, const std::string& building,
+                                  const std::vector<ObjectCrop>& crops = {});
 
 // The pixels of one panorama's views: its image, the frame sampler prepared once for all its
 // sampled views, the mesh for rendered ones.

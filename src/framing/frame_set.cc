@@ -1,6 +1,7 @@
 #include "framing/frame_set.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -25,6 +26,31 @@ Eigen::Matrix3d FrameSpec::PanoFromFrame() const {
   Eigen::Matrix3d ry;
   ry << std::cos(yaw), 0, std::sin(yaw), 0, 1, 0, -std::sin(yaw), 0, std::cos(yaw);
   return ry * rx;
+}
+
+FrameSpec CropFrame(const Pose& pose, const Eigen::AlignedBox3d& box, int size) {
+  // Directions in the panorama's frame (x right, y down, z forward).
+  const Eigen::Vector3d centre = pose.ToCamera(box.center()).normalized();
+  FrameSpec f;
+  f.size = size;
+  f.yaw_deg = std::atan2(centre.x(), centre.z()) * 180 / M_PI;
+  f.pitch_deg = std::clamp(
+      std::atan2(-centre.y(), std::hypot(centre.x(), centre.z())) * 180 / M_PI, -89.0, 89.0);
+  const Eigen::Matrix3d frame_from_pano = f.PanoFromFrame().transpose();
+  double half = 0;  // degrees: the widest corner from the frame's axis
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d d =
+        frame_from_pano * pose.ToCamera(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
+    if (d.z() <= 0) {
+      half = 90;
+      continue;
+    }
+    half = std::max({half, std::atan(std::abs(d.x() / d.z())) * 180 / M_PI,
+                     std::atan(std::abs(d.y() / d.z())) * 180 / M_PI});
+  }
+  f.fov_deg = std::clamp(
+      2 * std::atan(1.2 * std::tan(std::min(half, 74.0) * M_PI / 180)) * 180 / M_PI, 10.0, 150.0);
+  return f;
 }
 
 std::vector<FrameSpec> MakeFrameSet(const std::string& name) {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,11 @@ struct FrameSpec {
   // Rotation taking frame-camera directions to panorama-camera directions: R_y(ψ) R_x(θ).
   Eigen::Matrix3d PanoFromFrame() const;
 };
+
+// The paper's verification view of an object (§3.5): the frame of a panorama posed
+// `world_from_pano` centred on the object's box (world frame, m), wide enough for its whole box
+// and 20 % more (the widest corner's tangent from the frame's axis × 1.2), within 10°–150°.
+FrameSpec CropFrame(const Pose& world_from_pano, const Eigen::AlignedBox3d& box, int size);
 
 // Named sets: "paper225" (yaw −180°…180° step 15°, both ends as in the official code; pitch
 // −15°, 0°, 15°; FoV 75°, 90°, 105°; 800 px), "ring24" (yaw −180°…150° step 30°, pitch 0°, FoV

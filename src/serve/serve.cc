@@ -431,32 +431,10 @@ Json Server::Impl::Crop(int64_t object, const httplib::Request& req) {
   db::Statement box = db->Prepare(sql::kServeObjectBox);
   box.BindAll(object);
   if (!box.Step()) throw HttpError{404, "object " + std::to_string(object) + " has no box (run the relations stage)"};
-  const Eigen::Vector3d lo(box.Double(0), box.Double(1), box.Double(2)),
-      hi(box.Double(3), box.Double(4), box.Double(5));
-  // Directions of the box's corners in the panorama's frame (x right, y down, z forward).
-  const Pose pose = query->StoredCamera(camera).world_from_camera;
-  const Eigen::Vector3d centre = pose.ToCamera(0.5 * (lo + hi)).normalized();
-  FrameSpec f;
-  f.yaw_deg = std::atan2(centre.x(), centre.z()) * 180 / M_PI;
-  f.pitch_deg = std::clamp(
-      std::atan2(-centre.y(), std::hypot(centre.x(), centre.z())) * 180 / M_PI, -89.0, 89.0);
-  const Eigen::Matrix3d frame_from_pano = f.PanoFromFrame().transpose();
-  double half = 0;  // degrees, the widest corner from the frame's axis
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d corner((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(),
-                                 (k & 4) ? hi.z() : lo.z());
-    const Eigen::Vector3d d = frame_from_pano * pose.ToCamera(corner);
-    if (d.z() <= 0) {
-      half = 90;
-      continue;
-    }
-    half = std::max({half, std::atan(std::abs(d.x() / d.z())) * 180 / M_PI,
-                     std::atan(std::abs(d.y() / d.z())) * 180 / M_PI});
-  }
-  // Fullest extent plus 20 % context: the half-width's tangent grown by 1.2.
-  f.fov_deg = std::clamp(2 * std::atan(1.2 * std::tan(std::min(half, 74.0) * M_PI / 180)) * 180 / M_PI,
-                         10.0, 150.0);
-  f.size = static_cast<int>(Param(req, "size", 480, 32, 1600));
+  const Eigen::AlignedBox3d b(Eigen::Vector3d(box.Double(0), box.Double(1), box.Double(2)),
+                              Eigen::Vector3d(box.Double(3), box.Double(4), box.Double(5)));
+  const FrameSpec f = CropFrame(query->StoredCamera(camera).world_from_camera, b,
+                                static_cast<int>(Param(req, "size", 480, 32, 1600)));
   Json j = View(camera, f);
   j["camera"] = camera;
   j["object"] = object;
