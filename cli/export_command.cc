@@ -25,7 +25,7 @@ int RunExport(int argc, char** argv) {
   app.add_option("--out", out, "output folder (must be empty unless --force)")->required();
   app.add_option("--views", o.views,
                  "panoramas, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S|WxH][,seed=K], "
-                 "cameras:FILE, crops[:SIZE]; several allowed")
+                 "cameras:FILE, crops[:SIZE][,every]; several allowed")
       ->capture_default_str();
   std::string formats;
   for (const ExportFormat& f : DefaultExportFormats()) formats += "\n  " + f.name + ": " + f.summary;

@@ -10,6 +10,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 
 #include "db/database.h"
 #include "edits/edit.h"
@@ -341,6 +342,45 @@ TEST_F(ExportTest, CropsAreEachObjectsVerificationView) {
   EXPECT_EQ(shown, r.views);
   o.views = {"crops:8"};
   EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the size must lie in [32, 4096]"), std::string::npos);
+}
+
+// crops:SIZE,every: one view per object and panorama with a final instance of it (the truth's
+// instances in a gt.db), each centred on its object; the flag goes before or after the size.
+TEST_F(ExportTest, CropsEveryFrameEachObjectFromEachPanoramaThatSeesIt) {
+  const std::string count =
+      "SELECT count(*) FROM (SELECT DISTINCT p.object_id, p.camera_id FROM pano_instance p "
+      "JOIN object_box b ON b.id = p.object_id WHERE p.stage = ";
+  for (const auto& [db_path, source, stage] :
+       {std::tuple<std::string, std::string, std::string>{Db(), "automatic", "'project'"},
+        {dir_->path() + "/scan/gt.db", "ground_truth", "'ground_truth'"}}) {
+    TempDir out;
+    ExportOptions o;
+    o.views = {source == "automatic" ? "crops:64,every" : "crops:every,64"};
+    o.formats = {"json"};
+    o.source = source;
+    const ExportResult r = Export({db_path}, out.path(), o);
+    auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
+    EXPECT_EQ(r.views, static_cast<size_t>(testing::Int(*db, count + stage + ")")));
+    EXPECT_GT(r.views, static_cast<size_t>(testing::Int(
+                           *db, "SELECT count(DISTINCT object_id) FROM pano_instance")));
+    std::set<std::pair<std::string, int64_t>> seen;  // (panorama, object)
+    size_t shown = 0;
+    for (const auto& e : fs::directory_iterator(out / "json")) {
+      const json j = json::parse(testing::ReadFile(e.path().string()));
+      const json& v = j["image"]["view"];
+      ASSERT_EQ(v["kind"], "crop");
+      EXPECT_EQ(j["image"]["width"], 64);
+      EXPECT_TRUE(
+          seen.insert({j["image"]["panorama"].get<std::string>(), v["object"].get<int64_t>()})
+              .second);
+      for (const json& a : j["objects"]) shown += a["object_id"] == v["object"];
+    }
+    // An object whose instance is a sliver may show no pixel in the square frame; nearly all do.
+    EXPECT_GE(shown, r.views * 9 / 10) << source;
+  }
+  ExportOptions o;
+  o.views = {"crops:64,all"};
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("expected crops[:SIZE][,every]"), std::string::npos);
 }
 
 // A camera list may name stored panoramas (by name or id): each is that panorama's own view,

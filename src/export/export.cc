@@ -491,11 +491,13 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
     scene = std::make_unique<RaycastScene>(*mesh);
   }
   // crops: each kept object's verification view, on the panorama whose final instance of it is
-  // largest (an object without one, or without a box, has none).
+  // largest, or (every) on each panorama with one (an object without one, or without a box,
+  // has none).
   std::map<int64_t, std::vector<ObjectCrop>> crops;  // panorama id → its objects
   size_t ncrops = 0;
   if (specs.crops) {
-    db::Statement c = db->Prepare(sql::kExportCrops);
+    db::Statement c =
+        db->Prepare(specs.crops_every ? sql::kExportCropsEvery : sql::kExportCrops);
     while (c.Step()) {
       if (!b.objects.count(c.Int(0))) continue;
       crops[c.Int(1)].push_back(

@@ -42,9 +42,17 @@ SELECT object_a, object_b, * FROM object_pair ORDER BY object_a, object_b;
 SELECT room_a, room_b, * FROM room_pair ORDER BY room_a, room_b;
 
 -- name: export_crops
--- Per object, the panorama whose final (project) instance of it is largest, and its box: where
--- its verification view is made (--views crops).
+-- Per object, the panorama whose final instance of it (project stage; ground_truth in a gt.db)
+-- is largest, and its box: where its verification view is made (--views crops).
 SELECT o.id, (SELECT p.camera_id FROM pano_instance p WHERE p.object_id = o.id
-              AND p.stage = 'project' ORDER BY p.area DESC, p.camera_id LIMIT 1) AS camera,
+              AND p.stage IN ('project', 'ground_truth')
+              ORDER BY p.area DESC, p.camera_id LIMIT 1) AS camera,
        b.min_x, b.min_y, b.min_z, b.max_x, b.max_y, b.max_z
 FROM object o JOIN object_box b ON b.id = o.id WHERE camera IS NOT NULL ORDER BY o.id;
+
+-- name: export_crops_every
+-- Per object, every panorama with a final instance of it, and its box (--views crops:...,every).
+SELECT DISTINCT o.id, p.camera_id, b.min_x, b.min_y, b.min_z, b.max_x, b.max_y, b.max_z
+FROM object o JOIN object_box b ON b.id = o.id
+JOIN pano_instance p ON p.object_id = o.id AND p.stage IN ('project', 'ground_truth')
+ORDER BY o.id, p.camera_id;

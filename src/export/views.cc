@@ -9,8 +9,8 @@
 
 #include "framing/image_io.h"
 #include "util/error.h"
-#include "util/random.h"
 #include "util/json_fields.h"
+#include "util/random.h"
 
 namespace sg3d {
 
@@ -45,14 +45,21 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs) {
       continue;
     }
     if (spec == "crops" || spec.rfind("crops:", 0) == 0) {
+      // crops[:SIZE][,every] (or crops:every): the size and the flag in either order.
       out.crops = 480;
-      if (spec.size() > 6) {
+      std::stringstream parts(spec.size() > 6 ? spec.substr(6) : "");
+      std::string part;
+      while (std::getline(parts, part, ',')) {
+        if (part == "every") {
+          out.crops_every = true;
+          continue;
+        }
         try {
           size_t used = 0;
-          out.crops = std::stoi(spec.substr(6), &used);
-          if (used != spec.size() - 6) throw std::invalid_argument("trailing");
+          out.crops = std::stoi(part, &used);
+          if (used != part.size()) throw std::invalid_argument("trailing");
         } catch (const std::exception&) {
-          Fail("--views: '", spec, "': expected crops or crops:SIZE (pixels)");
+          Fail("--views: '", spec, "': expected crops[:SIZE][,every] (SIZE in pixels)");
         }
       }
       if (out.crops < 32 || out.crops > 4096) {
@@ -92,7 +99,7 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs) {
     if (spec.rfind("sample:", 0) != 0) {
       Fail("--views: unknown view spec '", spec,
            "' (expected panoramas, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K], "
-           "cameras:FILE or crops[:SIZE])");
+           "cameras:FILE or crops[:SIZE][,every])");
     }
     std::stringstream parts(spec.substr(7));
     std::string part;
@@ -143,7 +150,6 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs) {
   }
   return out;
 }
-
 
 namespace {
 
@@ -235,7 +241,6 @@ void RenderMesh(const Mesh& mesh, const RaycastScene& scene, const query::Camera
     }
   }
 }
-
 
 }  // namespace
 

@@ -32,6 +32,8 @@ struct ViewSample {
 struct ViewSpecs {
   bool panoramas = false;
   int crops = 0;  // crops[:SIZE]: each object's verification view, SIZE px (0: none)
+  // crops:...,every: one from every panorama that sees the object, not only the best one.
+  bool crops_every = false;
   std::vector<ViewSample> samples;
   std::vector<std::pair<std::string, std::vector<FrameSpec>>> frame_sets;  // name, frames
   std::vector<query::CameraSpec> cameras;                                  // from cameras:FILE
@@ -69,7 +71,7 @@ struct ViewSource {
 };
 
 // An object's verification view (crops): the object and its box, on the panorama whose final
-// instance of it is largest.
+// instance of it is largest (with crops:...,every, on each panorama with an instance of it).
 struct ObjectCrop {
   int64_t object = 0;
   Eigen::AlignedBox3d box;
