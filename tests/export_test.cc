@@ -10,6 +10,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <tuple>
 
 #include "db/database.h"
@@ -194,6 +195,80 @@ TEST_F(ExportTest, SceneGraphFilesLoadAsTheBenchmarkLoadsThem) {
             std::string::npos);
 }
 
+// The training-code loader (scripts/sg3d_dataset.py, numpy) sees exactly what was exported: per
+// view its file, its objects in order with the query layer's visible and amodal masks for that
+// camera (compared as pixel count and index sum), its crop's object and its relationships.
+TEST_F(ExportTest, TheDatasetLoaderSeesWhatTheQueryLayerSays) {
+  TempDir out;
+  ExportOptions o;
+  o.views = {"sample:2,size=96", "crops:64,every"};
+  o.split = "train=0.5,test=0.5";
+  const ExportResult r = Export({Db()}, out.path(), o);
+  const auto dump = testing::RunCommand(
+      "/usr/bin/python3 " + ShellQuote(std::string(SG3D_SOURCE_DIR) + "/scripts/sg3d_dataset.py") +
+      " " + ShellQuote(out.path()) + " --dump");
+  ASSERT_EQ(dump.exit_code, 0) << dump.err;
+  auto db = db::Database::Open(Db(), db::Database::Mode::kReadOnly);
+  query::SceneQuery q(*db);
+  const auto digest = [](const Rle& rle) {
+    const std::vector<uint8_t> m = DecodeMask(rle);
+    int64_t n = 0, sum = 0;
+    for (size_t i = 0; i < m.size(); ++i) {
+      if (m[i]) ++n, sum += static_cast<int64_t>(i);
+    }
+    return json::array({n, sum});
+  };
+  std::stringstream lines(dump.out);
+  std::string line;
+  size_t views = 0, objects = 0, crops = 0;
+  std::set<std::string> splits;
+  while (std::getline(lines, line)) {
+    const json seen = json::parse(line);
+    const std::string stem = seen["file_name"].get<std::string>();
+    const json record = json::parse(testing::ReadFile(
+        (fs::path(out.path()) / "json" / (stem.substr(0, stem.size() - 4) + ".json")).string()));
+    ASSERT_EQ(seen["image_id"], record["image"]["id"]);
+    EXPECT_EQ(seen["split"], record["image"]["split"]);
+    EXPECT_TRUE(fs::exists(fs::path(out.path()) / "images" / stem));
+    splits.insert(seen["split"]);
+    const query::CameraSpec spec = SpecOf(record["image"]["camera"]);
+    ASSERT_EQ(seen["objects"].size(), record["objects"].size());
+    for (size_t k = 0; k < seen["objects"].size(); ++k) {
+      const json& a = seen["objects"][k];
+      EXPECT_EQ(a["object_id"], record["objects"][k]["object_id"]);
+      EXPECT_EQ(a["class"], record["objects"][k]["class"]);
+      EXPECT_EQ(a["visible"], digest(q.Mask(spec, a["object_id"], query::MaskKind::kVisible)));
+      EXPECT_EQ(a["amodal"], digest(q.Mask(spec, a["object_id"], query::MaskKind::kAmodal)));
+      ++objects;
+    }
+    json triples = json::array();
+    for (const json& t : record["relationships"]) {
+      triples.push_back({t["subject"], t["predicate"], t["object"]});
+    }
+    std::sort(triples.begin(), triples.end());
+    EXPECT_EQ(seen["triples"], triples);
+    if (record["image"]["view"]["kind"] == "crop") {
+      EXPECT_EQ(seen["centred_object"], record["image"]["view"]["object"]);
+      ++crops;
+    }
+    ++views;
+  }
+  EXPECT_EQ(views, r.views);
+  EXPECT_GT(crops, 0u);
+  EXPECT_GT(objects, views);
+  EXPECT_EQ(splits, (std::set<std::string>{"train", "test"}));
+  // A view record that is not its COCO image's is refused, naming the file and the field.
+  const std::string stem = (*fs::directory_iterator(fs::path(out.path()) / "json")).path().string();
+  json record = json::parse(testing::ReadFile(stem));
+  record["image"]["id"] = -1;
+  testing::WriteFile(stem, record.dump());
+  const auto bad = testing::RunCommand(
+      "/usr/bin/python3 " + ShellQuote(std::string(SG3D_SOURCE_DIR) + "/scripts/sg3d_dataset.py") +
+      " " + ShellQuote(out.path()));
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("'image.id': expected"), std::string::npos) << bad.err;
+}
+
 // SGG-Benchmark's COCO layout and RelTR's files, read as their loaders read them
 // (tests/data/relation_coco_check.py): each image's boxes, classes and relationships are its
 // JSON record's; a split RelTR does not know is refused.
@@ -210,9 +285,8 @@ TEST_F(ExportTest, RelationCocoFilesLoadAsTheirLoadersRead) {
       ShellQuote(out.path()) + " train val test");
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
   EXPECT_EQ(check.out, "ok\n") << check.err;
-  EXPECT_TRUE(std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) {
-    return n.rfind("reltr: ", 0) == 0;
-  }));
+  EXPECT_TRUE(std::any_of(r.notes.begin(), r.notes.end(),
+                          [](const std::string& n) { return n.rfind("reltr: ", 0) == 0; }));
   o.split = "train=0.5,holdout=0.5";
   EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the reltr format knows train, val and test"),
             std::string::npos);
