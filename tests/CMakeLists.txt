@@ -45,6 +45,11 @@ sg3d_test(graph_cli_test sg3d_db)
 sg3d_test(query_test sg3d_query sg3d_raycast sg3d_db)
 sg3d_test(cookbook_test sg3d_pipeline)
 
+# bench/paper-sgg's metrics and baselines against hand-computed values (numpy only).
+add_test(NAME PaperSgg.Metrics
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/data/sgg_metrics_check.py)
+set_tests_properties(PaperSgg.Metrics PROPERTIES PASS_REGULAR_EXPRESSION "^ok\n$")
+
 # The fuzz targets' seed corpora (tests/fuzz/corpus), regressions included, through the same
 # harnesses in every test run: one ctest per target.
 function(sg3d_fuzz_seeds name)
