@@ -75,16 +75,22 @@ int RunExport(int argc, char** argv) {
 int RunExportGraph(int argc, char** argv) {
   CLI::App app{
       "Write a building's graph for graph tools: NetworkX node-link JSON (networkx."
-      "node_link_graph reads it), one node per building, floor, room, object and camera with "
-      "its columns, links to children and one per stored object or room pair "
+      "node_link_graph reads it) or Spark-DSG's JSON (Hydra's layered graph, spark_dsg."
+      "DynamicSceneGraph.load reads it); a node per building, room, object and camera with "
+      "its columns, edges to children and one per stored object or room pair "
       "(docs/EXPORT.md).",
       "sg3d export-graph"};
-  std::string db, out;
+  std::string db, out, format = "networkx";
   app.add_option("DB", db, "database")->required();
   app.add_option("--out", out, "JSON file to write")->required();
+  app.add_option("--format", format, "networkx or spark-dsg")
+      ->check(CLI::IsMember({"networkx", "spark-dsg"}))
+      ->capture_default_str();
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
-  const GraphJsonResult r = WriteNodeLinkGraph(db, out);
-  std::printf("wrote %s: %zu nodes, %zu links\n", out.c_str(), r.nodes, r.links);
+  const GraphJsonResult r =
+      format == "networkx" ? WriteNodeLinkGraph(db, out) : WriteSparkDsgGraph(db, out);
+  std::printf("wrote %s: %zu nodes, %zu %s\n", out.c_str(), r.nodes, r.links,
+              format == "networkx" ? "links" : "edges");
   return 0;
 }
 

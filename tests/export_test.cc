@@ -337,6 +337,98 @@ TEST_F(ExportTest, TheGraphAsNodeLinkJson) {
   EXPECT_EQ(o["sg3d_id"], 1);
 }
 
+// The graph in Spark-DSG's JSON, checked as its loader reads it (io::json::readGraph at
+// version 1.1.3): the header, every node once with its layer's letter in the id's top byte and
+// the fields its attribute type reads, each edge's ends among the nodes, one parent per node
+// below the building, one edge per stored pair, labels named by the labelspaces.
+TEST_F(ExportTest, TheGraphAsSparkDsgJson) {
+  TempDir out;
+  const std::string path = out / "dsg.json";
+  const auto cli = RunSg3d("export-graph " + ShellQuote(Db()) + " --format spark-dsg --out " +
+                           ShellQuote(path));
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  const json g = json::parse(testing::ReadFile(path));
+  EXPECT_EQ(g["SPARK_DSG_header"],
+            json::parse(R"({"project_name":"main","version":{"major":1,"minor":1,"patch":3}})"));
+  EXPECT_EQ(g["directed"], false);
+  auto db = db::Database::Open(Db(), db::Database::Mode::kReadOnly);
+  // Layer, partition and attribute type per letter; the fields readGraph's Visitor reads.
+  const std::map<char, std::tuple<int, int, std::string>> layers = {
+      {'O', {2, 0, "ObjectNodeAttributes"}},
+      {'R', {4, 0, "RoomNodeAttributes"}},
+      {'B', {5, 0, "SemanticNodeAttributes"}},
+      {'a', {2, 'a', "AgentNodeAttributes"}}};
+  const std::map<std::string, std::vector<std::string>> fields = {
+      {"SemanticNodeAttributes",
+       {"position", "last_update_time_ns", "is_active", "is_predicted", "metadata", "name",
+        "color", "bounding_box", "semantic_label", "semantic_feature"}},
+      {"AgentNodeAttributes",
+       {"position", "last_update_time_ns", "is_active", "is_predicted", "metadata", "timestamp",
+        "world_R_body", "external_key", "dbow_ids", "dbow_values"}}};
+  std::map<uint64_t, json> nodes;
+  std::map<char, size_t> per_letter;
+  for (const json& n : g["nodes"]) {
+    const uint64_t id = n["id"].get<uint64_t>();
+    const char letter = static_cast<char>(id >> 56);
+    ASSERT_TRUE(layers.count(letter)) << id;
+    const auto& [layer, partition, type] = layers.at(letter);
+    EXPECT_EQ(n["layer"], layer);
+    EXPECT_EQ(n["partition"], partition);
+    const json& a = n["attributes"];
+    EXPECT_EQ(a["type"], type);
+    for (const std::string& f : fields.at(letter == 'a' ? "AgentNodeAttributes"
+                                                        : "SemanticNodeAttributes")) {
+      EXPECT_TRUE(a.contains(f)) << type << " lacks " << f;
+    }
+    EXPECT_TRUE(nodes.emplace(id, n).second) << id;
+    ++per_letter[letter];
+  }
+  EXPECT_EQ(per_letter['O'], static_cast<size_t>(testing::Int(*db, "SELECT count(*) FROM object")));
+  EXPECT_EQ(per_letter['R'], static_cast<size_t>(testing::Int(*db, "SELECT count(*) FROM room")));
+  EXPECT_EQ(per_letter['B'], 1u);
+  EXPECT_EQ(per_letter['a'], static_cast<size_t>(testing::Int(*db, "SELECT count(*) FROM camera")));
+  std::map<uint64_t, int> parents;
+  size_t pairs = 0;
+  for (const json& e : g["edges"]) {
+    const uint64_t s = e["source"].get<uint64_t>(), t = e["target"].get<uint64_t>();
+    ASSERT_TRUE(nodes.count(s) && nodes.count(t)) << e.dump();
+    EXPECT_EQ(e["info"]["type"], "EdgeAttributes");
+    if (e["info"]["metadata"]["kind"] == "parent") {
+      ++parents[t];
+    } else {
+      EXPECT_EQ(s >> 56, t >> 56);  // pairs stay within a layer
+      ++pairs;
+    }
+  }
+  for (const auto& [id, n] : nodes) EXPECT_EQ(parents[id], (id >> 56) == 'B' ? 0 : 1) << id;
+  EXPECT_EQ(pairs, static_cast<size_t>(testing::Int(
+                       *db, "SELECT (SELECT count(*) FROM object_pair) + (SELECT count(*) FROM "
+                            "room_pair)")));
+  // Labels as the labelspaces name them: each object's class, each room's category.
+  std::map<std::string, std::map<int64_t, std::string>> spaces;
+  for (const auto& [key, pairs_of] : g["metadata"]["labelspaces"].items()) {
+    for (const json& p : pairs_of) spaces[key][p[0].get<int64_t>()] = p[1];
+  }
+  for (const auto& [id, n] : nodes) {
+    const json& a = n["attributes"];
+    if ((id >> 56) == 'O') {
+      EXPECT_EQ(spaces["_l2p0"][a["semantic_label"].get<int64_t>()], a["metadata"]["class"]);
+      EXPECT_EQ(a["name"], a["metadata"]["class"]);
+      EXPECT_EQ(a["bounding_box"]["type"], "OBB");
+      EXPECT_EQ(a["bounding_box"]["dimensions"][2], a["metadata"]["obb_size_z"]);
+      EXPECT_EQ(a["metadata"]["id"].get<uint64_t>(), id & ((uint64_t{1} << 56) - 1));
+    } else if ((id >> 56) == 'R') {
+      EXPECT_EQ(spaces["_l4p0"][a["semantic_label"].get<int64_t>()],
+                a["metadata"]["scene_category"]);
+    }
+  }
+  EXPECT_EQ(g["metadata"]["sg3d"]["floors"].size(),
+            static_cast<size_t>(testing::Int(*db, "SELECT count(*) FROM floor")));
+  const auto bad = RunSg3d("export-graph " + ShellQuote(Db()) + " --format dot --out " +
+                           ShellQuote(path));
+  EXPECT_NE(bad.exit_code, 0);
+}
+
 // Frame sets and camera lists as views: a camera at a panorama's centre takes its pixels, one
 // elsewhere is refused unless rendered, and says so.
 TEST_F(ExportTest, FramesAndCameraListsAsViews) {

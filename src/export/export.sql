@@ -22,6 +22,10 @@ SELECT name FROM material ORDER BY name;
 -- The graph's nodes (graph_json.cc): every column, read by name.
 SELECT * FROM building ORDER BY id;
 
+-- name: graph_classes
+-- The COCO classes by id: the Spark-DSG graph's object labelspace.
+SELECT id, name FROM class ORDER BY id;
+
 -- name: graph_floors
 SELECT * FROM floor ORDER BY id;
 
