@@ -658,6 +658,9 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
   ASSERT_TRUE(b.WaitFor("document.querySelectorAll('#plan [data-object]').length > 0"));
   // No two labels that show overlap; those that would are hidden, least important first.
   ASSERT_TRUE(b.WaitFor("document.getElementById('plan').dataset.hiddenLabels !== undefined"));
+  // The legend names every kind of mark the plan draws: floors, walls, objects, cameras.
+  EXPECT_TRUE(b.WaitFor("[...document.querySelectorAll('#plan-legend .key svg')].map(s => "
+                        "s.firstChild.getAttribute('class')).join() === 'room,wall,object,heading'"));
   EXPECT_EQ(b.Script("const s = [...document.querySelectorAll('#plan text.label')]"
                      ".filter(t => t.style.display !== 'none').map(t => t.getBBox());"
                      "let n = 0; for (let i = 0; i < s.length; i++) for (let j = i + 1; j < "

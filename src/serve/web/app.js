@@ -30,7 +30,7 @@ async function post(path, body) {
 
 // Elements: el('a', {href: '#/'}, 'text', child, ...).
 function el(tag, attrs, ...children) {
-  const svg = ['svg', 'g', 'path', 'polygon', 'circle', 'line', 'text'].includes(tag);
+  const svg = ['svg', 'g', 'path', 'polygon', 'rect', 'circle', 'line', 'text'].includes(tag);
   const e = svg ? document.createElementNS('http://www.w3.org/2000/svg', tag)
                 : document.createElement(tag);
   for (const [k, v] of Object.entries(attrs || {})) {
@@ -202,9 +202,23 @@ async function viewPlan(number) {
     setVb();
   });
   const floors = overview.floors.map(f => link('#/plan/' + f.number, 'floor ' + f.number));
+  // What each mark is, drawn with the plan's own classes.
+  const swatch = (...marks) => el('svg', {viewBox: '0 0 1 1', class: 'plan swatch'}, ...marks);
+  const key = (mark, text) => el('span', {class: 'key'}, mark, ' ' + text);
+  const legend = el('div', {class: 'legend muted', id: 'plan-legend'},
+    key(swatch(el('rect', {class: 'room', x: 0, y: 0, width: 1, height: 1, fill: '#9fd99a'})),
+        'a room\'s floor as scanned, a colour per room; white gaps are where the scan has no floor (holes, seams between fragments, floor it never saw)'),
+    key(swatch(el('line', {class: 'wall', x1: 0, y1: 0.5, x2: 1, y2: 0.5, 'stroke-width': 0.25})),
+        'walls'),
+    key(swatch(el('rect', {class: 'object', x: 0.1, y: 0.1, width: 0.8, height: 0.8,
+                           fill: '#3a7bd5', stroke: '#3a7bd5', 'stroke-width': 0.12})),
+        'an object\'s footprint (its oriented box), a colour per object; a label that would cover another is hidden, hover names it'),
+    key(swatch(el('line', {class: 'heading', x1: 0.35, y1: 0.65, x2: 0.95, y2: 0.2, 'stroke-width': 0.12}),
+               el('circle', {class: 'camera', cx: 0.35, cy: 0.65, r: 0.28})),
+        'a panorama and its heading'));
   return [el('h1', {}, `${p.building}: floor ${p.number}`),
           el('div', {class: 'toolbar'}, floors, el('span', {class: 'muted'},
-            ' wheel: zoom · drag: pan · click a room, object or camera')), svg];
+            ' wheel: zoom · drag: pan · click a room, object or camera')), svg, legend];
 }
 
 // Paints uncompressed COCO counts (column-major runs from background) into RGBA `data`.
