@@ -269,6 +269,28 @@ TEST_F(ExportTest, TheDatasetLoaderSeesWhatTheQueryLayerSays) {
   EXPECT_NE(bad.err.find("'image.id': expected"), std::string::npos) << bad.err;
 }
 
+// The amodal datasets' layouts, read as their loaders do (tests/data/amodal_check.py): KINS-2020's
+// keys with polygons close to the masks, COCO-Amodal's regions in depth order with their
+// visible and invisible masks and depth constraints.
+TEST_F(ExportTest, AmodalFilesLoadAsKinsAndCocoaLoadersRead) {
+  TempDir out;
+  ExportOptions o;
+  o.views = {"panoramas", "sample:2,size=160"};
+  o.formats = {"kins", "cocoa", "coco", "json"};
+  o.split = "train=0.5,test=0.5";
+  const ExportResult r = Export({Db()}, out.path(), o);
+  const auto check = testing::RunCommand(
+      "/usr/bin/python3 " + ShellQuote(std::string(SG3D_SOURCE_DIR) + "/tests/data/amodal_check.py") +
+      " " + ShellQuote(out.path()) + " train test");
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  EXPECT_EQ(check.out, "ok\n") << check.err;
+  for (const char* format : {"kins", "cocoa"}) {
+    EXPECT_TRUE(std::any_of(r.notes.begin(), r.notes.end(), [&](const std::string& n) {
+      return n.rfind(std::string(format) + ": ", 0) == 0;
+    })) << format;
+  }
+}
+
 // SGG-Benchmark's COCO layout and RelTR's files, read as their loaders read them
 // (tests/data/relation_coco_check.py): each image's boxes, classes and relationships are its
 // JSON record's; a split RelTR does not know is refused.
@@ -889,7 +911,7 @@ TEST_F(ExportTest, AThrowAwayWriterRunsEndToEnd) {
   ExportOptions o;
   o.views = {"panoramas", "sample:1,size=96"};
   o.formats = {"json", "count"};
-  EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("unknown format 'count' (coco, sgg, json, sgg_coco, reltr)"),
+  EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("unknown format 'count' (coco, sgg, json, sgg_coco, reltr, kins, cocoa)"),
             std::string::npos);
   const ExportResult r = Export({Db()}, out.path(), o, formats);
   EXPECT_EQ(counted->ended, 1u);

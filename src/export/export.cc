@@ -47,6 +47,10 @@ const std::vector<ExportFormat>& DefaultExportFormats() {
        &MakeSggCocoWriter, nullptr, false},
       {"reltr", "RelTR's and EGTR's train/val/test.json and rel.json (reltr/)", &MakeRelTrWriter,
        [](const ExportOptions& o) { CheckLoaderSplits(o, "reltr"); }, false},
+      {"kins", "KINS-2020's amodal annotations (a_segm / i_segm polygons), one file per split (kins/)",
+       &MakeKinsWriter, nullptr, false},
+      {"cocoa", "COCO-Amodal's regions in depth order, one file per split (cocoa/)",
+       &MakeCocoaWriter, nullptr, false},
   };
   return formats;
 }

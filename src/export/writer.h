@@ -56,6 +56,8 @@ std::unique_ptr<ExportWriter> MakeSggWriter();
 std::unique_ptr<ExportWriter> MakeJsonWriter();
 std::unique_ptr<ExportWriter> MakeSggCocoWriter();  // sgg_coco_writer.cc
 std::unique_ptr<ExportWriter> MakeRelTrWriter();    // reltr_writer.cc
+std::unique_ptr<ExportWriter> MakeKinsWriter();     // amodal_writer.cc
+std::unique_ptr<ExportWriter> MakeCocoaWriter();    // amodal_writer.cc
 void CheckSggOptions(const ExportOptions& options);
 // Fails unless every --split name is train, val or test: the loaders of `format` know no other.
 void CheckLoaderSplits(const ExportOptions& options, const char* format);

@@ -1,0 +1,221 @@
+// The amodal datasets' layouts (docs/EXPORT.md, kins/ and cocoa/), with the images in
+// OUT/images:
+//  - kins: KINS-2020's annotation file per split (<split>.json: images, annotations,
+//    categories), each annotation with `a_segm` / `i_segm` (the amodal and visible masks as COCO
+//    polygon lists, the largest first: several loaders decode only the first), `a_bbox`,
+//    `i_bbox`, `a_area`, `i_area` and `ico_id`, its depth order in the view (1 nearest), as
+//    the KINS loaders of AIStron, BCNet and the amodal mmdetection forks read them through
+//    pycocotools' frPyObjects;
+//  - cocoa: COCO-Amodal's (the amodalAPI's `Amodal` class): one annotation per image with its
+//    `regions` in depth order, each with `segmentation` (one polygon, the amodal mask's
+//    largest part), `area`, `order`, `occlude_rate`, `name`, `isStuff` 0 and, for an occluded
+//    region, `visible_mask` and `invisible_mask` (compressed RLE), and `depth_constraint`
+//    ("i-j,...": region i occludes region j, by order).
+// A view's depth order comes from its "in front of" / "behind" relationships: an object's order
+// is one more than the number of objects in front of it, ties by object id.
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "export/writer.h"
+#include "util/file_whole.h"
+#include "util/rle.h"
+
+namespace sg3d {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Contours are traced on the mask enlarged kScale times (nearest), so that the polygon runs
+// 1 / (2 kScale) px inside the boundary pixels' outer edges rather than through their centres:
+// rasterised by pycocotools, the polygons give the masks back with IoU 0.999 (median on a demo
+// export of 320 px views, the worst 0.92; through the centres 0.95, and far less on small
+// objects).
+constexpr int kScale = 4;
+
+Rle ParseRle(const ExportJson& segmentation) {
+  return RleFromString(segmentation["counts"].get<std::string>(),
+                       segmentation["size"][0].get<int>(), segmentation["size"][1].get<int>());
+}
+
+// The mask's outer contours as COCO polygons [x0, y0, x1, y1, ...] in pixel coordinates (a
+// pixel's centre at +0.5), the largest (by enclosed area) first; holes are filled (a COCO
+// polygon list is a union). Empty for an empty mask.
+ExportJson Polygons(const Rle& rle) {
+  ExportJson out = ExportJson::array();
+  if (rle.Area() == 0) return out;
+  int x, y, w, h;
+  rle.BoundingBox(&x, &y, &w, &h);
+  std::vector<uint8_t> pixels = DecodeMask(rle);
+  const cv::Mat mask(rle.height, rle.width, CV_8U, pixels.data());
+  // The box with a pixel of margin, so that contours close inside it.
+  cv::Mat roi = cv::Mat::zeros(h + 2, w + 2, CV_8U);
+  mask(cv::Rect(x, y, w, h)).copyTo(roi(cv::Rect(1, 1, w, h)));
+  cv::Mat big;
+  cv::resize(roi, big, cv::Size(), kScale, kScale, cv::INTER_NEAREST);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(big, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  std::vector<std::pair<double, size_t>> by_area;
+  for (size_t k = 0; k < contours.size(); ++k) {
+    if (contours[k].size() >= 3) by_area.emplace_back(-cv::contourArea(contours[k]), k);
+  }
+  std::sort(by_area.begin(), by_area.end());
+  for (const auto& [area, k] : by_area) {
+    ExportJson poly = ExportJson::array();
+    for (const cv::Point& p : contours[k]) {
+      poly.push_back(x - 1 + (p.x + 0.5) / kScale);
+      poly.push_back(y - 1 + (p.y + 0.5) / kScale);
+    }
+    out.push_back(std::move(poly));
+  }
+  return out;
+}
+
+// Depth order per annotation index (1 nearest), from the view's front / behind relationships.
+std::vector<int> DepthOrder(const ExportView& view) {
+  std::map<int64_t, size_t> index;
+  for (const ExportJson& a : *view.objects) index[a["object_id"].get<int64_t>()] = index.size();
+  std::vector<int> in_front(index.size(), 0);
+  for (const ExportJson& r : *view.relationships) {
+    const size_t s = index.at(r["subject"].get<int64_t>()),
+                 o = index.at(r["object"].get<int64_t>());
+    if (r["predicate"] == "in front of") ++in_front[o];
+    if (r["predicate"] == "behind") ++in_front[s];
+  }
+  std::vector<size_t> rank(index.size());
+  for (size_t k = 0; k < rank.size(); ++k) rank[k] = k;
+  std::stable_sort(rank.begin(), rank.end(),
+                   [&](size_t a, size_t b) { return in_front[a] < in_front[b]; });
+  std::vector<int> order(index.size());
+  for (size_t k = 0; k < rank.size(); ++k) order[rank[k]] = static_cast<int>(k) + 1;
+  return order;
+}
+
+// One COCO-like file per split: images, annotations (one record per the writer's unit) and
+// categories.
+class AmodalWriter : public ExportWriter {
+ public:
+  explicit AmodalWriter(const char* folder) : folder_(folder) {}
+  void Begin(const ExportBegin& begin) override {
+    begin_ = &begin;
+    fs::create_directories(begin.out / folder_);
+    images_ = std::make_unique<Spools>(begin.spool, folder_ + "_images");
+    annotations_ = std::make_unique<Spools>(begin.spool, folder_ + "_annotations");
+  }
+  void View(const ExportView& view) override {
+    (*images_)[view.split].Add(*view.image);
+    Annotate(view, DepthOrder(view), (*annotations_)[view.split]);
+  }
+  void End(ExportResult* result) override {
+    for (const std::string& split : begin_->splits) {
+      if (!images_->has(split)) continue;
+      WriteFileWhole((begin_->out / folder_ / (split + ".json")).string(), [&](std::ostream& o) {
+        o << "{\"images\":[";
+        (*images_)[split].CopyAsArray(o);
+        o << "],\"annotations\":[";
+        (*annotations_)[split].CopyAsArray(o);
+        o << "],\"categories\":" << begin_->categories.dump() << "}\n";
+      });
+    }
+    result->notes.push_back(folder_ + ": " + (begin_->out / folder_).string() + "/<split>.json, " +
+                            Note());
+  }
+
+ protected:
+  virtual void Annotate(const ExportView& view, const std::vector<int>& order, Spool& out) = 0;
+  virtual std::string Note() const = 0;
+
+ private:
+  std::string folder_;
+  const ExportBegin* begin_ = nullptr;
+  std::unique_ptr<Spools> images_, annotations_;
+};
+
+class KinsWriter : public AmodalWriter {
+ public:
+  KinsWriter() : AmodalWriter("kins") {}
+
+ protected:
+  void Annotate(const ExportView& view, const std::vector<int>& order, Spool& out) override {
+    for (size_t k = 0; k < view.objects->size(); ++k) {
+      const ExportJson& a = (*view.objects)[k];
+      out.Add({{"id", a["id"]},
+               {"image_id", a["image_id"]},
+               {"category_id", a["category_id"]},
+               {"iscrowd", 0},
+               {"a_segm", Polygons(ParseRle(a["amodal_segmentation"]))},
+               {"i_segm", Polygons(ParseRle(a["segmentation"]))},
+               {"a_bbox", a["amodal_bbox"]},
+               {"i_bbox", a["bbox"]},
+               {"a_area", a["amodal_area"]},
+               {"i_area", a["area"]},
+               {"ico_id", order[k]},
+               {"object_id", a["object_id"]},
+               {"occluded_fraction", a["occluded_fraction"]}});
+    }
+  }
+  std::string Note() const override {
+    return "KINS-2020's keys (a_segm / i_segm polygons, a_bbox, i_bbox, a_area, i_area, ico_id)";
+  }
+};
+
+class CocoaWriter : public AmodalWriter {
+ public:
+  CocoaWriter() : AmodalWriter("cocoa") {}
+
+ protected:
+  void Annotate(const ExportView& view, const std::vector<int>& order, Spool& out) override {
+    std::vector<size_t> by_order(view.objects->size());
+    for (size_t k = 0; k < by_order.size(); ++k) by_order[order[k] - 1] = k;
+    ExportJson regions = ExportJson::array();
+    std::map<int64_t, int> order_of;  // object id → its region's order
+    for (size_t k : by_order) {
+      const ExportJson& a = (*view.objects)[k];
+      order_of[a["object_id"].get<int64_t>()] = order[k];
+      const Rle amodal = ParseRle(a["amodal_segmentation"]);
+      ExportJson polygons = Polygons(amodal);
+      ExportJson region = {{"segmentation", polygons.empty() ? ExportJson::array() : polygons[0]},
+                           {"area", a["amodal_area"]},
+                           {"order", order[k]},
+                           {"occlude_rate", a["occluded_fraction"]},
+                           {"name", a["class"]},
+                           {"isStuff", 0},
+                           {"category_id", a["category_id"]},
+                           {"object_id", a["object_id"]}};
+      if (a["area"].get<int64_t>() < a["amodal_area"].get<int64_t>()) {
+        // The hidden part: amodal pixels that are not visible.
+        std::vector<uint8_t> hidden = DecodeMask(amodal);
+        const std::vector<uint8_t> visible = DecodeMask(ParseRle(a["segmentation"]));
+        for (size_t p = 0; p < hidden.size(); ++p) hidden[p] = hidden[p] && !visible[p];
+        region["visible_mask"] = a["segmentation"];
+        region["invisible_mask"] = {
+            {"size", a["segmentation"]["size"]},
+            {"counts", RleToString(EncodeMask(hidden.data(), amodal.height, amodal.width))}};
+      }
+      regions.push_back(std::move(region));
+    }
+    std::string constraints;
+    for (const ExportJson& r : *view.relationships) {
+      if (r["predicate"] != "occludes") continue;
+      constraints += (constraints.empty() ? "" : ",") +
+                     std::to_string(order_of.at(r["subject"].get<int64_t>())) + "-" +
+                     std::to_string(order_of.at(r["object"].get<int64_t>()));
+    }
+    out.Add({{"id", (*view.image)["id"]},
+             {"image_id", (*view.image)["id"]},
+             {"regions", std::move(regions)},
+             {"depth_constraint", constraints},
+             {"size", by_order.size()}});
+  }
+  std::string Note() const override {
+    return "COCO-Amodal's regions (one annotation per image, regions in depth order)";
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<ExportWriter> MakeKinsWriter() { return std::make_unique<KinsWriter>(); }
+std::unique_ptr<ExportWriter> MakeCocoaWriter() { return std::make_unique<CocoaWriter>(); }
+
+}  // namespace sg3d
