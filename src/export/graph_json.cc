@@ -1,6 +1,13 @@
 #include "export/graph_json.h"
 
+#include <algorithm>
+#include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "db/database.h"
 #include "rooms/category.h"
