@@ -236,7 +236,7 @@ TEST_F(Serve, EachObjectHasItsVerificationView) {
   auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
   db::Statement objects = db->Prepare(
       "SELECT object_id, (SELECT camera_id FROM pano_instance q WHERE q.object_id = p.object_id "
-      "AND q.stage = 'project' ORDER BY q.area DESC LIMIT 1) FROM pano_instance p "
+      "AND q.stage = 'project' ORDER BY q.area DESC, q.camera_id LIMIT 1) FROM pano_instance p "
       "WHERE stage = 'project' AND object_id IS NOT NULL GROUP BY object_id");
   size_t n = 0, filled = 0;
   while (objects.Step()) {
@@ -257,6 +257,18 @@ TEST_F(Serve, EachObjectHasItsVerificationView) {
   EXPECT_GE(static_cast<double>(filled) / n, 0.8) << filled << " of " << n;
   const json missing = s.Get("/api/objects/999999/crop", 404);
   EXPECT_NE(missing["error"].get<std::string>().find("in no panorama"), std::string::npos);
+  // A ground truth (synth's gt.db) has true instances, not project ones: its objects have their
+  // views too, from the panorama where the true instance is largest, as the export frames them.
+  const std::string truth = *dir_ / "truth.db";
+  fs::copy_file(*dir_ / "scan/gt.db", truth, fs::copy_options::overwrite_existing);
+  Running t(truth, false);
+  auto gt = db::Database::Open(truth, db::Database::Mode::kReadOnly);
+  db::Statement best = gt->Prepare(
+      "SELECT object_id, camera_id FROM pano_instance WHERE stage = 'ground_truth' "
+      "ORDER BY area DESC, camera_id LIMIT 1");
+  ASSERT_TRUE(best.Step());
+  const json v = t.Get("/api/objects/" + std::to_string(best.Int(0)) + "/crop?size=160");
+  EXPECT_EQ(v["camera"], best.Int(1));
 }
 
 TEST_F(Serve, EditsGoThroughSetAreRecordedAndUndone) {
