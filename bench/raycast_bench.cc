@@ -129,7 +129,8 @@ void BM_RenderPanorama(benchmark::State& state) {
   World& w = TheWorld();
   const RaycastScene scene(w.building.builder.mesh());
   for (auto _ : state) {
-    auto r = synth::RenderPanorama(w.building, scene, w.building.cameras[0].pose, 2048);
+    auto r = synth::RenderImage(w.building, scene, w.building.cameras[0].pose,
+                                EquirectangularModel(2048, 1024));
     benchmark::DoNotOptimize(r.bgr.data());
   }
 }

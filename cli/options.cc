@@ -38,6 +38,20 @@ void AddSynthOptions(CLI::App& app, SynthOptions* o) {
   app.add_option("--max-cameras-per-room", o->max_cameras_per_room)->capture_default_str();
   app.add_flag("!--no-mirror", o->mirror, "leave out the bathroom mirror");
   app.add_flag("!--no-picture", o->picture, "leave out the framed picture");
+  app.add_option("--walk", o->walk_frames,
+                 "also render a walk of N posed pinhole frames (frames/; docs/SYNTH.md)")
+      ->capture_default_str();
+  app.add_option("--walk-width", o->walk_width, "the walk's frame width, px")->capture_default_str();
+  app.add_option("--walk-height", o->walk_height, "the walk's frame height, px")
+      ->capture_default_str();
+  app.add_option("--walk-fov", o->walk_fov, "the walk's horizontal field of view, degrees")
+      ->capture_default_str();
+  app.add_option("--walk-k1", o->walk_k1, "the walk lens's radial distortion k1 (OpenCV's)")
+      ->capture_default_str();
+  app.add_option("--walk-k2", o->walk_k2, "the walk lens's radial distortion k2")
+      ->capture_default_str();
+  app.add_flag("!--no-panoramas", o->panoramas,
+               "write no panoramas: the walk's frames are the scan's only cameras");
 }
 
 SynthResult SynthesizeWithTruth(const std::string& dir, const SynthOptions& o) {
@@ -48,8 +62,10 @@ SynthResult SynthesizeWithTruth(const std::string& dir, const SynthOptions& o) {
 }
 
 void PrintSynth(const std::string& dir, const SynthResult& r) {
-  std::printf("synthesised %s: %zu floor(s), %zu rooms, %zu objects, %zu panoramas, %zu faces\n",
-              dir.c_str(), r.floors, r.rooms, r.objects, r.panoramas, r.faces);
+  std::printf(
+      "synthesised %s: %zu floor(s), %zu rooms, %zu objects, %zu panoramas, %zu images, %zu "
+      "faces\n",
+      dir.c_str(), r.floors, r.rooms, r.objects, r.panoramas, r.images, r.faces);
   std::printf("ground truth: %s\n", r.gt_db.c_str());
 }
 
@@ -94,6 +110,10 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
   app.add_option("--frames", o->frame.frame_set,
                  "frame set: paper225, ring24, cube6 or yaw:pitch:fov[:size],... (default: "
                  "paper225, the paper's; ring24 with --detector centernet)");
+  app.add_option("--image-frames", o->frame.image_frames,
+                 "a posed pinhole image's frames: whole (the image itself, resized to the "
+                 "detector's input) or tiles:S (S x S tiles at the image's own resolution)")
+      ->default_str("whole");
   // The real detector's default frames: ring24 keeps paper225's AP at a tenth of its passes
   // (docs/BENCHMARKS.md); an explicit --frames always wins.
   app.parse_complete_callback([&app, o] {

@@ -84,13 +84,15 @@ Eigen::Quaterniond FromForward(Eigen::Vector3d f, double roll_deg) {
 }  // namespace
 
 std::string CameraSpec::Key() const {
-  char buf[512];
+  char buf[768];
   const auto& p = world_from_camera.position;
   const auto& q = world_from_camera.rotation;
+  const Distortion& d = distortion;
   std::snprintf(buf, sizeof buf,
-                "%s %d %d %.17g %.17g %.17g %.17g | %.17g %.17g %.17g | %.17g %.17g %.17g %.17g",
+                "%s %d %d %.17g %.17g %.17g %.17g | %.17g %.17g %.17g | %.17g %.17g %.17g %.17g"
+                " | %.17g %.17g %.17g %.17g %.17g",
                 panorama ? "equirectangular" : "pinhole", width, height, fx, fy, cx, cy, p.x(),
-                p.y(), p.z(), q.w(), q.x(), q.y(), q.z());
+                p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), d.k1, d.k2, d.p1, d.p2, d.k3);
   return buf;
 }
 
@@ -108,6 +110,15 @@ CameraSpec StoredCamera(db::Database& db, int64_t id) {
     c.fy = s.Double(4);
     c.cx = s.Double(5);
     c.cy = s.Double(6);
+    if (db.SchemaVersion() >= 11) {  // the lens (migration 11)
+      db::Statement l = db.Prepare(sql::kQueryCameraLens);
+      l.BindAll(id);
+      if (l.Step()) {
+        c.distortion = {l.OptDouble(0).value_or(0), l.OptDouble(1).value_or(0),
+                        l.OptDouble(2).value_or(0), l.OptDouble(3).value_or(0),
+                        l.OptDouble(4).value_or(0)};
+      }
+    }
   }
   c.world_from_camera = db::PoseColumns(s, 7);
   if (db.SchemaVersion() >= 5) {  // a refined pose, where the project stage made one
@@ -133,6 +144,7 @@ CameraSpec FrameCamera(const Pose& world_from_pano, const Eigen::Matrix3d& pano_
       Eigen::Quaterniond(world_from_pano.rotation.toRotationMatrix() * pano_from_frame).normalized();
   spec.width = m.width(), spec.height = m.height();
   spec.fx = m.fx(), spec.fy = m.fy(), spec.cx = m.cx(), spec.cy = m.cy();
+  spec.distortion = m.distortion();
   return spec;
 }
 
@@ -208,6 +220,14 @@ CameraSpec CameraFromJson(const std::string& text) {
       c.cx = Number(k, "cx", at);
       c.cy = Number(k, "cy", at);
       if (!(c.fx > 0 && c.fy > 0)) Bad("intrinsics", "fx, fy > 0", k);
+      Distortion& d = c.distortion;
+      for (auto [key, value] :
+           {std::pair{"k1", &d.k1}, {"k2", &d.k2}, {"p1", &d.p1}, {"p2", &d.p2}, {"k3", &d.k3}}) {
+        if (k.contains(key)) *value = Number(k, key, at);
+      }
+      for (double v : {d.k1, d.k2, d.p1, d.p2, d.k3}) {
+        if (!(std::abs(v) <= 100)) Bad("intrinsics", "distortion coefficients within ±100", k);
+      }
     } else {
       const double fov = j.contains("fov") ? Number(j, "fov") : 90.0;
       if (!(fov > 0 && fov < 180)) Bad("fov", "degrees in (0, 180)", j["fov"]);

@@ -22,10 +22,11 @@ struct CameraSpec {
   bool panorama = false;  // equirectangular (W = 2H) or pinhole
   int width = 0, height = 0;
   double fx = 0, fy = 0, cx = 0, cy = 0;  // pinhole intrinsics, pixels
+  Distortion distortion;                  // pinhole lens distortion (OpenCV's k1 k2 p1 p2 k3)
   std::optional<int64_t> camera_id;       // a stored camera's id
   // Canonical text of the camera: equal specs give equal keys (the cache's key).
   std::string Key() const;
-  PinholeModel Pinhole() const { return {width, height, fx, fy, cx, cy}; }
+  PinholeModel Pinhole() const { return {width, height, fx, fy, cx, cy, distortion}; }
   EquirectangularModel Panorama() const { return {width, height}; }
 };
 
@@ -46,7 +47,8 @@ CameraSpec FrameCamera(const Pose& world_from_pano, const Eigen::Matrix3d& pano_
 //    "yaw": deg, "pitch": deg, "roll": deg      -- or "look_at": [x, y, z] (+ "roll"),
 //                                               -- or "rotation": [w, x, y, z]
 //    "projection": "pinhole" | "equirectangular",
-//    "fov": deg (pinhole, horizontal; default 90) or "intrinsics": {fx, fy, cx, cy},
+//    "fov": deg (pinhole, horizontal; default 90) or "intrinsics": {fx, fy, cx, cy}
+//                                                   (+ optional k1, k2, p1, p2, k3),
 //    "width": px, "height": px}
 // Fails with a message naming the field and what was expected.
 CameraSpec CameraFromJson(const std::string& text);

@@ -4,6 +4,10 @@
 SELECT projection, width, height, fx, fy, cx, cy, px, py, pz, qw, qx, qy, qz
 FROM camera WHERE id = ?1;
 
+-- name: query_camera_lens
+-- A pinhole camera's lens distortion (schema 11 on); NULL: none.
+SELECT k1, k2, p1, p2, k3 FROM camera WHERE id = ?1;
+
 -- name: query_camera_refined
 -- The pose the project stage refined against the mesh (schema 5 on), which its back-projected
 -- instances were cast from.

@@ -117,9 +117,11 @@ CREATE TABLE camera (
   px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL,
   qw REAL NOT NULL, qx REAL NOT NULL, qy REAL NOT NULL, qz REAL NOT NULL,
   image_path     TEXT,                  -- absolute path of the image when ingested
-  image_checksum TEXT,                  -- FNV-1a 64 of the image file, hex
+  image_checksum TEXT, k1 REAL, k2 REAL, p1 REAL, p2 REAL, k3 REAL,                  -- FNV-1a 64 of the image file, hex
   UNIQUE (building_id, name)
 );
+-- k1 k2 p1 p2 k3: a pinhole camera's lens distortion, OpenCV's model (migration 11); NULL:
+-- none.
 
 -- Geometry -----------------------------------------------------------------------------------
 
@@ -159,7 +161,9 @@ CREATE TABLE frame (
   pitch     REAL NOT NULL,          -- degrees, > 0 looks up
   fov       REAL NOT NULL,          -- degrees, horizontal = vertical
   size      INTEGER NOT NULL CHECK (size > 0)
-);
+, tile_x INTEGER, tile_y INTEGER, tile_width INTEGER, tile_height INTEGER);
+-- tile_*: a frame of a pinhole camera is this sub-image of the camera's own image, in its
+-- pixels (migration 11); NULL for a frame sampled from a panorama.
 CREATE INDEX frame_camera ON frame(camera_id);
 
 -- Pieces the project stage kept out of the graph, and refined panorama poses (migration 5).

@@ -213,5 +213,58 @@ TEST(Aggregate, PoleFramesAggregate) {
   EXPECT_GT(IoU(r.instances[0].mask, world, 1), 0.9);
 }
 
+// A pinhole image's tiles: each detection's mask lands where its tile sits in the image, two
+// overlapping tiles' detections of one thing make one instance, and an instance touching the
+// left and right edges is two things (a pinhole image has no seam).
+TEST(Aggregate, TilesOfAPinholeImageLandInPlaceAndDoNotWrap) {
+  const int w = 96, h = 40;
+  const PinholeModel cam(w, h, 50, 50, 48, 20);
+  const std::vector<FrameSpec> tiles = ImageTiles(cam, "tiles:64");  // x0 = 0 and 32
+  ASSERT_EQ(tiles.size(), 2u);
+  auto block = [&](const FrameSpec& t, int x0, int x1, const std::string& cls) {
+    std::vector<uint8_t> m(static_cast<size_t>(t.Width()) * t.Height(), 0);
+    for (int y = 10; y < 30; ++y) {
+      for (int x = x0 - t.tile->x0; x < x1 - t.tile->x0; ++x) {
+        if (x >= 0 && x < t.Width()) m[static_cast<size_t>(y) * t.Width() + x] = 1;
+      }
+    }
+    Detection d;
+    d.cls = cls;
+    d.score = 0.9;
+    d.mask = EncodeMask(m.data(), t.Height(), t.Width());
+    int bx, by, bw, bh;
+    d.mask->BoundingBox(&bx, &by, &bw, &bh);
+    d.bbox_x = bx, d.bbox_y = by, d.bbox_w = bw, d.bbox_h = bh;
+    return d;
+  };
+  std::vector<FrameDetections> frames(2);
+  frames[0].spec = tiles[0];
+  frames[1].spec = tiles[1];
+  // A couch over image columns 40..56, seen by both tiles; chairs at both edges of the image.
+  frames[0].detections = {block(tiles[0], 40, 56, "couch"), block(tiles[0], 0, 6, "chair")};
+  frames[1].detections = {block(tiles[1], 40, 56, "couch"), block(tiles[1], 90, 96, "chair")};
+  const PanoramaAggregation r = AggregatePanorama(w, h, frames, {}, /*wraps=*/false);
+  std::map<std::string, int> count;
+  for (const PanoInstanceResult& i : r.instances) {
+    ++count[i.cls];
+    int bx, by, bw, bh;
+    i.mask.BoundingBox(&bx, &by, &bw, &bh);
+    EXPECT_EQ(by, 10);
+    EXPECT_EQ(bh, 20);
+    if (i.cls == "couch") {
+      EXPECT_EQ(bx, 40);  // image columns, not tile columns
+      EXPECT_EQ(bw, 16);
+      EXPECT_EQ(i.frames, 2);
+    }
+  }
+  EXPECT_EQ(count["couch"], 1);
+  EXPECT_EQ(count["chair"], 2);
+  // The same detections on a panorama of that size would join the chairs across the seam.
+  const PanoramaAggregation wrapped = AggregatePanorama(w, h, frames, {}, /*wraps=*/true);
+  size_t chairs = 0;
+  for (const PanoInstanceResult& i : wrapped.instances) chairs += i.cls == "chair";
+  EXPECT_EQ(chairs, 1u);
+}
+
 }  // namespace
 }  // namespace sg3d

@@ -418,5 +418,66 @@ TEST(CrashSafety, ShellReadersDuringABuildNeverFail) {
   EXPECT_EQ(r.out.find("reads=0 "), std::string::npos) << r.out;
 }
 
+// A walk of posed pinhole frames through a lens with barrel distortion, and no panorama at
+// all, builds end to end: every image is a frame, the graph counts the building's objects, its
+// mesh AP is no worse than the panorama build's of the same building, and the query layer's view of each
+// pinhole camera is the project stage's back-projection, pixel for pixel.
+TEST(PinholeWalk, BuildsScoresAsThePanoramaBuildAndAgreesWithTheQueryLayer) {
+  TempDir dir;
+  const std::string walk = dir / "walk", pano = dir / "pano";
+  auto Count = [](const std::string& db, const std::string& sql) {
+    auto d = db::Database::Open(db, db::Database::Mode::kReadOnly);
+    return testing::Int(*d, sql);
+  };
+  auto r = RunSg3d("synth --out " + walk +
+                   " --seed 4 --rooms 2 --walk 80 --walk-width 320 --walk-height 240 "
+                   "--walk-k1 -0.12 --walk-k2 0.02 --no-panoramas");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(walk + "/pano"));
+  ASSERT_EQ(RunSg3d("synth --out " + pano + " --seed 4 --rooms 2 --pano-width 512").exit_code, 0);
+  for (const std::string& s : {walk, pano}) {
+    r = RunSg3d("build " + s + " --db " + s + ".db");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  auto eval = [&](const std::string& s) {
+    auto e = RunSg3d("eval --gt " + s + "/gt.db --pred " + s + ".db --json");
+    EXPECT_EQ(e.exit_code, 0) << e.err;
+    return json::parse(e.out);
+  };
+  const json w = eval(walk), p = eval(pano);
+  EXPECT_GE(w["counts"]["F1"].get<double>(), 0.9);
+  // No worse on the mesh than the panoramas (on this small building it is better: 80 frames
+  // see more of each object than 3 panoramas of 512 px do).
+  EXPECT_GE(w["mesh"]["AP"].get<double>(), p["mesh"]["AP"].get<double>() - 0.05);
+  EXPECT_EQ(w["panorama"]["images"], 80);  // scored per image
+
+  const std::string db = walk + ".db";
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM camera WHERE projection = 'pinhole' "
+                                "AND k1 = -0.12 AND k2 = 0.02"),
+            80);
+  EXPECT_EQ(Count(db, "SELECT count(*) FROM frame WHERE frame_set = 'image' AND "
+                                "tile_x = 0 AND tile_y = 0 AND tile_width = 320 AND "
+                                "tile_height = 240"),
+            80);
+  // visibility(camera) against the project stage's instances of that camera.
+  r = RunSg3d("sql " + db +
+              " \"SELECT count(*) AS n, sum(p.area = v.visible_pixels) AS same FROM pano_instance p "
+              "JOIN visibility(p.camera_id) v ON v.object_id = p.object_id "
+              "WHERE p.stage = 'project' AND p.camera_id % 10 = 0\" --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json agree = json::parse(r.out);
+  EXPECT_GT(agree[0]["n"].get<int>(), 10);
+  EXPECT_EQ(agree[0]["same"], agree[0]["n"]) << r.out;
+
+  // Tiles at the image's own resolution: six 128-px tiles an image, aggregated in place.
+  r = RunSg3d("build --db " + dir / "tiles.db" + " " + walk +
+              " --until aggregate --image-frames tiles:128");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Count(dir / "tiles.db", "SELECT count(*) FROM frame"), 480);
+  EXPECT_GT(Count(dir / "tiles.db",
+                            "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"),
+            80);
+}
+
 }  // namespace
 }  // namespace sg3d

@@ -114,5 +114,64 @@ TEST(FrameSampler, ColourIsBilinearAndWrapsAtTheSeam) {
   EXPECT_LT(frame.at(17, 10, 0), 40);
 }
 
+// A pinhole camera's frames are tiles of its own image: as few as cover it, evenly overlapped,
+// the first at 0 and the last flush with the edge, each with the camera's lens moved.
+TEST(ImageTiles, CoverTheImageEvenly) {
+  const PinholeModel cam(640, 480, 500, 500, 320, 240, Distortion{-0.2, 0, 0, 0, 0});
+  const std::vector<FrameSpec> whole = ImageTiles(cam, "whole");
+  ASSERT_EQ(whole.size(), 1u);
+  EXPECT_EQ(whole[0].Width(), 640);
+  EXPECT_EQ(whole[0].Height(), 480);
+  EXPECT_EQ(whole[0].Suffix(), "x0_y0_w640_h480");
+  EXPECT_TRUE(whole[0].PanoFromFrame().isIdentity());
+  const std::vector<FrameSpec> tiles = ImageTiles(cam, "tiles:256");
+  ASSERT_EQ(tiles.size(), 6u);  // ⌈640/256⌉ = 3 across, ⌈480/256⌉ = 2 down
+  std::set<int> xs, ys;
+  for (const FrameSpec& t : tiles) {
+    ASSERT_TRUE(t.tile);
+    EXPECT_EQ(t.Width(), 256);
+    EXPECT_EQ(t.Height(), 256);
+    xs.insert(t.tile->x0);
+    ys.insert(t.tile->y0);
+    // Tile pixel → image pixel, and the same ray through the tile's lens as the camera's.
+    const Eigen::Vector2d p = FramePixelToPanorama(t, 640, 480, 7.5, 9.5);
+    EXPECT_DOUBLE_EQ(p.x(), t.tile->x0 + 7.5);
+    EXPECT_DOUBLE_EQ(p.y(), t.tile->y0 + 9.5);
+    EXPECT_NEAR((t.Model().PixelToRay(7.5, 9.5) - cam.PixelToRay(p.x(), p.y())).norm(), 0, 1e-12);
+  }
+  EXPECT_EQ(xs, (std::set<int>{0, 192, 384}));
+  EXPECT_EQ(ys, (std::set<int>{0, 224}));
+  // A tile wider than the image is the image's width.
+  EXPECT_EQ(ImageTiles(cam, "tiles:1024").size(), 1u);
+  EXPECT_EQ(ImageTiles(cam, "tiles:1024")[0].Width(), 640);
+  EXPECT_THROW(ImageTiles(cam, "tiles:8"), Error);
+  EXPECT_THROW(ImageTiles(cam, "tiles:25x"), Error);
+  EXPECT_THROW(ImageTiles(cam, "halves"), Error);
+}
+
+TEST(FrameSampler, ATileIsACropOfTheImage) {
+  const PinholeModel cam(40, 30, 30, 30, 20, 15);
+  Image8 image;
+  image.Resize(40, 30, 3);
+  for (size_t i = 0; i < image.data.size(); ++i) image.data[i] = static_cast<uint8_t>(i * 7);
+  FrameSampler sampler(40, 30);
+  const std::vector<FrameSpec> tiles = ImageTiles(cam, "tiles:32");
+  ASSERT_EQ(tiles.size(), 2u);  // 40 wide: two 32-wide tiles at 0 and 8; 30 high: one
+  sampler.Prepare(tiles);
+  sampler.SetPanorama(image);
+  Image8 out;
+  sampler.SampleColor(tiles[1], &out);
+  ASSERT_EQ(out.width, 32);
+  ASSERT_EQ(out.height, 30);
+  for (int y = 0; y < 30; ++y) {
+    for (int x = 0; x < 32; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(out.data[(static_cast<size_t>(y) * 32 + x) * 3 + c],
+                  image.data[(static_cast<size_t>(y) * 40 + x + 8) * 3 + c]);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sg3d

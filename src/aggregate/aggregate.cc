@@ -73,19 +73,30 @@ struct FlatDetection {
 // visited once, none is skipped, whatever the frame's resolution).
 std::vector<uint32_t> CoveredPixels(int w, int h, const PanoTables& t, const FrameSpec& spec,
                                     const Detection& d) {
-  const int s = spec.size;
+  const int s = spec.size, fw = spec.Width(), fh = spec.Height();
   std::vector<uint8_t> mask;
   if (d.mask) {
     mask = DecodeMask(*d.mask);
   } else {
-    mask.assign(static_cast<size_t>(s) * s, 0);
-    for (int y = std::max(0, int(d.bbox_y)); y < std::min(s, int(std::ceil(d.bbox_y + d.bbox_h)));
+    mask.assign(static_cast<size_t>(fw) * fh, 0);
+    for (int y = std::max(0, int(d.bbox_y)); y < std::min(fh, int(std::ceil(d.bbox_y + d.bbox_h)));
          ++y) {
-      for (int x = std::max(0, int(d.bbox_x)); x < std::min(s, int(std::ceil(d.bbox_x + d.bbox_w)));
-           ++x) {
-        mask[static_cast<size_t>(y) * s + x] = 1;
+      for (int x = std::max(0, int(d.bbox_x));
+           x < std::min(fw, int(std::ceil(d.bbox_x + d.bbox_w))); ++x) {
+        mask[static_cast<size_t>(y) * fw + x] = 1;
       }
     }
+  }
+  if (spec.tile) {  // a tile of the camera's own image: the mask's pixels, moved
+    std::vector<uint32_t> out;
+    for (int y = 0; y < fh; ++y) {
+      for (int x = 0; x < fw; ++x) {
+        if (!mask[static_cast<size_t>(y) * fw + x]) continue;
+        const int px = x + spec.tile->x0, py = y + spec.tile->y0;
+        if (px < w && py < h) out.push_back(static_cast<uint32_t>(static_cast<size_t>(py) * w + px));
+      }
+    }
+    return out;
   }
   // Panorama region: the image of the box boundary, unwrapped in longitude; the whole width if
   // the box holds a pole.
@@ -154,7 +165,7 @@ std::vector<uint32_t> CoveredPixels(int w, int h, const PanoTables& t, const Fra
 }  // namespace
 
 PanoramaAggregation AggregatePanorama(int w, int h, const std::vector<FrameDetections>& frames,
-                                      const AggregationOptions& options) {
+                                      const AggregationOptions& options, bool wraps) {
   options.Check();
   const size_t n = static_cast<size_t>(w) * h;
   const PanoTables tables(w, h);
@@ -163,12 +174,11 @@ PanoramaAggregation AggregatePanorama(int w, int h, const std::vector<FrameDetec
 
   std::vector<FlatDetection> dets;
   for (size_t f = 0; f < frames.size(); ++f) {
-    const int s = frames[f].spec.size;
+    const double cx = frames[f].spec.Width() / 2.0, cy = frames[f].spec.Height() / 2.0;
     result.outcomes[f].resize(frames[f].detections.size());
     for (size_t i = 0; i < frames[f].detections.size(); ++i) {
       const Detection& d = frames[f].detections[i];
-      const double dist =
-          std::hypot(d.bbox_x + d.bbox_w / 2 - s / 2.0, d.bbox_y + d.bbox_h / 2 - s / 2.0);
+      const double dist = std::hypot(d.bbox_x + d.bbox_w / 2 - cx, d.bbox_y + d.bbox_h / 2 - cy);
       const double weight = options.weighting == "score" ? d.score : d.score / std::max(dist, 1.0);
       dets.push_back({f, i, d.cls, d.score, weight, {}});
     }
@@ -233,12 +243,13 @@ PanoramaAggregation AggregatePanorama(int w, int h, const std::vector<FrameDetec
       const uint16_t c = painted[p];
       if (!c) continue;
       const int left = (x + w - 1) % w;
-      if (painted[static_cast<size_t>(y) * w + left] == c) {
+      if ((wraps || x > 0) && painted[static_cast<size_t>(y) * w + left] == c) {
         sets.Union(static_cast<uint32_t>(p),
                    static_cast<uint32_t>(static_cast<size_t>(y) * w + left));
       }
       if (y == 0) continue;
       for (int dx : {-1, 0, 1}) {
+        if (!wraps && (x + dx < 0 || x + dx >= w)) continue;
         const size_t q = static_cast<size_t>(y - 1) * w + (x + dx + w) % w;
         if (painted[q] == c) sets.Union(static_cast<uint32_t>(p), static_cast<uint32_t>(q));
       }

@@ -48,8 +48,10 @@ struct PanoramaAggregation {
   std::vector<std::vector<DetectionOutcome>> outcomes;  // per frame, per detection
 };
 
+// `wraps`: the image is a panorama, whose left and right edges meet (instances join across
+// the seam); false for a pinhole camera's image, whose frames are tiles of it.
 PanoramaAggregation AggregatePanorama(int pano_width, int pano_height,
                                       const std::vector<FrameDetections>& frames,
-                                      const AggregationOptions& options);
+                                      const AggregationOptions& options, bool wraps = true);
 
 }  // namespace sg3d

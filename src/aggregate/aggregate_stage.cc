@@ -17,12 +17,13 @@ AggregateResult RunAggregate(db::StageScope& scope, const AggregateOptions& opti
   db::Statement insert = db.Prepare(sql::kInsertAggregateInstance);
   db::Statement update = db.Prepare(sql::kUpdateDetectionOutcome);
   size_t frames_seen = 0;
-  for (const db::PanoramaRow& pano : db::ReadPanoramas(db)) {
+  size_t images = 0;
+  for (const db::PanoramaRow& pano : db::ReadCameraImages(db)) {
     const int64_t camera = pano.id;
     const int w = pano.width, h = pano.height;
     std::vector<FrameDetections> frames;
     std::vector<std::vector<int64_t>> ids;
-    for (const FrameRow& row : frame_reader.Of(camera)) {
+    for (const FrameRow& row : frame_reader.Of(pano)) {
       ++frames_seen;
       FrameDetections fd;
       fd.spec = row.spec;
@@ -38,7 +39,7 @@ AggregateResult RunAggregate(db::StageScope& scope, const AggregateOptions& opti
         d.bbox_h = dets_of.Double(6);
         if (!dets_of.IsNull(7)) {
           try {
-            d.mask = RleFromString(dets_of.Text(7), fd.spec.size, fd.spec.size);
+            d.mask = RleFromString(dets_of.Text(7), fd.spec.Height(), fd.spec.Width());
           } catch (const Error& e) {
             Fail(db.path(), ": detection ", dets_of.Int(0), ": mask_rle: ", e.what());
           }
@@ -49,8 +50,9 @@ AggregateResult RunAggregate(db::StageScope& scope, const AggregateOptions& opti
       frames.push_back(std::move(fd));
     }
     if (frames.empty()) continue;
-    ++result.panoramas;
-    const PanoramaAggregation agg = AggregatePanorama(w, h, frames, options.aggregation);
+    ++(pano.pinhole ? images : result.panoramas);
+    const PanoramaAggregation agg =
+        AggregatePanorama(w, h, frames, options.aggregation, !pano.pinhole);
     std::vector<int64_t> instance_ids;
     for (const PanoInstanceResult& inst : agg.instances) {
       int x, y, bw, bh;
@@ -72,9 +74,10 @@ AggregateResult RunAggregate(db::StageScope& scope, const AggregateOptions& opti
   }
   if (frames_seen == 0) Fail(db.path(), ": no frames to aggregate (run frame and detect first)");
   scope.Commit(options.ToJson(), static_cast<int64_t>(result.instances),
-               std::to_string(result.instances) + " panorama instances from " +
+               std::to_string(result.instances) + " camera instances from " +
                    std::to_string(result.detections) + " detections on " +
-                   std::to_string(result.panoramas) + " panoramas");
+                   std::to_string(result.panoramas) + " panoramas" +
+                   (images ? " and " + std::to_string(images) + " images" : ""));
   return result;
 }
 

@@ -59,10 +59,14 @@ void CheckImage(const Scan& scan, const ScanCamera& cam, const char* list, size_
 void InsertCamera(db::Statement& insert, int64_t building_id, const ScanCamera& cam) {
   const bool pinhole = cam.intrinsics.has_value();
   double fov_h = 360.0, fov_v = 180.0;
-  std::optional<double> fx, fy, cx, cy;
+  std::optional<double> fx, fy, cx, cy, k1, k2, p1, p2, k3;
   if (pinhole) {
     const auto& k = *cam.intrinsics;
-    const PinholeModel model(cam.width, cam.height, k.fx, k.fy, k.cx, k.cy);
+    const PinholeModel model = k.Model(cam.width, cam.height);
+    if (k.distortion.Any()) {
+      k1 = k.distortion.k1, k2 = k.distortion.k2, p1 = k.distortion.p1;
+      p2 = k.distortion.p2, k3 = k.distortion.k3;
+    }
     fov_h = model.FovX() * 180.0 / M_PI;
     fov_v = model.FovY() * 180.0 / M_PI;
     fx = k.fx;
@@ -74,7 +78,8 @@ void InsertCamera(db::Statement& insert, int64_t building_id, const ScanCamera& 
   insert.Run(building_id, cam.name, pinhole ? "pinhole" : "equirectangular", cam.width, cam.height,
              fx, fy, cx, cy, fov_h, fov_v, p.position.x(), p.position.y(), p.position.z(),
              p.rotation.w(), p.rotation.x(), p.rotation.y(), p.rotation.z(),
-             std::filesystem::absolute(cam.path).string(), FileChecksum(cam.path));
+             std::filesystem::absolute(cam.path).string(), FileChecksum(cam.path), k1, k2, p1, p2,
+             k3);
 }
 
 }  // namespace

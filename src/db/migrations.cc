@@ -19,6 +19,7 @@ const std::vector<Migration>& Migrations() {
       {8, "merge", sql::k0008Merge},
       {9, "object_relation", sql::k0009ObjectRelation},
       {10, "support_and_boxes", sql::k0010SupportAndBoxes},
+      {11, "pinhole_cameras", sql::k0011PinholeCameras},
   };
   return migrations;
 }

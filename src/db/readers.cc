@@ -22,9 +22,18 @@ BuildingRow ReadBuilding(Database& db) {
   return {s.Int(0), s.Text(1), s.Text(2), s.Text(3)};
 }
 
-std::vector<PanoramaRow> ReadPanoramas(Database& db) {
+CameraModel PanoramaRow::Model() const {
+  if (pinhole) return *pinhole;
+  return EquirectangularModel(width, height);
+}
+
+namespace {
+
+std::vector<PanoramaRow> ReadCameraRows(Database& db, bool every_camera) {
   std::vector<PanoramaRow> out;
-  Statement s = db.Prepare(sql::kReadPanoramas);
+  Statement s = db.Prepare(!every_camera               ? sql::kReadPanoramas
+                           : db.SchemaVersion() >= 11 ? sql::kReadCameras
+                                                      : sql::kReadCamerasBeforeLenses);
   while (s.Step()) {
     PanoramaRow p;
     p.id = s.Int(0);
@@ -34,6 +43,20 @@ std::vector<PanoramaRow> ReadPanoramas(Database& db) {
     p.image_path = s.Text(4);
     p.world_from_camera = PoseColumns(s, 5);
     p.image_checksum = s.Text(12);
+    if (every_camera && s.Text(13) == "pinhole") {
+      auto value = [&](int column) {
+        const std::optional<double> v = s.OptDouble(column);
+        if (!v) Fail(db.path(), ": camera ", p.id, ": pinhole camera without intrinsics");
+        return *v;
+      };
+      Distortion d;
+      d.k1 = s.OptDouble(18).value_or(0);
+      d.k2 = s.OptDouble(19).value_or(0);
+      d.p1 = s.OptDouble(20).value_or(0);
+      d.p2 = s.OptDouble(21).value_or(0);
+      d.k3 = s.OptDouble(22).value_or(0);
+      p.pinhole = PinholeModel(p.width, p.height, value(14), value(15), value(16), value(17), d);
+    }
     out.push_back(std::move(p));
   }
   if (db.SchemaVersion() >= 5) {
@@ -47,6 +70,12 @@ std::vector<PanoramaRow> ReadPanoramas(Database& db) {
   }
   return out;
 }
+
+}  // namespace
+
+std::vector<PanoramaRow> ReadPanoramas(Database& db) { return ReadCameraRows(db, false); }
+
+std::vector<PanoramaRow> ReadCameraImages(Database& db) { return ReadCameraRows(db, true); }
 
 InstanceReader::InstanceReader(Database& db)
     : db_(db), statement_(db.Prepare(sql::kReadInstances)) {}

@@ -29,7 +29,8 @@ BuildingRow ReadBuilding(Database& db);
 // every command and SQL function that takes a camera. Fails naming the database and the text.
 int64_t FindCamera(Database& db, const std::string& id_or_name);
 
-// An equirectangular camera (width = 2 × height) with its registered pose.
+// A camera with its image and registered pose: an equirectangular panorama (width = 2 ×
+// height), or a posed pinhole image (`pinhole` set) where ReadCameraImages read it.
 struct PanoramaRow {
   int64_t id = 0;
   std::string name;
@@ -39,10 +40,15 @@ struct PanoramaRow {
   Pose world_from_camera;      // world frame, metres
   // The pose the project stage refined against the mesh (camera_pose_refined), if it did.
   std::optional<Pose> refined;
+  std::optional<PinholeModel> pinhole;  // its lens; none for a panorama
+  CameraModel Model() const;           // the image's projection
 };
 
 // Every panorama, by id.
 std::vector<PanoramaRow> ReadPanoramas(Database& db);
+// Every camera, panoramas and pinhole images alike, by id: what the pipeline's stages frame,
+// detect on, aggregate, cast and score.
+std::vector<PanoramaRow> ReadCameraImages(Database& db);
 
 // A pano_instance row with its mask decoded over its panorama.
 struct InstanceRow {

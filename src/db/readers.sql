@@ -14,6 +14,18 @@ SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz,
        coalesce(image_checksum, '') FROM camera
 WHERE projection = 'equirectangular' ORDER BY id;
 
+-- name: read_cameras
+-- Every camera the pipeline frames: panoramas and posed pinhole images (schema 11 on).
+SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz,
+       coalesce(image_checksum, ''), projection, fx, fy, cx, cy, k1, k2, p1, p2, k3 FROM camera
+ORDER BY id;
+
+-- name: read_cameras_before_lenses
+-- The same before schema 11, which added the lens distortion.
+SELECT id, name, width, height, image_path, px, py, pz, qw, qx, qy, qz,
+       coalesce(image_checksum, ''), projection, fx, fy, cx, cy, NULL, NULL, NULL, NULL, NULL
+FROM camera ORDER BY id;
+
 -- name: read_refined_poses
 -- Schema 5 on (readers.cc checks the version first).
 SELECT camera_id, px, py, pz, qw, qx, qy, qz FROM camera_pose_refined;

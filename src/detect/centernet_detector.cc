@@ -102,7 +102,7 @@ std::vector<Eigen::Vector3d> SurfaceAround(const RaycastScene& scene, const Pose
   const PinholeModel model = spec.Model();
   std::vector<Ray> rays;
   auto add = [&](double x, double y) {
-    if (x < 0 || y < 0 || x >= spec.size || y >= spec.size) return;  // outside the frame
+    if (x < 0 || y < 0 || x >= spec.Width() || y >= spec.Height()) return;  // outside the frame
     Ray r;
     r.origin = pose.position.cast<float>();
     r.direction = (world_from_frame * model.PixelToRay(x, y)).cast<float>();
@@ -156,11 +156,11 @@ std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
                                   std::vector<Eigen::Vector3d>* points,
                                   const std::vector<bool>* structure, bool* only_structure) {
   if (only_structure) *only_structure = false;
-  const int s = spec.size;
+  const int fw = spec.Width(), fh = spec.Height();
   const int x0 = std::max(0, static_cast<int>(box.bbox_x));
   const int y0 = std::max(0, static_cast<int>(box.bbox_y));
-  const int x1 = std::min(s, static_cast<int>(std::ceil(box.bbox_x + box.bbox_w)));
-  const int y1 = std::min(s, static_cast<int>(std::ceil(box.bbox_y + box.bbox_h)));
+  const int x1 = std::min(fw, static_cast<int>(std::ceil(box.bbox_x + box.bbox_w)));
+  const int y1 = std::min(fh, static_cast<int>(std::ceil(box.bbox_y + box.bbox_h)));
   if (x1 <= x0 || y1 <= y0) return std::nullopt;
   const Eigen::Matrix3d world_from_frame = pose.rotation.toRotationMatrix() * spec.PanoFromFrame();
   const PinholeModel model = spec.Model();
@@ -265,7 +265,7 @@ std::optional<Rle> DepthLayerMask(const RaycastScene& scene, const Pose& pose,
       points->push_back((rays[j].origin + hits[j].t * rays[j].direction).cast<double>());
     }
   }
-  return EncodeMaskRoi(m.data, x0, y0, m.cols, m.rows, s, s);
+  return EncodeMaskRoi(m.data, x0, y0, m.cols, m.rows, fh, fw);
 }
 
 std::unique_ptr<Detector> MakeCenterNetDetector(const CenterNetOptions& options, Mesh mesh) {

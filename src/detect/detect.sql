@@ -18,7 +18,7 @@ VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9);
 SELECT count(*) FROM frame;
 
 -- name: all_frames
-SELECT id, name, size FROM frame ORDER BY id;
+SELECT id, name, coalesce(tile_width, size), coalesce(tile_height, size) FROM frame ORDER BY id;
 
 -- name: all_classes
 SELECT id, name FROM class ORDER BY id;

@@ -118,7 +118,9 @@ std::unique_ptr<Detector> MakeDetector(db::Database& db, const DetectOptions& o)
   if (o.detector.rfind("import:", 0) == 0) {
     std::map<int64_t, ImportFrame> frames;
     db::Statement f = db.Prepare(sql::kAllFrames);
-    while (f.Step()) frames[f.Int(0)] = {f.Text(1), static_cast<int>(f.Int(2))};
+    while (f.Step()) {
+      frames[f.Int(0)] = {f.Text(1), static_cast<int>(f.Int(2)), static_cast<int>(f.Int(3))};
+    }
     std::map<int, std::string> classes;
     db::Statement c = db.Prepare(sql::kAllClasses);
     while (c.Step()) classes[static_cast<int>(c.Int(0))] = c.Text(1);
@@ -164,11 +166,11 @@ DetectResult RunDetect(db::StageScope& scope, const DetectOptions& options) {
   db::Statement count = db.Prepare(sql::kDetectFrameCount);
   count.Step();
   Progress progress("detect", "frames", static_cast<size_t>(count.Int(0)));
-  // The panoramas that have frames, with their frames.
+  // The cameras (panoramas and pinhole images) that have frames, with their frames.
   std::vector<db::PanoramaRow> panoramas;
   std::vector<std::vector<FrameRow>> frames_of;
-  for (db::PanoramaRow& pano : db::ReadPanoramas(db)) {
-    std::vector<FrameRow> frames = frame_reader.Of(pano.id);
+  for (db::PanoramaRow& pano : db::ReadCameraImages(db)) {
+    std::vector<FrameRow> frames = frame_reader.Of(pano);
     if (frames.empty()) continue;
     panoramas.push_back(std::move(pano));
     frames_of.push_back(std::move(frames));

@@ -30,8 +30,8 @@ size_t ExportFrames(db::Database& db, const std::string& out_dir,
   }
   size_t written = 0;
   FrameReader frame_reader(db);
-  for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
-    const std::vector<FrameRow> items = frame_reader.Of(p.id);
+  for (const db::PanoramaRow& p : db::ReadCameraImages(db)) {
+    const std::vector<FrameRow> items = frame_reader.Of(p);
     if (items.empty()) continue;
     // Frame names become file names inside out_dir: ingest refuses such camera names, and a
     // database edited by hand must not write elsewhere either.
@@ -57,8 +57,8 @@ size_t ExportFrames(db::Database& db, const std::string& out_dir,
     for (const FrameRow& it : items) {
       index["images"].push_back({{"id", it.id},
                                  {"file_name", it.name + ".jpg"},
-                                 {"width", it.spec.size},
-                                 {"height", it.spec.size},
+                                 {"width", it.spec.Width()},
+                                 {"height", it.spec.Height()},
                                  {"camera", p.name},
                                  {"yaw", it.spec.yaw_deg},
                                  {"pitch", it.spec.pitch_deg},

@@ -77,7 +77,7 @@ class ImportDetector : public Detector {
       if (!e.contains("score") || !e["score"].is_number()) Fail(where, ".score: expected a number");
       d.score = e["score"].get<double>();
       if (!(d.score >= 0 && d.score <= 1)) Fail(where, ".score: expected a value in [0, 1]");
-      const int s = frame->size;
+      const int fw = frame->width, fh = frame->height;
       if (!e.contains("bbox") || !e["bbox"].is_array() || e["bbox"].size() != 4) {
         Fail(where, ".bbox: expected [x, y, w, h]");
       }
@@ -89,12 +89,12 @@ class ImportDetector : public Detector {
       d.bbox_w = e["bbox"][2].get<double>();
       d.bbox_h = e["bbox"][3].get<double>();
       if (d.bbox_w <= 0 || d.bbox_h <= 0 || d.bbox_x < -1 || d.bbox_y < -1 ||
-          d.bbox_x + d.bbox_w > s + 1 || d.bbox_y + d.bbox_h > s + 1) {
+          d.bbox_x + d.bbox_w > fw + 1 || d.bbox_y + d.bbox_h > fh + 1) {
         Fail(where, ".bbox: [", d.bbox_x, ", ", d.bbox_y, ", ", d.bbox_w, ", ", d.bbox_h,
-             "] is not inside the ", s, "x", s, " frame");
+             "] is not inside the ", fw, "x", fh, " frame");
       }
       if (e.contains("segmentation") && !e["segmentation"].is_null()) {
-        d.mask = ParseMask(e["segmentation"], s, where + ".segmentation");
+        d.mask = ParseMask(e["segmentation"], fw, fh, where + ".segmentation");
       }
       by_frame_[frame->name].push_back(std::move(d));
     }
@@ -109,7 +109,8 @@ class ImportDetector : public Detector {
   }
 
  private:
-  static Rle ParseMask(const Json& seg, int s, const std::string& where) {
+  static Rle ParseMask(const Json& seg, int fw, int fh, const std::string& where) {
+    const int64_t n = int64_t{fw} * fh;
     if (seg.is_object()) {
       if (!seg.contains("size") || !seg["size"].is_array() || seg["size"].size() != 2 ||
           !seg["size"][0].is_number_integer() || !seg["size"][1].is_number_integer()) {
@@ -117,28 +118,28 @@ class ImportDetector : public Detector {
       }
       // Compared as 64-bit values: [4294968096, 800] read as int was 800 × 800.
       const int64_t h = seg["size"][0].get<int64_t>(), w = seg["size"][1].get<int64_t>();
-      if (h != s || w != s) {
-        Fail(where, ".size: [", h, ", ", w, "] but the frame is ", s, "x", s);
+      if (h != fh || w != fw) {
+        Fail(where, ".size: [", h, ", ", w, "] but the frame is ", fw, "x", fh);
       }
       if (!seg.contains("counts")) Fail(where, ".counts: missing");
       const Json& c = seg["counts"];
       try {
-        if (c.is_string()) return RleFromString(c.get<std::string>(), s, s);
+        if (c.is_string()) return RleFromString(c.get<std::string>(), fh, fw);
         if (c.is_array()) {
-          Rle rle{s, s, {}};
+          Rle rle{fh, fw, {}};
           uint64_t total = 0;
           for (const auto& v : c) {
             // One run is at most the frame; a larger one (4294967306 read as uint32 was 10) is
             // refused before it can wrap.
             if (!v.is_number_integer() || v.get<int64_t>() < 0 ||
-                v.get<int64_t>() > int64_t{s} * s) {
-              Fail("counts must be integers in [0, ", int64_t{s} * s, "], got ", v.dump());
+                v.get<int64_t>() > n) {
+              Fail("counts must be integers in [0, ", n, "], got ", v.dump());
             }
             rle.counts.push_back(static_cast<uint32_t>(v.get<int64_t>()));
             total += rle.counts.back();
           }
-          if (total != static_cast<uint64_t>(s) * s) {
-            Fail("counts sum to ", total, ", expected ", static_cast<uint64_t>(s) * s);
+          if (total != static_cast<uint64_t>(n)) {
+            Fail("counts sum to ", total, ", expected ", n);
           }
           return rle;
         }
@@ -148,7 +149,7 @@ class ImportDetector : public Detector {
       Fail(where, ".counts: expected an RLE string or a list of run lengths");
     }
     if (seg.is_array()) {
-      cv::Mat m = cv::Mat::zeros(s, s, CV_8U);
+      cv::Mat m = cv::Mat::zeros(fh, fw, CV_8U);
       std::vector<std::vector<cv::Point>> polys;
       for (const auto& poly : seg) {
         if (!poly.is_array() || poly.size() < 6 || poly.size() % 2) {
@@ -161,8 +162,8 @@ class ImportDetector : public Detector {
           }
           // Within a frame's width of the frame: ±1e300 became a full-frame mask after 7 s.
           const double x = poly[k].get<double>(), y = poly[k + 1].get<double>();
-          if (!(std::abs(x) <= 2.0 * s && std::abs(y) <= 2.0 * s)) {
-            Fail(where, ": polygon point (", x, ", ", y, ") is far outside the ", s, "x", s,
+          if (!(std::abs(x) <= 2.0 * fw && std::abs(y) <= 2.0 * fh)) {
+            Fail(where, ": polygon point (", x, ", ", y, ") is far outside the ", fw, "x", fh,
                  " frame");
           }
           pts.emplace_back(cvRound(poly[k].get<double>()), cvRound(poly[k + 1].get<double>()));
@@ -170,7 +171,7 @@ class ImportDetector : public Detector {
         polys.push_back(pts);
       }
       cv::fillPoly(m, polys, cv::Scalar(1));
-      return EncodeMask(m.data, s, s);
+      return EncodeMask(m.data, fh, fw);
     }
     Fail(where, ": expected an RLE object or a list of polygons");
   }

@@ -23,7 +23,7 @@ namespace sg3d {
 
 struct ImportFrame {
   std::string name;  // frame.name; its exported file is name + ".jpg"
-  int size = 0;
+  int width = 0, height = 0;  // pixels
 };
 
 // frames: frame id → frame; classes: COCO category id → class name.

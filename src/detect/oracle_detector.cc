@@ -177,7 +177,7 @@ class OracleDetector : public Detector {
 
   std::vector<Detection> Detect(const FrameInput& frame) const override {
     const FrameSpec& spec = frame.spec;
-    const int s = spec.size;
+    const int fw = spec.Width(), fh = spec.Height();
     LabelImage f;
     sampler_->SampleLabels(spec, &f);
     Fnv1a64 h;
@@ -188,16 +188,16 @@ class OracleDetector : public Detector {
 
     // Area and bounding box of every label in the frame, in one pass.
     std::map<uint32_t, LabelBox> area;
-    for (int y = 0; y < s; ++y) {
-      const uint32_t* row = &f.data[static_cast<size_t>(y) * s];
-      for (int x = 0; x < s; ++x) {
+    for (int y = 0; y < fh; ++y) {
+      const uint32_t* row = &f.data[static_cast<size_t>(y) * fw];
+      for (int x = 0; x < fw; ++x) {
         if (row[x]) area[row[x]].Add(x, y);
       }
     }
     std::vector<Detection> out;
     const Eigen::Matrix3f frame_from_pano = spec.PanoFromFrame().transpose().cast<float>();
     const PinholeModel model = spec.Model();
-    const double frame_area = static_cast<double>(s) * s;
+    const double frame_area = static_cast<double>(fw) * fh;
     for (const auto& [label, box] : area) {
       const Target& t = targets_[label - 1];
       if (box.pixels < options_.min_area_fraction * frame_area) continue;  // too small
@@ -209,7 +209,7 @@ class OracleDetector : public Detector {
         if (MaskOf(f, label, box, &rng, &d)) out.push_back(d);
         continue;
       }
-      const double tau = Truncation(t, frame_from_pano, model, s);
+      const double tau = Truncation(t, frame_from_pano, model, fw, fh);
       if (rng.Chance(options_.miss_base + options_.miss_truncation * tau)) continue;
       Detection d;
       d.cls = t.cls;
@@ -217,8 +217,8 @@ class OracleDetector : public Detector {
         d.cls = Confuse(t.cls, &rng);
       }
       if (!MaskOf(f, label, box, &rng, &d)) continue;
-      const double cx = d.bbox_x + d.bbox_w / 2 - s / 2.0, cy = d.bbox_y + d.bbox_h / 2 - s / 2.0;
-      const double r = std::hypot(cx, cy) / (s / 2.0 * std::sqrt(2.0));
+      const double cx = d.bbox_x + d.bbox_w / 2 - fw / 2.0, cy = d.bbox_y + d.bbox_h / 2 - fh / 2.0;
+      const double r = std::hypot(cx, cy) / (std::hypot(fw, fh) / 2.0);
       d.score =
           std::clamp(options_.score_max - options_.score_center_penalty * r -
                          options_.score_truncation_penalty * tau + rng.Normal(options_.score_noise),
@@ -232,12 +232,12 @@ class OracleDetector : public Detector {
       Detection d;
       d.cls = IndoorClasses()[rng.Int(0, static_cast<int>(IndoorClasses().size()) - 1)];
       d.score = rng.Uniform(0.55, 0.9);
-      const int w = rng.Int(s / 10, s / 3), hh = rng.Int(s / 10, s / 3);
-      const int x = rng.Int(0, s - w), y = rng.Int(0, s - hh);
-      cv::Mat m = cv::Mat::zeros(s, s, CV_8U);
+      const int w = rng.Int(fw / 10, fw / 3), hh = rng.Int(fh / 10, fh / 3);
+      const int x = rng.Int(0, fw - w), y = rng.Int(0, fh - hh);
+      cv::Mat m = cv::Mat::zeros(fh, fw, CV_8U);
       cv::ellipse(m, cv::Point(x + w / 2, y + hh / 2), cv::Size(w / 2, hh / 2), 0, 0, 360,
                   cv::Scalar(1), cv::FILLED);
-      d.mask = EncodeMask(m.data, s, s);
+      d.mask = EncodeMask(m.data, fh, fw);
       d.bbox_x = x;
       d.bbox_y = y;
       d.bbox_w = w;
@@ -290,8 +290,7 @@ class OracleDetector : public Detector {
   // Distractor pixels: the first hit from the true pose is a mirror or picture face.
   void PaintDistractors(const Pose& truth) {
     std::vector<RayHit> hits(labels_.data.size());
-    mesh_scene_->FirstHitsImage(truth, EquirectangularModel(labels_.width, labels_.height),
-                                hits.data());
+    mesh_scene_->FirstHitsImage(truth, pano_.Model(), hits.data());
     const uint32_t base = static_cast<uint32_t>(targets_.size());
     for (const std::string& cls : distractor_classes_) targets_.push_back({cls, true, {}});
     for (size_t i = 0; i < hits.size(); ++i) {
@@ -303,7 +302,7 @@ class OracleDetector : public Detector {
 
   // Directions of every third pixel in each direction of each object, for truncation.
   void CollectSamples() {
-    const EquirectangularModel m(labels_.width, labels_.height);
+    const CameraModel m = pano_.Model();
     for (int y = 1; y < labels_.height; y += 3) {
       for (int x = 1; x < labels_.width; x += 3) {
         const uint32_t l = labels_.at(x, y);
@@ -315,16 +314,24 @@ class OracleDetector : public Detector {
   // Fraction of the object that the frame cuts off: its samples inside the frame against those
   // inside a frame twice as wide with the same focal length.
   double Truncation(const Target& t, const Eigen::Matrix3f& frame_from_pano,
-                    const PinholeModel& model, int s) const {
+                    const PinholeModel& model, int fw, int fh) const {
     size_t inside = 0, wide = 0;
+    const bool lens = model.distortion().Any();
     const float fx = static_cast<float>(model.fx()), cx = static_cast<float>(model.cx());
+    const float fy = static_cast<float>(model.fy()), cy = static_cast<float>(model.cy());
     for (const Eigen::Vector3f& d : t.samples) {
       const Eigen::Vector3f q = frame_from_pano * d;
       if (q.z() <= 0) continue;
-      const float x = fx * q.x() / q.z() + cx, y = fx * q.y() / q.z() + cx;
-      if (x >= -0.5f * s && x < 1.5f * s && y >= -0.5f * s && y < 1.5f * s) {
+      float x = fx * q.x() / q.z() + cx, y = fy * q.y() / q.z() + cy;
+      if (lens) {
+        Eigen::Vector2d p;
+        model.Project(q.cast<double>(), &p);
+        x = static_cast<float>(p.x());
+        y = static_cast<float>(p.y());
+      }
+      if (x >= -0.5f * fw && x < 1.5f * fw && y >= -0.5f * fh && y < 1.5f * fh) {
         ++wide;
-        if (x >= 0 && x < s && y >= 0 && y < s) ++inside;
+        if (x >= 0 && x < fw && y >= 0 && y < fh) ++inside;
       }
     }
     return wide == 0 ? 0.0 : 1.0 - static_cast<double>(inside) / wide;
@@ -345,14 +352,14 @@ class OracleDetector : public Detector {
   // grown by the noise radius, so its cost follows the object's size, not the frame's.
   bool MaskOf(const LabelImage& f, uint32_t label, const LabelBox& box, Random* rng,
               Detection* d) const {
-    const int s = f.width;
+    const int fw = f.width, fh = f.height;
     const int k = rng->Int(0, options_.boundary_noise_px);
     const int x0 = std::max(0, box.x0 - k), y0 = std::max(0, box.y0 - k);
-    const int x1 = std::min(s - 1, box.x1 + k), y1 = std::min(s - 1, box.y1 + k);
+    const int x1 = std::min(fw - 1, box.x1 + k), y1 = std::min(fh - 1, box.y1 + k);
     cv::Mat m(y1 - y0 + 1, x1 - x0 + 1, CV_8U);
     for (int y = y0; y <= y1; ++y) {
       uint8_t* dst = m.ptr<uint8_t>(y - y0);
-      const uint32_t* src = &f.data[static_cast<size_t>(y) * s];
+      const uint32_t* src = &f.data[static_cast<size_t>(y) * fw];
       for (int x = x0; x <= x1; ++x) dst[x - x0] = src[x] == label ? 1 : 0;
     }
     if (k > 0) {
@@ -365,7 +372,7 @@ class OracleDetector : public Detector {
     }
     const cv::Rect r = cv::boundingRect(m);
     if (r.area() == 0) return false;
-    d->mask = EncodeMaskRoi(m.data, x0, y0, m.cols, m.rows, s, s);
+    d->mask = EncodeMaskRoi(m.data, x0, y0, m.cols, m.rows, fh, fw);
     d->bbox_x = x0 + r.x;
     d->bbox_y = y0 + r.y;
     d->bbox_w = r.width;

@@ -81,8 +81,10 @@ std::pair<int64_t, int64_t> ApplySplit(db::Database& db, const Mesh& mesh,
 
   // The instances: the pixels that see a split face, from the pose the project stage used.
   std::map<int64_t, Pose> pose;
-  for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
+  std::map<int64_t, CameraModel> model;
+  for (const db::PanoramaRow& p : db::ReadCameraImages(db)) {
     pose[p.id] = p.refined ? *p.refined : p.world_from_camera;
+    model.emplace(p.id, p.Model());
   }
   std::vector<int> face_label(mesh.NumFaces(), -1);
   for (uint32_t f : moved) face_label[f] = 0;
@@ -109,10 +111,8 @@ std::pair<int64_t, int64_t> ApplySplit(db::Database& db, const Mesh& mesh,
   for (const Instance& i : instances) {
     auto it = seen.find(i.camera);
     if (it == seen.end()) {
-      SG3D_CHECK(pose.count(i.camera), "instance ", i.id, " of a camera that is no panorama");
-      it = seen.emplace(i.camera,
-                        scene.LabelImage(pose[i.camera], EquirectangularModel(i.width, i.height),
-                                         face_label))
+      SG3D_CHECK(pose.count(i.camera), "instance ", i.id, " of an unknown camera");
+      it = seen.emplace(i.camera, scene.LabelImage(pose[i.camera], model.at(i.camera), face_label))
                .first;
     }
     std::vector<uint8_t> stay = DecodeMask(RleFromString(i.rle, i.height, i.width));

@@ -110,9 +110,9 @@ CocoResult EvaluatePanoramas(db::Database& gt, db::Database& pred, const std::st
                              const std::optional<std::set<int64_t>>& accepted) {
   Masks m;
   std::map<std::string, db::PanoramaRow> pred_by_name;
-  for (db::PanoramaRow& p : db::ReadPanoramas(pred)) pred_by_name[p.name] = std::move(p);
+  for (db::PanoramaRow& p : db::ReadCameraImages(pred)) pred_by_name[p.name] = std::move(p);
   db::InstanceReader gt_instances(gt), pred_instances(pred);
-  for (const db::PanoramaRow& cam : db::ReadPanoramas(gt)) {
+  for (const db::PanoramaRow& cam : db::ReadCameraImages(gt)) {
     EvalImage im;
     std::vector<Rle> g, d;
     for (db::InstanceRow& i : gt_instances.Of(cam, "ground_truth")) {
@@ -149,13 +149,13 @@ double Median(std::vector<double> v) {
 
 std::optional<PoseEval> EvaluatePoses(db::Database& gt, db::Database& pred) {
   std::map<std::string, Pose> truth;
-  for (const db::PanoramaRow& p : db::ReadPanoramas(gt)) truth[p.name] = p.world_from_camera;
+  for (const db::PanoramaRow& p : db::ReadCameraImages(gt)) truth[p.name] = p.world_from_camera;
   std::vector<double> reg_deg, ref_deg, reg_m, ref_m;
   PoseEval e;
   auto deg = [](const Pose& a, const Pose& b) {
     return a.rotation.normalized().angularDistance(b.rotation.normalized()) * 180.0 / M_PI;
   };
-  for (const db::PanoramaRow& p : db::ReadPanoramas(pred)) {
+  for (const db::PanoramaRow& p : db::ReadCameraImages(pred)) {
     auto it = truth.find(p.name);
     if (!p.refined || it == truth.end()) continue;
     reg_deg.push_back(deg(p.world_from_camera, it->second));
@@ -196,14 +196,14 @@ void LoadObjects(db::Database& db, const char* source_a, const char* source_b,
   }
 }
 
-// Faces that some ground-truth panorama sees (first hits from the true poses).
+// Faces that some ground-truth camera sees (first hits from the true poses).
 std::vector<bool> ObservedFaces(db::Database& gt, const Mesh& mesh) {
   const RaycastScene scene(mesh);
   std::vector<bool> seen(mesh.NumFaces(), false);
   std::vector<RayHit> hits;
-  for (const db::PanoramaRow& p : db::ReadPanoramas(gt)) {
+  for (const db::PanoramaRow& p : db::ReadCameraImages(gt)) {
     hits.resize(static_cast<size_t>(p.width) * p.height);
-    scene.FirstHitsImage(p.world_from_camera, EquirectangularModel(p.width, p.height), hits.data());
+    scene.FirstHitsImage(p.world_from_camera, p.Model(), hits.data());
     for (const RayHit& hit : hits) {
       if (hit.face != kInvalidFace) seen[hit.face] = true;
     }

@@ -73,12 +73,12 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
   face_rows.Flush();
   result.objects = ids.size();
 
-  // What each panorama shows of the objects, cast from its pose (taken as true).
+  // What each camera (panorama or pinhole image) shows of the objects, cast from its pose
+  // (taken as true).
   const RaycastScene scene(mesh);
   db::Statement instance = db.Prepare(sql::kTruthInsertInstance);
-  for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
-    const std::vector<uint32_t> pixel =
-        scene.LabelImage(p.world_from_camera, EquirectangularModel(p.width, p.height), face_object);
+  for (const db::PanoramaRow& p : db::ReadCameraImages(db)) {
+    const std::vector<uint32_t> pixel = scene.LabelImage(p.world_from_camera, p.Model(), face_object);
     for (const auto& [label, rle] : EncodeLabels(pixel.data(), p.height, p.width)) {
       int x, y, w, h;
       rle.BoundingBox(&x, &y, &w, &h);
@@ -98,7 +98,7 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
       for (uint32_t f : faces) room_of_face[f] = room;
     }
     db::Statement place = db.Prepare(sql::kTruthCameraRoom);
-    for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
+    for (const db::PanoramaRow& p : db::ReadCameraImages(db)) {
       Ray down;
       down.origin = p.world_from_camera.position.cast<float>();
       down.direction = -Eigen::Vector3f::UnitZ();

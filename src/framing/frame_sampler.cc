@@ -20,6 +20,7 @@ Key KeyOf(const FrameSpec& s) { return {s.pitch_deg, s.fov_deg, s.size}; }
 }  // namespace
 
 Eigen::Vector2d FramePixelToPanorama(const FrameSpec& spec, int w, int h, double x, double y) {
+  if (spec.tile) return {x + spec.tile->x0, y + spec.tile->y0};
   const Eigen::Vector3d d = spec.PanoFromFrame() * spec.Model().PixelToRay(x, y);
   return EquirectangularModel(w, h).RayToPixel(d);
 }
@@ -35,6 +36,15 @@ struct FrameSampler::Impl {
   cv::Mat pano;                                     // doubled BGR
   cv::Mat labels;                                   // doubled, CV_32F (ids exact below 2^24)
   cv::Mat label_scratch;
+
+  // A tile's pixels in the bound (doubled, padded) images.
+  cv::Rect TileRect(const FrameSpec& spec) const {
+    const cv::Rect r(kPad + spec.tile->x0, spec.tile->y0, spec.Width(), spec.Height());
+    SG3D_CHECK(spec.tile->x0 >= 0 && spec.tile->y0 >= 0 && spec.tile->x0 + spec.Width() <= w &&
+                   spec.tile->y0 + spec.Height() <= h,
+               "tile outside the image");
+    return r;
+  }
 
   // The base map for the spec's (pitch, FoV, size), shifted by its yaw. The bound images hold
   // the panorama twice side by side (plus the seam pads), so a shift in [0, W) never wraps and
@@ -68,6 +78,7 @@ FrameSampler::~FrameSampler() = default;
 
 void FrameSampler::Prepare(const std::vector<FrameSpec>& specs) {
   for (const FrameSpec& s : specs) {
+    if (s.tile) continue;  // a tile is a crop: no map
     const Key key = KeyOf(s);
     if (impl_->maps.count(key)) continue;
     FrameSpec base = s;
@@ -105,6 +116,11 @@ void FrameSampler::SetLabels(const LabelImage& labels) {
 
 void FrameSampler::SampleColor(const FrameSpec& spec, Image8* out) const {
   SG3D_CHECK(!impl_->pano.empty(), "SetPanorama first");
+  if (spec.tile) {
+    out->Resize(spec.Width(), spec.Height(), 3);
+    impl_->pano(impl_->TileRect(spec)).copyTo(cv::Mat(spec.Height(), spec.Width(), CV_8UC3, out->data.data()));
+    return;
+  }
   thread_local cv::Mat mx;  // reused: fresh pages cost more than the remap here
   cv::Mat my;
   impl_->ShiftedMaps(spec, &mx, &my);
@@ -115,6 +131,12 @@ void FrameSampler::SampleColor(const FrameSpec& spec, Image8* out) const {
 
 void FrameSampler::SampleLabels(const FrameSpec& spec, LabelImage* out) const {
   SG3D_CHECK(!impl_->labels.empty(), "SetLabels first");
+  if (spec.tile) {
+    out->Resize(spec.Width(), spec.Height(), 1);
+    impl_->labels(impl_->TileRect(spec))
+        .convertTo(cv::Mat(spec.Height(), spec.Width(), CV_32S, out->data.data()), CV_32S);
+    return;
+  }
   thread_local cv::Mat mx, f;
   cv::Mat my;
   impl_->ShiftedMaps(spec, &mx, &my);

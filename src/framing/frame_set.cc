@@ -12,6 +12,10 @@ namespace sg3d {
 
 std::string FrameSpec::Suffix() const {
   char buf[96];
+  if (tile) {
+    std::snprintf(buf, sizeof buf, "x%d_y%d_w%d_h%d", tile->x0, tile->y0, Width(), Height());
+    return buf;
+  }
   std::snprintf(buf, sizeof buf, "y%g_p%g_f%g", yaw_deg, pitch_deg, fov_deg);
   std::string s = buf;
   if (size != 800) s += "_s" + std::to_string(size);
@@ -19,6 +23,7 @@ std::string FrameSpec::Suffix() const {
 }
 
 Eigen::Matrix3d FrameSpec::PanoFromFrame() const {
+  if (tile) return Eigen::Matrix3d::Identity();
   const double yaw = yaw_deg * M_PI / 180.0, pitch = pitch_deg * M_PI / 180.0;
   // Camera y points down: R_x(θ) takes z to (0, −sin θ, cos θ), so positive pitch looks up.
   Eigen::Matrix3d rx;
@@ -51,6 +56,48 @@ FrameSpec CropFrame(const Pose& pose, const Eigen::AlignedBox3d& box, int size) 
   f.fov_deg = std::clamp(
       2 * std::atan(1.2 * std::tan(std::min(half, 74.0) * M_PI / 180)) * 180 / M_PI, 10.0, 150.0);
   return f;
+}
+
+std::vector<FrameSpec> ImageTiles(const PinholeModel& camera, const std::string& rule) {
+  int side = 0;
+  if (rule == "whole") {
+    side = std::max(camera.width(), camera.height());
+  } else if (rule.rfind("tiles:", 0) == 0) {
+    try {
+      size_t used = 0;
+      side = std::stoi(rule.substr(6), &used);
+      if (used != rule.size() - 6) side = 0;
+    } catch (const std::exception&) {
+      side = 0;
+    }
+    if (side < 32 || side > 8192) {
+      Fail("--image-frames: tiles:S needs a side S of 32 to 8192 px, got '", rule.substr(6), "'");
+    }
+  } else {
+    Fail("--image-frames: expected whole or tiles:S, got '", rule, "'");
+  }
+  // Starts of n tiles of `len` over `extent`, the first at 0 and the last at the end.
+  auto starts = [](int extent, int len) {
+    if (extent <= len) return std::vector<int>{0};
+    const int n = (extent + len - 1) / len;
+    std::vector<int> out;
+    for (int i = 0; i < n; ++i) {
+      out.push_back(static_cast<int>(std::lround(static_cast<double>(extent - len) * i / (n - 1))));
+    }
+    return out;
+  };
+  const int tw = std::min(side, camera.width()), th = std::min(side, camera.height());
+  std::vector<FrameSpec> out;
+  for (int y0 : starts(camera.height(), th)) {
+    for (int x0 : starts(camera.width(), tw)) {
+      FrameSpec f;
+      f.tile = FrameSpec::Tile{x0, y0, camera.Crop(x0, y0, tw, th)};
+      f.size = tw;
+      f.fov_deg = f.tile->model.FovX() * 180 / M_PI;
+      out.push_back(f);
+    }
+  }
+  return out;
 }
 
 std::vector<FrameSpec> MakeFrameSet(const std::string& name) {

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,12 +21,33 @@ struct FrameSpec {
   double fov_deg = 90;
   int size = 800;
 
-  // "y-180_p-15_f75": unique within a set, and part of the frame's file name on export.
+  // A frame of a pinhole camera is a tile of the camera's own image, not a resampling: pixels
+  // [x0, x0 + width) × [y0, y0 + height) of it, through the camera's lens (`model`, the
+  // camera's model cropped: PinholeModel::Crop). Unset: a frame sampled from a panorama. The
+  // "panorama" of the functions below is then the camera's image.
+  struct Tile {
+    int x0 = 0, y0 = 0;
+    PinholeModel model{1, 1, 1, 1, 0, 0};
+  };
+  std::optional<Tile> tile;
+
+  int Width() const { return tile ? tile->model.width() : size; }
+  int Height() const { return tile ? tile->model.height() : size; }
+  // "y-180_p-15_f75" (a tile: "x0_y0_w640_h480"): unique within a set, and part of the
+  // frame's file name on export.
   std::string Suffix() const;
-  PinholeModel Model() const { return PinholeModel::FromFov(size, fov_deg * M_PI / 180.0); }
-  // Rotation taking frame-camera directions to panorama-camera directions: R_y(ψ) R_x(θ).
+  PinholeModel Model() const {
+    return tile ? tile->model : PinholeModel::FromFov(size, fov_deg * M_PI / 180.0);
+  }
+  // Rotation taking frame-camera directions to panorama-camera directions: R_y(ψ) R_x(θ);
+  // the identity for a tile.
   Eigen::Matrix3d PanoFromFrame() const;
 };
+
+// The frames of a pinhole camera's image: "whole" (one frame, the image itself) or
+// "tiles:S" (S × S tiles, overlapping evenly, as few as cover the image; an image side under
+// S gives one tile that wide). Throws sg3d::Error for anything else.
+std::vector<FrameSpec> ImageTiles(const PinholeModel& camera, const std::string& rule);
 
 // The paper's verification view of an object (§3.5): the frame of a panorama posed
 // `world_from_pano` centred on the object's box (world frame, m), wide enough for its whole box

@@ -1,11 +1,13 @@
-// Stage 2, frame: the frame set of every panorama as `frame` rows. Frames are
-// sampled in memory when a detector runs; `frame` rows name them and carry their parameters.
+// Stage 2, frame: the frame set of every panorama, and the frames of every posed pinhole
+// image (the image itself, whole or in tiles), as `frame` rows. Frames are sampled in memory
+// when a detector runs; `frame` rows name them and carry their parameters.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "db/readers.h"
 #include "db/stage_scope.h"
 #include "framing/frame_set.h"
 
@@ -13,6 +15,9 @@ namespace sg3d {
 
 struct FrameOptions {
   std::string frame_set = "paper225";  // paper225, cube6 or yaw:pitch:fov[:size],...
+  // A pinhole image's frames (framing/frame_set.h ImageTiles): "whole", or "tiles:S" where
+  // the detector should see the image at its own resolution in S × S pieces.
+  std::string image_frames = "whole";
   void Check() const;
   std::string ToJson() const;
   static FrameOptions FromJson(const std::string& text);  // ToJson's text back
@@ -20,6 +25,7 @@ struct FrameOptions {
 
 struct FrameResult {
   size_t panoramas = 0;
+  size_t images = 0;  // pinhole cameras
   size_t frames = 0;
 };
 
@@ -30,11 +36,12 @@ struct FrameRow {
   FrameSpec spec;
 };
 
-// Reads the frames of one camera at a time, with one prepared statement.
+// Reads the frames of one camera at a time, with one prepared statement. A pinhole camera's
+// frames are tiles of its image through its lens (`camera.pinhole`).
 class FrameReader {
  public:
   explicit FrameReader(db::Database& db);
-  std::vector<FrameRow> Of(int64_t camera_id);
+  std::vector<FrameRow> Of(const db::PanoramaRow& camera);
 
  private:
   db::Statement statement_;

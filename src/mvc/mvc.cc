@@ -262,7 +262,7 @@ std::vector<Observation> Observe(const Context& c, const std::vector<Pose>& pose
   for (size_t p = 0; p < c.panoramas.size(); ++p) {
     const MvcPanorama& pano = c.panoramas[p];
     hits.resize(static_cast<size_t>(pano.width) * pano.height);
-    c.scene.FirstHitsImage(poses[p], EquirectangularModel(pano.width, pano.height), hits.data());
+    c.scene.FirstHitsImage(poses[p], pano.Model(), hits.data());
     PaintInstances(pano, &pixel_instance);
     pairs.clear();
     for (size_t i = 0; i < hits.size(); ++i) {
@@ -696,13 +696,14 @@ struct PoseSample {
 // Samples for refining a panorama's pose: the pixels near an edge of either label image, the
 // mesh's (cast from the registered pose) or the panorama's (elsewhere a small change of pose
 // changes nothing), as 3D points with the class of the object they lie on.
-std::vector<PoseSample> EdgeSamples(const RaycastScene& scene, const Pose& registered, int width,
-                                    int height, const std::vector<int>& face_class,
+std::vector<PoseSample> EdgeSamples(const RaycastScene& scene, const Pose& registered,
+                                    const CameraModel& model, const std::vector<int>& face_class,
                                     const std::vector<int>& face_object,
                                     const std::vector<int>& pixel_class) {
+  const int width = model.width(), height = model.height();
   const size_t n = static_cast<size_t>(width) * height;
   SG3D_CHECK(pixel_class.size() == n, "pixel classes of another size");
-  const EquirectangularModel model(width, height);
+  const bool wraps = !model.is_pinhole();  // a panorama's right edge meets its left
   std::vector<RayHit> hits(n);
   scene.FirstHitsImage(registered, model, hits.data());
   SG3D_CHECK(face_class.size() == face_object.size(), "face classes and objects differ in size");
@@ -717,7 +718,8 @@ std::vector<PoseSample> EdgeSamples(const RaycastScene& scene, const Pose& regis
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const size_t i = static_cast<size_t>(y) * width + x;
-      const size_t r = static_cast<size_t>(y) * width + (x + 1) % width;
+      const size_t r = static_cast<size_t>(y) * width +
+                       (wraps ? (x + 1) % width : std::min(x + 1, width - 1));
       const size_t d = y + 1 < height ? i + width : i;
       edge[i] = mesh_class[i] != mesh_class[r] || mesh_class[i] != mesh_class[d] ||
                 pixel_class[i] != pixel_class[r] || pixel_class[i] != pixel_class[d];
@@ -744,12 +746,12 @@ std::vector<PoseSample> EdgeSamples(const RaycastScene& scene, const Pose& regis
   return samples;
 }
 
-MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width, int height,
+MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, const CameraModel& model,
                    const std::vector<int>& face_class, const std::vector<int>& face_object,
                    const std::vector<int>& pixel_class, const MvcOptions& options) {
-  const EquirectangularModel model(width, height);
+  const int width = model.width(), height = model.height();
   const std::vector<PoseSample> samples =
-      EdgeSamples(scene, registered, width, height, face_class, face_object, pixel_class);
+      EdgeSamples(scene, registered, model, face_class, face_object, pixel_class);
   MvcPose result;
   result.refined = registered;
   result.samples = samples.size();
@@ -769,7 +771,8 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width,
   }
   // Agreement of a pose: the share of samples whose pixel in the panorama shows their class.
   auto agrees = [&](const Eigen::Matrix3d& rt, const Pose& pose, const PoseSample& s) {
-    const Eigen::Vector2d px = model.RayToPixel(rt * (s.point - pose.position));
+    Eigen::Vector2d px;
+    if (!model.RayToPixel(rt * (s.point - pose.position), &px)) return false;  // out of view
     const int x = std::min(width - 1, std::max(0, static_cast<int>(px.x())));
     const int y = std::min(height - 1, std::max(0, static_cast<int>(px.y())));
     return pixel_class[static_cast<size_t>(y) * width + x] == s.cls;
@@ -902,8 +905,8 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
       }
       // Every round starts from the registered pose: the bound holds against it, and a round on
       // better objects need not undo the last one's mistakes.
-      result.poses[p] = RefinePose(c.scene, pano.world_from_camera, pano.width, pano.height,
-                                   face_class, face_object, pixel_class, options);
+      result.poses[p] = RefinePose(c.scene, pano.world_from_camera, pano.Model(), face_class,
+                                   face_object, pixel_class, options);
       poses[p] = result.poses[p].refined;
       if (progress) progress->Add();
     }
@@ -923,7 +926,7 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
   for (size_t p = 0; p < panoramas.size(); ++p) {
     const MvcPanorama& pano = panoramas[p];
     const std::vector<uint32_t> labels =
-        c.scene.LabelImage(poses[p], EquirectangularModel(pano.width, pano.height), face_object);
+        c.scene.LabelImage(poses[p], pano.Model(), face_object);
     for (auto& [label, rle] : EncodeLabels(labels.data(), pano.height, pano.width)) {
       result.projected[p].emplace_back(static_cast<int>(label) - 1, std::move(rle));
     }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,11 @@ struct MvcPanorama {
   Pose world_from_camera;
   int width = 0, height = 0;
   std::vector<MvcInstance> instances;
+  std::optional<PinholeModel> pinhole;  // a posed pinhole image's lens; none for a panorama
+  CameraModel Model() const {
+    if (pinhole) return *pinhole;
+    return EquirectangularModel(width, height);
+  }
 };
 
 struct MvcObject {
@@ -103,10 +109,11 @@ size_t MvcPasses(const MvcOptions& options);  // passes per panorama, as counted
 
 // One panorama's pose refined against objects on the mesh: face_class[f] is the class label
 // (1..K, 0 background) of face f and face_object[f] its object (−1 none); pixel_class[i] the
-// class label of panorama pixel i (its instance's class, 0 background), W × H row-major. A
-// bounded pattern search over the six pose parameters maximises the agreement of the two at
-// pixels near either's label edges (docs/MVC.md, "Pose refinement").
-MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, int width, int height,
+// class label of image pixel i (its instance's class, 0 background), W × H row-major, W × H
+// the model's (a panorama or a pinhole image). A bounded pattern search over the six pose
+// parameters maximises the agreement of the two at pixels near either's label edges
+// (docs/MVC.md, "Pose refinement").
+MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, const CameraModel& model,
                    const std::vector<int>& face_class, const std::vector<int>& face_object,
                    const std::vector<int>& pixel_class, const MvcOptions& options);
 

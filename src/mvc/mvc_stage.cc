@@ -28,10 +28,11 @@ ProjectInputs ReadProjectInputs(db::Database& db) {
   ProjectInputs in;
   db::InstanceReader reader(db);
   db::Statement frames_of = db.Prepare(sql::kInstanceFrames);
-  for (const db::PanoramaRow& row : db::ReadPanoramas(db)) {
+  for (const db::PanoramaRow& row : db::ReadCameraImages(db)) {
     MvcPanorama p;
     p.width = row.width;
     p.height = row.height;
+    p.pinhole = row.pinhole;
     p.world_from_camera = row.world_from_camera;
     std::map<int64_t, int> frames;
     frames_of.BindAll(row.id);
@@ -46,7 +47,7 @@ ProjectInputs ReadProjectInputs(db::Database& db) {
     in.camera_ids.push_back(row.id);
     in.panoramas.push_back(std::move(p));
   }
-  if (in.panoramas.empty()) Fail(db.path(), ": no panoramas (run ingest first)");
+  if (in.panoramas.empty()) Fail(db.path(), ": no panoramas or images (run ingest first)");
   if (in.instances == 0 && !db::StageIsCurrent(db, "aggregate")) {
     Fail(db.path(), ": no panorama instances to project (run aggregate first)");
   }

@@ -75,9 +75,12 @@ StageRegistry MakeDefaultStages() {
         return N(r.panoramas) + " panoramas, " + N(r.faces) + " faces";
       }));
   r.Add(Entry(
-      "frame", "frame rows: the frame set of every panorama", sql::kClearFrameOutputs,
-      &BuildOptions::frame, &RunFrame, +[](const FrameResult& r, const FrameOptions& o) {
-        return N(r.frames) + " frames (" + o.frame_set + ")";
+      "frame", "frame rows: the frame set of every panorama, the frames of every image",
+      sql::kClearFrameOutputs, &BuildOptions::frame, &RunFrame,
+      +[](const FrameResult& r, const FrameOptions& o) {
+        return N(r.frames) + " frames (" + (r.panoramas ? o.frame_set : "") +
+               (r.panoramas && r.images ? ", " : "") + (r.images ? "images " + o.image_frames : "") +
+               ")";
       }));
   r.Add(Entry(
       "detect", "detection rows: a detector on every frame", sql::kClearDetectOutputs,

@@ -186,23 +186,40 @@ void CollectPacket(RTCScene scene, const Ray* rays, int count, bool coherent,
 // a whole image costs a few multiplications per pixel (no trigonometry in the inner loop).
 class PixelDirections {
  public:
-  explicit PixelDirections(const EquirectangularModel& m) : equirect_(true) {
-    col_a_.resize(m.width());
-    col_b_.resize(m.width());
-    row_a_.resize(m.height());
-    row_b_.resize(m.height());
-    for (int x = 0; x < m.width(); ++x) {
-      const double lon = 2.0 * M_PI * (x + 0.5) / m.width() - M_PI;
-      col_a_[x] = static_cast<float>(std::sin(lon));
-      col_b_[x] = static_cast<float>(std::cos(lon));
+  explicit PixelDirections(const CameraModel& camera) {
+    if (!camera.is_pinhole()) {
+      const EquirectangularModel& m = camera.equirectangular();
+      kind_ = kEquirect;
+      col_a_.resize(m.width());
+      col_b_.resize(m.width());
+      row_a_.resize(m.height());
+      row_b_.resize(m.height());
+      for (int x = 0; x < m.width(); ++x) {
+        const double lon = 2.0 * M_PI * (x + 0.5) / m.width() - M_PI;
+        col_a_[x] = static_cast<float>(std::sin(lon));
+        col_b_[x] = static_cast<float>(std::cos(lon));
+      }
+      for (int y = 0; y < m.height(); ++y) {
+        const double lat = M_PI / 2.0 - M_PI * (y + 0.5) / m.height();
+        row_a_[y] = static_cast<float>(std::cos(lat));
+        row_b_[y] = static_cast<float>(-std::sin(lat));
+      }
+      return;
     }
-    for (int y = 0; y < m.height(); ++y) {
-      const double lat = M_PI / 2.0 - M_PI * (y + 0.5) / m.height();
-      row_a_[y] = static_cast<float>(std::cos(lat));
-      row_b_[y] = static_cast<float>(-std::sin(lat));
+    const PinholeModel& m = camera.pinhole();
+    if (m.distortion().Any()) {
+      // A distorted lens is not separable: one direction per pixel, undistorted once.
+      kind_ = kTable;
+      width_ = m.width();
+      table_.resize(static_cast<size_t>(m.width()) * m.height());
+      tbb::parallel_for(0, m.height(), [&](int y) {
+        for (int x = 0; x < m.width(); ++x) {
+          table_[static_cast<size_t>(y) * m.width() + x] = m.PixelToRay(x + 0.5, y + 0.5).cast<float>();
+        }
+      });
+      return;
     }
-  }
-  explicit PixelDirections(const PinholeModel& m) : equirect_(false) {
+    kind_ = kPinhole;
     col_a_.resize(m.width());
     row_a_.resize(m.height());
     for (int x = 0; x < m.width(); ++x) col_a_[x] = static_cast<float>((x + 0.5 - m.cx()) / m.fx());
@@ -211,13 +228,16 @@ class PixelDirections {
   }
 
   Eigen::Vector3f operator()(int x, int y) const {
-    if (equirect_) return {row_a_[y] * col_a_[x], row_b_[y], row_a_[y] * col_b_[x]};
+    if (kind_ == kEquirect) return {row_a_[y] * col_a_[x], row_b_[y], row_a_[y] * col_b_[x]};
+    if (kind_ == kTable) return table_[static_cast<size_t>(y) * width_ + x];
     return Eigen::Vector3f(col_a_[x], row_a_[y], 1.0f).normalized();
   }
 
  private:
-  bool equirect_;
+  enum Kind { kEquirect, kPinhole, kTable } kind_ = kPinhole;
+  int width_ = 0;
   std::vector<float> col_a_, col_b_, row_a_, row_b_;
+  std::vector<Eigen::Vector3f> table_;
 };
 
 // The camera rays of 4 × 4 tile (tx, ty) of a w × h image, in packet order (the most coherent
@@ -334,12 +354,8 @@ void RaycastScene::FirstHits(const Ray* rays, size_t n, RayHit* hits) const {
   });
 }
 
-void RaycastScene::FirstHitsImage(const Pose& pose, const EquirectangularModel& model,
+void RaycastScene::FirstHitsImage(const Pose& pose, const CameraModel& model,
                                   RayHit* hits) const {
-  TiledFirstHits(pose, model.width(), model.height(), PixelDirections(model), hits);
-}
-
-void RaycastScene::FirstHitsImage(const Pose& pose, const PinholeModel& model, RayHit* hits) const {
   TiledFirstHits(pose, model.width(), model.height(), PixelDirections(model), hits);
 }
 
@@ -384,12 +400,7 @@ void RaycastScene::AllHits(const Ray* rays, size_t n, std::vector<uint32_t>* off
   CollectAllHits(rays, n, false, offsets, hits);
 }
 
-void RaycastScene::AllHitsImage(const Pose& pose, const EquirectangularModel& model,
-                                std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const {
-  TiledAllHits(pose, model.width(), model.height(), PixelDirections(model), offsets, hits);
-}
-
-void RaycastScene::AllHitsImage(const Pose& pose, const PinholeModel& model,
+void RaycastScene::AllHitsImage(const Pose& pose, const CameraModel& model,
                                 std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const {
   TiledAllHits(pose, model.width(), model.height(), PixelDirections(model), offsets, hits);
 }
@@ -488,15 +499,15 @@ void RaycastScene::CollectAllHits(const Ray* rays, size_t n, bool coherent,
 }
 
 std::vector<Ray> RaycastScene::PanoramaRays(const Pose& pose, const EquirectangularModel& model) {
-  return PixelRays(pose, model);
+  return PixelRays(pose, CameraModel(model));
 }
 
 std::vector<Ray> RaycastScene::PinholeRays(const Pose& pose, const PinholeModel& model) {
-  return PixelRays(pose, model);
+  return PixelRays(pose, CameraModel(model));
 }
 
 std::vector<uint32_t> RaycastScene::LabelImage(const Pose& world_from_camera,
-                                               const EquirectangularModel& model,
+                                               const CameraModel& model,
                                                const std::vector<int>& face_label) const {
   std::vector<RayHit> hits(static_cast<size_t>(model.width()) * model.height());
   FirstHitsImage(world_from_camera, model, hits.data());

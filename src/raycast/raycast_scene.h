@@ -52,13 +52,12 @@ class RaycastScene {
   // row-major into `hits` (width × height entries). Rays are unit, so t is the distance; they
   // are generated in 4 × 4 tiles straight into packets and traced as coherent packets, the
   // fastest way through Embree (36 ms for 2048 × 1024 at 850 k triangles, 2 threads).
-  void FirstHitsImage(const Pose& world_from_camera, const EquirectangularModel& model,
-                      RayHit* hits) const;
-  void FirstHitsImage(const Pose& world_from_camera, const PinholeModel& model, RayHit* hits) const;
-  // Per pixel (row-major) of an equirectangular image cast from the pose: 1 + face_label[face]
+  // A distorted pinhole lens costs one undistortion per pixel first (a table of directions).
+  void FirstHitsImage(const Pose& world_from_camera, const CameraModel& model, RayHit* hits) const;
+  // Per pixel (row-major) of an image cast from the pose: 1 + face_label[face]
   // of the face its ray hits; 0 where it hits nothing or a face labelled below 0. The label
   // image EncodeLabels turns into one mask per label (back-projection of objects).
-  std::vector<uint32_t> LabelImage(const Pose& world_from_camera, const EquirectangularModel& model,
+  std::vector<uint32_t> LabelImage(const Pose& world_from_camera, const CameraModel& model,
                                    const std::vector<int>& face_label) const;
 
   // Every hit along each ray, sorted by t, one entry per face. Ray i's hits are
@@ -68,9 +67,7 @@ class RaycastScene {
 
   // Every hit of the ray through every pixel centre (unit rays: t is the distance), pixels
   // row-major as in AllHits. The rays are traced in 4 × 4 tiles as coherent packets.
-  void AllHitsImage(const Pose& world_from_camera, const EquirectangularModel& model,
-                    std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const;
-  void AllHitsImage(const Pose& world_from_camera, const PinholeModel& model,
+  void AllHitsImage(const Pose& world_from_camera, const CameraModel& model,
                     std::vector<uint32_t>* offsets, std::vector<RayHit>* hits) const;
 
   // Ray generators: one ray per pixel centre, row-major, from the camera's position.

@@ -59,6 +59,31 @@ Pose ReadPose(const Json& j, const Ctx& ctx, const ScanReadOptions& options) {
   return pose;
 }
 
+// Why a pinhole lens cannot be used, or "": its distortion coefficients must be finite and
+// small (|k| ≤ 100), and the undistortion must invert the distortion at the image's corners and
+// edge midpoints to 1e-3 px (beyond that the lens folds over and a pixel has no one ray).
+std::string LensProblem(const PinholeModel& m) {
+  const Distortion& d = m.distortion();
+  for (double v : {d.k1, d.k2, d.p1, d.p2, d.k3}) {
+    if (!std::isfinite(v) || std::abs(v) > 100) {
+      return "distortion coefficients (k1 k2 p1 p2 k3) must be finite and within ±100";
+    }
+  }
+  if (!d.Any()) return "";
+  for (double fx : {0.0, 0.5, 1.0}) {
+    for (double fy : {0.0, 0.5, 1.0}) {
+      const double x = fx * m.width(), y = fy * m.height();
+      const Eigen::Vector3d ray = m.PixelToRay(x, y);
+      Eigen::Vector2d back;
+      if (!ray.allFinite() || !m.Project(ray, &back) || (back - Eigen::Vector2d(x, y)).norm() > 1e-3) {
+        return "the lens distortion does not invert at pixel (" + std::to_string(int(x)) + ", " +
+               std::to_string(int(y)) + "): the model folds over inside the image";
+      }
+    }
+  }
+  return "";
+}
+
 ScanCamera ReadCamera(const Json& j, const Ctx& ctx, const std::string& dir, bool pinhole,
                       const ScanReadOptions& options) {
   Object(j, ctx);
@@ -92,6 +117,13 @@ ScanCamera ReadCamera(const Json& j, const Ctx& ctx, const std::string& dir, boo
     if (!limits::PrincipalPointWithin(k.cx, k.cy, cam.width, cam.height)) {
       ictx.FailMessage("the principal point is more than 1e6 px from the image");
     }
+    for (auto [key, value] : {std::pair{"k1", &k.distortion.k1}, {"k2", &k.distortion.k2},
+                              {"p1", &k.distortion.p1}, {"p2", &k.distortion.p2},
+                              {"k3", &k.distortion.k3}}) {
+      if (in.contains(key)) *value = Number(in.at(key), ictx.Key(key));
+    }
+    const std::string lens = LensProblem(k.Model(cam.width, cam.height));
+    if (!lens.empty()) ictx.FailMessage(lens);
     cam.intrinsics = k;
   }
   cam.world_from_camera =
@@ -112,6 +144,13 @@ Json CameraJson(const ScanCamera& c) {
                        {"fy", c.intrinsics->fy},
                        {"cx", c.intrinsics->cx},
                        {"cy", c.intrinsics->cy}};
+    const Distortion& d = c.intrinsics->distortion;
+    if (d.Any()) {
+      for (auto [key, value] : {std::pair{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1}, {"p2", d.p2},
+                                {"k3", d.k3}}) {
+        j["intrinsics"][key] = value;
+      }
+    }
   }
   j["world_from_camera"] = PoseJson(c.world_from_camera);
   return j;
@@ -143,6 +182,8 @@ void CheckCamera(const ScanCamera& cam, const std::string& where) {
     if (!limits::PrincipalPointWithin(k.cx, k.cy, cam.width, cam.height)) {
       Fail(where, ": camera '", cam.name, "': the principal point is more than 1e6 px away");
     }
+    const std::string lens = LensProblem(k.Model(cam.width, cam.height));
+    if (!lens.empty()) Fail(where, ": camera '", cam.name, "': ", lens);
   }
   const Eigen::Vector3d& p = cam.world_from_camera.position;
   if (!p.allFinite() || p.cwiseAbs().maxCoeff() > limits::kMaxCoordinate) {

@@ -13,6 +13,10 @@ namespace sg3d {
 
 struct PinholeIntrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels, continuous coordinates (camera.h)
+  Distortion distortion;                  // OpenCV's k1 k2 p1 p2 k3; zero: none
+  PinholeModel Model(int width, int height) const {
+    return PinholeModel(width, height, fx, fy, cx, cy, distortion);
+  }
 };
 
 struct ScanCamera {

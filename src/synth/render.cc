@@ -112,12 +112,11 @@ Shaded Shade(const Building& b, const Ray& ray, const RayHit& hit) {
 
 }  // namespace
 
-PanoramaRender RenderPanorama(const Building& b, const RaycastScene& scene, const Pose& pose,
-                              int width) {
-  PanoramaRender out;
-  out.width = width;
-  out.height = width / 2;
-  const EquirectangularModel model(out.width, out.height);
+ImageRender RenderImage(const Building& b, const RaycastScene& scene, const Pose& pose,
+                              const CameraModel& model) {
+  ImageRender out;
+  out.width = model.width();
+  out.height = model.height();
   std::vector<RayHit> hits(static_cast<size_t>(out.width) * out.height);
   scene.FirstHitsImage(pose, model, hits.data());
   const auto& tags = b.builder.tags();

@@ -1,5 +1,6 @@
-// Renders the synthetic building's panoramas with Embree: Lambert shading from one point light
-// per room, per-material colour and procedural texture, one mirror bounce. Internal to synth/.
+// Renders the synthetic building's panoramas and pinhole frames with Embree: Lambert shading
+// from one point light per room, per-material colour and procedural texture, one mirror
+// bounce. Internal to synth/.
 #pragma once
 
 #include <cstdint>
@@ -11,14 +12,15 @@
 
 namespace sg3d::synth {
 
-struct PanoramaRender {
+struct ImageRender {
   int width = 0, height = 0;
   std::vector<uint8_t> bgr;         // row-major, 3 bytes per pixel (OpenCV order)
   std::vector<uint32_t> instances;  // row-major; FaceTag::object of the first hit, 0 for none
 };
 
-// `scene` must be built from building.builder.mesh().
-PanoramaRender RenderPanorama(const Building& building, const RaycastScene& scene,
-                              const Pose& world_from_camera, int width);
+// `scene` must be built from building.builder.mesh(). `model`: a panorama's or a pinhole
+// frame's.
+ImageRender RenderImage(const Building& building, const RaycastScene& scene,
+                              const Pose& world_from_camera, const CameraModel& model);
 
 }  // namespace sg3d::synth

@@ -21,6 +21,7 @@
 #include "synth/building.h"
 #include "synth/render.h"
 #include "util/error.h"
+#include "util/progress.h"
 #include "util/rle.h"
 #include "util/json_fields.h"
 
@@ -50,6 +51,15 @@ void SynthOptions::Check() const {
   if (scan_width < 64 || scan_width > 4096 || scan_width % 2 != 0) {
     Fail("synth: --scan-width must be even and in 64..4096, got ", scan_width);
   }
+  if (!in(walk_frames, 0, 20000)) Fail("synth: --walk must be 0..20000 frames, got ", walk_frames);
+  if (!in(walk_width, 16, 4096) || !in(walk_height, 16, 4096)) {
+    Fail("synth: --walk-size must be 16..4096 a side, got ", walk_width, "x", walk_height);
+  }
+  if (!in(walk_fov, 20, 120)) Fail("synth: --walk-fov must be 20..120 degrees, got ", walk_fov);
+  if (!panoramas && walk_frames == 0) Fail("synth: --no-panoramas needs --walk N");
+  if (!in(walk_k1, -0.5, 0.5) || !in(walk_k2, -0.5, 0.5)) {
+    Fail("synth: --walk-k1 and --walk-k2 must be in [-0.5, 0.5]");
+  }
 }
 
 std::string SynthOptions::ToJson() const {
@@ -68,7 +78,14 @@ std::string SynthOptions::ToJson() const {
                         {"scan_width", scan_width},
                         {"mirror", mirror},
                         {"picture", picture},
-                        {"jpeg_quality", jpeg_quality}}
+                        {"jpeg_quality", jpeg_quality},
+                        {"walk_frames", walk_frames},
+                        {"walk_width", walk_width},
+                        {"walk_height", walk_height},
+                        {"walk_fov", walk_fov},
+                        {"walk_k1", walk_k1},
+                        {"walk_k2", walk_k2},
+                        {"panoramas", panoramas}}
       .dump();
 }
 
@@ -91,6 +108,13 @@ SynthOptions SynthOptions::FromJson(const std::string& text) {
   j.Get("mirror", &o.mirror);
   j.Get("picture", &o.picture);
   j.Get("jpeg_quality", &o.jpeg_quality);
+  j.Get("walk_frames", &o.walk_frames);
+  j.Get("walk_width", &o.walk_width);
+  j.Get("walk_height", &o.walk_height);
+  j.Get("walk_fov", &o.walk_fov);
+  j.Get("walk_k1", &o.walk_k1);
+  j.Get("walk_k2", &o.walk_k2);
+  j.Get("panoramas", &o.panoramas);
   return o;
 }
 
@@ -187,6 +211,42 @@ Mesh DepthScan(const Mesh& exact, const RaycastScene& scene, const std::vector<P
   SG3D_CHECK(source->size() == scanned.NumFaces(), "a depth face without its source");
   (void)exact;
   return scanned;
+}
+
+// The walk's lens: walk_fov horizontally (undistorted), square pixels, a centred principal
+// point, radial distortion walk_k1, walk_k2.
+PinholeModel WalkLens(const SynthOptions& o) {
+  const double f = 0.5 * o.walk_width / std::tan(0.5 * o.walk_fov * M_PI / 180);
+  Distortion d;
+  d.k1 = o.walk_k1;
+  d.k2 = o.walk_k2;
+  return PinholeModel(o.walk_width, o.walk_height, f, f, 0.5 * o.walk_width, 0.5 * o.walk_height,
+                      d);
+}
+
+// Frame k of n of the walk, at standing spot `spot_pose` (one of `spots`): the frames of a
+// spot turn once around it, stepping along a 0.3 m circle about the spot and looking outward,
+// tilted down by 10° to 30° (two turns' worth of tilts alternate), so that neighbouring
+// frames overlap as a hand-held capture's do.
+Pose WalkPose(const Pose& spot_pose, int k, int n, size_t spots) {
+  const double per_spot = static_cast<double>(n) / static_cast<double>(spots);
+  const double at = std::fmod(k, per_spot) / per_spot;  // 0..1 around this spot
+  const double yaw = 2 * M_PI * at;
+  const double pitch = -(10 + 20 * (0.5 + 0.5 * std::sin(6 * M_PI * at))) * M_PI / 180;
+  const Vector3d centre = spot_pose.position;
+  const Vector3d step(0.3 * std::cos(yaw), 0.3 * std::sin(yaw), 0);
+  const Vector3d forward(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw),
+                         std::sin(pitch));
+  const Vector3d down(0, 0, -1);
+  const Vector3d right = down.cross(forward).normalized();  // camera x
+  Eigen::Matrix3d r;
+  r.col(0) = right;
+  r.col(1) = forward.cross(right);  // camera y, pointing down-ish
+  r.col(2) = forward;
+  Pose p;
+  p.rotation = Eigen::Quaterniond(r).normalized();
+  p.position = centre + step;
+  return p;
 }
 
 Pose PerturbPose(const Pose& p, double sigma_m, double sigma_deg, Random* r) {
@@ -293,7 +353,7 @@ std::vector<int64_t> WriteTruthFloorsAndRooms(db::Database& db, int64_t building
 
 SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   o.Check();
-  fs::create_directories(fs::path(out_dir) / "pano");
+  fs::create_directories(fs::path(out_dir) / (o.panoramas ? "pano" : ""));
 
   // 1. The building, exact.
   synth::BuildingOptions bo;
@@ -319,7 +379,18 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   scan.mesh_file = "mesh.ply";
   scan.mesh_path = (fs::path(out_dir) / scan.mesh_file).string();
   std::vector<std::map<uint32_t, Rle>> instances;
-  for (size_t c = 0; c < b.cameras.size(); ++c) {
+  std::vector<int> camera_room;  // per scan camera (panoramas, then images): its room
+  // Renders `cam` from its true pose through `model`, writes its image and keeps its truth.
+  auto render = [&](const ScanCamera& cam, const CameraModel& model, int room) {
+    const synth::ImageRender r = synth::RenderImage(b, scene, cam.world_from_camera, model);
+    const cv::Mat image(r.height, r.width, CV_8UC3, const_cast<uint8_t*>(r.bgr.data()));
+    if (!cv::imwrite(cam.path, image, {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality})) {
+      Fail(cam.path, ": cannot write the image");
+    }
+    instances.push_back(EncodeLabels(r.instances.data(), r.height, r.width));
+    camera_room.push_back(room);
+  };
+  for (size_t c = 0; c < b.cameras.size() && o.panoramas; ++c) {
     char name[32];
     std::snprintf(name, sizeof name, "pano_%03zu", c);
     ScanCamera cam;
@@ -329,15 +400,31 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
     cam.width = o.pano_width;
     cam.height = o.pano_width / 2;
     cam.world_from_camera = b.cameras[c].pose;
-    const synth::PanoramaRender render =
-        synth::RenderPanorama(b, scene, cam.world_from_camera, o.pano_width);
-    const cv::Mat image(render.height, render.width, CV_8UC3,
-                        const_cast<uint8_t*>(render.bgr.data()));
-    if (!cv::imwrite(cam.path, image, {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality})) {
-      Fail(cam.path, ": cannot write panorama");
-    }
-    instances.push_back(EncodeLabels(render.instances.data(), render.height, render.width));
+    render(cam, EquirectangularModel(cam.width, cam.height), b.cameras[c].room);
     scan.panoramas.push_back(cam);
+  }
+  // The walk: frames shared evenly among the standing spots, in order.
+  if (o.walk_frames > 0) {
+    fs::create_directories(fs::path(out_dir) / "frames");
+    const PinholeModel lens = WalkLens(o);
+    Progress progress("synth", "frames", static_cast<size_t>(o.walk_frames));
+    for (int k = 0; k < o.walk_frames; ++k) {
+      const size_t spot = static_cast<size_t>(k) * b.cameras.size() / o.walk_frames;
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%05d", k);
+      ScanCamera cam;
+      cam.name = name;
+      cam.file = std::string("frames/") + name + ".jpg";
+      cam.path = (fs::path(out_dir) / cam.file).string();
+      cam.width = o.walk_width;
+      cam.height = o.walk_height;
+      cam.intrinsics =
+          PinholeIntrinsics{lens.fx(), lens.fy(), lens.cx(), lens.cy(), lens.distortion()};
+      cam.world_from_camera = WalkPose(b.cameras[spot].pose, k, o.walk_frames, b.cameras.size());
+      render(cam, lens, b.cameras[spot].room);
+      scan.images.push_back(cam);
+      progress.Add();
+    }
   }
 
   // 3. The scanned mesh: holes, then vertex noise; or made from depth. Face ids of gt.db index
@@ -365,9 +452,11 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
   // 4. The scan as registered: noisy poses.
   Scan registered = scan;
   Random pnoise = StreamRandom(o.seed, kPoseNoise);
-  for (auto& cam : registered.panoramas) {
-    cam.world_from_camera =
-        PerturbPose(cam.world_from_camera, o.pose_noise_m, o.pose_noise_deg, &pnoise);
+  for (auto* list : {&registered.panoramas, &registered.images}) {
+    for (auto& cam : *list) {
+      cam.world_from_camera =
+          PerturbPose(cam.world_from_camera, o.pose_noise_m, o.pose_noise_deg, &pnoise);
+    }
   }
   const std::string gt_path = (fs::path(out_dir) / "gt.db").string();
   const std::string distractors_path = (fs::path(out_dir) / "distractors.json").string();
@@ -407,27 +496,31 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
     if (t.object) object = object_ids[t.object - 1];
     insert_face.Run(static_cast<int64_t>(f), object, room_ids[t.room - 1]);
   }
-  db::Statement camera_room = db->Prepare(sql::kUpdateCameraRoom);
+  db::Statement update_camera_room = db->Prepare(sql::kUpdateCameraRoom);
   db::Statement insert_instance = db->Prepare(sql::kInsertPanoInstance);
-  for (size_t c = 0; c < scan.panoramas.size(); ++c) {
-    camera_room.Run(building_id, room_ids[b.cameras[c].room], scan.panoramas[c].name);
+  std::vector<const ScanCamera*> cameras;
+  for (const ScanCamera& cam : scan.panoramas) cameras.push_back(&cam);
+  for (const ScanCamera& cam : scan.images) cameras.push_back(&cam);
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    update_camera_room.Run(building_id, room_ids[camera_room[c]], cameras[c]->name);
     for (const auto& [label, rle] : instances[c]) {
       int x, y, w, h;
       rle.BoundingBox(&x, &y, &w, &h);
-      insert_instance.Run(building_id, scan.panoramas[c].name, b.objects[label - 1].cls,
+      insert_instance.Run(building_id, cameras[c]->name, b.objects[label - 1].cls,
                           static_cast<int64_t>(rle.Area()), x, y, w, h, RleToString(rle),
                           object_ids[label - 1]);
     }
   }
   scope.Commit(o.ToJson(), static_cast<int64_t>(b.rooms.size() + b.objects.size() + kept.size()),
                std::to_string(b.rooms.size()) + " rooms, " + std::to_string(b.objects.size()) +
-                   " objects, " + std::to_string(scan.panoramas.size()) +
-                   " panoramas (ground truth)");
+                   " objects, " + std::to_string(scan.panoramas.size()) + " panoramas, " +
+                   std::to_string(scan.images.size()) + " images (ground truth)");
 
   result.floors = static_cast<size_t>(o.floors);
   result.rooms = b.rooms.size();
   result.objects = b.objects.size();
   result.panoramas = scan.panoramas.size();
+  result.images = scan.images.size();
   result.faces = kept.size();
   result.gt_db = gt_path;
   return result;

@@ -4,6 +4,8 @@
 //   DIR/scan.json          native scan (docs/SCAN_FORMAT.md), poses with registration noise
 //   DIR/mesh.ply           the scanned mesh: vertex noise, fragments, holes
 //   DIR/pano/pano_NNN.jpg  equirectangular panoramas rendered from the true poses
+//   DIR/frames/frame_NNNNN.jpg  with --walk N: posed pinhole frames of a walk (walk_width ×
+//                          walk_height, walk_fov), rendered likewise
 //   DIR/distractors.json   the mirror and the picture (sources of false detections)
 //   DIR/gt.db              ground truth in the sg3d schema: rooms, objects, face_segment,
 //                          cameras with true poses, pano_instance rows (stage ground_truth)
@@ -37,6 +39,15 @@ struct SynthOptions {
   bool mirror = true;             // a mirror in the bathroom (reflections)
   bool picture = true;            // a framed picture of a potted plant in the living room
   int jpeg_quality = 92;
+  // A walk of posed pinhole frames, as an RGB-D or phone capture is (docs/SYNTH.md): at every
+  // standing spot (the panoramas' positions), a person turning on the spot's 0.3 m circle,
+  // the camera tilted 10° to 30° down; the frames shared evenly among the spots, each frame's
+  // registration noise as a panorama's. 0: none.
+  int walk_frames = 0;
+  int walk_width = 640, walk_height = 480;
+  double walk_fov = 70;   // horizontal, degrees
+  double walk_k1 = 0, walk_k2 = 0;  // the walk lens's radial distortion (OpenCV's k1, k2)
+  bool panoramas = true;  // false: the walk's frames are the scan's only cameras
 
   void Check() const;
   std::string ToJson() const;
@@ -44,7 +55,7 @@ struct SynthOptions {
 };
 
 struct SynthResult {
-  size_t floors = 0, rooms = 0, objects = 0, panoramas = 0, faces = 0;
+  size_t floors = 0, rooms = 0, objects = 0, panoramas = 0, images = 0, faces = 0;
   std::string gt_db;
 };
 
