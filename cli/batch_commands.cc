@@ -8,6 +8,7 @@
 
 #include "batch/batch.h"
 #include "catalog/catalog.h"
+#include "datasets/formats.h"
 #include "cli/commands.h"
 #include "cli/parse.h"
 #include "util/error.h"
@@ -60,7 +61,7 @@ int RunBatch(int argc, char** argv) {
 
   CLI::App* plan = app.add_subcommand("plan", "a manifest of a dataset folder's buildings");
   plan->add_option("DIR", dir, "dataset folder: one building folder per building")->required();
-  plan->add_option("--format", format, "native, gibson, 2d3ds, matterport, zind")
+  plan->add_option("--format", format, DatasetFormatNames(DefaultDatasetFormats()))
       ->capture_default_str();
   plan->add_option("--out", manifest, "the manifest to write")->required();
   plan->add_option("--db-dir", db_dir, "where the databases go (default DIR/db)");

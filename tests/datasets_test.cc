@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <functional>
 
 #include "datasets/conventions.h"
 #include "db/database.h"
@@ -591,6 +593,104 @@ TEST(LayoutRoundTrip, BuildFromGibsonScoresAsTheNativeBuild) {
   EXPECT_EQ(from_layout["mesh"]["ground_truth"], native["mesh"]["ground_truth"]);
   EXPECT_EQ(from_layout["mesh"]["predictions"], native["mesh"]["predictions"]);
   EXPECT_EQ(from_layout["counts"]["exact_cells"], native["counts"]["exact_cells"]);
+}
+
+// The posed-image layouts: a synthetic walk through a distorting lens, written as nerfstudio's
+// transforms.json and as a COLMAP workspace (binary, then text alone), reads back as the
+// native scan does: the mesh bit for bit, every lens exactly, every pose to 1e-9.
+TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
+  TempDir t;
+  for (const std::string format : {"nerfstudio", "colmap"}) {
+    const std::string out = t / format;
+    const auto r = RunSg3d("synth --out " + ShellQuote(out) + " --layout " + format +
+                           " --seed 5 --rooms 2 --walk 12 --walk-width 96 --walk-height 72 "
+                           "--walk-k1 -0.1 --walk-k2 0.01 --no-panoramas");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Scan native = ReadScan(out + "/native");
+    const std::string folder = out + (format == "nerfstudio" ? "/capture" : "/workspace");
+    auto compare = [&](const Scan& scan) {
+      EXPECT_EQ(scan.format, format);
+      const Mesh a = ReadScanMesh(scan), b = ReadScanMesh(native);
+      EXPECT_EQ(a.vertices, b.vertices);
+      EXPECT_EQ(a.faces, b.faces);
+      ASSERT_EQ(scan.images.size(), native.images.size());
+      EXPECT_TRUE(scan.panoramas.empty());
+      for (size_t i = 0; i < scan.images.size(); ++i) {
+        const ScanCamera &x = scan.images[i], &y = native.images[i];
+        EXPECT_EQ(x.name, y.name);
+        EXPECT_EQ(x.width, y.width);
+        EXPECT_EQ(x.height, y.height);
+        ASSERT_TRUE(x.intrinsics);
+        EXPECT_EQ(x.intrinsics->fx, y.intrinsics->fx);
+        EXPECT_EQ(x.intrinsics->cy, y.intrinsics->cy);
+        EXPECT_EQ(x.intrinsics->distortion.k1, -0.1);
+        EXPECT_EQ(x.intrinsics->distortion.k2, 0.01);
+        EXPECT_LT((x.world_from_camera.position - y.world_from_camera.position).norm(), 1e-9);
+        EXPECT_LT(x.world_from_camera.rotation.angularDistance(y.world_from_camera.rotation), 1e-9);
+      }
+    };
+    compare(ReadSource(folder, Options(format, t / "work")));
+    if (format == "colmap") {
+      fs::remove(folder + "/sparse/cameras.bin");
+      fs::remove(folder + "/sparse/images.bin");
+      compare(ReadSource(folder, Options(format, t / "work")));
+    }
+  }
+}
+
+// What the posed-image readers refuse, each naming the file and the field or line.
+TEST(PosedImageLayouts, RefuseWhatTheyCannotReadNamingTheField) {
+  TempDir t;
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "n") + " --layout nerfstudio --seed 5 "
+                    "--rooms 1 --walk 2 --walk-width 64 --walk-height 48 --no-panoramas")
+                .exit_code,
+            0);
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "c") + " --layout colmap --seed 5 "
+                    "--rooms 1 --walk 2 --walk-width 64 --walk-height 48 --no-panoramas")
+                .exit_code,
+            0);
+  const std::string capture = t / "n/capture", transforms = capture + "/transforms.json";
+  const json good = json::parse(testing::ReadFile(transforms));
+  auto nerfstudio = [&](const std::function<void(json*)>& change) {
+    json j = good;
+    change(&j);
+    WriteFile(transforms, j.dump());
+    return ErrorOf([&] { ReadSource(capture, Options("nerfstudio", t / "work")); });
+  };
+  EXPECT_NE(nerfstudio([](json* j) { (*j)["camera_model"] = "OPENCV_FISHEYE"; })
+                .find("transforms.json: camera_model: 'OPENCV_FISHEYE' is not read"),
+            std::string::npos);
+  EXPECT_NE(nerfstudio([](json* j) { (*j)["k4"] = 0.1; }).find("frames[0].k4: a fisheye term"),
+            std::string::npos);
+  EXPECT_NE(nerfstudio([](json* j) { (*j)["k1"] = -30; }).find("folds over"), std::string::npos);
+  EXPECT_NE(nerfstudio([](json* j) { j->erase("fl_x"); }).find("frames[0].fl_x: required"),
+            std::string::npos);
+  EXPECT_NE(nerfstudio([](json* j) { (*j)["frames"][0]["transform_matrix"][0][0] = 2.0; })
+                .find("frames[0].transform_matrix: the rotation block is not a rotation"),
+            std::string::npos);
+  EXPECT_NE(nerfstudio([](json* j) { (*j)["frames"][1]["file_path"] = "x/frame_00000.jpg"; })
+                .find("frames[1].file_path"),
+            std::string::npos);
+
+  const std::string workspace = t / "c/workspace", images = workspace + "/sparse/images.txt";
+  fs::remove(workspace + "/sparse/cameras.bin");
+  fs::remove(workspace + "/sparse/images.bin");
+  const std::string images_good = testing::ReadFile(images);
+  const std::string cameras = workspace + "/sparse/cameras.txt";
+  const std::string cameras_good = testing::ReadFile(cameras);
+  auto colmap = [&] { return ErrorOf([&] { ReadSource(workspace, Options("colmap", t / "work")); }); };
+  WriteFile(images, std::regex_replace(images_good, std::regex("frame_00001.jpg"), "../../x.jpg"));
+  EXPECT_NE(colmap().find("images.txt:6: NAME '../../x.jpg' is not a path inside"),
+            std::string::npos)
+      << colmap();
+  WriteFile(images, images_good);
+  WriteFile(cameras, std::regex_replace(cameras_good, std::regex("OPENCV"), "OPENCV_FISHEYE"));
+  EXPECT_NE(colmap().find("cameras.txt:3: camera model OPENCV_FISHEYE is not read"),
+            std::string::npos)
+      << colmap();
+  WriteFile(cameras, std::regex_replace(cameras_good, std::regex(" OPENCV 64 48 .*\n"),
+                                        " OPENCV 64 48 1 2\n"));
+  EXPECT_NE(colmap().find("OPENCV needs 8 parameters"), std::string::npos) << colmap();
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "db/database.h"
+#include "db/readers.h"
 #include "db/mesh_store.h"
 #include "pipeline/build.h"
 #include "scan/mesh_io.h"
@@ -105,6 +106,50 @@ TEST_F(IngestTest, PinholeImagesGetIntrinsicsAndFov) {
   EXPECT_EQ(s.Text(0), "pinhole");
   EXPECT_NEAR(s.Double(1), 90.0, 1e-9);  // 2 atan(64 / 64)
   EXPECT_DOUBLE_EQ(s.Double(2), 64.0);
+}
+
+// A pinhole image's lens distortion (OpenCV's k1 k2 p1 p2 k3) is stored with its intrinsics and
+// read back by the pipeline's camera reader; a lens that folds over inside the image is refused
+// naming the field.
+TEST_F(IngestTest, PinholeLensDistortionIsStoredAndAFoldingLensRefused) {
+  json j = ReadJson(scan_json());
+  json image = {{"name", "photo"},
+                {"file", j["panoramas"][0]["file"]},
+                {"width", 128},
+                {"height", 64},
+                {"intrinsics",
+                 {{"fx", 64}, {"fy", 64}, {"cx", 64}, {"cy", 32}, {"k1", -0.05}, {"p2", 0.001}}},
+                {"world_from_camera", j["panoramas"][0]["world_from_camera"]}};
+  j["images"] = json::array({image});
+  WriteJson(scan_json(), j);
+  {
+    auto db = db::Database::Open(dir_ / "x.db");
+    IngestScan(scan_dir(), *db);
+    db::Statement s = db->Prepare("SELECT k1, k2, p2 FROM camera WHERE name = 'photo'");
+    ASSERT_TRUE(s.Step());
+    EXPECT_DOUBLE_EQ(s.Double(0), -0.05);
+    EXPECT_DOUBLE_EQ(s.Double(1), 0.0);
+    EXPECT_DOUBLE_EQ(s.Double(2), 0.001);
+    bool found = false;
+    for (const db::PanoramaRow& c : db::ReadCameraImages(*db)) {
+      if (c.name != "photo") continue;
+      found = true;
+      ASSERT_TRUE(c.pinhole);
+      EXPECT_DOUBLE_EQ(c.pinhole->distortion().k1, -0.05);
+      EXPECT_TRUE(c.Model().is_pinhole());
+    }
+    EXPECT_TRUE(found);
+    // WriteScan keeps the lens.
+    Scan scan = ReadScan(scan_dir());
+    WriteScan(scan);
+    EXPECT_DOUBLE_EQ(ReadScan(scan_dir()).images.at(0).intrinsics->distortion.p2, 0.001);
+  }
+  image["intrinsics"]["k1"] = -40;
+  j["images"] = json::array({image});
+  WriteJson(scan_json(), j);
+  const std::string e = testing::ErrorOf([&] { ReadScan(scan_dir()); });
+  EXPECT_NE(e.find("images[0].intrinsics: the lens distortion does not invert"), std::string::npos)
+      << e;
 }
 
 TEST_F(IngestTest, FailedIngestLeavesThePreviousContent) {
@@ -210,7 +255,7 @@ TEST(DatasetFormatTable, AThrowAwayFormatBuildsEndToEnd) {
   o.ingest.source.format = "flat";
   EXPECT_NE(testing::ErrorOf([&] { o.ingest.Check(); })
                 .find("unknown dataset format 'flat' (formats: native, gibson, 2d3ds, matterport, "
-                      "zind)"),
+                      "zind, nerfstudio, colmap)"),
             std::string::npos);
   o.ingest.source.formats = &formats;
   o.detect.oracle_truth = dir / "b/inner/gt.db";  // a non-native building has no truth of its own

@@ -81,4 +81,9 @@ Eigen::Vector2d ZindPlanFromWorld(const Eigen::Vector2d& world_xy);  // metres â
 std::string ZindRoomCategory(const std::string& label);
 const NameTable& ZindLabelTable();
 
+// nerfstudio: transforms.json's transform_matrix is camera â†’ world with OpenGL's camera axes
+// (x right, y up, z backwards); sg3d's camera is it with y and z negated.
+Pose NerfstudioPoseToSg3d(const Eigen::Matrix4d& camera_to_world);
+Eigen::Matrix4d Sg3dPoseToNerfstudio(const Pose& pose);
+
 }  // namespace sg3d

@@ -33,6 +33,18 @@ const DatasetFormats& DefaultDatasetFormats() {
        &WriteMatterportLayout},
       {"zind", "Zillow Indoor: zind_data.json room layouts (a mesh built from them), panos",
        &ReadZind, [](const fs::path& dir) { return dir / "zind_data.json"; }, &WriteZindLayout},
+      {"nerfstudio",
+       "nerfstudio / phone captures: transforms.json (posed pinhole frames) and a mesh beside it",
+       &ReadNerfstudio, [](const fs::path& dir) { return dir / "transforms.json"; },
+       &WriteNerfstudioLayout},
+      {"colmap",
+       "COLMAP: a dense workspace's sparse/ model (.bin or .txt), images/, meshed-poisson.ply",
+       &ReadColmap,
+       [](const fs::path& dir) {
+         return fs::exists(dir / "sparse" / "0") ? dir / "sparse" / "0" / "images.bin"
+                                                 : dir / "sparse" / "images.bin";
+       },
+       &WriteColmapLayout},
   };
   return formats;
 }

@@ -34,8 +34,8 @@ struct DatasetFormat {
 
 using DatasetFormats = std::vector<DatasetFormat>;
 
-// native, gibson, 2d3ds, matterport, zind: the order help texts list them in. Tests may add
-// their own to a copy (SourceOptions::formats).
+// native, gibson, 2d3ds, matterport, zind, nerfstudio, colmap: the order help texts list them
+// in. Tests may add their own to a copy (SourceOptions::formats).
 const DatasetFormats& DefaultDatasetFormats();
 
 // The entry named `name`; fails naming `option` and listing the table's names.

@@ -656,4 +656,102 @@ LayoutResult WriteZindLayout(const std::string& scan_dir, const std::string& out
   return WriteZind(ReadSynthetic(scan_dir), out_dir);
 }
 
+namespace {
+
+// The synthetic scan of a posed-image layout, which must have a walk's frames.
+Scan ReadWalk(const std::string& scan_dir, const char* layout) {
+  Scan scan = ReadScan(scan_dir);
+  if (scan.images.empty()) {
+    Fail(scan.json_path, ": the ", layout, " layout holds posed pinhole images, and this scan has "
+         "none (synth --walk N)");
+  }
+  return scan;
+}
+
+}  // namespace
+
+LayoutResult WriteNerfstudioLayout(const std::string& scan_dir, const std::string& out_dir) {
+  const Scan scan = ReadWalk(scan_dir, "nerfstudio");
+  const fs::path dir = fs::path(out_dir) / "capture";
+  fs::create_directories(dir / "images");
+  fs::copy_file(scan.mesh_path, dir / "mesh.ply", fs::copy_options::overwrite_existing);
+  // One lens for all (the walk's), at the top as ns-process-data writes it.
+  const ScanCamera& first = scan.images.front();
+  const PinholeIntrinsics& k = *first.intrinsics;
+  Json root = {{"camera_model", "OPENCV"}, {"fl_x", k.fx}, {"fl_y", k.fy},
+               {"cx", k.cx},               {"cy", k.cy}, {"w", first.width},
+               {"h", first.height},        {"k1", k.distortion.k1}, {"k2", k.distortion.k2},
+               {"p1", k.distortion.p1},    {"p2", k.distortion.p2}};
+  Json frames = Json::array();
+  for (const ScanCamera& cam : scan.images) {
+    const std::string image = "images/" + cam.name + fs::path(cam.path).extension().string();
+    fs::copy_file(cam.path, dir / image, fs::copy_options::overwrite_existing);
+    const Eigen::Matrix4d t = Sg3dPoseToNerfstudio(cam.world_from_camera);
+    Json m = Json::array();
+    for (int r = 0; r < 4; ++r) m.push_back({t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
+    frames.push_back({{"file_path", image}, {"transform_matrix", m}});
+  }
+  root["frames"] = frames;
+  WriteJson(root, (dir / "transforms.json").string());
+  return {dir.string(), 0, 0, 0};
+}
+
+LayoutResult WriteColmapLayout(const std::string& scan_dir, const std::string& out_dir) {
+  const Scan scan = ReadWalk(scan_dir, "colmap");
+  const fs::path dir = fs::path(out_dir) / "workspace";
+  fs::create_directories(dir / "images");
+  fs::create_directories(dir / "sparse");
+  fs::copy_file(scan.mesh_path, dir / "meshed-poisson.ply", fs::copy_options::overwrite_existing);
+  std::ofstream cameras_txt(dir / "sparse" / "cameras.txt"), images_txt(dir / "sparse" / "images.txt"),
+      points_txt(dir / "sparse" / "points3D.txt");
+  std::ofstream cameras_bin(dir / "sparse" / "cameras.bin", std::ios::binary),
+      images_bin(dir / "sparse" / "images.bin", std::ios::binary),
+      points_bin(dir / "sparse" / "points3D.bin", std::ios::binary);
+  auto put = [](std::ofstream& out, const auto& v) {
+    out.write(reinterpret_cast<const char*>(&v), sizeof v);  // little-endian, as COLMAP writes
+  };
+  cameras_txt << std::setprecision(17) << "# Camera list with one line of data per camera:\n"
+              << "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n";
+  images_txt << std::setprecision(17) << "# Image list with two lines of data per image:\n"
+             << "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
+             << "#   POINTS2D[] as (X, Y, POINT3D_ID)\n";
+  points_txt << "# 3D point list (none: sg3d's layout writes poses only)\n";
+  put(cameras_bin, static_cast<uint64_t>(scan.images.size()));  // a camera per image
+  put(images_bin, static_cast<uint64_t>(scan.images.size()));
+  put(points_bin, uint64_t{0});
+  for (size_t i = 0; i < scan.images.size(); ++i) {
+    const ScanCamera& cam = scan.images[i];
+    const PinholeIntrinsics& k = *cam.intrinsics;
+    const Distortion& d = k.distortion;
+    const int32_t id = static_cast<int32_t>(i + 1);
+    const double params[8] = {k.fx, k.fy, k.cx, k.cy, d.k1, d.k2, d.p1, d.p2};
+    cameras_txt << id << " OPENCV " << cam.width << " " << cam.height;
+    for (double p : params) cameras_txt << " " << p;
+    cameras_txt << "\n";
+    put(cameras_bin, id);
+    put(cameras_bin, int32_t{4});  // OPENCV
+    put(cameras_bin, static_cast<uint64_t>(cam.width));
+    put(cameras_bin, static_cast<uint64_t>(cam.height));
+    for (double p : params) put(cameras_bin, p);
+    // world → camera: q = rotation⁻¹, t = −R(q) position.
+    const Eigen::Quaterniond q = cam.world_from_camera.rotation.conjugate();
+    const Eigen::Vector3d t = -(q * cam.world_from_camera.position);
+    const std::string name = cam.name + fs::path(cam.path).extension().string();
+    fs::copy_file(cam.path, dir / "images" / name, fs::copy_options::overwrite_existing);
+    images_txt << id << " " << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << " "
+               << t.x() << " " << t.y() << " " << t.z() << " " << id << " " << name << "\n\n";
+    put(images_bin, id);
+    for (double v : {q.w(), q.x(), q.y(), q.z(), t.x(), t.y(), t.z()}) put(images_bin, v);
+    put(images_bin, id);
+    images_bin.write(name.c_str(), static_cast<std::streamsize>(name.size() + 1));
+    put(images_bin, uint64_t{0});  // no 2D points
+  }
+  for (std::ofstream* f : {&cameras_txt, &images_txt, &points_txt, &cameras_bin, &images_bin,
+                           &points_bin}) {
+    f->close();
+    if (!*f) Fail(dir.string(), ": writing the COLMAP model failed");
+  }
+  return {dir.string(), 0, 0, 0};
+}
+
 }  // namespace sg3d

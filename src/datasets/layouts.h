@@ -17,5 +17,12 @@ LayoutResult WriteGibsonLayout(const std::string& scan_dir, const std::string& o
 LayoutResult Write2d3dsLayout(const std::string& scan_dir, const std::string& out_dir);
 LayoutResult WriteMatterportLayout(const std::string& scan_dir, const std::string& out_dir);
 LayoutResult WriteZindLayout(const std::string& scan_dir, const std::string& out_dir);
+// The scan's posed pinhole images (synth --walk) as a nerfstudio capture: OUT/<name>/
+// transforms.json, images/, mesh.ply (the scan's, byte for byte). No annotations.
+LayoutResult WriteNerfstudioLayout(const std::string& scan_dir, const std::string& out_dir);
+// The same as a COLMAP dense workspace: OUT/workspace/sparse/ with the model both in binary
+// (cameras.bin, images.bin, points3D.bin: COLMAP's default) and as text, images/, and
+// meshed-poisson.ply (the scan's mesh, byte for byte).
+LayoutResult WriteColmapLayout(const std::string& scan_dir, const std::string& out_dir);
 
 }  // namespace sg3d

@@ -1,6 +1,8 @@
 // The datasets' own index files (docs/DATASETS.md) → their readers, the rest of each layout
 // fixed and valid. The first byte picks the file: 0 Gibson's camera_poses.csv, 1 a 2D-3D-S pose
-// JSON, 2 Matterport's .house, 3 ZInD's zind_data.json; the rest is its content.
+// JSON, 2 Matterport's .house, 3 ZInD's zind_data.json, 4 nerfstudio's transforms.json, 5 a
+// COLMAP images.txt, 6 a COLMAP images.bin (beside a fixed cameras.bin); the rest is its
+// content.
 #include <filesystem>
 #include <fstream>
 
@@ -14,7 +16,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Layouts {
-  std::string root, gibson, area, house, home;
+  std::string root, gibson, area, house, home, capture, workspace;
 };
 
 void Write(const fs::path& p, const std::string& text) {
@@ -62,6 +64,23 @@ const Layouts& Fixed() {
     }
     l.home = (r / "000").string();
     Image(r / "000/panos/p.jpg", 16);
+    l.capture = (r / "capture").string();
+    Write(r / "capture/mesh.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    Image(r / "capture/images/f0.jpg", 16);
+    l.workspace = (r / "workspace").string();
+    Write(r / "workspace/meshed-poisson.ply", "");
+    sg3d::WritePly(m, (r / "workspace/meshed-poisson.ply").string(),
+                   sg3d::PlyFormat::kBinaryLittleEndian, {});
+    Image(r / "workspace/images/f0.jpg", 16);
+    // cameras.bin: one OPENCV camera 16 x 8 (id 1), as COLMAP writes it.
+    std::string cams;
+    auto put = [&cams](const auto& v) {
+      cams.append(reinterpret_cast<const char*>(&v), sizeof v);
+    };
+    put(uint64_t{1}), put(int32_t{1}), put(int32_t{4}), put(uint64_t{16}), put(uint64_t{8});
+    for (double p : {10.0, 10.0, 8.0, 4.0, -0.1, 0.0, 0.0, 0.0}) put(p);
+    Write(r / "workspace/sparse/cameras.bin", cams);
+    Write(r / "workspace/sparse/cameras.txt", "1 OPENCV 16 8 10 10 8 4 -0.1 0 0 0\n");
     return l;
   }();
   return l;
@@ -76,7 +95,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   sg3d::SourceOptions o;
   o.work_dir = l.root + "/work";
   std::string src;
-  switch (data[0] % 4) {
+  switch (data[0] % 7) {
     case 0:
       Write(l.gibson + "/camera_poses.csv", text);
       o.format = "gibson", src = l.gibson;
@@ -89,9 +108,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       Write(l.house + "/house_segmentations/h1.house", text);
       o.format = "matterport", src = l.house;
       break;
-    default:
+    case 3:
       Write(l.home + "/zind_data.json", text);
       o.format = "zind", src = l.home;
+      break;
+    case 4:
+      Write(l.capture + "/transforms.json", text);
+      o.format = "nerfstudio", src = l.capture;
+      break;
+    case 5:  // text: no images.bin, so the .txt pair is read
+      fs::remove(l.workspace + "/sparse/images.bin");
+      Write(l.workspace + "/sparse/images.txt", text);
+      o.format = "colmap", src = l.workspace;
+      break;
+    default:
+      Write(l.workspace + "/sparse/images.bin", text);
+      o.format = "colmap", src = l.workspace;
       break;
   }
   sg3d::fuzz::Expect([&] { sg3d::ReadSource(src, o); });
