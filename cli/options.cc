@@ -114,6 +114,10 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
                  "a posed pinhole image's frames: whole (the image itself, resized to the "
                  "detector's input) or tiles:S (S x S tiles at the image's own resolution)")
       ->default_str("whole");
+  app.add_option("--image-stride", o->frame.image_stride,
+                 "frame every k-th posed pinhole image only (a 30 Hz capture's neighbours see "
+                 "the same pixels)")
+      ->capture_default_str();
   // The real detector's default frames: ring24 keeps paper225's AP at a tenth of its passes
   // (docs/BENCHMARKS.md); an explicit --frames always wins.
   app.parse_complete_callback([&app, o] {

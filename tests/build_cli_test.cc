@@ -469,6 +469,32 @@ TEST(PinholeWalk, BuildsScoresAsThePanoramaBuildAndAgreesWithTheQueryLayer) {
   EXPECT_GT(agree[0]["n"].get<int>(), 10);
   EXPECT_EQ(agree[0]["same"], agree[0]["n"]) << r.out;
 
+  // Each pinhole camera's own image as an export view: its COCO masks are the project
+  // stage's instances of that camera, one for one and pixel for pixel.
+  r = RunSg3d("export " + db + " --out " + dir / "export" + " --views images --format coco " +
+              "--min-visible-pixels 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json coco = json::parse(ReadFile(dir / "export/coco/instances_train.json"));
+  EXPECT_EQ(coco["images"].size(), 80u);
+  EXPECT_EQ(coco["images"][0]["width"], 320);
+  int64_t area = 0;
+  for (const json& a : coco["annotations"]) area += a["area"].get<int64_t>();
+  EXPECT_EQ(static_cast<int64_t>(coco["annotations"].size()),
+            Count(db, "SELECT count(*) FROM pano_instance WHERE stage = 'project'"));
+  EXPECT_EQ(area, Count(db, "SELECT sum(area) FROM pano_instance WHERE stage = 'project'"));
+
+  // Every 4th image: the others are neither detected on, nor projected from, nor scored.
+  const std::string strided = dir / "strided.db";
+  r = RunSg3d("build " + walk + " --db " + strided + " --image-stride 4");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Count(strided, "SELECT count(*) FROM frame"), 20);
+  EXPECT_EQ(Count(strided, "SELECT count(DISTINCT camera_id) FROM pano_instance "
+                           "WHERE camera_id NOT IN (SELECT camera_id FROM frame)"),
+            0);
+  auto e = RunSg3d("eval --gt " + walk + "/gt.db --pred " + strided + " --json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_EQ(json::parse(e.out)["panorama"]["images"], 20);
+
   // Tiles at the image's own resolution: six 128-px tiles an image, aggregated in place.
   r = RunSg3d("build --db " + dir / "tiles.db" + " " + walk +
               " --until aggregate --image-frames tiles:128");

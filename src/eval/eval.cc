@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <tuple>
@@ -111,8 +112,16 @@ CocoResult EvaluatePanoramas(db::Database& gt, db::Database& pred, const std::st
   Masks m;
   std::map<std::string, db::PanoramaRow> pred_by_name;
   for (db::PanoramaRow& p : db::ReadCameraImages(pred)) pred_by_name[p.name] = std::move(p);
+  std::set<std::string> framed;
+  {
+    db::Statement f = pred.Prepare(sql::kEvalFramedCameras);
+    while (f.Step()) framed.insert(f.Text(0));
+  }
   db::InstanceReader gt_instances(gt), pred_instances(pred);
   for (const db::PanoramaRow& cam : db::ReadCameraImages(gt)) {
+    // Images the build left out (frame --image-stride) are no misses: they are not scored.
+    // A prediction without frames at all (a ground truth, instances by hand) scores every one.
+    if (!framed.empty() && !framed.count(cam.name)) continue;
     EvalImage im;
     std::vector<Rle> g, d;
     for (db::InstanceRow& i : gt_instances.Of(cam, "ground_truth")) {

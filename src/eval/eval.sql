@@ -19,3 +19,8 @@ SELECT parameters FROM stage_run WHERE stage = 'truth' ORDER BY id DESC LIMIT 1;
 
 -- name: eval_camera_rooms
 SELECT name, room_id FROM camera WHERE room_id IS NOT NULL ORDER BY id;
+
+-- name: eval_framed_cameras
+-- The cameras a build framed: those it looked at (the others, left out by --image-stride,
+-- are not scored).
+SELECT DISTINCT c.name FROM frame f JOIN camera c ON c.id = f.camera_id;

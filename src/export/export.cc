@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -336,6 +337,13 @@ Json ImageRecord(int64_t id, const std::string& file, const query::CameraSpec& s
                  {"world_from_camera", PoseJson(spec.world_from_camera)}};
   if (!spec.panorama) {
     camera["intrinsics"] = {{"fx", spec.fx}, {"fy", spec.fy}, {"cx", spec.cx}, {"cy", spec.cy}};
+    const Distortion& d = spec.distortion;
+    if (d.Any()) {  // OpenCV's lens, as the image was taken (an `images` view)
+      for (auto [key, value] : {std::pair{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1},
+                                {"p2", d.p2}, {"k3", d.k3}}) {
+        camera["intrinsics"][key] = value;
+      }
+    }
   }
   return {{"id", id},
           {"file_name", file + ".jpg"},
@@ -509,19 +517,28 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
                                          Eigen::Vector3d(c.Double(5), c.Double(6), c.Double(7)))});
       ++ncrops;
     }
+    if (panoramas.empty()) {
+      std::fprintf(stderr,
+                   "export: %s: crops are resampled from panoramas and this building has none "
+                   "(a posed image's own view is --views images)\n",
+                   path.c_str());
+    }
+  }
+  std::vector<db::PanoramaRow> images;  // posed pinhole cameras, for `images`
+  if (specs.images) {
+    for (db::PanoramaRow& c : db::ReadCameraImages(*db)) {
+      if (c.pinhole) images.push_back(std::move(c));
+    }
   }
   Progress progress("export", "views",
-                    panoramas.size() * specs.PerPanorama() + specs.cameras.size() + ncrops);
-  for (size_t index = 0; index < panoramas.size(); ++index) {
-    const db::PanoramaRow& pano = panoramas[index];
-    const Pose pose = pano.refined.value_or(pano.world_from_camera);
+                    panoramas.size() * specs.PerPanorama() + specs.cameras.size() + ncrops +
+                        images.size());
+  // The views of one camera: its own image and what is sampled from it, each labelled.
+  auto emit = [&](const db::PanoramaRow& pano, const Pose& pose,
+                  const std::vector<ViewSource>& views) {
     const auto& room = b.camera_room.at(pano.id);
     const std::string split = SplitOf(options, splits, b.name, room.first, pano.id);
     units.insert(SplitKey(options, b.name, room.first, pano.id));
-    const std::vector<ViewSource> views =
-        ListViews(specs, owners, pano, index, pose,
-                  specs.panoramas ? q.StoredCamera(pano.id) : query::CameraSpec{}, b.name,
-                  crops[pano.id]);
     const ViewPixels pixels(pano, pose, views, mesh.get(), scene.get());
     for (const ViewSource& v : views) {
       const std::string file = FileSafe(b.name) + "__" + FileSafe(pano.name) + "__" + v.name;
@@ -540,6 +557,19 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
            std::move(labels.attributes), false);
       progress.Add();
     }
+  };
+  for (size_t index = 0; index < panoramas.size(); ++index) {
+    const db::PanoramaRow& pano = panoramas[index];
+    const Pose pose = pano.refined.value_or(pano.world_from_camera);
+    emit(pano, pose,
+         ListViews(specs, owners, pano, index, pose,
+                   specs.panoramas ? q.StoredCamera(pano.id) : query::CameraSpec{}, b.name,
+                   crops[pano.id]));
+  }
+  // A pinhole camera's view is its own image, through its own lens, from its refined pose.
+  for (const db::PanoramaRow& cam : images) {
+    emit(cam, cam.refined.value_or(cam.world_from_camera),
+         {{"image", q.StoredCamera(cam.id), {{"kind", "image"}}, std::nullopt}});
   }
 }
 

@@ -40,6 +40,10 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs) {
       out.panoramas = true;
       continue;
     }
+    if (spec == "images") {
+      out.images = true;
+      continue;
+    }
     if (spec.rfind("frames:", 0) == 0) {
       out.frame_sets.emplace_back(spec.substr(7), MakeFrameSet(spec.substr(7)));
       continue;
@@ -98,7 +102,7 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs) {
     }
     if (spec.rfind("sample:", 0) != 0) {
       Fail("--views: unknown view spec '", spec,
-           "' (expected panoramas, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K], "
+           "' (expected panoramas, images, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K], "
            "cameras:FILE or crops[:SIZE][,every])");
     }
     std::stringstream parts(spec.substr(7));

@@ -31,6 +31,7 @@ struct ViewSample {
 
 struct ViewSpecs {
   bool panoramas = false;
+  bool images = false;  // every posed pinhole camera's own image, as it was taken
   int crops = 0;  // crops[:SIZE]: each object's verification view, SIZE px (0: none)
   // crops:...,every: one from every panorama that sees the object, not only the best one.
   bool crops_every = false;

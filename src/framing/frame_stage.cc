@@ -12,11 +12,16 @@ namespace sg3d {
 
 void FrameOptions::Check() const {
   MakeFrameSet(frame_set);
+  if (image_stride < 1 || image_stride > 10000) {
+    Fail("--image-stride: expected 1 to 10000, got ", image_stride);
+  }
   ImageTiles(PinholeModel(64, 64, 64, 64, 32, 32), image_frames);
 }
 
 std::string FrameOptions::ToJson() const {
-  return nlohmann::json{{"frame_set", frame_set}, {"image_frames", image_frames}}.dump();
+  return nlohmann::json{
+      {"frame_set", frame_set}, {"image_frames", image_frames}, {"image_stride", image_stride}}
+      .dump();
 }
 
 FrameOptions FrameOptions::FromJson(const std::string& text) {
@@ -24,6 +29,7 @@ FrameOptions FrameOptions::FromJson(const std::string& text) {
   const json_fields::OptionsJson j("frame options", text);
   j.Get("frame_set", &o.frame_set);
   j.Get("image_frames", &o.image_frames);
+  j.Get("image_stride", &o.image_stride);
   return o;
 }
 
@@ -64,8 +70,10 @@ FrameResult RunFrame(db::StageScope& scope, const FrameOptions& options) {
   FrameResult result;
   scope.ClearOutputs();
   db::Statement insert = db.Prepare(sql::kInsertFrame);
+  size_t pinhole_index = 0;
   for (const db::PanoramaRow& p : db::ReadCameraImages(db)) {
     if (p.pinhole) {
+      if (pinhole_index++ % options.image_stride != 0) continue;
       ++result.images;
       for (const FrameSpec& s : ImageTiles(*p.pinhole, options.image_frames)) {
         insert.Run(p.id, "image", p.name + "_" + s.Suffix(), 0.0, 0.0, s.fov_deg, s.size,
@@ -90,7 +98,11 @@ FrameResult RunFrame(db::StageScope& scope, const FrameOptions& options) {
   }
   if (result.images) {
     summary += std::string(result.panoramas ? " and" : "") + " on " +
-               std::to_string(result.images) + " images (" + options.image_frames + ")";
+               std::to_string(result.images) + " images (" + options.image_frames +
+               (options.image_stride > 1 ? ", every " + std::to_string(options.image_stride) +
+                                               "th of " + std::to_string(pinhole_index)
+                                         : std::string()) +
+               ")";
   }
   scope.Commit(options.ToJson(), static_cast<int64_t>(result.frames), summary);
   return result;

@@ -18,6 +18,11 @@ struct FrameOptions {
   // A pinhole image's frames (framing/frame_set.h ImageTiles): "whole", or "tiles:S" where
   // the detector should see the image at its own resolution in S × S pieces.
   std::string image_frames = "whole";
+  // Every k-th pinhole image (in id order, the capture's order) is framed; the others stay
+  // cameras of the graph but no stage detects on or projects from them. A 30 Hz capture's
+  // neighbouring frames see nearly the same pixels: every 10th keeps the coverage at a tenth
+  // of the cost.
+  int image_stride = 1;
   void Check() const;
   std::string ToJson() const;
   static FrameOptions FromJson(const std::string& text);  // ToJson's text back

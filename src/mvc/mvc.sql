@@ -7,6 +7,10 @@ FROM detection d JOIN pano_instance i ON i.id = d.pano_instance_id
 WHERE i.camera_id = ?1 AND i.stage = 'aggregate'
 GROUP BY d.pano_instance_id;
 
+-- name: camera_frame_count
+-- Frames of a camera: a camera the frame stage left out (--image-stride) holds no evidence.
+SELECT count(*) FROM frame WHERE camera_id = ?1;
+
 -- name: insert_project_object
 INSERT INTO object (building_id, class, score, source, location_x, location_y, location_z,
                     size_x, size_y, size_z, surface_area, views, id)

@@ -28,7 +28,11 @@ ProjectInputs ReadProjectInputs(db::Database& db) {
   ProjectInputs in;
   db::InstanceReader reader(db);
   db::Statement frames_of = db.Prepare(sql::kInstanceFrames);
+  db::Statement framed = db.Prepare(sql::kCameraFrameCount);
   for (const db::PanoramaRow& row : db::ReadCameraImages(db)) {
+    framed.BindAll(row.id);
+    framed.Step();
+    const bool has_frames = framed.Int(0) > 0;
     MvcPanorama p;
     p.width = row.width;
     p.height = row.height;
@@ -43,6 +47,9 @@ ProjectInputs ReadProjectInputs(db::Database& db) {
       p.instances.push_back({std::move(i.cls), i.score.value_or(0.0), std::move(i.mask),
                              f == frames.end() ? 1 : f->second});
     }
+    // A camera the frame stage left out (--image-stride), with no instances of its own, was
+    // not looked at: it must not vote background on what it sees.
+    if (!has_frames && p.instances.empty()) continue;
     in.instances += p.instances.size();
     in.camera_ids.push_back(row.id);
     in.panoramas.push_back(std::move(p));

@@ -24,7 +24,7 @@ namespace {
 // normals: on a scanned or depth-made mesh, millimetres of range noise on centimetre faces turn
 // face normals by tens of degrees everywhere, and the check saw edges on every pixel and
 // drifted an exact pose by 5°.
-cv::Mat1b MeshEdges(const EquirectangularModel& model, const std::vector<RayHit>& hits) {
+cv::Mat1b MeshEdges(const CameraModel& model, const std::vector<RayHit>& hits) {
   constexpr double kDepthJump = 0.05;
   constexpr double kCreaseDeg = 30.0;
   const int w = model.width(), h = model.height();
@@ -50,7 +50,11 @@ cv::Mat1b MeshEdges(const EquirectangularModel& model, const std::vector<RayHit>
     return n > 0 && u.dot(v) < cos_crease * n;
   };
   cv::Mat1b edges(h, w, uchar(0));
-  auto at = [&](int x, int y) { return static_cast<size_t>(y) * w + ((x % w) + w) % w; };
+  // A panorama's columns wrap at its seam; a pinhole image's stop at its edges.
+  const bool wraps = !model.is_pinhole();
+  auto at = [&](int x, int y) {
+    return static_cast<size_t>(y) * w + (wraps ? ((x % w) + w) % w : std::clamp(x, 0, w - 1));
+  };
   for (int y = 0; y + 1 < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const size_t i = at(x, y);
@@ -75,7 +79,7 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
   std::vector<CameraCheck> out;
   std::vector<RayHit> hits;
   Image8 image;
-  for (const db::PanoramaRow& p : db::ReadPanoramas(db)) {
+  for (const db::PanoramaRow& p : db::ReadCameraImages(db)) {
     if (options.camera && *options.camera != p.id) continue;
     if (options.use_refined && !p.refined) {
       Fail(db.path(), ": camera ", p.name, " has no refined pose (run the project stage)");
@@ -92,13 +96,15 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
     cv::distanceTransform(255 - image_edges, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
 
     hits.resize(static_cast<size_t>(p.width) * p.height);
-    const EquirectangularModel model(p.width, p.height);
+    const CameraModel model = p.Model();
     scene.FirstHitsImage(pose, model, hits.data());
     const cv::Mat1b mesh_edges = MeshEdges(model, hits);
-    // Mesh edge points, at latitudes within ±60° (the poles stretch an equirectangular image
-    // without bound), at most kMaxSamples evenly strided.
+    // Mesh edge points, at latitudes within ±60° on a panorama (the poles stretch an
+    // equirectangular image without bound), anywhere in a pinhole image, at most kMaxSamples
+    // evenly strided.
+    const int band = model.is_pinhole() ? 0 : p.height / 6;
     std::vector<Eigen::Vector3d> points;
-    for (int y = p.height / 6; y < p.height - p.height / 6; ++y) {
+    for (int y = band; y < p.height - band; ++y) {
       for (int x = 0; x < p.width; ++x) {
         const RayHit& hit = hits[static_cast<size_t>(y) * p.width + x];
         if (!mesh_edges(y, x) || hit.face == kInvalidFace) continue;
@@ -120,10 +126,14 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
       if (r.norm() > 0) q.rotation = pose.rotation * Eigen::AngleAxisd(r.norm(), r.normalized());
       double sum = 0;
       for (const Eigen::Vector3d& x : points) {
-        const Eigen::Vector2d px = model.RayToPixel(q.ToCamera(x));
+        Eigen::Vector2d px;
+        float d = kCap;  // out of a pinhole image: as far as an edge can count
+        if (!model.RayToPixel(q.ToCamera(x), &px)) {
+          sum += d;
+          continue;
+        }
         const float u = static_cast<float>(px.x() - 0.5), v = static_cast<float>(px.y() - 0.5);
-        float d = kCap;
-        if (v >= 0 && v < p.height - 1) {
+        if (v >= 0 && v < p.height - 1 && (!model.is_pinhole() || (u >= 0 && u < p.width - 1))) {
           const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(v);
           const float fx = u - std::floor(u), fy = v - y0;
           auto at = [&](int xx, int yy) {
@@ -168,7 +178,10 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
     c.chamfer_px = before;
     c.chamfer_aligned_px = best;
     c.misalignment_deg = r.norm() * 180 / M_PI;
-    c.misalignment_px = c.misalignment_deg * p.width / 360.0;
+    // In pixels at the image's centre: a panorama's 360° span its width; a pinhole's focal
+    // length turns a radian into fx pixels.
+    c.misalignment_px = p.pinhole ? r.norm() * p.pinhole->fx()
+                                  : c.misalignment_deg * p.width / 360.0;
     c.flagged = points.empty() || c.misalignment_deg > options.flag_deg;
     if (!options.overlay_dir.empty()) {
       // The image dimmed, its edges green, the mesh's edges red: offsets show as parallel pairs.
@@ -187,7 +200,7 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
     out.push_back(std::move(c));
   }
   if (options.camera && out.empty()) {
-    Fail(db.path(), ": camera ", *options.camera, " is not a panorama of this database");
+    Fail(db.path(), ": camera ", *options.camera, " is not a camera of this database");
   }
   return out;
 }

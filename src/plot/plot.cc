@@ -187,6 +187,8 @@ FloorPlan ReadFloorPlan(db::Database& db, int number) {
     const Eigen::Vector3d forward = pose.rotation * Eigen::Vector3d::UnitZ();
     c.forward = forward.head<2>().norm() > 1e-9 ? Eigen::Vector2d(forward.head<2>().normalized())
                                                 : Eigen::Vector2d(0, 1);
+    c.pinhole = cam.Int(9) != 0;
+    c.fov_deg = cam.Double(10);
     plan.cameras.push_back(c);
   }
   return plan;
@@ -235,9 +237,24 @@ void PlotFloorPlan(db::Database& db, int number, const std::string& png, const P
     cv::polylines(img, box, true, colour * 0.6, 2, cv::LINE_AA);
     object_labels.push_back({ob.cls + " #" + std::to_string(ob.id), px(ob.centre), colour * 0.5});
   }
-  // Cameras: a dot and the direction of the panorama's centre column (camera +z).
+  // Cameras: a panorama is a dot, its name and the direction of its centre column (camera +z);
+  // a posed image (hundreds of them on a walk) its horizontal field of view, 0.4 m deep, thin
+  // and unnamed.
   for (const PlanCamera& c : plan.cameras) {
     const cv::Point at = px(c.at);
+    if (c.pinhole) {
+      const double half = 0.5 * std::min(c.fov_deg, 170.0) * M_PI / 180;
+      auto edge = [&](double a) {
+        const Eigen::Rotation2Dd r(a);
+        return px(c.at + 0.4 / std::cos(half) * (r * c.forward));
+      };
+      const cv::Point l = edge(half), rr = edge(-half);
+      const cv::Scalar tint(90, 90, 230);
+      cv::line(img, at, l, tint, 1, cv::LINE_AA);
+      cv::line(img, at, rr, tint, 1, cv::LINE_AA);
+      cv::line(img, l, rr, tint, 1, cv::LINE_AA);
+      continue;
+    }
     cv::arrowedLine(img, at, px(c.at + 0.5 * c.forward), cv::Scalar(0, 0, 200), 2, cv::LINE_AA, 0,
                     0.3);
     cv::circle(img, at, 5, cv::Scalar(0, 0, 200), cv::FILLED, cv::LINE_AA);

@@ -38,6 +38,8 @@ struct PlanCamera {
   int64_t id = 0;
   std::string name;
   Eigen::Vector2d at, forward;  // forward: unit, the panorama's centre column
+  bool pinhole = false;         // a posed image, drawn as its field of view, unnamed
+  double fov_deg = 360;         // horizontal
 };
 struct FloorPlan {
   std::string building;

@@ -23,8 +23,8 @@ FROM object o JOIN room r ON r.id = o.room_id
 WHERE r.floor_id = ?1 AND o.location_x IS NOT NULL ORDER BY o.id;
 
 -- name: plot_cameras
-SELECT c.id, c.name, c.px, c.py, c.pz, c.qw, c.qx, c.qy, c.qz FROM camera c
-JOIN room r ON r.id = c.room_id WHERE r.floor_id = ?1 ORDER BY c.id;
+SELECT c.id, c.name, c.px, c.py, c.pz, c.qw, c.qx, c.qy, c.qz, c.projection = 'pinhole', c.fov_h
+FROM camera c JOIN room r ON r.id = c.room_id WHERE r.floor_id = ?1 ORDER BY c.id;
 
 -- name: plot_camera
 SELECT name, width, height, image_path, projection, coalesce(image_checksum, '') FROM camera

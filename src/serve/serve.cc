@@ -259,6 +259,8 @@ struct Server::Impl {
   Json Instances(int64_t camera, const std::string& stage);
   Json View(int64_t camera, const httplib::Request& req);
   Json View(int64_t camera, const FrameSpec& f);
+  // A posed pinhole camera's lens; none for a panorama. 404 for no such camera.
+  std::optional<PinholeModel> LensOf(int64_t camera);
   // The paper's verification view of an object: from the panorama whose final instance of it
   // is largest, a square frame centred on its box, wide enough for the whole box and 20 % more.
   Json Crop(int64_t object, const httplib::Request& req);
@@ -413,8 +415,12 @@ Json Server::Impl::Instances(int64_t camera, const std::string& stage) {
 }
 
 // A pinhole view at a panorama's centre: its pixels sampled from the panorama as the frame stage
-// samples them, and each object's visible and amodal masks from the query layer.
+// samples them, and each object's visible and amodal masks from the query layer. A posed
+// pinhole camera's view is its own image (yaw, pitch and fov do not apply).
 Json Server::Impl::View(int64_t camera, const httplib::Request& req) {
+  if (const std::optional<PinholeModel> lens = LensOf(camera)) {
+    return View(camera, ImageTiles(*lens, "whole").front());
+  }
   FrameSpec f;
   f.yaw_deg = Param(req, "yaw", 0, -360, 360);
   f.pitch_deg = Param(req, "pitch", 0, -89, 89);
@@ -433,21 +439,31 @@ Json Server::Impl::Crop(int64_t object, const httplib::Request& req) {
   if (!box.Step()) throw HttpError{404, "object " + std::to_string(object) + " has no box (run the relations stage)"};
   const Eigen::AlignedBox3d b(Eigen::Vector3d(box.Double(0), box.Double(1), box.Double(2)),
                               Eigen::Vector3d(box.Double(3), box.Double(4), box.Double(5)));
-  const FrameSpec f = CropFrame(query->StoredCamera(camera).world_from_camera, b,
-                                static_cast<int>(Param(req, "size", 480, 32, 1600)));
+  // On a posed pinhole image, the verification view is the image itself.
+  const std::optional<PinholeModel> lens = LensOf(camera);
+  const FrameSpec f = lens ? ImageTiles(*lens, "whole").front()
+                           : CropFrame(query->StoredCamera(camera).world_from_camera, b,
+                                       static_cast<int>(Param(req, "size", 480, 32, 1600)));
   Json j = View(camera, f);
   j["camera"] = camera;
   j["object"] = object;
   return j;
 }
 
+std::optional<PinholeModel> Server::Impl::LensOf(int64_t camera) {
+  for (const db::PanoramaRow& p : db::ReadCameraImages(*db)) {
+    if (p.id == camera) return p.pinhole;
+  }
+  throw HttpError{404, "no camera with id " + std::to_string(camera)};
+}
+
 Json Server::Impl::View(int64_t camera, const FrameSpec& f) {
-  const std::vector<db::PanoramaRow> panoramas = db::ReadPanoramas(*db);
+  const std::vector<db::PanoramaRow> panoramas = db::ReadCameraImages(*db);
   const db::PanoramaRow* pano = nullptr;
   for (const db::PanoramaRow& p : panoramas) {
     if (p.id == camera) pano = &p;
   }
-  if (!pano) throw HttpError{404, "no panorama with id " + std::to_string(camera)};
+  if (!pano) throw HttpError{404, "no camera with id " + std::to_string(camera)};
   if (pano_id != camera) {
     ReadPanoramaImage(*pano, &this->pano);
     pano_id = camera;
@@ -475,7 +491,7 @@ Json Server::Impl::View(int64_t camera, const FrameSpec& f) {
             return Json::array({c[0], c[1], c[2]});
           }()}});
   }
-  return {{"width", f.size},   {"height", f.size},
+  return {{"width", f.Width()}, {"height", f.Height()},
           {"yaw", f.yaw_deg},  {"pitch", f.pitch_deg},
           {"fov", f.fov_deg},  {"image", "data:image/jpeg;base64," + Base64(EncodeJpeg(frame, 88))},
           {"objects", objects}};

@@ -66,11 +66,13 @@ SELECT id, column, old_value, new_value, changed_by, changed_at FROM manual_chan
 WHERE table_name = ?1 AND row_id = ?2 ORDER BY id DESC;
 
 -- name: serve_object_cameras
--- The panoramas whose final instances show the object (project stage; ground_truth in a gt.db),
--- largest first: the first is where its verification view is made, as export.sql's export_crops.
+-- The cameras whose final instances show the object (project stage; ground_truth in a gt.db),
+-- panoramas first, largest first: the first is where its verification view is made, the
+-- panorama export.sql's export_crops takes; a building of posed images alone shows the image
+-- with the largest.
 SELECT p.camera_id AS camera, c.name, p.area FROM pano_instance p JOIN camera c ON c.id = p.camera_id
 WHERE p.object_id = ?1 AND p.stage IN ('project', 'ground_truth')
-ORDER BY p.area DESC, p.camera_id;
+ORDER BY c.projection = 'pinhole', p.area DESC, p.camera_id;
 
 -- name: serve_object_box
 SELECT min_x, min_y, min_z, max_x, max_y, max_z FROM object_box WHERE id = ?1;
