@@ -243,6 +243,35 @@ TEST(CheckCli, FlagsTheCameraWhosePoseIsOff) {
   EXPECT_EQ(testing::Lines(r.err), 1u) << r.err;
 }
 
+// Posed pinhole images through a distorting lens, exact poses: the check reads near zero on
+// each (its lens undone, its edges not wrapped), and finds a 2° turn of one.
+TEST(CheckCli, PosedImagesWithExactPosesReadNearZeroAndATurnIsFound) {
+  TempDir dir;
+  ASSERT_EQ(RunSg3d("synth --out " + dir / "w" +
+                    " --seed 9 --rooms 2 --walk 12 --walk-width 480 --walk-height 360 "
+                    "--walk-k1 -0.1 --no-panoramas --pose-noise 0 --pose-noise-deg 0")
+                .exit_code,
+            0);
+  const std::string db = dir / "w.db";
+  ASSERT_EQ(RunSg3d("ingest " + dir / "w" + " --db " + db).exit_code, 0);
+  TurnCamera(db, "frame_00003", 2.0);
+  auto r = RunSg3d("check " + db + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json checks = json::parse(r.out);
+  ASSERT_EQ(checks.size(), 12u);
+  std::vector<double> exact;
+  for (const auto& c : checks) {
+    if (c["name"] == "frame_00003") {
+      EXPECT_TRUE(c["flagged"].get<bool>()) << c.dump();
+      EXPECT_NEAR(c["misalignment_deg"].get<double>(), 2.0, 0.6) << c.dump();
+    } else {
+      exact.push_back(c["misalignment_deg"].get<double>());
+    }
+  }
+  std::sort(exact.begin(), exact.end());
+  EXPECT_LT(exact[exact.size() / 2], 0.2);  // median of the exact ones
+}
+
 // A scanner-like scan (synth --mesh depth: vertices on the pixel rays, range noise, the
 // panoramas' surfaces overlapping) with exact poses reads 0.000° everywhere, and the same 1.5°
 // turn is found. Face normals of such a mesh are noise: the check's creases come from chords.
