@@ -600,14 +600,17 @@ TEST(LayoutRoundTrip, BuildFromGibsonScoresAsTheNativeBuild) {
 // native scan does: the mesh bit for bit, every lens exactly, every pose to 1e-9.
 TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
   TempDir t;
-  for (const std::string format : {"nerfstudio", "colmap"}) {
+  for (const std::string format : {"nerfstudio", "colmap", "scannet"}) {
     const std::string out = t / format;
+    const bool lens = format != "scannet";  // ScanNet's frames come undistorted
     const auto r = RunSg3d("synth --out " + ShellQuote(out) + " --layout " + format +
-                           " --seed 5 --rooms 2 --walk 12 --walk-width 96 --walk-height 72 "
-                           "--walk-k1 -0.1 --walk-k2 0.01 --no-panoramas");
+                           " --seed 5 --rooms 2 --walk 12 --walk-width 96 --walk-height 72 " +
+                           (lens ? "--walk-k1 -0.1 --walk-k2 0.01 " : "") + "--no-panoramas");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const Scan native = ReadScan(out + "/native");
-    const std::string folder = out + (format == "nerfstudio" ? "/capture" : "/workspace");
+    const std::string folder = out + (format == "nerfstudio" ? "/capture"
+                                      : format == "colmap"   ? "/workspace"
+                                                             : "/scene0000_00");
     auto compare = [&](const Scan& scan) {
       EXPECT_EQ(scan.format, format);
       const Mesh a = ReadScanMesh(scan), b = ReadScanMesh(native);
@@ -623,8 +626,8 @@ TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
         ASSERT_TRUE(x.intrinsics);
         EXPECT_EQ(x.intrinsics->fx, y.intrinsics->fx);
         EXPECT_EQ(x.intrinsics->cy, y.intrinsics->cy);
-        EXPECT_EQ(x.intrinsics->distortion.k1, -0.1);
-        EXPECT_EQ(x.intrinsics->distortion.k2, 0.01);
+        EXPECT_EQ(x.intrinsics->distortion.k1, lens ? -0.1 : 0.0);
+        EXPECT_EQ(x.intrinsics->distortion.k2, lens ? 0.01 : 0.0);
         EXPECT_LT((x.world_from_camera.position - y.world_from_camera.position).norm(), 1e-9);
         EXPECT_LT(x.world_from_camera.rotation.angularDistance(y.world_from_camera.rotation), 1e-9);
       }
@@ -634,6 +637,15 @@ TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
       fs::remove(folder + "/sparse/cameras.bin");
       fs::remove(folder + "/sparse/images.bin");
       compare(ReadSource(folder, Options(format, t / "work")));
+    }
+    if (format == "scannet") {  // a frame whose tracking was lost: SensReader writes -inf
+      WriteFile(folder + "/pose/3.txt", "-inf -inf -inf -inf\n-inf -inf -inf -inf\n"
+                                         "-inf -inf -inf -inf\n-inf -inf -inf -inf\n");
+      const Scan lost = ReadSource(folder, Options(format, t / "work"));
+      EXPECT_EQ(lost.images.size(), 11u);
+      ASSERT_EQ(lost.notes.size(), 1u);
+      EXPECT_NE(lost.notes[0].find("1 frames of scene0000_00 have no pose"), std::string::npos);
+      for (const ScanCamera& c : lost.images) EXPECT_NE(c.name, "frame_00003");
     }
   }
 }

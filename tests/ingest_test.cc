@@ -255,7 +255,7 @@ TEST(DatasetFormatTable, AThrowAwayFormatBuildsEndToEnd) {
   o.ingest.source.format = "flat";
   EXPECT_NE(testing::ErrorOf([&] { o.ingest.Check(); })
                 .find("unknown dataset format 'flat' (formats: native, gibson, 2d3ds, matterport, "
-                      "zind, nerfstudio, colmap)"),
+                      "zind, nerfstudio, colmap, scannet)"),
             std::string::npos);
   o.ingest.source.formats = &formats;
   o.detect.oracle_truth = dir / "b/inner/gt.db";  // a non-native building has no truth of its own

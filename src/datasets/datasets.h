@@ -51,6 +51,7 @@ Scan ReadMatterport(const std::string& src, const SourceOptions& options);
 Scan ReadZind(const std::string& src, const SourceOptions& options);
 Scan ReadNerfstudio(const std::string& src, const SourceOptions& options);
 Scan ReadColmap(const std::string& src, const SourceOptions& options);
+Scan ReadScannet(const std::string& src, const SourceOptions& options);
 
 // Runs the embedded 3D Scene Graph helper (scripts/sg3d_npz.py) with Debian's python3:
 // `args` after the script; fails naming `what` with the helper's own error line.

@@ -45,6 +45,14 @@ const DatasetFormats& DefaultDatasetFormats() {
                                                  : dir / "sparse" / "images.bin";
        },
        &WriteColmapLayout},
+      {"scannet",
+       "ScanNet: a scan's <scene>_vh_clean_2.ply and its SensReader export (color/, pose/, "
+       "intrinsic/)",
+       &ReadScannet,
+       [](const fs::path& dir) {
+         return dir / (dir.filename().string() + "_vh_clean_2.ply");
+       },
+       &WriteScannetLayout},
   };
   return formats;
 }

@@ -696,6 +696,42 @@ LayoutResult WriteNerfstudioLayout(const std::string& scan_dir, const std::strin
   return {dir.string(), 0, 0, 0};
 }
 
+LayoutResult WriteScannetLayout(const std::string& scan_dir, const std::string& out_dir) {
+  const Scan scan = ReadWalk(scan_dir, "scannet");
+  const fs::path dir = fs::path(out_dir) / "scene0000_00";
+  for (const char* sub : {"color", "pose", "intrinsic"}) fs::create_directories(dir / sub);
+  fs::copy_file(scan.mesh_path, dir / "scene0000_00_vh_clean_2.ply",
+                fs::copy_options::overwrite_existing);
+  const PinholeIntrinsics& k = *scan.images.front().intrinsics;
+  if (k.distortion.Any()) {
+    Fail(scan.json_path, ": ScanNet's colour frames are undistorted; synth the walk without "
+                         "--walk-k1/--walk-k2");
+  }
+  // save_mat_to_file: a row per line. ScanNet's K puts pixel centres on integers: cx − ½.
+  auto matrix = [](const fs::path& path, const Eigen::Matrix4d& m) {
+    std::ofstream out(path);
+    out << std::setprecision(17);
+    for (int r = 0; r < 4; ++r) out << m(r, 0) << " " << m(r, 1) << " " << m(r, 2) << " " << m(r, 3) << "\n";
+    if (!out) Fail(path.string(), ": write failed");
+  };
+  Eigen::Matrix4d kk = Eigen::Matrix4d::Identity();
+  kk(0, 0) = k.fx, kk(1, 1) = k.fy, kk(0, 2) = k.cx - 0.5, kk(1, 2) = k.cy - 0.5;
+  matrix(dir / "intrinsic" / "intrinsic_color.txt", kk);
+  for (size_t i = 0; i < scan.images.size(); ++i) {
+    const ScanCamera& cam = scan.images[i];
+    if (cam.width != scan.images.front().width || cam.height != scan.images.front().height) {
+      Fail(cam.path, ": ScanNet's frames share one size");
+    }
+    fs::copy_file(cam.path, dir / "color" / (std::to_string(i) + ".jpg"),
+                  fs::copy_options::overwrite_existing);
+    Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+    t.block<3, 3>(0, 0) = cam.world_from_camera.rotation.toRotationMatrix();
+    t.block<3, 1>(0, 3) = cam.world_from_camera.position;
+    matrix(dir / "pose" / (std::to_string(i) + ".txt"), t);
+  }
+  return {dir.string(), 0, 0, 0};
+}
+
 LayoutResult WriteColmapLayout(const std::string& scan_dir, const std::string& out_dir) {
   const Scan scan = ReadWalk(scan_dir, "colmap");
   const fs::path dir = fs::path(out_dir) / "workspace";

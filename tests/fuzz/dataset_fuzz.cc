@@ -1,8 +1,8 @@
 // The datasets' own index files (docs/DATASETS.md) → their readers, the rest of each layout
 // fixed and valid. The first byte picks the file: 0 Gibson's camera_poses.csv, 1 a 2D-3D-S pose
 // JSON, 2 Matterport's .house, 3 ZInD's zind_data.json, 4 nerfstudio's transforms.json, 5 a
-// COLMAP images.txt, 6 a COLMAP images.bin (beside a fixed cameras.bin); the rest is its
-// content.
+// COLMAP images.txt, 6 a COLMAP images.bin (beside a fixed cameras.bin), 7 a ScanNet pose file
+// (SensReader's pose/0.txt); the rest is its content.
 #include <filesystem>
 #include <fstream>
 
@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Layouts {
-  std::string root, gibson, area, house, home, capture, workspace;
+  std::string root, gibson, area, house, home, capture, workspace, scene;
 };
 
 void Write(const fs::path& p, const std::string& text) {
@@ -68,7 +68,7 @@ const Layouts& Fixed() {
     Write(r / "capture/mesh.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
     Image(r / "capture/images/f0.jpg", 16);
     l.workspace = (r / "workspace").string();
-    Write(r / "workspace/meshed-poisson.ply", "");
+    fs::create_directories(r / "workspace");
     sg3d::WritePly(m, (r / "workspace/meshed-poisson.ply").string(),
                    sg3d::PlyFormat::kBinaryLittleEndian, {});
     Image(r / "workspace/images/f0.jpg", 16);
@@ -81,6 +81,13 @@ const Layouts& Fixed() {
     for (double p : {10.0, 10.0, 8.0, 4.0, -0.1, 0.0, 0.0, 0.0}) put(p);
     Write(r / "workspace/sparse/cameras.bin", cams);
     Write(r / "workspace/sparse/cameras.txt", "1 OPENCV 16 8 10 10 8 4 -0.1 0 0 0\n");
+    l.scene = (r / "scene0000_00").string();
+    fs::create_directories(r / "scene0000_00");
+    sg3d::WritePly(m, (r / "scene0000_00/scene0000_00_vh_clean_2.ply").string(),
+                   sg3d::PlyFormat::kBinaryLittleEndian, {});
+    Image(r / "scene0000_00/color/0.jpg", 16);
+    Write(r / "scene0000_00/intrinsic/intrinsic_color.txt",
+          "10 0 7.5 0\n0 10 3.5 0\n0 0 1 0\n0 0 0 1\n");
     return l;
   }();
   return l;
@@ -95,7 +102,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   sg3d::SourceOptions o;
   o.work_dir = l.root + "/work";
   std::string src;
-  switch (data[0] % 7) {
+  switch (data[0] % 8) {
     case 0:
       Write(l.gibson + "/camera_poses.csv", text);
       o.format = "gibson", src = l.gibson;
@@ -121,9 +128,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       Write(l.workspace + "/sparse/images.txt", text);
       o.format = "colmap", src = l.workspace;
       break;
-    default:
+    case 6:
       Write(l.workspace + "/sparse/images.bin", text);
       o.format = "colmap", src = l.workspace;
+      break;
+    default:
+      Write(l.scene + "/pose/0.txt", text);
+      o.format = "scannet", src = l.scene;
       break;
   }
   sg3d::fuzz::Expect([&] { sg3d::ReadSource(src, o); });
