@@ -115,6 +115,23 @@ void BM_PinholeAllHits800(benchmark::State& state) {
 }
 BENCHMARK(BM_PinholeAllHits800)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// A ScanNet-sized posed image (1296 x 968, 58 degrees), first hits of every pixel: an ideal
+// lens (separable directions) against ScanNet's k1 -0.05 lens (a table of undistorted rays,
+// made once per cast), arg 0 and 1.
+void BM_PinholeImageFirstHits(benchmark::State& state) {
+  World& w = TheWorld();
+  const double f = 0.5 * 1296 / std::tan(0.5 * 58 * M_PI / 180);
+  Distortion lens;
+  if (state.range(0)) lens.k1 = -0.05;
+  const PinholeModel model(1296, 968, f, f, 648, 484, lens);
+  std::vector<RayHit> hits(static_cast<size_t>(1296) * 968);
+  for (auto _ : state) {
+    w.scene->FirstHitsImage(w.building.cameras[0].pose, model, hits.data());
+    benchmark::DoNotOptimize(hits.data());
+  }
+}
+BENCHMARK(BM_PinholeImageFirstHits)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_BuildScene(benchmark::State& state) {
   World& w = TheWorld();
   for (auto _ : state) {

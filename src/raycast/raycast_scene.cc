@@ -5,8 +5,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -208,15 +210,11 @@ class PixelDirections {
     }
     const PinholeModel& m = camera.pinhole();
     if (m.distortion().Any()) {
-      // A distorted lens is not separable: one direction per pixel, undistorted once.
+      // A distorted lens is not separable: one direction per pixel, undistorted once per lens
+      // (a capture's images share one: the table is made for the first and reused).
       kind_ = kTable;
       width_ = m.width();
-      table_.resize(static_cast<size_t>(m.width()) * m.height());
-      tbb::parallel_for(0, m.height(), [&](int y) {
-        for (int x = 0; x < m.width(); ++x) {
-          table_[static_cast<size_t>(y) * m.width() + x] = m.PixelToRay(x + 0.5, y + 0.5).cast<float>();
-        }
-      });
+      table_ = LensTable(m);
       return;
     }
     kind_ = kPinhole;
@@ -229,7 +227,7 @@ class PixelDirections {
 
   Eigen::Vector3f operator()(int x, int y) const {
     if (kind_ == kEquirect) return {row_a_[y] * col_a_[x], row_b_[y], row_a_[y] * col_b_[x]};
-    if (kind_ == kTable) return table_[static_cast<size_t>(y) * width_ + x];
+    if (kind_ == kTable) return (*table_)[static_cast<size_t>(y) * width_ + x];
     return Eigen::Vector3f(col_a_[x], row_a_[y], 1.0f).normalized();
   }
 
@@ -237,7 +235,35 @@ class PixelDirections {
   enum Kind { kEquirect, kPinhole, kTable } kind_ = kPinhole;
   int width_ = 0;
   std::vector<float> col_a_, col_b_, row_a_, row_b_;
-  std::vector<Eigen::Vector3f> table_;
+  std::shared_ptr<const std::vector<Eigen::Vector3f>> table_;
+
+  // The unit rays of every pixel centre of a distorted lens, from a cache of the last few
+  // lenses (keyed by every parameter), shared between threads and casts.
+  static std::shared_ptr<const std::vector<Eigen::Vector3f>> LensTable(const PinholeModel& m) {
+    using Key = std::array<double, 11>;
+    const Distortion& d = m.distortion();
+    const Key key = {double(m.width()), double(m.height()), m.fx(), m.fy(), m.cx(), m.cy(),
+                     d.k1, d.k2, d.p1, d.p2, d.k3};
+    static std::mutex mutex;
+    static std::vector<std::pair<Key, std::shared_ptr<const std::vector<Eigen::Vector3f>>>> cache;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      for (const auto& [k, table] : cache) {
+        if (k == key) return table;
+      }
+    }
+    auto table = std::make_shared<std::vector<Eigen::Vector3f>>(
+        static_cast<size_t>(m.width()) * m.height());
+    tbb::parallel_for(0, m.height(), [&](int y) {
+      for (int x = 0; x < m.width(); ++x) {
+        (*table)[static_cast<size_t>(y) * m.width() + x] = m.PixelToRay(x + 0.5, y + 0.5).cast<float>();
+      }
+    });
+    std::lock_guard<std::mutex> lock(mutex);
+    if (cache.size() >= 4) cache.erase(cache.begin());  // the oldest lens goes
+    cache.emplace_back(key, table);
+    return table;
+  }
 };
 
 // The camera rays of 4 × 4 tile (tx, ty) of a w × h image, in packet order (the most coherent
