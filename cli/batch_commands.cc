@@ -8,9 +8,9 @@
 
 #include "batch/batch.h"
 #include "catalog/catalog.h"
-#include "datasets/formats.h"
 #include "cli/commands.h"
 #include "cli/parse.h"
+#include "datasets/formats.h"
 #include "util/error.h"
 
 namespace sg3d::cli {

@@ -41,7 +41,8 @@ void AddSynthOptions(CLI::App& app, SynthOptions* o) {
   app.add_option("--walk", o->walk_frames,
                  "also render a walk of N posed pinhole frames (frames/; docs/SYNTH.md)")
       ->capture_default_str();
-  app.add_option("--walk-width", o->walk_width, "the walk's frame width, px")->capture_default_str();
+  app.add_option("--walk-width", o->walk_width, "the walk's frame width, px")
+      ->capture_default_str();
   app.add_option("--walk-height", o->walk_height, "the walk's frame height, px")
       ->capture_default_str();
   app.add_option("--walk-fov", o->walk_fov, "the walk's horizontal field of view, degrees")

@@ -449,8 +449,8 @@ TEST(CrashSafety, ShellReadersDuringABuildNeverFail) {
 
 // A walk of posed pinhole frames through a lens with barrel distortion, and no panorama at
 // all, builds end to end: every image is a frame, the graph counts the building's objects, its
-// mesh AP is no worse than the panorama build's of the same building, and the query layer's view of each
-// pinhole camera is the project stage's back-projection, pixel for pixel.
+// mesh AP is no worse than the panorama build's of the same building, and the query layer's view of
+// each pinhole camera is the project stage's back-projection, pixel for pixel.
 TEST(PinholeWalk, BuildsScoresAsThePanoramaBuildAndAgreesWithTheQueryLayer) {
   TempDir dir;
   const std::string walk = dir / "walk", pano = dir / "pano";
@@ -481,18 +481,21 @@ TEST(PinholeWalk, BuildsScoresAsThePanoramaBuildAndAgreesWithTheQueryLayer) {
   EXPECT_EQ(w["panorama"]["images"], 80);  // scored per image
 
   const std::string db = walk + ".db";
-  EXPECT_EQ(Count(db, "SELECT count(*) FROM camera WHERE projection = 'pinhole' "
-                                "AND k1 = -0.12 AND k2 = 0.02"),
+  EXPECT_EQ(Count(db,
+                  "SELECT count(*) FROM camera WHERE projection = 'pinhole' "
+                  "AND k1 = -0.12 AND k2 = 0.02"),
             80);
-  EXPECT_EQ(Count(db, "SELECT count(*) FROM frame WHERE frame_set = 'image' AND "
-                                "tile_x = 0 AND tile_y = 0 AND tile_width = 320 AND "
-                                "tile_height = 240"),
+  EXPECT_EQ(Count(db,
+                  "SELECT count(*) FROM frame WHERE frame_set = 'image' AND "
+                  "tile_x = 0 AND tile_y = 0 AND tile_width = 320 AND "
+                  "tile_height = 240"),
             80);
   // visibility(camera) against the project stage's instances of that camera.
-  r = RunSg3d("sql " + db +
-              " \"SELECT count(*) AS n, sum(p.area = v.visible_pixels) AS same FROM pano_instance p "
-              "JOIN visibility(p.camera_id) v ON v.object_id = p.object_id "
-              "WHERE p.stage = 'project' AND p.camera_id % 10 = 0\" --json");
+  r = RunSg3d(
+      "sql " + db +
+      " \"SELECT count(*) AS n, sum(p.area = v.visible_pixels) AS same FROM pano_instance p "
+      "JOIN visibility(p.camera_id) v ON v.object_id = p.object_id "
+      "WHERE p.stage = 'project' AND p.camera_id % 10 = 0\" --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json agree = json::parse(r.out);
   EXPECT_GT(agree[0]["n"].get<int>(), 10);
@@ -517,8 +520,9 @@ TEST(PinholeWalk, BuildsScoresAsThePanoramaBuildAndAgreesWithTheQueryLayer) {
   r = RunSg3d("build " + walk + " --db " + strided + " --image-stride 4");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(Count(strided, "SELECT count(*) FROM frame"), 20);
-  EXPECT_EQ(Count(strided, "SELECT count(DISTINCT camera_id) FROM pano_instance "
-                           "WHERE camera_id NOT IN (SELECT camera_id FROM frame)"),
+  EXPECT_EQ(Count(strided,
+                  "SELECT count(DISTINCT camera_id) FROM pano_instance "
+                  "WHERE camera_id NOT IN (SELECT camera_id FROM frame)"),
             0);
   auto e = RunSg3d("eval --gt " + walk + "/gt.db --pred " + strided + " --json");
   ASSERT_EQ(e.exit_code, 0) << e.err;
@@ -529,8 +533,7 @@ TEST(PinholeWalk, BuildsScoresAsThePanoramaBuildAndAgreesWithTheQueryLayer) {
               " --until aggregate --image-frames tiles:128");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(Count(dir / "tiles.db", "SELECT count(*) FROM frame"), 480);
-  EXPECT_GT(Count(dir / "tiles.db",
-                            "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"),
+  EXPECT_GT(Count(dir / "tiles.db", "SELECT count(*) FROM pano_instance WHERE stage = 'aggregate'"),
             80);
 }
 

@@ -117,7 +117,7 @@ TEST(Pinhole, DistortedPixelRayPixelRoundTrip) {
   }
   const PinholeModel plain(1296, 968, 1170, 1170, 648, 484);
   const Eigen::Vector3d corner = m.PixelToRay(0, 0), plain_corner = plain.PixelToRay(0, 0);
-  EXPECT_LT(corner.z(), plain_corner.z());  // barrel distortion: the corner looks further out
+  EXPECT_LT(corner.z(), plain_corner.z());        // barrel distortion: the corner looks further out
   ExpectNear(m.PixelToRay(648, 484), {0, 0, 1});  // the principal point is undistorted
 }
 

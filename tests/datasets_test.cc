@@ -6,9 +6,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <regex>
-#include <functional>
 
 #include "datasets/conventions.h"
 #include "db/database.h"
@@ -639,8 +639,9 @@ TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
       compare(ReadSource(folder, Options(format, t / "work")));
     }
     if (format == "scannet") {  // a frame whose tracking was lost: SensReader writes -inf
-      WriteFile(folder + "/pose/3.txt", "-inf -inf -inf -inf\n-inf -inf -inf -inf\n"
-                                         "-inf -inf -inf -inf\n-inf -inf -inf -inf\n");
+      WriteFile(folder + "/pose/3.txt",
+                "-inf -inf -inf -inf\n-inf -inf -inf -inf\n"
+                "-inf -inf -inf -inf\n-inf -inf -inf -inf\n");
       const Scan lost = ReadSource(folder, Options(format, t / "work"));
       EXPECT_EQ(lost.images.size(), 11u);
       ASSERT_EQ(lost.notes.size(), 1u);
@@ -653,11 +654,13 @@ TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
 // What the posed-image readers refuse, each naming the file and the field or line.
 TEST(PosedImageLayouts, RefuseWhatTheyCannotReadNamingTheField) {
   TempDir t;
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "n") + " --layout nerfstudio --seed 5 "
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "n") +
+                    " --layout nerfstudio --seed 5 "
                     "--rooms 1 --walk 2 --walk-width 64 --walk-height 48 --no-panoramas")
                 .exit_code,
             0);
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "c") + " --layout colmap --seed 5 "
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "c") +
+                    " --layout colmap --seed 5 "
                     "--rooms 1 --walk 2 --walk-width 64 --walk-height 48 --no-panoramas")
                 .exit_code,
             0);
@@ -669,19 +672,22 @@ TEST(PosedImageLayouts, RefuseWhatTheyCannotReadNamingTheField) {
     WriteFile(transforms, j.dump());
     return ErrorOf([&] { ReadSource(capture, Options("nerfstudio", t / "work")); });
   };
-  EXPECT_NE(nerfstudio([](json* j) { (*j)["camera_model"] = "OPENCV_FISHEYE"; })
-                .find("transforms.json: camera_model: 'OPENCV_FISHEYE' is not read"),
+  EXPECT_NE(nerfstudio([](json* j) {
+              (*j)["camera_model"] = "OPENCV_FISHEYE";
+            }).find("transforms.json: camera_model: 'OPENCV_FISHEYE' is not read"),
             std::string::npos);
   EXPECT_NE(nerfstudio([](json* j) { (*j)["k4"] = 0.1; }).find("frames[0].k4: a fisheye term"),
             std::string::npos);
   EXPECT_NE(nerfstudio([](json* j) { (*j)["k1"] = -30; }).find("folds over"), std::string::npos);
   EXPECT_NE(nerfstudio([](json* j) { j->erase("fl_x"); }).find("frames[0].fl_x: required"),
             std::string::npos);
-  EXPECT_NE(nerfstudio([](json* j) { (*j)["frames"][0]["transform_matrix"][0][0] = 2.0; })
-                .find("frames[0].transform_matrix: the rotation block is not a rotation"),
+  EXPECT_NE(nerfstudio([](json* j) {
+              (*j)["frames"][0]["transform_matrix"][0][0] = 2.0;
+            }).find("frames[0].transform_matrix: the rotation block is not a rotation"),
             std::string::npos);
-  EXPECT_NE(nerfstudio([](json* j) { (*j)["frames"][1]["file_path"] = "x/frame_00000.jpg"; })
-                .find("frames[1].file_path"),
+  EXPECT_NE(nerfstudio([](json* j) {
+              (*j)["frames"][1]["file_path"] = "x/frame_00000.jpg";
+            }).find("frames[1].file_path"),
             std::string::npos);
 
   const std::string workspace = t / "c/workspace", images = workspace + "/sparse/images.txt";
@@ -690,7 +696,9 @@ TEST(PosedImageLayouts, RefuseWhatTheyCannotReadNamingTheField) {
   const std::string images_good = testing::ReadFile(images);
   const std::string cameras = workspace + "/sparse/cameras.txt";
   const std::string cameras_good = testing::ReadFile(cameras);
-  auto colmap = [&] { return ErrorOf([&] { ReadSource(workspace, Options("colmap", t / "work")); }); };
+  auto colmap = [&] {
+    return ErrorOf([&] { ReadSource(workspace, Options("colmap", t / "work")); });
+  };
   WriteFile(images, std::regex_replace(images_good, std::regex("frame_00001.jpg"), "../../x.jpg"));
   EXPECT_NE(colmap().find("images.txt:6: NAME '../../x.jpg' is not a path inside"),
             std::string::npos)

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "db/database.h"
-#include "db/readers.h"
 #include "db/mesh_store.h"
+#include "db/readers.h"
 #include "pipeline/build.h"
 #include "scan/mesh_io.h"
 #include "scan/scan.h"

@@ -321,15 +321,16 @@ TEST(Mvc, RefinePoseCorrectsHalfADegree) {
     registered.rotation =
         truth.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI / 180, axis.normalized()));
     ASSERT_NEAR(angle_deg(registered, truth), 0.5, 1e-9);
-    const MvcPose r =
-        RefinePose(*w.scene, registered, EquirectangularModel(W, H), face_class, face_object, pixel_class, {});
+    const MvcPose r = RefinePose(*w.scene, registered, EquirectangularModel(W, H), face_class,
+                                 face_object, pixel_class, {});
     EXPECT_LT(angle_deg(r.refined, truth), 0.1) << axis.transpose();
     EXPECT_LT((r.refined.position - truth.position).norm(), 0.02);
     EXPECT_GT(r.agreement_after, r.agreement_before);
     EXPECT_GT(r.samples, 1000u);
   }
   // The true pose stays where it is.
-  const MvcPose same = RefinePose(*w.scene, truth, EquirectangularModel(W, H), face_class, face_object, pixel_class, {});
+  const MvcPose same = RefinePose(*w.scene, truth, EquirectangularModel(W, H), face_class,
+                                  face_object, pixel_class, {});
   EXPECT_LT(angle_deg(same.refined, truth), 0.05);
 }
 
@@ -345,7 +346,8 @@ TEST(Mvc, RefinePoseNeedsObjectsToMove) {
     for (int x = 100; x < 260; ++x) pixel_class[y * W + x] = 1;  // a detection, 3D or not
   }
   const std::vector<int> none(w.label.size(), 0), no_object(w.label.size(), -1);
-  const MvcPose empty = RefinePose(*w.scene, truth, EquirectangularModel(W, H), none, no_object, pixel_class, {});
+  const MvcPose empty =
+      RefinePose(*w.scene, truth, EquirectangularModel(W, H), none, no_object, pixel_class, {});
   EXPECT_EQ(empty.refined.rotation.coeffs(), truth.rotation.coeffs());
   EXPECT_EQ(empty.refined.position, truth.position);
   EXPECT_EQ(empty.rotation_deg, 0.0);
@@ -353,7 +355,8 @@ TEST(Mvc, RefinePoseNeedsObjectsToMove) {
 
   std::vector<int> one_class(w.label.begin(), w.label.end()), one_object(w.label.size());
   for (size_t f = 0; f < one_class.size(); ++f) one_object[f] = one_class[f] - 1;
-  const MvcPose one = RefinePose(*w.scene, truth, EquirectangularModel(W, H), one_class, one_object, pixel_class, {});
+  const MvcPose one = RefinePose(*w.scene, truth, EquirectangularModel(W, H), one_class, one_object,
+                                 pixel_class, {});
   EXPECT_EQ(one.refined.position, truth.position);
   EXPECT_EQ(one.translation_m, 0.0);
 }

@@ -842,15 +842,17 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
 // (those the project stage back-projected into it).
 TEST(ServePinhole, APosedImagesViewIsTheImageItself) {
   TempDir dir;
-  ASSERT_EQ(RunSg3d("synth --out " + dir / "walk" + " --seed 4 --rooms 1 --walk 12 --walk-width 160 "
+  ASSERT_EQ(RunSg3d("synth --out " + dir / "walk" +
+                    " --seed 4 --rooms 1 --walk 12 --walk-width 160 "
                     "--walk-height 120 --walk-k1 -0.1 --no-panoramas")
                 .exit_code,
             0);
   const auto b = RunSg3d("build " + dir / "walk" + " --db " + dir / "w.db");
   ASSERT_EQ(b.exit_code, 0) << b.err;
   auto db = db::Database::Open(dir / "w.db", db::Database::Mode::kReadOnly);
-  const int64_t camera = Int(*db, "SELECT camera_id FROM pano_instance WHERE stage = 'project' "
-                                  "GROUP BY camera_id ORDER BY count(*) DESC, camera_id LIMIT 1");
+  const int64_t camera = Int(*db,
+                             "SELECT camera_id FROM pano_instance WHERE stage = 'project' "
+                             "GROUP BY camera_id ORDER BY count(*) DESC, camera_id LIMIT 1");
   Running s(dir / "w.db", false);
   const json v = s.Get("/api/cameras/" + std::to_string(camera) + "/view?yaw=40&fov=20");
   EXPECT_EQ(v["width"], 160);
@@ -866,8 +868,9 @@ TEST(ServePinhole, APosedImagesViewIsTheImageItself) {
     EXPECT_EQ(seen[p.Int(0)], p.Int(1)) << "object " << p.Int(0);
   }
   EXPECT_GT(n, 0u);
-  const int64_t object = Int(*db, "SELECT object_id FROM pano_instance WHERE stage = 'project' "
-                                  "ORDER BY area DESC LIMIT 1");
+  const int64_t object = Int(*db,
+                             "SELECT object_id FROM pano_instance WHERE stage = 'project' "
+                             "ORDER BY area DESC LIMIT 1");
   const json crop = s.Get("/api/objects/" + std::to_string(object) + "/crop");
   EXPECT_EQ(crop["width"], 160);
   EXPECT_EQ(crop["object"], object);

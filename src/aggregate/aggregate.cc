@@ -93,7 +93,8 @@ std::vector<uint32_t> CoveredPixels(int w, int h, const PanoTables& t, const Fra
       for (int x = 0; x < fw; ++x) {
         if (!mask[static_cast<size_t>(y) * fw + x]) continue;
         const int px = x + spec.tile->x0, py = y + spec.tile->y0;
-        if (px < w && py < h) out.push_back(static_cast<uint32_t>(static_cast<size_t>(py) * w + px));
+        if (px < w && py < h)
+          out.push_back(static_cast<uint32_t>(static_cast<size_t>(py) * w + px));
       }
     }
     return out;

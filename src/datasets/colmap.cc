@@ -40,20 +40,33 @@ struct ColmapCamera {
 
 // Parameters per model (COLMAP's src/colmap/sensor/models.h), and their meaning.
 int ParamCount(const std::string& model) {
-  static const std::map<std::string, int> counts = {
-      {"SIMPLE_PINHOLE", 3}, {"PINHOLE", 4},          {"SIMPLE_RADIAL", 4},
-      {"RADIAL", 5},         {"OPENCV", 8},           {"OPENCV_FISHEYE", 8},
-      {"FULL_OPENCV", 12},   {"FOV", 5},              {"SIMPLE_RADIAL_FISHEYE", 4},
-      {"RADIAL_FISHEYE", 5}, {"THIN_PRISM_FISHEYE", 12}};
+  static const std::map<std::string, int> counts = {{"SIMPLE_PINHOLE", 3},
+                                                    {"PINHOLE", 4},
+                                                    {"SIMPLE_RADIAL", 4},
+                                                    {"RADIAL", 5},
+                                                    {"OPENCV", 8},
+                                                    {"OPENCV_FISHEYE", 8},
+                                                    {"FULL_OPENCV", 12},
+                                                    {"FOV", 5},
+                                                    {"SIMPLE_RADIAL_FISHEYE", 4},
+                                                    {"RADIAL_FISHEYE", 5},
+                                                    {"THIN_PRISM_FISHEYE", 12}};
   const auto it = counts.find(model);
   return it == counts.end() ? -1 : it->second;
 }
 
 const char* ModelName(int id) {
-  static const char* names[] = {"SIMPLE_PINHOLE", "PINHOLE",     "SIMPLE_RADIAL",
-                                "RADIAL",         "OPENCV",      "OPENCV_FISHEYE",
-                                "FULL_OPENCV",    "FOV",         "SIMPLE_RADIAL_FISHEYE",
-                                "RADIAL_FISHEYE", "THIN_PRISM_FISHEYE"};
+  static const char* names[] = {"SIMPLE_PINHOLE",
+                                "PINHOLE",
+                                "SIMPLE_RADIAL",
+                                "RADIAL",
+                                "OPENCV",
+                                "OPENCV_FISHEYE",
+                                "FULL_OPENCV",
+                                "FOV",
+                                "SIMPLE_RADIAL_FISHEYE",
+                                "RADIAL_FISHEYE",
+                                "THIN_PRISM_FISHEYE"};
   return id >= 0 && id < 11 ? names[id] : nullptr;
 }
 
@@ -115,7 +128,8 @@ std::map<int64_t, ColmapCamera> ReadCamerasText(const std::string& path) {
     int64_t id = 0;
     int64_t w = 0, h = 0;
     ColmapCamera c;
-    if (!(s >> id >> c.model >> w >> h)) Fail(where, ": expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS");
+    if (!(s >> id >> c.model >> w >> h))
+      Fail(where, ": expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS");
     const int count = ParamCount(c.model);
     if (count < 0) Fail(where, ": unknown camera model '", c.model, "'");
     std::vector<double> p(count);
@@ -276,8 +290,8 @@ Scan ReadColmap(const std::string& src, const SourceOptions& options) {
   const std::string cameras_file = (sparse / (binary ? "cameras.bin" : "cameras.txt")).string();
   const std::string images_file = (sparse / (binary ? "images.bin" : "images.txt")).string();
   if (!fs::exists(cameras_file) || !fs::exists(images_file)) {
-    Fail(src, ": no COLMAP model (expected sparse/cameras.bin and images.bin, or .txt, under ",
-         src, "/sparse or sparse/0)");
+    Fail(src, ": no COLMAP model (expected sparse/cameras.bin and images.bin, or .txt, under ", src,
+         "/sparse or sparse/0)");
   }
   scan.json_path = images_file;  // what the building's checksum covers
   const auto cameras = binary ? ReadCamerasBinary(cameras_file) : ReadCamerasText(cameras_file);
@@ -291,15 +305,17 @@ Scan ReadColmap(const std::string& src, const SourceOptions& options) {
     }
   }
   if (scan.mesh_file.empty()) {
-    Fail(src, ": no mesh (expected meshed-poisson.ply, meshed-delaunay.ply or mesh.ply in the "
-              "model's world frame)");
+    Fail(src,
+         ": no mesh (expected meshed-poisson.ply, meshed-delaunay.ply or mesh.ply in the "
+         "model's world frame)");
   }
   scan.mesh_path = (fs::path(src) / scan.mesh_file).string();
   scan.name = options.building.empty() ? fs::path(src).filename().string() : options.building;
   std::set<std::string> names;
   for (const ColmapImage& im : images) {
     const auto c = cameras.find(im.camera_id);
-    if (c == cameras.end()) Fail(im.where, ": CAMERA_ID ", im.camera_id, " is not in ", cameras_file);
+    if (c == cameras.end())
+      Fail(im.where, ": CAMERA_ID ", im.camera_id, " is not in ", cameras_file);
     // A NAME is a path under SRC/images: none climbs out of it.
     const fs::path name(im.name);
     bool climbs = name.is_absolute();

@@ -22,9 +22,8 @@ const DatasetFormats& DefaultDatasetFormats() {
        &ReadNative, [](const fs::path& dir) { return dir / "scan.json"; }, nullptr},
       {"gibson", "Gibson: mesh.obj, pano/rgb, camera poses, the 3D Scene Graph .npz", &ReadGibson,
        [](const fs::path& dir) { return dir / "mesh.obj"; }, &WriteGibsonLayout},
-      {"2d3ds", "Stanford 2D-3D-S: an area's 3d/semantic.obj, pano/rgb and pano/pose",
-       &Read2d3ds, [](const fs::path& dir) { return dir / "3d" / "semantic.obj"; },
-       &Write2d3dsLayout},
+      {"2d3ds", "Stanford 2D-3D-S: an area's 3d/semantic.obj, pano/rgb and pano/pose", &Read2d3ds,
+       [](const fs::path& dir) { return dir / "3d" / "semantic.obj"; }, &Write2d3dsLayout},
       {"matterport", "Matterport3D: a house's mesh, skyboxes (stitched), .house regions",
        &ReadMatterport,
        [](const fs::path& dir) {
@@ -49,9 +48,7 @@ const DatasetFormats& DefaultDatasetFormats() {
        "ScanNet: a scan's <scene>_vh_clean_2.ply and its SensReader export (color/, pose/, "
        "intrinsic/)",
        &ReadScannet,
-       [](const fs::path& dir) {
-         return dir / (dir.filename().string() + "_vh_clean_2.ply");
-       },
+       [](const fs::path& dir) { return dir / (dir.filename().string() + "_vh_clean_2.ply"); },
        &WriteScannetLayout},
   };
   return formats;

@@ -662,7 +662,8 @@ namespace {
 Scan ReadWalk(const std::string& scan_dir, const char* layout) {
   Scan scan = ReadScan(scan_dir);
   if (scan.images.empty()) {
-    Fail(scan.json_path, ": the ", layout, " layout holds posed pinhole images, and this scan has "
+    Fail(scan.json_path, ": the ", layout,
+         " layout holds posed pinhole images, and this scan has "
          "none (synth --walk N)");
   }
   return scan;
@@ -678,10 +679,17 @@ LayoutResult WriteNerfstudioLayout(const std::string& scan_dir, const std::strin
   // One lens for all (the walk's), at the top as ns-process-data writes it.
   const ScanCamera& first = scan.images.front();
   const PinholeIntrinsics& k = *first.intrinsics;
-  Json root = {{"camera_model", "OPENCV"}, {"fl_x", k.fx}, {"fl_y", k.fy},
-               {"cx", k.cx},               {"cy", k.cy}, {"w", first.width},
-               {"h", first.height},        {"k1", k.distortion.k1}, {"k2", k.distortion.k2},
-               {"p1", k.distortion.p1},    {"p2", k.distortion.p2}};
+  Json root = {{"camera_model", "OPENCV"},
+               {"fl_x", k.fx},
+               {"fl_y", k.fy},
+               {"cx", k.cx},
+               {"cy", k.cy},
+               {"w", first.width},
+               {"h", first.height},
+               {"k1", k.distortion.k1},
+               {"k2", k.distortion.k2},
+               {"p1", k.distortion.p1},
+               {"p2", k.distortion.p2}};
   Json frames = Json::array();
   for (const ScanCamera& cam : scan.images) {
     const std::string image = "images/" + cam.name + fs::path(cam.path).extension().string();
@@ -704,14 +712,16 @@ LayoutResult WriteScannetLayout(const std::string& scan_dir, const std::string& 
                 fs::copy_options::overwrite_existing);
   const PinholeIntrinsics& k = *scan.images.front().intrinsics;
   if (k.distortion.Any()) {
-    Fail(scan.json_path, ": ScanNet's colour frames are undistorted; synth the walk without "
-                         "--walk-k1/--walk-k2");
+    Fail(scan.json_path,
+         ": ScanNet's colour frames are undistorted; synth the walk without "
+         "--walk-k1/--walk-k2");
   }
   // save_mat_to_file: a row per line. ScanNet's K puts pixel centres on integers: cx − ½.
   auto matrix = [](const fs::path& path, const Eigen::Matrix4d& m) {
     std::ofstream out(path);
     out << std::setprecision(17);
-    for (int r = 0; r < 4; ++r) out << m(r, 0) << " " << m(r, 1) << " " << m(r, 2) << " " << m(r, 3) << "\n";
+    for (int r = 0; r < 4; ++r)
+      out << m(r, 0) << " " << m(r, 1) << " " << m(r, 2) << " " << m(r, 3) << "\n";
     if (!out) Fail(path.string(), ": write failed");
   };
   Eigen::Matrix4d kk = Eigen::Matrix4d::Identity();
@@ -738,8 +748,8 @@ LayoutResult WriteColmapLayout(const std::string& scan_dir, const std::string& o
   fs::create_directories(dir / "images");
   fs::create_directories(dir / "sparse");
   fs::copy_file(scan.mesh_path, dir / "meshed-poisson.ply", fs::copy_options::overwrite_existing);
-  std::ofstream cameras_txt(dir / "sparse" / "cameras.txt"), images_txt(dir / "sparse" / "images.txt"),
-      points_txt(dir / "sparse" / "points3D.txt");
+  std::ofstream cameras_txt(dir / "sparse" / "cameras.txt"),
+      images_txt(dir / "sparse" / "images.txt"), points_txt(dir / "sparse" / "points3D.txt");
   std::ofstream cameras_bin(dir / "sparse" / "cameras.bin", std::ios::binary),
       images_bin(dir / "sparse" / "images.bin", std::ios::binary),
       points_bin(dir / "sparse" / "points3D.bin", std::ios::binary);
@@ -774,16 +784,16 @@ LayoutResult WriteColmapLayout(const std::string& scan_dir, const std::string& o
     const Eigen::Vector3d t = -(q * cam.world_from_camera.position);
     const std::string name = cam.name + fs::path(cam.path).extension().string();
     fs::copy_file(cam.path, dir / "images" / name, fs::copy_options::overwrite_existing);
-    images_txt << id << " " << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << " "
-               << t.x() << " " << t.y() << " " << t.z() << " " << id << " " << name << "\n\n";
+    images_txt << id << " " << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << " " << t.x()
+               << " " << t.y() << " " << t.z() << " " << id << " " << name << "\n\n";
     put(images_bin, id);
     for (double v : {q.w(), q.x(), q.y(), q.z(), t.x(), t.y(), t.z()}) put(images_bin, v);
     put(images_bin, id);
     images_bin.write(name.c_str(), static_cast<std::streamsize>(name.size() + 1));
     put(images_bin, uint64_t{0});  // no 2D points
   }
-  for (std::ofstream* f : {&cameras_txt, &images_txt, &points_txt, &cameras_bin, &images_bin,
-                           &points_bin}) {
+  for (std::ofstream* f :
+       {&cameras_txt, &images_txt, &points_txt, &cameras_bin, &images_bin, &points_bin}) {
     f->close();
     if (!*f) Fail(dir.string(), ": writing the COLMAP model failed");
   }

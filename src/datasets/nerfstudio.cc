@@ -101,7 +101,7 @@ Scan ReadNerfstudio(const std::string& src, const SourceOptions& options) {
     model = json_fields::String(root["camera_model"], top.Key("camera_model"));
   }
   static const std::set<std::string> perspective = {"PINHOLE", "SIMPLE_PINHOLE", "SIMPLE_RADIAL",
-                                                    "RADIAL", "OPENCV", "PERSPECTIVE"};
+                                                    "RADIAL",  "OPENCV",         "PERSPECTIVE"};
   const bool panoramas = model == "EQUIRECTANGULAR";
   if (!panoramas && !perspective.count(model)) {
     top.Key("camera_model")
@@ -117,8 +117,9 @@ Scan ReadNerfstudio(const std::string& src, const SourceOptions& options) {
     }
   }
   if (scan.mesh_file.empty()) {
-    Fail(src, ": no mesh beside transforms.json (expected mesh.ply, mesh.obj or poisson_mesh.ply "
-              "in the frames' world frame)");
+    Fail(src,
+         ": no mesh beside transforms.json (expected mesh.ply, mesh.obj or poisson_mesh.ply "
+         "in the frames' world frame)");
   }
   scan.mesh_path = (fs::path(src) / scan.mesh_file).string();
 
@@ -132,13 +133,16 @@ Scan ReadNerfstudio(const std::string& src, const SourceOptions& options) {
     ScanCamera cam;
     cam.file = json_fields::String(json_fields::Required(f, fc, "file_path"), fc.Key("file_path"));
     if (cam.file.empty()) fc.Key("file_path").FailMessage("expected a file name");
-    const fs::path path = fs::path(cam.file).is_absolute() ? fs::path(cam.file) : fs::path(src) / cam.file;
-    if (!fs::exists(path)) fc.Key("file_path").FailMessage("file '" + path.string() + "' not found");
+    const fs::path path =
+        fs::path(cam.file).is_absolute() ? fs::path(cam.file) : fs::path(src) / cam.file;
+    if (!fs::exists(path))
+      fc.Key("file_path").FailMessage("file '" + path.string() + "' not found");
     cam.path = path.string();
     cam.name = fs::path(cam.file).stem().string();
     if (!names.insert(cam.name).second) {
-      fc.Key("file_path").FailMessage("another frame's image has the stem '" + cam.name +
-                                      "' too (cameras are named by their image's stem)");
+      fc.Key("file_path")
+          .FailMessage("another frame's image has the stem '" + cam.name +
+                       "' too (cameras are named by their image's stem)");
     }
     const double w = Intrinsic(f, root, "w", fc, top), h = Intrinsic(f, root, "h", fc, top);
     if (w != std::floor(w) || h != std::floor(h) || w < 1 || h < 1 || w > limits::kMaxImageSide ||
@@ -184,8 +188,7 @@ Pose NerfstudioPoseToSg3d(const Eigen::Matrix4d& t) {
 
 Eigen::Matrix4d Sg3dPoseToNerfstudio(const Pose& pose) {
   Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
-  t.block<3, 3>(0, 0) =
-      pose.rotation.toRotationMatrix() * Eigen::Vector3d(1, -1, -1).asDiagonal();
+  t.block<3, 3>(0, 0) = pose.rotation.toRotationMatrix() * Eigen::Vector3d(1, -1, -1).asDiagonal();
   t.block<3, 1>(0, 3) = pose.position;
   return t;
 }

@@ -10,7 +10,8 @@
 //
 // (export_color_images, export_poses and export_intrinsics write exactly these; save_mat_to_file
 // writes each row of a matrix on a line, numbers separated by spaces.) Frames are named
-// frame_<i> with i zero-padded to 5 digits (frame_00042), in index order. ScanNet's colour frames come undistorted: no lens terms.
+// frame_<i> with i zero-padded to 5 digits (frame_00042), in index order. ScanNet's colour frames
+// come undistorted: no lens terms.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -70,8 +71,9 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
   scan.mesh_file = scene + "_vh_clean_2.ply";
   scan.mesh_path = (fs::path(src) / scan.mesh_file).string();
   if (!fs::exists(scan.mesh_path)) {
-    Fail(src, ": no ", scan.mesh_file, " (a ScanNet scan's folder is named by its scene and holds "
-              "its mesh and the SensReader export: color/, pose/, intrinsic/)");
+    Fail(src, ": no ", scan.mesh_file,
+         " (a ScanNet scan's folder is named by its scene and holds "
+         "its mesh and the SensReader export: color/, pose/, intrinsic/)");
   }
   const std::string k_path = (fs::path(src) / "intrinsic" / "intrinsic_color.txt").string();
   scan.json_path = k_path;  // what the building's checksum covers
@@ -83,11 +85,13 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
   // The frames: color/<i>.jpg with pose/<i>.txt, by index.
   std::map<long, fs::path> colour;
   const fs::path colour_dir = fs::path(src) / "color";
-  if (!fs::is_directory(colour_dir)) Fail(colour_dir.string(), ": not found (SensReader's --export_color_images)");
+  if (!fs::is_directory(colour_dir))
+    Fail(colour_dir.string(), ": not found (SensReader's --export_color_images)");
   for (const auto& e : fs::directory_iterator(colour_dir)) {
     if (e.path().extension() != ".jpg") continue;
     const std::string stem = e.path().stem().string();
-    if (stem.empty() || stem.size() > 9 || stem.find_first_not_of("0123456789") != std::string::npos) {
+    if (stem.empty() || stem.size() > 9 ||
+        stem.find_first_not_of("0123456789") != std::string::npos) {
       continue;  // not a frame SensReader wrote
     }
     colour[std::stol(stem)] = e.path();
@@ -95,7 +99,8 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
   if (colour.empty()) Fail(colour_dir.string(), ": no frames (<index>.jpg)");
   size_t lost = 0, unposed = 0;
   for (const auto& [index, path] : colour) {
-    const std::string pose_path = (fs::path(src) / "pose" / (std::to_string(index) + ".txt")).string();
+    const std::string pose_path =
+        (fs::path(src) / "pose" / (std::to_string(index) + ".txt")).string();
     if (!FileExists(pose_path)) {
       ++unposed;
       continue;

@@ -31,7 +31,7 @@ namespace {
 
 std::vector<PanoramaRow> ReadCameraRows(Database& db, bool every_camera) {
   std::vector<PanoramaRow> out;
-  Statement s = db.Prepare(!every_camera               ? sql::kReadPanoramas
+  Statement s = db.Prepare(!every_camera              ? sql::kReadPanoramas
                            : db.SchemaVersion() >= 11 ? sql::kReadCameras
                                                       : sql::kReadCamerasBeforeLenses);
   while (s.Step()) {

@@ -41,7 +41,7 @@ struct PanoramaRow {
   // The pose the project stage refined against the mesh (camera_pose_refined), if it did.
   std::optional<Pose> refined;
   std::optional<PinholeModel> pinhole;  // its lens; none for a panorama
-  CameraModel Model() const;           // the image's projection
+  CameraModel Model() const;            // the image's projection
 };
 
 // Every panorama, by id.

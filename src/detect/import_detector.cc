@@ -131,8 +131,7 @@ class ImportDetector : public Detector {
           for (const auto& v : c) {
             // One run is at most the frame; a larger one (4294967306 read as uint32 was 10) is
             // refused before it can wrap.
-            if (!v.is_number_integer() || v.get<int64_t>() < 0 ||
-                v.get<int64_t>() > n) {
+            if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > n) {
               Fail("counts must be integers in [0, ", n, "], got ", v.dump());
             }
             rle.counts.push_back(static_cast<uint32_t>(v.get<int64_t>()));

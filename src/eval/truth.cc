@@ -78,7 +78,8 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
   const RaycastScene scene(mesh);
   db::Statement instance = db.Prepare(sql::kTruthInsertInstance);
   for (const db::PanoramaRow& p : db::ReadCameraImages(db)) {
-    const std::vector<uint32_t> pixel = scene.LabelImage(p.world_from_camera, p.Model(), face_object);
+    const std::vector<uint32_t> pixel =
+        scene.LabelImage(p.world_from_camera, p.Model(), face_object);
     for (const auto& [label, rle] : EncodeLabels(pixel.data(), p.height, p.width)) {
       int x, y, w, h;
       rle.BoundingBox(&x, &y, &w, &h);

@@ -339,8 +339,8 @@ Json ImageRecord(int64_t id, const std::string& file, const query::CameraSpec& s
     camera["intrinsics"] = {{"fx", spec.fx}, {"fy", spec.fy}, {"cx", spec.cx}, {"cy", spec.cy}};
     const Distortion& d = spec.distortion;
     if (d.Any()) {  // OpenCV's lens, as the image was taken (an `images` view)
-      for (auto [key, value] : {std::pair{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1},
-                                {"p2", d.p2}, {"k3", d.k3}}) {
+      for (auto [key, value] :
+           {std::pair{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1}, {"p2", d.p2}, {"k3", d.k3}}) {
         camera["intrinsics"][key] = value;
       }
     }
@@ -530,9 +530,9 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
       if (c.pinhole) images.push_back(std::move(c));
     }
   }
-  Progress progress("export", "views",
-                    panoramas.size() * specs.PerPanorama() + specs.cameras.size() + ncrops +
-                        images.size());
+  Progress progress(
+      "export", "views",
+      panoramas.size() * specs.PerPanorama() + specs.cameras.size() + ncrops + images.size());
   // The views of one camera: its own image and what is sampled from it, each labelled.
   auto emit = [&](const db::PanoramaRow& pano, const Pose& pose,
                   const std::vector<ViewSource>& views) {

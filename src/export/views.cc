@@ -102,7 +102,8 @@ ViewSpecs ParseViews(const std::vector<std::string>& specs) {
     }
     if (spec.rfind("sample:", 0) != 0) {
       Fail("--views: unknown view spec '", spec,
-           "' (expected panoramas, images, frames:SET, sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K], "
+           "' (expected panoramas, images, frames:SET, "
+           "sample:N[,fov=A-B][,pitch=A-B][,size=S][,seed=K], "
            "cameras:FILE or crops[:SIZE][,every])");
     }
     std::stringstream parts(spec.substr(7));

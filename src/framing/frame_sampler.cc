@@ -118,7 +118,8 @@ void FrameSampler::SampleColor(const FrameSpec& spec, Image8* out) const {
   SG3D_CHECK(!impl_->pano.empty(), "SetPanorama first");
   if (spec.tile) {
     out->Resize(spec.Width(), spec.Height(), 3);
-    impl_->pano(impl_->TileRect(spec)).copyTo(cv::Mat(spec.Height(), spec.Width(), CV_8UC3, out->data.data()));
+    impl_->pano(impl_->TileRect(spec))
+        .copyTo(cv::Mat(spec.Height(), spec.Width(), CV_8UC3, out->data.data()));
     return;
   }
   thread_local cv::Mat mx;  // reused: fresh pages cost more than the remap here

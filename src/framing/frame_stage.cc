@@ -46,16 +46,16 @@ std::vector<FrameRow> FrameReader::Of(const db::PanoramaRow& camera) {
     const std::optional<int64_t> x0 = statement_.OptInt(6), y0 = statement_.OptInt(7),
                                  w = statement_.OptInt(8), h = statement_.OptInt(9);
     if (x0 && y0 && w && h) {
-      if (!camera.pinhole || *x0 < 0 || *y0 < 0 || *w < 1 || *h < 1 ||
-          *x0 + *w > camera.width || *y0 + *h > camera.height) {
+      if (!camera.pinhole || *x0 < 0 || *y0 < 0 || *w < 1 || *h < 1 || *x0 + *w > camera.width ||
+          *y0 + *h > camera.height) {
         Fail(row.name, ": frame tile ", *x0, ",", *y0, " ", *w, "x", *h,
              " is not inside pinhole camera '", camera.name, "' (", camera.width, "x",
              camera.height, ")");
       }
-      row.spec.tile = FrameSpec::Tile{
-          static_cast<int>(*x0), static_cast<int>(*y0),
-          camera.pinhole->Crop(static_cast<int>(*x0), static_cast<int>(*y0), static_cast<int>(*w),
-                               static_cast<int>(*h))};
+      row.spec.tile =
+          FrameSpec::Tile{static_cast<int>(*x0), static_cast<int>(*y0),
+                          camera.pinhole->Crop(static_cast<int>(*x0), static_cast<int>(*y0),
+                                               static_cast<int>(*w), static_cast<int>(*h))};
     }
     rows.push_back(std::move(row));
   }

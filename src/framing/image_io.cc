@@ -37,8 +37,8 @@ void ReadPanoramaImage(const db::PanoramaRow& p, Image8* out) {
   VerifyFileChecksum(p.image_path, p.image_checksum);
   ReadColorImage(p.image_path, out);
   if (out->width != p.width || out->height != p.height) {
-    Fail(p.image_path, p.pinhole ? ": image is " : ": panorama is ", out->width, "x", out->height, ", the database says ",
-         p.width, "x", p.height);
+    Fail(p.image_path, p.pinhole ? ": image is " : ": panorama is ", out->width, "x", out->height,
+         ", the database says ", p.width, "x", p.height);
   }
 }
 

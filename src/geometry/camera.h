@@ -70,7 +70,12 @@ class PinholeModel {
  public:
   PinholeModel(int width, int height, double fx, double fy, double cx, double cy,
                const Distortion& distortion = {})
-      : width_(width), height_(height), fx_(fx), fy_(fy), cx_(cx), cy_(cy),
+      : width_(width),
+        height_(height),
+        fx_(fx),
+        fy_(fy),
+        cx_(cx),
+        cy_(cy),
         distortion_(distortion) {}
   // Square image with horizontal = vertical field of view `fov_rad` and a centred principal
   // point: f = (S/2) / tan(fov/2).
@@ -103,7 +108,8 @@ class PinholeModel {
 // and project through, so that a panorama and a posed pinhole image take the same code.
 class CameraModel {
  public:
-  CameraModel(const EquirectangularModel& m) : pinhole_(false), equirect_(m), pin_(0, 0, 1, 1, 0, 0) {}  // NOLINT
+  CameraModel(const EquirectangularModel& m)
+      : pinhole_(false), equirect_(m), pin_(0, 0, 1, 1, 0, 0) {}                    // NOLINT
   CameraModel(const PinholeModel& m) : pinhole_(true), equirect_(0, 0), pin_(m) {}  // NOLINT
   bool is_pinhole() const { return pinhole_; }
   const PinholeModel& pinhole() const { return pin_; }

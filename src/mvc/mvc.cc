@@ -718,8 +718,8 @@ std::vector<PoseSample> EdgeSamples(const RaycastScene& scene, const Pose& regis
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const size_t i = static_cast<size_t>(y) * width + x;
-      const size_t r = static_cast<size_t>(y) * width +
-                       (wraps ? (x + 1) % width : std::min(x + 1, width - 1));
+      const size_t r =
+          static_cast<size_t>(y) * width + (wraps ? (x + 1) % width : std::min(x + 1, width - 1));
       const size_t d = y + 1 < height ? i + width : i;
       edge[i] = mesh_class[i] != mesh_class[r] || mesh_class[i] != mesh_class[d] ||
                 pixel_class[i] != pixel_class[r] || pixel_class[i] != pixel_class[d];
@@ -925,8 +925,7 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
   result.projected.resize(panoramas.size());
   for (size_t p = 0; p < panoramas.size(); ++p) {
     const MvcPanorama& pano = panoramas[p];
-    const std::vector<uint32_t> labels =
-        c.scene.LabelImage(poses[p], pano.Model(), face_object);
+    const std::vector<uint32_t> labels = c.scene.LabelImage(poses[p], pano.Model(), face_object);
     for (auto& [label, rle] : EncodeLabels(labels.data(), pano.height, pano.width)) {
       result.projected[p].emplace_back(static_cast<int>(label) - 1, std::move(rle));
     }

@@ -180,8 +180,8 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
     c.misalignment_deg = r.norm() * 180 / M_PI;
     // In pixels at the image's centre: a panorama's 360° span its width; a pinhole's focal
     // length turns a radian into fx pixels.
-    c.misalignment_px = p.pinhole ? r.norm() * p.pinhole->fx()
-                                  : c.misalignment_deg * p.width / 360.0;
+    c.misalignment_px =
+        p.pinhole ? r.norm() * p.pinhole->fx() : c.misalignment_deg * p.width / 360.0;
     c.flagged = points.empty() || c.misalignment_deg > options.flag_deg;
     if (!options.overlay_dir.empty()) {
       // The image dimmed, its edges green, the mesh's edges red: offsets show as parallel pairs.

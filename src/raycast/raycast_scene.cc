@@ -242,8 +242,17 @@ class PixelDirections {
   static std::shared_ptr<const std::vector<Eigen::Vector3f>> LensTable(const PinholeModel& m) {
     using Key = std::array<double, 11>;
     const Distortion& d = m.distortion();
-    const Key key = {double(m.width()), double(m.height()), m.fx(), m.fy(), m.cx(), m.cy(),
-                     d.k1, d.k2, d.p1, d.p2, d.k3};
+    const Key key = {double(m.width()),
+                     double(m.height()),
+                     m.fx(),
+                     m.fy(),
+                     m.cx(),
+                     m.cy(),
+                     d.k1,
+                     d.k2,
+                     d.p1,
+                     d.p2,
+                     d.k3};
     static std::mutex mutex;
     static std::vector<std::pair<Key, std::shared_ptr<const std::vector<Eigen::Vector3f>>>> cache;
     {
@@ -252,11 +261,12 @@ class PixelDirections {
         if (k == key) return table;
       }
     }
-    auto table = std::make_shared<std::vector<Eigen::Vector3f>>(
-        static_cast<size_t>(m.width()) * m.height());
+    auto table =
+        std::make_shared<std::vector<Eigen::Vector3f>>(static_cast<size_t>(m.width()) * m.height());
     tbb::parallel_for(0, m.height(), [&](int y) {
       for (int x = 0; x < m.width(); ++x) {
-        (*table)[static_cast<size_t>(y) * m.width() + x] = m.PixelToRay(x + 0.5, y + 0.5).cast<float>();
+        (*table)[static_cast<size_t>(y) * m.width() + x] =
+            m.PixelToRay(x + 0.5, y + 0.5).cast<float>();
       }
     });
     std::lock_guard<std::mutex> lock(mutex);
@@ -380,8 +390,7 @@ void RaycastScene::FirstHits(const Ray* rays, size_t n, RayHit* hits) const {
   });
 }
 
-void RaycastScene::FirstHitsImage(const Pose& pose, const CameraModel& model,
-                                  RayHit* hits) const {
+void RaycastScene::FirstHitsImage(const Pose& pose, const CameraModel& model, RayHit* hits) const {
   TiledFirstHits(pose, model.width(), model.height(), PixelDirections(model), hits);
 }
 

@@ -75,7 +75,8 @@ std::string LensProblem(const PinholeModel& m) {
       const double x = fx * m.width(), y = fy * m.height();
       const Eigen::Vector3d ray = m.PixelToRay(x, y);
       Eigen::Vector2d back;
-      if (!ray.allFinite() || !m.Project(ray, &back) || (back - Eigen::Vector2d(x, y)).norm() > 1e-3) {
+      if (!ray.allFinite() || !m.Project(ray, &back) ||
+          (back - Eigen::Vector2d(x, y)).norm() > 1e-3) {
         return "the lens distortion does not invert at pixel (" + std::to_string(int(x)) + ", " +
                std::to_string(int(y)) + "): the model folds over inside the image";
       }
@@ -117,8 +118,10 @@ ScanCamera ReadCamera(const Json& j, const Ctx& ctx, const std::string& dir, boo
     if (!limits::PrincipalPointWithin(k.cx, k.cy, cam.width, cam.height)) {
       ictx.FailMessage("the principal point is more than 1e6 px from the image");
     }
-    for (auto [key, value] : {std::pair{"k1", &k.distortion.k1}, {"k2", &k.distortion.k2},
-                              {"p1", &k.distortion.p1}, {"p2", &k.distortion.p2},
+    for (auto [key, value] : {std::pair{"k1", &k.distortion.k1},
+                              {"k2", &k.distortion.k2},
+                              {"p1", &k.distortion.p1},
+                              {"p2", &k.distortion.p2},
                               {"k3", &k.distortion.k3}}) {
       if (in.contains(key)) *value = Number(in.at(key), ictx.Key(key));
     }
@@ -146,8 +149,8 @@ Json CameraJson(const ScanCamera& c) {
                        {"cy", c.intrinsics->cy}};
     const Distortion& d = c.intrinsics->distortion;
     if (d.Any()) {
-      for (auto [key, value] : {std::pair{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1}, {"p2", d.p2},
-                                {"k3", d.k3}}) {
+      for (auto [key, value] :
+           {std::pair{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1}, {"p2", d.p2}, {"k3", d.k3}}) {
         j["intrinsics"][key] = value;
       }
     }

@@ -491,10 +491,11 @@ Json Server::Impl::View(int64_t camera, const FrameSpec& f) {
             return Json::array({c[0], c[1], c[2]});
           }()}});
   }
-  return {{"width", f.Width()}, {"height", f.Height()},
-          {"yaw", f.yaw_deg},  {"pitch", f.pitch_deg},
-          {"fov", f.fov_deg},  {"image", "data:image/jpeg;base64," + Base64(EncodeJpeg(frame, 88))},
-          {"objects", objects}};
+  return {
+      {"width", f.Width()}, {"height", f.Height()},
+      {"yaw", f.yaw_deg},   {"pitch", f.pitch_deg},
+      {"fov", f.fov_deg},   {"image", "data:image/jpeg;base64," + Base64(EncodeJpeg(frame, 88))},
+      {"objects", objects}};
 }
 
 // The mesh for the 3D view, little-endian: "SG3M", vertex count V, face count F, 1 if vertex

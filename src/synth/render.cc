@@ -113,7 +113,7 @@ Shaded Shade(const Building& b, const Ray& ray, const RayHit& hit) {
 }  // namespace
 
 ImageRender RenderImage(const Building& b, const RaycastScene& scene, const Pose& pose,
-                              const CameraModel& model) {
+                        const CameraModel& model) {
   ImageRender out;
   out.width = model.width();
   out.height = model.height();

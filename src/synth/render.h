@@ -21,6 +21,6 @@ struct ImageRender {
 // `scene` must be built from building.builder.mesh(). `model`: a panorama's or a pinhole
 // frame's.
 ImageRender RenderImage(const Building& building, const RaycastScene& scene,
-                              const Pose& world_from_camera, const CameraModel& model);
+                        const Pose& world_from_camera, const CameraModel& model);
 
 }  // namespace sg3d::synth

@@ -13,17 +13,17 @@
 #include "datasets/ingest.h"
 #include "db/database.h"
 #include "db/stage_scope.h"
+#include "geometry/depth_mesh.h"
 #include "raycast/raycast_scene.h"
 #include "scan/mesh_io.h"
 #include "scan/scan.h"
 #include "sql/synth_sql.h"
-#include "geometry/depth_mesh.h"
 #include "synth/building.h"
 #include "synth/render.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 #include "util/progress.h"
 #include "util/rle.h"
-#include "util/json_fields.h"
 
 namespace sg3d {
 

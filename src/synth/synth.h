@@ -45,9 +45,9 @@ struct SynthOptions {
   // registration noise as a panorama's. 0: none.
   int walk_frames = 0;
   int walk_width = 640, walk_height = 480;
-  double walk_fov = 70;   // horizontal, degrees
+  double walk_fov = 70;             // horizontal, degrees
   double walk_k1 = 0, walk_k2 = 0;  // the walk lens's radial distortion (OpenCV's k1, k2)
-  bool panoramas = true;  // false: the walk's frames are the scan's only cameras
+  bool panoramas = true;            // false: the walk's frames are the scan's only cameras
 
   void Check() const;
   std::string ToJson() const;

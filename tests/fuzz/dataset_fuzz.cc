@@ -74,9 +74,7 @@ const Layouts& Fixed() {
     Image(r / "workspace/images/f0.jpg", 16);
     // cameras.bin: one OPENCV camera 16 x 8 (id 1), as COLMAP writes it.
     std::string cams;
-    auto put = [&cams](const auto& v) {
-      cams.append(reinterpret_cast<const char*>(&v), sizeof v);
-    };
+    auto put = [&cams](const auto& v) { cams.append(reinterpret_cast<const char*>(&v), sizeof v); };
     put(uint64_t{1}), put(int32_t{1}), put(int32_t{4}), put(uint64_t{16}), put(uint64_t{8});
     for (double p : {10.0, 10.0, 8.0, 4.0, -0.1, 0.0, 0.0, 0.0}) put(p);
     Write(r / "workspace/sparse/cameras.bin", cams);
