@@ -9,6 +9,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <set>
 
 #include "datasets/conventions.h"
 #include "db/database.h"
@@ -644,11 +645,50 @@ TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
                 "-inf -inf -inf -inf\n-inf -inf -inf -inf\n");
       const Scan lost = ReadSource(folder, Options(format, t / "work"));
       EXPECT_EQ(lost.images.size(), 11u);
-      ASSERT_EQ(lost.notes.size(), 1u);
-      EXPECT_NE(lost.notes[0].find("1 frames of scene0000_00 have no pose"), std::string::npos);
+      bool said = false;  // ingest says so (the other note: the annotation read as truth)
+      for (const std::string& n : lost.notes) {
+        said = said || n.find("1 frames of scene0000_00 have no pose") != std::string::npos;
+      }
+      EXPECT_TRUE(said);
       for (const ScanCamera& c : lost.images) EXPECT_NE(c.name, "frame_00003");
     }
   }
+}
+
+// ScanNet's annotation (segGroups over segments over vertices, the label table's nyu40class)
+// becomes the truth: the synthetic building's objects with their classes (sofa and table
+// through the table, the others by their raw labels) and face sets, one room for the scan.
+TEST(PosedImageLayouts, ScannetsAnnotationIsTheSyntheticTruth) {
+  TempDir t;
+  const auto r = RunSg3d("synth --out " + ShellQuote(t / "s") +
+                         " --layout scannet --seed 5 "
+                         "--rooms 2 --walk 6 --walk-width 64 --walk-height 48 --no-panoramas");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto b = RunSg3d("truth " + ShellQuote(t / "s/scene0000_00") + " --format scannet --db " +
+                         ShellQuote(t / "l.db"));
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  auto gt = db::Database::Open(t / "s/native/gt.db", db::Database::Mode::kReadOnly);
+  auto l = db::Database::Open(t / "l.db", db::Database::Mode::kReadOnly);
+  std::multiset<std::pair<std::string, std::vector<uint32_t>>> truth, layout;
+  auto collect = [](db::Database& d,
+                    std::multiset<std::pair<std::string, std::vector<uint32_t>>>* out) {
+    std::map<int64_t, std::string> cls;
+    db::Statement s = d.Prepare("SELECT id, class FROM object");
+    while (s.Step()) cls[s.Int(0)] = s.Text(1);
+    for (auto& [id, faces] : db::ReadObjectFaces(d)) out->insert({cls[id], faces});
+  };
+  collect(*gt, &truth);
+  collect(*l, &layout);
+  EXPECT_GT(truth.size(), 5u);
+  EXPECT_EQ(truth, layout);
+  EXPECT_EQ(testing::Int(*l, "SELECT count(*) FROM room"), 1);
+  EXPECT_GT(testing::Int(*l, "SELECT count(*) FROM object WHERE class = 'couch'"), 0);
+  // Without the label table the annotation is refused, naming what it needs.
+  fs::remove(t / "s/scannetv2-labels.combined.tsv");
+  EXPECT_NE(ErrorOf([&] {
+              ReadSource(t / "s/scene0000_00", Options("scannet", t / "work"));
+            }).find("needs scannetv2-labels.combined.tsv"),
+            std::string::npos);
 }
 
 // What the posed-image readers refuse, each naming the file and the field or line.

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "datasets/conventions.h"
@@ -705,6 +706,7 @@ LayoutResult WriteNerfstudioLayout(const std::string& scan_dir, const std::strin
 }
 
 LayoutResult WriteScannetLayout(const std::string& scan_dir, const std::string& out_dir) {
+  const Source src = ReadSynthetic(scan_dir);
   const Scan scan = ReadWalk(scan_dir, "scannet");
   const fs::path dir = fs::path(out_dir) / "scene0000_00";
   for (const char* sub : {"color", "pose", "intrinsic"}) fs::create_directories(dir / sub);
@@ -739,7 +741,46 @@ LayoutResult WriteScannetLayout(const std::string& scan_dir, const std::string& 
     t.block<3, 1>(0, 3) = cam.world_from_camera.position;
     matrix(dir / "pose" / (std::to_string(i) + ".txt"), t);
   }
-  return {dir.string(), 0, 0, 0};
+  // The annotation: one segment per object (its id; 0 for the rest), each vertex the segment of
+  // an object face using it, one segGroup per object. Raw labels are ScanNet's words where they
+  // differ from COCO's (sofa, table: mapped through the label table's nyu40class), COCO's
+  // elsewhere.
+  std::vector<int64_t> vertex_segment(src.mesh.NumVertices(), 0);
+  for (size_t f = 0; f < src.face_object.size(); ++f) {
+    if (!src.face_object[f]) continue;
+    for (int k = 0; k < 3; ++k) vertex_segment[src.mesh.faces[3 * f + k]] = src.face_object[f];
+  }
+  WriteJson({{"params", {{"kThresh", "0.01"}, {"segMinVerts", "20"}}},
+             {"sceneId", "scene0000_00"},
+             {"segIndices", vertex_segment}},
+            (dir / "scene0000_00_vh_clean_2.0.010000.segs.json").string());
+  auto raw = [](const std::string& cls) {
+    return cls == "couch" ? std::string("sofa") : cls == "dining table" ? "table" : cls;
+  };
+  Json groups = Json::array();
+  std::set<std::string> labels;
+  for (const TruthObject& o : src.objects) {
+    groups.push_back(
+        {{"id", o.id}, {"objectId", o.id}, {"segments", {o.id}}, {"label", raw(o.cls)}});
+    labels.insert(raw(o.cls));
+  }
+  WriteJson({{"sceneId", "scannet.scene0000_00"},
+             {"appId", "sg3d synth --layout scannet"},
+             {"segGroups", groups},
+             {"segmentsFile", "scannet.scene0000_00_vh_clean_2.0.010000.segs.json"}},
+            (dir / "scene0000_00.aggregation.json").string());
+  std::ofstream tsv(fs::path(out_dir) / "scannetv2-labels.combined.tsv");
+  tsv << "id\traw_category\tcategory\tcount\tnyu40id\teigen13id\tnyuClass\tnyu40class\t"
+         "eigen13class\tModelNet40\tModelNet10\tShapeNetCore55\tsynsetoffset\twnsynsetid\t"
+         "wnsynsetkey\tmpcat40\tmpcat40index\n";
+  int row = 1;
+  for (const std::string& l : labels) {
+    const std::string nyu = l == "sofa" ? "sofa" : l == "table" ? "table" : "otherprop";
+    tsv << row++ << "\t" << l << "\t" << l << "\t1\t40\t13\t" << nyu << "\t" << nyu
+        << "\t\t\t\t\t\t\t\t\t\n";
+  }
+  if (!tsv) Fail(out_dir, ": cannot write scannetv2-labels.combined.tsv");
+  return {dir.string(), 0, src.objects.size(), 0};
 }
 
 LayoutResult WriteColmapLayout(const std::string& scan_dir, const std::string& out_dir) {

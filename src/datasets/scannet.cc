@@ -7,6 +7,10 @@
 //                                     tracking failed has -inf / nan in it and is skipped
 //   SRC/intrinsic/intrinsic_color.txt the colour camera's 4 × 4 K (fx, fy, cx, cy; pixel
 //                                     centres on integers, as OpenCV's: ½ is added to cx, cy)
+//   SRC/<scene>.aggregation.json and SRC/<scene>_vh_clean_2.0.010000.segs.json, with
+//   scannetv2-labels.combined.tsv in SRC or a folder above it: the annotation, read as
+//   votenet's load_scannet_data.py reads it (segGroups' objectId, label and segments; segIndices
+//   per vertex; the tsv's raw_category → nyu40class), becomes the ground truth (optional)
 //
 // (export_color_images, export_poses and export_intrinsics write exactly these; save_mat_to_file
 // writes each row of a matrix on a line, numbers separated by spaces.) Frames are named
@@ -17,13 +21,18 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "datasets/conventions.h"
 #include "datasets/datasets.h"
 #include "scan/image_header.h"
+#include "scan/mesh_io.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 #include "util/limits.h"
+#include "util/majority.h"
 
 namespace sg3d {
 
@@ -58,6 +67,163 @@ Eigen::Matrix4d ReadMatrix(const std::string& path, bool* finite) {
     }
   }
   return m;
+}
+
+// The COCO class of an annotated object: its raw label when that is a COCO class (or one of a
+// few of ScanNet's names for one), else its NYU40 class's COCO class; "" for none (walls,
+// cabinets, shelves and the other things COCO has no class for).
+std::string CocoClassOf(const std::string& raw, const std::map<std::string, std::string>& nyu40) {
+  static const NameTable coco_names = {{"chair", "chair"},
+                                       {"couch", "couch"},
+                                       {"sofa", "couch"},
+                                       {"bed", "bed"},
+                                       {"toilet", "toilet"},
+                                       {"sink", "sink"},
+                                       {"tv", "tv"},
+                                       {"television", "tv"},
+                                       {"monitor", "tv"},
+                                       {"laptop", "laptop"},
+                                       {"microwave", "microwave"},
+                                       {"oven", "oven"},
+                                       {"toaster", "toaster"},
+                                       {"refrigerator", "refrigerator"},
+                                       {"mini fridge", "refrigerator"},
+                                       {"book", "book"},
+                                       {"books", "book"},
+                                       {"clock", "clock"},
+                                       {"vase", "vase"},
+                                       {"bottle", "bottle"},
+                                       {"cup", "cup"},
+                                       {"bowl", "bowl"},
+                                       {"potted plant", "potted plant"},
+                                       {"plant", "potted plant"},
+                                       {"keyboard", "keyboard"},
+                                       {"mouse", "mouse"},
+                                       {"backpack", "backpack"},
+                                       {"suitcase", "suitcase"},
+                                       {"teddy bear", "teddy bear"},
+                                       {"stuffed animal", "teddy bear"},
+                                       {"bench", "bench"},
+                                       {"dining table", "dining table"},
+                                       {"person", "person"},
+                                       {"umbrella", "umbrella"},
+                                       {"scissors", "scissors"},
+                                       {"cell phone", "cell phone"}};
+  // NYU40 classes with a COCO class (the others: none).
+  static const NameTable nyu_to_coco = {{"bed", "bed"},
+                                        {"chair", "chair"},
+                                        {"sofa", "couch"},
+                                        {"table", "dining table"},
+                                        {"desk", "dining table"},
+                                        {"books", "book"},
+                                        {"refridgerator", "refrigerator"},
+                                        {"television", "tv"},
+                                        {"person", "person"},
+                                        {"toilet", "toilet"},
+                                        {"sink", "sink"}};
+  std::string lower = raw;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string direct = LookupName(coco_names, lower);
+  if (!direct.empty()) return direct;
+  const auto it = nyu40.find(raw);
+  return it == nyu40.end() ? "" : LookupName(nyu_to_coco, it->second);
+}
+
+// scannetv2-labels.combined.tsv: raw_category → nyu40class, by the header's column names.
+std::map<std::string, std::string> ReadLabelTable(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) Fail(path, ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) Fail(path, ": empty (expected a header line)");
+  const std::vector<std::string> header = SplitOn(line, '\t');
+  int raw = -1, nyu = -1;
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "raw_category") raw = static_cast<int>(i);
+    if (header[i] == "nyu40class") nyu = static_cast<int>(i);
+  }
+  if (raw < 0 || nyu < 0) Fail(path, ": the header has no raw_category and nyu40class columns");
+  std::map<std::string, std::string> out;
+  for (int n = 2; std::getline(in, line); ++n) {
+    const std::vector<std::string> f = SplitOn(line, '\t');
+    if (static_cast<int>(f.size()) <= std::max(raw, nyu)) continue;  // a short line: no mapping
+    out[f[raw]] = f[nyu];
+  }
+  return out;
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) Fail(path, ": cannot open");
+  try {
+    return nlohmann::json::parse(in, json_fields::DepthLimit(path));
+  } catch (const nlohmann::json::exception& e) {
+    Fail(path, ": not valid JSON: ", e.what());
+  }
+}
+
+// The annotation as per-face label files in `out`: each face's object is its vertices'
+// majority (ScanNet labels vertices, through their segments); one room, the scan, for all.
+void ReadAnnotation(const Scan& scan, const std::string& scene, const fs::path& out,
+                    const std::string& aggregation_path, const std::string& segs_path,
+                    const std::string& labels_path, std::vector<std::string>* classes) {
+  const std::map<std::string, std::string> nyu40 = ReadLabelTable(labels_path);
+  const nlohmann::json segs = ReadJson(segs_path);
+  const json_fields::Ctx sctx{segs_path, ""};
+  const nlohmann::json& indices =
+      json_fields::Array(json_fields::Required(segs, sctx, "segIndices"), sctx.Key("segIndices"));
+  const Mesh mesh = ReadScanMesh(scan);
+  if (indices.size() != mesh.NumVertices()) {
+    Fail(segs_path, ": segIndices has ", indices.size(), " entries, the mesh ", mesh.NumVertices(),
+         " vertices");
+  }
+  std::vector<int64_t> vertex_segment(indices.size());
+  for (size_t i = 0; i < indices.size(); ++i) {
+    if (!indices[i].is_number_integer())
+      sctx.Key("segIndices").Index(i).FailMessage("expected an integer");
+    vertex_segment[i] = indices[i].get<int64_t>();
+  }
+  const nlohmann::json agg = ReadJson(aggregation_path);
+  const json_fields::Ctx actx{aggregation_path, ""};
+  const nlohmann::json& groups =
+      json_fields::Array(json_fields::Required(agg, actx, "segGroups"), actx.Key("segGroups"));
+  std::map<int64_t, int> segment_object;  // segment → index into names (+1)
+  std::vector<std::string> names, coco;
+  std::set<std::string> used;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const json_fields::Ctx gctx = actx.Key("segGroups").Index(g);
+    const nlohmann::json& group = json_fields::Object(groups[g], gctx);
+    const std::string label =
+        json_fields::String(json_fields::Required(group, gctx, "label"), gctx.Key("label"));
+    const double object_id =
+        json_fields::Number(json_fields::Required(group, gctx, "objectId"), gctx.Key("objectId"));
+    const std::string cls = CocoClassOf(label, nyu40);
+    if (cls.empty()) continue;  // no COCO class: background in the truth
+    names.push_back(scene + "_object_" + std::to_string(static_cast<int64_t>(object_id)));
+    coco.push_back(cls);
+    used.insert(cls);
+    const nlohmann::json& segments =
+        json_fields::Array(json_fields::Required(group, gctx, "segments"), gctx.Key("segments"));
+    for (size_t k = 0; k < segments.size(); ++k) {
+      if (!segments[k].is_number_integer()) {
+        gctx.Key("segments").Index(k).FailMessage("expected an integer");
+      }
+      segment_object[segments[k].get<int64_t>()] = static_cast<int>(names.size());
+    }
+  }
+  fs::create_directories(out);
+  std::ofstream objects(out / "objects.txt"), rooms(out / "rooms.txt");
+  for (size_t f = 0; f < mesh.NumFaces(); ++f) {
+    std::map<int, int> votes;
+    for (int k = 0; k < 3; ++k) {
+      const auto it = segment_object.find(vertex_segment[mesh.faces[3 * f + k]]);
+      ++votes[it == segment_object.end() ? 0 : it->second];
+    }
+    const int object = Majority(votes, 0);
+    objects << (object ? names[object - 1] + "\t" + coco[object - 1] : std::string("-")) << "\n";
+    rooms << scene << "\n";
+  }
+  if (!objects || !rooms) Fail(out.string(), ": cannot write the annotation's label files");
+  classes->assign(used.begin(), used.end());
 }
 
 }  // namespace
@@ -136,6 +302,33 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
   }
   if (unposed) scan.notes.push_back(std::to_string(unposed) + " frames have no pose file; skipped");
   if (scan.images.empty()) Fail(src, ": no frame has a valid pose");
+
+  // The annotation, where the scan has one (the test scans have none).
+  const fs::path dir(src);
+  const std::string aggregation = (dir / (scene + ".aggregation.json")).string();
+  const std::string segs = (dir / (scene + "_vh_clean_2.0.010000.segs.json")).string();
+  if (FileExists(aggregation) && FileExists(segs)) {
+    std::string labels;
+    for (fs::path d = fs::absolute(dir); labels.empty(); d = d.parent_path()) {
+      if (FileExists((d / "scannetv2-labels.combined.tsv").string())) {
+        labels = (d / "scannetv2-labels.combined.tsv").string();
+      }
+      if (d == d.parent_path()) break;
+    }
+    if (labels.empty()) {
+      Fail(aggregation,
+           ": the annotation needs scannetv2-labels.combined.tsv (ScanNet's label "
+           "map) in ",
+           src, " or a folder above it");
+    }
+    SG3D_CHECK(!options.work_dir.empty(), "the ScanNet reader needs a work folder");
+    const fs::path out = fs::path(options.work_dir) / "scannet_annotation";
+    ReadAnnotation(scan, scene, out, aggregation, segs, labels, &scan.truth_classes);
+    scan.truth_objects_file = (out / "objects.txt").string();
+    scan.truth_rooms_file = (out / "rooms.txt").string();
+    scan.notes.push_back("ScanNet annotation " + aggregation + " read as ground truth (" +
+                         std::to_string(scan.truth_classes.size()) + " COCO classes)");
+  }
   return scan;
 }
 

@@ -2,7 +2,8 @@
 // fixed and valid. The first byte picks the file: 0 Gibson's camera_poses.csv, 1 a 2D-3D-S pose
 // JSON, 2 Matterport's .house, 3 ZInD's zind_data.json, 4 nerfstudio's transforms.json, 5 a
 // COLMAP images.txt, 6 a COLMAP images.bin (beside a fixed cameras.bin), 7 a ScanNet pose file
-// (SensReader's pose/0.txt); the rest is its content.
+// (SensReader's pose/0.txt), 8 a ScanNet aggregation.json (beside fixed segments and label
+// table); the rest is its content.
 #include <filesystem>
 #include <fstream>
 
@@ -86,6 +87,11 @@ const Layouts& Fixed() {
     Image(r / "scene0000_00/color/0.jpg", 16);
     Write(r / "scene0000_00/intrinsic/intrinsic_color.txt",
           "10 0 7.5 0\n0 10 3.5 0\n0 0 1 0\n0 0 0 1\n");
+    Write(r / "scene0000_00/pose/0.txt", "1 0 0 1\n0 0 -1 2\n0 1 0 1.5\n0 0 0 1\n");
+    Write(r / "scene0000_00/scene0000_00_vh_clean_2.0.010000.segs.json",
+          "{\"segIndices\": [4, 4, 7]}");
+    Write(r / "scannetv2-labels.combined.tsv",
+          "id\traw_category\tnyu40class\n1\tsofa\tsofa\n2\toffice chair\tchair\n");
     return l;
   }();
   return l;
@@ -100,7 +106,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   sg3d::SourceOptions o;
   o.work_dir = l.root + "/work";
   std::string src;
-  switch (data[0] % 8) {
+  switch (data[0] % 9) {
     case 0:
       Write(l.gibson + "/camera_poses.csv", text);
       o.format = "gibson", src = l.gibson;
@@ -130,8 +136,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       Write(l.workspace + "/sparse/images.bin", text);
       o.format = "colmap", src = l.workspace;
       break;
-    default:
+    case 7:
+      fs::remove(l.scene + "/scene0000_00.aggregation.json");
       Write(l.scene + "/pose/0.txt", text);
+      o.format = "scannet", src = l.scene;
+      break;
+    default:
+      Write(l.scene + "/pose/0.txt", "1 0 0 1\n0 0 -1 2\n0 1 0 1.5\n0 0 0 1\n");
+      Write(l.scene + "/scene0000_00.aggregation.json", text);
       o.format = "scannet", src = l.scene;
       break;
   }
