@@ -21,7 +21,7 @@ struct Detection {
   std::string cls;  // COCO class name
   double score = 0;
   double bbox_x = 0, bbox_y = 0, bbox_w = 0, bbox_h = 0;  // frame pixels
-  std::optional<Rle> mask;                                // over the frame, size × size
+  std::optional<Rle> mask;                                // over the frame, Width() × Height()
 };
 
 // A panorama as registered (the scan's pose), as the database holds it.

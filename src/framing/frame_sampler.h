@@ -24,14 +24,15 @@ class FrameSampler {
   // may run concurrently.
   void Prepare(const std::vector<FrameSpec>& specs);
 
-  // Binds a panorama (BGR, pano_width × pano_height) for SampleColor; copied once, padded.
+  // Binds a panorama, or a pinhole camera's image whose frames are tiles (BGR, pano_width ×
+  // pano_height), for SampleColor; copied once, padded.
   void SetPanorama(const Image8& pano);
   // Binds a label image (instance ids, 0 = none) for SampleLabels.
   void SetLabels(const LabelImage& labels);
 
-  // Bilinear colour frame, size × size × 3.
+  // Bilinear colour frame, size × size × 3; a tile of a pinhole image is its pixels, copied.
   void SampleColor(const FrameSpec& spec, Image8* out) const;
-  // Nearest-neighbour labels, size × size.
+  // Nearest-neighbour labels, size × size (a tile: its pixels).
   void SampleLabels(const FrameSpec& spec, LabelImage* out) const;
 
  private:
