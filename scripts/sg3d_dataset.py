@@ -90,7 +90,7 @@ class View:
         self.split = image.get("split")
         self.camera = image.get("camera")
         self.room_category = image.get("room_category")
-        self.kind = image.get("view", {}).get("kind")  # panorama, sample, frame, camera, crop
+        self.kind = image.get("view", {}).get("kind")  # panorama, image, sample, frame, camera, crop
         # A crop (--views crops) is centred on this object; None otherwise.
         self.centred_object = image.get("view", {}).get("object")
         self.objects = objects  # COCO annotations in file order
