@@ -258,9 +258,9 @@ struct Server::Impl {
   Json Camera(int64_t id);
   Json Instances(int64_t camera, const std::string& stage);
   Json View(int64_t camera, const httplib::Request& req);
-  Json View(int64_t camera, const FrameSpec& f);
-  // A posed pinhole camera's lens; none for a panorama. 404 for no such camera.
-  std::optional<PinholeModel> LensOf(int64_t camera);
+  Json View(const db::PanoramaRow& cam, const FrameSpec& f);
+  // The camera's row with its model (a posed pinhole camera's lens); 404 for no such camera.
+  db::PanoramaRow CameraRow(int64_t camera);
   // The paper's verification view of an object: from the panorama whose final instance of it
   // is largest, a square frame centred on its box, wide enough for the whole box and 20 % more.
   Json Crop(int64_t object, const httplib::Request& req);
@@ -418,15 +418,14 @@ Json Server::Impl::Instances(int64_t camera, const std::string& stage) {
 // samples them, and each object's visible and amodal masks from the query layer. A posed
 // pinhole camera's view is its own image (yaw, pitch and fov do not apply).
 Json Server::Impl::View(int64_t camera, const httplib::Request& req) {
-  if (const std::optional<PinholeModel> lens = LensOf(camera)) {
-    return View(camera, ImageTiles(*lens, "whole").front());
-  }
+  const db::PanoramaRow row = CameraRow(camera);
+  if (row.pinhole) return View(row, ImageTiles(*row.pinhole, "whole").front());
   FrameSpec f;
   f.yaw_deg = Param(req, "yaw", 0, -360, 360);
   f.pitch_deg = Param(req, "pitch", 0, -89, 89);
   f.fov_deg = Param(req, "fov", 90, 10, 150);
   f.size = static_cast<int>(Param(req, "size", 480, 32, 1600));
-  return View(camera, f);
+  return View(row, f);
 }
 
 Json Server::Impl::Crop(int64_t object, const httplib::Request& req) {
@@ -440,32 +439,28 @@ Json Server::Impl::Crop(int64_t object, const httplib::Request& req) {
   const Eigen::AlignedBox3d b(Eigen::Vector3d(box.Double(0), box.Double(1), box.Double(2)),
                               Eigen::Vector3d(box.Double(3), box.Double(4), box.Double(5)));
   // On a posed pinhole image, the verification view is the image itself.
-  const std::optional<PinholeModel> lens = LensOf(camera);
-  const FrameSpec f = lens ? ImageTiles(*lens, "whole").front()
-                           : CropFrame(query->StoredCamera(camera).world_from_camera, b,
-                                       static_cast<int>(Param(req, "size", 480, 32, 1600)));
-  Json j = View(camera, f);
+  const db::PanoramaRow row = CameraRow(camera);
+  const FrameSpec f = row.pinhole
+                          ? ImageTiles(*row.pinhole, "whole").front()
+                          : CropFrame(query->StoredCamera(camera).world_from_camera, b,
+                                      static_cast<int>(Param(req, "size", 480, 32, 1600)));
+  Json j = View(row, f);
   j["camera"] = camera;
   j["object"] = object;
   return j;
 }
 
-std::optional<PinholeModel> Server::Impl::LensOf(int64_t camera) {
-  for (const db::PanoramaRow& p : db::ReadCameraImages(*db)) {
-    if (p.id == camera) return p.pinhole;
+db::PanoramaRow Server::Impl::CameraRow(int64_t camera) {
+  for (db::PanoramaRow& p : db::ReadCameraImages(*db)) {
+    if (p.id == camera) return std::move(p);
   }
   throw HttpError{404, "no camera with id " + std::to_string(camera)};
 }
 
-Json Server::Impl::View(int64_t camera, const FrameSpec& f) {
-  const std::vector<db::PanoramaRow> panoramas = db::ReadCameraImages(*db);
-  const db::PanoramaRow* pano = nullptr;
-  for (const db::PanoramaRow& p : panoramas) {
-    if (p.id == camera) pano = &p;
-  }
-  if (!pano) throw HttpError{404, "no camera with id " + std::to_string(camera)};
+Json Server::Impl::View(const db::PanoramaRow& cam, const FrameSpec& f) {
+  const int64_t camera = cam.id;
   if (pano_id != camera) {
-    ReadPanoramaImage(*pano, &this->pano);
+    ReadPanoramaImage(cam, &this->pano);
     pano_id = camera;
   }
   FrameSampler sampler(this->pano.width, this->pano.height);
