@@ -171,6 +171,13 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
                  "multi-view consistency: full (weighted, two rounds: the paper) or none (per-face "
                  "majority: the pano-projection baseline)")
       ->capture_default_str();
+  app.add_option("--mvc-weights", o->project.mvc.view_weights,
+                 "a view's weight on a face: distance (1 / distance, the paper) or "
+                 "distance-angle (that x the cosine of the view angle)")
+      ->capture_default_str();
+  app.add_option("--max-views-per-face", o->project.mvc.max_views_per_face,
+                 "the strongest views of a face that vote (a walk's frames; 0: all)")
+      ->capture_default_str();
   app.add_option("--single-view-frames", o->project.mvc.min_single_view_frames,
                  "an object only one panorama supports needs this many frames' detections")
       ->capture_default_str();

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "raycast/raycast_scene.h"
+#include "util/error.h"
 
 namespace sg3d {
 namespace {
@@ -203,6 +204,65 @@ TEST(Mvc, NearCameraOutweighsTwoFarOnesOnlyWithWeights) {
   const MvcResult base = MultiViewConsistency(w.mesh, panos, none);
   EXPECT_TRUE(Classes(full).count("couch"));
   EXPECT_TRUE(Classes(base).count("chair"));
+}
+
+// A box's top seen head-on from above as a couch, and at a slant (about 73° from its normal)
+// from two sides as a chair. By distance alone the two slanted views outweigh the one above;
+// with the angle the frontal view weighs more than both, and the slanted views' instances,
+// which lie mostly on the top, follow it in round two.
+TEST(Mvc, FrontalViewOutweighsTwoGrazingOnesWithTheAngle) {
+  const World w = MakeWorld({{{-0.5, -0.5, 0}, {0.5, 0.5, 0.6}}});
+  const std::vector<MvcPanorama> panos = {Observe(w, {0.0, 0.0, 2.6}, {"couch"}),
+                                          Observe(w, {-2.0, 0.0, 1.2}, {"chair"}),
+                                          Observe(w, {2.0, 0.0, 1.2}, {"chair"})};
+  const MvcResult angle = MultiViewConsistency(w.mesh, panos, {});
+  MvcOptions distance;
+  distance.view_weights = "distance";
+  const MvcResult plain = MultiViewConsistency(w.mesh, panos, distance);
+  EXPECT_EQ(Classes(angle), (std::map<std::string, int>{{"couch", 1}}));
+  EXPECT_EQ(Classes(plain), (std::map<std::string, int>{{"chair", 1}}));
+}
+
+// With at most one view per face, each face takes its nearest view's label: the near camera's
+// couch, which the five far cameras outvote when all of them count (by distance).
+TEST(Mvc, OnlyTheStrongestViewsOfAFaceVote) {
+  const World w = MakeWorld({{{-0.5, -0.5, 0}, {0.5, 0.5, 1}}});
+  std::vector<MvcPanorama> panos;
+  for (const auto& c : kCameras) panos.push_back(Observe(w, c, {"chair"}));
+  panos.push_back(Observe(w, {0.0, -4.5, 1.5}, {"chair"}));
+  panos.push_back(Observe(w, {0.0, -2.0, 1.5}, {"couch"}));
+  MvcOptions all, one, six;
+  all.view_weights = one.view_weights = six.view_weights = "distance";
+  all.max_views_per_face = 0;
+  one.max_views_per_face = 1;
+  six.max_views_per_face = 6;  // as many as there are panoramas: nothing drops
+  const MvcResult r_all = MultiViewConsistency(w.mesh, panos, all);
+  const MvcResult r_one = MultiViewConsistency(w.mesh, panos, one);
+  const MvcResult r_six = MultiViewConsistency(w.mesh, panos, six);
+  EXPECT_EQ(Classes(r_all), (std::map<std::string, int>{{"chair", 1}}));
+  EXPECT_TRUE(Classes(r_one).count("couch"));
+  ASSERT_EQ(r_six.objects.size(), r_all.objects.size());
+  for (size_t k = 0; k < r_all.objects.size(); ++k) {
+    EXPECT_EQ(r_six.objects[k].faces, r_all.objects[k].faces);
+    EXPECT_EQ(r_six.objects[k].views, r_all.objects[k].views);
+  }
+}
+
+TEST(Mvc, OptionsRoundTripAndOldRowsVoteByDistance) {
+  MvcOptions o;
+  o.view_weights = "distance";
+  o.max_views_per_face = 7;
+  const MvcOptions back = MvcOptions::FromJson(o.ToJson());
+  EXPECT_EQ(back.view_weights, "distance");
+  EXPECT_EQ(back.max_views_per_face, 7);
+  const MvcOptions old = MvcOptions::FromJson(R"({"mode":"full"})");
+  EXPECT_EQ(old.view_weights, "distance");
+  EXPECT_EQ(old.max_views_per_face, 0);
+  o.view_weights = "angle";
+  EXPECT_THROW(o.Check(), Error);
+  o.view_weights = "distance-angle";
+  o.max_views_per_face = -1;
+  EXPECT_THROW(o.Check(), Error);
 }
 
 // A chair scanned in two fragments with a 3 cm gap between them is one object: within the

@@ -25,6 +25,12 @@ namespace sg3d {
 
 void MvcOptions::Check() const {
   if (mode != "full" && mode != "none") Fail("--mvc: expected full or none, got '", mode, "'");
+  if (view_weights != "distance" && view_weights != "distance-angle") {
+    Fail("--mvc-weights: expected distance or distance-angle, got '", view_weights, "'");
+  }
+  if (max_views_per_face < 0 || max_views_per_face > 100000) {
+    Fail("--max-views-per-face: expected 0 (all) to 100000, got ", max_views_per_face);
+  }
   if (!(weld_tolerance_m > 0 && weld_tolerance_m < 0.1)) {
     Fail("mvc: weld tolerance must be in (0, 0.1) m");
   }
@@ -54,6 +60,8 @@ void MvcOptions::Check() const {
 
 std::string MvcOptions::ToJson() const {
   return nlohmann::json{{"mode", mode},
+                        {"view_weights", view_weights},
+                        {"max_views_per_face", max_views_per_face},
                         {"weld_tolerance_m", weld_tolerance_m},
                         {"bridge_gap_m", bridge_gap_m},
                         {"min_object_area_m2", min_object_area_m2},
@@ -73,6 +81,11 @@ MvcOptions MvcOptions::FromJson(const std::string& text) {
   const json_fields::OptionsJson j("project options", text);
   MvcOptions o;
   j.Get("mode", &o.mode);
+  // Rows written before these options existed voted by distance with every view.
+  o.view_weights = "distance";
+  o.max_views_per_face = 0;
+  j.Get("view_weights", &o.view_weights);
+  j.Get("max_views_per_face", &o.max_views_per_face);
   j.Get("weld_tolerance_m", &o.weld_tolerance_m);
   j.Get("bridge_gap_m", &o.bridge_gap_m);
   j.Get("min_object_area_m2", &o.min_object_area_m2);
@@ -91,12 +104,12 @@ MvcOptions MvcOptions::FromJson(const std::string& text) {
 namespace {
 
 // What one panorama says about one face: the instance most of its pixels on the face belong to
-// (0: background), and the camera-to-face-centre distance.
+// (0: background), and the view's weight (MvcOptions::view_weights).
 struct Observation {
   uint32_t face;
   uint32_t pano;
   uint32_t instance;  // 1-based within the panorama, 0 = background
-  float distance;
+  float weight;
 };
 
 void PaintInstances(const MvcPanorama& p, std::vector<uint32_t>* labels) {
@@ -246,10 +259,48 @@ struct Context {
     structure = StructureFaces(mesh);
     weld = mesh.WeldedVertices(options.weld_tolerance_m);
   }
+  // The weight of the view from `camera` (world, m) on face f (MvcOptions::view_weights).
+  float ViewWeight(uint32_t f, const Eigen::Vector3d& camera) const {
+    const Eigen::Vector3d to_camera = camera - centroid[f];
+    const double d = std::max(to_camera.norm(), 1e-3);
+    double w = 1.0 / d;
+    if (options.view_weights == "distance-angle") {
+      w *= std::clamp(std::abs(normal[f].dot(to_camera)) / d, 0.1, 1.0);
+    }
+    return static_cast<float>(w);
+  }
   int LabelOf(const Observation& o) const {
     return o.instance == 0 ? 0 : instance_label[o.pano][o.instance - 1];
   }
 };
+
+// Drops all but the `cap` strongest observations of each face (ties: the earlier panorama), in
+// place and keeping the order of the rest, so that a build where no face has more views than
+// that is the same with or without the cap. views[f] counts f's observations in obs.
+void KeepStrongest(size_t cap, std::vector<uint32_t>* views, std::vector<Observation>* obs) {
+  if (std::none_of(views->begin(), views->end(), [cap](uint32_t n) { return n > cap; })) return;
+  std::vector<uint32_t> order;  // the observations of faces over the cap
+  for (uint32_t i = 0; i < obs->size(); ++i) {
+    if ((*views)[(*obs)[i].face] > cap) order.push_back(i);
+  }
+  std::sort(order.begin(), order.end(), [obs](uint32_t a, uint32_t b) {
+    const Observation &x = (*obs)[a], &y = (*obs)[b];
+    if (x.face != y.face) return x.face < y.face;
+    if (x.weight != y.weight) return x.weight > y.weight;
+    return a < b;
+  });
+  std::vector<bool> drop(obs->size(), false);
+  for (size_t i = 0, rank = 0; i < order.size(); ++i) {
+    rank = i > 0 && (*obs)[order[i]].face == (*obs)[order[i - 1]].face ? rank + 1 : 0;
+    if (rank >= cap) drop[order[i]] = true;
+  }
+  size_t out = 0;
+  for (size_t i = 0; i < obs->size(); ++i) {
+    if (!drop[i]) (*obs)[out++] = (*obs)[i];
+  }
+  obs->resize(out);
+  for (uint32_t& n : *views) n = std::min<uint32_t>(n, static_cast<uint32_t>(cap));
+}
 
 // 1–2. Visibility and observations: per panorama (cast from `poses`), per face it sees, its
 // majority instance.
@@ -259,6 +310,8 @@ std::vector<Observation> Observe(const Context& c, const std::vector<Pose>& pose
   std::vector<RayHit> hits;
   std::vector<uint32_t> pixel_instance;
   std::vector<std::pair<uint32_t, uint32_t>> pairs;  // (face, instance)
+  const size_t cap = static_cast<size_t>(c.options.max_views_per_face);
+  std::vector<uint32_t> views(c.mesh.NumFaces(), 0);  // observations per face in obs
   for (size_t p = 0; p < c.panoramas.size(); ++p) {
     const MvcPanorama& pano = c.panoramas[p];
     hits.resize(static_cast<size_t>(pano.width) * pano.height);
@@ -286,11 +339,13 @@ std::vector<Observation> Observe(const Context& c, const std::vector<Pose>& pose
           best = inst;
         }
       }
-      const float d = static_cast<float>((c.centroid[f] - poses[p].position).norm());
-      obs.push_back({f, static_cast<uint32_t>(p), best, std::max(d, 1e-3f)});
+      obs.push_back({f, static_cast<uint32_t>(p), best, c.ViewWeight(f, poses[p].position)});
+      ++views[f];
     }
+    if (cap && obs.size() > 2 * cap * views.size()) KeepStrongest(cap, &views, &obs);
     if (progress) progress->Add();
   }
+  if (cap) KeepStrongest(cap, &views, &obs);
   return obs;
 }
 
@@ -301,7 +356,7 @@ std::vector<int> VoteFaces(const Context& c, const std::vector<Observation>& obs
   std::vector<std::tuple<uint32_t, int, float>> votes;
   votes.reserve(obs.size());
   for (const Observation& o : obs) {
-    votes.emplace_back(o.face, c.LabelOf(o), weighted ? 1.0f / o.distance : 1.0f);
+    votes.emplace_back(o.face, c.LabelOf(o), weighted ? o.weight : 1.0f);
   }
   std::vector<int> face_label = WeightedMajority(c.mesh.NumFaces(), &votes);
   if (!weighted) return face_label;
@@ -324,7 +379,7 @@ std::vector<int> VoteFaces(const Context& c, const std::vector<Observation>& obs
   votes.clear();
   for (const Observation& o : obs) {
     const int label = o.instance ? group_label.at({o.pano, o.instance}) : 0;
-    votes.emplace_back(o.face, label, 1.0f / o.distance);
+    votes.emplace_back(o.face, label, o.weight);
   }
   return WeightedMajority(c.mesh.NumFaces(), &votes);
 }

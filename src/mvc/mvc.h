@@ -17,10 +17,18 @@
 namespace sg3d {
 
 struct MvcOptions {
-  // "full": weighted votes (1 / camera-to-face-centre distance), two rounds (the paper);
-  // "none": per-face simple majority of the panorama labels, one round (the paper's
-  // "+ Pano Projection" baseline).
+  // "full": weighted votes (view_weights), two rounds (the paper); "none": per-face simple
+  // majority of the panorama labels, one round (the paper's "+ Pano Projection" baseline).
   std::string mode = "full";
+  // A view's weight on a face (docs/MVC.md, "Weights"): "distance", 1 / camera-to-face-centre
+  // distance (the paper); "distance-angle", that × the cosine of the angle between the face's
+  // normal and the direction to the camera (at least 0.1), so that a grazing view, whose few
+  // pixels on the face are its least reliable, weighs less than a frontal one.
+  std::string view_weights = "distance-angle";
+  // The views of a face that take part (votes, views, scores): its strongest this many by
+  // weight. Hundreds of frames of a walk see one face; the cost per face stays bounded and the
+  // farthest, most grazing views drop out. 0: all.
+  int max_views_per_face = 32;
   double weld_tolerance_m = 1e-3;    // vertices closer than this are one vertex
   double bridge_gap_m = 0.06;        // faces of one label closer than this are connected
   double min_object_area_m2 = 0.01;  // smaller 3D components are dropped (leaks, noise)
