@@ -119,6 +119,13 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
                  "frame every k-th posed pinhole image only (a 30 Hz capture's neighbours see "
                  "the same pixels)")
       ->capture_default_str();
+  app.add_option("--image-coverage", o->frame.image_coverage,
+                 "frame a posed pinhole image only when this share of the surface it sees well "
+                 "is new (seen well by fewer than --image-coverage-views framed images); 0: off")
+      ->capture_default_str();
+  app.add_option("--image-coverage-views", o->frame.image_coverage_views,
+                 "with --image-coverage: framed images a surface needs to be covered")
+      ->capture_default_str();
   // The real detector's default frames: ring24 keeps paper225's AP at a tenth of its passes
   // (docs/BENCHMARKS.md); an explicit --frames always wins.
   app.parse_complete_callback([&app, o] {

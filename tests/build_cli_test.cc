@@ -528,6 +528,28 @@ TEST(PinholeWalk, BuildsScoresAsThePanoramaBuildAndAgreesWithTheQueryLayer) {
   ASSERT_EQ(e.exit_code, 0) << e.err;
   EXPECT_EQ(json::parse(e.out)["panorama"]["images"], 20);
 
+  // Chosen by coverage: fewer images than all 80, none the stride left out, and the choice is
+  // stored with the stage's options and said in its summary.
+  const std::string covered = dir / "covered.db";
+  r = RunSg3d("build " + walk + " --db " + covered +
+              " --until frame --image-stride 2 --image-coverage 0.3 --image-coverage-views 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const int64_t chosen = Count(covered, "SELECT count(*) FROM frame");
+  EXPECT_GT(chosen, 5);
+  EXPECT_LT(chosen, 40);  // each of these 40 adds 30 % to what 3 views cover; to 1 view, not
+  EXPECT_EQ(Count(covered,
+                  "SELECT count(*) FROM frame f JOIN camera c ON c.id = f.camera_id "
+                  "WHERE (SELECT count(*) FROM camera d WHERE d.projection = 'pinhole' "
+                  "AND d.id < c.id) % 2 = 1"),
+            0);
+  EXPECT_NE((r.out + r.err).find("of 80 images whole; every 2nd, by coverage (0.3 new, 1 view)"),
+            std::string::npos)
+      << r.out << r.err;
+  EXPECT_EQ(Count(covered,
+                  "SELECT count(*) FROM stage_run WHERE stage = 'frame' AND "
+                  "json_extract(parameters, '$.image_coverage') = 0.3"),
+            1);
+
   // Tiles at the image's own resolution: six 128-px tiles an image, aggregated in place.
   r = RunSg3d("build --db " + dir / "tiles.db" + " " + walk +
               " --until aggregate --image-frames tiles:128");

@@ -6,6 +6,7 @@
 
 #include "framing/frame_sampler.h"
 #include "framing/frame_set.h"
+#include "framing/image_choice.h"
 #include "util/error.h"
 
 namespace sg3d {
@@ -171,6 +172,52 @@ TEST(FrameSampler, ATileIsACropOfTheImage) {
       }
     }
   }
+}
+
+// A wall at x = 5 (y −20..20, z 0..3) and 64 × 48 images at (0, 0, 1.5) that see it head-on.
+struct OneWall {
+  Mesh mesh;
+  std::unique_ptr<RaycastScene> scene;
+  OneWall() {
+    mesh.vertices = {5, -20, 0, 5, 20, 0, 5, 20, 3, 5, -20, 3};
+    mesh.faces = {0, 1, 2, 0, 2, 3};
+    scene = std::make_unique<RaycastScene>(mesh);
+  }
+};
+
+PosedImage Image(const Eigen::Vector3d& at, double yaw_rad, double fx = 40) {
+  return {LevelPose(at, yaw_rad), PinholeModel(64, 48, fx, fx, 32, 24)};
+}
+
+TEST(ImageChoice, AnImageIsChosenForTheSurfaceItAddsWellSeen) {
+  const OneWall w;
+  const PosedImage front = Image({0, 0, 1.5}, 0);
+  CoverageChoice one;
+  one.views = 1;
+  // The same view again adds nothing; looking away sees no surface.
+  EXPECT_EQ(ChooseByCoverage(w.mesh, {false, false}, *w.scene, {front, front, Image({0, 0, 1.5}, M_PI)}, one),
+            (std::vector<bool>{true, false, false}));
+  CoverageChoice two;
+  two.views = 2;  // a surface needs two images: the second is chosen, the third is not
+  EXPECT_EQ(ChooseByCoverage(w.mesh, {false, false}, *w.scene, {front, front, front}, two),
+            (std::vector<bool>{true, true, false}));
+  // Along the wall from 0.1 m off it, every ray meets it over 68° from its normal (a 44° wide
+  // view): grazing covers nothing, so it is not chosen even first.
+  const PosedImage along = Image({4.9, -15, 1.5}, M_PI / 2, 80);
+  EXPECT_EQ(ChooseByCoverage(w.mesh, {false, false}, *w.scene, {along, front}, one),
+            (std::vector<bool>{false, true}));
+  // A wall, floor or ceiling (structure) covers nothing: objects are what the images are for.
+  EXPECT_EQ(ChooseByCoverage(w.mesh, {true, true}, *w.scene, {front}, one),
+            (std::vector<bool>{false}));
+  // The view sees 8 m of the wall (5 m × 32 / 40 either side); 4 m along it half is new:
+  // chosen at a share of 0.4, not at 0.6.
+  const PosedImage right = Image({0, 4, 1.5}, 0);
+  one.min_new_share = 0.4;
+  EXPECT_EQ(ChooseByCoverage(w.mesh, {false, false}, *w.scene, {front, right}, one),
+            (std::vector<bool>{true, true}));
+  one.min_new_share = 0.6;
+  EXPECT_EQ(ChooseByCoverage(w.mesh, {false, false}, *w.scene, {front, right}, one),
+            (std::vector<bool>{true, false}));
 }
 
 }  // namespace

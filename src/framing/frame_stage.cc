@@ -1,12 +1,18 @@
 #include "framing/frame_stage.h"
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "db/mesh_store.h"
 #include "db/readers.h"
 #include "framing/frame_set.h"
+#include "framing/image_choice.h"
+#include "geometry/structure.h"
+#include "raycast/raycast_scene.h"
 #include "sql/frame_stage_sql.h"
 #include "util/error.h"
 #include "util/json_fields.h"
+#include "util/progress.h"
 
 namespace sg3d {
 
@@ -15,12 +21,21 @@ void FrameOptions::Check() const {
   if (image_stride < 1 || image_stride > 10000) {
     Fail("--image-stride: expected 1 to 10000, got ", image_stride);
   }
+  if (!(image_coverage >= 0 && image_coverage <= 1)) {
+    Fail("--image-coverage: expected a share in [0, 1], got ", image_coverage);
+  }
+  if (image_coverage_views < 1 || image_coverage_views > 1000) {
+    Fail("--image-coverage-views: expected 1 to 1000, got ", image_coverage_views);
+  }
   ImageTiles(PinholeModel(64, 64, 64, 64, 32, 32), image_frames);
 }
 
 std::string FrameOptions::ToJson() const {
-  return nlohmann::json{
-      {"frame_set", frame_set}, {"image_frames", image_frames}, {"image_stride", image_stride}}
+  return nlohmann::json{{"frame_set", frame_set},
+                        {"image_frames", image_frames},
+                        {"image_stride", image_stride},
+                        {"image_coverage", image_coverage},
+                        {"image_coverage_views", image_coverage_views}}
       .dump();
 }
 
@@ -30,7 +45,27 @@ FrameOptions FrameOptions::FromJson(const std::string& text) {
   j.Get("frame_set", &o.frame_set);
   j.Get("image_frames", &o.image_frames);
   j.Get("image_stride", &o.image_stride);
+  j.Get("image_coverage", &o.image_coverage);
+  j.Get("image_coverage_views", &o.image_coverage_views);
   return o;
+}
+
+std::string ImageChoiceText(const FrameOptions& o) {
+  const int k = o.image_stride;
+  const char* suffix = k % 100 >= 11 && k % 100 <= 13 ? "th"
+                       : k % 10 == 1                  ? "st"
+                       : k % 10 == 2                  ? "nd"
+                       : k % 10 == 3                  ? "rd"
+                                                      : "th";
+  std::string text = k > 1 ? "every " + std::to_string(k) + suffix : "every one";
+  if (o.image_coverage > 0) {
+    char share[32];
+    std::snprintf(share, sizeof share, "%g", o.image_coverage);
+    text += std::string(", by coverage (") + share + " new, " +
+            std::to_string(o.image_coverage_views) +
+            (o.image_coverage_views == 1 ? " view)" : " views)");
+  }
+  return text;
 }
 
 FrameReader::FrameReader(db::Database& db) : statement_(db.Prepare(sql::kFramesOfCamera)) {}
@@ -70,10 +105,39 @@ FrameResult RunFrame(db::StageScope& scope, const FrameOptions& options) {
   FrameResult result;
   scope.ClearOutputs();
   db::Statement insert = db.Prepare(sql::kInsertFrame);
+  const std::vector<db::PanoramaRow> cameras = db::ReadCameraImages(db);
+  // The candidates: every image_stride-th pinhole image in id order (the capture's order).
+  std::vector<bool> framed(cameras.size(), false);
   size_t pinhole_index = 0;
-  for (const db::PanoramaRow& p : db::ReadCameraImages(db)) {
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    if (cameras[i].pinhole && pinhole_index++ % options.image_stride == 0) {
+      framed[i] = true;
+      ++result.candidates;
+    }
+  }
+  result.pinholes = pinhole_index;
+  if (options.image_coverage > 0 && result.candidates > 0) {
+    std::vector<size_t> index;
+    std::vector<PosedImage> images;
+    for (size_t i = 0; i < cameras.size(); ++i) {
+      if (!framed[i]) continue;
+      index.push_back(i);
+      images.push_back({cameras[i].world_from_camera, *cameras[i].pinhole});
+    }
+    const Mesh mesh = db::ReadMesh(db);
+    const RaycastScene scene(mesh);
+    CoverageChoice choice;
+    choice.min_new_share = options.image_coverage;
+    choice.views = options.image_coverage_views;
+    Progress progress("frame", "images weighed by coverage", images.size());
+    const std::vector<bool> chosen =
+        ChooseByCoverage(mesh, StructureFaces(mesh), scene, images, choice, &progress);
+    for (size_t k = 0; k < index.size(); ++k) framed[index[k]] = chosen[k];
+  }
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const db::PanoramaRow& p = cameras[i];
     if (p.pinhole) {
-      if (pinhole_index++ % options.image_stride != 0) continue;
+      if (!framed[i]) continue;
       ++result.images;
       for (const FrameSpec& s : ImageTiles(*p.pinhole, options.image_frames)) {
         insert.Run(p.id, "image", p.name + "_" + s.Suffix(), 0.0, 0.0, s.fov_deg, s.size,
@@ -96,13 +160,10 @@ FrameResult RunFrame(db::StageScope& scope, const FrameOptions& options) {
   if (result.panoramas) {
     summary += " (" + set_name + ") on " + std::to_string(result.panoramas) + " panoramas";
   }
-  if (result.images) {
+  if (result.pinholes) {
     summary += std::string(result.panoramas ? " and" : "") + " on " +
-               std::to_string(result.images) + " images (" + options.image_frames +
-               (options.image_stride > 1 ? ", every " + std::to_string(options.image_stride) +
-                                               "th of " + std::to_string(pinhole_index)
-                                         : std::string()) +
-               ")";
+               std::to_string(result.images) + " of " + std::to_string(result.pinholes) +
+               " images (" + options.image_frames + "; " + ImageChoiceText(options) + ")";
   }
   scope.Commit(options.ToJson(), static_cast<int64_t>(result.frames), summary);
   return result;

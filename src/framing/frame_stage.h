@@ -23,6 +23,11 @@ struct FrameOptions {
   // neighbouring frames see nearly the same pixels: every 10th keeps the coverage at a tenth
   // of the cost.
   int image_stride = 1;
+  // Of those, an image is framed only when it adds to the coverage (framing/image_choice.h):
+  // at least this share of the surface it sees well is seen well by fewer than
+  // image_coverage_views framed images before it. 0: off, every candidate is framed.
+  double image_coverage = 0;
+  int image_coverage_views = 3;
   void Check() const;
   std::string ToJson() const;
   static FrameOptions FromJson(const std::string& text);  // ToJson's text back
@@ -30,9 +35,15 @@ struct FrameOptions {
 
 struct FrameResult {
   size_t panoramas = 0;
-  size_t images = 0;  // pinhole cameras
+  size_t images = 0;      // pinhole cameras framed
+  size_t candidates = 0;  // pinhole cameras the stride let through (the coverage chose from)
+  size_t pinholes = 0;    // pinhole cameras
   size_t frames = 0;
 };
+
+// Which pinhole images the options frame, in words: "every 10th, by coverage (0.2 new, 3
+// views)", "every one".
+std::string ImageChoiceText(const FrameOptions& options);
 
 // A frame row: its id, name (the exported file's stem) and parameters.
 struct FrameRow {

@@ -20,8 +20,8 @@ uint64_t CellOf(const Eigen::Vector3f& p, double cell) {
 
 }  // namespace
 
-std::vector<bool> ChooseByCoverage(const Mesh& mesh, const RaycastScene& scene,
-                                   const std::vector<PosedImage>& images,
+std::vector<bool> ChooseByCoverage(const Mesh& mesh, const std::vector<bool>& structure,
+                                   const RaycastScene& scene, const std::vector<PosedImage>& images,
                                    const CoverageChoice& choice, Progress* progress) {
   const float min_cos = static_cast<float>(std::cos(choice.max_angle_deg * M_PI / 180.0));
   std::unordered_map<uint64_t, int> seen_well;  // cell → chosen images that see it well
@@ -44,7 +44,7 @@ std::vector<bool> ChooseByCoverage(const Mesh& mesh, const RaycastScene& scene,
     const std::vector<RayHit> hits = scene.FirstHits(rays);
     cells.clear();
     for (size_t k = 0; k < hits.size(); ++k) {
-      if (hits[k].face == kInvalidFace) continue;
+      if (hits[k].face == kInvalidFace || structure[hits[k].face]) continue;
       const Eigen::Vector3f& d = rays[k].direction;  // unit: PixelToRay's ray, rotated
       if (std::abs(mesh.FaceNormal(hits[k].face).cast<float>().dot(d)) < min_cos) continue;
       // 1 mm short of the hit, toward the camera: a surface on a cell boundary (a synthetic

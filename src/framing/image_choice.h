@@ -31,10 +31,11 @@ struct PosedImage {
 };
 
 // In the given (capture) order, whether each image is chosen: greedily, an image that sees
-// enough surface that fewer than `views` chosen images see well. An image that sees no surface
-// well is not chosen. `progress`, if given, counts images.
-std::vector<bool> ChooseByCoverage(const Mesh& mesh, const RaycastScene& scene,
-                                   const std::vector<PosedImage>& images,
+// enough surface that fewer than `views` chosen images see well. Only surfaces objects can be
+// on count: faces where `structure` (geometry/structure.h: walls, floors, ceilings) is false.
+// An image that sees no such surface well is not chosen. `progress`, if given, counts images.
+std::vector<bool> ChooseByCoverage(const Mesh& mesh, const std::vector<bool>& structure,
+                                   const RaycastScene& scene, const std::vector<PosedImage>& images,
                                    const CoverageChoice& choice, Progress* progress = nullptr);
 
 }  // namespace sg3d

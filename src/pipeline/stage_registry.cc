@@ -78,11 +78,12 @@ StageRegistry MakeDefaultStages() {
       "frame", "frame rows: the frame set of every panorama, the frames of every image",
       sql::kClearFrameOutputs, &BuildOptions::frame, &RunFrame,
       +[](const FrameResult& r, const FrameOptions& o) {
-        const std::string stride =
-            o.image_stride > 1 ? ", every " + std::to_string(o.image_stride) + "th" : "";
         return N(r.frames) + " frames (" + (r.panoramas ? o.frame_set : "") +
-               (r.panoramas && r.images ? ", " : "") +
-               (r.images ? N(r.images) + " images " + o.image_frames + stride : "") + ")";
+               (r.panoramas && r.pinholes ? ", " : "") +
+               (r.pinholes ? N(r.images) + " of " + N(r.pinholes) + " images " + o.image_frames +
+                                 "; " + ImageChoiceText(o)
+                           : "") +
+               ")";
       }));
   r.Add(Entry(
       "detect", "detection rows: a detector on every frame", sql::kClearDetectOutputs,
