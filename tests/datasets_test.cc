@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -16,6 +18,7 @@
 #include "db/mesh_store.h"
 #include "db/readers.h"
 #include "framing/image_io.h"
+#include "raycast/raycast_scene.h"
 #include "scan/mesh_io.h"
 #include "scan/room_labels.h"
 #include "scan/scan.h"
@@ -651,6 +654,64 @@ TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
       }
       EXPECT_TRUE(said);
       for (const ScanCamera& c : lost.images) EXPECT_NE(c.name, "frame_00003");
+    }
+  }
+}
+
+// A walk's depth images: millimetres along each camera's z, pixel for pixel what a cast of the
+// mesh through the frame's lens from its pose meets (the scan is exact here: no noise, holes or
+// fragments), 0 where nothing; ScanNet's layout has them as depth/<i>.png with the colour K,
+// nerfstudio's as depth_file_path.
+TEST(PosedImageLayouts, TheWalksDepthIsTheMeshsDepth) {
+  TempDir t;
+  for (const std::string format : {"scannet", "nerfstudio"}) {
+    const std::string out = t / format;
+    const auto r = RunSg3d("synth --out " + ShellQuote(out) + " --layout " + format +
+                           " --seed 5 --rooms 2 --walk 6 --walk-width 96 --walk-height 72 "
+                           "--no-panoramas --pose-noise 0 --pose-noise-deg 0 --vertex-noise 0 "
+                           "--holes 0 --fragmentation 0");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Scan native = ReadScan(out + "/native");
+    const Mesh mesh = ReadScanMesh(native);
+    const RaycastScene scene(mesh);
+    size_t hit = 0;
+    for (size_t i = 0; i < native.images.size(); ++i) {
+      const ScanCamera& cam = native.images[i];
+      const cv::Mat depth = cv::imread(DepthPathOf(cam.path), cv::IMREAD_UNCHANGED);
+      ASSERT_EQ(depth.type(), CV_16UC1) << DepthPathOf(cam.path);
+      ASSERT_EQ(depth.cols, cam.width);
+      ASSERT_EQ(depth.rows, cam.height);
+      const PinholeIntrinsics& k = *cam.intrinsics;
+      const PinholeModel lens(cam.width, cam.height, k.fx, k.fy, k.cx, k.cy, k.distortion);
+      std::vector<RayHit> hits(static_cast<size_t>(cam.width) * cam.height);
+      scene.FirstHitsImage(cam.world_from_camera, lens, hits.data());
+      for (int y = 0; y < cam.height; ++y) {
+        for (int x = 0; x < cam.width; ++x) {
+          const RayHit& h = hits[static_cast<size_t>(y) * cam.width + x];
+          const double z =
+              h.face == kInvalidFace ? 0.0 : h.t * lens.PixelToRay(x + 0.5, y + 0.5).z();
+          hit += h.face != kInvalidFace;
+          ASSERT_NEAR(depth.at<uint16_t>(y, x), 1000 * z, 1.0) << cam.name << " " << x << "," << y;
+        }
+      }
+      if (format == "scannet") {
+        EXPECT_EQ(testing::ReadFile(out + "/scene0000_00/depth/" + std::to_string(i) + ".png"),
+                  testing::ReadFile(DepthPathOf(cam.path)));
+      }
+    }
+    EXPECT_GT(hit, native.images.size() * 96 * 72 / 2);
+    if (format == "scannet") {
+      const std::string in = out + "/scene0000_00/intrinsic/";
+      EXPECT_EQ(testing::ReadFile(in + "intrinsic_depth.txt"), testing::ReadFile(in + "intrinsic_color.txt"));
+      EXPECT_EQ(testing::ReadFile(in + "extrinsic_depth.txt"), "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+    } else {
+      const json transforms = json::parse(testing::ReadFile(out + "/capture/transforms.json"));
+      for (const json& f : transforms["frames"]) {
+        const std::string name = fs::path(f["file_path"].get<std::string>()).stem().string();
+        EXPECT_EQ(f["depth_file_path"], "depth/" + name + ".png");
+        EXPECT_EQ(testing::ReadFile(out + "/capture/" + f["depth_file_path"].get<std::string>()),
+                  testing::ReadFile(out + "/native/frames/" + name + ".depth.png"));
+      }
     }
   }
 }

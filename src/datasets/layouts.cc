@@ -698,7 +698,16 @@ LayoutResult WriteNerfstudioLayout(const std::string& scan_dir, const std::strin
     const Eigen::Matrix4d t = Sg3dPoseToNerfstudio(cam.world_from_camera);
     Json m = Json::array();
     for (int r = 0; r < 4; ++r) m.push_back({t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
-    frames.push_back({{"file_path", image}, {"transform_matrix", m}});
+    Json frame = {{"file_path", image}, {"transform_matrix", m}};
+    // Depth as nerfstudio's dataparser reads it: depth_file_path per frame, in millimetres
+    // (its depth_unit_scale_factor defaults to 1e-3).
+    if (fs::exists(DepthPathOf(cam.path))) {
+      const std::string depth = "depth/" + cam.name + ".png";
+      fs::create_directories(dir / "depth");
+      fs::copy_file(DepthPathOf(cam.path), dir / depth, fs::copy_options::overwrite_existing);
+      frame["depth_file_path"] = depth;
+    }
+    frames.push_back(std::move(frame));
   }
   root["frames"] = frames;
   WriteJson(root, (dir / "transforms.json").string());
@@ -729,6 +738,17 @@ LayoutResult WriteScannetLayout(const std::string& scan_dir, const std::string& 
   Eigen::Matrix4d kk = Eigen::Matrix4d::Identity();
   kk(0, 0) = k.fx, kk(1, 1) = k.fy, kk(0, 2) = k.cx - 0.5, kk(1, 2) = k.cy - 0.5;
   matrix(dir / "intrinsic" / "intrinsic_color.txt", kk);
+  // Depth as SensorData.py's export_depth_images writes it (depth/<i>.png, 16-bit millimetres)
+  // with export_intrinsics' other three matrices. The walk's depth is registered to its colour
+  // camera, pixel for pixel: the same K, identity extrinsics (ScanNet's own depth camera is
+  // 640 × 480 with a K of its own).
+  const bool depth = fs::exists(DepthPathOf(scan.images.front().path));
+  if (depth) {
+    fs::create_directories(dir / "depth");
+    matrix(dir / "intrinsic" / "intrinsic_depth.txt", kk);
+    matrix(dir / "intrinsic" / "extrinsic_color.txt", Eigen::Matrix4d::Identity());
+    matrix(dir / "intrinsic" / "extrinsic_depth.txt", Eigen::Matrix4d::Identity());
+  }
   for (size_t i = 0; i < scan.images.size(); ++i) {
     const ScanCamera& cam = scan.images[i];
     if (cam.width != scan.images.front().width || cam.height != scan.images.front().height) {
@@ -736,6 +756,10 @@ LayoutResult WriteScannetLayout(const std::string& scan_dir, const std::string& 
     }
     fs::copy_file(cam.path, dir / "color" / (std::to_string(i) + ".jpg"),
                   fs::copy_options::overwrite_existing);
+    if (depth) {
+      fs::copy_file(DepthPathOf(cam.path), dir / "depth" / (std::to_string(i) + ".png"),
+                    fs::copy_options::overwrite_existing);
+    }
     Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
     t.block<3, 3>(0, 0) = cam.world_from_camera.rotation.toRotationMatrix();
     t.block<3, 1>(0, 3) = cam.world_from_camera.position;

@@ -315,4 +315,9 @@ void WriteScan(const Scan& scan) {
   if (!out) Fail(path, ": write failed");
 }
 
+std::string DepthPathOf(const std::string& path) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + ".depth.png")).string();
+}
+
 }  // namespace sg3d

@@ -28,6 +28,12 @@ struct ScanCamera {
   Pose world_from_camera;
 };
 
+// The depth image beside a pinhole image `path` (frames/frame_00000.jpg →
+// frames/frame_00000.depth.png): 16-bit, millimetres along the camera's z, 0 for none, pixel
+// for pixel the colour image's. `sg3d synth --walk` writes them; the ScanNet and nerfstudio
+// layout writers carry them over; no stage reads them (the mesh is the geometry).
+std::string DepthPathOf(const std::string& path);
+
 struct Scan {
   std::string dir;        // the scan folder
   std::string json_path;  // dir/scan.json

@@ -154,6 +154,7 @@ ImageRender RenderImage(const Building& b, const RaycastScene& scene, const Pose
 
   out.bgr.resize(hits.size() * 3);
   out.instances.assign(hits.size(), 0);
+  if (model.is_pinhole()) out.depth.assign(hits.size(), 0.0f);
   tbb::parallel_for(size_t{0}, hits.size(), [&](size_t i) {
     Vector3f rgb;
     if (bounce_of[i] >= 0) {
@@ -162,6 +163,11 @@ ImageRender RenderImage(const Building& b, const RaycastScene& scene, const Pose
     } else {
       rgb = Shade(b, ray_of(i), hits[i]).rgb;
       if (hits[i].face != kInvalidFace) out.instances[i] = tags[hits[i].face].object;
+    }
+    if (!out.depth.empty() && hits[i].face != kInvalidFace) {
+      // t is the distance along the unit ray; its camera-frame z is the depth.
+      out.depth[i] = static_cast<float>(
+          hits[i].t * model.PixelToRay(i % out.width + 0.5, i / out.width + 0.5).z());
     }
     for (int c = 0; c < 3; ++c) {
       const float v = std::clamp(rgb[2 - c], 0.0f, 1.0f);

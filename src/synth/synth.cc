@@ -387,6 +387,17 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
     if (!cv::imwrite(cam.path, image, {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality})) {
       Fail(cam.path, ": cannot write the image");
     }
+    if (!r.depth.empty()) {  // millimetres, as ScanNet's and phone captures' depth PNGs
+      cv::Mat mm(r.height, r.width, CV_16UC1);
+      for (size_t i = 0; i < r.depth.size(); ++i) {
+        const float d = std::round(r.depth[i] * 1000.0f);
+        mm.at<uint16_t>(static_cast<int>(i / r.width), static_cast<int>(i % r.width)) =
+            d > 0 && d <= 65535.0f ? static_cast<uint16_t>(d) : 0;
+      }
+      if (!cv::imwrite(DepthPathOf(cam.path), mm)) {
+        Fail(DepthPathOf(cam.path), ": cannot write the depth image");
+      }
+    }
     instances.push_back(EncodeLabels(r.instances.data(), r.height, r.width));
     camera_room.push_back(room);
   };
