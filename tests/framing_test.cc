@@ -6,6 +6,7 @@
 
 #include "framing/frame_sampler.h"
 #include "framing/frame_set.h"
+#include "framing/frame_stage.h"
 #include "framing/image_choice.h"
 #include "util/error.h"
 
@@ -201,9 +202,9 @@ TEST(ImageChoice, AnImageIsChosenForTheSurfaceItAddsWellSeen) {
   two.views = 2;  // a surface needs two images: the second is chosen, the third is not
   EXPECT_EQ(ChooseByCoverage(w.mesh, {false, false}, *w.scene, {front, front, front}, two),
             (std::vector<bool>{true, true, false}));
-  // Along the wall from 0.1 m off it, every ray meets it over 68° from its normal (a 44° wide
+  // Along the wall from 0.1 m off it, every ray meets it over 78° from its normal (a 23° wide
   // view): grazing covers nothing, so it is not chosen even first.
-  const PosedImage along = Image({4.9, -15, 1.5}, M_PI / 2, 80);
+  const PosedImage along = Image({4.9, -15, 1.5}, M_PI / 2, 160);
   EXPECT_EQ(ChooseByCoverage(w.mesh, {false, false}, *w.scene, {along, front}, one),
             (std::vector<bool>{false, true}));
   // A wall, floor or ceiling (structure) covers nothing: objects are what the images are for.
@@ -218,6 +219,26 @@ TEST(ImageChoice, AnImageIsChosenForTheSurfaceItAddsWellSeen) {
   one.min_new_share = 0.6;
   EXPECT_EQ(ChooseByCoverage(w.mesh, {false, false}, *w.scene, {front, right}, one),
             (std::vector<bool>{true, false}));
+}
+
+TEST(ImageChoice, OptionsAreCheckedAndRoundTrip) {
+  FrameOptions o;
+  o.image_stride = 5;
+  o.image_coverage = 0.25;
+  o.image_coverage_views = 4;
+  const FrameOptions back = FrameOptions::FromJson(o.ToJson());
+  EXPECT_EQ(back.image_coverage, 0.25);
+  EXPECT_EQ(back.image_coverage_views, 4);
+  EXPECT_EQ(ImageChoiceText(back), "every 5th, by coverage (0.25 new, 4 views)");
+  EXPECT_EQ(FrameOptions::FromJson(R"({"image_stride": 1})").image_coverage, 0.0);  // older rows
+  o.image_stride = 12;
+  o.image_coverage = 0;
+  EXPECT_EQ(ImageChoiceText(o), "every 12th");
+  o.image_coverage = 1.5;
+  EXPECT_THROW(o.Check(), Error);
+  o.image_coverage = 0.5;
+  o.image_coverage_views = 0;
+  EXPECT_THROW(o.Check(), Error);
 }
 
 }  // namespace

@@ -19,8 +19,10 @@ struct CoverageChoice {
   // well by `views` chosen images.
   double min_new_share = 0.2;
   int views = 3;
-  // Seen well: within this angle of the surface's normal. A grazing view covers nothing.
-  double max_angle_deg = 60;
+  // Seen well: within this angle of the surface's normal. A grazing view covers nothing. At
+  // 60° a table top seen standing 1.5 m away (62°) was covered by no image, and a 3 000-frame
+  // walk's choice lost objects (counts F1 0.952 against 0.988 at 75°, docs/RESULTS.md).
+  double max_angle_deg = 75;
   double cell_m = 0.10;     // surface patches are cells of this edge (independent of the mesh)
   int samples_across = 64;  // rays per image row and about as densely down (image-sized grid)
 };
