@@ -72,7 +72,8 @@ StageRegistry MakeDefaultStages() {
       "ingest", "scan folder → building, cameras, mesh (and the scan's rooms)",
       sql::kClearIngestOutputs, &BuildOptions::ingest, &RunIngest,
       +[](const IngestResult& r, const IngestOptions&) {
-        return N(r.panoramas) + " panoramas, " + N(r.faces) + " faces";
+        return N(r.panoramas) + " panoramas, " + (r.images ? N(r.images) + " images, " : "") +
+               N(r.faces) + " faces";
       }));
   r.Add(Entry(
       "frame", "frame rows: the frame set of every panorama, the frames of every image",
