@@ -615,7 +615,8 @@ TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
     const std::string folder = out + (format == "nerfstudio" ? "/capture"
                                       : format == "colmap"   ? "/workspace"
                                                              : "/scene0000_00");
-    auto compare = [&](const Scan& scan) {
+    // tolerance: 0 for the text and binary layouts (doubles); a .sens holds float32.
+    auto compare = [&](const Scan& scan, double tolerance = 0) {
       EXPECT_EQ(scan.format, format);
       const Mesh a = ReadScanMesh(scan), b = ReadScanMesh(native);
       EXPECT_EQ(a.vertices, b.vertices);
@@ -628,12 +629,14 @@ TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
         EXPECT_EQ(x.width, y.width);
         EXPECT_EQ(x.height, y.height);
         ASSERT_TRUE(x.intrinsics);
-        EXPECT_EQ(x.intrinsics->fx, y.intrinsics->fx);
-        EXPECT_EQ(x.intrinsics->cy, y.intrinsics->cy);
+        EXPECT_NEAR(x.intrinsics->fx, y.intrinsics->fx, 1e-6 * tolerance * y.intrinsics->fx);
+        EXPECT_NEAR(x.intrinsics->cy, y.intrinsics->cy, 1e-6 * tolerance * y.intrinsics->cy);
         EXPECT_EQ(x.intrinsics->distortion.k1, lens ? -0.1 : 0.0);
         EXPECT_EQ(x.intrinsics->distortion.k2, lens ? 0.01 : 0.0);
-        EXPECT_LT((x.world_from_camera.position - y.world_from_camera.position).norm(), 1e-9);
-        EXPECT_LT(x.world_from_camera.rotation.angularDistance(y.world_from_camera.rotation), 1e-9);
+        EXPECT_LT((x.world_from_camera.position - y.world_from_camera.position).norm(),
+                  1e-9 + tolerance * 1e-5);
+        EXPECT_LT(x.world_from_camera.rotation.angularDistance(y.world_from_camera.rotation),
+                  1e-9 + tolerance * 1e-6);
       }
     };
     compare(ReadSource(folder, Options(format, t / "work")));
@@ -654,6 +657,20 @@ TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
       }
       EXPECT_TRUE(said);
       for (const ScanCamera& c : lost.images) EXPECT_NE(c.name, "frame_00003");
+      // The scan as ScanNet distributes it: the .sens alone (float32 poses and K); its colour
+      // frames come out to the work folder byte for byte, and a second read keeps them.
+      for (const char* export_dir : {"color", "pose", "intrinsic", "depth"}) {
+        fs::remove_all(folder + "/" + export_dir);
+      }
+      const Scan sens = ReadSource(folder, Options(format, t / "work"));
+      compare(sens, 1);
+      EXPECT_EQ(sens.json_path, folder + "/scene0000_00.sens");
+      for (size_t i = 0; i < sens.images.size(); ++i) {
+        EXPECT_EQ(testing::ReadFile(sens.images[i].path), testing::ReadFile(native.images[i].path));
+      }
+      const auto made = fs::last_write_time(sens.images[0].path);
+      compare(ReadSource(folder, Options(format, t / "work")), 1);
+      EXPECT_EQ(fs::last_write_time(sens.images[0].path), made);
     }
   }
 }
@@ -812,6 +829,36 @@ TEST(PosedImageLayouts, RefuseWhatTheyCannotReadNamingTheField) {
   WriteFile(cameras, std::regex_replace(cameras_good, std::regex(" OPENCV 64 48 .*\n"),
                                         " OPENCV 64 48 1 2\n"));
   EXPECT_NE(colmap().find("OPENCV needs 8 parameters"), std::string::npos) << colmap();
+
+  // A .sens: its version, a frame cut short, a count of frames it cannot hold.
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "s") +
+                    " --layout scannet --seed 5 "
+                    "--rooms 1 --walk 2 --walk-width 64 --walk-height 48 --no-panoramas")
+                .exit_code,
+            0);
+  const std::string scene = t / "s/scene0000_00", sens = scene + "/scene0000_00.sens";
+  fs::remove_all(scene + "/color");
+  const std::string sens_good = testing::ReadFile(sens);
+  auto scannet = [&](const std::string& bytes) {
+    WriteFile(sens, bytes);
+    return ErrorOf([&] { ReadSource(scene, Options("scannet", t / "work2")); });
+  };
+  std::string bad = sens_good;
+  bad[0] = 3;
+  EXPECT_NE(scannet(bad).find("scene0000_00.sens: version: expected 4 (SensorData's), got 3"),
+            std::string::npos);
+  EXPECT_NE(scannet(sens_good.substr(0, sens_good.size() - 10))
+                .find("depth_data at byte"),
+            std::string::npos)
+      << scannet(sens_good.substr(0, sens_good.size() - 10));
+  bad = sens_good;
+  const size_t frames_at = 4 + 8 + 10 + 4 * 64 + 2 * 4 + 4 * 4 + 4;  // num_frames' offset
+  bad[frames_at + 6] = 1;
+  EXPECT_NE(scannet(bad).find("num_frames: "), std::string::npos) << scannet(bad);
+  bad = sens_good;
+  bad[4 + 8 + 10 + 4 * 64] = 0;  // color_compression_type 0: raw
+  EXPECT_NE(scannet(bad).find("color_compression_type: expected 2 (jpeg) or 1 (png), got 0"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "datasets/layouts.h"
 
+#include <zlib.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -399,10 +401,11 @@ void MatterportCameras(const Source& s, const std::map<int64_t, int>& region_of_
         conf << "\n";
         const Eigen::Matrix4d wtc = ctw.inverse();
         out.images << "I  " << out.count++ << " " << p << "  " << cam.name << "  " << tilt << " "
-               << yaw << " ";
-        for (int k = 0; k < 16; ++k) out.images << " " << std::setprecision(17) << wtc(k / 4, k % 4);
+                   << yaw << " ";
+        for (int k = 0; k < 16; ++k)
+          out.images << " " << std::setprecision(17) << wtc(k / 4, k % 4);
         out.images << "  " << fx << " 0 " << cx << " 0 " << fx << " " << cy << " 0 0 1  1280 1024  "
-               << c.x() << " " << c.y() << " " << c.z() << "  0 0 0 0 0\n";
+                   << c.x() << " " << c.y() << " " << c.z() << "  0 0 0 0 0\n";
       }
     }
     WriteSkybox(cam, dir / "matterport_skybox_images");
@@ -714,6 +717,65 @@ LayoutResult WriteNerfstudioLayout(const std::string& scan_dir, const std::strin
   return {dir.string(), 0, 0, 0};
 }
 
+namespace {
+
+// The walk as ScanNet distributes a scan: one .sens file as SensorData.py's load() reads it
+// (version 4; the colour frames' JPEG bytes as they are, depth as zlib-compressed 16-bit
+// millimetres, poses and K as float32). `k` is ScanNet's colour K (pixel centres on integers).
+void WriteSens(const Scan& scan, const Eigen::Matrix4d& k, const fs::path& path) {
+  std::ofstream out(path, std::ios::binary);
+  auto put = [&out](const auto& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); };
+  auto matrix = [&put](const Eigen::Matrix4d& m) {
+    for (int i = 0; i < 16; ++i) put(static_cast<float>(m(i / 4, i % 4)));
+  };
+  const std::string sensor = "sg3d synth";
+  const ScanCamera& first = scan.images.front();
+  put(uint32_t{4});
+  put(static_cast<uint64_t>(sensor.size()));
+  out.write(sensor.data(), static_cast<std::streamsize>(sensor.size()));
+  matrix(k), matrix(Eigen::Matrix4d::Identity()), matrix(k), matrix(Eigen::Matrix4d::Identity());
+  put(int32_t{2}), put(int32_t{1});  // jpeg colour, zlib_ushort depth
+  put(static_cast<uint32_t>(first.width)), put(static_cast<uint32_t>(first.height));
+  put(static_cast<uint32_t>(first.width)), put(static_cast<uint32_t>(first.height));
+  put(1000.0f);  // depth_shift: millimetres
+  put(static_cast<uint64_t>(scan.images.size()));
+  std::vector<uint16_t> depth(static_cast<size_t>(first.width) * first.height);
+  for (size_t i = 0; i < scan.images.size(); ++i) {
+    const ScanCamera& cam = scan.images[i];
+    Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+    t.block<3, 3>(0, 0) = cam.world_from_camera.rotation.toRotationMatrix();
+    t.block<3, 1>(0, 3) = cam.world_from_camera.position;
+    matrix(t);
+    put(static_cast<uint64_t>(i * 33333)), put(static_cast<uint64_t>(i * 33333));  // 30 Hz, µs
+    std::ifstream jpeg(cam.path, std::ios::binary);
+    const std::string colour((std::istreambuf_iterator<char>(jpeg)), {});
+    if (colour.empty()) Fail(cam.path, ": cannot read the frame");
+    std::fill(depth.begin(), depth.end(), 0);
+    if (fs::exists(DepthPathOf(cam.path))) {
+      const cv::Mat d = cv::imread(DepthPathOf(cam.path), cv::IMREAD_UNCHANGED);
+      if (d.type() != CV_16UC1 || d.cols != cam.width || d.rows != cam.height) {
+        Fail(DepthPathOf(cam.path), ": expected a 16-bit depth image of the frame's size");
+      }
+      for (int y = 0; y < d.rows; ++y) {
+        for (int x = 0; x < d.cols; ++x) depth[y * d.cols + x] = d.at<uint16_t>(y, x);
+      }
+    }
+    uLongf packed_size = compressBound(depth.size() * 2);
+    std::vector<Bytef> packed(packed_size);
+    if (compress(packed.data(), &packed_size, reinterpret_cast<const Bytef*>(depth.data()),
+                 depth.size() * 2) != Z_OK) {
+      Fail(path.string(), ": zlib could not compress frame ", i, "'s depth");
+    }
+    put(static_cast<uint64_t>(colour.size())), put(static_cast<uint64_t>(packed_size));
+    out.write(colour.data(), static_cast<std::streamsize>(colour.size()));
+    out.write(reinterpret_cast<const char*>(packed.data()),
+              static_cast<std::streamsize>(packed_size));
+  }
+  if (!out) Fail(path.string(), ": write failed");
+}
+
+}  // namespace
+
 LayoutResult WriteScannetLayout(const std::string& scan_dir, const std::string& out_dir) {
   const Source src = ReadSynthetic(scan_dir);
   const Scan scan = ReadWalk(scan_dir, "scannet");
@@ -742,6 +804,7 @@ LayoutResult WriteScannetLayout(const std::string& scan_dir, const std::string& 
   // with export_intrinsics' other three matrices. The walk's depth is registered to its colour
   // camera, pixel for pixel: the same K, identity extrinsics (ScanNet's own depth camera is
   // 640 × 480 with a K of its own).
+  WriteSens(scan, kk, dir / "scene0000_00.sens");
   const bool depth = fs::exists(DepthPathOf(scan.images.front().path));
   if (depth) {
     fs::create_directories(dir / "depth");

@@ -24,9 +24,10 @@ LayoutResult WriteNerfstudioLayout(const std::string& scan_dir, const std::strin
 // (cameras.bin, images.bin, points3D.bin: COLMAP's default) and as text, images/, and
 // meshed-poisson.ply (the scan's mesh, byte for byte).
 LayoutResult WriteColmapLayout(const std::string& scan_dir, const std::string& out_dir);
-// The same as a ScanNet scan with its SensReader export: OUT/scene0000_00/ with
-// scene0000_00_vh_clean_2.ply (the scan's mesh, byte for byte), color/<i>.jpg, pose/<i>.txt and
-// intrinsic/intrinsic_color.txt. The walk's lens must be undistorted (ScanNet's frames are).
+// The same as a ScanNet scan, both as ScanNet distributes it and with its SensReader export:
+// OUT/scene0000_00/ with scene0000_00_vh_clean_2.ply (the scan's mesh, byte for byte),
+// scene0000_00.sens (colour, depth, float poses and K), and color/<i>.jpg, depth/<i>.png,
+// pose/<i>.txt and intrinsic/. The walk's lens must be undistorted (ScanNet's frames are).
 LayoutResult WriteScannetLayout(const std::string& scan_dir, const std::string& out_dir);
 
 }  // namespace sg3d

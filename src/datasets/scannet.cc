@@ -13,7 +13,10 @@
 //   per vertex; the tsv's raw_category → nyu40class), becomes the ground truth (optional)
 //
 // (export_color_images, export_poses and export_intrinsics write exactly these; save_mat_to_file
-// writes each row of a matrix on a line, numbers separated by spaces.) Frames are named
+// writes each row of a matrix on a line, numbers separated by spaces.) Or, where SRC has no
+// color/ folder, the scan's own SRC/<scene>.sens, read as SensorData.py's load() reads it: its
+// colour frames (JPEG or PNG bytes) are written to the work folder once, and its float poses
+// and colour K are the frames' (depth is skipped over, not read). Frames are named
 // frame_<i> with i zero-padded to 5 digits (frame_00042), in index order. ScanNet's colour frames
 // come undistorted: no lens terms.
 #include <cmath>
@@ -39,6 +42,127 @@ namespace sg3d {
 namespace fs = std::filesystem;
 
 namespace {
+
+bool NewerThan(const fs::path& made, const fs::path& input) {
+  return fs::exists(made) && fs::last_write_time(made) > fs::last_write_time(input);
+}
+
+// A .sens file's bytes in order, each read bounded by what is left of the file: a field that
+// runs past its end fails naming the file, the field and its offset.
+class SensBytes {
+ public:
+  explicit SensBytes(const std::string& path) : path_(path), in_(path, std::ios::binary) {
+    if (!in_) Fail(path, ": cannot open");
+    in_.seekg(0, std::ios::end);
+    size_ = static_cast<uint64_t>(in_.tellg());
+    in_.seekg(0);
+  }
+  template <typename T>
+  T Get(const char* field) {
+    T v;
+    Read(&v, sizeof v, field);
+    return v;
+  }
+  void Read(void* out, uint64_t n, const char* field) {
+    Need(n, field);
+    in_.read(static_cast<char*>(out), static_cast<std::streamsize>(n));
+    offset_ += n;
+  }
+  void Skip(uint64_t n, const char* field) {
+    Need(n, field);
+    in_.seekg(static_cast<std::streamoff>(n), std::ios::cur);
+    offset_ += n;
+  }
+  uint64_t left() const { return size_ - offset_; }
+  const std::string& path() const { return path_; }
+  uint64_t offset() const { return offset_; }
+
+ private:
+  void Need(uint64_t n, const char* field) {
+    if (n > left() || !in_) {
+      Fail(path_, ": ", field, " at byte ", offset_, " runs past the end of the file (", n,
+           " bytes wanted, ", left(), " left)");
+    }
+  }
+  std::string path_;
+  std::ifstream in_;
+  uint64_t size_ = 0, offset_ = 0;
+};
+
+// The frames of a .sens file, colour images written under `out` (out/<i>.jpg or .png; kept
+// where newer than the .sens, as the work folder's other made files are).
+struct SensFrames {
+  Eigen::Matrix4d color_k;
+  int width = 0, height = 0;
+  std::map<long, std::pair<fs::path, Eigen::Matrix4d>> frames;  // index → (image, camera → world)
+};
+
+Eigen::Matrix4d SensMatrix(SensBytes* in, const char* field) {
+  float m[16];
+  in->Read(m, sizeof m, field);
+  Eigen::Matrix4d out;
+  for (int i = 0; i < 16; ++i) out(i / 4, i % 4) = m[i];  // row-major, as numpy's reshape(4, 4)
+  return out;
+}
+
+SensFrames ReadSens(const std::string& path, const fs::path& out) {
+  SensBytes in(path);
+  SensFrames s;
+  const uint32_t version = in.Get<uint32_t>("version");
+  if (version != 4) Fail(path, ": version: expected 4 (SensorData's), got ", version);
+  const uint64_t name_length = in.Get<uint64_t>("sensor_name length");
+  if (name_length > 4096) Fail(path, ": sensor_name: ", name_length, " bytes (at most 4096)");
+  in.Skip(name_length, "sensor_name");
+  s.color_k = SensMatrix(&in, "intrinsic_color");
+  SensMatrix(&in, "extrinsic_color");
+  SensMatrix(&in, "intrinsic_depth");
+  SensMatrix(&in, "extrinsic_depth");
+  const int32_t color_type = in.Get<int32_t>("color_compression_type");
+  if (color_type != 1 && color_type != 2) {
+    Fail(path, ": color_compression_type: expected 2 (jpeg) or 1 (png), got ", color_type);
+  }
+  in.Get<int32_t>("depth_compression_type");
+  const uint32_t w = in.Get<uint32_t>("color_width"), h = in.Get<uint32_t>("color_height");
+  if (!limits::ImageSizeWithin(w, h)) {
+    Fail(path, ": color_width x color_height: ", w, "x", h, " is not an image size sg3d takes");
+  }
+  s.width = static_cast<int>(w), s.height = static_cast<int>(h);
+  in.Get<uint32_t>("depth_width"), in.Get<uint32_t>("depth_height");
+  in.Get<float>("depth_shift");
+  const uint64_t n = in.Get<uint64_t>("num_frames");
+  constexpr uint64_t kFrameHeader = 16 * 4 + 4 * 8;  // pose, two timestamps, two sizes
+  if (n > in.left() / kFrameHeader) {
+    Fail(path, ": num_frames: ", n, " frames cannot fit in the ", in.left(), " bytes left");
+  }
+  // Each frame becomes a file in the work folder: a bound, so that a file of a million tiny
+  // frames cannot fill a disk's inodes (ScanNet's longest scans have about 10 000).
+  constexpr uint64_t kMaxFrames = 200'000;
+  if (n > kMaxFrames) Fail(path, ": num_frames: ", n, " (at most ", kMaxFrames, ")");
+  fs::create_directories(out);
+  std::vector<char> bytes;
+  for (uint64_t i = 0; i < n; ++i) {
+    const Eigen::Matrix4d pose = SensMatrix(&in, "camera_to_world");
+    in.Get<uint64_t>("timestamp_color"), in.Get<uint64_t>("timestamp_depth");
+    const uint64_t color_bytes = in.Get<uint64_t>("color_size_bytes");
+    const uint64_t depth_bytes = in.Get<uint64_t>("depth_size_bytes");
+    if (color_bytes == 0 || color_bytes > (uint64_t{64} << 20)) {
+      Fail(path, ": frame ", i, ": color_size_bytes: ", color_bytes, " (expected 1 to 64 MiB)");
+    }
+    const fs::path image = out / (std::to_string(i) + (color_type == 2 ? ".jpg" : ".png"));
+    if (NewerThan(image, path)) {
+      in.Skip(color_bytes, "color_data");
+    } else {
+      bytes.resize(color_bytes);
+      in.Read(bytes.data(), color_bytes, "color_data");
+      std::ofstream f(image, std::ios::binary);
+      f.write(bytes.data(), static_cast<std::streamsize>(color_bytes));
+      if (!f) Fail(image.string(), ": cannot write");
+    }
+    in.Skip(depth_bytes, "depth_data");
+    s.frames[static_cast<long>(i)] = {image, pose};
+  }
+  return s;
+}
 
 // A 4 × 4 matrix as save_mat_to_file writes it; `finite` false when any entry is inf or nan
 // (SensReader writes -inf for a lost frame). Fails naming the file for anything else.
@@ -239,66 +363,109 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
   if (!fs::exists(scan.mesh_path)) {
     Fail(src, ": no ", scan.mesh_file,
          " (a ScanNet scan's folder is named by its scene and holds "
-         "its mesh and the SensReader export: color/, pose/, intrinsic/)");
+         "its mesh and its .sens or the SensReader export: color/, pose/, intrinsic/)");
   }
-  const std::string k_path = (fs::path(src) / "intrinsic" / "intrinsic_color.txt").string();
-  scan.json_path = k_path;  // what the building's checksum covers
-  bool finite = true;
-  const Eigen::Matrix4d k = ReadMatrix(k_path, &finite);
-  if (!finite || !(k(0, 0) > 0) || !(k(1, 1) > 0)) {
-    Fail(k_path, ": expected a colour camera matrix with fx, fy > 0");
-  }
-  // The frames: color/<i>.jpg with pose/<i>.txt, by index.
-  std::map<long, fs::path> colour;
+  // The frames, by index: each one's image, and its camera → world where it has one (finite
+  // false: tracking was lost).
+  struct FrameIn {
+    fs::path image;
+    std::string where;  // what names its pose in an error
+    bool posed = false, finite = true;
+    Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+  };
+  std::map<long, FrameIn> frames;
+  Eigen::Matrix4d k;
   const fs::path colour_dir = fs::path(src) / "color";
-  if (!fs::is_directory(colour_dir))
-    Fail(colour_dir.string(), ": not found (SensReader's --export_color_images)");
-  for (const auto& e : fs::directory_iterator(colour_dir)) {
-    if (e.path().extension() != ".jpg") continue;
-    const std::string stem = e.path().stem().string();
-    if (stem.empty() || stem.size() > 9 ||
-        stem.find_first_not_of("0123456789") != std::string::npos) {
-      continue;  // not a frame SensReader wrote
+  const fs::path sens = fs::path(src) / (scene + ".sens");
+  std::string lost_where = "pose/<i>.txt";
+  if (!fs::is_directory(colour_dir) && FileExists(sens.string())) {
+    SG3D_CHECK(!options.work_dir.empty(), "the ScanNet reader needs a work folder");
+    scan.json_path = sens.string();  // what the building's checksum covers
+    const SensFrames s = ReadSens(sens.string(), fs::path(options.work_dir) / "scannet" / scene);
+    k = s.color_k;
+    if (!k.allFinite() || !(k(0, 0) > 0) || !(k(1, 1) > 0)) {
+      Fail(sens.string(), ": intrinsic_color: expected a camera matrix with fx, fy > 0");
     }
-    colour[std::stol(stem)] = e.path();
+    for (const auto& [index, f] : s.frames) {
+      FrameIn& in = frames[index];
+      in.image = f.first;
+      in.where = sens.string() + ": frame " + std::to_string(index) + ": camera_to_world";
+      in.posed = true;
+      in.finite = f.second.allFinite();
+      in.t = f.second;
+      const ImageHeader h = ReadImageHeader(in.image.string());
+      if (h.width != s.width || h.height != s.height) {
+        Fail(sens.string(), ": frame ", index, ": its colour image is ", h.width, "x", h.height,
+             ", the header's color_width x color_height ", s.width, "x", s.height);
+      }
+    }
+    lost_where = "-inf in its camera_to_world";
+  } else {
+    const std::string k_path = (fs::path(src) / "intrinsic" / "intrinsic_color.txt").string();
+    scan.json_path = k_path;  // what the building's checksum covers
+    bool finite = true;
+    k = ReadMatrix(k_path, &finite);
+    if (!finite || !(k(0, 0) > 0) || !(k(1, 1) > 0)) {
+      Fail(k_path, ": expected a colour camera matrix with fx, fy > 0");
+    }
+    // The frames: color/<i>.jpg with pose/<i>.txt, by index.
+    if (!fs::is_directory(colour_dir)) {
+      Fail(colour_dir.string(), ": not found (SensReader's --export_color_images), and no ",
+           sens.filename().string());
+    }
+    for (const auto& e : fs::directory_iterator(colour_dir)) {
+      if (e.path().extension() != ".jpg") continue;
+      const std::string stem = e.path().stem().string();
+      if (stem.empty() || stem.size() > 9 ||
+          stem.find_first_not_of("0123456789") != std::string::npos) {
+        continue;  // not a frame SensReader wrote
+      }
+      frames[std::stol(stem)].image = e.path();
+    }
+    if (frames.empty()) Fail(colour_dir.string(), ": no frames (<index>.jpg)");
+    for (auto& [index, in] : frames) {
+      in.where = (fs::path(src) / "pose" / (std::to_string(index) + ".txt")).string();
+      in.posed = FileExists(in.where);
+      if (in.posed) in.t = ReadMatrix(in.where, &in.finite);
+    }
+    lost_where = "-inf in pose/<i>.txt";
   }
-  if (colour.empty()) Fail(colour_dir.string(), ": no frames (<index>.jpg)");
   size_t lost = 0, unposed = 0;
-  for (const auto& [index, path] : colour) {
-    const std::string pose_path =
-        (fs::path(src) / "pose" / (std::to_string(index) + ".txt")).string();
-    if (!FileExists(pose_path)) {
+  for (const auto& [index, in] : frames) {
+    if (!in.posed) {
       ++unposed;
       continue;
     }
-    const Eigen::Matrix4d t = ReadMatrix(pose_path, &finite);
-    if (!finite) {
+    if (!in.finite) {
       ++lost;
       continue;
     }
+    const Eigen::Matrix4d& t = in.t;
     const Eigen::Matrix3d r = t.block<3, 3>(0, 0);
     if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > options.quaternion_tolerance ||
         r.determinant() < 0) {
-      Fail(pose_path, ": the rotation block is not a rotation (orthonormal, determinant 1)");
+      Fail(in.where, ": the rotation block is not a rotation (orthonormal, determinant 1)");
     }
     ScanCamera cam;
     char name[32];
     std::snprintf(name, sizeof name, "frame_%05ld", index);
     cam.name = name;
-    cam.file = "color/" + path.filename().string();
-    cam.path = path.string();
+    cam.file = fs::path(in.image).parent_path() == colour_dir
+                   ? "color/" + in.image.filename().string()
+                   : in.image.string();
+    cam.path = in.image.string();
     const ImageHeader h = ReadImageHeader(cam.path);
     cam.width = h.width;
     cam.height = h.height;
     cam.intrinsics = PinholeIntrinsics{k(0, 0), k(1, 1), k(0, 2) + 0.5, k(1, 2) + 0.5, {}};
     cam.world_from_camera.rotation = Eigen::Quaterniond(r).normalized();
     cam.world_from_camera.position = t.block<3, 1>(0, 3);
-    CheckCamera(cam, pose_path);
+    CheckCamera(cam, in.where);
     scan.images.push_back(std::move(cam));
   }
   if (lost) {
     scan.notes.push_back(std::to_string(lost) + " frames of " + scene +
-                         " have no pose (tracking lost: -inf in pose/<i>.txt); skipped");
+                         " have no pose (tracking lost: " + lost_where + "); skipped");
   }
   if (unposed) scan.notes.push_back(std::to_string(unposed) + " frames have no pose file; skipped");
   if (scan.images.empty()) Fail(src, ": no frame has a valid pose");

@@ -3,7 +3,7 @@
 // JSON, 2 Matterport's .house, 3 ZInD's zind_data.json, 4 nerfstudio's transforms.json, 5 a
 // COLMAP images.txt, 6 a COLMAP images.bin (beside a fixed cameras.bin), 7 a ScanNet pose file
 // (SensReader's pose/0.txt), 8 a ScanNet aggregation.json (beside fixed segments and label
-// table); the rest is its content.
+// table), 9 a ScanNet .sens (beside its mesh, no export); the rest is its content.
 #include <filesystem>
 #include <fstream>
 
@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Layouts {
-  std::string root, gibson, area, house, home, capture, workspace, scene;
+  std::string root, gibson, area, house, home, capture, workspace, scene, sens_scene;
 };
 
 void Write(const fs::path& p, const std::string& text) {
@@ -90,6 +90,10 @@ const Layouts& Fixed() {
     Write(r / "scene0000_00/pose/0.txt", "1 0 0 1\n0 0 -1 2\n0 1 0 1.5\n0 0 0 1\n");
     Write(r / "scene0000_00/scene0000_00_vh_clean_2.0.010000.segs.json",
           "{\"segIndices\": [4, 4, 7]}");
+    l.sens_scene = (r / "scene0001_00").string();
+    fs::create_directories(r / "scene0001_00");
+    sg3d::WritePly(m, (r / "scene0001_00/scene0001_00_vh_clean_2.ply").string(),
+                   sg3d::PlyFormat::kBinaryLittleEndian, {});
     Write(r / "scannetv2-labels.combined.tsv",
           "id\traw_category\tnyu40class\n1\tsofa\tsofa\n2\toffice chair\tchair\n");
     return l;
@@ -106,7 +110,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   sg3d::SourceOptions o;
   o.work_dir = l.root + "/work";
   std::string src;
-  switch (data[0] % 9) {
+  switch (data[0] % 10) {
     case 0:
       Write(l.gibson + "/camera_poses.csv", text);
       o.format = "gibson", src = l.gibson;
@@ -140,6 +144,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       fs::remove(l.scene + "/scene0000_00.aggregation.json");
       Write(l.scene + "/pose/0.txt", text);
       o.format = "scannet", src = l.scene;
+      break;
+    case 9:
+      Write(l.sens_scene + "/scene0001_00.sens", text);
+      o.format = "scannet", src = l.sens_scene;
       break;
     default:
       Write(l.scene + "/pose/0.txt", "1 0 0 1\n0 0 -1 2\n0 1 0 1.5\n0 0 0 1\n");
