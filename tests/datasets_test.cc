@@ -4,12 +4,11 @@
 
 #include <gtest/gtest.h>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <regex>
 #include <set>
 
@@ -719,8 +718,10 @@ TEST(PosedImageLayouts, TheWalksDepthIsTheMeshsDepth) {
     EXPECT_GT(hit, native.images.size() * 96 * 72 / 2);
     if (format == "scannet") {
       const std::string in = out + "/scene0000_00/intrinsic/";
-      EXPECT_EQ(testing::ReadFile(in + "intrinsic_depth.txt"), testing::ReadFile(in + "intrinsic_color.txt"));
-      EXPECT_EQ(testing::ReadFile(in + "extrinsic_depth.txt"), "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+      EXPECT_EQ(testing::ReadFile(in + "intrinsic_depth.txt"),
+                testing::ReadFile(in + "intrinsic_color.txt"));
+      EXPECT_EQ(testing::ReadFile(in + "extrinsic_depth.txt"),
+                "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
     } else {
       const json transforms = json::parse(testing::ReadFile(out + "/capture/transforms.json"));
       for (const json& f : transforms["frames"]) {
@@ -847,8 +848,7 @@ TEST(PosedImageLayouts, RefuseWhatTheyCannotReadNamingTheField) {
   bad[0] = 3;
   EXPECT_NE(scannet(bad).find("scene0000_00.sens: version: expected 4 (SensorData's), got 3"),
             std::string::npos);
-  EXPECT_NE(scannet(sens_good.substr(0, sens_good.size() - 10))
-                .find("depth_data at byte"),
+  EXPECT_NE(scannet(sens_good.substr(0, sens_good.size() - 10)).find("depth_data at byte"),
             std::string::npos)
       << scannet(sens_good.substr(0, sens_good.size() - 10));
   bad = sens_good;

@@ -196,7 +196,8 @@ TEST(ImageChoice, AnImageIsChosenForTheSurfaceItAddsWellSeen) {
   CoverageChoice one;
   one.views = 1;
   // The same view again adds nothing; looking away sees no surface.
-  EXPECT_EQ(ChooseByCoverage(w.mesh, {false, false}, *w.scene, {front, front, Image({0, 0, 1.5}, M_PI)}, one),
+  EXPECT_EQ(ChooseByCoverage(w.mesh, {false, false}, *w.scene,
+                             {front, front, Image({0, 0, 1.5}, M_PI)}, one),
             (std::vector<bool>{true, false, false}));
   CoverageChoice two;
   two.views = 2;  // a surface needs two images: the second is chosen, the third is not
