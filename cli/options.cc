@@ -179,7 +179,7 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
                  "majority: the pano-projection baseline)")
       ->capture_default_str();
   app.add_option("--mvc-weights", o->project.mvc.view_weights,
-                 "a view's weight on a face: distance (1 / distance, the paper) or "
+                 "a view's weight on a face: distance (1 / distance, the paper's) or "
                  "distance-angle (that x the cosine of the view angle)")
       ->capture_default_str();
   app.add_option("--max-views-per-face", o->project.mvc.max_views_per_face,

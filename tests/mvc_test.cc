@@ -215,10 +215,10 @@ TEST(Mvc, FrontalViewOutweighsTwoGrazingOnesWithTheAngle) {
   const std::vector<MvcPanorama> panos = {Observe(w, {0.0, 0.0, 2.6}, {"couch"}),
                                           Observe(w, {-2.0, 0.0, 1.2}, {"chair"}),
                                           Observe(w, {2.0, 0.0, 1.2}, {"chair"})};
-  const MvcResult angle = MultiViewConsistency(w.mesh, panos, {});
-  MvcOptions distance;
-  distance.view_weights = "distance";
-  const MvcResult plain = MultiViewConsistency(w.mesh, panos, distance);
+  MvcOptions with_angle;
+  with_angle.view_weights = "distance-angle";
+  const MvcResult angle = MultiViewConsistency(w.mesh, panos, with_angle);
+  const MvcResult plain = MultiViewConsistency(w.mesh, panos, {});  // by distance, the default
   EXPECT_EQ(Classes(angle), (std::map<std::string, int>{{"couch", 1}}));
   EXPECT_EQ(Classes(plain), (std::map<std::string, int>{{"chair", 1}}));
 }
@@ -248,12 +248,12 @@ TEST(Mvc, OnlyTheStrongestViewsOfAFaceVote) {
   }
 }
 
-TEST(Mvc, OptionsRoundTripAndOldRowsVoteByDistance) {
+TEST(Mvc, OptionsRoundTripAndOldRowsVoteByDistanceWithEveryView) {
   MvcOptions o;
-  o.view_weights = "distance";
+  o.view_weights = "distance-angle";
   o.max_views_per_face = 7;
   const MvcOptions back = MvcOptions::FromJson(o.ToJson());
-  EXPECT_EQ(back.view_weights, "distance");
+  EXPECT_EQ(back.view_weights, "distance-angle");
   EXPECT_EQ(back.max_views_per_face, 7);
   const MvcOptions old = MvcOptions::FromJson(R"({"mode":"full"})");
   EXPECT_EQ(old.view_weights, "distance");

@@ -81,8 +81,7 @@ MvcOptions MvcOptions::FromJson(const std::string& text) {
   const json_fields::OptionsJson j("project options", text);
   MvcOptions o;
   j.Get("mode", &o.mode);
-  // Rows written before these options existed voted by distance with every view.
-  o.view_weights = "distance";
+  // Rows written before these options existed voted with every view.
   o.max_views_per_face = 0;
   j.Get("view_weights", &o.view_weights);
   j.Get("max_views_per_face", &o.max_views_per_face);

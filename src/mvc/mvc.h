@@ -22,9 +22,9 @@ struct MvcOptions {
   std::string mode = "full";
   // A view's weight on a face (docs/MVC.md, "Weights"): "distance", 1 / camera-to-face-centre
   // distance (the paper); "distance-angle", that × the cosine of the angle between the face's
-  // normal and the direction to the camera (at least 0.1), so that a grazing view, whose few
-  // pixels on the face are its least reliable, weighs less than a frontal one.
-  std::string view_weights = "distance-angle";
+  // normal and the direction to the camera (at least 0.1), so that a grazing view weighs less
+  // than a frontal one. Measured, neither wins on every building: the paper's stays the default.
+  std::string view_weights = "distance";
   // The views of a face that take part (votes, views, scores): its strongest this many by
   // weight. Hundreds of frames of a walk see one face; the cost per face stays bounded and the
   // farthest, most grazing views drop out. 0: all.
