@@ -74,8 +74,6 @@ class SensBytes {
     offset_ += n;
   }
   uint64_t left() const { return size_ - offset_; }
-  const std::string& path() const { return path_; }
-  uint64_t offset() const { return offset_; }
 
  private:
   void Need(uint64_t n, const char* field) {
@@ -372,12 +370,13 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
     std::string where;  // what names its pose in an error
     bool posed = false, finite = true;
     Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+    int width = 0, height = 0;  // the size its source says it has (a .sens header); 0: any
   };
   std::map<long, FrameIn> frames;
   Eigen::Matrix4d k;
   const fs::path colour_dir = fs::path(src) / "color";
   const fs::path sens = fs::path(src) / (scene + ".sens");
-  std::string lost_where = "pose/<i>.txt";
+  std::string lost_where;
   if (!fs::is_directory(colour_dir) && FileExists(sens.string())) {
     SG3D_CHECK(!options.work_dir.empty(), "the ScanNet reader needs a work folder");
     scan.json_path = sens.string();  // what the building's checksum covers
@@ -393,11 +392,7 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
       in.posed = true;
       in.finite = f.second.allFinite();
       in.t = f.second;
-      const ImageHeader h = ReadImageHeader(in.image.string());
-      if (h.width != s.width || h.height != s.height) {
-        Fail(sens.string(), ": frame ", index, ": its colour image is ", h.width, "x", h.height,
-             ", the header's color_width x color_height ", s.width, "x", s.height);
-      }
+      in.width = s.width, in.height = s.height;
     }
     lost_where = "-inf in its camera_to_world";
   } else {
@@ -455,6 +450,10 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
                    : in.image.string();
     cam.path = in.image.string();
     const ImageHeader h = ReadImageHeader(cam.path);
+    if (in.width && (h.width != in.width || h.height != in.height)) {
+      Fail(in.where, ": its colour image is ", h.width, "x", h.height,
+           ", the header's color_width x color_height ", in.width, "x", in.height);
+    }
     cam.width = h.width;
     cam.height = h.height;
     cam.intrinsics = PinholeIntrinsics{k(0, 0), k(1, 1), k(0, 2) + 0.5, k(1, 2) + 0.5, {}};
