@@ -515,6 +515,43 @@ TEST(PinholeWalk, BuildsScoresAsThePanoramaBuildAndAgreesWithTheQueryLayer) {
             Count(db, "SELECT count(*) FROM pano_instance WHERE stage = 'project'"));
   EXPECT_EQ(area, Count(db, "SELECT sum(area) FROM pano_instance WHERE stage = 'project'"));
 
+  // Crops on a building of pinhole images only: per object, a tile of the image that holds its
+  // largest final instance, its box 20 % wider about its centre; the box holds the object, so
+  // the tile holds every pixel of it that the image's own view has, through the same rays.
+  r = RunSg3d("export " + db + " --out " + dir / "crops" + " --views crops --format coco " +
+              "--min-visible-pixels 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json crops = json::parse(ReadFile(dir / "crops/coco/instances_train.json"));
+  EXPECT_EQ(
+      static_cast<int64_t>(crops["images"].size()),
+      Count(db, "SELECT count(DISTINCT object_id) FROM pano_instance WHERE stage = 'project'"));
+  std::map<std::string, int64_t> whole_area;  // "<camera>/<object>" → area in the image's view
+  for (const json& a : coco["annotations"]) {
+    for (const json& im : coco["images"]) {
+      if (im["id"] == a["image_id"]) {
+        whole_area[im["panorama"].get<std::string>() + "/" +
+                   std::to_string(a["object_id"].get<int64_t>())] = a["area"].get<int64_t>();
+      }
+    }
+  }
+  for (const json& im : crops["images"]) {
+    ASSERT_EQ(im["view"]["kind"], "crop");
+    const int x0 = im["view"]["x0"], y0 = im["view"]["y0"];
+    const int w = im["width"], h = im["height"];
+    EXPECT_TRUE(x0 >= 0 && y0 >= 0 && x0 + w <= 320 && y0 + h <= 240) << im.dump();
+    EXPECT_EQ(im["camera"]["intrinsics"]["k1"], -0.12);  // the image's own lens, cropped
+    const int64_t object = im["view"]["object"];
+    bool found = false;
+    for (const json& a : crops["annotations"]) {
+      if (a["image_id"] != im["id"] || a["object_id"] != object) continue;
+      found = true;
+      const std::string key = im["panorama"].get<std::string>() + "/" + std::to_string(object);
+      ASSERT_TRUE(whole_area.count(key)) << key;
+      EXPECT_EQ(a["area"].get<int64_t>(), whole_area[key]) << key;
+    }
+    EXPECT_TRUE(found) << im.dump();
+  }
+
   // Every 4th image: the others are neither detected on, nor projected from, nor scored.
   const std::string strided = dir / "strided.db";
   r = RunSg3d("build " + walk + " --db " + strided + " --image-stride 4");

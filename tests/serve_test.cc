@@ -192,7 +192,8 @@ TEST_F(Serve, EveryReadEndpointAnswersWithTheDatabasesRows) {
   query::SceneQuery q(*db);
   FrameSpec f;
   f.yaw_deg = 30, f.pitch_deg = -10, f.fov_deg = 80, f.size = 160;
-  const query::CameraSpec spec = query::FrameCamera(q.StoredCamera(1).world_from_camera, f.PanoFromFrame(), f.Model());
+  const query::CameraSpec spec =
+      query::FrameCamera(q.StoredCamera(1).world_from_camera, f.PanoFromFrame(), f.Model());
   ASSERT_GT(view["objects"].size(), 0u);
   for (const json& ob : view["objects"]) {
     EXPECT_EQ(ob["visible"].get<std::vector<uint32_t>>(),
@@ -671,8 +672,9 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
   // No two labels that show overlap; those that would are hidden, least important first.
   ASSERT_TRUE(b.WaitFor("document.getElementById('plan').dataset.hiddenLabels !== undefined"));
   // The legend names every kind of mark the plan draws: floors, walls, objects, cameras.
-  EXPECT_TRUE(b.WaitFor("[...document.querySelectorAll('#plan-legend .key svg')].map(s => "
-                        "s.firstChild.getAttribute('class')).join() === 'room,wall,object,heading'"));
+  EXPECT_TRUE(
+      b.WaitFor("[...document.querySelectorAll('#plan-legend .key svg')].map(s => "
+                "s.firstChild.getAttribute('class')).join() === 'room,wall,object,heading'"));
   EXPECT_EQ(b.Script("const s = [...document.querySelectorAll('#plan text.label')]"
                      ".filter(t => t.style.display !== 'none').map(t => t.getBBox());"
                      "let n = 0; for (let i = 0; i < s.length; i++) for (let j = i + 1; j < "
@@ -692,7 +694,8 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
   ASSERT_TRUE(b.WaitFor("document.getElementById('edit-class')"));
   ASSERT_TRUE(b.WaitFor("(document.body.dataset.crop || '').startsWith('object " +
                         std::to_string(id) + " camera')"));
-  b.Script("document.getElementById('edit-class').value = 'bench'; document.body.dataset.crop = '';");
+  b.Script(
+      "document.getElementById('edit-class').value = 'bench'; document.body.dataset.crop = '';");
   b.Click(b.Element("#save-class"));
   ASSERT_TRUE(
       b.WaitFor("document.querySelector('h1') && "
@@ -712,8 +715,9 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
   // Nothing is preselected: a click without a choice merges nothing and says why.
   EXPECT_EQ(b.Script("return document.getElementById('merge-with').value"), "");
   b.Click(b.Element("#merge"));
-  ASSERT_TRUE(b.WaitFor("document.getElementById('merge').nextSibling.textContent.startsWith("
-                        "'choose')"));
+  ASSERT_TRUE(
+      b.WaitFor("document.getElementById('merge').nextSibling.textContent.startsWith("
+                "'choose')"));
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE id = " + other), 1);
   b.Script("document.getElementById('merge-with').value = '" + other + "';");
   b.Click(b.Element("#merge"));
@@ -726,8 +730,9 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
       1);
   // Undone from #/changes, which lists every change with its undo.
   b.Go(base + "#/changes");
-  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/changes' && "
-                        "document.querySelectorAll('button.undo').length >= 2"));
+  ASSERT_TRUE(
+      b.WaitFor("document.body.dataset.ready === '#/changes' && "
+                "document.querySelectorAll('button.undo').length >= 2"));
   b.Click(b.Element("button.undo"));  // the latest change comes first
   ASSERT_TRUE(b.WaitFor(merge_cells + " === 2"));
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE id = " + other), 1);
@@ -746,23 +751,27 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
   const int64_t reviewed = Int(*db, "SELECT count(*) FROM object WHERE review IS NOT NULL");
   const int64_t total = Int(*db, "SELECT count(*) FROM object");
   b.Go(base + "#/review");
-  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/review' && "
-                        "(document.body.dataset.crop || '').startsWith('object " +
-                        std::to_string(first) + " ')"));
+  ASSERT_TRUE(
+      b.WaitFor("document.body.dataset.ready === '#/review' && "
+                "(document.body.dataset.crop || '').startsWith('object " +
+                std::to_string(first) + " ')"));
   EXPECT_EQ(b.Script("return document.body.dataset.review"),
             std::to_string(reviewed) + "/" + std::to_string(total));
   shot("review");
   b.Script("window.dispatchEvent(new KeyboardEvent('keydown', {key: 'a'}))");
   ASSERT_TRUE(b.WaitFor("document.body.dataset.review === '" + std::to_string(reviewed + 1) + "/" +
                         std::to_string(total) + "'"));
-  EXPECT_EQ(Int(*db, "SELECT review = 'accepted' FROM object WHERE id = " + std::to_string(first)), 1);
-  const int64_t second = Int(*db, "SELECT min(id) FROM object WHERE review IS NULL AND id > " +
-                                      std::to_string(first));
-  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/review/" + std::to_string(second) + "'"));
+  EXPECT_EQ(Int(*db, "SELECT review = 'accepted' FROM object WHERE id = " + std::to_string(first)),
+            1);
+  const int64_t second =
+      Int(*db, "SELECT min(id) FROM object WHERE review IS NULL AND id > " + std::to_string(first));
+  ASSERT_TRUE(
+      b.WaitFor("document.body.dataset.ready === '#/review/" + std::to_string(second) + "'"));
   b.Click(b.Element("#review-reject"));
   ASSERT_TRUE(b.WaitFor("document.body.dataset.review === '" + std::to_string(reviewed + 2) + "/" +
                         std::to_string(total) + "'"));
-  EXPECT_EQ(Int(*db, "SELECT review = 'rejected' FROM object WHERE id = " + std::to_string(second)), 1);
+  EXPECT_EQ(Int(*db, "SELECT review = 'rejected' FROM object WHERE id = " + std::to_string(second)),
+            1);
   // The 3D view, where scripts/fetch-web cached three.js (make build does).
   const char* home = std::getenv("HOME");
   if (fs::exists(std::string(home ? home : ".") + "/.cache/sg3d/web/three.module.min.js") ||
@@ -775,12 +784,14 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
     b.Go(base + "about:blank");
     b.Go(base + "#/3d/room");
     ASSERT_TRUE(b.WaitFor("document.body.dataset.view3d && document.body.dataset.roomColours"));
-    const json colours = json::parse(b.Script("return document.body.dataset.roomColours").get<std::string>());
+    const json colours =
+        json::parse(b.Script("return document.body.dataset.roomColours").get<std::string>());
     std::map<int64_t, std::array<double, 6>> boxes;
-    db::Statement rb = db->Prepare("SELECT id, min_x, min_y, min_z, max_x, max_y, max_z FROM room_box");
+    db::Statement rb =
+        db->Prepare("SELECT id, min_x, min_y, min_z, max_x, max_y, max_z FROM room_box");
     while (rb.Step()) {
-      boxes[rb.Int(0)] = {rb.Double(1), rb.Double(2), rb.Double(3), rb.Double(4), rb.Double(5),
-                          rb.Double(6)};
+      boxes[rb.Int(0)] = {rb.Double(1), rb.Double(2), rb.Double(3),
+                          rb.Double(4), rb.Double(5), rb.Double(6)};
     }
     ASSERT_GE(boxes.size(), 2u);
     size_t neighbours = 0;
@@ -788,7 +799,8 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
       for (const auto& [c, q] : boxes) {
         if (a >= c) continue;
         bool meet = true;
-        for (int k = 0; k < 3; ++k) meet = meet && p[k] - 0.25 <= q[k + 3] && q[k] - 0.25 <= p[k + 3];
+        for (int k = 0; k < 3; ++k)
+          meet = meet && p[k] - 0.25 <= q[k + 3] && q[k] - 0.25 <= p[k + 3];
         if (!meet) continue;
         ++neighbours;
         EXPECT_NE(colours[std::to_string(a)], colours[std::to_string(c)]) << a << " and " << c;
@@ -872,8 +884,14 @@ TEST(ServePinhole, APosedImagesViewIsTheImageItself) {
                              "SELECT object_id FROM pano_instance WHERE stage = 'project' "
                              "ORDER BY area DESC LIMIT 1");
   const json crop = s.Get("/api/objects/" + std::to_string(object) + "/crop");
-  EXPECT_EQ(crop["width"], 160);
   EXPECT_EQ(crop["object"], object);
+  // A tile of the 160 × 120 image around the object, with the object in it.
+  EXPECT_LE(crop["width"].get<int>(), 160);
+  EXPECT_LE(crop["height"].get<int>(), 120);
+  EXPECT_GE(crop["width"].get<int>(), 8);
+  bool shown = false;
+  for (const json& o : crop["objects"]) shown = shown || o["id"] == object;
+  EXPECT_TRUE(shown) << crop.dump().substr(0, 400);
 }
 
 }  // namespace

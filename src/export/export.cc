@@ -29,8 +29,8 @@ using Json = ExportJson;
 
 const std::vector<std::string>& ExportPredicates() {
   static const std::vector<std::string> p = {
-      "left of", "right of",    "in front of",  "behind", "above", "below", "occludes",
-      "in same room", "larger than", "smaller than", "on", "inside"};
+      "left of",  "right of",     "in front of", "behind",       "above", "below",
+      "occludes", "in same room", "larger than", "smaller than", "on",    "inside"};
   return p;
 }
 
@@ -40,15 +40,16 @@ const std::vector<ExportFormat>& DefaultExportFormats() {
        nullptr, false},
       {"sgg", "the Scene-Graph-Benchmark h5 files, image_data.json and VG_100K/ (sgg/)",
        &MakeSggWriter, &CheckSggOptions, false},
-      {"json", "one JSON per view: image, objects, relationships (json/)", &MakeJsonWriter,
-       nullptr, true},
+      {"json", "one JSON per view: image, objects, relationships (json/)", &MakeJsonWriter, nullptr,
+       true},
       {"sgg_coco",
        "SGG-Benchmark's COCO layout: <split>/_annotations.coco.json with rel_annotations, and "
        "the split's images (sgg_coco/)",
        &MakeSggCocoWriter, nullptr, false},
       {"reltr", "RelTR's and EGTR's train/val/test.json and rel.json (reltr/)", &MakeRelTrWriter,
        [](const ExportOptions& o) { CheckLoaderSplits(o, "reltr"); }, false},
-      {"kins", "KINS-2020's amodal annotations (a_segm / i_segm polygons), one file per split (kins/)",
+      {"kins",
+       "KINS-2020's amodal annotations (a_segm / i_segm polygons), one file per split (kins/)",
        &MakeKinsWriter, nullptr, false},
       {"cocoa", "COCO-Amodal's regions in depth order, one file per split (cocoa/)",
        &MakeCocoaWriter, nullptr, false},
@@ -170,7 +171,7 @@ struct BuildingInputs {
 };
 
 BuildingInputs ReadBuildingInputs(db::Database& db, const std::string& path, const ExportOptions& o,
-                            std::set<std::string>* names_seen) {
+                                  std::set<std::string>* names_seen) {
   BuildingInputs b;
   // Unique across the databases as file names see it ("Casa Mia" and "Casa_Mia" are one
   // prefix): a name taken gets "_<k>" for the first k that is free.
@@ -184,9 +185,9 @@ BuildingInputs ReadBuildingInputs(db::Database& db, const std::string& path, con
   const std::set<std::string> only(o.classes.begin(), o.classes.end());
   db::Statement objects = db.Prepare(sql::kExportObjects);
   while (objects.Step()) {
-    const ObjectInfo info{objects.Text(1),      objects.Text(2), objects.Int(3),
-                          objects.Int(4),       objects.Double(5), objects.OptInt(6),
-                          objects.Text(7),      objects.Text(8), objects.Text(9)};
+    const ObjectInfo info{objects.Text(1), objects.Text(2),   objects.Int(3),
+                          objects.Int(4),  objects.Double(5), objects.OptInt(6),
+                          objects.Text(7), objects.Text(8),   objects.Text(9)};
     const bool source_ok = o.source == "ground_truth"
                                ? info.source == "ground_truth"
                                : (info.source == "automatic" || info.source == "manual");
@@ -198,9 +199,10 @@ BuildingInputs ReadBuildingInputs(db::Database& db, const std::string& path, con
   }
   if (b.objects.empty()) {
     if (o.source == "ground_truth") {
-      Fail(path, ": no ground_truth objects to export: a built database holds predicted ones. "
-                 "The truth is a database of its own: SCAN/gt.db of `sg3d synth`, or what "
-                 "`sg3d truth SCAN` makes; export that one with --source ground_truth");
+      Fail(path,
+           ": no ground_truth objects to export: a built database holds predicted ones. "
+           "The truth is a database of its own: SCAN/gt.db of `sg3d synth`, or what "
+           "`sg3d truth SCAN` makes; export that one with --source ground_truth");
     }
     Fail(path, ": no ", o.source, " objects to export (run the project stage, or choose --source)");
   }
@@ -218,7 +220,8 @@ std::string SplitKey(const ExportOptions& o, const std::string& building,
                                   : building + "/" + std::to_string(room.value_or(-pano_id));
 }
 
-std::string SplitOf(const ExportOptions& o, const std::vector<std::pair<std::string, double>>& splits,
+std::string SplitOf(const ExportOptions& o,
+                    const std::vector<std::pair<std::string, double>>& splits,
                     const std::string& building, std::optional<int64_t> room, int64_t pano_id) {
   Fnv1a64 h;
   const std::string key = SplitKey(o, building, room, pano_id);
@@ -292,7 +295,8 @@ Labels LabelView(query::SceneQuery& q, const query::CameraSpec& spec, const Buil
          {"area", row.visible_pixels},
          {"bbox", BoxJson(row.bbox_x, row.bbox_y, row.bbox_w, row.bbox_h)},
          {"iscrowd", 0},
-         {"amodal_segmentation", {{"size", {spec.height, spec.width}}, {"counts", RleToString(amo)}}},
+         {"amodal_segmentation",
+          {{"size", {spec.height, spec.width}}, {"counts", RleToString(amo)}}},
          {"amodal_bbox", BoxJson(ax, ay, aw, ah)},
          {"amodal_area", row.amodal_pixels},
          {"occluded_fraction", row.occluded_fraction},
@@ -402,8 +406,9 @@ void PrepareFolder(const fs::path& out, const ExportOptions& o, const Json& made
     }
   } else if (fs::exists(out) && !fs::is_empty(out)) {
     if (!o.force) {
-      Fail(out.string(), ": not empty (give --force to replace the export in it, or --resume to "
-                         "continue it)");
+      Fail(out.string(),
+           ": not empty (give --force to replace the export in it, or --resume to "
+           "continue it)");
     }
     RemoveExport(out, formats);  // the earlier export goes whole: no stale split or image stays
   }
@@ -431,7 +436,8 @@ void ReadVocabularies(const std::string& path, ExportBegin* begin) {
   db::Statement c = db->Prepare(sql::kExportCategories);
   begin->categories = Json::array();
   while (c.Step()) {
-    begin->categories.push_back({{"id", c.Int(0)}, {"name", c.Text(1)}, {"supercategory", c.Text(2)}});
+    begin->categories.push_back(
+        {{"id", c.Int(0)}, {"name", c.Text(1)}, {"supercategory", c.Text(2)}});
   }
 }
 
@@ -449,8 +455,9 @@ struct Run {
   void Emit(const std::string& split, const std::string& file, const Json& image,
             const Json& objects, const Json& relationships, std::vector<int> labels,
             std::vector<int> attributes, bool resumed) {
-    const ExportView view{split,         file,  &image, &objects, &relationships, std::move(labels),
-                          std::move(attributes), resumed};
+    const ExportView view{
+        split,  file, &image, &objects, &relationships, std::move(labels), std::move(attributes),
+        resumed};
     for (auto& w : writers) w->View(view);
     for (const Json& r : relationships) ++result.per_predicate[r["predicate"].get<std::string>()];
     result.relationships += relationships.size();
@@ -502,14 +509,13 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
     mesh = std::make_unique<Mesh>(db::ReadMesh(*db));
     scene = std::make_unique<RaycastScene>(*mesh);
   }
-  // crops: each kept object's verification view, on the panorama whose final instance of it is
-  // largest, or (every) on each panorama with one (an object without one, or without a box,
-  // has none).
-  std::map<int64_t, std::vector<ObjectCrop>> crops;  // panorama id → its objects
+  // crops: each kept object's verification view, on the camera whose final instance of it is
+  // largest (a panorama where one has an instance of it, else a posed pinhole image), or
+  // (every) on each camera with one (an object without one, or without a box, has none).
+  std::map<int64_t, std::vector<ObjectCrop>> crops;  // camera id → its objects
   size_t ncrops = 0;
   if (specs.crops) {
-    db::Statement c =
-        db->Prepare(specs.crops_every ? sql::kExportCropsEvery : sql::kExportCrops);
+    db::Statement c = db->Prepare(specs.crops_every ? sql::kExportCropsEvery : sql::kExportCrops);
     while (c.Step()) {
       if (!b.objects.count(c.Int(0))) continue;
       crops[c.Int(1)].push_back(
@@ -517,22 +523,30 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
                                          Eigen::Vector3d(c.Double(5), c.Double(6), c.Double(7)))});
       ++ncrops;
     }
-    if (panoramas.empty()) {
-      std::fprintf(stderr,
-                   "export: %s: crops are resampled from panoramas and this building has none "
-                   "(a posed image's own view is --views images)\n",
-                   path.c_str());
-    }
   }
-  std::vector<db::PanoramaRow> images;  // posed pinhole cameras, for `images`
-  if (specs.images) {
-    for (db::PanoramaRow& c : db::ReadCameraImages(*db)) {
-      if (c.pinhole) images.push_back(std::move(c));
+  // The posed pinhole cameras' views: with `images`, each one's own image; with `crops`, the
+  // tiles of it centred on the objects it holds the crops of.
+  std::vector<std::pair<db::PanoramaRow, std::vector<ViewSource>>> images;
+  size_t nimage_views = 0;
+  for (db::PanoramaRow& c : db::ReadCameraImages(*db)) {
+    if (!c.pinhole) continue;
+    std::vector<ViewSource> views;
+    const Pose pose = c.refined.value_or(c.world_from_camera);
+    if (specs.images)
+      views.push_back({"image", q.StoredCamera(c.id), {{"kind", "image"}}, std::nullopt});
+    auto it = crops.find(c.id);
+    if (it != crops.end()) {
+      for (ViewSource& v : ImageCropViews(*c.pinhole, pose, it->second))
+        views.push_back(std::move(v));
+      ncrops -= it->second.size();  // counted below as this camera's views
     }
+    if (views.empty()) continue;
+    nimage_views += views.size();
+    images.emplace_back(std::move(c), std::move(views));
   }
   Progress progress(
       "export", "views",
-      panoramas.size() * specs.PerPanorama() + specs.cameras.size() + ncrops + images.size());
+      panoramas.size() * specs.PerPanorama() + specs.cameras.size() + ncrops + nimage_views);
   // The views of one camera: its own image and what is sampled from it, each labelled.
   auto emit = [&](const db::PanoramaRow& pano, const Pose& pose,
                   const std::vector<ViewSource>& views) {
@@ -566,11 +580,10 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
                    specs.panoramas ? q.StoredCamera(pano.id) : query::CameraSpec{}, b.name,
                    crops[pano.id]));
   }
-  // A pinhole camera's view is its own image, through its own lens, from its refined pose.
-  for (const db::PanoramaRow& cam : images) {
-    emit(cam, cam.refined.value_or(cam.world_from_camera),
-         {{"image", q.StoredCamera(cam.id), {{"kind", "image"}}, std::nullopt}});
-  }
+  // A pinhole camera's views are its own image and tiles of it, through its own lens, from
+  // its refined pose.
+  for (const auto& [cam, views] : images)
+    emit(cam, cam.refined.value_or(cam.world_from_camera), views);
 }
 
 }  // namespace
@@ -639,10 +652,10 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
     }
   }
   const bool existed = fs::exists(out);
-  PrepareFolder(out, options, made_with,
-                std::any_of(chosen.begin(), chosen.end(),
-                            [](const ExportFormat* f) { return f->resumable; }),
-                formats);
+  PrepareFolder(
+      out, options, made_with,
+      std::any_of(chosen.begin(), chosen.end(), [](const ExportFormat* f) { return f->resumable; }),
+      formats);
   // A failed export leaves nothing of itself (a resumed one keeps what it had: that is what
   // --resume continues from).
   Run run{options, out, begin, writers, {}};

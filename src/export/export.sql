@@ -46,20 +46,19 @@ SELECT object_a, object_b, * FROM object_pair ORDER BY object_a, object_b;
 SELECT room_a, room_b, * FROM room_pair ORDER BY room_a, room_b;
 
 -- name: export_crops
--- Per object, the panorama whose final instance of it (project stage; ground_truth in a gt.db)
--- is largest, and its box: where its verification view is made (--views crops). Crops are
--- resampled from panoramas: a posed pinhole image's own view is --views images.
-SELECT o.id, (SELECT p.camera_id FROM pano_instance p
-              JOIN camera c ON c.id = p.camera_id AND c.projection = 'equirectangular'
+-- Per object, the camera whose final instance of it (project stage; ground_truth in a gt.db)
+-- is largest, a panorama before a posed pinhole image, and its box: where its verification
+-- view is made (--views crops; resampled from a panorama, a tile of a pinhole image).
+SELECT o.id, (SELECT p.camera_id FROM pano_instance p JOIN camera c ON c.id = p.camera_id
               WHERE p.object_id = o.id AND p.stage IN ('project', 'ground_truth')
-              ORDER BY p.area DESC, p.camera_id LIMIT 1) AS camera,
+              ORDER BY c.projection = 'equirectangular' DESC, p.area DESC, p.camera_id
+              LIMIT 1) AS camera,
        b.min_x, b.min_y, b.min_z, b.max_x, b.max_y, b.max_z
 FROM object o JOIN object_box b ON b.id = o.id WHERE camera IS NOT NULL ORDER BY o.id;
 
 -- name: export_crops_every
--- Per object, every panorama with a final instance of it, and its box (--views crops:...,every).
+-- Per object, every camera with a final instance of it, and its box (--views crops:...,every).
 SELECT DISTINCT o.id, p.camera_id, b.min_x, b.min_y, b.min_z, b.max_x, b.max_y, b.max_z
 FROM object o JOIN object_box b ON b.id = o.id
 JOIN pano_instance p ON p.object_id = o.id AND p.stage IN ('project', 'ground_truth')
-JOIN camera c ON c.id = p.camera_id AND c.projection = 'equirectangular'
 ORDER BY o.id, p.camera_id;

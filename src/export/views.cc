@@ -389,6 +389,21 @@ std::vector<ViewSource> ListViews(const ViewSpecs& specs, const CameraOwners& ow
   return list;
 }
 
+std::vector<ViewSource> ImageCropViews(const PinholeModel& lens, const Pose& pose,
+                                       const std::vector<ObjectCrop>& crops) {
+  std::vector<ViewSource> list;
+  for (const ObjectCrop& c : crops) {
+    const std::optional<FrameSpec> f = ImageCropFrame(pose, lens, c.box);
+    if (!f) continue;
+    list.push_back(
+        {"o" + std::to_string(c.object),
+         query::FrameCamera(pose, Eigen::Matrix3d::Identity(), f->tile->model),
+         {{"kind", "crop"}, {"object", c.object}, {"x0", f->tile->x0}, {"y0", f->tile->y0}},
+         *f});
+  }
+  return list;
+}
+
 ViewPixels::ViewPixels(const db::PanoramaRow& pano, const Pose& pose,
                        const std::vector<ViewSource>& views, const Mesh* mesh,
                        const RaycastScene* scene)

@@ -32,7 +32,7 @@ struct ViewSample {
 struct ViewSpecs {
   bool panoramas = false;
   bool images = false;  // every posed pinhole camera's own image, as it was taken
-  int crops = 0;  // crops[:SIZE]: each object's verification view, SIZE px (0: none)
+  int crops = 0;        // crops[:SIZE]: each object's verification view, SIZE px (0: none)
   // crops:...,every: one from every panorama that sees the object, not only the best one.
   bool crops_every = false;
   std::vector<ViewSample> samples;
@@ -71,8 +71,8 @@ struct ViewSource {
   bool resample = false, render = false;  // along each pixel's ray / from the mesh
 };
 
-// An object's verification view (crops): the object and its box, on the panorama whose final
-// instance of it is largest (with crops:...,every, on each panorama with an instance of it).
+// An object's verification view (crops): the object and its box, on the camera whose final
+// instance of it is largest (with crops:...,every, on each camera with an instance of it).
 struct ObjectCrop {
   int64_t object = 0;
   Eigen::AlignedBox3d box;
@@ -88,6 +88,12 @@ std::vector<ViewSource> ListViews(const ViewSpecs& specs, const CameraOwners& ow
 
 // The pixels of one panorama's views: its image, the frame sampler prepared once for all its
 // sampled views, the mesh for rendered ones.
+// The crops on a posed pinhole image of lens `lens` at `pose`: tiles of the image itself
+// (framing/frame_set.h ImageCropFrame), named "o<object>"; an object whose box is out of the
+// image has none.
+std::vector<ViewSource> ImageCropViews(const PinholeModel& lens, const Pose& pose,
+                                       const std::vector<ObjectCrop>& crops);
+
 class ViewPixels {
  public:
   // `mesh` and `scene` may be null when no view is rendered.

@@ -39,13 +39,14 @@ FrameSpec CropFrame(const Pose& pose, const Eigen::AlignedBox3d& box, int size) 
   FrameSpec f;
   f.size = size;
   f.yaw_deg = std::atan2(centre.x(), centre.z()) * 180 / M_PI;
-  f.pitch_deg = std::clamp(
-      std::atan2(-centre.y(), std::hypot(centre.x(), centre.z())) * 180 / M_PI, -89.0, 89.0);
+  f.pitch_deg = std::clamp(std::atan2(-centre.y(), std::hypot(centre.x(), centre.z())) * 180 / M_PI,
+                           -89.0, 89.0);
   const Eigen::Matrix3d frame_from_pano = f.PanoFromFrame().transpose();
   double half = 0;  // degrees: the widest corner from the frame's axis
   for (int k = 0; k < 8; ++k) {
     const Eigen::Vector3d d =
-        frame_from_pano * pose.ToCamera(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
+        frame_from_pano *
+        pose.ToCamera(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
     if (d.z() <= 0) {
       half = 90;
       continue;
@@ -55,6 +56,33 @@ FrameSpec CropFrame(const Pose& pose, const Eigen::AlignedBox3d& box, int size) 
   }
   f.fov_deg = std::clamp(
       2 * std::atan(1.2 * std::tan(std::min(half, 74.0) * M_PI / 180)) * 180 / M_PI, 10.0, 150.0);
+  return f;
+}
+
+std::optional<FrameSpec> ImageCropFrame(const Pose& pose, const PinholeModel& lens,
+                                        const Eigen::AlignedBox3d& box) {
+  Eigen::AlignedBox2d extent;  // pixels
+  for (int k = 0; k < 8; ++k) {
+    Eigen::Vector2d px;
+    const Eigen::Vector3d p =
+        pose.ToCamera(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
+    if (p.z() <= 0 || !lens.Project(p, &px)) {  // the box reaches behind the camera: all of it
+      extent =
+          Eigen::AlignedBox2d(Eigen::Vector2d(0, 0), Eigen::Vector2d(lens.width(), lens.height()));
+      break;
+    }
+    extent.extend(px);
+  }
+  const Eigen::Vector2d c = extent.center(), half = 0.6 * extent.sizes();
+  const int x0 = std::max(0, static_cast<int>(std::floor(c.x() - half.x())));
+  const int y0 = std::max(0, static_cast<int>(std::floor(c.y() - half.y())));
+  const int x1 = std::min(lens.width(), static_cast<int>(std::ceil(c.x() + half.x())));
+  const int y1 = std::min(lens.height(), static_cast<int>(std::ceil(c.y() + half.y())));
+  if (x1 - x0 < 8 || y1 - y0 < 8) return std::nullopt;
+  FrameSpec f;
+  f.tile = FrameSpec::Tile{x0, y0, lens.Crop(x0, y0, x1 - x0, y1 - y0)};
+  f.size = x1 - x0;
+  f.fov_deg = f.tile->model.FovX() * 180 / M_PI;
   return f;
 }
 

@@ -1,4 +1,5 @@
-// Rectilinear frames sampled on a panorama (paper §4 "Framing"; docs/FRAMING.md, docs/CONVENTIONS.md).
+// Rectilinear frames sampled on a panorama (paper §4 "Framing"; docs/FRAMING.md,
+// docs/CONVENTIONS.md).
 //
 // A frame is a square pinhole camera sharing the panorama's centre: yaw ψ turns it to the right
 // (it looks at longitude ψ on the horizon), pitch θ > 0 tilts it up; horizontal = vertical FoV;
@@ -53,6 +54,12 @@ std::vector<FrameSpec> ImageTiles(const PinholeModel& camera, const std::string&
 // `world_from_pano` centred on the object's box (world frame, m), wide enough for its whole box
 // and 20 % more (the widest corner's tangent from the frame's axis × 1.2), within 10°–150°.
 FrameSpec CropFrame(const Pose& world_from_pano, const Eigen::AlignedBox3d& box, int size);
+// The same view on a posed pinhole image: the tile of the image (its own pixels, no
+// resampling) over the projection of the box's corners, 20 % wider and taller about its
+// centre, clipped to the image (the whole image where the box reaches behind the camera). None
+// when the tile would be under 8 pixels a side (the box is out of the image).
+std::optional<FrameSpec> ImageCropFrame(const Pose& world_from_camera, const PinholeModel& lens,
+                                        const Eigen::AlignedBox3d& box);
 
 // Named sets: "paper225" (yaw −180°…180° step 15°, both ends as in the official code; pitch
 // −15°, 0°, 15°; FoV 75°, 90°, 105°; 800 px), "ring24" (yaw −180°…150° step 30°, pitch 0°, FoV

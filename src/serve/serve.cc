@@ -21,8 +21,8 @@
 #include <random>
 #include <set>
 #include <sstream>
-#include <vector>
 #include <thread>
+#include <vector>
 
 #include "db/database.h"
 #include "db/mesh_store.h"
@@ -38,8 +38,8 @@
 #include "sql/serve_web.h"
 #include "util/checksum.h"
 #include "util/error.h"
-#include "util/rle.h"
 #include "util/json_fields.h"
+#include "util/rle.h"
 
 // Last: <resolv.h>, which httplib includes, defines _res, a name Eigen's headers use.
 #include <httplib.h>
@@ -431,19 +431,25 @@ Json Server::Impl::View(int64_t camera, const httplib::Request& req) {
 Json Server::Impl::Crop(int64_t object, const httplib::Request& req) {
   db::Statement cam = db->Prepare(sql::kServeObjectCameras);
   cam.BindAll(object);
-  if (!cam.Step()) throw HttpError{404, "object " + std::to_string(object) + " is in no panorama's final instances"};
+  if (!cam.Step())
+    throw HttpError{404,
+                    "object " + std::to_string(object) + " is in no panorama's final instances"};
   const int64_t camera = cam.Int(0);
   db::Statement box = db->Prepare(sql::kServeObjectBox);
   box.BindAll(object);
-  if (!box.Step()) throw HttpError{404, "object " + std::to_string(object) + " has no box (run the relations stage)"};
+  if (!box.Step())
+    throw HttpError{404,
+                    "object " + std::to_string(object) + " has no box (run the relations stage)"};
   const Eigen::AlignedBox3d b(Eigen::Vector3d(box.Double(0), box.Double(1), box.Double(2)),
                               Eigen::Vector3d(box.Double(3), box.Double(4), box.Double(5)));
-  // On a posed pinhole image, the verification view is the image itself.
+  // On a posed pinhole image, the verification view is the tile of it over the object's box
+  // (as export's crops), or the image itself where the box is out of it.
   const db::PanoramaRow row = CameraRow(camera);
+  const Pose pose = query->StoredCamera(camera).world_from_camera;
   const FrameSpec f = row.pinhole
-                          ? ImageTiles(*row.pinhole, "whole").front()
-                          : CropFrame(query->StoredCamera(camera).world_from_camera, b,
-                                      static_cast<int>(Param(req, "size", 480, 32, 1600)));
+                          ? ImageCropFrame(pose, *row.pinhole, b)
+                                .value_or(ImageTiles(*row.pinhole, "whole").front())
+                          : CropFrame(pose, b, static_cast<int>(Param(req, "size", 480, 32, 1600)));
   Json j = View(row, f);
   j["camera"] = camera;
   j["object"] = object;
@@ -468,8 +474,8 @@ Json Server::Impl::View(const db::PanoramaRow& cam, const FrameSpec& f) {
   sampler.SetPanorama(this->pano);
   Image8 frame;
   sampler.SampleColor(f, &frame);
-  const query::CameraSpec spec = query::FrameCamera(query->StoredCamera(camera).world_from_camera, f.PanoFromFrame(),
-                                                  f.Model());
+  const query::CameraSpec spec = query::FrameCamera(query->StoredCamera(camera).world_from_camera,
+                                                    f.PanoFromFrame(), f.Model());
   Json objects = Json::array();
   for (const query::VisibilityRow& row : query->Visibility(spec)) {
     if (row.visible_pixels <= 0) continue;
@@ -778,25 +784,23 @@ void Server::Impl::ReadRoutes() {
                          {"tactile_textures", Names(*db, sql::kServeVocabularyTactileTextures)},
                          {"reviews", {"accepted", "rejected", "unreviewed"}}};
            }));
-  http.Get(R"(/api/plan/(-?\d+))", json([this](const httplib::Request& req) {
-             // Floor numbers are ints: a number beyond one names no floor (it was cut to 32
-             // bits, and 4294967296 answered floor 0).
-             const int64_t number = IdOf(req);
-             if (number < std::numeric_limits<int>::min() ||
-                 number > std::numeric_limits<int>::max()) {
-               throw HttpError{404, "no floor " + std::to_string(number)};
-             }
-             return Plan(static_cast<int>(number));
-           }));
-  http.Get("/api/objects",
-           json([this](const auto&) { return Rows(*db, sql::kServeObjects); }));
+  http.Get(
+      R"(/api/plan/(-?\d+))", json([this](const httplib::Request& req) {
+        // Floor numbers are ints: a number beyond one names no floor (it was cut to 32
+        // bits, and 4294967296 answered floor 0).
+        const int64_t number = IdOf(req);
+        if (number < std::numeric_limits<int>::min() || number > std::numeric_limits<int>::max()) {
+          throw HttpError{404, "no floor " + std::to_string(number)};
+        }
+        return Plan(static_cast<int>(number));
+      }));
+  http.Get("/api/objects", json([this](const auto&) { return Rows(*db, sql::kServeObjects); }));
   http.Get(R"(/api/objects/(\d+))",
            json([this](const httplib::Request& req) { return Object(IdOf(req)); }));
   http.Get("/api/rooms", json([this](const auto&) { return Rows(*db, sql::kServeRooms); }));
   http.Get(R"(/api/rooms/(\d+))",
            json([this](const httplib::Request& req) { return Room(IdOf(req)); }));
-  http.Get("/api/cameras",
-           json([this](const auto&) { return Rows(*db, sql::kServeCameras); }));
+  http.Get("/api/cameras", json([this](const auto&) { return Rows(*db, sql::kServeCameras); }));
   http.Get(R"(/api/cameras/(\d+))",
            json([this](const httplib::Request& req) { return Camera(IdOf(req)); }));
   http.Get(R"(/api/cameras/(\d+)/instances)", json([this](const httplib::Request& req) {
@@ -817,8 +821,7 @@ void Server::Impl::ReadRoutes() {
 void Server::Impl::EditRoutes() {
   auto json = [this](auto handler) { return RespondJson(true, handler); };
   http.Post("/api/edit", json([this](const httplib::Request& req) { return Edit(BodyOf(req)); }));
-  http.Post("/api/merge",
-            json([this](const httplib::Request& req) { return Merge(BodyOf(req)); }));
+  http.Post("/api/merge", json([this](const httplib::Request& req) { return Merge(BodyOf(req)); }));
   http.Post("/api/split",
             json([this](const httplib::Request& req) { return SplitOff(BodyOf(req)); }));
   http.Post("/api/undo", json([this](const httplib::Request& req) { return Undo(BodyOf(req)); }));
@@ -840,9 +843,10 @@ void Server::Impl::Routes() {
     if (req.has_header("Transfer-Encoding")) {
       res.status = 413;
       res.set_header("Connection", "close");
-      res.set_content(Json({{"error", "a body with a Transfer-Encoding is not accepted: send it "
-                                      "with a Content-Length, at most " +
-                                          std::to_string(options.max_body_bytes) + " bytes"}})
+      res.set_content(Json({{"error",
+                             "a body with a Transfer-Encoding is not accepted: send it "
+                             "with a Content-Length, at most " +
+                                 std::to_string(options.max_body_bytes) + " bytes"}})
                           .dump(),
                       "application/json");
       return httplib::Server::HandlerResponse::Handled;
