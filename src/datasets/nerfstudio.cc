@@ -135,7 +135,9 @@ Scan ReadNerfstudio(const std::string& src, const SourceOptions& options) {
     if (cam.file.empty()) fc.Key("file_path").FailMessage("expected a file name");
     const fs::path path =
         fs::path(cam.file).is_absolute() ? fs::path(cam.file) : fs::path(src) / cam.file;
-    if (!fs::exists(path))
+    // FileExists, not fs::exists: a name the system cannot look up (too long) is not found,
+    // where fs::exists throws.
+    if (!FileExists(path.string()))
       fc.Key("file_path").FailMessage("file '" + path.string() + "' not found");
     cam.path = path.string();
     cam.name = fs::path(cam.file).stem().string();
