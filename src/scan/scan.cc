@@ -23,7 +23,8 @@ constexpr int kFormatVersion = 1;
 std::string Resolve(const std::string& dir, const std::string& file, const Ctx& ctx) {
   if (file.empty()) ctx.FailMessage("expected a file name, got an empty string");
   const fs::path p = fs::path(file).is_absolute() ? fs::path(file) : fs::path(dir) / file;
-  if (!fs::exists(p)) ctx.FailMessage("file '" + p.string() + "' not found");
+  std::error_code ec;  // a name the system cannot look up (too long) is not found: no throw
+  if (!fs::exists(p, ec) || ec) ctx.FailMessage("file '" + p.string() + "' not found");
   return p.string();
 }
 
