@@ -773,16 +773,15 @@ TEST(PosedImageLayouts, ScannetsAnnotationIsTheSyntheticTruth) {
 // What the posed-image readers refuse, each naming the file and the field or line.
 TEST(PosedImageLayouts, RefuseWhatTheyCannotReadNamingTheField) {
   TempDir t;
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "n") +
-                    " --layout nerfstudio --seed 5 "
-                    "--rooms 1 --walk 2 --walk-width 64 --walk-height 48 --no-panoramas")
-                .exit_code,
-            0);
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "c") +
-                    " --layout colmap --seed 5 "
-                    "--rooms 1 --walk 2 --walk-width 64 --walk-height 48 --no-panoramas")
-                .exit_code,
-            0);
+  // A two-frame walk in `layout`, written to t/<out>.
+  auto walk = [&](const std::string& out, const std::string& layout) {
+    return RunSg3d("synth --out " + ShellQuote(t / out) + " --layout " + layout +
+                   " --seed 5 --rooms 1 --walk 2 --walk-width 64 --walk-height 48 "
+                   "--no-panoramas")
+        .exit_code;
+  };
+  ASSERT_EQ(walk("n", "nerfstudio"), 0);
+  ASSERT_EQ(walk("c", "colmap"), 0);
   const std::string capture = t / "n/capture", transforms = capture + "/transforms.json";
   const json good = json::parse(testing::ReadFile(transforms));
   auto nerfstudio = [&](const std::function<void(json*)>& change) {
@@ -832,11 +831,7 @@ TEST(PosedImageLayouts, RefuseWhatTheyCannotReadNamingTheField) {
   EXPECT_NE(colmap().find("OPENCV needs 8 parameters"), std::string::npos) << colmap();
 
   // A .sens: its version, a frame cut short, a count of frames it cannot hold.
-  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "s") +
-                    " --layout scannet --seed 5 "
-                    "--rooms 1 --walk 2 --walk-width 64 --walk-height 48 --no-panoramas")
-                .exit_code,
-            0);
+  ASSERT_EQ(walk("s", "scannet"), 0);
   const std::string scene = t / "s/scene0000_00", sens = scene + "/scene0000_00.sens";
   fs::remove_all(scene + "/color");
   const std::string sens_good = testing::ReadFile(sens);

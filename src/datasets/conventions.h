@@ -19,6 +19,9 @@ std::vector<std::string> SplitOn(const std::string& text, char sep);
 // Whether a file a dataset's own records name is there; false, not an exception, for a name the
 // file system cannot hold (too long, a NUL): such a record names no file we have.
 bool FileExists(const std::string& path);
+// Whether a file a reader made in its work folder (a stitched panorama, a frame out of a .sens)
+// is there and no older than any of its inputs: then it is reused.
+bool NewerThanAll(const std::string& made, const std::vector<std::string>& inputs);
 
 // Gibson: camera_poses.csv holds camera → world of a frame whose panorama centre looks along
 // +y with +z up; the world is mesh.obj turned by +90° about x.

@@ -82,6 +82,15 @@ bool FileExists(const std::string& path) {
   return std::filesystem::exists(path, ec) && !ec;
 }
 
+bool NewerThanAll(const std::string& made, const std::vector<std::string>& inputs) {
+  if (!FileExists(made)) return false;
+  const auto t = std::filesystem::last_write_time(made);
+  for (const std::string& p : inputs) {
+    if (std::filesystem::last_write_time(p) > t) return false;
+  }
+  return true;
+}
+
 std::vector<std::string> SplitOn(const std::string& text, char sep) {
   std::vector<std::string> out(1);
   for (char c : text) {

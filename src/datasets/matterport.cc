@@ -268,15 +268,6 @@ std::map<std::string, Eigen::Matrix4d> ReadConf(const std::string& path) {
   return out;
 }
 
-bool NewerThanAll(const fs::path& made, const std::vector<fs::path>& inputs) {
-  if (!fs::exists(made)) return false;
-  const auto t = fs::last_write_time(made);
-  for (const fs::path& p : inputs) {
-    if (fs::last_write_time(p) > t) return false;
-  }
-  return true;
-}
-
 // Where each panorama pixel samples the six faces laid side by side (the face its ray leaves
 // the cube through, clamped inside it): the same for every panorama of one face size.
 struct StitchMaps {
@@ -503,7 +494,7 @@ Scan ReadMatterport(const std::string& src, const SourceOptions& options) {
     ScanCamera cam;
     cam.name = p.name;
     const fs::path out = work / (p.name + ".jpg");
-    if (!NewerThanAll(out, faces)) todo.push_back({faces, out});
+    if (!NewerThanAll(out.string(), {faces.begin(), faces.end()})) todo.push_back({faces, out});
     cam.path = out.string();
     cam.file = cam.path;
     cam.world_from_camera = MatterportPanoramaPose(r, centre);

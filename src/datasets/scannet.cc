@@ -43,10 +43,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool NewerThan(const fs::path& made, const fs::path& input) {
-  return fs::exists(made) && fs::last_write_time(made) > fs::last_write_time(input);
-}
-
 // A .sens file's bytes in order, each read bounded by what is left of the file: a field that
 // runs past its end fails naming the file, the field and its offset.
 class SensBytes {
@@ -147,7 +143,7 @@ SensFrames ReadSens(const std::string& path, const fs::path& out) {
       Fail(path, ": frame ", i, ": color_size_bytes: ", color_bytes, " (expected 1 to 64 MiB)");
     }
     const fs::path image = out / (std::to_string(i) + (color_type == 2 ? ".jpg" : ".png"));
-    if (NewerThan(image, path)) {
+    if (NewerThanAll(image.string(), {path})) {
       in.Skip(color_bytes, "color_data");
     } else {
       bytes.resize(color_bytes);
@@ -388,7 +384,7 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
     for (const auto& [index, f] : s.frames) {
       FrameIn& in = frames[index];
       in.image = f.first;
-      in.where = sens.string() + ": frame " + std::to_string(index) + ": camera_to_world";
+      in.where = sens.string() + ": frame " + std::to_string(index);
       in.posed = true;
       in.finite = f.second.allFinite();
       in.t = f.second;

@@ -513,7 +513,6 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
   // largest (a panorama where one has an instance of it, else a posed pinhole image), or
   // (every) on each camera with one (an object without one, or without a box, has none).
   std::map<int64_t, std::vector<ObjectCrop>> crops;  // camera id → its objects
-  size_t ncrops = 0;
   if (specs.crops) {
     db::Statement c = db->Prepare(specs.crops_every ? sql::kExportCropsEvery : sql::kExportCrops);
     while (c.Step()) {
@@ -521,8 +520,11 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
       crops[c.Int(1)].push_back(
           {c.Int(0), Eigen::AlignedBox3d(Eigen::Vector3d(c.Double(2), c.Double(3), c.Double(4)),
                                          Eigen::Vector3d(c.Double(5), c.Double(6), c.Double(7)))});
-      ++ncrops;
     }
+  }
+  size_t ncrops = 0;  // the panoramas' (a pinhole camera's are among its views below)
+  for (const db::PanoramaRow& p : panoramas) {
+    if (auto it = crops.find(p.id); it != crops.end()) ncrops += it->second.size();
   }
   // The posed pinhole cameras' views: with `images`, each one's own image; with `crops`, the
   // tiles of it centred on the objects it holds the crops of.
@@ -538,7 +540,6 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
     if (it != crops.end()) {
       for (ViewSource& v : ImageCropViews(*c.pinhole, pose, it->second))
         views.push_back(std::move(v));
-      ncrops -= it->second.size();  // counted below as this camera's views
     }
     if (views.empty()) continue;
     nimage_views += views.size();

@@ -110,13 +110,10 @@ FrameResult RunFrame(db::StageScope& scope, const FrameOptions& options) {
   std::vector<bool> framed(cameras.size(), false);
   size_t pinhole_index = 0;
   for (size_t i = 0; i < cameras.size(); ++i) {
-    if (cameras[i].pinhole && pinhole_index++ % options.image_stride == 0) {
-      framed[i] = true;
-      ++result.candidates;
-    }
+    if (cameras[i].pinhole && pinhole_index++ % options.image_stride == 0) framed[i] = true;
   }
   result.pinholes = pinhole_index;
-  if (options.image_coverage > 0 && result.candidates > 0) {
+  if (options.image_coverage > 0 && pinhole_index > 0) {
     std::vector<size_t> index;
     std::vector<PosedImage> images;
     for (size_t i = 0; i < cameras.size(); ++i) {

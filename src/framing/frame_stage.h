@@ -35,9 +35,8 @@ struct FrameOptions {
 
 struct FrameResult {
   size_t panoramas = 0;
-  size_t images = 0;      // pinhole cameras framed
-  size_t candidates = 0;  // pinhole cameras the stride let through (the coverage chose from)
-  size_t pinholes = 0;    // pinhole cameras
+  size_t images = 0;    // pinhole cameras framed
+  size_t pinholes = 0;  // pinhole cameras
   size_t frames = 0;
 };
 

@@ -234,9 +234,14 @@ struct Context {
   // though the masks spill onto them beside objects.
   std::vector<bool> structure;
   std::vector<uint32_t> weld;  // per vertex, its welded vertex (weld_tolerance_m)
+  const bool angle_weights;    // view_weights "distance-angle"
 
   Context(const Mesh& m, const std::vector<MvcPanorama>& p, const MvcOptions& o)
-      : mesh(m), panoramas(p), options(o), scene(m) {
+      : mesh(m),
+        panoramas(p),
+        options(o),
+        scene(m),
+        angle_weights(o.view_weights == "distance-angle") {
     const size_t nf = mesh.NumFaces();
     centroid.resize(nf);
     normal.resize(nf);
@@ -263,7 +268,7 @@ struct Context {
     const Eigen::Vector3d to_camera = camera - centroid[f];
     const double d = std::max(to_camera.norm(), 1e-3);
     double w = 1.0 / d;
-    if (options.view_weights == "distance-angle") {
+    if (angle_weights) {
       w *= std::clamp(std::abs(normal[f].dot(to_camera)) / d, 0.1, 1.0);
     }
     return static_cast<float>(w);
