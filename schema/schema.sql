@@ -149,6 +149,15 @@ CREATE TABLE face_segment (
 CREATE INDEX face_segment_object ON face_segment(object_id);
 CREATE INDEX face_segment_room ON face_segment(room_id);
 
+-- What each structure face is (migration 12): the project stage's classes from the geometry
+-- ('automatic': floors, ceilings, walls) or a synthetic building's truth ('ground_truth'). No
+-- row: no structure.
+CREATE TABLE face_structure (
+  face_id INTEGER PRIMARY KEY,   -- index into mesh.faces
+  class   TEXT NOT NULL CHECK (class IN ('wall', 'floor', 'ceiling', 'door', 'window')),
+  source  TEXT NOT NULL CHECK (source IN ('automatic', 'ground_truth'))
+);
+
 -- Provenance of framing and multi-view consistency -------------------------------------------
 
 -- A rectilinear frame sampled from a panorama (docs/CONVENTIONS.md): square size×size pixels.

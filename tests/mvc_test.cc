@@ -6,7 +6,9 @@
 #include <map>
 #include <set>
 
+#include "geometry/structure.h"
 #include "raycast/raycast_scene.h"
+#include "test_support.h"
 #include "util/error.h"
 
 namespace sg3d {
@@ -452,6 +454,52 @@ TEST(Mvc, BackProjectionAgreesWithTheMesh) {
     EXPECT_GT(o.score, 0.5);
     EXPECT_LE(o.score, 0.9);
   }
+}
+
+// A room of 5 × 4 × 2.6 m with what the rule must tell apart: the large surfaces, a strip of
+// wall from floor to ceiling too small to be large, a wardrobe's side that stops short of the
+// ceiling, a table top, and a platform 0.4 m up.
+TEST(Structure, ClassesOfARoom) {
+  Mesh m;
+  std::vector<std::pair<size_t, StructureClass>> parts;  // first face of each part, its class
+  auto part = [&](StructureClass c) { parts.push_back({m.NumFaces(), c}); };
+  using S = StructureClass;
+  part(S::kFloor);
+  testing::AddQuad(&m, {0, 0, 0}, {5, 0, 0}, {0, 4, 0});  // facing up
+  part(S::kCeiling);
+  testing::AddQuad(&m, {0, 0, 2.6}, {0, 4, 0}, {5, 0, 0});  // facing down
+  part(S::kWall);
+  testing::AddWall(&m, 0, 0, 5, 0, 0, 2.6);
+  testing::AddWall(&m, 5, 0, 5, 4, 0, 2.6);
+  testing::AddWall(&m, 5, 4, 0, 4, 0, 2.6);
+  testing::AddWall(&m, 0, 4, 0, 0, 0, 2.6);
+  part(S::kWall);  // 0.4 × 2.6 m: 1.04 m², but floor to ceiling
+  testing::AddQuad(&m, {2.5, 2.0, 0}, {0.4, 0, 0}, {0, 0, 2.6});
+  part(S::kNone);  // a wardrobe's side, 2 m high
+  testing::AddQuad(&m, {1.0, 3.0, 0}, {0, 0.6, 0}, {0, 0, 2.0});
+  part(S::kNone);  // a table top
+  testing::AddQuad(&m, {3.5, 0.5, 0.75}, {1, 0, 0}, {0, 1, 0});
+  part(S::kFloor);  // a platform of 6 m², 0.4 m up
+  testing::AddQuad(&m, {0.5, 0.5, 0.4}, {3, 0, 0}, {0, 2, 0});
+  parts.push_back({m.NumFaces(), S::kNone});
+  std::vector<bool> core;
+  const std::vector<StructureClass> c = StructureClasses(m, &core);
+  ASSERT_EQ(c.size(), m.NumFaces());
+  const std::vector<bool> structure = StructureFaces(m);
+  for (size_t k = 0; k + 1 < parts.size(); ++k) {
+    for (size_t f = parts[k].first; f < parts[k + 1].first; ++f) {
+      EXPECT_EQ(c[f], parts[k].second) << "part " << k << ", face " << f;
+      // The project stage's structure: all but the storey-high strip.
+      EXPECT_EQ(core[f], k != 3 && parts[k].second != S::kNone) << "part " << k;
+      EXPECT_EQ(structure[f], core[f]);
+    }
+  }
+  for (int k = 1; k < kStructureClasses; ++k) {
+    const auto cls = static_cast<StructureClass>(k);
+    EXPECT_EQ(ParseStructureClass(StructureClassName(cls)), cls);
+  }
+  EXPECT_FALSE(ParseStructureClass("roof"));
+  EXPECT_FALSE(ParseStructureClass(""));
 }
 
 }  // namespace

@@ -320,6 +320,20 @@ TEST_F(Pipeline, NothingDetectedStillBuildsTheRooms) {
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM object"), 0);
   EXPECT_GT(Int(*db, "SELECT count(*) FROM room"), 0);
   EXPECT_EQ(Int(*db, "SELECT count(DISTINCT stage) FROM stage_run WHERE cleared_by IS NULL"), 8);
+  // The walls, floors and ceilings need no detection. A rerun of the project stage replaces its
+  // own rows and keeps another source's (here a face said by hand to be a door).
+  const int64_t structure = Int(*db, "SELECT count(*) FROM face_structure WHERE source = 'automatic'");
+  EXPECT_EQ(Int(*db, "SELECT count(DISTINCT class) FROM face_structure"), 3);
+  EXPECT_GT(structure, 0);
+  db->Exec("UPDATE face_structure SET class = 'door', source = 'ground_truth' WHERE face_id = "
+           "(SELECT min(face_id) FROM face_structure)");
+  BuildOptions rerun = o;
+  rerun.from = "project";
+  rerun.until = "project";
+  RunBuild(*db, rerun, [](const std::string&) {});
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_structure WHERE source = 'automatic'"),
+            structure - 1);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_structure WHERE class = 'door'"), 1);
   auto fresh = db::Database::Open(*dir_ / "n2.db");
   BuildOptions until = Options();
   until.until = "frame";

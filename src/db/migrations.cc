@@ -20,6 +20,7 @@ const std::vector<Migration>& Migrations() {
       {9, "object_relation", sql::k0009ObjectRelation},
       {10, "support_and_boxes", sql::k0010SupportAndBoxes},
       {11, "pinhole_cameras", sql::k0011PinholeCameras},
+      {12, "face_structure", sql::k0012FaceStructure},
   };
   return migrations;
 }

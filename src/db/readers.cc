@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <map>
 
+#include "db/bulk_insert.h"
 #include "db/pose_columns.h"
 #include "sql/readers_sql.h"
 #include "util/error.h"
@@ -127,6 +128,29 @@ std::map<int64_t, std::vector<uint32_t>> ReadObjectFaces(Database& db) {
 
 std::map<int64_t, std::vector<uint32_t>> ReadRoomFaces(Database& db) {
   return FaceSets(db, sql::kReadRoomFaces);
+}
+
+std::vector<StructureClass> ReadFaceStructure(Database& db, size_t faces) {
+  std::vector<StructureClass> out(faces, StructureClass::kNone);
+  if (db.SchemaVersion() < 12) return out;
+  Statement s = db.Prepare(sql::kReadFaceStructure);
+  while (s.Step()) {
+    const int64_t f = s.Int(0);
+    const std::optional<StructureClass> c = ParseStructureClass(s.Text(1));
+    if (f >= 0 && static_cast<size_t>(f) < faces && c) out[f] = *c;
+  }
+  return out;
+}
+
+void WriteFaceStructure(Database& db, const std::vector<StructureClass>& classes,
+                        const std::string& source) {
+  db.Prepare(sql::kClearFaceStructure).Run(source);
+  BulkInsert insert(db, sql::kInsertFaceStructure, 3, sql::kInsertFaceStructureTail);
+  for (size_t f = 0; f < classes.size(); ++f) {
+    if (classes[f] == StructureClass::kNone) continue;
+    insert.Add(static_cast<long long>(f), std::string(StructureClassName(classes[f])), source);
+  }
+  insert.Flush();
 }
 
 }  // namespace sg3d::db

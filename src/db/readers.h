@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "db/database.h"
+#include "geometry/structure.h"
 #include "geometry/camera.h"
 #include "util/rle.h"
 
@@ -76,5 +77,15 @@ class InstanceReader {
 // ascending, by id. Face ids are as stored: callers check them against their mesh.
 std::map<int64_t, std::vector<uint32_t>> ReadObjectFaces(Database& db);
 std::map<int64_t, std::vector<uint32_t>> ReadRoomFaces(Database& db);
+
+// Per face of a mesh of `faces` faces, its structure class (table face_structure, schema 12
+// on); kNone where there is no row, for every face of an older database. Rows naming a face
+// the mesh lacks are ignored.
+std::vector<StructureClass> ReadFaceStructure(Database& db, size_t faces);
+
+// Replaces the rows of `source` ('automatic', 'ground_truth') by `classes` (kNone: no row);
+// a face with a row of another source keeps it. In the caller's transaction.
+void WriteFaceStructure(Database& db, const std::vector<StructureClass>& classes,
+                        const std::string& source);
 
 }  // namespace sg3d::db

@@ -39,3 +39,16 @@ SELECT face_id, object_id FROM face_segment WHERE object_id IS NOT NULL ORDER BY
 
 -- name: read_room_faces
 SELECT face_id, room_id FROM face_segment WHERE room_id IS NOT NULL ORDER BY face_id;
+
+-- name: read_face_structure
+SELECT face_id, class FROM face_structure;
+
+-- name: clear_face_structure
+DELETE FROM face_structure WHERE source = ?1;
+
+-- name: insert_face_structure
+-- Multi-row (db/bulk_insert.h): the value groups go between this and insert_face_structure_tail.
+INSERT INTO face_structure (face_id, class, source) VALUES
+
+-- name: insert_face_structure_tail
+ON CONFLICT (face_id) DO NOTHING

@@ -233,6 +233,7 @@ struct Context {
   // Structure (geometry/structure.h): walking surfaces, walls, ceilings. They are no object's,
   // though the masks spill onto them beside objects.
   std::vector<bool> structure;
+  std::vector<StructureClass> structure_classes;  // what each face is, for face_structure
   std::vector<uint32_t> weld;  // per vertex, its welded vertex (weld_tolerance_m)
   const bool angle_weights;    // view_weights "distance-angle"
 
@@ -260,7 +261,7 @@ struct Context {
       }
       instance_label.push_back(std::move(labels));
     }
-    structure = StructureFaces(mesh);
+    structure_classes = StructureClasses(mesh, &structure);
     weld = mesh.WeldedVertices(options.weld_tolerance_m);
   }
   // The weight of the view from `camera` (world, m) on face f (MvcOptions::view_weights).
@@ -945,6 +946,7 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
   Pieces pieces = Label(c, poses, progress);
   const int rounds = options.mode == "full" ? options.refine_rounds : 0;
   MvcResult result;
+  result.structure = c.structure_classes;
   std::vector<uint32_t> instance;
   for (int round = 0; round < rounds; ++round) {
     std::vector<int> face_class(mesh.NumFaces(), 0), face_object(mesh.NumFaces(), -1);

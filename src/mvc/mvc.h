@@ -10,6 +10,7 @@
 
 #include "geometry/camera.h"
 #include "geometry/mesh.h"
+#include "geometry/structure.h"
 #include "raycast/raycast_scene.h"
 #include "util/progress.h"
 #include "util/rle.h"
@@ -108,6 +109,7 @@ struct MvcResult {
   std::vector<MvcPose> poses;       // per panorama; empty unless poses were refined
   // Per panorama, back-projected: one mask per object visible in it (object index, mask).
   std::vector<std::vector<std::pair<int, Rle>>> projected;
+  std::vector<StructureClass> structure;  // per face (geometry/structure.h)
 };
 
 // `progress`, if given, counts panorama passes: (1 + 2 × refinement rounds + 1) per panorama.

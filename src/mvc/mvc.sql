@@ -64,3 +64,4 @@ DELETE FROM camera_pose_refined;
 UPDATE face_segment SET object_id = NULL
   WHERE object_id IN (SELECT id FROM object WHERE source = 'automatic');
 DELETE FROM object WHERE source = 'automatic';
+DELETE FROM face_structure WHERE source = 'automatic';

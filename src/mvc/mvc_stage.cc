@@ -99,6 +99,7 @@ std::string ProjectMessage(const ProjectResult& result, const MvcResult& r,
   return std::to_string(result.objects) + " objects (" + options.mvc.mode +
          " multi-view consistency) over " + std::to_string(result.faces) + " faces, " +
          std::to_string(result.rejected) + " pieces kept out (object_candidate), " +
+         std::to_string(result.structure_faces) + " faces of walls, floors and ceilings, " +
          std::to_string(result.instances) + " back-projected panorama instances" + poses +
          (result.carried ? "; " + std::to_string(result.carried) +
                                " people's verdicts or classes carried over"
@@ -157,6 +158,12 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
     result.faces += o.faces.size();
   }
   upsert_face.Flush();
+  // The walls, floors and ceilings, which no detection is needed for (the views' stuff labels).
+  const std::vector<StructureClass> structure =
+      instances == 0 ? StructureClasses(mesh) : r.structure;
+  db::WriteFaceStructure(db, structure, "automatic");
+  result.structure_faces = static_cast<size_t>(std::count_if(
+      structure.begin(), structure.end(), [](StructureClass c) { return c != StructureClass::kNone; }));
   WriteCandidatesAndPoses(db, mesh, building, r, camera_ids);
   db::Statement insert_instance = db.Prepare(sql::kInsertProjectInstance);
   for (size_t p = 0; p < r.projected.size(); ++p) {

@@ -20,9 +20,10 @@ struct ProjectResult {
   size_t carried = 0;  // new objects that took an earlier one's verdict or hand-set class
   size_t merges = 0;   // people's merges made again on the new objects (edits/merge.h)
   size_t splits = 0;   // people's splits made again (edits/split.h)
+  size_t structure_faces = 0;  // face_structure rows written: walls, floors, ceilings
 };
 
-// Replaces earlier automatic objects and project instances inside `scope`.
+// Replaces earlier automatic objects, project instances and structure classes inside `scope`.
 ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options);
 
 }  // namespace sg3d

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "geometry/mesh.h"
+#include "geometry/structure.h"
 #include "util/random.h"
 
 namespace sg3d::synth {
@@ -32,6 +33,7 @@ struct FaceTag {
   uint32_t room = 0;      // 1-based index of the room
   uint16_t material = 0;  // index into Builder::materials
   SurfaceKind kind = SurfaceKind::kStructure;
+  StructureClass structure = StructureClass::kNone;  // of kStructure: wall, floor, ceiling
 };
 
 // Rigid placement of a primitive: p_world = Rz(yaw) p_local + translation.

@@ -736,9 +736,11 @@ void BuildStructure(Building* b, int room_index, double ceiling_height, Random* 
   tag.material =
       bld.AddMaterial(tiled ? Material{Jitter(r, {0.8f, 0.78f, 0.74f}), Texture::kTiles, 0.3f}
                             : Material{Jitter(r, {0.55f, 0.38f, 0.24f}), Texture::kWood, 0.15f});
+  tag.structure = StructureClass::kFloor;
   bld.SetTag(tag);
   bld.AddQuad({o.x0, o.y0, z0}, {o.Width(), 0, 0}, {0, o.Depth(), 0});  // floor, facing up
   tag.material = bld.AddMaterial({Vector3f(0.93f, 0.93f, 0.92f), Texture::kNoise, 0.5f});
+  tag.structure = StructureClass::kCeiling;
   bld.SetTag(tag);
   bld.AddQuad({o.x0, o.y0, zc}, {0, o.Depth(), 0}, {o.Width(), 0, 0});  // ceiling, facing down
   static const Vector3f kPaints[] = {{0.9f, 0.87f, 0.8f},
@@ -747,6 +749,7 @@ void BuildStructure(Building* b, int room_index, double ceiling_height, Random* 
                                      {0.92f, 0.82f, 0.8f},
                                      {0.85f, 0.85f, 0.85f}};
   tag.material = bld.AddMaterial({Jitter(r, kPaints[r->Int(0, 4)], 0.03f), Texture::kNoise, 1.0f});
+  tag.structure = StructureClass::kWall;  // the slabs, lintels and jambs included
   bld.SetTag(tag);
   for (int edge = 0; edge < 4; ++edge) {
     std::vector<Door> doors;

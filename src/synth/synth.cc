@@ -12,6 +12,7 @@
 
 #include "datasets/ingest.h"
 #include "db/database.h"
+#include "db/readers.h"
 #include "db/stage_scope.h"
 #include "geometry/depth_mesh.h"
 #include "raycast/raycast_scene.h"
@@ -506,6 +507,14 @@ SynthResult Synthesize(const std::string& out_dir, const SynthOptions& o) {
     std::optional<int64_t> object;
     if (t.object) object = object_ids[t.object - 1];
     insert_face.Run(static_cast<int64_t>(f), object, room_ids[t.room - 1]);
+  }
+  {  // the structure as built: which faces are walls, floors and ceilings
+    std::vector<StructureClass> structure(kept.size(), StructureClass::kNone);
+    for (size_t f = 0; f < kept.size(); ++f) {
+      const auto& t = tags[kept[f]];
+      if (t.kind == synth::SurfaceKind::kStructure) structure[f] = t.structure;
+    }
+    db::WriteFaceStructure(*db, structure, "ground_truth");
   }
   db::Statement update_camera_room = db->Prepare(sql::kUpdateCameraRoom);
   db::Statement insert_instance = db->Prepare(sql::kInsertPanoInstance);
