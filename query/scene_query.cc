@@ -28,6 +28,7 @@ struct SceneQuery::View {
   std::vector<VisibilityRow> visibility;
   std::vector<OcclusionRow> occlusion;
   std::vector<char> object_seen, room_seen;  // by index: some pixel's first hit is theirs
+  std::vector<uint8_t> stuff;  // StructureClass of each pixel's first hit, kNone on objects
 };
 
 struct SceneQuery::Impl {
@@ -40,6 +41,8 @@ struct SceneQuery::Impl {
   std::vector<int32_t> face_object;     // full-mesh face → object index, −1
   std::vector<int32_t> subface_object;  // objects-only face → object index
   std::vector<int32_t> face_room;       // full-mesh face → room index, −1
+  std::vector<StructureClass> face_stuff;  // full-mesh face → its structure class
+  std::vector<uint8_t> other_stuff;        // structure_only face → its structure class
   struct Object {
     int64_t id;
     std::string cls;
@@ -67,6 +70,17 @@ namespace {
 std::optional<Eigen::Vector3d> Centre(db::Statement& s, int first) {
   if (s.IsNull(first) || s.IsNull(first + 1) || s.IsNull(first + 2)) return std::nullopt;
   return Eigen::Vector3d(s.Double(first), s.Double(first + 1), s.Double(first + 2));
+}
+
+// The ray of the camera's pixel p (row-major), world frame, from the camera's centre.
+Ray PixelRay(const CameraSpec& c, const Eigen::Matrix3d& rotation, size_t p) {
+  const double x = static_cast<double>(p % c.width) + 0.5;
+  const double y = static_cast<double>(p / c.width) + 0.5;
+  Ray r;
+  r.origin = c.world_from_camera.position.cast<float>();
+  r.direction = (rotation * (c.panorama ? c.Panorama().PixelToRay(x, y)
+                                        : c.Pinhole().PixelToRay(x, y))).cast<float>();
+  return r;
 }
 
 }  // namespace
@@ -112,6 +126,7 @@ void SceneQuery::Refresh() {
       }
     }
   }
+  m.face_stuff = db::ReadFaceStructure(db_, m.mesh.NumFaces());
   m.face_object.assign(m.mesh.NumFaces(), -1);
   for (const auto& [id, faces] : db::ReadObjectFaces(db_)) {
     auto it = m.object_index.find(id);
@@ -130,6 +145,7 @@ void SceneQuery::Refresh() {
     auto& to = m.face_object[f] < 0 ? others : faces;
     for (int k = 0; k < 3; ++k) to.push_back(m.mesh.faces[3 * f + k]);
     if (m.face_object[f] >= 0) m.subface_object.push_back(m.face_object[f]);
+    if (m.face_object[f] < 0) m.other_stuff.push_back(static_cast<uint8_t>(m.face_stuff[f]));
   }
   if (!faces.empty()) m.objects_only = std::make_unique<RaycastScene>(m.mesh.vertices, faces);
   if (!others.empty()) {
@@ -180,6 +196,8 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
   }
   ReserveHuge(&v->visible, n);
   v->visible.resize(n);
+  ReserveHuge(&v->stuff, n);
+  v->stuff.resize(n);
   v->room_seen.assign(m.rooms.size(), 0);
   {
     tbb::combinable<std::vector<char>> rooms_seen(
@@ -189,6 +207,9 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
       for (size_t p = r.begin(); p != r.end(); ++p) {
         const uint32_t f = first[p].face;
         v->visible[p] = f == kInvalidFace ? -1 : m.face_object[f];
+        v->stuff[p] = f == kInvalidFace || v->visible[p] >= 0
+                          ? 0
+                          : static_cast<uint8_t>(m.face_stuff[f]);
         if (f != kInvalidFace && m.face_room[f] >= 0) seen[m.face_room[f]] = 1;
       }
     });
@@ -257,12 +278,7 @@ const SceneQuery::View& SceneQuery::GetView(const CameraSpec& c) {
     const int32_t o = v->visible[p];
     if (o < 0 || v->offsets[p + 1] - v->offsets[p] < 2) continue;
     behind.push_back(p);
-    const double x = static_cast<double>(p % c.width) + 0.5;
-    const double y = static_cast<double>(p / c.width) + 0.5;
-    Ray r;
-    r.origin = c.world_from_camera.position.cast<float>();
-    r.direction = (rotation * (c.panorama ? c.Panorama().PixelToRay(x, y)
-                                          : c.Pinhole().PixelToRay(x, y))).cast<float>();
+    Ray r = PixelRay(c, rotation, p);
     r.tnear = first[p].t;
     onward.push_back(r);
   }
@@ -386,6 +402,55 @@ Rle SceneQuery::Mask(const CameraSpec& c, int64_t object_id, MaskKind kind) {
     mask[p] = kind == MaskKind::kVisible ? vis : kind == MaskKind::kAmodal ? amo : (amo && !vis);
   }
   return EncodeMask(mask.data(), v.height, v.width);
+}
+
+std::vector<StuffRow> SceneQuery::Stuff(const CameraSpec& c, bool amodal) {
+  Refresh();
+  const View& v = GetView(c);
+  const size_t n = static_cast<size_t>(v.width) * v.height;
+  // Amodal: behind an object, the class of the first face beyond it that is no object's.
+  std::vector<uint8_t> behind;
+  if (amodal) {
+    behind = v.stuff;
+    std::vector<size_t> pixels;
+    std::vector<Ray> rays;
+    const Eigen::Matrix3d rotation = c.world_from_camera.rotation.toRotationMatrix();
+    for (size_t p = 0; p < n; ++p) {
+      if (v.visible[p] < 0) continue;
+      pixels.push_back(p);
+      rays.push_back(PixelRay(c, rotation, p));
+    }
+    std::vector<RayHit> hits(rays.size());
+    if (impl_->structure_only && !rays.empty()) {
+      impl_->structure_only->FirstHits(rays.data(), rays.size(), hits.data());
+    }
+    for (size_t k = 0; k < pixels.size(); ++k) {
+      behind[pixels[k]] = hits[k].face == kInvalidFace ? 0 : impl_->other_stuff[hits[k].face];
+    }
+  }
+  std::vector<StuffRow> out;
+  std::vector<uint8_t> mask(n);
+  for (int k = 1; k < kStructureClasses; ++k) {
+    int64_t pixels = 0, amodal_pixels = 0;
+    for (size_t p = 0; p < n; ++p) {
+      mask[p] = v.stuff[p] == k;
+      pixels += mask[p];
+      if (amodal) amodal_pixels += behind[p] == k;
+    }
+    if (pixels == 0) continue;  // a class seen nowhere: only behind objects
+    StuffRow row;
+    row.cls = StructureClassName(static_cast<StructureClass>(k));
+    row.pixels = pixels;
+    row.mask = EncodeMask(mask.data(), v.height, v.width);
+    row.mask.BoundingBox(&row.bbox_x, &row.bbox_y, &row.bbox_w, &row.bbox_h);
+    if (amodal) {
+      for (size_t p = 0; p < n; ++p) mask[p] = behind[p] == k;
+      row.amodal_pixels = amodal_pixels;
+      row.amodal_mask = EncodeMask(mask.data(), v.height, v.width);
+    }
+    out.push_back(std::move(row));
+  }
+  return out;
 }
 
 std::vector<SpatialRow> SceneQuery::SpatialOrder(const CameraSpec& c, Scope scope) {

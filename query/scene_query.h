@@ -66,6 +66,19 @@ enum class Scope { kSeen, kAll };
 
 enum class MaskKind { kAmodal, kVisible, kOccluded };
 
+// The pixels where the camera sees structure of one class (table face_structure): the first
+// hit is a wall, floor, ceiling, door or window face that no object holds.
+struct StuffRow {
+  std::string cls;  // wall | floor | ceiling | door | window
+  int64_t pixels = 0;
+  int bbox_x = 0, bbox_y = 0, bbox_w = 0, bbox_h = 0;
+  Rle mask;  // row-major over the camera's image, as Mask
+  // With `amodal`: the class's pixels behind the objects too (the first face beyond an object
+  // that is no object's), and their count; visible ⊆ amodal.
+  int64_t amodal_pixels = 0;
+  Rle amodal_mask;
+};
+
 class SceneQuery {
  public:
   // Reads through `db`, which must outlive it; fails if the database has no mesh.
@@ -89,6 +102,11 @@ class SceneQuery {
   static const std::vector<std::pair<std::string, std::string>>& Predicates();
   // Row-major over the camera's image. Fails for an unknown object.
   Rle Mask(const CameraSpec& camera, int64_t object_id, MaskKind kind);
+  // The structure classes the camera sees, each with at least one pixel, in the order of
+  // StructureClass (wall, floor, ceiling, door, window). Disjoint from every object's visible
+  // mask. Empty where the database has no face_structure rows (built before schema 12).
+  // `amodal` adds each class's amodal mask (one more cast, of the pixels objects cover).
+  std::vector<StuffRow> Stuff(const CameraSpec& camera, bool amodal = false);
 
   // Margin of every spatial relation, m (the official code: 0.10).
   double spatial_margin = 0.10;

@@ -14,7 +14,9 @@
 #include <tuple>
 
 #include "db/database.h"
+#include "db/readers.h"
 #include "edits/edit.h"
+#include "geometry/structure.h"
 #include "query/scene_query.h"
 #include "tests/test_support.h"
 #include "util/error.h"
@@ -312,6 +314,80 @@ TEST_F(ExportTest, RelationCocoFilesLoadAsTheirLoadersRead) {
   o.split = "train=0.5,holdout=0.5";
   EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the reltr format knows train, val and test"),
             std::string::npos);
+}
+
+// OpenPSG's panoptic scene graphs, read as its loader reads them (tests/data/psg_check.py):
+// things from the objects, stuff from the mesh's structure classes, splits as the loader draws
+// them, the PNG's segments equal to the records' masks. The project stage classed the walls,
+// floors and ceilings (face_structure), the synthetic truth knows them: the two agree on most of
+// the pixels the panoramas see.
+TEST_F(ExportTest, PanopticSceneGraphsLoadAsOpenPsgReads) {
+  TempDir out;
+  ExportOptions o;
+  o.views = {"panoramas", "sample:2,size=128"};
+  o.formats = {"psg", "json"};
+  o.split = "train=0.6,val=0.2,test=0.2";
+  const ExportResult r = Export({Db()}, out.path(), o);
+  const auto check = testing::RunCommand(
+      "/usr/bin/python3 " + ShellQuote(std::string(SG3D_SOURCE_DIR) + "/tests/data/psg_check.py") +
+      " " + ShellQuote(out.path()));
+  ASSERT_EQ(check.exit_code, 0) << check.out << check.err;
+  const int stuff = std::stoi(check.out.substr(check.out.rfind(' ') + 1));
+  EXPECT_GE(stuff, static_cast<int>(2 * r.views));  // each view sees a wall and a floor at least
+  EXPECT_TRUE(std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) {
+    return n.rfind("psg: ", 0) == 0 && n.find("test_image_ids holds the val and the test") !=
+                                           std::string::npos;
+  }));
+  {  // the check sees a segment whose area is not its pixels'
+    const std::string file = out.path() + "/psg/psg.json";
+    json j = json::parse(testing::ReadFile(file));
+    j["data"][0]["segments_info"][0]["area"] = j["data"][0]["segments_info"][0]["area"].get<int>() + 1;
+    testing::WriteFile(file, j.dump());
+    const auto bad = testing::RunCommand(
+        "/usr/bin/python3 " +
+        ShellQuote(std::string(SG3D_SOURCE_DIR) + "/tests/data/psg_check.py") + " " +
+        ShellQuote(out.path()));
+    EXPECT_NE(bad.exit_code, 0);
+  }
+  o.split = "train=0.5,holdout=0.5";
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("the psg format knows train, val and test"),
+            std::string::npos);
+
+  // Every structure class on both sides; per panorama pixel, the build's classes against the
+  // truth's, where the truth has one.
+  auto db = db::Database::Open(Db(), db::Database::Mode::kReadOnly);
+  EXPECT_EQ(testing::Int(*db, "SELECT count(DISTINCT class) FROM face_structure "
+                              "WHERE source = 'automatic'"),
+            3);
+  const std::string gt = dir_->path() + "/scan/gt.db";
+  auto truth = db::Database::Open(gt, db::Database::Mode::kReadOnly);
+  EXPECT_EQ(testing::Int(*truth, "SELECT count(DISTINCT class) FROM face_structure "
+                                 "WHERE source = 'ground_truth'"),
+            3);
+  query::SceneQuery built(*db), known(*truth);
+  int64_t agree = 0, total = 0;
+  for (const db::PanoramaRow& p : db::ReadPanoramas(*db)) {
+    const query::CameraSpec spec = built.StoredCamera(p.id);
+    std::vector<uint8_t> mine(static_cast<size_t>(spec.width) * spec.height, 0), theirs = mine;
+    auto paint = [](const std::vector<query::StuffRow>& rows, std::vector<uint8_t>* to) {
+      for (const query::StuffRow& s : rows) {
+        const std::vector<uint8_t> m = DecodeMask(s.mask);
+        const uint8_t c = static_cast<uint8_t>(*ParseStructureClass(s.cls));
+        for (size_t i = 0; i < m.size(); ++i) {
+          if (m[i]) (*to)[i] = c;
+        }
+      }
+    };
+    paint(built.Stuff(spec), &mine);
+    paint(known.Stuff(spec), &theirs);
+    for (size_t i = 0; i < mine.size(); ++i) {
+      if (theirs[i] == 0) continue;
+      ++total;
+      agree += mine[i] == theirs[i];
+    }
+  }
+  ASSERT_GT(total, 0);
+  EXPECT_GT(static_cast<double>(agree) / total, 0.9) << agree << " of " << total;
 }
 
 // The graph as NetworkX node-link JSON (sg3d export-graph): every node once with its layer and
@@ -911,7 +987,7 @@ TEST_F(ExportTest, AThrowAwayWriterRunsEndToEnd) {
   ExportOptions o;
   o.views = {"panoramas", "sample:1,size=96"};
   o.formats = {"json", "count"};
-  EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("unknown format 'count' (coco, sgg, json, sgg_coco, reltr, kins, cocoa)"),
+  EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("unknown format 'count' (coco, sgg, json, sgg_coco, reltr, kins, cocoa, psg)"),
             std::string::npos);
   const ExportResult r = Export({Db()}, out.path(), o, formats);
   EXPECT_EQ(counted->ended, 1u);

@@ -8,15 +8,17 @@
 //    pycocotools' frPyObjects;
 //  - cocoa: COCO-Amodal's (the amodalAPI's `Amodal` class): one annotation per image with its
 //    `regions` in depth order, each with `segmentation` (one polygon, the amodal mask's
-//    largest part), `area`, `order`, `occlude_rate`, `name`, `isStuff` 0 and, for an occluded
-//    region, `visible_mask` and `invisible_mask` (compressed RLE), and `depth_constraint`
-//    ("i-j,...": region i occludes region j, by order).
+//    largest part), `area`, `order`, `occlude_rate`, `name`, `isStuff` (0 for the objects, 1
+//    for the structure's classes behind them) and, for an occluded region, `visible_mask` and
+//    `invisible_mask` (compressed RLE), and `depth_constraint` ("i-j,...": region i occludes
+//    region j, by order).
 // A view's depth order comes from its "in front of" / "behind" relationships: an object's order
 // is one more than the number of objects in front of it, ties by object id.
 #include <algorithm>
 #include <filesystem>
 #include <map>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "export/writer.h"
 #include "util/file_whole.h"
@@ -111,11 +113,8 @@ class AmodalWriter : public ExportWriter {
     for (const std::string& split : begin_->splits) {
       if (!images_->has(split)) continue;
       WriteFileWhole((begin_->out / folder_ / (split + ".json")).string(), [&](std::ostream& o) {
-        o << "{\"images\":[";
-        (*images_)[split].CopyAsArray(o);
-        o << "],\"annotations\":[";
-        (*annotations_)[split].CopyAsArray(o);
-        o << "],\"categories\":" << begin_->categories.dump() << "}\n";
+        WriteCocoHead(o, &(*images_)[split], &(*annotations_)[split], begin_->categories);
+        o << "}\n";
       });
     }
     result->notes.push_back(folder_ + ": " + (begin_->out / folder_).string() + "/<split>.json, " +
@@ -196,20 +195,66 @@ class CocoaWriter : public AmodalWriter {
       regions.push_back(std::move(region));
     }
     std::string constraints;
+    auto constrain = [&](int front, int back) {
+      constraints += (constraints.empty() ? "" : ",") + std::to_string(front) + "-" +
+                     std::to_string(back);
+    };
     for (const ExportJson& r : *view.relationships) {
       if (r["predicate"] != "occludes") continue;
-      constraints += (constraints.empty() ? "" : ",") +
-                     std::to_string(order_of.at(r["subject"].get<int64_t>())) + "-" +
-                     std::to_string(order_of.at(r["object"].get<int64_t>()));
+      constrain(order_of.at(r["subject"].get<int64_t>()), order_of.at(r["object"].get<int64_t>()));
+    }
+    // The structure behind them (isStuff 1): each class's amodal mask, after every object in
+    // depth order (objects stand in front of the walls and floor they hide), occluded by the
+    // objects whose visible pixels cover part of it.
+    std::vector<int> seen_order;  // per pixel, the order of the object seen there (0: none)
+    if (!view.stuff->empty()) {
+      for (size_t k : by_order) {
+        const std::vector<uint8_t> m = DecodeMask(ParseRle((*view.objects)[k]["segmentation"]));
+        seen_order.resize(m.size(), 0);
+        for (size_t p = 0; p < m.size(); ++p) {
+          if (m[p]) seen_order[p] = order[k];
+        }
+      }
+    }
+    int next_order = static_cast<int>(by_order.size());
+    for (const ExportJson& st : *view.stuff) {
+      const Rle amodal = ParseRle(st["amodal_segmentation"]);
+      const int64_t amodal_area = st["amodal_area"].get<int64_t>();
+      ExportJson polygons = Polygons(amodal);
+      ExportJson region = {
+          {"segmentation", polygons.empty() ? ExportJson::array() : polygons[0]},
+          {"area", amodal_area},
+          {"order", ++next_order},
+          {"occlude_rate",
+           amodal_area > 0 ? 1.0 - static_cast<double>(st["area"].get<int64_t>()) / amodal_area
+                           : 0.0},
+          {"name", st["class"]},
+          {"isStuff", 1}};
+      if (st["area"].get<int64_t>() < amodal_area) {
+        std::vector<uint8_t> hidden = DecodeMask(amodal);
+        const std::vector<uint8_t> seen = DecodeMask(ParseRle(st["segmentation"]));
+        for (size_t p = 0; p < hidden.size(); ++p) hidden[p] = hidden[p] && !seen[p];
+        region["visible_mask"] = st["segmentation"];
+        region["invisible_mask"] = {
+            {"size", st["segmentation"]["size"]},
+            {"counts", RleToString(EncodeMask(hidden.data(), amodal.height, amodal.width))}};
+        std::set<int> in_front;
+        for (size_t p = 0; p < seen_order.size(); ++p) {
+          if (hidden[p] && seen_order[p]) in_front.insert(seen_order[p]);
+        }
+        for (int k : in_front) constrain(k, next_order);
+      }
+      regions.push_back(std::move(region));
     }
     out.Add({{"id", (*view.image)["id"]},
              {"image_id", (*view.image)["id"]},
              {"regions", std::move(regions)},
              {"depth_constraint", constraints},
-             {"size", by_order.size()}});
+             {"size", next_order}});
   }
   std::string Note() const override {
-    return "COCO-Amodal's regions (one annotation per image, regions in depth order)";
+    return "COCO-Amodal's regions (one annotation per image, regions in depth order, the "
+           "structure's stuff after the objects)";
   }
 };
 

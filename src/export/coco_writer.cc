@@ -21,17 +21,12 @@ class CocoWriter : public ExportWriter {
     (*images_)[view.split].Add(*view.image);
   }
   void End(ExportResult*) override {
-    // {"info", "licenses", "images", "annotations", "categories", "predicates"}, in that order.
-    const ExportJson info = {{"description", "sg3d export"}, {"version", "1.0"}};
+    // COCO's keys, then "predicates".
     for (const std::string& split : begin_->splits) {
       const auto path = begin_->out / "coco" / ("instances_" + split + ".json");
       WriteFileWhole(path.string(), [&](std::ostream& o) {
-        o << "{\"info\":" << info.dump() << ",\"licenses\":[],\"images\":[";
-        (*images_)[split].CopyAsArray(o);
-        o << "],\"annotations\":[";
-        (*annotations_)[split].CopyAsArray(o);
-        o << "],\"categories\":" << begin_->categories.dump()
-          << ",\"predicates\":" << ExportJson(ExportPredicates()).dump() << "}\n";
+        WriteCocoHead(o, &(*images_)[split], &(*annotations_)[split], begin_->categories);
+        o << ",\"predicates\":" << ExportJson(ExportPredicates()).dump() << "}\n";
       });
     }
   }

@@ -51,8 +51,14 @@ const std::vector<ExportFormat>& DefaultExportFormats() {
       {"kins",
        "KINS-2020's amodal annotations (a_segm / i_segm polygons), one file per split (kins/)",
        &MakeKinsWriter, nullptr, false},
-      {"cocoa", "COCO-Amodal's regions in depth order, one file per split (cocoa/)",
-       &MakeCocoaWriter, nullptr, false},
+      {"cocoa",
+       "COCO-Amodal's regions in depth order, the structure's stuff regions behind them, one "
+       "file per split (cocoa/)",
+       &MakeCocoaWriter, nullptr, false, true},
+      {"psg",
+       "OpenPSG's panoptic scene graphs: psg.json and a panoptic PNG per view, things from the "
+       "objects, stuff (wall, floor, ceiling) from the mesh (psg/)",
+       &MakePsgWriter, [](const ExportOptions& o) { CheckLoaderSplits(o, "psg"); }, false},
   };
   return formats;
 }
@@ -262,6 +268,7 @@ void SplitWarnings(const ExportOptions& o,
 
 struct Labels {
   Json objects = Json::array(), relationships = Json::array();
+  Json stuff = Json::array();  // the structure the view sees: {class, segmentation, area, bbox}
   std::vector<int> labels, attributes;  // per object, as ExportView holds them
 };
 
@@ -271,7 +278,7 @@ Json BoxJson(int x, int y, int w, int h) { return Json::array({x, y, w, h}); }
 // options) and the relationships between them.
 Labels LabelView(query::SceneQuery& q, const query::CameraSpec& spec, const BuildingInputs& b,
                  const ExportOptions& o, const std::vector<std::string>& materials,
-                 int64_t image_id, int64_t* next_annotation) {
+                 bool amodal_stuff, int64_t image_id, int64_t* next_annotation) {
   Labels labels;
   std::set<int64_t> kept;
   for (const query::VisibilityRow& row : q.Visibility(spec)) {
@@ -308,6 +315,19 @@ Labels LabelView(query::SceneQuery& q, const query::CameraSpec& spec, const Buil
          {"room_category", info.room_category.empty() ? Json() : Json(info.room_category)}});
     labels.labels.push_back(b.LabelOf(row.object_id));
     labels.attributes.push_back(b.AttributeOf(row.object_id, materials));
+  }
+  for (const query::StuffRow& st : q.Stuff(spec, amodal_stuff)) {
+    Json stuff = {
+        {"class", st.cls},
+        {"segmentation", {{"size", {spec.height, spec.width}}, {"counts", RleToString(st.mask)}}},
+        {"area", st.pixels},
+        {"bbox", BoxJson(st.bbox_x, st.bbox_y, st.bbox_w, st.bbox_h)}};
+    if (amodal_stuff) {
+      stuff["amodal_segmentation"] = {{"size", {spec.height, spec.width}},
+                                      {"counts", RleToString(st.amodal_mask)}};
+      stuff["amodal_area"] = st.amodal_pixels;
+    }
+    labels.stuff.push_back(std::move(stuff));
   }
   auto relate = [&](int64_t s, const std::string& p, int64_t ob, Json extra = Json::object()) {
     Json r = {{"subject", s}, {"predicate", p}, {"object", ob}};
@@ -450,14 +470,21 @@ struct Run {
   ExportResult result;
   int64_t next_image = 1, next_annotation = 1;
   std::set<std::string> units;  // the rooms or buildings the splits were drawn for
+  bool amodal_stuff = false;     // a chosen format needs the stuff's amodal masks
 
   // Hands a view to every writer and counts it.
   void Emit(const std::string& split, const std::string& file, const Json& image,
-            const Json& objects, const Json& relationships, std::vector<int> labels,
-            std::vector<int> attributes, bool resumed) {
-    const ExportView view{
-        split,  file, &image, &objects, &relationships, std::move(labels), std::move(attributes),
-        resumed};
+            const Json& objects, const Json& relationships, const Json& stuff,
+            std::vector<int> labels, std::vector<int> attributes, bool resumed) {
+    const ExportView view{split,
+                          file,
+                          &image,
+                          &objects,
+                          &relationships,
+                          &stuff,
+                          std::move(labels),
+                          std::move(attributes),
+                          resumed};
     for (auto& w : writers) w->View(view);
     for (const Json& r : relationships) ++result.per_predicate[r["predicate"].get<std::string>()];
     result.relationships += relationships.size();
@@ -478,8 +505,10 @@ struct Run {
       labels.push_back(b.LabelOf(id));
       attributes.push_back(b.AttributeOf(id, begin.materials));
     }
-    Emit(split, file, j["image"], j["objects"], j["relationships"], std::move(labels),
-         std::move(attributes), true);
+    // A record an sg3d before the stuff labels wrote has none.
+    static const Json kNone = Json::array();
+    Emit(split, file, j["image"], j["objects"], j["relationships"],
+         j.contains("stuff") ? j["stuff"] : kNone, std::move(labels), std::move(attributes), true);
   }
 
   int64_t NextImageId() {
@@ -566,10 +595,11 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
       }
       pixels.Write(v, out / "images" / (file + ".jpg"), options.jpeg_quality);
       const int64_t image_id = NextImageId();
-      Labels labels = LabelView(q, v.spec, b, options, begin.materials, image_id, &next_annotation);
+      Labels labels = LabelView(q, v.spec, b, options, begin.materials, amodal_stuff, image_id,
+                                &next_annotation);
       const Json image = ImageRecord(image_id, file, v.spec, b.name, pano, v, room, split);
-      Emit(split, file, image, labels.objects, labels.relationships, std::move(labels.labels),
-           std::move(labels.attributes), false);
+      Emit(split, file, image, labels.objects, labels.relationships, labels.stuff,
+           std::move(labels.labels), std::move(labels.attributes), false);
       progress.Add();
     }
   };
@@ -660,6 +690,8 @@ ExportResult Export(const std::vector<std::string>& databases, const std::string
   // A failed export leaves nothing of itself (a resumed one keeps what it had: that is what
   // --resume continues from).
   Run run{options, out, begin, writers, {}};
+  run.amodal_stuff = std::any_of(chosen.begin(), chosen.end(),
+                                 [](const ExportFormat* f) { return f->amodal_stuff; });
   try {
     const SpoolFolder spool(out / ".spool");
     begin.spool = spool.dir;

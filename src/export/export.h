@@ -73,6 +73,9 @@ struct ExportFormat {
   std::function<std::unique_ptr<ExportWriter>()> make;
   std::function<void(const ExportOptions&)> check;
   bool resumable = false;  // its per-view files are what --resume reads back (json)
+  // It needs the stuff's amodal masks (one more cast per view): the views' stuff records then
+  // carry amodal_segmentation and amodal_area.
+  bool amodal_stuff = false;
 };
 
 // The formats sg3d writes: coco, sgg, json, sgg_coco, reltr. Tests may add their own to a copy.

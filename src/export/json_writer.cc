@@ -1,5 +1,5 @@
 // One JSON per view (docs/EXPORT.md): json/<file>.json holds the view's image record, objects
-// and relationships; --resume reads these records back.
+// relationships and the structure it sees (stuff); --resume reads these records back.
 #include <filesystem>
 
 #include "export/writer.h"
@@ -16,8 +16,10 @@ class JsonWriter : public ExportWriter {
   }
   void View(const ExportView& view) override {
     if (view.resumed) return;  // its record is what it was taken from
-    const ExportJson j = {
-        {"image", *view.image}, {"objects", *view.objects}, {"relationships", *view.relationships}};
+    const ExportJson j = {{"image", *view.image},
+                          {"objects", *view.objects},
+                          {"relationships", *view.relationships},
+                          {"stuff", *view.stuff}};
     WriteFileWhole((dir_ / (view.file + ".json")).string(), j.dump(1) + "\n");
   }
   void End(ExportResult*) override {}

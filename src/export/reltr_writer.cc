@@ -49,16 +49,13 @@ class RelTrWriter : public ExportWriter {
     (*images_)[view.split].Add(*view.image);
   }
   void End(ExportResult* result) override {
-    const ExportJson info = {{"description", "sg3d export"}, {"version", "1.0"}};
     for (const char* split : kRelTrSplits) {
       const bool has = images_->has(split);
       WriteFileWhole((begin_->out / "reltr" / (std::string(split) + ".json")).string(),
                      [&](std::ostream& o) {
-                       o << "{\"info\":" << info.dump() << ",\"licenses\":[],\"images\":[";
-                       if (has) (*images_)[split].CopyAsArray(o);
-                       o << "],\"annotations\":[";
-                       if (has) (*annotations_)[split].CopyAsArray(o);
-                       o << "],\"categories\":" << begin_->categories.dump() << "}\n";
+                       WriteCocoHead(o, has ? &(*images_)[split] : nullptr,
+                                     has ? &(*annotations_)[split] : nullptr, begin_->categories);
+                       o << "}\n";
                      });
     }
     WriteFileWhole((begin_->out / "reltr" / "rel.json").string(), [&](std::ostream& o) {

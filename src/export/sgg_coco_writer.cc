@@ -50,19 +50,14 @@ class SggCocoWriter : public ExportWriter {
     if (ec) fs::copy_file(begin_->out / "images" / (view.file + ".jpg"), link);
   }
   void End(ExportResult* result) override {
-    const ExportJson info = {{"description", "sg3d export"}, {"version", "1.0"}};
     ExportJson rel_categories = ExportJson::array();
     for (size_t k = 0; k < ExportPredicates().size(); ++k) {
       rel_categories.push_back({{"id", k + 1}, {"name", ExportPredicates()[k]}});
     }
     for (const std::string& split : begin_->splits) {
       WriteFileWhole((Dir(split) / "_annotations.coco.json").string(), [&](std::ostream& o) {
-        o << "{\"info\":" << info.dump() << ",\"licenses\":[],\"images\":[";
-        (*images_)[split].CopyAsArray(o);
-        o << "],\"annotations\":[";
-        (*annotations_)[split].CopyAsArray(o);
-        o << "],\"categories\":" << begin_->categories.dump()
-          << ",\"rel_categories\":" << rel_categories.dump() << ",\"rel_annotations\":[";
+        WriteCocoHead(o, &(*images_)[split], &(*annotations_)[split], begin_->categories);
+        o << ",\"rel_categories\":" << rel_categories.dump() << ",\"rel_annotations\":[";
         (*relations_)[split].CopyAsArray(o);
         o << "]}\n";
       });

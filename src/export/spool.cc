@@ -28,6 +28,16 @@ void Spool::CopyAsArray(std::ostream& to) {
   }
 }
 
+void WriteCocoHead(std::ostream& o, Spool* images, Spool* annotations,
+                   const ExportJson& categories) {
+  static const ExportJson info = {{"description", "sg3d export"}, {"version", "1.0"}};
+  o << "{\"info\":" << info.dump() << ",\"licenses\":[],\"images\":[";
+  if (images) images->CopyAsArray(o);
+  o << "],\"annotations\":[";
+  if (annotations) annotations->CopyAsArray(o);
+  o << "],\"categories\":" << categories.dump();
+}
+
 Spool& Spools::operator[](const std::string& split) {
   auto& s = spools_[split];
   if (!s) s = std::make_unique<Spool>(dir_ / (kind_ + "_" + split + ".jsonl"));

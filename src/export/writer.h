@@ -34,6 +34,9 @@ struct ExportView {
   const ExportJson* image = nullptr;          // the COCO image record
   const ExportJson* objects = nullptr;        // its annotations (COCO fields, amodal, object id)
   const ExportJson* relationships = nullptr;  // {subject, predicate, object[, fraction]}
+  // The structure the view sees, per class: {class (wall, floor, ceiling, door, window),
+  // segmentation (COCO RLE), area, bbox}; disjoint from the objects' visible masks.
+  const ExportJson* stuff = nullptr;
   // Per annotation, in the same order: the object's 1-based class index and 1-based material
   // (0: none), as the scene-graph files number them.
   std::vector<int> labels, attributes;
@@ -58,6 +61,7 @@ std::unique_ptr<ExportWriter> MakeSggCocoWriter();  // sgg_coco_writer.cc
 std::unique_ptr<ExportWriter> MakeRelTrWriter();    // reltr_writer.cc
 std::unique_ptr<ExportWriter> MakeKinsWriter();     // amodal_writer.cc
 std::unique_ptr<ExportWriter> MakeCocoaWriter();    // amodal_writer.cc
+std::unique_ptr<ExportWriter> MakePsgWriter();      // psg_writer.cc
 void CheckSggOptions(const ExportOptions& options);
 // Fails unless every --split name is train, val or test: the loaders of `format` know no other.
 void CheckLoaderSplits(const ExportOptions& options, const char* format);
@@ -84,6 +88,12 @@ class Spool {
   std::string line_;
   size_t count_ = 0;
 };
+
+// The head every COCO-based file shares, {"info", "licenses", "images", "annotations",
+// "categories", in that order: the spools' records (null: none) and `categories`. The caller
+// writes its own keys after it, then the closing brace.
+void WriteCocoHead(std::ostream& o, Spool* images, Spool* annotations,
+                   const ExportJson& categories);
 
 // The spools of one kind of record, one per split.
 class Spools {

@@ -10,7 +10,9 @@
 #    regions in order 1..n, each with one polygon, occlude_rate the occluded fraction, and for an
 #    occluded region visible_mask equal to the COCO mask and invisible_mask exactly amodal minus
 #    visible; depth_constraint one "i-j" per occludes relationship; an object in front of another
-#    never comes after it.
+#    never comes after it; the structure's stuff regions (isStuff 1) after the objects, one per
+#    class of the view's record, hidden part = amodal − visible, each occluded by the objects
+#    whose visible pixels cover its hidden part.
 # Usage: amodal_check.py EXPORT_DIR SPLIT...; prints "ok" and the median IoUs, or fails.
 import json, os, sys
 import numpy as np
@@ -53,6 +55,7 @@ def check_polygons(polys, h, w, what):
 
 
 ious = []
+stuff_regions = 0
 for split in splits:
     coco = json.load(open(os.path.join(out, "coco", f"instances_{split}.json")))
     images = {i["id"]: i for i in coco["images"]}
@@ -88,10 +91,30 @@ for split in splits:
         im, rec = images[ann["image_id"]], records[ann["image_id"]]
         h, w = im["height"], im["width"]
         by_object = {o["object_id"]: o for o in rec["objects"]}
-        regions = ann["regions"]
-        assert [r["order"] for r in regions] == list(range(1, len(regions) + 1))
-        assert ann["size"] == len(regions) == len(rec["objects"])
+        regions = [r for r in ann["regions"] if not r["isStuff"]]
+        stuff = [r for r in ann["regions"] if r["isStuff"]]
+        assert [r["order"] for r in ann["regions"]] == list(range(1, len(ann["regions"]) + 1))
+        assert ann["size"] == len(ann["regions"]) and len(regions) == len(rec["objects"])
+        assert ann["regions"][:len(regions)] == regions, "stuff before an object"
         order = {r["object_id"]: r["order"] for r in regions}
+        # Stuff: one region per class the record has, its amodal mask a superset of the visible
+        # one, the hidden part exactly amodal minus visible, occluded by the objects covering it.
+        assert [r["name"] for r in stuff] == [s["class"] for s in rec["stuff"]]
+        stuff_pairs = []
+        stuff_regions += len(stuff)
+        for r, s in zip(stuff, rec["stuff"]):
+            amodal, visible = decode_mask(s["amodal_segmentation"]), decode_mask(s["segmentation"])
+            assert (visible & ~amodal).sum() == 0 and r["area"] == s["amodal_area"] == amodal.sum()
+            assert abs(r["occlude_rate"] - (1 - s["area"] / s["amodal_area"])) < 1e-9
+            check_polygons([r["segmentation"]], h, w, f"cocoa stuff {ann['image_id']}")
+            if s["area"] < s["amodal_area"]:
+                hidden = decode_mask(r["invisible_mask"])
+                assert (hidden == (amodal & ~visible)).all() and r["visible_mask"] == s["segmentation"]
+                for o in regions:
+                    if (decode_mask(by_object[o["object_id"]]["segmentation"]) & hidden).any():
+                        stuff_pairs.append(f"{o['order']}-{r['order']}")
+            else:
+                assert "invisible_mask" not in r
         for r in regions:
             t = by_object[r["object_id"]]
             check_polygons([r["segmentation"]], h, w, f"cocoa {ann['image_id']}")
@@ -105,7 +128,7 @@ for split in splits:
                 assert (decode_mask(r["invisible_mask"]) == (amodal & ~visible)).all()
         pairs = [f"{order[x['subject']]}-{order[x['object']]}" for x in rec["relationships"]
                  if x["predicate"] == "occludes"]
-        assert ann["depth_constraint"] == ",".join(pairs), ann["depth_constraint"]
+        assert ann["depth_constraint"] == ",".join(pairs + stuff_pairs), ann["depth_constraint"]
         for x in rec["relationships"]:
             if x["predicate"] == "in front of":
                 assert order[x["subject"]] < order[x["object"]]
@@ -113,6 +136,7 @@ for split in splits:
                 assert order[x["subject"]] > order[x["object"]]
 
 assert ious, "no mask of 50 pixels to compare"
+assert stuff_regions, "no stuff region"
 assert np.median(ious) > 0.95, f"polygons far from the masks: median IoU {np.median(ious):.3f}"
 print("ok")
 print(f"median IoU {np.median(ious):.3f} over {len(ious)} masks", file=sys.stderr)
