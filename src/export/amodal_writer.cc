@@ -29,12 +29,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Contours are traced on the mask enlarged kScale times (nearest), so that the polygon runs
-// 1 / (2 kScale) px inside the boundary pixels' outer edges rather than through their centres:
+// Contours are traced on the mask enlarged `scale` times (nearest), so that the polygon runs
+// 1 / (2 scale) px inside the boundary pixels' outer edges rather than through their centres:
 // rasterised by pycocotools, the polygons give the masks back with IoU 0.999 (median on a demo
 // export of 320 px views, the worst 0.92; through the centres 0.95, and far less on small
-// objects).
-constexpr int kScale = 4;
+// objects). Half a pixel matters less the larger the mask: 4 up to 256 px, 2 up to 512, then 1
+// (a wall's mask enlarged 4 times took 11 ms a view).
+int ScaleFor(int w, int h) {
+  const int side = std::max(w, h);
+  return side <= 256 ? 4 : side <= 512 ? 2 : 1;
+}
 
 Rle ParseRle(const ExportJson& segmentation) {
   return RleFromString(segmentation["counts"].get<std::string>(),
@@ -54,8 +58,9 @@ ExportJson Polygons(const Rle& rle) {
   // The box with a pixel of margin, so that contours close inside it.
   cv::Mat roi = cv::Mat::zeros(h + 2, w + 2, CV_8U);
   mask(cv::Rect(x, y, w, h)).copyTo(roi(cv::Rect(1, 1, w, h)));
+  const int scale = ScaleFor(w, h);
   cv::Mat big;
-  cv::resize(roi, big, cv::Size(), kScale, kScale, cv::INTER_NEAREST);
+  cv::resize(roi, big, cv::Size(), scale, scale, cv::INTER_NEAREST);
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(big, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
   std::vector<std::pair<double, size_t>> by_area;
@@ -66,8 +71,8 @@ ExportJson Polygons(const Rle& rle) {
   for (const auto& [area, k] : by_area) {
     ExportJson poly = ExportJson::array();
     for (const cv::Point& p : contours[k]) {
-      poly.push_back(x - 1 + (p.x + 0.5) / kScale);
-      poly.push_back(y - 1 + (p.y + 0.5) / kScale);
+      poly.push_back(x - 1 + (p.x + 0.5) / scale);
+      poly.push_back(y - 1 + (p.y + 0.5) / scale);
     }
     out.push_back(std::move(poly));
   }
