@@ -684,26 +684,35 @@ TEST_F(ExportTest, ResumeRedoesOnlyWhatIsMissing) {
   TempDir out;
   ExportOptions o;
   o.views = {"sample:2,size=96"};
-  o.formats = {"coco", "json", "sgg"};
+  o.formats = {"coco", "json", "sgg", "cocoa"};
   o.split = "train=0.5,val=0.5";
   const ExportResult first = Export({Db()}, out.path(), o);
   const std::string coco = testing::ReadFile(out / "coco/instances_train.json");
+  const std::string cocoa = testing::ReadFile(out / "cocoa/train.json");
   std::vector<fs::path> records;
   for (const auto& e : fs::directory_iterator(out / "json")) records.push_back(e.path());
   std::sort(records.begin(), records.end());
-  ASSERT_GE(records.size(), 3u);
+  ASSERT_GE(records.size(), 4u);
   fs::remove(records[0]);  // a view whose record is gone
   const std::string stem = records[1].stem().string();
   const std::string jpg = out / ("images/" + stem + ".jpg");
   const std::string bytes = testing::ReadFile(jpg);
   testing::WriteFile(jpg, bytes.substr(0, bytes.size() / 2));  // an image cut short
+  for (size_t k : {2, 3}) {  // records whose stuff was edited: no class we know, no amodal mask
+    json j = json::parse(testing::ReadFile(records[k].string()));
+    ASSERT_FALSE(j["stuff"].empty());
+    if (k == 2) j["stuff"][0]["class"] = "roof";
+    if (k == 3) j["stuff"][0].erase("amodal_segmentation");
+    testing::WriteFile(records[k].string(), j.dump());
+  }
   EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("not empty"), std::string::npos);
   o.resume = true;
   const ExportResult again = Export({Db()}, out.path(), o);
   EXPECT_EQ(again.views, first.views);
-  EXPECT_EQ(again.resumed, first.views - 2);
+  EXPECT_EQ(again.resumed, first.views - 4);
   EXPECT_EQ(again.relationships, first.relationships);
   EXPECT_EQ(testing::ReadFile(out / "coco/instances_train.json"), coco);
+  EXPECT_EQ(testing::ReadFile(out / "cocoa/train.json"), cocoa);
   EXPECT_EQ(testing::ReadFile(jpg).size(), bytes.size());
   o.split = "train=0.4,val=0.6";  // other options: refused
   EXPECT_NE(ErrorOf([&] { Export({Db()}, out.path(), o); }).find("--resume needs the same"),

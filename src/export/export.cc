@@ -384,7 +384,8 @@ Json ImageRecord(int64_t id, const std::string& file, const query::CameraSpec& s
 }
 
 // --resume: the view's record and whole image from an earlier run, if both are there.
-std::optional<Json> EarlierRecord(const fs::path& out, const std::string& file) {
+std::optional<Json> EarlierRecord(const fs::path& out, const std::string& file,
+                                  bool amodal_stuff) {
   const fs::path record = out / "json" / (file + ".json");
   if (!fs::exists(record) || !JpegComplete(out / "images" / (file + ".jpg"))) return std::nullopt;
   std::ifstream in(record);
@@ -392,6 +393,29 @@ std::optional<Json> EarlierRecord(const fs::path& out, const std::string& file) 
   if (!j.is_object() || !j.contains("image") || !j.contains("objects") ||
       !j.contains("relationships")) {
     return std::nullopt;
+  }
+  // Its stuff as LabelView writes it, or the view is made again (a record cut or edited by hand
+  // must not reach the writers, which index these fields).
+  if (j.contains("stuff")) {
+    auto mask = [](const Json& m) {
+      return m.is_object() && m.contains("counts") && m["counts"].is_string() &&
+             m.contains("size") && m["size"].is_array() && m["size"].size() == 2 &&
+             m["size"][0].is_number_integer() && m["size"][1].is_number_integer();
+    };
+    if (!j["stuff"].is_array()) return std::nullopt;
+    for (const Json& st : j["stuff"]) {
+      if (!st.is_object() || !st.contains("class") || !st["class"].is_string() ||
+          !ParseStructureClass(st["class"].get<std::string>()) || !st.contains("segmentation") ||
+          !mask(st["segmentation"]) || !st.contains("area") || !st["area"].is_number_integer() ||
+          !st.contains("bbox") || !st["bbox"].is_array() || st["bbox"].size() != 4) {
+        return std::nullopt;
+      }
+      if (amodal_stuff && (!st.contains("amodal_segmentation") ||
+                           !mask(st["amodal_segmentation"]) || !st.contains("amodal_area") ||
+                           !st["amodal_area"].is_number_integer())) {
+        return std::nullopt;
+      }
+    }
   }
   return j;
 }
@@ -587,7 +611,7 @@ void Run::Building(const std::string& path, const ViewSpecs& specs,
     for (const ViewSource& v : views) {
       const std::string file = FileSafe(b.name) + "__" + FileSafe(pano.name) + "__" + v.name;
       if (options.resume) {
-        if (const std::optional<Json> j = EarlierRecord(out, file)) {
+        if (const std::optional<Json> j = EarlierRecord(out, file, amodal_stuff)) {
           Resume(*j, split, file, b);
           progress.Add();
           continue;
