@@ -320,10 +320,14 @@ TEST(Concurrency, TwoCreatorsOfOneDatabaseBothSucceed) {
   for (int trial = 0; trial < 6; ++trial) {
     const std::string db = dir / ("race" + std::to_string(trial) + ".db");
     const std::string one = std::string(SG3D_BINARY) + " ingest " + dir / "scan" + " --db " + db;
-    const auto r = testing::RunCommand(one + " > /dev/null 2>&1 & a=$!; " + one +
+    // The first's error lines go to a file, the second's to this test's stderr: a failure
+    // shows both.
+    const std::string first_err = db + ".first.err";
+    const auto r = testing::RunCommand(one + " > /dev/null 2> " + first_err + " & a=$!; " + one +
                                        " > /dev/null & b=$!; wait $a; ra=$?; wait $b; rb=$?;"
                                        " echo rc=$ra,$rb");
-    EXPECT_NE(r.out.find("rc=0,0"), std::string::npos) << r.out << r.err;
+    EXPECT_NE(r.out.find("rc=0,0"), std::string::npos)
+        << r.out << "first: " << testing::ReadFile(first_err) << "second: " << r.err;
     EXPECT_EQ(r.out.find("error"), std::string::npos) << r.out;
   }
 }

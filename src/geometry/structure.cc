@@ -193,7 +193,6 @@ std::vector<bool> WallPlanes(const Mesh& mesh, const std::vector<Eigen::Vector3d
     };
     std::unordered_map<uint64_t, uint32_t> tile_index;  // (plane bin, u, z) → tile
     std::vector<Tile> tiles;
-    std::vector<uint64_t> tile_keys;
     std::vector<int64_t> face_tile(members.size(), -1);
     auto key = [](int64_t bin, int64_t u, int64_t z) {
       return (static_cast<uint64_t>(bin) & 0x1fffff) << 42 |
@@ -214,10 +213,7 @@ std::vector<bool> WallPlanes(const Mesh& mesh, const std::vector<Eigen::Vector3d
       const int64_t z = static_cast<int64_t>(std::floor(c.z() / kTile));
       const uint64_t k = key(plane, u, z);
       auto [it, added] = tile_index.emplace(k, static_cast<uint32_t>(tiles.size()));
-      if (added) {
-        tiles.emplace_back();
-        tile_keys.push_back(k);
-      }
+      if (added) tiles.emplace_back();
       Tile& tile = tiles[it->second];
       for (int v = 0; v < 3; ++v) {
         const float vz = mesh.vertices[3 * mesh.faces[3 * f + v] + 2];
