@@ -104,6 +104,86 @@ std::array<int, 3> InstanceRgb(int64_t id) {
   return {static_cast<int>(c[2]), static_cast<int>(c[1]), static_cast<int>(c[0])};
 }
 
+namespace {
+
+// The outline of what `draw` paints on a raster of `cell` metres over [lo, hi] (a cell of margin),
+// as rings in world metres: OpenCV's contours with their holes, simplified to a cell. The raster
+// is at most 4096 cells a side (the cell grows for a larger room).
+template <typename Draw>
+std::vector<std::vector<Eigen::Vector2d>> Outline(Eigen::Vector2d lo, Eigen::Vector2d hi,
+                                                  double cell, Draw draw) {
+  constexpr int kMaxSide = 4096;
+  cell = std::max(cell, (hi - lo).maxCoeff() / (kMaxSide - 4));
+  lo -= Eigen::Vector2d::Constant(2 * cell);
+  const int w = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell)) + 3;
+  const int h = static_cast<int>(std::ceil((hi.y() - lo.y()) / cell)) + 3;
+  cv::Mat raster = cv::Mat::zeros(h, w, CV_8U);
+  // Pixel coordinates with 4 fractional bits, as OpenCV's drawing functions take them.
+  auto px = [&](const Eigen::Vector2d& p) {
+    return cv::Point(static_cast<int>(std::lround((p.x() - lo.x()) / cell * 16)),
+                     static_cast<int>(std::lround((p.y() - lo.y()) / cell * 16)));
+  };
+  draw(raster, px, cell);
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+  cv::findContours(raster, contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
+  std::vector<std::vector<Eigen::Vector2d>> rings;
+  for (const auto& c : contours) {
+    std::vector<cv::Point> simple;
+    cv::approxPolyDP(c, simple, 1.0, true);
+    if (simple.size() < 3) continue;
+    std::vector<Eigen::Vector2d> ring;
+    for (const cv::Point& q : simple) {
+      ring.emplace_back(lo.x() + (q.x + 0.5) * cell, lo.y() + (q.y + 0.5) * cell);
+    }
+    rings.push_back(std::move(ring));
+  }
+  return rings;
+}
+
+void Extent(const std::vector<Eigen::Vector2d>& points, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
+  *lo = Eigen::Vector2d::Constant(INFINITY);
+  *hi = Eigen::Vector2d::Constant(-INFINITY);
+  for (const Eigen::Vector2d& p : points) *lo = lo->cwiseMin(p), *hi = hi->cwiseMax(p);
+}
+
+}  // namespace
+
+std::vector<std::vector<Eigen::Vector2d>> FloorOutline(const std::vector<Eigen::Vector2d>& triangles,
+                                                       double cell) {
+  if (triangles.size() < 3) return {};
+  Eigen::Vector2d lo, hi;
+  Extent(triangles, &lo, &hi);
+  return Outline(lo, hi, cell, [&](cv::Mat& raster, auto px, double) {
+    for (size_t k = 0; k + 2 < triangles.size(); k += 3) {
+      const cv::Point t[3] = {px(triangles[k]), px(triangles[k + 1]), px(triangles[k + 2])};
+      cv::fillConvexPoly(raster, t, 3, cv::Scalar(255), cv::LINE_8, 4);
+    }
+  });
+}
+
+std::vector<std::vector<Eigen::Vector2d>> WallOutline(const std::vector<Eigen::Vector2d>& triangles,
+                                                      double cell, double width) {
+  if (triangles.size() < 3) return {};
+  Eigen::Vector2d lo, hi;
+  Extent(triangles, &lo, &hi);
+  return Outline(lo, hi, cell, [&](cv::Mat& raster, auto px, double c) {
+    const int thickness = std::max(1, static_cast<int>(std::lround(width / c)));
+    for (size_t k = 0; k + 2 < triangles.size(); k += 3) {
+      int a = 0, b = 1;
+      double best = -1;
+      for (int i = 0; i < 3; ++i) {
+        for (int j = i + 1; j < 3; ++j) {
+          const double d = (triangles[k + i] - triangles[k + j]).squaredNorm();
+          if (d > best) best = d, a = i, b = j;
+        }
+      }
+      cv::line(raster, px(triangles[k + a]), px(triangles[k + b]), cv::Scalar(255), thickness,
+               cv::LINE_8, 4);
+    }
+  });
+}
+
 FloorPlan ReadFloorPlan(db::Database& db, int number) {
   db::Statement fl = db.Prepare(sql::kPlotFloor);
   fl.BindAll(number);

@@ -58,6 +58,17 @@ FloorPlan ReadFloorPlan(db::Database& db, int number);
 std::array<int, 3> CategoryRgb(const std::string& category);
 std::array<int, 3> InstanceRgb(int64_t id);
 
+// A room's floor (triangles, 3 points each, world metres) as the closed rings of its outline,
+// holes included (fill them even-odd), traced on a raster of `cell` metres and simplified to a
+// cell: what the web page draws instead of thousands of triangles (a 40-room plan's paths went
+// from 1.6 MB to a few tens of kB). Gaps narrower than a cell close.
+std::vector<std::vector<Eigen::Vector2d>> FloorOutline(const std::vector<Eigen::Vector2d>& triangles,
+                                                       double cell = 0.02);
+// The walls (vertical triangles, seen from above as the segment between their two farthest
+// points) as the rings of strokes `width` metres wide, on the same raster.
+std::vector<std::vector<Eigen::Vector2d>> WallOutline(const std::vector<Eigen::Vector2d>& triangles,
+                                                      double cell = 0.02, double width = 0.04);
+
 // Floor `number`: rooms filled by scene category and labelled, objects outlined (oriented
 // box) and labelled, cameras marked with their heading; north (+y) up. Writes a PNG.
 void PlotFloorPlan(db::Database& db, int number, const std::string& png,

@@ -121,48 +121,16 @@ Json Points(const std::vector<Eigen::Vector2d>& points) {
 }
 
 // SVG path data in world metres with y negated (so that north is up in SVG's y-down frame), to
-// the centimetre: the floor's triangles, closed.
-std::string FloorPath(const std::vector<Eigen::Vector2d>& triangles) {
+// the centimetre: closed rings (plot's FloorOutline, WallOutline), to be filled even-odd.
+std::string RingsPath(const std::vector<std::vector<Eigen::Vector2d>>& rings) {
   std::string d;
   char b[64];
-  for (size_t k = 0; k + 2 < triangles.size(); k += 3) {
-    for (int j = 0; j < 3; ++j) {
-      std::snprintf(b, sizeof b, "%c%.2f %.2f", j ? 'L' : 'M', triangles[k + j].x(),
-                    -triangles[k + j].y());
+  for (const auto& ring : rings) {
+    for (size_t j = 0; j < ring.size(); ++j) {
+      std::snprintf(b, sizeof b, "%c%.2f %.2f", j ? 'L' : 'M', ring[j].x(), -ring[j].y());
       d += b;
     }
     d += 'Z';
-  }
-  return d;
-}
-
-// The walls as line segments: a vertical triangle seen from above is the segment between its two
-// farthest points. Triangles stacked up one wall give the same segment, drawn once.
-std::string WallPath(const std::vector<Eigen::Vector2d>& triangles) {
-  std::set<std::array<long, 4>> segments;
-  for (size_t k = 0; k + 2 < triangles.size(); k += 3) {
-    int a = 0, b = 1;
-    double best = -1;
-    for (int i = 0; i < 3; ++i) {
-      for (int j = i + 1; j < 3; ++j) {
-        const double d = (triangles[k + i] - triangles[k + j]).squaredNorm();
-        if (d > best) best = d, a = i, b = j;
-      }
-    }
-    std::array<long, 4> s = {
-        std::lround(100 * triangles[k + a].x()), std::lround(-100 * triangles[k + a].y()),
-        std::lround(100 * triangles[k + b].x()), std::lround(-100 * triangles[k + b].y())};
-    if (std::make_pair(s[2], s[3]) < std::make_pair(s[0], s[1])) {
-      std::swap(s[0], s[2]), std::swap(s[1], s[3]);
-    }
-    if (s[0] != s[2] || s[1] != s[3]) segments.insert(s);
-  }
-  std::string d;
-  char buf[96];
-  for (const auto& s : segments) {
-    std::snprintf(buf, sizeof buf, "M%.2f %.2fL%.2f %.2f", s[0] / 100.0, s[1] / 100.0, s[2] / 100.0,
-                  s[3] / 100.0);
-    d += buf;
   }
   return d;
 }
@@ -330,8 +298,8 @@ Json Server::Impl::Plan(int number) {
                           {"category", r.category.empty() ? Json() : Json(r.category)},
                           {"confidence", r.confidence ? Json(*r.confidence) : Json()},
                           {"colour", rgb(CategoryRgb(r.category))},
-                          {"floor_path", FloorPath(r.floor)},
-                          {"wall_path", WallPath(r.walls)},
+                          {"floor_path", RingsPath(FloorOutline(r.floor))},
+                          {"wall_path", RingsPath(WallOutline(r.walls))},
                           {"label_at", r.label_at ? Point(*r.label_at) : Json()}});
   }
   j["objects"] = Json::array();

@@ -119,12 +119,13 @@ async function viewPlan(number) {
   const go = href => () => { hideTip(); location.hash = href; };
   for (const r of p.rooms) {
     svg.append(el('path', {class: 'room', d: r.floor_path, fill: r.colour, 'data-room': r.id,
+      'fill-rule': 'evenodd',
       onmousemove: ev => showTip(ev, `${r.name}: ${r.category || '?'}` +
         (r.confidence !== null ? ` (${r.confidence.toFixed(2)})` : '')),
       onmouseleave: hideTip, onclick: go('#/room/' + r.id)}));
   }
   for (const r of p.rooms) {
-    if (r.wall_path) svg.append(el('path', {class: 'wall', d: r.wall_path, 'stroke-width': 0.04}));
+    if (r.wall_path) svg.append(el('path', {class: 'wall', d: r.wall_path, 'fill-rule': 'evenodd'}));
   }
   for (const o of p.objects) {
     let pts = '';
@@ -207,9 +208,8 @@ async function viewPlan(number) {
   const key = (mark, text) => el('span', {class: 'key'}, mark, ' ' + text);
   const legend = el('div', {class: 'legend muted', id: 'plan-legend'},
     key(swatch(el('rect', {class: 'room', x: 0, y: 0, width: 1, height: 1, fill: '#9fd99a'})),
-        'a room\'s floor as scanned, a colour per room; white gaps are where the scan has no floor (holes, seams between fragments, floor it never saw)'),
-    key(swatch(el('line', {class: 'wall', x1: 0, y1: 0.5, x2: 1, y2: 0.5, 'stroke-width': 0.25})),
-        'walls'),
+        'a room\'s floor as scanned, a colour per room; white gaps are where the scan has no floor (holes, floor it never saw; seams under 2 cm close)'),
+    key(swatch(el('rect', {class: 'wall', x: 0, y: 0.38, width: 1, height: 0.25})), 'walls'),
     key(swatch(el('rect', {class: 'object', x: 0.1, y: 0.1, width: 0.8, height: 0.8,
                            fill: '#3a7bd5', stroke: '#3a7bd5', 'stroke-width': 0.12})),
         'an object\'s footprint (its oriented box), a colour per object; a label that would cover another is hidden, hover names it'),
