@@ -126,6 +126,25 @@ TEST(FaceSetIoU, AreaWeightedOverlap) {
 
 // Through the real binary on a synthetic scan: truth against itself scores 1 in both
 // modalities; a prediction with no instances scores 0; another scan is refused.
+// Structure classes by area, worked by hand: faces of area 1..5, truth wall wall floor – ceiling,
+// prediction wall floor floor wall –. Right: faces 0 and 2, 4 of the truth's 11 m². Wall: 1 m²
+// shared of 1 + 2 + 4; floor: 3 of 2 + 3; ceiling: 0 of 5.
+TEST(StructureEval, HandComputedAreasAndIoU) {
+  using S = StructureClass;
+  const StructureEval e =
+      EvaluateStructureLabels({S::kWall, S::kWall, S::kFloor, S::kNone, S::kCeiling},
+                              {S::kWall, S::kFloor, S::kFloor, S::kWall, S::kNone}, {1, 2, 3, 4, 5});
+  EXPECT_DOUBLE_EQ(e.truth_area, 11);
+  EXPECT_DOUBLE_EQ(e.right_area, 4);
+  ASSERT_EQ(e.iou.size(), 3u);
+  EXPECT_EQ(e.iou[0].first, "wall");
+  EXPECT_DOUBLE_EQ(e.iou[0].second, 1.0 / 7);
+  EXPECT_EQ(e.iou[1].first, "floor");
+  EXPECT_DOUBLE_EQ(e.iou[1].second, 0.6);
+  EXPECT_EQ(e.iou[2].first, "ceiling");
+  EXPECT_DOUBLE_EQ(e.iou[2].second, 0.0);
+}
+
 TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
   testing::TempDir dir;
   ASSERT_EQ(testing::RunSg3d("synth --out " + dir / "a" + " --seed 7 --rooms 2 --pano-width 256")
@@ -145,6 +164,8 @@ TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
   EXPECT_DOUBLE_EQ(j["counts"]["exact_cell_share"].get<double>(), 1.0);
   EXPECT_EQ(j["counts"]["matched"], j["counts"]["ground_truth"]);
   EXPECT_TRUE(j["poses"].is_null());  // nothing refined in a ground truth
+  EXPECT_DOUBLE_EQ(j["structure"]["right_share"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["structure"]["iou"]["wall"].get<double>(), 1.0);
   for (const char* k : {"AP", "AP50", "AP75", "AR", "per_class"}) {
     EXPECT_TRUE(j["panorama"].contains(k)) << k;
   }
@@ -165,6 +186,12 @@ TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
           .out);
   EXPECT_DOUBLE_EQ(nothing["mesh"]["AP"].get<double>(), 0.0);
   EXPECT_EQ(nothing["mesh"]["predictions"], 0);
+  // Its walls, floors and ceilings need no detection: classed from the mesh, nearly all right.
+  EXPECT_GT(nothing["structure"]["right_share"].get<double>(), 0.9) << nothing["structure"];
+  for (const char* c : {"wall", "floor", "ceiling"}) {
+    EXPECT_GT(nothing["structure"]["iou"][c].get<double>(), 0.8) << c;
+  }
+  EXPECT_TRUE(nlohmann::json::parse(empty.out)["structure"].is_null());  // ingest alone: none
   EXPECT_GT(nothing["mesh"]["ground_truth"].get<int>(), 0);
   // The same mesh under another scan.json (here renamed): a ground truth for it all the same.
   std::filesystem::copy(dir / "a", dir / "c", std::filesystem::copy_options::recursive);

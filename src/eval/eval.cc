@@ -298,6 +298,19 @@ void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth,
       EvaluateCounts(count_objects(go, gf, gid), count_objects(po, pf, pid), room_names, area);
 }
 
+std::optional<StructureEval> EvaluateStructure(db::Database& gt, db::Database& pred) {
+  const Mesh mesh = db::ReadMesh(pred);
+  const std::vector<StructureClass> g = db::ReadFaceStructure(gt, mesh.NumFaces());
+  const std::vector<StructureClass> p = db::ReadFaceStructure(pred, mesh.NumFaces());
+  auto none = [](const std::vector<StructureClass>& c) {
+    return std::all_of(c.begin(), c.end(), [](StructureClass x) { return x == StructureClass::kNone; });
+  };
+  if (none(g) || none(p)) return std::nullopt;
+  std::vector<double> area(mesh.NumFaces());
+  for (size_t f = 0; f < area.size(); ++f) area[f] = mesh.FaceArea(f);
+  return EvaluateStructureLabels(g, p, area);
+}
+
 std::optional<RoomEval> EvaluateRooms(db::Database& gt, db::Database& pred) {
   const Mesh mesh = db::ReadMesh(pred);
   std::vector<int32_t> gl, pl;
@@ -430,6 +443,28 @@ CountEval EvaluateCounts(const std::vector<CountObject>& gt, const std::vector<C
   return e;
 }
 
+StructureEval EvaluateStructureLabels(const std::vector<StructureClass>& gt,
+                                      const std::vector<StructureClass>& pred,
+                                      const std::vector<double>& area) {
+  SG3D_CHECK(gt.size() == pred.size() && gt.size() == area.size(), "structure labels differ in size");
+  StructureEval e;
+  double inter[kStructureClasses] = {0}, uni[kStructureClasses] = {0};
+  for (size_t f = 0; f < gt.size(); ++f) {
+    const int g = static_cast<int>(gt[f]), p = static_cast<int>(pred[f]);
+    if (g != 0) {
+      e.truth_area += area[f];
+      if (g == p) e.right_area += area[f];
+    }
+    if (g != 0 && g == p) inter[g] += area[f];
+    if (g != 0) uni[g] += area[f];
+    if (p != 0 && p != g) uni[p] += area[f];
+  }
+  for (int k = 1; k < kStructureClasses; ++k) {
+    if (uni[k] > 0) e.iou.emplace_back(StructureClassName(static_cast<StructureClass>(k)), inter[k] / uni[k]);
+  }
+  return e;
+}
+
 RoomEval EvaluateRoomLabels(const std::vector<int32_t>& gt, const std::vector<std::string>& gt_cat,
                             const std::vector<int32_t>& pred,
                             const std::vector<std::string>& pred_cat,
@@ -543,6 +578,7 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
   }
   report.rooms = EvaluateRooms(gt, pred);
   report.poses = EvaluatePoses(gt, pred);
+  report.structure = EvaluateStructure(gt, pred);
   return report;
 }
 
@@ -581,6 +617,16 @@ std::string EvalToJson(const EvalReport& r) {
                   {"refined_position_m", e.refined_m}};
   } else {
     j["poses"] = nullptr;
+  }
+  if (r.structure) {
+    const StructureEval& e = *r.structure;
+    nlohmann::ordered_json iou = nlohmann::ordered_json::object();
+    for (const auto& [cls, v] : e.iou) iou[cls] = v;
+    j["structure"] = {{"truth_area_m2", e.truth_area},
+                      {"right_share", e.truth_area > 0 ? e.right_area / e.truth_area : 0.0},
+                      {"iou", iou}};
+  } else {
+    j["structure"] = nullptr;
   }
   return j.dump(2);
 }
@@ -663,6 +709,20 @@ std::string EvalToText(const EvalReport& r) {
                   e.registered_deg, e.registered_m, e.refined_deg, e.refined_m, e.cameras,
                   e.improved);
     out << buf;
+  }
+  if (r.structure) {
+    const StructureEval& e = *r.structure;
+    std::snprintf(buf, sizeof buf, "structure %.3f of the true structure's area classed right",
+                  e.truth_area > 0 ? e.right_area / e.truth_area : 0.0);
+    out << buf << "; IoU";
+    for (const auto& [cls, v] : e.iou) {
+      std::snprintf(buf, sizeof buf, " %s %.3f", cls.c_str(), v);
+      out << buf;
+    }
+    std::snprintf(buf, sizeof buf, "   (%.1f m² true)\n", e.truth_area);
+    out << buf;
+  } else {
+    out << "structure (no structure classes on one side: run the project stage)\n";
   }
   return out.str();
 }

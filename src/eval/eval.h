@@ -10,6 +10,7 @@
 
 #include "db/database.h"
 #include "eval/coco_eval.h"
+#include "geometry/structure.h"
 #include "util/rle.h"
 
 namespace sg3d {
@@ -93,6 +94,18 @@ struct PoseEval {
   double registered_m = 0, refined_m = 0;      // median position error, metres
 };
 
+// The structure classes (face_structure: wall, floor, ceiling, door, window) against the
+// truth's, faces weighted by area (docs/EVALUATION.md): per class that either side has, IoU; and
+// the share of the truth's structure area the prediction gives the right class.
+struct StructureEval {
+  double truth_area = 0, right_area = 0;  // m²
+  std::vector<std::pair<std::string, double>> iou;  // by class, in StructureClass order
+};
+// Per-face classes of one mesh (kNone: none), faces weighted by `area`.
+StructureEval EvaluateStructureLabels(const std::vector<StructureClass>& gt,
+                                      const std::vector<StructureClass>& pred,
+                                      const std::vector<double>& area);
+
 struct EvalReport {
   std::string stage;           // the stage evaluated
   bool accepted_only = false;  // only objects people accepted (EvalOptions)
@@ -101,6 +114,7 @@ struct EvalReport {
   std::optional<CountEval> counts;  // with the mesh modality (stage project or ground_truth)
   std::optional<RoomEval> rooms;    // empty when either side has no rooms
   std::optional<PoseEval> poses;    // empty when no pose was refined
+  std::optional<StructureEval> structure;  // empty when either side has no structure classes
   // The truth's annotated classes (a dataset annotated with fewer than COCO's): predictions of
   // other classes are not scored. Empty: all.
   std::set<std::string> classes;
