@@ -112,8 +112,9 @@ int RunTruth(int argc, char** argv) {
   if (o.source.work_dir.empty()) o.source.work_dir = DefaultWorkDir(db_path);
   const TruthDatabaseResult r = WriteTruthDatabase(db_path, o, objects);
   PrintIngest(db_path, r.ingested);
-  std::printf("truth: %zu objects, %zu rooms, %zu instances on %zu cameras\n", r.truth.objects,
-              r.truth.rooms, r.truth.instances, r.truth.panoramas);
+  std::printf("truth: %zu objects, %zu rooms, %zu instances on %zu cameras, %zu structure faces\n",
+              r.truth.objects, r.truth.rooms, r.truth.instances, r.truth.panoramas,
+              r.truth.structure_faces);
   return 0;
 }
 

@@ -16,6 +16,7 @@
 #include "db/database.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
+#include "geometry/structure.h"
 #include "framing/image_io.h"
 #include "raycast/raycast_scene.h"
 #include "scan/mesh_io.h"
@@ -263,8 +264,10 @@ TEST(Stanford2d3ds, PoseDirectionIsCheckedAgainstTheCameraLocation) {
   scan = ReadSource(t / "area_1", o);
   EXPECT_TRUE(scan.panoramas[0].world_from_camera.rotation.toRotationMatrix().isApprox(r, 1e-12));
   EXPECT_NE(scan.notes.back().find("camera to world"), std::string::npos);
-  // Per-face truth from the materials: the chair is an object, both faces are office_1's.
-  EXPECT_EQ(testing::ReadFile(*scan.truth_objects_file), "chair_1_office_1\tchair\n-\n");
+  // Per-face truth from the materials: the chair is an object, the floor structure, both faces
+  // are office_1's.
+  EXPECT_EQ(testing::ReadFile(*scan.truth_objects_file),
+            "chair_1_office_1\tchair\nfloor_1_office_1\tfloor\n");
   EXPECT_EQ(testing::ReadFile(*scan.truth_rooms_file),
             "office_1\thome_office\noffice_1\thome_office\n");
   // Neither reading puts the camera at camera_location: refused, naming both distances.
@@ -323,6 +326,25 @@ TEST_P(LayoutRoundTrip, IngestsAsTheNativeScanDoes) {
   for (auto& [id, faces] : db::ReadRoomFaces(*gt)) truth_rooms.insert(faces);
   for (auto& [id, faces] : db::ReadRoomFaces(*l)) layout_rooms.insert(faces);
   EXPECT_EQ(truth_rooms, layout_rooms);
+  if (format != "2d3ds") return;
+  // 2D-3D-S labels its structure (wall, floor, ceiling, door, window): sg3d truth keeps it. The
+  // layout writer names a room's other faces by their normal, so where that agrees with how
+  // the synthetic building was built (floors facing up, ceilings down, walls upright) the
+  // classes are the same.
+  const Mesh mesh = db::ReadMesh(*l);
+  const auto built = db::ReadFaceStructure(*gt, mesh.NumFaces());
+  const auto labelled = db::ReadFaceStructure(*l, mesh.NumFaces());
+  size_t compared = 0;
+  for (size_t f = 0; f < mesh.NumFaces(); ++f) {
+    const double nz = mesh.FaceNormal(f).z();
+    const bool oriented = (built[f] == StructureClass::kFloor && nz > 0.9) ||
+                          (built[f] == StructureClass::kCeiling && nz < -0.9) ||
+                          (built[f] == StructureClass::kWall && std::abs(nz) < 0.1);
+    if (!oriented) continue;
+    ++compared;
+    EXPECT_EQ(labelled[f], built[f]) << "face " << f;
+  }
+  EXPECT_GT(compared, mesh.NumFaces() / 4);
 }
 
 // sg3d convert: the dataset as a native scan folder, which ingests as the dataset does.

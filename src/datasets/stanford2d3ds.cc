@@ -13,6 +13,7 @@
 
 #include "datasets/conventions.h"
 #include "datasets/datasets.h"
+#include "geometry/structure.h"
 #include "scan/image_header.h"
 #include "util/error.h"
 #include "util/json_fields.h"
@@ -218,8 +219,11 @@ Scan Read2d3ds(const std::string& src, const SourceOptions& options) {
         const std::string category = LookupName(Stanford2d3dsRoomTypes(), l.room_type);
         room_line = l.room + (category.empty() ? "" : "\t" + category) + "\n";
         const std::string coco = LookupName(Stanford2d3dsClasses(), l.cls);
-        if (!coco.empty())
+        if (!coco.empty()) {
           object_line = l.cls + "_" + l.instance + "_" + l.room + "\t" + coco + "\n";
+        } else if (ParseStructureClass(l.cls)) {  // wall, floor, ceiling, door, window
+          object_line = l.cls + "_" + l.instance + "_" + l.room + "\t" + l.cls + "\n";
+        }
       }
     } else if (line.size() > 2 && line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
       std::istringstream ls(line.substr(1));

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <vector>
 
 #include "db/bulk_insert.h"
@@ -26,17 +27,24 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
   const Mesh mesh = db::ReadMesh(db);
   // The same per-face format as the room labels: name, tab, second column (here the class).
   const RoomLabels labels = ReadRoomLabels(object_labels, mesh.NumFaces(), "class");
+  // A label whose class is a structure class (wall, floor, ceiling, door, window) is the
+  // building's structure, not an object: its faces go to face_structure.
+  std::vector<std::optional<StructureClass>> structure(labels.names.size());
   {
     db::Statement known = db.Prepare(sql::kTruthClassKnown);
     for (size_t k = 0; k < labels.names.size(); ++k) {
       if (labels.categories[k].empty()) {
         Fail(object_labels, ": object '", labels.names[k],
-             "' has no class (expected the object's name, a tab and its COCO class)");
+             "' has no class (expected the object's name, a tab and its COCO class, or a "
+             "structure class: wall, floor, ceiling, door, window)");
       }
+      structure[k] = ParseStructureClass(labels.categories[k]);
+      if (structure[k]) continue;
       known.BindAll(labels.categories[k]);
       if (!known.Step()) {
         Fail(object_labels, ": line ", labels.category_lines[k], ": '", labels.categories[k],
-             "' is not a COCO class (the class table)");
+             "' is not a COCO class (the class table) nor a structure class (wall, floor, "
+             "ceiling, door, window)");
       }
       if (!classes.empty() &&
           std::find(classes.begin(), classes.end(), labels.categories[k]) == classes.end()) {
@@ -57,21 +65,30 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
   db::Statement insert = db.Prepare(sql::kTruthInsertObject);
   db::Statement name = db.Prepare(sql::kTruthObjectName);
   db::BulkInsert face_rows(db, sql::kTruthObjectFaces, 2, sql::kTruthObjectFacesTail);
-  std::vector<int64_t> ids;
+  std::vector<int64_t> ids(faces.size(), 0);
   std::vector<int> face_object(mesh.NumFaces(), -1);
+  std::vector<StructureClass> face_structure(mesh.NumFaces(), StructureClass::kNone);
   for (size_t k = 0; k < faces.size(); ++k) {
+    if (structure[k]) {
+      for (uint32_t f : faces[k]) face_structure[f] = *structure[k];
+      continue;
+    }
     const Mesh::Extent e = mesh.FaceSetExtent(faces[k]);
     const Eigen::Vector3d c = e.box.center(), s = e.box.sizes();
     insert.Run(building, labels.categories[k], c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area);
-    ids.push_back(db.LastInsertRowId());
-    name.Run(ids.back(), labels.names[k]);
+    ids[k] = db.LastInsertRowId();
+    name.Run(ids[k], labels.names[k]);
     for (uint32_t f : faces[k]) {
-      face_rows.Add(static_cast<int64_t>(f), ids.back());
+      face_rows.Add(static_cast<int64_t>(f), ids[k]);
       face_object[f] = static_cast<int>(k);
     }
+    ++result.objects;
   }
   face_rows.Flush();
-  result.objects = ids.size();
+  db::WriteFaceStructure(db, face_structure, "ground_truth");
+  result.structure_faces = static_cast<size_t>(
+      std::count_if(face_structure.begin(), face_structure.end(),
+                    [](StructureClass c) { return c != StructureClass::kNone; }));
 
   // What each camera (panorama or pinhole image) shows of the objects, cast from its pose
   // (taken as true).
@@ -117,7 +134,10 @@ TruthResult BuildTruth(db::Database& db, const std::string& object_labels,
   scope.Commit(parameters.dump(), static_cast<int64_t>(result.objects + result.instances),
                std::to_string(result.objects) + " true objects, " +
                    std::to_string(result.instances) + " true panorama instances, " +
-                   std::to_string(result.rooms) + " true rooms");
+                   std::to_string(result.rooms) + " true rooms" +
+                   (result.structure_faces
+                        ? ", " + std::to_string(result.structure_faces) + " structure faces"
+                        : ""));
   return result;
 }
 

@@ -14,10 +14,13 @@ namespace sg3d {
 
 struct TruthResult {
   size_t objects = 0, rooms = 0, instances = 0, panoramas = 0;
+  size_t structure_faces = 0;  // faces labelled wall, floor, ceiling, door or window
 };
 
 // Writes, into a database the ingest stage filled, objects (source ground_truth) from
 // `object_labels` — one line per face: the object's name, a tab and its COCO class, or "-" —
+// and the structure's classes (face_structure, source ground_truth) from the lines whose class
+// is wall, floor, ceiling, door or window,
 // and the ground-truth panorama instances; the scan's rooms become the truth's. One
 // transaction ("truth" in stage_run); on any error (the file names the line) nothing is written.
 // `classes`, where not empty, is the vocabulary the labels come from (a dataset annotated with

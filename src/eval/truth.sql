@@ -44,3 +44,4 @@ UPDATE face_segment SET object_id = NULL
   WHERE object_id IN (SELECT id FROM object WHERE source = 'ground_truth');
 DELETE FROM attribute WHERE node_type = 'object' AND key = 'name' AND source = 'ground_truth';
 DELETE FROM object WHERE source = 'ground_truth';
+DELETE FROM face_structure WHERE source = 'ground_truth';
