@@ -243,7 +243,7 @@ void LoadRooms(db::Database& db, size_t faces, std::vector<int32_t>* label,
 }
 
 // The mesh modality: COCO AP over objects as face sets, and the counts of the graph as stored.
-void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth,
+void EvaluateMesh(db::Database& gt, db::Database& pred, const Mesh& mesh, bool pred_is_truth,
                   const std::optional<std::set<int64_t>>& accepted, EvalReport* report) {
   std::vector<std::pair<std::string, double>> go, po;
   std::vector<std::vector<uint32_t>> gf, pf;
@@ -254,7 +254,6 @@ void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth,
   } else {
     LoadObjects(pred, "automatic", "manual", report->classes, &po, &pf, &pid, accepted);
   }
-  const Mesh mesh = db::ReadMesh(gt);  // the same as pred's (Evaluate compared the checksums)
   // Faces no panorama sees (bottoms, backs against walls, insides) count for neither side: no
   // image-based method can label them (docs/EVALUATION.md).
   const std::vector<bool> seen = ObservedFaces(gt, mesh);
@@ -298,8 +297,8 @@ void EvaluateMesh(db::Database& gt, db::Database& pred, bool pred_is_truth,
       EvaluateCounts(count_objects(go, gf, gid), count_objects(po, pf, pid), room_names, area);
 }
 
-std::optional<StructureEval> EvaluateStructure(db::Database& gt, db::Database& pred) {
-  const Mesh mesh = db::ReadMesh(pred);
+std::optional<StructureEval> EvaluateStructure(db::Database& gt, db::Database& pred,
+                                               const Mesh& mesh) {
   const std::vector<StructureClass> g = db::ReadFaceStructure(gt, mesh.NumFaces());
   const std::vector<StructureClass> p = db::ReadFaceStructure(pred, mesh.NumFaces());
   auto none = [](const std::vector<StructureClass>& c) {
@@ -311,8 +310,7 @@ std::optional<StructureEval> EvaluateStructure(db::Database& gt, db::Database& p
   return EvaluateStructureLabels(g, p, area);
 }
 
-std::optional<RoomEval> EvaluateRooms(db::Database& gt, db::Database& pred) {
-  const Mesh mesh = db::ReadMesh(pred);
+std::optional<RoomEval> EvaluateRooms(db::Database& gt, db::Database& pred, const Mesh& mesh) {
   std::vector<int32_t> gl, pl;
   std::vector<std::string> gc, pc;
   std::map<int64_t, int32_t> gi, pi;
@@ -572,13 +570,15 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
   }
   report.accepted_only = options.accepted_only;
   report.classes = TruthClasses(gt);
+  // Read once for the modalities that weigh faces (the same mesh as gt's: the checksums agree).
+  const Mesh mesh = db::ReadMesh(pred);
   report.panorama = EvaluatePanoramas(gt, pred, report.stage, report.classes, accepted);
   if (report.stage == "project" || report.stage == "ground_truth") {
-    EvaluateMesh(gt, pred, report.stage == "ground_truth", accepted, &report);
+    EvaluateMesh(gt, pred, mesh, report.stage == "ground_truth", accepted, &report);
   }
-  report.rooms = EvaluateRooms(gt, pred);
+  report.rooms = EvaluateRooms(gt, pred, mesh);
   report.poses = EvaluatePoses(gt, pred);
-  report.structure = EvaluateStructure(gt, pred);
+  report.structure = EvaluateStructure(gt, pred, mesh);
   return report;
 }
 

@@ -79,6 +79,19 @@ ExportJson Polygons(const Rle& rle) {
   return out;
 }
 
+// An occluded region's masks: `visible` (COCO RLE JSON) as its visible_mask and the amodal
+// pixels that are not visible as its invisible_mask; returns those hidden pixels.
+std::vector<uint8_t> Occluded(const Rle& amodal, const ExportJson& visible, ExportJson* region) {
+  std::vector<uint8_t> hidden = DecodeMask(amodal);
+  const std::vector<uint8_t> seen = DecodeMask(ParseRle(visible));
+  for (size_t p = 0; p < hidden.size(); ++p) hidden[p] = hidden[p] && !seen[p];
+  (*region)["visible_mask"] = visible;
+  (*region)["invisible_mask"] = {
+      {"size", visible["size"]},
+      {"counts", RleToString(EncodeMask(hidden.data(), amodal.height, amodal.width))}};
+  return hidden;
+}
+
 // Depth order per annotation index (1 nearest), from the view's front / behind relationships.
 std::vector<int> DepthOrder(const ExportView& view) {
   std::map<int64_t, size_t> index;
@@ -188,14 +201,7 @@ class CocoaWriter : public AmodalWriter {
                            {"category_id", a["category_id"]},
                            {"object_id", a["object_id"]}};
       if (a["area"].get<int64_t>() < a["amodal_area"].get<int64_t>()) {
-        // The hidden part: amodal pixels that are not visible.
-        std::vector<uint8_t> hidden = DecodeMask(amodal);
-        const std::vector<uint8_t> visible = DecodeMask(ParseRle(a["segmentation"]));
-        for (size_t p = 0; p < hidden.size(); ++p) hidden[p] = hidden[p] && !visible[p];
-        region["visible_mask"] = a["segmentation"];
-        region["invisible_mask"] = {
-            {"size", a["segmentation"]["size"]},
-            {"counts", RleToString(EncodeMask(hidden.data(), amodal.height, amodal.width))}};
+        Occluded(amodal, a["segmentation"], &region);
       }
       regions.push_back(std::move(region));
     }
@@ -236,13 +242,7 @@ class CocoaWriter : public AmodalWriter {
           {"name", st["class"]},
           {"isStuff", 1}};
       if (st["area"].get<int64_t>() < amodal_area) {
-        std::vector<uint8_t> hidden = DecodeMask(amodal);
-        const std::vector<uint8_t> seen = DecodeMask(ParseRle(st["segmentation"]));
-        for (size_t p = 0; p < hidden.size(); ++p) hidden[p] = hidden[p] && !seen[p];
-        region["visible_mask"] = st["segmentation"];
-        region["invisible_mask"] = {
-            {"size", st["segmentation"]["size"]},
-            {"counts", RleToString(EncodeMask(hidden.data(), amodal.height, amodal.width))}};
+        const std::vector<uint8_t> hidden = Occluded(amodal, st["segmentation"], &region);
         std::set<int> in_front;
         for (size_t p = 0; p < seen_order.size(); ++p) {
           if (hidden[p] && seen_order[p]) in_front.insert(seen_order[p]);

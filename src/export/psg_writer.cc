@@ -131,13 +131,10 @@ class PsgWriter : public ExportWriter {
       add(s, StuffCategory(s["class"].get<std::string>()), false);
       ++stuff_;
     }
-    const auto& predicates = ExportPredicates();
     ExportJson relations = ExportJson::array();
     for (const ExportJson& r : *view.relationships) {
-      const auto p = std::find(predicates.begin(), predicates.end(), r["predicate"]);
       relations.push_back({index_of.at(r["subject"].get<int64_t>()),
-                           index_of.at(r["object"].get<int64_t>()),
-                           static_cast<int>(p - predicates.begin())});
+                           index_of.at(r["object"].get<int64_t>()), PredicateIndex(r["predicate"])});
     }
     if (relations.empty()) ++without_relations_;
     const std::string png = "psg/panoptic/" + view.file + ".png";

@@ -37,13 +37,11 @@ class RelTrWriter : public ExportWriter {
       index_of[a["object_id"].get<int64_t>()] = static_cast<int>(index_of.size());
       (*annotations_)[view.split].Add(a);
     }
-    const auto& predicates = ExportPredicates();
     ExportJson triples = ExportJson::array();
     for (const ExportJson& r : *view.relationships) {
-      const auto p = std::find(predicates.begin(), predicates.end(), r["predicate"]);
       triples.push_back({index_of.at(r["subject"].get<int64_t>()),
                          index_of.at(r["object"].get<int64_t>()),
-                         static_cast<int>(p - predicates.begin()) + 1});
+                         PredicateIndex(r["predicate"]) + 1});
     }
     (*relations_)[view.split].Add({{"image_id", (*view.image)["id"]}, {"triples", triples}});
     (*images_)[view.split].Add(*view.image);

@@ -31,15 +31,13 @@ class SggCocoWriter : public ExportWriter {
       (*annotations_)[view.split].Add(a);
     }
     const ExportJson& image = *view.image;
-    const auto& predicates = ExportPredicates();
     for (const ExportJson& r : *view.relationships) {
-      const auto p = std::find(predicates.begin(), predicates.end(), r["predicate"]);
       (*relations_)[view.split].Add(
           {{"id", next_relation_++},
            {"image_id", image["id"]},
            {"subject_id", annotation_of.at(r["subject"].get<int64_t>())},
            {"object_id", annotation_of.at(r["object"].get<int64_t>())},
-           {"predicate_id", static_cast<int>(p - predicates.begin()) + 1}});
+           {"predicate_id", PredicateIndex(r["predicate"]) + 1}});
     }
     (*images_)[view.split].Add(image);
     // The loader opens img_dir/file_name with img_dir the split's folder: a link to the image.

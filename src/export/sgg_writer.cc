@@ -42,9 +42,8 @@ struct SggImage {
       im.labels.push_back(v.labels[k]);
       im.attributes.push_back(v.attributes[k]);
     }
-    const auto& p = ExportPredicates();
     for (const Json& r : *v.relationships) {
-      const int id = static_cast<int>(std::find(p.begin(), p.end(), r["predicate"]) - p.begin()) + 1;
+      const int id = PredicateIndex(r["predicate"]) + 1;
       im.relationships.push_back(
           {box_of.at(r["subject"].get<int64_t>()), box_of.at(r["object"].get<int64_t>()), id});
     }

@@ -1,5 +1,7 @@
 #include "export/writer.h"
 
+#include <algorithm>
+
 #include "util/error.h"
 
 namespace sg3d {
@@ -26,6 +28,13 @@ void Spool::CopyAsArray(std::ostream& to) {
     if (!first) to << ',';
     to << line_;
   }
+}
+
+int PredicateIndex(const ExportJson& predicate) {
+  const auto& all = ExportPredicates();
+  const auto p = std::find(all.begin(), all.end(), predicate.get<std::string>());
+  SG3D_CHECK(p != all.end(), "no predicate ", predicate.dump());
+  return static_cast<int>(p - all.begin());
 }
 
 void WriteCocoHead(std::ostream& o, Spool* images, Spool* annotations,

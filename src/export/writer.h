@@ -89,6 +89,10 @@ class Spool {
   size_t count_ = 0;
 };
 
+// A relationship's predicate as its 0-based index in ExportPredicates() (the files number
+// them from 1 or 0 as their loaders do).
+int PredicateIndex(const ExportJson& predicate);
+
 // The head every COCO-based file shares, {"info", "licenses", "images", "annotations",
 // "categories", in that order: the spools' records (null: none) and `categories`. The caller
 // writes its own keys after it, then the closing brace.
