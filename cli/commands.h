@@ -21,6 +21,7 @@ int RunDemo(int argc, char** argv);
 int RunSet(int argc, char** argv);
 int RunMerge(int argc, char** argv);
 int RunSplit(int argc, char** argv);
+int RunReshape(int argc, char** argv);
 int RunUndo(int argc, char** argv);
 int RunPlot(int argc, char** argv);
 int RunSql(int argc, char** argv);

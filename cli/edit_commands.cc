@@ -1,5 +1,5 @@
-// sg3d set, merge, split and undo: people's edits (src/edits), with the reruns they make stale
-// (pipeline/review.h).
+// sg3d set, merge, split, reshape and undo: people's edits (src/edits), with the reruns they make
+// stale (pipeline/review.h).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -9,7 +9,10 @@
 #include "cli/commands.h"
 #include "cli/parse.h"
 #include "edits/edit.h"
+#include "framing/frame_set.h"
+#include "framing/image_io.h"
 #include "pipeline/review.h"
+#include "query/camera_spec.h"
 #include "util/error.h"
 
 namespace sg3d::cli {
@@ -139,6 +142,82 @@ int RunSplit(int argc, char** argv) {
   std::printf("%zu faces of object %lld split off as object %lld (change %lld)\n",
               split.faces.size(), static_cast<long long>(split.object),
               static_cast<long long>(made), static_cast<long long>(change));
+  return 0;
+}
+
+int RunReshape(int argc, char** argv) {
+  CLI::App app{
+      "Give an object the faces a mask drawn on a view covers, or add an object the pipeline "
+      "missed (OBJECT 0 with --class; source 'manual'). The mask is a PNG, non-black where "
+      "drawn, of a view of --camera: a panorama's square pinhole view (--yaw, --pitch, --fov; "
+      "its side the PNG's) or a posed image itself. The faces it covers become the object's, "
+      "those of its own the view shows outside it no object's; or name faces with --add and "
+      "--remove. Instances are cast again, the attributes and relations stages rerun; recorded "
+      "as a manual change, undone by sg3d undo; a rerun of the project stage makes it again.",
+      "sg3d reshape"};
+  std::string db_path, add, remove, mask_path, camera;
+  edits::Reshape r;
+  double yaw = 0, pitch = 0, fov = 90;
+  app.add_option("DB", db_path, "database file")->required();
+  app.add_option("OBJECT", r.object, "the object's id; 0: a new object of --class")->required();
+  app.add_option("--class", r.cls, "a new object's class (COCO)");
+  app.add_option("--add", add, "face ids that become the object's: 3,7,10-12");
+  app.add_option("--remove", remove, "face ids of the object's that become no object's");
+  app.add_option("--mask", mask_path, "a PNG drawn on a view of --camera (non-black: the object)");
+  app.add_option("--camera", camera, "the view's camera (name or id)");
+  app.add_option("--yaw", yaw, "the view's yaw on a panorama, degrees")->capture_default_str();
+  app.add_option("--pitch", pitch, "the view's pitch, degrees")->capture_default_str();
+  app.add_option("--fov", fov, "the view's horizontal field of view, degrees")
+      ->capture_default_str();
+  r.changed_by = std::getenv("USER") ? std::getenv("USER") : "sg3d reshape";
+  app.add_option("--by", r.changed_by, "who makes the change")->capture_default_str();
+  if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
+  if (r.object < 0) Fail("OBJECT: expected an object's id, or 0 for a new object");
+  if (r.object == 0 && r.cls.empty()) Fail("a new object (OBJECT 0) needs --class");
+  if (r.object != 0 && !r.cls.empty()) {
+    Fail("--class is for a new object (OBJECT 0); relabel with sg3d set DB object ID class C");
+  }
+  if (mask_path.empty() == (add.empty() && remove.empty())) {
+    Fail("give either --mask (with --camera) or --add / --remove");
+  }
+  auto db = db::Database::Open(db_path, db::Database::Mode::kExisting);
+  auto report = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  std::pair<int64_t, int64_t> done;
+  if (mask_path.empty()) {
+    r.add = ParseFaceList(add, "--add");
+    r.remove = ParseFaceList(remove, "--remove");
+    done = ReshapeObject(*db, r, report);
+  } else {
+    if (camera.empty()) Fail("--mask needs --camera, the view's camera");
+    Image8 png;
+    ReadColorImage(mask_path, &png);
+    const query::CameraSpec cam = query::NamedCamera(*db, camera);
+    PinholeModel model = cam.panorama ? PinholeModel(1, 1, 1, 1, 0, 0) : cam.Pinhole();
+    Pose pose = cam.world_from_camera;
+    if (cam.panorama) {
+      if (png.width != png.height) {
+        Fail(mask_path, ": a panorama's view is square; the mask is ", png.width, " × ",
+             png.height);
+      }
+      if (!(fov >= 10 && fov <= 150)) Fail("--fov: expected 10 to 150 degrees, got ", fov);
+      FrameSpec f;
+      f.yaw_deg = yaw, f.pitch_deg = pitch, f.fov_deg = fov, f.size = png.width;
+      const query::CameraSpec view = query::FrameCamera(pose, f.PanoFromFrame(), f.Model());
+      pose = view.world_from_camera;
+      model = view.Pinhole();
+    } else if (png.width != cam.width || png.height != cam.height) {
+      Fail(mask_path, ": the mask is ", png.width, " × ", png.height, ", camera ", camera,
+           "'s image ", cam.width, " × ", cam.height);
+    }
+    std::vector<uint8_t> mask(static_cast<size_t>(png.width) * png.height);
+    for (size_t p = 0; p < mask.size(); ++p) {
+      const uint8_t* c = png.data.data() + png.channels * p;
+      mask[p] = std::any_of(c, c + png.channels, [](uint8_t v) { return v != 0; });
+    }
+    done = DrawMask(*db, r, pose, model, mask, report);
+  }
+  std::printf("%s %lld (change %lld)\n", r.object ? "reshaped object" : "added object",
+              static_cast<long long>(done.second), static_cast<long long>(done.first));
   return 0;
 }
 

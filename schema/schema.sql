@@ -518,6 +518,20 @@ CREATE TABLE object_split (
 );
 CREATE INDEX object_split_object ON object_split(object_id);
 
+-- A person's own mask for an object, or an object they added (migration 13): the faces a mask
+-- drawn on a view covers. objects: every object whose faces changed (the reshaped one first);
+-- snapshot: the faces' objects, those objects' instances and measures from before, the faces
+-- added and removed, the class.
+CREATE TABLE object_reshape (
+  change_id INTEGER PRIMARY KEY REFERENCES manual_change(id),
+  object_id INTEGER NOT NULL,  -- reshaped, or added
+  added     INTEGER NOT NULL CHECK (added IN (0, 1)),  -- 1: the change made the object
+  objects   TEXT NOT NULL,     -- JSON array of every object whose faces changed, it first
+  snapshot  TEXT NOT NULL      -- the faces' objects, the objects' instances and measures from
+                               -- before; the faces added and removed; the class
+);
+CREATE INDEX object_reshape_object ON object_reshape(object_id);
+
 CREATE TABLE carried_edit (
   id             INTEGER PRIMARY KEY,
   node_type      TEXT NOT NULL CHECK (node_type IN ('object', 'room')),

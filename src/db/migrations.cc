@@ -21,6 +21,7 @@ const std::vector<Migration>& Migrations() {
       {10, "support_and_boxes", sql::k0010SupportAndBoxes},
       {11, "pinhole_cameras", sql::k0011PinholeCameras},
       {12, "face_structure", sql::k0012FaceStructure},
+      {13, "object_reshape", sql::k0013ObjectReshape},
   };
   return migrations;
 }

@@ -14,18 +14,12 @@
 
 namespace sg3d::edits {
 
-namespace {
-
-// The box and surface area of a face set, written to the object, with the room that holds most
-// of its faces.
-void UpdateMeasures(db::Database& db, const Mesh& mesh, int64_t id,
-                    const std::vector<uint32_t>& faces) {
+void UpdateObjectMeasures(db::Database& db, const Mesh& mesh, int64_t id,
+                          const std::vector<uint32_t>& faces) {
   const Mesh::Extent e = mesh.FaceSetExtent(faces);
   const Eigen::Vector3d c = e.box.center(), s = e.box.sizes();
   db.RunScript(sql::kSplitUpdateMeasures, id, c.x(), c.y(), c.z(), s.x(), s.y(), s.z(), e.area);
 }
-
-}  // namespace
 
 std::pair<int64_t, int64_t> ApplySplit(db::Database& db, const Mesh& mesh,
                                        const RaycastScene& scene, const Split& split) {
@@ -76,8 +70,8 @@ std::pair<int64_t, int64_t> ApplySplit(db::Database& db, const Mesh& mesh,
       kept.push_back(static_cast<uint32_t>(f));
     }
   }
-  UpdateMeasures(db, mesh, split.object, kept);
-  UpdateMeasures(db, mesh, id, moved);
+  UpdateObjectMeasures(db, mesh, split.object, kept);
+  UpdateObjectMeasures(db, mesh, id, moved);
 
   // The instances: the pixels that see a split face, from the pose the project stage used.
   std::map<int64_t, Pose> pose;

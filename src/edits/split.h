@@ -41,4 +41,9 @@ std::pair<int64_t, int64_t> ApplySplit(db::Database& db, const Mesh& mesh,
 // either (undo that first). Returns the split object's id.
 int64_t UndoSplit(db::Database& db, int64_t change_id, const std::string& changed_by);
 
+// The box and surface area of `faces`, written to object `id`, with the room that holds most of
+// them (a split's and a reshape's pieces, edits/reshape.h).
+void UpdateObjectMeasures(db::Database& db, const Mesh& mesh, int64_t id,
+                          const std::vector<uint32_t>& faces);
+
 }  // namespace sg3d::edits

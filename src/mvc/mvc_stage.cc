@@ -10,6 +10,7 @@
 #include "db/readers.h"
 #include "edits/carry.h"
 #include "edits/edit.h"
+#include "edits/reshape.h"
 #include "sql/mvc_sql.h"
 #include "util/error.h"
 
@@ -101,13 +102,15 @@ std::string ProjectMessage(const ProjectResult& result, const MvcResult& r,
          std::to_string(result.rejected) + " pieces kept out (object_candidate), " +
          std::to_string(result.structure_faces) + " faces of walls, floors and ceilings, " +
          std::to_string(result.instances) + " back-projected panorama instances" + poses +
-         (result.carried ? "; " + std::to_string(result.carried) +
-                               " people's verdicts or classes carried over"
-                         : "") +
+         (result.carried
+              ? "; " + std::to_string(result.carried) + " people's verdicts or classes carried over"
+              : "") +
          (result.merges ? "; " + std::to_string(result.merges) + " people's merges made again"
                         : "") +
          (result.splits ? "; " + std::to_string(result.splits) + " people's splits made again"
-                        : "");
+                        : "") +
+         (result.masks ? "; " + std::to_string(result.masks) + " people's drawn masks made again"
+                       : "");
 }
 
 }  // namespace
@@ -129,6 +132,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   ProjectResult result;
   result.panoramas = panos.size();
   int64_t next_id = edits::FirstUnusedId(db, "object");  // before the old objects go
+  edits::ReshapeCarrier reshapes(db);                    // people's drawn masks and added objects
   scope.ClearOutputs();  // the old objects' verdicts and classes wait in carried_edit
   // People's merges, splits, verdicts and relabels (sg3d serve, sg3d set, sg3d merge, sg3d split)
   // on the objects of an earlier run go to the new object that is the same thing (edits/carry.h).
@@ -180,8 +184,9 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   result.carried = again.edits;
   result.merges = again.merges;
   result.splits = again.splits;
+  result.masks = reshapes.Finish(mesh);
   result.objects = r.objects.size() - result.merges + result.splits;
-  if (result.merges || result.splits) {  // instances united or split
+  if (result.merges || result.splits || result.masks) {  // instances united, split, recast
     db::Statement n = db.Prepare(sql::kProjectInstanceCount);
     if (n.Step()) result.instances = n.Int(0);
   }

@@ -20,6 +20,7 @@ struct ProjectResult {
   size_t carried = 0;  // new objects that took an earlier one's verdict or hand-set class
   size_t merges = 0;   // people's merges made again on the new objects (edits/merge.h)
   size_t splits = 0;   // people's splits made again (edits/split.h)
+  size_t masks = 0;    // people's drawn masks made again (edits/reshape.h)
   size_t structure_faces = 0;  // face_structure rows written: walls, floors, ceilings
 };
 

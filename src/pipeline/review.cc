@@ -1,8 +1,9 @@
 #include "pipeline/review.h"
 
-#include "edits/edit.h"
 #include "db/mesh_store.h"
+#include "db/readers.h"
 #include "db/stage_scope.h"
+#include "edits/edit.h"
 #include "pipeline/build.h"
 #include "util/error.h"
 
@@ -51,6 +52,39 @@ std::pair<int64_t, int64_t> SplitObject(db::Database& db, const edits::Split& sp
   });
 }
 
+std::pair<int64_t, int64_t> ReshapeObject(db::Database& db, const edits::Reshape& reshape,
+                                          const std::function<void(const std::string&)>& report) {
+  return WithRefresh(db, report, [&] {
+    const Mesh mesh = db::ReadMesh(db);
+    const RaycastScene scene(mesh);
+    return edits::ApplyReshape(db, mesh, scene, reshape);
+  });
+}
+
+std::pair<int64_t, int64_t> DrawMask(db::Database& db, edits::Reshape reshape,
+                                     const Pose& world_from_camera, const PinholeModel& model,
+                                     const std::vector<uint8_t>& mask,
+                                     const std::function<void(const std::string&)>& report) {
+  return WithRefresh(db, report, [&] {
+    const Mesh mesh = db::ReadMesh(db);
+    const RaycastScene scene(mesh);
+    std::vector<char> held(mesh.NumFaces(), 0);
+    if (reshape.object) {
+      const auto faces = db::ReadObjectFaces(db);
+      if (auto it = faces.find(reshape.object); it != faces.end()) {
+        for (uint32_t f : it->second) {
+          if (f < held.size()) held[f] = 1;
+        }
+      }
+    }
+    const edits::MaskFaces faces =
+        edits::FacesOfMask(mesh, scene, world_from_camera, model, mask, held);
+    reshape.add = faces.add;
+    reshape.remove = faces.remove;
+    return edits::ApplyReshape(db, mesh, scene, reshape);
+  });
+}
+
 std::pair<std::string, int64_t> UndoChange(db::Database& db, int64_t change_id,
                                            const std::string& changed_by,
                                            const std::function<void(const std::string&)>& report) {
@@ -58,6 +92,12 @@ std::pair<std::string, int64_t> UndoChange(db::Database& db, int64_t change_id,
   if (column == "split") {
     return WithRefresh(db, report, [&] {
       return std::pair<std::string, int64_t>("object", edits::UndoSplit(db, change_id, changed_by));
+    });
+  }
+  if (column == "mask" || column == "add") {
+    return WithRefresh(db, report, [&] {
+      return std::pair<std::string, int64_t>("object",
+                                             edits::UndoReshape(db, change_id, changed_by));
     });
   }
   if (column != "merge") return edits::UndoEdit(db, change_id, changed_by);

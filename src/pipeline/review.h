@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "edits/merge.h"
+#include "edits/reshape.h"
 #include "edits/split.h"
 
 namespace sg3d {
@@ -23,9 +24,23 @@ int64_t MergeNodes(db::Database& db, const edits::Merge& merge,
 std::pair<int64_t, int64_t> SplitObject(db::Database& db, const edits::Split& split,
                                         const std::function<void(const std::string&)>& report);
 
+// A drawn mask or an added object (edits/reshape.h) the same way; returns (change id, object id).
+std::pair<int64_t, int64_t> ReshapeObject(db::Database& db, const edits::Reshape& reshape,
+                                          const std::function<void(const std::string&)>& report);
+
+// The faces a mask drawn on camera `camera`'s view `spec` covers (edits::FacesOfMask, against
+// the database's mesh), made the object's (`reshape.object`, or a new one of `reshape.cls`):
+// the faces it covers are added, those of its own the view sees outside the mask removed. One
+// transaction with the reruns, like ReshapeObject.
+std::pair<int64_t, int64_t> DrawMask(db::Database& db, edits::Reshape reshape,
+                                     const Pose& world_from_camera, const PinholeModel& model,
+                                     const std::vector<uint8_t>& mask,
+                                     const std::function<void(const std::string&)>& report);
+
 // Undoes change `change_id` of manual_change, itself recorded as a change: a column takes back
-// its value from before (edits::UndoEdit); a merge is undone (edits::UndoMerge) and the undo of a merge
-// merges again, a split is undone (edits/split.h), each with the reruns above. Returns the node's
+// its value from before (edits::UndoEdit); a merge is undone (edits::UndoMerge) and the undo of a
+// merge merges again, a split is undone (edits/split.h), a drawn mask or added object too
+// (edits/reshape.h), each with the reruns above. Returns the node's
 // type and id (the kept node's for a merge).
 std::pair<std::string, int64_t> UndoChange(db::Database& db, int64_t change_id,
                                            const std::string& changed_by,

@@ -111,7 +111,8 @@ StageRegistry MakeDefaultStages() {
                (r.carried ? ", " + N(r.carried) + " people's verdicts or classes carried over"
                           : "") +
                (r.merges ? ", " + N(r.merges) + " people's merges made again" : "") +
-               (r.splits ? ", " + N(r.splits) + " people's splits made again" : "");
+               (r.splits ? ", " + N(r.splits) + " people's splits made again" : "") +
+               (r.masks ? ", " + N(r.masks) + " people's drawn masks made again" : "");
       }));
   r.Add(Entry(
       "rooms", "floors, rooms, parent rooms of objects and cameras, scene categories",
