@@ -599,6 +599,25 @@ class Browser {
     return e["value"].begin().value().get<std::string>();
   }
   void Click(const std::string& element) { Session("POST", "/element/" + element + "/click"); }
+  // Real pointer clicks (WebDriver actions) at points of an element, CSS pixels from its centre.
+  void ClickAt(const std::string& element, const std::vector<std::pair<int, int>>& points) {
+    json actions = json::array();
+    for (const auto& [x, y] : points) {
+      actions.push_back({{"type", "pointerMove"},
+                         {"duration", 0},
+                         {"origin", {{"element-6066-11e4-a52e-4f735466cecf", element}}},
+                         {"x", x},
+                         {"y", y}});
+      actions.push_back({{"type", "pointerDown"}, {"button", 0}});
+      actions.push_back({{"type", "pointerUp"}, {"button", 0}});
+    }
+    const json mouse = {{"type", "pointer"},
+                        {"id", "mouse"},
+                        {"parameters", {{"pointerType", "mouse"}}},
+                        {"actions", actions}};
+    Session("POST", "/actions", {{"actions", json::array({mouse})}});
+    Session("DELETE", "/actions");
+  }
   void Screenshot(const std::string& path) {
     const json s = Session("GET", "/screenshot");
     std::string b64 = s["value"], bytes;
@@ -845,6 +864,140 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
                   "object_split)"),
               0);
   }
+  const std::vector<std::string> errors = b.Errors();
+  EXPECT_TRUE(errors.empty()) << errors.front();
+}
+
+// The paper's verification in the browser, by pointer: an object's mask corrected on its
+// verification view (a polygon erasing half of it) is cast onto the mesh and comes back in the
+// same view as drawn; a missing object drawn with its class on one of a panorama's five views
+// becomes an object of its own, survives a rerun of the project stage, and both are undone
+// from #/changes, every face back where it was.
+TEST_F(Serve, ABrowserCorrectsAMaskAndAddsAMissingObject) {
+  if (RunCommand("command -v chromedriver > /dev/null && command -v chromium > /dev/null")
+          .exit_code != 0) {
+    GTEST_SKIP() << "chromium and chromium-driver are not installed (scripts/install-deps)";
+  }
+  const std::string db_path = Copy("draw.db");
+  Running s(db_path, true);
+  Browser b(FreePort());
+  ASSERT_TRUE(b.ok());
+  const std::string base = "http://127.0.0.1:" + std::to_string(s.port()) + "/";
+  const char* shots = std::getenv("SG3D_SCREENSHOTS");
+  auto shot = [&](const std::string& name) {
+    if (shots) b.Screenshot(std::string(shots) + "/" + name + ".png");
+  };
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
+  const std::string faces = "SELECT face_id, object_id FROM face_segment ORDER BY face_id";
+  auto dump = [&] {
+    std::string out;
+    db::Statement st = db->Prepare(faces);
+    while (st.Step()) out += std::to_string(st.Int(0)) + ":" + st.Text(1) + ",";
+    return out;
+  };
+  const std::string before = dump();
+  const int64_t id = Int(*db,
+                         "SELECT object_id FROM face_segment WHERE object_id IS NOT NULL GROUP BY "
+                         "object_id ORDER BY count(*) DESC LIMIT 1");
+  const std::string o = std::to_string(id);
+  const int64_t held = Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + o);
+  b.Go(base + "?token=tok#/object/" + o);
+  ASSERT_TRUE(b.WaitFor("(document.body.dataset.crop || '').startsWith('object " + o + " ')"));
+  b.Click(b.Element("#correct-mask"));
+  ASSERT_TRUE(
+      b.WaitFor("document.getElementById('draw') && "
+                "+document.getElementById('draw').dataset.pixels > 0"));
+  // The mask's box on the canvas, in CSS pixels from the canvas's centre.
+  const json box = b.Script(
+      "const c = document.getElementById('draw'), m = c.maskEditor.mask(), w = c.width;"
+      "let x0 = w, x1 = -1, y0 = c.height, y1 = -1;"
+      "m.forEach((v, p) => { if (v) { const x = p % w, y = Math.floor(p / w);"
+      "  x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); } "
+      "});"
+      "const s = c.getBoundingClientRect().width / w;"
+      "return [x0, x1, y0, y1].map(v => Math.round((v - w / 2) * s));");
+  const int x0 = box[0].get<int>() - 2, x1 = box[1].get<int>() + 2, y0 = box[2].get<int>() - 2,
+            y1 = box[3].get<int>() + 2, xm = (x0 + x1) / 2;
+  b.Click(b.Element("#tool-polygon-erase"));
+  // The left half of its box, corner by corner, closed on the first corner.
+  b.ClickAt(b.Element("#draw"), {{x0, y0}, {xm, y0}, {xm, y1}, {x0, y1}, {x0, y0}});
+  const int64_t drawn = std::stoll(
+      b.Script("return document.getElementById('draw').dataset.pixels").get<std::string>());
+  EXPECT_GT(drawn, 0);
+  shot("serve-draw");
+  b.Script(
+      "window.drawnMask = Array.from(document.getElementById('draw').maskEditor.mask());"
+      "document.body.dataset.crop = '';");
+  b.Click(b.Element("#mask-save"));
+  ASSERT_TRUE(b.WaitFor("(document.body.dataset.crop || '').startsWith('object " + o + " ')"))
+      << b.Script("return document.getElementById('main').textContent");
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change WHERE column = 'mask' AND row_id = " + o +
+                         " AND changed_by = 'tester'"),
+            1);
+  const int64_t kept = Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + o);
+  EXPECT_LT(kept, held);
+  EXPECT_GT(kept, 0);
+  // Cast to the mesh and back into the same view: what was drawn, up to faces the polygon's
+  // edge cuts (a face goes with the side that holds most of its pixels).
+  b.Script("window.agree = null; fetch('/api/objects/" + o +
+           "/crop?size=480').then(r => r.json()).then(v => {"
+           "const me = v.objects.find(x => x.id === " +
+           o +
+           "); const m = countsToMask(me.visible, "
+           "v.width, v.height); let both = 0, either = 0; m.forEach((a, p) => { const d = "
+           "window.drawnMask[p]; both += a && d; either += a || d; }); window.agree = both / "
+           "either; });");
+  ASSERT_TRUE(b.WaitFor("window.agree !== null"));
+  const double agree = b.Script("return window.agree").get<double>();
+  EXPECT_GE(agree, 0.9);
+  RecordProperty("browser_mask_iou", std::to_string(agree));
+  // Undone from #/changes: every face as it was.
+  b.Go(base + "#/changes");
+  ASSERT_TRUE(
+      b.WaitFor("document.body.dataset.ready === '#/changes' && "
+                "document.querySelector('button.undo')"));
+  b.Click(b.Element("button.undo"));
+  ASSERT_TRUE(b.WaitFor("document.querySelectorAll('button.undo').length === 2"));
+  EXPECT_EQ(dump(), before);
+  // A missing object: the first of a panorama's five views, a tv drawn on it.
+  b.Go(base + "#/missing/1/0");
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.missing === 'camera 1 view 0'"));
+  shot("serve-missing");
+  b.Script("document.getElementById('missing-class').value = 'tv';");
+  b.Click(b.Element("#missing-draw"));
+  ASSERT_TRUE(b.WaitFor("document.getElementById('draw')"));
+  b.Click(b.Element("#tool-polygon"));
+  b.ClickAt(b.Element("#draw"), {{-40, -40}, {40, -40}, {40, 40}, {-40, 40}, {-40, -40}});
+  ASSERT_TRUE(b.WaitFor("+document.getElementById('draw').dataset.pixels > 0"));
+  b.Click(b.Element("#mask-save"));
+  ASSERT_TRUE(
+      b.WaitFor("/^#\\/object\\/\\d+$/.test(document.body.dataset.ready || '') && "
+                "document.querySelector('h1').textContent.startsWith('tv')"))
+      << b.Script("return document.getElementById('main').textContent");
+  const int64_t added = Int(*db, "SELECT id FROM object WHERE source = 'manual'");
+  const std::string a = std::to_string(added);
+  EXPECT_EQ(Int(*db, "SELECT class = 'tv' FROM object WHERE id = " + a), 1);
+  const int64_t added_faces = Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + a);
+  EXPECT_GT(added_faces, 0);
+  // A rerun of the project stage keeps it, with its faces; its page still shows it.
+  const auto rerun = RunSg3d("build " + (*dir_ / "scan") + " --db " + db_path + " --from project");
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + a), added_faces);
+  b.Go(base + "#/objects");
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/objects'"));
+  b.Go(base + "#/object/" + a);
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.ready === '#/object/" + a +
+                        "' && "
+                        "document.querySelector('h1').textContent.startsWith('tv #" +
+                        a + "')"));
+  // Its undo, from #/changes (the latest change, first), frees its faces.
+  b.Go(base + "#/changes");
+  ASSERT_TRUE(
+      b.WaitFor("document.body.dataset.ready === '#/changes' && "
+                "document.querySelector('button.undo')"));
+  b.Click(b.Element("button.undo"));
+  ASSERT_TRUE(b.WaitFor("document.querySelectorAll('button.undo').length === 4"));
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE source = 'manual'"), 0);
   const std::vector<std::string> errors = b.Errors();
   EXPECT_TRUE(errors.empty()) << errors.front();
 }

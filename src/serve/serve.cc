@@ -235,6 +235,7 @@ struct Server::Impl {
   Json Edit(const Json& body);
   Json Merge(const Json& body);
   Json SplitOff(const Json& body);
+  Json DrawnMask(const Json& body);
   Json Undo(const Json& body);
 };
 
@@ -460,11 +461,15 @@ Json Server::Impl::View(const db::PanoramaRow& cam, const FrameSpec& f) {
             return Json::array({c[0], c[1], c[2]});
           }()}});
   }
-  return {
-      {"width", f.Width()}, {"height", f.Height()},
-      {"yaw", f.yaw_deg},   {"pitch", f.pitch_deg},
-      {"fov", f.fov_deg},   {"image", "data:image/jpeg;base64," + Base64(EncodeJpeg(frame, 88))},
+  Json j = {
+      {"camera", camera},     {"width", f.Width()},
+      {"height", f.Height()}, {"yaw", f.yaw_deg},
+      {"pitch", f.pitch_deg}, {"fov", f.fov_deg},
+      {"size", f.size},       {"image", "data:image/jpeg;base64," + Base64(EncodeJpeg(frame, 88))},
       {"objects", objects}};
+  // A posed image's view is a tile of it: what a drawn mask's request names (POST /api/mask).
+  if (f.tile) j["tile"] = {f.tile->x0, f.tile->y0, f.Width(), f.Height()};
+  return j;
 }
 
 // The mesh for the 3D view, little-endian: "SG3M", vertex count V, face count F, 1 if vertex
@@ -574,6 +579,89 @@ Json Server::Impl::SplitOff(const Json& body) {
   const auto [change, made] =
       SplitObject(*db, split, [&reran](const std::string& line) { reran.push_back(line); });
   return {{"ok", true}, {"change", change}, {"object", made}, {"reran", reran}};
+}
+
+// A mask drawn on a view (edits/reshape.h): {"object": id, or null with "class" for a new
+// object, "camera": id, the view ("yaw", "pitch", "fov", "size" on a panorama; "tile": [x0, y0,
+// width, height] of a posed image), "runs": row-major run lengths over the view's pixels,
+// starting with undrawn ones}. The faces it covers become the object's, those of its own the
+// view shows outside it no object's.
+Json Server::Impl::DrawnMask(const Json& body) {
+  const char* expected =
+      "expected {\"object\": integer or null, \"class\": text (a new object), \"camera\": "
+      "integer, \"yaw\", \"pitch\", \"fov\", \"size\": numbers or \"tile\": [x0, y0, width, "
+      "height], \"runs\": [run lengths, row-major, from undrawn]}";
+  if (!body.is_object() || !body.contains("camera") || !body["camera"].is_number_integer() ||
+      !body.contains("runs") || !body["runs"].is_array() ||
+      (body.contains("object") && !body["object"].is_null() &&
+       !body["object"].is_number_integer()) ||
+      (body.contains("class") && !body["class"].is_string())) {
+    throw HttpError{400, expected};
+  }
+  const db::PanoramaRow row = CameraRow(body["camera"]);
+  auto number = [&](const char* key, double fallback, double lo, double hi) {
+    if (!body.contains(key)) return fallback;
+    if (!body[key].is_number() ||
+        !(body[key].get<double>() >= lo && body[key].get<double>() <= hi)) {
+      std::ostringstream m;
+      m << key << ": expected a number in [" << lo << ", " << hi << "]";
+      throw HttpError{400, m.str()};
+    }
+    return body[key].get<double>();
+  };
+  FrameSpec f;
+  if (row.pinhole) {
+    const Json& t = body.value("tile", Json());
+    if (!t.is_array() || t.size() != 4 ||
+        !std::all_of(t.begin(), t.end(), [](const Json& v) { return v.is_number_integer(); })) {
+      throw HttpError{400, "tile: expected [x0, y0, width, height] of the camera's image"};
+    }
+    const int x0 = t[0], y0 = t[1], w = t[2], h = t[3];
+    if (x0 < 0 || y0 < 0 || w < 1 || h < 1 || x0 + w > row.width || y0 + h > row.height) {
+      throw HttpError{400, "tile: not within the camera's " + std::to_string(row.width) + " × " +
+                               std::to_string(row.height) + " image"};
+    }
+    f.tile = FrameSpec::Tile{x0, y0, row.pinhole->Crop(x0, y0, w, h)};
+  } else {
+    f.yaw_deg = number("yaw", 0, -360, 360);
+    f.pitch_deg = number("pitch", 0, -89, 89);
+    f.fov_deg = number("fov", 90, 10, 150);
+    f.size = static_cast<int>(number("size", 480, 32, 1600));
+  }
+  const size_t n = static_cast<size_t>(f.Width()) * f.Height();
+  std::vector<uint8_t> mask(n, 0);
+  size_t at = 0;
+  bool drawn = false;
+  for (const Json& run : body["runs"]) {
+    if (!run.is_number_integer() || run.get<int64_t>() < 0 || run.get<uint64_t>() > n - at) {
+      throw HttpError{400, "runs: expected run lengths adding up to the view's " +
+                               std::to_string(f.Width()) + " × " + std::to_string(f.Height()) +
+                               " pixels"};
+    }
+    const size_t k = run.get<size_t>();
+    if (drawn) std::fill(mask.begin() + at, mask.begin() + at + k, 1);
+    at += k;
+    drawn = !drawn;
+  }
+  if (at != n) {
+    throw HttpError{400, "runs: they cover " + std::to_string(at) + " of the view's " +
+                             std::to_string(n) + " pixels"};
+  }
+  edits::Reshape reshape;
+  reshape.object = body.value("object", Json()).is_null() ? 0 : body["object"].get<int64_t>();
+  reshape.cls = body.value("class", "");
+  if (reshape.object == 0 && reshape.cls.empty()) {
+    throw HttpError{400, "class: a new object (object null) needs its class"};
+  }
+  if (reshape.object != 0) reshape.cls.clear();
+  reshape.changed_by = options.user;
+  const query::CameraSpec spec = query::FrameCamera(query->StoredCamera(row.id).world_from_camera,
+                                                    f.PanoFromFrame(), f.Model());
+  Json reran = Json::array();
+  const auto [change, object] =
+      DrawMask(*db, reshape, spec.world_from_camera, spec.Pinhole(), mask,
+               [&reran](const std::string& line) { reran.push_back(line); });
+  return {{"ok", true}, {"change", change}, {"object", object}, {"reran", reran}};
 }
 
 // {"change": id}: a column takes back its value from before that change, a merge is undone, the
@@ -792,6 +880,8 @@ void Server::Impl::EditRoutes() {
   http.Post("/api/merge", json([this](const httplib::Request& req) { return Merge(BodyOf(req)); }));
   http.Post("/api/split",
             json([this](const httplib::Request& req) { return SplitOff(BodyOf(req)); }));
+  http.Post("/api/mask",
+            json([this](const httplib::Request& req) { return DrawnMask(BodyOf(req)); }));
   http.Post("/api/undo", json([this](const httplib::Request& req) { return Undo(BodyOf(req)); }));
 }
 

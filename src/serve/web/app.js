@@ -325,7 +325,10 @@ async function viewCamera(id) {
   });
   out.push(toolbar, canvas, info);
   await load();
-  if (c.projection === 'equirectangular') out.push(...pinholeView(id));
+  if (c.projection === 'equirectangular') {
+    out.push(el('div', {}, link(`#/missing/${id}/0`, 'add missing objects: its five views…')));
+    out.push(...pinholeView(id));
+  }
   out.push(el('h2', {}, 'Camera'), facts(c));
   return out;
 }
@@ -436,12 +439,255 @@ function changes(rows, nodeType) {
     }}, 'undo') : '');
 }
 
+// Column-major COCO counts (from background) into a row-major 0/1 mask of width × height.
+function countsToMask(counts, width, height) {
+  const mask = new Uint8Array(width * height);
+  let p = 0;
+  for (let i = 0; i < counts.length; i++) {
+    if (i % 2 === 1) {
+      for (let k = p; k < p + counts[i]; k++)
+        mask[(k % height) * width + Math.floor(k / height)] = 1;
+    }
+    p += counts[i];
+  }
+  return mask;
+}
+
+// A row-major 0/1 mask as run lengths from undrawn pixels (what POST /api/mask reads).
+function maskRuns(mask) {
+  const runs = [];
+  let value = 0, n = 0;
+  for (let i = 0; i < mask.length; i++) {
+    if (mask[i] !== value) {
+      runs.push(n);
+      value = mask[i];
+      n = 0;
+    }
+    n++;
+  }
+  runs.push(n);
+  return runs;
+}
+
+// Drawing a mask on a view `v` (GET .../view or .../crop): a brush that adds or erases and a
+// polygon that adds or erases (click its corners; Enter, a double click or a click on the first
+// corner closes it; Escape drops it). `initial`: the mask to start from (row-major) or null;
+// `context`: other objects' masks to show faintly; save(mask) posts it. The mask is what the
+// person says the object covers in this view; the server casts it onto the mesh.
+function maskEditor(v, initial, colour, context, save, saveLabel) {
+  const w = v.width, h = v.height;
+  let mask = initial ? initial.slice() : new Uint8Array(w * h);
+  const canvas = el('canvas', {id: 'draw', class: 'draw', width: w, height: h});
+  const ctx = canvas.getContext('2d', {willReadFrequently: true});
+  let base = null, tool = 'brush', erase = false, radius = 8, poly = [], down = false;
+  const status = el('span', {class: 'muted'});
+  const redraw = () => {
+    if (!base) return;
+    const frame = new ImageData(new Uint8ClampedArray(base.data), w, h);
+    for (let p = 0; p < mask.length; p++) {
+      if (!mask[p]) continue;
+      const o = 4 * p;
+      for (let c = 0; c < 3; c++) frame.data[o + c] = 0.45 * frame.data[o + c] + 0.55 * colour[c];
+    }
+    // The mask's edge in white, so that the border being judged is crisp.
+    for (let y = 0; y < h; y++) {
+      for (let x = 0; x < w; x++) {
+        const p = y * w + x;
+        if (mask[p] &&
+            (x === 0 || y === 0 || x === w - 1 || y === h - 1 || !mask[p - 1] || !mask[p + 1] ||
+             !mask[p - w] || !mask[p + w])) {
+          frame.data.set([255, 255, 255], 4 * p);
+        }
+      }
+    }
+    ctx.putImageData(frame, 0, 0);
+    if (poly.length) {
+      ctx.strokeStyle = erase ? '#ff1744' : '#00e5ff';
+      ctx.lineWidth = 2;
+      ctx.beginPath();
+      poly.forEach(([x, y], i) => i ? ctx.lineTo(x, y) : ctx.moveTo(x, y));
+      ctx.stroke();
+      poly.forEach(([x, y]) => ctx.fillRect(x - 2, y - 2, 4, 4));
+    }
+    const n = mask.reduce((a, b) => a + b, 0);
+    status.textContent = `${n} pixels drawn`;
+    canvas.dataset.pixels = n;
+  };
+  const img = new Image();
+  img.onload = () => {
+    ctx.drawImage(img, 0, 0);
+    const frame = ctx.getImageData(0, 0, w, h);
+    const at = context.map(o => paintCounts(frame.data, w, h, o.visible, o.colour, 0.25));
+    ctx.putImageData(frame, 0, 0);
+    context.forEach((o, k) => at[k] && labelAt(ctx, o.class, at[k][0], at[k][1]));
+    base = ctx.getImageData(0, 0, w, h);
+    redraw();
+  };
+  img.src = v.image;
+  const pixel = ev => {
+    const r = canvas.getBoundingClientRect();
+    return [(ev.clientX - r.left) * w / r.width, (ev.clientY - r.top) * h / r.height];
+  };
+  const stamp = ([cx, cy]) => {
+    for (let y = Math.max(0, Math.floor(cy - radius)); y <= Math.min(h - 1, cy + radius); y++) {
+      for (let x = Math.max(0, Math.floor(cx - radius)); x <= Math.min(w - 1, cx + radius); x++) {
+        if ((x + 0.5 - cx) ** 2 + (y + 0.5 - cy) ** 2 <= radius * radius)
+          mask[y * w + x] = erase ? 0 : 1;
+      }
+    }
+    redraw();
+  };
+  const closePolygon = () => {
+    if (poly.length >= 3) {
+      const off = document.createElement('canvas');
+      off.width = w, off.height = h;
+      const o = off.getContext('2d', {willReadFrequently: true});
+      o.beginPath();
+      poly.forEach(([x, y], i) => i ? o.lineTo(x, y) : o.moveTo(x, y));
+      o.closePath();
+      o.fill();
+      const a = o.getImageData(0, 0, w, h).data;
+      for (let p = 0; p < mask.length; p++)
+        if (a[4 * p + 3] >= 128) mask[p] = erase ? 0 : 1;
+    }
+    poly = [];
+    redraw();
+  };
+  canvas.addEventListener('mousedown', ev => {
+    ev.preventDefault();
+    canvas.focus();
+    const at = pixel(ev);
+    if (tool === 'brush') {
+      down = true;
+      stamp(at);
+      return;
+    }
+    if (poly.length >= 3 && Math.hypot(at[0] - poly[0][0], at[1] - poly[0][1]) < 6) {
+      closePolygon();
+      return;
+    }
+    poly.push(at);
+    redraw();
+  });
+  canvas.addEventListener('mousemove', ev => {
+    if (down && tool === 'brush') stamp(pixel(ev));
+  });
+  window.addEventListener('mouseup', () => {
+    down = false;
+  });
+  canvas.addEventListener('dblclick', ev => {
+    ev.preventDefault();
+    if (tool === 'polygon') closePolygon();
+  });
+  canvas.tabIndex = 0;
+  canvas.addEventListener('keydown', ev => {
+    if (ev.key === 'Enter')
+      closePolygon();
+    else if (ev.key === 'Escape') {
+      poly = [];
+      redraw();
+    }
+    ev.stopPropagation();  // the review queue's keys are not the editor's
+  });
+  const tools = el('span', {});
+  const choose = (t, e) => () => {
+    tool = t, erase = e, poly = [];
+    for (const b of tools.children)
+      b.classList.toggle('on', b.dataset.tool === `${t}${e ? '-' : '+'}`);
+    redraw();
+  };
+  const toolButton = (t, e, text) =>
+      el('button', {
+        id: `tool-${t}${e ? '-erase' : ''}`,
+        'data-tool': `${t}${e ? '-' : '+'}`,
+        onclick: choose(t, e)
+      },
+         text);
+  tools.append(
+      toolButton('brush', false, 'brush +'), toolButton('brush', true, 'brush −'),
+      toolButton('polygon', false, 'polygon +'), toolButton('polygon', true, 'polygon −'));
+  const size = el('input', {
+    type: 'number',
+    id: 'brush-size',
+    value: radius,
+    min: 1,
+    max: 80,
+    onchange: () => {
+      radius = Math.max(1, Math.min(80, Number(size.value) || 8));
+    }
+  });
+  choose('brush', false)();
+  const saveButton =
+      el('button', {
+        id: 'mask-save',
+        onclick: async () => {
+          try {
+            status.textContent = 'casting onto the mesh…';
+            await save(mask);
+          } catch (e) {
+            status.textContent = e.message;
+            status.className = 'error';
+          }
+        }
+      },
+         saveLabel || 'save mask');
+  canvas.maskEditor = {
+    mask: () => mask,
+    set: m => {
+      mask = m;
+      redraw();
+    }
+  };
+  return el(
+      'div', {class: 'editor'},
+      el('div', {class: 'toolbar'}, tools, el('label', {}, ' radius ', size),
+         el('button', {
+           id: 'mask-reset',
+           onclick: () => {
+             mask = initial ? initial.slice() : new Uint8Array(w * h);
+             redraw();
+           }
+         },
+            'reset'),
+         el('button', {
+           id: 'mask-clear',
+           onclick: () => {
+             mask = new Uint8Array(w * h);
+             redraw();
+           }
+         },
+            'clear'),
+         saveButton, status),
+      canvas,
+      el('div', {class: 'muted'},
+         'brush: drag · polygon: click the corners, then Enter, a double ' +
+             'click or the first corner · Escape drops a polygon'));
+}
+
+// The view part of a POST /api/mask body: the camera and the view the mask was drawn on.
+const viewOf = v => v.tile ?
+    {camera: v.camera, tile: v.tile} :
+    {camera: v.camera, yaw: v.yaw, pitch: v.pitch, fov: v.fov, size: v.size};
+
 // The paper's verification view of an object: centred on it, its whole box and 20 % more in
 // frame, from the panorama whose final instance of it is largest, its visible mask drawn and
-// its class named (GET /api/objects/ID/crop).
+// its class named (GET /api/objects/ID/crop). With --edit, "correct the mask" draws on it.
 function cropView(id) {
   const canvas = el('canvas', {id: 'crop', width: 320, height: 320});
   const note = el('div', {class: 'muted'});
+  const box = el('div', {}, el('h2', {}, 'Verification view'), canvas, note);
+  const correct = () => api(`objects/${id}/crop?size=480`).then(v => {
+    const me = v.objects.find(o => o.id === id);
+    const initial = me ? countsToMask(me.visible, v.width, v.height) : null;
+    const others = v.objects.filter(o => o.id !== id);
+    box.replaceChildren(
+        el('h2', {}, 'Correct the mask'),
+        maskEditor(v, initial, me ? me.colour : [255, 160, 0], others, async mask => {
+          await post('mask', {object: id, ...viewOf(v), runs: maskRuns(mask)});
+          await refreshOverview();
+          route();
+        }));
+  });
   api(`objects/${id}/crop?size=320`).then(v => {
     const img = new Image();
     img.onload = () => {
@@ -455,11 +701,111 @@ function cropView(id) {
       note.replaceChildren(link('#/camera/' + v.camera, 'camera #' + v.camera),
         ` · yaw ${v.yaw.toFixed(0)}° pitch ${v.pitch.toFixed(0)}° fov ${v.fov.toFixed(0)}°` +
         (me ? ` · ${me.visible_pixels} visible pixels` : ' · not visible from there'));
+      if (overview.edit) {
+        note.append(
+            ' ',
+            el('button', {
+              id: 'correct-mask',
+              onclick: () => correct().catch(
+                  e => note.replaceChildren(el('span', {class: 'error'}, e.message)))
+            },
+               'correct the mask…'));
+      }
       document.body.dataset.crop = `object ${id} camera ${v.camera}`;
     };
     img.src = v.image;
   }).catch(e => note.replaceChildren(el('span', {class: 'error'}, e.message)));
-  return el('div', {}, el('h2', {}, 'Verification view'), canvas, note);
+  return box;
+}
+
+// Adding missing objects (#/missing/CAMERA/K): the paper's five rectilinear views of a
+// panorama, 72° of yaw apart (90° wide, so neighbours overlap by 18°), each with every accepted
+// object's mask drawn and labelled (the others faint); the person says what is missing, per
+// category, by drawing it with its class: a new object (source 'manual'), cast onto the mesh.
+const kMissingViews = 5;
+async function viewMissing(camera, k) {
+  const [cam, rows] = await Promise.all([api('cameras/' + camera), api('objects')]);
+  const c = cam.camera;
+  if (c.projection !== 'equirectangular') {
+    return [
+      el('h1', {}, `Missing objects: camera ${c.name}`),
+      el('p', {}, 'A posed image is its own view: draw on it from an object\'s page.')
+    ];
+  }
+  const review = new Map(rows.map(r => [r.id, r.review]));
+  const yaw = 360 * k / kMissingViews;
+  const v = await api(`cameras/${camera}/view?yaw=${yaw}&pitch=0&fov=90&size=480`);
+  const shown = v.objects.filter(o => review.get(o.id) !== 'rejected');
+  const accepted = shown.filter(o => review.get(o.id) === 'accepted');
+  const canvas = el('canvas', {id: 'missing', width: v.width, height: v.height});
+  const img = new Image();
+  img.onload = () => {
+    const ctx = canvas.getContext('2d', {willReadFrequently: true});
+    ctx.drawImage(img, 0, 0);
+    const frame = ctx.getImageData(0, 0, v.width, v.height);
+    const at = shown.map(
+        o => paintCounts(
+            frame.data, v.width, v.height, o.visible, o.colour,
+            review.get(o.id) === 'accepted' ? 0.45 : 0.15));
+    ctx.putImageData(frame, 0, 0);
+    shown.forEach(
+        (o, i) =>
+            at[i] && review.get(o.id) === 'accepted' && labelAt(ctx, o.class, at[i][0], at[i][1]));
+    document.body.dataset.missing = `camera ${camera} view ${k}`;
+  };
+  img.src = v.image;
+  const counts = {};
+  for (const o of accepted) counts[o.class] = (counts[o.class] || 0) + 1;
+  const nav = [];
+  for (let i = 0; i < kMissingViews; i++) {
+    nav.push(
+        el('button', {
+          class: i === k ? 'on' : null,
+          onclick: () => {
+            location.hash = `#/missing/${camera}/${i}`;
+          }
+        },
+           `${360 * i / kMissingViews}°`));
+  }
+  const area = el('div', {}, canvas);
+  const cls =
+      el('select', {id: 'missing-class'}, vocabulary.classes.map(n => el('option', {value: n}, n)));
+  const draw =
+      el('button', {
+        id: 'missing-draw',
+        onclick: () => {
+          area.replaceChildren(
+              el('h2', {}, `Draw the missing ${cls.value}`),
+              maskEditor(v, null, [255, 160, 0], shown, async mask => {
+                const j = await post(
+                    'mask', {object: null, class: cls.value, ...viewOf(v), runs: maskRuns(mask)});
+                await refreshOverview();
+                location.hash = '#/object/' + j.object;
+              }, 'add this object'));
+        }
+      },
+         'draw it…');
+  return [
+    el('h1', {}, `Missing objects: camera ${c.name} (#${c.id}), view ${k + 1} of ${kMissingViews}`),
+    el('div', {class: 'toolbar'}, nav,
+       k + 1 < kMissingViews ? el('button', {
+         id: 'missing-next',
+         onclick: () => {
+           location.hash = `#/missing/${camera}/${k + 1}`;
+         }
+       },
+                                  'next view') :
+                               null),
+    el('p', {class: 'muted'},
+       `${accepted.length} accepted objects in this view (labelled), ` +
+           `${
+               shown.length -
+               accepted.length} not yet reviewed (faint). Is any instance of a category missing?`),
+    area, el('h2', {}, 'Accepted here, by category'),
+    table(Object.entries(counts).map(([k2, n]) => ({class: k2, objects: n})), ['class', 'objects']),
+    overview.edit ? el('div', {class: 'toolbar'}, el('label', {}, 'missing: '), cls, draw) :
+                    el('p', {class: 'muted'}, 'read-only: serve with --edit to add objects')
+  ];
 }
 
 async function viewObject(id) {
@@ -538,7 +884,14 @@ async function viewReview(start) {
   const head = el('h1', {}, `Review: ${done} of ${rows.length} objects reviewed`);
   if (reviewKeys) window.removeEventListener('keydown', reviewKeys);
   reviewKeys = null;
-  if (!o) return [head, el('p', {}, 'Every object has a verdict.')];
+  if (!o) {
+    const cams = (await api('cameras')).filter(c => c.projection === 'equirectangular');
+    return [
+      head,
+      el('p', {}, 'Every object has a verdict. Next, what the pipeline missed: ',
+         cams.map((c, i) => [i ? ', ' : '', link(`#/missing/${c.id}/0`, c.name)]))
+    ];
+  }
   const next = () => {
     const after = left.find(r => r.id > o.id) || left.find(r => r.id !== o.id);
     location.hash = after ? '#/review/' + after.id : '#/review';
@@ -846,6 +1199,10 @@ async function route() {
       case 'objects': case 'rooms': case 'cameras': view = await viewList(parts[0]); break;
       case 'changes': view = await viewChanges(); break;
       case 'review': view = await viewReview(parts[1] ? Number(parts[1]) : undefined); break;
+      case 'missing':
+        view = await viewMissing(
+            Number(parts[1]), Math.max(0, Math.min(kMissingViews - 1, Number(parts[2] || 0))));
+        break;
       case '3d': view = parts[1] === 'split'
         ? await view3d('split', parts[3] ? Number(parts[3]) : undefined, Number(parts[2]))
         : await view3d(parts[1] || 'object', parts[2] ? Number(parts[2]) : undefined); break;
