@@ -28,3 +28,9 @@ target_include_directories(graph_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(query_bench query_bench.cc)
 target_link_libraries(query_bench PRIVATE sg3d_query sg3d_synth benchmark::benchmark)
 target_include_directories(query_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+# Drawn masks cast onto the mesh against a building's truth (docs/SERVE.md): a plain program,
+# one edit per true object, each rolled back.
+add_executable(mask_bench mask_bench.cc)
+target_link_libraries(mask_bench PRIVATE sg3d_pipeline sg3d_query sg3d_framing)
+target_include_directories(mask_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -255,7 +255,7 @@ TEST_F(Reshape, AnAddedObjectIsInEveryTableAndItsUndoRestoresEveryRow) {
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE id = " + o +
                          " AND source = 'manual' "
                          "AND class = '" +
-                         cls + "' AND score = 1 AND room_id IS NOT NULL"),
+                         cls + "' AND score = 1 AND review = 'accepted' AND room_id IS NOT NULL"),
             1);
   EXPECT_GT(Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + o), 0);
   EXPECT_GE(IoU(Seen(*db, d, id), d.mask), 0.95);
@@ -361,12 +361,19 @@ TEST_F(Reshape, ARerunKeepsAddedObjectsAndMakesDrawnMasksAgain) {
               "")
         << "object " << o;
   }
-  // The added object's undo after the rerun frees its faces.
+  // A re-ingest of the same scan deletes every object, the added one too: the project stage
+  // adds it again from its faces.
+  const auto again = RunSg3d("build " + scan_ + " --db " + path + " --from ingest");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(faces_of_added(), added);
+  // The added object's undo after the reruns frees its faces.
   db = db::Database::Open(path, db::Database::Mode::kExisting);
+  const int64_t readded = Int(*db, "SELECT id FROM object WHERE source = 'manual'");
+  EXPECT_GT(readded, manual);
   const int64_t add_change = Int(*db, "SELECT change_id FROM object_reshape WHERE added = 1");
   UndoChange(*db, add_change, "ann", Quiet);
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE source = 'manual'"), 0);
-  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + S(manual)), 0);
+  EXPECT_EQ(Int(*db, "SELECT count(*) FROM face_segment WHERE object_id = " + S(readded)), 0);
 }
 
 // Refusals name what was wrong and write nothing.

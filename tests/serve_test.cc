@@ -515,6 +515,75 @@ TEST_F(Serve, MergesAreMadeAndUndoneThroughTheApi) {
   EXPECT_EQ(s.client().Get("/api/mesh")->body, mesh_before);
 }
 
+// A drawn mask through the API: one drawn over a whole view gives the object every face the view
+// sees; bodies that are not a mask of that view are refused naming what was wrong, writing
+// nothing; the undo puts every face back.
+TEST_F(Serve, DrawnMasksAreCheckedCastAndUndoneThroughTheApi) {
+  const std::string db_path = Copy("mask.db");
+  Running s(db_path, true);
+  auto db = db::Database::Open(db_path, db::Database::Mode::kReadOnly);
+  const int64_t id = Int(*db, "SELECT min(object_id) FROM pano_instance WHERE stage = 'project'");
+  const json crop = s.Get("/api/objects/" + std::to_string(id) + "/crop?size=64");
+  json body = {{"object", id},           {"camera", crop["camera"]}, {"yaw", crop["yaw"]},
+               {"pitch", crop["pitch"]}, {"fov", crop["fov"]},       {"size", 64}};
+  auto expect = [&](json b, int status, const std::string& text) {
+    const auto res = s.Post("/api/mask", b);
+    ASSERT_TRUE(res);
+    ASSERT_EQ(res->status, status) << res->body << " for " << b.dump();
+    EXPECT_NE(json::parse(res->body)["error"].get<std::string>().find(text), std::string::npos)
+        << res->body;
+  };
+  const std::string before =
+      testing::RunCommand("sqlite3 " + db_path +
+                          " 'SELECT * FROM face_segment ORDER BY 1' | md5sum")
+          .out;
+  auto with = [&](const json& patch) {  // null removes a key (RFC 7386)
+    json b = body;
+    b.merge_patch(patch);
+    return b;
+  };
+  const json all = json::array({0, 64 * 64});
+  expect(with({{"runs", json::array({64 * 64 - 1})}}), 400, "cover 4095 of the view's 4096 pixels");
+  expect(with({{"runs", json::array({64 * 64 + 1})}}), 400,
+         "adding up to the view's 64 × 64 pixels");
+  expect(with({{"runs", json::array({-1, 4097})}}), 400, "run lengths");
+  expect(with({{"runs", json::array({"x"})}}), 400, "run lengths");
+  expect(with({{"runs", json::array({1e30})}}), 400, "run lengths");
+  expect(with({{"runs", "all"}}), 400, "expected");
+  expect(with({{"runs", all}, {"fov", 500}}), 400, "fov: expected a number");
+  expect(with({{"runs", all}, {"camera", 99999}}), 404, "no camera");
+  expect(with({{"runs", all}, {"object", nullptr}}), 400, "needs its class");
+  expect(with({{"runs", all}, {"object", nullptr}, {"class", "dragon"}}), 400,
+         "'dragon' is not a COCO class");
+  expect(with({{"runs", json::array({4096})}}), 400, "the mask is empty");
+  EXPECT_EQ(testing::RunCommand("sqlite3 " + db_path +
+                                " 'SELECT * FROM face_segment ORDER BY 1' | md5sum")
+                .out,
+            before);
+  // The whole view drawn: every face it sees is the object's.
+  const auto r = s.Post("/api/mask", with({{"runs", all}}));
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json j = json::parse(r->body);
+  EXPECT_EQ(j["object"], id);
+  EXPECT_EQ(j["reran"].size(), 2u);
+  // In the view the mask was drawn on, every pixel that sees an object sees this one.
+  const json same = s.Get("/api/cameras/" + std::to_string(crop["camera"].get<int64_t>()) +
+                          "/view?yaw=" + std::to_string(crop["yaw"].get<double>()) +
+                          "&pitch=" + std::to_string(crop["pitch"].get<double>()) +
+                          "&fov=" + std::to_string(crop["fov"].get<double>()) + "&size=64");
+  int64_t mine = 0, others = 0;
+  for (const json& o : same["objects"])
+    (o["id"] == id ? mine : others) += o["visible_pixels"].get<int64_t>();
+  EXPECT_GT(mine, 0);
+  EXPECT_EQ(others, 0);
+  ASSERT_EQ(s.Post("/api/undo", {{"change", j["change"]}})->status, 200);
+  EXPECT_EQ(testing::RunCommand("sqlite3 " + db_path +
+                                " 'SELECT * FROM face_segment ORDER BY 1' | md5sum")
+                .out,
+            before);
+}
+
 TEST_F(Serve, ReadOnlyServerRefusesEditsAndLeavesTheFileAsItWas) {
   const std::string db_path = Copy("ro.db");
   const std::string before = ReadFile(db_path);
@@ -924,7 +993,7 @@ TEST_F(Serve, ABrowserCorrectsAMaskAndAddsAMissingObject) {
   const int64_t drawn = std::stoll(
       b.Script("return document.getElementById('draw').dataset.pixels").get<std::string>());
   EXPECT_GT(drawn, 0);
-  shot("serve-draw");
+  shot("draw");
   b.Script(
       "window.drawnMask = Array.from(document.getElementById('draw').maskEditor.mask());"
       "document.body.dataset.crop = '';");
@@ -959,10 +1028,18 @@ TEST_F(Serve, ABrowserCorrectsAMaskAndAddsAMissingObject) {
   b.Click(b.Element("button.undo"));
   ASSERT_TRUE(b.WaitFor("document.querySelectorAll('button.undo').length === 2"));
   EXPECT_EQ(dump(), before);
-  // A missing object: the first of a panorama's five views, a tv drawn on it.
-  b.Go(base + "#/missing/1/0");
+  // A missing object: the first of a panorama's five views, every object accepted but one, a
+  // tv drawn on it.
+  for (const json& row : s.Get("/api/objects")) {
+    if (row["id"] == id) continue;
+    s.Post("/api/edit",
+           {{"node_type", "object"}, {"id", row["id"]}, {"key", "review"}, {"value", "accepted"}});
+  }
+  b.Go(base + "?token=tok&reload#/missing/5/1");  // a fresh page: the header counts the verdicts
+  ASSERT_TRUE(b.WaitFor("document.body.dataset.missing === 'camera 5 view 1'"));
+  shot("missing");
+  b.Go(base + "?token=tok#/missing/1/0");
   ASSERT_TRUE(b.WaitFor("document.body.dataset.missing === 'camera 1 view 0'"));
-  shot("serve-missing");
   b.Script("document.getElementById('missing-class').value = 'tv';");
   b.Click(b.Element("#missing-draw"));
   ASSERT_TRUE(b.WaitFor("document.getElementById('draw')"));
@@ -990,13 +1067,18 @@ TEST_F(Serve, ABrowserCorrectsAMaskAndAddsAMissingObject) {
                         "' && "
                         "document.querySelector('h1').textContent.startsWith('tv #" +
                         a + "')"));
-  // Its undo, from #/changes (the latest change, first), frees its faces.
+  // Its undo, from #/changes, frees its faces.
+  const int64_t add = Int(*db, "SELECT id FROM manual_change WHERE column = 'add'");
   b.Go(base + "#/changes");
   ASSERT_TRUE(
       b.WaitFor("document.body.dataset.ready === '#/changes' && "
-                "document.querySelector('button.undo')"));
-  b.Click(b.Element("button.undo"));
-  ASSERT_TRUE(b.WaitFor("document.querySelectorAll('button.undo').length === 4"));
+                "document.getElementById('undo-" +
+                std::to_string(add) + "')"));
+  const int64_t changes = Int(*db, "SELECT count(*) FROM manual_change");
+  b.Click(b.Element("#undo-" + std::to_string(add)));
+  ASSERT_TRUE(b.WaitFor("document.querySelectorAll('button.undo').length === " +
+                        std::to_string(changes + 1)))  // the undo is a change too
+      << b.Script("return document.getElementById('main').textContent");
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM object WHERE source = 'manual'"), 0);
   const std::vector<std::string> errors = b.Errors();
   EXPECT_TRUE(errors.empty()) << errors.front();

@@ -7,11 +7,13 @@ DELETE FROM face_segment;
 DELETE FROM building;
 
 -- name: ingest_drop_edits
--- People's edits waiting for the new objects and rooms (carried_edit) and their merges and
--- splits name faces of the old mesh: dropped when the new mesh differs.
+-- People's edits waiting for the new objects and rooms (carried_edit) and their merges,
+-- splits, drawn masks and added objects name faces of the old mesh: dropped when the new mesh
+-- differs.
 DELETE FROM carried_edit;
 DELETE FROM object_merge;
 DELETE FROM object_split;
+DELETE FROM object_reshape;
 DELETE FROM room_merge;
 
 -- name: ingest_has_mesh

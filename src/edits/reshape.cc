@@ -351,13 +351,27 @@ size_t ReshapeCarrier::Finish(const Mesh& mesh) {
   size_t made = 0;
   db::Statement exists = db_.Prepare(sql::kReshapeObjectExists);
   for (const ReshapeRecord& r : records_) {
-    if (r.added) {
-      db_.RunScript(sql::kReshapeRebaseAdded, r.change_id);
-      continue;
-    }
     exists.BindAll(r.object);
     const bool there = exists.Step();
     exists.Reset();
+    if (r.added && there) {
+      db_.RunScript(sql::kReshapeRebaseAdded, r.change_id);
+      continue;
+    }
+    if (r.added) {  // gone with a re-ingest of the same mesh: made again from its faces
+      db_.RunScript(sql::kReshapeDeleteReshape, r.change_id);
+      Reshape again;
+      again.cls = r.cls;
+      again.add = r.add;
+      again.changed_by = r.changed_by + " (carried over)";
+      try {
+        ApplyReshape(db_, mesh, scene, again);
+        ++made;
+      } catch (const Error&) {
+        // Its faces are now all another object's: dropped, as a mask that matches nothing.
+      }
+      continue;
+    }
     if (there) continue;
     const std::vector<int64_t> owner = owners();
     std::map<int64_t, int32_t> index;

@@ -42,9 +42,9 @@ MaskFaces FacesOfMask(const Mesh& mesh, const RaycastScene& scene, const Pose& w
                       const std::vector<char>& held);
 
 // One transaction (a savepoint inside another). The added faces become the object's (a new object,
-// numbered by FirstUnusedId, of class `cls`, source 'manual', score 1, in the room holding most
-// of its faces), the removed ones no object's. Each object whose faces changed gets its box and
-// surface area from its faces, and its instances of stage 'project' are cast again (the
+// numbered by FirstUnusedId, of class `cls`, source 'manual', score 1, accepted, in the room
+// holding most of its faces), the removed ones no object's. Each object whose faces changed gets
+// its box and surface area from its faces, and its instances of stage 'project' are cast again (the
 // back-projection of its faces, as the project stage makes them) in every camera that sees a
 // changed face (one whose centroid a ray from the camera's centre reaches), from the pose the
 // project stage used. Instances of other stages (the detector's evidence) stay. A new object's
@@ -88,7 +88,8 @@ std::vector<ReshapeRecord> ReadReshapes(db::Database& db);
 // the mask (util/majority.h SameThings), as a new change signed "<who> (carried over)" that
 // replaces the old one; masks that match no new object are dropped. An added object's own
 // change stays in force; undoing it after a rerun frees its faces (the objects that held them
-// before are gone). Returns the masks made again.
+// before are gone). An added object a re-ingest of the same mesh deleted is added again from
+// its faces, the same way. Returns the masks and objects made again.
 class ReshapeCarrier {
  public:
   explicit ReshapeCarrier(db::Database& db);

@@ -24,10 +24,11 @@ SELECT json_object('id', id, 'location_x', location_x, 'location_y', location_y,
 FROM object WHERE id = ?1;
 
 -- name: reshape_insert_object
--- An added object: the building's, of class ?2, source 'manual', score 1 (a person drew it);
--- its box, room and views follow from its faces.
-INSERT INTO object (id, building_id, class, score, source, views)
-VALUES (?1, (SELECT id FROM building ORDER BY id LIMIT 1), ?2, 1, 'manual', 0);
+-- An added object: the building's, of class ?2, source 'manual', score 1 and accepted (a person
+-- drew it and named it); its box, room and views follow from its faces.
+INSERT INTO object (id, building_id, class, score, source, views, review, verified_at)
+VALUES (?1, (SELECT id FROM building ORDER BY id LIMIT 1), ?2, 1, 'manual', 0, 'accepted',
+        strftime('%Y-%m-%dT%H:%M:%SZ', 'now'));
 
 -- name: reshape_set_face
 INSERT INTO face_segment (face_id, object_id) VALUES (?1, ?2)

@@ -1,5 +1,7 @@
 #include "pipeline/review.h"
 
+#include <algorithm>
+
 #include "db/mesh_store.h"
 #include "db/readers.h"
 #include "db/stage_scope.h"
@@ -65,6 +67,10 @@ std::pair<int64_t, int64_t> DrawMask(db::Database& db, edits::Reshape reshape,
                                      const Pose& world_from_camera, const PinholeModel& model,
                                      const std::vector<uint8_t>& mask,
                                      const std::function<void(const std::string&)>& report) {
+  if (std::none_of(mask.begin(), mask.end(), [](uint8_t v) { return v != 0; })) {
+    Fail(reshape.object ? "mask: object " + std::to_string(reshape.object) : std::string("add"),
+         ": the mask is empty (to say the object is not there, reject it)");
+  }
   return WithRefresh(db, report, [&] {
     const Mesh mesh = db::ReadMesh(db);
     const RaycastScene scene(mesh);

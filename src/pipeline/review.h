@@ -31,7 +31,7 @@ std::pair<int64_t, int64_t> ReshapeObject(db::Database& db, const edits::Reshape
 // The faces a mask drawn on camera `camera`'s view `spec` covers (edits::FacesOfMask, against
 // the database's mesh), made the object's (`reshape.object`, or a new one of `reshape.cls`):
 // the faces it covers are added, those of its own the view sees outside the mask removed. One
-// transaction with the reruns, like ReshapeObject.
+// transaction with the reruns, like ReshapeObject. An empty mask is refused.
 std::pair<int64_t, int64_t> DrawMask(db::Database& db, edits::Reshape reshape,
                                      const Pose& world_from_camera, const PinholeModel& model,
                                      const std::vector<uint8_t>& mask,

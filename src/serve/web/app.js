@@ -425,18 +425,31 @@ function merger(nodeType, id, nearby, describe) {
 function changes(rows, nodeType) {
   const columns = nodeType ? ['id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at', '']
     : ['id', 'table_name', 'row_id', 'column', 'old_value', 'new_value', 'changed_by', 'changed_at', ''];
-  return table(rows, columns,
-    (r, c) => c === 'row_id' && !nodeType && ['object', 'room', 'camera'].includes(r.table_name)
-      ? link(`#/${r.table_name}/` + r.row_id, '#' + r.row_id)
-      : (r.column === 'merge' || r.column === 'split') && (c === 'old_value' || c === 'new_value') && r[c] !== null
-      ? link(`#/${nodeType || r.table_name}/` + r[c], `#${r[c]} ${r.column === 'merge' ? 'merged' : 'split off'}`)
-      : c !== '' ? undefined : overview.edit ? el('button', {class: 'undo', onclick: async ev => {
-      try {
-        await post('undo', {change: r.id});
-        await refreshOverview();
-        route();
-      } catch (e) { ev.target.replaceWith(el('span', {class: 'error'}, e.message)); }
-    }}, 'undo') : '');
+  return table(
+      rows, columns,
+      (r, c) => c === 'row_id' && !nodeType && ['object', 'room', 'camera'].includes(r.table_name) ?
+          link(`#/${r.table_name}/` + r.row_id, '#' + r.row_id) :
+          (r.column === 'merge' || r.column === 'split') &&
+              (c === 'old_value' || c === 'new_value') && r[c] !== null ?
+          link(
+              `#/${nodeType || r.table_name}/` + r[c],
+              `#${r[c]} ${r.column === 'merge' ? 'merged' : 'split off'}`) :
+          c !== ''      ? undefined :
+          overview.edit ? el('button', {
+            class: 'undo',
+            id: 'undo-' + r.id,
+            onclick: async ev => {
+              try {
+                await post('undo', {change: r.id});
+                await refreshOverview();
+                route();
+              } catch (e) {
+                ev.target.replaceWith(el('span', {class: 'error'}, e.message));
+              }
+            }
+          },
+                             'undo') :
+                          '');
 }
 
 // Column-major COCO counts (from background) into a row-major 0/1 mask of width × height.
