@@ -18,43 +18,21 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::ErrorOf;
+using testing::ExpectSameTables;
 using testing::Int;
 using testing::Real;
 using testing::RunCommand;
 using testing::RunSg3d;
 using testing::TempDir;
 
-// Every row of a query as text, for comparing a table before and after.
-std::string Dump(db::Database& db, const std::string& sql) {
-  db::Statement s = db.Prepare(sql);
-  std::string out;
-  while (s.Step()) {
-    for (int c = 0; c < s.ColumnCount(); ++c) {
-      out += s.IsNull(c) ? "NULL" : s.ColumnType(c) == 2 ? std::to_string(s.Double(c)) : s.Text(c);
-      out += '|';
-    }
-    out += '\n';
-  }
-  return out;
-}
-
 // The tables a merge touches, whole.
 std::map<std::string, std::string> Tables(db::Database& db) {
-  std::map<std::string, std::string> t;
-  for (const char* q :
-       {"SELECT * FROM object ORDER BY id", "SELECT * FROM room ORDER BY id",
+  return testing::DumpTables(
+      db, {"SELECT * FROM object ORDER BY id", "SELECT * FROM room ORDER BY id",
         "SELECT * FROM face_segment ORDER BY face_id", "SELECT * FROM pano_instance ORDER BY id",
         "SELECT * FROM attribute ORDER BY id", "SELECT * FROM object_pair ORDER BY 1, 2",
         "SELECT * FROM room_pair ORDER BY 1, 2", "SELECT * FROM voxel ORDER BY 1, 2, 3, 4, 5",
-        "SELECT id, room_id FROM camera ORDER BY id"}) {
-    t[q] = Dump(db, q);
-  }
-  return t;
-}
-
-void ExpectSameTables(const std::map<std::string, std::string>& a,
-                      const std::map<std::string, std::string>& b) {
-  for (const auto& [q, rows] : a) EXPECT_EQ(rows, b.at(q)) << q;
+        "SELECT id, room_id FROM camera ORDER BY id"});
 }
 
 std::string S(int64_t v) { return std::to_string(v); }

@@ -26,6 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::ErrorOf;
+using testing::ExpectSameTables;
 using testing::Int;
 using testing::RunSg3d;
 using testing::TempDir;
@@ -33,30 +34,13 @@ using testing::TempDir;
 std::string S(int64_t v) { return std::to_string(v); }
 void Quiet(const std::string&) {}
 
-std::string Dump(db::Database& db, const std::string& sql) {
-  db::Statement s = db.Prepare(sql);
-  std::string out;
-  while (s.Step()) {
-    for (int c = 0; c < s.ColumnCount(); ++c) {
-      out += s.IsNull(c) ? "NULL" : s.ColumnType(c) == 2 ? std::to_string(s.Double(c)) : s.Text(c);
-      out += '|';
-    }
-    out += '\n';
-  }
-  return out;
-}
-
 // Every table a reshape or its reruns touch, whole.
 std::map<std::string, std::string> Tables(db::Database& db) {
-  std::map<std::string, std::string> t;
-  for (const char* q :
-       {"SELECT * FROM object ORDER BY id", "SELECT * FROM face_segment ORDER BY face_id",
+  return testing::DumpTables(
+      db, {"SELECT * FROM object ORDER BY id", "SELECT * FROM face_segment ORDER BY face_id",
         "SELECT * FROM pano_instance ORDER BY id", "SELECT * FROM attribute ORDER BY id",
         "SELECT * FROM object_pair ORDER BY 1, 2", "SELECT * FROM object_relation ORDER BY 1, 2, 3",
-        "SELECT * FROM voxel ORDER BY 1, 2, 3, 4, 5", "SELECT * FROM room ORDER BY id"}) {
-    t[q] = Dump(db, q);
-  }
-  return t;
+        "SELECT * FROM voxel ORDER BY 1, 2, 3, 4, 5", "SELECT * FROM room ORDER BY id"});
 }
 
 std::vector<uint32_t> FacesOf(db::Database& db, int64_t object) {
@@ -228,8 +212,7 @@ TEST_F(Reshape, ADrawnMaskCastToTheMeshIsWhatWasDrawn) {
                          S(static_cast<int64_t>(FacesOf(*db, object).size()))),
             1);
   UndoChange(*db, change, "ann", Quiet);
-  const auto after = Tables(*db);
-  for (const auto& [q, rows] : before) EXPECT_EQ(rows, after.at(q)) << q;
+  ExpectSameTables(before, Tables(*db));
   EXPECT_NE(ErrorOf([&] { UndoChange(*db, change + 1, "ann", Quiet); }).find("draw it again"),
             std::string::npos);
 }
@@ -286,8 +269,7 @@ TEST_F(Reshape, AnAddedObjectIsInEveryTableAndItsUndoRestoresEveryRow) {
   EXPECT_NE(testing::RunCommand("grep -rlE '\"object_id\": *" + o + "([^0-9]|$)' " + out).out, "");
   db = db::Database::Open(path, db::Database::Mode::kExisting);
   UndoChange(*db, change, "ann", Quiet);
-  const auto after = Tables(*db);
-  for (const auto& [q, rows] : before) EXPECT_EQ(rows, after.at(q)) << q;
+  ExpectSameTables(before, Tables(*db));
 }
 
 // Through the CLI, then a rerun of the project stage: the added object keeps its faces and gets
@@ -405,8 +387,7 @@ TEST_F(Reshape, RefusalsNameTheObjectAndWriteNothing) {
                 .find("takes every face of object " + S(other)),
             std::string::npos);
   EXPECT_NE(error({0, "cup", {}, {}, "x"}).find("covers no face"), std::string::npos);
-  const auto after = Tables(*db);
-  for (const auto& [q, rows] : before) EXPECT_EQ(rows, after.at(q)) << q;
+  ExpectSameTables(before, Tables(*db));
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change"), 0);
   // A mask that changes another object's faces makes a later undo of the first wait.
   const auto [first, object] = ReshapeObject(*db, {id, "", {theirs[0]}, {}, "x"}, Quiet);
@@ -417,8 +398,7 @@ TEST_F(Reshape, RefusalsNameTheObjectAndWriteNothing) {
             std::string::npos);
   UndoChange(*db, second, "x", Quiet);
   UndoChange(*db, first, "x", Quiet);
-  const auto undone = Tables(*db);
-  for (const auto& [q, rows] : before) EXPECT_EQ(rows, undone.at(q)) << q;
+  ExpectSameTables(before, Tables(*db));
   (void)object;
 }
 

@@ -48,6 +48,31 @@ std::string ErrorOf(const std::function<void()>& f) {
   return "";
 }
 
+std::string DumpRows(db::Database& db, const std::string& sql) {
+  db::Statement s = db.Prepare(sql);
+  std::string out;
+  while (s.Step()) {
+    for (int c = 0; c < s.ColumnCount(); ++c) {
+      out += s.IsNull(c) ? "NULL" : s.ColumnType(c) == 2 ? std::to_string(s.Double(c)) : s.Text(c);
+      out += '|';
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::map<std::string, std::string> DumpTables(db::Database& db,
+                                              const std::vector<std::string>& queries) {
+  std::map<std::string, std::string> t;
+  for (const std::string& q : queries) t[q] = DumpRows(db, q);
+  return t;
+}
+
+void ExpectSameTables(const std::map<std::string, std::string>& a,
+                      const std::map<std::string, std::string>& b) {
+  for (const auto& [q, rows] : a) EXPECT_EQ(rows, b.at(q)) << q;
+}
+
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream s;

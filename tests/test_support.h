@@ -3,7 +3,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "db/database.h"
 #include "geometry/mesh.h"
@@ -40,6 +42,14 @@ int64_t Int(db::Database& db, const std::string& sql);
 double Real(db::Database& db, const std::string& sql);
 // The message of the sg3d::Error that `f` throws, or "" if it throws none.
 std::string ErrorOf(const std::function<void()>& f);
+// Every row of a query as text ('|' between columns, NULL for null, reals as std::to_string),
+// for comparing tables before and after; and each of `queries` so, keyed by the query.
+std::string DumpRows(db::Database& db, const std::string& sql);
+std::map<std::string, std::string> DumpTables(db::Database& db,
+                                              const std::vector<std::string>& queries);
+// Each table of `a` as in `b` (a gtest expectation per query).
+void ExpectSameTables(const std::map<std::string, std::string>& a,
+                      const std::map<std::string, std::string>& b);
 
 std::string ReadFile(const std::string& path);
 // Number of newline characters: an error report must be exactly one line.
