@@ -73,7 +73,8 @@ int RunCheck(int argc, char** argv) {
   CLI::App app{
       "Check each panorama's registration against the mesh (docs/CHECK.md): the rotation that "
       "best aligns the mesh's depth and crease edges, cast from the pose, with the image's own "
-      "edges, in degrees and pixels; cameras above --flag-deg are flagged. --out writes "
+      "edges, in degrees and pixels; cameras above --flag-deg are flagged, and posed images "
+      "whose depth images disagree with the mesh by over --flag-depth-m. --out writes "
       "overlays (image edges green, mesh edges red).",
       "sg3d check"};
   std::string db_path;
@@ -84,6 +85,9 @@ int RunCheck(int argc, char** argv) {
   app.add_option("--camera", camera, "only this panorama (name or id)");
   app.add_option("--out", o.overlay_dir, "folder for the overlay pictures");
   app.add_option("--flag-deg", o.flag_deg, "flag a camera misaligned by more than this, degrees")
+      ->capture_default_str();
+  app.add_option("--flag-depth-m", o.flag_depth_m,
+                 "flag a posed image whose median depth residual is over this, m")
       ->capture_default_str();
   app.add_flag("--refined", o.use_refined, "check the project stage's refined poses instead");
   app.add_flag("--json", json, "print the result as JSON");
@@ -102,6 +106,11 @@ int RunCheck(int argc, char** argv) {
                  {"misalignment_px", c.misalignment_px},
                  {"chamfer_px", c.chamfer_px},
                  {"chamfer_aligned_px", c.chamfer_aligned_px},
+                 {"depth_image", c.depth_image},
+                 {"depth_note", c.depth_note},
+                 {"depth_pixels", c.depth_pixels},
+                 {"depth_median_m", c.depth_median_m},
+                 {"depth_within_5cm", c.depth_within_5cm},
                  {"flagged", c.flagged},
                  {"overlay", c.overlay}});
   }
@@ -112,13 +121,22 @@ int RunCheck(int argc, char** argv) {
   std::printf("%-16s %8s %10s %10s %12s\n", "camera", "samples", "misaligned", "(px)",
               "chamfer px");
   for (const CameraCheck& c : checks) {
-    std::printf("%-16s %8zu %9.3f° %10.1f %5.2f → %4.2f%s\n", c.name.c_str(), c.edge_samples,
-                c.misalignment_deg, c.misalignment_px, c.chamfer_px, c.chamfer_aligned_px,
+    char depth[96] = "";
+    if (c.depth_pixels) {
+      std::snprintf(depth, sizeof depth, "  depth %.3f m, %.0f%% within 5 cm", c.depth_median_m,
+                    100 * c.depth_within_5cm);
+    } else if (!c.depth_note.empty()) {
+      std::snprintf(depth, sizeof depth, "  depth %s", c.depth_note.c_str());
+    }
+    std::printf("%-16s %8zu %9.3f° %10.1f %5.2f → %4.2f%s%s\n", c.name.c_str(), c.edge_samples,
+                c.misalignment_deg, c.misalignment_px, c.chamfer_px, c.chamfer_aligned_px, depth,
                 c.flagged ? "  FLAGGED" : "");
   }
-  std::printf("%zu of %zu cameras flagged (misaligned by over %.2f deg)%s\n", flagged,
-              checks.size(), o.flag_deg,
-              o.overlay_dir.empty() ? "" : (", overlays in " + o.overlay_dir).c_str());
+  std::printf(
+      "%zu of %zu cameras flagged (misaligned by over %.2f deg, or depth off by over "
+      "%.3f m)%s\n",
+      flagged, checks.size(), o.flag_deg, o.flag_depth_m,
+      o.overlay_dir.empty() ? "" : (", overlays in " + o.overlay_dir).c_str());
   return 0;
 }
 

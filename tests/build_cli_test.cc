@@ -272,6 +272,68 @@ TEST(CheckCli, PosedImagesWithExactPosesReadNearZeroAndATurnIsFound) {
   EXPECT_LT(exact[exact.size() / 2], 0.2);  // median of the exact ones
 }
 
+// Posed RGB-D frames: each frame's depth image (beside it, as the synthetic walk and ScanNet's
+// export write them) against the mesh cast from its pose. Exact poses and an exact mesh: the
+// residual is the depth's millimetre rounding; a frame moved 20 cm along its view is flagged.
+TEST(CheckCli, APosedImagesDepthAgreesWithTheMeshAndAMovedFrameIsFlagged) {
+  TempDir dir;
+  ASSERT_EQ(RunSg3d("synth --out " + dir / "w" +
+                    " --seed 5 --rooms 2 --walk 8 --walk-width 160 --walk-height 120 "
+                    "--no-panoramas --pose-noise 0 --pose-noise-deg 0 --vertex-noise 0 "
+                    "--holes 0 --fragmentation 0")
+                .exit_code,
+            0);
+  const std::string db = dir / "w.db";
+  ASSERT_EQ(RunSg3d("ingest " + dir / "w" + " --db " + db).exit_code, 0);
+  {
+    auto d = db::Database::Open(db, db::Database::Mode::kExisting);
+    db::Statement q = d->Prepare("SELECT qw, qx, qy, qz FROM camera WHERE name = 'frame_00003'");
+    ASSERT_TRUE(q.Step());
+    const Eigen::Vector3d forward =
+        Eigen::Quaterniond(q.Double(0), q.Double(1), q.Double(2), q.Double(3)) *
+        Eigen::Vector3d::UnitZ();
+    d->Prepare(
+         "UPDATE camera SET px = px + ?1, py = py + ?2, pz = pz + ?3 "
+         "WHERE name = 'frame_00003'")
+        .Run(0.2 * forward.x(), 0.2 * forward.y(), 0.2 * forward.z());
+  }
+  auto r = RunSg3d("check " + db + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json checks = json::parse(r.out);
+  ASSERT_EQ(checks.size(), 8u);
+  for (const auto& c : checks) {
+    EXPECT_GT(c["depth_pixels"].get<int>(), 5000) << c.dump();
+    EXPECT_TRUE(c["depth_image"].get<std::string>().ends_with(".depth.png")) << c.dump();
+    if (c["name"] == "frame_00003") {
+      EXPECT_TRUE(c["flagged"].get<bool>()) << c.dump();
+      EXPECT_GT(c["depth_median_m"].get<double>(), 0.1) << c.dump();
+    } else {
+      EXPECT_LT(c["depth_median_m"].get<double>(), 0.002) << c.dump();
+      EXPECT_GT(c["depth_within_5cm"].get<double>(), 0.99) << c.dump();
+    }
+  }
+  r = RunSg3d("check " + db + " --camera frame_00003");
+  EXPECT_NE(r.out.find("FLAGGED"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("within 5 cm"), std::string::npos) << r.out;
+  // A depth image of another size (its own lens) is not compared, and the check says so; one
+  // that is no image is refused, naming it.
+  const std::string depth = checks[0]["depth_image"];
+  ASSERT_EQ(testing::RunCommand("/usr/bin/python3 -c \"from PIL import Image; "
+                                "Image.new('I;16', (80, 60)).save('" +
+                                depth + "')\"")
+                .exit_code,
+            0);
+  r = RunSg3d("check " + db + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)[0]["depth_note"],
+            "not compared: 80 × 60, not the image's 160 × 120");
+  EXPECT_EQ(json::parse(r.out)[0]["depth_pixels"], 0);
+  testing::WriteFile(depth, "not an image");
+  r = RunSg3d("check " + db);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find(depth), std::string::npos) << r.err;
+}
+
 // A scanner-like scan (synth --mesh depth: vertices on the pixel rays, range noise, the
 // panoramas' surfaces overlapping) with exact poses reads 0.000° everywhere, and the same 1.5°
 // turn is found. Face normals of such a mesh are noise: the check's creases come from chords.

@@ -10,6 +10,8 @@
 #include "db/readers.h"
 #include "framing/image_io.h"
 #include "raycast/raycast_scene.h"
+#include "scan/image_header.h"
+#include "scan/scan.h"
 #include "util/error.h"
 
 namespace sg3d {
@@ -69,10 +71,66 @@ cv::Mat1b MeshEdges(const CameraModel& model, const std::vector<RayHit>& hits) {
   return edges;
 }
 
+// The depth image of a posed image, if there is one: native scans' <stem>.depth.png beside
+// it, or ScanNet's exported depth/<stem>.png beside its color/ folder.
+std::string DepthImageOf(const std::string& image_path) {
+  namespace fs = std::filesystem;
+  const std::string native = DepthPathOf(image_path);
+  if (fs::exists(native)) return native;
+  const fs::path p(image_path);
+  if (p.parent_path().filename() == "color") {
+    const fs::path scannet = p.parent_path().parent_path() / "depth" / (p.stem().string() + ".png");
+    if (fs::exists(scannet)) return scannet.string();
+  }
+  return "";
+}
+
+// Depth residuals of a posed image against the mesh cast from its pose (`hits`, one per pixel,
+// t along unit rays): 16-bit millimetres along the camera's z, 0 where the sensor has none.
+void CompareDepth(const db::PanoramaRow& p, const std::vector<RayHit>& hits, CameraCheck* c) {
+  c->depth_image = DepthImageOf(p.image_path);
+  if (c->depth_image.empty()) return;
+  // The header first, before anything is decoded. A depth image of another size has a lens of
+  // its own (ScanNet's 640 × 480 depth beside 1296 × 968 colour, with intrinsic_depth.txt),
+  // which the database does not hold: it is not compared, and the check says so.
+  const ImageHeader header = ReadImageHeader(c->depth_image);
+  if (header.format != "png") {
+    Fail(c->depth_image, ": expected a 16-bit PNG depth image, found a ", header.format);
+  }
+  if (header.width != p.width || header.height != p.height) {
+    c->depth_note = "not compared: " + std::to_string(header.width) + " × " +
+                    std::to_string(header.height) + ", not the image's " + std::to_string(p.width) +
+                    " × " + std::to_string(p.height);
+    return;
+  }
+  const cv::Mat depth = cv::imread(c->depth_image, cv::IMREAD_UNCHANGED);
+  if (depth.type() != CV_16UC1) {
+    Fail(c->depth_image, ": expected 16-bit single-channel depth (millimetres)");
+  }
+  std::vector<float> residual;
+  for (int y = 0; y < p.height; ++y) {
+    for (int x = 0; x < p.width; ++x) {
+      const uint16_t mm = depth.at<uint16_t>(y, x);
+      const RayHit& h = hits[static_cast<size_t>(y) * p.width + x];
+      if (!mm || h.face == kInvalidFace) continue;
+      const double z = h.t * p.pinhole->PixelToRay(x + 0.5, y + 0.5).z();
+      residual.push_back(static_cast<float>(std::abs(mm / 1000.0 - z)));
+    }
+  }
+  c->depth_pixels = residual.size();
+  if (residual.empty()) return;
+  c->depth_within_5cm = static_cast<double>(std::count_if(residual.begin(), residual.end(),
+                                                          [](float r) { return r <= 0.05f; })) /
+                        static_cast<double>(residual.size());
+  std::nth_element(residual.begin(), residual.begin() + residual.size() / 2, residual.end());
+  c->depth_median_m = residual[residual.size() / 2];
+}
+
 }  // namespace
 
 std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions& options) {
   if (!(options.flag_deg > 0)) Fail("check: --flag-deg must be > 0");
+  if (!(options.flag_depth_m > 0)) Fail("check: --flag-depth-m must be > 0");
   const Mesh mesh = db::ReadMesh(db);
   const RaycastScene scene(mesh);
   if (!options.overlay_dir.empty()) std::filesystem::create_directories(options.overlay_dir);
@@ -182,7 +240,9 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
     // length turns a radian into fx pixels.
     c.misalignment_px =
         p.pinhole ? r.norm() * p.pinhole->fx() : c.misalignment_deg * p.width / 360.0;
-    c.flagged = points.empty() || c.misalignment_deg > options.flag_deg;
+    if (p.pinhole) CompareDepth(p, hits, &c);
+    c.flagged = points.empty() || c.misalignment_deg > options.flag_deg ||
+                (c.depth_pixels > 0 && c.depth_median_m > options.flag_depth_m);
     if (!options.overlay_dir.empty()) {
       // The image dimmed, its edges green, the mesh's edges red: offsets show as parallel pairs.
       cv::Mat3b overlay = bgr * 0.5;

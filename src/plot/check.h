@@ -17,6 +17,7 @@ struct CheckOptions {
   std::optional<int64_t> camera;  // only this panorama (default: every one)
   std::string overlay_dir;        // write <camera>-check.png overlays here ("" none)
   double flag_deg = 0.5;          // a median misalignment above this flags the camera
+  double flag_depth_m = 0.05;     // a posed image's median depth residual above this flags it
   bool use_refined = false;       // check the project stage's refined pose instead
 };
 
@@ -28,7 +29,15 @@ struct CameraCheck {
   double misalignment_px = 0;     // the same in pixels at the equator (width / 360° per degree)
   double chamfer_px = 0;          // mean distance to the nearest image edge (capped), as posed
   double chamfer_aligned_px = 0;  // and after that rotation
-  bool flagged = false;           // misalignment over CheckOptions::flag_deg
+  // A posed image with a depth image beside it (scan/scan.h DepthPathOf, or ScanNet's
+  // depth/<frame>.png beside color/): the depth along the camera's z against the mesh's cast
+  // from the pose through the lens, over the pixels where both have one.
+  std::string depth_image;        // the file read ("" none)
+  std::string depth_note;         // why it was not compared, if it was not
+  size_t depth_pixels = 0;        // pixels compared
+  double depth_median_m = 0;      // median |image depth − mesh depth|, m
+  double depth_within_5cm = 0;    // share of those pixels within 5 cm
+  bool flagged = false;           // misalignment over flag_deg, or depth over flag_depth_m
   std::string overlay;            // the picture written, if any
 };
 
