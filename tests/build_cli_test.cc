@@ -326,12 +326,53 @@ TEST(CheckCli, APosedImagesDepthAgreesWithTheMeshAndAMovedFrameIsFlagged) {
   r = RunSg3d("check " + db + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(json::parse(r.out)[0]["depth_note"],
-            "not compared: 80 × 60, not the image's 160 × 120");
+            "not compared: 80 × 60, not the image's 160 × 120, and no "
+            "intrinsic/intrinsic_depth.txt");
   EXPECT_EQ(json::parse(r.out)[0]["depth_pixels"], 0);
   testing::WriteFile(depth, "not an image");
   r = RunSg3d("check " + db);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find(depth), std::string::npos) << r.err;
+}
+
+// ScanNet's export: depth/<i>.png beside color/, at another size with its own lens
+// (intrinsic/intrinsic_depth.txt, pixel centres on integers): cast through that lens, the
+// depth agrees with the mesh as the colour-sized one does.
+TEST(CheckCli, ScanNetsDepthOfAnotherSizeIsComparedThroughItsOwnLens) {
+  TempDir dir;
+  ASSERT_EQ(RunSg3d("synth --out " + dir / "s" + " --layout scannet" +
+                    " --seed 5 --rooms 2 --walk 4 --walk-width 160 --walk-height 120 "
+                    "--no-panoramas --pose-noise 0 --pose-noise-deg 0 --vertex-noise 0 "
+                    "--holes 0 --fragmentation 0")
+                .exit_code,
+            0);
+  std::string scene;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "s")) {
+    if (e.is_directory() && std::filesystem::exists(e.path() / "depth")) scene = e.path();
+  }
+  ASSERT_FALSE(scene.empty());
+  const std::string db = dir / "s.db";
+  auto r = RunSg3d("ingest " + scene + " --db " + db + " --format scannet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Half-size depth (every other pixel) and its K: the colour K halved about pixel centres.
+  ASSERT_EQ(testing::RunCommand(
+                "/usr/bin/python3 -c \"import glob, numpy as np; from PIL import Image\n"
+                "for f in glob.glob('" + scene + "/depth/*.png'):\n"
+                "    a = np.array(Image.open(f)); Image.fromarray(a[::2, ::2]).save(f)\n"
+                "k = np.loadtxt('" + scene + "/intrinsic/intrinsic_color.txt')\n"
+                "k[0, 0] /= 2; k[1, 1] /= 2; k[0, 2] = (k[0, 2] + 0.5) / 2 - 0.5; "
+                "k[1, 2] = (k[1, 2] + 0.5) / 2 - 0.5\n"
+                "np.savetxt('" + scene + "/intrinsic/intrinsic_depth.txt', k)\"")
+                .exit_code,
+            0);
+  r = RunSg3d("check " + db + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const auto& c : json::parse(r.out)) {
+    EXPECT_GT(c["depth_pixels"].get<int>(), 2000) << c.dump();  // of 80 × 60
+    // Every other pixel: each sample sits half a colour pixel off its half-size pixel's centre.
+    EXPECT_LT(c["depth_median_m"].get<double>(), 0.01) << c.dump();
+    EXPECT_GT(c["depth_within_5cm"].get<double>(), 0.95) << c.dump();
+  }
 }
 
 // A scanner-like scan (synth --mesh depth: vertices on the pixel rays, range noise, the

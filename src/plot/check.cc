@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -13,6 +15,7 @@
 #include "scan/image_header.h"
 #include "scan/scan.h"
 #include "util/error.h"
+#include "util/limits.h"
 
 namespace sg3d {
 
@@ -85,43 +88,81 @@ std::string DepthImageOf(const std::string& image_path) {
   return "";
 }
 
-// Depth residuals of a posed image against the mesh cast from its pose (`hits`, one per pixel,
-// t along unit rays): 16-bit millimetres along the camera's z, 0 where the sensor has none.
-void CompareDepth(const db::PanoramaRow& p, const std::vector<RayHit>& hits, CameraCheck* c) {
+// ScanNet's depth lens, SRC/intrinsic/intrinsic_depth.txt beside SRC/depth/: a 4 × 4 K, pixel
+// centres on integers (½ added to cx, cy, as its colour K is read), for a depth image of
+// `width` × `height`. None where the file is missing or holds no camera matrix.
+std::optional<PinholeModel> DepthLensOf(const std::string& depth_image, int width, int height) {
+  namespace fs = std::filesystem;
+  const fs::path k = fs::path(depth_image).parent_path().parent_path() / "intrinsic" /
+                     "intrinsic_depth.txt";
+  std::error_code ec;
+  if (!fs::is_regular_file(k, ec) || fs::file_size(k, ec) > 4096) return std::nullopt;
+  std::ifstream in(k);
+  std::vector<double> m;
+  for (double v; m.size() < 16 && in >> v;) m.push_back(v);
+  if (m.size() < 16 || !(m[0] > 0) || !(m[5] > 0) || !std::isfinite(m[2]) ||
+      !std::isfinite(m[6])) {
+    return std::nullopt;
+  }
+  return PinholeModel(width, height, m[0], m[5], m[2] + 0.5, m[6] + 0.5);
+}
+
+// Depth residuals of a posed image against the mesh cast from `pose`: 16-bit millimetres along
+// the camera's z, 0 where the sensor has none. A depth image of the image's size is the
+// image's lens (`hits`, its cast); one of another size needs its own (DepthLensOf), cast anew.
+void CompareDepth(const db::PanoramaRow& p, const RaycastScene& scene, const Pose& pose,
+                  const std::vector<RayHit>& hits, CameraCheck* c) {
   c->depth_image = DepthImageOf(p.image_path);
   if (c->depth_image.empty()) return;
-  // The header first, before anything is decoded. A depth image of another size has a lens of
-  // its own (ScanNet's 640 × 480 depth beside 1296 × 968 colour, with intrinsic_depth.txt),
-  // which the database does not hold: it is not compared, and the check says so.
+  // The header first, before anything is decoded.
   const ImageHeader header = ReadImageHeader(c->depth_image);
   if (header.format != "png") {
     Fail(c->depth_image, ": expected a 16-bit PNG depth image, found a ", header.format);
   }
+  if (header.width < 1 || header.height < 1 || header.width > limits::kMaxImageSide ||
+      header.height > limits::kMaxImageSide ||
+      int64_t{header.width} * header.height > limits::kMaxImagePixels) {
+    Fail(c->depth_image, ": ", header.width, " × ", header.height, " is no depth image's size (at most ",
+         limits::kMaxImageSide, " a side, ", limits::kMaxImagePixels, " pixels)");
+  }
+  PinholeModel lens = *p.pinhole;
+  std::vector<RayHit> own;
+  const std::vector<RayHit>* cast = &hits;
   if (header.width != p.width || header.height != p.height) {
-    c->depth_note = "not compared: " + std::to_string(header.width) + " × " +
-                    std::to_string(header.height) + ", not the image's " + std::to_string(p.width) +
-                    " × " + std::to_string(p.height);
-    return;
+    const std::optional<PinholeModel> depth_lens =
+        DepthLensOf(c->depth_image, header.width, header.height);
+    if (!depth_lens) {
+      c->depth_note = "not compared: " + std::to_string(header.width) + " × " +
+                      std::to_string(header.height) + ", not the image's " +
+                      std::to_string(p.width) + " × " + std::to_string(p.height) +
+                      ", and no intrinsic/intrinsic_depth.txt";
+      return;
+    }
+    lens = *depth_lens;
+    own.resize(static_cast<size_t>(header.width) * header.height);
+    scene.FirstHitsImage(pose, lens, own.data());
+    cast = &own;
   }
   const cv::Mat depth = cv::imread(c->depth_image, cv::IMREAD_UNCHANGED);
-  if (depth.type() != CV_16UC1) {
+  if (depth.type() != CV_16UC1 || depth.cols != header.width || depth.rows != header.height) {
     Fail(c->depth_image, ": expected 16-bit single-channel depth (millimetres)");
   }
   std::vector<float> residual;
-  for (int y = 0; y < p.height; ++y) {
-    for (int x = 0; x < p.width; ++x) {
+  for (int y = 0; y < depth.rows; ++y) {
+    for (int x = 0; x < depth.cols; ++x) {
       const uint16_t mm = depth.at<uint16_t>(y, x);
-      const RayHit& h = hits[static_cast<size_t>(y) * p.width + x];
+      const RayHit& h = (*cast)[static_cast<size_t>(y) * depth.cols + x];
       if (!mm || h.face == kInvalidFace) continue;
-      const double z = h.t * p.pinhole->PixelToRay(x + 0.5, y + 0.5).z();
+      const double z = h.t * lens.PixelToRay(x + 0.5, y + 0.5).z();
       residual.push_back(static_cast<float>(std::abs(mm / 1000.0 - z)));
     }
   }
   c->depth_pixels = residual.size();
   if (residual.empty()) return;
-  c->depth_within_5cm = static_cast<double>(std::count_if(residual.begin(), residual.end(),
-                                                          [](float r) { return r <= 0.05f; })) /
-                        static_cast<double>(residual.size());
+  c->depth_within_5cm =
+      static_cast<double>(std::count_if(residual.begin(), residual.end(),
+                                        [](float r) { return r <= 0.05f; })) /
+      static_cast<double>(residual.size());
   std::nth_element(residual.begin(), residual.begin() + residual.size() / 2, residual.end());
   c->depth_median_m = residual[residual.size() / 2];
 }
@@ -240,7 +281,7 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
     // length turns a radian into fx pixels.
     c.misalignment_px =
         p.pinhole ? r.norm() * p.pinhole->fx() : c.misalignment_deg * p.width / 360.0;
-    if (p.pinhole) CompareDepth(p, hits, &c);
+    if (p.pinhole) CompareDepth(p, scene, pose, hits, &c);
     c.flagged = points.empty() || c.misalignment_deg > options.flag_deg ||
                 (c.depth_pixels > 0 && c.depth_median_m > options.flag_depth_m);
     if (!options.overlay_dir.empty()) {
