@@ -390,7 +390,7 @@ TEST_F(Reshape, RefusalsNameTheObjectAndWriteNothing) {
   ExpectSameTables(before, Tables(*db));
   EXPECT_EQ(Int(*db, "SELECT count(*) FROM manual_change"), 0);
   // A mask that changes another object's faces makes a later undo of the first wait.
-  const auto [first, object] = ReshapeObject(*db, {id, "", {theirs[0]}, {}, "x"}, Quiet);
+  const int64_t first = ReshapeObject(*db, {id, "", {theirs[0]}, {}, "x"}, Quiet).first;
   const auto second = ReshapeObject(*db, {other, "", {held[1]}, {}, "x"}, Quiet).first;
   EXPECT_NE(ErrorOf([&] {
               UndoChange(*db, first, "x", Quiet);
@@ -399,7 +399,6 @@ TEST_F(Reshape, RefusalsNameTheObjectAndWriteNothing) {
   UndoChange(*db, second, "x", Quiet);
   UndoChange(*db, first, "x", Quiet);
   ExpectSameTables(before, Tables(*db));
-  (void)object;
 }
 
 }  // namespace

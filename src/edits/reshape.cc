@@ -61,6 +61,14 @@ MaskFaces FacesOfMask(const Mesh& mesh, const RaycastScene& scene, const Pose& w
   return out;
 }
 
+std::vector<uint32_t> ObjectFaces(db::Database& db, int64_t object) {
+  std::vector<uint32_t> out;
+  db::Statement f = db.Prepare(sql::kReshapeFacesOf);
+  f.BindAll(object);
+  while (f.Step()) out.push_back(static_cast<uint32_t>(f.Int(0)));
+  return out;
+}
+
 namespace {
 
 std::vector<int64_t> Ids(const json& a) {
@@ -75,65 +83,40 @@ std::vector<int64_t> Ids(const json& a) {
 void Recast(db::Database& db, const Mesh& mesh, const RaycastScene& scene,
             const std::vector<int64_t>& objects, const std::vector<uint32_t>& changed) {
   std::vector<int> face_label(mesh.NumFaces(), -1);
-  {
-    db::Statement f = db.Prepare(sql::kReshapeFacesOf);
-    for (size_t k = 0; k < objects.size(); ++k) {
-      f.BindAll(objects[k]);
-      while (f.Step()) {
-        const int64_t face = f.Int(0);
-        if (face >= 0 && face < static_cast<int64_t>(mesh.NumFaces())) {
-          face_label[face] = static_cast<int>(k);
-        }
-      }
-      f.Reset();
+  for (size_t k = 0; k < objects.size(); ++k) {
+    for (uint32_t f : ObjectFaces(db, objects[k])) {
+      if (f < face_label.size()) face_label[f] = static_cast<int>(k);
     }
   }
   db::Statement clear = db.Prepare(sql::kReshapeProjectInstances);
   db::Statement insert = db.Prepare(sql::kReshapeInsertInstance);
   for (const db::PanoramaRow& cam : db::ReadCameraImages(db)) {
     const Pose pose = cam.refined ? *cam.refined : cam.world_from_camera;
-    std::vector<Ray> rays;
-    std::vector<uint32_t> target;
-    for (uint32_t f : changed) {
-      const Eigen::Vector3d c = mesh.FaceCentroid(f);
-      Ray r;
-      r.origin = pose.position.cast<float>();
-      r.direction = (c - pose.position).cast<float>();  // t = 1 at the centroid
-      r.tfar = 1.001f;
-      rays.push_back(r);
-      target.push_back(f);
+    std::vector<Ray> rays(changed.size());
+    for (size_t i = 0; i < changed.size(); ++i) {
+      rays[i].origin = pose.position.cast<float>();
+      rays[i].direction = (mesh.FaceCentroid(changed[i]) - pose.position).cast<float>();
+      rays[i].tfar = 1.001f;  // t = 1 at the centroid
     }
     const std::vector<RayHit> hits = scene.FirstHits(rays);
     bool sees = false;
     for (size_t i = 0; i < hits.size() && !sees; ++i) {
-      sees = hits[i].face == target[i] || hits[i].t >= 0.999f;
+      sees = hits[i].face == changed[i] || hits[i].t >= 0.999f;
     }
     if (!sees) continue;
     const std::vector<uint32_t> labels = scene.LabelImage(pose, cam.Model(), face_label);
-    std::vector<uint8_t> m(labels.size());
+    const std::map<uint32_t, Rle> masks = EncodeLabels(labels.data(), cam.height, cam.width);
     for (size_t k = 0; k < objects.size(); ++k) {
       clear.Run(objects[k], cam.id);
-      bool any = false;
-      for (size_t p = 0; p < labels.size(); ++p) {
-        m[p] = labels[p] == k + 1;
-        any = any || m[p];
-      }
-      if (!any) continue;
-      const Rle rle = EncodeMask(m.data(), cam.height, cam.width);
+      const auto it = masks.find(static_cast<uint32_t>(k + 1));
+      if (it == masks.end()) continue;
+      const Rle& rle = it->second;
       int x, y, w, h;
       rle.BoundingBox(&x, &y, &w, &h);
       insert.Run(cam.id, static_cast<int64_t>(rle.Area()), x, y, w, h, RleToString(rle),
                  objects[k]);
     }
   }
-}
-
-std::vector<uint32_t> FacesOf(db::Database& db, int64_t object) {
-  std::vector<uint32_t> out;
-  db::Statement f = db.Prepare(sql::kReshapeFacesOf);
-  f.BindAll(object);
-  while (f.Step()) out.push_back(static_cast<uint32_t>(f.Int(0)));
-  return out;
 }
 
 }  // namespace
@@ -157,7 +140,7 @@ std::pair<int64_t, int64_t> ApplyReshape(db::Database& db, const Mesh& mesh,
   }
   std::set<int64_t> held;
   if (!added) {
-    for (uint32_t f : FacesOf(db, r.object)) held.insert(f);
+    for (uint32_t f : ObjectFaces(db, r.object)) held.insert(f);
   }
   const int64_t n = static_cast<int64_t>(mesh.NumFaces());
   std::set<int64_t> add, remove;
@@ -234,7 +217,7 @@ std::pair<int64_t, int64_t> ApplyReshape(db::Database& db, const Mesh& mesh,
     for (int64_t f : add) set.Run(f, id);
     for (int64_t f : remove) set.Run(f, std::nullopt);
   }
-  for (int64_t o : objects) UpdateObjectMeasures(db, mesh, o, FacesOf(db, o));
+  for (int64_t o : objects) UpdateObjectMeasures(db, mesh, o, ObjectFaces(db, o));
   std::vector<uint32_t> changed;
   for (int64_t f : add) changed.push_back(static_cast<uint32_t>(f));
   for (int64_t f : remove) changed.push_back(static_cast<uint32_t>(f));
@@ -336,7 +319,7 @@ size_t ReshapeCarrier::Finish(const Mesh& mesh) {
     }
     std::vector<int64_t> objects(manual.begin(), manual.end());
     for (int64_t o : losing) {
-      const std::vector<uint32_t> left = FacesOf(db_, o);
+      const std::vector<uint32_t> left = ObjectFaces(db_, o);
       if (left.empty()) {
         db_.RunScript(sql::kReshapeDeleteEmptied, o);
         continue;
@@ -344,7 +327,7 @@ size_t ReshapeCarrier::Finish(const Mesh& mesh) {
       UpdateObjectMeasures(db_, mesh, o, left);
       objects.push_back(o);
     }
-    for (int64_t o : manual) UpdateObjectMeasures(db_, mesh, o, FacesOf(db_, o));
+    for (int64_t o : manual) UpdateObjectMeasures(db_, mesh, o, ObjectFaces(db_, o));
     Recast(db_, mesh, scene, objects, faces);
   }
   // Drawn masks of the objects the rerun replaced, on the new ones that are the same things.

@@ -34,6 +34,9 @@ struct Reshape {
 // `held[f]` is non-zero for the object's faces now: `add` are faces the mask makes the object's
 // that it does not hold, `remove` its faces the view sees that the mask leaves out. Faces the
 // view does not see stay as they are.
+// The faces of an object, by id (face_segment).
+std::vector<uint32_t> ObjectFaces(db::Database& db, int64_t object);
+
 struct MaskFaces {
   std::vector<int64_t> add, remove;
 };

@@ -75,13 +75,8 @@ std::pair<int64_t, int64_t> DrawMask(db::Database& db, edits::Reshape reshape,
     const Mesh mesh = db::ReadMesh(db);
     const RaycastScene scene(mesh);
     std::vector<char> held(mesh.NumFaces(), 0);
-    if (reshape.object) {
-      const auto faces = db::ReadObjectFaces(db);
-      if (auto it = faces.find(reshape.object); it != faces.end()) {
-        for (uint32_t f : it->second) {
-          if (f < held.size()) held[f] = 1;
-        }
-      }
+    for (uint32_t f : edits::ObjectFaces(db, reshape.object)) {
+      if (f < held.size()) held[f] = 1;
     }
     const edits::MaskFaces faces =
         edits::FacesOfMask(mesh, scene, world_from_camera, model, mask, held);

@@ -628,25 +628,14 @@ Json Server::Impl::DrawnMask(const Json& body) {
     f.fov_deg = number("fov", 90, 10, 150);
     f.size = static_cast<int>(number("size", 480, 32, 1600));
   }
-  const size_t n = static_cast<size_t>(f.Width()) * f.Height();
-  std::vector<uint8_t> mask(n, 0);
-  size_t at = 0;
-  bool drawn = false;
+  std::vector<int64_t> runs;
   for (const Json& run : body["runs"]) {
-    if (!run.is_number_integer() || run.get<int64_t>() < 0 || run.get<uint64_t>() > n - at) {
-      throw HttpError{400, "runs: expected run lengths adding up to the view's " +
-                               std::to_string(f.Width()) + " × " + std::to_string(f.Height()) +
-                               " pixels"};
+    if (!run.is_number_integer()) {
+      throw HttpError{400, "runs: expected run lengths (integers), got " + run.dump()};
     }
-    const size_t k = run.get<size_t>();
-    if (drawn) std::fill(mask.begin() + at, mask.begin() + at + k, 1);
-    at += k;
-    drawn = !drawn;
+    runs.push_back(run.get<int64_t>());
   }
-  if (at != n) {
-    throw HttpError{400, "runs: they cover " + std::to_string(at) + " of the view's " +
-                             std::to_string(n) + " pixels"};
-  }
+  const std::vector<uint8_t> mask = MaskFromRuns(runs, f.Height(), f.Width(), "runs");
   edits::Reshape reshape;
   reshape.object = body.value("object", Json()).is_null() ? 0 : body["object"].get<int64_t>();
   reshape.cls = body.value("class", "");

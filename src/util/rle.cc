@@ -1,5 +1,7 @@
 #include "util/rle.h"
 
+#include <algorithm>
+
 #include "util/error.h"
 
 namespace sg3d {
@@ -128,6 +130,25 @@ std::vector<uint8_t> DecodeMask(const Rle& rle) {
 }
 
 void PaintMask(const Rle& rle, uint32_t label, uint32_t* image) { Paint(rle, label, image); }
+
+std::vector<uint8_t> MaskFromRuns(const std::vector<int64_t>& runs, int height, int width,
+                                  const std::string& what) {
+  const uint64_t n = static_cast<uint64_t>(height) * static_cast<uint64_t>(width);
+  std::vector<uint8_t> mask(n, 0);
+  uint64_t at = 0;
+  bool drawn = false;
+  for (int64_t run : runs) {
+    if (run < 0 || static_cast<uint64_t>(run) > n - at) {
+      Fail(what, ": expected run lengths adding up to the view's ", width, " × ", height,
+           " pixels");
+    }
+    if (drawn) std::fill(mask.begin() + at, mask.begin() + at + run, 1);
+    at += run;
+    drawn = !drawn;
+  }
+  if (at != n) Fail(what, ": they cover ", at, " of the view's ", n, " pixels");
+  return mask;
+}
 
 std::map<uint32_t, Rle> EncodeLabels(const uint32_t* labels, int height, int width) {
   struct State {

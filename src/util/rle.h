@@ -38,6 +38,12 @@ void PaintMask(const Rle& rle, uint32_t label, uint32_t* image);
 // One RLE per non-zero label of a row-major label image, in a single pass.
 std::map<uint32_t, Rle> EncodeLabels(const uint32_t* labels, int height, int width);
 
+// A row-major 0/1 mask of height × width from run lengths over its pixels in row-major order,
+// starting with 0s (what sg3d serve's mask editor sends). Throws sg3d::Error naming `what`
+// for a negative run, or runs that do not add up to height × width.
+std::vector<uint8_t> MaskFromRuns(const std::vector<int64_t>& runs, int height, int width,
+                                  const std::string& what);
+
 std::string RleToString(const Rle& rle);
 // Throws sg3d::Error if the string is malformed or its counts do not sum to height × width.
 Rle RleFromString(const std::string& s, int height, int width);
