@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -32,10 +33,20 @@ int RunEval(int argc, char** argv) {
                  "instances to evaluate: project, aggregate (default: the latest present)");
   app.add_flag("--accepted-only", o.accepted_only,
                "only the objects people accepted (object.review, sg3d serve --edit)");
+  std::vector<std::string> seen_by_paths;
+  app.add_option("--seen-by", seen_by_paths,
+                 "a database of the same mesh (another capture's gt.db) whose cameras' views "
+                 "count too: the mesh is scored on faces the truth's or its cameras see "
+                 "(repeatable)");
   app.add_flag("--json", json, "print one JSON object");
   if (int rc = Parse(app, argc, argv); rc >= 0) return rc;
   auto gt = db::Database::Open(gt_path, db::Database::Mode::kReadOnly);
   auto pred = db::Database::Open(pred_path, db::Database::Mode::kReadOnly);
+  std::vector<std::unique_ptr<db::Database>> seen_by;
+  for (const std::string& p : seen_by_paths) {
+    seen_by.push_back(db::Database::Open(p, db::Database::Mode::kReadOnly));
+    o.seen_by.push_back(seen_by.back().get());
+  }
   const EvalReport r = Evaluate(*gt, *pred, o);
   std::cout << (json ? EvalToJson(r) + "\n" : EvalToText(r));
   return 0;

@@ -209,6 +209,55 @@ TEST(EvalCli, TruthScoresOneEmptyScoresZeroOtherScanRefused) {
   EXPECT_NE(other.err.find("hold different meshes"), std::string::npos) << other.err;
 }
 
+// --seen-by: two captures of one building (panoramas, a walk of posed images) each see faces the
+// other does not; scored on the union of what both see, the mesh modality is the same whichever
+// capture's gt.db is --gt, and a capture's own cameras added again change nothing.
+TEST(EvalCli, SeenByScoresTwoCapturesOnTheSameFaces) {
+  testing::TempDir dir;
+  const std::string synth = "synth --seed 7 --rooms 2 --pano-width 256 --out ";
+  ASSERT_EQ(testing::RunSg3d(synth + dir / "pano").exit_code, 0);
+  ASSERT_EQ(testing::RunSg3d(synth + dir / "walk" +
+                             " --walk 24 --walk-width 160 --walk-height 120 --no-panoramas")
+                .exit_code,
+            0);
+  ASSERT_EQ(testing::RunSg3d("build " + dir / "pano" + " --db " + dir / "p.db").exit_code, 0);
+  auto mesh = [&](const std::string& gt, const std::string& pred, const std::string& more) {
+    auto r = testing::RunSg3d("eval --gt " + gt + " --pred " + pred + more + " --json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const std::string pano_gt = dir / "pano/gt.db", walk_gt = dir / "walk/gt.db";
+  const auto own = mesh(pano_gt, dir / "p.db", "");
+  const auto again = mesh(pano_gt, dir / "p.db", " --seen-by " + pano_gt);
+  EXPECT_EQ(again["mesh"], own["mesh"]);
+  EXPECT_EQ(again["counts"], own["counts"]);
+  const auto both = mesh(pano_gt, dir / "p.db", " --seen-by " + walk_gt);
+  EXPECT_EQ(both["seen_by"], nlohmann::json::array({walk_gt}));
+  EXPECT_FALSE(own.contains("seen_by"));
+  // The walk's close views see faces no panorama does (under tables, sides of chairs): the
+  // panoramas' objects miss them, so the score changes.
+  EXPECT_NE(both["mesh"]["AP"], own["mesh"]["AP"]);
+  // The union is the union: the same faces from either side.
+  const auto swapped = mesh(walk_gt, dir / "p.db", " --seen-by " + pano_gt);
+  EXPECT_EQ(swapped["mesh"], both["mesh"]);
+  EXPECT_EQ(swapped["counts"], both["counts"]);
+  // The truth scores itself perfectly on any faces.
+  const auto truth = mesh(pano_gt, pano_gt, " --stage ground_truth --seen-by " + walk_gt);
+  EXPECT_DOUBLE_EQ(truth["mesh"]["AP"].get<double>(), 1.0);
+  // Another building's cameras see another mesh: refused, naming the option and the file.
+  ASSERT_EQ(testing::RunSg3d("synth --out " + dir / "b" + " --seed 8 --rooms 2 --pano-width 256")
+                .exit_code,
+            0);
+  const auto other = testing::RunSg3d("eval --gt " + pano_gt + " --pred " + dir / "p.db" +
+                                      " --seen-by " + dir / "b/gt.db");
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_NE(other.err.find("--seen-by " + dir / "b/gt.db"), std::string::npos) << other.err;
+  const auto missing = testing::RunSg3d("eval --gt " + pano_gt + " --pred " + dir / "p.db" +
+                                        " --seen-by " + dir / "nowhere.db");
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("nowhere.db"), std::string::npos) << missing.err;
+}
+
 // --accepted-only: the prediction side is the objects people accepted and their panorama
 // instances; the truth stays whole, so recall falls with what is left out.
 TEST(EvalCli, AcceptedOnlyScoresTheAcceptedObjects) {

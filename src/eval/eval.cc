@@ -244,7 +244,8 @@ void LoadRooms(db::Database& db, size_t faces, std::vector<int32_t>* label,
 
 // The mesh modality: COCO AP over objects as face sets, and the counts of the graph as stored.
 void EvaluateMesh(db::Database& gt, db::Database& pred, const Mesh& mesh, bool pred_is_truth,
-                  const std::optional<std::set<int64_t>>& accepted, EvalReport* report) {
+                  const std::optional<std::set<int64_t>>& accepted,
+                  const std::vector<db::Database*>& seen_by, EvalReport* report) {
   std::vector<std::pair<std::string, double>> go, po;
   std::vector<std::vector<uint32_t>> gf, pf;
   std::vector<int64_t> gid, pid;
@@ -255,8 +256,12 @@ void EvaluateMesh(db::Database& gt, db::Database& pred, const Mesh& mesh, bool p
     LoadObjects(pred, "automatic", "manual", report->classes, &po, &pf, &pid, accepted);
   }
   // Faces no panorama sees (bottoms, backs against walls, insides) count for neither side: no
-  // image-based method can label them (docs/EVALUATION.md).
-  const std::vector<bool> seen = ObservedFaces(gt, mesh);
+  // image-based method can label them (docs/EVALUATION.md). Cameras of --seen-by count too.
+  std::vector<bool> seen = ObservedFaces(gt, mesh);
+  for (db::Database* other : seen_by) {
+    const std::vector<bool> also = ObservedFaces(*other, mesh);
+    for (size_t f = 0; f < seen.size(); ++f) seen[f] = seen[f] || also[f];
+  }
   std::vector<double> area(mesh.NumFaces()), full_area(mesh.NumFaces());
   for (size_t f = 0; f < area.size(); ++f) {
     full_area[f] = mesh.FaceArea(f);
@@ -569,12 +574,21 @@ EvalReport Evaluate(db::Database& gt, db::Database& pred, const EvalOptions& opt
     accepted = AcceptedObjects(pred);
   }
   report.accepted_only = options.accepted_only;
+  for (db::Database* other : options.seen_by) {
+    RequireBuilding(*other);
+    if (db::StoredMeshChecksum(*other) != db::StoredMeshChecksum(gt)) {
+      Fail("--seen-by ", other->path(), ": its mesh is not ", gt.path(),
+           "'s (mesh.checksum differs): its cameras see other faces");
+    }
+    report.seen_by.push_back(other->path());
+  }
   report.classes = TruthClasses(gt);
   // Read once for the modalities that weigh faces (the same mesh as gt's: the checksums agree).
   const Mesh mesh = db::ReadMesh(pred);
   report.panorama = EvaluatePanoramas(gt, pred, report.stage, report.classes, accepted);
   if (report.stage == "project" || report.stage == "ground_truth") {
-    EvaluateMesh(gt, pred, mesh, report.stage == "ground_truth", accepted, &report);
+    EvaluateMesh(gt, pred, mesh, report.stage == "ground_truth", accepted, options.seen_by,
+                 &report);
   }
   report.rooms = EvaluateRooms(gt, pred, mesh);
   report.poses = EvaluatePoses(gt, pred);
@@ -586,6 +600,7 @@ std::string EvalToJson(const EvalReport& r) {
   nlohmann::ordered_json j;
   j["stage"] = r.stage;
   if (r.accepted_only) j["accepted_only"] = true;
+  if (!r.seen_by.empty()) j["seen_by"] = r.seen_by;
   if (!r.classes.empty()) j["classes"] = r.classes;
   j["panorama"] = ResultJson(r.panorama);
   j["mesh"] = r.mesh ? ResultJson(*r.mesh) : nlohmann::ordered_json();
@@ -659,6 +674,11 @@ std::string EvalToText(const EvalReport& r) {
     out << "); other predictions are not scored\n";
   }
   line("panorama", r.panorama);
+  if (!r.seen_by.empty()) {
+    out << "mesh faces counted: seen by the truth's cameras or those of";
+    for (const std::string& p : r.seen_by) out << " " << p;
+    out << "\n";
+  }
   if (r.mesh) {
     line("mesh", *r.mesh);
   } else {

@@ -22,6 +22,11 @@ struct EvalOptions {
   // Only the objects people accepted (object.review = 'accepted', schema 7: sg3d serve --edit,
   // sg3d set) and the project stage's instances of them; the truth is whole.
   bool accepted_only = false;
+  // More databases of the same mesh whose cameras' views count: a face weighs in the mesh
+  // modality when a camera of the truth or of one of these sees it (first hits from their stored
+  // poses). Two captures of one building (a walk's gt.db, the panoramas' gt.db) are then scored
+  // on the same faces; each alone weighs only what its own cameras see. Not owned.
+  std::vector<db::Database*> seen_by;
 };
 
 // Rooms against the true rooms, by floor area: each face facing up (n_z > 0.9) weighs its
@@ -109,6 +114,7 @@ StructureEval EvaluateStructureLabels(const std::vector<StructureClass>& gt,
 struct EvalReport {
   std::string stage;           // the stage evaluated
   bool accepted_only = false;  // only objects people accepted (EvalOptions)
+  std::vector<std::string> seen_by;  // paths of EvalOptions::seen_by
   CocoResult panorama;
   std::optional<CocoResult> mesh;   // empty when the prediction has no objects
   std::optional<CountEval> counts;  // with the mesh modality (stage project or ground_truth)

@@ -78,12 +78,13 @@ cv::Mat1b MeshEdges(const CameraModel& model, const std::vector<RayHit>& hits) {
 // it, or ScanNet's exported depth/<stem>.png beside its color/ folder.
 std::string DepthImageOf(const std::string& image_path) {
   namespace fs = std::filesystem;
+  std::error_code ec;  // a name too long to look up is no depth image, not an error
   const std::string native = DepthPathOf(image_path);
-  if (fs::exists(native)) return native;
+  if (fs::is_regular_file(native, ec)) return native;
   const fs::path p(image_path);
   if (p.parent_path().filename() == "color") {
     const fs::path scannet = p.parent_path().parent_path() / "depth" / (p.stem().string() + ".png");
-    if (fs::exists(scannet)) return scannet.string();
+    if (fs::is_regular_file(scannet, ec)) return scannet.string();
   }
   return "";
 }
