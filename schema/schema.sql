@@ -117,11 +117,13 @@ CREATE TABLE camera (
   px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL,
   qw REAL NOT NULL, qx REAL NOT NULL, qy REAL NOT NULL, qz REAL NOT NULL,
   image_path     TEXT,                  -- absolute path of the image when ingested
-  image_checksum TEXT, k1 REAL, k2 REAL, p1 REAL, p2 REAL, k3 REAL,                  -- FNV-1a 64 of the image file, hex
+  image_checksum TEXT, k1 REAL, k2 REAL, p1 REAL, p2 REAL, k3 REAL, depth_path TEXT,                  -- FNV-1a 64 of the image file, hex
   UNIQUE (building_id, name)
 );
 -- k1 k2 p1 p2 k3: a pinhole camera's lens distortion, OpenCV's model (migration 11); NULL:
 -- none.
+-- depth_path: a posed RGB-D frame's depth image (migration 14): 16-bit PNG, millimetres along
+-- the camera's z, 0 where the sensor has none; NULL: none.
 
 -- Geometry -----------------------------------------------------------------------------------
 

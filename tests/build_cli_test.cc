@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <tuple>
@@ -315,24 +316,118 @@ TEST(CheckCli, APosedImagesDepthAgreesWithTheMeshAndAMovedFrameIsFlagged) {
   r = RunSg3d("check " + db + " --camera frame_00003");
   EXPECT_NE(r.out.find("FLAGGED"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("within 5 cm"), std::string::npos) << r.out;
-  // A depth image of another size (its own lens) is not compared, and the check says so; one
+  // A depth image of another shape (its own lens) is not compared, and the check says so; one
   // that is no image is refused, naming it.
   const std::string depth = checks[0]["depth_image"];
   ASSERT_EQ(testing::RunCommand("/usr/bin/python3 -c \"from PIL import Image; "
-                                "Image.new('I;16', (80, 60)).save('" +
+                                "Image.new('I;16', (80, 50)).save('" +
                                 depth + "')\"")
                 .exit_code,
             0);
   r = RunSg3d("check " + db + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(json::parse(r.out)[0]["depth_note"],
-            "not compared: 80 × 60, not the image's 160 × 120, and no "
+            "not compared: 80 × 50, not the image's 160 × 120 nor of its shape, and no "
             "intrinsic/intrinsic_depth.txt");
   EXPECT_EQ(json::parse(r.out)[0]["depth_pixels"], 0);
   testing::WriteFile(depth, "not an image");
   r = RunSg3d("check " + db);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find(depth), std::string::npos) << r.err;
+}
+
+// nerfstudio's frames[].depth_file_path (an RGB-D phone capture): the reader stores it, and a
+// depth image of the colour image's shape at a quarter of its pixels, with no lens of its own,
+// is the colour view at another resolution (the lens scaled, as nerfstudio resizes it). A
+// native scan's "depth" field names a depth image anywhere in the scan; a missing one is
+// refused, naming the field.
+TEST(CheckCli, ANerfstudioCapturesDepthIsReadThroughTheScaledLens) {
+  TempDir dir;
+  ASSERT_EQ(RunSg3d("synth --out " + dir / "s" + " --layout nerfstudio" +
+                    " --seed 5 --rooms 2 --walk 4 --walk-width 160 --walk-height 120 "
+                    "--no-panoramas --pose-noise 0 --pose-noise-deg 0 --vertex-noise 0 "
+                    "--holes 0 --fragmentation 0")
+                .exit_code,
+            0);
+  std::string capture;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir / "s")) {
+    if (e.path().filename() == "transforms.json") capture = e.path().parent_path();
+  }
+  ASSERT_FALSE(capture.empty());
+  ASSERT_EQ(testing::RunCommand(
+                "/usr/bin/python3 -c \"import json, numpy as np; from PIL import Image\n"
+                "t = json.load(open('" + capture + "/transforms.json'))\n"
+                "assert all('depth_file_path' in f for f in t['frames'])\n"
+                "for f in t['frames']:\n"
+                "    p = '" + capture + "/' + f['depth_file_path']\n"
+                "    Image.fromarray(np.array(Image.open(p))[::2, ::2]).save(p)\"")
+                .exit_code,
+            0);
+  const std::string db = dir / "n.db";
+  auto r = RunSg3d("ingest " + capture + " --db " + db + " --format nerfstudio");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunSg3d("sql " + db +
+              " \"SELECT count(*) AS n FROM camera WHERE depth_path LIKE '%.png'\" --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)[0]["n"], 4);
+  r = RunSg3d("check " + db + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const auto& c : json::parse(r.out)) {
+    EXPECT_EQ(c["depth_note"], "through the image's lens scaled to 80 × 60") << c.dump();
+    EXPECT_GT(c["depth_pixels"].get<int>(), 2000) << c.dump();  // of 80 × 60
+    // Every other pixel: each sample sits half a colour pixel off its half-size pixel's centre.
+    EXPECT_LT(c["depth_median_m"].get<double>(), 0.01) << c.dump();
+    EXPECT_GT(c["depth_within_5cm"].get<double>(), 0.95) << c.dump();
+  }
+  // A frame's depth_file_path that names nothing: refused, naming the frame and the field.
+  {
+    std::ifstream in(capture + "/transforms.json");
+    json t = json::parse(in);
+    t["frames"][1]["depth_file_path"] = "depth/missing.png";
+    std::ofstream(capture + "/transforms.json") << t.dump(1);
+  }
+  r = RunSg3d("ingest " + capture + " --db " + dir / "m.db" + " --format nerfstudio");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("frames[1].depth_file_path"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("missing.png"), std::string::npos) << r.err;
+  // The native scan: a "depth" field naming a depth image kept elsewhere in the scan.
+  ASSERT_EQ(RunSg3d("synth --out " + dir / "w" +
+                    " --seed 5 --rooms 2 --walk 2 --walk-width 160 --walk-height 120 "
+                    "--no-panoramas --pose-noise 0 --pose-noise-deg 0")
+                .exit_code,
+            0);
+  std::filesystem::create_directories(dir / "w/depth");
+  {
+    std::ifstream in(dir / "w/scan.json");
+    json scan = json::parse(in);
+    for (auto& image : scan["images"]) {
+      const std::filesystem::path colour = image["file"].get<std::string>();
+      const std::string moved = "depth/" + colour.stem().string() + ".png";
+      const std::filesystem::path scan_dir = dir / "w";
+      std::filesystem::rename(
+          scan_dir / colour.parent_path() / (colour.stem().string() + ".depth.png"),
+          scan_dir / moved);
+      image["depth"] = moved;
+    }
+    std::ofstream(dir / "w/scan.json") << scan.dump(1);
+  }
+  ASSERT_EQ(RunSg3d("ingest " + dir / "w" + " --db " + dir / "w.db").exit_code, 0);
+  r = RunSg3d("check " + dir / "w.db" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const auto& c : json::parse(r.out)) {
+    EXPECT_NE(c["depth_image"].get<std::string>().find("/depth/frame_"), std::string::npos)
+        << c.dump();
+    EXPECT_GT(c["depth_within_5cm"].get<double>(), 0.9) << c.dump();
+  }
+  {
+    std::ifstream in(dir / "w/scan.json");
+    json scan = json::parse(in);
+    scan["images"][0]["depth"] = "depth/none.png";
+    std::ofstream(dir / "w/scan.json") << scan.dump(1);
+  }
+  r = RunSg3d("ingest " + dir / "w" + " --db " + dir / "x.db");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("images[0].depth"), std::string::npos) << r.err;
 }
 
 // ScanNet's export: depth/<i>.png beside color/, at another size with its own lens

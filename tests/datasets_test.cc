@@ -688,12 +688,77 @@ TEST(PosedImageLayouts, ReadTheWalkBackAsTheNativeScan) {
       EXPECT_EQ(sens.json_path, folder + "/scene0000_00.sens");
       for (size_t i = 0; i < sens.images.size(); ++i) {
         EXPECT_EQ(testing::ReadFile(sens.images[i].path), testing::ReadFile(native.images[i].path));
+        // Its zlib depth, inflated into the export's layout: the walk's millimetres exactly.
+        ASSERT_FALSE(sens.images[i].depth_path.empty()) << i;
+        EXPECT_TRUE(sens.images[i].depth_path.ends_with("/depth/" + std::to_string(i) +
+                                                        ".png"))
+            << sens.images[i].depth_path;
+        const cv::Mat a = cv::imread(sens.images[i].depth_path, cv::IMREAD_UNCHANGED);
+        const cv::Mat b = cv::imread(DepthPathOf(native.images[i].path), cv::IMREAD_UNCHANGED);
+        ASSERT_EQ(a.type(), CV_16UC1);
+        ASSERT_EQ(a.size, b.size);
+        EXPECT_EQ(cv::countNonZero(a != b), 0) << i;
       }
+      EXPECT_TRUE(fs::exists(fs::path(sens.images[0].depth_path).parent_path().parent_path() /
+                             "intrinsic/intrinsic_depth.txt"));
       const auto made = fs::last_write_time(sens.images[0].path);
+      const auto depth_made = fs::last_write_time(sens.images[0].depth_path);
       compare(ReadSource(folder, Options(format, t / "work")), 1);
       EXPECT_EQ(fs::last_write_time(sens.images[0].path), made);
+      EXPECT_EQ(fs::last_write_time(sens.images[0].depth_path), depth_made);
     }
   }
+}
+
+// A .sens whose colour frames are PNG (color_compression_type 1, SensorData.py's 'png'): each
+// frame's bytes come out as <i>.png, decoding to the pixels the frame holds. The file is the
+// walk's .sens rewritten by a few lines of Python that follow SensorData.py's load().
+TEST(PosedImageLayouts, ASensWithPngColourFramesReadsThem) {
+  TempDir t;
+  ASSERT_EQ(RunSg3d("synth --out " + ShellQuote(t / "s") +
+                    " --layout scannet --seed 5 --rooms 1 --walk 3 --walk-width 64 "
+                    "--walk-height 48 --no-panoramas")
+                .exit_code,
+            0);
+  const std::string scene = t / "s/scene0000_00";
+  fs::remove_all(scene + "/color");
+  const std::string rewrite =
+      "import io, struct, sys\n"
+      "from PIL import Image\n"
+      "src = open(sys.argv[1], 'rb').read(); out = bytearray(); at = 0\n"
+      "def take(n):\n"
+      "    global at; b = src[at:at + n]; at += n; return b\n"
+      "out += take(4); n = struct.unpack('<Q', src[at:at + 8])[0]; out += take(8 + n)\n"
+      "out += take(4 * 64); out += struct.pack('<i', 1); take(4)\n"
+      "out += take(4 + 4 * 4 + 4); frames = struct.unpack('<Q', src[at:at + 8])[0]; out += take(8)\n"
+      "for i in range(frames):\n"
+      "    head = take(64 + 16); colour, depth = struct.unpack('<QQ', take(16))\n"
+      "    png = io.BytesIO(); Image.open(io.BytesIO(take(colour))).save(png, 'PNG')\n"
+      "    out += head + struct.pack('<QQ', len(png.getvalue()), depth) + png.getvalue() + take(depth)\n"
+      "open(sys.argv[1], 'wb').write(out)\n";
+  WriteFile(t / "rewrite.py", rewrite);
+  const std::string sens = scene + "/scene0000_00.sens";
+  ASSERT_EQ(testing::RunCommand("/usr/bin/python3 " + ShellQuote(t / "rewrite.py") + " " +
+                                ShellQuote(sens))
+                .exit_code,
+            0);
+  const Scan scan = ReadSource(scene, Options("scannet", t / "work"));
+  const Scan native = ReadScan(t / "s/native");
+  ASSERT_EQ(scan.images.size(), 3u);
+  for (size_t i = 0; i < scan.images.size(); ++i) {
+    EXPECT_TRUE(scan.images[i].path.ends_with("/" + std::to_string(i) + ".png"))
+        << scan.images[i].path;
+    const cv::Mat png = cv::imread(scan.images[i].path, cv::IMREAD_COLOR);
+    const cv::Mat jpeg = cv::imread(native.images[i].path, cv::IMREAD_COLOR);
+    ASSERT_FALSE(png.empty());
+    ASSERT_EQ(png.size, jpeg.size);
+    // PIL's and OpenCV's JPEG decoders may differ by a level here and there; PNG is lossless.
+    EXPECT_LE(cv::norm(png, jpeg, cv::NORM_INF), 2.0) << i;
+  }
+  // The database takes them: ingest reads each image's header as PNG.
+  const auto r = RunSg3d("ingest " + ShellQuote(scene) + " --format scannet --db " +
+                         ShellQuote(t / "s.db"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
 // A walk's depth images: millimetres along each camera's z, pixel for pixel what a cast of the

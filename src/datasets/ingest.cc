@@ -79,7 +79,10 @@ void InsertCamera(db::Statement& insert, int64_t building_id, const ScanCamera& 
              fx, fy, cx, cy, fov_h, fov_v, p.position.x(), p.position.y(), p.position.z(),
              p.rotation.w(), p.rotation.x(), p.rotation.y(), p.rotation.z(),
              std::filesystem::absolute(cam.path).string(), FileChecksum(cam.path), k1, k2, p1, p2,
-             k3);
+             k3,
+             cam.depth_path.empty()
+                 ? std::optional<std::string>()
+                 : std::optional<std::string>(std::filesystem::absolute(cam.depth_path).string()));
 }
 
 }  // namespace

@@ -27,9 +27,9 @@ VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10);
 -- name: insert_camera
 INSERT INTO camera (building_id, name, modality, projection, width, height, fx, fy, cx, cy,
                     fov_h, fov_v, px, py, pz, qw, qx, qy, qz, image_path, image_checksum,
-                    k1, k2, p1, p2, k3)
+                    k1, k2, p1, p2, k3, depth_path)
 VALUES (?1, ?2, 'rgb', ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,
-        ?19, ?20, ?21, ?22, ?23, ?24, ?25);
+        ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26);
 
 -- name: ingest_room
 -- ?3: the scene category the label file gives (NULL: none; the rooms stage infers one).

@@ -9,7 +9,8 @@
 //   camera_model: absent or a perspective model (PINHOLE, SIMPLE_PINHOLE, SIMPLE_RADIAL,
 //               RADIAL, OPENCV), or EQUIRECTANGULAR (the frames are panoramas, w = 2h);
 //               OPENCV_FISHEYE and others are refused
-//   frames[].file_path: the image, relative to SRC; frames[].transform_matrix: 4 × 4
+//   frames[].file_path: the image, relative to SRC; frames[].depth_file_path: its depth image
+//               (optional; 16-bit millimetres); frames[].transform_matrix: 4 × 4
 //               camera-to-world with nerfstudio's (OpenGL's) camera axes, x right, y up,
 //               z backwards: sg3d's camera (x right, y down, z forward) is it with y and z
 //               negated
@@ -140,6 +141,17 @@ Scan ReadNerfstudio(const std::string& src, const SourceOptions& options) {
     if (!FileExists(path.string()))
       fc.Key("file_path").FailMessage("file '" + path.string() + "' not found");
     cam.path = path.string();
+    // Its depth image (RGB-D captures: Record3D, Polycam, ns-process-data), as the dataparser
+    // reads frames[].depth_file_path: relative to SRC, 16-bit, millimetres (its default
+    // depth_unit_scale_factor 1e-3), of the image's size or scaled to it.
+    if (f.contains("depth_file_path")) {
+      const Ctx dc = fc.Key("depth_file_path");
+      const std::string file = json_fields::String(f.at("depth_file_path"), dc);
+      if (file.empty()) dc.FailMessage("expected a file name");
+      const fs::path depth = fs::path(file).is_absolute() ? fs::path(file) : fs::path(src) / file;
+      if (!FileExists(depth.string())) dc.FailMessage("file '" + depth.string() + "' not found");
+      cam.depth_path = depth.string();
+    }
     cam.name = fs::path(cam.file).stem().string();
     if (!names.insert(cam.name).second) {
       fc.Key("file_path")

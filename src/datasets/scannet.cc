@@ -16,17 +16,22 @@
 // writes each row of a matrix on a line, numbers separated by spaces.) Or, where SRC has no
 // color/ folder, the scan's own SRC/<scene>.sens, read as SensorData.py's load() reads it: its
 // colour frames (JPEG or PNG bytes) are written to the work folder once, and its float poses
-// and colour K are the frames' (depth is skipped over, not read). Frames are named
+// and colour K are the frames'; its depth (zlib_ushort or raw) is written there as the export's
+// depth/<i>.png and intrinsic/intrinsic_depth.txt, for sg3d check. Frames are named
 // frame_<i> with i zero-padded to 5 digits (frame_00042), in index order. ScanNet's colour frames
 // come undistorted: no lens terms.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
+#include <zlib.h>
 
 #include "datasets/conventions.h"
 #include "datasets/datasets.h"
@@ -85,11 +90,43 @@ class SensBytes {
 
 // The frames of a .sens file, colour images written under `out` (out/<i>.jpg or .png; kept
 // where newer than the .sens, as the work folder's other made files are).
+struct SensFrame {
+  fs::path image;
+  fs::path depth;  // out/depth/<i>.png; empty where the frame has no depth sg3d can decode
+  Eigen::Matrix4d world_from_camera;
+};
 struct SensFrames {
   Eigen::Matrix4d color_k;
   int width = 0, height = 0;
-  std::map<long, std::pair<fs::path, Eigen::Matrix4d>> frames;  // index → (image, camera → world)
+  std::map<long, SensFrame> frames;  // by index
+  std::string depth_note;            // why no depth was written, if none was
 };
+
+// One frame's depth bytes as 16-bit millimetres (`depth_shift` units per metre: ScanNet's 1000),
+// written as a PNG to `out`. zlib_ushort (1) is inflated, raw_ushort (0) taken as it is; each
+// must give exactly width × height values.
+void WriteSensDepth(const std::vector<char>& bytes, int32_t type, uint32_t w, uint32_t h,
+                    float shift, const fs::path& out, const std::string& where) {
+  cv::Mat1w depth(static_cast<int>(h), static_cast<int>(w));
+  const uLongf want = static_cast<uLongf>(w) * h * 2;
+  if (type == 1) {
+    uLongf got = want;
+    if (uncompress(reinterpret_cast<Bytef*>(depth.data), &got,
+                   reinterpret_cast<const Bytef*>(bytes.data()), bytes.size()) != Z_OK ||
+        got != want) {
+      Fail(where, ": depth_data: expected zlib-compressed ", w, "x", h, " 16-bit depth");
+    }
+  } else {
+    if (bytes.size() != want) {
+      Fail(where, ": depth_data: ", bytes.size(), " bytes, expected ", want, " (raw ", w, "x", h,
+           " 16-bit depth)");
+    }
+    std::memcpy(depth.data, bytes.data(), want);
+  }
+  if (shift != 1000.0f) depth.convertTo(depth, CV_16U, 1000.0 / shift);
+  fs::create_directories(out.parent_path());
+  if (!cv::imwrite(out.string(), depth)) Fail(out.string(), ": cannot write");
+}
 
 Eigen::Matrix4d SensMatrix(SensBytes* in, const char* field) {
   float m[16];
@@ -109,20 +146,32 @@ SensFrames ReadSens(const std::string& path, const fs::path& out) {
   in.Skip(name_length, "sensor_name");
   s.color_k = SensMatrix(&in, "intrinsic_color");
   SensMatrix(&in, "extrinsic_color");
-  SensMatrix(&in, "intrinsic_depth");
+  const Eigen::Matrix4d depth_k = SensMatrix(&in, "intrinsic_depth");
   SensMatrix(&in, "extrinsic_depth");
   const int32_t color_type = in.Get<int32_t>("color_compression_type");
   if (color_type != 1 && color_type != 2) {
     Fail(path, ": color_compression_type: expected 2 (jpeg) or 1 (png), got ", color_type);
   }
-  in.Get<int32_t>("depth_compression_type");
+  const int32_t depth_type = in.Get<int32_t>("depth_compression_type");
   const uint32_t w = in.Get<uint32_t>("color_width"), h = in.Get<uint32_t>("color_height");
   if (!limits::ImageSizeWithin(w, h)) {
     Fail(path, ": color_width x color_height: ", w, "x", h, " is not an image size sg3d takes");
   }
   s.width = static_cast<int>(w), s.height = static_cast<int>(h);
-  in.Get<uint32_t>("depth_width"), in.Get<uint32_t>("depth_height");
-  in.Get<float>("depth_shift");
+  const uint32_t dw = in.Get<uint32_t>("depth_width"), dh = in.Get<uint32_t>("depth_height");
+  const float depth_shift = in.Get<float>("depth_shift");
+  // Depth is kept where sg3d can decode it (zlib_ushort, raw_ushort; not occi_ushort) with a
+  // plausible size, shift and lens: written as SensReader's export_depth_images writes it
+  // (out/depth/<i>.png, millimetres) with out/intrinsic/intrinsic_depth.txt, for sg3d check.
+  bool keep_depth = depth_type == 0 || depth_type == 1;
+  if (!keep_depth) {
+    s.depth_note = "depth_compression_type " + std::to_string(depth_type) + " is not read";
+  } else if (!limits::ImageSizeWithin(static_cast<int64_t>(dw), static_cast<int64_t>(dh)) ||
+             !(depth_shift > 0) || !std::isfinite(depth_shift) || !depth_k.allFinite() ||
+             !(depth_k(0, 0) > 0) || !(depth_k(1, 1) > 0)) {
+    keep_depth = false;
+    s.depth_note = "its depth header (size, depth_shift, intrinsic_depth) is not usable";
+  }
   const uint64_t n = in.Get<uint64_t>("num_frames");
   constexpr uint64_t kFrameHeader = 16 * 4 + 4 * 8;  // pose, two timestamps, two sizes
   if (n > in.left() / kFrameHeader) {
@@ -133,6 +182,16 @@ SensFrames ReadSens(const std::string& path, const fs::path& out) {
   constexpr uint64_t kMaxFrames = 200'000;
   if (n > kMaxFrames) Fail(path, ": num_frames: ", n, " (at most ", kMaxFrames, ")");
   fs::create_directories(out);
+  if (keep_depth) {
+    fs::create_directories(out / "intrinsic");
+    std::ofstream k(out / "intrinsic" / "intrinsic_depth.txt");
+    k.precision(17);
+    for (int r = 0; r < 4; ++r) {
+      k << depth_k(r, 0) << " " << depth_k(r, 1) << " " << depth_k(r, 2) << " " << depth_k(r, 3)
+        << "\n";
+    }
+    if (!k) Fail((out / "intrinsic" / "intrinsic_depth.txt").string(), ": cannot write");
+  }
   std::vector<char> bytes;
   for (uint64_t i = 0; i < n; ++i) {
     const Eigen::Matrix4d pose = SensMatrix(&in, "camera_to_world");
@@ -152,8 +211,22 @@ SensFrames ReadSens(const std::string& path, const fs::path& out) {
       f.write(bytes.data(), static_cast<std::streamsize>(color_bytes));
       if (!f) Fail(image.string(), ": cannot write");
     }
-    in.Skip(depth_bytes, "depth_data");
-    s.frames[static_cast<long>(i)] = {image, pose};
+    SensFrame& frame = s.frames[static_cast<long>(i)];
+    frame.image = image;
+    frame.world_from_camera = pose;
+    const fs::path depth = out / "depth" / (std::to_string(i) + ".png");
+    if (!keep_depth || depth_bytes == 0 || depth_bytes > (uint64_t{64} << 20)) {
+      in.Skip(depth_bytes, "depth_data");
+    } else if (NewerThanAll(depth.string(), {path})) {
+      in.Skip(depth_bytes, "depth_data");
+      frame.depth = depth;
+    } else {
+      bytes.resize(depth_bytes);
+      in.Read(bytes.data(), depth_bytes, "depth_data");
+      WriteSensDepth(bytes, depth_type, dw, dh, depth_shift, depth,
+                     path + ": frame " + std::to_string(i));
+      frame.depth = depth;
+    }
   }
   return s;
 }
@@ -363,6 +436,7 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
   // false: tracking was lost).
   struct FrameIn {
     fs::path image;
+    fs::path depth;     // its depth image (exported depth/<i>.png, or the .sens's, written)
     std::string where;  // what names its pose in an error
     bool posed = false, finite = true;
     Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
@@ -381,13 +455,15 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
     if (!k.allFinite() || !(k(0, 0) > 0) || !(k(1, 1) > 0)) {
       Fail(sens.string(), ": intrinsic_color: expected a camera matrix with fx, fy > 0");
     }
+    if (!s.depth_note.empty()) scan.notes.push_back(sens.string() + ": " + s.depth_note);
     for (const auto& [index, f] : s.frames) {
       FrameIn& in = frames[index];
-      in.image = f.first;
+      in.image = f.image;
+      in.depth = f.depth;
       in.where = sens.string() + ": frame " + std::to_string(index);
       in.posed = true;
-      in.finite = f.second.allFinite();
-      in.t = f.second;
+      in.finite = f.world_from_camera.allFinite();
+      in.t = f.world_from_camera;
       in.width = s.width, in.height = s.height;
     }
     lost_where = "-inf in its camera_to_world";
@@ -411,7 +487,13 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
           stem.find_first_not_of("0123456789") != std::string::npos) {
         continue;  // not a frame SensReader wrote
       }
-      frames[std::stol(stem)].image = e.path();
+      FrameIn& in = frames[std::stol(stem)];
+      in.image = e.path();
+      // Its depth image, SensReader's --export_depth_images: depth/<i>.png (millimetres, through
+      // the depth camera's own lens, intrinsic/intrinsic_depth.txt, read by sg3d check).
+      std::error_code ec;  // a name too long to look up is no depth image
+      const fs::path depth = fs::path(src) / "depth" / (stem + ".png");
+      if (fs::is_regular_file(depth, ec)) in.depth = depth;
     }
     if (frames.empty()) Fail(colour_dir.string(), ": no frames (<index>.jpg)");
     for (auto& [index, in] : frames) {
@@ -445,6 +527,9 @@ Scan ReadScannet(const std::string& src, const SourceOptions& options) {
                    ? "color/" + in.image.filename().string()
                    : in.image.string();
     cam.path = in.image.string();
+    // Its depth image, SensReader's --export_depth_images: depth/<i>.png (millimetres, through
+    // the depth camera's own lens, intrinsic/intrinsic_depth.txt, read by sg3d check).
+    cam.depth_path = in.depth.string();
     const ImageHeader h = ReadImageHeader(cam.path);
     if (in.width && (h.width != in.width || h.height != in.height)) {
       Fail(in.where, ": its colour image is ", h.width, "x", h.height,

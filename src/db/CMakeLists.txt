@@ -14,7 +14,8 @@ sg3d_embed_sql(TARGET sg3d_db HEADER migrations_sql
   ${PROJECT_SOURCE_DIR}/migrations/0010_support_and_boxes.sql
   ${PROJECT_SOURCE_DIR}/migrations/0011_pinhole_cameras.sql
   ${PROJECT_SOURCE_DIR}/migrations/0012_face_structure.sql
-  ${PROJECT_SOURCE_DIR}/migrations/0013_object_reshape.sql ${PROJECT_SOURCE_DIR}/schema/schema.sql)
+  ${PROJECT_SOURCE_DIR}/migrations/0013_object_reshape.sql
+  ${PROJECT_SOURCE_DIR}/migrations/0014_depth_images.sql ${PROJECT_SOURCE_DIR}/schema/schema.sql)
 sg3d_embed_sql(TARGET sg3d_db HEADER db_sql FILES db.sql)
 sg3d_embed_sql(TARGET sg3d_db HEADER readers_sql FILES readers.sql)
 

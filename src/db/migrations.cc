@@ -22,6 +22,7 @@ const std::vector<Migration>& Migrations() {
       {11, "pinhole_cameras", sql::k0011PinholeCameras},
       {12, "face_structure", sql::k0012FaceStructure},
       {13, "object_reshape", sql::k0013ObjectReshape},
+      {14, "depth_images", sql::k0014DepthImages},
   };
   return migrations;
 }

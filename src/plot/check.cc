@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +15,7 @@
 #include "raycast/raycast_scene.h"
 #include "scan/image_header.h"
 #include "scan/scan.h"
+#include "sql/plot_sql.h"
 #include "util/error.h"
 #include "util/limits.h"
 
@@ -111,9 +113,10 @@ std::optional<PinholeModel> DepthLensOf(const std::string& depth_image, int widt
 // Depth residuals of a posed image against the mesh cast from `pose`: 16-bit millimetres along
 // the camera's z, 0 where the sensor has none. A depth image of the image's size is the
 // image's lens (`hits`, its cast); one of another size needs its own (DepthLensOf), cast anew.
-void CompareDepth(const db::PanoramaRow& p, const RaycastScene& scene, const Pose& pose,
-                  const std::vector<RayHit>& hits, CameraCheck* c) {
-  c->depth_image = DepthImageOf(p.image_path);
+void CompareDepth(const db::PanoramaRow& p, const std::string& stored_depth,
+                  const RaycastScene& scene, const Pose& pose, const std::vector<RayHit>& hits,
+                  CameraCheck* c) {
+  c->depth_image = stored_depth.empty() ? DepthImageOf(p.image_path) : stored_depth;
   if (c->depth_image.empty()) return;
   // The header first, before anything is decoded.
   const ImageHeader header = ReadImageHeader(c->depth_image);
@@ -130,13 +133,23 @@ void CompareDepth(const db::PanoramaRow& p, const RaycastScene& scene, const Pos
   std::vector<RayHit> own;
   const std::vector<RayHit>* cast = &hits;
   if (header.width != p.width || header.height != p.height) {
-    const std::optional<PinholeModel> depth_lens =
+    std::optional<PinholeModel> depth_lens =
         DepthLensOf(c->depth_image, header.width, header.height);
+    if (!depth_lens && int64_t{header.width} * p.height == int64_t{header.height} * p.width) {
+      // Of the image's shape: the colour image's view at another resolution (a phone's depth
+      // registered to its colour camera, 256 × 192 to 1920 × 1440), the lens scaled, as
+      // nerfstudio resizes such depth to its image.
+      const double s = static_cast<double>(header.width) / p.width;
+      depth_lens = PinholeModel(header.width, header.height, lens.fx() * s, lens.fy() * s,
+                                lens.cx() * s, lens.cy() * s, lens.distortion());
+      c->depth_note = "through the image's lens scaled to " + std::to_string(header.width) +
+                      " × " + std::to_string(header.height);
+    }
     if (!depth_lens) {
       c->depth_note = "not compared: " + std::to_string(header.width) + " × " +
                       std::to_string(header.height) + ", not the image's " +
                       std::to_string(p.width) + " × " + std::to_string(p.height) +
-                      ", and no intrinsic/intrinsic_depth.txt";
+                      " nor of its shape, and no intrinsic/intrinsic_depth.txt";
       return;
     }
     lens = *depth_lens;
@@ -176,6 +189,12 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
   const Mesh mesh = db::ReadMesh(db);
   const RaycastScene scene(mesh);
   if (!options.overlay_dir.empty()) std::filesystem::create_directories(options.overlay_dir);
+  // Where the reader stored no depth image (ingested before schema 14), one beside the image.
+  std::map<int64_t, std::string> depth_paths;
+  if (db.SchemaVersion() >= 14) {
+    db::Statement d = db.Prepare(sql::kCheckDepthPaths);
+    while (d.Step()) depth_paths[d.Int(0)] = d.Text(1);
+  }
   std::vector<CameraCheck> out;
   std::vector<RayHit> hits;
   Image8 image;
@@ -282,7 +301,10 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
     // length turns a radian into fx pixels.
     c.misalignment_px =
         p.pinhole ? r.norm() * p.pinhole->fx() : c.misalignment_deg * p.width / 360.0;
-    if (p.pinhole) CompareDepth(p, scene, pose, hits, &c);
+    if (p.pinhole) {
+      auto it = depth_paths.find(p.id);
+      CompareDepth(p, it == depth_paths.end() ? "" : it->second, scene, pose, hits, &c);
+    }
     c.flagged = points.empty() || c.misalignment_deg > options.flag_deg ||
                 (c.depth_pixels > 0 && c.depth_median_m > options.flag_depth_m);
     if (!options.overlay_dir.empty()) {

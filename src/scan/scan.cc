@@ -129,6 +129,15 @@ ScanCamera ReadCamera(const Json& j, const Ctx& ctx, const std::string& dir, boo
     const std::string lens = LensProblem(k.Model(cam.width, cam.height));
     if (!lens.empty()) ictx.FailMessage(lens);
     cam.intrinsics = k;
+    // Its depth image: the "depth" field, else the <stem>.depth.png beside the image.
+    if (Has(j, "depth")) {
+      cam.depth_path = Resolve(dir, String(j["depth"], ctx.Key("depth")), ctx.Key("depth"));
+    } else {
+      std::error_code ec;  // a name too long to look up is no depth image
+      if (fs::is_regular_file(DepthPathOf(cam.path), ec)) cam.depth_path = DepthPathOf(cam.path);
+    }
+  } else if (Has(j, "depth")) {
+    ctx.Key("depth").FailMessage("a panorama has no depth image here (posed images only)");
   }
   cam.world_from_camera =
       ReadPose(Required(j, ctx, "world_from_camera"), ctx.Key("world_from_camera"), options);
@@ -298,7 +307,11 @@ void WriteScan(const Scan& scan) {
   for (const auto& c : scan.panoramas) root["panoramas"].push_back(CameraJson(c));
   if (!scan.images.empty()) {
     root["images"] = Json::array();
-    for (const auto& c : scan.images) root["images"].push_back(CameraJson(c));
+    for (const auto& c : scan.images) {
+      Json j = CameraJson(c);
+      if (!c.depth_path.empty()) j["depth"] = Relative(c.depth_path, scan.dir);
+      root["images"].push_back(std::move(j));
+    }
   }
   if (scan.ground_truth_db || scan.ground_truth_distractors) {
     Json gt = Json::object();

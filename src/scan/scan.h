@@ -26,12 +26,15 @@ struct ScanCamera {
   int width = 0, height = 0;
   std::optional<PinholeIntrinsics> intrinsics;  // set for pinhole images, empty for panoramas
   Pose world_from_camera;
+  // A posed RGB-D frame's depth image, resolved; empty: none. 16-bit PNG, millimetres along the
+  // camera's z, 0 where the sensor has none. Stored in camera.depth_path; `sg3d check` compares
+  // it with the mesh. No stage reads it (the mesh is the geometry).
+  std::string depth_path;
 };
 
 // The depth image beside a pinhole image `path` (frames/frame_00000.jpg →
-// frames/frame_00000.depth.png): 16-bit, millimetres along the camera's z, 0 for none, pixel
-// for pixel the colour image's. `sg3d synth --walk` writes them; the ScanNet and nerfstudio
-// layout writers carry them over; no stage reads them (the mesh is the geometry).
+// frames/frame_00000.depth.png), pixel for pixel the colour image's: what `sg3d synth --walk`
+// writes, and where a native scan's pinhole image without a "depth" field has its depth.
 std::string DepthPathOf(const std::string& path);
 
 struct Scan {
