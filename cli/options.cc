@@ -119,6 +119,10 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
                  "frame every k-th posed pinhole image only (a 30 Hz capture's neighbours see "
                  "the same pixels)")
       ->capture_default_str();
+  app.add_option("--max-images", o->frame.max_images,
+                 "frame at most this many posed pinhole images: a larger capture's stride is "
+                 "raised to fit (0: no bound)")
+      ->capture_default_str();
   app.add_option("--image-coverage", o->frame.image_coverage,
                  "frame a posed pinhole image only when this share of the surface it sees well "
                  "is new (seen well by fewer than --image-coverage-views framed images); 0: off")

@@ -785,6 +785,28 @@ TEST(PinholeWalk, BuildsScoresAsThePanoramaBuildAndAgreesWithTheQueryLayer) {
                   "json_extract(parameters, '$.image_coverage') = 0.3"),
             1);
 
+  // At most --max-images pass the stride: 80 images under a bound of 30 take every 3rd (27), and
+  // the summary says the stride was raised; a larger stride of one's own stands; 0 frames all.
+  const std::string bounded = dir / "bounded.db";
+  r = RunSg3d("build " + walk + " --db " + bounded + " --until frame --max-images 30");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Count(bounded, "SELECT count(*) FROM frame"), 27);
+  EXPECT_NE(
+      (r.out + r.err).find("27 of 80 images whole; every 3rd, raised from 1 by --max-images 30)"),
+      std::string::npos)
+      << r.out << r.err;
+  r = RunSg3d("build " + walk + " --db " + bounded +
+              " --until frame --max-images 30 --image-stride 4");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Count(bounded, "SELECT count(*) FROM frame"), 20);
+  EXPECT_EQ((r.out + r.err).find("raised"), std::string::npos) << r.out << r.err;
+  r = RunSg3d("build " + walk + " --db " + bounded + " --until frame --max-images 0");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Count(bounded, "SELECT count(*) FROM frame"), 80);
+  EXPECT_NE(
+      RunSg3d("build " + walk + " --db " + bounded + " --until frame --max-images -1").exit_code,
+      0);
+
   // Tiles at the image's own resolution: six 128-px tiles an image, aggregated in place.
   r = RunSg3d("build --db " + dir / "tiles.db" + " " + walk +
               " --until aggregate --image-frames tiles:128");

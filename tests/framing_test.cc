@@ -63,6 +63,24 @@ TEST(FrameSet, YawAndPitchLookWhereTheyShould) {
 
 // A panorama whose every pixel has its own label: the sampled frame must show, at each pixel,
 // exactly the panorama pixel that the frame's geometry says.
+// The stride --max-images raises to: the smallest k with ceil(n / k) <= the bound.
+TEST(FrameOptions, MaxImagesRaisesTheStrideJustEnough) {
+  FrameOptions o;  // stride 1, at most 600
+  EXPECT_EQ(EffectiveImageStride(o, 600), 1);
+  EXPECT_EQ(EffectiveImageStride(o, 601), 2);   // ceil(601 / 2) = 301
+  EXPECT_EQ(EffectiveImageStride(o, 5000), 9);  // ceil(5000 / 9) = 556; every 8th would be 625
+  EXPECT_EQ(EffectiveImageStride(o, 0), 1);
+  o.image_stride = 10;
+  EXPECT_EQ(EffectiveImageStride(o, 5000), 10);  // already within: 500
+  o.image_stride = 1;
+  o.max_images = 0;
+  EXPECT_EQ(EffectiveImageStride(o, 5000), 1);  // no bound
+  // Options recorded before the bound existed read back without one.
+  EXPECT_EQ(FrameOptions::FromJson(R"({"frame_set": "paper225", "image_stride": 2})").max_images,
+            0);
+  EXPECT_EQ(FrameOptions::FromJson(FrameOptions().ToJson()).max_images, 600);
+}
+
 TEST(FrameSampler, EachFramePixelSeesItsPanoramaPixel) {
   const int w = 256, h = 128;
   LabelImage pano;

@@ -1,5 +1,6 @@
 #include "framing/frame_stage.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,7 @@ void FrameOptions::Check() const {
   if (!(image_coverage >= 0 && image_coverage <= 1)) {
     Fail("--image-coverage: expected a share in [0, 1], got ", image_coverage);
   }
+  if (max_images < 0) Fail("--max-images: expected 0 (no bound) or more, got ", max_images);
   if (image_coverage_views < 1 || image_coverage_views > 1000) {
     Fail("--image-coverage-views: expected 1 to 1000, got ", image_coverage_views);
   }
@@ -31,11 +33,10 @@ void FrameOptions::Check() const {
 }
 
 std::string FrameOptions::ToJson() const {
-  return nlohmann::json{{"frame_set", frame_set},
-                        {"image_frames", image_frames},
-                        {"image_stride", image_stride},
-                        {"image_coverage", image_coverage},
-                        {"image_coverage_views", image_coverage_views}}
+  return nlohmann::json{
+      {"frame_set", frame_set},           {"image_frames", image_frames},
+      {"image_stride", image_stride},     {"max_images", max_images},
+      {"image_coverage", image_coverage}, {"image_coverage_views", image_coverage_views}}
       .dump();
 }
 
@@ -45,19 +46,25 @@ FrameOptions FrameOptions::FromJson(const std::string& text) {
   j.Get("frame_set", &o.frame_set);
   j.Get("image_frames", &o.image_frames);
   j.Get("image_stride", &o.image_stride);
+  o.max_images = 0;  // stages recorded before the bound existed framed every candidate
+  j.Get("max_images", &o.max_images);
   j.Get("image_coverage", &o.image_coverage);
   j.Get("image_coverage_views", &o.image_coverage_views);
   return o;
 }
 
-std::string ImageChoiceText(const FrameOptions& o) {
-  const int k = o.image_stride;
+std::string ImageChoiceText(const FrameOptions& o, int used_stride) {
+  const int k = used_stride > 0 ? used_stride : o.image_stride;
   const char* suffix = k % 100 >= 11 && k % 100 <= 13 ? "th"
                        : k % 10 == 1                  ? "st"
                        : k % 10 == 2                  ? "nd"
                        : k % 10 == 3                  ? "rd"
                                                       : "th";
   std::string text = k > 1 ? "every " + std::to_string(k) + suffix : "every one";
+  if (k != o.image_stride) {
+    text += ", raised from " + std::to_string(o.image_stride) + " by --max-images " +
+            std::to_string(o.max_images);
+  }
   if (o.image_coverage > 0) {
     char share[32];
     std::snprintf(share, sizeof share, "%g", o.image_coverage);
@@ -66,6 +73,13 @@ std::string ImageChoiceText(const FrameOptions& o) {
             (o.image_coverage_views == 1 ? " view)" : " views)");
   }
   return text;
+}
+
+int EffectiveImageStride(const FrameOptions& o, size_t images) {
+  if (o.max_images <= 0 || images == 0) return o.image_stride;
+  // ceil(images / k) <= max_images  <=>  k >= ceil(images / max_images)
+  const size_t cap = static_cast<size_t>(o.max_images);
+  return std::max(o.image_stride, static_cast<int>((images + cap - 1) / cap));
 }
 
 FrameReader::FrameReader(db::Database& db) : statement_(db.Prepare(sql::kFramesOfCamera)) {}
@@ -106,11 +120,15 @@ FrameResult RunFrame(db::StageScope& scope, const FrameOptions& options) {
   scope.ClearOutputs();
   db::Statement insert = db.Prepare(sql::kInsertFrame);
   const std::vector<db::PanoramaRow> cameras = db::ReadCameraImages(db);
-  // The candidates: every image_stride-th pinhole image in id order (the capture's order).
+  // The candidates: every k-th pinhole image in id order (the capture's order), k the stride,
+  // raised where more than max_images would pass it.
+  const size_t pinholes = static_cast<size_t>(std::count_if(
+      cameras.begin(), cameras.end(), [](const db::PanoramaRow& c) { return c.pinhole; }));
+  result.image_stride = EffectiveImageStride(options, pinholes);
   std::vector<bool> framed(cameras.size(), false);
   size_t pinhole_index = 0;
   for (size_t i = 0; i < cameras.size(); ++i) {
-    if (cameras[i].pinhole && pinhole_index++ % options.image_stride == 0) framed[i] = true;
+    if (cameras[i].pinhole && pinhole_index++ % result.image_stride == 0) framed[i] = true;
   }
   result.pinholes = pinhole_index;
   if (options.image_coverage > 0 && pinhole_index > 0) {
@@ -160,7 +178,8 @@ FrameResult RunFrame(db::StageScope& scope, const FrameOptions& options) {
   if (result.pinholes) {
     summary += std::string(result.panoramas ? " and" : "") + " on " +
                std::to_string(result.images) + " of " + std::to_string(result.pinholes) +
-               " images (" + options.image_frames + "; " + ImageChoiceText(options) + ")";
+               " images (" + options.image_frames + "; " +
+               ImageChoiceText(options, result.image_stride) + ")";
   }
   scope.Commit(options.ToJson(), static_cast<int64_t>(result.frames), summary);
   return result;

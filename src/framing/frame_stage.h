@@ -23,6 +23,11 @@ struct FrameOptions {
   // neighbouring frames see nearly the same pixels: every 10th keeps the coverage at a tenth
   // of the cost.
   int image_stride = 1;
+  // At most this many pinhole images pass the stride: where more would (a 5 000-frame ScanNet
+  // scan), the stride is raised to the smallest that lets at most this many through, and the
+  // stage's summary says so. 0: no bound. 600 images build in minutes on 2 cores
+  // (docs/BENCHMARKS.md) and see each object of a room-scale capture many times over.
+  int max_images = 600;
   // Of those, an image is framed only when it adds to the coverage (framing/image_choice.h):
   // at least this share of the surface it sees well is seen well by fewer than
   // image_coverage_views framed images before it. 0: off, every candidate is framed.
@@ -34,6 +39,7 @@ struct FrameOptions {
 };
 
 struct FrameResult {
+  int image_stride = 1;  // the stride used: options' or the one max_images raised it to
   size_t panoramas = 0;
   size_t images = 0;    // pinhole cameras framed
   size_t pinholes = 0;  // pinhole cameras
@@ -41,8 +47,13 @@ struct FrameResult {
 };
 
 // Which pinhole images the options frame, in words: "every 10th, by coverage (0.2 new, 3
-// views)", "every one".
-std::string ImageChoiceText(const FrameOptions& options);
+// views)", "every one"; with the stride the stage used where max_images raised it ("every 9th,
+// raised from 1 by --max-images 600").
+std::string ImageChoiceText(const FrameOptions& options, int used_stride = 0);
+
+// The stride that frames every `options.image_stride`-th of `images` pinhole images and at
+// most `options.max_images` of them (0: no bound).
+int EffectiveImageStride(const FrameOptions& options, size_t images);
 
 // A frame row: its id, name (the exported file's stem) and parameters.
 struct FrameRow {

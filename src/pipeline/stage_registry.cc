@@ -82,7 +82,7 @@ StageRegistry MakeDefaultStages() {
         return N(r.frames) + " frames (" + (r.panoramas ? o.frame_set : "") +
                (r.panoramas && r.pinholes ? ", " : "") +
                (r.pinholes ? N(r.images) + " of " + N(r.pinholes) + " images " + o.image_frames +
-                                 "; " + ImageChoiceText(o)
+                                 "; " + ImageChoiceText(o, r.image_stride)
                            : "") +
                ")";
       }));
