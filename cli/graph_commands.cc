@@ -110,20 +110,7 @@ int RunCheck(int argc, char** argv) {
   nlohmann::ordered_json j = nlohmann::ordered_json::array();
   for (const CameraCheck& c : checks) {
     flagged += c.flagged;
-    j.push_back({{"camera_id", c.camera_id},
-                 {"name", c.name},
-                 {"edge_samples", c.edge_samples},
-                 {"misalignment_deg", c.misalignment_deg},
-                 {"misalignment_px", c.misalignment_px},
-                 {"chamfer_px", c.chamfer_px},
-                 {"chamfer_aligned_px", c.chamfer_aligned_px},
-                 {"depth_image", c.depth_image},
-                 {"depth_note", c.depth_note},
-                 {"depth_pixels", c.depth_pixels},
-                 {"depth_median_m", c.depth_median_m},
-                 {"depth_within_5cm", c.depth_within_5cm},
-                 {"flagged", c.flagged},
-                 {"overlay", c.overlay}});
+    j.push_back(nlohmann::ordered_json::parse(CheckToJson(c)));
   }
   if (json) {
     std::printf("%s\n", j.dump(2).c_str());
@@ -132,7 +119,7 @@ int RunCheck(int argc, char** argv) {
   std::printf("%-16s %8s %10s %10s %12s\n", "camera", "samples", "misaligned", "(px)",
               "chamfer px");
   for (const CameraCheck& c : checks) {
-    char depth[96] = "";
+    char depth[256] = "";
     if (c.depth_pixels) {
       std::snprintf(depth, sizeof depth, "  depth %.3f m, %.0f%% within 5 cm", c.depth_median_m,
                     100 * c.depth_within_5cm);

@@ -941,6 +941,21 @@ TEST(PosedImageLayouts, RefuseWhatTheyCannotReadNamingTheField) {
   bad[4 + 8 + 10 + 4 * 64] = 0;  // color_compression_type 0: raw
   EXPECT_NE(scannet(bad).find("color_compression_type: expected 2 (jpeg) or 1 (png), got 0"),
             std::string::npos);
+  // Depth that does not decode (zlib bytes read as raw) costs the frames their depth, not the
+  // scan: no stage needs it; the reader says so.
+  bad = sens_good;
+  bad[4 + 8 + 10 + 4 * 64 + 4] = 0;  // depth_compression_type 0: raw_ushort
+  WriteFile(sens, bad);
+  const Scan undecoded = ReadSource(scene, Options("scannet", t / "work3"));
+  EXPECT_EQ(undecoded.images.size(), 2u);
+  for (const ScanCamera& c : undecoded.images) EXPECT_TRUE(c.depth_path.empty()) << c.depth_path;
+  bool said = false;
+  for (const std::string& n : undecoded.notes) {
+    said = said || n.find(
+                       "2 frames' depth_data did not decode as 64x48 raw_ushort depth; not "
+                       "kept") != std::string::npos;
+  }
+  EXPECT_TRUE(said);
 }
 
 }  // namespace

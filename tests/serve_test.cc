@@ -203,6 +203,18 @@ TEST_F(Serve, EveryReadEndpointAnswersWithTheDatabasesRows) {
   }
   s.Get("/api/cameras/1/view?fov=500", 400);
   s.Get("/api/cameras/99/view", 404);
+  // The camera's registration check: what sg3d check --json says of the pose its masks were
+  // cast from, the refined one where the project stage refined it.
+  json check = s.Get("/api/cameras/1/check");
+  const bool refined = Int(*db, "SELECT count(*) FROM camera_pose_refined WHERE camera_id = 1") > 0;
+  EXPECT_EQ(check["pose"], refined ? "refined" : "registered");
+  const auto cli =
+      RunSg3d("check " + db_path + " --camera 1 --json" + (refined ? " --refined" : ""));
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  check.erase("pose");
+  EXPECT_EQ(check, json::parse(cli.out)[0]);
+  EXPECT_GT(check["edge_samples"].get<int>(), 100);
+  s.Get("/api/cameras/99/check", 404);
   s.Get("/api/changes");
   s.Get("/no/such/page", 404);
   // The mesh: its counts, and each face's object as face_segment says.
@@ -832,6 +844,12 @@ TEST_F(Serve, ABrowserRelabelsAnObjectFromTheFloorPlan) {
   b.Script("document.body.dataset.view = ''; document.getElementById('view-yaw').value = 0;");
   b.Click(b.Element("#view-show"));
   ASSERT_TRUE(b.WaitFor("document.body.dataset.view === 'camera 1 0 0 90'"));
+  // How well the pose fits, as sg3d check says, under the image.
+  ASSERT_TRUE(b.WaitFor("document.getElementById('registration').dataset.flagged !== undefined"));
+  EXPECT_EQ(b.Script("return document.getElementById('registration').textContent")
+                .get<std::string>()
+                .rfind("registration: the image's edges say the ", 0),
+            0u);
   shot("camera");
   // The review queue: the first object without a verdict, its verification view; the key 'a'
   // accepts it and the queue moves on, the button rejects the next; progress counts both.

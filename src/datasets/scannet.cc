@@ -20,6 +20,8 @@
 // depth/<i>.png and intrinsic/intrinsic_depth.txt, for sg3d check. Frames are named
 // frame_<i> with i zero-padded to 5 digits (frame_00042), in index order. ScanNet's colour frames
 // come undistorted: no lens terms.
+#include <zlib.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -31,7 +33,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
-#include <zlib.h>
 
 #include "datasets/conventions.h"
 #include "datasets/datasets.h"
@@ -41,6 +42,7 @@
 #include "util/json_fields.h"
 #include "util/limits.h"
 #include "util/majority.h"
+#include "util/progress.h"
 
 namespace sg3d {
 
@@ -88,13 +90,13 @@ class SensBytes {
   uint64_t size_ = 0, offset_ = 0;
 };
 
-// The frames of a .sens file, colour images written under `out` (out/<i>.jpg or .png; kept
-// where newer than the .sens, as the work folder's other made files are).
 struct SensFrame {
   fs::path image;
   fs::path depth;  // out/depth/<i>.png; empty where the frame has no depth sg3d can decode
   Eigen::Matrix4d world_from_camera;
 };
+// The frames of a .sens file, colour images written under `out` (out/<i>.jpg or .png; kept
+// where newer than the .sens, as the work folder's other made files are), and their depth.
 struct SensFrames {
   Eigen::Matrix4d color_k;
   int width = 0, height = 0;
@@ -103,10 +105,11 @@ struct SensFrames {
 };
 
 // One frame's depth bytes as 16-bit millimetres (`depth_shift` units per metre: ScanNet's 1000),
-// written as a PNG to `out`. zlib_ushort (1) is inflated, raw_ushort (0) taken as it is; each
-// must give exactly width × height values.
-void WriteSensDepth(const std::vector<char>& bytes, int32_t type, uint32_t w, uint32_t h,
-                    float shift, const fs::path& out, const std::string& where) {
+// written as a PNG to `out`. zlib_ushort (1) is inflated, raw_ushort (0) taken as it is; false
+// (nothing written) unless they give exactly width × height values. No stage needs depth, so a
+// frame whose depth does not decode keeps its colour and pose.
+bool WriteSensDepth(const std::vector<char>& bytes, int32_t type, uint32_t w, uint32_t h,
+                    float shift, const fs::path& out) {
   cv::Mat1w depth(static_cast<int>(h), static_cast<int>(w));
   const uLongf want = static_cast<uLongf>(w) * h * 2;
   if (type == 1) {
@@ -114,18 +117,16 @@ void WriteSensDepth(const std::vector<char>& bytes, int32_t type, uint32_t w, ui
     if (uncompress(reinterpret_cast<Bytef*>(depth.data), &got,
                    reinterpret_cast<const Bytef*>(bytes.data()), bytes.size()) != Z_OK ||
         got != want) {
-      Fail(where, ": depth_data: expected zlib-compressed ", w, "x", h, " 16-bit depth");
+      return false;
     }
   } else {
-    if (bytes.size() != want) {
-      Fail(where, ": depth_data: ", bytes.size(), " bytes, expected ", want, " (raw ", w, "x", h,
-           " 16-bit depth)");
-    }
+    if (bytes.size() != want) return false;
     std::memcpy(depth.data, bytes.data(), want);
   }
   if (shift != 1000.0f) depth.convertTo(depth, CV_16U, 1000.0 / shift);
   fs::create_directories(out.parent_path());
   if (!cv::imwrite(out.string(), depth)) Fail(out.string(), ": cannot write");
+  return true;
 }
 
 Eigen::Matrix4d SensMatrix(SensBytes* in, const char* field) {
@@ -193,6 +194,8 @@ SensFrames ReadSens(const std::string& path, const fs::path& out) {
     if (!k) Fail((out / "intrinsic" / "intrinsic_depth.txt").string(), ": cannot write");
   }
   std::vector<char> bytes;
+  size_t undecoded = 0;
+  Progress progress("ingest", ".sens frames read", n);
   for (uint64_t i = 0; i < n; ++i) {
     const Eigen::Matrix4d pose = SensMatrix(&in, "camera_to_world");
     in.Get<uint64_t>("timestamp_color"), in.Get<uint64_t>("timestamp_depth");
@@ -223,10 +226,18 @@ SensFrames ReadSens(const std::string& path, const fs::path& out) {
     } else {
       bytes.resize(depth_bytes);
       in.Read(bytes.data(), depth_bytes, "depth_data");
-      WriteSensDepth(bytes, depth_type, dw, dh, depth_shift, depth,
-                     path + ": frame " + std::to_string(i));
-      frame.depth = depth;
+      if (WriteSensDepth(bytes, depth_type, dw, dh, depth_shift, depth)) {
+        frame.depth = depth;
+      } else {
+        ++undecoded;
+      }
     }
+    progress.Add();
+  }
+  if (undecoded) {
+    s.depth_note = std::to_string(undecoded) + " frames' depth_data did not decode as " +
+                   std::to_string(dw) + "x" + std::to_string(dh) +
+                   (depth_type == 1 ? " zlib_ushort" : " raw_ushort") + " depth; not kept";
   }
   return s;
 }

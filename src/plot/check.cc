@@ -5,9 +5,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <optional>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "db/mesh_store.h"
 #include "db/readers.h"
@@ -327,6 +328,24 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
     Fail(db.path(), ": camera ", *options.camera, " is not a camera of this database");
   }
   return out;
+}
+
+std::string CheckToJson(const CameraCheck& c) {
+  return nlohmann::ordered_json{{"camera_id", c.camera_id},
+                                {"name", c.name},
+                                {"edge_samples", c.edge_samples},
+                                {"misalignment_deg", c.misalignment_deg},
+                                {"misalignment_px", c.misalignment_px},
+                                {"chamfer_px", c.chamfer_px},
+                                {"chamfer_aligned_px", c.chamfer_aligned_px},
+                                {"depth_image", c.depth_image},
+                                {"depth_note", c.depth_note},
+                                {"depth_pixels", c.depth_pixels},
+                                {"depth_median_m", c.depth_median_m},
+                                {"depth_within_5cm", c.depth_within_5cm},
+                                {"flagged", c.flagged},
+                                {"overlay", c.overlay}}
+      .dump();
 }
 
 }  // namespace sg3d

@@ -29,9 +29,9 @@ struct CameraCheck {
   double misalignment_px = 0;     // the same in pixels at the equator (width / 360° per degree)
   double chamfer_px = 0;          // mean distance to the nearest image edge (capped), as posed
   double chamfer_aligned_px = 0;  // and after that rotation
-  // A posed image with a depth image beside it (scan/scan.h DepthPathOf, or ScanNet's
-  // depth/<frame>.png beside color/): the depth along the camera's z against the mesh's cast
-  // from the pose through the lens, over the pixels where both have one.
+  // A posed image with a depth image (camera.depth_path, as its reader found it; before schema
+  // 14 the one beside the image): the depth along the camera's z against the mesh's cast from
+  // the pose through the lens, over the pixels where both have one.
   std::string depth_image;        // the file read ("" none)
   std::string depth_note;         // why it was not compared, if it was not
   size_t depth_pixels = 0;        // pixels compared
@@ -42,5 +42,9 @@ struct CameraCheck {
 };
 
 std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions& options);
+
+// One camera's check as a JSON object (sg3d check --json prints an array of them; sg3d serve's
+// /api/cameras/ID/check answers one).
+std::string CheckToJson(const CameraCheck& check);
 
 }  // namespace sg3d

@@ -32,6 +32,7 @@
 #include "framing/frame_sampler.h"
 #include "framing/image_io.h"
 #include "pipeline/review.h"
+#include "plot/check.h"
 #include "plot/plot.h"
 #include "query/scene_query.h"
 #include "sql/serve_sql.h"
@@ -854,6 +855,20 @@ void Server::Impl::ReadRoutes() {
            }));
   http.Get(R"(/api/cameras/(\d+)/view)",
            json([this](const httplib::Request& req) { return View(IdOf(req), req); }));
+  // How well the pose the page's masks were cast from fits the mesh (sg3d check,
+  // docs/CHECK.md): the refined pose where the project stage refined it, else the registered
+  // one. Where it does not fit, every mask drawn on the image sits shifted against it.
+  http.Get(R"(/api/cameras/(\d+)/check)", json([this](const httplib::Request& req) {
+             const db::PanoramaRow camera = CameraRow(IdOf(req));  // 404 for no such camera
+             CheckOptions o;
+             o.camera = camera.id;
+             o.use_refined = camera.refined.has_value();
+             const std::vector<CameraCheck> checks = CheckRegistration(*db, o);
+             if (checks.empty()) throw HttpError{404, "no such camera"};
+             Json j = Json::parse(CheckToJson(checks.front()));
+             j["pose"] = o.use_refined ? "refined" : "registered";
+             return j;
+           }));
   http.Get(R"(/api/objects/(\d+)/crop)",
            json([this](const httplib::Request& req) { return Crop(IdOf(req), req); }));
   http.Get("/api/changes", json([this](const httplib::Request& req) {

@@ -271,6 +271,33 @@ const hue = k => {
   return [[c, x, 0], [x, c, 0], [0, c, x], [0, x, c], [x, 0, c], [c, 0, x]][Math.floor(h) % 6];
 };
 
+// How well a camera's pose fits the mesh (sg3d check), fetched after the page is up: where
+// it is off, every mask drawn on the image sits shifted against it.
+function registration(id) {
+  const line = el('div', {id: 'registration', class: 'muted'}, 'registration: checking…');
+  api(`cameras/${id}/check`)
+      .then(c => {
+        let text = `registration: the image's edges say the ${c.pose} pose is off by ` +
+            `${c.misalignment_deg.toFixed(2)}° (${c.misalignment_px.toFixed(1)} px)`;
+        if (c.depth_pixels > 0) {
+          text += `; its depth image is ${(100 * c.depth_median_m).toFixed(1)} cm from the mesh ` +
+              `(median), ${Math.round(100 * c.depth_within_5cm)} % of it within 5 cm`;
+        } else if (c.depth_note) {
+          text += `; depth ${c.depth_note}`;
+        }
+        if (c.flagged) {
+          text += ' — flagged: masks may sit shifted against the image (sg3d check)';
+          line.className = 'warning';
+        }
+        line.textContent = text;
+        line.dataset.flagged = c.flagged ? 'yes' : 'no';
+      })
+      .catch(e => {
+        line.textContent = 'registration: not checked (' + e.message + ')';
+      });
+  return line;
+}
+
 async function viewCamera(id) {
   const cam = await api('cameras/' + id);
   const c = cam.camera;
@@ -323,7 +350,7 @@ async function viewCamera(id) {
     const k = labels ? labels[y * c.width + x] : -1;
     if (k >= 0 && instances[k].object_id) { hideTip(); location.hash = '#/object/' + instances[k].object_id; }
   });
-  out.push(toolbar, canvas, info);
+  out.push(toolbar, canvas, info, registration(id));
   await load();
   if (c.projection === 'equirectangular') {
     out.push(el('div', {}, link(`#/missing/${id}/0`, 'add missing objects: its five views…')));
