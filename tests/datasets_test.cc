@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -16,8 +17,8 @@
 #include "db/database.h"
 #include "db/mesh_store.h"
 #include "db/readers.h"
-#include "geometry/structure.h"
 #include "framing/image_io.h"
+#include "geometry/structure.h"
 #include "raycast/raycast_scene.h"
 #include "scan/mesh_io.h"
 #include "scan/room_labels.h"
@@ -849,6 +850,45 @@ TEST(PosedImageLayouts, ScannetsAnnotationIsTheSyntheticTruth) {
   EXPECT_EQ(truth, layout);
   EXPECT_EQ(testing::Int(*l, "SELECT count(*) FROM room"), 1);
   EXPECT_GT(testing::Int(*l, "SELECT count(*) FROM object WHERE class = 'couch'"), 0);
+  // ScanNet's own words for COCO's things, with the label table's columns as ScanNet fills them
+  // (nyuClass, nyu40class): its NYU class maps a "water bottle" or a "mug", a few names of
+  // ScanNet's are COCO's by their meaning (a stove is COCO's oven), NYU40 the rest. The truth
+  // comes out the same.
+  const std::map<std::string, std::array<std::string, 3>> words = {
+      {"bottle", {"water bottle", "bottle", "otherprop"}},
+      {"cup", {"mug", "cup", "otherprop"}},
+      {"clock", {"alarm clock", "alarm clock", "otherprop"}},
+      {"oven", {"stove", "stove", "otherstructure"}},
+      {"potted plant", {"plant", "plant", "otherprop"}},
+      {"suitcase", {"luggage", "luggage", "otherprop"}},
+      {"bed", {"bunk bed", "bunk bed", "otherfurniture"}},
+      {"tv", {"monitor", "monitor", "otherprop"}},
+      {"chair", {"office chair", "chair", "chair"}},
+      {"vase", {"flowerpot", "vase", "otherprop"}}};
+  const std::string aggregation = t / "s/scene0000_00/scene0000_00.aggregation.json";
+  json agg = json::parse(testing::ReadFile(aggregation));
+  std::string rows = testing::ReadFile(t / "s/scannetv2-labels.combined.tsv");
+  std::set<std::string> renamed;
+  for (json& g : agg["segGroups"]) {
+    auto w = words.find(g["label"].get<std::string>());
+    if (w == words.end()) continue;
+    g["label"] = w->second[0];
+    if (renamed.insert(w->first).second) {
+      rows += "9" + std::to_string(renamed.size()) + "\t" + w->second[0] + "\t" + w->second[0] +
+              "\t1\t40\t7\t" + w->second[1] + "\t" + w->second[2] + "\t\t\t\t\t\t\t\t\t\n";
+    }
+  }
+  EXPECT_GE(renamed.size(), 3u);
+  WriteFile(aggregation, agg.dump());
+  WriteFile(t / "s/scannetv2-labels.combined.tsv", rows);
+  ASSERT_EQ(RunSg3d("truth " + ShellQuote(t / "s/scene0000_00") + " --format scannet --db " +
+                    ShellQuote(t / "w.db"))
+                .exit_code,
+            0);
+  auto w = db::Database::Open(t / "w.db", db::Database::Mode::kReadOnly);
+  std::multiset<std::pair<std::string, std::vector<uint32_t>>> worded;
+  collect(*w, &worded);
+  EXPECT_EQ(truth, worded);
   // Without the label table the annotation is refused, naming what it needs.
   fs::remove(t / "s/scannetv2-labels.combined.tsv");
   EXPECT_NE(ErrorOf([&] {

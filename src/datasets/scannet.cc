@@ -10,7 +10,7 @@
 //   SRC/<scene>.aggregation.json and SRC/<scene>_vh_clean_2.0.010000.segs.json, with
 //   scannetv2-labels.combined.tsv in SRC or a folder above it: the annotation, read as
 //   votenet's load_scannet_data.py reads it (segGroups' objectId, label and segments; segIndices
-//   per vertex; the tsv's raw_category → nyu40class), becomes the ground truth (optional)
+//   per vertex; the tsv's raw_category → nyuClass, nyu40class), becomes the ground truth (optional)
 //
 // (export_color_images, export_poses and export_intrinsics write exactly these; save_mat_to_file
 // writes each row of a matrix on a line, numbers separated by spaces.) Or, where SRC has no
@@ -274,11 +274,18 @@ Eigen::Matrix4d ReadMatrix(const std::string& path, bool* finite) {
 // The COCO class of an annotated object: its raw label when that is a COCO class (or one of a
 // few of ScanNet's names for one), else its NYU40 class's COCO class; "" for none (walls,
 // cabinets, shelves and the other things COCO has no class for).
-std::string CocoClassOf(const std::string& raw, const std::map<std::string, std::string>& nyu40) {
+// A raw category's row of scannetv2-labels.combined.tsv: its NYU class (ScanNet's finer
+// mapping: "water bottle" → bottle, "mug" → cup) and its NYU40 class.
+struct LabelRow {
+  std::string nyu_class, nyu40_class;
+};
+
+std::string CocoClassOf(const std::string& raw, const std::map<std::string, LabelRow>& labels) {
   static const NameTable coco_names = {{"chair", "chair"},
                                        {"couch", "couch"},
                                        {"sofa", "couch"},
                                        {"bed", "bed"},
+                                       {"bunk bed", "bed"},
                                        {"toilet", "toilet"},
                                        {"sink", "sink"},
                                        {"tv", "tv"},
@@ -287,12 +294,14 @@ std::string CocoClassOf(const std::string& raw, const std::map<std::string, std:
                                        {"laptop", "laptop"},
                                        {"microwave", "microwave"},
                                        {"oven", "oven"},
+                                       {"stove", "oven"},  // a kitchen range: COCO's oven
                                        {"toaster", "toaster"},
                                        {"refrigerator", "refrigerator"},
                                        {"mini fridge", "refrigerator"},
                                        {"book", "book"},
                                        {"books", "book"},
                                        {"clock", "clock"},
+                                       {"alarm clock", "clock"},
                                        {"vase", "vase"},
                                        {"bottle", "bottle"},
                                        {"cup", "cup"},
@@ -303,6 +312,8 @@ std::string CocoClassOf(const std::string& raw, const std::map<std::string, std:
                                        {"mouse", "mouse"},
                                        {"backpack", "backpack"},
                                        {"suitcase", "suitcase"},
+                                       {"suitcases", "suitcase"},
+                                       {"luggage", "suitcase"},
                                        {"teddy bear", "teddy bear"},
                                        {"stuffed animal", "teddy bear"},
                                        {"bench", "bench"},
@@ -323,32 +334,43 @@ std::string CocoClassOf(const std::string& raw, const std::map<std::string, std:
                                         {"person", "person"},
                                         {"toilet", "toilet"},
                                         {"sink", "sink"}};
-  std::string lower = raw;
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  const std::string direct = LookupName(coco_names, lower);
+  auto lower = [](std::string v) {
+    for (char& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return v;
+  };
+  const std::string direct = LookupName(coco_names, lower(raw));
   if (!direct.empty()) return direct;
-  const auto it = nyu40.find(raw);
-  return it == nyu40.end() ? "" : LookupName(nyu_to_coco, it->second);
+  const auto it = labels.find(raw);
+  if (it == labels.end()) return "";
+  // ScanNet's NYU class "bench" holds its workbenches: tables, not COCO's benches (seats).
+  if (lower(raw) == "workbench") return LookupName(nyu_to_coco, it->second.nyu40_class);
+  // The NYU class through the same names (bottles of every kind, cups and mugs), then NYU40.
+  const std::string by_nyu = LookupName(coco_names, lower(it->second.nyu_class));
+  return by_nyu.empty() ? LookupName(nyu_to_coco, it->second.nyu40_class) : by_nyu;
 }
 
-// scannetv2-labels.combined.tsv: raw_category → nyu40class, by the header's column names.
-std::map<std::string, std::string> ReadLabelTable(const std::string& path) {
+// scannetv2-labels.combined.tsv: raw_category → nyuClass and nyu40class, by the header's
+// column names (a table without nyuClass maps through nyu40class alone).
+std::map<std::string, LabelRow> ReadLabelTable(const std::string& path) {
   std::ifstream in(path);
   if (!in) Fail(path, ": cannot open");
   std::string line;
   if (!std::getline(in, line)) Fail(path, ": empty (expected a header line)");
   const std::vector<std::string> header = SplitOn(line, '\t');
-  int raw = -1, nyu = -1;
+  int raw = -1, nyu = -1, nyu_class = -1;
   for (size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "raw_category") raw = static_cast<int>(i);
     if (header[i] == "nyu40class") nyu = static_cast<int>(i);
+    if (header[i] == "nyuClass") nyu_class = static_cast<int>(i);
   }
   if (raw < 0 || nyu < 0) Fail(path, ": the header has no raw_category and nyu40class columns");
-  std::map<std::string, std::string> out;
+  std::map<std::string, LabelRow> out;
   for (int n = 2; std::getline(in, line); ++n) {
     const std::vector<std::string> f = SplitOn(line, '\t');
     if (static_cast<int>(f.size()) <= std::max(raw, nyu)) continue;  // a short line: no mapping
-    out[f[raw]] = f[nyu];
+    LabelRow& row = out[f[raw]];
+    row.nyu40_class = f[nyu];
+    if (nyu_class >= 0 && nyu_class < static_cast<int>(f.size())) row.nyu_class = f[nyu_class];
   }
   return out;
 }
@@ -368,7 +390,7 @@ nlohmann::json ReadJson(const std::string& path) {
 void ReadAnnotation(const Scan& scan, const std::string& scene, const fs::path& out,
                     const std::string& aggregation_path, const std::string& segs_path,
                     const std::string& labels_path, std::vector<std::string>* classes) {
-  const std::map<std::string, std::string> nyu40 = ReadLabelTable(labels_path);
+  const std::map<std::string, LabelRow> labels = ReadLabelTable(labels_path);
   const nlohmann::json segs = ReadJson(segs_path);
   const json_fields::Ctx sctx{segs_path, ""};
   const nlohmann::json& indices =
@@ -398,7 +420,7 @@ void ReadAnnotation(const Scan& scan, const std::string& scene, const fs::path& 
         json_fields::String(json_fields::Required(group, gctx, "label"), gctx.Key("label"));
     const double object_id =
         json_fields::Number(json_fields::Required(group, gctx, "objectId"), gctx.Key("objectId"));
-    const std::string cls = CocoClassOf(label, nyu40);
+    const std::string cls = CocoClassOf(label, labels);
     if (cls.empty()) continue;  // no COCO class: background in the truth
     names.push_back(scene + "_object_" + std::to_string(static_cast<int64_t>(object_id)));
     coco.push_back(cls);
