@@ -15,3 +15,7 @@ WHERE camera_id = ?1 ORDER BY id;
 -- stage registry hands it to db::StageScope, which marks the stage as writing: the
 -- manual-change triggers ignore these updates).
 DELETE FROM frame;
+
+-- name: depth_image_paths
+-- The depth images readers found (schema 14 on; framing/depth_image.h).
+SELECT id, depth_path FROM camera WHERE depth_path IS NOT NULL;

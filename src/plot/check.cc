@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -12,13 +10,10 @@
 
 #include "db/mesh_store.h"
 #include "db/readers.h"
+#include "framing/depth_image.h"
 #include "framing/image_io.h"
 #include "raycast/raycast_scene.h"
-#include "scan/image_header.h"
-#include "scan/scan.h"
-#include "sql/plot_sql.h"
 #include "util/error.h"
-#include "util/limits.h"
 
 namespace sg3d {
 
@@ -77,96 +72,31 @@ cv::Mat1b MeshEdges(const CameraModel& model, const std::vector<RayHit>& hits) {
   return edges;
 }
 
-// The depth image of a posed image, if there is one: native scans' <stem>.depth.png beside
-// it, or ScanNet's exported depth/<stem>.png beside its color/ folder.
-std::string DepthImageOf(const std::string& image_path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;  // a name too long to look up is no depth image, not an error
-  const std::string native = DepthPathOf(image_path);
-  if (fs::is_regular_file(native, ec)) return native;
-  const fs::path p(image_path);
-  if (p.parent_path().filename() == "color") {
-    const fs::path scannet = p.parent_path().parent_path() / "depth" / (p.stem().string() + ".png");
-    if (fs::is_regular_file(scannet, ec)) return scannet.string();
-  }
-  return "";
-}
-
-// ScanNet's depth lens, SRC/intrinsic/intrinsic_depth.txt beside SRC/depth/: a 4 × 4 K, pixel
-// centres on integers (½ added to cx, cy, as its colour K is read), for a depth image of
-// `width` × `height`. None where the file is missing or holds no camera matrix.
-std::optional<PinholeModel> DepthLensOf(const std::string& depth_image, int width, int height) {
-  namespace fs = std::filesystem;
-  const fs::path k = fs::path(depth_image).parent_path().parent_path() / "intrinsic" /
-                     "intrinsic_depth.txt";
-  std::error_code ec;
-  if (!fs::is_regular_file(k, ec) || fs::file_size(k, ec) > 4096) return std::nullopt;
-  std::ifstream in(k);
-  std::vector<double> m;
-  for (double v; m.size() < 16 && in >> v;) m.push_back(v);
-  if (m.size() < 16 || !(m[0] > 0) || !(m[5] > 0) || !std::isfinite(m[2]) ||
-      !std::isfinite(m[6])) {
-    return std::nullopt;
-  }
-  return PinholeModel(width, height, m[0], m[5], m[2] + 0.5, m[6] + 0.5);
-}
-
 // Depth residuals of a posed image against the mesh cast from `pose`: 16-bit millimetres along
 // the camera's z, 0 where the sensor has none. A depth image of the image's size is the
 // image's lens (`hits`, its cast); one of another size needs its own (DepthLensOf), cast anew.
-void CompareDepth(const db::PanoramaRow& p, const std::string& stored_depth,
+void CompareDepth(const db::PanoramaRow& p, const std::string& depth_path,
                   const RaycastScene& scene, const Pose& pose, const std::vector<RayHit>& hits,
                   CameraCheck* c) {
-  c->depth_image = stored_depth.empty() ? DepthImageOf(p.image_path) : stored_depth;
+  c->depth_image = depth_path;
   if (c->depth_image.empty()) return;
-  // The header first, before anything is decoded.
-  const ImageHeader header = ReadImageHeader(c->depth_image);
-  if (header.format != "png") {
-    Fail(c->depth_image, ": expected a 16-bit PNG depth image, found a ", header.format);
-  }
-  if (header.width < 1 || header.height < 1 || header.width > limits::kMaxImageSide ||
-      header.height > limits::kMaxImageSide ||
-      int64_t{header.width} * header.height > limits::kMaxImagePixels) {
-    Fail(c->depth_image, ": ", header.width, " × ", header.height, " is no depth image's size (at most ",
-         limits::kMaxImageSide, " a side, ", limits::kMaxImagePixels, " pixels)");
-  }
-  PinholeModel lens = *p.pinhole;
+  const DepthImage depth = ReadDepthImage(depth_path, *p.pinhole);
+  c->depth_note = depth.note;
+  if (!depth.lens) return;
+  const PinholeModel& lens = *depth.lens;
   std::vector<RayHit> own;
   const std::vector<RayHit>* cast = &hits;
-  if (header.width != p.width || header.height != p.height) {
-    std::optional<PinholeModel> depth_lens =
-        DepthLensOf(c->depth_image, header.width, header.height);
-    if (!depth_lens && int64_t{header.width} * p.height == int64_t{header.height} * p.width) {
-      // Of the image's shape: the colour image's view at another resolution (a phone's depth
-      // registered to its colour camera, 256 × 192 to 1920 × 1440), the lens scaled, as
-      // nerfstudio resizes such depth to its image.
-      const double s = static_cast<double>(header.width) / p.width;
-      depth_lens = PinholeModel(header.width, header.height, lens.fx() * s, lens.fy() * s,
-                                lens.cx() * s, lens.cy() * s, lens.distortion());
-      c->depth_note = "through the image's lens scaled to " + std::to_string(header.width) +
-                      " × " + std::to_string(header.height);
-    }
-    if (!depth_lens) {
-      c->depth_note = "not compared: " + std::to_string(header.width) + " × " +
-                      std::to_string(header.height) + ", not the image's " +
-                      std::to_string(p.width) + " × " + std::to_string(p.height) +
-                      " nor of its shape, and no intrinsic/intrinsic_depth.txt";
-      return;
-    }
-    lens = *depth_lens;
-    own.resize(static_cast<size_t>(header.width) * header.height);
+  if (depth.width != p.width || depth.height != p.height) {
+    own.resize(static_cast<size_t>(depth.width) * depth.height);
     scene.FirstHitsImage(pose, lens, own.data());
     cast = &own;
   }
-  const cv::Mat depth = cv::imread(c->depth_image, cv::IMREAD_UNCHANGED);
-  if (depth.type() != CV_16UC1 || depth.cols != header.width || depth.rows != header.height) {
-    Fail(c->depth_image, ": expected 16-bit single-channel depth (millimetres)");
-  }
   std::vector<float> residual;
-  for (int y = 0; y < depth.rows; ++y) {
-    for (int x = 0; x < depth.cols; ++x) {
-      const uint16_t mm = depth.at<uint16_t>(y, x);
-      const RayHit& h = (*cast)[static_cast<size_t>(y) * depth.cols + x];
+  for (int y = 0; y < depth.height; ++y) {
+    for (int x = 0; x < depth.width; ++x) {
+      const size_t i = static_cast<size_t>(y) * depth.width + x;
+      const uint16_t mm = depth.mm[i];
+      const RayHit& h = (*cast)[i];
       if (!mm || h.face == kInvalidFace) continue;
       const double z = h.t * lens.PixelToRay(x + 0.5, y + 0.5).z();
       residual.push_back(static_cast<float>(std::abs(mm / 1000.0 - z)));
@@ -190,16 +120,13 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
   const Mesh mesh = db::ReadMesh(db);
   const RaycastScene scene(mesh);
   if (!options.overlay_dir.empty()) std::filesystem::create_directories(options.overlay_dir);
-  // Where the reader stored no depth image (ingested before schema 14), one beside the image.
-  std::map<int64_t, std::string> depth_paths;
-  if (db.SchemaVersion() >= 14) {
-    db::Statement d = db.Prepare(sql::kCheckDepthPaths);
-    while (d.Step()) depth_paths[d.Int(0)] = d.Text(1);
-  }
+  const std::vector<db::PanoramaRow> cameras = db::ReadCameraImages(db);
+  const std::vector<std::string> depth_paths = DepthImagePaths(db, cameras);
   std::vector<CameraCheck> out;
   std::vector<RayHit> hits;
   Image8 image;
-  for (const db::PanoramaRow& p : db::ReadCameraImages(db)) {
+  for (size_t k = 0; k < cameras.size(); ++k) {
+    const db::PanoramaRow& p = cameras[k];
     if (options.camera && *options.camera != p.id) continue;
     if (options.use_refined && !p.refined) {
       Fail(db.path(), ": camera ", p.name, " has no refined pose (run the project stage)");
@@ -302,10 +229,7 @@ std::vector<CameraCheck> CheckRegistration(db::Database& db, const CheckOptions&
     // length turns a radian into fx pixels.
     c.misalignment_px =
         p.pinhole ? r.norm() * p.pinhole->fx() : c.misalignment_deg * p.width / 360.0;
-    if (p.pinhole) {
-      auto it = depth_paths.find(p.id);
-      CompareDepth(p, it == depth_paths.end() ? "" : it->second, scene, pose, hits, &c);
-    }
+    if (p.pinhole) CompareDepth(p, depth_paths[k], scene, pose, hits, &c);
     c.flagged = points.empty() || c.misalignment_deg > options.flag_deg ||
                 (c.depth_pixels > 0 && c.depth_median_m > options.flag_depth_m);
     if (!options.overlay_dir.empty()) {

@@ -32,7 +32,3 @@ WHERE id = ?1;
 
 -- name: plot_stage_present
 SELECT count(*) FROM pano_instance WHERE camera_id = ?1 AND stage = ?2;
-
--- name: check_depth_paths
--- The depth images readers found (schema 14 on).
-SELECT id, depth_path FROM camera WHERE depth_path IS NOT NULL;
