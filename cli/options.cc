@@ -196,6 +196,8 @@ void AddBuildOptions(CLI::App& app, BuildOptions* o) {
                  "pose refinement against the mesh before projection (--mvc full): rounds of "
                  "refine and re-label, 0 projects from the registered poses")
       ->capture_default_str();
+  app.add_flag("!--no-depth-refine", o->project.mvc.depth_refine,
+               "refine posed RGB-D frames' poses by outlines like any image, not by their depth");
   app.add_option("--room-cell", o->rooms.segment.cell, "room segmentation grid cell, m")
       ->capture_default_str();
   app.add_option("--passage-width", o->rooms.segment.passage_width,

@@ -677,6 +677,16 @@ TEST(PinholeWalk, BuildsScoresAsThePanoramaBuildAndAgreesWithTheQueryLayer) {
   // see more of each object than 3 panoramas of 512 px do).
   EXPECT_GE(w["mesh"]["AP"].get<double>(), p["mesh"]["AP"].get<double>() - 0.05);
   EXPECT_EQ(w["panorama"]["images"], 80);  // scored per image
+  // Its frames carry depth (RGB-D): the project stage refines their poses by it. Against the
+  // synthetic registration error (σ 0.5° and 2 cm) the refined poses are far nearer the truth.
+  EXPECT_LT(w["poses"]["refined_position_m"].get<double>(),
+            w["poses"]["registered_position_m"].get<double>() / 4);
+  EXPECT_LT(w["poses"]["refined_rotation_deg"].get<double>(),
+            w["poses"]["registered_rotation_deg"].get<double>() / 2);
+  EXPECT_GT(Count(walk + ".db",
+                  "SELECT count(*) FROM stage_run WHERE stage = 'project' AND "
+                  "cleared_by IS NULL AND message LIKE '%by their depth%'"),
+            0);
 
   const std::string db = walk + ".db";
   EXPECT_EQ(Count(db,

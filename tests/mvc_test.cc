@@ -423,6 +423,61 @@ TEST(Mvc, RefinePoseNeedsObjectsToMove) {
   EXPECT_EQ(one.translation_m, 0.0);
 }
 
+// A posed RGB-D frame's depth fixes its pose against the mesh: from a pinhole view of a
+// furnished room, depth samples cast from the true pose bring a registered pose off by 1° and
+// 5 cm back to it; a correction beyond the bounds, or too few samples, leaves the registered
+// pose as it was.
+TEST(Mvc, RefinePoseByDepthBringsAnRgbdFrameBack) {
+  const World w = MakeWorld({{{1.5, -0.5, 0}, {2.5, 0.5, 0.9}},
+                             {{-0.5, 1.8, 0}, {0.5, 2.6, 1.9}},
+                             {{0.4, -2.6, 0}, {1.6, -1.8, 0.5}}});
+  const Pose truth = LevelPose({0.1, 0.2, 1.5}, 0.4);
+  const PinholeModel lens(160, 120, 120, 120, 80, 60);
+  std::vector<RayHit> hits(160 * 120);
+  w.scene->FirstHitsImage(truth, lens, hits.data());
+  std::vector<Eigen::Vector3f> points;  // the depth image's samples, camera frame
+  for (int y = 0; y < 120; y += 2) {
+    for (int x = 0; x < 160; x += 2) {
+      const RayHit& h = hits[y * 160 + x];
+      if (h.face != kInvalidFace) {
+        points.push_back((lens.PixelToRay(x + 0.5, y + 0.5) * h.t).cast<float>());
+      }
+    }
+  }
+  ASSERT_GT(points.size(), 4000u);
+  Pose registered = truth;
+  registered.rotation =
+      truth.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(
+                           1.0 * M_PI / 180, Eigen::Vector3d(1, 2, -1).normalized()));
+  registered.position += Eigen::Vector3d(0.03, -0.04, 0.0);
+  const MvcPose r = RefinePoseByDepth(*w.scene, w.mesh, registered, points, {});
+  EXPECT_TRUE(r.by_depth);
+  EXPECT_LT(r.refined.rotation.angularDistance(truth.rotation) * 180 / M_PI, 0.02);
+  EXPECT_LT((r.refined.position - truth.position).norm(), 0.002);
+  EXPECT_NEAR(r.rotation_deg, 1.0, 0.05);
+  EXPECT_NEAR(r.translation_m, 0.05, 0.005);
+  EXPECT_GT(r.agreement_after, 0.99);
+  EXPECT_LT(r.agreement_before, r.agreement_after);
+  EXPECT_EQ(r.samples, points.size());
+  // Bounded: a frame 3° off (beyond max_refine_deg, 2°) keeps its registered pose.
+  Pose far = truth;
+  far.rotation = truth.rotation *
+                 Eigen::Quaterniond(Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d::UnitZ()));
+  const MvcPose bounded = RefinePoseByDepth(*w.scene, w.mesh, far, points, {});
+  EXPECT_EQ(bounded.refined.rotation.coeffs(), far.rotation.coeffs());
+  EXPECT_EQ(bounded.rotation_deg, 0.0);
+  MvcOptions wide;
+  wide.max_refine_deg = 5;
+  EXPECT_LT(RefinePoseByDepth(*w.scene, w.mesh, far, points, wide)
+                    .refined.rotation.angularDistance(truth.rotation) *
+                180 / M_PI,
+            0.02);
+  // Too few samples to fix six parameters: nothing moves.
+  const std::vector<Eigen::Vector3f> few(points.begin(), points.begin() + 50);
+  EXPECT_EQ(RefinePoseByDepth(*w.scene, w.mesh, registered, few, {}).refined.position,
+            registered.position);
+}
+
 TEST(Mvc, BackProjectionAgreesWithTheMesh) {
   const World w = MakeWorld({{{-2, -0.5, 0}, {-1, 0.5, 1}}, {{1, -0.5, 0}, {2, 0.5, 2}}});
   std::vector<MvcPanorama> panos;

@@ -106,8 +106,8 @@ struct SensFrames {
 
 // One frame's depth bytes as 16-bit millimetres (`depth_shift` units per metre: ScanNet's 1000),
 // written as a PNG to `out`. zlib_ushort (1) is inflated, raw_ushort (0) taken as it is; false
-// (nothing written) unless they give exactly width × height values. No stage needs depth, so a
-// frame whose depth does not decode keeps its colour and pose.
+// (nothing written) unless they give exactly width × height values. Depth only refines a pose,
+// so a frame whose depth does not decode keeps its colour and pose.
 bool WriteSensDepth(const std::vector<char>& bytes, int32_t type, uint32_t w, uint32_t h,
                     float shift, const fs::path& out) {
   cv::Mat1w depth(static_cast<int>(h), static_cast<int>(w));

@@ -73,7 +73,8 @@ std::string MvcOptions::ToJson() const {
                         {"max_refine_m", max_refine_m},
                         {"min_refine_gain", min_refine_gain},
                         {"registration_sigma_deg", registration_sigma_deg},
-                        {"registration_sigma_m", registration_sigma_m}}
+                        {"registration_sigma_m", registration_sigma_m},
+                        {"depth_refine", depth_refine}}
       .dump();
 }
 
@@ -97,6 +98,8 @@ MvcOptions MvcOptions::FromJson(const std::string& text) {
   j.Get("min_refine_gain", &o.min_refine_gain);
   j.Get("registration_sigma_deg", &o.registration_sigma_deg);
   j.Get("registration_sigma_m", &o.registration_sigma_m);
+  o.depth_refine = false;  // rows written before it existed refined by outlines alone
+  j.Get("depth_refine", &o.depth_refine);
   return o;
 }
 
@@ -930,6 +933,107 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, const Came
   return result;
 }
 
+namespace {
+
+// The depth samples' rays from the camera centre under `pose`, and what they meet: per point,
+// the mesh point along its ray and that face's normal (facing the camera); face kInvalidFace
+// where the ray meets nothing.
+struct DepthPairs {
+  std::vector<Eigen::Vector3d> point, mesh_point, normal;  // world frame
+  std::vector<bool> hit;
+};
+
+DepthPairs PairDepth(const RaycastScene& scene, const Mesh& mesh, const Pose& pose,
+                     const std::vector<Eigen::Vector3f>& points) {
+  const Eigen::Vector3d c = pose.position;
+  std::vector<Ray> rays(points.size());
+  DepthPairs out;
+  out.point.resize(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    out.point[i] = pose.rotation * points[i].cast<double>() + c;
+    rays[i].origin = c.cast<float>();
+    rays[i].direction = (out.point[i] - c).cast<float>();  // t = 1 at the depth's point
+  }
+  std::vector<RayHit> hits(rays.size());
+  scene.FirstHits(rays.data(), rays.size(), hits.data());
+  out.mesh_point.resize(points.size());
+  out.normal.resize(points.size());
+  out.hit.assign(points.size(), false);
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (hits[i].face == kInvalidFace) continue;
+    const Eigen::Vector3d d = out.point[i] - c;
+    out.mesh_point[i] = c + static_cast<double>(hits[i].t) * d;
+    Eigen::Vector3d n = mesh.FaceNormal(hits[i].face);
+    if (n.dot(d) > 0) n = -n;
+    out.normal[i] = n;
+    out.hit[i] = true;
+  }
+  return out;
+}
+
+// Share of the points within 5 cm of the mesh along their rays.
+double DepthAgreement(const DepthPairs& p) {
+  size_t near = 0;
+  for (size_t i = 0; i < p.point.size(); ++i) {
+    near += p.hit[i] && (p.mesh_point[i] - p.point[i]).norm() <= 0.05;
+  }
+  return p.point.empty() ? 0.0 : static_cast<double>(near) / static_cast<double>(p.point.size());
+}
+
+}  // namespace
+
+MvcPose RefinePoseByDepth(const RaycastScene& scene, const Mesh& mesh, const Pose& registered,
+                          const std::vector<Eigen::Vector3f>& points, const MvcOptions& options) {
+  MvcPose result;
+  result.refined = registered;
+  result.by_depth = true;
+  result.samples = points.size();
+  result.agreement_before = result.agreement_after =
+      DepthAgreement(PairDepth(scene, mesh, registered, points));
+  if (points.size() < 100) return result;  // too few to fix six parameters against
+  Pose pose = registered;
+  for (int iteration = 0; iteration < 15; ++iteration) {
+    const DepthPairs p = PairDepth(scene, mesh, pose, points);
+    const double gate = iteration < 2 ? 0.10 : 0.05;  // m: pairs farther apart are not one point
+    // Linearised about the camera centre c: x' = c + (x − c) + ω × (x − c) + τ; the residual
+    // along the mesh's normal, r = (m − x)·n = [(x − c) × n]·ω + n·τ.
+    Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+    size_t used = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (!p.hit[i] || (p.mesh_point[i] - p.point[i]).norm() > gate) continue;
+      Eigen::Matrix<double, 6, 1> j;
+      j.head<3>() = (p.point[i] - pose.position).cross(p.normal[i]);
+      j.tail<3>() = p.normal[i];
+      a += j * j.transpose();
+      b += j * (p.mesh_point[i] - p.point[i]).dot(p.normal[i]);
+      ++used;
+    }
+    if (used < 100) break;
+    const Eigen::Matrix<double, 6, 1> x = a.ldlt().solve(b);
+    if (!x.allFinite()) break;
+    const Eigen::Vector3d omega = x.head<3>();
+    const Eigen::Quaterniond turn =
+        omega.norm() > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(omega.norm(), omega.normalized()))
+                         : Eigen::Quaterniond::Identity();
+    pose.rotation = (turn * pose.rotation).normalized();
+    pose.position += x.tail<3>();
+    if (omega.norm() < 1e-6 && x.tail<3>().norm() < 1e-5) break;  // 0.00006°, 0.01 mm
+  }
+  const double rotation_deg = pose.rotation.angularDistance(registered.rotation) * 180.0 / M_PI;
+  const double translation_m = (pose.position - registered.position).norm();
+  const double after = DepthAgreement(PairDepth(scene, mesh, pose, points));
+  if (rotation_deg > options.max_refine_deg || translation_m > options.max_refine_m ||
+      !(after > result.agreement_before)) {
+    return result;
+  }
+  result.refined = pose;
+  result.rotation_deg = rotation_deg;
+  result.translation_m = translation_m;
+  result.agreement_after = after;
+  return result;
+}
+
 size_t MvcPasses(const MvcOptions& options) {
   return 2 + 2 * static_cast<size_t>(options.mode == "full" ? options.refine_rounds : 0);
 }
@@ -940,12 +1044,37 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
   const Context c(mesh, panoramas, options);
   std::vector<Pose> poses;
   for (const auto& p : panoramas) poses.push_back(p.world_from_camera);
+  MvcResult result;
+  // Posed RGB-D frames first: each pose refined by its depth against the mesh (needing no
+  // object), and kept through the rounds below.
+  std::vector<std::optional<MvcPose>> by_depth(panoramas.size());
+  if (options.mode == "full" && options.depth_refine) {
+    for (size_t p = 0; p < panoramas.size(); ++p) {
+      if (panoramas[p].depth_points.empty()) continue;
+      by_depth[p] = RefinePoseByDepth(c.scene, mesh, panoramas[p].world_from_camera,
+                                      panoramas[p].depth_points, options);
+      poses[p] = by_depth[p]->refined;
+    }
+  }
+  const bool any_by_depth =
+      std::any_of(by_depth.begin(), by_depth.end(), [](const auto& q) { return q.has_value(); });
+  auto keep_depth_poses = [&] {
+    if (!any_by_depth) return;
+    if (result.poses.empty()) {  // no round: the other poses stand as registered
+      result.poses.resize(panoramas.size());
+      for (size_t p = 0; p < panoramas.size(); ++p) {
+        result.poses[p].refined = panoramas[p].world_from_camera;
+      }
+    }
+    for (size_t p = 0; p < panoramas.size(); ++p) {
+      if (by_depth[p]) result.poses[p] = *by_depth[p];
+    }
+  };
 
   // Steps 1–8 from the registered poses; each refinement round (9) refines every pose against
   // the objects found and labels again from the refined poses.
   Pieces pieces = Label(c, poses, progress);
   const int rounds = options.mode == "full" ? options.refine_rounds : 0;
-  MvcResult result;
   result.structure = c.structure_classes;
   std::vector<uint32_t> instance;
   for (int round = 0; round < rounds; ++round) {
@@ -959,6 +1088,10 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
     result.poses.assign(panoramas.size(), {});
     for (size_t p = 0; p < panoramas.size(); ++p) {
       const MvcPanorama& pano = panoramas[p];
+      if (by_depth[p]) {  // refined by depth already
+        if (progress) progress->Add();
+        continue;
+      }
       PaintInstances(pano, &instance);
       std::vector<int> pixel_class(instance.size(), 0);
       for (size_t i = 0; i < instance.size(); ++i) {
@@ -973,6 +1106,7 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
     }
     pieces = Label(c, poses, progress);
   }
+  keep_depth_poses();
   result.objects = std::move(pieces.objects);
   result.rejected = std::move(pieces.rejected);
   std::vector<int> face_object(mesh.NumFaces(), -1);

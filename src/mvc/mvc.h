@@ -59,6 +59,10 @@ struct MvcOptions {
   // tenths of a degree and centimetres.
   double registration_sigma_deg = 0.5;
   double registration_sigma_m = 0.02;
+  // A posed RGB-D frame's pose (MvcPanorama::depth_points) is refined against the mesh by its
+  // depth instead (point-to-plane ICP, RefinePoseByDepth; mode "full" only), within the same
+  // bounds: depth measures the pose directly, where outlines need objects found first.
+  bool depth_refine = true;
 
   void Check() const;
   std::string ToJson() const;
@@ -77,6 +81,8 @@ struct MvcPanorama {
   int width = 0, height = 0;
   std::vector<MvcInstance> instances;
   std::optional<PinholeModel> pinhole;  // a posed pinhole image's lens; none for a panorama
+  // A posed RGB-D frame's depth, sampled: points in the camera frame (m, z forward); empty: none.
+  std::vector<Eigen::Vector3f> depth_points;
   CameraModel Model() const {
     if (pinhole) return *pinhole;
     return EquirectangularModel(width, height);
@@ -101,6 +107,9 @@ struct MvcPose {
   double rotation_deg = 0, translation_m = 0;  // the correction, registered → refined
   double agreement_before = 0, agreement_after = 0;
   size_t samples = 0;
+  // Refined by depth (RefinePoseByDepth): then agreement is the share of the depth samples
+  // within 5 cm of the mesh along their rays, and samples their count.
+  bool by_depth = false;
 };
 
 struct MvcResult {
@@ -126,5 +135,13 @@ size_t MvcPasses(const MvcOptions& options);  // passes per panorama, as counted
 MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, const CameraModel& model,
                    const std::vector<int>& face_class, const std::vector<int>& face_object,
                    const std::vector<int>& pixel_class, const MvcOptions& options);
+
+// A posed RGB-D frame's pose refined against the mesh by its depth samples (`points`, camera
+// frame): point-to-plane ICP, each point paired with the mesh point its ray from the camera
+// centre meets, pairs over 10 cm apart (5 cm from the third iteration) left out. The correction
+// is kept when it stays within max_refine_deg and max_refine_m and raises the share of points
+// within 5 cm of the mesh; otherwise the registered pose stands (docs/MVC.md, "Depth").
+MvcPose RefinePoseByDepth(const RaycastScene& scene, const Mesh& mesh, const Pose& registered,
+                          const std::vector<Eigen::Vector3f>& points, const MvcOptions& options);
 
 }  // namespace sg3d

@@ -1,6 +1,7 @@
 #include "mvc/mvc_stage.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <optional>
@@ -11,6 +12,7 @@
 #include "edits/carry.h"
 #include "edits/edit.h"
 #include "edits/reshape.h"
+#include "framing/depth_image.h"
 #include "sql/mvc_sql.h"
 #include "util/error.h"
 
@@ -25,12 +27,35 @@ struct ProjectInputs {
   size_t instances = 0;
 };
 
-ProjectInputs ReadProjectInputs(db::Database& db) {
+// A posed RGB-D frame's depth as points in its camera frame (m): every k-th pixel each way, k
+// so that about 20 000 are kept (4 800 of a 640 × 480 depth image at k = 4 would do; more cost
+// little against a cast of the image). Values over 10 m are the sensor's far noise.
+std::vector<Eigen::Vector3f> DepthPoints(const std::string& path, const PinholeModel& lens) {
+  const DepthImage d = ReadDepthImage(path, lens);
+  std::vector<Eigen::Vector3f> out;
+  if (!d.lens) return out;
+  const int k =
+      std::max(1, static_cast<int>(std::sqrt(d.width * static_cast<double>(d.height) / 20000.0)));
+  for (int y = k / 2; y < d.height; y += k) {
+    for (int x = k / 2; x < d.width; x += k) {
+      const uint16_t mm = d.mm[static_cast<size_t>(y) * d.width + x];
+      if (mm == 0 || mm > 10000) continue;
+      const Eigen::Vector3d ray = d.lens->PixelToRay(x + 0.5, y + 0.5);
+      out.push_back((ray * (mm / 1000.0 / ray.z())).cast<float>());
+    }
+  }
+  return out;
+}
+
+ProjectInputs ReadProjectInputs(db::Database& db, bool with_depth) {
   ProjectInputs in;
   db::InstanceReader reader(db);
   db::Statement frames_of = db.Prepare(sql::kInstanceFrames);
   db::Statement framed = db.Prepare(sql::kCameraFrameCount);
-  for (const db::PanoramaRow& row : db::ReadCameraImages(db)) {
+  const std::vector<db::PanoramaRow> cameras = db::ReadCameraImages(db);
+  const std::vector<std::string> depth = DepthImagePaths(db, cameras);
+  for (size_t k = 0; k < cameras.size(); ++k) {
+    const db::PanoramaRow& row = cameras[k];
     framed.BindAll(row.id);
     framed.Step();
     const bool has_frames = framed.Int(0) > 0;
@@ -51,6 +76,9 @@ ProjectInputs ReadProjectInputs(db::Database& db) {
     // A camera the frame stage left out (--image-stride), with no instances of its own, was
     // not looked at: it must not vote background on what it sees.
     if (!has_frames && p.instances.empty()) continue;
+    if (with_depth && row.pinhole && !depth[k].empty()) {
+      p.depth_points = DepthPoints(depth[k], *row.pinhole);
+    }
     in.instances += p.instances.size();
     in.camera_ids.push_back(row.id);
     in.panoramas.push_back(std::move(p));
@@ -93,9 +121,13 @@ std::string ProjectMessage(const ProjectResult& result, const MvcResult& r,
     for (const MvcPose& q : r.poses) deg.push_back(q.rotation_deg);
     std::nth_element(deg.begin(), deg.begin() + deg.size() / 2, deg.end());
     char buf[96];
-    std::snprintf(buf, sizeof buf, "; %zu poses refined (median correction %.2f deg)",
+    const size_t by_depth = static_cast<size_t>(
+        std::count_if(r.poses.begin(), r.poses.end(), [](const MvcPose& q) { return q.by_depth; }));
+    std::snprintf(buf, sizeof buf, "; %zu poses refined (median correction %.2f deg",
                   r.poses.size(), deg[deg.size() / 2]);
     poses = buf;
+    if (by_depth) poses += "; " + std::to_string(by_depth) + " of them by their depth";
+    poses += ")";
   }
   return std::to_string(result.objects) + " objects (" + options.mvc.mode +
          " multi-view consistency) over " + std::to_string(result.faces) + " faces, " +
@@ -119,7 +151,8 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   options.Check();
   db::Database& db = scope.db();
   const Mesh mesh = db::ReadMesh(db);
-  const ProjectInputs in = ReadProjectInputs(db);
+  const ProjectInputs in =
+      ReadProjectInputs(db, options.mvc.mode == "full" && options.mvc.depth_refine);
   const std::vector<MvcPanorama>& panos = in.panoramas;
   const std::vector<int64_t>& camera_ids = in.camera_ids;
   const size_t instances = in.instances;

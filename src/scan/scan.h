@@ -27,8 +27,8 @@ struct ScanCamera {
   std::optional<PinholeIntrinsics> intrinsics;  // set for pinhole images, empty for panoramas
   Pose world_from_camera;
   // A posed RGB-D frame's depth image, resolved; empty: none. 16-bit PNG, millimetres along the
-  // camera's z, 0 where the sensor has none. Stored in camera.depth_path; `sg3d check` compares
-  // it with the mesh. No stage reads it (the mesh is the geometry).
+  // camera's z, 0 where the sensor has none. Stored in camera.depth_path; the project stage
+  // refines the frame's pose by it and `sg3d check` compares it with the mesh.
   std::string depth_path;
 };
 
