@@ -1048,7 +1048,8 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
   // Posed RGB-D frames first: each pose refined by its depth against the mesh (needing no
   // object), and kept through the rounds below.
   std::vector<std::optional<MvcPose>> by_depth(panoramas.size());
-  if (options.mode == "full" && options.depth_refine) {
+  const int rounds = options.mode == "full" ? options.refine_rounds : 0;
+  if (rounds > 0 && options.depth_refine) {
     for (size_t p = 0; p < panoramas.size(); ++p) {
       if (panoramas[p].depth_points.empty()) continue;
       by_depth[p] = RefinePoseByDepth(c.scene, mesh, panoramas[p].world_from_camera,
@@ -1056,25 +1057,11 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
       poses[p] = by_depth[p]->refined;
     }
   }
-  const bool any_by_depth =
-      std::any_of(by_depth.begin(), by_depth.end(), [](const auto& q) { return q.has_value(); });
-  auto keep_depth_poses = [&] {
-    if (!any_by_depth) return;
-    if (result.poses.empty()) {  // no round: the other poses stand as registered
-      result.poses.resize(panoramas.size());
-      for (size_t p = 0; p < panoramas.size(); ++p) {
-        result.poses[p].refined = panoramas[p].world_from_camera;
-      }
-    }
-    for (size_t p = 0; p < panoramas.size(); ++p) {
-      if (by_depth[p]) result.poses[p] = *by_depth[p];
-    }
-  };
 
-  // Steps 1–8 from the registered poses; each refinement round (9) refines every pose against
-  // the objects found and labels again from the refined poses.
+  // Steps 1–8 from the registered poses (RGB-D frames' refined by depth); each refinement round
+  // (9) refines every other pose against the objects found and labels again from the refined
+  // poses.
   Pieces pieces = Label(c, poses, progress);
-  const int rounds = options.mode == "full" ? options.refine_rounds : 0;
   result.structure = c.structure_classes;
   std::vector<uint32_t> instance;
   for (int round = 0; round < rounds; ++round) {
@@ -1089,6 +1076,7 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
     for (size_t p = 0; p < panoramas.size(); ++p) {
       const MvcPanorama& pano = panoramas[p];
       if (by_depth[p]) {  // refined by depth already
+        result.poses[p] = *by_depth[p];
         if (progress) progress->Add();
         continue;
       }
@@ -1106,7 +1094,6 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
     }
     pieces = Label(c, poses, progress);
   }
-  keep_depth_poses();
   result.objects = std::move(pieces.objects);
   result.rejected = std::move(pieces.rejected);
   std::vector<int> face_object(mesh.NumFaces(), -1);

@@ -60,8 +60,8 @@ struct MvcOptions {
   double registration_sigma_deg = 0.5;
   double registration_sigma_m = 0.02;
   // A posed RGB-D frame's pose (MvcPanorama::depth_points) is refined against the mesh by its
-  // depth instead (point-to-plane ICP, RefinePoseByDepth; mode "full" only), within the same
-  // bounds: depth measures the pose directly, where outlines need objects found first.
+  // depth instead (point-to-plane ICP, RefinePoseByDepth; when refine_rounds > 0), within the
+  // same bounds: depth measures the pose directly, where outlines need objects found first.
   bool depth_refine = true;
 
   void Check() const;
