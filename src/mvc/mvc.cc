@@ -936,8 +936,8 @@ MvcPose RefinePose(const RaycastScene& scene, const Pose& registered, const Came
 namespace {
 
 // The depth samples' rays from the camera centre under `pose`, and what they meet: per point,
-// the mesh point along its ray and that face's normal (facing the camera); face kInvalidFace
-// where the ray meets nothing.
+// the mesh point along its ray and that face's normal (facing the camera); hit false where the
+// ray meets nothing.
 struct DepthPairs {
   std::vector<Eigen::Vector3d> point, mesh_point, normal;  // world frame
   std::vector<bool> hit;
