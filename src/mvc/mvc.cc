@@ -1049,7 +1049,7 @@ MvcResult MultiViewConsistency(const Mesh& mesh, const std::vector<MvcPanorama>&
   // object), and kept through the rounds below.
   std::vector<std::optional<MvcPose>> by_depth(panoramas.size());
   const int rounds = options.mode == "full" ? options.refine_rounds : 0;
-  if (rounds > 0 && options.depth_refine) {
+  if (options.RefinesByDepth()) {
     for (size_t p = 0; p < panoramas.size(); ++p) {
       if (panoramas[p].depth_points.empty()) continue;
       by_depth[p] = RefinePoseByDepth(c.scene, mesh, panoramas[p].world_from_camera,

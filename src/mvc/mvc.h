@@ -63,6 +63,8 @@ struct MvcOptions {
   // depth instead (point-to-plane ICP, RefinePoseByDepth; when refine_rounds > 0), within the
   // same bounds: depth measures the pose directly, where outlines need objects found first.
   bool depth_refine = true;
+  // Whether these options refine RGB-D frames' poses by their depth (and the stage reads depth).
+  bool RefinesByDepth() const { return mode == "full" && refine_rounds > 0 && depth_refine; }
 
   void Check() const;
   std::string ToJson() const;

@@ -151,8 +151,7 @@ ProjectResult RunProject(db::StageScope& scope, const ProjectOptions& options) {
   options.Check();
   db::Database& db = scope.db();
   const Mesh mesh = db::ReadMesh(db);
-  const ProjectInputs in = ReadProjectInputs(
-      db, options.mvc.mode == "full" && options.mvc.refine_rounds > 0 && options.mvc.depth_refine);
+  const ProjectInputs in = ReadProjectInputs(db, options.mvc.RefinesByDepth());
   const std::vector<MvcPanorama>& panos = in.panoramas;
   const std::vector<int64_t>& camera_ids = in.camera_ids;
   const size_t instances = in.instances;
